@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <cstdio>
 #include <functional>
 #include <random>
@@ -30,13 +31,30 @@ using namespace heatpose;
 constexpr double kWrongDeg = 5.0;
 constexpr double kWrongMm = 50.0;  // 5 cm
 
+/// Where the object points come from: uniform in a cube of side 2 * half (mm) whose centre
+/// sits at a depth in [z_min, z_max] near the optical axis.
+struct Scene {
+  std::string name;
+  double half = 50.0;
+  double z_min = 600.0, z_max = 1200.0;
+};
+
+/// The issue's reference setting: sized so that cv::solvePnP EPNP's median rotation error at
+/// n = 50, 2 px is about the 0.65 deg the issue quotes (a LINEMOD-sized object). `--half H`
+/// overrides its half size for calibration.
+Scene g_reference{"reference", 100.0, 600.0, 1200.0};
+/// A harder one: half the size, so twice the relative noise.
+const Scene kSmall{"small", 50.0, 600.0, 1200.0};
+
 struct Problem {
   Eigen::Matrix3Xd points;
   Eigen::Matrix2Xd pixels;
   PoseD truth;
+  int num_outliers = 0;  ///< the first num_outliers correspondences are wrong
 };
 
-std::vector<Problem> make_problems(int count, int n, double outliers, double noise, bool planar, std::uint64_t seed) {
+std::vector<Problem> make_problems(const Scene& scene, int count, int n, double outliers, double noise, bool planar,
+                                   std::uint64_t seed) {
   std::mt19937_64 rng(seed);
   const auto cam = linemod_camera<double>();
   std::normal_distribution<double> nd(0.0, noise);
@@ -44,13 +62,13 @@ std::vector<Problem> make_problems(int count, int n, double outliers, double noi
   std::vector<Problem> out;
   for (int k = 0; k < count; ++k) {
     Problem p;
-    p.points = heatpose_test::random_points<double>(rng, n);
+    p.points = heatpose_test::random_points<double>(rng, n, scene.half);
     if (planar) p.points.row(2).setZero();
-    p.truth = heatpose_test::random_pose<double>(rng);
+    p.truth = heatpose_test::random_pose<double>(rng, scene.z_min, scene.z_max);
     p.pixels = cam.project(p.truth.apply(p.points));
-    const int num_out = static_cast<int>(outliers * n + 0.5);
+    p.num_outliers = static_cast<int>(outliers * n + 0.5);
     for (int i = 0; i < n; ++i) {
-      if (i < num_out) {
+      if (i < p.num_outliers) {
         p.pixels.col(i) = Eigen::Vector2d(u(rng) * 640, u(rng) * 480);
       } else {
         p.pixels(0, i) += nd(rng);
@@ -60,6 +78,16 @@ std::vector<Problem> make_problems(int count, int n, double outliers, double noi
     out.push_back(p);
   }
   return out;
+}
+
+/// The statistical floor: LM started at the truth on the true inliers only, i.e. the local
+/// least-squares optimum a perfect outlier filter would reach.
+bool oracle_solve(const Problem& p, PoseD& pose) {
+  const Eigen::Index first = p.num_outliers, count = p.points.cols() - first;
+  const auto r = refine_pose(p.points.rightCols(count), p.pixels.rightCols(count), linemod_camera<double>(), p.truth);
+  if (!r) return false;
+  pose = r->pose;
+  return true;
 }
 
 struct Stats {
@@ -117,7 +145,7 @@ cv::Mat camera_matrix() {
   const auto c = linemod_camera<double>();
   return (cv::Mat_<double>(3, 3) << c.fx, 0, c.cx, 0, c.fy, c.cy, 0, 0, 1);
 }
-bool cv_solve(const Problem& p, PoseD& pose, int flags, bool ransac) {
+bool cv_solve(const Problem& p, PoseD& pose, int flags, bool ransac, int iterations = 100) {
   std::vector<cv::Point3d> obj;
   std::vector<cv::Point2d> img;
   for (Eigen::Index i = 0; i < p.points.cols(); ++i) {
@@ -126,7 +154,7 @@ bool cv_solve(const Problem& p, PoseD& pose, int flags, bool ransac) {
   }
   cv::Mat rvec, tvec;
   bool ok = false;
-  if (ransac) ok = cv::solvePnPRansac(obj, img, camera_matrix(), cv::noArray(), rvec, tvec, false, 100, 8.0f, 0.99, cv::noArray(), flags);
+  if (ransac) ok = cv::solvePnPRansac(obj, img, camera_matrix(), cv::noArray(), rvec, tvec, false, iterations, 8.0f, 0.99, cv::noArray(), flags);
   else ok = cv::solvePnP(obj, img, camera_matrix(), cv::noArray(), rvec, tvec, false, flags);
   if (!ok || rvec.empty()) return false;
   cv::Mat r;
@@ -146,12 +174,14 @@ void header(const char* title) {
   std::printf("|%s|---:|---:|---:|---:|---:|---:|---:|\n", std::string(36, '-').c_str());
 }
 
-void report(int reps) {
+void report(const Scene& scene, int reps) {
   const auto cam = linemod_camera<double>();
   const double noise = 2.0;
+  std::printf("\n## Scene \"%s\": points uniform in a %.0f mm cube at %.0f-%.0f mm\n", scene.name.c_str(),
+              2 * scene.half, scene.z_min, scene.z_max);
   for (int n : {8, 50, 200}) {
     for (int planar = 0; planar < 2; ++planar) {
-      const auto problems = make_problems(200, n, 0.0, noise, planar != 0, 17u + static_cast<unsigned>(n));
+      const auto problems = make_problems(scene, 200, n, 0.0, noise, planar != 0, 17u + static_cast<unsigned>(n));
       std::string title = "Non-robust PnP, n = " + std::to_string(n) + (planar ? ", planar" : "") + ", noise 2 px";
       header(title.c_str());
       const Stats ours = run(problems, reps, [&](const Problem& p, PoseD& pose) {
@@ -168,6 +198,7 @@ void report(int reps) {
                   return static_cast<bool>(r);
                 }),
                 nullptr);
+      print_row("oracle: LM from the truth", run(problems, 1, oracle_solve), nullptr);
 #if defined(HEATPOSE_HAVE_OPENCV)
       print_row("cv::solvePnP EPNP", run(problems, reps, [](const Problem& p, PoseD& pose) { return cv_solve(p, pose, cv::SOLVEPNP_EPNP, false); }), &ours);
       print_row("cv::solvePnP SQPNP", run(problems, reps, [](const Problem& p, PoseD& pose) { return cv_solve(p, pose, cv::SOLVEPNP_SQPNP, false); }), &ours);
@@ -176,7 +207,7 @@ void report(int reps) {
     }
   }
   for (double outliers : {0.3, 0.5, 0.7}) {
-    const auto problems = make_problems(100, 50, outliers, noise, false, 99);
+    const auto problems = make_problems(scene, 100, 50, outliers, noise, false, 99);
     std::string title = "RANSAC, n = 50, " + std::to_string(static_cast<int>(outliers * 100)) + "% outliers, noise 2 px";
     header(title.c_str());
     RansacOptions<double> opt;
@@ -187,16 +218,19 @@ void report(int reps) {
       return static_cast<bool>(r);
     });
     print_row("heatpose solve_pnp_ransac (P3P)", ours, nullptr);
+    print_row("oracle: LM from the truth, true inliers", run(problems, 1, oracle_solve), nullptr);
 #if defined(HEATPOSE_HAVE_OPENCV)
     cv::setNumThreads(1);
-    print_row("cv::solvePnPRansac defaults", run(problems, reps, [](const Problem& p, PoseD& pose) { return cv_solve(p, pose, cv::SOLVEPNP_ITERATIVE, true); }), &ours);
-    print_row("cv::solvePnPRansac P3P", run(problems, reps, [](const Problem& p, PoseD& pose) { return cv_solve(p, pose, cv::SOLVEPNP_P3P, true); }), &ours);
+    print_row("cv::solvePnPRansac defaults", run(problems, reps, [](const Problem& p, PoseD& pose) { return cv_solve(p, pose, cv::SOLVEPNP_ITERATIVE, true, 100); }), &ours);
+    print_row("cv::solvePnPRansac P3P", run(problems, reps, [](const Problem& p, PoseD& pose) { return cv_solve(p, pose, cv::SOLVEPNP_P3P, true, 100); }), &ours);
+    if (outliers > 0.6)
+      print_row("cv::solvePnPRansac 1000 iterations", run(problems, reps, [](const Problem& p, PoseD& pose) { return cv_solve(p, pose, cv::SOLVEPNP_ITERATIVE, true, 1000); }), &ours);
 #endif
   }
 }
 
 void BM_p3p(benchmark::State& state) {
-  const auto problems = make_problems(64, 3, 0.0, 0.0, false, 5);
+  const auto problems = make_problems(g_reference, 64, 3, 0.0, 0.0, false, 5);
   const auto cam = linemod_camera<double>();
   std::size_t k = 0;
   for (auto _ : state) {
@@ -207,7 +241,7 @@ void BM_p3p(benchmark::State& state) {
 BENCHMARK(BM_p3p);
 
 void BM_epnp(benchmark::State& state) {
-  const auto problems = make_problems(64, static_cast<int>(state.range(0)), 0.0, 2.0, false, 6);
+  const auto problems = make_problems(g_reference, 64, static_cast<int>(state.range(0)), 0.0, 2.0, false, 6);
   const auto cam = linemod_camera<double>();
   std::size_t k = 0;
   for (auto _ : state) {
@@ -218,7 +252,7 @@ void BM_epnp(benchmark::State& state) {
 BENCHMARK(BM_epnp)->Arg(8)->Arg(50)->Arg(200);
 
 void BM_refine(benchmark::State& state) {
-  const auto problems = make_problems(64, static_cast<int>(state.range(0)), 0.0, 2.0, false, 7);
+  const auto problems = make_problems(g_reference, 64, static_cast<int>(state.range(0)), 0.0, 2.0, false, 7);
   const auto cam = linemod_camera<double>();
   std::size_t k = 0;
   for (auto _ : state) {
@@ -229,7 +263,7 @@ void BM_refine(benchmark::State& state) {
 BENCHMARK(BM_refine)->Arg(8)->Arg(50)->Arg(200);
 
 void BM_ransac(benchmark::State& state) {
-  const auto problems = make_problems(64, static_cast<int>(state.range(0)), 0.3, 2.0, false, 8);
+  const auto problems = make_problems(g_reference, 64, static_cast<int>(state.range(0)), 0.3, 2.0, false, 8);
   const auto cam = linemod_camera<double>();
   RansacOptions<double> opt;
   opt.threshold_px = 5.0;
@@ -245,14 +279,23 @@ BENCHMARK(BM_ransac)->Arg(8)->Arg(50)->Arg(200);
 
 int main(int argc, char** argv) {
   int reps = 5;
-  for (int i = 1; i < argc; ++i)
-    if (std::string(argv[i]) == "--report-only") reps = -reps;
-  std::printf("## PnP report (LINEMOD intrinsics, 100 mm cube object at 600-1200 mm, Gaussian pixel noise; "
-              "wrong = rotation > %.0f deg or translation > %.0f mm; time = median of %d repetitions)\n",
-              kWrongDeg, kWrongMm, reps < 0 ? -reps : reps);
-  report(reps < 0 ? -reps : reps);
-  if (reps < 0) return 0;
-  benchmark::Initialize(&argc, argv);
+  bool report_only = false, small = true;
+  std::vector<char*> args{argv[0]};
+  for (int i = 1; i < argc; ++i) {
+    const std::string a(argv[i]);
+    if (a == "--report-only") report_only = true;
+    else if (a == "--reference-only") small = false;
+    else if (a == "--half" && i + 1 < argc) g_reference.half = std::atof(argv[++i]);
+    else args.push_back(argv[i]);
+  }
+  std::printf("# PnP report (LINEMOD intrinsics, Gaussian pixel noise; wrong = rotation > %.0f deg or "
+              "translation > %.0f mm; time = median of %d repetitions of the mean per call)\n",
+              kWrongDeg, kWrongMm, reps);
+  report(g_reference, reps);
+  if (small) report(kSmall, reps);
+  if (report_only) return 0;
+  int bargc = static_cast<int>(args.size());
+  benchmark::Initialize(&bargc, args.data());
   benchmark::RunSpecifiedBenchmarks();
   return 0;
 }

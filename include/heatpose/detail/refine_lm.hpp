@@ -3,8 +3,12 @@
 /// Levenberg-Marquardt over SE(3) for pose refinement, on raw double arrays so that RANSAC's
 /// local optimisation can call it on an index subset without copies or allocation.
 ///
-/// Parameterisation: a step (w, dt) maps (R, t) to (exp([w]x) R, t + dt), i.e. a rotation of
-/// the camera-frame point q = R X about the camera origin; d(R X + t)/d(w, dt) = [-[q]x, I].
+/// Parameterisation: a step (w, dt) rotates the camera-frame points p = R X + t about a pivot
+/// c (the centroid of the refined points, fixed per solve) and then translates them:
+/// p' = exp([w]x) (p - c) + c + dt, so (R, t) -> (exp([w]x) R, exp([w]x) (t - c) + c + dt) and
+/// d p / d(w, dt) = [-[q]x, I] with q = p - c. Pivoting at the object rather than the camera
+/// origin decouples rotation from translation: J^T J is far better conditioned for an object
+/// a metre away, and LM reaches the optimum in a few iterations.
 /// Residual blocks (each weighted and robustified, cost = 1/2 sum_i w_i rho(s_i)):
 ///   reprojection  r = pi(R X_i + t) - u_i   (px),     s = r^T Lambda_i r
 ///   depth         r = R X_i + t - P_i        (model units), s = ||r||^2, weight wd_i
@@ -44,8 +48,10 @@ struct RefineProblem {
   double behind_penalty = 1e8;
 };
 
-/// 1/2 sum w rho(s); fills the IRLS normal equations when h and g are non-null.
-inline double refine_evaluate(const RefineProblem& pb, const Pose<double>& pose, Matrix6d_* h, Vector6d_* g) {
+/// 1/2 sum w rho(s); fills the IRLS normal equations (steps about `pivot`, camera frame)
+/// when h and g are non-null.
+inline double refine_evaluate(const RefineProblem& pb, const Pose<double>& pose, Matrix6d_* h, Vector6d_* g,
+                              const Eigen::Vector3d& pivot = Eigen::Vector3d::Zero()) {
   double cost = 0;
   if (h) h->setZero();
   if (g) g->setZero();
@@ -53,8 +59,8 @@ inline double refine_evaluate(const RefineProblem& pb, const Pose<double>& pose,
   for (int k = 0; k < count; ++k) {
     const int i = pb.indices ? pb.indices[k] : k;
     const double w = pb.weights ? pb.weights[i] : 1.0;
-    const Eigen::Vector3d q = pose.R * Eigen::Map<const Eigen::Vector3d>(pb.x + 3 * i);
-    const Eigen::Vector3d p = q + pose.t;
+    const Eigen::Vector3d p = pose.R * Eigen::Map<const Eigen::Vector3d>(pb.x + 3 * i) + pose.t;
+    const Eigen::Vector3d q = p - pivot;
     if (pb.uv && w > 0) {
       if (!(p.z() > 0)) {
         cost += 0.5 * w * pb.behind_penalty;
@@ -105,9 +111,21 @@ inline double refine_evaluate(const RefineProblem& pb, const Pose<double>& pose,
   return cost;
 }
 
-inline Pose<double> refine_retract(const Pose<double>& pose, const Vector6d_& step) {
+/// The pose after a step (w, dt) about `pivot` (see the file comment).
+inline Pose<double> refine_retract(const Pose<double>& pose, const Vector6d_& step,
+                                   const Eigen::Vector3d& pivot = Eigen::Vector3d::Zero()) {
   const Eigen::Matrix3d dr = solver_so3_exp(step.head<3>());
-  return Pose<double>(dr * pose.R, pose.t + step.tail<3>());
+  return Pose<double>(dr * pose.R, dr * (pose.t - pivot) + pivot + step.tail<3>());
+}
+
+/// Centroid of the camera-frame points the problem refines (the step pivot).
+inline Eigen::Vector3d refine_pivot(const RefineProblem& pb, const Pose<double>& pose) {
+  const int count = pb.indices ? pb.count : pb.n;
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  for (int k = 0; k < count; ++k) sum += Eigen::Map<const Eigen::Vector3d>(pb.x + 3 * (pb.indices ? pb.indices[k] : k));
+  if (count > 0) sum /= count;
+  const Eigen::Vector3d c = pose.R * sum + pose.t;
+  return c.allFinite() ? c : Eigen::Vector3d::Zero();
 }
 
 struct LmSettings {
@@ -129,7 +147,8 @@ inline LmReport refine_lm(const RefineProblem& pb, Pose<double>& pose, const LmS
   LmReport report;
   Matrix6d_ h;
   Vector6d_ g;
-  double cost = refine_evaluate(pb, pose, &h, &g);
+  const Eigen::Vector3d pivot = refine_pivot(pb, pose);
+  double cost = refine_evaluate(pb, pose, &h, &g, pivot);
   report.initial_cost = report.final_cost = cost;
   if (!std::isfinite(cost)) return report;
   double lambda = settings.initial_lambda;
@@ -155,12 +174,12 @@ inline LmReport refine_lm(const RefineProblem& pb, Pose<double>& pose, const LmS
       report.converged = true;
       break;
     }
-    const Pose<double> candidate = refine_retract(pose, step);
-    const double new_cost = refine_evaluate(pb, candidate, nullptr, nullptr);
+    const Pose<double> candidate = refine_retract(pose, step, pivot);
+    const double new_cost = refine_evaluate(pb, candidate, nullptr, nullptr, pivot);
     if (std::isfinite(new_cost) && new_cost <= cost) {
       const double decrease = cost - new_cost;
       pose = candidate;
-      cost = refine_evaluate(pb, pose, &h, &g);
+      cost = refine_evaluate(pb, pose, &h, &g, pivot);
       lambda = std::max(lambda * 0.2, 1e-12);
       if (decrease <= settings.cost_tolerance * cost) {
         report.converged = true;

@@ -11,6 +11,7 @@
 #include <string>
 
 #include <Eigen/Core>
+#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <Eigen/SVD>
 
@@ -123,8 +124,76 @@ inline int solver_cubic_roots(double b, double c, double d, double roots[3]) {
   return count;
 }
 
+/// Whether the 3xN points lie on a plane: the thinnest principal axis (standard deviation)
+/// is at most `ratio` times the widest. Writes the centroid and the unit plane normal.
+inline bool solver_is_planar(const double* x, int n, double ratio, Eigen::Vector3d& centroid, Eigen::Vector3d& normal) {
+  centroid.setZero();
+  normal = Eigen::Vector3d::UnitZ();
+  if (n < 3) return false;
+  for (int i = 0; i < n; ++i) centroid += Eigen::Map<const Eigen::Vector3d>(x + 3 * i);
+  centroid /= n;
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector3d d = Eigen::Map<const Eigen::Vector3d>(x + 3 * i) - centroid;
+    cov.noalias() += d * d.transpose();
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
+  eig.computeDirect(cov);
+  normal = eig.eigenvectors().col(0);
+  const Eigen::Vector3d ev = eig.eigenvalues();
+  return ev(2) > 0 && ev(1) > 1e-14 * ev(2) && ev(0) <= ratio * ratio * ev(2);
+}
+
+/// The other pose of the two-fold planar ambiguity (Schweighofer and Pinz, PAMI 2006). For
+/// object points on the plane through `centroid_obj` with unit normal `normal_obj`, reflecting
+/// the camera-frame points in the plane through the camera centre perpendicular to the line
+/// of sight v (to the centroid) preserves their weak-perspective image; composing with the
+/// reflection across the object plane (which fixes its points) makes it a rotation:
+///     R' = (I - 2 v v^T) R (I - 2 n n^T),   t' chosen so the centroid stays put.
+/// The mirror pose is a starting point: refine it before comparing reprojection errors.
+inline Pose<double> solver_planar_mirror(const Pose<double>& pose, const Eigen::Vector3d& normal_obj,
+                                         const Eigen::Vector3d& centroid_obj) {
+  const Eigen::Vector3d centroid_cam = pose.R * centroid_obj + pose.t;
+  const double len = centroid_cam.norm();
+  if (!(len > 0)) return pose;
+  const Eigen::Vector3d v = centroid_cam / len;
+  const Eigen::Matrix3d h = Eigen::Matrix3d::Identity() - 2.0 * v * v.transpose();
+  const Eigen::Matrix3d s = Eigen::Matrix3d::Identity() - 2.0 * normal_obj * normal_obj.transpose();
+  Pose<double> out;
+  out.R = h * pose.R * s;
+  out.t = centroid_cam - out.R * centroid_obj;
+  return out;
+}
+
 /// Why a rigid fit failed.
 enum class RigidFitFailure { None, TooFew, Coincident, Collinear, NonPositiveWeights };
+
+/// The rigid / similarity fit from its moments: h = sum w (dst - cd)(src - cs)^T, the
+/// weighted centroids cs, cd and spreads var_* = sum w ||. - c||^2; `scale_ref` sets the
+/// coincidence tolerance (sum w |c|^2). Solvers that know the moments in closed form (EPnP)
+/// call this directly.
+inline RigidFitFailure solver_rigid_from_moments(const Eigen::Matrix3d& h, const Eigen::Vector3d& cs,
+                                                 const Eigen::Vector3d& cd, double var_src, double var_dst,
+                                                 double scale_ref, bool with_scale, Pose<double>& out,
+                                                 double* scale_out) {
+  const double extent = std::max(var_src, var_dst);
+  if (!(extent > 1e-24 * std::max(1.0, scale_ref))) return RigidFitFailure::Coincident;
+  Eigen::JacobiSVD<Eigen::Matrix3d> svd(h, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  const Eigen::Vector3d sv = svd.singularValues();
+  // Rank 2 suffices (planar sets); rank 1 means collinear (rotation about the line is free).
+  if (!(sv(1) > 1e-9 * sv(0)) || !(sv(0) > 0)) return RigidFitFailure::Collinear;
+  Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
+  if ((svd.matrixU() * svd.matrixV().transpose()).determinant() < 0) d(2, 2) = -1;
+  out.R = svd.matrixU() * d * svd.matrixV().transpose();
+  double s = 1.0;
+  if (with_scale) {
+    s = (sv(0) * d(0, 0) + sv(1) * d(1, 1) + sv(2) * d(2, 2)) / var_src;
+    if (!(s > 0) || !std::isfinite(s)) return RigidFitFailure::Coincident;
+  }
+  out.t = cd - s * out.R * cs;
+  if (scale_out) *scale_out = s;
+  return RigidFitFailure::None;
+}
 
 /// Weighted least-squares similarity / rigid fit, dst ~= s R src + t (Umeyama 1991):
 ///     min sum_i w_i ||dst_i - (s R src_i + t)||^2.
@@ -158,24 +227,8 @@ inline RigidFitFailure solver_rigid_fit(const double* src, const double* dst, co
     var_src += w * a.squaredNorm();
     var_dst += w * b.squaredNorm();
   }
-  const double extent = std::max(var_src, var_dst);
-  const double scale_ref = std::max(cs.squaredNorm(), cd.squaredNorm()) * wsum;
-  if (!(extent > 1e-24 * std::max(1.0, scale_ref))) return RigidFitFailure::Coincident;
-  Eigen::JacobiSVD<Eigen::Matrix3d> svd(h, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  const Eigen::Vector3d sv = svd.singularValues();
-  // Rank 2 suffices (planar sets); rank 1 means collinear (rotation about the line is free).
-  if (!(sv(1) > 1e-9 * sv(0)) || !(sv(0) > 0)) return RigidFitFailure::Collinear;
-  Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
-  if ((svd.matrixU() * svd.matrixV().transpose()).determinant() < 0) d(2, 2) = -1;
-  out.R = svd.matrixU() * d * svd.matrixV().transpose();
-  double s = 1.0;
-  if (with_scale) {
-    s = (sv(0) * d(0, 0) + sv(1) * d(1, 1) + sv(2) * d(2, 2)) / var_src;
-    if (!(s > 0) || !std::isfinite(s)) return RigidFitFailure::Coincident;
-  }
-  out.t = cd - s * out.R * cs;
-  if (scale_out) *scale_out = s;
-  return RigidFitFailure::None;
+  return solver_rigid_from_moments(h, cs, cd, var_src, var_dst, std::max(cs.squaredNorm(), cd.squaredNorm()) * wsum,
+                                   with_scale, out, scale_out);
 }
 
 inline const char* to_string(RigidFitFailure f) {

@@ -36,6 +36,8 @@ inline const char* to_string(EpnpFailure f) {
 /// What EPnP used, for tests and diagnostics.
 struct EpnpInfo {
   bool planar = false;
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();  ///< of the object points
+  Eigen::Vector3d normal = Eigen::Vector3d::Zero();    ///< thinnest principal axis (plane normal when planar)
   int best_candidate = -1;       ///< winner: 0..3 = beta approximation N=1..4, 4 = P3P (n <= 5)
   double reprojection_rms = 0;   ///< in normalised image units
 };
@@ -60,42 +62,106 @@ inline double solver_normalized_reprojection(const double* x, const double* uv, 
   return err;
 }
 
-/// Control-point count NCP = 4 (general) or 3 (planar). x: 3xN object points, uv: 2xN
-/// normalised image points, alphas: NCP x N barycentric coordinates, cw: control points.
+/// How the null space of M^T M is found. Reduced (default) eliminates the x and y parts of the
+/// control points exactly and solves an NCP x NCP generalised eigenproblem; Full is the
+/// published 3NCP x 3NCP eigen-decomposition, kept as the oracle the tests compare against.
+enum class EpnpNullSpace { Reduced, Full };
+
+/// The barycentric map of one EPnP problem: alpha(X) = [1 - sum(a); a], a = lin (X - c0), so
+/// that X = cw alpha(X) for points in the span of the control points cw (exactly for the
+/// general model; up to the out-of-plane residue for the planar one).
 template <int NCP>
-EpnpFailure solver_epnp_with_control_points(const double* x, const double* uv, int n,
-                                            const Eigen::Matrix<double, 3, NCP>& cw,
-                                            const Eigen::Matrix<double, NCP, Eigen::Dynamic>& alphas,
-                                            Pose<double>& out, EpnpInfo* info) {
+struct EpnpBarycentric {
+  Eigen::Matrix<double, 3, NCP> cw;
+  Eigen::Vector3d c0;
+  Eigen::Matrix<double, NCP - 1, 3> lin;
+
+  Eigen::Matrix<double, NCP, 1> operator()(const double* x) const {
+    const Eigen::Matrix<double, NCP - 1, 1> a = lin * (Eigen::Map<const Eigen::Vector3d>(x) - c0);
+    Eigen::Matrix<double, NCP, 1> alpha;
+    alpha(0) = 1.0 - a.sum();
+    alpha.template tail<NCP - 1>() = a;
+    return alpha;
+  }
+};
+
+/// Control-point count NCP = 4 (general) or 3 (planar). x: 3xN object points, uv: 2xN
+/// normalised image points. Allocates nothing: every per-point quantity is recomputed from
+/// the barycentric map, and all else is fixed-size.
+template <int NCP>
+EpnpFailure solver_epnp_with_control_points(const double* x, const double* uv, int n, const EpnpBarycentric<NCP>& bary,
+                                            EpnpNullSpace null_space, Pose<double>& out, EpnpInfo* info) {
   constexpr int D = 3 * NCP;               // unknowns: camera-frame control points
-  constexpr int NB = NCP == 4 ? 4 : 3;     // null vectors kept
+  constexpr int NB = NCP;                  // basis vectors kept (the whole reduced space)
   constexpr int NP = NB * (NB + 1) / 2;    // beta products
   constexpr int K = NCP * (NCP - 1) / 2;   // control-point distances
-  using MatD = Eigen::Matrix<double, D, D>;
+  using MatC = Eigen::Matrix<double, NCP, NCP>;
+  using VecC = Eigen::Matrix<double, NCP, 1>;
 
-  // M^T M in O(n): with B_i = [1 0 -x; 0 1 -y; -x -y x^2 + y^2], block (j, k) of M^T M is
-  // sum_i a_ij a_ik B_i, so four sums per (j, k) pair suffice.
-  Eigen::Matrix<double, NCP, NCP> s1 = Eigen::Matrix<double, NCP, NCP>::Zero(), sx = s1, sy = s1, sr = s1;
+  // With B_i = [1 0 -x; 0 1 -y; -x -y x^2 + y^2], block (j, k) of M^T M is sum_i a_ij a_ik B_i:
+  // four NCP x NCP sums give all of it, in O(n). Also sum alpha and sum alpha X^T, the
+  // moments of the final rigid fit.
+  MatC s1 = MatC::Zero(), sx = s1, sy = s1, sr = s1;
+  VecC sum_a = VecC::Zero();
+  Eigen::Matrix<double, NCP, 3> sum_ax = Eigen::Matrix<double, NCP, 3>::Zero();
   for (int i = 0; i < n; ++i) {
-    const Eigen::Matrix<double, NCP, 1> a = alphas.col(i);
+    const VecC a = bary(x + 3 * i);
     const double u = uv[2 * i], v = uv[2 * i + 1];
-    const Eigen::Matrix<double, NCP, NCP> aa = a * a.transpose();
+    const MatC aa = a * a.transpose();
     s1 += aa;
     sx += u * aa;
     sy += v * aa;
     sr += (u * u + v * v) * aa;
+    sum_a += a;
+    sum_ax.noalias() += a * Eigen::Map<const Eigen::Vector3d>(x + 3 * i).transpose();
   }
-  MatD mtm;
-  for (int j = 0; j < NCP; ++j)
-    for (int k = 0; k < NCP; ++k) {
-      Eigen::Matrix3d b;
-      b << s1(j, k), 0, -sx(j, k), 0, s1(j, k), -sy(j, k), -sx(j, k), -sy(j, k), sr(j, k);
-      mtm.template block<3, 3>(3 * j, 3 * k) = b;
+  Eigen::Matrix<double, D, NB> nullv;
+  if (null_space == EpnpNullSpace::Full) {
+    // EPnP as published: the NB eigenvectors of the 3NCP x 3NCP M^T M with the smallest
+    // eigenvalues.
+    Eigen::Matrix<double, D, D> mtm;
+    for (int j = 0; j < NCP; ++j)
+      for (int k = 0; k < NCP; ++k) {
+        Eigen::Matrix3d b;
+        b << s1(j, k), 0, -sx(j, k), 0, s1(j, k), -sy(j, k), -sx(j, k), -sy(j, k), sr(j, k);
+        mtm.template block<3, 3>(3 * j, 3 * k) = b;
+      }
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, D, D>> full(mtm);
+    if (full.info() != Eigen::Success) return EpnpFailure::NoSolution;
+    nullv = full.eigenvectors().template leftCols<NB>();
+  } else {
+    // The null space of M^T M, reduced: for given depths z of the control points, the x and y
+    // parts minimising |M c|^2 are P_x z and P_y z (P_x = s1^-1 sx, P_y = s1^-1 sy), leaving the
+    // Schur complement S = sr - sx P_x - sy P_y on z. s1 is well conditioned (the barycentric
+    // coordinates are whitened per axis), so the 3NCP x 3NCP eigenproblem becomes the NCP x NCP
+    // generalised one S z = lambda G z with G = I + P_x^T P_x + P_y^T P_y: the Rayleigh quotient
+    // |M c|^2 / |c|^2 on that subspace. Its eigenvectors, smallest first, play the role of
+    // EPnP's null vectors; the exact solution lies in their span.
+    const Eigen::LLT<MatC> s1_llt(s1);
+    if (s1_llt.info() != Eigen::Success) return EpnpFailure::NoSolution;
+    const MatC px = s1_llt.solve(sx), py = s1_llt.solve(sy);
+    const MatC schur = sr - sx * px - sy * py;
+    const MatC gram = MatC::Identity() + px.transpose() * px + py.transpose() * py;
+    // S z = lambda G z through G = L L^T: (L^-1 S L^-T) y = lambda y, z = L^-T y. G >= I, so
+    // the explicit inverse of its (fixed-size) Cholesky factor is well conditioned.
+    const Eigen::LLT<MatC> gram_llt(gram);
+    if (gram_llt.info() != Eigen::Success) return EpnpFailure::NoSolution;
+    const MatC l_inv = MatC(gram_llt.matrixL()).inverse();
+    MatC reduced = l_inv * schur * l_inv.transpose();
+    reduced = (0.5 * (reduced + reduced.transpose())).eval();
+    Eigen::SelfAdjointEigenSolver<MatC> eig(reduced);
+    if (eig.info() != Eigen::Success) return EpnpFailure::NoSolution;
+    const MatC zv = l_inv.transpose() * eig.eigenvectors();
+    if (!zv.allFinite()) return EpnpFailure::NoSolution;
+    {
+      const MatC xv = px * zv, yv = py * zv;
+      for (int j = 0; j < NCP; ++j) {
+        nullv.row(3 * j) = xv.row(j);
+        nullv.row(3 * j + 1) = yv.row(j);
+        nullv.row(3 * j + 2) = zv.row(j);
+      }
     }
-  Eigen::SelfAdjointEigenSolver<MatD> eig(mtm);
-  if (eig.info() != Eigen::Success) return EpnpFailure::NoSolution;
-  Eigen::Matrix<double, D, NB> nullv = eig.eigenvectors().template leftCols<NB>();
-
+  }
   // Distance constraints ||sum_k beta_k (v_k[a] - v_k[b])||^2 = ||cw_a - cw_b||^2: L beta~ = rho.
   Eigen::Matrix<double, K, NP> l_mat;
   Eigen::Matrix<double, K, 1> rho;
@@ -109,7 +175,7 @@ EpnpFailure solver_epnp_with_control_points(const double* x, const double* uv, i
         int col = 0;
         for (int k = 0; k < NB; ++k)
           for (int m = k; m < NB; ++m, ++col) l_mat(row, col) = (k == m ? 1.0 : 2.0) * dv.col(k).dot(dv.col(m));
-        rho(row) = (cw.col(a) - cw.col(b)).squaredNorm();
+        rho(row) = (bary.cw.col(a) - bary.cw.col(b)).squaredNorm();
       }
   }
   auto product_index = [](int k, int m) {  // (k <= m) -> column in l_mat
@@ -150,7 +216,7 @@ EpnpFailure solver_epnp_with_control_points(const double* x, const double* uv, i
     b(2) = b(0) != 0 ? s(3) / b(0) : 0.0;
     cand[num_cand++] = b;
   }
-  {  // N = 4 (NB in the planar case): the linearisation [b11 b12 ... b1NB] (EPnP's first guess).
+  {  // N = NB: the linearisation [b11 b12 ... b1NB] (EPnP's first guess).
     Eigen::Matrix<double, K, NB> l4;
     for (int k = 0; k < NB; ++k) l4.col(k) = l_mat.col(product_index(0, k));
     const Eigen::Matrix<double, NB, 1> s = l4.colPivHouseholderQr().solve(rho);
@@ -161,41 +227,75 @@ EpnpFailure solver_epnp_with_control_points(const double* x, const double* uv, i
     cand[num_cand++] = b;
   }
 
+  // Rigid-fit moments that do not depend on the candidate: with pc_i = cc alpha_i,
+  //   sum (pc_i - cd)(X_i - c0)^T = cc (sum alpha X^T - sum alpha c0^T),  cd = cc mean(alpha),
+  //   sum |pc_i - cd|^2 = trace(cc C cc^T),  C = s1 - n mean(alpha) mean(alpha)^T.
+  const double inv_n = 1.0 / n;
+  const VecC mean_a = sum_a * inv_n;
+  Eigen::Vector3d x_mean = Eigen::Vector3d::Zero();
+  for (int i = 0; i < n; ++i) x_mean += Eigen::Map<const Eigen::Vector3d>(x + 3 * i);
+  x_mean *= inv_n;
+  double var_x = 0;
+  for (int i = 0; i < n; ++i) var_x += (Eigen::Map<const Eigen::Vector3d>(x + 3 * i) - x_mean).squaredNorm();
+  const Eigen::Matrix<double, NCP, 3> cross = sum_ax - sum_a * x_mean.transpose();
+  const MatC centred = s1 - n * mean_a * mean_a.transpose();
+
   double best_err = std::numeric_limits<double>::infinity();
   bool any = false;
-  Eigen::Matrix<double, 3, Eigen::Dynamic> pc(3, n);
+  Eigen::Matrix<double, NB, 1> tried[4];
+  int num_tried = 0;
   for (int c = 0; c < num_cand; ++c) {
     Eigen::Matrix<double, NB, 1> beta = cand[c];
     if (!beta.allFinite()) continue;
     // Gauss-Newton on the betas: r = L * products(beta) - rho.
     for (int it = 0; it < 6; ++it) {
-      Eigen::Matrix<double, NP, 1> prod;
-      Eigen::Matrix<double, NP, NB> dprod = Eigen::Matrix<double, NP, NB>::Zero();
+      // r = L p(beta) - rho with p = (beta_k beta_m)_{k<=m}; column k of J = dr/dbeta is
+      // sum_m (1 + [k == m]) beta_m L_(k,m), written out because dp/dbeta is sparse.
+      Eigen::Matrix<double, K, 1> r = -rho;
+      Eigen::Matrix<double, K, NB> j = Eigen::Matrix<double, K, NB>::Zero();
       for (int k = 0; k < NB; ++k)
         for (int m = k; m < NB; ++m) {
-          const int idx = product_index(k, m);
-          prod(idx) = beta(k) * beta(m);
-          dprod(idx, k) += beta(m);
-          dprod(idx, m) += beta(k);
+          const auto col = l_mat.col(product_index(k, m));
+          r.noalias() += (beta(k) * beta(m)) * col;
+          j.col(k).noalias() += (k == m ? 2.0 * beta(m) : beta(m)) * col;
+          if (k != m) j.col(m).noalias() += beta(k) * col;
         }
-      const Eigen::Matrix<double, K, 1> r = l_mat * prod - rho;
-      const Eigen::Matrix<double, K, NB> j = l_mat * dprod;
       const Eigen::Matrix<double, NB, NB> jtj = j.transpose() * j;
-      const Eigen::Matrix<double, NB, 1> step = jtj.ldlt().solve(j.transpose() * r);
+      const Eigen::LLT<Eigen::Matrix<double, NB, NB>> jtj_llt(jtj);
+      if (jtj_llt.info() != Eigen::Success) break;
+      const Eigen::Matrix<double, NB, 1> step = jtj_llt.solve(j.transpose() * r);
       if (!step.allFinite()) break;
       beta -= step;
       if (step.squaredNorm() < 1e-20 * (1.0 + beta.squaredNorm())) break;
     }
-    // Camera-frame control points and points.
-    Eigen::Matrix<double, D, 1> ccv = nullv * beta;
-    Eigen::Matrix<double, 3, NCP> cc = Eigen::Map<Eigen::Matrix<double, 3, NCP>>(ccv.data());
-    pc.noalias() = cc * alphas;
-    // Cheirality from all points: the sign of beta is chosen by the majority.
-    int behind = 0;
-    for (int i = 0; i < n; ++i) behind += pc(2, i) < 0 ? 1 : 0;
-    if (2 * behind > n) pc = -pc;
+    // Starts that converged to a beta already tried cannot win; skip their rigid fit.
+    bool seen = false;
+    for (int e = 0; e < num_tried && !seen; ++e)
+      seen = (tried[e] - beta).squaredNorm() <= 1e-16 * beta.squaredNorm();
+    if (seen) continue;
+    tried[num_tried++] = beta;
+    // Camera-frame control points.
+    const Eigen::Matrix<double, D, 1> ccv = nullv * beta;
+    Eigen::Matrix<double, 3, NCP> cc = Eigen::Map<const Eigen::Matrix<double, 3, NCP>>(ccv.data());
+    // Cheirality from all points: the sign of beta is chosen by the majority. The depth of
+    // pc_i is affine in X_i: z_i = g . (X_i - c0) + z0.
+    {
+      const Eigen::Matrix<double, 1, NCP> cz = cc.row(2);
+      const double z0 = cz(0);
+      Eigen::RowVector3d g = (cz.template tail<NCP - 1>().array() - z0).matrix() * bary.lin;
+      int behind = 0;
+      for (int i = 0; i < n; ++i)
+        behind += g.dot(Eigen::Map<const Eigen::Vector3d>(x + 3 * i) - bary.c0) + z0 < 0 ? 1 : 0;
+      if (2 * behind > n) cc = -cc;
+    }
+    // Rigid fit of the object points to pc in closed form from the moments.
+    const Eigen::Matrix3d h = cc * cross;
+    const Eigen::Vector3d cd = cc * mean_a;
+    const double var_pc = (cc * centred * cc.transpose()).trace();
     Pose<double> pose;
-    if (solver_rigid_fit(x, pc.data(), nullptr, nullptr, n, false, pose, nullptr) != RigidFitFailure::None)
+    if (solver_rigid_from_moments(h, x_mean, cd, var_x, var_pc,
+                                  std::max(x_mean.squaredNorm(), cd.squaredNorm()) * n, false, pose,
+                                  nullptr) != RigidFitFailure::None)
       continue;
     if (!pose.is_finite()) continue;
     int in_front = 0;
@@ -260,7 +360,7 @@ inline bool solver_epnp_small_n_p3p(const double* x, const double* uv, int n, Po
 /// `planar_ratio`: the object is treated as planar when the thinnest principal axis is below
 /// planar_ratio times the widest (standard deviations).
 inline EpnpFailure solver_epnp(const double* x, const double* uv, int n, double planar_ratio, Pose<double>& out,
-                               EpnpInfo* info = nullptr) {
+                               EpnpInfo* info = nullptr, EpnpNullSpace null_space = EpnpNullSpace::Reduced) {
   if (n < 4) return EpnpFailure::TooFew;
   Eigen::Vector3d c0 = Eigen::Vector3d::Zero();
   for (int i = 0; i < n; ++i) c0 += Eigen::Map<const Eigen::Vector3d>(x + 3 * i);
@@ -277,40 +377,33 @@ inline EpnpFailure solver_epnp(const double* x, const double* uv, int n, double 
   if (!(ev(2) > 1e-24 * std::max(1.0, c0.squaredNorm()))) return EpnpFailure::Coincident;
   if (!(ev(1) > 1e-14 * ev(2))) return EpnpFailure::Collinear;
   const bool planar = ev(0) <= planar_ratio * planar_ratio * ev(2);
-  if (info) info->planar = planar;
+  if (info) {
+    info->planar = planar;
+    info->centroid = c0;
+    info->normal = axes.col(0);
+  }
   if (!planar) {
-    Eigen::Matrix<double, 3, 4> cw;
-    cw.col(0) = c0;
-    Eigen::Matrix3d basis;  // scaled principal axes, widest first
-    for (int k = 0; k < 3; ++k) basis.col(k) = std::sqrt(ev(2 - k)) * axes.col(2 - k);
-    cw.template rightCols<3>() = basis.colwise() + c0;
-    // alpha_{1..3} = basis^-1 (x - c0): basis has orthogonal columns.
-    Eigen::Matrix3d inv;
-    for (int k = 0; k < 3; ++k) inv.row(k) = axes.col(2 - k).transpose() / std::sqrt(ev(2 - k));
-    Eigen::Matrix<double, 4, Eigen::Dynamic> alphas(4, n);
-    for (int i = 0; i < n; ++i) {
-      const Eigen::Vector3d a = inv * (Eigen::Map<const Eigen::Vector3d>(x + 3 * i) - c0);
-      alphas(0, i) = 1.0 - a.sum();
-      alphas.col(i).template tail<3>() = a;
+    // Control points: the centroid and the principal axes scaled by their standard
+    // deviations, widest first; lin = basis^-1 (the basis has orthogonal columns).
+    EpnpBarycentric<4> bary;
+    bary.c0 = c0;
+    bary.cw.col(0) = c0;
+    for (int k = 0; k < 3; ++k) {
+      bary.cw.col(k + 1) = c0 + std::sqrt(ev(2 - k)) * axes.col(2 - k);
+      bary.lin.row(k) = axes.col(2 - k).transpose() / std::sqrt(ev(2 - k));
     }
-    const EpnpFailure f = solver_epnp_with_control_points<4>(x, uv, n, cw, alphas, out, info);
+    const EpnpFailure f = solver_epnp_with_control_points<4>(x, uv, n, bary, null_space, out, info);
     if (n > 5) return f;
     return solver_epnp_small_n_p3p(x, uv, n, out, f == EpnpFailure::None, info) ? EpnpFailure::None : f;
   }
-  Eigen::Matrix<double, 3, 3> cw;
-  cw.col(0) = c0;
-  Eigen::Matrix<double, 2, 3> inv;
+  EpnpBarycentric<3> bary;
+  bary.c0 = c0;
+  bary.cw.col(0) = c0;
   for (int k = 0; k < 2; ++k) {
-    cw.col(k + 1) = c0 + std::sqrt(ev(2 - k)) * axes.col(2 - k);
-    inv.row(k) = axes.col(2 - k).transpose() / std::sqrt(ev(2 - k));
+    bary.cw.col(k + 1) = c0 + std::sqrt(ev(2 - k)) * axes.col(2 - k);
+    bary.lin.row(k) = axes.col(2 - k).transpose() / std::sqrt(ev(2 - k));
   }
-  Eigen::Matrix<double, 3, Eigen::Dynamic> alphas(3, n);
-  for (int i = 0; i < n; ++i) {
-    const Eigen::Vector2d a = inv * (Eigen::Map<const Eigen::Vector3d>(x + 3 * i) - c0);
-    alphas(0, i) = 1.0 - a.sum();
-    alphas.col(i).template tail<2>() = a;
-  }
-  return solver_epnp_with_control_points<3>(x, uv, n, cw, alphas, out, info);
+  return solver_epnp_with_control_points<3>(x, uv, n, bary, null_space, out, info);
 }
 
 }  // namespace detail

@@ -9,8 +9,10 @@
 /// Lambda_i (inverse keypoint covariances, px^-2), a robust loss rho (refine/robust_loss.hpp),
 /// and optional depth residuals: per point a measured camera-frame point P_i (e.g. the
 /// keypoint lifted with a depth map) weighted by wd_i, for joint RGB-D refinement.
-/// The update is (R, t) <- (exp([w]x) R, t + dt); LM damping follows Marquardt (scaled
-/// diagonal). Computed in double for both Scalar types.
+/// A step rotates the camera-frame points about their centroid c and translates them,
+/// (R, t) <- (exp([w]x) R, exp([w]x)(t - c) + c + dt), which keeps rotation and translation
+/// nearly decoupled; LM damping follows Marquardt (scaled diagonal). Computed in double for
+/// both Scalar types.
 #pragma once
 
 #include <string>

@@ -56,6 +56,10 @@ struct RansacOptions {
   Sampling sampling = Sampling::Auto;
   int local_optimization_iterations = 8;  ///< LM iterations per local optimisation round
   int refinement_iterations = 25;         ///< LM iterations of the final refinement
+  /// The final refinement fits the points within refinement_threshold_scale * threshold_px
+  /// of the model (>= 1; the inlier flags still use threshold_px). 2 = 5 sigma at the default
+  /// threshold, as generous as OpenCV's 8 px, and only those points' outliers can enter.
+  Scalar refinement_threshold_scale = Scalar(2);
   /// Fewer inliers than this (0 = sample size + 1) is a failure (NoConsensus).
   int min_inliers = 0;
 };
@@ -164,6 +168,7 @@ PnpRansacResult<Scalar> solve_pnp_ransac(const Eigen::MatrixBase<D3>& points, co
   HEATPOSE_ASSERT(options.solver == MinimalSolver::P3P || (options.epnp_sample_size >= 4 && options.epnp_sample_size <= 5),
                   "solve_pnp_ransac: epnp_sample_size must be 4 or 5");
   HEATPOSE_ASSERT(options.threshold_px > 0, "solve_pnp_ransac: threshold_px must be > 0");
+  HEATPOSE_ASSERT(options.refinement_threshold_scale >= 1, "solve_pnp_ransac: refinement_threshold_scale must be >= 1");
   const int m = options.solver == MinimalSolver::P3P ? 3 : options.epnp_sample_size;
   const Eigen::Index n = points.cols();
   result.inliers = Eigen::Array<bool, 1, Eigen::Dynamic>::Constant(n, false);
@@ -227,12 +232,18 @@ PnpRansacResult<Scalar> solve_pnp_ransac(const Eigen::MatrixBase<D3>& points, co
   }
   const double t2 = settings.threshold * settings.threshold;
   if (options.final_refinement && best.num_inliers >= m) {
+    // Refit on the points within scale * T of the model, not T: a hypothesis that is slightly
+    // off in rotation pushes the true inliers farthest from the centre past T, and a refit
+    // without them cannot correct that rotation (measured: 17% higher median rotation error
+    // than least squares on the true inliers at T = 2.5 sigma, none at 2 T).
+    const double scale = static_cast<double>(options.refinement_threshold_scale);
+    const double refine_t2 = t2 * scale * scale;
     std::vector<int> idx;
     idx.reserve(static_cast<std::size_t>(n));
-    for (int round = 0; round < 2; ++round) {
+    for (int round = 0; round < 3; ++round) {
       idx.clear();
       for (int i = 0; i < est.n; ++i)
-        if (est.residual_squared(best.model, i) < t2) idx.push_back(i);
+        if (est.residual_squared(best.model, i) < refine_t2) idx.push_back(i);
       if (static_cast<int>(idx.size()) < m) break;
       Pose<double> refined = best.model;
       if (!est.refine_with(idx.data(), static_cast<int>(idx.size()), refined, options.refinement_iterations)) break;
@@ -240,11 +251,35 @@ PnpRansacResult<Scalar> solve_pnp_ransac(const Eigen::MatrixBase<D3>& points, co
       const double score = detail::ransac_msac_score(est, refined, t2, std::numeric_limits<double>::infinity(), inl);
       // The refit minimises the inliers' squared error; accept it unless it loses support.
       if (!(score <= best.score * (1.0 + 1e-6)) && inl < best.num_inliers) break;
-      const bool same_set = inl == static_cast<int>(idx.size());
+      int wide = 0;  // the set is stable once the refit keeps the same count within scale * T
+      for (int i = 0; i < est.n; ++i) wide += est.residual_squared(refined, i) < refine_t2 ? 1 : 0;
+      const bool same_set = wide == static_cast<int>(idx.size());
       best.model = refined;
       best.score = score;
       best.num_inliers = inl;
       if (same_set) break;
+    }
+  }
+  if (options.final_refinement && best.num_inliers >= m) {
+    // Planar objects: the mirror pose of the planar ambiguity can score better once refined.
+    Eigen::Vector3d centroid, normal;
+    if (detail::solver_is_planar(x.data(), est.n, 1e-3, centroid, normal)) {
+      const double refine_t2 = t2 * static_cast<double>(options.refinement_threshold_scale) *
+                               static_cast<double>(options.refinement_threshold_scale);
+      Pose<double> mirror = detail::solver_planar_mirror(best.model, normal, centroid);
+      std::vector<int> idx;
+      for (int i = 0; i < est.n; ++i)
+        if (est.residual_squared(best.model, i) < refine_t2) idx.push_back(i);
+      if (static_cast<int>(idx.size()) >= m &&
+          est.refine_with(idx.data(), static_cast<int>(idx.size()), mirror, options.refinement_iterations)) {
+        int inl = 0;
+        const double score = detail::ransac_msac_score(est, mirror, t2, best.score, inl);
+        if (score < best.score) {
+          best.model = mirror;
+          best.score = score;
+          best.num_inliers = inl;
+        }
+      }
     }
   }
   // Flags for the pose actually returned.

@@ -9,15 +9,22 @@
 ///
 ///     sum_j a_ij (c_jx - x_i c_jz) = 0,   sum_j a_ij (c_jy - y_i c_jz) = 0,
 ///
-/// in normalised image coordinates (x_i, y_i); stacked as M c = 0. M^T M (12x12) is
-/// accumulated in O(n) and its null space taken from a self-adjoint eigen-decomposition;
+/// in normalised image coordinates (x_i, y_i); stacked as M c = 0. M^T M is accumulated in
+/// O(n) from four 4x4 moment sums. Its null space: for given control-point depths z the
+/// x and y parts that minimise |M c| follow linearly (P_x z, P_y z), so eliminating them (a
+/// Schur complement) leaves a 4x4 generalised symmetric eigenproblem whose eigenvectors are
+/// the null vectors, instead of the published 12x12 eigen-decomposition (the same answer to
+/// the tests' precision, about twice as fast; detail::EpnpNullSpace::Full keeps the 12x12 one).
 /// c = sum_k beta_k v_k, with the betas from the control-point distances (candidates for
 /// N = 1, 2, 3, 4 null vectors, each refined by Gauss-Newton). The candidate with the lowest
 /// reprojection error wins; the pose is the rigid fit of the object points to their
 /// camera-frame reconstruction. Planar objects use 3 control points (9 unknowns). The sign of
-/// the solution is chosen so that most points (not one) lie in front of the camera.
+/// the solution is chosen so that most points (not one) lie in front of the camera. For
+/// planar objects the mirror pose of the planar ambiguity is also refined and compared
+/// (EpnpOptions::resolve_planar_ambiguity).
 #pragma once
 
+#include <algorithm>
 #include <string>
 
 #include <Eigen/Core>
@@ -40,6 +47,11 @@ struct EpnpOptions {
   /// Gauss-Newton/LM iterations on the reprojection error after EPnP (0 = plain EPnP).
   /// A few make the result the least-squares optimum, at ~2 us per iteration for 50 points.
   int refine_iterations = 0;
+  /// Planar objects (see planar_ratio) have a two-fold ambiguity: a second pose, tilted the
+  /// other way about the line of sight, reprojects almost as well. With this set, both it
+  /// and EPnP's pose are refined (max(refine_iterations, 5) LM iterations) and the one with
+  /// the lower reprojection error is returned; planar results are then always refined.
+  bool resolve_planar_ambiguity = true;
 };
 
 /// EPnP on n >= 4 correspondences: 3xN object points, 2xN pixels, pinhole camera.
@@ -53,10 +65,12 @@ Expected<Pose<Scalar>> epnp(const Eigen::MatrixBase<D3>& points, const Eigen::Ma
   const detail::Matrix3Xd_ x = points.template cast<double>();
   const detail::Matrix2Xd_ uv = detail::solver_normalized_points(image_points, camera);
   Pose<double> pose;
+  detail::EpnpInfo info;
   const detail::EpnpFailure f = detail::solver_epnp(x.data(), uv.data(), static_cast<int>(x.cols()),
-                                                    static_cast<double>(options.planar_ratio), pose);
+                                                    static_cast<double>(options.planar_ratio), pose, &info);
   if (f != detail::EpnpFailure::None) return Error{ErrorCode::Degenerate, std::string("epnp: ") + detail::to_string(f)};
-  if (options.refine_iterations > 0) {
+  const bool disambiguate = info.planar && options.resolve_planar_ambiguity;
+  if (options.refine_iterations > 0 || disambiguate) {
     const detail::Matrix2Xd_ px = image_points.template cast<double>();
     detail::RefineProblem pb;
     pb.x = x.data();
@@ -67,8 +81,13 @@ Expected<Pose<Scalar>> epnp(const Eigen::MatrixBase<D3>& points, const Eigen::Ma
     pb.cx = static_cast<double>(camera.cx);
     pb.cy = static_cast<double>(camera.cy);
     detail::LmSettings settings;
-    settings.max_iterations = options.refine_iterations;
-    (void)detail::refine_lm(pb, pose, settings);
+    settings.max_iterations = disambiguate ? std::max(options.refine_iterations, 5) : options.refine_iterations;
+    const detail::LmReport first = detail::refine_lm(pb, pose, settings);
+    if (disambiguate) {
+      Pose<double> mirror = detail::solver_planar_mirror(pose, info.normal, info.centroid);
+      const detail::LmReport second = detail::refine_lm(pb, mirror, settings);
+      if (mirror.is_finite() && second.final_cost < first.final_cost) pose = mirror;
+    }
   }
   if (!pose.is_finite()) return Error{ErrorCode::Degenerate, "epnp: no finite solution"};
   return pose.template cast<Scalar>();
