@@ -291,3 +291,132 @@ TEST_CASE("robust losses: values and IRLS weights", "[pnp][refine]") {
     }
   }
 }
+
+TEST_CASE("epnp: the reduced null space agrees with the published 12x12 eigen-decomposition", "[pnp][epnp]") {
+  // Oracle: detail::EpnpNullSpace::Full, EPnP as published. Noise-free both are exact; with
+  // noise they pick (nearly) the same pose and have the same accuracy.
+  std::mt19937_64 rng(23);
+  const auto cam = linemod_camera<double>();
+  std::normal_distribution<double> noise(0.0, 2.0);
+  double err_reduced = 0, err_full = 0;
+  int trials = 0, same = 0;
+  for (int n : {6, 8, 20, 50, 200}) {
+    for (int planar = 0; planar < 2; ++planar) {
+      for (int trial = 0; trial < 40; ++trial, ++trials) {
+        Eigen::Matrix3Xd p = heatpose_test::random_points<double>(rng, n, 100.0);
+        if (planar) p.row(2).setZero();
+        const PoseD truth = heatpose_test::random_pose<double>(rng);
+        Eigen::Matrix2Xd uv = cam.project(truth.apply(p));
+        const Eigen::Matrix2Xd clean = detail::solver_normalized_points(uv, cam);
+        for (Eigen::Index i = 0; i < n; ++i) uv.col(i) += Eigen::Vector2d(noise(rng), noise(rng));
+        const Eigen::Matrix2Xd xn = detail::solver_normalized_points(uv, cam);
+        PoseD a, b, ca, cb;
+        REQUIRE(detail::solver_epnp(p.data(), clean.data(), n, 1e-3, ca, nullptr, detail::EpnpNullSpace::Reduced) ==
+                detail::EpnpFailure::None);
+        REQUIRE(detail::solver_epnp(p.data(), clean.data(), n, 1e-3, cb, nullptr, detail::EpnpNullSpace::Full) ==
+                detail::EpnpFailure::None);
+        CHECK((ca.R - truth.R).norm() < 1e-6);
+        CHECK((cb.R - truth.R).norm() < 1e-6);
+        REQUIRE(detail::solver_epnp(p.data(), xn.data(), n, 1e-3, a, nullptr, detail::EpnpNullSpace::Reduced) ==
+                detail::EpnpFailure::None);
+        REQUIRE(detail::solver_epnp(p.data(), xn.data(), n, 1e-3, b, nullptr, detail::EpnpNullSpace::Full) ==
+                detail::EpnpFailure::None);
+        err_reduced += rotation_error_deg<double>(a.R, truth.R);
+        err_full += rotation_error_deg<double>(b.R, truth.R);
+        same += rotation_error_deg<double>(a.R, b.R) < 0.05 ? 1 : 0;
+      }
+    }
+  }
+  INFO("mean rotation error: reduced " << err_reduced / trials << " deg, full " << err_full / trials << " deg");
+  CHECK(err_reduced <= 1.02 * err_full);
+  CHECK(same >= trials * 9 / 10);
+}
+
+TEST_CASE("planar ambiguity: the mirror pose is a rotation, an involution and keeps the image", "[pnp][planar]") {
+  std::mt19937_64 rng(31);
+  const auto cam = linemod_camera<double>();
+  for (int trial = 0; trial < 50; ++trial) {
+    Eigen::Matrix3Xd p = heatpose_test::random_points<double>(rng, 30, 100.0);
+    p.row(2).setZero();
+    // Far away, so weak perspective holds and the mirror image nearly coincides.
+    const PoseD truth = heatpose_test::random_pose<double>(rng, 20000.0, 30000.0);
+    const Eigen::Vector3d centroid = p.rowwise().mean();
+    const PoseD mirror = detail::solver_planar_mirror(truth, Eigen::Vector3d::UnitZ(), centroid);
+    CHECK((mirror.R.transpose() * mirror.R - Eigen::Matrix3d::Identity()).norm() < 1e-12);
+    CHECK(mirror.R.determinant() == Approx(1.0).margin(1e-12));
+    CHECK((mirror.apply(centroid) - truth.apply(centroid)).norm() < 1e-9 * truth.t.norm());
+    const PoseD back = detail::solver_planar_mirror(mirror, Eigen::Vector3d::UnitZ(), centroid);
+    CHECK((back.R - truth.R).norm() < 1e-12);
+    CHECK((back.t - truth.t).norm() < 1e-9 * truth.t.norm());
+    // The image moves by far less than the object's own extent (~3 px at this distance);
+    // second-order in the object's depth relief, which weak perspective ignores.
+    const double moved = (cam.project(mirror.apply(p)) - cam.project(truth.apply(p))).colwise().norm().maxCoeff();
+    CHECK(moved < 0.2);
+  }
+}
+
+TEST_CASE("epnp: planar scenes reach the maximum-likelihood pose of the two-fold ambiguity", "[pnp][planar]") {
+  // Oracle: LM started at the truth. Whenever epnp's answer is far from the truth, its
+  // reprojection error must be no higher than that of the optimum next to the truth, i.e.
+  // the error lies in the data (the mirror pose fits better), not in the solver.
+  std::mt19937_64 rng(37);
+  const auto cam = linemod_camera<double>();
+  std::normal_distribution<double> noise(0.0, 2.0);
+  int wrong = 0, missed = 0, wrong_without = 0, missed_without = 0;
+  const int trials = 200;
+  for (int trial = 0; trial < trials; ++trial) {
+    Eigen::Matrix3Xd p = heatpose_test::random_points<double>(rng, 50, 50.0);
+    p.row(2).setZero();
+    const PoseD truth = heatpose_test::random_pose<double>(rng);
+    Eigen::Matrix2Xd uv = cam.project(truth.apply(p));
+    for (Eigen::Index i = 0; i < uv.cols(); ++i) uv.col(i) += Eigen::Vector2d(noise(rng), noise(rng));
+    const auto r = epnp(p, uv, cam);
+    REQUIRE(r);
+    EpnpOptions<double> plain;
+    plain.resolve_planar_ambiguity = false;
+    const auto without = epnp(p, uv, cam, plain);
+    REQUIRE(without);
+    const auto near_truth = refine_pose(p, uv, cam, truth);
+    REQUIRE(near_truth);
+    const bool far = rotation_error_deg<double>(r->R, truth.R) > 5.0;
+    wrong += far ? 1 : 0;
+    wrong_without += rotation_error_deg<double>(without->R, truth.R) > 5.0 ? 1 : 0;
+    const double floor = reprojection_cost(cam, near_truth->pose, p, uv);
+    const bool truth_basin_ok = rotation_error_deg<double>(near_truth->pose.R, truth.R) < 5.0;
+    if (far && truth_basin_ok && reprojection_cost(cam, *r, p, uv) > 1.0001 * floor) ++missed;
+    const auto polished = refine_pose(p, uv, cam, *without);
+    REQUIRE(polished);
+    if (rotation_error_deg<double>(without->R, truth.R) > 5.0 && truth_basin_ok && polished->final_cost > 1.0001 * floor)
+      ++missed_without;
+  }
+  // When both basins fit about equally well the lower one is the wrong one nearly as often as
+  // not, so the share of wrong poses is the data's, not the solver's: the check only
+  // guarantees that no better-fitting pose is left behind.
+  INFO("wrong: " << wrong << " with the mirror check, " << wrong_without << " without, of " << trials
+                 << "; stuck in the worse basin: " << missed << " with, " << missed_without << " without");
+  CHECK(missed == 0);
+  CHECK(missed_without > 0);  // the check has work to do on this data
+  CHECK(wrong <= wrong_without + trials / 20);
+}
+
+TEST_CASE("refine_pose: converges in a few iterations from a 5 degree error at 1 m", "[pnp][refine]") {
+  // Steps rotate about the points' centroid, so rotation and translation are decoupled.
+  std::mt19937_64 rng(41);
+  const auto cam = linemod_camera<double>();
+  std::normal_distribution<double> noise(0.0, 1.0);
+  for (int trial = 0; trial < 30; ++trial) {
+    const Eigen::Matrix3Xd p = heatpose_test::random_points<double>(rng, 50, 100.0);
+    const PoseD truth = heatpose_test::random_pose<double>(rng, 1000.0, 1200.0);
+    Eigen::Matrix2Xd uv = cam.project(truth.apply(p));
+    for (Eigen::Index i = 0; i < uv.cols(); ++i) uv.col(i) += Eigen::Vector2d(noise(rng), noise(rng));
+    const Eigen::Vector3d axis = Eigen::Vector3d(noise(rng), noise(rng), noise(rng)).normalized();
+    const double five_deg = 0.08726646259971647;
+    PoseD start(Eigen::AngleAxisd(five_deg, axis).toRotationMatrix() * truth.R, truth.t);
+    RefineOptions<double> opt;
+    opt.max_iterations = 8;
+    const auto r = refine_pose(p, uv, cam, start, opt);
+    REQUIRE(r);
+    CHECK(r->converged);
+    CHECK(numeric_gradient(cam, r->pose, p, uv).norm() < 1e-3 * (1.0 + r->final_cost));
+  }
+}

@@ -23,10 +23,12 @@ struct Problem {
   std::vector<bool> outlier;
 };
 
-Problem make_problem(std::mt19937_64& rng, int n, double outlier_ratio, double noise_px) {
+Problem make_problem(std::mt19937_64& rng, int n, double outlier_ratio, double noise_px, double half = 50.0,
+                     bool planar = false) {
   const auto cam = linemod_camera<double>();
   Problem pb;
-  pb.points = heatpose_test::random_points<double>(rng, n);
+  pb.points = heatpose_test::random_points<double>(rng, n, half);
+  if (planar) pb.points.row(2).setZero();
   pb.truth = heatpose_test::random_pose<double>(rng);
   pb.pixels = cam.project(pb.truth.apply(pb.points));
   std::normal_distribution<double> noise(0.0, noise_px);
@@ -270,4 +272,75 @@ TEST_CASE("solve_pnp_ransac: failures say why", "[ransac][pnp][errors]") {
   r = solve_pnp_ransac(line, cam.project((line.colwise() + Eigen::Vector3d(0, 0, 800)).eval()), cam);
   CHECK_FALSE(r);
   CHECK(r.error().code == ErrorCode::NoConsensus);
+}
+
+TEST_CASE("solve_pnp_ransac: the final pose is the least-squares optimum on the true inliers", "[ransac][pnp]") {
+  // Oracle: LM on exactly the true inliers, started from the returned pose. With the refit
+  // limited to points within T (2.5 sigma), the true inliers farthest from the centre were
+  // lost whenever the hypothesis was slightly off in rotation, and the median rotation error
+  // was 17% above this optimum.
+  const auto cam = linemod_camera<double>();
+  RansacOptions<double> opt;
+  opt.threshold_px = 5.0;  // 2.5 sigma
+  for (double ratio : {0.3, 0.7}) {
+    std::mt19937_64 rng(500 + static_cast<int>(ratio * 10));
+    int optimal = 0;
+    const int trials = 40;
+    for (int trial = 0; trial < trials; ++trial) {
+      const Problem pb = make_problem(rng, 50, ratio, 2.0, 100.0);
+      const auto r = solve_pnp_ransac(pb.points, pb.pixels, cam, opt);
+      REQUIRE(r);
+      Eigen::Matrix3Xd in_p(3, 0);
+      Eigen::Matrix2Xd in_uv(2, 0);
+      for (int i = 0; i < 50; ++i)
+        if (!pb.outlier[static_cast<std::size_t>(i)]) {
+          in_p.conservativeResize(3, in_p.cols() + 1);
+          in_uv.conservativeResize(2, in_uv.cols() + 1);
+          in_p.col(in_p.cols() - 1) = pb.points.col(i);
+          in_uv.col(in_uv.cols() - 1) = pb.pixels.col(i);
+        }
+      const auto best = refine_pose(in_p, in_uv, cam, r.pose);
+      REQUIRE(best);
+      optimal += rotation_error_deg<double>(best->pose.R, r.pose.R) < 1e-3 ? 1 : 0;
+    }
+    INFO("outlier ratio " << ratio << ": " << optimal << " of " << trials << " at the optimum");
+    CHECK(optimal >= trials - 1);  // a true inlier beyond 2 T (5 sigma) is a 1-in-10^5 event
+  }
+}
+
+TEST_CASE("solve_pnp_ransac: planar objects with outliers, including the mirror pose", "[ransac][pnp][planar]") {
+  // Oracle: LM from the truth on the true inliers. A wrong pose is allowed only where the
+  // data prefer it (the planar ambiguity), never where the pose next to the truth fits better.
+  const auto cam = linemod_camera<double>();
+  std::mt19937_64 rng(77);
+  RansacOptions<double> opt;
+  opt.threshold_px = 5.0;
+  int right = 0, missed = 0;
+  const int trials = 40;
+  for (int trial = 0; trial < trials; ++trial) {
+    const Problem pb = make_problem(rng, 50, 0.3, 2.0, 100.0, true);
+    const auto r = solve_pnp_ransac(pb.points, pb.pixels, cam, opt);
+    REQUIRE(r);
+    const bool ok = rotation_error_deg<double>(r.pose.R, pb.truth.R) < 5.0 && (r.pose.t - pb.truth.t).norm() < 50.0;
+    right += ok ? 1 : 0;
+    if (!ok) {
+      Eigen::Matrix3Xd in_p(3, 0);
+      Eigen::Matrix2Xd in_uv(2, 0);
+      for (int i = 0; i < 50; ++i)
+        if (!pb.outlier[static_cast<std::size_t>(i)]) {
+          in_p.conservativeResize(3, in_p.cols() + 1);
+          in_uv.conservativeResize(2, in_uv.cols() + 1);
+          in_p.col(in_p.cols() - 1) = pb.points.col(i);
+          in_uv.col(in_uv.cols() - 1) = pb.pixels.col(i);
+        }
+      const auto near_truth = refine_pose(in_p, in_uv, cam, pb.truth);
+      const auto at_result = refine_pose(in_p, in_uv, cam, r.pose, RefineOptions<double>{});
+      REQUIRE(near_truth);
+      REQUIRE(at_result);
+      missed += at_result->initial_cost > 1.0001 * near_truth->final_cost ? 1 : 0;
+    }
+  }
+  INFO(right << " of " << trials << " right, " << missed << " left a better-fitting pose behind");
+  CHECK(missed == 0);
+  CHECK(right >= trials * 9 / 10);
 }
