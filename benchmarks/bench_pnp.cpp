@@ -181,7 +181,7 @@ void report(const Scene& scene, int reps) {
               2 * scene.half, scene.z_min, scene.z_max);
   for (int n : {8, 50, 200}) {
     for (int planar = 0; planar < 2; ++planar) {
-      const auto problems = make_problems(scene, 200, n, 0.0, noise, planar != 0, 17u + static_cast<unsigned>(n));
+      const auto problems = make_problems(scene, 1000, n, 0.0, noise, planar != 0, 17u + static_cast<unsigned>(n));
       std::string title = "Non-robust PnP, n = " + std::to_string(n) + (planar ? ", planar" : "") + ", noise 2 px";
       header(title.c_str());
       const Stats ours = run(problems, reps, [&](const Problem& p, PoseD& pose) {
@@ -207,7 +207,7 @@ void report(const Scene& scene, int reps) {
     }
   }
   for (double outliers : {0.3, 0.5, 0.7}) {
-    const auto problems = make_problems(scene, 100, 50, outliers, noise, false, 99);
+    const auto problems = make_problems(scene, 200, 50, outliers, noise, false, 99);
     std::string title = "RANSAC, n = 50, " + std::to_string(static_cast<int>(outliers * 100)) + "% outliers, noise 2 px";
     header(title.c_str());
     RansacOptions<double> opt;

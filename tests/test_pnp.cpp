@@ -420,3 +420,21 @@ TEST_CASE("refine_pose: converges in a few iterations from a 5 degree error at 1
     CHECK(numeric_gradient(cam, r->pose, p, uv).norm() < 1e-3 * (1.0 + r->final_cost));
   }
 }
+
+TEST_CASE("epnp: 4 and 5 points are exact on thousands of random problems", "[pnp][epnp]") {
+  // OpenCV's EPnP is unreliable here; ours takes P3P on the widest triple, disambiguated by
+  // the remaining points, whenever that reprojects better.
+  std::mt19937_64 rng(1234);
+  const auto cam = linemod_camera<double>();
+  for (int n : {4, 5}) {
+    int inexact = 0;
+    for (int trial = 0; trial < 2000; ++trial) {
+      const Eigen::Matrix3Xd p = heatpose_test::random_points<double>(rng, n, 100.0);
+      const PoseD truth = heatpose_test::random_pose<double>(rng);
+      const auto r = epnp(p, cam.project(truth.apply(p)), cam);
+      inexact += (!r || (r->R - truth.R).norm() > 1e-6 || (r->t - truth.t).norm() > 1e-4 * truth.t.norm()) ? 1 : 0;
+    }
+    INFO("n = " << n);
+    CHECK(inexact == 0);
+  }
+}
