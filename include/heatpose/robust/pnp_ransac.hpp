@@ -4,9 +4,11 @@
 ///
 /// Hypotheses come from P3P (Lambda Twist, default) or EPnP on 4-5 points; each is scored
 /// by MSAC on the reprojection error in pixels over all points; a new best model is locally
-/// optimised (LM on its inliers); the winner gets a final LM refinement on its inliers,
-/// weighted by the optional per-point scores and 2x2 information matrices. The inlier flags
-/// returned are recomputed for the pose actually returned (not the hypothesis's).
+/// optimised (LM on its inliers); the winner gets a final LM refinement on the points within
+/// refinement_threshold_scale x the threshold, weighted by the optional per-point scores and
+/// 2x2 information matrices; for planar objects the mirror pose of the planar ambiguity is
+/// refined too and kept if it scores better. The inlier flags returned are recomputed for
+/// the pose actually returned (not the hypothesis's).
 /// Per-point scores (heatmap peak values) also order PROSAC sampling: confident keypoints
 /// are tried first. See robust/ransac.hpp for the engine.
 #pragma once
