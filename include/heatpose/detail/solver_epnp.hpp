@@ -73,7 +73,8 @@ enum class EpnpNullSpace { Reduced, Full };
 template <int NCP>
 struct EpnpBarycentric {
   Eigen::Matrix<double, 3, NCP> cw;
-  Eigen::Vector3d c0;
+  Eigen::Vector3d c0;   ///< centroid of the object points
+  double spread = 0;    ///< sum_i |X_i - c0|^2
   Eigen::Matrix<double, NCP - 1, 3> lin;
 
   Eigen::Matrix<double, NCP, 1> operator()(const double* x) const {
@@ -232,11 +233,8 @@ EpnpFailure solver_epnp_with_control_points(const double* x, const double* uv, i
   //   sum |pc_i - cd|^2 = trace(cc C cc^T),  C = s1 - n mean(alpha) mean(alpha)^T.
   const double inv_n = 1.0 / n;
   const VecC mean_a = sum_a * inv_n;
-  Eigen::Vector3d x_mean = Eigen::Vector3d::Zero();
-  for (int i = 0; i < n; ++i) x_mean += Eigen::Map<const Eigen::Vector3d>(x + 3 * i);
-  x_mean *= inv_n;
-  double var_x = 0;
-  for (int i = 0; i < n; ++i) var_x += (Eigen::Map<const Eigen::Vector3d>(x + 3 * i) - x_mean).squaredNorm();
+  const Eigen::Vector3d& x_mean = bary.c0;
+  const double var_x = bary.spread;
   const Eigen::Matrix<double, NCP, 3> cross = sum_ax - sum_a * x_mean.transpose();
   const MatC centred = s1 - n * mean_a * mean_a.transpose();
 
@@ -387,6 +385,7 @@ inline EpnpFailure solver_epnp(const double* x, const double* uv, int n, double 
     // deviations, widest first; lin = basis^-1 (the basis has orthogonal columns).
     EpnpBarycentric<4> bary;
     bary.c0 = c0;
+    bary.spread = n * ev.sum();
     bary.cw.col(0) = c0;
     for (int k = 0; k < 3; ++k) {
       bary.cw.col(k + 1) = c0 + std::sqrt(ev(2 - k)) * axes.col(2 - k);
@@ -398,6 +397,7 @@ inline EpnpFailure solver_epnp(const double* x, const double* uv, int n, double 
   }
   EpnpBarycentric<3> bary;
   bary.c0 = c0;
+  bary.spread = n * ev.sum();
   bary.cw.col(0) = c0;
   for (int k = 0; k < 2; ++k) {
     bary.cw.col(k + 1) = c0 + std::sqrt(ev(2 - k)) * axes.col(2 - k);
