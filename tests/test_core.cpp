@@ -530,3 +530,176 @@ TEST_CASE("view_from_dlpack: strides, byte offset and rejections", "[core][dlpac
   h.dtype.code = 4;  // bfloat16
   REQUIRE(view_from_dlpack<BFloat16, 3>(h));
 }
+
+// ---- core/detail/linalg.hpp: the hand-written small decompositions, against Eigen's own
+// (dynamic-size here, so this file pays for one instantiation of each).
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/QR>
+#include <Eigen/SVD>
+
+namespace {
+
+template <int N>
+Eigen::Matrix<double, N, N> random_symmetric(std::mt19937_64& rng, double spread) {
+  // Q diag(lambda) Q^T with eigenvalues over `spread` decades (and some negative ones).
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Eigen::MatrixXd g(N, N);
+  for (int r = 0; r < N; ++r)
+    for (int c = 0; c < N; ++c) g(r, c) = u(rng);
+  const Eigen::MatrixXd q = Eigen::HouseholderQR<Eigen::MatrixXd>(g).householderQ();
+  Eigen::VectorXd lambda(N);
+  for (int i = 0; i < N; ++i) lambda(i) = (u(rng) < -0.6 ? -1.0 : 1.0) * std::pow(10.0, spread * (u(rng) + 1) / 2);
+  const Eigen::MatrixXd a = q * lambda.asDiagonal() * q.transpose();
+  return Eigen::Matrix<double, N, N>(0.5 * (a + a.transpose()));
+}
+
+template <int N>
+void check_symmetric_eigen(std::mt19937_64& rng) {
+  for (int trial = 0; trial < 200; ++trial) {
+    const Eigen::Matrix<double, N, N> a = random_symmetric<N>(rng, trial % 2 ? 12.0 : 2.0);
+    Eigen::Matrix<double, N, 1> values;
+    Eigen::Matrix<double, N, N> vectors;
+    REQUIRE(detail::linalg_symmetric_eigen(a, values, vectors));
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> oracle{Eigen::MatrixXd(a)};
+    const double scale = a.norm();
+    for (int i = 0; i < N; ++i) CHECK(std::abs(values(i) - oracle.eigenvalues()(i)) <= 1e-13 * scale);
+    for (int i = 0; i + 1 < N; ++i) CHECK(values(i) <= values(i + 1));
+    CHECK((vectors.transpose() * vectors - Eigen::Matrix<double, N, N>::Identity()).norm() < 1e-13);
+    CHECK((vectors * values.asDiagonal() * vectors.transpose() - a).norm() <= 1e-13 * scale);
+  }
+}
+
+}  // namespace
+
+TEST_CASE("linalg: Jacobi eigen-decomposition matches Eigen's solver (3, 4, 9, 12)", "[core][linalg]") {
+  std::mt19937_64 rng(5);
+  check_symmetric_eigen<3>(rng);
+  check_symmetric_eigen<4>(rng);
+  check_symmetric_eigen<9>(rng);
+  check_symmetric_eigen<12>(rng);
+  SECTION("exact special cases: diagonal, repeated, zero, rank one") {
+    Eigen::Vector3d values;
+    Eigen::Matrix3d vectors;
+    REQUIRE(detail::linalg_symmetric_eigen(Eigen::Matrix3d(Eigen::Vector3d(3, -1, 2).asDiagonal()), values, vectors));
+    CHECK(values == Eigen::Vector3d(-1, 2, 3));
+    REQUIRE(detail::linalg_symmetric_eigen(Eigen::Matrix3d(Eigen::Matrix3d::Identity()), values, vectors));
+    CHECK(values == Eigen::Vector3d(1, 1, 1));
+    REQUIRE(detail::linalg_symmetric_eigen(Eigen::Matrix3d(Eigen::Matrix3d::Zero()), values, vectors));
+    CHECK(values == Eigen::Vector3d::Zero());
+    const Eigen::Vector3d d(1, 2, 3);
+    REQUIRE(detail::linalg_symmetric_eigen(Eigen::Matrix3d(d * d.transpose()), values, vectors));
+    CHECK(values(2) == Approx(14.0));
+    CHECK(std::abs(values(0)) < 1e-14);
+    CHECK(std::abs(values(1)) < 1e-14);
+    CHECK(std::abs(std::abs(vectors.col(2).dot(d.normalized())) - 1.0) < 1e-14);
+  }
+  SECTION("non-finite input is refused, float works") {
+    Eigen::Matrix3d a = Eigen::Matrix3d::Identity();
+    a(0, 1) = a(1, 0) = std::numeric_limits<double>::quiet_NaN();
+    Eigen::Vector3d values;
+    Eigen::Matrix3d vectors;
+    CHECK_FALSE(detail::linalg_symmetric_eigen(a, values, vectors));
+    Eigen::Matrix3f af;
+    af << 2, 1, 0, 1, 2, 0, 0, 0, 5;
+    Eigen::Vector3f vf;
+    Eigen::Matrix3f ef;
+    REQUIRE(detail::linalg_symmetric_eigen(af, vf, ef));
+    CHECK(vf(0) == Approx(1.0f));
+    CHECK(vf(1) == Approx(3.0f));
+    CHECK(vf(2) == Approx(5.0f));
+  }
+}
+
+TEST_CASE("linalg: 3x3 SVD and nearest rotation match Eigen's JacobiSVD", "[core][linalg]") {
+  std::mt19937_64 rng(9);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int trial = 0; trial < 500; ++trial) {
+    Eigen::Matrix3d h;
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) h(r, c) = u(rng);
+    if (trial % 5 == 1) h.col(2) = 0.3 * h.col(0) - 2.0 * h.col(1);  // rank 2 (planar moments)
+    if (trial % 5 == 2) h = h.col(0) * h.row(1);                      // rank 1
+    if (trial % 5 == 3) h *= 1e-150;                                  // tiny scale
+    Eigen::Matrix3d uu, vv;
+    Eigen::Vector3d sv;
+    REQUIRE(detail::linalg_svd3(h, uu, sv, vv));
+    const Eigen::JacobiSVD<Eigen::MatrixXd> oracle(h, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    const double scale = oracle.singularValues()(0);
+    for (int i = 0; i < 3; ++i) CHECK(std::abs(sv(i) - oracle.singularValues()(i)) <= 1e-14 * scale);
+    CHECK((uu.transpose() * uu - Eigen::Matrix3d::Identity()).norm() < 1e-13);
+    CHECK((vv.transpose() * vv - Eigen::Matrix3d::Identity()).norm() < 1e-13);
+    CHECK((uu * sv.asDiagonal() * vv.transpose() - h).norm() <= 1e-14 * scale);
+    // Nearest rotation: a rotation, and no other rotation is closer (Eigen's SVD recipe).
+    Eigen::Matrix3d r;
+    REQUIRE(detail::linalg_nearest_rotation(h, r));
+    CHECK((r.transpose() * r - Eigen::Matrix3d::Identity()).norm() < 1e-13);
+    CHECK(r.determinant() == Approx(1.0));
+    if (trial % 5 != 2) {  // unique when rank >= 2
+      Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
+      const Eigen::MatrixXd ou = oracle.matrixU(), ov = oracle.matrixV();
+      if ((ou * ov.transpose()).determinant() < 0) d(2, 2) = -1;
+      const Eigen::Matrix3d expected = ou * d * ov.transpose();
+      CHECK((r - expected).norm() < 1e-10);
+    }
+  }
+  Eigen::Matrix3d zero = Eigen::Matrix3d::Zero(), uu, vv;
+  Eigen::Vector3d sv;
+  REQUIRE(detail::linalg_svd3(zero, uu, sv, vv));
+  CHECK(sv == Eigen::Vector3d::Zero());
+  CHECK((uu.transpose() * uu - Eigen::Matrix3d::Identity()).norm() < 1e-14);
+  zero(1, 1) = std::numeric_limits<double>::infinity();
+  CHECK_FALSE(detail::linalg_svd3(zero, uu, sv, vv));
+}
+
+TEST_CASE("linalg: Cholesky, triangular inverse, 3x3 inverse and least squares", "[core][linalg]") {
+  std::mt19937_64 rng(13);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int trial = 0; trial < 200; ++trial) {
+    Eigen::Matrix<double, 6, 6> g;
+    for (int r = 0; r < 6; ++r)
+      for (int c = 0; c < 6; ++c) g(r, c) = u(rng);
+    const Eigen::Matrix<double, 6, 6> spd = g * g.transpose() + 1e-3 * Eigen::Matrix<double, 6, 6>::Identity();
+    Eigen::Matrix<double, 6, 6> l = spd;
+    REQUIRE(detail::linalg_cholesky(l));
+    const Eigen::Matrix<double, 6, 6> lower = l.triangularView<Eigen::Lower>();
+    CHECK((lower * lower.transpose() - spd).norm() < 1e-12 * spd.norm());
+    Eigen::Matrix<double, 6, 1> b, x;
+    for (int r = 0; r < 6; ++r) b(r) = u(rng);
+    x = b;
+    detail::linalg_cholesky_solve(l, x);
+    CHECK((spd * x - b).norm() < 1e-9 * (1 + x.norm()));
+    CHECK((detail::linalg_lower_inverse(l) * lower - Eigen::Matrix<double, 6, 6>::Identity()).norm() < 1e-9);
+    const Eigen::Matrix3d m3 = g.topLeftCorner<3, 3>();
+    if (std::abs(m3.determinant()) > 1e-3) {
+      CHECK(detail::linalg_det3(m3) == Approx(m3.determinant()).margin(1e-14));
+      CHECK((detail::linalg_inverse3(m3) * m3 - Eigen::Matrix3d::Identity()).norm() < 1e-10);
+    }
+    // Least squares: over-determined full rank (the normal equations' solution), and a
+    // rank-deficient square system where both give a basic solution with the same residual.
+    Eigen::Matrix<double, 6, 4> a64 = g.leftCols<4>();
+    Eigen::Matrix<double, 4, 1> x4;
+    CHECK(detail::linalg_least_squares(a64, b, x4) == 4);
+    const Eigen::VectorXd oracle = Eigen::MatrixXd(a64).colPivHouseholderQr().solve(Eigen::VectorXd(b));
+    CHECK((x4 - oracle).norm() < 1e-10 * (1 + oracle.norm()));
+    Eigen::Matrix<double, 6, 6> deficient = g;
+    deficient.col(5) = deficient.col(0) + deficient.col(1);
+    Eigen::Matrix<double, 6, 1> x6;
+    CHECK(detail::linalg_least_squares(deficient, b, x6) == 5);
+    // Oracle: the minimum-norm solution of the complete orthogonal decomposition has the
+    // least-squares residual. (Eigen's ColPivHouseholderQR::solve is no oracle here: it
+    // keeps a 1e-16 pivot and returns 1e15-sized unknowns on some of these systems.)
+    const Eigen::VectorXd o6 = Eigen::MatrixXd(deficient).completeOrthogonalDecomposition().solve(Eigen::VectorXd(b));
+    CHECK((deficient * x6 - b).norm() == Approx((deficient * o6 - b).norm()).epsilon(1e-8));
+    int zeros = 0;
+    for (int i = 0; i < 6; ++i) zeros += x6(i) == 0.0 ? 1 : 0;
+    CHECK(zeros == 1);  // a basic solution: one unknown per dependent column is zero
+  }
+  Eigen::Matrix3d not_spd;
+  not_spd << 1, 2, 0, 2, 1, 0, 0, 0, 1;
+  CHECK_FALSE(detail::linalg_cholesky(not_spd));
+  Eigen::Matrix<double, 3, 2> zero = Eigen::Matrix<double, 3, 2>::Zero();
+  Eigen::Vector2d xz;
+  CHECK(detail::linalg_least_squares(zero, Eigen::Vector3d(1, 2, 3), xz) == 0);
+  CHECK(xz == Eigen::Vector2d::Zero());
+}

@@ -1,6 +1,8 @@
 // EPnP, P3P and LM pose refinement: exact recovery, least-squares optimality, failures.
 #include <catch2/catch.hpp>
 
+#include <Eigen/Eigenvalues>
+
 #include <heatpose/refine/refine_pose.hpp>
 #include <heatpose/solvers/epnp.hpp>
 #include <heatpose/solvers/p3p.hpp>
@@ -292,8 +294,32 @@ TEST_CASE("robust losses: values and IRLS weights", "[pnp][refine]") {
   }
 }
 
+namespace {
+
+// EPnP's null space as published (Lepetit et al. 2009): the NCP eigenvectors of the
+// 3NCP x 3NCP matrix M^T M with the smallest eigenvalues, by Eigen's eigensolver. The
+// library's reduced elimination must agree with it; this oracle lives here, not in include/.
+struct PublishedEpnpNullSpace {
+  template <int NCP>
+  bool operator()(const detail::EpnpMoments<NCP>& m, Eigen::Matrix<double, 3 * NCP, NCP>& nullv) const {
+    Eigen::MatrixXd mtm(3 * NCP, 3 * NCP);
+    for (int j = 0; j < NCP; ++j)
+      for (int k = 0; k < NCP; ++k) {
+        Eigen::Matrix3d b;
+        b << m.s1(j, k), 0, -m.sx(j, k), 0, m.s1(j, k), -m.sy(j, k), -m.sx(j, k), -m.sy(j, k), m.sr(j, k);
+        mtm.block<3, 3>(3 * j, 3 * k) = b;
+      }
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> full(mtm);
+    if (full.info() != Eigen::Success) return false;
+    nullv = full.eigenvectors().leftCols(NCP);
+    return true;
+  }
+};
+
+}  // namespace
+
 TEST_CASE("epnp: the reduced null space agrees with the published 12x12 eigen-decomposition", "[pnp][epnp]") {
-  // Oracle: detail::EpnpNullSpace::Full, EPnP as published. Noise-free both are exact; with
+  // Oracle: PublishedEpnpNullSpace above, EPnP as published. Noise-free both are exact; with
   // noise they pick (nearly) the same pose and have the same accuracy.
   std::mt19937_64 rng(23);
   const auto cam = linemod_camera<double>();
@@ -311,15 +337,15 @@ TEST_CASE("epnp: the reduced null space agrees with the published 12x12 eigen-de
         for (Eigen::Index i = 0; i < n; ++i) uv.col(i) += Eigen::Vector2d(noise(rng), noise(rng));
         const Eigen::Matrix2Xd xn = detail::solver_normalized_points(uv, cam);
         PoseD a, b, ca, cb;
-        REQUIRE(detail::solver_epnp(p.data(), clean.data(), n, 1e-3, ca, nullptr, detail::EpnpNullSpace::Reduced) ==
+        REQUIRE(detail::solver_epnp(p.data(), clean.data(), n, 1e-3, ca, nullptr) ==
                 detail::EpnpFailure::None);
-        REQUIRE(detail::solver_epnp(p.data(), clean.data(), n, 1e-3, cb, nullptr, detail::EpnpNullSpace::Full) ==
+        REQUIRE(detail::solver_epnp(p.data(), clean.data(), n, 1e-3, cb, nullptr, PublishedEpnpNullSpace()) ==
                 detail::EpnpFailure::None);
         CHECK((ca.R - truth.R).norm() < 1e-6);
         CHECK((cb.R - truth.R).norm() < 1e-6);
-        REQUIRE(detail::solver_epnp(p.data(), xn.data(), n, 1e-3, a, nullptr, detail::EpnpNullSpace::Reduced) ==
+        REQUIRE(detail::solver_epnp(p.data(), xn.data(), n, 1e-3, a, nullptr) ==
                 detail::EpnpFailure::None);
-        REQUIRE(detail::solver_epnp(p.data(), xn.data(), n, 1e-3, b, nullptr, detail::EpnpNullSpace::Full) ==
+        REQUIRE(detail::solver_epnp(p.data(), xn.data(), n, 1e-3, b, nullptr, PublishedEpnpNullSpace()) ==
                 detail::EpnpFailure::None);
         err_reduced += rotation_error_deg<double>(a.R, truth.R);
         err_full += rotation_error_deg<double>(b.R, truth.R);

@@ -12,9 +12,9 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
-#include <Eigen/SVD>
 
 #include "heatpose/config.hpp"
+#include "heatpose/core/detail/linalg.hpp"
 #include "heatpose/core/expected.hpp"
 
 namespace heatpose {
@@ -104,11 +104,10 @@ struct Pose {
   }
 
   /// Re-orthonormalises R (nearest rotation via SVD), e.g. after many compositions in float.
+  /// A non-finite R is left as it is.
   void normalize() {
-    Eigen::JacobiSVD<Matrix3> svd(R, Eigen::ComputeFullU | Eigen::ComputeFullV);
-    Matrix3 d = Matrix3::Identity();
-    d(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0 ? Scalar(-1) : Scalar(1);
-    R = svd.matrixU() * d * svd.matrixV().transpose();
+    Matrix3 nearest;
+    if (detail::linalg_nearest_rotation(R, nearest)) R = nearest;
   }
 
   /// True when every entry is finite.

@@ -17,9 +17,9 @@
 #include <cmath>
 #include <limits>
 
-#include <Eigen/Cholesky>
 #include <Eigen/Core>
 
+#include "heatpose/core/detail/linalg.hpp"
 #include "heatpose/core/pose.hpp"
 #include "heatpose/detail/solver_common.hpp"
 #include "heatpose/refine/robust_loss.hpp"
@@ -161,7 +161,15 @@ inline LmReport refine_lm(const RefineProblem& pb, Pose<double>& pose, const LmS
     Matrix6d_ a = h;
     const double diag_floor = 1e-12 * std::max(1.0, h.diagonal().maxCoeff());
     for (int d = 0; d < 6; ++d) a(d, d) += lambda * std::max(h(d, d), diag_floor) + diag_floor;
-    const Vector6d_ step = -a.ldlt().solve(g);
+    // a = H + damping is positive definite unless H is rank-deficient in a direction the
+    // damping does not reach; a failed factorisation is a rejected step (more damping).
+    Vector6d_ step = -g;
+    if (!linalg_cholesky(a)) {
+      lambda *= 8.0;
+      if (lambda > 1e12) break;
+      continue;
+    }
+    linalg_cholesky_solve(a, step);
     if (!step.allFinite()) break;
     if (step.head<3>().norm() < settings.step_tolerance &&
         step.tail<3>().norm() < settings.step_tolerance * (1.0 + pose.t.norm())) {

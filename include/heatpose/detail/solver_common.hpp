@@ -11,11 +11,9 @@
 #include <string>
 
 #include <Eigen/Core>
-#include <Eigen/Eigenvalues>
-#include <Eigen/Geometry>
-#include <Eigen/SVD>
 
 #include "heatpose/config.hpp"
+#include "heatpose/core/detail/linalg.hpp"
 #include "heatpose/core/camera.hpp"
 #include "heatpose/core/expected.hpp"
 #include "heatpose/core/pose.hpp"
@@ -137,10 +135,10 @@ inline bool solver_is_planar(const double* x, int n, double ratio, Eigen::Vector
     const Eigen::Vector3d d = Eigen::Map<const Eigen::Vector3d>(x + 3 * i) - centroid;
     cov.noalias() += d * d.transpose();
   }
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
-  eig.computeDirect(cov);
-  normal = eig.eigenvectors().col(0);
-  const Eigen::Vector3d ev = eig.eigenvalues();
+  Eigen::Vector3d ev;
+  Eigen::Matrix3d axes;
+  if (!linalg_symmetric_eigen(cov, ev, axes)) return false;
+  normal = axes.col(0);
   return ev(2) > 0 && ev(1) > 1e-14 * ev(2) && ev(0) <= ratio * ratio * ev(2);
 }
 
@@ -178,13 +176,14 @@ inline RigidFitFailure solver_rigid_from_moments(const Eigen::Matrix3d& h, const
                                                  double* scale_out) {
   const double extent = std::max(var_src, var_dst);
   if (!(extent > 1e-24 * std::max(1.0, scale_ref))) return RigidFitFailure::Coincident;
-  Eigen::JacobiSVD<Eigen::Matrix3d> svd(h, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  const Eigen::Vector3d sv = svd.singularValues();
+  Eigen::Matrix3d u, v;
+  Eigen::Vector3d sv;
+  if (!linalg_svd3(h, u, sv, v)) return RigidFitFailure::Coincident;
   // Rank 2 suffices (planar sets); rank 1 means collinear (rotation about the line is free).
   if (!(sv(1) > 1e-9 * sv(0)) || !(sv(0) > 0)) return RigidFitFailure::Collinear;
   Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
-  if ((svd.matrixU() * svd.matrixV().transpose()).determinant() < 0) d(2, 2) = -1;
-  out.R = svd.matrixU() * d * svd.matrixV().transpose();
+  if (linalg_det3(Eigen::Matrix3d(u * v.transpose())) < 0) d(2, 2) = -1;
+  out.R = u * d * v.transpose();
   double s = 1.0;
   if (with_scale) {
     s = (sv(0) * d(0, 0) + sv(1) * d(1, 1) + sv(2) * d(2, 2)) / var_src;

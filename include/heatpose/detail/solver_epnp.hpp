@@ -7,11 +7,9 @@
 #include <cmath>
 #include <limits>
 
-#include <Eigen/Cholesky>
 #include <Eigen/Core>
-#include <Eigen/Eigenvalues>
-#include <Eigen/QR>
 
+#include "heatpose/core/detail/linalg.hpp"
 #include "heatpose/core/pose.hpp"
 #include "heatpose/detail/solver_common.hpp"
 #include "heatpose/solvers/p3p.hpp"
@@ -62,11 +60,6 @@ inline double solver_normalized_reprojection(const double* x, const double* uv, 
   return err;
 }
 
-/// How the null space of M^T M is found. Reduced (default) eliminates the x and y parts of the
-/// control points exactly and solves an NCP x NCP generalised eigenproblem; Full is the
-/// published 3NCP x 3NCP eigen-decomposition, kept as the oracle the tests compare against.
-enum class EpnpNullSpace { Reduced, Full };
-
 /// The barycentric map of one EPnP problem: alpha(X) = [1 - sum(a); a], a = lin (X - c0), so
 /// that X = cw alpha(X) for points in the span of the control points cw (exactly for the
 /// general model; up to the out-of-plane residue for the planar one).
@@ -86,12 +79,91 @@ struct EpnpBarycentric {
   }
 };
 
+/// The sums EPnP needs, all O(n) in one pass. With B_i = [1 0 -x; 0 1 -y; -x -y x^2 + y^2],
+/// block (j, k) of M^T M is sum_i a_ij a_ik B_i, so s1, sx, sy, sr (sum a a^T weighted by 1,
+/// u, v, u^2 + v^2) give all of it; sum_a and sum_ax are the moments of the final rigid fit.
+template <int NCP>
+struct EpnpMoments {
+  Eigen::Matrix<double, NCP, NCP> s1, sx, sy, sr;
+  Eigen::Matrix<double, NCP, 1> sum_a;
+  Eigen::Matrix<double, NCP, 3> sum_ax;
+};
+
+template <int NCP>
+EpnpMoments<NCP> solver_epnp_moments(const double* x, const double* uv, int n, const EpnpBarycentric<NCP>& bary) {
+  using MatC = Eigen::Matrix<double, NCP, NCP>;
+  using VecC = Eigen::Matrix<double, NCP, 1>;
+  EpnpMoments<NCP> m;
+  m.s1 = m.sx = m.sy = m.sr = MatC::Zero();
+  m.sum_a = VecC::Zero();
+  m.sum_ax = Eigen::Matrix<double, NCP, 3>::Zero();
+  for (int i = 0; i < n; ++i) {
+    const VecC a = bary(x + 3 * i);
+    const double u = uv[2 * i], v = uv[2 * i + 1];
+    const double r = u * u + v * v;
+    for (int c = 0; c < NCP; ++c)
+      for (int k = 0; k < NCP; ++k) {
+        const double aa = a(k) * a(c);
+        m.s1(k, c) += aa;
+        m.sx(k, c) += u * aa;
+        m.sy(k, c) += v * aa;
+        m.sr(k, c) += r * aa;
+      }
+    m.sum_a += a;
+    for (int c = 0; c < 3; ++c)
+      for (int k = 0; k < NCP; ++k) m.sum_ax(k, c) += a(k) * x[3 * i + c];
+  }
+  return m;
+}
+
+/// The null space of M^T M, reduced (the default null-space policy of solver_epnp): for
+/// given depths z of the control points, the x and y parts minimising |M c|^2 are P_x z and
+/// P_y z (P_x = s1^-1 sx, P_y = s1^-1 sy), leaving the Schur complement S = sr - sx P_x -
+/// sy P_y on z. s1 is well conditioned (the barycentric coordinates are whitened per axis),
+/// so the 3NCP x 3NCP eigenproblem of the paper becomes the NCP x NCP generalised one
+/// S z = lambda G z with G = I + P_x^T P_x + P_y^T P_y: the Rayleigh quotient |M c|^2 / |c|^2
+/// on that subspace. Its eigenvectors, smallest first, play the role of EPnP's null
+/// vectors; the exact solution lies in their span. (The tests compare it with the published
+/// full eigen-decomposition.)
+struct EpnpReducedNullSpace {
+  template <int NCP>
+  bool operator()(const EpnpMoments<NCP>& m, Eigen::Matrix<double, 3 * NCP, NCP>& nullv) const {
+    using MatC = Eigen::Matrix<double, NCP, NCP>;
+    MatC s1_l = m.s1;
+    if (!linalg_cholesky(s1_l)) return false;
+    MatC px = m.sx, py = m.sy;
+    linalg_cholesky_solve(s1_l, px);
+    linalg_cholesky_solve(s1_l, py);
+    const MatC schur = m.sr - m.sx * px - m.sy * py;
+    MatC gram = MatC::Identity() + px.transpose() * px + py.transpose() * py;
+    // S z = lambda G z through G = L L^T: (L^-1 S L^-T) y = lambda y, z = L^-T y. G >= I, so
+    // the explicit inverse of its Cholesky factor is well conditioned.
+    if (!linalg_cholesky(gram)) return false;
+    const MatC l_inv = linalg_lower_inverse(gram);
+    MatC reduced = l_inv * schur * l_inv.transpose();
+    reduced = (0.5 * (reduced + reduced.transpose())).eval();
+    Eigen::Matrix<double, NCP, 1> values;
+    MatC vectors;
+    if (!linalg_symmetric_eigen(reduced, values, vectors)) return false;
+    const MatC zv = l_inv.transpose() * vectors;
+    if (!zv.allFinite()) return false;
+    const MatC xv = px * zv, yv = py * zv;
+    for (int j = 0; j < NCP; ++j) {
+      nullv.row(3 * j) = xv.row(j);
+      nullv.row(3 * j + 1) = yv.row(j);
+      nullv.row(3 * j + 2) = zv.row(j);
+    }
+    return true;
+  }
+};
+
 /// Control-point count NCP = 4 (general) or 3 (planar). x: 3xN object points, uv: 2xN
 /// normalised image points. Allocates nothing: every per-point quantity is recomputed from
-/// the barycentric map, and all else is fixed-size.
-template <int NCP>
+/// the barycentric map, and all else is fixed-size. `null_space(moments, nullv)` fills the
+/// 3NCP x NCP basis, smallest eigenvalue first.
+template <int NCP, typename NullSpace>
 EpnpFailure solver_epnp_with_control_points(const double* x, const double* uv, int n, const EpnpBarycentric<NCP>& bary,
-                                            EpnpNullSpace null_space, Pose<double>& out, EpnpInfo* info) {
+                                            const NullSpace& null_space, Pose<double>& out, EpnpInfo* info) {
   constexpr int D = 3 * NCP;               // unknowns: camera-frame control points
   constexpr int NB = NCP;                  // basis vectors kept (the whole reduced space)
   constexpr int NP = NB * (NB + 1) / 2;    // beta products
@@ -99,70 +171,12 @@ EpnpFailure solver_epnp_with_control_points(const double* x, const double* uv, i
   using MatC = Eigen::Matrix<double, NCP, NCP>;
   using VecC = Eigen::Matrix<double, NCP, 1>;
 
-  // With B_i = [1 0 -x; 0 1 -y; -x -y x^2 + y^2], block (j, k) of M^T M is sum_i a_ij a_ik B_i:
-  // four NCP x NCP sums give all of it, in O(n). Also sum alpha and sum alpha X^T, the
-  // moments of the final rigid fit.
-  MatC s1 = MatC::Zero(), sx = s1, sy = s1, sr = s1;
-  VecC sum_a = VecC::Zero();
-  Eigen::Matrix<double, NCP, 3> sum_ax = Eigen::Matrix<double, NCP, 3>::Zero();
-  for (int i = 0; i < n; ++i) {
-    const VecC a = bary(x + 3 * i);
-    const double u = uv[2 * i], v = uv[2 * i + 1];
-    const MatC aa = a * a.transpose();
-    s1 += aa;
-    sx += u * aa;
-    sy += v * aa;
-    sr += (u * u + v * v) * aa;
-    sum_a += a;
-    sum_ax.noalias() += a * Eigen::Map<const Eigen::Vector3d>(x + 3 * i).transpose();
-  }
+  const EpnpMoments<NCP> moments = solver_epnp_moments(x, uv, n, bary);
+  const MatC& s1 = moments.s1;
+  const VecC& sum_a = moments.sum_a;
+  const Eigen::Matrix<double, NCP, 3>& sum_ax = moments.sum_ax;
   Eigen::Matrix<double, D, NB> nullv;
-  if (null_space == EpnpNullSpace::Full) {
-    // EPnP as published: the NB eigenvectors of the 3NCP x 3NCP M^T M with the smallest
-    // eigenvalues.
-    Eigen::Matrix<double, D, D> mtm;
-    for (int j = 0; j < NCP; ++j)
-      for (int k = 0; k < NCP; ++k) {
-        Eigen::Matrix3d b;
-        b << s1(j, k), 0, -sx(j, k), 0, s1(j, k), -sy(j, k), -sx(j, k), -sy(j, k), sr(j, k);
-        mtm.template block<3, 3>(3 * j, 3 * k) = b;
-      }
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, D, D>> full(mtm);
-    if (full.info() != Eigen::Success) return EpnpFailure::NoSolution;
-    nullv = full.eigenvectors().template leftCols<NB>();
-  } else {
-    // The null space of M^T M, reduced: for given depths z of the control points, the x and y
-    // parts minimising |M c|^2 are P_x z and P_y z (P_x = s1^-1 sx, P_y = s1^-1 sy), leaving the
-    // Schur complement S = sr - sx P_x - sy P_y on z. s1 is well conditioned (the barycentric
-    // coordinates are whitened per axis), so the 3NCP x 3NCP eigenproblem becomes the NCP x NCP
-    // generalised one S z = lambda G z with G = I + P_x^T P_x + P_y^T P_y: the Rayleigh quotient
-    // |M c|^2 / |c|^2 on that subspace. Its eigenvectors, smallest first, play the role of
-    // EPnP's null vectors; the exact solution lies in their span.
-    const Eigen::LLT<MatC> s1_llt(s1);
-    if (s1_llt.info() != Eigen::Success) return EpnpFailure::NoSolution;
-    const MatC px = s1_llt.solve(sx), py = s1_llt.solve(sy);
-    const MatC schur = sr - sx * px - sy * py;
-    const MatC gram = MatC::Identity() + px.transpose() * px + py.transpose() * py;
-    // S z = lambda G z through G = L L^T: (L^-1 S L^-T) y = lambda y, z = L^-T y. G >= I, so
-    // the explicit inverse of its (fixed-size) Cholesky factor is well conditioned.
-    const Eigen::LLT<MatC> gram_llt(gram);
-    if (gram_llt.info() != Eigen::Success) return EpnpFailure::NoSolution;
-    const MatC l_inv = MatC(gram_llt.matrixL()).inverse();
-    MatC reduced = l_inv * schur * l_inv.transpose();
-    reduced = (0.5 * (reduced + reduced.transpose())).eval();
-    Eigen::SelfAdjointEigenSolver<MatC> eig(reduced);
-    if (eig.info() != Eigen::Success) return EpnpFailure::NoSolution;
-    const MatC zv = l_inv.transpose() * eig.eigenvectors();
-    if (!zv.allFinite()) return EpnpFailure::NoSolution;
-    {
-      const MatC xv = px * zv, yv = py * zv;
-      for (int j = 0; j < NCP; ++j) {
-        nullv.row(3 * j) = xv.row(j);
-        nullv.row(3 * j + 1) = yv.row(j);
-        nullv.row(3 * j + 2) = zv.row(j);
-      }
-    }
-  }
+  if (!null_space(moments, nullv)) return EpnpFailure::NoSolution;
   // Distance constraints ||sum_k beta_k (v_k[a] - v_k[b])||^2 = ||cw_a - cw_b||^2: L beta~ = rho.
   Eigen::Matrix<double, K, NP> l_mat;
   Eigen::Matrix<double, K, 1> rho;
@@ -200,17 +214,19 @@ EpnpFailure solver_epnp_with_control_points(const double* x, const double* uv, i
   {  // N = 2: [b11 b12 b22] by least squares.
     Eigen::Matrix<double, K, 3> l2;
     l2 << l_mat.col(product_index(0, 0)), l_mat.col(product_index(0, 1)), l_mat.col(product_index(1, 1));
-    const Eigen::Vector3d s = l2.colPivHouseholderQr().solve(rho);
+    Eigen::Vector3d s;
+    linalg_least_squares(l2, rho, s);
     Eigen::Matrix<double, NB, 1> b = Eigen::Matrix<double, NB, 1>::Zero();
     b(0) = std::sqrt(std::abs(s(0)));
     b(1) = std::sqrt(std::abs(s(2))) * (s(1) * s(0) < 0 ? -1.0 : 1.0);
     cand[num_cand++] = b;
   }
-  if (NB == 4) {  // N = 3: [b11 b12 b22 b13 b23 b33], six equations.
+  if constexpr (NB == 4) {  // N = 3: [b11 b12 b22 b13 b23 b33], six equations.
     Eigen::Matrix<double, K, 6> l3;
     l3 << l_mat.col(product_index(0, 0)), l_mat.col(product_index(0, 1)), l_mat.col(product_index(1, 1)),
         l_mat.col(product_index(0, 2)), l_mat.col(product_index(1, 2)), l_mat.col(product_index(2, 2));
-    const Eigen::Matrix<double, 6, 1> s = l3.colPivHouseholderQr().solve(rho);
+    Eigen::Matrix<double, 6, 1> s;
+    linalg_least_squares(l3, rho, s);
     Eigen::Matrix<double, NB, 1> b = Eigen::Matrix<double, NB, 1>::Zero();
     b(0) = std::sqrt(std::abs(s(0)));
     b(1) = std::sqrt(std::abs(s(2))) * (s(1) * s(0) < 0 ? -1.0 : 1.0);
@@ -220,7 +236,8 @@ EpnpFailure solver_epnp_with_control_points(const double* x, const double* uv, i
   {  // N = NB: the linearisation [b11 b12 ... b1NB] (EPnP's first guess).
     Eigen::Matrix<double, K, NB> l4;
     for (int k = 0; k < NB; ++k) l4.col(k) = l_mat.col(product_index(0, k));
-    const Eigen::Matrix<double, NB, 1> s = l4.colPivHouseholderQr().solve(rho);
+    Eigen::Matrix<double, NB, 1> s;
+    linalg_least_squares(l4, rho, s);
     Eigen::Matrix<double, NB, 1> b;
     const double b0 = std::sqrt(std::abs(s(0)));
     b(0) = b0;
@@ -258,10 +275,10 @@ EpnpFailure solver_epnp_with_control_points(const double* x, const double* uv, i
           j.col(k).noalias() += (k == m ? 2.0 * beta(m) : beta(m)) * col;
           if (k != m) j.col(m).noalias() += beta(k) * col;
         }
-      const Eigen::Matrix<double, NB, NB> jtj = j.transpose() * j;
-      const Eigen::LLT<Eigen::Matrix<double, NB, NB>> jtj_llt(jtj);
-      if (jtj_llt.info() != Eigen::Success) break;
-      const Eigen::Matrix<double, NB, 1> step = jtj_llt.solve(j.transpose() * r);
+      Eigen::Matrix<double, NB, NB> jtj = j.transpose() * j;
+      if (!linalg_cholesky(jtj)) break;
+      Eigen::Matrix<double, NB, 1> step = j.transpose() * r;
+      linalg_cholesky_solve(jtj, step);
       if (!step.allFinite()) break;
       beta -= step;
       if (step.squaredNorm() < 1e-20 * (1.0 + beta.squaredNorm())) break;
@@ -357,8 +374,11 @@ inline bool solver_epnp_small_n_p3p(const double* x, const double* uv, int n, Po
 /// EPnP on n >= 4 points. x: 3xN object points, uv: 2xN normalised image points.
 /// `planar_ratio`: the object is treated as planar when the thinnest principal axis is below
 /// planar_ratio times the widest (standard deviations).
-inline EpnpFailure solver_epnp(const double* x, const double* uv, int n, double planar_ratio, Pose<double>& out,
-                               EpnpInfo* info = nullptr, EpnpNullSpace null_space = EpnpNullSpace::Reduced) {
+/// `null_space`: how the null space of M^T M is found (EpnpReducedNullSpace, or the tests'
+/// published full eigen-decomposition).
+template <typename NullSpace = EpnpReducedNullSpace>
+EpnpFailure solver_epnp(const double* x, const double* uv, int n, double planar_ratio, Pose<double>& out,
+                        EpnpInfo* info = nullptr, const NullSpace& null_space = NullSpace()) {
   if (n < 4) return EpnpFailure::TooFew;
   Eigen::Vector3d c0 = Eigen::Vector3d::Zero();
   for (int i = 0; i < n; ++i) c0 += Eigen::Map<const Eigen::Vector3d>(x + 3 * i);
@@ -369,9 +389,9 @@ inline EpnpFailure solver_epnp(const double* x, const double* uv, int n, double 
     cov.noalias() += d * d.transpose();
   }
   cov /= n;
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
-  const Eigen::Vector3d ev = eig.eigenvalues();  // ascending
-  const Eigen::Matrix3d axes = eig.eigenvectors();
+  Eigen::Vector3d ev;  // ascending
+  Eigen::Matrix3d axes;
+  if (!linalg_symmetric_eigen(cov, ev, axes)) return EpnpFailure::Coincident;
   if (!(ev(2) > 1e-24 * std::max(1.0, c0.squaredNorm()))) return EpnpFailure::Coincident;
   if (!(ev(1) > 1e-14 * ev(2))) return EpnpFailure::Collinear;
   const bool planar = ev(0) <= planar_ratio * planar_ratio * ev(2);

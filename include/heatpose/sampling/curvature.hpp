@@ -17,8 +17,8 @@
 #include <vector>
 
 #include <Eigen/Core>
-#include <Eigen/Eigenvalues>
 
+#include "heatpose/core/detail/linalg.hpp"
 #include "heatpose/core/expected.hpp"
 #include "heatpose/spatial/kdtree.hpp"
 
@@ -45,9 +45,10 @@ double surface_variation(const Eigen::Matrix<Scalar, 3, Eigen::Dynamic>& p,
   cov = cov * inv - mean * mean.transpose();
   const double trace = cov.trace();
   if (!(trace > 0)) return 0.0;
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver;
-  solver.computeDirect(cov, Eigen::EigenvaluesOnly);
-  const double lambda0 = std::max(0.0, solver.eigenvalues()[0]);
+  Eigen::Vector3d values;
+  Eigen::Matrix3d vectors;
+  if (!linalg_symmetric_eigen(cov, values, vectors)) return 0.0;
+  const double lambda0 = std::max(0.0, values(0));
   return std::min(lambda0 / trace, 1.0 / 3.0);
 }
 

@@ -14,7 +14,7 @@
 /// x and y parts that minimise |M c| follow linearly (P_x z, P_y z), so eliminating them (a
 /// Schur complement) leaves a 4x4 generalised symmetric eigenproblem whose eigenvectors are
 /// the null vectors, instead of the published 12x12 eigen-decomposition (the same answer to
-/// the tests' precision, about twice as fast; detail::EpnpNullSpace::Full keeps the 12x12 one).
+/// the tests' precision, about twice as fast; the tests keep the 12x12 one as their oracle).
 /// c = sum_k beta_k v_k, with the betas from the control-point distances (candidates for
 /// N = 1, 2, 3, 4 null vectors, each refined by Gauss-Newton). The candidate with the lowest
 /// reprojection error wins; the pose is the rigid fit of the object points to their

@@ -21,11 +21,11 @@
 #include <cmath>
 
 #include <Eigen/Core>
-#include <Eigen/Eigenvalues>
-#include <Eigen/LU>
+#include <Eigen/Geometry>
 
 #include "heatpose/config.hpp"
 #include "heatpose/core/camera.hpp"
+#include "heatpose/core/detail/linalg.hpp"
 #include "heatpose/core/pose.hpp"
 #include "heatpose/detail/solver_common.hpp"
 
@@ -62,9 +62,9 @@ inline void solver_p3p_refine_depths(Eigen::Vector3d& l, double a12, double a13,
     j << 2 * l(0) + b12 * l(1), 2 * l(1) + b12 * l(0), 0,  //
         2 * l(0) + b13 * l(2), 0, 2 * l(2) + b13 * l(0),   //
         0, 2 * l(1) + b23 * l(2), 2 * l(2) + b23 * l(1);
-    const double det = j.determinant();
+    const double det = linalg_det3(j);
     if (!(std::abs(det) > 1e-300)) break;
-    const Eigen::Vector3d step = j.inverse() * Eigen::Vector3d(r1, r2, r3);
+    const Eigen::Vector3d step = linalg_inverse3(j) * Eigen::Vector3d(r1, r2, r3);
     if (!step.allFinite()) break;
     l -= step;
   }
@@ -93,7 +93,7 @@ inline int solver_p3p_lambda_twist(const Eigen::Vector3d x[3], const Eigen::Vect
   auto det3 = [](const Eigen::Vector3d& c0, const Eigen::Vector3d& c1, const Eigen::Vector3d& c2) {
     return c0.dot(c1.cross(c2));
   };
-  const double k3 = q.determinant(), k0 = p.determinant();
+  const double k3 = linalg_det3(q), k0 = linalg_det3(p);
   const double k1 = det3(q.col(0), p.col(1), p.col(2)) + det3(p.col(0), q.col(1), p.col(2)) +
                     det3(p.col(0), p.col(1), q.col(2));
   const double k2 = det3(p.col(0), q.col(1), q.col(2)) + det3(q.col(0), p.col(1), q.col(2)) +
@@ -118,10 +118,9 @@ inline int solver_p3p_lambda_twist(const Eigen::Vector3d x[3], const Eigen::Vect
   for (int r = 0; r < num_roots && num_depths == 0; ++r) {
     const double g = roots[r];
     const Eigen::Matrix3d d0 = p + g * q;
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
-    eig.computeDirect(d0);
-    const Eigen::Vector3d ev = eig.eigenvalues();
-    const Eigen::Matrix3d vecs = eig.eigenvectors();
+    Eigen::Vector3d ev;
+    Eigen::Matrix3d vecs;
+    if (!linalg_symmetric_eigen(d0, ev, vecs)) continue;
     // The eigenvalue closest to zero is the pencil's null direction; the other two must have
     // opposite signs for the degenerate conic to be two real planes.
     int zero = 0;
@@ -172,7 +171,7 @@ inline int solver_p3p_lambda_twist(const Eigen::Vector3d x[3], const Eigen::Vect
 
   Eigen::Matrix3d xm;
   xm << d12, d13, n;
-  const Eigen::Matrix3d x_inv = xm.inverse();
+  const Eigen::Matrix3d x_inv = linalg_inverse3(xm);
   int count = 0;
   for (int k = 0; k < num_depths; ++k) {
     Eigen::Vector3d l = depths[k];

@@ -1,0 +1,89 @@
+#!/usr/bin/env bash
+# Compile cost of including heatpose, as a user's translation unit pays it, in one run:
+#   - `#include <Eigen/Dense>` parsed alone (-fsyntax-only): the baseline every ratio uses;
+#   - the umbrella header parsed alone;
+#   - every public header parsed alone (--all; default: the umbrella and the heavy ones);
+#   - the README's pipeline TU (benchmarks/compile_cost/readme_pipeline.cpp) at -O2 -c,
+#     header-only, and against the compiled mode's declarations (-DHEATPOSE_COMPILED_LIBRARY)
+#     when the library is built here (it only needs to compile: linking is not timed).
+# Each row is wall time and peak memory from /usr/bin/time -f "%e %M", the median of
+# --repeat runs (default 1), and the ratio to the Eigen baseline. Runs one compile at a time.
+#
+#   benchmarks/compile_cost.sh [--all] [--repeat N] [--cxx g++] [--markdown]
+set -euo pipefail
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
+root=$PWD
+
+cxx=${CXX:-g++}
+repeat=1
+all=0
+markdown=0
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --all) all=1 ;;
+    --repeat) repeat=$2; shift ;;
+    --cxx) cxx=$2; shift ;;
+    --markdown) markdown=1 ;;
+    -h|--help)
+      sed -n '2,13p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
+      exit 0 ;;
+    *) echo "compile_cost.sh: unknown argument '$1' (try --help)" >&2; exit 2 ;;
+  esac
+  shift
+done
+case "$repeat" in ''|*[!0-9]*|0) echo "compile_cost.sh: --repeat needs a positive integer, got '$repeat'" >&2; exit 2 ;; esac
+[ -x /usr/bin/time ] || { echo "compile_cost.sh: needs /usr/bin/time (Debian package 'time')" >&2; exit 1; }
+
+eigen_inc=$(pkg-config --cflags-only-I eigen3 2>/dev/null || echo "-I/usr/include/eigen3")
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+flags=(-std=c++17 $eigen_inc -I"$root/include")
+
+# measure <label> <compiler args...>: prints "label seconds megabytes"
+measure() {
+  local label=$1; shift
+  local times=() mems=() i
+  for ((i = 0; i < repeat; i++)); do
+    /usr/bin/time -f "%e %M" -o "$work/time" "$cxx" "$@" >/dev/null 2>"$work/err" || {
+      echo "compile_cost.sh: '$label' failed to compile:" >&2; cat "$work/err" >&2; exit 1; }
+    read -r t m <"$work/time"
+    times+=("$t"); mems+=("$m")
+  done
+  local tmed mmed
+  tmed=$(printf '%s\n' "${times[@]}" | sort -g | awk '{a[NR]=$1} END {print a[int((NR+1)/2)]}')
+  mmed=$(printf '%s\n' "${mems[@]}" | sort -g | awk '{a[NR]=$1} END {print a[int((NR+1)/2)]}')
+  echo "$label $tmed $((mmed / 1024))"
+}
+
+rows=()
+tu() { printf '#include <%s>\n' "$1" >"$work/$2.cpp"; echo "$work/$2.cpp"; }
+
+rows+=("$(measure "Eigen/Dense(parse)" "${flags[@]}" -fsyntax-only "$(tu Eigen/Dense eigen)")")
+rows+=("$(measure "heatpose/heatpose.hpp(parse)" "${flags[@]}" -fsyntax-only "$(tu heatpose/heatpose.hpp umbrella)")")
+if [ "$all" = 1 ]; then
+  headers=$(cd include && find heatpose -name '*.hpp' ! -path '*/detail/*' | sort)
+else
+  headers="heatpose/solvers/epnp.hpp heatpose/robust/pnp_ransac.hpp heatpose/refine/refine_pose.hpp
+heatpose/heatmap/decode.hpp heatpose/pipeline/estimate_pose.hpp heatpose/metrics/object_model.hpp heatpose/io/mesh.hpp"
+fi
+for h in $headers; do
+  stem=$(echo "$h" | tr '/.' '__')
+  rows+=("$(measure "$h(parse)" "${flags[@]}" -fsyntax-only "$(tu "$h" "$stem")")")
+done
+pipeline="$root/benchmarks/compile_cost/readme_pipeline.cpp"
+rows+=("$(measure "README-pipeline(-O2,header-only)" "${flags[@]}" -O2 -c "$pipeline" -o "$work/p.o")")
+rows+=("$(measure "README-pipeline(-O2,compiled-mode)" "${flags[@]}" -DHEATPOSE_COMPILED_LIBRARY=1 -O2 -c "$pipeline" -o "$work/p.o")")
+
+base=$(echo "${rows[0]}" | awk '{print $2}')
+if [ "$markdown" = 1 ]; then
+  echo "| translation unit | time (s) | peak memory (MB) | time / Eigen |"
+  echo "|---|---|---|---|"
+  for r in "${rows[@]}"; do
+    echo "$r" | awk -v b="$base" '{printf "| `%s` | %.2f | %d | %.1fx |\n", $1, $2, $3, $2 / b}'
+  done
+else
+  printf '%-48s %9s %9s %8s\n' "translation unit ($cxx, median of $repeat)" "time s" "peak MB" "x Eigen"
+  for r in "${rows[@]}"; do
+    echo "$r" | awk -v b="$base" '{printf "%-48s %9.2f %9d %7.1fx\n", $1, $2, $3, $2 / b}'
+  done
+fi

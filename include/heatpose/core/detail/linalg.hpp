@@ -1,0 +1,359 @@
+// heatpose: keypoint heatmaps -> 6D object poses. MIT licence.
+/// \file core/detail/linalg.hpp
+/// Small dense decompositions written as plain loops on fixed-size Eigen storage: symmetric
+/// eigen-decomposition (cyclic Jacobi), 3x3 SVD (one-sided Jacobi), Cholesky, and
+/// least squares by column-pivoted Householder QR.
+///
+/// Why not Eigen's own: each of Eigen's fixed-size decompositions costs 3-6 s and ~300 MB of
+/// compiler time per translation unit and per size (SelfAdjointEigenSolver<Matrix<12,12>>,
+/// ColPivHouseholderQR<Matrix<6,6>>, LDLT<Matrix<6,6>>, JacobiSVD<Matrix3d>...), which made
+/// a TU including heatpose take minutes. These loops compile in milliseconds, allocate
+/// nothing, and at these sizes run as fast; Jacobi is also the more accurate method for the
+/// small eigenvalues EPnP needs. Only element access of Eigen matrices is used here.
+#pragma once
+
+#include <cmath>
+#include <limits>
+#include <utility>
+
+#include <Eigen/Core>
+
+namespace heatpose {
+namespace detail {
+
+/// A = V diag(values) V^T for symmetric A (only the upper triangle is read): eigenvalues in
+/// ascending order, eigenvectors as the columns of V (orthonormal). Cyclic Jacobi rotations
+/// until every off-diagonal entry is negligible against its two diagonal entries (or below
+/// eps^2 |A|_F); quadratic convergence makes that a handful of sweeps, and `max_sweeps`
+/// bounds it regardless. Returns false only for non-finite input.
+template <typename Scalar, int N>
+bool linalg_symmetric_eigen(const Eigen::Matrix<Scalar, N, N>& matrix, Eigen::Matrix<Scalar, N, 1>& values,
+                            Eigen::Matrix<Scalar, N, N>& vectors, int max_sweeps = 64) {
+  static_assert(N > 0, "linalg_symmetric_eigen: fixed size only");
+  Scalar a[N][N];
+  for (int r = 0; r < N; ++r)
+    for (int c = r; c < N; ++c) a[r][c] = a[c][r] = matrix(r, c);
+  Scalar v[N][N];
+  for (int r = 0; r < N; ++r)
+    for (int c = 0; c < N; ++c) v[r][c] = r == c ? Scalar(1) : Scalar(0);
+  bool finite = true;
+  for (int r = 0; r < N; ++r)
+    for (int c = 0; c < N; ++c) finite = finite && std::isfinite(a[r][c]);
+  const Scalar eps = std::numeric_limits<Scalar>::epsilon();
+  Scalar frobenius2 = 0;
+  for (int r = 0; r < N; ++r)
+    for (int c = 0; c < N; ++c) frobenius2 += a[r][c] * a[r][c];
+  const Scalar negligible = eps * eps * std::sqrt(frobenius2);
+  bool converged = !finite;
+  for (int sweep = 0; sweep < max_sweeps && !converged; ++sweep) {
+    converged = true;
+    for (int p = 0; p < N - 1; ++p)
+      for (int q = p + 1; q < N; ++q) {
+        const Scalar apq = a[p][q];
+        // Negligible against both diagonal entries: dropping it changes no eigenvalue by
+        // more than round-off (the classical Jacobi stopping rule).
+        if (std::abs(apq) <= eps * Scalar(0.5) * std::sqrt(std::abs(a[p][p]) * std::abs(a[q][q])) ||
+            std::abs(apq) <= negligible) {
+          a[p][q] = a[q][p] = Scalar(0);
+          continue;
+        }
+        converged = false;
+        // Rotation in the (p, q) plane zeroing a[p][q]: t = tan(phi) is the smaller root of
+        // t^2 + 2 theta t - 1 = 0 with theta = cot(2 phi) = (a_qq - a_pp) / (2 a_pq).
+        const Scalar theta = (a[q][q] - a[p][p]) / (Scalar(2) * apq);
+        const Scalar abs_theta = std::abs(theta);
+        Scalar t = abs_theta > Scalar(1) / eps ? Scalar(0.5) / theta
+                                               : (theta >= 0 ? Scalar(1) : Scalar(-1)) /
+                                                     (abs_theta + std::sqrt(theta * theta + Scalar(1)));
+        const Scalar c = Scalar(1) / std::sqrt(t * t + Scalar(1)), s = t * c;
+        for (int k = 0; k < N; ++k) {  // A <- A J
+          const Scalar akp = a[k][p], akq = a[k][q];
+          a[k][p] = c * akp - s * akq;
+          a[k][q] = s * akp + c * akq;
+        }
+        for (int k = 0; k < N; ++k) {  // A <- J^T A
+          const Scalar apk = a[p][k], aqk = a[q][k];
+          a[p][k] = c * apk - s * aqk;
+          a[q][k] = s * apk + c * aqk;
+        }
+        a[p][q] = a[q][p] = Scalar(0);
+        for (int k = 0; k < N; ++k) {  // V <- V J
+          const Scalar vkp = v[k][p], vkq = v[k][q];
+          v[k][p] = c * vkp - s * vkq;
+          v[k][q] = s * vkp + c * vkq;
+        }
+      }
+  }
+  // Ascending order (selection sort: N <= 12).
+  int order[N];
+  for (int i = 0; i < N; ++i) order[i] = i;
+  for (int i = 0; i < N; ++i) {
+    int best = i;
+    for (int j = i + 1; j < N; ++j)
+      if (a[order[j]][order[j]] < a[order[best]][order[best]]) best = j;
+    std::swap(order[i], order[best]);
+  }
+  for (int i = 0; i < N; ++i) {
+    values(i) = a[order[i]][order[i]];
+    for (int r = 0; r < N; ++r) vectors(r, i) = v[r][order[i]];
+  }
+  return finite;
+}
+
+/// det(m) = m.col(0) . (m.col(1) x m.col(2)).
+template <typename Scalar>
+Scalar linalg_det3(const Eigen::Matrix<Scalar, 3, 3>& m) {
+  return m(0, 0) * (m(1, 1) * m(2, 2) - m(2, 1) * m(1, 2)) - m(0, 1) * (m(1, 0) * m(2, 2) - m(2, 0) * m(1, 2)) +
+         m(0, 2) * (m(1, 0) * m(2, 1) - m(2, 0) * m(1, 1));
+}
+
+/// m^-1 by cofactors: the rows of the inverse are (c1 x c2, c2 x c0, c0 x c1) / det for the
+/// columns c_i of m. The caller rules out a (near-)singular m.
+template <typename Scalar>
+Eigen::Matrix<Scalar, 3, 3> linalg_inverse3(const Eigen::Matrix<Scalar, 3, 3>& m) {
+  Eigen::Matrix<Scalar, 3, 3> inv;
+  for (int r = 0; r < 3; ++r) {
+    const int a = (r + 1) % 3, b = (r + 2) % 3;  // row r of the inverse: c_a x c_b
+    inv(r, 0) = m(1, a) * m(2, b) - m(2, a) * m(1, b);
+    inv(r, 1) = m(2, a) * m(0, b) - m(0, a) * m(2, b);
+    inv(r, 2) = m(0, a) * m(1, b) - m(1, a) * m(0, b);
+  }
+  const Scalar det = m(0, 0) * inv(0, 0) + m(1, 0) * inv(0, 1) + m(2, 0) * inv(0, 2);
+  return inv / det;
+}
+
+/// a x b, without Eigen/Geometry.
+template <typename Scalar>
+Eigen::Matrix<Scalar, 3, 1> linalg_cross(const Eigen::Matrix<Scalar, 3, 1>& a, const Eigen::Matrix<Scalar, 3, 1>& b) {
+  return Eigen::Matrix<Scalar, 3, 1>(a(1) * b(2) - a(2) * b(1), a(2) * b(0) - a(0) * b(2), a(0) * b(1) - a(1) * b(0));
+}
+
+/// h = U diag(sv) V^T for a 3x3 h: singular values descending and >= 0, U and V orthogonal
+/// (U's columns for zero singular values completed by cross products). One-sided Jacobi
+/// (Hestenes): plane rotations on the right orthogonalise the columns of h; their norms are
+/// the singular values, to high relative accuracy. Returns false for non-finite input.
+template <typename Scalar>
+bool linalg_svd3(const Eigen::Matrix<Scalar, 3, 3>& h, Eigen::Matrix<Scalar, 3, 3>& u, Eigen::Matrix<Scalar, 3, 1>& sv,
+                 Eigen::Matrix<Scalar, 3, 3>& v) {
+  Scalar w[3][3], vv[3][3];  // w[col][row]: the columns being orthogonalised
+  bool finite = true;
+  for (int c = 0; c < 3; ++c)
+    for (int r = 0; r < 3; ++r) {
+      w[c][r] = h(r, c);
+      vv[c][r] = r == c ? Scalar(1) : Scalar(0);
+      finite = finite && std::isfinite(w[c][r]);
+    }
+  if (!finite) return false;
+  const Scalar eps = std::numeric_limits<Scalar>::epsilon();
+  for (int sweep = 0; sweep < 64; ++sweep) {
+    bool rotated = false;
+    for (int p = 0; p < 2; ++p)
+      for (int q = p + 1; q < 3; ++q) {
+        Scalar alpha = 0, beta = 0, gamma = 0;
+        for (int r = 0; r < 3; ++r) {
+          alpha += w[p][r] * w[p][r];
+          beta += w[q][r] * w[q][r];
+          gamma += w[p][r] * w[q][r];
+        }
+        if (gamma == Scalar(0) || std::abs(gamma) <= eps * std::sqrt(alpha * beta)) continue;
+        rotated = true;
+        const Scalar zeta = (beta - alpha) / (Scalar(2) * gamma);
+        const Scalar t = (zeta >= 0 ? Scalar(1) : Scalar(-1)) / (std::abs(zeta) + std::sqrt(Scalar(1) + zeta * zeta));
+        const Scalar c = Scalar(1) / std::sqrt(Scalar(1) + t * t), s = c * t;
+        for (int r = 0; r < 3; ++r) {
+          const Scalar wp = w[p][r], wq = w[q][r];
+          w[p][r] = c * wp - s * wq;
+          w[q][r] = s * wp + c * wq;
+          const Scalar vp = vv[p][r], vq = vv[q][r];
+          vv[p][r] = c * vp - s * vq;
+          vv[q][r] = s * vp + c * vq;
+        }
+      }
+    if (!rotated) break;
+  }
+  Scalar norms[3];
+  for (int c = 0; c < 3; ++c) norms[c] = std::sqrt(w[c][0] * w[c][0] + w[c][1] * w[c][1] + w[c][2] * w[c][2]);
+  int order[3] = {0, 1, 2};
+  if (norms[order[0]] < norms[order[1]]) std::swap(order[0], order[1]);
+  if (norms[order[1]] < norms[order[2]]) std::swap(order[1], order[2]);
+  if (norms[order[0]] < norms[order[1]]) std::swap(order[0], order[1]);
+  using Vector3 = Eigen::Matrix<Scalar, 3, 1>;
+  Vector3 cols[3];
+  const Scalar tiny = std::numeric_limits<Scalar>::min() / eps;
+  for (int i = 0; i < 3; ++i) {
+    const int c = order[i];
+    sv(i) = norms[c];
+    for (int r = 0; r < 3; ++r) v(r, i) = vv[c][r];
+    cols[i] = Vector3(w[c][0], w[c][1], w[c][2]);
+  }
+  // U's columns: the normalised orthogonalised columns; those of (numerically) zero singular
+  // values are completed to an orthonormal basis.
+  const Scalar keep = norms[order[0]] * eps * Scalar(8);
+  int rank = 0;
+  for (int i = 0; i < 3; ++i)
+    if (sv(i) > keep && sv(i) > tiny) rank = i + 1;
+  for (int i = 0; i < rank; ++i) cols[i] /= sv(i);
+  if (rank == 0) cols[0] = Vector3(1, 0, 0);
+  if (rank <= 1) {
+    // Any unit vector orthogonal to cols[0]: cross with the axis it is least aligned with.
+    const Vector3& a = cols[0];
+    const Vector3 axis = std::abs(a(0)) <= std::abs(a(1)) && std::abs(a(0)) <= std::abs(a(2)) ? Vector3(1, 0, 0)
+                         : std::abs(a(1)) <= std::abs(a(2))                                  ? Vector3(0, 1, 0)
+                                                                                             : Vector3(0, 0, 1);
+    cols[1] = linalg_cross(a, axis).normalized();
+  }
+  if (rank <= 2) cols[2] = linalg_cross(cols[0], cols[1]);
+  for (int i = 0; i < 3; ++i) u.col(i) = cols[i];
+  return true;
+}
+
+/// The rotation nearest to `m` in the Frobenius norm (argmax over SO(3) of trace(R^T m)):
+/// U diag(1, 1, det(U V^T)) V^T. Returns false for non-finite input.
+template <typename Scalar>
+bool linalg_nearest_rotation(const Eigen::Matrix<Scalar, 3, 3>& m, Eigen::Matrix<Scalar, 3, 3>& rotation) {
+  Eigen::Matrix<Scalar, 3, 3> u, v;
+  Eigen::Matrix<Scalar, 3, 1> sv;
+  if (!linalg_svd3(m, u, sv, v)) return false;
+  if (linalg_det3(Eigen::Matrix<Scalar, 3, 3>(u * v.transpose())) < 0) u.col(2) = -u.col(2);
+  rotation = u * v.transpose();
+  return true;
+}
+
+/// In-place Cholesky A = L L^T of a symmetric positive-definite matrix (lower triangle read
+/// and written; the strict upper triangle is left as it was). False when a pivot is not
+/// positive and finite.
+template <typename Scalar, int N>
+bool linalg_cholesky(Eigen::Matrix<Scalar, N, N>& a) {
+  for (int j = 0; j < N; ++j) {
+    Scalar d = a(j, j);
+    for (int k = 0; k < j; ++k) d -= a(j, k) * a(j, k);
+    if (!(d > Scalar(0)) || !std::isfinite(d)) return false;
+    const Scalar ljj = std::sqrt(d);
+    a(j, j) = ljj;
+    for (int i = j + 1; i < N; ++i) {
+      Scalar s = a(i, j);
+      for (int k = 0; k < j; ++k) s -= a(i, k) * a(j, k);
+      a(i, j) = s / ljj;
+    }
+  }
+  return true;
+}
+
+/// Solves L L^T x = b in place (b becomes x), L from linalg_cholesky.
+template <typename Scalar, int N, int M>
+void linalg_cholesky_solve(const Eigen::Matrix<Scalar, N, N>& l, Eigen::Matrix<Scalar, N, M>& b) {
+  for (int m = 0; m < b.cols(); ++m) {
+    for (int i = 0; i < N; ++i) {  // L y = b
+      Scalar s = b(i, m);
+      for (int k = 0; k < i; ++k) s -= l(i, k) * b(k, m);
+      b(i, m) = s / l(i, i);
+    }
+    for (int i = N - 1; i >= 0; --i) {  // L^T x = y
+      Scalar s = b(i, m);
+      for (int k = i + 1; k < N; ++k) s -= l(k, i) * b(k, m);
+      b(i, m) = s / l(i, i);
+    }
+  }
+}
+
+/// The inverse of the lower-triangular L (from linalg_cholesky); the result is lower
+/// triangular with zeros above the diagonal.
+template <typename Scalar, int N>
+Eigen::Matrix<Scalar, N, N> linalg_lower_inverse(const Eigen::Matrix<Scalar, N, N>& l) {
+  Eigen::Matrix<Scalar, N, N> inv;
+  for (int c = 0; c < N; ++c)
+    for (int r = 0; r < N; ++r) {
+      if (r < c) {
+        inv(r, c) = Scalar(0);
+        continue;
+      }
+      Scalar s = r == c ? Scalar(1) : Scalar(0);
+      for (int k = c; k < r; ++k) s -= l(r, k) * inv(k, c);
+      inv(r, c) = s / l(r, r);
+    }
+  return inv;
+}
+
+/// Least-squares solution of A x = b (R >= C, or underdetermined with zeros in the free
+/// unknowns) by Householder QR with column pivoting: the basic solution, in which the
+/// unknowns of columns whose pivot falls below C * eps * |largest pivot| are zero (the rank
+/// rule of Eigen's ColPivHouseholderQR). Returns the numerical rank.
+template <typename Scalar, int R, int C>
+int linalg_least_squares(const Eigen::Matrix<Scalar, R, C>& matrix, const Eigen::Matrix<Scalar, R, 1>& rhs,
+                         Eigen::Matrix<Scalar, C, 1>& x) {
+  constexpr int D = R < C ? R : C;
+  Scalar a[R][C];
+  Scalar b[R];
+  for (int r = 0; r < R; ++r) {
+    b[r] = rhs(r);
+    for (int c = 0; c < C; ++c) a[r][c] = matrix(r, c);
+  }
+  int perm[C];
+  Scalar norm2[C];
+  for (int c = 0; c < C; ++c) {
+    perm[c] = c;
+    norm2[c] = 0;
+    for (int r = 0; r < R; ++r) norm2[c] += a[r][c] * a[r][c];
+  }
+  Scalar diag[D];
+  Scalar max_pivot = 0;
+  for (int k = 0; k < D; ++k) {
+    // Pivot: the remaining column of largest norm (recomputed: sizes are tiny and this
+    // avoids the downdating cancellation).
+    int best = k;
+    for (int c = k; c < C; ++c) {
+      norm2[c] = 0;
+      for (int r = k; r < R; ++r) norm2[c] += a[r][c] * a[r][c];
+      if (norm2[c] > norm2[best]) best = c;
+    }
+    if (best != k) {
+      for (int r = 0; r < R; ++r) std::swap(a[r][k], a[r][best]);
+      std::swap(perm[k], perm[best]);
+      std::swap(norm2[k], norm2[best]);
+    }
+    const Scalar norm = std::sqrt(norm2[k]);
+    if (!(norm > Scalar(0))) {
+      for (int j = k; j < D; ++j) diag[j] = 0;
+      break;
+    }
+    // Householder reflector H = I - 2 v v^T / (v^T v) mapping column k below row k onto
+    // alpha e_k, alpha of opposite sign to a[k][k] (no cancellation).
+    const Scalar alpha = a[k][k] > 0 ? -norm : norm;
+    Scalar vvec[R];
+    for (int r = k; r < R; ++r) vvec[r] = a[r][k];
+    vvec[k] -= alpha;
+    Scalar vtv = 0;
+    for (int r = k; r < R; ++r) vtv += vvec[r] * vvec[r];
+    if (vtv > Scalar(0)) {
+      for (int c = k + 1; c < C; ++c) {
+        Scalar dot = 0;
+        for (int r = k; r < R; ++r) dot += vvec[r] * a[r][c];
+        const Scalar f = Scalar(2) * dot / vtv;
+        for (int r = k; r < R; ++r) a[r][c] -= f * vvec[r];
+      }
+      Scalar dot = 0;
+      for (int r = k; r < R; ++r) dot += vvec[r] * b[r];
+      const Scalar f = Scalar(2) * dot / vtv;
+      for (int r = k; r < R; ++r) b[r] -= f * vvec[r];
+    }
+    a[k][k] = alpha;
+    for (int r = k + 1; r < R; ++r) a[r][k] = 0;
+    diag[k] = alpha;
+    if (k == 0) max_pivot = std::abs(alpha);
+  }
+  const Scalar threshold = std::numeric_limits<Scalar>::epsilon() * Scalar(D) * max_pivot;
+  int rank = 0;
+  while (rank < D && std::abs(diag[rank]) > threshold) ++rank;
+  Scalar z[C];
+  for (int c = 0; c < C; ++c) z[c] = 0;
+  for (int i = rank - 1; i >= 0; --i) {
+    Scalar s = b[i];
+    for (int c = i + 1; c < rank; ++c) s -= a[i][c] * z[c];
+    z[i] = s / a[i][i];
+  }
+  for (int c = 0; c < C; ++c) x(perm[c]) = z[c];
+  return rank;
+}
+
+}  // namespace detail
+}  // namespace heatpose
