@@ -28,6 +28,14 @@ option(HEATPOSE_ASSERTS "Keep HEATPOSE_ASSERT on in heatpose's own targets in ev
 option(HEATPOSE_HEADER_CHECK "With the tests: compile every public header alone, with and without exceptions" ON)
 option(HEATPOSE_INSTALL "Generate heatpose's install rules" ON)
 
+option(HEATPOSE_CCACHE "Compile heatpose's own targets through ccache when it is installed" ${HEATPOSE_IS_TOP_LEVEL})
+if(HEATPOSE_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  find_program(HEATPOSE_CCACHE_PROGRAM ccache)
+  if(HEATPOSE_CCACHE_PROGRAM)
+    set(CMAKE_CXX_COMPILER_LAUNCHER "${HEATPOSE_CCACHE_PROGRAM}")
+  endif()
+endif()
+
 include(GNUInstallDirs)  # before any $<INSTALL_INTERFACE:...>
 
 find_package(Eigen3 REQUIRED NO_MODULE)  # unversioned: Debian's 3.4 config rejects ranges

@@ -12,7 +12,26 @@ root=$PWD
 source scripts/deps.sh
 heatpose_ensure_packages cmake g++ make pkg-config libeigen3-dev catch2 nlohmann-json3-dev
 
-step() { printf '\n==== %s ====\n' "$*"; }
+# Each step's elapsed time is printed at the end (the goal: the whole script <= 900 s on the
+# 2-core machine from a fresh clone).
+step_names=()
+step_starts=()
+script_start=$SECONDS
+step() {
+  step_names+=("$*")
+  step_starts+=("$SECONDS")
+  printf '\n==== %s ====\n' "$*"
+}
+report_times() {
+  local i end
+  printf '\n==== elapsed time per step ====\n'
+  for i in "${!step_names[@]}"; do
+    if [ $((i + 1)) -lt ${#step_names[@]} ]; then end=${step_starts[$((i + 1))]}; else end=$SECONDS; fi
+    printf '%6d s  %s\n' $((end - step_starts[i])) "${step_names[$i]}"
+  done
+  printf '%6d s  total\n' $((SECONDS - script_start))
+}
+trap report_times EXIT
 
 step "dev: build + ctest"
 cmake --workflow --preset dev

@@ -26,6 +26,12 @@
 #endif
 #endif
 
+/// Marks an internal function computed in plain double as a template whose one parameter
+/// is unused: a template's body, with every Eigen template it uses, is compiled only in the
+/// translation units that call it, while an inline function's body is compiled in every
+/// translation unit that includes its header (that alone cost minutes per TU once).
+#define HEATPOSE_COMPILE_ON_USE template <int heatpose_compile_on_use = 0>
+
 namespace heatpose {
 
 /// Called on a failed HEATPOSE_ASSERT. It may abort, log, or (in a build with exceptions)

@@ -50,38 +50,56 @@ struct RefineProblem {
 
 /// 1/2 sum w rho(s); fills the IRLS normal equations (steps about `pivot`, camera frame)
 /// when h and g are non-null.
-inline double refine_evaluate(const RefineProblem& pb, const Pose<double>& pose, Matrix6d_* h, Vector6d_* g,
+HEATPOSE_COMPILE_ON_USE
+double refine_evaluate(const RefineProblem& pb, const Pose<double>& pose, Matrix6d_* h, Vector6d_* g,
                               const Eigen::Vector3d& pivot = Eigen::Vector3d::Zero()) {
   double cost = 0;
   if (h) h->setZero();
   if (g) g->setZero();
   const int count = pb.indices ? pb.count : pb.n;
+  // Written as loops on the 2x6 / 3x6 Jacobians: every Eigen product expression here would
+  // be one more set of templates compiled in each translation unit that refines.
   for (int k = 0; k < count; ++k) {
     const int i = pb.indices ? pb.indices[k] : k;
     const double w = pb.weights ? pb.weights[i] : 1.0;
-    const Eigen::Vector3d p = pose.R * Eigen::Map<const Eigen::Vector3d>(pb.x + 3 * i) + pose.t;
-    const Eigen::Vector3d q = p - pivot;
+    const double* xi = pb.x + 3 * i;
+    double p[3], q[3];
+    for (int r = 0; r < 3; ++r) {
+      p[r] = pose.R(r, 0) * xi[0] + pose.R(r, 1) * xi[1] + pose.R(r, 2) * xi[2] + pose.t(r);
+      q[r] = p[r] - pivot(r);
+    }
     if (pb.uv && w > 0) {
-      if (!(p.z() > 0)) {
+      if (!(p[2] > 0)) {
         cost += 0.5 * w * pb.behind_penalty;
       } else {
-        const double iz = 1.0 / p.z();
-        const Eigen::Vector2d r(pb.fx * p.x() * iz + pb.cx - pb.uv[2 * i], pb.fy * p.y() * iz + pb.cy - pb.uv[2 * i + 1]);
-        const Eigen::Matrix2d lam = pb.information ? pb.information[i] : Eigen::Matrix2d::Identity();
-        const Eigen::Vector2d lr = lam * r;
-        const double s = r.dot(lr);
+        const double iz = 1.0 / p[2];
+        const double res[2] = {pb.fx * p[0] * iz + pb.cx - pb.uv[2 * i], pb.fy * p[1] * iz + pb.cy - pb.uv[2 * i + 1]};
+        double lam[2][2] = {{1, 0}, {0, 1}};
+        if (pb.information)
+          for (int a = 0; a < 2; ++a)
+            for (int b = 0; b < 2; ++b) lam[a][b] = pb.information[i](a, b);
+        const double lr[2] = {lam[0][0] * res[0] + lam[0][1] * res[1], lam[1][0] * res[0] + lam[1][1] * res[1]};
+        const double s = res[0] * lr[0] + res[1] * lr[1];
         cost += 0.5 * w * pb.loss.cost(s);
         if (h) {
           const double rw = w * pb.loss.weight(s);
           if (rw > 0) {
-            Eigen::Matrix<double, 2, 3> jp;
-            jp << pb.fx * iz, 0, -pb.fx * p.x() * iz * iz, 0, pb.fy * iz, -pb.fy * p.y() * iz * iz;
-            Eigen::Matrix<double, 2, 6> j;
-            j.leftCols<3>() = -jp * solver_skew(q);
-            j.rightCols<3>() = jp;
-            const Eigen::Matrix<double, 6, 2> jtl = j.transpose() * lam;
-            h->noalias() += rw * jtl * j;
-            g->noalias() += rw * jtl * r;
+            // d pi / d p (2x3), then J = [-jp [q]x, jp]: column a of -jp [q]x is jp (e_a x q).
+            const double jp[2][3] = {{pb.fx * iz, 0, -pb.fx * p[0] * iz * iz}, {0, pb.fy * iz, -pb.fy * p[1] * iz * iz}};
+            const double eq[3][3] = {{0, -q[2], q[1]}, {q[2], 0, -q[0]}, {-q[1], q[0], 0}};  // e_a x q
+            double jac[2][6];
+            for (int r = 0; r < 2; ++r)
+              for (int a = 0; a < 3; ++a) {
+                jac[r][a] = jp[r][0] * eq[a][0] + jp[r][1] * eq[a][1] + jp[r][2] * eq[a][2];
+                jac[r][a + 3] = jp[r][a];
+              }
+            double lj[2][6];  // Lambda J
+            for (int r = 0; r < 2; ++r)
+              for (int a = 0; a < 6; ++a) lj[r][a] = lam[r][0] * jac[0][a] + lam[r][1] * jac[1][a];
+            for (int a = 0; a < 6; ++a) {
+              for (int b = 0; b < 6; ++b) (*h)(a, b) += rw * (jac[0][a] * lj[0][b] + jac[1][a] * lj[1][b]);
+              (*g)(a) += rw * (jac[0][a] * lr[0] + jac[1][a] * lr[1]);
+            }
           }
         }
       }
@@ -89,20 +107,26 @@ inline double refine_evaluate(const RefineProblem& pb, const Pose<double>& pose,
     if (pb.depth_points) {
       const double wd = pb.depth_weights ? pb.depth_weights[i] : 1.0;
       if (wd > 0) {
-        const Eigen::Vector3d r = p - Eigen::Map<const Eigen::Vector3d>(pb.depth_points + 3 * i);
-        const double s = r.squaredNorm();
+        const double* di = pb.depth_points + 3 * i;
+        const double res[3] = {p[0] - di[0], p[1] - di[1], p[2] - di[2]};
+        const double s = res[0] * res[0] + res[1] * res[1] + res[2] * res[2];
         cost += 0.5 * wd * pb.depth_loss.cost(s);
         if (h) {
           const double rw = wd * pb.depth_loss.weight(s);
           if (rw > 0) {
-            // J = [-[q]x, I]; J^T J and J^T r written out.
-            const Eigen::Matrix3d qx = solver_skew(q);
-            h->topLeftCorner<3, 3>().noalias() += rw * qx.transpose() * qx;
-            h->topRightCorner<3, 3>().noalias() -= rw * qx.transpose();
-            h->bottomLeftCorner<3, 3>().noalias() -= rw * qx;
-            h->bottomRightCorner<3, 3>() += rw * Eigen::Matrix3d::Identity();
-            g->head<3>().noalias() -= rw * qx.transpose() * r;
-            g->tail<3>().noalias() += rw * r;
+            // J = [-[q]x, I] (3x6): column a < 3 is e_a x q.
+            double jac[3][6];
+            const double eq[3][3] = {{0, -q[2], q[1]}, {q[2], 0, -q[0]}, {-q[1], q[0], 0}};
+            for (int r = 0; r < 3; ++r)
+              for (int a = 0; a < 3; ++a) {
+                jac[r][a] = eq[a][r];
+                jac[r][a + 3] = r == a ? 1.0 : 0.0;
+              }
+            for (int a = 0; a < 6; ++a) {
+              for (int b = 0; b < 6; ++b)
+                (*h)(a, b) += rw * (jac[0][a] * jac[0][b] + jac[1][a] * jac[1][b] + jac[2][a] * jac[2][b]);
+              (*g)(a) += rw * (jac[0][a] * res[0] + jac[1][a] * res[1] + jac[2][a] * res[2]);
+            }
           }
         }
       }
@@ -112,14 +136,16 @@ inline double refine_evaluate(const RefineProblem& pb, const Pose<double>& pose,
 }
 
 /// The pose after a step (w, dt) about `pivot` (see the file comment).
-inline Pose<double> refine_retract(const Pose<double>& pose, const Vector6d_& step,
+HEATPOSE_COMPILE_ON_USE
+Pose<double> refine_retract(const Pose<double>& pose, const Vector6d_& step,
                                    const Eigen::Vector3d& pivot = Eigen::Vector3d::Zero()) {
   const Eigen::Matrix3d dr = solver_so3_exp(step.head<3>());
   return Pose<double>(dr * pose.R, dr * (pose.t - pivot) + pivot + step.tail<3>());
 }
 
 /// Centroid of the camera-frame points the problem refines (the step pivot).
-inline Eigen::Vector3d refine_pivot(const RefineProblem& pb, const Pose<double>& pose) {
+HEATPOSE_COMPILE_ON_USE
+Eigen::Vector3d refine_pivot(const RefineProblem& pb, const Pose<double>& pose) {
   const int count = pb.indices ? pb.count : pb.n;
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
   for (int k = 0; k < count; ++k) sum += Eigen::Map<const Eigen::Vector3d>(pb.x + 3 * (pb.indices ? pb.indices[k] : k));
@@ -143,7 +169,8 @@ struct LmReport {
 };
 
 /// Minimises refine_evaluate over the pose (in place). Never makes the cost worse.
-inline LmReport refine_lm(const RefineProblem& pb, Pose<double>& pose, const LmSettings& settings) {
+HEATPOSE_COMPILE_ON_USE
+LmReport refine_lm(const RefineProblem& pb, Pose<double>& pose, const LmSettings& settings) {
   LmReport report;
   Matrix6d_ h;
   Vector6d_ g;

@@ -66,14 +66,16 @@ Matrix2Xd_ solver_normalized_points(const Eigen::MatrixBase<D2>& image_points, c
   return out;
 }
 
-inline Eigen::Matrix3d solver_skew(const Eigen::Vector3d& v) {
+HEATPOSE_COMPILE_ON_USE
+Eigen::Matrix3d solver_skew(const Eigen::Vector3d& v) {
   Eigen::Matrix3d m;
   m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
   return m;
 }
 
 /// exp([w]x): Rodrigues, with the second-order series near zero.
-inline Eigen::Matrix3d solver_so3_exp(const Eigen::Vector3d& w) {
+HEATPOSE_COMPILE_ON_USE
+Eigen::Matrix3d solver_so3_exp(const Eigen::Vector3d& w) {
   const double theta2 = w.squaredNorm();
   const Eigen::Matrix3d k = solver_skew(w);
   if (theta2 < 1e-16) return Eigen::Matrix3d::Identity() + k + 0.5 * k * k;
@@ -124,7 +126,8 @@ inline int solver_cubic_roots(double b, double c, double d, double roots[3]) {
 
 /// Whether the 3xN points lie on a plane: the thinnest principal axis (standard deviation)
 /// is at most `ratio` times the widest. Writes the centroid and the unit plane normal.
-inline bool solver_is_planar(const double* x, int n, double ratio, Eigen::Vector3d& centroid, Eigen::Vector3d& normal) {
+HEATPOSE_COMPILE_ON_USE
+bool solver_is_planar(const double* x, int n, double ratio, Eigen::Vector3d& centroid, Eigen::Vector3d& normal) {
   centroid.setZero();
   normal = Eigen::Vector3d::UnitZ();
   if (n < 3) return false;
@@ -149,7 +152,8 @@ inline bool solver_is_planar(const double* x, int n, double ratio, Eigen::Vector
 /// reflection across the object plane (which fixes its points) makes it a rotation:
 ///     R' = (I - 2 v v^T) R (I - 2 n n^T),   t' chosen so the centroid stays put.
 /// The mirror pose is a starting point: refine it before comparing reprojection errors.
-inline Pose<double> solver_planar_mirror(const Pose<double>& pose, const Eigen::Vector3d& normal_obj,
+HEATPOSE_COMPILE_ON_USE
+Pose<double> solver_planar_mirror(const Pose<double>& pose, const Eigen::Vector3d& normal_obj,
                                          const Eigen::Vector3d& centroid_obj) {
   const Eigen::Vector3d centroid_cam = pose.R * centroid_obj + pose.t;
   const double len = centroid_cam.norm();
@@ -170,7 +174,8 @@ enum class RigidFitFailure { None, TooFew, Coincident, Collinear, NonPositiveWei
 /// weighted centroids cs, cd and spreads var_* = sum w ||. - c||^2; `scale_ref` sets the
 /// coincidence tolerance (sum w |c|^2). Solvers that know the moments in closed form (EPnP)
 /// call this directly.
-inline RigidFitFailure solver_rigid_from_moments(const Eigen::Matrix3d& h, const Eigen::Vector3d& cs,
+HEATPOSE_COMPILE_ON_USE
+RigidFitFailure solver_rigid_from_moments(const Eigen::Matrix3d& h, const Eigen::Vector3d& cs,
                                                  const Eigen::Vector3d& cd, double var_src, double var_dst,
                                                  double scale_ref, bool with_scale, Pose<double>& out,
                                                  double* scale_out) {
@@ -198,7 +203,8 @@ inline RigidFitFailure solver_rigid_from_moments(const Eigen::Matrix3d& h, const
 ///     min sum_i w_i ||dst_i - (s R src_i + t)||^2.
 /// `src`, `dst`: column-major 3xN double arrays; `indices` (nullable) selects `count`
 /// columns; `weights` (nullable) are indexed by point. Requires 3 non-collinear points.
-inline RigidFitFailure solver_rigid_fit(const double* src, const double* dst, const double* weights,
+HEATPOSE_COMPILE_ON_USE
+RigidFitFailure solver_rigid_fit(const double* src, const double* dst, const double* weights,
                                         const int* indices, int count, bool with_scale,
                                         Pose<double>& out, double* scale_out) {
   if (count < 3) return RigidFitFailure::TooFew;

@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <limits>
+#include <type_traits>
 
 #include <Eigen/Core>
 
@@ -42,7 +43,8 @@ struct EpnpInfo {
 
 /// Sum of squared reprojection errors in normalised units (a large constant per point at or
 /// behind the camera) and the number of points in front.
-inline double solver_normalized_reprojection(const double* x, const double* uv, int n, const Pose<double>& pose,
+HEATPOSE_COMPILE_ON_USE
+double solver_normalized_reprojection(const double* x, const double* uv, int n, const Pose<double>& pose,
                                              int* in_front_out) {
   double err = 0;
   int in_front = 0;
@@ -65,16 +67,21 @@ inline double solver_normalized_reprojection(const double* x, const double* uv, 
 /// general model; up to the out-of-plane residue for the planar one).
 template <int NCP>
 struct EpnpBarycentric {
+  static constexpr int kControlPoints = NCP;
   Eigen::Matrix<double, 3, NCP> cw;
   Eigen::Vector3d c0;   ///< centroid of the object points
   double spread = 0;    ///< sum_i |X_i - c0|^2
   Eigen::Matrix<double, NCP - 1, 3> lin;
 
   Eigen::Matrix<double, NCP, 1> operator()(const double* x) const {
-    const Eigen::Matrix<double, NCP - 1, 1> a = lin * (Eigen::Map<const Eigen::Vector3d>(x) - c0);
+    const double d0 = x[0] - c0(0), d1 = x[1] - c0(1), d2 = x[2] - c0(2);
     Eigen::Matrix<double, NCP, 1> alpha;
-    alpha(0) = 1.0 - a.sum();
-    alpha.template tail<NCP - 1>() = a;
+    double sum = 0;
+    for (int k = 0; k + 1 < NCP; ++k) {
+      alpha(k + 1) = lin(k, 0) * d0 + lin(k, 1) * d1 + lin(k, 2) * d2;
+      sum += alpha(k + 1);
+    }
+    alpha(0) = 1.0 - sum;
     return alpha;
   }
 };
@@ -91,12 +98,14 @@ struct EpnpMoments {
 
 template <int NCP>
 EpnpMoments<NCP> solver_epnp_moments(const double* x, const double* uv, int n, const EpnpBarycentric<NCP>& bary) {
-  using MatC = Eigen::Matrix<double, NCP, NCP>;
   using VecC = Eigen::Matrix<double, NCP, 1>;
   EpnpMoments<NCP> m;
-  m.s1 = m.sx = m.sy = m.sr = MatC::Zero();
-  m.sum_a = VecC::Zero();
-  m.sum_ax = Eigen::Matrix<double, NCP, 3>::Zero();
+  m.s1.setZero();
+  m.sx.setZero();
+  m.sy.setZero();
+  m.sr.setZero();
+  m.sum_a.setZero();
+  m.sum_ax.setZero();
   for (int i = 0; i < n; ++i) {
     const VecC a = bary(x + 3 * i);
     const double u = uv[2 * i], v = uv[2 * i + 1];
@@ -109,7 +118,7 @@ EpnpMoments<NCP> solver_epnp_moments(const double* x, const double* uv, int n, c
         m.sy(k, c) += v * aa;
         m.sr(k, c) += r * aa;
       }
-    m.sum_a += a;
+    for (int k = 0; k < NCP; ++k) m.sum_a(k) += a(k);
     for (int c = 0; c < 3; ++c)
       for (int k = 0; k < NCP; ++k) m.sum_ax(k, c) += a(k) * x[3 * i + c];
   }
@@ -134,25 +143,31 @@ struct EpnpReducedNullSpace {
     MatC px = m.sx, py = m.sy;
     linalg_cholesky_solve(s1_l, px);
     linalg_cholesky_solve(s1_l, py);
-    const MatC schur = m.sr - m.sx * px - m.sy * py;
-    MatC gram = MatC::Identity() + px.transpose() * px + py.transpose() * py;
+    const MatC sxpx = linalg_mul(m.sx, px), sypy = linalg_mul(m.sy, py);
+    const MatC pxpx = linalg_mul_tn(px, px), pypy = linalg_mul_tn(py, py);
+    MatC schur, gram;
+    for (int c = 0; c < NCP; ++c)
+      for (int r = 0; r < NCP; ++r) {
+        schur(r, c) = m.sr(r, c) - sxpx(r, c) - sypy(r, c);
+        gram(r, c) = (r == c ? 1.0 : 0.0) + pxpx(r, c) + pypy(r, c);
+      }
     // S z = lambda G z through G = L L^T: (L^-1 S L^-T) y = lambda y, z = L^-T y. G >= I, so
     // the explicit inverse of its Cholesky factor is well conditioned.
     if (!linalg_cholesky(gram)) return false;
     const MatC l_inv = linalg_lower_inverse(gram);
-    MatC reduced = l_inv * schur * l_inv.transpose();
-    reduced = (0.5 * (reduced + reduced.transpose())).eval();
+    const MatC reduced = linalg_mul_nt(linalg_mul(l_inv, schur), l_inv);  // symmetric: the upper triangle is read
     Eigen::Matrix<double, NCP, 1> values;
     MatC vectors;
     if (!linalg_symmetric_eigen(reduced, values, vectors)) return false;
-    const MatC zv = l_inv.transpose() * vectors;
-    if (!zv.allFinite()) return false;
-    const MatC xv = px * zv, yv = py * zv;
-    for (int j = 0; j < NCP; ++j) {
-      nullv.row(3 * j) = xv.row(j);
-      nullv.row(3 * j + 1) = yv.row(j);
-      nullv.row(3 * j + 2) = zv.row(j);
-    }
+    const MatC zv = linalg_mul_tn(l_inv, vectors);
+    const MatC xv = linalg_mul(px, zv), yv = linalg_mul(py, zv);
+    for (int c = 0; c < NCP; ++c)
+      for (int j = 0; j < NCP; ++j) {
+        nullv(3 * j, c) = xv(j, c);
+        nullv(3 * j + 1, c) = yv(j, c);
+        nullv(3 * j + 2, c) = zv(j, c);
+        if (!std::isfinite(zv(j, c))) return false;
+      }
     return true;
   }
 };
@@ -169,36 +184,42 @@ EpnpFailure solver_epnp_with_control_points(const double* x, const double* uv, i
   constexpr int NP = NB * (NB + 1) / 2;    // beta products
   constexpr int K = NCP * (NCP - 1) / 2;   // control-point distances
   using MatC = Eigen::Matrix<double, NCP, NCP>;
-  using VecC = Eigen::Matrix<double, NCP, 1>;
 
   const EpnpMoments<NCP> moments = solver_epnp_moments(x, uv, n, bary);
   const MatC& s1 = moments.s1;
-  const VecC& sum_a = moments.sum_a;
+  const Eigen::Matrix<double, NCP, 1>& sum_a = moments.sum_a;
   const Eigen::Matrix<double, NCP, 3>& sum_ax = moments.sum_ax;
   Eigen::Matrix<double, D, NB> nullv;
   if (!null_space(moments, nullv)) return EpnpFailure::NoSolution;
-  // Distance constraints ||sum_k beta_k (v_k[a] - v_k[b])||^2 = ||cw_a - cw_b||^2: L beta~ = rho.
+  // Distance constraints ||sum_k beta_k (v_k[a] - v_k[b])||^2 = ||cw_a - cw_b||^2: L beta~ = rho,
+  // beta~ = (beta_k beta_m)_{k <= m} in row-major order of the upper triangle.
+  auto product_index = [](int k, int m) { return k * NB - k * (k - 1) / 2 + (m - k); };
   Eigen::Matrix<double, K, NP> l_mat;
   Eigen::Matrix<double, K, 1> rho;
   {
     int row = 0;
     for (int a = 0; a < NCP; ++a)
       for (int b = a + 1; b < NCP; ++b, ++row) {
-        Eigen::Matrix<double, 3, NB> dv;
+        double dv[NB][3];
         for (int k = 0; k < NB; ++k)
-          dv.col(k) = nullv.col(k).template segment<3>(3 * a) - nullv.col(k).template segment<3>(3 * b);
-        int col = 0;
+          for (int r = 0; r < 3; ++r) dv[k][r] = nullv(3 * a + r, k) - nullv(3 * b + r, k);
         for (int k = 0; k < NB; ++k)
-          for (int m = k; m < NB; ++m, ++col) l_mat(row, col) = (k == m ? 1.0 : 2.0) * dv.col(k).dot(dv.col(m));
-        rho(row) = (bary.cw.col(a) - bary.cw.col(b)).squaredNorm();
+          for (int m = k; m < NB; ++m)
+            l_mat(row, product_index(k, m)) =
+                (k == m ? 1.0 : 2.0) * (dv[k][0] * dv[m][0] + dv[k][1] * dv[m][1] + dv[k][2] * dv[m][2]);
+        double d2 = 0;
+        for (int r = 0; r < 3; ++r) d2 += (bary.cw(r, a) - bary.cw(r, b)) * (bary.cw(r, a) - bary.cw(r, b));
+        rho(row) = d2;
       }
   }
-  auto product_index = [](int k, int m) {  // (k <= m) -> column in l_mat
-    return k * NB - k * (k - 1) / 2 + (m - k);
+  // Columns of L for the products (k, m) listed in `pairs`, as the system of one approximation.
+  auto columns = [&](auto& sub, const int (*pairs)[2]) {
+    for (int c = 0; c < sub.cols(); ++c)
+      for (int r = 0; r < K; ++r) sub(r, c) = l_mat(r, product_index(pairs[c][0], pairs[c][1]));
   };
 
   // Beta candidates.
-  Eigen::Matrix<double, NB, 1> cand[4];
+  double cand[4][NB];
   int num_cand = 0;
   {  // N = 1: scale of v_1 from the control-point distances.
     double num = 0, den = 0;
@@ -207,106 +228,157 @@ EpnpFailure solver_epnp_with_control_points(const double* x, const double* uv, i
       num += std::sqrt(std::max(0.0, lv)) * std::sqrt(rho(r));
       den += lv;
     }
-    Eigen::Matrix<double, NB, 1> b = Eigen::Matrix<double, NB, 1>::Zero();
-    b(0) = den > 0 ? num / den : 0.0;
-    cand[num_cand++] = b;
+    for (int k = 0; k < NB; ++k) cand[num_cand][k] = 0;
+    cand[num_cand++][0] = den > 0 ? num / den : 0.0;
   }
   {  // N = 2: [b11 b12 b22] by least squares.
+    static constexpr int pairs[3][2] = {{0, 0}, {0, 1}, {1, 1}};
     Eigen::Matrix<double, K, 3> l2;
-    l2 << l_mat.col(product_index(0, 0)), l_mat.col(product_index(0, 1)), l_mat.col(product_index(1, 1));
-    Eigen::Vector3d s;
-    linalg_least_squares(l2, rho, s);
-    Eigen::Matrix<double, NB, 1> b = Eigen::Matrix<double, NB, 1>::Zero();
-    b(0) = std::sqrt(std::abs(s(0)));
-    b(1) = std::sqrt(std::abs(s(2))) * (s(1) * s(0) < 0 ? -1.0 : 1.0);
-    cand[num_cand++] = b;
+    columns(l2, pairs);
+    Eigen::Vector3d sol;
+    linalg_least_squares(l2, rho, sol);
+    double* b = cand[num_cand++];
+    for (int k = 0; k < NB; ++k) b[k] = 0;
+    b[0] = std::sqrt(std::abs(sol(0)));
+    b[1] = std::sqrt(std::abs(sol(2))) * (sol(1) * sol(0) < 0 ? -1.0 : 1.0);
   }
   if constexpr (NB == 4) {  // N = 3: [b11 b12 b22 b13 b23 b33], six equations.
+    static constexpr int pairs[6][2] = {{0, 0}, {0, 1}, {1, 1}, {0, 2}, {1, 2}, {2, 2}};
     Eigen::Matrix<double, K, 6> l3;
-    l3 << l_mat.col(product_index(0, 0)), l_mat.col(product_index(0, 1)), l_mat.col(product_index(1, 1)),
-        l_mat.col(product_index(0, 2)), l_mat.col(product_index(1, 2)), l_mat.col(product_index(2, 2));
-    Eigen::Matrix<double, 6, 1> s;
-    linalg_least_squares(l3, rho, s);
-    Eigen::Matrix<double, NB, 1> b = Eigen::Matrix<double, NB, 1>::Zero();
-    b(0) = std::sqrt(std::abs(s(0)));
-    b(1) = std::sqrt(std::abs(s(2))) * (s(1) * s(0) < 0 ? -1.0 : 1.0);
-    b(2) = b(0) != 0 ? s(3) / b(0) : 0.0;
-    cand[num_cand++] = b;
+    columns(l3, pairs);
+    Eigen::Matrix<double, 6, 1> sol;
+    linalg_least_squares(l3, rho, sol);
+    double* b = cand[num_cand++];
+    for (int k = 0; k < NB; ++k) b[k] = 0;
+    b[0] = std::sqrt(std::abs(sol(0)));
+    b[1] = std::sqrt(std::abs(sol(2))) * (sol(1) * sol(0) < 0 ? -1.0 : 1.0);
+    b[2] = b[0] != 0 ? sol(3) / b[0] : 0.0;
   }
   {  // N = NB: the linearisation [b11 b12 ... b1NB] (EPnP's first guess).
+    static constexpr int pairs[4][2] = {{0, 0}, {0, 1}, {0, 2}, {0, 3}};
     Eigen::Matrix<double, K, NB> l4;
-    for (int k = 0; k < NB; ++k) l4.col(k) = l_mat.col(product_index(0, k));
-    Eigen::Matrix<double, NB, 1> s;
-    linalg_least_squares(l4, rho, s);
-    Eigen::Matrix<double, NB, 1> b;
-    const double b0 = std::sqrt(std::abs(s(0)));
-    b(0) = b0;
-    for (int k = 1; k < NB; ++k) b(k) = b0 > 0 ? s(k) / b0 * (s(0) < 0 ? -1.0 : 1.0) : 0.0;
-    cand[num_cand++] = b;
+    columns(l4, pairs);
+    Eigen::Matrix<double, NB, 1> sol;
+    linalg_least_squares(l4, rho, sol);
+    double* b = cand[num_cand++];
+    const double b0 = std::sqrt(std::abs(sol(0)));
+    b[0] = b0;
+    for (int k = 1; k < NB; ++k) b[k] = b0 > 0 ? sol(k) / b0 * (sol(0) < 0 ? -1.0 : 1.0) : 0.0;
   }
 
   // Rigid-fit moments that do not depend on the candidate: with pc_i = cc alpha_i,
   //   sum (pc_i - cd)(X_i - c0)^T = cc (sum alpha X^T - sum alpha c0^T),  cd = cc mean(alpha),
   //   sum |pc_i - cd|^2 = trace(cc C cc^T),  C = s1 - n mean(alpha) mean(alpha)^T.
   const double inv_n = 1.0 / n;
-  const VecC mean_a = sum_a * inv_n;
   const Eigen::Vector3d& x_mean = bary.c0;
   const double var_x = bary.spread;
-  const Eigen::Matrix<double, NCP, 3> cross = sum_ax - sum_a * x_mean.transpose();
-  const MatC centred = s1 - n * mean_a * mean_a.transpose();
+  double mean_a[NCP];
+  for (int k = 0; k < NCP; ++k) mean_a[k] = sum_a(k) * inv_n;
+  Eigen::Matrix<double, NCP, 3> cross;
+  for (int c = 0; c < 3; ++c)
+    for (int k = 0; k < NCP; ++k) cross(k, c) = sum_ax(k, c) - sum_a(k) * x_mean(c);
+  MatC centred;
+  for (int c = 0; c < NCP; ++c)
+    for (int r = 0; r < NCP; ++r) centred(r, c) = s1(r, c) - n * mean_a[r] * mean_a[c];
 
   double best_err = std::numeric_limits<double>::infinity();
   bool any = false;
-  Eigen::Matrix<double, NB, 1> tried[4];
+  double tried[4][NB];
   int num_tried = 0;
   for (int c = 0; c < num_cand; ++c) {
-    Eigen::Matrix<double, NB, 1> beta = cand[c];
-    if (!beta.allFinite()) continue;
-    // Gauss-Newton on the betas: r = L * products(beta) - rho.
+    double beta[NB];
+    bool finite = true;
+    for (int k = 0; k < NB; ++k) {
+      beta[k] = cand[c][k];
+      finite = finite && std::isfinite(beta[k]);
+    }
+    if (!finite) continue;
+    // Gauss-Newton on the betas: r = L p(beta) - rho with p = (beta_k beta_m)_{k<=m}; column
+    // k of J = dr/dbeta is sum_m (1 + [k == m]) beta_m L_(k,m) (dp/dbeta is sparse).
     for (int it = 0; it < 6; ++it) {
-      // r = L p(beta) - rho with p = (beta_k beta_m)_{k<=m}; column k of J = dr/dbeta is
-      // sum_m (1 + [k == m]) beta_m L_(k,m), written out because dp/dbeta is sparse.
-      Eigen::Matrix<double, K, 1> r = -rho;
-      Eigen::Matrix<double, K, NB> j = Eigen::Matrix<double, K, NB>::Zero();
+      double res[K];
+      Eigen::Matrix<double, K, NB> jac;
+      for (int r = 0; r < K; ++r) {
+        res[r] = -rho(r);
+        for (int k = 0; k < NB; ++k) jac(r, k) = 0;
+      }
       for (int k = 0; k < NB; ++k)
         for (int m = k; m < NB; ++m) {
-          const auto col = l_mat.col(product_index(k, m));
-          r.noalias() += (beta(k) * beta(m)) * col;
-          j.col(k).noalias() += (k == m ? 2.0 * beta(m) : beta(m)) * col;
-          if (k != m) j.col(m).noalias() += beta(k) * col;
+          const int col = product_index(k, m);
+          for (int r = 0; r < K; ++r) {
+            const double l = l_mat(r, col);
+            res[r] += beta[k] * beta[m] * l;
+            jac(r, k) += (k == m ? 2.0 * beta[m] : beta[m]) * l;
+            if (k != m) jac(r, m) += beta[k] * l;
+          }
         }
-      Eigen::Matrix<double, NB, NB> jtj = j.transpose() * j;
+      Eigen::Matrix<double, NB, NB> jtj = linalg_mul_tn(jac, jac);
       if (!linalg_cholesky(jtj)) break;
-      Eigen::Matrix<double, NB, 1> step = j.transpose() * r;
+      Eigen::Matrix<double, NB, 1> step;
+      for (int k = 0; k < NB; ++k) {
+        double s = 0;
+        for (int r = 0; r < K; ++r) s += jac(r, k) * res[r];
+        step(k) = s;
+      }
       linalg_cholesky_solve(jtj, step);
-      if (!step.allFinite()) break;
-      beta -= step;
-      if (step.squaredNorm() < 1e-20 * (1.0 + beta.squaredNorm())) break;
+      double step2 = 0;
+      for (int k = 0; k < NB; ++k) step2 += step(k) * step(k);
+      if (!std::isfinite(step2)) break;
+      double beta2 = 0;
+      for (int k = 0; k < NB; ++k) {
+        beta[k] -= step(k);
+        beta2 += beta[k] * beta[k];
+      }
+      if (step2 < 1e-20 * (1.0 + beta2)) break;
     }
     // Starts that converged to a beta already tried cannot win; skip their rigid fit.
+    double beta2 = 0;
+    for (int k = 0; k < NB; ++k) beta2 += beta[k] * beta[k];
     bool seen = false;
-    for (int e = 0; e < num_tried && !seen; ++e)
-      seen = (tried[e] - beta).squaredNorm() <= 1e-16 * beta.squaredNorm();
+    for (int e = 0; e < num_tried && !seen; ++e) {
+      double d2 = 0;
+      for (int k = 0; k < NB; ++k) d2 += (tried[e][k] - beta[k]) * (tried[e][k] - beta[k]);
+      seen = d2 <= 1e-16 * beta2;
+    }
     if (seen) continue;
-    tried[num_tried++] = beta;
-    // Camera-frame control points.
-    const Eigen::Matrix<double, D, 1> ccv = nullv * beta;
-    Eigen::Matrix<double, 3, NCP> cc = Eigen::Map<const Eigen::Matrix<double, 3, NCP>>(ccv.data());
+    for (int k = 0; k < NB; ++k) tried[num_tried][k] = beta[k];
+    ++num_tried;
+    // Camera-frame control points cc (3 x NCP): column j = sum_k beta_k v_k[j].
+    Eigen::Matrix<double, 3, NCP> cc;
+    for (int j = 0; j < NCP; ++j)
+      for (int r = 0; r < 3; ++r) {
+        double v = 0;
+        for (int k = 0; k < NB; ++k) v += nullv(3 * j + r, k) * beta[k];
+        cc(r, j) = v;
+      }
     // Cheirality from all points: the sign of beta is chosen by the majority. The depth of
     // pc_i is affine in X_i: z_i = g . (X_i - c0) + z0.
     {
-      const Eigen::Matrix<double, 1, NCP> cz = cc.row(2);
-      const double z0 = cz(0);
-      Eigen::RowVector3d g = (cz.template tail<NCP - 1>().array() - z0).matrix() * bary.lin;
+      const double z0 = cc(2, 0);
+      double g[3] = {0, 0, 0};
+      for (int k = 0; k + 1 < NCP; ++k)
+        for (int r = 0; r < 3; ++r) g[r] += (cc(2, k + 1) - z0) * bary.lin(k, r);
       int behind = 0;
-      for (int i = 0; i < n; ++i)
-        behind += g.dot(Eigen::Map<const Eigen::Vector3d>(x + 3 * i) - bary.c0) + z0 < 0 ? 1 : 0;
-      if (2 * behind > n) cc = -cc;
+      for (int i = 0; i < n; ++i) {
+        const double* xi = x + 3 * i;
+        behind += g[0] * (xi[0] - x_mean(0)) + g[1] * (xi[1] - x_mean(1)) + g[2] * (xi[2] - x_mean(2)) + z0 < 0 ? 1 : 0;
+      }
+      if (2 * behind > n)
+        for (int j = 0; j < NCP; ++j)
+          for (int r = 0; r < 3; ++r) cc(r, j) = -cc(r, j);
     }
     // Rigid fit of the object points to pc in closed form from the moments.
-    const Eigen::Matrix3d h = cc * cross;
-    const Eigen::Vector3d cd = cc * mean_a;
-    const double var_pc = (cc * centred * cc.transpose()).trace();
+    const Eigen::Matrix3d h = linalg_mul(cc, cross);
+    Eigen::Vector3d cd;
+    for (int r = 0; r < 3; ++r) {
+      double v = 0;
+      for (int j = 0; j < NCP; ++j) v += cc(r, j) * mean_a[j];
+      cd(r) = v;
+    }
+    const Eigen::Matrix<double, 3, NCP> cc_centred = linalg_mul(cc, centred);
+    double var_pc = 0;
+    for (int j = 0; j < NCP; ++j)
+      for (int r = 0; r < 3; ++r) var_pc += cc_centred(r, j) * cc(r, j);
     Pose<double> pose;
     if (solver_rigid_from_moments(h, x_mean, cd, var_x, var_pc,
                                   std::max(x_mean.squaredNorm(), cd.squaredNorm()) * n, false, pose,
@@ -331,7 +403,8 @@ EpnpFailure solver_epnp_with_control_points(const double* x, const double* uv, i
 /// For n = 4, 5 a general object leaves a 4-dimensional null space whose betas the
 /// linearisations above only approximate; P3P on the widest triple, disambiguated by all
 /// points, is exact there. Replaces `out` when it reprojects better.
-inline bool solver_epnp_small_n_p3p(const double* x, const double* uv, int n, Pose<double>& out, bool have_out,
+HEATPOSE_COMPILE_ON_USE
+bool solver_epnp_small_n_p3p(const double* x, const double* uv, int n, Pose<double>& out, bool have_out,
                                     EpnpInfo* info) {
   double best_area = -1;
   int best[3] = {0, 1, 2};
@@ -380,15 +453,19 @@ template <typename NullSpace = EpnpReducedNullSpace>
 EpnpFailure solver_epnp(const double* x, const double* uv, int n, double planar_ratio, Pose<double>& out,
                         EpnpInfo* info = nullptr, const NullSpace& null_space = NullSpace()) {
   if (n < 4) return EpnpFailure::TooFew;
-  Eigen::Vector3d c0 = Eigen::Vector3d::Zero();
-  for (int i = 0; i < n; ++i) c0 += Eigen::Map<const Eigen::Vector3d>(x + 3 * i);
-  c0 /= n;
-  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d c0(0, 0, 0);
+  for (int i = 0; i < n; ++i)
+    for (int r = 0; r < 3; ++r) c0(r) += x[3 * i + r];
+  for (int r = 0; r < 3; ++r) c0(r) /= n;
+  Eigen::Matrix3d cov;
+  cov.setZero();
   for (int i = 0; i < n; ++i) {
-    const Eigen::Vector3d d = Eigen::Map<const Eigen::Vector3d>(x + 3 * i) - c0;
-    cov.noalias() += d * d.transpose();
+    const double d[3] = {x[3 * i] - c0(0), x[3 * i + 1] - c0(1), x[3 * i + 2] - c0(2)};
+    for (int c = 0; c < 3; ++c)
+      for (int r = 0; r < 3; ++r) cov(r, c) += d[r] * d[c];
   }
-  cov /= n;
+  for (int c = 0; c < 3; ++c)
+    for (int r = 0; r < 3; ++r) cov(r, c) /= n;
   Eigen::Vector3d ev;  // ascending
   Eigen::Matrix3d axes;
   if (!linalg_symmetric_eigen(cov, ev, axes)) return EpnpFailure::Coincident;
@@ -400,29 +477,30 @@ EpnpFailure solver_epnp(const double* x, const double* uv, int n, double planar_
     info->centroid = c0;
     info->normal = axes.col(0);
   }
-  if (!planar) {
-    // Control points: the centroid and the principal axes scaled by their standard
-    // deviations, widest first; lin = basis^-1 (the basis has orthogonal columns).
-    EpnpBarycentric<4> bary;
+  // Control points: the centroid and the principal axes scaled by their standard deviations,
+  // widest first; lin = basis^-1 (the basis has orthogonal columns).
+  auto control_points = [&](auto& bary) {
+    constexpr int ncp = std::remove_reference_t<decltype(bary)>::kControlPoints;
     bary.c0 = c0;
-    bary.spread = n * ev.sum();
-    bary.cw.col(0) = c0;
-    for (int k = 0; k < 3; ++k) {
-      bary.cw.col(k + 1) = c0 + std::sqrt(ev(2 - k)) * axes.col(2 - k);
-      bary.lin.row(k) = axes.col(2 - k).transpose() / std::sqrt(ev(2 - k));
+    bary.spread = n * (ev(0) + ev(1) + ev(2));
+    for (int r = 0; r < 3; ++r) bary.cw(r, 0) = c0(r);
+    for (int k = 0; k + 1 < ncp; ++k) {
+      const double sd = std::sqrt(ev(2 - k));
+      for (int r = 0; r < 3; ++r) {
+        bary.cw(r, k + 1) = c0(r) + sd * axes(r, 2 - k);
+        bary.lin(k, r) = axes(r, 2 - k) / sd;
+      }
     }
+  };
+  if (!planar) {
+    EpnpBarycentric<4> bary;
+    control_points(bary);
     const EpnpFailure f = solver_epnp_with_control_points<4>(x, uv, n, bary, null_space, out, info);
     if (n > 5) return f;
     return solver_epnp_small_n_p3p(x, uv, n, out, f == EpnpFailure::None, info) ? EpnpFailure::None : f;
   }
   EpnpBarycentric<3> bary;
-  bary.c0 = c0;
-  bary.spread = n * ev.sum();
-  bary.cw.col(0) = c0;
-  for (int k = 0; k < 2; ++k) {
-    bary.cw.col(k + 1) = c0 + std::sqrt(ev(2 - k)) * axes.col(2 - k);
-    bary.lin.row(k) = axes.col(2 - k).transpose() / std::sqrt(ev(2 - k));
-  }
+  control_points(bary);
   return solver_epnp_with_control_points<3>(x, uv, n, bary, null_space, out, info);
 }
 

@@ -83,7 +83,8 @@ struct PnpRansacResult {
 namespace detail {
 
 /// The PnP estimator for the RANSAC engine (see the concept in robust/ransac.hpp).
-struct PnpEstimator {
+template <typename Unused = void>  // a template so that its members compile only when used
+struct PnpEstimatorT {
   using Model = Pose<double>;
   static constexpr int kMaxSampleSize = 5;
   static constexpr int kMaxModels = 4;
@@ -152,6 +153,7 @@ struct PnpEstimator {
     return refine_with(indices, count, pose, lm_iterations);
   }
 };
+using PnpEstimator = PnpEstimatorT<>;
 
 }  // namespace detail
 

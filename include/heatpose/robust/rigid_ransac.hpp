@@ -53,7 +53,8 @@ struct RigidRansacResult {
 
 namespace detail {
 
-struct RigidEstimator {
+template <typename Unused = void>  // a template so that its members compile only when used
+struct RigidEstimatorT {
   using Model = Pose<double>;
   static constexpr int kMaxSampleSize = 3;
   static constexpr int kMaxModels = 1;
@@ -78,6 +79,7 @@ struct RigidEstimator {
     return true;
   }
 };
+using RigidEstimator = RigidEstimatorT<>;
 
 }  // namespace detail
 

@@ -51,7 +51,8 @@ struct P3pSolutions {
 namespace detail {
 
 /// Gauss-Newton on the three depth equations (see the file comment).
-inline void solver_p3p_refine_depths(Eigen::Vector3d& l, double a12, double a13, double a23, double b12,
+HEATPOSE_COMPILE_ON_USE
+void solver_p3p_refine_depths(Eigen::Vector3d& l, double a12, double a13, double a23, double b12,
                                      double b13, double b23) {
   for (int it = 0; it < 5; ++it) {
     const double r1 = l(0) * l(0) + l(1) * l(1) + b12 * l(0) * l(1) - a12;
@@ -72,7 +73,8 @@ inline void solver_p3p_refine_depths(Eigen::Vector3d& l, double a12, double a13,
 
 /// Lambda Twist on three object points x[i] and unit bearings y[i] (double, camera frame).
 /// Writes up to 4 poses; returns how many.
-inline int solver_p3p_lambda_twist(const Eigen::Vector3d x[3], const Eigen::Vector3d y[3], Pose<double> out[4]) {
+HEATPOSE_COMPILE_ON_USE
+int solver_p3p_lambda_twist(const Eigen::Vector3d x[3], const Eigen::Vector3d y[3], Pose<double> out[4]) {
   const double b12 = -2.0 * y[0].dot(y[1]);
   const double b13 = -2.0 * y[0].dot(y[2]);
   const double b23 = -2.0 * y[1].dot(y[2]);

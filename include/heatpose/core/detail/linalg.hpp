@@ -21,6 +21,44 @@
 namespace heatpose {
 namespace detail {
 
+/// Products of fixed-size matrices as plain loops: a b, a^T b and a b^T. Each Eigen product
+/// expression instantiates dozens of templates; at these sizes the loops are as fast.
+template <typename Scalar, int R, int K, int C>
+Eigen::Matrix<Scalar, R, C> linalg_mul(const Eigen::Matrix<Scalar, R, K>& a, const Eigen::Matrix<Scalar, K, C>& b) {
+  Eigen::Matrix<Scalar, R, C> out;
+  for (int c = 0; c < C; ++c)
+    for (int r = 0; r < R; ++r) {
+      Scalar s = 0;
+      for (int k = 0; k < K; ++k) s += a(r, k) * b(k, c);
+      out(r, c) = s;
+    }
+  return out;
+}
+
+template <typename Scalar, int K, int R, int C>
+Eigen::Matrix<Scalar, R, C> linalg_mul_tn(const Eigen::Matrix<Scalar, K, R>& a, const Eigen::Matrix<Scalar, K, C>& b) {
+  Eigen::Matrix<Scalar, R, C> out;
+  for (int c = 0; c < C; ++c)
+    for (int r = 0; r < R; ++r) {
+      Scalar s = 0;
+      for (int k = 0; k < K; ++k) s += a(k, r) * b(k, c);
+      out(r, c) = s;
+    }
+  return out;
+}
+
+template <typename Scalar, int R, int K, int C>
+Eigen::Matrix<Scalar, R, C> linalg_mul_nt(const Eigen::Matrix<Scalar, R, K>& a, const Eigen::Matrix<Scalar, C, K>& b) {
+  Eigen::Matrix<Scalar, R, C> out;
+  for (int c = 0; c < C; ++c)
+    for (int r = 0; r < R; ++r) {
+      Scalar s = 0;
+      for (int k = 0; k < K; ++k) s += a(r, k) * b(c, k);
+      out(r, c) = s;
+    }
+  return out;
+}
+
 /// A = V diag(values) V^T for symmetric A (only the upper triangle is read): eigenvalues in
 /// ascending order, eigenvectors as the columns of V (orthonormal). Cyclic Jacobi rotations
 /// until every off-diagonal entry is negligible against its two diagonal entries (or below
