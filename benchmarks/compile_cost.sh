@@ -3,9 +3,7 @@
 #   - `#include <Eigen/Dense>` parsed alone (-fsyntax-only): the baseline every ratio uses;
 #   - the umbrella header parsed alone;
 #   - every public header parsed alone (--all; default: the umbrella and the heavy ones);
-#   - the README's pipeline TU (benchmarks/compile_cost/readme_pipeline.cpp) at -O2 -c,
-#     header-only, and against the compiled mode's declarations (-DHEATPOSE_COMPILED_LIBRARY)
-#     when the library is built here (it only needs to compile: linking is not timed).
+#   - the README's pipeline TU (benchmarks/compile_cost/readme_pipeline.cpp) at -O2 -c.
 # Each row is wall time and peak memory from /usr/bin/time -f "%e %M", the median of
 # --repeat runs (default 1), and the ratio to the Eigen baseline. Runs one compile at a time.
 #
@@ -25,7 +23,7 @@ while [ $# -gt 0 ]; do
     --cxx) cxx=$2; shift ;;
     --markdown) markdown=1 ;;
     -h|--help)
-      sed -n '2,13p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
+      sed -n '2,11p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
       exit 0 ;;
     *) echo "compile_cost.sh: unknown argument '$1' (try --help)" >&2; exit 2 ;;
   esac
@@ -72,7 +70,6 @@ for h in $headers; do
 done
 pipeline="$root/benchmarks/compile_cost/readme_pipeline.cpp"
 rows+=("$(measure "README-pipeline(-O2,header-only)" "${flags[@]}" -O2 -c "$pipeline" -o "$work/p.o")")
-rows+=("$(measure "README-pipeline(-O2,compiled-mode)" "${flags[@]}" -DHEATPOSE_COMPILED_LIBRARY=1 -O2 -c "$pipeline" -o "$work/p.o")")
 
 base=$(echo "${rows[0]}" | awk '{print $2}')
 if [ "$markdown" = 1 ]; then

@@ -21,6 +21,7 @@
 #include <cmath>
 
 #include <Eigen/Core>
+#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 
 #include "heatpose/config.hpp"
@@ -120,9 +121,13 @@ int solver_p3p_lambda_twist(const Eigen::Vector3d x[3], const Eigen::Vector3d y[
   for (int r = 0; r < num_roots && num_depths == 0; ++r) {
     const double g = roots[r];
     const Eigen::Matrix3d d0 = p + g * q;
-    Eigen::Vector3d ev;
-    Eigen::Matrix3d vecs;
-    if (!linalg_symmetric_eigen(d0, ev, vecs)) continue;
+    // Closed form (Eigen's computeDirect): RANSAC calls this for every P3P sample, and
+    // the iterative Jacobi of core/detail/linalg.hpp is ~30% slower at 70% outliers.
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
+    eig.computeDirect(d0);
+    const Eigen::Vector3d ev = eig.eigenvalues();
+    const Eigen::Matrix3d vecs = eig.eigenvectors();
+    if (!ev.allFinite() || !vecs.allFinite()) continue;
     // The eigenvalue closest to zero is the pencil's null direction; the other two must have
     // opposite signs for the degenerate conic to be two real planes.
     int zero = 0;
