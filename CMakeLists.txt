@@ -51,8 +51,31 @@ target_include_directories(heatpose INTERFACE
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(heatpose INTERFACE Eigen3::Eigen)
 
+# Compiled mode (the fmt/spdlog pattern): the headers stay the whole library, and
+# heatpose_compiled holds the common float/double instantiations (PnP, RANSAC, refinement,
+# decode, pipeline, mesh I/O, sampling, ObjectModel) once; linking heatpose::heatpose then
+# defines HEATPOSE_COMPILED_LIBRARY=1, so user translation units declare those instantiations
+# `extern template` instead of compiling them. Off by default: header-only.
+option(HEATPOSE_COMPILED "Build heatpose_compiled and make heatpose::heatpose use it" OFF)
+if(HEATPOSE_COMPILED)
+  add_library(heatpose_compiled STATIC
+    src/compiled_pipeline.cpp src/compiled_pnp.cpp src/compiled_model.cpp)
+  add_library(heatpose::heatpose_compiled ALIAS heatpose_compiled)
+  target_compile_features(heatpose_compiled PUBLIC cxx_std_17)
+  target_include_directories(heatpose_compiled PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  target_compile_definitions(heatpose_compiled PUBLIC HEATPOSE_COMPILED_LIBRARY=1)
+  target_link_libraries(heatpose_compiled PUBLIC Eigen3::Eigen)
+  set_target_properties(heatpose_compiled PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  target_link_libraries(heatpose INTERFACE heatpose_compiled)
+endif()
+
 if(HEATPOSE_BUILD_TESTS OR HEATPOSE_BUILD_EXAMPLES OR HEATPOSE_BUILD_BENCHMARKS)
   include(cmake/HeatposeWarnings.cmake)
+  if(HEATPOSE_COMPILED)  # our warnings (and sanitizers) for the library too, never exported
+    target_link_libraries(heatpose_compiled PRIVATE $<BUILD_INTERFACE:heatpose_dev_flags>)
+  endif()
 endif()
 
 if(HEATPOSE_BUILD_TESTS)
@@ -68,15 +91,30 @@ endif()
 
 if(HEATPOSE_INSTALL)
   include(CMakePackageConfigHelpers)
-  set(HEATPOSE_CMAKE_DIR "${CMAKE_INSTALL_DATADIR}/cmake/heatpose")  # arch-independent
+  if(HEATPOSE_COMPILED)  # a static library: arch-dependent
+    set(HEATPOSE_CMAKE_DIR "${CMAKE_INSTALL_LIBDIR}/cmake/heatpose")
+    set(_heatpose_arch "")
+  else()                 # headers only: arch-independent
+    set(HEATPOSE_CMAKE_DIR "${CMAKE_INSTALL_DATADIR}/cmake/heatpose")
+    set(_heatpose_arch ARCH_INDEPENDENT)
+  endif()
   install(DIRECTORY include/heatpose DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.hpp")
-  install(TARGETS heatpose EXPORT heatposeTargets)
+  if(HEATPOSE_COMPILED)
+    install(TARGETS heatpose heatpose_compiled EXPORT heatposeTargets
+            ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+    set(HEATPOSE_PC_CFLAGS " -DHEATPOSE_COMPILED_LIBRARY=1")
+    set(HEATPOSE_PC_LIBS "Libs: -L\${prefix}/${CMAKE_INSTALL_LIBDIR} -lheatpose_compiled")
+  else()
+    install(TARGETS heatpose EXPORT heatposeTargets)
+    set(HEATPOSE_PC_CFLAGS "")
+    set(HEATPOSE_PC_LIBS "")
+  endif()
   install(EXPORT heatposeTargets NAMESPACE heatpose:: DESTINATION ${HEATPOSE_CMAKE_DIR})
   configure_package_config_file(cmake/heatposeConfig.cmake.in
     "${CMAKE_CURRENT_BINARY_DIR}/heatposeConfig.cmake"
     INSTALL_DESTINATION ${HEATPOSE_CMAKE_DIR})
   write_basic_package_version_file("${CMAKE_CURRENT_BINARY_DIR}/heatposeConfigVersion.cmake"
-    COMPATIBILITY SameMajorVersion ARCH_INDEPENDENT)
+    COMPATIBILITY SameMajorVersion ${_heatpose_arch})
   install(FILES "${CMAKE_CURRENT_BINARY_DIR}/heatposeConfig.cmake"
                 "${CMAKE_CURRENT_BINARY_DIR}/heatposeConfigVersion.cmake"
           DESTINATION ${HEATPOSE_CMAKE_DIR})

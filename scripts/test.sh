@@ -2,10 +2,12 @@
 # The whole check, as CI runs it: installs what it needs (Debian), then
 #  1. dev preset: warnings as errors, asserts on, builds the tests, the examples and the
 #     header self-containment check (with and without exceptions), runs ctest;
-#  2. asan preset: the whole suite again under AddressSanitizer + UBSan;
+#  2. asan preset: the whole suite again under AddressSanitizer + UBSan, in compiled mode
+#     (the tests link heatpose_compiled's instantiations, so that mode is tested too);
 #  3. installs to a staging prefix and builds tests/consumer against it with
 #     find_package(heatpose CONFIG REQUIRED) and with pkg-config, then once more through
-#     add_subdirectory, each under -Wall -Wextra -Wpedantic -Werror.
+#     add_subdirectory (header-only, and in compiled mode: HEATPOSE_COMPILED=ON), each under
+#     -Wall -Wextra -Wpedantic -Werror.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 root=$PWD
@@ -63,5 +65,11 @@ cmake -S tests/consumer -B build/consumer-subdir -DCMAKE_CXX_FLAGS="$consumer_fl
   -DHEATPOSE_CONSUMER_MODE=subdirectory -DHEATPOSE_SOURCE_DIR="$root"
 cmake --build build/consumer-subdir
 build/consumer-subdir/consumer
+
+step "consumer via add_subdirectory, compiled mode (HEATPOSE_COMPILED=ON)"
+cmake -S tests/consumer -B build/consumer-compiled -DCMAKE_CXX_FLAGS="$consumer_flags" \
+  -DHEATPOSE_CONSUMER_MODE=subdirectory -DHEATPOSE_SOURCE_DIR="$root" -DHEATPOSE_COMPILED=ON
+cmake --build build/consumer-compiled -j 2
+build/consumer-compiled/consumer
 
 step "all checks passed"

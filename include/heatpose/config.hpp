@@ -18,6 +18,12 @@
 #include <cstdlib>
 #include <limits>
 
+/// 1 when the heatpose_compiled library (CMake HEATPOSE_COMPILED=ON) provides the common
+/// instantiations: headers then declare them `extern template` (see src/).
+#ifndef HEATPOSE_COMPILED_LIBRARY
+#define HEATPOSE_COMPILED_LIBRARY 0
+#endif
+
 #ifndef HEATPOSE_ENABLE_ASSERTS
 #ifdef NDEBUG
 #define HEATPOSE_ENABLE_ASSERTS 0

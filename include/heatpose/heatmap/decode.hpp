@@ -462,4 +462,18 @@ Expected<std::vector<DecodedKeypoint<Scalar>>> decode_heatmaps_to_image(const He
   return keypoints;
 }
 
+/// Compiled mode (CMake HEATPOSE_COMPILED=ON, which gives users HEATPOSE_COMPILED_LIBRARY=1):
+/// these instantiations, for S = float and double, are compiled once into heatpose_compiled
+/// (src/), and user translation units only declare them. EXTERN is `extern` or empty.
+#define HEATPOSE_INSTANTIATE_DECODE(EXTERN, S) \
+  EXTERN template Status decode_heatmaps(const HeatmapCodec<S>&, const TensorView<const float, 3>&, const DecodeOptions<S>&, DecodedKeypoint<S>*); \
+  EXTERN template Status decode_heatmaps(const HeatmapCodec<S>&, const TensorView<const float, 4>&, const DecodeOptions<S>&, DecodedKeypoint<S>*); \
+  EXTERN template Expected<std::vector<DecodedKeypoint<S>>> decode_heatmaps(const HeatmapCodec<S>&, const TensorView<const float, 3>&, const DecodeOptions<S>&); \
+  EXTERN template Status decode_heatmaps_to_image(const HeatmapCodec<S>&, const TensorView<const float, 3>&, const CropTransform<S>&, const DecodeOptions<S>&, DecodedKeypoint<S>*); \
+  EXTERN template Expected<std::vector<DecodedKeypoint<S>>> decode_heatmaps_to_image(const HeatmapCodec<S>&, const TensorView<const float, 3>&, const CropTransform<S>&, const DecodeOptions<S>&);
+#if HEATPOSE_COMPILED_LIBRARY
+HEATPOSE_INSTANTIATE_DECODE(extern, float)
+HEATPOSE_INSTANTIATE_DECODE(extern, double)
+#endif
+
 }  // namespace heatpose

@@ -10,6 +10,7 @@
 
 #include <string>
 
+#include "heatpose/config.hpp"
 #include "heatpose/core/expected.hpp"
 #include "heatpose/detail/io_common.hpp"
 #include "heatpose/io/mesh_types.hpp"
@@ -26,5 +27,19 @@ Expected<Mesh<Scalar>> read_mesh(const std::string& path, const MeshReadOptions&
   if (ext == ".obj") return read_obj<Scalar>(path, options);
   return Error{ErrorCode::Unsupported, path + ": unknown mesh extension '" + ext + "' (expected .ply or .obj)"};
 }
+
+/// Compiled mode (CMake HEATPOSE_COMPILED=ON, which gives users HEATPOSE_COMPILED_LIBRARY=1):
+/// these instantiations, for S = float and double, are compiled once into heatpose_compiled
+/// (src/), and user translation units only declare them. EXTERN is `extern` or empty.
+#define HEATPOSE_INSTANTIATE_MESH_IO(EXTERN, S) \
+  EXTERN template Expected<Mesh<S>> read_mesh(const std::string&, const MeshReadOptions&); \
+  EXTERN template Expected<Mesh<S>> read_ply(const std::string&, const MeshReadOptions&); \
+  EXTERN template Expected<Mesh<S>> read_ply_from_buffer(const char*, std::size_t, const std::string&, const MeshReadOptions&); \
+  EXTERN template Expected<Mesh<S>> read_obj(const std::string&, const MeshReadOptions&); \
+  EXTERN template Expected<Mesh<S>> read_obj_from_buffer(const char*, std::size_t, const std::string&, const MeshReadOptions&);
+#if HEATPOSE_COMPILED_LIBRARY
+HEATPOSE_INSTANTIATE_MESH_IO(extern, float)
+HEATPOSE_INSTANTIATE_MESH_IO(extern, double)
+#endif
 
 }  // namespace heatpose

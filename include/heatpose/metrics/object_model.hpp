@@ -28,6 +28,7 @@
 
 #include <Eigen/Core>
 
+#include "heatpose/config.hpp"
 #include "heatpose/core/camera.hpp"
 #include "heatpose/core/expected.hpp"
 #include "heatpose/core/pose.hpp"
@@ -66,26 +67,7 @@ class ObjectModel {
   /// leaf_size < 1; Degenerate when all points coincide and no diameter is given.
   template <typename Derived>
   static Expected<ObjectModel> create(const Eigen::MatrixBase<Derived>& points,
-                                      ObjectModelOptions<Scalar> options = ObjectModelOptions<Scalar>()) {
-    if (Status s = detail::validate_metric_points(points, "ObjectModel::create"); !s) return s.error();
-    if (!std::isfinite(options.diameter))
-      return Error{ErrorCode::InvalidArgument, "ObjectModel::create: the given diameter is not finite"};
-    if (options.leaf_size < 1)
-      return Error{ErrorCode::InvalidArgument, "ObjectModel::create: leaf_size must be >= 1"};
-    for (const Pose<Scalar>& s : options.symmetries)
-      if (!s.is_finite()) return Error{ErrorCode::InvalidArgument, "ObjectModel::create: a symmetry is not finite"};
-    ObjectModel model;
-    model.points_ = std::make_unique<Matrix3X>(points.template cast<Scalar>());
-    model.diameter_ = options.diameter > Scalar(0) ? options.diameter : point_diameter(*model.points_);
-    if (!(model.diameter_ > Scalar(0)))
-      return Error{ErrorCode::Degenerate, "ObjectModel::create: all points coincide (diameter 0)"};
-    model.symmetric_ = options.symmetric;
-    model.symmetries_ = std::move(options.symmetries);
-    model.leaf_size_ = options.leaf_size;
-    model.tree_ = std::make_unique<KdTree<Scalar>>(*model.points_, model.leaf_size_);
-    model.queries_ = detail::morton_sorted(*model.points_);
-    return model;
-  }
+                                      ObjectModelOptions<Scalar> options = ObjectModelOptions<Scalar>());
 
   ObjectModel(const ObjectModel& other)
       : points_(other.points_ ? std::make_unique<Matrix3X>(*other.points_) : nullptr),
@@ -160,7 +142,43 @@ class ObjectModel {
   Matrix3X queries_;  // the points in Z-order: coherent ADD-S queries (same set, same mean)
 };
 
+/// Defined outside the class so that it is not implicitly inline: compiled mode's extern
+/// template then keeps its body out of user translation units.
+template <typename Scalar>
+template <typename Derived>
+Expected<ObjectModel<Scalar>> ObjectModel<Scalar>::create(const Eigen::MatrixBase<Derived>& points,
+                                                          ObjectModelOptions<Scalar> options) {
+  if (Status s = detail::validate_metric_points(points, "ObjectModel::create"); !s) return s.error();
+  if (!std::isfinite(options.diameter))
+    return Error{ErrorCode::InvalidArgument, "ObjectModel::create: the given diameter is not finite"};
+  if (options.leaf_size < 1)
+    return Error{ErrorCode::InvalidArgument, "ObjectModel::create: leaf_size must be >= 1"};
+  for (const Pose<Scalar>& s : options.symmetries)
+    if (!s.is_finite()) return Error{ErrorCode::InvalidArgument, "ObjectModel::create: a symmetry is not finite"};
+  ObjectModel model;
+  model.points_ = std::make_unique<Matrix3X>(points.template cast<Scalar>());
+  model.diameter_ = options.diameter > Scalar(0) ? options.diameter : point_diameter(*model.points_);
+  if (!(model.diameter_ > Scalar(0)))
+    return Error{ErrorCode::Degenerate, "ObjectModel::create: all points coincide (diameter 0)"};
+  model.symmetric_ = options.symmetric;
+  model.symmetries_ = std::move(options.symmetries);
+  model.leaf_size_ = options.leaf_size;
+  model.tree_ = std::make_unique<KdTree<Scalar>>(*model.points_, model.leaf_size_);
+  model.queries_ = detail::morton_sorted(*model.points_);
+  return model;
+}
+
 using ObjectModelF = ObjectModel<float>;
 using ObjectModelD = ObjectModel<double>;
+
+/// Compiled mode (CMake HEATPOSE_COMPILED=ON, which gives users HEATPOSE_COMPILED_LIBRARY=1):
+/// these instantiations, for S = float and double, are compiled once into heatpose_compiled
+/// (src/), and user translation units only declare them. EXTERN is `extern` or empty.
+#define HEATPOSE_INSTANTIATE_OBJECT_MODEL(EXTERN, S) \
+  EXTERN template Expected<ObjectModel<S>> ObjectModel<S>::create(const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, ObjectModelOptions<S>);
+#if HEATPOSE_COMPILED_LIBRARY
+HEATPOSE_INSTANTIATE_OBJECT_MODEL(extern, float)
+HEATPOSE_INSTANTIATE_OBJECT_MODEL(extern, double)
+#endif
 
 }  // namespace heatpose

@@ -24,6 +24,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdint>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -546,5 +547,21 @@ PoseEstimate<Scalar> estimate_pose(const TensorView<T, 3>& heatmaps, const CropT
   PipelineWorkspace<Scalar> workspace;
   return estimate_pose(heatmaps, crop, camera, keypoints_3d, depth, options, workspace);
 }
+
+/// Compiled mode (CMake HEATPOSE_COMPILED=ON, which gives users HEATPOSE_COMPILED_LIBRARY=1):
+/// these instantiations, for S = float and double, are compiled once into heatpose_compiled
+/// (src/), and user translation units only declare them. EXTERN is `extern` or empty.
+#define HEATPOSE_INSTANTIATE_PIPELINE(EXTERN, S) \
+  EXTERN template PoseEstimate<S> estimate_pose(const TensorView<const float, 3>&, const CropTransform<S>&, const PinholeCamera<S>&, const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, const PipelineOptions<S>&, PipelineWorkspace<S>&); \
+  EXTERN template PoseEstimate<S> estimate_pose(const TensorView<const float, 3>&, const CropTransform<S>&, const PinholeCamera<S>&, const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, const PipelineOptions<S>&); \
+  EXTERN template std::vector<PoseEstimate<S>> estimate_pose(const TensorView<const float, 4>&, const std::vector<CropTransform<S>>&, const PinholeCamera<S>&, const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, const PipelineOptions<S>&); \
+  EXTERN template PoseEstimate<S> estimate_pose(const TensorView<const float, 3>&, const CropTransform<S>&, const PinholeCamera<S>&, const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, const TensorView<const float, 2>&, const PipelineOptions<S>&, PipelineWorkspace<S>&); \
+  EXTERN template PoseEstimate<S> estimate_pose(const TensorView<const float, 3>&, const CropTransform<S>&, const PinholeCamera<S>&, const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, const TensorView<const float, 2>&, const PipelineOptions<S>&); \
+  EXTERN template PoseEstimate<S> estimate_pose(const TensorView<const float, 3>&, const CropTransform<S>&, const PinholeCamera<S>&, const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, const TensorView<const std::uint16_t, 2>&, const PipelineOptions<S>&, PipelineWorkspace<S>&); \
+  EXTERN template PoseEstimate<S> estimate_pose(const TensorView<const float, 3>&, const CropTransform<S>&, const PinholeCamera<S>&, const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, const TensorView<const std::uint16_t, 2>&, const PipelineOptions<S>&);
+#if HEATPOSE_COMPILED_LIBRARY
+HEATPOSE_INSTANTIATE_PIPELINE(extern, float)
+HEATPOSE_INSTANTIATE_PIPELINE(extern, double)
+#endif
 
 }  // namespace heatpose

@@ -167,4 +167,14 @@ Expected<RefineResult<Scalar>> refine_pose(const Eigen::MatrixBase<D3>& points, 
   return result;
 }
 
+/// Compiled mode (CMake HEATPOSE_COMPILED=ON, which gives users HEATPOSE_COMPILED_LIBRARY=1):
+/// these instantiations, for S = float and double, are compiled once into heatpose_compiled
+/// (src/), and user translation units only declare them. EXTERN is `extern` or empty.
+#define HEATPOSE_INSTANTIATE_REFINE(EXTERN, S) \
+  EXTERN template Expected<RefineResult<S>> refine_pose(const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, const Eigen::MatrixBase<Eigen::Matrix<S, 2, Eigen::Dynamic>>&, const PinholeCamera<S>&, const Pose<S>&, const RefineOptions<S>&, const PointTerms<S>&);
+#if HEATPOSE_COMPILED_LIBRARY
+HEATPOSE_INSTANTIATE_REFINE(extern, float)
+HEATPOSE_INSTANTIATE_REFINE(extern, double)
+#endif
+
 }  // namespace heatpose

@@ -21,6 +21,7 @@
 
 #include <Eigen/Core>
 
+#include "heatpose/config.hpp"
 #include "heatpose/core/camera.hpp"
 #include "heatpose/core/expected.hpp"
 #include "heatpose/core/pose.hpp"
@@ -315,5 +316,15 @@ PnpRansacResult<Scalar> solve_pnp_ransac(const Eigen::MatrixBase<D3>& points, co
   result.status = Status::ok();
   return result;
 }
+
+/// Compiled mode (CMake HEATPOSE_COMPILED=ON, which gives users HEATPOSE_COMPILED_LIBRARY=1):
+/// these instantiations, for S = float and double, are compiled once into heatpose_compiled
+/// (src/), and user translation units only declare them. EXTERN is `extern` or empty.
+#define HEATPOSE_INSTANTIATE_PNP_RANSAC(EXTERN, S) \
+  EXTERN template PnpRansacResult<S> solve_pnp_ransac(const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, const Eigen::MatrixBase<Eigen::Matrix<S, 2, Eigen::Dynamic>>&, const PinholeCamera<S>&, const RansacOptions<S>&, const PointTerms<S>&);
+#if HEATPOSE_COMPILED_LIBRARY
+HEATPOSE_INSTANTIATE_PNP_RANSAC(extern, float)
+HEATPOSE_INSTANTIATE_PNP_RANSAC(extern, double)
+#endif
 
 }  // namespace heatpose

@@ -20,6 +20,7 @@
 
 #include <Eigen/Core>
 
+#include "heatpose/config.hpp"
 #include "heatpose/core/expected.hpp"
 #include "heatpose/detail/sampling_fps.hpp"
 
@@ -112,5 +113,18 @@ Expected<std::vector<Eigen::Index>> farthest_point_sampling(const Eigen::MatrixB
   if (!result) return result.error();
   return std::move(result->indices);
 }
+
+/// Compiled mode (CMake HEATPOSE_COMPILED=ON, which gives users HEATPOSE_COMPILED_LIBRARY=1):
+/// these instantiations, for S = float and double, are compiled once into heatpose_compiled
+/// (src/), and user translation units only declare them. EXTERN is `extern` or empty.
+#define HEATPOSE_INSTANTIATE_FPS(EXTERN, S) \
+  EXTERN template Expected<FpsResult<S>> farthest_point_sampling_with_distances(const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, Eigen::Index, const FpsOptions&, FpsWorkspace<S>&); \
+  EXTERN template Expected<FpsResult<S>> farthest_point_sampling_with_distances(const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, Eigen::Index, const FpsOptions&); \
+  EXTERN template Expected<std::vector<Eigen::Index>> farthest_point_sampling(const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, Eigen::Index, const FpsOptions&, FpsWorkspace<S>&); \
+  EXTERN template Expected<std::vector<Eigen::Index>> farthest_point_sampling(const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, Eigen::Index, const FpsOptions&);
+#if HEATPOSE_COMPILED_LIBRARY
+HEATPOSE_INSTANTIATE_FPS(extern, float)
+HEATPOSE_INSTANTIATE_FPS(extern, double)
+#endif
 
 }  // namespace heatpose

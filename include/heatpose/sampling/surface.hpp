@@ -17,6 +17,7 @@
 
 #include <Eigen/Core>
 
+#include "heatpose/config.hpp"
 #include "heatpose/core/expected.hpp"
 #include "heatpose/io/mesh_types.hpp"
 
@@ -89,5 +90,15 @@ Expected<SurfaceSamples<Scalar>> sample_surface(const Mesh<Scalar>& mesh, Eigen:
   }
   return out;
 }
+
+/// Compiled mode (CMake HEATPOSE_COMPILED=ON, which gives users HEATPOSE_COMPILED_LIBRARY=1):
+/// these instantiations, for S = float and double, are compiled once into heatpose_compiled
+/// (src/), and user translation units only declare them. EXTERN is `extern` or empty.
+#define HEATPOSE_INSTANTIATE_SURFACE(EXTERN, S) \
+  EXTERN template Expected<SurfaceSamples<S>> sample_surface(const Mesh<S>&, Eigen::Index, const SurfaceSampleOptions&);
+#if HEATPOSE_COMPILED_LIBRARY
+HEATPOSE_INSTANTIATE_SURFACE(extern, float)
+HEATPOSE_INSTANTIATE_SURFACE(extern, double)
+#endif
 
 }  // namespace heatpose

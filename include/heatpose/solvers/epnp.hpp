@@ -29,6 +29,7 @@
 
 #include <Eigen/Core>
 
+#include "heatpose/config.hpp"
 #include "heatpose/core/camera.hpp"
 #include "heatpose/core/expected.hpp"
 #include "heatpose/core/pose.hpp"
@@ -92,5 +93,15 @@ Expected<Pose<Scalar>> epnp(const Eigen::MatrixBase<D3>& points, const Eigen::Ma
   if (!pose.is_finite()) return Error{ErrorCode::Degenerate, "epnp: no finite solution"};
   return pose.template cast<Scalar>();
 }
+
+/// Compiled mode (CMake HEATPOSE_COMPILED=ON, which gives users HEATPOSE_COMPILED_LIBRARY=1):
+/// these instantiations, for S = float and double, are compiled once into heatpose_compiled
+/// (src/), and user translation units only declare them. EXTERN is `extern` or empty.
+#define HEATPOSE_INSTANTIATE_EPNP(EXTERN, S) \
+  EXTERN template Expected<Pose<S>> epnp(const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, const Eigen::MatrixBase<Eigen::Matrix<S, 2, Eigen::Dynamic>>&, const PinholeCamera<S>&, const EpnpOptions<S>&);
+#if HEATPOSE_COMPILED_LIBRARY
+HEATPOSE_INSTANTIATE_EPNP(extern, float)
+HEATPOSE_INSTANTIATE_EPNP(extern, double)
+#endif
 
 }  // namespace heatpose

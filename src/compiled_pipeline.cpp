@@ -1,0 +1,12 @@
+// heatpose compiled mode (CMake HEATPOSE_COMPILED=ON): the pipeline's and the heatmap
+// decoder's instantiations for float and double, compiled once here instead of in every
+// translation unit that calls them. The lists live beside each template, in its header.
+#include <heatpose/heatmap/decode.hpp>
+#include <heatpose/pipeline/estimate_pose.hpp>
+
+namespace heatpose {
+HEATPOSE_INSTANTIATE_PIPELINE(, float)
+HEATPOSE_INSTANTIATE_PIPELINE(, double)
+HEATPOSE_INSTANTIATE_DECODE(, float)
+HEATPOSE_INSTANTIATE_DECODE(, double)
+}  // namespace heatpose
