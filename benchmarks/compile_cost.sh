@@ -3,7 +3,8 @@
 #   - `#include <Eigen/Dense>` parsed alone (-fsyntax-only): the baseline every ratio uses;
 #   - the umbrella header parsed alone;
 #   - every public header parsed alone (--all; default: the umbrella and the heavy ones);
-#   - the README's pipeline TU (benchmarks/compile_cost/readme_pipeline.cpp) at -O2 -c.
+#   - the README's pipeline TU (benchmarks/compile_cost/readme_pipeline.cpp) at -O2 -c,
+#     header-only and in compiled mode (-DHEATPOSE_COMPILED_LIBRARY=1: extern templates).
 # Each row is wall time and peak memory from /usr/bin/time -f "%e %M", the median of
 # --repeat runs (default 1), and the ratio to the Eigen baseline. Runs one compile at a time.
 #
@@ -23,7 +24,7 @@ while [ $# -gt 0 ]; do
     --cxx) cxx=$2; shift ;;
     --markdown) markdown=1 ;;
     -h|--help)
-      sed -n '2,11p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
+      sed -n '2,12p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
       exit 0 ;;
     *) echo "compile_cost.sh: unknown argument '$1' (try --help)" >&2; exit 2 ;;
   esac
@@ -70,6 +71,9 @@ for h in $headers; do
 done
 pipeline="$root/benchmarks/compile_cost/readme_pipeline.cpp"
 rows+=("$(measure "README-pipeline(-O2,header-only)" "${flags[@]}" -O2 -c "$pipeline" -o "$work/p.o")")
+# Compiled mode: the same TU seeing heatpose_compiled's extern template declarations (what
+# linking heatpose::heatpose built with HEATPOSE_COMPILED=ON adds); compiling is what is timed.
+rows+=("$(measure "README-pipeline(-O2,compiled-mode)" "${flags[@]}" -DHEATPOSE_COMPILED_LIBRARY=1 -O2 -c "$pipeline" -o "$work/p.o")")
 
 base=$(echo "${rows[0]}" | awk '{print $2}')
 if [ "$markdown" = 1 ]; then

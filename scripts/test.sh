@@ -2,8 +2,9 @@
 # The whole check, as CI runs it: installs what it needs (Debian), then
 #  1. dev preset: warnings as errors, asserts on, builds the tests, the examples and the
 #     header self-containment check (with and without exceptions), runs ctest;
-#  2. asan preset: the whole suite again under AddressSanitizer + UBSan, in compiled mode
-#     (the tests link heatpose_compiled's instantiations, so that mode is tested too);
+#  2. asan preset: the whole suite again under AddressSanitizer + UBSan (header-only: in
+#     compiled mode the three library TUs cost more under ASan than the tests save, 462 s
+#     vs 410 s; compiled mode is checked end to end by the last consumer);
 #  3. installs to a staging prefix and builds tests/consumer against it with
 #     find_package(heatpose CONFIG REQUIRED) and with pkg-config, then once more through
 #     add_subdirectory (header-only, and in compiled mode: HEATPOSE_COMPILED=ON), each under
