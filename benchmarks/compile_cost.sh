@@ -31,7 +31,8 @@ while [ $# -gt 0 ]; do
   shift
 done
 case "$repeat" in ''|*[!0-9]*|0) echo "compile_cost.sh: --repeat needs a positive integer, got '$repeat'" >&2; exit 2 ;; esac
-[ -x /usr/bin/time ] || { echo "compile_cost.sh: needs /usr/bin/time (Debian package 'time')" >&2; exit 1; }
+source scripts/deps.sh
+heatpose_ensure_packages time g++ pkg-config libeigen3-dev
 
 eigen_inc=$(pkg-config --cflags-only-I eigen3 2>/dev/null || echo "-I/usr/include/eigen3")
 work=$(mktemp -d)

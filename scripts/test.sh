@@ -4,11 +4,12 @@
 #     header self-containment check (with and without exceptions), runs ctest;
 #  2. asan preset: the whole suite again under AddressSanitizer + UBSan (header-only: in
 #     compiled mode the three library TUs cost more under ASan than the tests save, 462 s
-#     vs 410 s; compiled mode is checked end to end by the last consumer);
+#     vs 410 s; compiled mode is checked end to end by step 4);
 #  3. installs to a staging prefix and builds tests/consumer against it with
 #     find_package(heatpose CONFIG REQUIRED) and with pkg-config, then once more through
-#     add_subdirectory (header-only, and in compiled mode: HEATPOSE_COMPILED=ON), each under
-#     -Wall -Wextra -Wpedantic -Werror.
+#     add_subdirectory, each under -Wall -Wextra -Wpedantic -Werror;
+#  4. compiled mode (HEATPOSE_COMPILED=ON): builds heatpose_compiled, installs it, and builds
+#     the consumer against it through find_package and pkg-config.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 root=$PWD
@@ -67,10 +68,22 @@ cmake -S tests/consumer -B build/consumer-subdir -DCMAKE_CXX_FLAGS="$consumer_fl
 cmake --build build/consumer-subdir
 build/consumer-subdir/consumer
 
-step "consumer via add_subdirectory, compiled mode (HEATPOSE_COMPILED=ON)"
-cmake -S tests/consumer -B build/consumer-compiled -DCMAKE_CXX_FLAGS="$consumer_flags" \
-  -DHEATPOSE_CONSUMER_MODE=subdirectory -DHEATPOSE_SOURCE_DIR="$root" -DHEATPOSE_COMPILED=ON
-cmake --build build/consumer-compiled -j 2
+step "compiled mode (HEATPOSE_COMPILED=ON): build, install, consumers via find_package and pkg-config"
+stage_compiled="$root/build/stage-compiled"
+rm -rf "$stage_compiled"
+cmake -S . -B build/compiled -DCMAKE_BUILD_TYPE=Release -DHEATPOSE_COMPILED=ON -DHEATPOSE_WERROR=ON \
+  -DHEATPOSE_BUILD_TESTS=OFF -DHEATPOSE_BUILD_EXAMPLES=OFF -DHEATPOSE_BUILD_BENCHMARKS=OFF
+cmake --build build/compiled -j 2
+cmake --install build/compiled --prefix "$stage_compiled"
+cmake -S tests/consumer -B build/consumer-compiled -DCMAKE_PREFIX_PATH="$stage_compiled" \
+  -DCMAKE_CXX_FLAGS="$consumer_flags" -DHEATPOSE_CONSUMER_MODE=package
+cmake --build build/consumer-compiled
 build/consumer-compiled/consumer
+PKG_CONFIG_PATH="$stage_compiled/share/pkgconfig" pkg-config --cflags heatpose | grep -q HEATPOSE_COMPILED_LIBRARY=1
+# shellcheck disable=SC2046
+g++ -std=c++17 $consumer_flags $(PKG_CONFIG_PATH="$stage_compiled/share/pkgconfig" pkg-config --cflags heatpose) \
+  tests/consumer/main.cpp -o build/consumer-compiled-pkgconfig \
+  $(PKG_CONFIG_PATH="$stage_compiled/share/pkgconfig" pkg-config --libs heatpose)
+build/consumer-compiled-pkgconfig
 
 step "all checks passed"
