@@ -71,7 +71,9 @@ build/consumer-subdir/consumer
 step "compiled mode (HEATPOSE_COMPILED=ON): build, install, consumers via find_package and pkg-config"
 stage_compiled="$root/build/stage-compiled"
 rm -rf "$stage_compiled"
-cmake -S . -B build/compiled -DCMAKE_BUILD_TYPE=Release -DHEATPOSE_COMPILED=ON -DHEATPOSE_WERROR=ON \
+# The library's float and double instantiations under our warnings (Eigen is a system include).
+cmake -S . -B build/compiled -DCMAKE_BUILD_TYPE=Release -DHEATPOSE_COMPILED=ON \
+  -DCMAKE_CXX_FLAGS="$consumer_flags -Wshadow -Wconversion -Wold-style-cast -Wundef" \
   -DHEATPOSE_BUILD_TESTS=OFF -DHEATPOSE_BUILD_EXAMPLES=OFF -DHEATPOSE_BUILD_BENCHMARKS=OFF
 cmake --build build/compiled -j 2
 cmake --install build/compiled --prefix "$stage_compiled"
