@@ -1,5 +1,5 @@
 // Heatmaps: the codec's crop <-> heatmap maps, target rendering, focal loss.
-// Oracles: the closed-form formulas of CONVENTIONS.md, a brute-force 2-D Gaussian, a
+// Oracles: the closed-form formulas of the README's conventions, a brute-force 2-D Gaussian, a
 // hand-evaluated CenterNet loss.
 #include <catch2/catch.hpp>
 

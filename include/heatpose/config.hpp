@@ -2,7 +2,7 @@
 /// \file config.hpp
 /// Assertions for precondition violations, and per-Scalar numeric tolerances.
 ///
-/// Two kinds of failure exist in heatpose (see CONVENTIONS.md):
+/// Two kinds of failure exist in heatpose (README, "Conventions"):
 ///  - a programmer's mistake (mismatched sizes, a negative sigma) is a precondition
 ///    violation and goes through HEATPOSE_ASSERT;
 ///  - a data-dependent failure (degenerate geometry, a flat heatmap, a malformed file) is

@@ -6,7 +6,7 @@
 ///
 /// for a point (x, y, z) in camera coordinates (x right, y down, z forward). Pixel
 /// coordinates follow the pixel-centre convention: integer (u, v) are pixel centres and an
-/// image of width W spans [-0.5, W - 0.5] (CONVENTIONS.md).
+/// image of width W spans [-0.5, W - 0.5] (README, "Conventions").
 #pragma once
 
 #include <cmath>

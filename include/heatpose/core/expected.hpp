@@ -2,7 +2,7 @@
 /// \file core/expected.hpp
 /// `Expected<T>`: a value or the reason there is none. Used for every data-dependent
 /// failure (degenerate geometry, no consensus, flat heatmap, malformed file): heatpose never
-/// throws and never hands out a NaN pose (CONVENTIONS.md, "Errors").
+/// throws and never hands out a NaN pose (README, "Conventions").
 ///
 ///   auto pose = heatpose::epnp(points, image_points, camera);
 ///   if (!pose) std::cerr << pose.error().message << "\n";

@@ -2,7 +2,7 @@
 /// \file core/pose.hpp
 /// `Pose<Scalar>`: a rigid transform that maps object coordinates to camera coordinates,
 ///
-///     p_cam = R * p_obj + t          (CONVENTIONS.md: "cam_T_obj")
+///     p_cam = R * p_obj + t          (README, "Conventions": cam_T_obj)
 ///
 /// R is a rotation matrix (orthonormal, det +1) and t is in the model's units (LINEMOD: mm).
 /// Composition follows the frame names: cam_T_world * world_T_obj = cam_T_obj.

@@ -4,7 +4,7 @@
 /// heatmap pixels (its output), shared by the target renderer (render.hpp) and the decoder
 /// (decode.hpp), so that a clean target decodes back exactly where it was drawn.
 ///
-/// Pixel-centre convention on both grids (CONVENTIONS.md): integer coordinates are pixel
+/// Pixel-centre convention on both grids (README, "Conventions"): integer coordinates are pixel
 /// centres, a map of width W spans [-0.5, W - 0.5]. Per axis, with w = input size and
 /// W = heatmap size:
 ///

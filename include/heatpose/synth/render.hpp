@@ -5,7 +5,7 @@
 /// tested and benchmarked without a network or a dataset.
 ///
 /// Conventions: the pose maps object to camera (p_cam = R p_obj + t); pixel (u, v) is sampled
-/// at its centre, integer coordinates (CONVENTIONS.md); depth is camera-frame z in the
+/// at its centre, integer coordinates (README, "Conventions"); depth is camera-frame z in the
 /// model's units (0 = no surface). Depth is interpolated perspective-correctly (1/z is affine
 /// in screen space). Triangles with a vertex closer than `near` are skipped (no clipping):
 /// meant for objects in front of the camera, as in pose benchmarks.
