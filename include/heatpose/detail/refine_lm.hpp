@@ -68,6 +68,8 @@ double refine_evaluate(const RefineProblem& pb, const Pose<double>& pose, Matrix
       p[r] = pose.R(r, 0) * xi[0] + pose.R(r, 1) * xi[1] + pose.R(r, 2) * xi[2] + pose.t(r);
       q[r] = p[r] - pivot(r);
     }
+    // d p / d w = -[q]x: its column a is e_a x q (shared by both residual blocks).
+    const double eq[3][3] = {{0, -q[2], q[1]}, {q[2], 0, -q[0]}, {-q[1], q[0], 0}};
     if (pb.uv && w > 0) {
       if (!(p[2] > 0)) {
         cost += 0.5 * w * pb.behind_penalty;
@@ -86,7 +88,6 @@ double refine_evaluate(const RefineProblem& pb, const Pose<double>& pose, Matrix
           if (rw > 0) {
             // d pi / d p (2x3), then J = [-jp [q]x, jp]: column a of -jp [q]x is jp (e_a x q).
             const double jp[2][3] = {{pb.fx * iz, 0, -pb.fx * p[0] * iz * iz}, {0, pb.fy * iz, -pb.fy * p[1] * iz * iz}};
-            const double eq[3][3] = {{0, -q[2], q[1]}, {q[2], 0, -q[0]}, {-q[1], q[0], 0}};  // e_a x q
             double jac[2][6];
             for (int r = 0; r < 2; ++r)
               for (int a = 0; a < 3; ++a) {
@@ -114,18 +115,17 @@ double refine_evaluate(const RefineProblem& pb, const Pose<double>& pose, Matrix
         if (h) {
           const double rw = wd * pb.depth_loss.weight(s);
           if (rw > 0) {
-            // J = [-[q]x, I] (3x6): column a < 3 is e_a x q.
-            double jac[3][6];
-            const double eq[3][3] = {{0, -q[2], q[1]}, {q[2], 0, -q[0]}, {-q[1], q[0], 0}};
-            for (int r = 0; r < 3; ++r)
-              for (int a = 0; a < 3; ++a) {
-                jac[r][a] = eq[a][r];
-                jac[r][a + 3] = r == a ? 1.0 : 0.0;
+            // J = [-[q]x, I] (3x6), so J^T J = [E^T E, E^T; E, I] and J^T r = [E^T r; r] with
+            // E's column a = eq[a].
+            for (int a = 0; a < 3; ++a) {
+              for (int b = 0; b < 3; ++b) {
+                (*h)(a, b) += rw * (eq[a][0] * eq[b][0] + eq[a][1] * eq[b][1] + eq[a][2] * eq[b][2]);
+                (*h)(a, b + 3) += rw * eq[a][b];
+                (*h)(a + 3, b) += rw * eq[b][a];
               }
-            for (int a = 0; a < 6; ++a) {
-              for (int b = 0; b < 6; ++b)
-                (*h)(a, b) += rw * (jac[0][a] * jac[0][b] + jac[1][a] * jac[1][b] + jac[2][a] * jac[2][b]);
-              (*g)(a) += rw * (jac[0][a] * res[0] + jac[1][a] * res[1] + jac[2][a] * res[2]);
+              (*h)(a + 3, a + 3) += rw;
+              (*g)(a) += rw * (eq[a][0] * res[0] + eq[a][1] * res[1] + eq[a][2] * res[2]);
+              (*g)(a + 3) += rw * res[a];
             }
           }
         }

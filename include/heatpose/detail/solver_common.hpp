@@ -85,7 +85,8 @@ Eigen::Matrix3d solver_so3_exp(const Eigen::Vector3d& w) {
 
 /// Real roots of x^3 + b x^2 + c x + d = 0 (closed form, then two Newton polishes).
 /// Returns the number of roots (1 or 3) written to `roots`, in descending order.
-inline int solver_cubic_roots(double b, double c, double d, double roots[3]) {
+HEATPOSE_COMPILE_ON_USE
+int solver_cubic_roots(double b, double c, double d, double roots[3]) {
   const double third = 1.0 / 3.0;
   const double q = (3.0 * c - b * b) / 9.0;
   const double r = (9.0 * b * c - 27.0 * d - 2.0 * b * b * b) / 54.0;
@@ -124,23 +125,41 @@ inline int solver_cubic_roots(double b, double c, double d, double roots[3]) {
   return count;
 }
 
+/// Centroid, principal variances (ascending) and principal axes (columns) of the 3xN points
+/// x: the eigen-decomposition of their covariance (1/n) sum (x_i - c)(x_i - c)^T. False for
+/// n < 1 or non-finite points.
+HEATPOSE_COMPILE_ON_USE
+bool solver_principal_axes(const double* x, int n, Eigen::Vector3d& centroid, Eigen::Vector3d& variances,
+                           Eigen::Matrix3d& axes) {
+  centroid.setZero();
+  if (n < 1) return false;
+  for (int i = 0; i < n; ++i)
+    for (int r = 0; r < 3; ++r) centroid(r) += x[3 * i + r];
+  for (int r = 0; r < 3; ++r) centroid(r) /= n;
+  Eigen::Matrix3d cov;
+  cov.setZero();
+  for (int i = 0; i < n; ++i) {
+    const double d[3] = {x[3 * i] - centroid(0), x[3 * i + 1] - centroid(1), x[3 * i + 2] - centroid(2)};
+    for (int c = 0; c < 3; ++c)
+      for (int r = 0; r < 3; ++r) cov(r, c) += d[r] * d[c];
+  }
+  for (int c = 0; c < 3; ++c)
+    for (int r = 0; r < 3; ++r) cov(r, c) /= n;
+  return linalg_symmetric_eigen(cov, variances, axes);
+}
+
 /// Whether the 3xN points lie on a plane: the thinnest principal axis (standard deviation)
 /// is at most `ratio` times the widest. Writes the centroid and the unit plane normal.
 HEATPOSE_COMPILE_ON_USE
 bool solver_is_planar(const double* x, int n, double ratio, Eigen::Vector3d& centroid, Eigen::Vector3d& normal) {
-  centroid.setZero();
   normal = Eigen::Vector3d::UnitZ();
-  if (n < 3) return false;
-  for (int i = 0; i < n; ++i) centroid += Eigen::Map<const Eigen::Vector3d>(x + 3 * i);
-  centroid /= n;
-  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-  for (int i = 0; i < n; ++i) {
-    const Eigen::Vector3d d = Eigen::Map<const Eigen::Vector3d>(x + 3 * i) - centroid;
-    cov.noalias() += d * d.transpose();
+  if (n < 3) {
+    centroid.setZero();
+    return false;
   }
   Eigen::Vector3d ev;
   Eigen::Matrix3d axes;
-  if (!linalg_symmetric_eigen(cov, ev, axes)) return false;
+  if (!solver_principal_axes(x, n, centroid, ev, axes)) return false;
   normal = axes.col(0);
   return ev(2) > 0 && ev(1) > 1e-14 * ev(2) && ev(0) <= ratio * ratio * ev(2);
 }

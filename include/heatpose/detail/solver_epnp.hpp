@@ -453,22 +453,9 @@ template <typename NullSpace = EpnpReducedNullSpace>
 EpnpFailure solver_epnp(const double* x, const double* uv, int n, double planar_ratio, Pose<double>& out,
                         EpnpInfo* info = nullptr, const NullSpace& null_space = NullSpace()) {
   if (n < 4) return EpnpFailure::TooFew;
-  Eigen::Vector3d c0(0, 0, 0);
-  for (int i = 0; i < n; ++i)
-    for (int r = 0; r < 3; ++r) c0(r) += x[3 * i + r];
-  for (int r = 0; r < 3; ++r) c0(r) /= n;
-  Eigen::Matrix3d cov;
-  cov.setZero();
-  for (int i = 0; i < n; ++i) {
-    const double d[3] = {x[3 * i] - c0(0), x[3 * i + 1] - c0(1), x[3 * i + 2] - c0(2)};
-    for (int c = 0; c < 3; ++c)
-      for (int r = 0; r < 3; ++r) cov(r, c) += d[r] * d[c];
-  }
-  for (int c = 0; c < 3; ++c)
-    for (int r = 0; r < 3; ++r) cov(r, c) /= n;
-  Eigen::Vector3d ev;  // ascending
+  Eigen::Vector3d c0, ev;  // centroid; principal variances, ascending
   Eigen::Matrix3d axes;
-  if (!linalg_symmetric_eigen(cov, ev, axes)) return EpnpFailure::Coincident;
+  if (!solver_principal_axes(x, n, c0, ev, axes)) return EpnpFailure::Coincident;
   if (!(ev(2) > 1e-24 * std::max(1.0, c0.squaredNorm()))) return EpnpFailure::Coincident;
   if (!(ev(1) > 1e-14 * ev(2))) return EpnpFailure::Collinear;
   const bool planar = ev(0) <= planar_ratio * planar_ratio * ev(2);
