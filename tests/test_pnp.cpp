@@ -40,8 +40,8 @@ Eigen::Matrix<double, 6, 1> numeric_gradient(const PinholeCamera<double>& cam, c
     const double h = k < 3 ? 1e-6 : 1e-4;
     Eigen::Matrix<double, 6, 1> d = Eigen::Matrix<double, 6, 1>::Zero();
     d(k) = h;
-    const double cp = reprojection_cost(cam, detail::refine_retract(pose, d), p, uv);
-    const double cm = reprojection_cost(cam, detail::refine_retract(pose, -d), p, uv);
+    const double cp = reprojection_cost(cam, detail::refine_retract(pose, d, Eigen::Vector3d::Zero()), p, uv);
+    const double cm = reprojection_cost(cam, detail::refine_retract(pose, -d, Eigen::Vector3d::Zero()), p, uv);
     g(k) = (cp - cm) / (2 * h);
   }
   return g;

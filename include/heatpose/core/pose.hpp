@@ -9,12 +9,14 @@
 #pragma once
 
 #include <cmath>
+#include <limits>
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
 #include "heatpose/config.hpp"
 #include "heatpose/core/detail/linalg.hpp"
+#include "heatpose/core/detail/so3.hpp"
 #include "heatpose/core/expected.hpp"
 
 namespace heatpose {
@@ -37,17 +39,8 @@ struct Pose {
   /// From an axis-angle (Rodrigues) vector: direction = axis, norm = angle in radians.
   /// Exact at zero angle (first-order series), so a zero vector gives the identity.
   static Pose from_axis_angle(const Vector3& axis_angle, const Vector3& translation = Vector3::Zero()) {
-    const Scalar angle = axis_angle.norm();
-    Matrix3 rotation;
-    if (angle < ScalarTraits<Scalar>::sqrt_epsilon()) {
-      // R ~= I + [w]x, orthonormal to second order in the angle.
-      Matrix3 w_hat;
-      w_hat << 0, -axis_angle.z(), axis_angle.y(), axis_angle.z(), 0, -axis_angle.x(),
-          -axis_angle.y(), axis_angle.x(), 0;
-      rotation = Matrix3::Identity() + w_hat + Scalar(0.5) * w_hat * w_hat;
-    } else {
-      rotation = Eigen::AngleAxis<Scalar>(angle, axis_angle / angle).toRotationMatrix();
-    }
+    // Rodrigues, with the second-order series below angle = sqrt(eps).
+    const Matrix3 rotation = detail::so3_exp(axis_angle, std::numeric_limits<Scalar>::epsilon());
     return Pose(rotation, translation);
   }
 
@@ -111,7 +104,7 @@ struct Pose {
   }
 
   /// True when every entry is finite.
-  bool is_finite() const { return R.allFinite() && t.allFinite(); }
+  bool is_finite() const { return detail::linalg_all_finite(R) && detail::linalg_all_finite(t); }
 
   /// The rotation as an axis-angle vector (radians).
   Vector3 axis_angle() const {

@@ -20,6 +20,7 @@
 #include <Eigen/Core>
 
 #include "heatpose/core/detail/linalg.hpp"
+#include "heatpose/core/detail/so3.hpp"
 #include "heatpose/core/pose.hpp"
 #include "heatpose/detail/solver_common.hpp"
 #include "heatpose/refine/robust_loss.hpp"
@@ -52,10 +53,12 @@ struct RefineProblem {
 /// when h and g are non-null.
 HEATPOSE_COMPILE_ON_USE
 double refine_evaluate(const RefineProblem& pb, const Pose<double>& pose, Matrix6d_* h, Vector6d_* g,
-                              const Eigen::Vector3d& pivot = Eigen::Vector3d::Zero()) {
+                              const Eigen::Vector3d& pivot) {
   double cost = 0;
-  if (h) h->setZero();
-  if (g) g->setZero();
+  for (int a = 0; a < 6; ++a) {
+    if (g) (*g)(a) = 0;
+    for (int b = 0; b < 6 && h; ++b) (*h)(a, b) = 0;
+  }
   const int count = pb.indices ? pb.count : pb.n;
   // Written as loops on the 2x6 / 3x6 Jacobians: every Eigen product expression here would
   // be one more set of templates compiled in each translation unit that refines.
@@ -137,21 +140,31 @@ double refine_evaluate(const RefineProblem& pb, const Pose<double>& pose, Matrix
 
 /// The pose after a step (w, dt) about `pivot` (see the file comment).
 HEATPOSE_COMPILE_ON_USE
-Pose<double> refine_retract(const Pose<double>& pose, const Vector6d_& step,
-                                   const Eigen::Vector3d& pivot = Eigen::Vector3d::Zero()) {
-  const Eigen::Matrix3d dr = solver_so3_exp(step.head<3>());
-  return Pose<double>(dr * pose.R, dr * (pose.t - pivot) + pivot + step.tail<3>());
+Pose<double> refine_retract(const Pose<double>& pose, const Vector6d_& step, const Eigen::Vector3d& pivot) {
+  const Eigen::Vector3d w(step(0), step(1), step(2));
+  const Eigen::Matrix3d dr = so3_exp(w, 1e-16);
+  Pose<double> out;
+  out.R = linalg_mul(dr, pose.R);
+  const Eigen::Vector3d shifted(pose.t(0) - pivot(0), pose.t(1) - pivot(1), pose.t(2) - pivot(2));
+  const Eigen::Vector3d moved = linalg_rotate3(dr, shifted.data());
+  for (int r = 0; r < 3; ++r) out.t(r) = moved(r) + pivot(r) + step(3 + r);
+  return out;
 }
 
 /// Centroid of the camera-frame points the problem refines (the step pivot).
 HEATPOSE_COMPILE_ON_USE
 Eigen::Vector3d refine_pivot(const RefineProblem& pb, const Pose<double>& pose) {
   const int count = pb.indices ? pb.count : pb.n;
-  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-  for (int k = 0; k < count; ++k) sum += Eigen::Map<const Eigen::Vector3d>(pb.x + 3 * (pb.indices ? pb.indices[k] : k));
-  if (count > 0) sum /= count;
-  const Eigen::Vector3d c = pose.R * sum + pose.t;
-  return c.allFinite() ? c : Eigen::Vector3d::Zero();
+  double sum[3] = {0, 0, 0};
+  for (int k = 0; k < count; ++k) {
+    const double* xi = pb.x + 3 * (pb.indices ? pb.indices[k] : k);
+    for (int r = 0; r < 3; ++r) sum[r] += xi[r];
+  }
+  if (count > 0)
+    for (int r = 0; r < 3; ++r) sum[r] /= count;
+  const Eigen::Vector3d c = linalg_affine3(pose.R, sum, pose.t);
+  if (std::isfinite(c(0)) && std::isfinite(c(1)) && std::isfinite(c(2))) return c;
+  return Eigen::Vector3d(0, 0, 0);
 }
 
 struct LmSettings {
@@ -181,30 +194,47 @@ LmReport refine_lm(const RefineProblem& pb, Pose<double>& pose, const LmSettings
   double lambda = settings.initial_lambda;
   for (int it = 0; it < settings.max_iterations; ++it) {
     report.iterations = it + 1;
-    if (g.lpNorm<Eigen::Infinity>() == 0) {
+    bool zero_gradient = true, finite_step = true;
+    for (int d = 0; d < 6; ++d) zero_gradient = zero_gradient && g(d) == 0;
+    if (zero_gradient) {
       report.converged = true;
       break;
     }
+    double diag_max = 1.0;
+    for (int d = 0; d < 6; ++d) diag_max = std::max(diag_max, h(d, d));
+    const double diag_floor = 1e-12 * diag_max;
     Matrix6d_ a = h;
-    const double diag_floor = 1e-12 * std::max(1.0, h.diagonal().maxCoeff());
     for (int d = 0; d < 6; ++d) a(d, d) += lambda * std::max(h(d, d), diag_floor) + diag_floor;
     // a = H + damping is positive definite unless H is rank-deficient in a direction the
     // damping does not reach; a failed factorisation is a rejected step (more damping).
-    Vector6d_ step = -g;
+    Vector6d_ step;
+    for (int d = 0; d < 6; ++d) step(d) = -g(d);
     if (!linalg_cholesky(a)) {
       lambda *= 8.0;
       if (lambda > 1e12) break;
       continue;
     }
     linalg_cholesky_solve(a, step);
-    if (!step.allFinite()) break;
-    if (step.head<3>().norm() < settings.step_tolerance &&
-        step.tail<3>().norm() < settings.step_tolerance * (1.0 + pose.t.norm())) {
+    double rot2 = 0, trans2 = 0, t2 = 0;
+    for (int d = 0; d < 3; ++d) {
+      rot2 += step(d) * step(d);
+      trans2 += step(d + 3) * step(d + 3);
+      t2 += pose.t(d) * pose.t(d);
+    }
+    for (int d = 0; d < 6; ++d) finite_step = finite_step && std::isfinite(step(d));
+    if (!finite_step) break;
+    if (std::sqrt(rot2) < settings.step_tolerance &&
+        std::sqrt(trans2) < settings.step_tolerance * (1.0 + std::sqrt(t2))) {
       report.converged = true;
       break;
     }
     // Gauss-Newton's predicted decrease; once negligible, further steps only chase round-off.
-    const double predicted = -(g.dot(step) + 0.5 * step.dot(h * step));
+    double predicted = 0;
+    for (int r = 0; r < 6; ++r) {
+      double hs = 0;
+      for (int c = 0; c < 6; ++c) hs += h(r, c) * step(c);
+      predicted -= step(r) * (g(r) + 0.5 * hs);
+    }
     if (predicted <= settings.cost_tolerance * cost) {
       report.converged = true;
       break;

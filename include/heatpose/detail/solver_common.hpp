@@ -1,7 +1,7 @@
 // heatpose: keypoint heatmaps -> 6D object poses. MIT licence.
 /// \file detail/solver_common.hpp
-/// Internals shared by the pose solvers: input validation, polynomial roots, the weighted
-/// rigid fit (Kabsch / Umeyama core) and the SO(3) exponential. All computed in double: the
+/// Internals shared by the pose solvers: input validation, polynomial roots, principal axes
+/// and the weighted rigid fit (Kabsch / Umeyama core). All computed in double: the
 /// solvers' normal equations square the condition number, which float cannot afford.
 #pragma once
 
@@ -66,23 +66,6 @@ Matrix2Xd_ solver_normalized_points(const Eigen::MatrixBase<D2>& image_points, c
   return out;
 }
 
-HEATPOSE_COMPILE_ON_USE
-Eigen::Matrix3d solver_skew(const Eigen::Vector3d& v) {
-  Eigen::Matrix3d m;
-  m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
-  return m;
-}
-
-/// exp([w]x): Rodrigues, with the second-order series near zero.
-HEATPOSE_COMPILE_ON_USE
-Eigen::Matrix3d solver_so3_exp(const Eigen::Vector3d& w) {
-  const double theta2 = w.squaredNorm();
-  const Eigen::Matrix3d k = solver_skew(w);
-  if (theta2 < 1e-16) return Eigen::Matrix3d::Identity() + k + 0.5 * k * k;
-  const double theta = std::sqrt(theta2);
-  return Eigen::Matrix3d::Identity() + (std::sin(theta) / theta) * k + ((1.0 - std::cos(theta)) / theta2) * k * k;
-}
-
 /// Real roots of x^3 + b x^2 + c x + d = 0 (closed form, then two Newton polishes).
 /// Returns the number of roots (1 or 3) written to `roots`, in descending order.
 HEATPOSE_COMPILE_ON_USE
@@ -131,13 +114,13 @@ int solver_cubic_roots(double b, double c, double d, double roots[3]) {
 HEATPOSE_COMPILE_ON_USE
 bool solver_principal_axes(const double* x, int n, Eigen::Vector3d& centroid, Eigen::Vector3d& variances,
                            Eigen::Matrix3d& axes) {
-  centroid.setZero();
+  linalg_set_zero(centroid);
   if (n < 1) return false;
   for (int i = 0; i < n; ++i)
     for (int r = 0; r < 3; ++r) centroid(r) += x[3 * i + r];
   for (int r = 0; r < 3; ++r) centroid(r) /= n;
   Eigen::Matrix3d cov;
-  cov.setZero();
+  linalg_set_zero(cov);
   for (int i = 0; i < n; ++i) {
     const double d[3] = {x[3 * i] - centroid(0), x[3 * i + 1] - centroid(1), x[3 * i + 2] - centroid(2)};
     for (int c = 0; c < 3; ++c)
@@ -152,9 +135,9 @@ bool solver_principal_axes(const double* x, int n, Eigen::Vector3d& centroid, Ei
 /// is at most `ratio` times the widest. Writes the centroid and the unit plane normal.
 HEATPOSE_COMPILE_ON_USE
 bool solver_is_planar(const double* x, int n, double ratio, Eigen::Vector3d& centroid, Eigen::Vector3d& normal) {
-  normal = Eigen::Vector3d::UnitZ();
+  normal = Eigen::Vector3d(0, 0, 1);
   if (n < 3) {
-    centroid.setZero();
+    linalg_set_zero(centroid);
     return false;
   }
   Eigen::Vector3d ev;
@@ -174,15 +157,19 @@ bool solver_is_planar(const double* x, int n, double ratio, Eigen::Vector3d& cen
 HEATPOSE_COMPILE_ON_USE
 Pose<double> solver_planar_mirror(const Pose<double>& pose, const Eigen::Vector3d& normal_obj,
                                          const Eigen::Vector3d& centroid_obj) {
-  const Eigen::Vector3d centroid_cam = pose.R * centroid_obj + pose.t;
-  const double len = centroid_cam.norm();
+  const Eigen::Vector3d centroid_cam = linalg_affine3(pose.R, centroid_obj.data(), pose.t);
+  const double len = std::sqrt(linalg_dot3(centroid_cam, centroid_cam));
   if (!(len > 0)) return pose;
-  const Eigen::Vector3d v = centroid_cam / len;
-  const Eigen::Matrix3d h = Eigen::Matrix3d::Identity() - 2.0 * v * v.transpose();
-  const Eigen::Matrix3d s = Eigen::Matrix3d::Identity() - 2.0 * normal_obj * normal_obj.transpose();
+  Eigen::Matrix3d h, s;  // the two reflections
+  for (int c = 0; c < 3; ++c)
+    for (int r = 0; r < 3; ++r) {
+      h(r, c) = (r == c ? 1.0 : 0.0) - 2.0 * centroid_cam(r) * centroid_cam(c) / (len * len);
+      s(r, c) = (r == c ? 1.0 : 0.0) - 2.0 * normal_obj(r) * normal_obj(c);
+    }
   Pose<double> out;
-  out.R = h * pose.R * s;
-  out.t = centroid_cam - out.R * centroid_obj;
+  out.R = linalg_mul(linalg_mul(h, pose.R), s);
+  const Eigen::Vector3d moved = linalg_rotate3(out.R, centroid_obj.data());
+  for (int r = 0; r < 3; ++r) out.t(r) = centroid_cam(r) - moved(r);
   return out;
 }
 
@@ -205,15 +192,17 @@ RigidFitFailure solver_rigid_from_moments(const Eigen::Matrix3d& h, const Eigen:
   if (!linalg_svd3(h, u, sv, v)) return RigidFitFailure::Coincident;
   // Rank 2 suffices (planar sets); rank 1 means collinear (rotation about the line is free).
   if (!(sv(1) > 1e-9 * sv(0)) || !(sv(0) > 0)) return RigidFitFailure::Collinear;
-  Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
-  if (linalg_det3(Eigen::Matrix3d(u * v.transpose())) < 0) d(2, 2) = -1;
-  out.R = u * d * v.transpose();
+  // R = U diag(1, 1, d) V^T, d = sign det(U V^T): the nearest proper rotation.
+  const double d = linalg_det3(linalg_mul_nt(u, v)) < 0 ? -1.0 : 1.0;
+  for (int r = 0; r < 3; ++r) u(r, 2) *= d;
+  out.R = linalg_mul_nt(u, v);
   double s = 1.0;
   if (with_scale) {
-    s = (sv(0) * d(0, 0) + sv(1) * d(1, 1) + sv(2) * d(2, 2)) / var_src;
+    s = (sv(0) + sv(1) + sv(2) * d) / var_src;
     if (!(s > 0) || !std::isfinite(s)) return RigidFitFailure::Coincident;
   }
-  out.t = cd - s * out.R * cs;
+  const Eigen::Vector3d rcs = linalg_rotate3(out.R, cs.data());
+  for (int r = 0; r < 3; ++r) out.t(r) = cd(r) - s * rcs(r);
   if (scale_out) *scale_out = s;
   return RigidFitFailure::None;
 }
@@ -228,30 +217,41 @@ RigidFitFailure solver_rigid_fit(const double* src, const double* dst, const dou
                                         Pose<double>& out, double* scale_out) {
   if (count < 3) return RigidFitFailure::TooFew;
   double wsum = 0;
-  Eigen::Vector3d cs = Eigen::Vector3d::Zero(), cd = Eigen::Vector3d::Zero();
+  Eigen::Vector3d cs, cd;
+  for (int r = 0; r < 3; ++r) cs(r) = cd(r) = 0;
   for (int k = 0; k < count; ++k) {
     const int i = indices ? indices[k] : k;
     const double w = weights ? weights[i] : 1.0;
     if (!(w >= 0)) return RigidFitFailure::NonPositiveWeights;
     wsum += w;
-    cs += w * Eigen::Map<const Eigen::Vector3d>(src + 3 * i);
-    cd += w * Eigen::Map<const Eigen::Vector3d>(dst + 3 * i);
+    for (int r = 0; r < 3; ++r) {
+      cs(r) += w * src[3 * i + r];
+      cd(r) += w * dst[3 * i + r];
+    }
   }
   if (!(wsum > 0)) return RigidFitFailure::NonPositiveWeights;
-  cs /= wsum;
-  cd /= wsum;
-  Eigen::Matrix3d h = Eigen::Matrix3d::Zero();  // sum w (dst - cd)(src - cs)^T
+  for (int r = 0; r < 3; ++r) {
+    cs(r) /= wsum;
+    cd(r) /= wsum;
+  }
+  Eigen::Matrix3d h;  // sum w (dst - cd)(src - cs)^T
+  for (int c = 0; c < 3; ++c)
+    for (int r = 0; r < 3; ++r) h(r, c) = 0;
   double var_src = 0, var_dst = 0;
   for (int k = 0; k < count; ++k) {
     const int i = indices ? indices[k] : k;
     const double w = weights ? weights[i] : 1.0;
-    const Eigen::Vector3d a = Eigen::Map<const Eigen::Vector3d>(src + 3 * i) - cs;
-    const Eigen::Vector3d b = Eigen::Map<const Eigen::Vector3d>(dst + 3 * i) - cd;
-    h.noalias() += w * b * a.transpose();
-    var_src += w * a.squaredNorm();
-    var_dst += w * b.squaredNorm();
+    double a[3], b[3];
+    for (int r = 0; r < 3; ++r) {
+      a[r] = src[3 * i + r] - cs(r);
+      b[r] = dst[3 * i + r] - cd(r);
+      var_src += w * a[r] * a[r];
+      var_dst += w * b[r] * b[r];
+    }
+    for (int c = 0; c < 3; ++c)
+      for (int r = 0; r < 3; ++r) h(r, c) += w * b[r] * a[c];
   }
-  return solver_rigid_from_moments(h, cs, cd, var_src, var_dst, std::max(cs.squaredNorm(), cd.squaredNorm()) * wsum,
+  return solver_rigid_from_moments(h, cs, cd, var_src, var_dst, std::max(linalg_dot3(cs, cs), linalg_dot3(cd, cd)) * wsum,
                                    with_scale, out, scale_out);
 }
 

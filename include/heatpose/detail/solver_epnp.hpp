@@ -49,10 +49,10 @@ double solver_normalized_reprojection(const double* x, const double* uv, int n, 
   double err = 0;
   int in_front = 0;
   for (int i = 0; i < n; ++i) {
-    const Eigen::Vector3d p = pose.R * Eigen::Map<const Eigen::Vector3d>(x + 3 * i) + pose.t;
-    if (p.z() > 0) {
+    const Eigen::Vector3d p = linalg_affine3(pose.R, x + 3 * i, pose.t);
+    if (p(2) > 0) {
       ++in_front;
-      const double ex = p.x() / p.z() - uv[2 * i], ey = p.y() / p.z() - uv[2 * i + 1];
+      const double ex = p(0) / p(2) - uv[2 * i], ey = p(1) / p(2) - uv[2 * i + 1];
       err += ex * ex + ey * ey;
     } else {
       err += 1e6;  // any pose with points behind loses to one without
@@ -100,12 +100,12 @@ template <int NCP>
 EpnpMoments<NCP> solver_epnp_moments(const double* x, const double* uv, int n, const EpnpBarycentric<NCP>& bary) {
   using VecC = Eigen::Matrix<double, NCP, 1>;
   EpnpMoments<NCP> m;
-  m.s1.setZero();
-  m.sx.setZero();
-  m.sy.setZero();
-  m.sr.setZero();
-  m.sum_a.setZero();
-  m.sum_ax.setZero();
+  linalg_set_zero(m.s1);
+  linalg_set_zero(m.sx);
+  linalg_set_zero(m.sy);
+  linalg_set_zero(m.sr);
+  linalg_set_zero(m.sum_a);
+  linalg_set_zero(m.sum_ax);
   for (int i = 0; i < n; ++i) {
     const VecC a = bary(x + 3 * i);
     const double u = uv[2 * i], v = uv[2 * i + 1];
@@ -381,7 +381,7 @@ EpnpFailure solver_epnp_with_control_points(const double* x, const double* uv, i
       for (int r = 0; r < 3; ++r) var_pc += cc_centred(r, j) * cc(r, j);
     Pose<double> pose;
     if (solver_rigid_from_moments(h, x_mean, cd, var_x, var_pc,
-                                  std::max(x_mean.squaredNorm(), cd.squaredNorm()) * n, false, pose,
+                                  std::max(linalg_dot3(x_mean, x_mean), linalg_dot3(cd, cd)) * n, false, pose,
                                   nullptr) != RigidFitFailure::None)
       continue;
     if (!pose.is_finite()) continue;
@@ -411,10 +411,13 @@ bool solver_epnp_small_n_p3p(const double* x, const double* uv, int n, Pose<doub
   for (int a = 0; a < n; ++a)
     for (int b = a + 1; b < n; ++b)
       for (int c = b + 1; c < n; ++c) {
-        const Eigen::Vector3d xa = Eigen::Map<const Eigen::Vector3d>(x + 3 * a);
-        const double area = (Eigen::Map<const Eigen::Vector3d>(x + 3 * b) - xa)
-                                .cross(Eigen::Map<const Eigen::Vector3d>(x + 3 * c) - xa)
-                                .squaredNorm();
+        Eigen::Vector3d ab, ac;
+        for (int r = 0; r < 3; ++r) {
+          ab(r) = x[3 * b + r] - x[3 * a + r];
+          ac(r) = x[3 * c + r] - x[3 * a + r];
+        }
+        const Eigen::Vector3d nrm = linalg_cross(ab, ac);
+        const double area = linalg_dot3(nrm, nrm);
         if (area > best_area) {
           best_area = area;
           best[0] = a;
@@ -424,8 +427,9 @@ bool solver_epnp_small_n_p3p(const double* x, const double* uv, int n, Pose<doub
       }
   Eigen::Vector3d xs[3], ys[3];
   for (int k = 0; k < 3; ++k) {
-    xs[k] = Eigen::Map<const Eigen::Vector3d>(x + 3 * best[k]);
-    ys[k] = Eigen::Vector3d(uv[2 * best[k]], uv[2 * best[k] + 1], 1.0).normalized();
+    const double u = uv[2 * best[k]], v = uv[2 * best[k] + 1], len = std::sqrt(u * u + v * v + 1.0);
+    xs[k] = Eigen::Vector3d(x[3 * best[k]], x[3 * best[k] + 1], x[3 * best[k] + 2]);
+    ys[k] = Eigen::Vector3d(u / len, v / len, 1.0 / len);
   }
   Pose<double> poses[4];
   const int m = solver_p3p_lambda_twist(xs, ys, poses);
@@ -456,7 +460,7 @@ EpnpFailure solver_epnp(const double* x, const double* uv, int n, double planar_
   Eigen::Vector3d c0, ev;  // centroid; principal variances, ascending
   Eigen::Matrix3d axes;
   if (!solver_principal_axes(x, n, c0, ev, axes)) return EpnpFailure::Coincident;
-  if (!(ev(2) > 1e-24 * std::max(1.0, c0.squaredNorm()))) return EpnpFailure::Coincident;
+  if (!(ev(2) > 1e-24 * std::max(1.0, linalg_dot3(c0, c0)))) return EpnpFailure::Coincident;
   if (!(ev(1) > 1e-14 * ev(2))) return EpnpFailure::Collinear;
   const bool planar = ev(0) <= planar_ratio * planar_ratio * ev(2);
   if (info) {
