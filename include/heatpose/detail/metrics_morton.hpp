@@ -14,6 +14,8 @@
 
 #include <Eigen/Core>
 
+#include "heatpose/core/detail/linalg.hpp"
+
 namespace heatpose {
 namespace detail {
 
@@ -34,8 +36,13 @@ template <typename Scalar>
 Eigen::Matrix<Scalar, 3, Eigen::Dynamic> morton_sorted(const Eigen::Matrix<Scalar, 3, Eigen::Dynamic>& points) {
   const Eigen::Index n = points.cols();
   if (n < 2) return points;
-  const Eigen::Matrix<double, 3, 1> lo = points.rowwise().minCoeff().template cast<double>();
-  const Eigen::Matrix<double, 3, 1> extent = points.rowwise().maxCoeff().template cast<double>() - lo;
+  Eigen::Matrix<Scalar, 3, 1> box_lo, box_hi;
+  linalg_column_box(points, box_lo, box_hi);
+  double lo[3], extent[3];
+  for (int r = 0; r < 3; ++r) {
+    lo[r] = static_cast<double>(box_lo(r));
+    extent[r] = static_cast<double>(box_hi(r)) - lo[r];
+  }
   std::vector<std::uint64_t> code(static_cast<std::size_t>(n));
   for (Eigen::Index i = 0; i < n; ++i) {
     std::uint64_t c = 0;
@@ -52,7 +59,8 @@ Eigen::Matrix<Scalar, 3, Eigen::Dynamic> morton_sorted(const Eigen::Matrix<Scala
     return code[static_cast<std::size_t>(a)] < code[static_cast<std::size_t>(b)];
   });
   Eigen::Matrix<Scalar, 3, Eigen::Dynamic> out(3, n);
-  for (Eigen::Index i = 0; i < n; ++i) out.col(i) = points.col(order[static_cast<std::size_t>(i)]);
+  for (Eigen::Index i = 0; i < n; ++i)
+    for (int r = 0; r < 3; ++r) out(r, i) = points(r, order[static_cast<std::size_t>(i)]);
   return out;
 }
 

@@ -11,6 +11,8 @@
 
 #include <Eigen/Core>
 
+#include "heatpose/core/detail/linalg.hpp"
+
 namespace heatpose {
 namespace detail {
 
@@ -32,9 +34,10 @@ struct FpsBuckets {
     lo.clear();
     hi.clear();
     const Eigen::Index n = p.cols();
-    const Eigen::Matrix<Scalar, 3, 1> box_lo = p.rowwise().minCoeff(), box_hi = p.rowwise().maxCoeff();
-    const Eigen::Matrix<Scalar, 3, 1> extent = box_hi - box_lo;
-    const double largest = static_cast<double>(extent.maxCoeff());
+    Eigen::Matrix<Scalar, 3, 1> box_lo(0, 0, 0), box_hi(0, 0, 0);
+    linalg_column_box(p, box_lo, box_hi);
+    const Scalar extent[3] = {box_hi(0) - box_lo(0), box_hi(1) - box_lo(1), box_hi(2) - box_lo(2)};
+    const double largest = static_cast<double>(std::max(extent[0], std::max(extent[1], extent[2])));
     // A surface of N points fills ~6 G^2 cells of a G^3 grid: aim for ~128 points per cell;
     // a solid cloud fills G^3 cells, so coarsen if the cells come out too sparse.
     int dims[3] = {1, 1, 1};
@@ -83,9 +86,17 @@ struct FpsBuckets {
     for (std::size_t c = 0; c + 1 < count.size(); ++c) {
       if (count[c + 1] == count[c]) continue;
       begin.push_back(count[c]);
-      const Eigen::Index b0 = count[c], len = count[c + 1] - count[c];
-      lo.emplace_back(x.segment(b0, len).minCoeff(), y.segment(b0, len).minCoeff(), z.segment(b0, len).minCoeff());
-      hi.emplace_back(x.segment(b0, len).maxCoeff(), y.segment(b0, len).maxCoeff(), z.segment(b0, len).maxCoeff());
+      const Eigen::Index b0 = count[c], b1 = count[c + 1];
+      Scalar l[3] = {x[b0], y[b0], z[b0]}, u[3] = {x[b0], y[b0], z[b0]};
+      for (Eigen::Index j = b0 + 1; j < b1; ++j) {
+        const Scalar v[3] = {x[j], y[j], z[j]};
+        for (int r = 0; r < 3; ++r) {
+          l[r] = v[r] < l[r] ? v[r] : l[r];
+          u[r] = v[r] > u[r] ? v[r] : u[r];
+        }
+      }
+      lo.emplace_back(l[0], l[1], l[2]);
+      hi.emplace_back(u[0], u[1], u[2]);
     }
     begin.push_back(n);
   }
@@ -137,9 +148,14 @@ void farthest_point_kernel(const Eigen::MatrixBase<Derived>& points, const Eigen
     for (Eigen::Index j = 0; j < n; ++j) weights2[j] = (*weights2_input)[buckets.original[static_cast<std::size_t>(j)]];
   }
   if (first >= 0) {
-    min_d2.setConstant(n, std::numeric_limits<Scalar>::infinity());
+    min_d2.resize(n);
+    for (Eigen::Index j = 0; j < n; ++j) min_d2[j] = std::numeric_limits<Scalar>::infinity();
   } else {
-    min_d2 = (buckets.x - seed.x()).square() + (buckets.y - seed.y()).square() + (buckets.z - seed.z()).square();
+    min_d2.resize(n);
+    for (Eigen::Index j = 0; j < n; ++j) {
+      const Scalar dx = buckets.x[j] - seed(0), dy = buckets.y[j] - seed(1), dz = buckets.z[j] - seed(2);
+      min_d2[j] = dx * dx + dy * dy + dz * dz;
+    }
   }
   auto& bucket_max_d2 = scratch.bucket_max_d2;
   auto& bucket_best_score = scratch.bucket_best_score;
@@ -149,8 +165,13 @@ void farthest_point_kernel(const Eigen::MatrixBase<Derived>& points, const Eigen
   bucket_best.assign(nb, 0);
   auto rescan = [&](std::size_t b) {
     const Eigen::Index b0 = buckets.begin[b], len = buckets.begin[b + 1] - b0;
-    bucket_max_d2[b] = min_d2.segment(b0, len).maxCoeff();
-    const Scalar best = weighted ? (min_d2.segment(b0, len) * weights2.segment(b0, len)).maxCoeff() : bucket_max_d2[b];
+    Scalar max_d2 = min_d2[b0], best = weighted ? min_d2[b0] * weights2[b0] : max_d2;
+    for (Eigen::Index j = b0 + 1; j < b0 + len; ++j) {
+      max_d2 = min_d2[j] > max_d2 ? min_d2[j] : max_d2;
+      if (weighted) best = min_d2[j] * weights2[j] > best ? min_d2[j] * weights2[j] : best;
+    }
+    bucket_max_d2[b] = max_d2;
+    if (!weighted) best = max_d2;
     bucket_best_score[b] = best;
     for (Eigen::Index j = b0; j < b0 + len; ++j)
       if ((weighted ? min_d2[j] * weights2[j] : min_d2[j]) == best) {
@@ -179,7 +200,7 @@ void farthest_point_kernel(const Eigen::MatrixBase<Derived>& points, const Eigen
   } else {
     for (std::size_t b = 0; b < nb; ++b) rescan(b);
     pick = global_best(score);
-    min_d2.setConstant(std::numeric_limits<Scalar>::infinity());
+    for (Eigen::Index j = 0; j < n; ++j) min_d2[j] = std::numeric_limits<Scalar>::infinity();
   }
   std::fill(bucket_max_d2.begin(), bucket_max_d2.end(), std::numeric_limits<Scalar>::infinity());
   for (Eigen::Index step = 0; step < k; ++step) {

@@ -214,17 +214,25 @@ Eigen::Matrix<Scalar, 2, 2> heatmap_floor_eigenvalues(const Eigen::Matrix<Scalar
   const Scalar mean = Scalar(0.5) * (a + d);
   const Scalar radius = std::hypot(Scalar(0.5) * (a - d), b);
   const Scalar l1 = mean + radius, l2 = mean - radius;  // l1 >= l2
-  Eigen::Matrix<Scalar, 2, 1> v1;                       // unit eigenvector of l1
+  Scalar v1[2];  // unit eigenvector of l1
   if (radius <= std::numeric_limits<Scalar>::min()) {
-    v1 << 1, 0;
+    v1[0] = 1, v1[1] = 0;
   } else if (a >= d) {
-    v1 << l1 - d, b;
+    v1[0] = l1 - d, v1[1] = b;
   } else {
-    v1 << b, l1 - a;
+    v1[0] = b, v1[1] = l1 - a;
   }
-  v1.normalize();
-  const Eigen::Matrix<Scalar, 2, 1> v2(-v1.y(), v1.x());
-  return std::max(l1, floor) * v1 * v1.transpose() + std::max(l2, floor) * v2 * v2.transpose();
+  const Scalar len2 = v1[0] * v1[0] + v1[1] * v1[1];
+  if (len2 > Scalar(0)) {
+    const Scalar len = std::sqrt(len2);
+    v1[0] /= len, v1[1] /= len;
+  }
+  const Scalar v2[2] = {-v1[1], v1[0]};
+  const Scalar s1 = std::max(l1, floor), s2 = std::max(l2, floor);
+  Eigen::Matrix<Scalar, 2, 2> out;
+  for (int c = 0; c < 2; ++c)
+    for (int r = 0; r < 2; ++r) out(r, c) = s1 * v1[r] * v1[c] + s2 * v2[r] * v2[c];
+  return out;
 }
 
 template <typename Scalar, typename T>

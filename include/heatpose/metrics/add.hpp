@@ -34,12 +34,18 @@ namespace detail {
 template <typename Derived, typename Scalar>
 Scalar add_error_unchecked(const Eigen::MatrixBase<Derived>& points, const Pose<Scalar>& estimate,
                            const Pose<Scalar>& truth) {
-  const Eigen::Matrix<Scalar, 3, 3> dR = estimate.R - truth.R;
-  const Eigen::Matrix<Scalar, 3, 1> dt = estimate.t - truth.t;
+  Scalar dr[3][3], dt[3];  // element loops: no Eigen expression family per call site
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) dr[r][c] = estimate.R(r, c) - truth.R(r, c);
+    dt[r] = estimate.t(r) - truth.t(r);
+  }
   double sum = 0;  // float sums in double: a 40k-term float running sum loses ~15 bits
   for (Eigen::Index i = 0; i < points.cols(); ++i) {
-    const Eigen::Matrix<Scalar, 3, 1> x = points.col(i).template cast<Scalar>();
-    sum += static_cast<double>((dR * x + dt).norm());
+    const Scalar x[3] = {static_cast<Scalar>(points(0, i)), static_cast<Scalar>(points(1, i)),
+                         static_cast<Scalar>(points(2, i))};
+    Scalar e[3];
+    for (int r = 0; r < 3; ++r) e[r] = dr[r][0] * x[0] + dr[r][1] * x[1] + dr[r][2] * x[2] + dt[r];
+    sum += static_cast<double>(std::sqrt(e[0] * e[0] + (e[1] * e[1] + e[2] * e[2])));
   }
   return static_cast<Scalar>(sum / static_cast<double>(points.cols()));
 }

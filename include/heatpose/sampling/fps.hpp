@@ -81,7 +81,9 @@ Expected<FpsResult<typename Derived::Scalar>> farthest_point_sampling_with_dista
   }
   FpsResult<Scalar> result;
   if (k == 0) return result;
-  const Eigen::Matrix<Scalar, 3, 1> centre = (points.rowwise().minCoeff() + points.rowwise().maxCoeff()) / Scalar(2);
+  Eigen::Matrix<Scalar, 3, 1> lo(0, 0, 0), hi(0, 0, 0), centre;
+  detail::linalg_column_box(points, lo, hi);
+  for (int r = 0; r < 3; ++r) centre(r) = (lo(r) + hi(r)) / Scalar(2);
   detail::farthest_point_kernel<Scalar>(points, centre, nullptr, options.start_index, k, result.indices,
                                         result.selection_distances, workspace.scratch);
   return result;

@@ -58,17 +58,28 @@ Expected<SurfaceSamples<Scalar>> sample_surface(const Mesh<Scalar>& mesh, Eigen:
                                                const SurfaceSampleOptions& options = SurfaceSampleOptions()) {
   if (count < 0) return Error{ErrorCode::InvalidArgument, "sample_surface: count must be >= 0"};
   if (mesh.faces.cols() == 0) return Error{ErrorCode::InvalidArgument, "sample_surface: the mesh has no faces"};
-  if (mesh.faces.minCoeff() < 0 || mesh.faces.maxCoeff() >= mesh.vertices.cols())
-    return Error{ErrorCode::InvalidArgument, "sample_surface: a face index is out of range"};
-  if (!mesh.vertices.allFinite()) return Error{ErrorCode::InvalidArgument, "sample_surface: non-finite vertex"};
+  const Eigen::Index num_vertices = mesh.vertices.cols();
+  for (Eigen::Index i = 0; i < mesh.faces.size(); ++i)
+    if (mesh.faces.data()[i] < 0 || mesh.faces.data()[i] >= num_vertices)
+      return Error{ErrorCode::InvalidArgument, "sample_surface: a face index is out of range"};
+  for (Eigen::Index i = 0; i < mesh.vertices.size(); ++i)
+    if (!std::isfinite(mesh.vertices.data()[i]))
+      return Error{ErrorCode::InvalidArgument, "sample_surface: non-finite vertex"};
+  // Corners of face f in double (element loops: no Eigen expression family to compile).
+  auto corners = [&mesh](Eigen::Index f, double (&v)[3][3]) {
+    for (int k = 0; k < 3; ++k)
+      for (int r = 0; r < 3; ++r) v[k][r] = static_cast<double>(mesh.vertices(r, mesh.faces(k, f)));
+  };
   // Cumulative areas in double: a float running sum over 10^6 faces loses small faces.
   std::vector<double> cumulative(static_cast<std::size_t>(mesh.faces.cols()));
   double total = 0;
   for (Eigen::Index f = 0; f < mesh.faces.cols(); ++f) {
-    const Eigen::Vector3d a = mesh.vertices.col(mesh.faces(0, f)).template cast<double>();
-    const Eigen::Vector3d b = mesh.vertices.col(mesh.faces(1, f)).template cast<double>();
-    const Eigen::Vector3d c = mesh.vertices.col(mesh.faces(2, f)).template cast<double>();
-    total += 0.5 * (b - a).cross(c - a).norm();
+    double v[3][3];
+    corners(f, v);
+    const double e[3] = {v[1][0] - v[0][0], v[1][1] - v[0][1], v[1][2] - v[0][2]};
+    const double g[3] = {v[2][0] - v[0][0], v[2][1] - v[0][1], v[2][2] - v[0][2]};
+    const double n[3] = {e[1] * g[2] - e[2] * g[1], e[2] * g[0] - e[0] * g[2], e[0] * g[1] - e[1] * g[0]};
+    total += 0.5 * std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
     cumulative[static_cast<std::size_t>(f)] = total;
   }
   if (!(total > 0)) return Error{ErrorCode::Degenerate, "sample_surface: the mesh has zero surface area"};
@@ -82,10 +93,10 @@ Expected<SurfaceSamples<Scalar>> sample_surface(const Mesh<Scalar>& mesh, Eigen:
     if (it == cumulative.end()) --it;
     const auto f = static_cast<Eigen::Index>(it - cumulative.begin());
     const double s = std::sqrt(rng.uniform()), r2 = rng.uniform();
-    const Eigen::Vector3d a = mesh.vertices.col(mesh.faces(0, f)).template cast<double>();
-    const Eigen::Vector3d b = mesh.vertices.col(mesh.faces(1, f)).template cast<double>();
-    const Eigen::Vector3d c = mesh.vertices.col(mesh.faces(2, f)).template cast<double>();
-    out.points.col(i) = ((1 - s) * a + s * (1 - r2) * b + s * r2 * c).template cast<Scalar>();
+    double v[3][3];
+    corners(f, v);
+    const double wa = 1 - s, wb = s * (1 - r2), wc = s * r2;
+    for (int r = 0; r < 3; ++r) out.points(r, i) = static_cast<Scalar>(wa * v[0][r] + wb * v[1][r] + wc * v[2][r]);
     out.face_indices[static_cast<std::size_t>(i)] = static_cast<int>(f);
   }
   return out;

@@ -89,7 +89,7 @@ class KdTree {
       const Node& node = nodes_[static_cast<std::size_t>(entry.node)];
       if (node.left < 0) {
         for (Eigen::Index i = node.begin; i < node.end; ++i) {
-          const Scalar d = (sorted_.col(i) - query).squaredNorm();
+          const Scalar d = squared_distance(i, query);
           if (d < best.squared_distance) best = {order_[static_cast<std::size_t>(i)], d};
         }
         continue;
@@ -119,7 +119,7 @@ class KdTree {
       const Node& node = nodes_[static_cast<std::size_t>(entry.node)];
       if (node.left < 0) {
         for (Eigen::Index i = node.begin; i < node.end; ++i) {
-          const Scalar d = (sorted_.col(i) - query).squaredNorm();
+          const Scalar d = squared_distance(i, query);
           if (!(d < worst)) continue;
           const Neighbor<Scalar> candidate{order_[static_cast<std::size_t>(i)], d};
           if (out.size() < wanted) {
@@ -154,7 +154,7 @@ class KdTree {
       const Node& node = nodes_[static_cast<std::size_t>(entry.node)];
       if (node.left < 0) {
         for (Eigen::Index i = node.begin; i < node.end; ++i) {
-          const Scalar d = (sorted_.col(i) - query).squaredNorm();
+          const Scalar d = squared_distance(i, query);
           if (d <= r2) out.push_back({order_[static_cast<std::size_t>(i)], d});
         }
         continue;
@@ -182,7 +182,7 @@ class KdTree {
       const Node& node = nodes_[static_cast<std::size_t>(entry.node)];
       if (node.left < 0) {
         for (Eigen::Index i = node.begin; i < node.end; ++i) {
-          const Scalar d = (sorted_.col(i) - query).squaredNorm();
+          const Scalar d = squared_distance(i, query);
           if (d > best.squared_distance) best = {order_[static_cast<std::size_t>(i)], d};
         }
         continue;
@@ -212,6 +212,11 @@ class KdTree {
   int depth() const { return depth_; }
 
  private:
+  Scalar squared_distance(Eigen::Index i, const Vector3& q) const {
+    // Eigen's own expression (one instantiation for all queries): distances are then
+    // bit-identical to what callers compute as (p.col(i) - q).squaredNorm().
+    return (sorted_.col(i) - q).squaredNorm();
+  }
   struct Node {
     Vector3 lo, hi;  // bounding box of the node's points (finite coordinates only)
     Eigen::Index begin, end;  // range in sorted_/order_
@@ -267,7 +272,7 @@ class KdTree {
     order_.resize(static_cast<std::size_t>(n));
     for (Eigen::Index i = 0; i < n; ++i) order_[static_cast<std::size_t>(i)] = i;
     nodes_.reserve(static_cast<std::size_t>(2 * (n / leaf_size_ + 1)));
-    nodes_.push_back(Node{Vector3::Zero(), Vector3::Zero(), 0, n, -1, -1});
+    nodes_.push_back(Node{Vector3(0, 0, 0), Vector3(0, 0, 0), 0, n, -1, -1});
     struct Pending {
       std::int32_t node;
       int depth;
@@ -280,14 +285,15 @@ class KdTree {
       depth_ = std::max(depth_, job.depth);
       const Eigen::Index begin = nodes_[static_cast<std::size_t>(job.node)].begin;
       const Eigen::Index end = nodes_[static_cast<std::size_t>(job.node)].end;
-      Vector3 lo = Vector3::Constant(std::numeric_limits<Scalar>::infinity());
-      Vector3 hi = Vector3::Constant(-std::numeric_limits<Scalar>::infinity());
+      const Scalar inf = std::numeric_limits<Scalar>::infinity();
+      Vector3 lo(inf, inf, inf), hi(-inf, -inf, -inf);
       for (Eigen::Index i = begin; i < end; ++i) {
-        const auto c = p.col(order_[static_cast<std::size_t>(i)]);
+        const Eigen::Index j = order_[static_cast<std::size_t>(i)];
         for (int r = 0; r < 3; ++r) {
-          if (!std::isfinite(c[r])) continue;
-          lo[r] = std::min(lo[r], c[r]);
-          hi[r] = std::max(hi[r], c[r]);
+          const Scalar c = p(r, j);
+          if (!std::isfinite(c)) continue;
+          lo[r] = std::min(lo[r], c);
+          hi[r] = std::max(hi[r], c);
         }
       }
       for (int r = 0; r < 3; ++r)
@@ -296,7 +302,7 @@ class KdTree {
       nodes_[static_cast<std::size_t>(job.node)].hi = hi;
       if (end - begin <= leaf_size_) continue;
       int axis = 0;
-      const Vector3 extent = hi - lo;
+      const Scalar extent[3] = {hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]};
       if (extent[1] > extent[axis]) axis = 1;
       if (extent[2] > extent[axis]) axis = 2;
       const Eigen::Index mid = begin + (end - begin) / 2;
@@ -307,15 +313,16 @@ class KdTree {
                          return detail::kdtree_sort_key(p(axis, a)) < detail::kdtree_sort_key(p(axis, b));
                        });
       const auto left = static_cast<std::int32_t>(nodes_.size());
-      nodes_.push_back(Node{Vector3::Zero(), Vector3::Zero(), begin, mid, -1, -1});
-      nodes_.push_back(Node{Vector3::Zero(), Vector3::Zero(), mid, end, -1, -1});
+      nodes_.push_back(Node{Vector3(0, 0, 0), Vector3(0, 0, 0), begin, mid, -1, -1});
+      nodes_.push_back(Node{Vector3(0, 0, 0), Vector3(0, 0, 0), mid, end, -1, -1});
       nodes_[static_cast<std::size_t>(job.node)].left = left;
       nodes_[static_cast<std::size_t>(job.node)].right = left + 1;
       pending.push_back({left, job.depth + 1});
       pending.push_back({left + 1, job.depth + 1});
     }
     sorted_.resize(3, n);
-    for (Eigen::Index i = 0; i < n; ++i) sorted_.col(i) = p.col(order_[static_cast<std::size_t>(i)]);
+    for (Eigen::Index i = 0; i < n; ++i)
+      for (int r = 0; r < 3; ++r) sorted_(r, i) = p(r, order_[static_cast<std::size_t>(i)]);
   }
 
   const Matrix3X* points_;

@@ -69,7 +69,10 @@ template <typename Scalar>
 Scalar brute_force_diameter(const Eigen::Matrix<Scalar, 3, Eigen::Dynamic>& p) {
   Scalar best = 0;
   for (Eigen::Index i = 0; i < p.cols(); ++i)
-    for (Eigen::Index j = i + 1; j < p.cols(); ++j) best = std::max(best, (p.col(i) - p.col(j)).squaredNorm());
+    for (Eigen::Index j = i + 1; j < p.cols(); ++j) {
+      const Scalar dx = p(0, i) - p(0, j), dy = p(1, i) - p(1, j), dz = p(2, i) - p(2, j);
+      best = std::max(best, dx * dx + (dy * dy + dz * dz));
+    }
   return std::sqrt(best);
 }
 
@@ -86,28 +89,44 @@ typename Derived::Scalar point_diameter(const Eigen::MatrixBase<Derived>& points
   const Eigen::Index n = points.cols();
   if (n <= 1) return Scalar(0);
   const Matrix3X p = points;
-  if (!p.allFinite()) return std::numeric_limits<Scalar>::quiet_NaN();
+  for (Eigen::Index i = 0; i < p.size(); ++i)
+    if (!std::isfinite(p.data()[i])) return std::numeric_limits<Scalar>::quiet_NaN();
   if (n <= 64) return detail::brute_force_diameter(p);
 
-  // Lower bound: extreme points along 13 directions, then a few double-normal steps.
-  const Scalar s = Scalar(1);
-  const Scalar dirs[13][3] = {{s, 0, 0}, {0, s, 0}, {0, 0, s}, {s, s, 0}, {s, -s, 0}, {s, 0, s}, {s, 0, -s},
-                              {0, s, s}, {0, s, -s}, {s, s, s}, {s, s, -s}, {s, -s, s}, {-s, s, s}};
+  // Lower bound: extreme points along 13 directions, then a few double-normal steps. (Loops,
+  // not Eigen's partial reductions: each of those is a template family to compile.)
+  auto dist2 = [&p](Eigen::Index i, Eigen::Index j) {
+    const Scalar dx = p(0, i) - p(0, j), dy = p(1, i) - p(1, j), dz = p(2, i) - p(2, j);
+    return dx * dx + (dy * dy + dz * dz);  // Eigen's squaredNorm order: bit-identical to it
+  };
+  auto farthest_from = [&](Eigen::Index a, Scalar& d2_out) {
+    Eigen::Index best = a;
+    Scalar d2 = -1;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const Scalar d = dist2(a, i);
+      if (d > d2) d2 = d, best = i;
+    }
+    d2_out = d2;
+    return best;
+  };
+  const Scalar dirs[13][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {1, 1, 0}, {1, -1, 0}, {1, 0, 1}, {1, 0, -1},
+                              {0, 1, 1}, {0, 1, -1}, {1, 1, 1}, {1, 1, -1}, {1, -1, 1}, {-1, 1, 1}};
   Scalar best2 = 0;
   for (const auto& d : dirs) {
-    const Eigen::Matrix<Scalar, 3, 1> dir(d[0], d[1], d[2]);
     Eigen::Index lo = 0, hi = 0;
-    const Eigen::Matrix<Scalar, 1, Eigen::Dynamic> proj = dir.transpose() * p;
-    proj.minCoeff(&lo);
-    proj.maxCoeff(&hi);
-    best2 = std::max(best2, (p.col(lo) - p.col(hi)).squaredNorm());
+    Scalar lo_v = std::numeric_limits<Scalar>::infinity(), hi_v = -lo_v;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const Scalar v = d[0] * p(0, i) + d[1] * p(1, i) + d[2] * p(2, i);
+      if (v < lo_v) lo_v = v, lo = i;
+      if (v > hi_v) hi_v = v, hi = i;
+    }
+    best2 = std::max(best2, dist2(lo, hi));
   }
   {
-    Eigen::Index a = 0;
-    (p.colwise() - p.col(0)).colwise().squaredNorm().maxCoeff(&a);
+    Scalar d2 = 0;
+    Eigen::Index a = farthest_from(0, d2);
     for (int iter = 0; iter < 4; ++iter) {
-      Eigen::Index b = 0;
-      const Scalar d2 = (p.colwise() - p.col(a)).colwise().squaredNorm().maxCoeff(&b);
+      const Eigen::Index b = farthest_from(a, d2);
       if (!(d2 > best2) && iter > 0) break;
       best2 = std::max(best2, d2);
       a = b;
@@ -115,22 +134,34 @@ typename Derived::Scalar point_diameter(const Eigen::MatrixBase<Derived>& points
   }
 
   // Candidates: a pair longer than L needs r_p + r_q > L, hence r_p > L - R.
-  const Eigen::Matrix<Scalar, 3, 1> c = (p.rowwise().minCoeff() + p.rowwise().maxCoeff()) / Scalar(2);
-  const Eigen::Array<Scalar, 1, Eigen::Dynamic> r = (p.colwise() - c).colwise().norm().array();
-  const Scalar big_r = r.maxCoeff();
+  Scalar c[3];
+  for (int k = 0; k < 3; ++k) {
+    Scalar lo_v = p(k, 0), hi_v = p(k, 0);
+    for (Eigen::Index i = 1; i < n; ++i) lo_v = std::min(lo_v, p(k, i)), hi_v = std::max(hi_v, p(k, i));
+    c[k] = (lo_v + hi_v) / Scalar(2);
+  }
+  std::vector<Scalar> r(static_cast<std::size_t>(n));
+  Scalar big_r = 0;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const Scalar dx = p(0, i) - c[0], dy = p(1, i) - c[1], dz = p(2, i) - c[2];
+    r[static_cast<std::size_t>(i)] = std::sqrt(dx * dx + (dy * dy + dz * dz));
+    big_r = std::max(big_r, r[static_cast<std::size_t>(i)]);
+  }
   // Relative slack so rounding in r never drops a true candidate.
   const Scalar slack = Scalar(8) * std::numeric_limits<Scalar>::epsilon() * (big_r + Scalar(1));
   std::vector<Eigen::Index> order;
   const Scalar lower = std::sqrt(best2);
   for (Eigen::Index i = 0; i < n; ++i)
-    if (r[i] + big_r + slack > lower) order.push_back(i);
-  std::sort(order.begin(), order.end(), [&r](Eigen::Index a, Eigen::Index b) { return r[a] > r[b]; });
+    if (r[static_cast<std::size_t>(i)] + big_r + slack > lower) order.push_back(i);
+  std::sort(order.begin(), order.end(), [&r](Eigen::Index a, Eigen::Index b) {
+    return r[static_cast<std::size_t>(a)] > r[static_cast<std::size_t>(b)];
+  });
   Matrix3X candidates(3, static_cast<Eigen::Index>(order.size()));
   for (std::size_t i = 0; i < order.size(); ++i) candidates.col(static_cast<Eigen::Index>(i)) = p.col(order[i]);
   const KdTree<Scalar> tree(candidates);
   for (std::size_t i = 0; i < order.size(); ++i) {
     // Partners of later (smaller-r) candidates were already tried against earlier ones.
-    const Scalar ri = r[order[i]];
+    const Scalar ri = r[static_cast<std::size_t>(order[i])];
     if (!(ri + ri + slack > std::sqrt(best2))) break;
     const Neighbor<Scalar> far = tree.farthest(candidates.col(static_cast<Eigen::Index>(i)), best2);
     if (far.index >= 0) best2 = far.squared_distance;
