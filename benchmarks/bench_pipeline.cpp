@@ -7,6 +7,7 @@
 #include <benchmark/benchmark.h>
 
 #include <heatpose/heatpose.hpp>
+#include <heatpose/synth.hpp>
 
 #include <algorithm>
 #include <random>

@@ -14,6 +14,7 @@
 //
 //   demo [--frames N] [--seed S] [--out DIR] [--noise CROP_PX] [--outliers RATE]
 #include <heatpose/heatpose.hpp>
+#include <heatpose/synth.hpp>
 
 #include <algorithm>
 #include <chrono>

@@ -5,6 +5,7 @@
 //
 //   keypoint_study [--frames N]
 #include <heatpose/heatpose.hpp>
+#include <heatpose/synth.hpp>
 
 #include <algorithm>
 #include <chrono>

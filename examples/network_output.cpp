@@ -5,6 +5,7 @@
 // buffers are filled from a synthetic frame so the program runs and checks itself: every
 // layout must give the same pose.
 #include <heatpose/heatpose.hpp>
+#include <heatpose/synth.hpp>
 
 #include <cstdint>
 #include <cstdio>

@@ -1,6 +1,8 @@
 // heatpose: keypoint heatmaps -> 6D object poses. MIT licence.
 /// \file heatpose.hpp
-/// Umbrella header: everything public in heatpose. Include single headers for faster builds.
+/// Umbrella header: the library, everything public from core to pipeline. The synthetic-data
+/// tools (rasterizer, simulated network, procedural shapes) used by the tests, examples and
+/// studies are not part of it: include heatpose/synth.hpp for those.
 #pragma once
 
 #include "heatpose/config.hpp"
@@ -54,8 +56,3 @@
 
 #include "heatpose/pipeline/estimate_pose.hpp"
 
-#include "heatpose/synth/network_sim.hpp"
-#include "heatpose/synth/random.hpp"
-#include "heatpose/synth/render.hpp"
-#include "heatpose/synth/scene.hpp"
-#include "heatpose/synth/shapes.hpp"

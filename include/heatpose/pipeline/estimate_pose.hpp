@@ -200,7 +200,7 @@ void pipeline_solve_rgb(const PinholeCamera<Scalar>& camera, const Eigen::Matrix
   ws.selected.clear();
   for (int k = 0; k < k_count; ++k) {
     const DecodedKeypoint<Scalar>& kp = result.keypoints[static_cast<std::size_t>(k)];
-    if (kp.valid && kp.score >= options.min_score && kp.xy.allFinite()) ws.selected.push_back(k);
+    if (kp.valid && kp.score >= options.min_score && detail::linalg_all_finite(kp.xy)) ws.selected.push_back(k);
   }
   if (options.drop_duplicate_pixels) {
     // Best score first, then keep the first keypoint to claim each rounded pixel.
@@ -230,11 +230,14 @@ void pipeline_solve_rgb(const PinholeCamera<Scalar>& camera, const Eigen::Matrix
   for (Eigen::Index i = 0; i < n; ++i) {
     const int k = ws.selected[static_cast<std::size_t>(i)];
     const DecodedKeypoint<Scalar>& kp = result.keypoints[static_cast<std::size_t>(k)];
-    ws.points.col(i) = keypoints_3d.col(k).template cast<Scalar>();
-    ws.image_points.col(i) = kp.xy;
+    for (int r = 0; r < 3; ++r) ws.points(r, i) = static_cast<Scalar>(keypoints_3d(r, k));
+    for (int r = 0; r < 2; ++r) ws.image_points(r, i) = kp.xy(r);
     ws.weights[static_cast<std::size_t>(i)] = kp.score;
     // The decoder guarantees a finite positive-definite covariance for valid keypoints.
-    ws.information[static_cast<std::size_t>(i)] = kp.covariance.inverse();
+    const Eigen::Matrix<Scalar, 2, 2>& c = kp.covariance;
+    const Scalar det = c(0, 0) * c(1, 1) - c(0, 1) * c(1, 0);
+    Eigen::Matrix<Scalar, 2, 2>& info = ws.information[static_cast<std::size_t>(i)];
+    info(0, 0) = c(1, 1) / det, info(0, 1) = -c(0, 1) / det, info(1, 0) = -c(1, 0) / det, info(1, 1) = c(0, 0) / det;
   }
   if (n < options.min_keypoints) {
     result.status = Status(ErrorCode::NoConsensus, "estimate_pose: only " + std::to_string(n) + " of " +

@@ -93,28 +93,34 @@ Status refine_fill_terms(const char* who, Eigen::Index n, const PointTerms<Scala
   if (terms.information) {
     buf.information.resize(static_cast<std::size_t>(n));
     for (Eigen::Index i = 0; i < n; ++i) {
-      const Eigen::Matrix2d m = terms.information[i].template cast<double>();
-      const double det = m(0, 0) * m(1, 1) - m(0, 1) * m(1, 0);
-      if (!m.allFinite() || m(0, 0) < 0 || m(1, 1) < 0 || det < -1e-12 * (1.0 + m.squaredNorm()) ||
-          std::abs(m(0, 1) - m(1, 0)) > 1e-6 * (std::abs(m(0, 0)) + std::abs(m(1, 1)) + 1e-300))
+      const auto& src = terms.information[i];
+      const double m00 = static_cast<double>(src(0, 0)), m01 = static_cast<double>(src(0, 1));
+      const double m10 = static_cast<double>(src(1, 0)), m11 = static_cast<double>(src(1, 1));
+      const double det = m00 * m11 - m01 * m10;
+      const double norm2 = m00 * m00 + m01 * m01 + m10 * m10 + m11 * m11;
+      if (!std::isfinite(norm2) || m00 < 0 || m11 < 0 || det < -1e-12 * (1.0 + norm2) ||
+          std::abs(m01 - m10) > 1e-6 * (std::abs(m00) + std::abs(m11) + 1e-300))
         return Status(ErrorCode::InvalidArgument,
                       name + ": information matrix " + std::to_string(i) + " is not symmetric positive semi-definite");
-      buf.information[static_cast<std::size_t>(i)] = 0.5 * (m + m.transpose());
+      Eigen::Matrix2d& sym = buf.information[static_cast<std::size_t>(i)];
+      sym(0, 0) = m00, sym(1, 1) = m11, sym(0, 1) = sym(1, 0) = 0.5 * (m01 + m10);
     }
     pb.information = buf.information.data();
   }
   if (terms.depth_points) {
     buf.depth_points.resize(3, n);
-    buf.depth_weights = Eigen::VectorXd::Ones(n);
+    buf.depth_weights.resize(n);
     for (Eigen::Index i = 0; i < n; ++i) {
       const double wd = terms.depth_weights ? static_cast<double>(terms.depth_weights[i]) : 1.0;
       if (!(wd >= 0) || !std::isfinite(wd))
         return Status(ErrorCode::InvalidArgument, name + ": depth weight " + std::to_string(i) + " is negative or not finite");
       buf.depth_weights(i) = wd;
-      const Eigen::Vector3d p = terms.depth_points[i].template cast<double>();
-      if (wd > 0 && !p.allFinite())
+      const auto& p = terms.depth_points[i];
+      bool finite = true;
+      for (int r = 0; r < 3; ++r) finite = finite && std::isfinite(static_cast<double>(p(r)));
+      if (wd > 0 && !finite)
         return Status(ErrorCode::InvalidArgument, name + ": depth point " + std::to_string(i) + " is not finite");
-      buf.depth_points.col(i) = wd > 0 ? p : Eigen::Vector3d::Zero();
+      for (int r = 0; r < 3; ++r) buf.depth_points(r, i) = wd > 0 ? static_cast<double>(p(r)) : 0.0;
     }
     pb.depth_points = buf.depth_points.data();
     pb.depth_weights = buf.depth_weights.data();

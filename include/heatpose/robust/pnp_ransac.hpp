@@ -109,8 +109,10 @@ struct PnpEstimatorT {
     if (use_p3p) {
       Eigen::Vector3d xs[3], ys[3];
       for (int k = 0; k < 3; ++k) {
-        xs[k] = Eigen::Map<const Eigen::Vector3d>(x + 3 * sample[k]);
-        ys[k] = Eigen::Map<const Eigen::Vector3d>(bearings + 3 * sample[k]);
+        for (int r = 0; r < 3; ++r) {
+          xs[k](r) = x[3 * sample[k] + r];
+          ys[k](r) = bearings[3 * sample[k] + r];
+        }
       }
       return solver_p3p_lambda_twist(xs, ys, models);
     }
@@ -123,10 +125,10 @@ struct PnpEstimatorT {
   }
 
   double residual_squared(const Model& pose, int i) const {
-    const Eigen::Vector3d p = pose.R * Eigen::Map<const Eigen::Vector3d>(x + 3 * i) + pose.t;
-    if (!(p.z() > 0)) return std::numeric_limits<double>::infinity();
-    const double iz = 1.0 / p.z();
-    const double du = fx * p.x() * iz + cx - uv[2 * i], dv = fy * p.y() * iz + cy - uv[2 * i + 1];
+    const Eigen::Vector3d p = linalg_affine3(pose.R, x + 3 * i, pose.t);
+    if (!(p(2) > 0)) return std::numeric_limits<double>::infinity();
+    const double iz = 1.0 / p(2);
+    const double du = fx * p(0) * iz + cx - uv[2 * i], dv = fy * p(1) * iz + cy - uv[2 * i + 1];
     return du * du + dv * dv;
   }
 
@@ -191,7 +193,12 @@ PnpRansacResult<Scalar> solve_pnp_ransac(const Eigen::MatrixBase<D3>& points, co
   const detail::Matrix2Xd_ uv = image_points.template cast<double>();
   const detail::Matrix2Xd_ xn = detail::solver_normalized_points(image_points, camera);
   detail::Matrix3Xd_ bearings(3, n);
-  for (Eigen::Index i = 0; i < n; ++i) bearings.col(i) = Eigen::Vector3d(xn(0, i), xn(1, i), 1.0).normalized();
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double len = std::sqrt(xn(0, i) * xn(0, i) + xn(1, i) * xn(1, i) + 1.0);
+    bearings(0, i) = xn(0, i) / len;
+    bearings(1, i) = xn(1, i) / len;
+    bearings(2, i) = 1.0 / len;
+  }
 
   detail::PnpEstimator est;
   est.x = x.data();
