@@ -128,7 +128,7 @@ void BM_Render(benchmark::State& state) {
   std::vector<heatpose::RenderedKeypoint<float>> results(kKeypoints);
   for (auto _ : state) {
     const heatpose::Status status =
-        heatpose::render_heatmaps(codec, data().keypoints_crop, view, heatpose::RenderOptions{}, results.data());
+        heatpose::render_heatmaps(codec, data().keypoints_crop, view, heatpose::HeatmapTargetOptions{}, results.data());
     benchmark::DoNotOptimize(status);
     benchmark::ClobberMemory();
   }

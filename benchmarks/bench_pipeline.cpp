@@ -22,20 +22,10 @@ using namespace heatpose;
 
 namespace {
 
-struct Dataset {
-  Mesh<double> mesh = synth::demo_object<double>();
-  Eigen::Matrix3Xd keypoints;
-  double diameter = 0;
-  PinholeCameraD camera = linemod_camera<double>();
-  HeatmapCodec<double> codec;
+struct Dataset : synth::DemoSetup<double> {
   std::vector<synth::SyntheticFrame<double>> frames;
 
-  Dataset() {
-    const auto surface = sample_surface(mesh, 20000, SurfaceSampleOptions{42});
-    const auto picks = farthest_point_sampling(surface->points, 50);
-    keypoints.resize(3, 50);
-    for (int k = 0; k < 50; ++k) keypoints.col(k) = surface->points.col((*picks)[static_cast<std::size_t>(k)]);
-    diameter = point_diameter(mesh.vertices);
+  Dataset() : synth::DemoSetup<double>(*synth::make_demo_setup<double>(50, 20000, 42)) {
     synth::SceneOptions<double> scene;
     scene.network.position_noise_px = 1.5;
     scene.network.outlier_rate = 0.15;

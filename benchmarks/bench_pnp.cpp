@@ -210,7 +210,7 @@ void report(const Scene& scene, int reps) {
     const auto problems = make_problems(scene, 200, 50, outliers, noise, false, 99);
     std::string title = "RANSAC, n = 50, " + std::to_string(static_cast<int>(outliers * 100)) + "% outliers, noise 2 px";
     header(title.c_str());
-    RansacOptions<double> opt;
+    PnpRansacOptions<double> opt;
     opt.threshold_px = 5.0;  // 2.45 sigma for sigma = 2 px
     const Stats ours = run(problems, reps, [&](const Problem& p, PoseD& pose) {
       const auto r = solve_pnp_ransac(p.points, p.pixels, cam, opt);
@@ -265,7 +265,7 @@ BENCHMARK(BM_refine)->Arg(8)->Arg(50)->Arg(200);
 void BM_ransac(benchmark::State& state) {
   const auto problems = make_problems(g_reference, 64, static_cast<int>(state.range(0)), 0.3, 2.0, false, 8);
   const auto cam = linemod_camera<double>();
-  RansacOptions<double> opt;
+  PnpRansacOptions<double> opt;
   opt.threshold_px = 5.0;
   std::size_t k = 0;
   for (auto _ : state) {

@@ -6,7 +6,8 @@
 #   - the README's pipeline TU (benchmarks/compile_cost/readme_pipeline.cpp) at -O2 -c,
 #     header-only and in compiled mode (-DHEATPOSE_COMPILED_LIBRARY=1: extern templates).
 # Each row is wall time and peak memory from /usr/bin/time -f "%e %M", the median of
-# --repeat runs (default 1), and the ratio to the Eigen baseline. Runs one compile at a time.
+# --repeat runs (default 1), and the ratio to the Eigen baseline compiled right before each
+# run (median of the pairs). Runs one compile at a time.
 #
 #   benchmarks/compile_cost.sh [--all] [--repeat N] [--cxx g++] [--markdown]
 set -euo pipefail
@@ -39,26 +40,42 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 flags=(-std=c++17 $eigen_inc -I"$root/include")
 
-# measure <label> <compiler args...>: prints "label seconds megabytes"
+eigen_args=()  # set below: the baseline TU, compiled before every measured compile
+
+# one_compile <args...>: runs one compile, sets t (s) and m (KB)
+one_compile() {
+  /usr/bin/time -f "%e %M" -o "$work/time" "$cxx" "$@" >/dev/null 2>"$work/err" || return 1
+  read -r t m <"$work/time"
+}
+
+median() { sort -g | awk '{a[NR]=$1} END {print a[int((NR+1)/2)]}'; }
+
+# measure <label> <compiler args...>: prints "label seconds megabytes ratio". Each of the
+# --repeat compiles is paired with a compile of the Eigen baseline right before it, and the
+# ratio is the median of the pairs' ratios: this VM's speed drifts by tens of percent within
+# a run, and a ratio to a baseline measured minutes earlier would carry that drift.
 measure() {
   local label=$1; shift
-  local times=() mems=() i
+  local times=() mems=() ratios=() i te
   for ((i = 0; i < repeat; i++)); do
-    /usr/bin/time -f "%e %M" -o "$work/time" "$cxx" "$@" >/dev/null 2>"$work/err" || {
-      echo "compile_cost.sh: '$label' failed to compile:" >&2; cat "$work/err" >&2; exit 1; }
-    read -r t m <"$work/time"
+    one_compile "${eigen_args[@]}" || { echo "compile_cost.sh: the Eigen baseline failed to compile" >&2; cat "$work/err" >&2; exit 1; }
+    te=$t
+    one_compile "$@" || { echo "compile_cost.sh: '$label' failed to compile:" >&2; cat "$work/err" >&2; exit 1; }
     times+=("$t"); mems+=("$m")
+    ratios+=("$(awk -v a="$t" -v b="$te" 'BEGIN {printf "%.4f", a / b}')")
   done
-  local tmed mmed
-  tmed=$(printf '%s\n' "${times[@]}" | sort -g | awk '{a[NR]=$1} END {print a[int((NR+1)/2)]}')
-  mmed=$(printf '%s\n' "${mems[@]}" | sort -g | awk '{a[NR]=$1} END {print a[int((NR+1)/2)]}')
-  echo "$label $tmed $((mmed / 1024))"
+  local tmed mmed rmed
+  tmed=$(printf '%s\n' "${times[@]}" | median)
+  mmed=$(printf '%s\n' "${mems[@]}" | median)
+  rmed=$(printf '%s\n' "${ratios[@]}" | median)
+  echo "$label $tmed $((mmed / 1024)) $rmed"
 }
 
 rows=()
 tu() { printf '#include <%s>\n' "$1" >"$work/$2.cpp"; echo "$work/$2.cpp"; }
 
-rows+=("$(measure "Eigen/Dense(parse)" "${flags[@]}" -fsyntax-only "$(tu Eigen/Dense eigen)")")
+eigen_args=("${flags[@]}" -fsyntax-only "$(tu Eigen/Dense eigen)")
+rows+=("$(measure "Eigen/Dense(parse)" "${eigen_args[@]}")")
 rows+=("$(measure "heatpose/heatpose.hpp(parse)" "${flags[@]}" -fsyntax-only "$(tu heatpose/heatpose.hpp umbrella)")")
 if [ "$all" = 1 ]; then
   headers=$(cd include && find heatpose -name '*.hpp' ! -path '*/detail/*' | sort)
@@ -76,16 +93,15 @@ rows+=("$(measure "README-pipeline(-O2,header-only)" "${flags[@]}" -O2 -c "$pipe
 # linking heatpose::heatpose built with HEATPOSE_COMPILED=ON adds); compiling is what is timed.
 rows+=("$(measure "README-pipeline(-O2,compiled-mode)" "${flags[@]}" -DHEATPOSE_COMPILED_LIBRARY=1 -O2 -c "$pipeline" -o "$work/p.o")")
 
-base=$(echo "${rows[0]}" | awk '{print $2}')
 if [ "$markdown" = 1 ]; then
-  echo "| translation unit | time (s) | peak memory (MB) | time / Eigen |"
+  echo "| translation unit | time (s) | peak memory (MB) | time / Eigen (paired) |"
   echo "|---|---|---|---|"
   for r in "${rows[@]}"; do
-    echo "$r" | awk -v b="$base" '{printf "| `%s` | %.2f | %d | %.1fx |\n", $1, $2, $3, $2 / b}'
+    echo "$r" | awk '{printf "| `%s` | %.2f | %d | %.1fx |\n", $1, $2, $3, $4}'
   done
 else
   printf '%-48s %9s %9s %8s\n' "translation unit ($cxx, median of $repeat)" "time s" "peak MB" "x Eigen"
   for r in "${rows[@]}"; do
-    echo "$r" | awk -v b="$base" '{printf "%-48s %9.2f %9d %7.1fx\n", $1, $2, $3, $2 / b}'
+    echo "$r" | awk '{printf "%-48s %9.2f %9d %7.1fx\n", $1, $2, $3, $4}'
   done
 fi

@@ -118,7 +118,7 @@ void write_pictures(const std::string& out, const DemoObject& object, const synt
     const auto& kp = estimate.keypoints[static_cast<std::size_t>(k)];
     if (kp.valid)
       keypoints.cross(kp.xy.x(), kp.xy.y(), 3.0,
-                      estimate.inliers[static_cast<std::size_t>(k)] ? ex::kBlue : ex::kRed);
+                      estimate.inliers[k] ? ex::kBlue : ex::kRed);
   }
   keypoints.write_png(out + "/keypoints.png");
 
@@ -159,7 +159,7 @@ int main(int argc, char** argv) {
       {"heatpose (DARK, weighted LO-RANSAC)", PipelineOptions<double>(), false},
       {"heatpose + depth (RGB-D, joint)", PipelineOptions<double>(), true},
   };
-  const HeatmapCodec<double> codec = configs[0].options.codec;
+  const HeatmapCodec<double> codec = configs[0].options.heatmap.codec;
 
   synth::SceneOptions<double> scene;
   scene.network.position_noise_px = noise_px;

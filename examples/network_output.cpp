@@ -90,7 +90,7 @@ int main() {
   const auto camera = linemod_camera<double>();
   PipelineOptions<double> options;
   std::mt19937_64 rng(11);
-  const auto frame = synth::make_frame(mesh.vertices, mesh.faces, keypoints, camera, options.codec,
+  const auto frame = synth::make_frame(mesh.vertices, mesh.faces, keypoints, camera, options.heatmap.codec,
                                        synth::SceneOptions<double>(), rng);
   if (!frame) return 1;
   const int K = 50, H = 64, W = 64;

@@ -29,7 +29,7 @@ int main() {
   }
   PointTerms<double> terms;
   terms.weights = scores.data();  // PROSAC order + refinement weights
-  const auto result = solve_pnp_ransac(points, pixels, camera, RansacOptions<double>{}, terms);
+  const auto result = solve_pnp_ransac(points, pixels, camera, PnpRansacOptions<double>{}, terms);
   if (!result) {
     std::printf("failed: %s\n", result.error().message.c_str());
     return 1;

@@ -9,7 +9,6 @@ foreach(source IN LISTS HEATPOSE_TEST_SOURCES)
   heatpose_add_program(${name} "${source}")
   target_include_directories(${name} PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
   target_link_libraries(${name} PRIVATE Catch2::Catch2WithMain)
-  target_compile_definitions(${name} PRIVATE HEATPOSE_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
   catch_discover_tests(${name} TEST_PREFIX "${name}:" PROPERTIES TIMEOUT 600)
 endforeach()
 
@@ -35,15 +34,20 @@ if(HEATPOSE_HEADER_CHECK)
     list(APPEND _header_check_sources "${cpp}")
   endforeach()
   add_library(heatpose_header_check OBJECT ${_header_check_sources})
-  # Without exceptions, the umbrella header (every public header at once) is enough: the
+  # Without exceptions, the two umbrella headers (every public header at once) are enough: the
   # one-by-one pass above already proves each header self-contained.
-  add_library(heatpose_header_check_noexcept OBJECT "${CMAKE_CURRENT_BINARY_DIR}/header_check/heatpose_heatpose_hpp.cpp")
+  add_library(heatpose_header_check_noexcept OBJECT "${CMAKE_CURRENT_BINARY_DIR}/header_check/heatpose_heatpose_hpp.cpp"
+                                                   "${CMAKE_CURRENT_BINARY_DIR}/header_check/heatpose_synth_hpp.cpp")
   target_compile_options(heatpose_header_check_noexcept PRIVATE -fno-exceptions)
   foreach(target IN ITEMS heatpose_header_check heatpose_header_check_noexcept)
     target_link_libraries(${target} PRIVATE heatpose::heatpose heatpose_dev_flags)
     target_compile_options(${target} PRIVATE -O0 -g0)
   endforeach()
 endif()
+
+# The architecture rule: every include in include/heatpose points down the layers.
+add_test(NAME include_layering COMMAND "${CMAKE_COMMAND}" -DROOT=${PROJECT_SOURCE_DIR} -P
+         "${CMAKE_CURRENT_SOURCE_DIR}/check_layers.cmake")
 
 # Area-specific extras (fuzz replays, data generators): tests/cmake/<area>.cmake.
 file(GLOB HEATPOSE_TEST_EXTRAS CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/cmake/*.cmake")

@@ -86,7 +86,7 @@ TEST_CASE("allocation check: EPnP and P3P hypotheses allocate nothing", "[alloc]
       Eigen::Matrix3Xd p = heatpose_test::random_points<double>(rng, n, 100.0);
       if (planar) p.row(2).setZero();
       const PoseD truth = heatpose_test::random_pose<double>(rng);
-      const Eigen::Matrix2Xd xn = detail::solver_normalized_points(cam.project(truth.apply(p)), cam);
+      const Eigen::Matrix2Xd xn = detail::normalized_image_points(cam.project(truth.apply(p)), cam);
       PoseD out;
       detail::EpnpFailure f = detail::EpnpFailure::TooFew;
       INFO("n = " << n << " planar = " << planar);
@@ -99,10 +99,10 @@ TEST_CASE("allocation check: EPnP and P3P hypotheses allocate nothing", "[alloc]
   const Eigen::Matrix3Xd p = heatpose_test::random_points<double>(rng, 20, 100.0);
   const PoseD truth = heatpose_test::random_pose<double>(rng);
   const Eigen::Matrix2Xd uv = cam.project(truth.apply(p));
-  const Eigen::Matrix2Xd xn = detail::solver_normalized_points(uv, cam);
+  const Eigen::Matrix2Xd xn = detail::normalized_image_points(uv, cam);
   Eigen::Matrix3Xd bearings(3, 20);
   for (int i = 0; i < 20; ++i) bearings.col(i) = Eigen::Vector3d(xn(0, i), xn(1, i), 1.0).normalized();
-  detail::PnpEstimator est;
+  AbsolutePoseEstimator est;
   est.x = p.data();
   est.uv = uv.data();
   est.xn = xn.data();
@@ -113,10 +113,9 @@ TEST_CASE("allocation check: EPnP and P3P hypotheses allocate nothing", "[alloc]
   est.cy = cam.cy;
   est.n = 20;
   const int sample[5] = {0, 3, 7, 11, 19};
-  PoseD models[detail::PnpEstimator::kMaxModels];
+  PoseD models[AbsolutePoseEstimator::kMaxModels];
   for (int use_p3p = 0; use_p3p < 2; ++use_p3p) {
-    est.use_p3p = use_p3p != 0;
-    est.minimal_size = use_p3p ? 3 : 5;
+    est.minimal_size = use_p3p ? 3 : 5;  // 3 = P3P, 5 = EPnP
     int count = 0;
     CHECK(allocations_in([&] { count = est.solve_minimal(sample, models); }) == 0);
     REQUIRE(count >= 1);

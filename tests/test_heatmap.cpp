@@ -139,7 +139,7 @@ TEST_CASE("render_heatmaps: CenterNet peak on a pixel, exactly 1, with the offse
   kp << 100.3f, 17.9f, 250.2f, 40.6f, 3.1f, 128.0f;
   std::vector<float> buf(3 * 64 * 64);
   const TensorView<float, 3> view(buf.data(), {3, 64, 64});
-  RenderOptions options;
+  HeatmapTargetOptions options;
   options.peak_on_pixel = true;
   auto result = render_heatmaps(codec, kp, view, options);
   REQUIRE(result);
@@ -243,7 +243,7 @@ TEST_CASE("focal_heatmap_loss: CenterNet's definition", "[heatmap][loss]") {
   Eigen::Matrix2Xd kp(2, 3);
   kp << 50, 120.4, 200, 70, 33.3, 190;
   std::vector<float> target(3 * 64 * 64);
-  RenderOptions centernet;
+  HeatmapTargetOptions centernet;
   centernet.peak_on_pixel = true;
   REQUIRE(render_heatmaps(codec, kp, TensorView<float, 3>(target.data(), {3, 64, 64}), centernet));
   std::mt19937 rng(5);

@@ -19,7 +19,7 @@
 #include "heatpose/metrics/errors.hpp"
 #include "heatpose/metrics/object_model.hpp"
 #include "heatpose/metrics/recall.hpp"
-#include "heatpose/detail/metrics_morton.hpp"
+#include "heatpose/metrics/detail/morton.hpp"
 #include "support/metrics_support.hpp"
 #include "support/test_support.hpp"
 

@@ -8,6 +8,7 @@
 #include <heatpose/sampling/fps.hpp>
 #include <heatpose/sampling/surface.hpp>
 #include <heatpose/spatial/points.hpp>
+#include <heatpose/synth/demo_setup.hpp>
 #include <heatpose/synth/scene.hpp>
 #include <heatpose/synth/shapes.hpp>
 
@@ -20,21 +21,13 @@ using namespace heatpose;
 
 namespace {
 
-struct Fixture {
-  Mesh<double> mesh = synth::demo_object<double>();
-  Eigen::Matrix3Xd keypoints;
-  double diameter = 0;
-  PinholeCameraD camera = linemod_camera<double>();
-  HeatmapCodec<double> codec;
+struct Fixture : synth::DemoSetup<double> {
+  explicit Fixture(int k = 32) : synth::DemoSetup<double>(setup(k)) {}
 
-  explicit Fixture(int k = 32) {
-    const auto surface = sample_surface(mesh, 4000, SurfaceSampleOptions{7});
-    REQUIRE(surface);
-    const auto picks = farthest_point_sampling(surface->points, k);
-    REQUIRE(picks);
-    keypoints.resize(3, k);
-    for (int i = 0; i < k; ++i) keypoints.col(i) = surface->points.col((*picks)[static_cast<std::size_t>(i)]);
-    diameter = point_diameter(mesh.vertices);
+  static synth::DemoSetup<double> setup(int k) {
+    auto s = synth::make_demo_setup<double>(k, 4000, 7);
+    REQUIRE(s);
+    return std::move(*s);
   }
 
   synth::SyntheticFrame<double> frame(const synth::SceneOptions<double>& scene, std::mt19937_64& rng) const {
@@ -100,7 +93,7 @@ TEST_CASE("estimate_pose: noisy heatmaps with outliers and missing keypoints", "
     if (ours) {
       // Inlier flags are for the returned pose and only on used keypoints.
       int count = 0;
-      for (std::size_t k = 0; k < ours.inliers.size(); ++k) {
+      for (Eigen::Index k = 0; k < ours.inliers.size(); ++k) {
         if (ours.inliers[k]) REQUIRE(ours.used[k]);
         count += ours.inliers[k];
       }

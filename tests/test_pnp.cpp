@@ -333,9 +333,9 @@ TEST_CASE("epnp: the reduced null space agrees with the published 12x12 eigen-de
         if (planar) p.row(2).setZero();
         const PoseD truth = heatpose_test::random_pose<double>(rng);
         Eigen::Matrix2Xd uv = cam.project(truth.apply(p));
-        const Eigen::Matrix2Xd clean = detail::solver_normalized_points(uv, cam);
+        const Eigen::Matrix2Xd clean = detail::normalized_image_points(uv, cam);
         for (Eigen::Index i = 0; i < n; ++i) uv.col(i) += Eigen::Vector2d(noise(rng), noise(rng));
-        const Eigen::Matrix2Xd xn = detail::solver_normalized_points(uv, cam);
+        const Eigen::Matrix2Xd xn = detail::normalized_image_points(uv, cam);
         PoseD a, b, ca, cb;
         REQUIRE(detail::solver_epnp(p.data(), clean.data(), n, 1e-3, ca, nullptr) ==
                 detail::EpnpFailure::None);

@@ -97,9 +97,9 @@ TEST_CASE("ransac engine: line fit with 60% outliers, LO reaches the inlier leas
   for (int i = 0; i < 40; ++i) data[static_cast<std::size_t>(i)].y() = 2.0 * data[static_cast<std::size_t>(i)].x() - 1.0 + 0.01 * u(rng);
   LineEstimator est;
   est.data = &data;
-  RansacSettings s;
-  s.threshold = 0.2;
-  const auto r = ransac(est, s);
+  RansacOptions<double> s;
+  s.min_iterations = 0;
+  const auto r = ransac(est, s, 0.2);
   REQUIRE(r.found);
   CHECK(r.model(0) == Approx(2.0).margin(0.01));
   CHECK(r.model(1) == Approx(-1.0).margin(0.05));
@@ -179,7 +179,7 @@ TEST_CASE("solve_pnp_ransac: inlier flags belong to the returned pose", "[ransac
   const auto cam = linemod_camera<double>();
   std::mt19937_64 rng(42);
   const Problem pb = make_problem(rng, 60, 0.4, 1.0);
-  RansacOptions<double> opt;
+  PnpRansacOptions<double> opt;
   const auto r = solve_pnp_ransac(pb.points, pb.pixels, cam, opt);
   REQUIRE(r);
   const Eigen::Matrix2Xd proj = cam.project(r.pose.apply(pb.points));
@@ -197,8 +197,8 @@ TEST_CASE("solve_pnp_ransac: same seed, same result; EPnP hypotheses; PROSAC wit
   const auto cam = linemod_camera<double>();
   std::mt19937_64 rng(8);
   const Problem pb = make_problem(rng, 50, 0.5, 1.0);
-  RansacOptions<double> opt;
-  opt.seed = 1234;
+  PnpRansacOptions<double> opt;
+  opt.ransac.seed = 1234;
   const auto a = solve_pnp_ransac(pb.points, pb.pixels, cam, opt);
   const auto b = solve_pnp_ransac(pb.points, pb.pixels, cam, opt);
   REQUIRE(a);
@@ -209,7 +209,7 @@ TEST_CASE("solve_pnp_ransac: same seed, same result; EPnP hypotheses; PROSAC wit
   CHECK((a.inliers == b.inliers).all());
 
   for (int size : {4, 5}) {
-    RansacOptions<double> e;
+    PnpRansacOptions<double> e;
     e.solver = MinimalSolver::EPnP;
     e.epnp_sample_size = size;
     const auto r = solve_pnp_ransac(pb.points, pb.pixels, cam, e);
@@ -222,12 +222,12 @@ TEST_CASE("solve_pnp_ransac: same seed, same result; EPnP hypotheses; PROSAC wit
   for (int i = 0; i < 50; ++i) scores[static_cast<std::size_t>(i)] = pb.outlier[static_cast<std::size_t>(i)] ? 0.2 : 0.9;
   PointTerms<double> terms;
   terms.weights = scores.data();
-  RansacOptions<double> p = opt;
-  p.min_iterations = 0;
+  PnpRansacOptions<double> p = opt;
+  p.ransac.min_iterations = 0;
   const auto pr = solve_pnp_ransac(pb.points, pb.pixels, cam, p, terms);
   REQUIRE(pr);
   CHECK(rotation_error_deg<double>(pr.pose.R, pb.truth.R) < 2.0);
-  p.sampling = Sampling::Uniform;
+  p.ransac.sampling = Sampling::Uniform;
   const auto ur = solve_pnp_ransac(pb.points, pb.pixels, cam, p, terms);
   REQUIRE(ur);
   CHECK(pr.iterations <= ur.iterations);
@@ -259,9 +259,9 @@ TEST_CASE("solve_pnp_ransac: failures say why", "[ransac][pnp][errors]") {
   std::uniform_real_distribution<double> u(0, 640);
   Eigen::Matrix2Xd junk(2, 20);
   for (Eigen::Index i = 0; i < junk.size(); ++i) junk.data()[i] = u(rng);
-  RansacOptions<double> opt;
-  opt.max_iterations = 300;
-  opt.min_inliers = 10;
+  PnpRansacOptions<double> opt;
+  opt.ransac.max_iterations = 300;
+  opt.ransac.min_inliers = 10;
   r = solve_pnp_ransac(pb.points, junk, cam, opt);
   CHECK_FALSE(r);
   CHECK(r.error().code == ErrorCode::NoConsensus);
@@ -280,7 +280,7 @@ TEST_CASE("solve_pnp_ransac: the final pose is the least-squares optimum on the 
   // lost whenever the hypothesis was slightly off in rotation, and the median rotation error
   // was 17% above this optimum.
   const auto cam = linemod_camera<double>();
-  RansacOptions<double> opt;
+  PnpRansacOptions<double> opt;
   opt.threshold_px = 5.0;  // 2.5 sigma
   for (double ratio : {0.3, 0.7}) {
     std::mt19937_64 rng(500 + static_cast<int>(ratio * 10));
@@ -313,7 +313,7 @@ TEST_CASE("solve_pnp_ransac: planar objects with outliers, including the mirror 
   // data prefer it (the planar ambiguity), never where the pose next to the truth fits better.
   const auto cam = linemod_camera<double>();
   std::mt19937_64 rng(77);
-  RansacOptions<double> opt;
+  PnpRansacOptions<double> opt;
   opt.threshold_px = 5.0;
   int right = 0, missed = 0;
   const int trials = 40;

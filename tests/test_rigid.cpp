@@ -116,7 +116,7 @@ TEST_CASE("solve_rigid_ransac: 3D-3D with outliers, determinism, failure", "[rig
   Eigen::Matrix3Xd b = heatpose_test::random_points<double>(rng, 10) * 5.0;
   RigidRansacOptions<double> opt;
   opt.threshold = 1.0;
-  opt.min_inliers = 6;
+  opt.ransac.min_inliers = 6;
   const auto fail = solve_rigid_ransac(a, b, opt);
   CHECK_FALSE(fail);
   CHECK(fail.error().code == ErrorCode::NoConsensus);

@@ -128,7 +128,7 @@ TEST_CASE("render_mesh: bad input is an error", "[synth][render]") {
   PoseD nan_pose = pose;
   nan_pose.t.x() = std::nan("");
   REQUIRE_FALSE(synth::render_mesh(v, f, nan_pose, linemod_camera<double>()));
-  synth::RenderOptions<double> tiny;
+  synth::RasterOptions<double> tiny;
   tiny.width = 0;
   REQUIRE_FALSE(synth::render_mesh(v, f, pose, linemod_camera<double>(), tiny));
   // Behind the camera: renders nothing, no crash.

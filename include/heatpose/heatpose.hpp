@@ -33,6 +33,7 @@
 #include "heatpose/heatmap/decode.hpp"
 #include "heatpose/heatmap/loss.hpp"
 #include "heatpose/heatmap/render.hpp"
+#include "heatpose/heatmap/scheme.hpp"
 
 #include "heatpose/solvers/epnp.hpp"
 #include "heatpose/solvers/p3p.hpp"
@@ -42,6 +43,8 @@
 #include "heatpose/refine/robust_loss.hpp"
 
 #include "heatpose/robust/pnp_ransac.hpp"
+#include "heatpose/robust/estimators/absolute_pose.hpp"
+#include "heatpose/robust/estimators/rigid_transform.hpp"
 #include "heatpose/robust/ransac.hpp"
 #include "heatpose/robust/rigid_ransac.hpp"
 

@@ -5,6 +5,7 @@
 /// and random poses.
 #pragma once
 
+#include "heatpose/synth/demo_setup.hpp"
 #include "heatpose/synth/network_sim.hpp"
 #include "heatpose/synth/random.hpp"
 #include "heatpose/synth/render.hpp"

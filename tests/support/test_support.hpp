@@ -10,6 +10,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "heatpose/metrics/errors.hpp"
 #include "heatpose/core/camera.hpp"
 #include "heatpose/core/pose.hpp"
 #include "heatpose/synth/random.hpp"
@@ -42,12 +43,9 @@ heatpose::Pose<Scalar> random_pose(Rng& rng, double z_min = 600.0, double z_max 
                                                             static_cast<Scalar>(depth)));
 }
 
-/// Rotation angle between two rotations, in degrees.
-template <typename Scalar>
-double rotation_error_deg(const Eigen::Matrix<Scalar, 3, 3>& a, const Eigen::Matrix<Scalar, 3, 3>& b) {
-  const double c = ((a.transpose() * b).trace() - 1.0) / 2.0;
-  return std::acos(std::max(-1.0, std::min(1.0, static_cast<double>(c)))) * 57.29577951308232;
-}
+/// Rotation errors in tests are the library's own (bop_toolkit's `re`, tested on
+/// rotations of known angle in test_metrics.cpp).
+using heatpose::rotation_error_deg;
 
 /// A tolerance that works for both precisions: `d` for double, `f` for float.
 template <typename Scalar>

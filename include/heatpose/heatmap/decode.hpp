@@ -57,8 +57,9 @@
 #include "heatpose/core/crop.hpp"
 #include "heatpose/core/expected.hpp"
 #include "heatpose/core/half.hpp"
+#include "heatpose/core/detail/linalg.hpp"
 #include "heatpose/core/tensor_view.hpp"
-#include "heatpose/detail/heatmap_scan.hpp"
+#include "heatpose/heatmap/detail/scan.hpp"
 #include "heatpose/heatmap/codec.hpp"
 
 namespace heatpose {
@@ -235,22 +236,120 @@ Eigen::Matrix<Scalar, 2, 2> heatmap_floor_eigenvalues(const Eigen::Matrix<Scalar
   return out;
 }
 
+/// Derivatives of the log of the (DARK-modulated) map on the 3x3 stencil about c = (cx, cy):
+/// the gradient g, the Hessian H, and (-H)^-1 when the stencil is strictly concave.
+template <typename Scalar>
+struct HeatmapLogDerivatives {
+  Eigen::Matrix<Scalar, 2, 1> gradient;
+  Eigen::Matrix<Scalar, 2, 2> hessian;
+  Eigen::Matrix<Scalar, 2, 2> neg_inverse;  ///< (-H)^-1, positive definite when `concave`
+  bool concave = false;
+};
+
+template <typename Scalar>
+HeatmapLogDerivatives<Scalar> heatmap_log_derivatives(const Scalar (&blurred)[3][3], Scalar score) {
+  // log of values clamped away from 0: a zero neighbour reads as a very sharp peak.
+  const Scalar tiny = std::max(score, std::numeric_limits<Scalar>::min()) * Scalar(1e-10);
+  Scalar l[3][3];
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) l[i][j] = std::log(std::max(blurred[i][j], tiny));
+  HeatmapLogDerivatives<Scalar> d;
+  d.gradient(0) = Scalar(0.5) * (l[1][2] - l[1][0]);
+  d.gradient(1) = Scalar(0.5) * (l[2][1] - l[0][1]);
+  d.hessian(0, 0) = l[1][2] - Scalar(2) * l[1][1] + l[1][0];
+  d.hessian(1, 1) = l[2][1] - Scalar(2) * l[1][1] + l[0][1];
+  d.hessian(0, 1) = d.hessian(1, 0) = Scalar(0.25) * (l[2][2] - l[2][0] - l[0][2] + l[0][0]);
+  const Scalar det = d.hessian(0, 0) * d.hessian(1, 1) - d.hessian(0, 1) * d.hessian(1, 0);
+  d.concave = d.hessian(0, 0) < 0 && d.hessian(1, 1) < 0 && det > 0 && std::isfinite(det);
+  d.neg_inverse(0, 0) = -d.hessian(1, 1) / det;
+  d.neg_inverse(0, 1) = d.hessian(0, 1) / det;
+  d.neg_inverse(1, 0) = d.hessian(1, 0) / det;
+  d.neg_inverse(1, 1) = -d.hessian(0, 0) / det;
+  return d;
+}
+
+/// c + (-H)^-1 g: the Newton step of the log map from the stencil centre.
+template <typename Scalar>
+Eigen::Matrix<Scalar, 2, 1> heatmap_newton_point(TensorIndex cx, TensorIndex cy, const HeatmapLogDerivatives<Scalar>& d) {
+  const Eigen::Matrix<Scalar, 2, 2>& m = d.neg_inverse;
+  return Eigen::Matrix<Scalar, 2, 1>(static_cast<Scalar>(cx) + (m(0, 0) * d.gradient(0) + m(0, 1) * d.gradient(1)),
+                                     static_cast<Scalar>(cy) + (m(1, 0) * d.gradient(0) + m(1, 1) * d.gradient(1)));
+}
+
+/// Refinement::QuarterOffset (Newell et al., the usual HRNet post-processing): a quarter pixel
+/// from the peak towards the higher neighbour, per axis.
+template <typename Scalar, typename T>
+Eigen::Matrix<Scalar, 2, 1> heatmap_refine_quarter_offset(const HeatmapPlane<T>& plane, TensorIndex px, TensorIndex py) {
+  Eigen::Matrix<Scalar, 2, 1> xy(static_cast<Scalar>(px), static_cast<Scalar>(py));
+  if (px > 0 && px < plane.width - 1) {
+    const float d = plane.at(py, px + 1) - plane.at(py, px - 1);
+    xy(0) += d > 0 ? Scalar(0.25) : (d < 0 ? Scalar(-0.25) : Scalar(0));
+  }
+  if (py > 0 && py < plane.height - 1) {
+    const float d = plane.at(py + 1, px) - plane.at(py - 1, px);
+    xy(1) += d > 0 ? Scalar(0.25) : (d < 0 ? Scalar(-0.25) : Scalar(0));
+  }
+  return xy;
+}
+
+/// Refinement::Dark (Zhang et al., CVPR 2020; mmpose's refine_keypoints_dark): the Newton
+/// step of the log of the modulated map, from the stencil centre.
+template <typename Scalar>
+Eigen::Matrix<Scalar, 2, 1> heatmap_refine_dark(TensorIndex cx, TensorIndex cy, const HeatmapLogDerivatives<Scalar>& d) {
+  return heatmap_newton_point(cx, cy, d);
+}
+
+/// Refinement::SoftArgmax: the centroid of the non-negative values in a window symmetric
+/// about the peak, shrunk near the borders (a clipped window is biased inward).
+template <typename Scalar, typename T>
+Eigen::Matrix<Scalar, 2, 1> heatmap_refine_soft_argmax(const HeatmapPlane<T>& plane, TensorIndex px, TensorIndex py,
+                                                        TensorIndex radius) {
+  const TensorIndex r_x = std::min<TensorIndex>({radius, px, plane.width - 1 - px});
+  const TensorIndex r_y = std::min<TensorIndex>({radius, py, plane.height - 1 - py});
+  Scalar sum = 0, sum_x = 0, sum_y = 0;
+  for (TensorIndex y = py - r_y; y <= py + r_y; ++y)
+    for (TensorIndex x = px - r_x; x <= px + r_x; ++x) {
+      const Scalar w = std::max(Scalar(0), static_cast<Scalar>(plane.at(y, x)));
+      sum += w;
+      sum_x += w * static_cast<Scalar>(x);
+      sum_y += w * static_cast<Scalar>(y);
+    }
+  if (sum > 0) return Eigen::Matrix<Scalar, 2, 1>(sum_x / sum, sum_y / sum);  // sum >= peak > 0
+  return Eigen::Matrix<Scalar, 2, 1>(static_cast<Scalar>(px), static_cast<Scalar>(py));
+}
+
+/// The map's own spread in heatmap px^2: the modulated map's (-H)^-1, minus what the blur
+/// added along each axis at the sub-pixel phase, with eigenvalues floored at min_variance.
+template <typename Scalar>
+Eigen::Matrix<Scalar, 2, 2> heatmap_covariance(TensorIndex cx, TensorIndex cy, const HeatmapLogDerivatives<Scalar>& d,
+                                               const Scalar* wx, int rx, const Scalar* wy, int ry, Scalar sigma,
+                                               Scalar min_variance) {
+  const Eigen::Matrix<Scalar, 2, 1> newton = heatmap_newton_point(cx, cy, d);
+  const Scalar phase_x = std::clamp(newton(0) - static_cast<Scalar>(cx), Scalar(-1), Scalar(1));
+  const Scalar phase_y = std::clamp(newton(1) - static_cast<Scalar>(cy), Scalar(-1), Scalar(1));
+  Eigen::Matrix<Scalar, 2, 2> cov = d.neg_inverse;
+  cov(0, 0) -= heatmap_blur_variance(wx, rx, phase_x, sigma);
+  cov(1, 1) -= heatmap_blur_variance(wy, ry, phase_y, sigma);
+  return heatmap_floor_eigenvalues(cov, min_variance);
+}
+
+/// One map: scan, validity checks, the chosen refinement, the clamp to the peak's pixel
+/// neighbourhood, and the covariance. Each refinement is its own function above.
 template <typename Scalar, typename T>
 DecodedKeypoint<Scalar> heatmap_decode_one(const HeatmapPlane<T>& plane, const HeatmapCodec<Scalar>& codec,
                                            const DecodeOptions<Scalar>& options, const HeatmapDecodePlan<Scalar>& plan) {
   using Vector2 = Eigen::Matrix<Scalar, 2, 1>;
-  using Matrix2 = Eigen::Matrix<Scalar, 2, 2>;
   const Scalar nan = std::numeric_limits<Scalar>::quiet_NaN();
   DecodedKeypoint<Scalar> kp;
-  kp.xy = kp.xy_hm = Vector2::Constant(nan);
-
-  const HeatmapScanResult scan = heatmap_scan(plane);
+  kp.xy = kp.xy_hm = Vector2(nan, nan);
   auto fail = [&](DecodeFailure reason) {
     kp.valid = false;
     kp.reason = reason;
-    kp.covariance.setZero();
+    kp.covariance = Eigen::Matrix<Scalar, 2, 2>::Zero();
     return kp;
   };
+
+  const HeatmapScanResult scan = heatmap_scan(plane);
   if (scan.non_finite) return fail(DecodeFailure::NonFinite);
   kp.score = static_cast<Scalar>(scan.max_value);
   if (static_cast<Scalar>(scan.min_value) < -options.negative_tolerance) return fail(DecodeFailure::Negative);
@@ -278,76 +377,29 @@ DecodedKeypoint<Scalar> heatmap_decode_one(const HeatmapPlane<T>& plane, const H
   const int ry = heatmap_axis_kernel(plan, cy, height, wy);
   Scalar blurred[3][3];
   heatmap_blurred_stencil(plane, cx, cy, rx, ry, wx, wy, blurred);
-  // log of values clamped away from 0: a zero neighbour reads as a very sharp peak.
-  const Scalar tiny = std::max(kp.score, std::numeric_limits<Scalar>::min()) * Scalar(1e-10);
-  Scalar l[3][3];
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) l[i][j] = std::log(std::max(blurred[i][j], tiny));
-  const Vector2 gradient(Scalar(0.5) * (l[1][2] - l[1][0]), Scalar(0.5) * (l[2][1] - l[0][1]));
-  Matrix2 hessian;
-  hessian(0, 0) = l[1][2] - Scalar(2) * l[1][1] + l[1][0];
-  hessian(1, 1) = l[2][1] - Scalar(2) * l[1][1] + l[0][1];
-  hessian(0, 1) = hessian(1, 0) = Scalar(0.25) * (l[2][2] - l[2][0] - l[0][2] + l[0][0]);
-  const Scalar det = hessian(0, 0) * hessian(1, 1) - hessian(0, 1) * hessian(1, 0);
-  if (!(hessian(0, 0) < 0 && hessian(1, 1) < 0 && det > 0 && std::isfinite(det)))
-    return fail(DecodeFailure::NotConcave);
-  Matrix2 neg_inverse;  // (-H)^-1, positive definite here
-  neg_inverse << -hessian(1, 1) / det, hessian(0, 1) / det, hessian(1, 0) / det, -hessian(0, 0) / det;
+  const HeatmapLogDerivatives<Scalar> d = heatmap_log_derivatives(blurred, kp.score);
+  if (!d.concave) return fail(DecodeFailure::NotConcave);
 
-  Vector2 xy_hm(static_cast<Scalar>(px), static_cast<Scalar>(py));
+  Vector2 xy_hm = kp.xy_hm;
   switch (options.refinement) {
     case Refinement::Argmax: break;
-    case Refinement::QuarterOffset: {
-      if (px > 0 && px < width - 1) {
-        const float d = plane.at(py, px + 1) - plane.at(py, px - 1);
-        xy_hm.x() += d > 0 ? Scalar(0.25) : (d < 0 ? Scalar(-0.25) : Scalar(0));
-      }
-      if (py > 0 && py < height - 1) {
-        const float d = plane.at(py + 1, px) - plane.at(py - 1, px);
-        xy_hm.y() += d > 0 ? Scalar(0.25) : (d < 0 ? Scalar(-0.25) : Scalar(0));
-      }
-      break;
-    }
-    case Refinement::Dark: {
-      xy_hm = Vector2(static_cast<Scalar>(cx), static_cast<Scalar>(cy)) + neg_inverse * gradient;
-      break;
-    }
-    case Refinement::SoftArgmax: {
-      // A window symmetric about p, shrunk near the borders (a clipped one is biased inward).
-      const TensorIndex r_x = std::min<TensorIndex>({plan.soft_radius, px, width - 1 - px});
-      const TensorIndex r_y = std::min<TensorIndex>({plan.soft_radius, py, height - 1 - py});
-      Scalar sum = 0, sum_x = 0, sum_y = 0;
-      for (TensorIndex y = py - r_y; y <= py + r_y; ++y)
-        for (TensorIndex x = px - r_x; x <= px + r_x; ++x) {
-          const Scalar w = std::max(Scalar(0), static_cast<Scalar>(plane.at(y, x)));
-          sum += w;
-          sum_x += w * static_cast<Scalar>(x);
-          sum_y += w * static_cast<Scalar>(y);
-        }
-      if (sum > 0) xy_hm = Vector2(sum_x / sum, sum_y / sum);  // sum >= peak > 0
-      break;
-    }
+    case Refinement::QuarterOffset: xy_hm = heatmap_refine_quarter_offset<Scalar>(plane, px, py); break;
+    case Refinement::Dark: xy_hm = heatmap_refine_dark(cx, cy, d); break;
+    case Refinement::SoftArgmax: xy_hm = heatmap_refine_soft_argmax<Scalar>(plane, px, py, plan.soft_radius); break;
   }
   const Scalar half = Scalar(0.5);
-  xy_hm.x() = std::clamp(xy_hm.x(), std::max(static_cast<Scalar>(px) - 1, -half),
-                         std::min(static_cast<Scalar>(px) + 1, static_cast<Scalar>(width) - half));
-  xy_hm.y() = std::clamp(xy_hm.y(), std::max(static_cast<Scalar>(py) - 1, -half),
-                         std::min(static_cast<Scalar>(py) + 1, static_cast<Scalar>(height) - half));
+  xy_hm(0) = std::clamp(xy_hm(0), std::max(static_cast<Scalar>(px) - 1, -half),
+                        std::min(static_cast<Scalar>(px) + 1, static_cast<Scalar>(width) - half));
+  xy_hm(1) = std::clamp(xy_hm(1), std::max(static_cast<Scalar>(py) - 1, -half),
+                        std::min(static_cast<Scalar>(py) + 1, static_cast<Scalar>(height) - half));
 
-  // The map's own spread: the modulated map's, minus what the blur added.
-  const Vector2 newton = Vector2(static_cast<Scalar>(cx), static_cast<Scalar>(cy)) + neg_inverse * gradient;
-  const Scalar phase_x = std::clamp(newton.x() - static_cast<Scalar>(cx), Scalar(-1), Scalar(1));
-  const Scalar phase_y = std::clamp(newton.y() - static_cast<Scalar>(cy), Scalar(-1), Scalar(1));
-  Matrix2 cov_hm = neg_inverse;
-  cov_hm(0, 0) -= heatmap_blur_variance(wx, rx, phase_x, codec.sigma);
-  cov_hm(1, 1) -= heatmap_blur_variance(wy, ry, phase_y, codec.sigma);
-  cov_hm = heatmap_floor_eigenvalues(cov_hm, options.min_variance);
   kp.xy_hm = xy_hm;
   kp.xy = codec.heatmap_to_crop(xy_hm);
-  kp.covariance = codec.heatmap_to_crop_covariance(cov_hm);
-  kp.valid = kp.xy.allFinite() && kp.covariance.allFinite();
+  kp.covariance = codec.heatmap_to_crop_covariance(
+      heatmap_covariance(cx, cy, d, wx, rx, wy, ry, codec.sigma, options.min_variance));
+  kp.valid = detail::linalg_all_finite(kp.xy) && detail::linalg_all_finite(kp.covariance);
   kp.reason = kp.valid ? DecodeFailure::None : DecodeFailure::NotConcave;
-  if (!kp.valid) kp.covariance.setZero();
+  if (!kp.valid) kp.covariance = Eigen::Matrix<Scalar, 2, 2>::Zero();
   return kp;
 }
 
@@ -399,35 +451,27 @@ void heatmap_to_image(const CropTransform<Scalar>& crop, DecodedKeypoint<Scalar>
 
 }  // namespace detail
 
-/// Decodes [K, H, W] `heatmaps` (T = float, Float16 or BFloat16, const or not; any strides)
-/// into `out[0..K)`, which the caller provides. Fails (writing nothing) when the codec or an
-/// option is invalid, the view is null or empty, or H x W differs from the codec's heatmap.
-/// Bad maps are not failures: they give valid = false. No heap allocation.
-template <typename Scalar, typename T>
-Status decode_heatmaps(const HeatmapCodec<Scalar>& codec, const TensorView<T, 3>& heatmaps,
+/// Decodes `heatmaps`, [K, H, W] or the batch [N, K, H, W] (T = float, Float16 or BFloat16,
+/// const or not; any strides), into `out[0..K)` (batch: image n's keypoint k at n K + k),
+/// which the caller provides. Fails (writing nothing) when the codec or an option is
+/// invalid, the view is null or empty, `out` is null, or H x W differs from the codec's
+/// heatmap. Bad maps are not failures: they give valid = false. No heap allocation.
+template <typename Scalar, typename T, int Rank>
+Status decode_heatmaps(const HeatmapCodec<Scalar>& codec, const TensorView<T, Rank>& heatmaps,
                        const DecodeOptions<Scalar>& options, DecodedKeypoint<Scalar>* out) {
+  static_assert(Rank == 3 || Rank == 4, "decode_heatmaps: heatmaps are [K, H, W] or [N, K, H, W]");
   Status status = validate_view(heatmaps, "decode_heatmaps: heatmaps");
   if (!status) return status;
-  status = detail::heatmap_check_decode_args(codec, options, heatmaps.extent(1), heatmaps.extent(2));
+  status = detail::heatmap_check_decode_args(codec, options, heatmaps.extent(Rank - 2), heatmaps.extent(Rank - 1));
   if (!status) return status;
-  HEATPOSE_ASSERT(out != nullptr, "decode_heatmaps: output storage is null");
+  if (out == nullptr) return Status(ErrorCode::InvalidArgument, "decode_heatmaps: out (the keypoint storage) is null");
   const detail::HeatmapDecodePlan<Scalar> plan = detail::heatmap_make_plan(codec, options);
-  detail::heatmap_decode_maps(codec, heatmaps, options, plan, out);
-  return Status::ok();
-}
-
-/// Batch form: [N, K, H, W] into `out[0..N K)`, image n's keypoint k at n K + k.
-template <typename Scalar, typename T>
-Status decode_heatmaps(const HeatmapCodec<Scalar>& codec, const TensorView<T, 4>& heatmaps,
-                       const DecodeOptions<Scalar>& options, DecodedKeypoint<Scalar>* out) {
-  Status status = validate_view(heatmaps, "decode_heatmaps: heatmaps");
-  if (!status) return status;
-  status = detail::heatmap_check_decode_args(codec, options, heatmaps.extent(2), heatmaps.extent(3));
-  if (!status) return status;
-  HEATPOSE_ASSERT(out != nullptr, "decode_heatmaps: output storage is null");
-  const detail::HeatmapDecodePlan<Scalar> plan = detail::heatmap_make_plan(codec, options);
-  for (TensorIndex n = 0; n < heatmaps.extent(0); ++n)
-    detail::heatmap_decode_maps(codec, heatmaps[n], options, plan, out + n * heatmaps.extent(1));
+  if constexpr (Rank == 4) {
+    for (TensorIndex n = 0; n < heatmaps.extent(0); ++n)
+      detail::heatmap_decode_maps(codec, heatmaps[n], options, plan, out + n * heatmaps.extent(1));
+  } else {
+    detail::heatmap_decode_maps(codec, heatmaps, options, plan, out);
+  }
   return Status::ok();
 }
 

@@ -10,7 +10,7 @@
 /// |x - x_k| <= truncation * sigma, |y - y_k| <= truncation * sigma; the rest of the map is 0.
 /// The Gaussian is separable, so the window costs one exp per row and per column.
 ///
-/// CenterNet-style targets (`RenderOptions::peak_on_pixel`): the Gaussian is centred on the
+/// CenterNet-style targets (`HeatmapTargetOptions::peak_on_pixel`): the Gaussian is centred on the
 /// nearest pixel instead, so one pixel is exactly 1 (focal-loss positives are pixels equal
 /// to 1), and the sub-pixel remainder is returned as `offset_hm` (CenterNet's offset target).
 #pragma once
@@ -30,10 +30,12 @@
 
 namespace heatpose {
 
-struct RenderOptions {
+/// The style of the training targets (how a keypoint becomes a map; the geometry is the codec's).
+struct HeatmapTargetOptions {
   /// Centre each Gaussian on the nearest pixel (value exactly 1 there), CenterNet style.
   bool peak_on_pixel = false;
 };
+using RenderOptions [[deprecated("use HeatmapTargetOptions")]] = HeatmapTargetOptions;
 
 /// What render_heatmaps did for one keypoint.
 template <typename Scalar>
@@ -134,7 +136,7 @@ Status heatmap_check_render_args(const HeatmapCodec<Scalar>& codec, TensorIndex 
 /// Renders keypoint columns [first, first + K) into the [K, H, W] view.
 template <typename Scalar, typename Derived>
 void heatmap_render_maps(const HeatmapCodec<Scalar>& codec, const Eigen::MatrixBase<Derived>& keypoints_crop,
-                         Eigen::Index first, const TensorView<float, 3>& out, const RenderOptions& options,
+                         Eigen::Index first, const TensorView<float, 3>& out, const HeatmapTargetOptions& options,
                          RenderedKeypoint<Scalar>* results) {
   using Vector2 = Eigen::Matrix<Scalar, 2, 1>;
   const TensorIndex num_maps = out.extent(0), height = out.extent(1), width = out.extent(2);
@@ -182,67 +184,47 @@ void heatmap_render_maps(const HeatmapCodec<Scalar>& codec, const Eigen::MatrixB
 
 }  // namespace detail
 
-/// Renders one target per column of `keypoints_crop` (2xK, crop px) into `out` [K, H, W]
-/// (any strides; the view must not alias itself). Every element of `out` is written.
-/// `results` (may be null) receives K entries. Fails, writing nothing, when the codec is
-/// invalid, the view is empty or null, H x W differs from the codec's heatmap, or K differs
-/// from the number of keypoints. A non-finite keypoint gives an all-zero map, visibility 0.
-/// No heap allocation for maps up to 256 px wide.
-template <typename Scalar, typename Derived>
+/// Renders one target per column of `keypoints_crop` (crop px) into `out`: [K, H, W] with
+/// 2xK keypoints, or the batch [N, K, H, W] with 2 x (N K) keypoints (image n's keypoint k in
+/// column n K + k). Any strides; the view must not alias itself; every element is written.
+/// `results` (may be null) receives one entry per map, in the same order. Fails, writing
+/// nothing, when the codec is invalid, the view is empty or null, H x W differs from the
+/// codec's heatmap, or the keypoint count differs from the number of maps. A non-finite
+/// keypoint gives an all-zero map, visibility 0. No heap allocation for maps up to 256 px wide.
+template <typename Scalar, typename Derived, int Rank>
 Status render_heatmaps(const HeatmapCodec<Scalar>& codec, const Eigen::MatrixBase<Derived>& keypoints_crop,
-                       const TensorView<float, 3>& out, const RenderOptions& options,
+                       const TensorView<float, Rank>& out, const HeatmapTargetOptions& options,
                        RenderedKeypoint<Scalar>* results) {
+  static_assert(Rank == 3 || Rank == 4, "render_heatmaps: heatmaps are [K, H, W] or [N, K, H, W]");
   Status status = validate_view(out, "render_heatmaps: output");
   if (!status) return status;
-  status = detail::heatmap_check_render_args(codec, out.extent(1), out.extent(2));
+  status = detail::heatmap_check_render_args(codec, out.extent(Rank - 2), out.extent(Rank - 1));
   if (!status) return status;
-  if (keypoints_crop.rows() != 2 || static_cast<TensorIndex>(keypoints_crop.cols()) != out.extent(0))
+  const TensorIndex images = Rank == 4 ? out.extent(0) : 1, per_image = out.extent(Rank - 3);
+  if (keypoints_crop.rows() != 2 || static_cast<TensorIndex>(keypoints_crop.cols()) != images * per_image)
     return Status(ErrorCode::InvalidArgument, "render_heatmaps: keypoints are " + std::to_string(keypoints_crop.rows()) +
                                                   "x" + std::to_string(keypoints_crop.cols()) + ", expected 2x" +
-                                                  std::to_string(out.extent(0)) + " (one column per map)");
-  detail::heatmap_render_maps(codec, keypoints_crop, 0, out, options, results);
+                                                  std::to_string(images * per_image) + " (one column per map)");
+  for (TensorIndex n = 0; n < images; ++n) {
+    RenderedKeypoint<Scalar>* image_results = results != nullptr ? results + n * per_image : nullptr;
+    if constexpr (Rank == 4) {
+      detail::heatmap_render_maps(codec, keypoints_crop, static_cast<Eigen::Index>(n * per_image), out[n], options,
+                                  image_results);
+    } else {
+      detail::heatmap_render_maps(codec, keypoints_crop, 0, out, options, image_results);
+    }
+  }
   return Status::ok();
 }
 
-/// As above, returning the K results.
-template <typename Scalar, typename Derived>
+/// As above, returning one result per map.
+template <typename Scalar, typename Derived, int Rank>
 Expected<std::vector<RenderedKeypoint<Scalar>>> render_heatmaps(const HeatmapCodec<Scalar>& codec,
                                                                 const Eigen::MatrixBase<Derived>& keypoints_crop,
-                                                                const TensorView<float, 3>& out,
-                                                                const RenderOptions& options = {}) {
-  std::vector<RenderedKeypoint<Scalar>> results(static_cast<std::size_t>(std::max<TensorIndex>(0, out.extent(0))));
-  Status status = render_heatmaps(codec, keypoints_crop, out, options, results.data());
-  if (!status) return status.error();
-  return results;
-}
-
-/// Batch form: `out` is [N, K, H, W], `keypoints_crop` is 2 x (N K) with image n's keypoint k
-/// in column n K + k. `results` (may be null) receives N K entries in the same order.
-template <typename Scalar, typename Derived>
-Status render_heatmaps(const HeatmapCodec<Scalar>& codec, const Eigen::MatrixBase<Derived>& keypoints_crop,
-                       const TensorView<float, 4>& out, const RenderOptions& options,
-                       RenderedKeypoint<Scalar>* results) {
-  Status status = validate_view(out, "render_heatmaps: output");
-  if (!status) return status;
-  status = detail::heatmap_check_render_args(codec, out.extent(2), out.extent(3));
-  if (!status) return status;
-  const TensorIndex per_image = out.extent(1);
-  if (keypoints_crop.rows() != 2 || static_cast<TensorIndex>(keypoints_crop.cols()) != out.extent(0) * per_image)
-    return Status(ErrorCode::InvalidArgument, "render_heatmaps: keypoints are " + std::to_string(keypoints_crop.rows()) +
-                                                  "x" + std::to_string(keypoints_crop.cols()) + ", expected 2x" +
-                                                  std::to_string(out.extent(0) * per_image) + " (N K columns)");
-  for (TensorIndex n = 0; n < out.extent(0); ++n)
-    detail::heatmap_render_maps(codec, keypoints_crop, static_cast<Eigen::Index>(n * per_image), out[n], options,
-                                results != nullptr ? results + n * per_image : nullptr);
-  return Status::ok();
-}
-
-template <typename Scalar, typename Derived>
-Expected<std::vector<RenderedKeypoint<Scalar>>> render_heatmaps(const HeatmapCodec<Scalar>& codec,
-                                                                const Eigen::MatrixBase<Derived>& keypoints_crop,
-                                                                const TensorView<float, 4>& out,
-                                                                const RenderOptions& options = {}) {
-  const TensorIndex count = std::max<TensorIndex>(0, out.extent(0)) * std::max<TensorIndex>(0, out.extent(1));
+                                                                const TensorView<float, Rank>& out,
+                                                                const HeatmapTargetOptions& options = {}) {
+  TensorIndex count = 1;
+  for (int d = 0; d + 2 < Rank; ++d) count *= std::max<TensorIndex>(0, out.extent(d));
   std::vector<RenderedKeypoint<Scalar>> results(static_cast<std::size_t>(count));
   Status status = render_heatmaps(codec, keypoints_crop, out, options, results.data());
   if (!status) return status.error();

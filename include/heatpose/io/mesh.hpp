@@ -12,7 +12,7 @@
 
 #include "heatpose/config.hpp"
 #include "heatpose/core/expected.hpp"
-#include "heatpose/detail/io_common.hpp"
+#include "heatpose/io/detail/common.hpp"
 #include "heatpose/io/mesh_types.hpp"
 #include "heatpose/io/obj.hpp"
 #include "heatpose/io/ply.hpp"

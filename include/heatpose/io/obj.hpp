@@ -22,7 +22,7 @@
 #include <Eigen/Core>
 
 #include "heatpose/core/expected.hpp"
-#include "heatpose/detail/io_common.hpp"
+#include "heatpose/io/detail/common.hpp"
 #include "heatpose/io/mesh_types.hpp"
 
 namespace heatpose {

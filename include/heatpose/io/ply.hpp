@@ -28,8 +28,8 @@
 #include <Eigen/Core>
 
 #include "heatpose/core/expected.hpp"
-#include "heatpose/detail/io_common.hpp"
-#include "heatpose/detail/io_ply.hpp"
+#include "heatpose/io/detail/common.hpp"
+#include "heatpose/io/detail/ply_parse.hpp"
 #include "heatpose/io/mesh_types.hpp"
 
 namespace heatpose {

@@ -24,8 +24,8 @@
 
 #include "heatpose/core/expected.hpp"
 #include "heatpose/core/pose.hpp"
-#include "heatpose/detail/metrics_morton.hpp"
-#include "heatpose/detail/metrics_validate.hpp"
+#include "heatpose/metrics/detail/morton.hpp"
+#include "heatpose/metrics/detail/validate.hpp"
 #include "heatpose/spatial/kdtree.hpp"
 
 namespace heatpose {

@@ -30,7 +30,7 @@
 #include "heatpose/core/crop.hpp"
 #include "heatpose/core/expected.hpp"
 #include "heatpose/core/pose.hpp"
-#include "heatpose/detail/metrics_validate.hpp"
+#include "heatpose/metrics/detail/validate.hpp"
 
 namespace heatpose {
 

@@ -15,7 +15,7 @@
 /// To score as the HeatNet authors' code did (ADD over the 50 keypoints, see metrics/add.hpp)
 /// build a second model from the keypoints with `diameter` set to the full model's.
 ///
-/// ADD-S asks its N queries in Z-order (detail/metrics_morton.hpp) for cache locality.
+/// ADD-S asks its N queries in Z-order (metrics/detail/morton.hpp) for cache locality.
 /// Copying deep-copies the points and rebuilds the tree (O(N log N)); moving is cheap and
 /// keeps the tree (the points live on the heap, so their address survives the move). A
 /// moved-from model may only be assigned to or destroyed.
@@ -32,8 +32,8 @@
 #include "heatpose/core/camera.hpp"
 #include "heatpose/core/expected.hpp"
 #include "heatpose/core/pose.hpp"
-#include "heatpose/detail/metrics_morton.hpp"
-#include "heatpose/detail/metrics_validate.hpp"
+#include "heatpose/metrics/detail/morton.hpp"
+#include "heatpose/metrics/detail/validate.hpp"
 #include "heatpose/metrics/add.hpp"
 #include "heatpose/metrics/adds.hpp"
 #include "heatpose/metrics/bop.hpp"

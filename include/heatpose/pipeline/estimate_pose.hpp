@@ -41,6 +41,7 @@
 #include "heatpose/core/tensor_view.hpp"
 #include "heatpose/heatmap/codec.hpp"
 #include "heatpose/heatmap/decode.hpp"
+#include "heatpose/heatmap/scheme.hpp"
 #include "heatpose/refine/refine_pose.hpp"
 #include "heatpose/robust/pnp_ransac.hpp"
 #include "heatpose/robust/rigid_ransac.hpp"
@@ -49,8 +50,9 @@ namespace heatpose {
 
 template <typename Scalar>
 struct PipelineOptions {
-  HeatmapCodec<Scalar> codec;     ///< must match the network's training targets
-  DecodeOptions<Scalar> decode;   ///< refinement (default DARK) and map checks
+  /// The network's heatmap convention: `heatmap.codec` must match its training targets;
+  /// `heatmap.decoding` is the refinement (default DARK) and the map checks.
+  HeatmapScheme<Scalar> heatmap;
   /// Keypoints whose peak value is below this are dropped before PnP.
   Scalar min_score = Scalar(0.1);
   /// Drop a keypoint whose image position rounds to the pixel of a better-scored one (the
@@ -61,12 +63,13 @@ struct PipelineOptions {
   bool use_scores = true;
   /// Use the decoded covariances (their inverses, the information matrices) in refinement.
   bool use_covariance = true;
-  /// RANSAC PnP settings; `ransac.final_refinement` is the LM refinement stage.
-  RansacOptions<Scalar> ransac;
+  /// Robust PnP: engine options (`pnp.ransac`), the final refinement (`pnp.refine`), the
+  /// minimal solver and the fallback threshold (`pnp.threshold_px`, see threshold_heatmap_px).
+  PnpRansacOptions<Scalar> pnp;
   /// > 0: the RANSAC inlier threshold is set per detection to this many HEATMAP px, mapped
   /// to image px through the codec stride and the crop scale (a network's keypoint error is
   /// about constant in heatmap px, so a fixed image-px threshold is too tight for near,
-  /// large objects and too loose for far, small ones). 0: use ransac.threshold_px as is.
+  /// large objects and too loose for far, small ones). 0: use pnp.threshold_px as is.
   /// 2 heatmap px (8 crop px at 256/64) keeps ~95% of keypoints with 0.8 hm px noise.
   Scalar threshold_heatmap_px = Scalar(2);
   /// Fewer usable keypoints than this is a failure (PnP needs >= 4).
@@ -93,20 +96,20 @@ struct PipelineOptions {
   /// to the same pixel.
   static PipelineOptions paper() {
     PipelineOptions o;
-    o.decode.refinement = Refinement::Argmax;
+    o.heatmap.decoding.refinement = Refinement::Argmax;
     o.min_score = 0;
     o.drop_duplicate_pixels = true;
     o.use_scores = false;
     o.use_covariance = false;
     o.threshold_heatmap_px = 0;
-    o.ransac.threshold_px = Scalar(4);
-    o.ransac.max_iterations = 100;
-    o.ransac.min_iterations = 0;
-    o.ransac.confidence = Scalar(0.99);
-    o.ransac.solver = MinimalSolver::EPnP;
-    o.ransac.epnp_sample_size = 5;
-    o.ransac.local_optimization = false;
-    o.ransac.sampling = Sampling::Uniform;
+    o.pnp.threshold_px = Scalar(4);
+    o.pnp.ransac.max_iterations = 100;
+    o.pnp.ransac.min_iterations = 0;
+    o.pnp.ransac.confidence = Scalar(0.99);
+    o.pnp.solver = MinimalSolver::EPnP;
+    o.pnp.epnp_sample_size = 5;
+    o.pnp.ransac.local_optimization = false;
+    o.pnp.ransac.sampling = Sampling::Uniform;
     o.min_keypoints = 6;
     return o;
   }
@@ -124,9 +127,9 @@ template <typename Scalar>
 struct PoseEstimate {
   Pose<Scalar> pose;                                 ///< object -> camera (identity on failure)
   std::vector<DecodedKeypoint<Scalar>> keypoints;    ///< all K decoded keypoints, image px
-  std::vector<bool> used;                            ///< per keypoint: passed to PnP
-  std::vector<bool> inliers;                         ///< per keypoint: reprojection inlier of `pose`
-  std::vector<bool> depth_inliers;                   ///< RGB-D: per keypoint, 3D inlier of `pose`
+  InlierMask used;                                   ///< per keypoint: passed to PnP
+  InlierMask inliers;                                ///< per keypoint: reprojection inlier of `pose`
+  InlierMask depth_inliers;                          ///< RGB-D: per keypoint, 3D inlier of `pose`
   int num_used = 0;
   int num_inliers = 0;
   int iterations = 0;                                ///< RANSAC samples drawn
@@ -168,7 +171,7 @@ template <typename Scalar, typename D3>
 Status pipeline_check(const PipelineOptions<Scalar>& options, const PinholeCamera<Scalar>& camera,
                       const Eigen::MatrixBase<D3>& keypoints_3d, TensorIndex num_maps) {
   if (Status s = camera.validate(); !s) return s;
-  if (Status s = options.codec.validate(); !s) return s;
+  if (Status s = options.heatmap.codec.validate(); !s) return s;
   if (keypoints_3d.rows() != 3)
     return Status(ErrorCode::InvalidArgument, "estimate_pose: keypoints_3d must be 3xK");
   if (keypoints_3d.cols() != num_maps)
@@ -184,8 +187,8 @@ Status pipeline_check(const PipelineOptions<Scalar>& options, const PinholeCamer
 /// The image-px inlier threshold for one detection (see threshold_heatmap_px).
 template <typename Scalar>
 Scalar pipeline_threshold_px(const PipelineOptions<Scalar>& options, const CropTransform<Scalar>& crop) {
-  if (!(options.threshold_heatmap_px > 0)) return options.ransac.threshold_px;
-  const Eigen::Matrix<Scalar, 2, 1> stride = options.codec.scale();  // crop px per heatmap px
+  if (!(options.threshold_heatmap_px > 0)) return options.pnp.threshold_px;
+  const Eigen::Matrix<Scalar, 2, 1> stride = options.heatmap.codec.scale();  // crop px per heatmap px
   const Scalar crop_per_image = (crop.scale_x() + crop.scale_y()) / Scalar(2);
   return options.threshold_heatmap_px * (stride.x() + stride.y()) / Scalar(2) / crop_per_image;
 }
@@ -222,7 +225,7 @@ void pipeline_solve_rgb(const PinholeCamera<Scalar>& camera, const Eigen::Matrix
   }
   const auto n = static_cast<Eigen::Index>(ws.selected.size());
   result.num_used = static_cast<int>(n);
-  for (const int k : ws.selected) result.used[static_cast<std::size_t>(k)] = true;
+  for (const int k : ws.selected) result.used[k] = true;
   ws.points.resize(3, n);
   ws.image_points.resize(2, n);
   ws.weights.resize(static_cast<std::size_t>(n));
@@ -248,9 +251,9 @@ void pipeline_solve_rgb(const PinholeCamera<Scalar>& camera, const Eigen::Matrix
   PointTerms<Scalar> terms;
   if (options.use_scores) terms.weights = ws.weights.data();
   if (options.use_covariance) terms.information = ws.information.data();
-  RansacOptions<Scalar> ransac_options = options.ransac;
-  ransac_options.threshold_px = result.threshold_px;
-  const auto ransac = solve_pnp_ransac(ws.points, ws.image_points, camera, ransac_options, terms);
+  PnpRansacOptions<Scalar> pnp_options = options.pnp;
+  pnp_options.threshold_px = result.threshold_px;
+  const auto ransac = solve_pnp_ransac(ws.points, ws.image_points, camera, pnp_options, terms);
   result.iterations = ransac.iterations;
   if (!ransac) {
     result.status = ransac.status;
@@ -260,7 +263,7 @@ void pipeline_solve_rgb(const PinholeCamera<Scalar>& camera, const Eigen::Matrix
   result.inlier_rms_px = ransac.inlier_rms_px;
   result.num_inliers = ransac.num_inliers;
   for (Eigen::Index i = 0; i < n; ++i)
-    result.inliers[static_cast<std::size_t>(ws.selected[static_cast<std::size_t>(i)])] = ransac.inliers(i);
+    result.inliers[ws.selected[static_cast<std::size_t>(i)]] = ransac.inliers(i);
   result.status = Status::ok();
 }
 
@@ -270,10 +273,10 @@ void pipeline_start(const TensorView<T, 3>& heatmaps, const CropTransform<Scalar
                     PoseEstimate<Scalar>& result) {
   const auto k_count = static_cast<std::size_t>(heatmaps.extent(0));
   ws.decoded.resize(k_count);
-  result.status = decode_heatmaps_to_image(options.codec, heatmaps, crop, options.decode, ws.decoded.data());
+  result.status = options.heatmap.decode_to_image(heatmaps, crop, ws.decoded.data());
   result.keypoints.assign(ws.decoded.begin(), ws.decoded.end());
-  result.used.assign(k_count, false);
-  result.inliers.assign(k_count, false);
+  result.used = InlierMask::Constant(static_cast<Eigen::Index>(k_count), false);
+  result.inliers = InlierMask::Constant(static_cast<Eigen::Index>(k_count), false);
 }
 
 }  // namespace detail
@@ -412,7 +415,7 @@ PoseEstimate<Scalar> estimate_pose(const TensorView<T, 3>& heatmaps, const CropT
     return result;
   }
   const auto t1 = std::chrono::steady_clock::now();
-  result.depth_inliers.assign(result.keypoints.size(), false);
+  result.depth_inliers = InlierMask::Constant(static_cast<Eigen::Index>(result.keypoints.size()), false);
   // Lift every used keypoint (ws.selected / ws.points / ws.image_points are still set when
   // at least one keypoint was selected).
   const auto n = static_cast<Eigen::Index>(ws.selected.size());
@@ -453,9 +456,9 @@ PoseEstimate<Scalar> estimate_pose(const TensorView<T, 3>& heatmaps, const CropT
   if (lifted >= 4) {
     RigidRansacOptions<Scalar> rigid;
     rigid.threshold = options.depth_inlier_threshold;
-    rigid.seed = options.ransac.seed;
-    rigid.confidence = options.ransac.confidence;
-    rigid.max_iterations = std::max(100, options.ransac.max_iterations);
+    rigid.ransac.seed = options.pnp.ransac.seed;
+    rigid.ransac.confidence = options.pnp.ransac.confidence;
+    rigid.ransac.max_iterations = std::max(100, options.pnp.ransac.max_iterations);
     const auto r = solve_rigid_ransac(src.leftCols(lifted), dst.leftCols(lifted), rigid,
                                       options.use_scores ? lifted_scores.data() : nullptr);
     if (r) {
@@ -524,11 +527,11 @@ PoseEstimate<Scalar> estimate_pose(const TensorView<T, 3>& heatmaps, const CropT
   }
   result.pose = best;
   result.num_inliers = classify(best);
-  result.inliers.assign(result.keypoints.size(), false);
+  result.inliers = InlierMask::Constant(static_cast<Eigen::Index>(result.keypoints.size()), false);
   double sum_sq = 0;
   for (Eigen::Index i = 0; i < n; ++i) {
     const auto s = static_cast<std::size_t>(i);
-    const auto k = static_cast<std::size_t>(ws.selected[s]);
+    const Eigen::Index k = ws.selected[s];
     result.inliers[k] = in_2d[s];
     result.depth_inliers[k] = depth_weights[s] > 0;
     if (result.inliers[k]) {

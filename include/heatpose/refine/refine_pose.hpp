@@ -24,8 +24,8 @@
 #include "heatpose/core/camera.hpp"
 #include "heatpose/core/expected.hpp"
 #include "heatpose/core/pose.hpp"
-#include "heatpose/detail/refine_lm.hpp"
-#include "heatpose/detail/solver_common.hpp"
+#include "heatpose/core/detail/correspondences.hpp"
+#include "heatpose/refine/detail/lm.hpp"
 #include "heatpose/refine/robust_loss.hpp"
 
 namespace heatpose {
@@ -139,7 +139,7 @@ Expected<RefineResult<Scalar>> refine_pose(const Eigen::MatrixBase<D3>& points, 
                                            const PinholeCamera<Scalar>& camera, const Pose<Scalar>& initial,
                                            const RefineOptions<Scalar>& options = {},
                                            const PointTerms<Scalar>& terms = {}) {
-  if (const Status s = detail::solver_check_pnp_input("refine_pose", points, image_points, camera, 1); !s)
+  if (const Status s = detail::check_pnp_input("refine_pose", points, image_points, camera, 1); !s)
     return s.error();
   if (!initial.is_finite()) return Error{ErrorCode::InvalidArgument, "refine_pose: initial pose is not finite"};
   HEATPOSE_ASSERT(options.max_iterations >= 0, "refine_pose: max_iterations must be >= 0");
@@ -157,7 +157,7 @@ Expected<RefineResult<Scalar>> refine_pose(const Eigen::MatrixBase<D3>& points, 
   pb.loss = RobustLoss{options.loss, static_cast<double>(options.loss_scale)};
   pb.depth_loss = RobustLoss{options.depth_loss, static_cast<double>(options.depth_loss_scale)};
   if (const Status s = detail::refine_fill_terms("refine_pose", points.cols(), terms, buf, pb); !s) return s.error();
-  detail::LmSettings settings;
+  detail::LmOptions settings;
   settings.max_iterations = options.max_iterations;
   settings.step_tolerance = static_cast<double>(options.step_tolerance);
   settings.cost_tolerance = static_cast<double>(options.cost_tolerance);

@@ -16,7 +16,7 @@
 /// Sampling is uniform or PROSAC (Chum and Matas 2005): with data sorted by a quality score,
 /// samples are drawn from a growing prefix of the best-scored data, following the growth
 /// function T_n = T_N C(n, m) / C(N, m), and become uniform after T_N draws.
-/// Deterministic: the generator is seeded (detail/ransac_random.hpp). Besides one index
+/// Deterministic: the generator is seeded (robust/detail/random.hpp). Besides one index
 /// buffer per call, nothing is allocated inside the loop.
 ///
 /// Estimator concept (all members const):
@@ -28,17 +28,36 @@
 ///     int sample_size() const;                    // m <= kMaxSampleSize
 ///     int solve_minimal(const int* sample, Model* models) const;  // count; 0 = degenerate
 ///     double residual_squared(const Model& model, int i) const;   // in threshold units^2
-///     bool refine(const int* indices, int count, Model& model) const;  // non-minimal fit
+///     bool refine(const int* indices, int count, Model& model) const;  // non-minimal fit (LO)
+///
+/// and optionally
+///
+///     bool refine_final(const int* indices, int count, Model& model) const;  // final fit (else refine)
+///     static constexpr int kMaxAlternatives;      // with:
+///     int alternatives(const Model& model, Model* out) const;  // other starts, e.g. a planar mirror
+///
+/// The final refinement belongs to the engine: up to `final_steps` rounds refit the model
+/// with refine_final on the points within final_threshold_scale x T of it, kept unless they
+/// lose both score and support, until that point set is stable; then every alternative the
+/// estimator offers is refit on the same points and kept if its MSAC cost is lower.
+/// Estimators for PnP and rigid alignment are in robust/estimators/.
 #pragma once
 
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <numeric>
+#include <string>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
+#include <Eigen/Core>
+
 #include "heatpose/config.hpp"
-#include "heatpose/detail/ransac_random.hpp"
+#include "heatpose/core/expected.hpp"
+#include "heatpose/robust/detail/random.hpp"
 
 namespace heatpose {
 
@@ -49,30 +68,77 @@ enum class Sampling {
   Prosac,   ///< PROSAC over the data sorted by score (uniform when no scores are given)
 };
 
-/// Estimator-independent settings of the engine (units of the estimator's residual).
-struct RansacSettings {
-  double threshold = 1.0;         ///< inlier threshold T on the residual (not squared)
-  double confidence = 0.999;      ///< probability of having drawn one all-inlier sample
-  int min_iterations = 0;
+/// The engine's options, shared by every estimator (PnP, rigid alignment, ...): how many
+/// samples, how they are drawn, the local optimisation and the final refinement. The inlier
+/// threshold is not here: it is in the units of each problem, so it sits in the problem's
+/// options (PnpRansacOptions::threshold_px, RigidRansacOptions::threshold).
+template <typename Scalar>
+struct RansacOptions {
+  Scalar confidence = Scalar(0.999);  ///< probability of having drawn one all-inlier sample, in (0, 1)
+  int min_iterations = 10;
   int max_iterations = 10000;
   std::uint64_t seed = 0x2545F4914F6CDD1Dull;
+  Sampling sampling = Sampling::Auto;
   bool local_optimization = true;
-  int lo_steps = 3;               ///< refit-and-rescore rounds per local optimisation
+  int local_optimization_steps = 3;  ///< refit-and-rescore rounds per local optimisation
   bool final_refinement = true;
-  int final_steps = 3;            ///< refit-and-rescore rounds at the end
+  int final_steps = 3;               ///< refit rounds of the final refinement
+  /// The final refinement fits the points within final_threshold_scale x the threshold of
+  /// the model (>= 1; inlier flags still use the threshold itself).
+  Scalar final_threshold_scale = Scalar(1);
+  /// Fewer inliers than this (0 = sample size + 1) is a failure (NoConsensus).
+  int min_inliers = 0;
   /// PROSAC's T_N: draws after which sampling is uniform (Chum and Matas use 200000; smaller
   /// grows the prefix faster).
   int prosac_uniform_after = 5000;
-};
 
+  /// InvalidArgument naming the option (prefixed by `who`) when one is out of range.
+  Status validate(const char* who) const {
+    const std::string name = std::string(who) + ": ransac.";
+    if (!(confidence > 0 && confidence < 1))
+      return Status(ErrorCode::InvalidArgument, name + "confidence must be in (0, 1)");
+    if (min_iterations < 0 || max_iterations < 1 || min_iterations > max_iterations)
+      return Status(ErrorCode::InvalidArgument, name + "iterations need 0 <= min_iterations <= max_iterations, max >= 1");
+    if (local_optimization_steps < 0 || final_steps < 0)
+      return Status(ErrorCode::InvalidArgument, name + "local_optimization_steps and final_steps must be >= 0");
+    if (!(final_threshold_scale >= 1) || !std::isfinite(static_cast<double>(final_threshold_scale)))
+      return Status(ErrorCode::InvalidArgument, name + "final_threshold_scale must be finite and >= 1");
+    if (min_inliers < 0) return Status(ErrorCode::InvalidArgument, name + "min_inliers must be >= 0");
+    if (prosac_uniform_after < 1) return Status(ErrorCode::InvalidArgument, name + "prosac_uniform_after must be >= 1");
+    return Status::ok();
+  }
+};
+using RansacOptionsF = RansacOptions<float>;
+using RansacOptionsD = RansacOptions<double>;
+
+/// What the engine found for one call.
 template <typename Model>
-struct RansacEstimate {
+struct RansacResult {
   Model model{};
   bool found = false;      ///< some sample produced a model
   int num_inliers = 0;     ///< residual < threshold, for `model`
   int iterations = 0;      ///< samples drawn
   int lo_runs = 0;         ///< local optimisations run
   double score = std::numeric_limits<double>::infinity();  ///< MSAC cost of `model`
+};
+
+/// Deprecated spellings of the engine's types (before every estimator shared RansacOptions).
+template <typename Model>
+using RansacEstimate [[deprecated("use RansacResult")]] = RansacResult<Model>;
+
+/// Deprecated: the engine's flat settings with the threshold inside; use RansacOptions and
+/// pass the threshold to ransac() (or use solve_pnp_ransac / solve_rigid_ransac).
+struct [[deprecated("use RansacOptions<double> and pass the threshold to ransac()")]] RansacSettings {
+  double threshold = 1.0;
+  double confidence = 0.999;
+  int min_iterations = 0;
+  int max_iterations = 10000;
+  std::uint64_t seed = 0x2545F4914F6CDD1Dull;
+  bool local_optimization = true;
+  int lo_steps = 3;
+  bool final_refinement = true;
+  int final_steps = 3;
+  int prosac_uniform_after = 5000;
 };
 
 namespace detail {
@@ -161,7 +227,7 @@ double ransac_msac_score(const Estimator& est, const typename Estimator::Model& 
 /// Refit-on-inliers rounds; keeps a refit only while the MSAC cost decreases.
 template <typename Estimator>
 void ransac_refit(const Estimator& est, double t2, int steps, std::vector<int>& buffer,
-                  RansacEstimate<typename Estimator::Model>& best) {
+                  RansacResult<typename Estimator::Model>& best) {
   const int n = est.num_data();
   for (int s = 0; s < steps; ++s) {
     int count = 0;
@@ -181,32 +247,148 @@ void ransac_refit(const Estimator& est, double t2, int steps, std::vector<int>& 
   }
 }
 
+template <typename E, typename = void>
+struct RansacHasRefineFinal : std::false_type {};
+template <typename E>
+struct RansacHasRefineFinal<E, std::void_t<decltype(std::declval<const E&>().refine_final(
+                                   static_cast<const int*>(nullptr), 0, std::declval<typename E::Model&>()))>>
+    : std::true_type {};
+
+template <typename E, typename = void>
+struct RansacHasAlternatives : std::false_type {};
+template <typename E>
+struct RansacHasAlternatives<E, std::void_t<decltype(std::declval<const E&>().alternatives(
+                                    std::declval<const typename E::Model&>(), static_cast<typename E::Model*>(nullptr)))>>
+    : std::true_type {};
+
+template <typename Estimator>
+bool ransac_refine_final(const Estimator& est, const int* indices, int count, typename Estimator::Model& model) {
+  if constexpr (RansacHasRefineFinal<Estimator>::value) {
+    return est.refine_final(indices, count, model);
+  } else {
+    return est.refine(indices, count, model);
+  }
+}
+
+/// Indices of the points with residual^2 < t2 under `model`, into `out`; returns the count.
+template <typename Estimator>
+int ransac_points_within(const Estimator& est, const typename Estimator::Model& model, double t2, std::vector<int>& out) {
+  int count = 0;
+  const int n = est.num_data();
+  for (int i = 0; i < n; ++i)
+    if (est.residual_squared(model, i) < t2) out[static_cast<std::size_t>(count++)] = i;
+  return count;
+}
+
+/// The final refinement (see the file comment). t2: threshold^2; wide_t2: the refit set's.
+template <typename Estimator>
+void ransac_final_refinement(const Estimator& est, double t2, double wide_t2, int steps, std::vector<int>& buffer,
+                             RansacResult<typename Estimator::Model>& best) {
+  using Model = typename Estimator::Model;
+  const int m = est.sample_size();
+  if (best.num_inliers < m) return;
+  for (int round = 0; round < steps; ++round) {
+    const int count = ransac_points_within(est, best.model, wide_t2, buffer);
+    if (count < m) break;
+    Model refined = best.model;
+    if (!ransac_refine_final(est, buffer.data(), count, refined)) break;
+    int inliers = 0;
+    const double score = ransac_msac_score(est, refined, t2, std::numeric_limits<double>::infinity(), inliers);
+    // The refit minimises the set's squared error; keep it unless it loses score and support.
+    if (!(score <= best.score * (1.0 + 1e-6)) && inliers < best.num_inliers) break;
+    int wide = 0;  // the set is stable once the refit keeps the same count within the wide threshold
+    for (int i = 0; i < est.num_data(); ++i) wide += est.residual_squared(refined, i) < wide_t2 ? 1 : 0;
+    best.model = refined;
+    best.score = score;
+    best.num_inliers = inliers;
+    if (wide == count) break;
+  }
+  if constexpr (RansacHasAlternatives<Estimator>::value) {
+    if (best.num_inliers < m) return;
+    Model alternatives[Estimator::kMaxAlternatives];
+    const int num_alternatives = est.alternatives(best.model, alternatives);
+    if (num_alternatives == 0) return;
+    const int count = ransac_points_within(est, best.model, wide_t2, buffer);
+    if (count < m) return;
+    for (int a = 0; a < num_alternatives; ++a) {
+      Model candidate = alternatives[a];
+      if (!ransac_refine_final(est, buffer.data(), count, candidate)) continue;
+      int inliers = 0;
+      const double score = ransac_msac_score(est, candidate, t2, best.score, inliers);
+      if (score < best.score) {
+        best.model = candidate;
+        best.score = score;
+        best.num_inliers = inliers;
+      }
+    }
+  }
+}
+
 }  // namespace detail
 
-/// Runs LO-MSAC with `est`. `ranking` (nullable): data indices best first, enables PROSAC.
-template <typename Estimator>
-RansacEstimate<typename Estimator::Model> ransac(const Estimator& est, const RansacSettings& settings,
-                                                 const int* ranking = nullptr) {
+/// PROSAC's order: data indices by descending score, ties in index order (stable).
+template <typename Weight>
+std::vector<int> ransac_ranking(const Weight* scores, int n) {
+  std::vector<int> ranking(static_cast<std::size_t>(n));
+  std::iota(ranking.begin(), ranking.end(), 0);
+  std::stable_sort(ranking.begin(), ranking.end(), [scores](int a, int b) { return scores[a] > scores[b]; });
+  return ranking;
+}
+
+/// Per-datum inlier flags, as every robust entry point and the pipeline report them.
+using InlierMask = Eigen::Array<bool, 1, Eigen::Dynamic>;
+
+/// Inlier flags and their RMS residual for a model: what every robust entry point reports.
+struct InlierStats {
+  int count = 0;
+  double rms = 0;  ///< sqrt(mean residual^2) over the inliers, residual units
+};
+
+/// Writes mask(i) = residual_i < threshold for every datum (mask: anything with operator[]
+/// sized num_data()) and returns the count and RMS over them.
+template <typename Estimator, typename Mask>
+InlierStats ransac_inliers(const Estimator& est, const typename Estimator::Model& model, double threshold, Mask& mask) {
+  InlierStats stats;
+  double sum_sq = 0;
+  const double t2 = threshold * threshold;
+  for (int i = 0; i < est.num_data(); ++i) {
+    const double r2 = est.residual_squared(model, i);
+    const bool in = r2 < t2;
+    mask[i] = in;
+    if (in) {
+      ++stats.count;
+      sum_sq += r2;
+    }
+  }
+  stats.rms = stats.count > 0 ? std::sqrt(sum_sq / stats.count) : 0.0;
+  return stats;
+}
+
+/// Runs LO-MSAC with `est`: inlier threshold `threshold` (residual units), options checked by
+/// the caller (RansacOptions::validate). `ranking` (nullable): data indices best first,
+/// enables PROSAC.
+template <typename Estimator, typename Scalar>
+RansacResult<typename Estimator::Model> ransac(const Estimator& est, const RansacOptions<Scalar>& options,
+                                               double threshold, const int* ranking = nullptr) {
   using Model = typename Estimator::Model;
-  HEATPOSE_ASSERT(settings.threshold > 0, "ransac: threshold must be > 0");
-  HEATPOSE_ASSERT(settings.confidence > 0 && settings.confidence < 1, "ransac: confidence must be in (0, 1)");
-  HEATPOSE_ASSERT(settings.max_iterations >= settings.min_iterations && settings.min_iterations >= 0,
-                  "ransac: need 0 <= min_iterations <= max_iterations");
-  RansacEstimate<Model> best;
+  HEATPOSE_ASSERT(threshold > 0, "ransac: threshold must be > 0");
+  HEATPOSE_ASSERT(options.validate("ransac"), "ransac: invalid RansacOptions (validate them first)");
+  RansacResult<Model> best;
   const int n = est.num_data();
   const int m = est.sample_size();
   HEATPOSE_ASSERT(m >= 1 && m <= Estimator::kMaxSampleSize, "ransac: estimator sample size out of range");
   if (n < m) return best;
-  const double t2 = settings.threshold * settings.threshold;
+  const double t2 = threshold * threshold;
+  const double confidence = static_cast<double>(options.confidence);
   std::vector<int> buffer(static_cast<std::size_t>(n));
-  detail::RansacRng rng(settings.seed);
-  detail::ProsacSampler prosac(n, m, settings.prosac_uniform_after);
+  detail::RansacRng rng(options.seed);
+  detail::ProsacSampler prosac(n, m, options.prosac_uniform_after);
   int sample[Estimator::kMaxSampleSize] = {};
   int ranks[Estimator::kMaxSampleSize] = {};
   Model models[Estimator::kMaxModels];
-  int required = settings.max_iterations;
+  int required = options.max_iterations;
   int it = 0;
-  while (it < settings.max_iterations && (it < settings.min_iterations || it < required)) {
+  while (it < options.max_iterations && (it < options.min_iterations || it < required)) {
     ++it;
     if (ranking) {
       prosac.draw(it, rng, ranks);
@@ -223,17 +405,44 @@ RansacEstimate<typename Estimator::Model> ransac(const Estimator& est, const Ran
       best.score = score;
       best.num_inliers = inliers;
       best.found = true;
-      if (settings.local_optimization) {
-        detail::ransac_refit(est, t2, settings.lo_steps, buffer, best);
+      if (options.local_optimization) {
+        detail::ransac_refit(est, t2, options.local_optimization_steps, buffer, best);
         ++best.lo_runs;
       }
-      required = detail::ransac_required_iterations(static_cast<double>(best.num_inliers) / n, m,
-                                                    settings.confidence, settings.max_iterations);
+      required = detail::ransac_required_iterations(static_cast<double>(best.num_inliers) / n, m, confidence,
+                                                    options.max_iterations);
     }
   }
   best.iterations = it;
-  if (best.found && settings.final_refinement) detail::ransac_refit(est, t2, settings.final_steps, buffer, best);
+  if (best.found && options.final_refinement) {
+    const double scale = static_cast<double>(options.final_threshold_scale);
+    detail::ransac_final_refinement(est, t2, t2 * scale * scale, options.final_steps, buffer, best);
+  }
   return best;
 }
+
+#if defined(__GNUC__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wdeprecated-declarations"
+#endif
+/// Deprecated: the engine with the flat RansacSettings.
+template <typename Estimator>
+[[deprecated("use ransac(est, RansacOptions, threshold, ranking)")]] RansacResult<typename Estimator::Model> ransac(
+    const Estimator& est, const RansacSettings& settings, const int* ranking = nullptr) {
+  RansacOptions<double> options;
+  options.confidence = settings.confidence;
+  options.min_iterations = settings.min_iterations;
+  options.max_iterations = settings.max_iterations;
+  options.seed = settings.seed;
+  options.local_optimization = settings.local_optimization;
+  options.local_optimization_steps = settings.lo_steps;
+  options.final_refinement = settings.final_refinement;
+  options.final_steps = settings.final_steps;
+  options.prosac_uniform_after = settings.prosac_uniform_after;
+  return ransac(est, options, settings.threshold, ranking);
+}
+#if defined(__GNUC__)
+#pragma GCC diagnostic pop
+#endif
 
 }  // namespace heatpose

@@ -8,40 +8,45 @@
 /// also order PROSAC sampling).
 #pragma once
 
-#include <algorithm>
-#include <cstdint>
-#include <numeric>
+#include <cmath>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
 
 #include "heatpose/core/expected.hpp"
 #include "heatpose/core/pose.hpp"
-#include "heatpose/detail/solver_common.hpp"
+#include "heatpose/core/detail/correspondences.hpp"
+#include "heatpose/robust/estimators/rigid_transform.hpp"
 #include "heatpose/robust/ransac.hpp"
 
 namespace heatpose {
 
+/// Robust rigid alignment's options: the engine's (shared by every estimator) and the
+/// inlier threshold in model units.
 template <typename Scalar>
 struct RigidRansacOptions {
+  RansacOptions<Scalar> ransac;
   /// Inlier threshold on ||R src + t - dst|| in model units. LINEMOD depth noise is a few mm
   /// at 1 m, so 10 mm keeps good lifted keypoints while rejecting ones off the object.
   Scalar threshold = Scalar(10);
-  Scalar confidence = Scalar(0.999);
-  int min_iterations = 10;
-  int max_iterations = 10000;
-  std::uint64_t seed = 0x2545F4914F6CDD1Dull;
-  bool local_optimization = true;
-  bool final_refinement = true;
-  Sampling sampling = Sampling::Auto;
-  int min_inliers = 0;  ///< 0 = 4
+
+  /// InvalidArgument naming the option (prefixed by `who`) when one is out of range.
+  Status validate(const char* who) const {
+    if (const Status s = ransac.validate(who); !s) return s;
+    if (!(threshold > 0) || !std::isfinite(static_cast<double>(threshold)))
+      return Status(ErrorCode::InvalidArgument, std::string(who) + ": threshold must be finite and > 0");
+    return Status::ok();
+  }
 };
+using RigidRansacOptionsF = RigidRansacOptions<float>;
+using RigidRansacOptionsD = RigidRansacOptions<double>;
 
 template <typename Scalar>
 struct RigidRansacResult {
-  Pose<Scalar> pose;                              ///< dst = R src + t
-  Eigen::Array<bool, 1, Eigen::Dynamic> inliers;  ///< for `pose`
+  Pose<Scalar> pose;   ///< dst_T_src: dst = R src + t
+  InlierMask inliers;  ///< per pair: residual < threshold for `pose`
   int num_inliers = 0;
   int iterations = 0;
   Scalar inlier_rms = 0;  ///< RMS residual over the inliers, model units
@@ -49,39 +54,13 @@ struct RigidRansacResult {
 
   explicit operator bool() const { return static_cast<bool>(status); }
   const Error& error() const { return status.error(); }
-};
-
-namespace detail {
-
-template <typename Unused = void>  // a template so that its members compile only when used
-struct RigidEstimatorT {
-  using Model = Pose<double>;
-  static constexpr int kMaxSampleSize = 3;
-  static constexpr int kMaxModels = 1;
-  const double* src = nullptr;
-  const double* dst = nullptr;
-  const double* weights = nullptr;
-  int n = 0;
-
-  int num_data() const { return n; }
-  int sample_size() const { return 3; }
-  int solve_minimal(const int* sample, Model* models) const {
-    return solver_rigid_fit(src, dst, nullptr, sample, 3, false, models[0], nullptr) == RigidFitFailure::None ? 1 : 0;
-  }
-  double residual_squared(const Model& pose, int i) const {
-    return (pose.R * Eigen::Map<const Eigen::Vector3d>(src + 3 * i) + pose.t - Eigen::Map<const Eigen::Vector3d>(dst + 3 * i))
-        .squaredNorm();
-  }
-  bool refine(const int* indices, int count, Model& pose) const {
-    Pose<double> fit;
-    if (solver_rigid_fit(src, dst, weights, indices, count, false, fit, nullptr) != RigidFitFailure::None) return false;
-    pose = fit;
-    return true;
+  /// This result, failed with `why`.
+  RigidRansacResult fail(Status why) {
+    status = std::move(why);
+    return *this;
   }
 };
-using RigidEstimator = RigidEstimatorT<>;
 
-}  // namespace detail
 
 /// Robust rigid alignment of 3xN `points_src` onto 3xN `points_dst` (N >= 4).
 /// `scores` (nullable, N values >= 0): PROSAC order and refinement weights.
@@ -89,88 +68,54 @@ template <typename DS, typename DD, typename Scalar = typename DS::Scalar>
 RigidRansacResult<Scalar> solve_rigid_ransac(const Eigen::MatrixBase<DS>& points_src, const Eigen::MatrixBase<DD>& points_dst,
                                              const RigidRansacOptions<Scalar>& options = {},
                                              const Scalar* scores = nullptr) {
-  HEATPOSE_ASSERT(points_src.rows() == 3 && points_dst.rows() == 3, "solve_rigid_ransac: points must be 3xN");
-  HEATPOSE_ASSERT(points_src.cols() == points_dst.cols(), "solve_rigid_ransac: src and dst differ in N");
-  HEATPOSE_ASSERT(options.threshold > 0, "solve_rigid_ransac: threshold must be > 0");
   RigidRansacResult<Scalar> result;
   const Eigen::Index n = points_src.cols();
-  result.inliers = Eigen::Array<bool, 1, Eigen::Dynamic>::Constant(n, false);
-  if (n < 4) {
-    result.status = Status(ErrorCode::InvalidArgument,
-                           "solve_rigid_ransac: needs at least 4 point pairs, got " + std::to_string(n));
-    return result;
-  }
-  if (const Eigen::Index bad = detail::solver_first_nonfinite_column(points_src); bad >= 0) {
-    result.status = Status(ErrorCode::InvalidArgument, "solve_rigid_ransac: src point " + std::to_string(bad) + " is not finite");
-    return result;
-  }
-  if (const Eigen::Index bad = detail::solver_first_nonfinite_column(points_dst); bad >= 0) {
-    result.status = Status(ErrorCode::InvalidArgument, "solve_rigid_ransac: dst point " + std::to_string(bad) + " is not finite");
-    return result;
-  }
+  result.inliers = InlierMask::Constant(n, false);
+  if (Status s = options.validate("solve_rigid_ransac"); !s) return result.fail(std::move(s));
+  if (points_src.rows() != 3 || points_dst.rows() != 3 || points_dst.cols() != n)
+    return result.fail(Status(ErrorCode::InvalidArgument, "solve_rigid_ransac: points_src and points_dst must both be 3xN"));
+  if (n < 4)
+    return result.fail(Status(ErrorCode::InvalidArgument,
+                              "solve_rigid_ransac: needs at least 4 point pairs, got " + std::to_string(n)));
+  if (const Eigen::Index bad = detail::first_nonfinite_column(points_src); bad >= 0)
+    return result.fail(Status(ErrorCode::InvalidArgument, "solve_rigid_ransac: src point " + std::to_string(bad) + " is not finite"));
+  if (const Eigen::Index bad = detail::first_nonfinite_column(points_dst); bad >= 0)
+    return result.fail(Status(ErrorCode::InvalidArgument, "solve_rigid_ransac: dst point " + std::to_string(bad) + " is not finite"));
   const detail::Matrix3Xd_ src = points_src.template cast<double>();
   const detail::Matrix3Xd_ dst = points_dst.template cast<double>();
-  Eigen::VectorXd w;
+  std::vector<double> w;
   if (scores) {
-    w.resize(n);
+    w.resize(static_cast<std::size_t>(n));
     for (Eigen::Index i = 0; i < n; ++i) {
-      w(i) = static_cast<double>(scores[i]);
-      if (!(w(i) >= 0) || !std::isfinite(w(i))) {
-        result.status = Status(ErrorCode::InvalidArgument,
-                               "solve_rigid_ransac: score " + std::to_string(i) + " is negative or not finite");
-        return result;
-      }
+      w[static_cast<std::size_t>(i)] = static_cast<double>(scores[i]);
+      if (!(w[static_cast<std::size_t>(i)] >= 0) || !std::isfinite(w[static_cast<std::size_t>(i)]))
+        return result.fail(Status(ErrorCode::InvalidArgument,
+                                  "solve_rigid_ransac: score " + std::to_string(i) + " is negative or not finite"));
     }
   }
-  detail::RigidEstimator est;
+  RigidTransformEstimator est;
   est.src = src.data();
   est.dst = dst.data();
   est.weights = scores ? w.data() : nullptr;
   est.n = static_cast<int>(n);
-  RansacSettings settings;
-  settings.threshold = static_cast<double>(options.threshold);
-  settings.confidence = static_cast<double>(options.confidence);
-  settings.min_iterations = options.min_iterations;
-  settings.max_iterations = options.max_iterations;
-  settings.seed = options.seed;
-  settings.local_optimization = options.local_optimization;
-  settings.final_refinement = options.final_refinement;
   std::vector<int> ranking;
-  const bool prosac = scores && options.sampling != Sampling::Uniform;
-  if (prosac) {
-    ranking.resize(static_cast<std::size_t>(n));
-    std::iota(ranking.begin(), ranking.end(), 0);
-    std::stable_sort(ranking.begin(), ranking.end(), [&w](int a, int b) { return w(a) > w(b); });
-  }
-  const RansacEstimate<Pose<double>> best = ransac(est, settings, prosac ? ranking.data() : nullptr);
+  if (scores && options.ransac.sampling != Sampling::Uniform) ranking = ransac_ranking(w.data(), est.n);
+  const double threshold = static_cast<double>(options.threshold);
+  const RansacResult<Pose<double>> best = ransac(est, options.ransac, threshold, ranking.empty() ? nullptr : ranking.data());
   result.iterations = best.iterations;
-  if (!best.found) {
-    result.status = Status(ErrorCode::NoConsensus, "solve_rigid_ransac: no sample gave a transform in " +
-                                                       std::to_string(best.iterations) +
-                                                       " iterations (coincident or collinear points?)");
-    return result;
-  }
-  const double t2 = settings.threshold * settings.threshold;
-  double sum_sq = 0;
-  int count = 0;
-  for (int i = 0; i < est.n; ++i) {
-    const double r2 = est.residual_squared(best.model, i);
-    result.inliers(i) = r2 < t2;
-    if (r2 < t2) {
-      ++count;
-      sum_sq += r2;
-    }
-  }
+  if (!best.found)
+    return result.fail(Status(ErrorCode::NoConsensus, "solve_rigid_ransac: no sample gave a transform in " +
+                                                          std::to_string(best.iterations) +
+                                                          " iterations (coincident or collinear points?)"));
+  const InlierStats stats = ransac_inliers(est, best.model, threshold, result.inliers);
   result.pose = best.model.template cast<Scalar>();
-  result.num_inliers = count;
-  result.inlier_rms = static_cast<Scalar>(count > 0 ? std::sqrt(sum_sq / count) : 0.0);
-  const int min_inliers = options.min_inliers > 0 ? options.min_inliers : 4;
-  if (count < min_inliers) {
-    result.status = Status(ErrorCode::NoConsensus, "solve_rigid_ransac: best transform has " + std::to_string(count) +
-                                                       " inliers, fewer than the " + std::to_string(min_inliers) +
-                                                       " required");
-    return result;
-  }
+  result.num_inliers = stats.count;
+  result.inlier_rms = static_cast<Scalar>(stats.rms);
+  const int min_inliers = options.ransac.min_inliers > 0 ? options.ransac.min_inliers : 4;
+  if (stats.count < min_inliers)
+    return result.fail(Status(ErrorCode::NoConsensus, "solve_rigid_ransac: best transform has " +
+                                                          std::to_string(stats.count) + " inliers, fewer than the " +
+                                                          std::to_string(min_inliers) + " required"));
   result.status = Status::ok();
   return result;
 }

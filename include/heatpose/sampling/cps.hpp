@@ -27,7 +27,7 @@
 #include <Eigen/Core>
 
 #include "heatpose/core/expected.hpp"
-#include "heatpose/detail/sampling_fps.hpp"
+#include "heatpose/sampling/detail/fps_kernel.hpp"
 #include "heatpose/sampling/curvature.hpp"
 #include "heatpose/sampling/fps.hpp"
 #include "heatpose/spatial/points.hpp"

@@ -22,7 +22,7 @@
 
 #include "heatpose/config.hpp"
 #include "heatpose/core/expected.hpp"
-#include "heatpose/detail/sampling_fps.hpp"
+#include "heatpose/sampling/detail/fps_kernel.hpp"
 
 namespace heatpose {
 

@@ -33,9 +33,9 @@
 #include "heatpose/core/camera.hpp"
 #include "heatpose/core/expected.hpp"
 #include "heatpose/core/pose.hpp"
-#include "heatpose/detail/refine_lm.hpp"
-#include "heatpose/detail/solver_common.hpp"
-#include "heatpose/detail/solver_epnp.hpp"
+#include "heatpose/refine/detail/lm.hpp"
+#include "heatpose/solvers/detail/common.hpp"
+#include "heatpose/solvers/detail/epnp.hpp"
 
 namespace heatpose {
 
@@ -62,9 +62,9 @@ struct EpnpOptions {
 template <typename D3, typename D2, typename Scalar>
 Expected<Pose<Scalar>> epnp(const Eigen::MatrixBase<D3>& points, const Eigen::MatrixBase<D2>& image_points,
                             const PinholeCamera<Scalar>& camera, const EpnpOptions<Scalar>& options = {}) {
-  if (const Status s = detail::solver_check_pnp_input("epnp", points, image_points, camera, 4); !s) return s.error();
+  if (const Status s = detail::check_pnp_input("epnp", points, image_points, camera, 4); !s) return s.error();
   const detail::Matrix3Xd_ x = points.template cast<double>();
-  const detail::Matrix2Xd_ uv = detail::solver_normalized_points(image_points, camera);
+  const detail::Matrix2Xd_ uv = detail::normalized_image_points(image_points, camera);
   Pose<double> pose;
   detail::EpnpInfo info;
   const detail::EpnpFailure f = detail::solver_epnp(x.data(), uv.data(), static_cast<int>(x.cols()),
@@ -81,7 +81,7 @@ Expected<Pose<Scalar>> epnp(const Eigen::MatrixBase<D3>& points, const Eigen::Ma
     pb.fy = static_cast<double>(camera.fy);
     pb.cx = static_cast<double>(camera.cx);
     pb.cy = static_cast<double>(camera.cy);
-    detail::LmSettings settings;
+    detail::LmOptions settings;
     settings.max_iterations = disambiguate ? std::max(options.refine_iterations, 5) : options.refine_iterations;
     const detail::LmReport first = detail::refine_lm(pb, pose, settings);
     if (disambiguate) {

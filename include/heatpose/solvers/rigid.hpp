@@ -20,7 +20,7 @@
 #include "heatpose/config.hpp"
 #include "heatpose/core/expected.hpp"
 #include "heatpose/core/pose.hpp"
-#include "heatpose/detail/solver_common.hpp"
+#include "heatpose/solvers/detail/common.hpp"
 
 namespace heatpose {
 
@@ -42,9 +42,9 @@ Expected<SimilarityTransform<double>> solver_align(const char* who, const Eigen:
   const std::string name(who);
   if (src.cols() < 3)
     return Error{ErrorCode::InvalidArgument, name + ": needs at least 3 point pairs, got " + std::to_string(src.cols())};
-  if (const Eigen::Index bad = solver_first_nonfinite_column(src); bad >= 0)
+  if (const Eigen::Index bad = first_nonfinite_column(src); bad >= 0)
     return Error{ErrorCode::InvalidArgument, name + ": src point " + std::to_string(bad) + " is not finite"};
-  if (const Eigen::Index bad = solver_first_nonfinite_column(dst); bad >= 0)
+  if (const Eigen::Index bad = first_nonfinite_column(dst); bad >= 0)
     return Error{ErrorCode::InvalidArgument, name + ": dst point " + std::to_string(bad) + " is not finite"};
   const Matrix3Xd_ s = src.template cast<double>();
   const Matrix3Xd_ d = dst.template cast<double>();

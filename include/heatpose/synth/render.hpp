@@ -29,7 +29,7 @@ namespace heatpose {
 namespace synth {
 
 template <typename Scalar>
-struct RenderOptions {
+struct RasterOptions {
   int width = 640;
   int height = 480;
   Scalar near_plane = Scalar(1);  ///< triangles with a vertex at z < near are skipped
@@ -38,6 +38,8 @@ struct RenderOptions {
   Scalar ambient = Scalar(0.25);   ///< shade = ambient + (1 - ambient) |n . l|
   std::uint8_t background = 40;    ///< grey level where no surface is hit
 };
+template <typename Scalar>
+using RenderOptions [[deprecated("use RasterOptions (heatmap targets: heatpose::HeatmapTargetOptions)")]] = RasterOptions<Scalar>;
 
 /// Row-major images, width x height. `depth` is 0 and `face` is -1 where nothing is hit.
 struct RenderedView {
@@ -77,7 +79,7 @@ struct RenderedView {
 template <typename Scalar>
 Expected<RenderedView> render_mesh(const Eigen::Matrix<Scalar, 3, Eigen::Dynamic>& vertices,
                                    const Eigen::Matrix<int, 3, Eigen::Dynamic>& faces, const Pose<Scalar>& cam_T_obj,
-                                   const PinholeCamera<Scalar>& camera, const RenderOptions<Scalar>& options = {}) {
+                                   const PinholeCamera<Scalar>& camera, const RasterOptions<Scalar>& options = {}) {
   using Vector3 = Eigen::Matrix<Scalar, 3, 1>;
   if (Status s = camera.validate(); !s) return s.error();
   if (!cam_T_obj.is_finite()) return Error{ErrorCode::InvalidArgument, "render_mesh: non-finite pose"};
@@ -154,7 +156,7 @@ Expected<RenderedView> render_mesh(const Eigen::Matrix<Scalar, 3, Eigen::Dynamic
 /// e.g. heatpose::Mesh<Scalar>.
 template <typename MeshT, typename Scalar>
 auto render_mesh(const MeshT& mesh, const Pose<Scalar>& cam_T_obj, const PinholeCamera<Scalar>& camera,
-                 const RenderOptions<Scalar>& options = {}) -> decltype(mesh.vertices, mesh.faces, Expected<RenderedView>(Error{})) {
+                 const RasterOptions<Scalar>& options = {}) -> decltype(mesh.vertices, mesh.faces, Expected<RenderedView>(Error{})) {
   return render_mesh<Scalar>(mesh.vertices, mesh.faces, cam_T_obj, camera, options);
 }
 

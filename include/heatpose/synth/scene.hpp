@@ -30,7 +30,7 @@ namespace synth {
 
 template <typename Scalar>
 struct SceneOptions {
-  RenderOptions<Scalar> render;               ///< image size, lighting
+  RasterOptions<Scalar> render;               ///< image size, lighting
   Scalar z_min = Scalar(600);                 ///< object distance range, model units (mm)
   Scalar z_max = Scalar(1100);
   Scalar lateral = Scalar(0.15);              ///< |x|, |y| of the object origin <= lateral * z

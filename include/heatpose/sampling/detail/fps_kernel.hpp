@@ -1,5 +1,5 @@
 // heatpose: keypoint heatmaps -> 6D object poses. MIT licence.
-/// \file detail/sampling_fps.hpp
+/// \file sampling/detail/fps_kernel.hpp
 /// The farthest-point kernel shared by FPS and weighted FPS (CPS): cached squared distances
 /// to the picked set, updated per pick in one blocked pass that also finds the argmax.
 #pragma once

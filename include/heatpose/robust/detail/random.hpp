@@ -1,5 +1,5 @@
 // heatpose: keypoint heatmaps -> 6D object poses. MIT licence.
-/// \file detail/ransac_random.hpp
+/// \file robust/detail/random.hpp
 /// A small, fully specified random generator for RANSAC (xoshiro256**, Blackman and Vigna
 /// 2018, seeded through splitmix64). Unlike std::uniform_int_distribution, its output is the
 /// same on every standard library, so a seed gives the same result everywhere.

@@ -1,5 +1,5 @@
 // heatpose: keypoint heatmaps -> 6D object poses. MIT licence.
-/// \file detail/refine_lm.hpp
+/// \file refine/detail/lm.hpp
 /// Levenberg-Marquardt over SE(3) for pose refinement, on raw double arrays so that RANSAC's
 /// local optimisation can call it on an index subset without copies or allocation.
 ///
@@ -22,7 +22,6 @@
 #include "heatpose/core/detail/linalg.hpp"
 #include "heatpose/core/detail/so3.hpp"
 #include "heatpose/core/pose.hpp"
-#include "heatpose/detail/solver_common.hpp"
 #include "heatpose/refine/robust_loss.hpp"
 
 namespace heatpose {
@@ -167,7 +166,7 @@ Eigen::Vector3d refine_pivot(const RefineProblem& pb, const Pose<double>& pose) 
   return Eigen::Vector3d(0, 0, 0);
 }
 
-struct LmSettings {
+struct LmOptions {
   int max_iterations = 20;
   double step_tolerance = 1e-10;   ///< |dw| (rad) and |dt| / (1 + |t|)
   double cost_tolerance = 1e-12;   ///< relative cost decrease
@@ -183,7 +182,7 @@ struct LmReport {
 
 /// Minimises refine_evaluate over the pose (in place). Never makes the cost worse.
 HEATPOSE_COMPILE_ON_USE
-LmReport refine_lm(const RefineProblem& pb, Pose<double>& pose, const LmSettings& settings) {
+LmReport refine_lm(const RefineProblem& pb, Pose<double>& pose, const LmOptions& settings) {
   LmReport report;
   Matrix6d_ h;
   Vector6d_ g;

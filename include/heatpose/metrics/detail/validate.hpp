@@ -1,5 +1,5 @@
 // heatpose: keypoint heatmaps -> 6D object poses. MIT licence.
-/// \file detail/metrics_validate.hpp
+/// \file metrics/detail/validate.hpp
 /// Input checks shared by the metrics (metrics/*.hpp). Every metric reports bad data
 /// (empty point sets, a wrong shape, non-finite values) as an Error naming the function,
 /// instead of returning NaN.

@@ -1,5 +1,5 @@
 // heatpose: keypoint heatmaps -> 6D object poses. MIT licence.
-/// \file detail/solver_epnp.hpp
+/// \file solvers/detail/epnp.hpp
 /// The EPnP core (Lepetit, Moreno-Noguer and Fua, IJCV 2009) on raw double arrays, so that
 /// both the public `epnp()` and RANSAC's minimal EPnP hypotheses use it without copies.
 #pragma once
@@ -12,8 +12,8 @@
 
 #include "heatpose/core/detail/linalg.hpp"
 #include "heatpose/core/pose.hpp"
-#include "heatpose/detail/solver_common.hpp"
-#include "heatpose/solvers/p3p.hpp"
+#include "heatpose/solvers/detail/common.hpp"
+#include "heatpose/solvers/detail/p3p.hpp"
 
 namespace heatpose {
 namespace detail {

@@ -1,5 +1,5 @@
 // heatpose: keypoint heatmaps -> 6D object poses. MIT licence.
-/// \file detail/metrics_morton.hpp
+/// \file metrics/detail/morton.hpp
 /// Space-filling-curve (Morton / Z-order) ordering of 3D points. ADD-S asks one
 /// nearest-neighbour query per model point; asking them in Z-order makes consecutive
 /// queries visit the same tree nodes and leaves (a rigid motion keeps neighbours

@@ -1,5 +1,5 @@
 // heatpose: keypoint heatmaps -> 6D object poses. MIT licence.
-/// \file detail/io_common.hpp
+/// \file io/detail/common.hpp
 /// Internals shared by the mesh readers and writers: whole-file reading, locale-free number
 /// parsing and formatting (std::from_chars / std::to_chars), byte order.
 #pragma once

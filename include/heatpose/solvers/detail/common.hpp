@@ -1,7 +1,7 @@
 // heatpose: keypoint heatmaps -> 6D object poses. MIT licence.
-/// \file detail/solver_common.hpp
-/// Internals shared by the pose solvers: input validation, polynomial roots, principal axes
-/// and the weighted rigid fit (Kabsch / Umeyama core). All computed in double: the
+/// \file solvers/detail/common.hpp
+/// Internals shared by the pose solvers: polynomial roots, principal axes and the weighted
+/// rigid fit (Kabsch / Umeyama core). All computed in double: the
 /// solvers' normal equations square the condition number, which float cannot afford.
 #pragma once
 
@@ -13,6 +13,7 @@
 #include <Eigen/Core>
 
 #include "heatpose/config.hpp"
+#include "heatpose/core/detail/correspondences.hpp"
 #include "heatpose/core/detail/linalg.hpp"
 #include "heatpose/core/camera.hpp"
 #include "heatpose/core/expected.hpp"
@@ -20,51 +21,6 @@
 
 namespace heatpose {
 namespace detail {
-
-using Matrix3Xd_ = Eigen::Matrix<double, 3, Eigen::Dynamic>;
-using Matrix2Xd_ = Eigen::Matrix<double, 2, Eigen::Dynamic>;
-
-/// Index of the first column with a non-finite entry, or -1.
-template <typename Derived>
-Eigen::Index solver_first_nonfinite_column(const Eigen::MatrixBase<Derived>& m) {
-  for (Eigen::Index i = 0; i < m.cols(); ++i)
-    for (Eigen::Index r = 0; r < m.rows(); ++r)
-      if (!std::isfinite(static_cast<double>(m(r, i)))) return i;
-  return -1;
-}
-
-/// Checks the common inputs of the PnP functions; empty Status on success.
-template <typename D3, typename D2, typename Scalar>
-Status solver_check_pnp_input(const char* who, const Eigen::MatrixBase<D3>& points,
-                              const Eigen::MatrixBase<D2>& image_points,
-                              const PinholeCamera<Scalar>& camera, Eigen::Index min_points) {
-  HEATPOSE_ASSERT(points.rows() == 3, "PnP: points must be 3xN");
-  HEATPOSE_ASSERT(image_points.rows() == 2, "PnP: image_points must be 2xN");
-  HEATPOSE_ASSERT(points.cols() == image_points.cols(), "PnP: points and image_points differ in N");
-  const std::string name(who);
-  if (const Status s = camera.validate(); !s) return Status(s.error().code, name + ": " + s.error().message);
-  if (points.cols() < min_points)
-    return Status(ErrorCode::InvalidArgument, name + ": needs at least " + std::to_string(min_points) +
-                                                  " correspondences, got " + std::to_string(points.cols()));
-  if (const Eigen::Index bad = solver_first_nonfinite_column(points); bad >= 0)
-    return Status(ErrorCode::InvalidArgument, name + ": object point " + std::to_string(bad) + " is not finite");
-  if (const Eigen::Index bad = solver_first_nonfinite_column(image_points); bad >= 0)
-    return Status(ErrorCode::InvalidArgument, name + ": image point " + std::to_string(bad) + " is not finite");
-  return Status::ok();
-}
-
-/// Normalised image coordinates x = (u - cx) / fx, y = (v - cy) / fy, in double.
-template <typename D2, typename Scalar>
-Matrix2Xd_ solver_normalized_points(const Eigen::MatrixBase<D2>& image_points, const PinholeCamera<Scalar>& camera) {
-  Matrix2Xd_ out(2, image_points.cols());
-  const double fx = static_cast<double>(camera.fx), fy = static_cast<double>(camera.fy);
-  const double cx = static_cast<double>(camera.cx), cy = static_cast<double>(camera.cy);
-  for (Eigen::Index i = 0; i < image_points.cols(); ++i) {
-    out(0, i) = (static_cast<double>(image_points(0, i)) - cx) / fx;
-    out(1, i) = (static_cast<double>(image_points(1, i)) - cy) / fy;
-  }
-  return out;
-}
 
 /// Real roots of x^3 + b x^2 + c x + d = 0 (closed form, then two Newton polishes).
 /// Returns the number of roots (1 or 3) written to `roots`, in descending order.

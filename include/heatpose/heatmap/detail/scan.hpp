@@ -1,5 +1,5 @@
 // heatpose: keypoint heatmaps -> 6D object poses. MIT licence.
-/// \file detail/heatmap_scan.hpp
+/// \file heatmap/detail/scan.hpp
 /// Internals of heatmap/decode.hpp: the single read pass over a map (max, argmax, min,
 /// finiteness; SSE2 where the compiler targets it, portable scalar code otherwise), a
 /// branch-free fp16 reader, and the Gaussian-modulated 3x3 stencil DARK's Newton step needs.

@@ -1,5 +1,5 @@
 // heatpose: keypoint heatmaps -> 6D object poses. MIT licence.
-/// \file detail/io_ply.hpp
+/// \file io/detail/ply_parse.hpp
 /// Internals of the PLY reader: header parsing and the ascii / binary body decoders.
 ///
 /// Allocation policy: before an element is decoded, its declared count is checked against
@@ -21,7 +21,7 @@
 #include <Eigen/Core>
 
 #include "heatpose/core/expected.hpp"
-#include "heatpose/detail/io_common.hpp"
+#include "heatpose/io/detail/common.hpp"
 #include "heatpose/io/mesh_types.hpp"
 
 namespace heatpose {

@@ -1,0 +1,194 @@
+// heatpose: keypoint heatmaps -> 6D object poses. MIT licence.
+/// \file solvers/detail/p3p.hpp
+/// The Lambda Twist core (see solvers/p3p.hpp for the method) on double arrays, shared by the
+/// public p3p(), EPnP's small-n path and RANSAC's minimal samples.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+
+#include <Eigen/Core>
+
+#include "heatpose/config.hpp"
+#include "heatpose/core/detail/linalg.hpp"
+#include "heatpose/core/pose.hpp"
+#include "heatpose/solvers/detail/common.hpp"
+
+namespace heatpose {
+namespace detail {
+
+/// Gauss-Newton on the three depth equations (see the file comment).
+HEATPOSE_COMPILE_ON_USE
+void solver_p3p_refine_depths(double l[3], double a12, double a13, double a23, double b12, double b13, double b23) {
+  for (int it = 0; it < 5; ++it) {
+    const double r1 = l[0] * l[0] + l[1] * l[1] + b12 * l[0] * l[1] - a12;
+    const double r2 = l[0] * l[0] + l[2] * l[2] + b13 * l[0] * l[2] - a13;
+    const double r3 = l[1] * l[1] + l[2] * l[2] + b23 * l[1] * l[2] - a23;
+    if (std::abs(r1) + std::abs(r2) + std::abs(r3) < 1e-13 * (a12 + a13 + a23)) break;
+    Eigen::Matrix3d j;
+    j(0, 0) = 2 * l[0] + b12 * l[1], j(0, 1) = 2 * l[1] + b12 * l[0], j(0, 2) = 0;
+    j(1, 0) = 2 * l[0] + b13 * l[2], j(1, 1) = 0, j(1, 2) = 2 * l[2] + b13 * l[0];
+    j(2, 0) = 0, j(2, 1) = 2 * l[1] + b23 * l[2], j(2, 2) = 2 * l[2] + b23 * l[1];
+    const double det = linalg_det3(j);
+    if (!(std::abs(det) > 1e-300)) break;
+    const Eigen::Vector3d res(r1, r2, r3);
+    const Eigen::Vector3d step = linalg_mul(linalg_inverse3(j), res);
+    if (!(std::isfinite(step(0)) && std::isfinite(step(1)) && std::isfinite(step(2)))) break;
+    for (int k = 0; k < 3; ++k) l[k] -= step(k);
+  }
+}
+
+/// Lambda Twist on three object points x[i] and unit bearings y[i] (double, camera frame).
+/// Writes up to 4 poses; returns how many.
+HEATPOSE_COMPILE_ON_USE
+int solver_p3p_lambda_twist(const Eigen::Vector3d x[3], const Eigen::Vector3d y[3], Pose<double> out[4]) {
+  const double b12 = -2.0 * linalg_dot3(y[0], y[1]);
+  const double b13 = -2.0 * linalg_dot3(y[0], y[2]);
+  const double b23 = -2.0 * linalg_dot3(y[1], y[2]);
+  Eigen::Vector3d d12, d13, d23;
+  for (int r = 0; r < 3; ++r) {
+    d12(r) = x[0](r) - x[1](r);
+    d13(r) = x[0](r) - x[2](r);
+    d23(r) = x[1](r) - x[2](r);
+  }
+  const Eigen::Vector3d n = linalg_cross(d12, d13);
+  const double a12 = linalg_dot3(d12, d12), a13 = linalg_dot3(d13, d13), a23 = linalg_dot3(d23, d23);
+  const double extent = std::max(a12, std::max(a13, a23));
+  if (!(extent > 0) || !(linalg_dot3(n, n) > 1e-20 * extent * extent)) return 0;  // coincident / collinear
+
+  // D1 - g D2 = P + g Q with D1 = a23 M12 - a12 M23, D2 = a23 M13 - a13 M23, where
+  // lambda^T Mij lambda = lambda_i^2 + lambda_j^2 + bij lambda_i lambda_j.
+  Eigen::Matrix3d p, q;
+  p(0, 0) = a23, p(0, 1) = 0.5 * a23 * b12, p(0, 2) = 0;
+  p(1, 0) = 0.5 * a23 * b12, p(1, 1) = a23 - a12, p(1, 2) = -0.5 * a12 * b23;
+  p(2, 0) = 0, p(2, 1) = -0.5 * a12 * b23, p(2, 2) = -a12;
+  q(0, 0) = -a23, q(0, 1) = 0, q(0, 2) = -0.5 * a23 * b13;
+  q(1, 0) = 0, q(1, 1) = a13, q(1, 2) = 0.5 * a13 * b23;
+  q(2, 0) = -0.5 * a23 * b13, q(2, 1) = 0.5 * a13 * b23, q(2, 2) = a13 - a23;
+  // det(P + g Q) = c3 g^3 + c2 g^2 + c1 g + c0, by multilinearity in the columns.
+  auto det_cols = [](const Eigen::Matrix3d& c0, const Eigen::Matrix3d& c1, const Eigen::Matrix3d& c2) {
+    Eigen::Matrix3d m;
+    for (int r = 0; r < 3; ++r) m(r, 0) = c0(r, 0), m(r, 1) = c1(r, 1), m(r, 2) = c2(r, 2);
+    return linalg_det3(m);
+  };
+  const double k3 = linalg_det3(q), k0 = linalg_det3(p);
+  const double k1 = det_cols(q, p, p) + det_cols(p, q, p) + det_cols(p, p, q);
+  const double k2 = det_cols(p, q, q) + det_cols(q, p, q) + det_cols(q, q, p);
+  double roots[3];
+  int num_roots = 0;
+  if (std::abs(k3) >= 1e-12 * (std::abs(k0) + std::abs(k1) + std::abs(k2))) {
+    num_roots = solver_cubic_roots(k2 / k3, k1 / k3, k0 / k3, roots);
+  } else if (std::abs(k0) > 0) {
+    // Leading coefficient vanishes: solve for 1/g instead.
+    double inv[3];
+    const int m = solver_cubic_roots(k1 / k0, k2 / k0, k3 / k0, inv);
+    for (int i = 0; i < m; ++i)
+      if (std::abs(inv[i]) > 1e-300) roots[num_roots++] = 1.0 / inv[i];
+  }
+  if (num_roots == 0) return 0;
+
+  double depths[4][3];
+  int num_depths = 0;
+  // The largest root gives the best-conditioned pair of planes (Persson and Nordberg);
+  // other real roots are tried only when it yields no real split.
+  for (int r = 0; r < num_roots && num_depths == 0; ++r) {
+    const double g = roots[r];
+    Eigen::Matrix3d d0;
+    for (int c = 0; c < 3; ++c)
+      for (int i = 0; i < 3; ++i) d0(i, c) = p(i, c) + g * q(i, c);
+    // Closed form: RANSAC calls this for every P3P sample (Jacobi is ~30% slower there).
+    Eigen::Vector3d ev;
+    Eigen::Matrix3d vecs;
+    if (!linalg_symmetric_eigen3_direct(d0, ev, vecs)) continue;
+    // The eigenvalue closest to zero is the pencil's null direction; the other two must have
+    // opposite signs for the degenerate conic to be two real planes.
+    int zero = 0;
+    for (int k = 1; k < 3; ++k)
+      if (std::abs(ev(k)) < std::abs(ev(zero))) zero = k;
+    int i0 = (zero + 1) % 3, i1 = (zero + 2) % 3;
+    if (std::abs(ev(i1)) > std::abs(ev(i0))) std::swap(i0, i1);
+    if (!(ev(i0) * ev(i1) < 0)) continue;
+    const double v = std::sqrt(-ev(i1) / ev(i0));
+    const double e0[3] = {vecs(0, i0), vecs(1, i0), vecs(2, i0)};
+    const double e1[3] = {vecs(0, i1), vecs(1, i1), vecs(2, i1)};
+    for (int sign = -1; sign <= 1; sign += 2) {
+      // Plane: (e0 - s e1) . lambda = 0  =>  lambda1 = w0 lambda2 + w1 lambda3.
+      const double s = sign * v;
+      const double den = s * e1[0] - e0[0];
+      if (std::abs(den) < 1e-14) continue;
+      const double w2 = 1.0 / den;
+      const double w0 = (e0[1] - s * e1[1]) * w2;
+      const double w1 = (e0[2] - s * e1[2]) * w2;
+      // a13 * eq12 - a12 * eq13 with lambda3 = tau lambda2: a tau^2 + b tau + c = 0.
+      const double qa = (a13 - a12) * w1 * w1 - a12 * b13 * w1 - a12;
+      const double qb = a13 * b12 * w1 - a12 * b13 * w0 + 2.0 * w0 * w1 * (a13 - a12);
+      const double qc = (a13 - a12) * w0 * w0 + a13 * b12 * w0 + a13;
+      double taus[2];
+      int num_tau = 0;
+      if (std::abs(qa) > 1e-14 * (std::abs(qb) + std::abs(qc))) {
+        const double disc = qb * qb - 4.0 * qa * qc;
+        if (disc < 0) continue;
+        const double sq = std::sqrt(disc);
+        const double qq = -0.5 * (qb + (qb >= 0 ? sq : -sq));  // cancellation-free
+        taus[num_tau++] = qq / qa;
+        if (qq != 0) taus[num_tau++] = qc / qq;
+      } else if (qb != 0) {
+        taus[num_tau++] = -qc / qb;
+      }
+      for (int k = 0; k < num_tau; ++k) {
+        const double tau = taus[k];
+        if (!(tau > 0)) continue;
+        const double dd = a23 / (tau * (b23 + tau) + 1.0);
+        if (!(dd > 0)) continue;
+        const double l2 = std::sqrt(dd);
+        const double l3 = tau * l2;
+        const double l1 = w0 * l2 + w1 * l3;
+        if (!(l1 > 0) || num_depths >= 4) continue;
+        depths[num_depths][0] = l1;
+        depths[num_depths][1] = l2;
+        depths[num_depths][2] = l3;
+        ++num_depths;
+      }
+    }
+  }
+
+  Eigen::Matrix3d xm;
+  for (int r = 0; r < 3; ++r) xm(r, 0) = d12(r), xm(r, 1) = d13(r), xm(r, 2) = n(r);
+  const Eigen::Matrix3d x_inv = linalg_inverse3(xm);
+  int count = 0;
+  for (int k = 0; k < num_depths; ++k) {
+    double l[3] = {depths[k][0], depths[k][1], depths[k][2]};
+    solver_p3p_refine_depths(l, a12, a13, a23, b12, b13, b23);
+    if (!(l[0] > 0 && l[1] > 0 && l[2] > 0) || !(std::isfinite(l[0]) && std::isfinite(l[1]) && std::isfinite(l[2])))
+      continue;
+    Eigen::Vector3d p1, e12, e13;
+    for (int i = 0; i < 3; ++i) {
+      p1(i) = l[0] * y[0](i);
+      e12(i) = p1(i) - l[1] * y[1](i);
+      e13(i) = p1(i) - l[2] * y[2](i);
+    }
+    const Eigen::Vector3d e3 = linalg_cross(e12, e13);
+    Eigen::Matrix3d ym;
+    for (int i = 0; i < 3; ++i) ym(i, 0) = e12(i), ym(i, 1) = e13(i), ym(i, 2) = e3(i);
+    const Eigen::Matrix3d r = linalg_mul(ym, x_inv);
+    // With the depths polished the triangle map is a rotation up to round-off; a unit
+    // quaternion restores orthonormality cheaply. Far-off maps are not solutions.
+    const Eigen::Matrix3d rtr = linalg_mul_tn(r, r);
+    double off = 0;
+    bool finite = true;
+    for (int c = 0; c < 3; ++c)
+      for (int i = 0; i < 3; ++i) {
+        finite = finite && std::isfinite(r(i, c));
+        off = std::max(off, std::abs(rtr(i, c) - (i == c ? 1.0 : 0.0)));
+      }
+    if (!finite || !(off <= 1e-3)) continue;
+    out[count].R = linalg_rotation_via_quaternion(r);
+    const Eigen::Vector3d rx = linalg_rotate3(out[count].R, x[0].data());
+    for (int i = 0; i < 3; ++i) out[count].t(i) = p1(i) - rx(i);
+    ++count;
+  }
+  return count;
+}
+
+}  // namespace detail
+}  // namespace heatpose
