@@ -397,11 +397,190 @@ double pipeline_joint_cost(const Pose<Scalar>& pose, const PinholeCamera<Scalar>
 
 }  // namespace detail
 
+namespace detail {
+
+/// The keypoints the RGB stage passed to PnP (PipelineWorkspace::selected, points,
+/// image_points, weights, information), seen by the RGB-D stages, which never change them.
+template <typename Scalar>
+struct SelectedKeypoints {
+  const std::vector<int>& keypoint_index;                    ///< n indices into the K keypoints
+  const Eigen::Matrix<Scalar, 3, Eigen::Dynamic>& points;    ///< 3xn, object frame
+  const Eigen::Matrix<Scalar, 2, Eigen::Dynamic>& pixels;    ///< 2xn, image px
+  const std::vector<Scalar>& scores;                         ///< n peak values
+  const std::vector<Eigen::Matrix<Scalar, 2, 2>>& information;  ///< n, image px^-2
+  Eigen::Index size() const { return points.cols(); }
+};
+
+/// Per selected keypoint, the measured camera-frame point and its depth weight (0 = no
+/// measurement); `lifted_*` hold the m lifted keypoints packed for the 3D-3D RANSAC.
+template <typename Scalar>
+struct LiftedKeypoints {
+  std::vector<Eigen::Matrix<Scalar, 3, 1>>& measured;
+  std::vector<Scalar>& depth_weights;
+  Eigen::Matrix<Scalar, 3, Eigen::Dynamic>& lifted_src;  ///< 3xm object points
+  Eigen::Matrix<Scalar, 3, Eigen::Dynamic>& lifted_dst;  ///< 3xm measured points
+  std::vector<Scalar>& lifted_scores;                    ///< m
+  Eigen::Index lifted = 0;
+};
+
+/// Stage 1: lift each selected keypoint with the median depth around its pixel.
+template <typename Scalar, typename D>
+void pipeline_lift_keypoints(const SelectedKeypoints<Scalar>& sel, const TensorView<D, 2>& depth,
+                             const PinholeCamera<Scalar>& camera, const PipelineOptions<Scalar>& options,
+                             std::vector<float>& depth_samples, LiftedKeypoints<Scalar>& out) {
+  const Eigen::Index n = sel.size();
+  out.measured.assign(static_cast<std::size_t>(n), Eigen::Matrix<Scalar, 3, 1>(0, 0, 0));
+  out.depth_weights.assign(static_cast<std::size_t>(n), Scalar(0));
+  out.lifted_src.resize(3, n);
+  out.lifted_dst.resize(3, n);
+  out.lifted_scores.clear();
+  out.lifted = 0;
+  const Scalar depth_weight = Scalar(1) / (options.depth_sigma * options.depth_sigma);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const Eigen::Matrix<Scalar, 2, 1> uv = sel.pixels.col(i);
+    const float z = pipeline_depth_median(depth, std::lround(uv.x()), std::lround(uv.y()), options.depth_window,
+                                          depth_samples);
+    if (!(z > 0)) continue;
+    const Eigen::Matrix<Scalar, 3, 1> p = camera.unproject(uv, static_cast<Scalar>(z) * options.depth_scale);
+    out.measured[static_cast<std::size_t>(i)] = p;
+    out.depth_weights[static_cast<std::size_t>(i)] = depth_weight;
+    out.lifted_src.col(out.lifted) = sel.points.col(i);
+    out.lifted_dst.col(out.lifted) = p;
+    out.lifted_scores.push_back(sel.scores[static_cast<std::size_t>(i)]);
+    ++out.lifted;
+  }
+}
+
+/// Stage 2: the RGB pose (if the RGB stage found one) against the 3D-3D RANSAC pose (if 4 or
+/// more keypoints were lifted), by the joint robust cost; false when there is neither.
+template <typename Scalar>
+bool pipeline_choose_hypothesis(const PoseEstimate<Scalar>& rgb, const LiftedKeypoints<Scalar>& lifted,
+                                const PinholeCamera<Scalar>& camera, const PipelineOptions<Scalar>& options,
+                                const PipelineWorkspace<Scalar>& ws, Pose<Scalar>& cam_T_obj) {
+  bool have = static_cast<bool>(rgb.status);
+  cam_T_obj = rgb.pose;
+  double best_cost = have ? pipeline_joint_cost(cam_T_obj, camera, ws, rgb.threshold_px, options.depth_inlier_threshold)
+                          : std::numeric_limits<double>::infinity();
+  if (lifted.lifted < 4) return have;
+  RigidRansacOptions<Scalar> rigid;
+  rigid.threshold = options.depth_inlier_threshold;
+  rigid.ransac.seed = options.pnp.ransac.seed;
+  rigid.ransac.confidence = options.pnp.ransac.confidence;
+  rigid.ransac.max_iterations = std::max(100, options.pnp.ransac.max_iterations);
+  const auto r = solve_rigid_ransac(lifted.lifted_src.leftCols(lifted.lifted), lifted.lifted_dst.leftCols(lifted.lifted),
+                                    rigid, options.use_scores ? lifted.lifted_scores.data() : nullptr);
+  if (!r) return have;
+  const double cost = pipeline_joint_cost(r.pose, camera, ws, rgb.threshold_px, options.depth_inlier_threshold);
+  if (cost < best_cost) {
+    cam_T_obj = r.pose;
+    have = true;
+  }
+  return have;
+}
+
+/// Which selected keypoints a pose explains: reprojection error below threshold_px (2D) and
+/// distance to the measured point below depth_inlier_threshold (3D); the joint refinement's
+/// weights follow (a weight 0 switches a term off). Returns the 2D inlier count.
+template <typename Scalar>
+int pipeline_classify(const Pose<Scalar>& cam_T_obj, const SelectedKeypoints<Scalar>& sel,
+                      const LiftedKeypoints<Scalar>& lifted, const PinholeCamera<Scalar>& camera,
+                      const PipelineOptions<Scalar>& options, Scalar threshold_px, std::vector<Scalar>& weights,
+                      std::vector<Scalar>& depth_weights, std::vector<bool>& in_2d) {
+  const Eigen::Index n = sel.size();
+  weights.assign(static_cast<std::size_t>(n), Scalar(0));
+  depth_weights.assign(static_cast<std::size_t>(n), Scalar(0));
+  in_2d.assign(static_cast<std::size_t>(n), false);
+  const Scalar t2 = threshold_px * threshold_px;
+  const Scalar t3 = options.depth_inlier_threshold * options.depth_inlier_threshold;
+  int count = 0;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const auto s = static_cast<std::size_t>(i);
+    const Eigen::Matrix<Scalar, 3, 1> p = cam_T_obj.R * sel.points.col(i) + cam_T_obj.t;
+    const bool in2d = p.z() > 0 && (camera.project(p) - sel.pixels.col(i)).squaredNorm() < t2;
+    const bool in3d = lifted.depth_weights[s] > 0 && (p - lifted.measured[s]).squaredNorm() < t3;
+    in_2d[s] = in2d;
+    weights[s] = in2d ? (options.use_scores ? sel.scores[s] : Scalar(1)) : Scalar(0);
+    depth_weights[s] = in3d ? lifted.depth_weights[s] : Scalar(0);
+    count += in2d ? 1 : 0;
+  }
+  return count;
+}
+
+/// Depth enters as a range constraint: each lifted point is re-measured along the ray of the
+/// keypoint's projection under the current pose (projective association, as in projective
+/// ICP), so its lateral part repeats no 2D information and the depth residual is the range
+/// error.
+template <typename Scalar, typename D>
+void pipeline_reassociate(const Pose<Scalar>& cam_T_obj, const SelectedKeypoints<Scalar>& sel,
+                          const TensorView<D, 2>& depth, const PinholeCamera<Scalar>& camera,
+                          const PipelineOptions<Scalar>& options, std::vector<float>& depth_samples,
+                          LiftedKeypoints<Scalar>& lifted) {
+  for (Eigen::Index i = 0; i < sel.size(); ++i) {
+    const auto s = static_cast<std::size_t>(i);
+    if (!(lifted.depth_weights[s] > 0)) continue;  // never had depth
+    const Eigen::Matrix<Scalar, 3, 1> p = cam_T_obj.R * sel.points.col(i) + cam_T_obj.t;
+    if (!(p.z() > 0)) continue;
+    const Eigen::Matrix<Scalar, 2, 1> uv = camera.project(p);
+    const float z = pipeline_depth_median(depth, std::lround(uv.x()), std::lround(uv.y()), options.depth_window,
+                                          depth_samples);
+    if (z > 0) lifted.measured[s] = camera.unproject(uv, static_cast<Scalar>(z) * options.depth_scale);
+  }
+}
+
+/// Stage 3: two rounds of associate, classify, refine on reprojection and range together.
+template <typename Scalar, typename D>
+Pose<Scalar> pipeline_joint_refinement(Pose<Scalar> cam_T_obj, const SelectedKeypoints<Scalar>& sel,
+                                       const TensorView<D, 2>& depth, const PinholeCamera<Scalar>& camera,
+                                       const PipelineOptions<Scalar>& options, Scalar threshold_px,
+                                       PipelineWorkspace<Scalar>& ws, LiftedKeypoints<Scalar>& lifted) {
+  PointTerms<Scalar> terms;
+  terms.weights = ws.joint_weights.data();
+  if (options.use_covariance) terms.information = sel.information.data();
+  terms.depth_points = lifted.measured.data();
+  for (int round = 0; round < 2; ++round) {
+    pipeline_reassociate(cam_T_obj, sel, depth, camera, options, ws.depth_samples, lifted);
+    pipeline_classify(cam_T_obj, sel, lifted, camera, options, threshold_px, ws.joint_weights, ws.joint_depth_weights,
+                      ws.joint_in_2d);
+    terms.weights = ws.joint_weights.data();
+    terms.depth_weights = ws.joint_depth_weights.data();
+    const auto refined = refine_pose(sel.points, sel.pixels, camera, cam_T_obj, options.joint_refine, terms);
+    if (refined) cam_T_obj = refined->pose;
+  }
+  return cam_T_obj;
+}
+
+/// Stage 4: the flags, counts and inlier RMS of the returned pose.
+template <typename Scalar>
+void pipeline_rgbd_flags(const Pose<Scalar>& cam_T_obj, const SelectedKeypoints<Scalar>& sel,
+                         const LiftedKeypoints<Scalar>& lifted, const PinholeCamera<Scalar>& camera,
+                         const PipelineOptions<Scalar>& options, PipelineWorkspace<Scalar>& ws,
+                         PoseEstimate<Scalar>& result) {
+  result.pose = cam_T_obj;
+  result.num_inliers = pipeline_classify(cam_T_obj, sel, lifted, camera, options, result.threshold_px, ws.joint_weights,
+                                         ws.joint_depth_weights, ws.joint_in_2d);
+  result.inliers = InlierMask::Constant(static_cast<Eigen::Index>(result.keypoints.size()), false);
+  double sum_sq = 0;
+  for (Eigen::Index i = 0; i < sel.size(); ++i) {
+    const auto s = static_cast<std::size_t>(i);
+    const Eigen::Index k = sel.keypoint_index[s];
+    result.inliers[k] = ws.joint_in_2d[s];
+    result.depth_inliers[k] = ws.joint_depth_weights[s] > 0;
+    if (result.inliers[k]) {
+      const Eigen::Matrix<Scalar, 3, 1> p = cam_T_obj.R * sel.points.col(i) + cam_T_obj.t;
+      sum_sq += static_cast<double>((camera.project(p) - sel.pixels.col(i)).squaredNorm());
+    }
+  }
+  result.inlier_rms_px = result.num_inliers > 0 ? static_cast<Scalar>(std::sqrt(sum_sq / result.num_inliers)) : Scalar(0);
+}
+
+}  // namespace detail
+
 /// RGB-D: as the RGB form, plus a depth map [H, W] registered to the image (elements float,
 /// double, Float16, BFloat16 or integer such as a uint16 map in mm; `options.depth_scale`
-/// converts to model units; 0 or non-finite = no measurement). Keypoints are lifted with the
-/// depth map, a 3D-3D RANSAC gives a second hypothesis, the better of the two under a joint
-/// robust cost is refined on reprojection and depth residuals together.
+/// converts to model units; 0 or non-finite = no measurement). Stages: the RGB pipeline;
+/// lift the selected keypoints with the depth map; choose between the RGB pose and a 3D-3D
+/// RANSAC pose by a joint robust cost; refine on reprojection and range residuals together;
+/// flags.
 template <typename Scalar, typename T, typename D, typename D3>
 PoseEstimate<Scalar> estimate_pose(const TensorView<T, 3>& heatmaps, const CropTransform<Scalar>& crop,
                                    const PinholeCamera<Scalar>& camera, const Eigen::MatrixBase<D3>& keypoints_3d,
@@ -416,133 +595,23 @@ PoseEstimate<Scalar> estimate_pose(const TensorView<T, 3>& heatmaps, const CropT
   }
   const auto t1 = std::chrono::steady_clock::now();
   result.depth_inliers = InlierMask::Constant(static_cast<Eigen::Index>(result.keypoints.size()), false);
-  // Lift every used keypoint (ws.selected / ws.points / ws.image_points are still set when
-  // at least one keypoint was selected).
+  const detail::SelectedKeypoints<Scalar> sel{ws.selected, ws.points, ws.image_points, ws.weights, ws.information};
+  detail::LiftedKeypoints<Scalar> lifted{ws.depth_points, ws.depth_weights, ws.lifted_src, ws.lifted_dst,
+                                         ws.lifted_scores};
   const auto n = static_cast<Eigen::Index>(ws.selected.size());
-  ws.depth_points.assign(static_cast<std::size_t>(n), Eigen::Matrix<Scalar, 3, 1>::Zero());
-  ws.depth_weights.assign(static_cast<std::size_t>(n), Scalar(0));
-  if (n < options.min_keypoints || ws.points.cols() != n) {
-    result.timings.depth_us = detail::pipeline_elapsed_us(t1);
-    return result;
+  Pose<Scalar> cam_T_obj;
+  bool ok = n >= options.min_keypoints && ws.points.cols() == n;  // the RGB stage selected enough keypoints
+  if (ok) {
+    detail::pipeline_lift_keypoints(sel, depth, camera, options, ws.depth_samples, lifted);
+    ok = detail::pipeline_choose_hypothesis(result, lifted, camera, options, ws, cam_T_obj);
   }
-  auto& src = ws.lifted_src;
-  auto& dst = ws.lifted_dst;
-  auto& lifted_scores = ws.lifted_scores;
-  src.resize(3, n);
-  dst.resize(3, n);
-  lifted_scores.clear();
-  Eigen::Index lifted = 0;
-  const Scalar depth_weight = Scalar(1) / (options.depth_sigma * options.depth_sigma);
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const Eigen::Matrix<Scalar, 2, 1> uv = ws.image_points.col(i);
-    const float z = detail::pipeline_depth_median(depth, std::lround(uv.x()), std::lround(uv.y()), options.depth_window,
-                                                  ws.depth_samples);
-    if (!(z > 0)) continue;
-    const Eigen::Matrix<Scalar, 3, 1> p = camera.unproject(uv, static_cast<Scalar>(z) * options.depth_scale);
-    ws.depth_points[static_cast<std::size_t>(i)] = p;
-    ws.depth_weights[static_cast<std::size_t>(i)] = depth_weight;
-    src.col(lifted) = ws.points.col(i);
-    dst.col(lifted) = p;
-    lifted_scores.push_back(ws.weights[static_cast<std::size_t>(i)]);
-    ++lifted;
+  if (ok) {
+    cam_T_obj = detail::pipeline_joint_refinement(cam_T_obj, sel, depth, camera, options, result.threshold_px, ws, lifted);
+    detail::pipeline_rgbd_flags(cam_T_obj, sel, lifted, camera, options, ws, result);
+    result.status = Status::ok();
+    result.timings.total_us = detail::pipeline_elapsed_us(t0);
   }
-  // Candidates: the RGB pose (if any) and the 3D-3D pose (if any); keep the better.
-  bool have = static_cast<bool>(result.status);
-  Pose<Scalar> best = result.pose;
-  const Scalar threshold_px = result.threshold_px;
-  double best_cost = have ? detail::pipeline_joint_cost(best, camera, ws, threshold_px,
-                                                        options.depth_inlier_threshold)
-                          : std::numeric_limits<double>::infinity();
-  if (lifted >= 4) {
-    RigidRansacOptions<Scalar> rigid;
-    rigid.threshold = options.depth_inlier_threshold;
-    rigid.ransac.seed = options.pnp.ransac.seed;
-    rigid.ransac.confidence = options.pnp.ransac.confidence;
-    rigid.ransac.max_iterations = std::max(100, options.pnp.ransac.max_iterations);
-    const auto r = solve_rigid_ransac(src.leftCols(lifted), dst.leftCols(lifted), rigid,
-                                      options.use_scores ? lifted_scores.data() : nullptr);
-    if (r) {
-      const double cost = detail::pipeline_joint_cost(r.pose, camera, ws, threshold_px,
-                                                      options.depth_inlier_threshold);
-      if (cost < best_cost) {
-        best_cost = cost;
-        best = r.pose;
-        have = true;
-      }
-    }
-  }
-  if (!have) {
-    result.timings.depth_us = detail::pipeline_elapsed_us(t1);
-    return result;  // keeps the RGB failure status
-  }
-  // Joint refinement on the inliers of the chosen pose: weight 0 switches a term off.
-  auto& weights = ws.joint_weights;
-  auto& depth_weights = ws.joint_depth_weights;
-  auto& in_2d = ws.joint_in_2d;
-  weights.assign(static_cast<std::size_t>(n), Scalar(0));
-  depth_weights.assign(static_cast<std::size_t>(n), Scalar(0));
-  in_2d.assign(static_cast<std::size_t>(n), false);
-  const Scalar t2 = threshold_px * threshold_px;
-  const Scalar t3 = options.depth_inlier_threshold * options.depth_inlier_threshold;
-  auto classify = [&](const Pose<Scalar>& pose) {
-    int count = 0;
-    for (Eigen::Index i = 0; i < n; ++i) {
-      const auto s = static_cast<std::size_t>(i);
-      const Eigen::Matrix<Scalar, 3, 1> p = pose.R * ws.points.col(i) + pose.t;
-      const bool in2d = p.z() > 0 && (camera.project(p) - ws.image_points.col(i)).squaredNorm() < t2;
-      const bool in3d = ws.depth_weights[s] > 0 && (p - ws.depth_points[s]).squaredNorm() < t3;
-      in_2d[s] = in2d;
-      weights[s] = in2d ? (options.use_scores ? ws.weights[s] : Scalar(1)) : Scalar(0);
-      depth_weights[s] = in3d ? ws.depth_weights[s] : Scalar(0);
-      count += in2d ? 1 : 0;
-    }
-    return count;
-  };
-  // Depth enters as a range constraint: each lifted point is re-measured along the ray of
-  // the keypoint's projection under the current pose (projective association, as in
-  // projective ICP), so its lateral part repeats no 2D information and the depth residual
-  // is the range error. Two rounds: associate at the hypothesis, then at the refined pose.
-  auto reassociate = [&](const Pose<Scalar>& pose) {
-    for (Eigen::Index i = 0; i < n; ++i) {
-      const auto s = static_cast<std::size_t>(i);
-      if (!(ws.depth_weights[s] > 0)) continue;  // never had depth
-      const Eigen::Matrix<Scalar, 3, 1> p = pose.R * ws.points.col(i) + pose.t;
-      if (!(p.z() > 0)) continue;
-      const Eigen::Matrix<Scalar, 2, 1> uv = camera.project(p);
-      const float z = detail::pipeline_depth_median(depth, std::lround(uv.x()), std::lround(uv.y()),
-                                                    options.depth_window, ws.depth_samples);
-      if (z > 0) ws.depth_points[s] = camera.unproject(uv, static_cast<Scalar>(z) * options.depth_scale);
-    }
-  };
-  PointTerms<Scalar> terms;
-  terms.weights = weights.data();
-  if (options.use_covariance) terms.information = ws.information.data();
-  terms.depth_points = ws.depth_points.data();
-  terms.depth_weights = depth_weights.data();
-  for (int round = 0; round < 2; ++round) {
-    reassociate(best);
-    classify(best);
-    const auto refined = refine_pose(ws.points, ws.image_points, camera, best, options.joint_refine, terms);
-    if (refined) best = refined->pose;
-  }
-  result.pose = best;
-  result.num_inliers = classify(best);
-  result.inliers = InlierMask::Constant(static_cast<Eigen::Index>(result.keypoints.size()), false);
-  double sum_sq = 0;
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const auto s = static_cast<std::size_t>(i);
-    const Eigen::Index k = ws.selected[s];
-    result.inliers[k] = in_2d[s];
-    result.depth_inliers[k] = depth_weights[s] > 0;
-    if (result.inliers[k]) {
-      const Eigen::Matrix<Scalar, 3, 1> p = best.R * ws.points.col(i) + best.t;
-      sum_sq += static_cast<double>((camera.project(p) - ws.image_points.col(i)).squaredNorm());
-    }
-  }
-  result.inlier_rms_px = result.num_inliers > 0 ? static_cast<Scalar>(std::sqrt(sum_sq / result.num_inliers)) : Scalar(0);
-  result.status = Status::ok();
-  result.timings.depth_us = detail::pipeline_elapsed_us(t1);
-  result.timings.total_us = detail::pipeline_elapsed_us(t0);
+  result.timings.depth_us = detail::pipeline_elapsed_us(t1);  // failures keep the RGB status
   return result;
 }
 

@@ -286,7 +286,220 @@ class PlyAsciiCursor {
   std::string bad_token_;
 };
 
-/// Decodes the body into `mesh` (vertices, faces, requested attributes).
+/// Where one property's values go: row `row` of a 3xN (or 2xN) mesh attribute, column
+/// stride `stride`, divided by `divisor` (255 for integer colours); row == null = skipped.
+template <typename Scalar>
+struct PlyDestination {
+  Scalar* row = nullptr;
+  Eigen::Index stride = 3;
+  Scalar divisor = Scalar(1);
+};
+
+/// Rejects an element whose declared count cannot fit in the bytes left (each item takes at
+/// least `min_bytes`) or exceeds INT_MAX.
+template <typename Cursor>
+Status ply_check_element_count(const PlyElement& element, const Cursor& cursor, std::size_t min_bytes,
+                               const std::string& name) {
+  if (element.count > 0 && min_bytes > 0 && element.count > (cursor.remaining() + 1) / min_bytes)
+    return ply_error(name, "element '" + element.name + "' declares " + std::to_string(element.count) +
+                               " items, more than the remaining " + std::to_string(cursor.remaining()) +
+                               " bytes can hold (truncated file or bad count)");
+  if (element.count > static_cast<std::uint64_t>(INT_MAX))
+    return ply_error(name, "element '" + element.name + "' count " + std::to_string(element.count) +
+                               " exceeds the supported maximum");
+  return Status::ok();
+}
+
+/// The vertex element: each property's slot, the attribute storage the options ask for, and
+/// each property's destination.
+template <typename Scalar>
+Status ply_prepare_vertex(const PlyElement& element, Eigen::Index count, const MeshReadOptions& options,
+                          const std::string& name, Mesh<Scalar>& mesh, std::vector<PlySlot>& slots,
+                          std::vector<PlyDestination<Scalar>>& dest) {
+  bool has[3] = {false, false, false};
+  bool has_normal = false, has_color = false, has_uv = false, color_integral = true;
+  for (std::size_t i = 0; i < element.properties.size(); ++i) {
+    const PlyProperty& p = element.properties[i];
+    if (p.is_list) continue;
+    const PlySlot s = ply_vertex_slot(p.name);
+    slots[i] = s;
+    if (s == PlySlot::X) has[0] = true;
+    if (s == PlySlot::Y) has[1] = true;
+    if (s == PlySlot::Z) has[2] = true;
+    if (s == PlySlot::NX || s == PlySlot::NY || s == PlySlot::NZ) has_normal = true;
+    if (s == PlySlot::Red || s == PlySlot::Green || s == PlySlot::Blue) {
+      has_color = true;
+      color_integral = ply_type_is_integral(p.type);
+    }
+    if (s == PlySlot::U || s == PlySlot::V) has_uv = true;
+  }
+  if (!has[0] || !has[1] || !has[2]) return ply_error(name, "vertex element lacks an x, y or z property");
+  mesh.vertices.setZero(3, count);
+  if (options.read_normals && has_normal) mesh.normals.setZero(3, count);
+  if (options.read_colors && has_color) mesh.colors.setZero(3, count);
+  if (options.read_uvs && has_uv) mesh.uvs.setZero(2, count);
+  const bool want_normals = mesh.normals.cols() > 0, want_colors = mesh.colors.cols() > 0, want_uvs = mesh.uvs.cols() > 0;
+  // Integer colours k map to k / 255 computed in Scalar, so k/255 round-trips exactly.
+  const Scalar color_divisor = color_integral ? Scalar(255) : Scalar(1);
+  for (std::size_t i = 0; i < element.properties.size(); ++i) {
+    PlyDestination<Scalar>& d = dest[i];
+    switch (slots[i]) {
+      case PlySlot::X: d.row = mesh.vertices.data(); break;
+      case PlySlot::Y: d.row = mesh.vertices.data() + 1; break;
+      case PlySlot::Z: d.row = mesh.vertices.data() + 2; break;
+      case PlySlot::NX: d.row = want_normals ? mesh.normals.data() : nullptr; break;
+      case PlySlot::NY: d.row = want_normals ? mesh.normals.data() + 1 : nullptr; break;
+      case PlySlot::NZ: d.row = want_normals ? mesh.normals.data() + 2 : nullptr; break;
+      case PlySlot::Red: d.row = want_colors ? mesh.colors.data() : nullptr; d.divisor = color_divisor; break;
+      case PlySlot::Green: d.row = want_colors ? mesh.colors.data() + 1 : nullptr; d.divisor = color_divisor; break;
+      case PlySlot::Blue: d.row = want_colors ? mesh.colors.data() + 2 : nullptr; d.divisor = color_divisor; break;
+      case PlySlot::U: d.row = want_uvs ? mesh.uvs.data() : nullptr; d.stride = 2; break;
+      case PlySlot::V: d.row = want_uvs ? mesh.uvs.data() + 1 : nullptr; d.stride = 2; break;
+      case PlySlot::None: case PlySlot::FaceIndices: break;
+    }
+  }
+  return Status::ok();
+}
+
+/// The face element: the list property that holds the vertex indices.
+HEATPOSE_COMPILE_ON_USE
+Status ply_prepare_face(const PlyElement& element, Eigen::Index count, const std::string& name,
+                               std::vector<PlySlot>& slots) {
+  for (std::size_t i = 0; i < element.properties.size(); ++i) {
+    const PlyProperty& p = element.properties[i];
+    if (p.is_list && (p.name == "vertex_indices" || p.name == "vertex_index")) {
+      slots[i] = PlySlot::FaceIndices;
+      return Status::ok();
+    }
+  }
+  if (count > 0) return ply_error(name, "face element has no 'vertex_indices' list property");
+  return Status::ok();
+}
+
+/// Binary elements without lists are fixed-stride records: decode only the properties that
+/// have a destination, straight from the buffer.
+template <typename Scalar>
+Status ply_decode_fixed_stride(const PlyElement& element, Eigen::Index count, std::size_t stride,
+                               const std::vector<PlyDestination<Scalar>>& dest, PlyBinaryCursor& cursor,
+                               const std::string& name) {
+  if (static_cast<std::size_t>(count) > cursor.remaining() / std::max<std::size_t>(stride, 1))
+    return ply_error(name, "element '" + element.name + "': truncated data (" + std::to_string(count) + " items of " +
+                               std::to_string(stride) + " bytes need more than the remaining " +
+                               std::to_string(cursor.remaining()) + ")");
+  struct Field {
+    std::size_t offset;
+    PlyType type;
+    PlyDestination<Scalar> to;
+  };
+  std::vector<Field> fields;
+  std::size_t offset = 0;
+  for (std::size_t pi = 0; pi < element.properties.size(); ++pi) {
+    if (dest[pi].row) fields.push_back({offset, element.properties[pi].type, dest[pi]});
+    offset += ply_type_size(element.properties[pi].type);
+  }
+  const char* base = cursor.current();
+  const bool swap = cursor.swaps();
+  for (Eigen::Index item = 0; item < count; ++item) {
+    const char* record = base + static_cast<std::size_t>(item) * stride;
+    for (const Field& f : fields)
+      f.to.row[item * f.to.stride] = static_cast<Scalar>(load_ply_binary(record + f.offset, f.type, swap)) / f.to.divisor;
+  }
+  cursor.skip(static_cast<std::size_t>(count) * stride);
+  return Status::ok();
+}
+
+/// One face's index list (length already read), fan-triangulated into `triangles`.
+template <typename Cursor>
+Status ply_read_face(std::size_t length, PlyType type, Eigen::Index item, Cursor& cursor, const std::string& name,
+                     std::vector<int>& triangles) {
+  if (length < 3)
+    return ply_error(name, "face " + std::to_string(item) + " has " + std::to_string(length) +
+                               " vertices (a face needs at least 3)");
+  int first = 0, previous = 0;
+  for (std::size_t j = 0; j < length; ++j) {
+    double value = 0;
+    if (!cursor.read(type, value))
+      return ply_error(name, "face " + std::to_string(item) + ": truncated or malformed index at " + cursor.describe());
+    if (!(value >= 0) || value != std::floor(value) || value > static_cast<double>(INT_MAX))
+      return ply_error(name, "face " + std::to_string(item) + ": invalid vertex index " + std::to_string(value));
+    const int index = static_cast<int>(value);
+    if (j == 0) first = index;
+    if (j >= 2) {
+      triangles.push_back(first);
+      triangles.push_back(previous);
+      triangles.push_back(index);
+    }
+    previous = index;
+  }
+  return Status::ok();
+}
+
+/// Any element item by item (ASCII, or binary with lists): scalars to their destinations,
+/// face index lists triangulated, other lists skipped.
+template <typename Scalar, typename Cursor>
+Status ply_decode_items(const PlyElement& element, Eigen::Index count, bool ascii, const std::vector<PlySlot>& slots,
+                        const std::vector<PlyDestination<Scalar>>& dest, Cursor& cursor, const std::string& name,
+                        std::vector<int>& triangles) {
+  for (Eigen::Index item = 0; item < count; ++item) {
+    for (std::size_t pi = 0; pi < element.properties.size(); ++pi) {
+      const PlyProperty& p = element.properties[pi];
+      double value = 0;
+      if (!p.is_list) {
+        if (!cursor.read(p.type, value))
+          return ply_error(name, "element '" + element.name + "' item " + std::to_string(item) + ", property '" +
+                                     p.name + "': truncated or malformed data at " + cursor.describe());
+        const PlyDestination<Scalar>& d = dest[pi];
+        if (d.row) d.row[item * d.stride] = static_cast<Scalar>(value) / d.divisor;
+        continue;
+      }
+      double length_value = 0;
+      if (!cursor.read(p.count_type, length_value))
+        return ply_error(name, "element '" + element.name + "' item " + std::to_string(item) + ", list '" + p.name +
+                                   "': truncated or malformed count at " + cursor.describe());
+      if (!(length_value >= 0) || length_value != std::floor(length_value) ||
+          length_value > static_cast<double>(cursor.remaining()))
+        return ply_error(name, "element '" + element.name + "' item " + std::to_string(item) + ", list '" + p.name +
+                                   "': invalid list length at " + cursor.describe());
+      const auto length = static_cast<std::size_t>(length_value);
+      if (slots[pi] == PlySlot::FaceIndices) {
+        if (Status s = ply_read_face(length, p.type, item, cursor, name, triangles); !s) return s;
+      } else if (!ascii) {
+        if (!cursor.skip(length * ply_type_size(p.type)))
+          return ply_error(name, "element '" + element.name + "' item " + std::to_string(item) + ": list '" + p.name +
+                                     "' runs past the end of the file");
+      } else {
+        for (std::size_t j = 0; j < length; ++j)
+          if (!cursor.read(p.type, value))
+            return ply_error(name, "element '" + element.name + "' item " + std::to_string(item) + ", list '" +
+                                       p.name + "': truncated or malformed data at " + cursor.describe());
+      }
+    }
+  }
+  return Status::ok();
+}
+
+/// The faces from the triangulated indices, checked against the vertex count; the optional
+/// finiteness check of the vertices.
+template <typename Scalar>
+Status ply_finish_mesh(const std::vector<int>& triangles, Eigen::Index num_vertices, const MeshReadOptions& options,
+                       const std::string& name, Mesh<Scalar>& mesh) {
+  for (std::size_t i = 0; i < triangles.size(); ++i)
+    if (triangles[i] >= num_vertices)
+      return ply_error(name, "face " + std::to_string(i / 3) + " (after triangulation) references vertex " +
+                                 std::to_string(triangles[i]) + " but there are only " + std::to_string(num_vertices) +
+                                 " vertices");
+  mesh.faces = Eigen::Map<const Eigen::Matrix<int, 3, Eigen::Dynamic>>(triangles.data(), 3,
+                                                                        static_cast<Eigen::Index>(triangles.size() / 3));
+  if (options.require_finite)
+    for (Eigen::Index i = 0; i < mesh.vertices.size(); ++i)
+      if (!std::isfinite(mesh.vertices.data()[i]))
+        return ply_error(name, "vertex " + std::to_string(i / 3) + " has a non-finite coordinate");
+  return Status::ok();
+}
+
+/// Decodes the body into `mesh` (vertices, faces, requested attributes), element by element:
+/// check the count, map the properties to destinations (vertex, face or skipped), decode
+/// (fixed-stride records or item by item), then build the faces.
 template <typename Scalar, typename Cursor>
 Status decode_ply_body(const PlyHeader& header, Cursor& cursor, bool ascii, const MeshReadOptions& options,
                        const std::string& name, Mesh<Scalar>& mesh) {
@@ -295,224 +508,39 @@ Status decode_ply_body(const PlyHeader& header, Cursor& cursor, bool ascii, cons
   Eigen::Index num_vertices = 0;
   for (const PlyElement& element : header.elements) {
     const bool is_vertex = element.name == "vertex";
-    const bool is_face = element.name == "face";
     if (is_vertex && have_vertex) return ply_error(name, "more than one 'vertex' element");
-    // Minimum bytes one item of this element occupies.
-    std::size_t min_bytes = 0;
+    std::size_t min_bytes = 0;  // the least one item of this element occupies
     for (const PlyProperty& p : element.properties)
       min_bytes += ascii ? 2 : (p.is_list ? ply_type_size(p.count_type) : ply_type_size(p.type));
-    if (element.count > 0 && min_bytes > 0 && element.count > (cursor.remaining() + 1) / min_bytes) {
-      return ply_error(name, "element '" + element.name + "' declares " + std::to_string(element.count) +
-                                 " items, more than the remaining " + std::to_string(cursor.remaining()) +
-                                 " bytes can hold (truncated file or bad count)");
-    }
-    if (element.count > static_cast<std::uint64_t>(INT_MAX)) {
-      return ply_error(name, "element '" + element.name + "' count " + std::to_string(element.count) +
-                                 " exceeds the supported maximum");
-    }
+    if (Status s = ply_check_element_count(element, cursor, min_bytes, name); !s) return s;
     const auto count = static_cast<Eigen::Index>(element.count);
-    // Map properties to destinations.
     std::vector<PlySlot> slots(element.properties.size(), PlySlot::None);
-    bool color_integral = true;
+    std::vector<PlyDestination<Scalar>> dest(element.properties.size());
     if (is_vertex) {
-      bool has[3] = {false, false, false};
-      bool has_normal = false, has_color = false, has_uv = false;
-      for (std::size_t i = 0; i < element.properties.size(); ++i) {
-        const PlyProperty& p = element.properties[i];
-        if (p.is_list) continue;
-        const PlySlot s = ply_vertex_slot(p.name);
-        slots[i] = s;
-        if (s == PlySlot::X) has[0] = true;
-        if (s == PlySlot::Y) has[1] = true;
-        if (s == PlySlot::Z) has[2] = true;
-        if (s == PlySlot::NX || s == PlySlot::NY || s == PlySlot::NZ) has_normal = true;
-        if (s == PlySlot::Red || s == PlySlot::Green || s == PlySlot::Blue) {
-          has_color = true;
-          color_integral = ply_type_is_integral(p.type);
-        }
-        if (s == PlySlot::U || s == PlySlot::V) has_uv = true;
-      }
-      if (!has[0] || !has[1] || !has[2]) return ply_error(name, "vertex element lacks an x, y or z property");
+      if (Status s = ply_prepare_vertex(element, count, options, name, mesh, slots, dest); !s) return s;
       have_vertex = true;
       num_vertices = count;
-      mesh.vertices.setZero(3, count);
-      if (options.read_normals && has_normal) mesh.normals.setZero(3, count);
-      if (options.read_colors && has_color) mesh.colors.setZero(3, count);
-      if (options.read_uvs && has_uv) mesh.uvs.setZero(2, count);
-    } else if (is_face) {
-      for (std::size_t i = 0; i < element.properties.size(); ++i) {
-        const PlyProperty& p = element.properties[i];
-        if (p.is_list && (p.name == "vertex_indices" || p.name == "vertex_index")) {
-          slots[i] = PlySlot::FaceIndices;
-          break;
-        }
-      }
-      if (count > 0 && std::find(slots.begin(), slots.end(), PlySlot::FaceIndices) == slots.end()) {
-        return ply_error(name, "face element has no 'vertex_indices' list property");
-      }
+    } else if (element.name == "face") {
+      if (Status s = ply_prepare_face(element, count, name, slots); !s) return s;
       triangles.reserve(static_cast<std::size_t>(count) * 3);
     }
-    const bool want_normals = mesh.normals.cols() > 0, want_colors = mesh.colors.cols() > 0,
-               want_uvs = mesh.uvs.cols() > 0;
-    // Integer colours k map to k / 255 computed in Scalar, so k/255 round-trips exactly.
-    const Scalar color_divisor = color_integral ? Scalar(255) : Scalar(1);
     // An element without properties occupies no bytes: nothing to loop over, whatever its count.
     if (element.properties.empty()) continue;
-    // Fast path: a binary element without lists is fixed-stride records; decode only the
-    // properties that have a destination, straight from the buffer.
     bool fixed_stride = !ascii;
     for (const PlyProperty& p : element.properties) fixed_stride = fixed_stride && !p.is_list;
+    Status status;
     if constexpr (std::is_same<Cursor, PlyBinaryCursor>::value) {
       if (fixed_stride && count > 0) {
-        const std::size_t stride = min_bytes;
-        if (static_cast<std::size_t>(count) > cursor.remaining() / std::max<std::size_t>(stride, 1)) {
-          return ply_error(name, "element '" + element.name + "': truncated data (" + std::to_string(count) +
-                                     " items of " + std::to_string(stride) + " bytes need more than the remaining " +
-                                     std::to_string(cursor.remaining()) + ")");
-        }
-        struct Field {
-          std::size_t offset;
-          PlyType type;
-          Scalar* row;  // destination row pointer (column stride `stride_out`)
-          Eigen::Index stride_out;
-          Scalar divisor;
-        };
-        std::vector<Field> fields;
-        std::size_t offset = 0;
-        for (std::size_t pi = 0; pi < element.properties.size(); ++pi) {
-          const PlyProperty& p = element.properties[pi];
-          Scalar* row = nullptr;
-          Eigen::Index out_stride = 3;
-          Scalar divisor = Scalar(1);
-          switch (slots[pi]) {
-            case PlySlot::X: row = mesh.vertices.data(); break;
-            case PlySlot::Y: row = mesh.vertices.data() + 1; break;
-            case PlySlot::Z: row = mesh.vertices.data() + 2; break;
-            case PlySlot::NX: row = want_normals ? mesh.normals.data() : nullptr; break;
-            case PlySlot::NY: row = want_normals ? mesh.normals.data() + 1 : nullptr; break;
-            case PlySlot::NZ: row = want_normals ? mesh.normals.data() + 2 : nullptr; break;
-            case PlySlot::Red: row = want_colors ? mesh.colors.data() : nullptr; divisor = color_divisor; break;
-            case PlySlot::Green: row = want_colors ? mesh.colors.data() + 1 : nullptr; divisor = color_divisor; break;
-            case PlySlot::Blue: row = want_colors ? mesh.colors.data() + 2 : nullptr; divisor = color_divisor; break;
-            case PlySlot::U: row = want_uvs ? mesh.uvs.data() : nullptr; out_stride = 2; break;
-            case PlySlot::V: row = want_uvs ? mesh.uvs.data() + 1 : nullptr; out_stride = 2; break;
-            case PlySlot::None: case PlySlot::FaceIndices: break;
-          }
-          if (row) fields.push_back({offset, p.type, row, out_stride, divisor});
-          offset += ply_type_size(p.type);
-        }
-        const char* base = cursor.current();
-        const bool swap = cursor.swaps();
-        for (Eigen::Index item = 0; item < count; ++item) {
-          const char* record = base + static_cast<std::size_t>(item) * stride;
-          for (const Field& f : fields) {
-            const double value = load_ply_binary(record + f.offset, f.type, swap);
-            f.row[item * f.stride_out] = static_cast<Scalar>(value) / f.divisor;
-          }
-        }
-        cursor.skip(static_cast<std::size_t>(count) * stride);
+        status = ply_decode_fixed_stride(element, count, min_bytes, dest, cursor, name);
+        if (!status) return status;
         continue;
       }
     }
-    for (Eigen::Index item = 0; item < count; ++item) {
-      for (std::size_t pi = 0; pi < element.properties.size(); ++pi) {
-        const PlyProperty& p = element.properties[pi];
-        const PlySlot slot = slots[pi];
-        double value = 0;
-        if (!p.is_list) {
-          if (!cursor.read(p.type, value)) {
-            return ply_error(name, "element '" + element.name + "' item " + std::to_string(item) +
-                                       ", property '" + p.name + "': truncated or malformed data at " +
-                                       cursor.describe());
-          }
-          switch (slot) {
-            case PlySlot::X: mesh.vertices(0, item) = static_cast<Scalar>(value); break;
-            case PlySlot::Y: mesh.vertices(1, item) = static_cast<Scalar>(value); break;
-            case PlySlot::Z: mesh.vertices(2, item) = static_cast<Scalar>(value); break;
-            case PlySlot::NX: if (want_normals) mesh.normals(0, item) = static_cast<Scalar>(value); break;
-            case PlySlot::NY: if (want_normals) mesh.normals(1, item) = static_cast<Scalar>(value); break;
-            case PlySlot::NZ: if (want_normals) mesh.normals(2, item) = static_cast<Scalar>(value); break;
-            case PlySlot::Red: if (want_colors) mesh.colors(0, item) = static_cast<Scalar>(value) / color_divisor; break;
-            case PlySlot::Green: if (want_colors) mesh.colors(1, item) = static_cast<Scalar>(value) / color_divisor; break;
-            case PlySlot::Blue: if (want_colors) mesh.colors(2, item) = static_cast<Scalar>(value) / color_divisor; break;
-            case PlySlot::U: if (want_uvs) mesh.uvs(0, item) = static_cast<Scalar>(value); break;
-            case PlySlot::V: if (want_uvs) mesh.uvs(1, item) = static_cast<Scalar>(value); break;
-            case PlySlot::None: case PlySlot::FaceIndices: break;
-          }
-          continue;
-        }
-        double length_value = 0;
-        if (!cursor.read(p.count_type, length_value)) {
-          return ply_error(name, "element '" + element.name + "' item " + std::to_string(item) + ", list '" +
-                                     p.name + "': truncated or malformed count at " + cursor.describe());
-        }
-        if (!(length_value >= 0) || length_value != std::floor(length_value) ||
-            length_value > static_cast<double>(cursor.remaining())) {
-          return ply_error(name, "element '" + element.name + "' item " + std::to_string(item) + ", list '" +
-                                     p.name + "': invalid list length at " + cursor.describe());
-        }
-        const auto length = static_cast<std::size_t>(length_value);
-        if (slot != PlySlot::FaceIndices) {
-          if (!ascii) {
-            if (!cursor.skip(length * ply_type_size(p.type))) {
-              return ply_error(name, "element '" + element.name + "' item " + std::to_string(item) +
-                                         ": list '" + p.name + "' runs past the end of the file");
-            }
-          } else {
-            for (std::size_t j = 0; j < length; ++j) {
-              if (!cursor.read(p.type, value)) {
-                return ply_error(name, "element '" + element.name + "' item " + std::to_string(item) +
-                                           ", list '" + p.name + "': truncated or malformed data at " +
-                                           cursor.describe());
-              }
-            }
-          }
-          continue;
-        }
-        if (length < 3) {
-          return ply_error(name, "face " + std::to_string(item) + " has " + std::to_string(length) +
-                                     " vertices (a face needs at least 3)");
-        }
-        int first = 0, previous = 0;
-        for (std::size_t j = 0; j < length; ++j) {
-          if (!cursor.read(p.type, value)) {
-            return ply_error(name, "face " + std::to_string(item) + ": truncated or malformed index at " +
-                                       cursor.describe());
-          }
-          if (!(value >= 0) || value != std::floor(value) || value > static_cast<double>(INT_MAX)) {
-            return ply_error(name, "face " + std::to_string(item) + ": invalid vertex index " +
-                                       std::to_string(value));
-          }
-          const int index = static_cast<int>(value);
-          if (j == 0) first = index;
-          if (j >= 2) {
-            triangles.push_back(first);
-            triangles.push_back(previous);
-            triangles.push_back(index);
-          }
-          previous = index;
-        }
-      }
-    }
+    status = ply_decode_items(element, count, ascii, slots, dest, cursor, name, triangles);
+    if (!status) return status;
   }
   if (!have_vertex) return ply_error(name, "no 'vertex' element");
-  for (std::size_t i = 0; i < triangles.size(); ++i) {
-    if (triangles[i] >= num_vertices) {
-      return ply_error(name, "face " + std::to_string(i / 3) + " (after triangulation) references vertex " +
-                                 std::to_string(triangles[i]) + " but there are only " +
-                                 std::to_string(num_vertices) + " vertices");
-    }
-  }
-  mesh.faces = Eigen::Map<const Eigen::Matrix<int, 3, Eigen::Dynamic>>(triangles.data(), 3,
-                                                                        static_cast<Eigen::Index>(triangles.size() / 3));
-  if (options.require_finite) {
-    for (Eigen::Index i = 0; i < mesh.vertices.cols(); ++i) {
-      if (!mesh.vertices.col(i).allFinite()) {
-        return ply_error(name, "vertex " + std::to_string(i) + " has a non-finite coordinate");
-      }
-    }
-  }
-  return Status::ok();
+  return ply_finish_mesh(triangles, num_vertices, options, name, mesh);
 }
 
 }  // namespace detail

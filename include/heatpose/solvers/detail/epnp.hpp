@@ -172,60 +172,59 @@ struct EpnpReducedNullSpace {
   }
 };
 
-/// Control-point count NCP = 4 (general) or 3 (planar). x: 3xN object points, uv: 2xN
-/// normalised image points. Allocates nothing: every per-point quantity is recomputed from
-/// the barycentric map, and all else is fixed-size. `null_space(moments, nullv)` fills the
-/// 3NCP x NCP basis, smallest eigenvalue first.
-template <int NCP, typename NullSpace>
-EpnpFailure solver_epnp_with_control_points(const double* x, const double* uv, int n, const EpnpBarycentric<NCP>& bary,
-                                            const NullSpace& null_space, Pose<double>& out, EpnpInfo* info) {
-  constexpr int D = 3 * NCP;               // unknowns: camera-frame control points
-  constexpr int NB = NCP;                  // basis vectors kept (the whole reduced space)
-  constexpr int NP = NB * (NB + 1) / 2;    // beta products
-  constexpr int K = NCP * (NCP - 1) / 2;   // control-point distances
-  using MatC = Eigen::Matrix<double, NCP, NCP>;
-
-  const EpnpMoments<NCP> moments = solver_epnp_moments(x, uv, n, bary);
-  const MatC& s1 = moments.s1;
-  const Eigen::Matrix<double, NCP, 1>& sum_a = moments.sum_a;
-  const Eigen::Matrix<double, NCP, 3>& sum_ax = moments.sum_ax;
-  Eigen::Matrix<double, D, NB> nullv;
-  if (!null_space(moments, nullv)) return EpnpFailure::NoSolution;
-  // Distance constraints ||sum_k beta_k (v_k[a] - v_k[b])||^2 = ||cw_a - cw_b||^2: L beta~ = rho,
-  // beta~ = (beta_k beta_m)_{k <= m} in row-major order of the upper triangle.
-  auto product_index = [](int k, int m) { return k * NB - k * (k - 1) / 2 + (m - k); };
+/// The control-point distance constraints ||sum_k beta_k (v_k[a] - v_k[b])||^2 =
+/// ||cw_a - cw_b||^2 as L beta~ = rho, beta~ = (beta_k beta_m)_{k <= m} in row-major order of
+/// the upper triangle (product_index).
+template <int NCP>
+struct EpnpDistanceSystem {
+  static constexpr int NB = NCP;                 ///< basis vectors kept (the whole reduced space)
+  static constexpr int NP = NB * (NB + 1) / 2;   ///< beta products
+  static constexpr int K = NCP * (NCP - 1) / 2;  ///< control-point distances
   Eigen::Matrix<double, K, NP> l_mat;
   Eigen::Matrix<double, K, 1> rho;
-  {
-    int row = 0;
-    for (int a = 0; a < NCP; ++a)
-      for (int b = a + 1; b < NCP; ++b, ++row) {
-        double dv[NB][3];
-        for (int k = 0; k < NB; ++k)
-          for (int r = 0; r < 3; ++r) dv[k][r] = nullv(3 * a + r, k) - nullv(3 * b + r, k);
-        for (int k = 0; k < NB; ++k)
-          for (int m = k; m < NB; ++m)
-            l_mat(row, product_index(k, m)) =
-                (k == m ? 1.0 : 2.0) * (dv[k][0] * dv[m][0] + dv[k][1] * dv[m][1] + dv[k][2] * dv[m][2]);
-        double d2 = 0;
-        for (int r = 0; r < 3; ++r) d2 += (bary.cw(r, a) - bary.cw(r, b)) * (bary.cw(r, a) - bary.cw(r, b));
-        rho(row) = d2;
-      }
-  }
+  static constexpr int product_index(int k, int m) { return k * NB - k * (k - 1) / 2 + (m - k); }
+};
+
+template <int NCP>
+EpnpDistanceSystem<NCP> solver_epnp_distance_system(const Eigen::Matrix<double, 3 * NCP, NCP>& nullv,
+                                                    const EpnpBarycentric<NCP>& bary) {
+  using System = EpnpDistanceSystem<NCP>;
+  constexpr int NB = System::NB;
+  System sys;
+  int row = 0;
+  for (int a = 0; a < NCP; ++a)
+    for (int b = a + 1; b < NCP; ++b, ++row) {
+      double dv[NB][3];
+      for (int k = 0; k < NB; ++k)
+        for (int r = 0; r < 3; ++r) dv[k][r] = nullv(3 * a + r, k) - nullv(3 * b + r, k);
+      for (int k = 0; k < NB; ++k)
+        for (int m = k; m < NB; ++m)
+          sys.l_mat(row, System::product_index(k, m)) =
+              (k == m ? 1.0 : 2.0) * (dv[k][0] * dv[m][0] + dv[k][1] * dv[m][1] + dv[k][2] * dv[m][2]);
+      double d2 = 0;
+      for (int r = 0; r < 3; ++r) d2 += (bary.cw(r, a) - bary.cw(r, b)) * (bary.cw(r, a) - bary.cw(r, b));
+      sys.rho(row) = d2;
+    }
+  return sys;
+}
+
+/// EPnP's starting betas: the approximations with N = 1, 2, 3 (general model only) and NB
+/// null vectors, each from a least-squares fit of a subset of the products. Returns the count.
+template <int NCP>
+int solver_epnp_beta_candidates(const EpnpDistanceSystem<NCP>& sys, double (&cand)[4][NCP]) {
+  using System = EpnpDistanceSystem<NCP>;
+  constexpr int NB = System::NB, K = System::K;
   // Columns of L for the products (k, m) listed in `pairs`, as the system of one approximation.
   auto columns = [&](auto& sub, const int (*pairs)[2]) {
     for (int c = 0; c < sub.cols(); ++c)
-      for (int r = 0; r < K; ++r) sub(r, c) = l_mat(r, product_index(pairs[c][0], pairs[c][1]));
+      for (int r = 0; r < K; ++r) sub(r, c) = sys.l_mat(r, System::product_index(pairs[c][0], pairs[c][1]));
   };
-
-  // Beta candidates.
-  double cand[4][NB];
   int num_cand = 0;
   {  // N = 1: scale of v_1 from the control-point distances.
     double num = 0, den = 0;
     for (int r = 0; r < K; ++r) {
-      const double lv = l_mat(r, 0);
-      num += std::sqrt(std::max(0.0, lv)) * std::sqrt(rho(r));
+      const double lv = sys.l_mat(r, 0);
+      num += std::sqrt(std::max(0.0, lv)) * std::sqrt(sys.rho(r));
       den += lv;
     }
     for (int k = 0; k < NB; ++k) cand[num_cand][k] = 0;
@@ -236,7 +235,7 @@ EpnpFailure solver_epnp_with_control_points(const double* x, const double* uv, i
     Eigen::Matrix<double, K, 3> l2;
     columns(l2, pairs);
     Eigen::Vector3d sol;
-    linalg_least_squares(l2, rho, sol);
+    linalg_least_squares(l2, sys.rho, sol);
     double* b = cand[num_cand++];
     for (int k = 0; k < NB; ++k) b[k] = 0;
     b[0] = std::sqrt(std::abs(sol(0)));
@@ -247,7 +246,7 @@ EpnpFailure solver_epnp_with_control_points(const double* x, const double* uv, i
     Eigen::Matrix<double, K, 6> l3;
     columns(l3, pairs);
     Eigen::Matrix<double, 6, 1> sol;
-    linalg_least_squares(l3, rho, sol);
+    linalg_least_squares(l3, sys.rho, sol);
     double* b = cand[num_cand++];
     for (int k = 0; k < NB; ++k) b[k] = 0;
     b[0] = std::sqrt(std::abs(sol(0)));
@@ -259,132 +258,172 @@ EpnpFailure solver_epnp_with_control_points(const double* x, const double* uv, i
     Eigen::Matrix<double, K, NB> l4;
     columns(l4, pairs);
     Eigen::Matrix<double, NB, 1> sol;
-    linalg_least_squares(l4, rho, sol);
+    linalg_least_squares(l4, sys.rho, sol);
     double* b = cand[num_cand++];
     const double b0 = std::sqrt(std::abs(sol(0)));
     b[0] = b0;
     for (int k = 1; k < NB; ++k) b[k] = b0 > 0 ? sol(k) / b0 * (sol(0) < 0 ? -1.0 : 1.0) : 0.0;
   }
+  return num_cand;
+}
 
-  // Rigid-fit moments that do not depend on the candidate: with pc_i = cc alpha_i,
-  //   sum (pc_i - cd)(X_i - c0)^T = cc (sum alpha X^T - sum alpha c0^T),  cd = cc mean(alpha),
-  //   sum |pc_i - cd|^2 = trace(cc C cc^T),  C = s1 - n mean(alpha) mean(alpha)^T.
-  const double inv_n = 1.0 / n;
-  const Eigen::Vector3d& x_mean = bary.c0;
-  const double var_x = bary.spread;
+/// Gauss-Newton on the betas (at most 6 steps): r = L p(beta) - rho with p = (beta_k
+/// beta_m)_{k<=m}; column k of J = dr/dbeta is sum_m (1 + [k == m]) beta_m L_(k,m) (dp/dbeta
+/// is sparse).
+template <int NCP>
+void solver_epnp_refine_betas(const EpnpDistanceSystem<NCP>& sys, double (&beta)[NCP]) {
+  using System = EpnpDistanceSystem<NCP>;
+  constexpr int NB = System::NB, K = System::K;
+  for (int it = 0; it < 6; ++it) {
+    double res[K];
+    Eigen::Matrix<double, K, NB> jac;
+    for (int r = 0; r < K; ++r) {
+      res[r] = -sys.rho(r);
+      for (int k = 0; k < NB; ++k) jac(r, k) = 0;
+    }
+    for (int k = 0; k < NB; ++k)
+      for (int m = k; m < NB; ++m) {
+        const int col = System::product_index(k, m);
+        for (int r = 0; r < K; ++r) {
+          const double l = sys.l_mat(r, col);
+          res[r] += beta[k] * beta[m] * l;
+          jac(r, k) += (k == m ? 2.0 * beta[m] : beta[m]) * l;
+          if (k != m) jac(r, m) += beta[k] * l;
+        }
+      }
+    Eigen::Matrix<double, NB, NB> jtj = linalg_mul_tn(jac, jac);
+    if (!linalg_cholesky(jtj)) break;
+    Eigen::Matrix<double, NB, 1> step;
+    for (int k = 0; k < NB; ++k) {
+      double s = 0;
+      for (int r = 0; r < K; ++r) s += jac(r, k) * res[r];
+      step(k) = s;
+    }
+    linalg_cholesky_solve(jtj, step);
+    double step2 = 0;
+    for (int k = 0; k < NB; ++k) step2 += step(k) * step(k);
+    if (!std::isfinite(step2)) break;
+    double beta2 = 0;
+    for (int k = 0; k < NB; ++k) {
+      beta[k] -= step(k);
+      beta2 += beta[k] * beta[k];
+    }
+    if (step2 < 1e-20 * (1.0 + beta2)) break;
+  }
+}
+
+/// The rigid-fit moments that do not depend on the betas: with pc_i = cc alpha_i,
+///   sum (pc_i - cd)(X_i - c0)^T = cc (sum alpha X^T - sum alpha c0^T),  cd = cc mean(alpha),
+///   sum |pc_i - cd|^2 = trace(cc C cc^T),  C = s1 - n mean(alpha) mean(alpha)^T.
+template <int NCP>
+struct EpnpFitMoments {
   double mean_a[NCP];
-  for (int k = 0; k < NCP; ++k) mean_a[k] = sum_a(k) * inv_n;
   Eigen::Matrix<double, NCP, 3> cross;
+  Eigen::Matrix<double, NCP, NCP> centred;
+};
+
+template <int NCP>
+EpnpFitMoments<NCP> solver_epnp_fit_moments(const EpnpMoments<NCP>& moments, const EpnpBarycentric<NCP>& bary, int n) {
+  EpnpFitMoments<NCP> f;
+  const double inv_n = 1.0 / n;
+  for (int k = 0; k < NCP; ++k) f.mean_a[k] = moments.sum_a(k) * inv_n;
   for (int c = 0; c < 3; ++c)
-    for (int k = 0; k < NCP; ++k) cross(k, c) = sum_ax(k, c) - sum_a(k) * x_mean(c);
-  MatC centred;
+    for (int k = 0; k < NCP; ++k) f.cross(k, c) = moments.sum_ax(k, c) - moments.sum_a(k) * bary.c0(c);
   for (int c = 0; c < NCP; ++c)
-    for (int r = 0; r < NCP; ++r) centred(r, c) = s1(r, c) - n * mean_a[r] * mean_a[c];
+    for (int r = 0; r < NCP; ++r) f.centred(r, c) = moments.s1(r, c) - n * f.mean_a[r] * f.mean_a[c];
+  return f;
+}
+
+/// The pose of one beta vector: camera-frame control points, the sign that puts most points
+/// in front (the depth of pc_i is affine in X_i: z_i = g . (X_i - c0) + z0), and the rigid
+/// fit of the object points to them in closed form from the moments. False when the fit fails.
+template <int NCP>
+bool solver_epnp_pose_from_betas(const double* x, int n, const double (&beta)[NCP],
+                                 const Eigen::Matrix<double, 3 * NCP, NCP>& nullv, const EpnpBarycentric<NCP>& bary,
+                                 const EpnpFitMoments<NCP>& fit, Pose<double>& pose) {
+  Eigen::Matrix<double, 3, NCP> cc;  // column j = sum_k beta_k v_k[j]
+  for (int j = 0; j < NCP; ++j)
+    for (int r = 0; r < 3; ++r) {
+      double v = 0;
+      for (int k = 0; k < NCP; ++k) v += nullv(3 * j + r, k) * beta[k];
+      cc(r, j) = v;
+    }
+  const Eigen::Vector3d& x_mean = bary.c0;
+  {
+    const double z0 = cc(2, 0);
+    double g[3] = {0, 0, 0};
+    for (int k = 0; k + 1 < NCP; ++k)
+      for (int r = 0; r < 3; ++r) g[r] += (cc(2, k + 1) - z0) * bary.lin(k, r);
+    int behind = 0;
+    for (int i = 0; i < n; ++i) {
+      const double* xi = x + 3 * i;
+      behind += g[0] * (xi[0] - x_mean(0)) + g[1] * (xi[1] - x_mean(1)) + g[2] * (xi[2] - x_mean(2)) + z0 < 0 ? 1 : 0;
+    }
+    if (2 * behind > n)
+      for (int j = 0; j < NCP; ++j)
+        for (int r = 0; r < 3; ++r) cc(r, j) = -cc(r, j);
+  }
+  const Eigen::Matrix3d h = linalg_mul(cc, fit.cross);
+  Eigen::Vector3d cd;
+  for (int r = 0; r < 3; ++r) {
+    double v = 0;
+    for (int j = 0; j < NCP; ++j) v += cc(r, j) * fit.mean_a[j];
+    cd(r) = v;
+  }
+  const Eigen::Matrix<double, 3, NCP> cc_centred = linalg_mul(cc, fit.centred);
+  double var_pc = 0;
+  for (int j = 0; j < NCP; ++j)
+    for (int r = 0; r < 3; ++r) var_pc += cc_centred(r, j) * cc(r, j);
+  return solver_rigid_from_moments(h, x_mean, cd, bary.spread, var_pc,
+                                   std::max(linalg_dot3(x_mean, x_mean), linalg_dot3(cd, cd)) * n, false, pose,
+                                   nullptr) == RigidFitFailure::None &&
+         pose.is_finite();
+}
+
+/// Control-point count NCP = 4 (general) or 3 (planar). x: 3xN object points, uv: 2xN
+/// normalised image points. Allocates nothing: every per-point quantity is recomputed from
+/// the barycentric map, and all else is fixed-size. `null_space(moments, nullv)` fills the
+/// 3NCP x NCP basis, smallest eigenvalue first. Stages: moments, null space, distance
+/// system, beta candidates, Gauss-Newton per candidate, pose per distinct beta, the lowest
+/// reprojection error wins.
+template <int NCP, typename NullSpace>
+EpnpFailure solver_epnp_with_control_points(const double* x, const double* uv, int n, const EpnpBarycentric<NCP>& bary,
+                                            const NullSpace& null_space, Pose<double>& out, EpnpInfo* info) {
+  const EpnpMoments<NCP> moments = solver_epnp_moments(x, uv, n, bary);
+  Eigen::Matrix<double, 3 * NCP, NCP> nullv;
+  if (!null_space(moments, nullv)) return EpnpFailure::NoSolution;
+  const EpnpDistanceSystem<NCP> sys = solver_epnp_distance_system(nullv, bary);
+  double cand[4][NCP];
+  const int num_cand = solver_epnp_beta_candidates(sys, cand);
+  const EpnpFitMoments<NCP> fit = solver_epnp_fit_moments(moments, bary, n);
 
   double best_err = std::numeric_limits<double>::infinity();
   bool any = false;
-  double tried[4][NB];
+  double tried[4][NCP];
   int num_tried = 0;
   for (int c = 0; c < num_cand; ++c) {
-    double beta[NB];
+    double beta[NCP];
     bool finite = true;
-    for (int k = 0; k < NB; ++k) {
+    for (int k = 0; k < NCP; ++k) {
       beta[k] = cand[c][k];
       finite = finite && std::isfinite(beta[k]);
     }
     if (!finite) continue;
-    // Gauss-Newton on the betas: r = L p(beta) - rho with p = (beta_k beta_m)_{k<=m}; column
-    // k of J = dr/dbeta is sum_m (1 + [k == m]) beta_m L_(k,m) (dp/dbeta is sparse).
-    for (int it = 0; it < 6; ++it) {
-      double res[K];
-      Eigen::Matrix<double, K, NB> jac;
-      for (int r = 0; r < K; ++r) {
-        res[r] = -rho(r);
-        for (int k = 0; k < NB; ++k) jac(r, k) = 0;
-      }
-      for (int k = 0; k < NB; ++k)
-        for (int m = k; m < NB; ++m) {
-          const int col = product_index(k, m);
-          for (int r = 0; r < K; ++r) {
-            const double l = l_mat(r, col);
-            res[r] += beta[k] * beta[m] * l;
-            jac(r, k) += (k == m ? 2.0 * beta[m] : beta[m]) * l;
-            if (k != m) jac(r, m) += beta[k] * l;
-          }
-        }
-      Eigen::Matrix<double, NB, NB> jtj = linalg_mul_tn(jac, jac);
-      if (!linalg_cholesky(jtj)) break;
-      Eigen::Matrix<double, NB, 1> step;
-      for (int k = 0; k < NB; ++k) {
-        double s = 0;
-        for (int r = 0; r < K; ++r) s += jac(r, k) * res[r];
-        step(k) = s;
-      }
-      linalg_cholesky_solve(jtj, step);
-      double step2 = 0;
-      for (int k = 0; k < NB; ++k) step2 += step(k) * step(k);
-      if (!std::isfinite(step2)) break;
-      double beta2 = 0;
-      for (int k = 0; k < NB; ++k) {
-        beta[k] -= step(k);
-        beta2 += beta[k] * beta[k];
-      }
-      if (step2 < 1e-20 * (1.0 + beta2)) break;
-    }
+    solver_epnp_refine_betas(sys, beta);
     // Starts that converged to a beta already tried cannot win; skip their rigid fit.
     double beta2 = 0;
-    for (int k = 0; k < NB; ++k) beta2 += beta[k] * beta[k];
+    for (int k = 0; k < NCP; ++k) beta2 += beta[k] * beta[k];
     bool seen = false;
     for (int e = 0; e < num_tried && !seen; ++e) {
       double d2 = 0;
-      for (int k = 0; k < NB; ++k) d2 += (tried[e][k] - beta[k]) * (tried[e][k] - beta[k]);
+      for (int k = 0; k < NCP; ++k) d2 += (tried[e][k] - beta[k]) * (tried[e][k] - beta[k]);
       seen = d2 <= 1e-16 * beta2;
     }
     if (seen) continue;
-    for (int k = 0; k < NB; ++k) tried[num_tried][k] = beta[k];
+    for (int k = 0; k < NCP; ++k) tried[num_tried][k] = beta[k];
     ++num_tried;
-    // Camera-frame control points cc (3 x NCP): column j = sum_k beta_k v_k[j].
-    Eigen::Matrix<double, 3, NCP> cc;
-    for (int j = 0; j < NCP; ++j)
-      for (int r = 0; r < 3; ++r) {
-        double v = 0;
-        for (int k = 0; k < NB; ++k) v += nullv(3 * j + r, k) * beta[k];
-        cc(r, j) = v;
-      }
-    // Cheirality from all points: the sign of beta is chosen by the majority. The depth of
-    // pc_i is affine in X_i: z_i = g . (X_i - c0) + z0.
-    {
-      const double z0 = cc(2, 0);
-      double g[3] = {0, 0, 0};
-      for (int k = 0; k + 1 < NCP; ++k)
-        for (int r = 0; r < 3; ++r) g[r] += (cc(2, k + 1) - z0) * bary.lin(k, r);
-      int behind = 0;
-      for (int i = 0; i < n; ++i) {
-        const double* xi = x + 3 * i;
-        behind += g[0] * (xi[0] - x_mean(0)) + g[1] * (xi[1] - x_mean(1)) + g[2] * (xi[2] - x_mean(2)) + z0 < 0 ? 1 : 0;
-      }
-      if (2 * behind > n)
-        for (int j = 0; j < NCP; ++j)
-          for (int r = 0; r < 3; ++r) cc(r, j) = -cc(r, j);
-    }
-    // Rigid fit of the object points to pc in closed form from the moments.
-    const Eigen::Matrix3d h = linalg_mul(cc, cross);
-    Eigen::Vector3d cd;
-    for (int r = 0; r < 3; ++r) {
-      double v = 0;
-      for (int j = 0; j < NCP; ++j) v += cc(r, j) * mean_a[j];
-      cd(r) = v;
-    }
-    const Eigen::Matrix<double, 3, NCP> cc_centred = linalg_mul(cc, centred);
-    double var_pc = 0;
-    for (int j = 0; j < NCP; ++j)
-      for (int r = 0; r < 3; ++r) var_pc += cc_centred(r, j) * cc(r, j);
     Pose<double> pose;
-    if (solver_rigid_from_moments(h, x_mean, cd, var_x, var_pc,
-                                  std::max(linalg_dot3(x_mean, x_mean), linalg_dot3(cd, cd)) * n, false, pose,
-                                  nullptr) != RigidFitFailure::None)
-      continue;
-    if (!pose.is_finite()) continue;
+    if (!solver_epnp_pose_from_betas(x, n, beta, nullv, bary, fit, pose)) continue;
     int in_front = 0;
     const double err = solver_normalized_reprojection(x, uv, n, pose, &in_front);
     if (2 * in_front <= n) continue;
