@@ -9,7 +9,7 @@
 # --repeat runs (default 1), and the ratio to the Eigen baseline compiled right before each
 # run (median of the pairs). Runs one compile at a time.
 #
-#   benchmarks/compile_cost.sh [--all] [--repeat N] [--cxx g++] [--markdown]
+#   benchmarks/compile_cost.sh [--all | --pipeline-only] [--repeat N] [--cxx g++] [--markdown]
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 root=$PWD
@@ -21,11 +21,12 @@ markdown=0
 while [ $# -gt 0 ]; do
   case "$1" in
     --all) all=1 ;;
+    --pipeline-only) all=-1 ;;
     --repeat) repeat=$2; shift ;;
     --cxx) cxx=$2; shift ;;
     --markdown) markdown=1 ;;
     -h|--help)
-      sed -n '2,12p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
+      awk 'NR > 1 && /^#/ {sub(/^# ?/, ""); print; next} NR > 1 {exit}' "${BASH_SOURCE[0]}"
       exit 0 ;;
     *) echo "compile_cost.sh: unknown argument '$1' (try --help)" >&2; exit 2 ;;
   esac
@@ -76,8 +77,12 @@ tu() { printf '#include <%s>\n' "$1" >"$work/$2.cpp"; echo "$work/$2.cpp"; }
 
 eigen_args=("${flags[@]}" -fsyntax-only "$(tu Eigen/Dense eigen)")
 rows+=("$(measure "Eigen/Dense(parse)" "${eigen_args[@]}")")
-rows+=("$(measure "heatpose/heatpose.hpp(parse)" "${flags[@]}" -fsyntax-only "$(tu heatpose/heatpose.hpp umbrella)")")
-if [ "$all" = 1 ]; then
+if [ "$all" != -1 ]; then
+  rows+=("$(measure "heatpose/heatpose.hpp(parse)" "${flags[@]}" -fsyntax-only "$(tu heatpose/heatpose.hpp umbrella)")")
+fi
+if [ "$all" = -1 ]; then
+  headers=""
+elif [ "$all" = 1 ]; then
   headers=$(cd include && find heatpose -name '*.hpp' ! -path '*/detail/*' | sort)
 else
   headers="heatpose/solvers/epnp.hpp heatpose/robust/pnp_ransac.hpp heatpose/refine/refine_pose.hpp
