@@ -93,7 +93,7 @@ double share_below(const std::vector<double>& errors, double threshold) {
 }
 
 void write_pictures(const std::string& out, const DemoObject& object, const synth::SyntheticFrame<double>& frame,
-                    const PoseEstimate<double>& estimate, const HeatmapCodec<double>& codec,
+                    const PipelineResult<double>& estimate, const HeatmapCodec<double>& codec,
                     const PinholeCameraD& camera) {
   // 1. The heatmaps of this frame, true keypoints (green) and decoded peaks (red).
   const int k_count = frame.num_keypoints;
@@ -190,7 +190,7 @@ int main(int argc, char** argv) {
       }
       for (std::size_t c = 0; c < configs.size(); ++c) {
         const auto t0 = std::chrono::steady_clock::now();
-        const PoseEstimate<double> est =
+        const PipelineResult<double> est =
             configs[c].rgbd ? estimate_pose(frame->heatmap_view(), frame->crop, camera, object.keypoints,
                                             frame->view.depth_view(), configs[c].options, workspaces[c])
                             : estimate_pose(frame->heatmap_view(), frame->crop, camera, object.keypoints,

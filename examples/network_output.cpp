@@ -68,7 +68,7 @@ struct DLTensor {
   std::uint64_t byte_offset;
 };
 
-void print(const char* what, const PoseEstimate<double>& est, const PoseD& truth) {
+void print(const char* what, const PipelineResult<double>& est, const PoseD& truth) {
   if (!est) {
     std::printf("%-34s failed: %s\n", what, est.error().message.c_str());
     return;

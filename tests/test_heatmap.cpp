@@ -6,6 +6,7 @@
 #include <heatpose/heatmap/codec.hpp>
 #include <heatpose/heatmap/loss.hpp>
 #include <heatpose/heatmap/render.hpp>
+#include <heatpose/heatmap/scheme.hpp>
 
 #include <cmath>
 #include <limits>
@@ -294,4 +295,40 @@ TEST_CASE("focal_heatmap_loss: bad input is an error", "[heatmap][loss]") {
   REQUIRE(inf.error().code == ErrorCode::Degenerate);
   REQUIRE(focal_heatmap_loss(vz, vb));  // clamped like CenterNet's sigmoid: finite
   REQUIRE_FALSE(focal_heatmap_loss(TensorView<const float, 1>(), vb));
+}
+
+TEST_CASE("HeatmapScheme: encode and decode are the free functions with the scheme's settings", "[heatmap][scheme]") {
+  HeatmapSchemeD scheme;
+  scheme.target.peak_on_pixel = true;
+  scheme.decoding.refinement = Refinement::QuarterOffset;
+  Eigen::Matrix2Xd kps(2, 6);
+  kps << 20.3, 100.7, 200.1, 128.0, 50.5, 230.9,  //
+      40.2, 60.6, 100.4, 128.0, 220.5, 10.1;
+  // N = 2 images of K = 3: one rank-generic call each way, and the free functions as oracle.
+  std::vector<float> a(2 * 3 * 64 * 64), b(a.size());
+  const TensorView<float, 4> va(a.data(), {2, 3, 64, 64}), vb(b.data(), {2, 3, 64, 64});
+  REQUIRE(scheme.encode(kps, va));
+  REQUIRE(render_heatmaps(scheme.codec, kps, vb, scheme.target, nullptr));
+  CHECK(a == b);
+  const auto decoded = scheme.decode(TensorView<const float, 4>(a.data(), {2, 3, 64, 64}));
+  REQUIRE(decoded);
+  const auto oracle = decode_heatmaps(scheme.codec, TensorView<const float, 4>(a.data(), {2, 3, 64, 64}), scheme.decoding);
+  REQUIRE(oracle);
+  REQUIRE(decoded->size() == 6);
+  for (std::size_t k = 0; k < 6; ++k) {
+    CHECK((*decoded)[k].xy == (*oracle)[k].xy);
+    // A peak-on-pixel target sits on the nearest heatmap pixel and is symmetric there, so the
+    // quarter offset adds nothing: within half a heatmap px (2 crop px) per axis.
+    const Eigen::Vector2d err = (*decoded)[k].xy - kps.col(static_cast<Eigen::Index>(k));
+    CHECK(std::abs(err.x()) <= 2.0 + 1e-9);
+    CHECK(std::abs(err.y()) <= 2.0 + 1e-9);
+  }
+  // The rank-3 form of the same maps is the batch form's first image.
+  const auto first = scheme.decode(TensorView<const float, 3>(a.data(), {3, 64, 64}));
+  REQUIRE(first);
+  for (std::size_t k = 0; k < 3; ++k) CHECK((*first)[k].xy == (*decoded)[k].xy);
+  // Null output storage is an error in every build.
+  const Status s = scheme.decode(TensorView<const float, 3>(a.data(), {3, 64, 64}), nullptr);
+  REQUIRE_FALSE(s);
+  CHECK(s.error().message.find("null") != std::string::npos);
 }

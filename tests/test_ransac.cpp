@@ -344,3 +344,133 @@ TEST_CASE("solve_pnp_ransac: planar objects with outliers, including the mirror 
   CHECK(missed == 0);
   CHECK(right >= trials * 9 / 10);
 }
+
+namespace {
+struct FinalLine : LineEstimator {
+  static constexpr int kMaxAlternatives = 1;
+  mutable int final_calls = 0;
+  mutable int final_points = 0;
+  bool refine_final(const int* idx, int count, Model& m) const {
+    ++final_calls;
+    final_points = count;
+    return refine(idx, count, m);
+  }
+  int alternatives(const Model& m, Model* out) const {
+    out[0] = -m;
+    return 1;
+  }
+};
+}  // namespace
+
+TEST_CASE("ransac engine: the final refinement and an estimator's alternatives", "[ransac][engine]") {
+  // A line estimator whose refine_final is exact least squares on the given points and whose
+  // alternative is the mirrored line y = -a x - b: the engine must take the final fit on the
+  // points within final_threshold_scale x T, and an alternative only when it scores better.
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(-10, 10);
+  std::vector<Eigen::Vector2d> data;
+  for (int i = 0; i < 30; ++i) {
+    const double x = u(rng);
+    data.emplace_back(x, 0.5 * x + 2.0 + 0.02 * u(rng));
+  }
+  for (int i = 0; i < 20; ++i) data.emplace_back(u(rng), 40 + u(rng));  // far outliers
+  FinalLine est;
+  est.data = &data;
+  RansacOptions<double> opt;
+  opt.final_threshold_scale = 2.0;
+  const auto r = ransac(est, opt, 0.5);
+  REQUIRE(r.found);
+  CHECK(est.final_calls >= 1);
+  // The wide set is exactly the points within 1.0 of the returned line (all 30 inliers here).
+  int wide = 0;
+  for (int i = 0; i < est.num_data(); ++i) wide += est.residual_squared(r.model, i) < 1.0 ? 1 : 0;
+  CHECK(est.final_points == wide);
+  CHECK(wide == 30);
+  // Least squares on the 30 true inliers is the oracle of the final fit.
+  std::vector<int> idx(30);
+  for (int i = 0; i < 30; ++i) idx[static_cast<std::size_t>(i)] = i;
+  Eigen::Vector2d ls;
+  REQUIRE(est.refine(idx.data(), 30, ls));
+  CHECK((r.model - ls).norm() < 1e-9);
+  CHECK(r.model(0) == Approx(0.5).margin(0.01));  // the mirrored line scores worse: not taken
+
+  // Engine options out of range are named.
+  RansacOptions<double> bad;
+  bad.confidence = 1.0;
+  CHECK(bad.validate("x").error().message.find("ransac.confidence") != std::string::npos);
+  bad = RansacOptions<double>{};
+  bad.max_iterations = 0;
+  CHECK(bad.validate("x").error().message.find("iterations") != std::string::npos);
+  bad = RansacOptions<double>{};
+  bad.final_threshold_scale = 0.5;
+  CHECK(bad.validate("x").error().message.find("final_threshold_scale") != std::string::npos);
+  CHECK(RansacOptions<double>{}.validate("x"));
+}
+
+TEST_CASE("ransac helpers: PROSAC ranking and inlier statistics", "[ransac][engine]") {
+  const double scores[6] = {0.2, 0.9, 0.5, 0.9, 0.1, 0.5};
+  const std::vector<int> ranking = ransac_ranking(scores, 6);
+  CHECK(ranking == std::vector<int>{1, 3, 2, 5, 0, 4});  // descending, ties in index order
+  std::vector<Eigen::Vector2d> data = {{0, 0}, {1, 1}, {2, 2.5}, {3, 3}, {4, 10}};
+  LineEstimator est;
+  est.data = &data;
+  InlierMask mask(5);
+  const InlierStats stats = ransac_inliers(est, Eigen::Vector2d(1, 0), 1.0, mask);
+  // Residuals 0, 0, 0.5, 0, 6: four inliers, RMS sqrt(0.25 / 4).
+  CHECK(stats.count == 4);
+  CHECK(stats.rms == Approx(std::sqrt(0.25 / 4)));
+  CHECK((mask == (InlierMask(5) << true, true, true, true, false).finished()).all());
+}
+
+TEST_CASE("solve_pnp_ransac: options are validated in every build, and the old spelling maps exactly",
+          "[ransac][pnp][errors]") {
+  const auto cam = linemod_camera<double>();
+  std::mt19937_64 rng(21);
+  const Problem pb = make_problem(rng, 40, 0.3, 1.0);
+  auto message = [&](const PnpRansacOptions<double>& o) {
+    const auto r = solve_pnp_ransac(pb.points, pb.pixels, cam, o);
+    REQUIRE_FALSE(r);
+    CHECK(r.error().code == ErrorCode::InvalidArgument);
+    return r.error().message;
+  };
+  PnpRansacOptions<double> o;
+  o.threshold_px = -1;
+  CHECK(message(o).find("threshold_px") != std::string::npos);
+  o = PnpRansacOptions<double>{};
+  o.solver = MinimalSolver::EPnP;
+  o.epnp_sample_size = 6;
+  CHECK(message(o).find("epnp_sample_size") != std::string::npos);
+  o = PnpRansacOptions<double>{};
+  o.ransac.confidence = std::numeric_limits<double>::quiet_NaN();
+  CHECK(message(o).find("ransac.confidence") != std::string::npos);
+  o = PnpRansacOptions<double>{};
+  o.ransac.max_iterations = 0;
+  CHECK(message(o).find("iterations") != std::string::npos);
+
+#if defined(__GNUC__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wdeprecated-declarations"
+#endif
+  LegacyRansacOptions<double> legacy;
+  legacy.threshold_px = 4;
+  legacy.max_iterations = 300;
+  legacy.refinement_iterations = 10;
+  legacy.refinement_threshold_scale = 1.5;
+  legacy.seed = 99;
+  const auto old_way = solve_pnp_ransac(pb.points, pb.pixels, cam, legacy);
+#if defined(__GNUC__)
+#pragma GCC diagnostic pop
+#endif
+  PnpRansacOptions<double> now;
+  now.threshold_px = 4;
+  now.ransac.max_iterations = 300;
+  now.refine.max_iterations = 10;
+  now.ransac.final_threshold_scale = 1.5;
+  now.ransac.seed = 99;
+  const auto new_way = solve_pnp_ransac(pb.points, pb.pixels, cam, now);
+  REQUIRE(old_way);
+  REQUIRE(new_way);
+  CHECK(old_way.pose.R == new_way.pose.R);
+  CHECK(old_way.pose.t == new_way.pose.t);
+  CHECK(old_way.iterations == new_way.iterations);
+}

@@ -121,4 +121,20 @@ TEST_CASE("solve_rigid_ransac: 3D-3D with outliers, determinism, failure", "[rig
   CHECK_FALSE(fail);
   CHECK(fail.error().code == ErrorCode::NoConsensus);
   CHECK_FALSE(solve_rigid_ransac(a.leftCols(3), b.leftCols(3)));
+  // Options out of range are InvalidArgument naming the option, in every build.
+  RigidRansacOptions<double> bad;
+  bad.threshold = 0;
+  auto r = solve_rigid_ransac(a, b, bad);
+  REQUIRE_FALSE(r);
+  CHECK(r.error().code == ErrorCode::InvalidArgument);
+  CHECK(r.error().message.find("threshold") != std::string::npos);
+  bad = RigidRansacOptions<double>{};
+  bad.ransac.confidence = 2;
+  r = solve_rigid_ransac(a, b, bad);
+  REQUIRE_FALSE(r);
+  CHECK(r.error().message.find("ransac.confidence") != std::string::npos);
+  // src and dst of different sizes: an error, not an assertion.
+  r = solve_rigid_ransac(a, b.leftCols(9));
+  REQUIRE_FALSE(r);
+  CHECK(r.error().message.find("3xN") != std::string::npos);
 }

@@ -26,7 +26,7 @@ int run_pipeline(const float* output_ptr, double x, double y, double w, double h
   if (!crop) return std::puts(crop.error().message.c_str()), 1;
   TensorView<const float, 3> heatmaps(output_ptr, {50, 64, 64});
   PipelineOptions<double> options;
-  PoseEstimate<double> est = estimate_pose(heatmaps, *crop, camera, keypoints_3d, options);
+  PipelineResult<double> est = estimate_pose(heatmaps, *crop, camera, keypoints_3d, options);
   if (!est) return std::puts(est.error().message.c_str()), 1;
   double add = model->add(est.pose, truth).value_or(INFINITY);
   return add < model->threshold(0.1) ? 0 : 2;

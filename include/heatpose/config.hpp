@@ -93,6 +93,15 @@ struct ScalarTraits {
   }
 };
 
+namespace detail {
+/// T in a non-deduced context (C++20's std::type_identity_t): lets a null pointer argument
+/// take the type the other arguments determine.
+template <typename T>
+struct NonDeduced {
+  using type = T;
+};
+}  // namespace detail
+
 }  // namespace heatpose
 
 #ifndef HEATPOSE_ASSERT

@@ -27,7 +27,7 @@ int main() {
   const Eigen::Matrix2Xd uv_crop = crop->image_to_crop(uv);
   auto rendered = render_heatmaps(options.heatmap.codec, uv_crop, TensorView<float, 3>(maps.data(), {12, 64, 64}), {});
   if (!rendered) return std::puts(rendered.error().message.c_str()), 1;
-  const PoseEstimate<double> est =
+  const PipelineResult<double> est =
       estimate_pose(TensorView<const float, 3>(maps.data(), {12, 64, 64}), *crop, camera, keypoints, options);
   if (!est) return std::puts(est.error().message.c_str()), 1;
 

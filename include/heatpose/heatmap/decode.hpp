@@ -116,6 +116,8 @@ struct DecodeOptions {
   /// Floor of the covariance eigenvalues, heatmap px^2.
   Scalar min_variance = Scalar(1) / Scalar(12);
 };
+using DecodeOptionsF = DecodeOptions<float>;
+using DecodeOptionsD = DecodeOptions<double>;
 
 template <typename Scalar>
 struct DecodedKeypoint {
@@ -129,6 +131,8 @@ struct DecodedKeypoint {
   Vector2 xy_hm = Vector2::Zero();        ///< the same keypoint in heatmap px
   Eigen::Vector2i peak_hm = Eigen::Vector2i::Constant(-1);  ///< integer peak (x, y), -1 if none
 };
+using DecodedKeypointF = DecodedKeypoint<float>;
+using DecodedKeypointD = DecodedKeypoint<double>;
 
 namespace detail {
 
@@ -458,7 +462,8 @@ void heatmap_to_image(const CropTransform<Scalar>& crop, DecodedKeypoint<Scalar>
 /// heatmap. Bad maps are not failures: they give valid = false. No heap allocation.
 template <typename Scalar, typename T, int Rank>
 Status decode_heatmaps(const HeatmapCodec<Scalar>& codec, const TensorView<T, Rank>& heatmaps,
-                       const DecodeOptions<Scalar>& options, DecodedKeypoint<Scalar>* out) {
+                       const DecodeOptions<Scalar>& options,
+                       typename detail::NonDeduced<DecodedKeypoint<Scalar>*>::type out) {
   static_assert(Rank == 3 || Rank == 4, "decode_heatmaps: heatmaps are [K, H, W] or [N, K, H, W]");
   Status status = validate_view(heatmaps, "decode_heatmaps: heatmaps");
   if (!status) return status;
@@ -496,7 +501,7 @@ Expected<std::vector<DecodedKeypoint<Scalar>>> decode_heatmaps(const HeatmapCode
 template <typename Scalar, typename T>
 Status decode_heatmaps_to_image(const HeatmapCodec<Scalar>& codec, const TensorView<T, 3>& heatmaps,
                                 const CropTransform<Scalar>& crop, const DecodeOptions<Scalar>& options,
-                                DecodedKeypoint<Scalar>* out) {
+                                typename detail::NonDeduced<DecodedKeypoint<Scalar>*>::type out) {
   Status status = decode_heatmaps(codec, heatmaps, options, out);
   if (!status) return status;
   detail::heatmap_to_image(crop, out, heatmaps.extent(0));

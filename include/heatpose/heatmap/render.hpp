@@ -50,6 +50,8 @@ struct RenderedKeypoint {
   /// Sub-pixel position minus center_hm (zero unless peak_on_pixel), heatmap px.
   Vector2 offset_hm = Vector2::Zero();
 };
+using RenderedKeypointF = RenderedKeypoint<float>;
+using RenderedKeypointD = RenderedKeypoint<double>;
 
 namespace detail {
 
@@ -194,7 +196,7 @@ void heatmap_render_maps(const HeatmapCodec<Scalar>& codec, const Eigen::MatrixB
 template <typename Scalar, typename Derived, int Rank>
 Status render_heatmaps(const HeatmapCodec<Scalar>& codec, const Eigen::MatrixBase<Derived>& keypoints_crop,
                        const TensorView<float, Rank>& out, const HeatmapTargetOptions& options,
-                       RenderedKeypoint<Scalar>* results) {
+                       typename detail::NonDeduced<RenderedKeypoint<Scalar>*>::type results) {
   static_assert(Rank == 3 || Rank == 4, "render_heatmaps: heatmaps are [K, H, W] or [N, K, H, W]");
   Status status = validate_view(out, "render_heatmaps: output");
   if (!status) return status;

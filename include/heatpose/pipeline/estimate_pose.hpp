@@ -114,6 +114,8 @@ struct PipelineOptions {
     return o;
   }
 };
+using PipelineOptionsF = PipelineOptions<float>;
+using PipelineOptionsD = PipelineOptions<double>;
 
 /// Wall time of each stage of one call, microseconds.
 struct PipelineTimings {
@@ -124,7 +126,7 @@ struct PipelineTimings {
 };
 
 template <typename Scalar>
-struct PoseEstimate {
+struct PipelineResult {
   Pose<Scalar> pose;                                 ///< object -> camera (identity on failure)
   std::vector<DecodedKeypoint<Scalar>> keypoints;    ///< all K decoded keypoints, image px
   InlierMask used;                                   ///< per keypoint: passed to PnP
@@ -140,6 +142,10 @@ struct PoseEstimate {
   explicit operator bool() const { return static_cast<bool>(status); }
   const Error& error() const { return status.error(); }
 };
+using PipelineResultF = PipelineResult<float>;
+using PipelineResultD = PipelineResult<double>;
+template <typename Scalar>
+using PoseEstimate = PipelineResult<Scalar>;  ///< the name before results all ended in Result
 
 /// Buffers reused across calls (one per thread): with a workspace, a steady-state call
 /// allocates only inside the solver.
@@ -160,6 +166,8 @@ struct PipelineWorkspace {
   std::vector<Scalar> joint_weights, joint_depth_weights;
   std::vector<bool> joint_in_2d;
 };
+using PipelineWorkspaceF = PipelineWorkspace<float>;
+using PipelineWorkspaceD = PipelineWorkspace<double>;
 
 namespace detail {
 
@@ -198,7 +206,7 @@ Scalar pipeline_threshold_px(const PipelineOptions<Scalar>& options, const CropT
 template <typename Scalar, typename D3>
 void pipeline_solve_rgb(const PinholeCamera<Scalar>& camera, const Eigen::MatrixBase<D3>& keypoints_3d,
                         const PipelineOptions<Scalar>& options, PipelineWorkspace<Scalar>& ws,
-                        PoseEstimate<Scalar>& result) {
+                        PipelineResult<Scalar>& result) {
   const auto k_count = static_cast<int>(result.keypoints.size());
   ws.selected.clear();
   for (int k = 0; k < k_count; ++k) {
@@ -270,7 +278,7 @@ void pipeline_solve_rgb(const PinholeCamera<Scalar>& camera, const Eigen::Matrix
 template <typename Scalar, typename T>
 void pipeline_start(const TensorView<T, 3>& heatmaps, const CropTransform<Scalar>& crop,
                     const PipelineOptions<Scalar>& options, PipelineWorkspace<Scalar>& ws,
-                    PoseEstimate<Scalar>& result) {
+                    PipelineResult<Scalar>& result) {
   const auto k_count = static_cast<std::size_t>(heatmaps.extent(0));
   ws.decoded.resize(k_count);
   result.status = options.heatmap.decode_to_image(heatmaps, crop, ws.decoded.data());
@@ -285,11 +293,11 @@ void pipeline_start(const TensorView<T, 3>& heatmaps, const CropTransform<Scalar
 /// BFloat16; any strides), the crop the network saw, the image camera and the K 3D keypoints.
 /// `workspace` keeps buffers between calls; use one per thread.
 template <typename Scalar, typename T, typename D3>
-PoseEstimate<Scalar> estimate_pose(const TensorView<T, 3>& heatmaps, const CropTransform<Scalar>& crop,
+PipelineResult<Scalar> estimate_pose(const TensorView<T, 3>& heatmaps, const CropTransform<Scalar>& crop,
                                    const PinholeCamera<Scalar>& camera, const Eigen::MatrixBase<D3>& keypoints_3d,
                                    const PipelineOptions<Scalar>& options, PipelineWorkspace<Scalar>& workspace) {
   const auto t0 = std::chrono::steady_clock::now();
-  PoseEstimate<Scalar> result;
+  PipelineResult<Scalar> result;
   if (Status s = validate_view(heatmaps, "estimate_pose: heatmaps"); !s) {
     result.status = s;
     return result;
@@ -314,7 +322,7 @@ PoseEstimate<Scalar> estimate_pose(const TensorView<T, 3>& heatmaps, const CropT
 }
 
 template <typename Scalar, typename T, typename D3>
-PoseEstimate<Scalar> estimate_pose(const TensorView<T, 3>& heatmaps, const CropTransform<Scalar>& crop,
+PipelineResult<Scalar> estimate_pose(const TensorView<T, 3>& heatmaps, const CropTransform<Scalar>& crop,
                                    const PinholeCamera<Scalar>& camera, const Eigen::MatrixBase<D3>& keypoints_3d,
                                    const PipelineOptions<Scalar>& options = {}) {
   PipelineWorkspace<Scalar> workspace;
@@ -324,12 +332,12 @@ PoseEstimate<Scalar> estimate_pose(const TensorView<T, 3>& heatmaps, const CropT
 /// Batch: [N, K, H, W] heatmaps of N detections of the same object, one crop each.
 /// A crop count other than N is a precondition violation.
 template <typename Scalar, typename T, typename D3>
-std::vector<PoseEstimate<Scalar>> estimate_pose(const TensorView<T, 4>& heatmaps,
+std::vector<PipelineResult<Scalar>> estimate_pose(const TensorView<T, 4>& heatmaps,
                                                 const std::vector<CropTransform<Scalar>>& crops,
                                                 const PinholeCamera<Scalar>& camera,
                                                 const Eigen::MatrixBase<D3>& keypoints_3d,
                                                 const PipelineOptions<Scalar>& options = {}) {
-  std::vector<PoseEstimate<Scalar>> results;
+  std::vector<PipelineResult<Scalar>> results;
   if (Status s = validate_view(heatmaps, "estimate_pose: heatmaps"); !s) {
     results.resize(crops.size());
     for (auto& r : results) r.status = s;
@@ -454,7 +462,7 @@ void pipeline_lift_keypoints(const SelectedKeypoints<Scalar>& sel, const TensorV
 /// Stage 2: the RGB pose (if the RGB stage found one) against the 3D-3D RANSAC pose (if 4 or
 /// more keypoints were lifted), by the joint robust cost; false when there is neither.
 template <typename Scalar>
-bool pipeline_choose_hypothesis(const PoseEstimate<Scalar>& rgb, const LiftedKeypoints<Scalar>& lifted,
+bool pipeline_choose_hypothesis(const PipelineResult<Scalar>& rgb, const LiftedKeypoints<Scalar>& lifted,
                                 const PinholeCamera<Scalar>& camera, const PipelineOptions<Scalar>& options,
                                 const PipelineWorkspace<Scalar>& ws, Pose<Scalar>& cam_T_obj) {
   bool have = static_cast<bool>(rgb.status);
@@ -554,7 +562,7 @@ template <typename Scalar>
 void pipeline_rgbd_flags(const Pose<Scalar>& cam_T_obj, const SelectedKeypoints<Scalar>& sel,
                          const LiftedKeypoints<Scalar>& lifted, const PinholeCamera<Scalar>& camera,
                          const PipelineOptions<Scalar>& options, PipelineWorkspace<Scalar>& ws,
-                         PoseEstimate<Scalar>& result) {
+                         PipelineResult<Scalar>& result) {
   result.pose = cam_T_obj;
   result.num_inliers = pipeline_classify(cam_T_obj, sel, lifted, camera, options, result.threshold_px, ws.joint_weights,
                                          ws.joint_depth_weights, ws.joint_in_2d);
@@ -582,12 +590,12 @@ void pipeline_rgbd_flags(const Pose<Scalar>& cam_T_obj, const SelectedKeypoints<
 /// RANSAC pose by a joint robust cost; refine on reprojection and range residuals together;
 /// flags.
 template <typename Scalar, typename T, typename D, typename D3>
-PoseEstimate<Scalar> estimate_pose(const TensorView<T, 3>& heatmaps, const CropTransform<Scalar>& crop,
+PipelineResult<Scalar> estimate_pose(const TensorView<T, 3>& heatmaps, const CropTransform<Scalar>& crop,
                                    const PinholeCamera<Scalar>& camera, const Eigen::MatrixBase<D3>& keypoints_3d,
                                    const TensorView<D, 2>& depth, const PipelineOptions<Scalar>& options,
                                    PipelineWorkspace<Scalar>& ws) {
   const auto t0 = std::chrono::steady_clock::now();
-  PoseEstimate<Scalar> result = estimate_pose(heatmaps, crop, camera, keypoints_3d, options, ws);
+  PipelineResult<Scalar> result = estimate_pose(heatmaps, crop, camera, keypoints_3d, options, ws);
   if (!result.status && result.status.error().code != ErrorCode::NoConsensus) return result;  // bad input
   if (Status s = validate_view(depth, "estimate_pose: depth"); !s) {
     result.status = s;
@@ -616,7 +624,7 @@ PoseEstimate<Scalar> estimate_pose(const TensorView<T, 3>& heatmaps, const CropT
 }
 
 template <typename Scalar, typename T, typename D, typename D3>
-PoseEstimate<Scalar> estimate_pose(const TensorView<T, 3>& heatmaps, const CropTransform<Scalar>& crop,
+PipelineResult<Scalar> estimate_pose(const TensorView<T, 3>& heatmaps, const CropTransform<Scalar>& crop,
                                    const PinholeCamera<Scalar>& camera, const Eigen::MatrixBase<D3>& keypoints_3d,
                                    const TensorView<D, 2>& depth, const PipelineOptions<Scalar>& options = {}) {
   PipelineWorkspace<Scalar> workspace;
@@ -627,13 +635,13 @@ PoseEstimate<Scalar> estimate_pose(const TensorView<T, 3>& heatmaps, const CropT
 /// these instantiations, for S = float and double, are compiled once into heatpose_compiled
 /// (src/), and user translation units only declare them. EXTERN is `extern` or empty.
 #define HEATPOSE_INSTANTIATE_PIPELINE(EXTERN, S) \
-  EXTERN template PoseEstimate<S> estimate_pose(const TensorView<const float, 3>&, const CropTransform<S>&, const PinholeCamera<S>&, const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, const PipelineOptions<S>&, PipelineWorkspace<S>&); \
-  EXTERN template PoseEstimate<S> estimate_pose(const TensorView<const float, 3>&, const CropTransform<S>&, const PinholeCamera<S>&, const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, const PipelineOptions<S>&); \
-  EXTERN template std::vector<PoseEstimate<S>> estimate_pose(const TensorView<const float, 4>&, const std::vector<CropTransform<S>>&, const PinholeCamera<S>&, const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, const PipelineOptions<S>&); \
-  EXTERN template PoseEstimate<S> estimate_pose(const TensorView<const float, 3>&, const CropTransform<S>&, const PinholeCamera<S>&, const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, const TensorView<const float, 2>&, const PipelineOptions<S>&, PipelineWorkspace<S>&); \
-  EXTERN template PoseEstimate<S> estimate_pose(const TensorView<const float, 3>&, const CropTransform<S>&, const PinholeCamera<S>&, const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, const TensorView<const float, 2>&, const PipelineOptions<S>&); \
-  EXTERN template PoseEstimate<S> estimate_pose(const TensorView<const float, 3>&, const CropTransform<S>&, const PinholeCamera<S>&, const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, const TensorView<const std::uint16_t, 2>&, const PipelineOptions<S>&, PipelineWorkspace<S>&); \
-  EXTERN template PoseEstimate<S> estimate_pose(const TensorView<const float, 3>&, const CropTransform<S>&, const PinholeCamera<S>&, const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, const TensorView<const std::uint16_t, 2>&, const PipelineOptions<S>&);
+  EXTERN template PipelineResult<S> estimate_pose(const TensorView<const float, 3>&, const CropTransform<S>&, const PinholeCamera<S>&, const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, const PipelineOptions<S>&, PipelineWorkspace<S>&); \
+  EXTERN template PipelineResult<S> estimate_pose(const TensorView<const float, 3>&, const CropTransform<S>&, const PinholeCamera<S>&, const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, const PipelineOptions<S>&); \
+  EXTERN template std::vector<PipelineResult<S>> estimate_pose(const TensorView<const float, 4>&, const std::vector<CropTransform<S>>&, const PinholeCamera<S>&, const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, const PipelineOptions<S>&); \
+  EXTERN template PipelineResult<S> estimate_pose(const TensorView<const float, 3>&, const CropTransform<S>&, const PinholeCamera<S>&, const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, const TensorView<const float, 2>&, const PipelineOptions<S>&, PipelineWorkspace<S>&); \
+  EXTERN template PipelineResult<S> estimate_pose(const TensorView<const float, 3>&, const CropTransform<S>&, const PinholeCamera<S>&, const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, const TensorView<const float, 2>&, const PipelineOptions<S>&); \
+  EXTERN template PipelineResult<S> estimate_pose(const TensorView<const float, 3>&, const CropTransform<S>&, const PinholeCamera<S>&, const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, const TensorView<const std::uint16_t, 2>&, const PipelineOptions<S>&, PipelineWorkspace<S>&); \
+  EXTERN template PipelineResult<S> estimate_pose(const TensorView<const float, 3>&, const CropTransform<S>&, const PinholeCamera<S>&, const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, const TensorView<const std::uint16_t, 2>&, const PipelineOptions<S>&);
 #if HEATPOSE_COMPILED_LIBRARY
 HEATPOSE_INSTANTIATE_PIPELINE(extern, float)
 HEATPOSE_INSTANTIATE_PIPELINE(extern, double)

@@ -44,6 +44,8 @@ struct PointTerms {
   /// that point. Null with depth_points given = all weights 1.
   const Scalar* depth_weights = nullptr;
 };
+using PointTermsF = PointTerms<float>;
+using PointTermsD = PointTerms<double>;
 
 template <typename Scalar>
 struct RefineOptions {
@@ -55,6 +57,8 @@ struct RefineOptions {
   Scalar step_tolerance = Scalar(1e-10);
   Scalar cost_tolerance = Scalar(1e-12);
 };
+using RefineOptionsF = RefineOptions<float>;
+using RefineOptionsD = RefineOptions<double>;
 
 template <typename Scalar>
 struct RefineResult {
@@ -64,6 +68,8 @@ struct RefineResult {
   Scalar final_cost = 0;    ///< C at the returned pose (never above initial_cost)
   bool converged = false;   ///< a step or cost tolerance was met before max_iterations
 };
+using RefineResultF = RefineResult<float>;
+using RefineResultD = RefineResult<double>;
 
 namespace detail {
 

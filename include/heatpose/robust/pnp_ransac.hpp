@@ -107,6 +107,8 @@ struct PnpRansacResult {
     return *this;
   }
 };
+using PnpRansacResultF = PnpRansacResult<float>;
+using PnpRansacResultD = PnpRansacResult<double>;
 
 #if defined(__GNUC__)
 #pragma GCC diagnostic push

@@ -60,6 +60,8 @@ struct RigidRansacResult {
     return *this;
   }
 };
+using RigidRansacResultF = RigidRansacResult<float>;
+using RigidRansacResultD = RigidRansacResult<double>;
 
 
 /// Robust rigid alignment of 3xN `points_src` onto 3xN `points_dst` (N >= 4).

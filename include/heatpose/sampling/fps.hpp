@@ -38,6 +38,8 @@ template <typename Scalar>
 struct FpsWorkspace {
   detail::FpsScratch<Scalar> scratch;
 };
+using FpsWorkspaceF = FpsWorkspace<float>;
+using FpsWorkspaceD = FpsWorkspace<double>;
 
 /// The picks and, for each, its selection distance: the distance from the pick to the
 /// previously picked set (to the virtual seed for the first pick; +inf for a first pick
@@ -47,6 +49,8 @@ struct FpsResult {
   std::vector<Eigen::Index> indices;
   std::vector<Scalar> selection_distances;
 };
+using FpsResultF = FpsResult<float>;
+using FpsResultD = FpsResult<double>;
 
 namespace detail {
 

@@ -33,6 +33,8 @@ struct SurfaceSamples {
   Eigen::Matrix<Scalar, 3, Eigen::Dynamic> points;  ///< 3xN, object frame
   std::vector<int> face_indices;                    ///< one per point
 };
+using SurfaceSamplesF = SurfaceSamples<float>;
+using SurfaceSamplesD = SurfaceSamples<double>;
 
 namespace detail {
 

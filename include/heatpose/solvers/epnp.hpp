@@ -54,6 +54,8 @@ struct EpnpOptions {
   /// the lower reprojection error is returned; planar results are then always refined.
   bool resolve_planar_ambiguity = true;
 };
+using EpnpOptionsF = EpnpOptions<float>;
+using EpnpOptionsD = EpnpOptions<double>;
 
 /// EPnP on n >= 4 correspondences: 3xN object points, 2xN pixels, pinhole camera.
 /// Fails with InvalidArgument for n < 4, non-finite values or an invalid camera, and with

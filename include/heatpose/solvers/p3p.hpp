@@ -46,6 +46,8 @@ struct P3pSolutions {
   const Pose<Scalar>* begin() const { return poses.data(); }
   const Pose<Scalar>* end() const { return poses.data() + count; }
 };
+using P3pSolutionsF = P3pSolutions<float>;
+using P3pSolutionsD = P3pSolutions<double>;
 
 
 /// P3P from three object points (3x3, one per column, object frame) and three unit bearing
