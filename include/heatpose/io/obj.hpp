@@ -48,6 +48,10 @@ Expected<Mesh<Scalar>> read_obj_from_buffer(const char* data, std::size_t size, 
   bool any_color = false;
   std::vector<std::string_view> tokens;
   std::size_t pos = 0, line_number = 0;
+  // A UTF-8 byte-order mark (editors on Windows write one) is not part of the first line.
+  if (size >= 3 && static_cast<unsigned char>(data[0]) == 0xEF && static_cast<unsigned char>(data[1]) == 0xBB &&
+      static_cast<unsigned char>(data[2]) == 0xBF)
+    pos = 3;
   auto fail = [&](const std::string& what) {
     return Error{ErrorCode::ParseError, name + ": line " + std::to_string(line_number) + ": " + what};
   };
@@ -73,8 +77,11 @@ Expected<Mesh<Scalar>> read_obj_from_buffer(const char* data, std::size_t size, 
       for (std::size_t i = 0; i < n; ++i)
         if (!detail::parse_double(tokens[i + 1], value[i]))
           return fail("non-numeric token '" + std::string(tokens[i + 1].substr(0, 32)) + "'");
-      if (options.require_finite && !(std::isfinite(value[0]) && std::isfinite(value[1]) && std::isfinite(value[2])))
-        return fail("non-finite vertex coordinate");
+      // Finite in Scalar, not only in double: 1e300 read as float is inf.
+      if (options.require_finite && !(std::isfinite(static_cast<Scalar>(value[0])) &&
+                                      std::isfinite(static_cast<Scalar>(value[1])) &&
+                                      std::isfinite(static_cast<Scalar>(value[2]))))
+        return fail("non-finite vertex coordinate (in the requested precision)");
       positions.insert(positions.end(), value, value + 3);
       if (n >= 6) {
         if (!any_color) colors.assign(positions.size() - 3, 0.0);

@@ -48,6 +48,53 @@
 
 namespace heatpose {
 
+/// Why the pose-validity gate rejected a pose (PipelineResult::rejection).
+enum class GateFailure {
+  None,           ///< accepted
+  FewInliers,     ///< fewer reprojection inliers than PoseGateOptions::min_inliers
+  InlierFraction, ///< inliers are too small a fraction of the usable keypoints
+  Clustered,      ///< the inliers cover too little of the object (e.g. 4 keypoints in a corner)
+  BehindCamera,   ///< the object's centre is not in front of the camera
+};
+
+inline constexpr const char* to_string(GateFailure f) noexcept {
+  switch (f) {
+    case GateFailure::None: return "accepted";
+    case GateFailure::FewInliers: return "too few inliers";
+    case GateFailure::InlierFraction: return "too small an inlier fraction";
+    case GateFailure::Clustered: return "the inliers cover too little of the object";
+    case GateFailure::BehindCamera: return "the object is not in front of the camera";
+  }
+  return "unknown";
+}
+
+/// When estimate_pose may report success: the pose must be supported by the data, not by
+/// the minimal sample plus one. With K usable keypoints (those passed to PnP) and I of them
+/// reprojection inliers: I >= min_inliers, I / K >= min_inlier_fraction, and the inliers'
+/// spread over the object (RMS distance from their centroid, object frame) at least
+/// min_spread_fraction of the spread of all K 3D keypoints; the object's keypoint centroid in
+/// front of the camera. A network that failed, a false detection or a crop that does not
+/// hold the object gives peaks that no pose explains together, so only a few keypoints
+/// agree: the fraction is what separates them (calibration: tests/test_pipeline.cpp).
+template <typename Scalar>
+struct PoseGateOptions {
+  int min_inliers = 6;
+  Scalar min_inlier_fraction = Scalar(0.4);
+  Scalar min_spread_fraction = Scalar(0.3);
+
+  Status validate(const char* who) const {
+    const std::string name = std::string(who) + ": gate.";
+    if (min_inliers < 4) return Status(ErrorCode::InvalidArgument, name + "min_inliers must be >= 4");
+    if (!(min_inlier_fraction >= 0 && min_inlier_fraction <= 1))
+      return Status(ErrorCode::InvalidArgument, name + "min_inlier_fraction must be in [0, 1]");
+    if (!(min_spread_fraction >= 0 && min_spread_fraction <= 1))
+      return Status(ErrorCode::InvalidArgument, name + "min_spread_fraction must be in [0, 1]");
+    return Status::ok();
+  }
+};
+using PoseGateOptionsF = PoseGateOptions<float>;
+using PoseGateOptionsD = PoseGateOptions<double>;
+
 template <typename Scalar>
 struct PipelineOptions {
   /// The network's heatmap convention: `heatmap.codec` must match its training targets;
@@ -74,6 +121,8 @@ struct PipelineOptions {
   Scalar threshold_heatmap_px = Scalar(2);
   /// Fewer usable keypoints than this is a failure (PnP needs >= 4).
   int min_keypoints = 6;
+  /// The pose-validity gate every success passes (RGB and RGB-D).
+  PoseGateOptions<Scalar> gate;
 
   // --- RGB-D only ---
   Scalar depth_scale = Scalar(1);          ///< depth-map units -> model units
@@ -137,6 +186,10 @@ struct PipelineResult {
   int iterations = 0;                                ///< RANSAC samples drawn
   Scalar inlier_rms_px = 0;
   Scalar threshold_px = 0;                           ///< the RANSAC inlier threshold used, image px
+  /// The gate's view of `pose`, in [0, 1]: inlier fraction x min(1, spread ratio); set
+  /// whenever a pose was found, also when the gate rejected it.
+  Scalar quality = 0;
+  GateFailure rejection = GateFailure::None;         ///< why the gate rejected the pose
   PipelineTimings timings;
   Status status;                                     ///< why it failed, when it did
   explicit operator bool() const { return static_cast<bool>(status); }
@@ -189,7 +242,71 @@ Status pipeline_check(const PipelineOptions<Scalar>& options, const PinholeCamer
     return Status(ErrorCode::InvalidArgument, "estimate_pose: keypoints_3d has non-finite entries");
   if (options.min_keypoints < 4)
     return Status(ErrorCode::InvalidArgument, "estimate_pose: min_keypoints must be >= 4");
+  if (Status s = options.pnp.validate("estimate_pose: pnp"); !s) return s;
+  if (Status s = options.gate.validate("estimate_pose"); !s) return s;
+  auto finite = [](Scalar v) { return std::isfinite(static_cast<double>(v)); };
+  if (!finite(options.min_score))
+    return Status(ErrorCode::InvalidArgument, "estimate_pose: min_score must be finite");
+  if (!(finite(options.threshold_heatmap_px) && options.threshold_heatmap_px >= 0))
+    return Status(ErrorCode::InvalidArgument, "estimate_pose: threshold_heatmap_px must be finite and >= 0");
+  if (!(finite(options.depth_scale) && options.depth_scale > 0))
+    return Status(ErrorCode::InvalidArgument, "estimate_pose: depth_scale must be finite and > 0");
+  if (options.depth_window < 0 || options.depth_window > 16)
+    return Status(ErrorCode::InvalidArgument, "estimate_pose: depth_window must be in [0, 16] (a (2r+1)^2 window)");
+  if (!(finite(options.depth_inlier_threshold) && options.depth_inlier_threshold > 0))
+    return Status(ErrorCode::InvalidArgument, "estimate_pose: depth_inlier_threshold must be finite and > 0");
+  if (!(finite(options.depth_sigma) && options.depth_sigma > 0))
+    return Status(ErrorCode::InvalidArgument, "estimate_pose: depth_sigma must be finite and > 0");
   return Status::ok();
+}
+
+/// The pose-validity gate (PoseGateOptions) on a pose the solver accepted: sets quality and
+/// rejection, and on rejection the status (NoConsensus, with the numbers) and an identity pose.
+template <typename Scalar, typename D3>
+void pipeline_apply_gate(const Eigen::MatrixBase<D3>& keypoints_3d, const PoseGateOptions<Scalar>& gate,
+                         PipelineResult<Scalar>& result) {
+  const Eigen::Index k_count = keypoints_3d.cols();
+  // Spread = RMS distance from the centroid, object frame: of the inliers and of all K.
+  auto spread = [&](bool inliers_only, double (&c)[3]) {
+    double n = 0;
+    c[0] = c[1] = c[2] = 0;
+    for (Eigen::Index k = 0; k < k_count; ++k) {
+      if (inliers_only && !result.inliers[k]) continue;
+      for (int r = 0; r < 3; ++r) c[r] += static_cast<double>(keypoints_3d(r, k));
+      n += 1;
+    }
+    if (n == 0) return 0.0;
+    for (double& v : c) v /= n;
+    double s = 0;
+    for (Eigen::Index k = 0; k < k_count; ++k) {
+      if (inliers_only && !result.inliers[k]) continue;
+      for (int r = 0; r < 3; ++r) {
+        const double d = static_cast<double>(keypoints_3d(r, k)) - c[r];
+        s += d * d;
+      }
+    }
+    return std::sqrt(s / n);
+  };
+  double all_c[3], in_c[3];
+  const double all_spread = spread(false, all_c), in_spread = spread(true, in_c);
+  const double spread_ratio = all_spread > 0 ? in_spread / all_spread : 0.0;
+  const double fraction = result.num_used > 0 ? static_cast<double>(result.num_inliers) / result.num_used : 0.0;
+  result.quality = static_cast<Scalar>(fraction * std::min(1.0, spread_ratio));
+  double z = static_cast<double>(result.pose.t(2));
+  for (int r = 0; r < 3; ++r) z += static_cast<double>(result.pose.R(2, r)) * all_c[r];
+  GateFailure why = GateFailure::None;
+  if (result.num_inliers < gate.min_inliers) why = GateFailure::FewInliers;
+  else if (fraction < static_cast<double>(gate.min_inlier_fraction)) why = GateFailure::InlierFraction;
+  else if (spread_ratio < static_cast<double>(gate.min_spread_fraction)) why = GateFailure::Clustered;
+  else if (!(z > 0)) why = GateFailure::BehindCamera;
+  result.rejection = why;
+  if (why == GateFailure::None) return;
+  result.status = Status(ErrorCode::NoConsensus,
+                         std::string("estimate_pose: pose rejected by the validity gate: ") + to_string(why) + " (" +
+                             std::to_string(result.num_inliers) + " inliers of " + std::to_string(result.num_used) +
+                             " usable keypoints, fraction " + std::to_string(fraction) + ", spread ratio " +
+                             std::to_string(spread_ratio) + ")");
+  result.pose = Pose<Scalar>();
 }
 
 /// The image-px inlier threshold for one detection (see threshold_heatmap_px).
@@ -306,6 +423,13 @@ PipelineResult<Scalar> estimate_pose(const TensorView<T, 3>& heatmaps, const Cro
     result.status = s;
     return result;
   }
+  const auto finite_positive = [](Scalar v) { return std::isfinite(static_cast<double>(v)) && v > 0; };
+  if (!finite_positive(crop.scale_x()) || !finite_positive(crop.scale_y()) ||
+      !std::isfinite(static_cast<double>(crop.left())) || !std::isfinite(static_cast<double>(crop.top()))) {
+    result.status = Status(ErrorCode::InvalidArgument,
+                           "estimate_pose: crop must have finite edges and finite scales > 0 (crop px per image px)");
+    return result;
+  }
   result.threshold_px = detail::pipeline_threshold_px(options, crop);
   if (!(std::isfinite(result.threshold_px) && result.threshold_px > 0)) {
     result.status = Status(ErrorCode::InvalidArgument, "estimate_pose: the RANSAC threshold must be finite and > 0");
@@ -316,6 +440,7 @@ PipelineResult<Scalar> estimate_pose(const TensorView<T, 3>& heatmaps, const Cro
   if (!result.status) return result;
   const auto t1 = std::chrono::steady_clock::now();
   detail::pipeline_solve_rgb(camera, keypoints_3d, options, workspace, result);
+  if (result.status) detail::pipeline_apply_gate(keypoints_3d, options.gate, result);
   result.timings.ransac_us = detail::pipeline_elapsed_us(t1);
   result.timings.total_us = detail::pipeline_elapsed_us(t0);
   return result;
@@ -343,8 +468,15 @@ std::vector<PipelineResult<Scalar>> estimate_pose(const TensorView<T, 4>& heatma
     for (auto& r : results) r.status = s;
     return results;
   }
-  HEATPOSE_ASSERT(static_cast<TensorIndex>(crops.size()) == heatmaps.extent(0),
-                  "estimate_pose: one crop per detection is needed");
+  if (static_cast<TensorIndex>(crops.size()) != heatmaps.extent(0)) {
+    // One result per detection, every one failed: the caller's indexing stays valid.
+    const Status s(ErrorCode::InvalidArgument, "estimate_pose: " + std::to_string(heatmaps.extent(0)) +
+                                                   " detections but " + std::to_string(crops.size()) +
+                                                   " crops (one crop per detection is needed)");
+    results.resize(static_cast<std::size_t>(heatmaps.extent(0)));
+    for (auto& r : results) r.status = s;
+    return results;
+  }
   PipelineWorkspace<Scalar> workspace;
   results.reserve(crops.size());
   for (TensorIndex n = 0; n < heatmaps.extent(0); ++n)
@@ -381,6 +513,19 @@ float pipeline_depth_median(const TensorView<D, 2>& depth, long u, long v, int r
   const auto mid = samples.begin() + static_cast<std::ptrdiff_t>(samples.size() / 2);
   std::nth_element(samples.begin(), mid, samples.end());
   return *mid;
+}
+
+/// The depth median around image point uv (0 when uv is not finite or off the map: a
+/// keypoint far outside the image must not reach lround's or the window's overflow).
+template <typename Scalar, typename D>
+float pipeline_depth_at(const TensorView<D, 2>& depth, const Eigen::Matrix<Scalar, 2, 1>& uv, int radius,
+                        std::vector<float>& samples) {
+  const double u = static_cast<double>(uv.x()), v = static_cast<double>(uv.y());
+  const double margin = static_cast<double>(radius) + 1.0;
+  if (!(u > -margin && v > -margin && u < static_cast<double>(depth.extent(1)) + margin &&
+        v < static_cast<double>(depth.extent(0)) + margin))
+    return 0.f;
+  return pipeline_depth_median(depth, std::lround(u), std::lround(v), radius, samples);
 }
 
 /// Robust (MSAC-like) joint cost of a pose, each term in units of its own threshold so an
@@ -446,8 +591,7 @@ void pipeline_lift_keypoints(const SelectedKeypoints<Scalar>& sel, const TensorV
   const Scalar depth_weight = Scalar(1) / (options.depth_sigma * options.depth_sigma);
   for (Eigen::Index i = 0; i < n; ++i) {
     const Eigen::Matrix<Scalar, 2, 1> uv = sel.pixels.col(i);
-    const float z = pipeline_depth_median(depth, std::lround(uv.x()), std::lround(uv.y()), options.depth_window,
-                                          depth_samples);
+    const float z = pipeline_depth_at(depth, uv, options.depth_window, depth_samples);
     if (!(z > 0)) continue;
     const Eigen::Matrix<Scalar, 3, 1> p = camera.unproject(uv, static_cast<Scalar>(z) * options.depth_scale);
     out.measured[static_cast<std::size_t>(i)] = p;
@@ -529,8 +673,7 @@ void pipeline_reassociate(const Pose<Scalar>& cam_T_obj, const SelectedKeypoints
     const Eigen::Matrix<Scalar, 3, 1> p = cam_T_obj.R * sel.points.col(i) + cam_T_obj.t;
     if (!(p.z() > 0)) continue;
     const Eigen::Matrix<Scalar, 2, 1> uv = camera.project(p);
-    const float z = pipeline_depth_median(depth, std::lround(uv.x()), std::lround(uv.y()), options.depth_window,
-                                          depth_samples);
+    const float z = pipeline_depth_at(depth, uv, options.depth_window, depth_samples);
     if (z > 0) lifted.measured[s] = camera.unproject(uv, static_cast<Scalar>(z) * options.depth_scale);
   }
 }
@@ -617,6 +760,8 @@ PipelineResult<Scalar> estimate_pose(const TensorView<T, 3>& heatmaps, const Cro
     cam_T_obj = detail::pipeline_joint_refinement(cam_T_obj, sel, depth, camera, options, result.threshold_px, ws, lifted);
     detail::pipeline_rgbd_flags(cam_T_obj, sel, lifted, camera, options, ws, result);
     result.status = Status::ok();
+    result.rejection = GateFailure::None;
+    detail::pipeline_apply_gate(keypoints_3d, options.gate, result);
     result.timings.total_us = detail::pipeline_elapsed_us(t0);
   }
   result.timings.depth_us = detail::pipeline_elapsed_us(t1);  // failures keep the RGB status

@@ -237,8 +237,11 @@ PnpRansacResult<Scalar> solve_pnp_ransac(const Eigen::MatrixBase<D3>& points, co
   const InlierStats stats = ransac_inliers(est, best.model, threshold, result.inliers);
   result.num_inliers = stats.count;
   result.inlier_rms_px = static_cast<Scalar>(stats.rms);
-  if (!best.model.is_finite()) return result.fail(Status(ErrorCode::NoConsensus, "solve_pnp_ransac: no finite pose"));
   result.pose = best.model.template cast<Scalar>();
+  if (!result.pose.is_finite()) {  // checked after the cast: a double pose can overflow float
+    result.pose = Pose<Scalar>();
+    return result.fail(Status(ErrorCode::NoConsensus, "solve_pnp_ransac: no finite pose"));
+  }
   const int min_inliers = options.ransac.min_inliers > 0 ? options.ransac.min_inliers : m + 1;
   if (stats.count < min_inliers)
     return result.fail(Status(ErrorCode::NoConsensus,

@@ -111,6 +111,10 @@ RigidRansacResult<Scalar> solve_rigid_ransac(const Eigen::MatrixBase<DS>& points
                                                           " iterations (coincident or collinear points?)"));
   const InlierStats stats = ransac_inliers(est, best.model, threshold, result.inliers);
   result.pose = best.model.template cast<Scalar>();
+  if (!result.pose.is_finite()) {
+    result.pose = Pose<Scalar>();
+    return result.fail(Status(ErrorCode::NoConsensus, "solve_rigid_ransac: no finite transform in the requested precision"));
+  }
   result.num_inliers = stats.count;
   result.inlier_rms = static_cast<Scalar>(stats.rms);
   const int min_inliers = options.ransac.min_inliers > 0 ? options.ransac.min_inliers : 4;

@@ -14,6 +14,7 @@
 ///    `init_center`), so the first pick is the point farthest from the box centre.
 #pragma once
 
+#include <cmath>
 #include <limits>
 #include <string>
 #include <vector>
@@ -21,6 +22,7 @@
 #include <Eigen/Core>
 
 #include "heatpose/config.hpp"
+#include "heatpose/core/detail/linalg.hpp"
 #include "heatpose/core/expected.hpp"
 #include "heatpose/sampling/detail/fps_kernel.hpp"
 
@@ -64,6 +66,16 @@ Status validate_sampling_input(const Eigen::MatrixBase<Derived>& points, Eigen::
                                                   " exceeds the number of points " + std::to_string(points.cols()));
   }
   if (!points.allFinite()) return Status(ErrorCode::InvalidArgument, std::string(who) + ": non-finite point");
+  // Squared distances of points this far apart overflow Scalar: every comparison would be
+  // inf against inf, and the FPS bucket grid's cell size 0 x inf.
+  using Scalar = typename Derived::Scalar;
+  Eigen::Matrix<Scalar, 3, 1> lo(0, 0, 0), hi(0, 0, 0);
+  linalg_column_box(points, lo, hi);
+  Scalar diagonal2 = 0;
+  for (int r = 0; r < 3; ++r) diagonal2 += (hi(r) - lo(r)) * (hi(r) - lo(r));
+  if (!std::isfinite(static_cast<double>(diagonal2)))
+    return Status(ErrorCode::InvalidArgument,
+                  std::string(who) + ": the points' coordinate range overflows their squared distances (scale them down)");
   return Status::ok();
 }
 

@@ -53,12 +53,20 @@ struct SplitMix64 {
 
 }  // namespace detail
 
+/// The most samples one sample_surface call draws (2^28: 6 GB of double points), so that an
+/// absurd count is an error rather than an allocation failure.
+constexpr Eigen::Index kMaxSurfaceSamples = Eigen::Index(1) << 28;
+
 /// `count` points uniformly distributed over the surface of `mesh` (by area). Errors
-/// (InvalidArgument): no faces, a face index out of range, non-finite vertices, zero total area.
+/// (InvalidArgument): count < 0 or > kMaxSurfaceSamples, no faces, a face index out of range,
+/// non-finite vertices, zero total area.
 template <typename Scalar>
 Expected<SurfaceSamples<Scalar>> sample_surface(const Mesh<Scalar>& mesh, Eigen::Index count,
                                                const SurfaceSampleOptions& options = SurfaceSampleOptions()) {
   if (count < 0) return Error{ErrorCode::InvalidArgument, "sample_surface: count must be >= 0"};
+  if (count > kMaxSurfaceSamples)
+    return Error{ErrorCode::InvalidArgument, "sample_surface: count " + std::to_string(count) + " exceeds the maximum " +
+                                                 std::to_string(kMaxSurfaceSamples) + " (2^28 samples)"};
   if (mesh.faces.cols() == 0) return Error{ErrorCode::InvalidArgument, "sample_surface: the mesh has no faces"};
   const Eigen::Index num_vertices = mesh.vertices.cols();
   for (Eigen::Index i = 0; i < mesh.faces.size(); ++i)

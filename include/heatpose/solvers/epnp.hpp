@@ -93,7 +93,9 @@ Expected<Pose<Scalar>> epnp(const Eigen::MatrixBase<D3>& points, const Eigen::Ma
     }
   }
   if (!pose.is_finite()) return Error{ErrorCode::Degenerate, "epnp: no finite solution"};
-  return pose.template cast<Scalar>();
+  const Pose<Scalar> out = pose.template cast<Scalar>();
+  if (!out.is_finite()) return Error{ErrorCode::Degenerate, "epnp: the pose is not finite in the requested precision"};
+  return out;
 }
 
 /// Compiled mode (CMake HEATPOSE_COMPILED=ON, which gives users HEATPOSE_COMPILED_LIBRARY=1):

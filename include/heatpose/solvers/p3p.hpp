@@ -67,7 +67,12 @@ P3pSolutions<Scalar> p3p_bearings(const Eigen::MatrixBase<D1>& points, const Eig
   }
   Pose<double> poses[4];
   result.count = detail::solver_p3p_lambda_twist(x, y, poses);
-  for (int k = 0; k < result.count; ++k) result.poses[static_cast<std::size_t>(k)] = poses[k].template cast<Scalar>();
+  const int count = result.count;
+  result.count = 0;
+  for (int k = 0; k < count; ++k) {  // only poses finite in Scalar (a double pose can overflow float)
+    const Pose<Scalar> pose = poses[k].template cast<Scalar>();
+    if (pose.is_finite()) result.poses[static_cast<std::size_t>(result.count++)] = pose;
+  }
   return result;
 }
 

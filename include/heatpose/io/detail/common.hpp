@@ -13,6 +13,7 @@
 #include <system_error>
 #include <vector>
 
+#include "heatpose/config.hpp"
 #include "heatpose/core/expected.hpp"
 
 namespace heatpose {
@@ -25,26 +26,38 @@ inline bool host_is_little_endian() {
   return first == 1;
 }
 
-/// Reads a whole file into `out`. The size is taken from the stream, so no allocation
-/// exceeds the file's actual size (a file that grows while being read is read to its end).
-inline Status read_file_bytes(const std::string& path, std::vector<char>& out) {
+/// Reads a whole file into `out`. The stream's reported size is trusted only after a first
+/// read succeeded (a directory opens but reports a size of ~LONG_MAX and fails to read), and
+/// only to size one allocation; the data read decides the final size.
+HEATPOSE_COMPILE_ON_USE
+Status read_file_bytes(const std::string& path, std::vector<char>& out) {
   std::FILE* file = std::fopen(path.c_str(), "rb");
   if (!file) return Status(ErrorCode::IoError, path + ": cannot open file for reading");
   out.clear();
-  // One allocation of the real size when the stream is seekable; chunks otherwise (pipes).
-  if (std::fseek(file, 0, SEEK_END) == 0) {
-    const long size = std::ftell(file);
-    if (size >= 0 && std::fseek(file, 0, SEEK_SET) == 0) {
-      out.resize(static_cast<std::size_t>(size));
-      const std::size_t got = size > 0 ? std::fread(out.data(), 1, out.size(), file) : 0;
-      out.resize(got);
-    }
-  }
   char chunk[1 << 16];
-  for (;;) {
-    const std::size_t got = std::fread(chunk, 1, sizeof(chunk), file);
-    out.insert(out.end(), chunk, chunk + got);
-    if (got < sizeof(chunk)) break;
+  std::size_t got = std::fread(chunk, 1, sizeof(chunk), file);
+  if (std::ferror(file) != 0) {
+    std::fclose(file);
+    return Status(ErrorCode::IoError, path + ": cannot read (a directory, or not a regular file?)");
+  }
+  out.assign(chunk, chunk + got);
+  if (got == sizeof(chunk)) {
+    // Larger than one chunk: one allocation of the real size when the stream is seekable.
+    if (std::fseek(file, 0, SEEK_END) == 0) {
+      const long size = std::ftell(file);
+      if (size > static_cast<long>(got) && std::fseek(file, static_cast<long>(got), SEEK_SET) == 0) {
+        out.resize(static_cast<std::size_t>(size));
+        const std::size_t more = std::fread(out.data() + got, 1, out.size() - got, file);
+        out.resize(got + more);
+      } else {
+        std::fseek(file, static_cast<long>(got), SEEK_SET);
+      }
+    }
+    for (;;) {  // the rest, if the file grew or the stream is not seekable (pipes)
+      got = std::fread(chunk, 1, sizeof(chunk), file);
+      out.insert(out.end(), chunk, chunk + got);
+      if (got < sizeof(chunk)) break;
+    }
   }
   const bool failed = std::ferror(file) != 0;
   std::fclose(file);
