@@ -4,6 +4,7 @@
 
 #include <heatpose/heatmap/render.hpp>
 #include <heatpose/io/mesh.hpp>
+#include <heatpose/metrics/adds.hpp>
 #include <heatpose/pipeline/estimate_pose.hpp>
 #include <heatpose/sampling/fps.hpp>
 #include <heatpose/sampling/surface.hpp>
@@ -174,4 +175,20 @@ TEST_CASE("boundaries: OBJ with a BOM keeps its first line; float overflow is no
   const auto as_float = read_obj_from_buffer<float>(big.data(), big.size());
   REQUIRE_FALSE(as_float);  // inf in float, and require_finite is the default
   CHECK(contains(as_float.error().message, "non-finite"));
+}
+
+TEST_CASE("boundaries: OBJ index INT64_MIN, ADD-S with a non-orthogonal estimate", "[io][metrics][errors]") {
+  const std::string obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 -9223372036854775808\n";
+  const auto mesh = read_obj_from_buffer<double>(obj.data(), obj.size());
+  REQUIRE_FALSE(mesh);  // an invalid index, not an overflow
+  CHECK(mesh.error().code == ErrorCode::ParseError);
+
+  const auto& d = demo();
+  PoseD truth(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0, 0, 800));
+  PoseD skewed = truth;
+  skewed.R(0, 1) = 0.2;  // not a rotation: ADD-S in the estimate's frame would differ from brute force
+  const auto adds = adds_error(d.mesh.vertices, skewed, truth);
+  REQUIRE_FALSE(adds);
+  CHECK(contains(adds.error().message, "not orthogonal"));
+  CHECK(adds_error(d.mesh.vertices, truth, truth));  // a rotation is accepted
 }

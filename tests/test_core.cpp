@@ -703,3 +703,37 @@ TEST_CASE("linalg: Cholesky, triangular inverse, 3x3 inverse and least squares",
   CHECK(detail::linalg_least_squares(zero, Eigen::Vector3d(1, 2, 3), xz) == 0);
   CHECK(xz == Eigen::Vector2d::Zero());
 }
+
+TEST_CASE("validate_view and view_from_dlpack: overflowing extents and strides, null shape", "[core][errors]") {
+  float cell = 0;
+  // Extents whose product overflows int64 (the row-major constructor wraps instead of UB).
+  const TensorView<const float, 3> huge(&cell, {TensorIndex(1) << 40, TensorIndex(1) << 40, 4});
+  const Status s = validate_view(huge, "huge");
+  REQUIRE_FALSE(s);
+  CHECK(s.error().message.find("overflow") != std::string::npos);
+  // Small extents, strides whose reach overflows.
+  const TensorView<const float, 2> far(&cell, {3, 3}, {TensorIndex(1) << 62, 1});
+  const Status f = validate_view(far, "far");
+  REQUIRE_FALSE(f);
+  CHECK(f.error().message.find("stride") != std::string::npos);
+  const TensorView<const float, 2> min_stride(&cell, {2, 1}, {std::numeric_limits<TensorIndex>::min(), 1});
+  CHECK_FALSE(validate_view(min_stride, "min"));
+  // A plausible view passes (broadcast stride 0, negative strides).
+  std::vector<float> buffer(12);
+  CHECK(validate_view(TensorView<const float, 2>(buffer.data() + 11, {3, 4}, {-4, -1}), "flipped"));
+  CHECK(validate_view(TensorView<const float, 2>(buffer.data(), {3, 4}, {0, 1}), "broadcast"));
+
+  std::int64_t strides[2] = {std::int64_t(1) << 62, 1};
+  std::int64_t shape[2] = {3, 3};
+  FakeDLTensor t{buffer.data(), {1, 0}, 2, {2, 32, 1}, nullptr, nullptr, 0};
+  const auto no_shape = view_from_dlpack<float, 2>(t);
+  REQUIRE_FALSE(no_shape);
+  CHECK(no_shape.error().message.find("null shape") != std::string::npos);
+  t.shape = shape;
+  t.strides = strides;
+  CHECK_FALSE(view_from_dlpack<float, 2>(t));
+  std::int64_t big_shape[2] = {std::int64_t(1) << 40, std::int64_t(1) << 40};
+  t.shape = big_shape;
+  t.strides = nullptr;
+  CHECK_FALSE(view_from_dlpack<float, 2>(t));
+}

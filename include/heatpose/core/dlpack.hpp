@@ -87,20 +87,23 @@ Expected<TensorView<const T, Rank>> view_from_dlpack(const DLTensorT& tensor) {
   const auto byte_offset = static_cast<std::uint64_t>(tensor.byte_offset);
   if (byte_offset % sizeof(T) != 0)
     return Error{ErrorCode::InvalidArgument, "view_from_dlpack: byte_offset is not a multiple of the element size"};
+  if (tensor.shape == nullptr) return Error{ErrorCode::InvalidArgument, "view_from_dlpack: null shape"};
   std::array<TensorIndex, static_cast<std::size_t>(Rank)> extents{};
   std::array<TensorIndex, static_cast<std::size_t>(Rank)> strides{};
-  TensorIndex running = 1;
+  std::size_t running = 1;  // unsigned: absurd shapes wrap, and the check below rejects them
   for (int d = Rank - 1; d >= 0; --d) {
     const auto ud = static_cast<std::size_t>(d);
     extents[ud] = static_cast<TensorIndex>(tensor.shape[d]);
     if (extents[ud] <= 0)
       return Error{ErrorCode::InvalidArgument, "view_from_dlpack: extent " + std::to_string(d) + " is " +
                                                    std::to_string(extents[ud]) + " (must be > 0)"};
-    strides[ud] = tensor.strides != nullptr ? static_cast<TensorIndex>(tensor.strides[d]) : running;
-    running *= extents[ud];
+    strides[ud] = tensor.strides != nullptr ? static_cast<TensorIndex>(tensor.strides[d]) : static_cast<TensorIndex>(running);
+    running *= static_cast<std::size_t>(extents[ud]);
   }
   const auto* base = static_cast<const unsigned char*>(static_cast<const void*>(tensor.data)) + byte_offset;
-  return TensorView<const T, Rank>(reinterpret_cast<const T*>(base), extents, strides);
+  const TensorView<const T, Rank> view(reinterpret_cast<const T*>(base), extents, strides);
+  if (Status s = validate_view(view, "view_from_dlpack"); !s) return s.error();  // count and stride overflow
+  return view;
 }
 
 }  // namespace heatpose

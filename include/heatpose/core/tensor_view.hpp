@@ -22,6 +22,7 @@
 
 #include <array>
 #include <cstddef>
+#include <limits>
 #include <string>
 #include <type_traits>
 
@@ -49,10 +50,12 @@ class TensorView {
 
   /// Row-major (C-contiguous) view: the last index varies fastest.
   TensorView(T* data, const Extents& extents) noexcept : data_(data), extents_(extents), strides_{} {
-    TensorIndex stride = 1;
+    // Unsigned so that absurd extents wrap instead of overflowing (undefined behaviour);
+    // validate_view() then rejects the view because its element count overflows.
+    std::size_t stride = 1;
     for (int d = Rank - 1; d >= 0; --d) {
-      strides_[idx(d)] = stride;
-      stride *= extents_[idx(d)];
+      strides_[idx(d)] = static_cast<TensorIndex>(stride);
+      stride *= static_cast<std::size_t>(extents_[idx(d)]);
     }
   }
 
@@ -141,6 +144,24 @@ Status validate_view(const TensorView<T, Rank>& view, const char* what = "tensor
     if (view.extent(d) <= 0)
       return Status(ErrorCode::InvalidArgument, std::string(what) + ": extent " + std::to_string(d) + " is " +
                                                     std::to_string(view.extent(d)) + " (must be > 0)");
+  }
+  // The element count and the farthest element offset, sum_d |stride_d| (extent_d - 1), must
+  // fit in TensorIndex (and in bytes): otherwise indexing wraps and reads outside the buffer.
+  const TensorIndex limit = std::numeric_limits<TensorIndex>::max() / static_cast<TensorIndex>(sizeof(T));
+  TensorIndex count = 1, reach = 0;
+  for (int d = 0; d < Rank; ++d) {
+    const TensorIndex e = view.extent(d), st = view.stride(d);
+    if (count > limit / e)
+      return Status(ErrorCode::InvalidArgument, std::string(what) + ": the extents' product overflows");
+    count *= e;
+    if (st == std::numeric_limits<TensorIndex>::min())
+      return Status(ErrorCode::InvalidArgument, std::string(what) + ": stride " + std::to_string(d) + " overflows");
+    const TensorIndex a = st < 0 ? -st : st;
+    if (a != 0 && (e - 1) > (limit - reach) / a)
+      return Status(ErrorCode::InvalidArgument,
+                    std::string(what) + ": strides x extents overflow (stride " + std::to_string(d) + " = " +
+                        std::to_string(st) + ")");
+    reach += a * (e - 1);
   }
   return Status::ok();
 }

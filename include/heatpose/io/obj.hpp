@@ -21,6 +21,7 @@
 
 #include <Eigen/Core>
 
+#include "heatpose/config.hpp"
 #include "heatpose/core/expected.hpp"
 #include "heatpose/io/detail/common.hpp"
 #include "heatpose/io/mesh_types.hpp"
@@ -30,9 +31,10 @@ namespace heatpose {
 namespace detail {
 
 /// Resolves an OBJ index (1-based, or negative relative to `count`) to 0-based; -1 if invalid.
-inline std::int64_t resolve_obj_index(std::int64_t index, std::int64_t count) {
+HEATPOSE_COMPILE_ON_USE
+std::int64_t resolve_obj_index(std::int64_t index, std::int64_t count) {
   if (index > 0) return index - 1;
-  if (index < 0 && -index <= count) return count + index;
+  if (index < 0 && index >= -count) return count + index;  // no negation: -INT64_MIN overflows
   return -1;
 }
 

@@ -57,6 +57,7 @@ Expected<Scalar> adds_error(const Eigen::MatrixBase<Derived>& points, const Pose
                             const Pose<Scalar>& truth) {
   if (Status s = detail::validate_metric_points(points, "adds_error"); !s) return s.error();
   if (Status s = detail::validate_metric_poses(estimate, truth, "adds_error"); !s) return s.error();
+  if (Status s = detail::validate_adds_estimate(estimate, "adds_error"); !s) return s.error();
   // Z-ordered points serve as both the tree's data and the (coherent) queries.
   const Eigen::Matrix<Scalar, 3, Eigen::Dynamic> model = detail::morton_sorted<Scalar>(points.template cast<Scalar>());
   const KdTree<Scalar> tree(model, 32);

@@ -104,6 +104,7 @@ class ObjectModel {
   /// ADD-S with the stored tree (metrics/adds.hpp): N exact nearest-neighbour queries.
   Expected<Scalar> adds(const Pose<Scalar>& estimate, const Pose<Scalar>& truth) const {
     if (Status s = detail::validate_metric_poses(estimate, truth, "ObjectModel::adds"); !s) return s.error();
+    if (Status s = detail::validate_adds_estimate(estimate, "ObjectModel::adds"); !s) return s.error();
     return detail::adds_error_with_tree(*tree_, queries_, estimate, truth);
   }
 
