@@ -19,10 +19,12 @@
 #include <limits>
 #include <sstream>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <Eigen/Core>
 
+#include "heatpose/core/detail/numbers.hpp"
 #include "heatpose/core/expected.hpp"
 #include "heatpose/core/pose.hpp"
 
@@ -49,27 +51,26 @@ inline std::vector<std::string> metrics_split(const std::string& s, char sep) {
   return out;
 }
 
-/// Parses a whole field as a finite double (leading/trailing spaces allowed).
+/// The field without leading and trailing spaces or tabs.
+inline std::string_view metrics_trim(const std::string& text) {
+  std::size_t b = 0, e = text.size();
+  while (b < e && (text[b] == ' ' || text[b] == '\t')) ++b;
+  while (e > b && (text[e - 1] == ' ' || text[e - 1] == '\t')) --e;
+  return std::string_view(text).substr(b, e - b);
+}
+
+/// Parses a whole field as a finite double (leading/trailing spaces allowed), whatever the
+/// process's locale (std::from_chars).
 inline bool metrics_parse_double(const std::string& text, double& value) {
-  const char* begin = text.c_str();
-  char* end = nullptr;
-  errno = 0;
-  value = std::strtod(begin, &end);
-  if (end == begin || errno == ERANGE) return false;
-  while (*end == ' ' || *end == '\t') ++end;
-  return *end == '\0' && std::isfinite(value);
+  return parse_double(metrics_trim(text), value) && std::isfinite(value);
 }
 
 inline bool metrics_parse_int(const std::string& text, int& value) {
-  const char* begin = text.c_str();
-  char* end = nullptr;
-  errno = 0;
-  const long v = std::strtol(begin, &end, 10);
-  if (end == begin || errno == ERANGE || v < std::numeric_limits<int>::min() || v > std::numeric_limits<int>::max())
+  std::int64_t v = 0;
+  if (!parse_int64(metrics_trim(text), v) || v < std::numeric_limits<int>::min() || v > std::numeric_limits<int>::max())
     return false;
-  while (*end == ' ' || *end == '\t') ++end;
   value = static_cast<int>(v);
-  return *end == '\0';
+  return true;
 }
 
 /// Parses `count` space-separated finite numbers.
@@ -144,25 +145,25 @@ Expected<std::vector<BopEstimate<Scalar>>> read_bop_results_csv(const std::strin
   return parse_bop_results_csv<Scalar>(content.str(), path);
 }
 
-/// BOP results CSV text for `estimates` (17 significant digits: parse(format(x)) == x).
+/// BOP results CSV text for `estimates`: each number in the shortest form that reads back
+/// exactly (std::to_chars: parse(format(x)) == x), with '.' whatever the process's locale.
 template <typename Scalar>
 std::string format_bop_results_csv(const std::vector<BopEstimate<Scalar>>& estimates) {
   std::string out = "scene_id,im_id,obj_id,score,R,t,time\n";
-  char buf[64];
   for (const BopEstimate<Scalar>& e : estimates) {
     out += std::to_string(e.scene_id) + "," + std::to_string(e.im_id) + "," + std::to_string(e.obj_id) + ",";
-    std::snprintf(buf, sizeof buf, "%.17g,", static_cast<double>(e.score));
-    out += buf;
+    detail::append_number(out, static_cast<double>(e.score));
+    out += ',';
     for (int k = 0; k < 9; ++k) {
-      std::snprintf(buf, sizeof buf, k < 8 ? "%.17g " : "%.17g,", static_cast<double>(e.pose.R(k / 3, k % 3)));
-      out += buf;
+      detail::append_number(out, static_cast<double>(e.pose.R(k / 3, k % 3)));
+      out += k < 8 ? ' ' : ',';
     }
     for (int k = 0; k < 3; ++k) {
-      std::snprintf(buf, sizeof buf, k < 2 ? "%.17g " : "%.17g,", static_cast<double>(e.pose.t(k)));
-      out += buf;
+      detail::append_number(out, static_cast<double>(e.pose.t(k)));
+      out += k < 2 ? ' ' : ',';
     }
-    std::snprintf(buf, sizeof buf, "%.17g\n", static_cast<double>(e.time));
-    out += buf;
+    detail::append_number(out, static_cast<double>(e.time));
+    out += '\n';
   }
   return out;
 }

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "heatpose/config.hpp"
+#include "heatpose/core/detail/numbers.hpp"
 #include "heatpose/core/expected.hpp"
 
 namespace heatpose {
@@ -72,41 +73,6 @@ inline Status write_file_bytes(const std::string& path, const std::string& data)
   const bool closed = std::fclose(file) == 0;
   if (put != data.size() || !closed) return Status(ErrorCode::IoError, path + ": write error");
   return Status::ok();
-}
-
-/// Parses the whole of `token` as a double (decimal, exponent, inf, nan). False if any
-/// character is left over or the token is empty.
-inline bool parse_double(std::string_view token, double& value) {
-  if (token.empty()) return false;
-  const char* begin = token.data();
-  const char* end = begin + token.size();
-  if (*begin == '+') ++begin;  // from_chars rejects a leading '+', files use it
-  if (begin == end) return false;
-  const auto result = std::from_chars(begin, end, value);
-  if (result.ec == std::errc::result_out_of_range) {
-    // Denormal/overflowing literal: keep the sign and magnitude class.
-    return false;
-  }
-  return result.ec == std::errc() && result.ptr == end;
-}
-
-/// Parses the whole of `token` as a signed integer.
-inline bool parse_int64(std::string_view token, std::int64_t& value) {
-  if (token.empty()) return false;
-  const char* begin = token.data();
-  const char* end = begin + token.size();
-  if (*begin == '+') ++begin;
-  if (begin == end) return false;
-  const auto result = std::from_chars(begin, end, value);
-  return result.ec == std::errc() && result.ptr == end;
-}
-
-/// Shortest decimal text that reads back to exactly `value`.
-template <typename T>
-inline void append_number(std::string& out, T value) {
-  char buffer[64];
-  const auto result = std::to_chars(buffer, buffer + sizeof(buffer), value);
-  out.append(buffer, result.ptr);
 }
 
 inline bool is_space(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\f' || c == '\v'; }
