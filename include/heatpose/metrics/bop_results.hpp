@@ -11,10 +11,7 @@
 /// "<file>:<line>:"; empty lines are skipped, CRLF line ends accepted.
 #pragma once
 
-#include <cerrno>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <fstream>
 #include <limits>
 #include <sstream>

@@ -685,7 +685,6 @@ Pose<Scalar> pipeline_joint_refinement(Pose<Scalar> cam_T_obj, const SelectedKey
                                        const PipelineOptions<Scalar>& options, Scalar threshold_px,
                                        PipelineWorkspace<Scalar>& ws, LiftedKeypoints<Scalar>& lifted) {
   PointTerms<Scalar> terms;
-  terms.weights = ws.joint_weights.data();
   if (options.use_covariance) terms.information = sel.information.data();
   terms.depth_points = lifted.measured.data();
   for (int round = 0; round < 2; ++round) {

@@ -181,7 +181,9 @@ AbsolutePoseEstimator pnp_estimator(const Matrix3Xd_& x, const Matrix2Xd_& uv, c
   est.final_lm.step_tolerance = static_cast<double>(options.refine.step_tolerance);
   est.final_lm.cost_tolerance = static_cast<double>(options.refine.cost_tolerance);
   est.final_loss = RobustLoss{options.refine.loss, static_cast<double>(options.refine.loss_scale)};
-  est.planar = solver_is_planar(x.data(), est.n, 1e-3, est.plane_centroid, est.plane_normal);
+  // The planar mirror is an alternative of the final refinement only: no PCA without one.
+  est.planar = options.ransac.final_refinement &&
+               solver_is_planar(x.data(), est.n, 1e-3, est.plane_centroid, est.plane_normal);
   return est;
 }
 

@@ -224,15 +224,22 @@ double ransac_msac_score(const Estimator& est, const typename Estimator::Model& 
   return score;
 }
 
+/// Indices of the points with residual^2 < t2 under `model`, into `out`; returns the count.
+template <typename Estimator>
+int ransac_points_within(const Estimator& est, const typename Estimator::Model& model, double t2, std::vector<int>& out) {
+  int count = 0;
+  const int n = est.num_data();
+  for (int i = 0; i < n; ++i)
+    if (est.residual_squared(model, i) < t2) out[static_cast<std::size_t>(count++)] = i;
+  return count;
+}
+
 /// Refit-on-inliers rounds; keeps a refit only while the MSAC cost decreases.
 template <typename Estimator>
 void ransac_refit(const Estimator& est, double t2, int steps, std::vector<int>& buffer,
                   RansacResult<typename Estimator::Model>& best) {
-  const int n = est.num_data();
   for (int s = 0; s < steps; ++s) {
-    int count = 0;
-    for (int i = 0; i < n; ++i)
-      if (est.residual_squared(best.model, i) < t2) buffer[static_cast<std::size_t>(count++)] = i;
+    const int count = ransac_points_within(est, best.model, t2, buffer);
     if (count < est.sample_size()) return;
     typename Estimator::Model candidate = best.model;
     if (!est.refine(buffer.data(), count, candidate)) return;
@@ -270,15 +277,6 @@ bool ransac_refine_final(const Estimator& est, const int* indices, int count, ty
   }
 }
 
-/// Indices of the points with residual^2 < t2 under `model`, into `out`; returns the count.
-template <typename Estimator>
-int ransac_points_within(const Estimator& est, const typename Estimator::Model& model, double t2, std::vector<int>& out) {
-  int count = 0;
-  const int n = est.num_data();
-  for (int i = 0; i < n; ++i)
-    if (est.residual_squared(model, i) < t2) out[static_cast<std::size_t>(count++)] = i;
-  return count;
-}
 
 /// The final refinement (see the file comment). t2: threshold^2; wide_t2: the refit set's.
 template <typename Estimator>
@@ -287,8 +285,9 @@ void ransac_final_refinement(const Estimator& est, double t2, double wide_t2, in
   using Model = typename Estimator::Model;
   const int m = est.sample_size();
   if (best.num_inliers < m) return;
+  // Invariant: buffer[0..count) holds the points within the wide threshold of best.model.
+  int count = ransac_points_within(est, best.model, wide_t2, buffer);
   for (int round = 0; round < steps; ++round) {
-    const int count = ransac_points_within(est, best.model, wide_t2, buffer);
     if (count < m) break;
     Model refined = best.model;
     if (!ransac_refine_final(est, buffer.data(), count, refined)) break;
@@ -296,19 +295,20 @@ void ransac_final_refinement(const Estimator& est, double t2, double wide_t2, in
     const double score = ransac_msac_score(est, refined, t2, std::numeric_limits<double>::infinity(), inliers);
     // The refit minimises the set's squared error; keep it unless it loses score and support.
     if (!(score <= best.score * (1.0 + 1e-6)) && inliers < best.num_inliers) break;
-    int wide = 0;  // the set is stable once the refit keeps the same count within the wide threshold
-    for (int i = 0; i < est.num_data(); ++i) wide += est.residual_squared(refined, i) < wide_t2 ? 1 : 0;
+    // The set is stable once the refit keeps the same count within the wide threshold.
+    const int wide = ransac_points_within(est, refined, wide_t2, buffer);
     best.model = refined;
     best.score = score;
     best.num_inliers = inliers;
-    if (wide == count) break;
+    const bool stable = wide == count;
+    count = wide;
+    if (stable) break;
   }
   if constexpr (RansacHasAlternatives<Estimator>::value) {
     if (best.num_inliers < m) return;
     Model alternatives[Estimator::kMaxAlternatives];
     const int num_alternatives = est.alternatives(best.model, alternatives);
     if (num_alternatives == 0) return;
-    const int count = ransac_points_within(est, best.model, wide_t2, buffer);
     if (count < m) return;
     for (int a = 0; a < num_alternatives; ++a) {
       Model candidate = alternatives[a];

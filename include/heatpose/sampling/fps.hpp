@@ -57,7 +57,9 @@ using FpsResultD = FpsResult<double>;
 namespace detail {
 
 template <typename Derived>
-Status validate_sampling_input(const Eigen::MatrixBase<Derived>& points, Eigen::Index k, const char* who) {
+Status validate_sampling_input(const Eigen::MatrixBase<Derived>& points, Eigen::Index k, const char* who,
+                               Eigen::Matrix<typename Derived::Scalar, 3, 1>* box_lo = nullptr,
+                               Eigen::Matrix<typename Derived::Scalar, 3, 1>* box_hi = nullptr) {
   if (points.rows() != 3) return Status(ErrorCode::InvalidArgument, std::string(who) + ": points must be 3xN");
   if (points.cols() == 0) return Status(ErrorCode::InvalidArgument, std::string(who) + ": no points");
   if (k < 0) return Status(ErrorCode::InvalidArgument, std::string(who) + ": k must be >= 0");
@@ -76,6 +78,8 @@ Status validate_sampling_input(const Eigen::MatrixBase<Derived>& points, Eigen::
   if (!std::isfinite(static_cast<double>(diagonal2)))
     return Status(ErrorCode::InvalidArgument,
                   std::string(who) + ": the points' coordinate range overflows their squared distances (scale them down)");
+  if (box_lo) *box_lo = lo;  // the bounding box, for callers that need it (the FPS seed)
+  if (box_hi) *box_hi = hi;
   return Status::ok();
 }
 
@@ -88,7 +92,8 @@ Expected<FpsResult<typename Derived::Scalar>> farthest_point_sampling_with_dista
     const Eigen::MatrixBase<Derived>& points, Eigen::Index k, const FpsOptions& options,
     FpsWorkspace<typename Derived::Scalar>& workspace) {
   using Scalar = typename Derived::Scalar;
-  const Status valid = detail::validate_sampling_input(points, k, "farthest_point_sampling");
+  Eigen::Matrix<Scalar, 3, 1> lo, hi, centre;
+  const Status valid = detail::validate_sampling_input(points, k, "farthest_point_sampling", &lo, &hi);
   if (!valid) return valid.error();
   const Eigen::Index n = points.cols();
   if (options.start_index < -1 || options.start_index >= n) {
@@ -97,8 +102,6 @@ Expected<FpsResult<typename Derived::Scalar>> farthest_point_sampling_with_dista
   }
   FpsResult<Scalar> result;
   if (k == 0) return result;
-  Eigen::Matrix<Scalar, 3, 1> lo(0, 0, 0), hi(0, 0, 0), centre;
-  detail::linalg_column_box(points, lo, hi);
   for (int r = 0; r < 3; ++r) centre(r) = (lo(r) + hi(r)) / Scalar(2);
   detail::farthest_point_kernel<Scalar>(points, centre, nullptr, options.start_index, k, result.indices,
                                         result.selection_distances, workspace.scratch);

@@ -1,16 +1,14 @@
 // heatpose: keypoint heatmaps -> 6D object poses. MIT licence.
 /// \file io/detail/common.hpp
-/// Internals shared by the mesh readers and writers: whole-file reading, locale-free number
-/// parsing and formatting (std::from_chars / std::to_chars), byte order.
+/// Internals shared by the mesh readers and writers: whole-file reading, tokenising, byte
+/// order (locale-free numbers: core/detail/numbers.hpp).
 #pragma once
 
-#include <charconv>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <string>
 #include <string_view>
-#include <system_error>
 #include <vector>
 
 #include "heatpose/config.hpp"
