@@ -12,6 +12,8 @@
 #include <vector>
 
 #include "heatpose/sampling/cps.hpp"
+#include "heatpose/sampling/surface.hpp"
+#include "heatpose/synth/shapes.hpp"
 #include "heatpose/sampling/curvature.hpp"
 #include "heatpose/sampling/fps.hpp"
 #include "heatpose/sampling/surface.hpp"
@@ -27,7 +29,7 @@ using Matrix3X = Eigen::Matrix<Scalar, 3, Eigen::Dynamic>;
 template <typename Scalar>
 std::vector<Eigen::Index> brute_force_fps(const Matrix3X<Scalar>& p, Eigen::Index k, Eigen::Index start,
                                           const std::vector<double>* weights = nullptr,
-                                          const Eigen::Vector3d* seed = nullptr) {
+                                          const Eigen::Vector3d* seed = nullptr, bool keep_seed = false) {
   std::vector<Eigen::Index> picks;
   const Eigen::Matrix3Xd pd = p.template cast<double>();
   while (static_cast<Eigen::Index>(picks.size()) < k) {
@@ -40,7 +42,7 @@ std::vector<Eigen::Index> brute_force_fps(const Matrix3X<Scalar>& p, Eigen::Inde
     for (Eigen::Index i = 0; i < p.cols(); ++i) {
       if (std::find(picks.begin(), picks.end(), i) != picks.end()) continue;
       double d = std::numeric_limits<double>::infinity();
-      if (picks.empty()) d = (pd.col(i) - *seed).norm();
+      if (picks.empty() || (keep_seed && seed)) d = (pd.col(i) - *seed).norm();
       for (Eigen::Index j : picks) d = std::min(d, (pd.col(i) - pd.col(j)).norm());
       if (weights) d *= (*weights)[static_cast<std::size_t>(i)];
       if (d > best) {
@@ -84,7 +86,7 @@ TEMPLATE_TEST_CASE("FPS equals the textbook algorithm", "[sampling][fps]", float
     const Eigen::Vector3d centre = ((p.rowwise().minCoeff() + p.rowwise().maxCoeff()) / 2).template cast<double>();
     const auto seeded = heatpose::farthest_point_sampling(p, k);
     REQUIRE(seeded);
-    CHECK(*seeded == brute_force_fps(p, k, -1, nullptr, &centre));
+    CHECK(*seeded == brute_force_fps(p, k, -1, nullptr, &centre, /*keep_seed=*/true));
     // Open3D's convention: start at vertex 0.
     heatpose::FpsOptions o;
     o.start_index = 0;
@@ -92,6 +94,71 @@ TEMPLATE_TEST_CASE("FPS equals the textbook algorithm", "[sampling][fps]", float
     REQUIRE(from0);
     CHECK(*from0 == brute_force_fps(p, k, 0));
   }
+}
+
+namespace {
+
+// PVNet's sample_farthest_points_init_center, transcribed as a rule (not as code): float
+// arithmetic; centre = (box max + box min) / 2; min_dist[i] = |p_i - centre|^2 and then
+// only ever lowered by the picks (picked points are skipped); each pick is the first index
+// of the strict maximum of min_dist over the unpicked points.
+std::vector<Eigen::Index> pvnet_init_center_rule(const Eigen::Matrix3Xf& p, Eigen::Index k) {
+  const Eigen::Index n = p.cols();
+  float lo[3], hi[3];
+  for (int r = 0; r < 3; ++r) lo[r] = hi[r] = p(r, 0);
+  for (Eigen::Index i = 0; i < n; ++i)
+    for (int r = 0; r < 3; ++r) lo[r] = std::min(lo[r], p(r, i)), hi[r] = std::max(hi[r], p(r, i));
+  std::vector<float> dist(static_cast<std::size_t>(n));
+  std::vector<bool> taken(static_cast<std::size_t>(n), false);
+  auto sq = [](float a, float b, float c) { return a * a + b * b + c * c; };
+  for (Eigen::Index i = 0; i < n; ++i)
+    dist[static_cast<std::size_t>(i)] = sq(p(0, i) - (hi[0] + lo[0]) * 0.5f, p(1, i) - (hi[1] + lo[1]) * 0.5f,
+                                          p(2, i) - (hi[2] + lo[2]) * 0.5f);
+  std::vector<Eigen::Index> picks;
+  while (static_cast<Eigen::Index>(picks.size()) < k) {
+    Eigen::Index best = 0;
+    float best_d = 0.f;
+    for (Eigen::Index i = 0; i < n; ++i)
+      if (!taken[static_cast<std::size_t>(i)] && dist[static_cast<std::size_t>(i)] > best_d)
+        best = i, best_d = dist[static_cast<std::size_t>(i)];
+    picks.push_back(best);
+    taken[static_cast<std::size_t>(best)] = true;
+    for (Eigen::Index i = 0; i < n; ++i)
+      if (!taken[static_cast<std::size_t>(i)])
+        dist[static_cast<std::size_t>(i)] = std::min(
+            dist[static_cast<std::size_t>(i)], sq(p(0, i) - p(0, best), p(1, i) - p(1, best), p(2, i) - p(2, best)));
+  }
+  return picks;
+}
+
+}  // namespace
+
+TEST_CASE("FPS start_index -1 picks exactly PVNet's init_center keypoints", "[sampling][fps]") {
+  // A real mesh's vertices and dense surface samples of it, random clouds, and a lattice
+  // (many exact ties), in float as PVNet computes.
+  std::vector<Eigen::Matrix3Xf> clouds;
+  const auto mesh = heatpose::synth::demo_object<float>();
+  clouds.push_back(mesh.vertices);
+  auto surface = heatpose::sample_surface(mesh, 20000);
+  REQUIRE(surface);
+  clouds.push_back(surface->points);
+  std::mt19937 rng(11);
+  clouds.push_back(heatpose_test::random_points<float>(rng, 5000));
+  Eigen::Matrix3Xf lattice(3, 6 * 7 * 8);
+  for (int i = 0; i < 6 * 7 * 8; ++i) lattice.col(i) << float(i % 6), float((i / 6) % 7), float(i / 42);
+  clouds.push_back(lattice);
+  for (const auto& p : clouds) {
+    const Eigen::Index k = std::min<Eigen::Index>(p.cols(), 64);
+    const auto picks = heatpose::farthest_point_sampling(p, k);
+    REQUIRE(picks);
+    const auto expect = pvnet_init_center_rule(p, k);
+    CHECK(*picks == expect);
+  }
+  // The rule matters: forgetting the seed after the first pick (what heatpose did before)
+  // gives other keypoints on the mesh samples, so the comparison above can fail.
+  const Eigen::Matrix3Xf& dense = surface->points;
+  const Eigen::Vector3d centre = ((dense.rowwise().minCoeff() + dense.rowwise().maxCoeff()) / 2).cast<double>();
+  CHECK(brute_force_fps<float>(dense, 64, -1, nullptr, &centre, false) != pvnet_init_center_rule(dense, 64));
 }
 
 TEMPLATE_TEST_CASE("FPS properties: prefix, distances, ties, duplicates", "[sampling][fps]", float, double) {
@@ -103,13 +170,15 @@ TEMPLATE_TEST_CASE("FPS properties: prefix, distances, ties, duplicates", "[samp
   REQUIRE(small);
   REQUIRE(large);
   CHECK(std::equal(small->indices.begin(), small->indices.end(), large->indices.begin()));
-  // Selection distances: exact distances to the picked set, non-increasing after the first.
+  // Selection distances: exact distances to the picked set and the kept box-centre seed,
+  // non-increasing from the first pick on.
+  const Eigen::Matrix<Scalar, 3, 1> centre = (p.rowwise().minCoeff() + p.rowwise().maxCoeff()) / Scalar(2);
   for (std::size_t j = 1; j < large->indices.size(); ++j) {
-    double d = std::numeric_limits<double>::infinity();
+    double d = static_cast<double>((p.col(large->indices[j]) - centre).norm());
     for (std::size_t l = 0; l < j; ++l)
       d = std::min(d, static_cast<double>((p.col(large->indices[j]) - p.col(large->indices[l])).norm()));
     CHECK(static_cast<double>(large->selection_distances[j]) == Approx(d).epsilon(heatpose_test::tol<Scalar>(1e-12, 1e-5)));
-    if (j > 1) CHECK(large->selection_distances[j] <= large->selection_distances[j - 1]);
+    CHECK(large->selection_distances[j] <= large->selection_distances[j - 1]);
   }
   heatpose::FpsOptions o;
   o.start_index = 7;
@@ -125,7 +194,14 @@ TEMPLATE_TEST_CASE("FPS properties: prefix, distances, ties, duplicates", "[samp
   const auto tie = heatpose::farthest_point_sampling(cube, 3);
   REQUIRE(tie);
   CHECK((*tie)[0] == 1);
-  CHECK((*tie)[1] == 8);  // the antipode of corner 1
+  // The kept seed (the centre) is sqrt(3) from every corner, nearer than corner 1 to any
+  // other corner: all tie again, and the lowest index wins.
+  CHECK((*tie)[1] == 2);
+  heatpose::FpsOptions from1;
+  from1.start_index = 1;
+  const auto antipode = heatpose::farthest_point_sampling(cube, 2, from1);
+  REQUIRE(antipode);
+  CHECK((*antipode)[1] == 8);  // without a seed: the antipode of corner 1
 
   // All points equal: k distinct indices, never a repeat.
   const Matrix3X<Scalar> same = Matrix3X<Scalar>::Ones(3, 10);

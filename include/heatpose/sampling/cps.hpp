@@ -100,7 +100,7 @@ Expected<CpsResult<typename Derived::Scalar>> curvature_point_sampling_with_scor
     const Eigen::Array<Scalar, Eigen::Dynamic, 1> w2 = w.square();
     // Virtual seed at the mean: the first pick maximises ||p - mean|| * w.
     detail::FpsScratch<Scalar> scratch;
-    detail::farthest_point_kernel<Scalar>(points, mean, &w2, -1, k, result.indices, result.scores, scratch);
+    detail::farthest_point_kernel<Scalar>(points, mean, &w2, -1, /*keep_seed=*/false, k, result.indices, result.scores, scratch);
     return result;
   }
 

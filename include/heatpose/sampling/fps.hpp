@@ -10,8 +10,13 @@
 ///
 /// Start (`FpsOptions::start_index`):
 ///  - `>= 0`: the first pick is that vertex (Open3D's FarthestPointDownSample uses 0);
-///  - `-1` (default): a virtual seed at the bounding-box centre, never emitted (PVNet's
-///    `init_center`), so the first pick is the point farthest from the box centre.
+///  - `-1` (default): PVNet's `init_center`, exactly: a virtual seed at the bounding-box
+///    centre (lo + hi) / 2, never emitted, that stays in the picked set, so the first pick is
+///    the point farthest from the centre and every later pick maximises the distance to the
+///    picks and the centre. Ties go to the lowest index, as in PVNet (strict `>` scan); in
+///    float the arithmetic is PVNet's too, so the picks are its picks. (One difference: when
+///    fewer distinct points than k remain, PVNet repeats index 0, heatpose returns distinct
+///    indices.)
 #pragma once
 
 #include <cmath>
@@ -44,8 +49,8 @@ using FpsWorkspaceF = FpsWorkspace<float>;
 using FpsWorkspaceD = FpsWorkspace<double>;
 
 /// The picks and, for each, its selection distance: the distance from the pick to the
-/// previously picked set (to the virtual seed for the first pick; +inf for a first pick
-/// forced by start_index). Non-increasing after the first pick.
+/// previously picked set (with start_index -1 that set includes the virtual seed; +inf for a
+/// first pick forced by start_index). Non-increasing after the first pick.
 template <typename Scalar>
 struct FpsResult {
   std::vector<Eigen::Index> indices;
@@ -103,7 +108,8 @@ Expected<FpsResult<typename Derived::Scalar>> farthest_point_sampling_with_dista
   FpsResult<Scalar> result;
   if (k == 0) return result;
   for (int r = 0; r < 3; ++r) centre(r) = (lo(r) + hi(r)) / Scalar(2);
-  detail::farthest_point_kernel<Scalar>(points, centre, nullptr, options.start_index, k, result.indices,
+  detail::farthest_point_kernel<Scalar>(points, centre, nullptr, options.start_index, /*keep_seed=*/true, k,
+                                        result.indices,
                                         result.selection_distances, workspace.scratch);
   return result;
 }

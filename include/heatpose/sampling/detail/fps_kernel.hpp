@@ -121,7 +121,9 @@ struct FpsScratch {
 /// Han et al. 2023). The arithmetic per point is that of the plain loop, so the picks are
 /// identical to the textbook algorithm.
 ///  - first >= 0 forces the first pick; otherwise the first pick maximises the squared
-///    distance to `seed` (times weights2), and the seed is then forgotten.
+///    distance to `seed` (times weights2). With keep_seed the seed then stays in the picked
+///    set for every later pick (PVNet's init_center: its min-distance array starts at the
+///    squared distance to the seed and is only ever lowered); otherwise it is forgotten.
 ///  - weights2 (optional, input order, all > 0): the score is min_d2 * weights2, so the
 ///    argmax is that of distance * weight.
 /// Picked points get a cached distance of -1, so they are never picked twice, even when all
@@ -130,7 +132,7 @@ struct FpsScratch {
 template <typename Scalar, typename Derived>
 void farthest_point_kernel(const Eigen::MatrixBase<Derived>& points, const Eigen::Matrix<Scalar, 3, 1>& seed,
                            const Eigen::Array<Scalar, Eigen::Dynamic, 1>* weights2_input, Eigen::Index first,
-                           Eigen::Index k, std::vector<Eigen::Index>& picks, std::vector<Scalar>& scores,
+                           bool keep_seed, Eigen::Index k, std::vector<Eigen::Index>& picks, std::vector<Scalar>& scores,
                            FpsScratch<Scalar>& scratch) {
   const Eigen::Index n = points.cols();
   picks.clear();
@@ -200,9 +202,12 @@ void farthest_point_kernel(const Eigen::MatrixBase<Derived>& points, const Eigen
   } else {
     for (std::size_t b = 0; b < nb; ++b) rescan(b);
     pick = global_best(score);
-    for (Eigen::Index j = 0; j < n; ++j) min_d2[j] = std::numeric_limits<Scalar>::infinity();
+    if (!keep_seed) for (Eigen::Index j = 0; j < n; ++j) min_d2[j] = std::numeric_limits<Scalar>::infinity();
   }
-  std::fill(bucket_max_d2.begin(), bucket_max_d2.end(), std::numeric_limits<Scalar>::infinity());
+  // Unknown (infinite) cached distances: every bucket is visited by the second pick. With a
+  // kept seed the rescan above is exact, so pruning starts at once.
+  if (first >= 0 || !keep_seed)
+    std::fill(bucket_max_d2.begin(), bucket_max_d2.end(), std::numeric_limits<Scalar>::infinity());
   for (Eigen::Index step = 0; step < k; ++step) {
     picks.push_back(buckets.original[static_cast<std::size_t>(pick)]);
     scores.push_back(std::isinf(score) ? score : std::sqrt(std::max(score, Scalar(0))));
