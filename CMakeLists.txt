@@ -25,6 +25,7 @@ option(HEATPOSE_BUILD_BENCHMARKS "Build heatpose's benchmarks (needs Google Benc
 option(HEATPOSE_WERROR "Treat warnings as errors in heatpose's own targets" OFF)
 option(HEATPOSE_SANITIZE "Build heatpose's own targets with ASan + UBSan" OFF)
 option(HEATPOSE_ASSERTS "Keep HEATPOSE_ASSERT on in heatpose's own targets in every build type" OFF)
+option(HEATPOSE_TESTS_HOSTILE_ONLY "With the tests: build only the hostile-input tests and the fuzz replays (asan-release preset)" OFF)
 option(HEATPOSE_HEADER_CHECK "With the tests: compile every public header alone, with and without exceptions" ON)
 option(HEATPOSE_INSTALL "Generate heatpose's install rules" ON)
 

@@ -5,6 +5,9 @@
 #  2. asan preset: the whole suite again under AddressSanitizer + UBSan (header-only: in
 #     compiled mode the three library TUs cost more under ASan than the tests save, 462 s
 #     vs 410 s; compiled mode is checked end to end by step 4);
+#  2b. asan-release preset: the hostile-input tests (tests/hostile/) and the fuzz-corpus
+#     replays once more, as users ship them (-O2 -DNDEBUG, HEATPOSE_ASSERT off), under ASan +
+#     UBSan: every caller-violable precondition must be a checked error, not an assert;
 #  3. installs to a staging prefix and builds tests/consumer against it with
 #     find_package(heatpose CONFIG REQUIRED) and with pkg-config, then once more through
 #     add_subdirectory, each under -Wall -Wextra -Wpedantic -Werror;
@@ -14,7 +17,7 @@ set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 root=$PWD
 source scripts/deps.sh
-heatpose_ensure_packages cmake g++ make pkg-config libeigen3-dev catch2 nlohmann-json3-dev
+heatpose_ensure_packages cmake g++ make pkg-config libeigen3-dev catch2 nlohmann-json3-dev locales
 
 # Each step's elapsed time is printed at the end (the goal: the whole script <= 900 s on the
 # 2-core machine from a fresh clone).
@@ -42,6 +45,9 @@ cmake --workflow --preset dev
 
 step "asan: build + ctest under ASan + UBSan"
 cmake --workflow --preset asan
+
+step "asan-release: hostile tests + fuzz replays, -DNDEBUG, asserts off, ASan + UBSan"
+cmake --workflow --preset asan-release
 
 step "install to a staging prefix"
 stage="$root/build/stage"

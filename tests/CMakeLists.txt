@@ -2,8 +2,13 @@ find_package(Catch2 REQUIRED)  # Debian's catch2 package: Catch2 v2, <catch2/cat
 include(Catch)
 
 # Every tests/test_<area>.cpp is one Catch2 executable; its test cases are discovered into
-# ctest. Shared test helpers live in tests/support/.
-file(GLOB HEATPOSE_TEST_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp")
+# ctest. Shared test helpers live in tests/support/. HEATPOSE_TESTS_HOSTILE_ONLY (the
+# asan-release preset) builds only the hostile-input tests and the fuzz replays.
+if(HEATPOSE_TESTS_HOSTILE_ONLY)
+  set(HEATPOSE_TEST_SOURCES "")
+else()
+  file(GLOB HEATPOSE_TEST_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp")
+endif()
 foreach(source IN LISTS HEATPOSE_TEST_SOURCES)
   get_filename_component(name "${source}" NAME_WE)
   heatpose_add_program(${name} "${source}")
@@ -12,10 +17,33 @@ foreach(source IN LISTS HEATPOSE_TEST_SOURCES)
   catch_discover_tests(${name} TEST_PREFIX "${name}:" PROPERTIES TIMEOUT 600)
 endforeach()
 
+# Hostile input, one file per module (tests/hostile/<module>.cpp), in one executable: what a
+# caller's data or options can get wrong must be an error in release builds too, so these
+# also run with asserts off under ASan + UBSan (the asan-release preset).
+file(GLOB HEATPOSE_HOSTILE_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/hostile/*.cpp")
+heatpose_add_program(test_hostile ${HEATPOSE_HOSTILE_SOURCES})
+target_include_directories(test_hostile PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
+target_link_libraries(test_hostile PRIVATE Catch2::Catch2WithMain)
+catch_discover_tests(test_hostile TEST_PREFIX "test_hostile:" PROPERTIES TIMEOUT 600)
+# A decimal-comma locale for the hidden [locale] case, built without root by localedef into
+# the build tree (Debian: the locales package provides the de_DE source).
+find_program(HEATPOSE_LOCALEDEF localedef)
+if(HEATPOSE_LOCALEDEF AND EXISTS "/usr/share/i18n/locales/de_DE")
+  set(_locales "${CMAKE_CURRENT_BINARY_DIR}/locales")
+  file(MAKE_DIRECTORY "${_locales}")
+  add_test(NAME test_hostile_locale:make COMMAND "${HEATPOSE_LOCALEDEF}" -i de_DE -f UTF-8 "${_locales}/de_DE.UTF-8")
+  set_tests_properties(test_hostile_locale:make PROPERTIES FIXTURES_SETUP heatpose_locale)
+  add_test(NAME test_hostile_locale:decimal_comma COMMAND test_hostile "[locale]")
+  set_tests_properties(test_hostile_locale:decimal_comma PROPERTIES FIXTURES_REQUIRED heatpose_locale
+                       ENVIRONMENT "LOCPATH=${_locales}")
+else()
+  message(STATUS "heatpose: localedef or the de_DE locale source missing (Debian: locales); locale test skipped")
+endif()
+
 # Self-contained headers: every public header compiles alone; everything compiles without exceptions.
 # Only parsing and instantiation matter here, so these objects build at -O0 without debug
 # info (several times faster than the tests' flags). Off in the sanitizer build.
-if(HEATPOSE_HEADER_CHECK)
+if(HEATPOSE_HEADER_CHECK AND NOT HEATPOSE_TESTS_HOSTILE_ONLY)
   file(GLOB_RECURSE HEATPOSE_PUBLIC_HEADERS CONFIGURE_DEPENDS
     RELATIVE "${PROJECT_SOURCE_DIR}/include" "${PROJECT_SOURCE_DIR}/include/heatpose/*.hpp")
   set(_header_check_sources "")
@@ -46,11 +74,17 @@ if(HEATPOSE_HEADER_CHECK)
 endif()
 
 # The architecture rule: every include in include/heatpose points down the layers.
-add_test(NAME include_layering COMMAND "${CMAKE_COMMAND}" -DROOT=${PROJECT_SOURCE_DIR} -P
-         "${CMAKE_CURRENT_SOURCE_DIR}/check_layers.cmake")
+if(NOT HEATPOSE_TESTS_HOSTILE_ONLY)
+  add_test(NAME include_layering COMMAND "${CMAKE_COMMAND}" -DROOT=${PROJECT_SOURCE_DIR} -P
+           "${CMAKE_CURRENT_SOURCE_DIR}/check_layers.cmake")
+endif()
 
 # Area-specific extras (fuzz replays, data generators): tests/cmake/<area>.cmake.
-file(GLOB HEATPOSE_TEST_EXTRAS CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/cmake/*.cmake")
+if(HEATPOSE_TESTS_HOSTILE_ONLY)
+  set(HEATPOSE_TEST_EXTRAS "${CMAKE_CURRENT_SOURCE_DIR}/cmake/fuzz.cmake")
+else()
+  file(GLOB HEATPOSE_TEST_EXTRAS CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/cmake/*.cmake")
+endif()
 foreach(extra IN LISTS HEATPOSE_TEST_EXTRAS)
   include("${extra}")
 endforeach()

@@ -47,9 +47,10 @@ std::vector<float> render(const HeatmapCodec<Scalar>& codec, const Eigen::Matrix
 
 template <typename Scalar, typename T>
 std::vector<DecodedKeypoint<Scalar>> decode(const HeatmapCodec<Scalar>& codec, const TensorView<T, 3>& view,
-                                            Refinement refinement = Refinement::Dark) {
+                                            Refinement refinement = Refinement::Dark, bool reject_border_peaks = false) {
   DecodeOptions<Scalar> options;
   options.refinement = refinement;
+  options.reject_border_peaks = reject_border_peaks;
   auto result = decode_heatmaps(codec, view, options);
   REQUIRE(result);
   return *result;
@@ -232,7 +233,7 @@ TEST_CASE("decode: bad maps are invalid with a reason, never NaN marked valid", 
   // map 7 stays a clean Gaussian: the bad neighbours do not affect it.
   const TensorView<const float, 3> view(maps.data(), {n, kSize, kSize});
   for (const Refinement r : {Refinement::Argmax, Refinement::QuarterOffset, Refinement::Dark, Refinement::SoftArgmax}) {
-    const auto kps = decode(codec, view, r);
+    const auto kps = decode(codec, view, r, /*reject_border_peaks=*/true);
     const DecodeFailure expected[n] = {DecodeFailure::Flat,     DecodeFailure::Flat,         DecodeFailure::NonFinite,
                                        DecodeFailure::NonFinite, DecodeFailure::Negative,     DecodeFailure::PeakOnBorder,
                                        DecodeFailure::PeakOnBorder, DecodeFailure::None};
@@ -250,6 +251,17 @@ TEST_CASE("decode: bad maps are invalid with a reason, never NaN marked valid", 
     }
     REQUIRE(kps[5].peak_hm == Eigen::Vector2i(33, 0));  // the border peak is still reported
     REQUIRE(kps[5].xy.allFinite());
+    REQUIRE(kps[5].on_border);
+    // By default border peaks are decoded (from the interior) and flagged, not dropped.
+    const auto kept = decode(codec, view, r);
+    for (int k : {5, 6}) {
+      CAPTURE(k, to_string(kept[static_cast<std::size_t>(k)].reason));
+      REQUIRE(kept[static_cast<std::size_t>(k)].on_border);
+      REQUIRE(kept[static_cast<std::size_t>(k)].reason != DecodeFailure::PeakOnBorder);
+    }
+    REQUIRE(!kept[7].on_border);
+    REQUIRE(kept[7].plateau_pixels == 1);
+    REQUIRE(kept[0].plateau_pixels == 0);  // all zero: no peak
   }
   // Tolerating negative values (an MSE head) and a score threshold.
   DecodeOptions<double> options;
@@ -386,10 +398,10 @@ TEST_CASE("decode: mmpose DARK regression - one keypoint's offset never moves an
   }
 }
 
-TEST_CASE("decode: border peaks refine from the interior when allowed", "[heatmap][decode]") {
+TEST_CASE("decode: border peaks refine from the interior (the default)", "[heatmap][decode]") {
   HeatmapCodecD codec;
-  DecodeOptions<double> options;
-  options.reject_border_peaks = false;
+  const DecodeOptions<double> options;
+  REQUIRE_FALSE(options.reject_border_peaks);
   for (const Eigen::Vector2d& centre : {Eigen::Vector2d(0.2, 30.6), Eigen::Vector2d(-0.4, 63.3),
                                        Eigen::Vector2d(63.1, 0.45), Eigen::Vector2d(1.2, 62.7)}) {
     const std::vector<float> rendered = render(codec, Eigen::Matrix2Xd(centre));
@@ -397,8 +409,87 @@ TEST_CASE("decode: border peaks refine from the interior when allowed", "[heatma
     REQUIRE(kp);
     CAPTURE(centre.transpose(), (*kp)[0].xy_hm.transpose());
     REQUIRE((*kp)[0].valid);
+    REQUIRE((*kp)[0].on_border == ((*kp)[0].peak_hm.array() == 0 || (*kp)[0].peak_hm.array() == kSize - 1).any());
     REQUIRE(((*kp)[0].xy_hm - centre).norm() < 1e-3);
   }
+}
+
+namespace {
+
+// A clamped output: min(1, gain * Gaussian) saturates on a disk around the centre.
+std::vector<float> saturated_map(const Eigen::Vector2d& centre, double sigma, double gain) {
+  std::vector<float> map(static_cast<std::size_t>(kSize * kSize));
+  for (int y = 0; y < kSize; ++y)
+    for (int x = 0; x < kSize; ++x) {
+      const double d2 = (x - centre.x()) * (x - centre.x()) + (y - centre.y()) * (y - centre.y());
+      map[static_cast<std::size_t>(y * kSize + x)] = static_cast<float>(std::min(1.0, gain * std::exp(-d2 / (2 * sigma * sigma))));
+    }
+  return map;
+}
+
+}  // namespace
+
+TEST_CASE("decode: a saturated plateau decodes from its centre, ambiguous maxima are Flat", "[heatmap][decode]") {
+  HeatmapCodecD codec;  // sigma 2, truncation 3: plateaus up to 13 px across
+  std::mt19937 rng(21);
+  std::uniform_real_distribution<double> at(12.0, 52.0), gain(3.0, 30.0);
+  double worst[4] = {0, 0, 0, 0};
+  for (int trial = 0; trial < 40; ++trial) {
+    const Eigen::Vector2d centre(at(rng), at(rng));
+    const double g = gain(rng);
+    const std::vector<float> map = saturated_map(centre, 2.0, g);
+    // Oracle: the centroid and count of the pixels at 1, by brute force.
+    double sx = 0, sy = 0;
+    int count = 0;
+    for (int y = 0; y < kSize; ++y)
+      for (int x = 0; x < kSize; ++x)
+        if (map[static_cast<std::size_t>(y * kSize + x)] == 1.0f) sx += x, sy += y, ++count;
+    for (const Refinement r : {Refinement::Argmax, Refinement::QuarterOffset, Refinement::Dark, Refinement::SoftArgmax}) {
+      const auto kp = decode(codec, TensorView<const float, 3>(map.data(), {1, kSize, kSize}), r)[0];
+      CAPTURE(trial, g, centre.transpose(), count, to_string(kp.reason));
+      REQUIRE(kp.valid);
+      REQUIRE(kp.plateau_pixels == count);
+      // The first maximum sits at the plateau's top-left edge, up to ~4 px from the
+      // centre at gain 30: the refinement starts from the pixel nearest the plateau's
+      // centroid instead (the oracle: that centroid, by brute force).
+      REQUIRE((kp.peak_hm.cast<double>() - Eigen::Vector2d(sx / count, sy / count)).norm() <= 0.5 * std::sqrt(2.0) + 1e-9);
+      const double error = (kp.xy_hm - centre).norm();
+      worst[static_cast<int>(r)] = std::max(worst[static_cast<int>(r)], error);
+      REQUIRE(kp.covariance.allFinite());
+      REQUIRE(kp.covariance.determinant() > 0);
+    }
+  }
+  CAPTURE(worst[0], worst[1], worst[2], worst[3]);
+  CHECK(worst[static_cast<int>(Refinement::Argmax)] < 0.75);
+  CHECK(worst[static_cast<int>(Refinement::QuarterOffset)] < 0.75);
+  CHECK(worst[static_cast<int>(Refinement::Dark)] < 0.15);
+  CHECK(worst[static_cast<int>(Refinement::SoftArgmax)] < 0.1);
+  // Two separate plateaus, a constant map and a plateau wider than any target: Flat.
+  std::vector<float> two = saturated_map(Eigen::Vector2d(20, 30), 2.0, 10.0);
+  const std::vector<float> other = saturated_map(Eigen::Vector2d(44, 30.5), 2.0, 10.0);
+  for (std::size_t i = 0; i < two.size(); ++i) two[i] = std::max(two[i], other[i]);
+  std::vector<float> constant(static_cast<std::size_t>(kSize * kSize), 0.7f);
+  std::vector<float> wide = saturated_map(Eigen::Vector2d(32, 32), 6.0, 30.0);
+  // A ring (one region in 2D, but a row with two runs): not a target's shape.
+  std::vector<float> ring(static_cast<std::size_t>(kSize * kSize), 0.f);
+  for (int y = 0; y < kSize; ++y)
+    for (int x = 0; x < kSize; ++x) {
+      const double r = std::hypot(x - 30.0, y - 30.0);
+      ring[static_cast<std::size_t>(y * kSize + x)] = r > 2.5 && r < 4.5 ? 1.f : 0.5f;
+    }
+  for (const std::vector<float>* map : {&two, &constant, &wide, &ring}) {
+    const auto kp = decode(codec, TensorView<const float, 3>(map->data(), {1, kSize, kSize}))[0];
+    CAPTURE(to_string(kp.reason));
+    REQUIRE(kp.reason == DecodeFailure::Flat);
+    REQUIRE_FALSE(kp.valid);
+  }
+  // A plateau touching the border is decoded and flagged, or rejected on request.
+  const std::vector<float> edge = saturated_map(Eigen::Vector2d(1.0, 30.2), 2.0, 10.0);
+  const TensorView<const float, 3> edge_view(edge.data(), {1, kSize, kSize});
+  const auto kept = decode(codec, edge_view)[0];
+  REQUIRE(kept.valid);
+  REQUIRE(kept.on_border);
+  REQUIRE(decode(codec, edge_view, Refinement::Dark, true)[0].reason == DecodeFailure::PeakOnBorder);
 }
 
 TEST_CASE("decode_heatmaps_to_image: through a CropTransform", "[heatmap][decode]") {

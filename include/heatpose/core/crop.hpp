@@ -149,8 +149,12 @@ class CropTransform {
 
   /// A 2x2 covariance of a crop-px position, expressed in image px: J C J^T, J = diag(1/sx, 1/sy).
   Matrix2 crop_to_image_covariance(const Matrix2& cov_crop) const {
-    const Eigen::DiagonalMatrix<Scalar, 2> j(Scalar(1) / sx_, Scalar(1) / sy_);
-    return j * cov_crop * j;
+    const Scalar jx = Scalar(1) / sx_, jy = Scalar(1) / sy_;
+    Matrix2 out;  // J C J for diagonal J, kept exactly symmetric
+    out(0, 0) = jx * jx * cov_crop(0, 0);
+    out(1, 1) = jy * jy * cov_crop(1, 1);
+    out(0, 1) = out(1, 0) = jx * jy * Scalar(0.5) * (cov_crop(0, 1) + cov_crop(1, 0));
+    return out;
   }
 
   /// The intrinsics of the crop: projecting with it gives crop px directly.

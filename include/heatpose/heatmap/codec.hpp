@@ -96,8 +96,12 @@ struct HeatmapCodec {
 
   /// A covariance of a heatmap-px position in crop px^2: S C S, S = diag(scale()).
   Matrix2 heatmap_to_crop_covariance(const Matrix2& cov_hm) const {
-    const Eigen::DiagonalMatrix<Scalar, 2> s(scale().x(), scale().y());
-    return s * cov_hm * s;
+    const Vector2 s = scale();
+    Matrix2 out;  // S C S for diagonal S, kept exactly symmetric
+    out(0, 0) = s.x() * s.x() * cov_hm(0, 0);
+    out(1, 1) = s.y() * s.y() * cov_hm(1, 1);
+    out(0, 1) = out(1, 0) = s.x() * s.y() * Scalar(0.5) * (cov_hm(0, 1) + cov_hm(1, 0));
+    return out;
   }
 };
 

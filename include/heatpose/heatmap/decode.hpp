@@ -18,8 +18,20 @@
 ///
 /// Near borders the refinement degrades instead of being skipped: the blur kernel shrinks
 /// (same truncation, smaller sigma) so it stays on the map, and below 1 px of sigma the
-/// Newton step runs on the unblurred log map; a peak on the outermost row or column (only
-/// decoded with `reject_border_peaks = false`) steps from the neighbouring interior pixel.
+/// Newton step runs on the unblurred log map; a peak on the outermost row or column steps
+/// from the neighbouring interior pixel and is flagged `on_border` (the true peak may lie
+/// off the map; `reject_border_peaks` makes such keypoints invalid instead).
+///
+/// **Plateaus** (saturated or clamped outputs: neighbouring pixels share the maximum): the
+/// pixels equal to the maximum must form one region, each row of it a single run touching
+/// the previous row's run, no wider or taller than the codec's target window (2 ceil(3
+/// sigma) + 1 px at the default truncation). The refinement then runs from the plateau
+/// pixel nearest the centroid instead of from p (a corner of the plateau); where the
+/// modulated map is flat there too (a plateau wider than the blur), the keypoint is the
+/// centroid, with the covariance of a uniform distribution over the plateau's pixels (their
+/// coordinates' covariance + 1/12 px^2 per axis). `plateau_pixels` says how many pixels
+/// shared the maximum. Any other shared maximum (a constant map, two separate plateaus, a
+/// ring) is `Flat`.
 ///
 /// **Covariance** (the weight PnP uses), the same for every refinement: the inverse of the
 /// negative Hessian of L at the stencil, minus the variance v the blur adds per axis (v is
@@ -32,9 +44,9 @@
 /// `valid`.
 ///
 /// **Invalid maps** (`valid = false`, `reason` says why, nothing crashes): NaN/Inf entries,
-/// entries below -negative_tolerance, a flat map (constant, all zero, or a plateau at the
-/// maximum), a peak not above
-/// min_score, a peak on the border, or a modulated log map that is not concave at the peak.
+/// entries below -negative_tolerance, a flat map (constant, all zero, or a shared maximum
+/// that is not one target-sized plateau), a peak not above min_score, a peak on the border
+/// with `reject_border_peaks`, or a modulated log map that is not concave at the peak.
 /// Invalid keypoints carry the peak pixel's position when there is one (border, low score,
 /// not concave), NaN otherwise; their covariance is zero.
 ///
@@ -76,9 +88,9 @@ enum class DecodeFailure {
   None,          ///< valid
   NonFinite,     ///< the map holds NaN or Inf
   Negative,      ///< an entry is below -negative_tolerance
-  Flat,          ///< no unique peak: the maximum's 3x3 neighbourhood equals it (constant/all-zero maps)
+  Flat,          ///< no peak: the maximum is shared by a region that is not one target-sized plateau (constant maps)
   LowScore,      ///< the peak is not above min_score
-  PeakOnBorder,  ///< the peak is on the outermost row or column: the true peak may be off the map
+  PeakOnBorder,  ///< with reject_border_peaks: the peak is on the outermost row or column
   NotConcave,    ///< the modulated log map is not concave at the peak: no curvature, no covariance
 };
 
@@ -103,8 +115,10 @@ struct DecodeOptions {
   /// Entries below -negative_tolerance make the map invalid. Heads trained with MSE emit
   /// small negative values: raise it (infinity accepts everything finite).
   Scalar negative_tolerance = 0;
-  /// A peak on the outermost row/column is invalid (default) or refined from the interior.
-  bool reject_border_peaks = true;
+  /// A peak on the outermost row/column is refined from the interior and flagged
+  /// `on_border` (default; DARK then errs by ~0.04 heatmap px on targets cut by the edge),
+  /// or, with true, invalid (PeakOnBorder).
+  bool reject_border_peaks = false;
   /// Standard deviation of DARK's modulation blur, heatmap px; <= 0: the codec's sigma.
   Scalar dark_sigma = 0;
   /// The blur kernel reaches this many blur sigmas (capped at 32 px). 2 keeps the kernel
@@ -129,7 +143,14 @@ struct DecodedKeypoint {
   Matrix2 covariance = Matrix2::Zero();   ///< of xy, crop px^2 (image px^2 from _to_image); see the file comment
   DecodeFailure reason = DecodeFailure::Flat;  ///< None when valid
   Vector2 xy_hm = Vector2::Zero();        ///< the same keypoint in heatmap px
-  Eigen::Vector2i peak_hm = Eigen::Vector2i::Constant(-1);  ///< integer peak (x, y), -1 if none
+  /// Integer peak (x, y), -1 if none; on a plateau, its pixel nearest the centroid.
+  Eigen::Vector2i peak_hm = Eigen::Vector2i::Constant(-1);
+  /// The peak (or a plateau pixel) is on the outermost row or column: the true peak may be
+  /// off the map. Valid unless DecodeOptions::reject_border_peaks.
+  bool on_border = false;
+  /// Pixels sharing the maximum: 1 for a unique peak, more for a saturated plateau (decoded
+  /// at its centroid, see the file comment), 0 when there is no peak.
+  int plateau_pixels = 0;
 };
 using DecodedKeypointF = DecodedKeypoint<float>;
 using DecodedKeypointD = DecodedKeypoint<double>;
@@ -144,6 +165,7 @@ struct HeatmapDecodePlan {
   int blur_radius = 0;
   Scalar taps[2 * kHeatmapMaxBlurRadius + 1] = {};
   int soft_radius = 1;
+  TensorIndex plateau_max_extent = 3;  ///< the codec's target window, px
 };
 
 template <typename Scalar>
@@ -154,9 +176,11 @@ HeatmapDecodePlan<Scalar> heatmap_make_plan(const HeatmapCodec<Scalar>& codec, c
   const Scalar reach = std::ceil(plan.blur_truncation * plan.blur_sigma);
   plan.blur_radius = static_cast<int>(std::min(reach, static_cast<Scalar>(kHeatmapMaxBlurRadius)));
   heatmap_gaussian_taps(plan.blur_sigma, plan.blur_radius, plan.taps);
-  plan.soft_radius = options.soft_argmax_radius > 0
-                         ? options.soft_argmax_radius
-                         : std::max(1, static_cast<int>(std::ceil(codec.truncation * codec.sigma)));
+  // The target's half-width, capped so that an absurd sigma cannot overflow the casts (the
+  // windows are clipped to the map anyway).
+  const int window = static_cast<int>(std::min(std::ceil(codec.truncation * codec.sigma), Scalar(1 << 20)));
+  plan.soft_radius = options.soft_argmax_radius > 0 ? options.soft_argmax_radius : std::max(1, window);
+  plan.plateau_max_extent = 2 * static_cast<TensorIndex>(window) + 1;
   return plan;
 }
 
@@ -235,8 +259,9 @@ Eigen::Matrix<Scalar, 2, 2> heatmap_floor_eigenvalues(const Eigen::Matrix<Scalar
   const Scalar v2[2] = {-v1[1], v1[0]};
   const Scalar s1 = std::max(l1, floor), s2 = std::max(l2, floor);
   Eigen::Matrix<Scalar, 2, 2> out;
-  for (int c = 0; c < 2; ++c)
-    for (int r = 0; r < 2; ++r) out(r, c) = s1 * v1[r] * v1[c] + s2 * v2[r] * v2[c];
+  out(0, 0) = s1 * v1[0] * v1[0] + s2 * v2[0] * v2[0];
+  out(1, 1) = s1 * v1[1] * v1[1] + s2 * v2[1] * v2[1];
+  out(0, 1) = out(1, 0) = s1 * v1[0] * v1[1] + s2 * v2[0] * v2[1];  // exactly symmetric
   return out;
 }
 
@@ -337,6 +362,71 @@ Eigen::Matrix<Scalar, 2, 2> heatmap_covariance(TensorIndex cx, TensorIndex cy, c
   return heatmap_floor_eigenvalues(cov, min_variance);
 }
 
+/// The pixels sharing the maximum, found from p = (px, py), the first maximum in row-major
+/// order (so no earlier row holds one): their count, bounding box and coordinate moments,
+/// and whether they form one region whose rows are single runs, each touching (8-connected)
+/// the previous row's run. Stops at the first sign of a second region. Called only when a
+/// neighbour of p equals the maximum, so unique peaks never pay for this second pass.
+struct HeatmapPlateau {
+  bool single_region = true;
+  TensorIndex count = 0;
+  TensorIndex x0 = 0, x1 = -1, y0 = 0, y1 = -1;
+  double mean_x = 0, mean_y = 0, var_x = 0, var_y = 0, cov_xy = 0;
+};
+
+template <typename T>
+HeatmapPlateau heatmap_plateau(const HeatmapPlane<T>& plane, TensorIndex py, float max_value) {
+  HeatmapPlateau r;
+  r.x0 = plane.width;
+  r.y0 = py;
+  double sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0;
+  TensorIndex prev_a = 0, prev_b = -1;
+  bool ended = false;
+  for (TensorIndex y = py; y < plane.height && r.single_region; ++y) {
+    TensorIndex a = -1, b = -1;
+    int runs = 0;
+    bool in_run = false;
+    for (TensorIndex x = 0; x < plane.width; ++x) {
+      if (plane.at(y, x) != max_value) {
+        in_run = false;
+        continue;
+      }
+      if (!in_run && ++runs == 1) a = x;
+      in_run = true;
+      if (runs == 1) b = x;
+      ++r.count;
+      const double fx = static_cast<double>(x), fy = static_cast<double>(y);
+      sx += fx, sy += fy, sxx += fx * fx, syy += fy * fy, sxy += fx * fy;
+    }
+    if (runs == 0) {
+      ended = true;
+      continue;
+    }
+    const bool touches = y == py || (a <= prev_b + 1 && prev_a <= b + 1);
+    if (runs > 1 || ended || !touches) r.single_region = false;
+    r.x0 = std::min(r.x0, a);
+    r.x1 = std::max(r.x1, b);
+    r.y1 = y;
+    prev_a = a, prev_b = b;
+  }
+  const double n = static_cast<double>(r.count);
+  r.mean_x = sx / n, r.mean_y = sy / n;
+  r.var_x = std::max(0.0, sxx / n - r.mean_x * r.mean_x);
+  r.var_y = std::max(0.0, syy / n - r.mean_y * r.mean_y);
+  r.cov_xy = sxy / n - r.mean_x * r.mean_y;
+  return r;
+}
+
+/// The covariance of a uniform distribution over the plateau's pixels, heatmap px^2.
+template <typename Scalar>
+Eigen::Matrix<Scalar, 2, 2> heatmap_plateau_covariance(const HeatmapPlateau& plateau, Scalar min_variance) {
+  const Scalar quantisation = Scalar(1) / Scalar(12);  // uniform within each pixel
+  Eigen::Matrix<Scalar, 2, 2> cov;
+  cov << static_cast<Scalar>(plateau.var_x) + quantisation, static_cast<Scalar>(plateau.cov_xy),
+      static_cast<Scalar>(plateau.cov_xy), static_cast<Scalar>(plateau.var_y) + quantisation;
+  return heatmap_floor_eigenvalues(cov, min_variance);
+}
+
 /// One map: scan, validity checks, the chosen refinement, the clamp to the peak's pixel
 /// neighbourhood, and the covariance. Each refinement is its own function above.
 template <typename Scalar, typename T>
@@ -359,43 +449,67 @@ DecodedKeypoint<Scalar> heatmap_decode_one(const HeatmapPlane<T>& plane, const H
   if (static_cast<Scalar>(scan.min_value) < -options.negative_tolerance) return fail(DecodeFailure::Negative);
   if (scan.peak_x < 0) return fail(DecodeFailure::Flat);
   const TensorIndex px = scan.peak_x, py = scan.peak_y, width = plane.width, height = plane.height;
-  // No unique peak: the maximum's whole 3x3 neighbourhood equals it (constant maps included).
-  bool plateau = true;
-  for (TensorIndex y = std::max<TensorIndex>(0, py - 1); y <= std::min(height - 1, py + 1); ++y)
-    for (TensorIndex x = std::max<TensorIndex>(0, px - 1); x <= std::min(width - 1, px + 1); ++x)
-      plateau = plateau && plane.at(y, x) == scan.max_value;
-  if (plateau) return fail(DecodeFailure::Flat);
-
-  kp.peak_hm = Eigen::Vector2i(static_cast<int>(px), static_cast<int>(py));
-  kp.xy_hm = Vector2(static_cast<Scalar>(px), static_cast<Scalar>(py));
+  // A neighbour shares the maximum: a plateau (the first maximum has none before it in
+  // row-major order, so only the right and lower neighbours can).
+  bool shared = px + 1 < width && plane.at(py, px + 1) == scan.max_value;
+  for (TensorIndex x = std::max<TensorIndex>(0, px - 1); py + 1 < height && x <= std::min(width - 1, px + 1); ++x)
+    shared = shared || plane.at(py + 1, x) == scan.max_value;
+  TensorIndex cx0 = px, cy0 = py;  // the refinement's centre pixel
+  HeatmapPlateau plateau;
+  if (shared) {
+    plateau = heatmap_plateau(plane, py, scan.max_value);
+    if (!plateau.single_region || plateau.x1 - plateau.x0 + 1 > plan.plateau_max_extent ||
+        plateau.y1 - plateau.y0 + 1 > plan.plateau_max_extent)
+      return fail(DecodeFailure::Flat);
+    // Refine from the plateau pixel nearest its centroid (ties of a quantised peak, as in
+    // bf16, are plateaus of 2-3 pixels: DARK from there is as exact as from a unique peak).
+    const auto rx0 = static_cast<TensorIndex>(std::lround(plateau.mean_x));
+    const auto ry0 = static_cast<TensorIndex>(std::lround(plateau.mean_y));
+    if (plane.at(ry0, rx0) == scan.max_value) cx0 = rx0, cy0 = ry0;
+    kp.on_border = plateau.x0 == 0 || plateau.y0 == 0 || plateau.x1 == width - 1 || plateau.y1 == height - 1;
+    kp.plateau_pixels = static_cast<int>(plateau.count);
+  } else {
+    kp.on_border = px == 0 || py == 0 || px == width - 1 || py == height - 1;
+    kp.plateau_pixels = 1;
+  }
+  kp.peak_hm = Eigen::Vector2i(static_cast<int>(cx0), static_cast<int>(cy0));
+  kp.xy_hm = Vector2(static_cast<Scalar>(cx0), static_cast<Scalar>(cy0));
   kp.xy = codec.heatmap_to_crop(kp.xy_hm);
   if (!(kp.score > options.min_score)) return fail(DecodeFailure::LowScore);
-  const bool on_border = px == 0 || py == 0 || px == width - 1 || py == height - 1;
-  if (on_border && options.reject_border_peaks) return fail(DecodeFailure::PeakOnBorder);
+  if (kp.on_border && options.reject_border_peaks) return fail(DecodeFailure::PeakOnBorder);
 
   // The modulated log map's derivatives on the 3x3 stencil about c (p, moved inward on the border).
-  const TensorIndex cx = std::clamp<TensorIndex>(px, 1, width - 2);
-  const TensorIndex cy = std::clamp<TensorIndex>(py, 1, height - 2);
+  const TensorIndex cx = std::clamp<TensorIndex>(cx0, 1, width - 2);
+  const TensorIndex cy = std::clamp<TensorIndex>(cy0, 1, height - 2);
   Scalar wx[2 * kHeatmapMaxBlurRadius + 1], wy[2 * kHeatmapMaxBlurRadius + 1];
   const int rx = heatmap_axis_kernel(plan, cx, width, wx);
   const int ry = heatmap_axis_kernel(plan, cy, height, wy);
   Scalar blurred[3][3];
   heatmap_blurred_stencil(plane, cx, cy, rx, ry, wx, wy, blurred);
   const HeatmapLogDerivatives<Scalar> d = heatmap_log_derivatives(blurred, kp.score);
+  if (!d.concave && shared) {
+    // A plateau wider than the blur: flat at its centre, so the centroid it is.
+    kp.xy_hm = Vector2(static_cast<Scalar>(plateau.mean_x), static_cast<Scalar>(plateau.mean_y));
+    kp.xy = codec.heatmap_to_crop(kp.xy_hm);
+    kp.covariance = codec.heatmap_to_crop_covariance(heatmap_plateau_covariance(plateau, options.min_variance));
+    kp.valid = true;
+    kp.reason = DecodeFailure::None;
+    return kp;
+  }
   if (!d.concave) return fail(DecodeFailure::NotConcave);
 
   Vector2 xy_hm = kp.xy_hm;
   switch (options.refinement) {
     case Refinement::Argmax: break;
-    case Refinement::QuarterOffset: xy_hm = heatmap_refine_quarter_offset<Scalar>(plane, px, py); break;
+    case Refinement::QuarterOffset: xy_hm = heatmap_refine_quarter_offset<Scalar>(plane, cx0, cy0); break;
     case Refinement::Dark: xy_hm = heatmap_refine_dark(cx, cy, d); break;
-    case Refinement::SoftArgmax: xy_hm = heatmap_refine_soft_argmax<Scalar>(plane, px, py, plan.soft_radius); break;
+    case Refinement::SoftArgmax: xy_hm = heatmap_refine_soft_argmax<Scalar>(plane, cx0, cy0, plan.soft_radius); break;
   }
   const Scalar half = Scalar(0.5);
-  xy_hm(0) = std::clamp(xy_hm(0), std::max(static_cast<Scalar>(px) - 1, -half),
-                        std::min(static_cast<Scalar>(px) + 1, static_cast<Scalar>(width) - half));
-  xy_hm(1) = std::clamp(xy_hm(1), std::max(static_cast<Scalar>(py) - 1, -half),
-                        std::min(static_cast<Scalar>(py) + 1, static_cast<Scalar>(height) - half));
+  xy_hm(0) = std::clamp(xy_hm(0), std::max(static_cast<Scalar>(cx0) - 1, -half),
+                        std::min(static_cast<Scalar>(cx0) + 1, static_cast<Scalar>(width) - half));
+  xy_hm(1) = std::clamp(xy_hm(1), std::max(static_cast<Scalar>(cy0) - 1, -half),
+                        std::min(static_cast<Scalar>(cy0) + 1, static_cast<Scalar>(height) - half));
 
   kp.xy_hm = xy_hm;
   kp.xy = codec.heatmap_to_crop(xy_hm);

@@ -7,7 +7,8 @@
 ///      (peak value) and a 2x2 covariance, in crop px;
 ///   2. map them to image px through the detection's CropTransform (covariance too);
 ///   3. drop invalid keypoints and those scoring below `min_score` (optionally, as the
-///      authors did, those rounding to an already used pixel);
+///      authors did, those rounding to an already used pixel); keypoints whose peak is on
+///      the heatmap border are kept with an inflated covariance (`border_variance_scale`);
 ///   4. RANSAC PnP (P3P hypotheses, MSAC, local optimisation) with PROSAC ordering by score,
 ///      and a final Levenberg-Marquardt refinement on the inliers weighted by the scores and
 ///      the inverse covariances (information matrices).
@@ -55,6 +56,7 @@ enum class GateFailure {
   InlierFraction, ///< inliers are too small a fraction of the usable keypoints
   Clustered,      ///< the inliers cover too little of the object (e.g. 4 keypoints in a corner)
   BehindCamera,   ///< the object's centre is not in front of the camera
+  OutOfView,      ///< the object's centre projects far outside the image
 };
 
 inline constexpr const char* to_string(GateFailure f) noexcept {
@@ -64,6 +66,7 @@ inline constexpr const char* to_string(GateFailure f) noexcept {
     case GateFailure::InlierFraction: return "too small an inlier fraction";
     case GateFailure::Clustered: return "the inliers cover too little of the object";
     case GateFailure::BehindCamera: return "the object is not in front of the camera";
+    case GateFailure::OutOfView: return "the object projects far outside the image";
   }
   return "unknown";
 }
@@ -73,14 +76,22 @@ inline constexpr const char* to_string(GateFailure f) noexcept {
 /// reprojection inliers: I >= min_inliers, I / K >= min_inlier_fraction, and the inliers'
 /// spread over the object (RMS distance from their centroid, object frame) at least
 /// min_spread_fraction of the spread of all K 3D keypoints; the object's keypoint centroid in
-/// front of the camera. A network that failed, a false detection or a crop that does not
-/// hold the object gives peaks that no pose explains together, so only a few keypoints
-/// agree: the fraction is what separates them (calibration: tests/test_pipeline.cpp).
+/// front of the camera and projecting inside the image grown by `view_margin` of its size on
+/// every side. A network that failed, a false detection or a crop that does not hold the
+/// object gives peaks that no pose explains together, so only a few keypoints agree: the
+/// fraction is what separates them; a crop far from where the maps were made shifts a
+/// pattern that only a grazing, out-of-view pose explains: the view check rejects those
+/// (calibration: benchmarks/README.md, "Pose-validity gate").
 template <typename Scalar>
 struct PoseGateOptions {
   int min_inliers = 6;
   Scalar min_inlier_fraction = Scalar(0.4);
   Scalar min_spread_fraction = Scalar(0.3);
+  /// The image is image_width x image_height px, or [0, 2 cx] x [0, 2 cy] when they are 0
+  /// (a principal point at the image centre). Negative view_margin: no view check.
+  Scalar view_margin = Scalar(0.25);
+  int image_width = 0;
+  int image_height = 0;
 
   Status validate(const char* who) const {
     const std::string name = std::string(who) + ": gate.";
@@ -89,6 +100,10 @@ struct PoseGateOptions {
       return Status(ErrorCode::InvalidArgument, name + "min_inlier_fraction must be in [0, 1]");
     if (!(min_spread_fraction >= 0 && min_spread_fraction <= 1))
       return Status(ErrorCode::InvalidArgument, name + "min_spread_fraction must be in [0, 1]");
+    if (!std::isfinite(static_cast<double>(view_margin)))
+      return Status(ErrorCode::InvalidArgument, name + "view_margin must be finite (negative: no view check)");
+    if (image_width < 0 || image_height < 0)
+      return Status(ErrorCode::InvalidArgument, name + "image_width and image_height must be >= 0 (0: from the camera)");
     return Status::ok();
   }
 };
@@ -110,6 +125,10 @@ struct PipelineOptions {
   bool use_scores = true;
   /// Use the decoded covariances (their inverses, the information matrices) in refinement.
   bool use_covariance = true;
+  /// Keypoints decoded from a peak on the heatmap's outermost row or column (`on_border`)
+  /// are kept, with their covariance times this (>= 1): their stencil sits one pixel
+  /// inward and the true peak may lie off the map, so they count less, not nothing.
+  Scalar border_variance_scale = Scalar(4);
   /// Robust PnP: engine options (`pnp.ransac`), the final refinement (`pnp.refine`), the
   /// minimal solver and the fallback threshold (`pnp.threshold_px`, see threshold_heatmap_px).
   PnpRansacOptions<Scalar> pnp;
@@ -247,6 +266,8 @@ Status pipeline_check(const PipelineOptions<Scalar>& options, const PinholeCamer
   auto finite = [](Scalar v) { return std::isfinite(static_cast<double>(v)); };
   if (!finite(options.min_score))
     return Status(ErrorCode::InvalidArgument, "estimate_pose: min_score must be finite");
+  if (!(finite(options.border_variance_scale) && options.border_variance_scale >= 1))
+    return Status(ErrorCode::InvalidArgument, "estimate_pose: border_variance_scale must be finite and >= 1");
   if (!(finite(options.threshold_heatmap_px) && options.threshold_heatmap_px >= 0))
     return Status(ErrorCode::InvalidArgument, "estimate_pose: threshold_heatmap_px must be finite and >= 0");
   if (!(finite(options.depth_scale) && options.depth_scale > 0))
@@ -263,8 +284,8 @@ Status pipeline_check(const PipelineOptions<Scalar>& options, const PinholeCamer
 /// The pose-validity gate (PoseGateOptions) on a pose the solver accepted: sets quality and
 /// rejection, and on rejection the status (NoConsensus, with the numbers) and an identity pose.
 template <typename Scalar, typename D3>
-void pipeline_apply_gate(const Eigen::MatrixBase<D3>& keypoints_3d, const PoseGateOptions<Scalar>& gate,
-                         PipelineResult<Scalar>& result) {
+void pipeline_apply_gate(const Eigen::MatrixBase<D3>& keypoints_3d, const PinholeCamera<Scalar>& camera,
+                         const PoseGateOptions<Scalar>& gate, PipelineResult<Scalar>& result) {
   const Eigen::Index k_count = keypoints_3d.cols();
   // Spread = RMS distance from the centroid, object frame: of the inliers and of all K.
   auto spread = [&](bool inliers_only, double (&c)[3]) {
@@ -292,13 +313,28 @@ void pipeline_apply_gate(const Eigen::MatrixBase<D3>& keypoints_3d, const PoseGa
   const double spread_ratio = all_spread > 0 ? in_spread / all_spread : 0.0;
   const double fraction = result.num_used > 0 ? static_cast<double>(result.num_inliers) / result.num_used : 0.0;
   result.quality = static_cast<Scalar>(fraction * std::min(1.0, spread_ratio));
-  double z = static_cast<double>(result.pose.t(2));
-  for (int r = 0; r < 3; ++r) z += static_cast<double>(result.pose.R(2, r)) * all_c[r];
+  double centre_cam[3];
+  for (int row = 0; row < 3; ++row) {
+    centre_cam[row] = static_cast<double>(result.pose.t(row));
+    for (int r = 0; r < 3; ++r) centre_cam[row] += static_cast<double>(result.pose.R(row, r)) * all_c[r];
+  }
+  const double z = centre_cam[2];
+  bool in_view = true;
+  if (gate.view_margin >= 0 && z > 0) {
+    const double width = gate.image_width > 0 ? gate.image_width : 2.0 * static_cast<double>(camera.cx);
+    const double height = gate.image_height > 0 ? gate.image_height : 2.0 * static_cast<double>(camera.cy);
+    const double u = static_cast<double>(camera.fx) * centre_cam[0] / z + static_cast<double>(camera.cx);
+    const double v = static_cast<double>(camera.fy) * centre_cam[1] / z + static_cast<double>(camera.cy);
+    const double m = static_cast<double>(gate.view_margin);
+    if (width > 0) in_view = in_view && u >= -m * width && u <= (1 + m) * width;
+    if (height > 0) in_view = in_view && v >= -m * height && v <= (1 + m) * height;
+  }
   GateFailure why = GateFailure::None;
   if (result.num_inliers < gate.min_inliers) why = GateFailure::FewInliers;
   else if (fraction < static_cast<double>(gate.min_inlier_fraction)) why = GateFailure::InlierFraction;
   else if (spread_ratio < static_cast<double>(gate.min_spread_fraction)) why = GateFailure::Clustered;
   else if (!(z > 0)) why = GateFailure::BehindCamera;
+  else if (!in_view) why = GateFailure::OutOfView;
   result.rejection = why;
   if (why == GateFailure::None) return;
   result.status = Status(ErrorCode::NoConsensus,
@@ -366,6 +402,7 @@ void pipeline_solve_rgb(const PinholeCamera<Scalar>& camera, const Eigen::Matrix
     const Scalar det = c(0, 0) * c(1, 1) - c(0, 1) * c(1, 0);
     Eigen::Matrix<Scalar, 2, 2>& info = ws.information[static_cast<std::size_t>(i)];
     info(0, 0) = c(1, 1) / det, info(0, 1) = -c(0, 1) / det, info(1, 0) = -c(1, 0) / det, info(1, 1) = c(0, 0) / det;
+    if (kp.on_border) info /= options.border_variance_scale;
   }
   if (n < options.min_keypoints) {
     result.status = Status(ErrorCode::NoConsensus, "estimate_pose: only " + std::to_string(n) + " of " +
@@ -440,7 +477,7 @@ PipelineResult<Scalar> estimate_pose(const TensorView<T, 3>& heatmaps, const Cro
   if (!result.status) return result;
   const auto t1 = std::chrono::steady_clock::now();
   detail::pipeline_solve_rgb(camera, keypoints_3d, options, workspace, result);
-  if (result.status) detail::pipeline_apply_gate(keypoints_3d, options.gate, result);
+  if (result.status) detail::pipeline_apply_gate(keypoints_3d, camera, options.gate, result);
   result.timings.ransac_us = detail::pipeline_elapsed_us(t1);
   result.timings.total_us = detail::pipeline_elapsed_us(t0);
   return result;
@@ -760,7 +797,7 @@ PipelineResult<Scalar> estimate_pose(const TensorView<T, 3>& heatmaps, const Cro
     detail::pipeline_rgbd_flags(cam_T_obj, sel, lifted, camera, options, ws, result);
     result.status = Status::ok();
     result.rejection = GateFailure::None;
-    detail::pipeline_apply_gate(keypoints_3d, options.gate, result);
+    detail::pipeline_apply_gate(keypoints_3d, camera, options.gate, result);
     result.timings.total_us = detail::pipeline_elapsed_us(t0);
   }
   result.timings.depth_us = detail::pipeline_elapsed_us(t1);  // failures keep the RGB status

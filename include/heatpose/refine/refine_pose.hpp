@@ -148,7 +148,8 @@ Expected<RefineResult<Scalar>> refine_pose(const Eigen::MatrixBase<D3>& points, 
   if (const Status s = detail::check_pnp_input("refine_pose", points, image_points, camera, 1); !s)
     return s.error();
   if (!initial.is_finite()) return Error{ErrorCode::InvalidArgument, "refine_pose: initial pose is not finite"};
-  HEATPOSE_ASSERT(options.max_iterations >= 0, "refine_pose: max_iterations must be >= 0");
+  if (options.max_iterations < 0)
+    return Error{ErrorCode::InvalidArgument, "refine_pose: max_iterations must be >= 0"};
   detail::RefineBuffers buf;
   buf.x = points.template cast<double>();
   buf.uv = image_points.template cast<double>();

@@ -364,20 +364,24 @@ InlierStats ransac_inliers(const Estimator& est, const typename Estimator::Model
   return stats;
 }
 
-/// Runs LO-MSAC with `est`: inlier threshold `threshold` (residual units), options checked by
-/// the caller (RansacOptions::validate). `ranking` (nullable): data indices best first,
-/// enables PROSAC.
+/// Runs LO-MSAC with `est`: inlier threshold `threshold` (residual units, finite, > 0).
+/// Invalid options (RansacOptions::validate says why) or threshold, or fewer data than a
+/// sample, return found = false without running. `ranking` (nullable): data indices best
+/// first, enables PROSAC; it must hold num_data() distinct indices.
 template <typename Estimator, typename Scalar>
 RansacResult<typename Estimator::Model> ransac(const Estimator& est, const RansacOptions<Scalar>& options,
                                                double threshold, const int* ranking = nullptr) {
   using Model = typename Estimator::Model;
-  HEATPOSE_ASSERT(threshold > 0, "ransac: threshold must be > 0");
-  HEATPOSE_ASSERT(options.validate("ransac"), "ransac: invalid RansacOptions (validate them first)");
   RansacResult<Model> best;
   const int n = est.num_data();
   const int m = est.sample_size();
-  HEATPOSE_ASSERT(m >= 1 && m <= Estimator::kMaxSampleSize, "ransac: estimator sample size out of range");
-  if (n < m) return best;
+  // Caller-checkable preconditions: nothing runs (found = false) when they fail; call
+  // options.validate() to learn why.
+  if (!(threshold > 0 && std::isfinite(threshold)) || !options.validate("ransac")) return best;
+  if (m < 1 || m > Estimator::kMaxSampleSize || n < m) return best;
+  if (ranking != nullptr)
+    for (int i = 0; i < n; ++i)
+      if (ranking[i] < 0 || ranking[i] >= n) return best;
   const double t2 = threshold * threshold;
   const double confidence = static_cast<double>(options.confidence);
   std::vector<int> buffer(static_cast<std::size_t>(n));

@@ -63,7 +63,8 @@ Expected<Eigen::Matrix<Scalar, Eigen::Dynamic, 1>> point_curvature(const Eigen::
   if (points.cols() == 0) return Error{ErrorCode::InvalidArgument, "point_curvature: no points"};
   if (knn < 3) return Error{ErrorCode::InvalidArgument, "point_curvature: knn must be >= 3"};
   if (!points.allFinite()) return Error{ErrorCode::InvalidArgument, "point_curvature: non-finite point"};
-  HEATPOSE_ASSERT(tree == nullptr || &tree->points() == &points, "point_curvature: tree must index points");
+  if (tree != nullptr && &tree->points() != &points)
+    return Error{ErrorCode::InvalidArgument, "point_curvature: tree must index these points (the same matrix object)"};
   std::optional<KdTree<Scalar>> own;
   if (!tree) own.emplace(points);
   const KdTree<Scalar>& index = tree ? *tree : *own;

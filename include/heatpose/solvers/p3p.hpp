@@ -54,9 +54,8 @@ using P3pSolutionsD = P3pSolutions<double>;
 /// vectors (3x3, camera frame; normalised here). Up to 4 poses p_cam = R p_obj + t.
 template <typename Scalar, typename D1, typename D2>
 P3pSolutions<Scalar> p3p_bearings(const Eigen::MatrixBase<D1>& points, const Eigen::MatrixBase<D2>& bearings) {
-  HEATPOSE_ASSERT(points.rows() == 3 && points.cols() == 3, "p3p: points must be 3x3");
-  HEATPOSE_ASSERT(bearings.rows() == 3 && bearings.cols() == 3, "p3p: bearings must be 3x3");
   P3pSolutions<Scalar> result;
+  if (points.rows() != 3 || points.cols() != 3 || bearings.rows() != 3 || bearings.cols() != 3) return result;
   Eigen::Vector3d x[3], y[3];
   for (int i = 0; i < 3; ++i) {
     x[i] = points.col(i).template cast<double>();
@@ -77,12 +76,12 @@ P3pSolutions<Scalar> p3p_bearings(const Eigen::MatrixBase<D1>& points, const Eig
 }
 
 /// P3P from three object points (3x3) and their pixels (2x3) under a pinhole camera.
-/// Up to 4 poses; none for collinear points, non-finite input or an invalid camera.
+/// Up to 4 poses; none for collinear points, non-finite input, an invalid camera or inputs
+/// that are not 3x3 and 2x3.
 template <typename D1, typename D2, typename Scalar>
 P3pSolutions<Scalar> p3p(const Eigen::MatrixBase<D1>& points, const Eigen::MatrixBase<D2>& image_points,
                          const PinholeCamera<Scalar>& camera) {
-  HEATPOSE_ASSERT(image_points.rows() == 2 && image_points.cols() == 3, "p3p: image_points must be 2x3");
-  if (!camera.is_valid()) return P3pSolutions<Scalar>{};
+  if (image_points.rows() != 2 || image_points.cols() != 3 || !camera.is_valid()) return P3pSolutions<Scalar>{};
   Eigen::Matrix3d bearings;
   for (int i = 0; i < 3; ++i)
     bearings.col(i) = camera.template cast<double>().ray(image_points.col(i).template cast<double>());

@@ -37,9 +37,12 @@ template <typename DS, typename DD, typename DW>
 Expected<SimilarityTransform<double>> solver_align(const char* who, const Eigen::MatrixBase<DS>& src,
                                                    const Eigen::MatrixBase<DD>& dst, const DW* weights,
                                                    bool with_scale) {
-  HEATPOSE_ASSERT(src.rows() == 3 && dst.rows() == 3, "rigid alignment: points must be 3xN");
-  HEATPOSE_ASSERT(src.cols() == dst.cols(), "rigid alignment: src and dst differ in N");
   const std::string name(who);
+  if (src.rows() != 3 || dst.rows() != 3)
+    return Error{ErrorCode::InvalidArgument, name + ": src and dst must be 3xN"};
+  if (src.cols() != dst.cols())
+    return Error{ErrorCode::InvalidArgument, name + ": " + std::to_string(src.cols()) + " src points but " +
+                                                 std::to_string(dst.cols()) + " dst points"};
   if (src.cols() < 3)
     return Error{ErrorCode::InvalidArgument, name + ": needs at least 3 point pairs, got " + std::to_string(src.cols())};
   if (const Eigen::Index bad = first_nonfinite_column(src); bad >= 0)
@@ -50,7 +53,9 @@ Expected<SimilarityTransform<double>> solver_align(const char* who, const Eigen:
   const Matrix3Xd_ d = dst.template cast<double>();
   Eigen::VectorXd w;
   if (weights) {
-    HEATPOSE_ASSERT(weights->size() == src.cols(), "rigid alignment: one weight per point");
+    if (weights->size() != src.cols())
+      return Error{ErrorCode::InvalidArgument, name + ": " + std::to_string(weights->size()) + " weights for " +
+                                                   std::to_string(src.cols()) + " point pairs"};
     w = weights->template cast<double>();
     if (!w.allFinite() || (w.array() < 0).any())
       return Error{ErrorCode::InvalidArgument, name + ": weights must be finite and >= 0"};

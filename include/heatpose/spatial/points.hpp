@@ -23,11 +23,13 @@
 
 namespace heatpose {
 
-/// The mean of the columns, (1/N) sum_i p_i. Zero for N = 0.
+/// The mean of the columns, (1/N) sum_i p_i. Zero for N = 0; NaN if points is not 3xN.
 template <typename Derived>
 Eigen::Matrix<typename Derived::Scalar, 3, 1> centroid(const Eigen::MatrixBase<Derived>& points) {
   using Scalar = typename Derived::Scalar;
-  HEATPOSE_ASSERT(points.rows() == 3, "centroid: points must be 3xN");
+  static_assert(Derived::RowsAtCompileTime == 3 || Derived::RowsAtCompileTime == Eigen::Dynamic,
+                "centroid: points must be 3xN");
+  if (points.rows() != 3) return Eigen::Matrix<Scalar, 3, 1>::Constant(std::numeric_limits<Scalar>::quiet_NaN());
   if (points.cols() == 0) return Eigen::Matrix<Scalar, 3, 1>::Zero();
   return points.rowwise().sum() / static_cast<Scalar>(points.cols());
 }
@@ -51,12 +53,13 @@ struct BoundingBox {
   Scalar diagonal() const { return size().norm(); }
 };
 
-/// The tightest axis-aligned box around the points.
+/// The tightest axis-aligned box around the points (the empty box if not 3xN).
 template <typename Derived>
 BoundingBox<typename Derived::Scalar> bounding_box(const Eigen::MatrixBase<Derived>& points) {
-  HEATPOSE_ASSERT(points.rows() == 3, "bounding_box: points must be 3xN");
+  static_assert(Derived::RowsAtCompileTime == 3 || Derived::RowsAtCompileTime == Eigen::Dynamic,
+                "bounding_box: points must be 3xN");
   BoundingBox<typename Derived::Scalar> box;
-  if (points.cols() == 0) return box;
+  if (points.cols() == 0 || points.rows() != 3) return box;  // the empty box
   box.min = points.rowwise().minCoeff();
   box.max = points.rowwise().maxCoeff();
   return box;
@@ -79,13 +82,16 @@ Scalar brute_force_diameter(const Eigen::Matrix<Scalar, 3, Eigen::Dynamic>& p) {
 }  // namespace detail
 
 /// The exact maximum pairwise distance max_{i,j} ||p_i - p_j|| (BOP's model diameter).
-/// 0 for N <= 1; NaN if any coordinate is not finite. Typical cost O(N log N) (worst case,
-/// e.g. all points on one sphere, stays far below N^2 thanks to the box bounds).
+/// 0 for N <= 1; NaN if any coordinate is not finite or points is not 3xN. Typical cost
+/// O(N log N) (worst case, e.g. all points on one sphere, stays far below N^2 thanks to the
+/// box bounds).
 template <typename Derived>
 typename Derived::Scalar point_diameter(const Eigen::MatrixBase<Derived>& points) {
   using Scalar = typename Derived::Scalar;
   using Matrix3X = Eigen::Matrix<Scalar, 3, Eigen::Dynamic>;
-  HEATPOSE_ASSERT(points.rows() == 3, "point_diameter: points must be 3xN");
+  static_assert(Derived::RowsAtCompileTime == 3 || Derived::RowsAtCompileTime == Eigen::Dynamic,
+                "point_diameter: points must be 3xN");
+  if (points.rows() != 3) return std::numeric_limits<Scalar>::quiet_NaN();
   const Eigen::Index n = points.cols();
   if (n <= 1) return Scalar(0);
   const Matrix3X p = points;

@@ -33,10 +33,16 @@ template <typename D3, typename D2, typename Scalar>
 Status check_pnp_input(const char* who, const Eigen::MatrixBase<D3>& points,
                               const Eigen::MatrixBase<D2>& image_points,
                               const PinholeCamera<Scalar>& camera, Eigen::Index min_points) {
-  HEATPOSE_ASSERT(points.rows() == 3, "PnP: points must be 3xN");
-  HEATPOSE_ASSERT(image_points.rows() == 2, "PnP: image_points must be 2xN");
-  HEATPOSE_ASSERT(points.cols() == image_points.cols(), "PnP: points and image_points differ in N");
   const std::string name(who);
+  // Shapes first: the checks below read every element.
+  if (points.rows() != 3)
+    return Status(ErrorCode::InvalidArgument, name + ": points must be 3xN, got " + std::to_string(points.rows()) + " rows");
+  if (image_points.rows() != 2)
+    return Status(ErrorCode::InvalidArgument,
+                  name + ": image_points must be 2xN, got " + std::to_string(image_points.rows()) + " rows");
+  if (points.cols() != image_points.cols())
+    return Status(ErrorCode::InvalidArgument, name + ": " + std::to_string(points.cols()) + " points but " +
+                                                  std::to_string(image_points.cols()) + " image_points");
   if (const Status s = camera.validate(); !s) return Status(s.error().code, name + ": " + s.error().message);
   if (points.cols() < min_points)
     return Status(ErrorCode::InvalidArgument, name + ": needs at least " + std::to_string(min_points) +

@@ -1,34 +1,22 @@
-// Trust at the boundaries: the pose-validity gate (false detections are rejected, true ones
-// accepted) and the input checks that must hold in release builds too.
+// Hostile input to estimate_pose: the pose-validity gate (false detections are rejected,
+// true ones accepted) and every option, crop, camera, keypoint and tensor a caller can get
+// wrong, RGB and RGB-D.
 #include <catch2/catch.hpp>
 
 #include <heatpose/heatmap/render.hpp>
-#include <heatpose/io/mesh.hpp>
-#include <heatpose/metrics/adds.hpp>
 #include <heatpose/pipeline/estimate_pose.hpp>
-#include <heatpose/sampling/fps.hpp>
-#include <heatpose/sampling/surface.hpp>
-#include <heatpose/synth/demo_setup.hpp>
 #include <heatpose/synth/scene.hpp>
 
-#include <filesystem>
 #include <limits>
 #include <random>
 #include <string>
 #include <vector>
 
+#include "hostile/hostile_support.hpp"
+
 using namespace heatpose;
-
-namespace {
-
-const synth::DemoSetup<double>& demo() {
-  static const synth::DemoSetup<double> d = *synth::make_demo_setup<double>(20, 4000, 11);
-  return d;
-}
-
-bool contains(const std::string& text, const char* part) { return text.find(part) != std::string::npos; }
-
-}  // namespace
+using heatpose_hostile::contains;
+using heatpose_hostile::demo;
 
 TEST_CASE("pose gate: random-peak heatmaps and mismatched crops are rejected, true detections accepted",
           "[pipeline][gate]") {
@@ -137,58 +125,75 @@ TEST_CASE("pose gate: options are validated, and a rejected pose reports its num
   }
 }
 
-TEST_CASE("boundaries: directories, overflowing coordinates and absurd counts are errors", "[io][sampling][errors]") {
-  // Directories named like meshes: they open, report a size of ~LONG_MAX and fail to read.
-  const auto base = std::filesystem::temp_directory_path() / "heatpose_test_directory";
-  std::filesystem::create_directories(base / "mesh.ply");
-  std::filesystem::create_directories(base / "mesh.obj");
-  const std::string ply_dir = (base / "mesh.ply").string(), obj_dir = (base / "mesh.obj").string();
-  const Expected<MeshD> from_dir[4] = {read_mesh<double>(ply_dir), read_mesh<double>(obj_dir), read_ply<double>(ply_dir),
-                                       read_obj<double>(obj_dir)};
-  for (const auto& result : from_dir) {
-    REQUIRE_FALSE(result);
-    CHECK(result.error().code == ErrorCode::IoError);
-  }
-  Eigen::Matrix3Xd huge(3, 100);
-  std::mt19937_64 rng(1);
-  std::uniform_real_distribution<double> u(-8e307, 8e307);  // finite, but the squared range overflows
-  for (Eigen::Index i = 0; i < huge.size(); ++i) huge.data()[i] = u(rng);
-  const auto fps = farthest_point_sampling(huge, 10);
-  REQUIRE_FALSE(fps);
-  CHECK(contains(fps.error().message, "overflows"));
-  Eigen::Matrix3Xf huge_f = (huge / 1e270).cast<float>();  // +-8e37: finite floats, squares overflow
-  REQUIRE(huge_f.allFinite());
-  CHECK_FALSE(farthest_point_sampling(huge_f, 10));
-  const auto surface = sample_surface(demo().mesh, Eigen::Index(1) << 40, SurfaceSampleOptions{1});
-  REQUIRE_FALSE(surface);
-  CHECK(contains(surface.error().message, "exceeds the maximum"));
-}
 
-TEST_CASE("boundaries: OBJ with a BOM keeps its first line; float overflow is not finite", "[io][errors]") {
-  const std::string bom_obj = "\xEF\xBB\xBFv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
-  const auto mesh = read_obj_from_buffer<double>(bom_obj.data(), bom_obj.size());
-  REQUIRE(mesh);
-  CHECK(mesh->vertices.cols() == 3);
-  CHECK(mesh->faces.cols() == 1);
-  const std::string big = "v 1e300 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
-  CHECK(read_obj_from_buffer<double>(big.data(), big.size()));  // finite in double
-  const auto as_float = read_obj_from_buffer<float>(big.data(), big.size());
-  REQUIRE_FALSE(as_float);  // inf in float, and require_finite is the default
-  CHECK(contains(as_float.error().message, "non-finite"));
-}
-
-TEST_CASE("boundaries: OBJ index INT64_MIN, ADD-S with a non-orthogonal estimate", "[io][metrics][errors]") {
-  const std::string obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 -9223372036854775808\n";
-  const auto mesh = read_obj_from_buffer<double>(obj.data(), obj.size());
-  REQUIRE_FALSE(mesh);  // an invalid index, not an overflow
-  CHECK(mesh.error().code == ErrorCode::ParseError);
-
+TEST_CASE("hostile pipeline: wrong shapes, cameras, keypoints and depth maps are errors naming the argument",
+          "[pipeline][errors]") {
   const auto& d = demo();
-  PoseD truth(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0, 0, 800));
-  PoseD skewed = truth;
-  skewed.R(0, 1) = 0.2;  // not a rotation: ADD-S in the estimate's frame would differ from brute force
-  const auto adds = adds_error(d.mesh.vertices, skewed, truth);
-  REQUIRE_FALSE(adds);
-  CHECK(contains(adds.error().message, "not orthogonal"));
-  CHECK(adds_error(d.mesh.vertices, truth, truth));  // a rotation is accepted
+  std::mt19937_64 rng(8);
+  synth::SceneOptions<double> scene;
+  const auto frame = synth::make_frame(d.mesh.vertices, d.mesh.faces, d.keypoints, d.camera, d.codec, scene, rng);
+  REQUIRE(frame);
+  const auto view = frame->heatmap_view();
+  auto fails_with = [](const PipelineResultD& r, const char* part) {
+    REQUIRE_FALSE(r);
+    CAPTURE(r.error().message);
+    CHECK(r.error().code == ErrorCode::InvalidArgument);
+    CHECK(contains(r.error().message, part));
+    CHECK(r.pose.is_finite());  // the identity, never garbage
+  };
+  // K heatmaps but K - 1 keypoints, NaN keypoints, an invalid camera.
+  const Eigen::Matrix3Xd fewer = d.keypoints.leftCols(d.keypoints.cols() - 1);
+  fails_with(estimate_pose(view, frame->crop, d.camera, fewer), "keypoints");
+  Eigen::Matrix3Xd nan_keypoints = d.keypoints;
+  nan_keypoints(1, 3) = std::numeric_limits<double>::quiet_NaN();
+  fails_with(estimate_pose(view, frame->crop, d.camera, nan_keypoints), "keypoint");
+  PinholeCameraD bad_camera = d.camera;
+  bad_camera.fx = 0;
+  fails_with(estimate_pose(view, frame->crop, bad_camera, d.keypoints), "fx");
+  // Heatmaps of another size than the codec's, and a null view.
+  std::vector<float> small(static_cast<std::size_t>(d.keypoints.cols()) * 32 * 32, 0.f);
+  fails_with(estimate_pose(TensorView<const float, 3>(small.data(), {d.keypoints.cols(), 32, 32}), frame->crop,
+                           d.camera, d.keypoints),
+             "heatmaps");
+  fails_with(estimate_pose(TensorView<const float, 3>(nullptr, {d.keypoints.cols(), 64, 64}), frame->crop, d.camera,
+                           d.keypoints),
+             "heatmaps");
+  // Options: min_score NaN, border_variance_scale below 1, a gate with min_inliers 2.
+  PipelineOptionsD o;
+  o.min_score = std::numeric_limits<double>::quiet_NaN();
+  fails_with(estimate_pose(view, frame->crop, d.camera, d.keypoints, o), "min_score");
+  o = PipelineOptionsD{};
+  o.border_variance_scale = 0.5;
+  fails_with(estimate_pose(view, frame->crop, d.camera, d.keypoints, o), "border_variance_scale");
+  o = PipelineOptionsD{};
+  o.gate.min_inliers = 2;
+  fails_with(estimate_pose(view, frame->crop, d.camera, d.keypoints, o), "gate.min_inliers");
+  o = PipelineOptionsD{};
+  o.heatmap.codec.sigma = 0;
+  fails_with(estimate_pose(view, frame->crop, d.camera, d.keypoints, o), "sigma");
+  // RGB-D: a null depth map, and a depth map full of NaN (no measurement, not an error:
+  // the RGB pose stands).
+  const std::vector<float> nan_depth(640 * 480, std::numeric_limits<float>::quiet_NaN());
+  fails_with(estimate_pose(view, frame->crop, d.camera, d.keypoints, TensorView<const float, 2>(nullptr, {480, 640})),
+             "depth");
+  const auto no_depth =
+      estimate_pose(view, frame->crop, d.camera, d.keypoints, TensorView<const float, 2>(nan_depth.data(), {480, 640}));
+  REQUIRE(no_depth);
+  CHECK(no_depth.pose.is_finite());
+  CHECK(no_depth.depth_inliers.count() == 0);
+}
+
+TEST_CASE("hostile pipeline: all-NaN, all-zero and saturated maps never give a pose", "[pipeline][errors]") {
+  const auto& d = demo();
+  const auto k = d.keypoints.cols();
+  const auto crop = *CropTransformD::from_box({250, 150, 140, 140});
+  for (const float value : {std::numeric_limits<float>::quiet_NaN(), 0.f, 1.f, -1.f,
+                            std::numeric_limits<float>::infinity()}) {
+    std::vector<float> maps(static_cast<std::size_t>(k) * 64 * 64, value);
+    const auto est = estimate_pose(TensorView<const float, 3>(maps.data(), {k, 64, 64}), crop, d.camera, d.keypoints);
+    CAPTURE(value);
+    REQUIRE_FALSE(est);
+    CHECK(est.error().code == ErrorCode::NoConsensus);
+    CHECK(est.num_used == 0);
+  }
 }

@@ -1,0 +1,153 @@
+// libFuzzer target for estimate_pose (RGB and RGB-D): fuzzed options, camera, crop, 3D
+// keypoints, heatmaps and depth. Half the inputs start from a true scene (keypoints
+// projected through a fuzzed pose, rendered as targets, then corrupted) so that the success
+// path is explored as well as the errors. Any input must give an error with a message, or a
+// success that keeps the documented promises: a finite rotation, the object in front of the
+// camera, quality in (0, 1], and the gate's thresholds met. Never a crash, a hang or a
+// sanitizer report.
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <vector>
+
+#include "fuzz_input.hpp"
+#include "heatpose/heatmap/render.hpp"
+#include "heatpose/pipeline/estimate_pose.hpp"
+
+namespace {
+
+void require(bool condition) {
+  if (!condition) std::abort();
+}
+
+template <typename Scalar>
+void run(heatpose_fuzz::FuzzInput& in) {
+  using Vector3 = Eigen::Matrix<Scalar, 3, 1>;
+  const bool true_scene = in.flag();
+  const int k = static_cast<int>(in.integer(1, 16));
+  heatpose::HeatmapCodec<Scalar> codec;
+  codec.input_width = codec.input_height = 64;
+  codec.heatmap_width = codec.heatmap_height = 16;
+  codec.sigma = Scalar(1.5);
+  if (in.byte() == 0) codec.sigma = static_cast<Scalar>(in.option(0.5, 3));
+
+  heatpose::PinholeCamera<Scalar> camera;
+  camera.fx = camera.fy = static_cast<Scalar>(in.byte() < 240 ? in.in_range(200, 900) : in.option(0, 1e4));
+  camera.cx = static_cast<Scalar>(in.in_range(100, 400));
+  camera.cy = static_cast<Scalar>(in.in_range(100, 300));
+
+  Eigen::Matrix<Scalar, 3, Eigen::Dynamic> keypoints(3, k);
+  for (int j = 0; j < k; ++j)
+    for (int r = 0; r < 3; ++r) keypoints(r, j) = static_cast<Scalar>(in.in_range(-80, 80));
+  if (in.byte() == 0) keypoints(static_cast<int>(in.integer(0, 2)), static_cast<int>(in.integer(0, k - 1))) =
+                          static_cast<Scalar>(in.option(-80, 80));
+
+  std::vector<float> maps(static_cast<std::size_t>(k * 16 * 16), 0.f);
+  const heatpose::TensorView<float, 3> out(maps.data(), {k, 16, 16});
+  heatpose::Box<Scalar> box{static_cast<Scalar>(in.in_range(0, 500)), static_cast<Scalar>(in.in_range(0, 400)),
+                            static_cast<Scalar>(in.in_range(1, 300)), static_cast<Scalar>(in.in_range(1, 300))};
+  if (true_scene) {
+    const Vector3 axis_angle(static_cast<Scalar>(in.in_range(-3, 3)), static_cast<Scalar>(in.in_range(-3, 3)),
+                             static_cast<Scalar>(in.in_range(-3, 3)));
+    const Vector3 t(static_cast<Scalar>(in.in_range(-100, 100)), static_cast<Scalar>(in.in_range(-100, 100)),
+                    static_cast<Scalar>(in.in_range(300, 1500)));
+    const auto cam_T_obj = heatpose::Pose<Scalar>::from_axis_angle(axis_angle, t);
+    Eigen::Matrix<Scalar, 2, Eigen::Dynamic> image(2, k);
+    for (int j = 0; j < k; ++j) {
+      const Vector3 p = cam_T_obj.R * keypoints.col(j) + cam_T_obj.t;
+      image.col(j) = camera.project(p);
+    }
+    if (image.allFinite()) {
+      const Eigen::Matrix<Scalar, 2, 1> lo = image.rowwise().minCoeff(), hi = image.rowwise().maxCoeff();
+      box = {lo.x(), lo.y(), std::max(hi.x() - lo.x(), Scalar(1)), std::max(hi.y() - lo.y(), Scalar(1))};
+    }
+    const auto crop = heatpose::CropTransform<Scalar>::from_box(box);
+    if (crop) {
+      Eigen::Matrix<Scalar, 2, Eigen::Dynamic> in_crop(2, k);
+      for (int j = 0; j < k; ++j) in_crop.col(j) = crop->image_to_crop(image.col(j));
+      for (int moved = static_cast<int>(in.integer(0, k)); moved > 0; --moved)  // outliers
+        in_crop.col(static_cast<int>(in.integer(0, k - 1))) << static_cast<Scalar>(in.in_range(-10, 74)),
+            static_cast<Scalar>(in.in_range(-10, 74));
+      if (!heatpose::render_heatmaps(codec, in_crop, out, heatpose::HeatmapTargetOptions{}, nullptr)) return;
+    }
+  } else {
+    for (auto& v : maps) v = static_cast<float>(in.byte()) / 255.f;
+  }
+  for (int corrupt = static_cast<int>(in.integer(0, 4)); corrupt > 0; --corrupt)
+    maps[static_cast<std::size_t>(in.integer(0, static_cast<long long>(maps.size()) - 1))] =
+        static_cast<float>(in.option(-1, 2));
+  if (in.byte() == 0) box.x = static_cast<Scalar>(in.option(0, 1e4));
+  if (in.byte() == 0) box.w = static_cast<Scalar>(in.option(0, 1e3));
+  const auto crop = heatpose::CropTransform<Scalar>::from_box(box);
+  if (!crop) return;
+
+  heatpose::PipelineOptions<Scalar> o;
+  if (in.flag()) o = heatpose::PipelineOptions<Scalar>::paper();
+  o.heatmap.codec = codec;
+  o.heatmap.decoding.refinement = static_cast<heatpose::Refinement>(in.integer(0, 3));
+  o.heatmap.decoding.reject_border_peaks = in.flag();
+  if (in.flag()) o.min_score = static_cast<Scalar>(in.option(0, 0.9));
+  o.drop_duplicate_pixels = in.flag();
+  o.use_scores = in.flag();
+  o.use_covariance = in.flag();
+  if (in.flag()) o.border_variance_scale = static_cast<Scalar>(in.option(1, 10));
+  if (in.flag()) o.threshold_heatmap_px = static_cast<Scalar>(in.option(0, 5));
+  if (in.flag()) o.pnp.threshold_px = static_cast<Scalar>(in.option(0.5, 20));
+  if (in.flag()) o.pnp.ransac.confidence = static_cast<Scalar>(in.option(0.5, 1));
+  // Bounded so that each case stays fast; the bound itself is validated elsewhere.
+  o.pnp.ransac.max_iterations = static_cast<int>(in.integer(-2, 300));
+  o.pnp.ransac.min_iterations = static_cast<int>(in.integer(-2, 50));
+  o.pnp.ransac.local_optimization = in.flag();
+  o.pnp.ransac.sampling = static_cast<heatpose::Sampling>(in.integer(0, 2));
+  o.pnp.solver = in.flag() ? heatpose::MinimalSolver::EPnP : heatpose::MinimalSolver::P3P;
+  o.pnp.epnp_sample_size = static_cast<int>(in.integer(3, 6));
+  o.min_keypoints = static_cast<int>(in.integer(-1, 12));
+  o.gate.min_inliers = static_cast<int>(in.integer(2, 12));
+  if (in.flag()) o.gate.min_inlier_fraction = static_cast<Scalar>(in.option(0, 1));
+  if (in.flag()) o.gate.min_spread_fraction = static_cast<Scalar>(in.option(0, 1));
+  const heatpose::TensorView<const float, 3> view(maps.data(), {k, 16, 16});
+
+  heatpose::PipelineResult<Scalar> result;
+  if (in.flag()) {
+    // RGB-D: a depth map of the image, flat at a fuzzed distance with holes and spikes.
+    if (in.flag()) o.depth_scale = static_cast<Scalar>(in.option(0.5, 2));
+    o.depth_window = static_cast<int>(in.integer(-1, 17));
+    if (in.flag()) o.depth_inlier_threshold = static_cast<Scalar>(in.option(1, 50));
+    if (in.flag()) o.depth_sigma = static_cast<Scalar>(in.option(0.5, 10));
+    const int dw = static_cast<int>(in.integer(1, 64)), dh = static_cast<int>(in.integer(1, 64));
+    std::vector<std::uint16_t> depth(static_cast<std::size_t>(dw * dh));
+    const auto z = static_cast<std::uint16_t>(in.integer(0, 2000));
+    for (auto& v : depth) v = in.byte() < 20 ? static_cast<std::uint16_t>(in.u16()) : z;
+    result = heatpose::estimate_pose(view, *crop, camera, keypoints,
+                                     heatpose::TensorView<const std::uint16_t, 2>(depth.data(), {dh, dw}), o);
+  } else {
+    result = heatpose::estimate_pose(view, *crop, camera, keypoints, o);
+  }
+  if (!result) {
+    require(!result.error().message.empty());
+    return;
+  }
+  require(result.pose.R.allFinite() && result.pose.t.allFinite());
+  const Eigen::Matrix<Scalar, 3, 3> gram = result.pose.R.transpose() * result.pose.R;
+  require((gram - Eigen::Matrix<Scalar, 3, 3>::Identity()).cwiseAbs().maxCoeff() < Scalar(1e-3));
+  require(result.pose.R.determinant() > 0);
+  require(result.rejection == heatpose::GateFailure::None);
+  require(result.quality > 0 && result.quality <= 1);
+  require(result.num_inliers >= o.gate.min_inliers);
+  require(static_cast<Scalar>(result.num_inliers) >= o.gate.min_inlier_fraction * static_cast<Scalar>(result.num_used) - Scalar(1e-6));
+  const Vector3 centroid = keypoints.rowwise().mean();
+  require((result.pose.R * centroid + result.pose.t).z() > 0);
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size);
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  heatpose_fuzz::FuzzInput in(data, size);
+  if (in.flag())
+    run<double>(in);
+  else
+    run<float>(in);
+  return 0;
+}

@@ -1,0 +1,119 @@
+// Hostile input to decode_heatmaps: codecs and options out of range, null outputs, maps of
+// the wrong size, and maps holding NaN, Inf, negative values, plateaus or nothing at all.
+#include <catch2/catch.hpp>
+
+#include <heatpose/core/half.hpp>
+#include <heatpose/heatmap/decode.hpp>
+
+#include <limits>
+#include <vector>
+
+#include "hostile/hostile_support.hpp"
+
+using namespace heatpose;
+using heatpose_hostile::contains;
+
+TEST_CASE("hostile decode: codecs, options and outputs out of range are errors naming them", "[heatmap][errors]") {
+  std::vector<float> maps(2 * 64 * 64, 0.5f);
+  const TensorView<const float, 3> view(maps.data(), {2, 64, 64});
+  std::vector<DecodedKeypointD> out(2);
+  auto fails = [&](const HeatmapCodecD& codec, const DecodeOptionsD& options, const char* part) {
+    const Status s = decode_heatmaps(codec, view, options, out.data());
+    REQUIRE_FALSE(s);
+    CAPTURE(s.error().message);
+    CHECK(s.error().code == ErrorCode::InvalidArgument);
+    CHECK(contains(s.error().message, part));
+  };
+  const HeatmapCodecD codec;
+  const DecodeOptionsD options;
+  REQUIRE(decode_heatmaps(codec, view, options, out.data()));
+  CHECK(contains(decode_heatmaps(codec, view, options, nullptr).error().message, "out"));
+  HeatmapCodecD c = codec;
+  c.sigma = std::numeric_limits<double>::quiet_NaN();
+  fails(c, options, "sigma");
+  c = codec;
+  c.truncation = 0;
+  fails(c, options, "truncation");
+  c = codec;
+  c.heatmap_width = 32;
+  fails(c, options, "codec expects");
+  c = codec;
+  c.input_width = 0;
+  fails(c, options, "input size");
+  DecodeOptionsD o = options;
+  o.dark_truncation = std::numeric_limits<double>::infinity();
+  fails(codec, o, "dark_truncation");
+  o = options;
+  o.min_variance = 0;
+  fails(codec, o, "min_variance");
+  o = options;
+  o.min_score = std::numeric_limits<double>::quiet_NaN();
+  fails(codec, o, "min_score");
+  o = options;
+  o.dark_sigma = std::numeric_limits<double>::infinity();
+  fails(codec, o, "dark_sigma");
+  // Legal extremes: a huge sigma (the windows are capped, no overflowing cast) and a huge
+  // SoftArgmax radius (clipped to the map).
+  c = codec;
+  c.sigma = 1e30;
+  CHECK(decode_heatmaps(c, view, options, out.data()));
+  o = options;
+  o.refinement = Refinement::SoftArgmax;
+  o.soft_argmax_radius = std::numeric_limits<int>::max();
+  CHECK(decode_heatmaps(codec, view, o, out.data()));
+}
+
+TEST_CASE("hostile decode: bad maps are invalid keypoints with a reason, never valid garbage", "[heatmap][errors]") {
+  const HeatmapCodecD codec;
+  const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
+  struct Case {
+    float fill, special;
+    DecodeFailure reason;
+  };
+  const Case cases[] = {{0.f, nan, DecodeFailure::NonFinite},
+                        {0.f, inf, DecodeFailure::NonFinite},
+                        {0.f, -inf, DecodeFailure::NonFinite},
+                        {0.2f, -0.5f, DecodeFailure::Negative},
+                        {0.f, 0.f, DecodeFailure::Flat},
+                        {1.f, 1.f, DecodeFailure::Flat},
+                        {std::numeric_limits<float>::max(), std::numeric_limits<float>::max(), DecodeFailure::Flat},
+                        {std::numeric_limits<float>::denorm_min(), 0.f, DecodeFailure::Flat}};
+  for (const Case& c : cases) {
+    std::vector<float> map(64 * 64, c.fill);
+    map[64 * 20 + 30] = c.special;
+    for (const Refinement r : {Refinement::Argmax, Refinement::QuarterOffset, Refinement::Dark, Refinement::SoftArgmax}) {
+      DecodeOptionsD o;
+      o.refinement = r;
+      const auto kp = decode_heatmaps(codec, TensorView<const float, 3>(map.data(), {1, 64, 64}), o);
+      REQUIRE(kp);
+      CAPTURE(c.fill, c.special, to_string((*kp)[0].reason));
+      CHECK_FALSE((*kp)[0].valid);
+      CHECK((*kp)[0].reason == c.reason);
+      CHECK((*kp)[0].covariance.isZero());
+    }
+  }
+  // A lone spike on a constant floor: a peak without curvature information after the blur
+  // is still either a valid, finite keypoint or NotConcave, and values near FLT_MAX do not
+  // overflow the log map into a valid NaN.
+  for (const float spike : {1.f, std::numeric_limits<float>::max(), std::numeric_limits<float>::min()}) {
+    std::vector<float> map(64 * 64, 0.f);
+    map[64 * 20 + 30] = spike;
+    const auto kp = decode_heatmaps(codec, TensorView<const float, 3>(map.data(), {1, 64, 64}));
+    REQUIRE(kp);
+    CAPTURE(spike, to_string((*kp)[0].reason));
+    if ((*kp)[0].valid) {
+      CHECK((*kp)[0].xy.allFinite());
+      CHECK((*kp)[0].covariance.allFinite());
+      CHECK(((*kp)[0].xy_hm - Eigen::Vector2d(30, 20)).norm() <= std::sqrt(2.0) + 1e-9);
+    }
+  }
+  // fp16 maps holding every NaN and Inf bit pattern class.
+  std::vector<Float16> halves(64 * 64, to_float16(0.25f));
+  for (const std::uint16_t bits : {std::uint16_t(0x7C00), std::uint16_t(0xFC00), std::uint16_t(0x7E00),
+                                   std::uint16_t(0x7C01), std::uint16_t(0xFFFF)}) {
+    halves[64 * 3 + 5] = Float16{bits};
+    const auto kp = decode_heatmaps(codec, TensorView<const Float16, 3>(halves.data(), {1, 64, 64}));
+    REQUIRE(kp);
+    CHECK((*kp)[0].reason == DecodeFailure::NonFinite);
+  }
+}
