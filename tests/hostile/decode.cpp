@@ -5,6 +5,7 @@
 #include <heatpose/core/half.hpp>
 #include <heatpose/heatmap/decode.hpp>
 
+#include <cmath>
 #include <limits>
 #include <vector>
 
@@ -115,5 +116,34 @@ TEST_CASE("hostile decode: bad maps are invalid keypoints with a reason, never v
     const auto kp = decode_heatmaps(codec, TensorView<const Float16, 3>(halves.data(), {1, 64, 64}));
     REQUIRE(kp);
     CHECK((*kp)[0].reason == DecodeFailure::NonFinite);
+  }
+}
+
+TEST_CASE("hostile decode: a valid keypoint's covariance is positive definite in Scalar", "[heatmap][errors]") {
+  // Found by fuzzing: a flat-topped map's DARK curvature gave a finite covariance whose
+  // determinant overflowed (1e183 hm px^2), and a tiny min_variance one that underflowed
+  // to zero in float. Both are NotConcave now; valid always means usable as a PnP weight.
+  // A Gaussian of sigma 40 px on a 16 px map: a unique peak whose spread (1600 hm px^2)
+  // exceeds the map's W^2 + H^2 = 512.
+  std::vector<float> map(16 * 16, 0.f);
+  for (int y = 0; y < 16; ++y)
+    for (int x = 0; x < 16; ++x)
+      map[static_cast<std::size_t>(y * 16 + x)] =
+          std::exp(-static_cast<float>((x - 8) * (x - 8) + (y - 7) * (y - 7)) / 3200.f);
+  HeatmapCodecF codec;
+  codec.heatmap_width = codec.heatmap_height = 16;
+  codec.input_width = codec.input_height = 64;
+  DecodeOptionsF o;
+  o.min_variance = 1e-44f;
+  for (const Refinement r : {Refinement::Argmax, Refinement::Dark}) {
+    o.refinement = r;
+    const auto kp = decode_heatmaps(codec, TensorView<const float, 3>(map.data(), {1, 16, 16}), o);
+    REQUIRE(kp);
+    const auto& c = (*kp)[0].covariance;
+    const float det = c(0, 0) * c(1, 1) - c(0, 1) * c(1, 0);
+    CAPTURE(to_string((*kp)[0].reason), c(0, 0), c(1, 1), det);
+    CHECK_FALSE((*kp)[0].valid);
+    CHECK((*kp)[0].reason == DecodeFailure::NotConcave);
+    CHECK(c.isZero());
   }
 }

@@ -3,6 +3,7 @@
 // shape, strides or offset.
 #include <catch2/catch.hpp>
 
+#include <heatpose/core/crop.hpp>
 #include <heatpose/core/dlpack.hpp>
 #include <heatpose/core/tensor_view.hpp>
 
@@ -99,4 +100,17 @@ TEST_CASE("hostile views: DLPack tensors that lie", "[core][errors]") {
   t = good;
   t.strides = huge_strides;
   CHECK_FALSE(view_from_dlpack<float, 3>(t));
+}
+
+TEST_CASE("hostile views: crops from boxes too large or small for a finite scale", "[core][errors]") {
+  // Found by fuzzing estimate_pose: a 1e308 px box padded by 1.2 overflowed to an infinite
+  // region and a zero scale (an assert in debug, a broken crop in release).
+  for (const double size : {1e308, 1e-320}) {
+    const auto crop = CropTransformD::from_box({0, 0, size, size});
+    REQUIRE_FALSE(crop);
+    CHECK(contains(crop.error().message, "finite crop scale"));
+  }
+  CHECK_FALSE(CropTransformD::from_box({std::numeric_limits<double>::infinity(), 0, 10, 10}));
+  CHECK_FALSE(CropTransformD::from_box({0, 0, 0, 10}));
+  CHECK(CropTransformD::from_box({0, 0, 1e-3, 1e-3}));
 }

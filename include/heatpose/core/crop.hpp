@@ -84,7 +84,8 @@ class CropTransform {
   }
 
   /// The crop a detection box gives. Fails for a non-finite box, a box of zero or negative
-  /// size, a non-positive padding or output size.
+  /// size, a non-positive padding or output size, or a box so large or small that the crop's
+  /// scale or edges are not finite and positive.
   static Expected<CropTransform> from_box(const Box<Scalar>& box, const CropOptions<Scalar>& options = {}) {
     if (!(std::isfinite(box.x) && std::isfinite(box.y) && std::isfinite(box.w) && std::isfinite(box.h)))
       return Error{ErrorCode::InvalidArgument, "CropTransform::from_box: non-finite box"};
@@ -107,8 +108,11 @@ class CropTransform {
     }
     region_w *= options.padding;
     region_h *= options.padding;
-    return CropTransform(cx - region_w / 2, cy - region_h / 2, out_w / region_w, out_h / region_h,
-                         options.output_width, options.output_height);
+    const Scalar left = cx - region_w / 2, top = cy - region_h / 2, sx = out_w / region_w, sy = out_h / region_h;
+    if (!(std::isfinite(left) && std::isfinite(top) && std::isfinite(sx) && std::isfinite(sy) && sx > 0 && sy > 0))
+      return Error{ErrorCode::InvalidArgument,
+                   "CropTransform::from_box: the box is too large or too small for a finite crop scale"};
+    return CropTransform(left, top, sx, sy, options.output_width, options.output_height);
   }
 
   Scalar left() const { return left_; }      ///< region's left edge, image px (continuous)

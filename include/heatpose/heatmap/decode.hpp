@@ -41,7 +41,8 @@
 /// variance), and mapped to crop px^2 with the codec's scale S: C = S C_hm S. A clean
 /// target of sigma s therefore gives (s * stride)^2 I, the heatmap's own spread (exactly for
 /// the training sigma, to ~1% for others). It is finite and positive definite whenever
-/// `valid`.
+/// `valid`; a trace above W^2 + H^2 heatmap px^2 (the map does not localise the peak) makes
+/// the keypoint NotConcave.
 ///
 /// **Invalid maps** (`valid = false`, `reason` says why, nothing crashes): NaN/Inf entries,
 /// entries below -negative_tolerance, a flat map (constant, all zero, or a shared maximum
@@ -417,6 +418,15 @@ HeatmapPlateau heatmap_plateau(const HeatmapPlane<T>& plane, TensorIndex py, flo
   return r;
 }
 
+/// Finite, positive definite, with a finite determinant in Scalar (an extreme min_variance
+/// or codec scale can underflow or overflow it in float): what the PnP weights need.
+template <typename Scalar>
+bool heatmap_positive_definite(const Eigen::Matrix<Scalar, 2, 2>& c) {
+  const Scalar det = c(0, 0) * c(1, 1) - c(0, 1) * c(1, 0);
+  return c(0, 0) > 0 && c(1, 1) > 0 && det > 0 && std::isfinite(det) && std::isfinite(c(0, 0)) &&
+         std::isfinite(c(1, 1)) && std::isfinite(c(0, 1));
+}
+
 /// The covariance of a uniform distribution over the plateau's pixels, heatmap px^2.
 template <typename Scalar>
 Eigen::Matrix<Scalar, 2, 2> heatmap_plateau_covariance(const HeatmapPlateau& plateau, Scalar min_variance) {
@@ -492,6 +502,7 @@ DecodedKeypoint<Scalar> heatmap_decode_one(const HeatmapPlane<T>& plane, const H
     kp.xy_hm = Vector2(static_cast<Scalar>(plateau.mean_x), static_cast<Scalar>(plateau.mean_y));
     kp.xy = codec.heatmap_to_crop(kp.xy_hm);
     kp.covariance = codec.heatmap_to_crop_covariance(heatmap_plateau_covariance(plateau, options.min_variance));
+    if (!heatmap_positive_definite(kp.covariance)) return fail(DecodeFailure::NotConcave);
     kp.valid = true;
     kp.reason = DecodeFailure::None;
     return kp;
@@ -513,9 +524,15 @@ DecodedKeypoint<Scalar> heatmap_decode_one(const HeatmapPlane<T>& plane, const H
 
   kp.xy_hm = xy_hm;
   kp.xy = codec.heatmap_to_crop(xy_hm);
-  kp.covariance = codec.heatmap_to_crop_covariance(
-      heatmap_covariance(cx, cy, d, wx, rx, wy, ry, codec.sigma, options.min_variance));
-  kp.valid = detail::linalg_all_finite(kp.xy) && detail::linalg_all_finite(kp.covariance);
+  const Eigen::Matrix<Scalar, 2, 2> cov_hm = heatmap_covariance(cx, cy, d, wx, rx, wy, ry, codec.sigma, options.min_variance);
+  // A spread wider than the map itself: the map does not localise the keypoint (and such
+  // variances overflow the determinant downstream).
+  const double map_extent2 = static_cast<double>(width) * static_cast<double>(width) +
+                             static_cast<double>(height) * static_cast<double>(height);
+  if (!(static_cast<double>(cov_hm(0, 0)) + static_cast<double>(cov_hm(1, 1)) <= map_extent2))
+    return fail(DecodeFailure::NotConcave);
+  kp.covariance = codec.heatmap_to_crop_covariance(cov_hm);
+  kp.valid = detail::linalg_all_finite(kp.xy) && heatmap_positive_definite(kp.covariance);
   kp.reason = kp.valid ? DecodeFailure::None : DecodeFailure::NotConcave;
   if (!kp.valid) kp.covariance = Eigen::Matrix<Scalar, 2, 2>::Zero();
   return kp;

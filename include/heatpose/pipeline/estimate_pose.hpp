@@ -364,7 +364,12 @@ void pipeline_solve_rgb(const PinholeCamera<Scalar>& camera, const Eigen::Matrix
   ws.selected.clear();
   for (int k = 0; k < k_count; ++k) {
     const DecodedKeypoint<Scalar>& kp = result.keypoints[static_cast<std::size_t>(k)];
-    if (kp.valid && kp.score >= options.min_score && detail::linalg_all_finite(kp.xy)) ws.selected.push_back(k);
+    // The information matrix needs the covariance's determinant, finite and > 0 in Scalar
+    // (absurd codec scales can overflow it in float).
+    const auto& c = kp.covariance;
+    const Scalar det = c(0, 0) * c(1, 1) - c(0, 1) * c(1, 0);
+    if (kp.valid && kp.score >= options.min_score && detail::linalg_all_finite(kp.xy) && std::isfinite(det) && det > 0)
+      ws.selected.push_back(k);
   }
   if (options.drop_duplicate_pixels) {
     // Best score first, then keep the first keypoint to claim each rounded pixel.
