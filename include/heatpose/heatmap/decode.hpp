@@ -256,6 +256,9 @@ Eigen::Matrix<Scalar, 2, 2> heatmap_floor_eigenvalues(const Eigen::Matrix<Scalar
   if (len2 > Scalar(0)) {
     const Scalar len = std::sqrt(len2);
     v1[0] /= len, v1[1] /= len;
+  } else {  // b = 0 and a, d equal after rounding (float): the axes are eigenvectors
+    v1[0] = a >= d ? Scalar(1) : Scalar(0);
+    v1[1] = a >= d ? Scalar(0) : Scalar(1);
   }
   const Scalar v2[2] = {-v1[1], v1[0]};
   const Scalar s1 = std::max(l1, floor), s2 = std::max(l2, floor);
