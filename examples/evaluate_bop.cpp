@@ -1,21 +1,31 @@
-// evaluate_bop: scores BOP-format pose estimates with ADD(-S), ADD-S AUC, 5 cm 5 deg, the
-// 2D projection error and BOP19's MSSD / MSPD average recalls, per object, and writes the
-// ADD(-S) recall curve as an SVG plot.
+// evaluate_bop: scores BOP-format pose estimates as bop_toolkit's eval_bop19_pose.py does
+// (AR_VSD, AR_MSSD, AR_MSPD and the BOP19 AR, pooled over the dataset's targets), and per
+// object the LINEMOD-style ADD(-S) < 10% d, ADD-S AUC, 2D projection and 5 cm 5 deg; writes
+// the ADD(-S) recall curve as an SVG plot.
 //
 //   evaluate_bop --make-sample DIR           # writes a small BOP-format dataset + results
-//   evaluate_bop --dataset DIR --results DIR/results.csv [--split test] [--plot curve.svg]
+//   evaluate_bop --dataset DIR [--results FILE.csv] [--split test] [--plot curve.svg]
+//                [--dataset-name lmo] [--image-width W] [--symmetric 10,11]
+//                [--visib-gt-min F] [--no-vsd]
 //
-// Dataset layout (BOP): DIR/models/models_info.json, DIR/models/obj_%06d.ply,
-// DIR/<split>/%06d/scene_gt.json and scene_camera.json. Results: BOP CSV
-// (scene_id,im_id,obj_id,score,R,t,time). Objects with symmetries in models_info.json are
-// scored with ADD-S, the others with ADD; correct when below 10% of the diameter.
-// For every ground-truth instance the highest-scoring estimate of that object in that image
-// is used (a missing one counts as wrong); with several instances of one object per image
-// the k best estimates are matched greedily by error.
+// bop_toolkit's rules (include/heatpose/metrics/bop_evaluation.hpp): models from
+// models_eval/ (models/ if absent); targets from test_targets_bop19.json (every instance if
+// absent), each with its inst_count best-scored estimates; valid ground truths the
+// inst_count most visible ones (scene_gt_info.json's visib_fract; --visib-gt-min F >= 0
+// keeps those with visib_fract >= F instead); per image and object, estimates in score
+// order each match the free valid ground truth with the lowest error below the threshold;
+// MSPD errors scaled by 640 / the dataset's test image width (bop_toolkit's table by dataset
+// name, the directory's name unless --dataset-name; else --image-width, else the depth
+// images' width); VSD from the depth images (<split>/<scene>/depth/<im>.png, 16-bit,
+// times scene_camera's depth_scale) and the model rendered by heatpose's rasterizer.
+// ADD-S objects: --symmetric, else bop_toolkit's per-dataset list (lm: 3, 7, 10, 11; lmo:
+// 10, 11; ...).
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -30,11 +40,18 @@
 #include "heatpose/io/ply.hpp"
 #include "heatpose/metrics/accuracy_table.hpp"
 #include "heatpose/metrics/bop.hpp"
+#include "heatpose/metrics/bop_evaluation.hpp"
 #include "heatpose/metrics/bop_results.hpp"
 #include "heatpose/metrics/errors.hpp"
 #include "heatpose/metrics/object_model.hpp"
 #include "heatpose/metrics/recall.hpp"
 #include "heatpose/spatial/points.hpp"
+#include "heatpose/metrics/vsd.hpp"
+#include "heatpose/synth/render.hpp"
+
+#if defined(HEATPOSE_HAVE_PNG) && HEATPOSE_HAVE_PNG
+#include <png.h>
+#endif
 
 namespace fs = std::filesystem;
 using json = nlohmann::json;
@@ -195,6 +212,36 @@ bool read_scene(const fs::path& scene_dir, int scene_id, std::vector<GtInstance>
 }
 
 // ----------------------------------------------------------------------------------------
+// Depth images (16-bit PNG, BOP's format), read and written with libpng when it is found.
+
+#if defined(HEATPOSE_HAVE_PNG) && HEATPOSE_HAVE_PNG
+bool read_depth_png(const std::string& path, double scale, std::vector<float>& depth, int& width, int& height,
+                    std::string& error) {
+  png_image image{};
+  image.version = PNG_IMAGE_VERSION;
+  if (!png_image_begin_read_from_file(&image, path.c_str())) return error = path + ": " + image.message, false;
+  image.format = PNG_FORMAT_LINEAR_Y;  // 16-bit grey, no gamma change for 16-bit input
+  std::vector<png_uint_16> pixels(PNG_IMAGE_SIZE(image) / 2);
+  if (!png_image_finish_read(&image, nullptr, pixels.data(), 0, nullptr)) return error = path + ": " + image.message, false;
+  width = static_cast<int>(image.width), height = static_cast<int>(image.height);
+  depth.resize(pixels.size());
+  for (std::size_t i = 0; i < pixels.size(); ++i) depth[i] = static_cast<float>(pixels[i]) * static_cast<float>(scale);
+  return true;
+}
+
+bool write_depth_png(const std::string& path, const std::vector<float>& depth_mm, int width, int height) {
+  png_image image{};
+  image.version = PNG_IMAGE_VERSION;
+  image.width = static_cast<png_uint_32>(width), image.height = static_cast<png_uint_32>(height);
+  image.format = PNG_FORMAT_LINEAR_Y;
+  std::vector<png_uint_16> pixels(depth_mm.size());
+  for (std::size_t i = 0; i < depth_mm.size(); ++i)
+    pixels[i] = static_cast<png_uint_16>(std::lround(std::clamp(depth_mm[i], 0.f, 65535.f)));
+  return png_image_write_to_file(&image, path.c_str(), 0, pixels.data(), 0, nullptr) != 0;
+}
+#endif
+
+// ----------------------------------------------------------------------------------------
 // --make-sample: a small BOP-format dataset written by code.
 
 heatpose::MeshD box_with_nose() {  // asymmetric: a 80x50x30 box with a 20 mm bump on one face
@@ -269,15 +316,17 @@ bool write_text(const fs::path& path, const std::string& text) {
 int make_sample(const fs::path& dir) {
   std::error_code ec;
   fs::create_directories(dir / "models", ec);
-  fs::create_directories(dir / "test" / "000001", ec);
+  fs::create_directories(dir / "models_eval", ec);
+  fs::create_directories(dir / "test" / "000001" / "depth", ec);
   if (ec) return std::fprintf(stderr, "%s: %s\n", dir.string().c_str(), ec.message().c_str()), 1;
   const heatpose::MeshD meshes[2] = {box_with_nose(), cylinder()};
   json info;
   for (int k = 0; k < 2; ++k) {
     char name[32];
     std::snprintf(name, sizeof name, "obj_%06d.ply", k + 1);
-    if (heatpose::Status s = heatpose::write_ply((dir / "models" / name).string(), meshes[k]); !s)
-      return std::fprintf(stderr, "%s\n", s.error().message.c_str()), 1;
+    for (const char* folder : {"models", "models_eval"})
+      if (heatpose::Status s = heatpose::write_ply((dir / folder / name).string(), meshes[k]); !s)
+        return std::fprintf(stderr, "%s\n", s.error().message.c_str()), 1;
     json o;
     o["diameter"] = heatpose::point_diameter(meshes[k].vertices);
     const heatpose::BoundingBox<double> bb = heatpose::bounding_box(meshes[k].vertices);
@@ -289,16 +338,48 @@ int make_sample(const fs::path& dir) {
   std::mt19937 rng(2024);
   std::normal_distribution<double> g(0.0, 1.0);
   std::uniform_real_distribution<double> u(0.0, 1.0);
-  json scene_gt, scene_camera;
+  json scene_gt, scene_camera, scene_gt_info, targets = json::array();
   std::vector<heatpose::BopEstimate<double>> results;
   const auto cam = heatpose::linemod_camera<double>();
+  const int width = 640, height = 480;
   for (int im = 0; im < 40; ++im) {
     json annotations = json::array();
-    for (int obj = 1; obj <= 2; ++obj) {
+    std::vector<std::pair<int, PoseD>> instances;  // (obj_id, pose)
+    // Object 1 twice in every fourth image (BOP's matching decides which estimate is whose).
+    const int copies = im % 4 == 0 ? 2 : 1;
+    for (int c = 0; c < copies; ++c) {
       const Eigen::Vector3d axis = Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized();
-      const PoseD truth(Eigen::AngleAxisd(3.0 * u(rng), axis).toRotationMatrix(),
-                        Eigen::Vector3d(120 * (obj - 1.5) + 20 * g(rng), 20 * g(rng), 700 + 100 * u(rng)));
+      instances.push_back({1, PoseD(Eigen::AngleAxisd(3.0 * u(rng), axis).toRotationMatrix(),
+                                    Eigen::Vector3d(-60 - 120 * c + 15 * g(rng), 40 * (c - 0.5) + 10 * g(rng), 700 + 100 * u(rng)))});
+    }
+    {
+      const Eigen::Vector3d axis = Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized();
+      instances.push_back({2, PoseD(Eigen::AngleAxisd(3.0 * u(rng), axis).toRotationMatrix(),
+                                    Eigen::Vector3d(90 + 15 * g(rng), 15 * g(rng), 700 + 100 * u(rng)))});
+    }
+    // Depth: every instance rendered, nearest surface wins, on a table plane at 1200 mm.
+    std::vector<float> scene_depth(static_cast<std::size_t>(width * height), 1200.f);
+    std::vector<std::vector<float>> alone;
+    heatpose::synth::RasterOptions<double> raster;
+    raster.width = width, raster.height = height;
+    for (const auto& [obj, pose] : instances) {
+      const auto view = heatpose::synth::render_mesh(meshes[obj - 1], pose, cam, raster);
+      if (!view) return std::fprintf(stderr, "%s\n", view.error().message.c_str()), 1;
+      alone.push_back(view->depth);
+      for (std::size_t i = 0; i < scene_depth.size(); ++i)
+        if (view->depth[i] > 0 && view->depth[i] < scene_depth[i]) scene_depth[i] = view->depth[i];
+    }
+    json gt_info = json::array();
+    std::map<int, int> inst_count;
+    for (std::size_t k = 0; k < instances.size(); ++k) {
+      const auto& [obj, truth] = instances[k];
       annotations.push_back(pose_json(truth, obj));
+      std::size_t all = 0, visible = 0;  // BOP's visib_fract: px_count_visib / px_count_all, delta 15 mm
+      for (std::size_t i = 0; i < scene_depth.size(); ++i)
+        if (alone[k][i] > 0) all += 1, visible += alone[k][i] - scene_depth[i] <= 15.f ? 1 : 0;
+      const double fract = all > 0 ? static_cast<double>(visible) / static_cast<double>(all) : 0.0;
+      gt_info.push_back({{"px_count_all", all}, {"px_count_visib", visible}, {"visib_fract", fract}});
+      if (fract >= 0.1) ++inst_count[obj];
       if (u(rng) < 0.05) continue;  // a missed detection
       // Errors spread around the 10%-of-diameter limit (~10 mm): a few degrees, a few mm.
       const double level = 0.5 + 2.5 * u(rng);
@@ -311,163 +392,422 @@ int make_sample(const fs::path& dir) {
       e.scene_id = 1, e.im_id = im, e.obj_id = obj, e.score = u(rng), e.pose = estimate, e.time = 0.02;
       results.push_back(e);
     }
+    for (const auto& [obj, n] : inst_count) targets.push_back({{"scene_id", 1}, {"im_id", im}, {"obj_id", obj}, {"inst_count", n}});
     scene_gt[std::to_string(im)] = annotations;
+    scene_gt_info[std::to_string(im)] = gt_info;
     scene_camera[std::to_string(im)] = {{"cam_K", {cam.fx, 0, cam.cx, 0, cam.fy, cam.cy, 0, 0, 1}}, {"depth_scale", 1.0}};
+#if defined(HEATPOSE_HAVE_PNG) && HEATPOSE_HAVE_PNG
+    char name[32];
+    std::snprintf(name, sizeof name, "%06d.png", im);
+    if (!write_depth_png((dir / "test" / "000001" / "depth" / name).string(), scene_depth, width, height))
+      return std::fprintf(stderr, "%s: cannot write a depth image\n", dir.string().c_str()), 1;
+#endif
   }
   if (!write_text(dir / "models" / "models_info.json", info.dump(2)) ||
+      !write_text(dir / "models_eval" / "models_info.json", info.dump(2)) ||
+      !write_text(dir / "test_targets_bop19.json", targets.dump(2)) ||
       !write_text(dir / "test" / "000001" / "scene_gt.json", scene_gt.dump(2)) ||
+      !write_text(dir / "test" / "000001" / "scene_gt_info.json", scene_gt_info.dump(2)) ||
       !write_text(dir / "test" / "000001" / "scene_camera.json", scene_camera.dump(2)) ||
       !write_text(dir / "results.csv", heatpose::format_bop_results_csv(results)))
     return std::fprintf(stderr, "%s: cannot write the sample\n", dir.string().c_str()), 1;
-  std::printf("wrote a BOP-format sample to %s (2 objects, 40 images); now run\n  evaluate_bop --dataset %s --results %s\n",
-              dir.string().c_str(), dir.string().c_str(), (dir / "results.csv").string().c_str());
+  std::printf("wrote a BOP-format sample to %s (2 objects, 40 images, object 1 twice in every fourth); now run\n"
+              "  evaluate_bop --dataset %s --symmetric 2\n",
+              dir.string().c_str(), dir.string().c_str());
   return 0;
 }
 
 // ----------------------------------------------------------------------------------------
-// Evaluation.
+// Evaluation: bop_toolkit's eval_calc_errors + eval_calc_scores + eval_bop19_pose.
 
-struct ObjectScores {
-  std::vector<double> add_s, adds, proj, mssd, mspd;
-  std::size_t cm_deg = 0, count = 0;
+struct ImageData {
+  heatpose::PinholeCameraD camera;
+  double depth_scale = 1;
+  std::vector<GtInstance> gts;  // gt_id order
 };
 
-int evaluate(const fs::path& dataset, const std::string& results_path, const std::string& split, const std::string& plot_path) {
+bool read_targets(const fs::path& path, std::vector<heatpose::BopTarget>& targets, std::string& error) {
+  std::string text;
+  if (!read_text(path.string(), text, error)) return false;
+  json j;
+  try {
+    j = json::parse(text);
+  } catch (const json::parse_error& e) {
+    return error = path.string() + ": malformed JSON (" + e.what() + ")", false;
+  }
+  if (!j.is_array()) return error = path.string() + ": expected a list of targets", false;
+  for (const json& t : j) {
+    if (!t.is_object() || !t.contains("scene_id") || !t.contains("im_id") || !t.contains("obj_id") ||
+        !t.contains("inst_count") || !t["scene_id"].is_number_integer() || !t["im_id"].is_number_integer() ||
+        !t["obj_id"].is_number_integer() || !t["inst_count"].is_number_integer())
+      return error = path.string() + ": target " + std::to_string(targets.size()) +
+                     " needs integer scene_id, im_id, obj_id and inst_count", false;
+    targets.push_back({t["scene_id"].get<int>(), t["im_id"].get<int>(), t["obj_id"].get<int>(), t["inst_count"].get<int>()});
+  }
+  return true;
+}
+
+/// visib_fract per (image, gt_id) from scene_gt_info.json; false (and no error) when absent.
+bool read_gt_info(const fs::path& scene_dir, std::map<int, std::vector<double>>& visib, std::string& error) {
+  const fs::path path = scene_dir / "scene_gt_info.json";
+  if (!fs::exists(path)) return false;
+  JsonFile f;
+  if (!load_json(path.string(), f, error)) return false;
+  for (auto it = f.value.begin(); it != f.value.end(); ++it) {
+    int im_id = 0;
+    if (!parse_int_key(it.key(), im_id) || !it.value().is_array())
+      return error = f.where(it.key()) + ": image " + it.key() + " must hold a list", false;
+    for (const json& a : it.value()) {
+      if (!a.is_object() || !a.contains("visib_fract") || !a["visib_fract"].is_number())
+        return error = f.where(it.key()) + ": image " + it.key() + ": every entry needs visib_fract", false;
+      visib[im_id].push_back(a["visib_fract"].get<double>());
+    }
+  }
+  return true;
+}
+
+std::string dataset_name_of(const fs::path& dataset) {
+  fs::path p = dataset;
+  if (p.filename().empty()) p = p.parent_path();
+  return p.filename().string();
+}
+
+struct Options {
+  std::string split = "test", plot, dataset_name, symmetric;
+  int image_width = 0;
+  double visib_gt_min = -1;
+  bool vsd = true;
+};
+
+int evaluate(const fs::path& dataset, const std::string& results_path, Options opt) {
+  using heatpose::BopErrorRecord;
   std::string error;
+  if (opt.dataset_name.empty()) opt.dataset_name = dataset_name_of(dataset);
+  // Models: models_eval/ as bop_toolkit scores (models/ if a dataset has no models_eval/).
+  const fs::path models_dir = fs::exists(dataset / "models_eval") ? dataset / "models_eval" : dataset / "models";
   std::map<int, ObjectInfo> info;
-  if (!read_models_info((dataset / "models" / "models_info.json").string(), info, error))
+  if (!read_models_info((models_dir / "models_info.json").string(), info, error))
     return std::fprintf(stderr, "error: %s\n", error.c_str()), 1;
   const auto estimates = heatpose::read_bop_results_csv<double>(results_path);
   if (!estimates) return std::fprintf(stderr, "error: %s\n", estimates.error().message.c_str()), 1;
 
-  std::vector<GtInstance> gts;
+  // Symmetric objects (ADD-S in the ADD(-S) column): --symmetric, else the dataset's list.
+  std::vector<int> symmetric_ids = heatpose::bop_symmetric_object_ids(opt.dataset_name);
+  std::string symmetric_source = "bop_toolkit's list for '" + opt.dataset_name + "'";
+  if (!opt.symmetric.empty()) {
+    symmetric_ids.clear();
+    std::stringstream list(opt.symmetric);
+    for (std::string item; std::getline(list, item, ',');) {
+      int id = 0;
+      if (!parse_int_key(item, id)) return std::fprintf(stderr, "error: --symmetric: '%s' is not an object id\n", item.c_str()), 2;
+      symmetric_ids.push_back(id);
+    }
+    symmetric_source = "--symmetric";
+  } else if (heatpose::bop_test_image_width(opt.dataset_name) == 0) {
+    symmetric_source = "none: '" + opt.dataset_name + "' is not a known BOP dataset (pass --symmetric)";
+  }
+
+  // Ground truth, cameras, visibility; targets (test_targets_bop19.json, else every instance).
+  std::map<std::pair<int, int>, ImageData> images;
+  heatpose::BopGroundTruths gt_table;
+  bool have_gt_info = true;
   std::error_code ec;
   std::vector<fs::path> scenes;
-  for (const auto& entry : fs::directory_iterator(dataset / split, ec))
+  for (const auto& entry : fs::directory_iterator(dataset / opt.split, ec))
     if (entry.is_directory()) scenes.push_back(entry.path());
-  if (ec) return std::fprintf(stderr, "error: %s: %s\n", (dataset / split).string().c_str(), ec.message().c_str()), 1;
+  if (ec) return std::fprintf(stderr, "error: %s: %s\n", (dataset / opt.split).string().c_str(), ec.message().c_str()), 1;
   std::sort(scenes.begin(), scenes.end());
   for (const fs::path& s : scenes) {
     int scene_id = 0;
     if (!parse_int_key(s.filename().string(), scene_id)) continue;
+    std::vector<GtInstance> gts;
     if (!read_scene(s, scene_id, gts, error)) return std::fprintf(stderr, "error: %s\n", error.c_str()), 1;
+    std::map<int, std::vector<double>> visib;
+    const bool found = read_gt_info(s, visib, error);
+    if (!error.empty()) return std::fprintf(stderr, "error: %s\n", error.c_str()), 1;
+    have_gt_info = have_gt_info && found;
+    JsonFile cam;
+    if (!load_json((s / "scene_camera.json").string(), cam, error)) return std::fprintf(stderr, "error: %s\n", error.c_str()), 1;
+    for (const GtInstance& g : gts) {
+      ImageData& im = images[{scene_id, g.im_id}];
+      im.camera = g.camera;
+      const json& c = cam.value[std::to_string(g.im_id)];
+      if (c.contains("depth_scale") && c["depth_scale"].is_number()) im.depth_scale = c["depth_scale"].get<double>();
+      const std::size_t gt_id = im.gts.size();
+      im.gts.push_back(g);
+      const auto v = visib.find(g.im_id);
+      const double fract = v != visib.end() && gt_id < v->second.size() ? v->second[gt_id] : 1.0;
+      gt_table[{scene_id, g.im_id}].push_back({g.obj_id, fract});
+    }
+  }
+  if (images.empty()) return std::fprintf(stderr, "error: no ground truth found under %s\n", (dataset / opt.split).string().c_str()), 1;
+  std::vector<heatpose::BopTarget> targets;
+  const fs::path targets_path = dataset / "test_targets_bop19.json";
+  const bool have_targets = fs::exists(targets_path);
+  if (have_targets) {
+    if (!read_targets(targets_path, targets, error)) return std::fprintf(stderr, "error: %s\n", error.c_str()), 1;
+  } else {
+    for (const auto& [key, im] : images) {
+      std::map<int, int> count;
+      for (const GtInstance& g : im.gts) ++count[g.obj_id];
+      for (const auto& [obj, n] : count) targets.push_back({key.first, key.second, obj, n});
+    }
+  }
+  for (const heatpose::BopTarget& t : targets) {
+    if (!images.count({t.scene_id, t.im_id}))
+      return std::fprintf(stderr, "error: target scene %d image %d has no ground truth\n", t.scene_id, t.im_id), 1;
+    if (!info.count(t.obj_id)) return std::fprintf(stderr, "error: target object %d is not in models_info.json\n", t.obj_id), 1;
   }
 
+  // Models with their symmetries (MSSD, MSPD) and the ADD / ADD-S choice.
   std::map<int, heatpose::ObjectModelD> models;
+  std::map<int, heatpose::MeshD> meshes;
   for (const auto& [id, obj] : info) {
     char name[32];
     std::snprintf(name, sizeof name, "obj_%06d.ply", id);
-    const auto mesh = heatpose::read_mesh<double>((dataset / "models" / name).string());
+    auto mesh = heatpose::read_mesh<double>((models_dir / name).string());
     if (!mesh) return std::fprintf(stderr, "error: %s\n", mesh.error().message.c_str()), 1;
     auto syms = heatpose::symmetry_transformations<double>(obj.discrete, obj.continuous);
     if (!syms) return std::fprintf(stderr, "error: models_info.json, object %d: %s\n", id, syms.error().message.c_str()), 1;
     heatpose::ObjectModelOptions<double> options;
-    options.symmetric = obj.symmetric();
-    options.diameter = obj.diameter;  // BOP's diameter, as published tables use
+    options.symmetric = std::find(symmetric_ids.begin(), symmetric_ids.end(), id) != symmetric_ids.end();
+    options.diameter = obj.diameter;  // models_info's diameter, as bop_toolkit normalises by
     options.symmetries = std::move(*syms);
     auto model = heatpose::ObjectModelD::create(mesh->vertices, options);
     if (!model) return std::fprintf(stderr, "error: %s: %s\n", name, model.error().message.c_str()), 1;
     models.emplace(id, std::move(*model));
+    meshes.emplace(id, std::move(*mesh));
   }
 
-  // Estimates per (scene, image, object), best score first.
-  std::map<std::tuple<int, int, int>, std::vector<const heatpose::BopEstimate<double>*>> by_key;
-  for (const auto& e : *estimates) by_key[{e.scene_id, e.im_id, e.obj_id}].push_back(&e);
-  for (auto& kv : by_key)
-    std::stable_sort(kv.second.begin(), kv.second.end(), [](auto* a, auto* b) { return a->score > b->score; });
-  std::map<std::tuple<int, int, int>, std::size_t> used;
+  // MSPD's image width: the dataset's test width (bop_toolkit's table), else --image-width,
+  // else the width of the depth images, else 2 cx.
+  int width = opt.image_width > 0 ? opt.image_width : heatpose::bop_test_image_width(opt.dataset_name);
+  std::string width_source = opt.image_width > 0 ? "--image-width" : "bop_toolkit's table";
 
+  // Errors of the kept estimates (the inst_count best of each target) against every ground
+  // truth of their object in the image.
+  const auto kept = heatpose::bop_select_estimates(targets, *estimates);
+  std::vector<BopErrorRecord> mssd, mspd, ad, vsd;
   const double inf = std::numeric_limits<double>::infinity();
-  std::map<int, ObjectScores> scores;
-  heatpose::AccuracyTable table;
-  for (const GtInstance& gt : gts) {
-    const auto model_it = models.find(gt.obj_id);
-    if (model_it == models.end())
-      return std::fprintf(stderr, "error: scene %d image %d: object %d is not in models_info.json\n", gt.scene_id, gt.im_id, gt.obj_id), 1;
-    const heatpose::ObjectModelD& m = model_it->second;
-    ObjectScores& s = scores[gt.obj_id];
-    ++s.count;
-    const auto key = std::make_tuple(gt.scene_id, gt.im_id, gt.obj_id);
-    const auto found = by_key.find(key);
-    std::size_t& next = used[key];
-    double e_adds = inf, e_add_s = inf, e_proj = inf, e_mssd = inf, e_mspd = inf;
-    if (found != by_key.end() && next < found->second.size()) {
-      const PoseD& est = found->second[next++]->pose;
-      e_add_s = m.add_or_adds(est, gt.pose).value_or(inf);
-      e_adds = m.adds(est, gt.pose).value_or(inf);
-      e_proj = m.projection_error(est, gt.pose, gt.camera).value_or(inf);
-      e_mssd = m.mssd(est, gt.pose).value_or(inf);
-      e_mspd = m.mspd(est, gt.pose, gt.camera).value_or(inf);
-      s.cm_deg += heatpose::cm_degree_correct(est, gt.pose) ? 1u : 0u;
+  const heatpose::VsdOptions vsd_options;  // delta 15 mm (ITODD: 5), BOP19 taus
+  bool vsd_done = opt.vsd;
+  std::string vsd_note;
+#if !(defined(HEATPOSE_HAVE_PNG) && HEATPOSE_HAVE_PNG)
+  vsd_done = false;
+  vsd_note = "built without libpng (libpng-dev): no depth images, no VSD";
+#endif
+  if (opt.dataset_name == "itodd") vsd_note = "ITODD's delta is 5 mm; this run used 15 mm";
+  std::map<std::pair<int, int>, std::vector<float>> depth_cache;
+  for (const auto& [index, est_id] : kept) {
+    const heatpose::BopEstimate<double>& e = (*estimates)[index];
+    const ImageData& im = images.at({e.scene_id, e.im_id});
+    const heatpose::ObjectModelD& m = models.at(e.obj_id);
+    BopErrorRecord base;
+    base.scene_id = e.scene_id, base.im_id = e.im_id, base.obj_id = e.obj_id, base.est_id = est_id, base.score = e.score;
+    BopErrorRecord r_mssd = base, r_mspd = base, r_ad = base, r_vsd = base;
+    std::vector<float> depth_test;
+    int dw = 0, dh = 0;
+#if defined(HEATPOSE_HAVE_PNG) && HEATPOSE_HAVE_PNG
+    if (vsd_done) {
+      char name[32];
+      std::snprintf(name, sizeof name, "%06d.png", e.im_id);
+      char scene[16];
+      std::snprintf(scene, sizeof scene, "%06d", e.scene_id);
+      const fs::path path = dataset / opt.split / scene / "depth" / name;
+      if (!fs::exists(path)) {
+        vsd_done = false;
+        vsd_note = "no depth image " + path.string() + ": no VSD";
+      } else if (!read_depth_png(path.string(), im.depth_scale, depth_test, dw, dh, error)) {
+        return std::fprintf(stderr, "error: %s\n", error.c_str()), 1;
+      }
+      if (width == 0 && dw > 0) width = dw, width_source = "the depth images";
     }
-    s.add_s.push_back(e_add_s), s.adds.push_back(e_adds), s.proj.push_back(e_proj), s.mssd.push_back(e_mssd), s.mspd.push_back(e_mspd);
-    table.add(gt.obj_id, e_add_s, m.threshold(0.1));
-    table.set_metric(gt.obj_id, m.symmetric() ? "ADD-S" : "ADD");
+#endif
+    for (std::size_t g = 0; g < im.gts.size(); ++g) {
+      const GtInstance& gt = im.gts[g];
+      if (gt.obj_id != e.obj_id) continue;
+      const int gt_id = static_cast<int>(g);
+      const bool near = (e.pose.t - gt.pose.t).norm() < m.diameter();  // eval_calc_errors' sphere test
+      r_mssd.errors.push_back({gt_id, {near ? m.mssd(e.pose, gt.pose).value_or(inf) / m.diameter() : inf}});
+      r_mspd.errors.push_back({gt_id, {m.mspd(e.pose, gt.pose, im.camera).value_or(inf)}});  // scaled below
+      r_ad.errors.push_back({gt_id, {near ? m.add_or_adds(e.pose, gt.pose).value_or(inf) / m.diameter() : inf}});
+      if (vsd_done && !depth_test.empty()) {
+        std::vector<double> values(vsd_options.taus.size(), 1.0);
+        if (heatpose::overlapping_sphere_projections(0.5 * m.diameter(), e.pose.t, gt.pose.t)) {
+          heatpose::synth::RasterOptions<double> raster;
+          raster.width = dw, raster.height = dh;
+          const auto est_view = heatpose::synth::render_mesh(meshes.at(e.obj_id), e.pose, im.camera, raster);
+          const auto gt_view = heatpose::synth::render_mesh(meshes.at(e.obj_id), gt.pose, im.camera, raster);
+          if (!est_view || !gt_view) return std::fprintf(stderr, "error: rendering object %d failed\n", e.obj_id), 1;
+          const heatpose::TensorView<const float, 2> test_view(depth_test.data(), {dh, dw});
+          auto v = heatpose::vsd_error(test_view, est_view->depth_view(), gt_view->depth_view(), im.camera, m.diameter(),
+                                       vsd_options);
+          if (!v) return std::fprintf(stderr, "error: %s\n", v.error().message.c_str()), 1;
+          values = *v;
+        }
+        r_vsd.errors.push_back({gt_id, values});
+      }
+    }
+    mssd.push_back(std::move(r_mssd)), mspd.push_back(std::move(r_mspd)), ad.push_back(std::move(r_ad));
+    if (vsd_done) vsd.push_back(std::move(r_vsd));
   }
-  if (table.empty()) return std::fprintf(stderr, "error: no ground truth found under %s\n", (dataset / split).string().c_str()), 1;
+  if (width == 0) {
+    width = static_cast<int>(std::lround(2 * images.begin()->second.camera.cx));
+    width_source = "2 cx of the first camera (pass --image-width)";
+  }
+  for (BopErrorRecord& r : mspd)
+    for (auto& [gt_id, values] : r.errors) values[0] *= 640.0 / static_cast<double>(width);
 
-  std::printf("%s\n", table.to_markdown("ADD(-S) < 0.1d").c_str());
-  std::printf("| id | ADD-S AUC (0-100 mm) | proj < 5 px | 5cm 5deg | AR_MSSD | AR_MSPD |\n|---|---|---|---|---|---|\n");
+  // Scores, pooled over all targets (bop_toolkit) and per object.
+  const std::vector<double> correct = heatpose::bop19_correct_thresholds(), px = heatpose::bop19_mspd_thresholds();
+  auto recalls = [&](const std::vector<heatpose::BopTarget>& t, const std::vector<BopErrorRecord>& records,
+                     const std::vector<double>& th, int values) {
+    auto r = heatpose::bop_recalls(t, gt_table, records, th, values, opt.visib_gt_min);
+    if (!r) std::fprintf(stderr, "error: %s\n", r.error().message.c_str()), std::exit(1);
+    return *r;
+  };
+  const int taus = static_cast<int>(vsd_options.taus.size());
+  const auto all_mssd = recalls(targets, mssd, correct, 1), all_mspd = recalls(targets, mspd, px, 1);
+  std::printf("BOP19 evaluation (bop_toolkit's rules): %d ground-truth targets in %zu images, %zu estimates scored\n",
+              all_mssd.num_targets, images.size(), kept.size());
+  std::printf("  models: %s; targets: %s; visib_gt_min %g%s\n", models_dir.string().c_str(),
+              have_targets ? "test_targets_bop19.json" : "every instance (no test_targets_bop19.json)", opt.visib_gt_min,
+              have_gt_info ? "" : " (no scene_gt_info.json: visib_fract 1)");
+  std::printf("  MSPD image width %d px (%s); ADD-S objects: %s\n\n", width, width_source.c_str(), symmetric_source.c_str());
+  std::printf("| error | average recall |\n|---|---|\n");
+  double ar_vsd = std::nan("");
+  if (vsd_done) {
+    ar_vsd = recalls(targets, vsd, correct, taus).average_recall;
+    std::printf("| AR_VSD (delta %.0f mm, 10 taus x 10 thresholds) | %.4f |\n", vsd_options.delta, ar_vsd);
+  }
+  std::printf("| AR_MSSD | %.4f |\n| AR_MSPD | %.4f |\n", all_mssd.average_recall, all_mspd.average_recall);
+  if (vsd_done)
+    std::printf("| **BOP19 AR** = mean(AR_VSD, AR_MSSD, AR_MSPD) | **%.4f** |\n",
+                heatpose::numpy_mean({ar_vsd, all_mssd.average_recall, all_mspd.average_recall}));
+  else
+    std::printf("| BOP19 AR | not computed (%s) |\n", vsd_note.c_str());
+  if (vsd_done && !vsd_note.empty()) std::printf("\nnote: %s\n", vsd_note.c_str());
+
+  // Per object: LINEMOD-style ADD(-S) < 0.1 d with BOP's matching, and the BOP ARs. AUC,
+  // proj and 5 cm 5 deg use the one-to-one assignment (each estimate to its closest free
+  // valid instance; an unassigned instance counts as wrong).
+  std::printf("\n| id | metric | targets | ADD(-S) < 0.1d | ADD-S AUC (0-100 mm) | proj < 5 px | 5cm 5deg | AR_VSD | AR_MSSD | AR_MSPD |\n"
+              "|---|---|---|---|---|---|---|---|---|---|\n");
   std::vector<heatpose_examples::Series> series;
   const char* colours[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e"};
   const std::vector<double> fractions = heatpose::linear_thresholds(0.0, 0.3, 61);
-  for (const auto& [id, s] : scores) {
+  std::map<int, bool> target_objects;
+  for (const auto& t : targets) target_objects[t.obj_id] = true;
+  for (const auto& [id, unused] : target_objects) {
+    (void)unused;
+    std::vector<heatpose::BopTarget> t_obj;
+    for (const auto& t : targets)
+      if (t.obj_id == id) t_obj.push_back(t);
+    auto only = [&](const std::vector<BopErrorRecord>& all) {
+      std::vector<BopErrorRecord> out;
+      for (const auto& r : all)
+        if (r.obj_id == id) out.push_back(r);
+      return out;
+    };
+    const auto ad_obj = only(ad);
+    std::vector<std::size_t> ad_obj_estimate;  // index into *estimates, parallel to ad_obj
+    for (std::size_t i = 0; i < ad.size(); ++i)
+      if (ad[i].obj_id == id) ad_obj_estimate.push_back(kept[i].first);
+    const auto add_recall = recalls(t_obj, ad_obj, std::vector<double>{0.1}, 1);
     const heatpose::ObjectModelD& m = models.at(id);
-    const double auc = *heatpose::vocap_auc(s.adds, 100.0);
-    const double proj = *heatpose::accuracy(s.proj, heatpose::kProjectionThresholdPx);
-    const double ar_mssd = *heatpose::average_recall(s.mssd, heatpose::bop_mssd_thresholds(m.diameter()));
-    const double ar_mspd = *heatpose::average_recall(s.mspd, heatpose::bop_mspd_thresholds(640.0));
-    std::printf("| %d | %.2f | %.2f | %.2f | %.3f | %.3f |\n", id, 100 * auc, 100 * proj,
-                100.0 * static_cast<double>(s.cm_deg) / static_cast<double>(s.count), ar_mssd, ar_mspd);
+    // The assignment, and per assigned instance its estimate's errors.
+    const auto assigned = heatpose::bop_assign(t_obj, gt_table, ad_obj, inf, 0, 1, opt.visib_gt_min);
+    if (!assigned) return std::fprintf(stderr, "error: %s\n", assigned.error().message.c_str()), 1;
+    std::vector<double> adds_mm, proj, curve_errors;
+    std::size_t cm_deg = 0;
+    for (std::size_t i = 0; i < ad_obj.size(); ++i) {
+      const int g = (*assigned)[i];
+      if (g < 0) continue;
+      const ImageData& im = images.at({ad_obj[i].scene_id, ad_obj[i].im_id});
+      const PoseD& truth = im.gts[static_cast<std::size_t>(g)].pose;
+      const PoseD& pose = (*estimates)[ad_obj_estimate[i]].pose;
+      adds_mm.push_back(m.adds(pose, truth).value_or(inf));
+      proj.push_back(m.projection_error(pose, truth, im.camera).value_or(inf));
+      curve_errors.push_back(m.add_or_adds(pose, truth).value_or(inf));
+      cm_deg += heatpose::cm_degree_correct(pose, truth) ? 1u : 0u;
+    }
+    const int n_targets = add_recall.num_targets;
+    while (static_cast<int>(adds_mm.size()) < n_targets) adds_mm.push_back(inf), proj.push_back(inf), curve_errors.push_back(inf);
+    const double auc = n_targets > 0 ? *heatpose::vocap_auc(adds_mm, 100.0) : 0.0;
+    const double proj_ok = n_targets > 0 ? *heatpose::accuracy(proj, heatpose::kProjectionThresholdPx) : 0.0;
+    const std::string vsd_cell =
+        vsd_done ? std::to_string(recalls(t_obj, only(vsd), correct, taus).average_recall).substr(0, 5) : "-";
+    std::printf("| %d | %s | %d | %.2f | %.2f | %.2f | %.2f | %s | %.3f | %.3f |\n", id, m.symmetric() ? "ADD-S" : "ADD",
+                n_targets, 100 * add_recall.average_recall, 100 * auc, 100 * proj_ok,
+                n_targets > 0 ? 100.0 * static_cast<double>(cm_deg) / n_targets : 0.0, vsd_cell.c_str(),
+                recalls(t_obj, only(mssd), correct, 1).average_recall, recalls(t_obj, only(mspd), px, 1).average_recall);
     std::vector<double> thresholds;
     for (double f : fractions) thresholds.push_back(f * m.diameter());
-    const auto curve = heatpose::recall_curve(s.add_s, thresholds);
+    const auto curve = heatpose::recall_curve(curve_errors, thresholds);
     heatpose_examples::Series line;
     line.label = "obj " + std::to_string(id) + (m.symmetric() ? " (ADD-S)" : " (ADD)");
     line.colour = colours[series.size() % 5];
-    for (std::size_t k = 0; k < fractions.size(); ++k) {
+    for (std::size_t k = 0; k < fractions.size() && curve; ++k) {
       line.x.push_back(fractions[k]);
       line.y.push_back((*curve)[k].recall);
     }
     series.push_back(line);
   }
-  if (!plot_path.empty()) {
+  if (!opt.plot.empty()) {
     heatpose_examples::PlotOptions o;
     o.title = "ADD(-S) recall vs threshold";
     o.x_label = "threshold (fraction of the diameter)";
     o.y_label = "recall";
     o.x_max = 0.3;
-    if (!heatpose_examples::write_svg_plot(plot_path, series, o))
-      return std::fprintf(stderr, "error: %s: cannot write the plot\n", plot_path.c_str()), 1;
-    std::printf("\nrecall curve written to %s\n", plot_path.c_str());
+    if (!heatpose_examples::write_svg_plot(opt.plot, series, o))
+      return std::fprintf(stderr, "error: %s: cannot write the plot\n", opt.plot.c_str()), 1;
+    std::printf("\nrecall curve written to %s\n", opt.plot.c_str());
   }
   return 0;
 }
 
-int usage() {
-  std::fprintf(stderr,
+int usage(FILE* to = stderr) {
+  std::fprintf(to,
                "usage: evaluate_bop --make-sample DIR\n"
-               "       evaluate_bop --dataset DIR --results FILE.csv [--split test] [--plot curve.svg]\n");
-  return 2;
+               "       evaluate_bop --dataset DIR [--results FILE.csv] [--split test] [--plot curve.svg]\n"
+               "                    [--dataset-name NAME] [--image-width W] [--symmetric ID,ID] [--visib-gt-min F] [--no-vsd]\n");
+  return to == stderr ? 2 : 0;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string sample, dataset, results, split = "test", plot = "recall_curve.svg";
+  std::string sample, dataset, results;
+  Options opt;
+  opt.plot = "recall_curve.svg";
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
+    if (a == "--help" || a == "-h") return usage(stdout);
+    if (a == "--no-vsd") {
+      opt.vsd = false;
+      continue;
+    }
     if (i + 1 >= argc) return usage();
     const std::string v = argv[++i];
+    char* end = nullptr;
     if (a == "--make-sample") sample = v;
     else if (a == "--dataset") dataset = v;
     else if (a == "--results") results = v;
-    else if (a == "--split") split = v;
-    else if (a == "--plot") plot = v;
-    else return usage();
+    else if (a == "--split") opt.split = v;
+    else if (a == "--plot") opt.plot = v;
+    else if (a == "--dataset-name") opt.dataset_name = v;
+    else if (a == "--symmetric") opt.symmetric = v;
+    else if (a == "--image-width") {
+      if (!parse_int_key(v, opt.image_width) || opt.image_width <= 0)
+        return std::fprintf(stderr, "error: --image-width: '%s' is not a positive width\n", v.c_str()), 2;
+    } else if (a == "--visib-gt-min") {
+      opt.visib_gt_min = std::strtod(v.c_str(), &end);
+      if (v.empty() || *end != '\0' || !std::isfinite(opt.visib_gt_min))
+        return std::fprintf(stderr, "error: --visib-gt-min: '%s' is not a number\n", v.c_str()), 2;
+    } else return usage();
   }
   if (!sample.empty()) return make_sample(sample);
   if (dataset.empty()) return usage();
   if (results.empty()) results = (fs::path(dataset) / "results.csv").string();
-  return evaluate(dataset, results, split, plot);
+  return evaluate(dataset, results, opt);
 }

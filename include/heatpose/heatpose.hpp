@@ -52,10 +52,12 @@
 #include "heatpose/metrics/add.hpp"
 #include "heatpose/metrics/adds.hpp"
 #include "heatpose/metrics/bop.hpp"
+#include "heatpose/metrics/bop_evaluation.hpp"
 #include "heatpose/metrics/bop_results.hpp"
 #include "heatpose/metrics/errors.hpp"
 #include "heatpose/metrics/object_model.hpp"
 #include "heatpose/metrics/recall.hpp"
+#include "heatpose/metrics/vsd.hpp"
 
 #include "heatpose/pipeline/estimate_pose.hpp"
 

@@ -225,15 +225,19 @@ Scalar cou_box(const Box<Scalar>& a, const Box<Scalar>& b) {
   return Scalar(1) - inter / (a.w * a.h + b.w * b.h - inter);
 }
 
-/// BOP19's MSSD thresholds: 0.05, 0.10, ..., 0.50 times the object diameter.
+/// BOP19's MSSD thresholds in model units: numpy.arange(0.05, 0.51, 0.05) times the
+/// diameter, for `e < th` tests on one object. bop_toolkit tests e / diameter < fraction
+/// instead, which rounds differently on ties: for its exact numbers score with
+/// metrics/bop_evaluation.hpp (normalised errors, bop19_correct_thresholds()).
 template <typename Scalar>
 std::vector<Scalar> bop_mssd_thresholds(Scalar diameter) {
   std::vector<Scalar> th;
-  for (int k = 1; k <= 10; ++k) th.push_back(static_cast<Scalar>(0.05 * k) * diameter);
+  for (int k = 1; k <= 10; ++k) th.push_back(static_cast<Scalar>(0.05 + (k - 1) * 0.05) * diameter);
   return th;
 }
 
-/// BOP19's MSPD thresholds: 5, 10, ..., 50 px times image_width / 640.
+/// BOP19's MSPD thresholds in px of an image `image_width` wide: 5, 10, ..., 50 times
+/// image_width / 640 (bop_toolkit scales the errors by 640 / width instead; see above).
 template <typename Scalar>
 std::vector<Scalar> bop_mspd_thresholds(Scalar image_width) {
   std::vector<Scalar> th;
