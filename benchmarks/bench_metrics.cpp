@@ -19,6 +19,8 @@
 #include "heatpose/metrics/add.hpp"
 #include "heatpose/metrics/adds.hpp"
 #include "heatpose/metrics/bop.hpp"
+#include "heatpose/metrics/bop_evaluation.hpp"
+#include "heatpose/metrics/vsd.hpp"
 #include "heatpose/metrics/object_model.hpp"
 #include "support/test_support.hpp"
 
@@ -275,6 +277,62 @@ class RatioReporter : public benchmark::ConsoleReporter {
 
 }  // namespace
 
+namespace {
+
+// Dataset-level BOP19 scoring of an LM-O-sized test set: 200 images x 8 objects, one
+// instance each, one estimate per target, 10 thresholds (bop_toolkit's eval_calc_scores
+// part; the per-pose errors are benchmarked above).
+void BM_BopRecalls_lmo_sized(benchmark::State& state) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(0, 0.6);
+  std::vector<heatpose::BopTarget> targets;
+  heatpose::BopGroundTruths gts;
+  std::vector<heatpose::BopErrorRecord> records;
+  for (int im = 0; im < 200; ++im)
+    for (int obj = 1; obj <= 8; ++obj) {
+      targets.push_back({2, im, obj, 1});
+      gts[{2, im}].push_back({obj, 0.8});
+      heatpose::BopErrorRecord r;
+      r.scene_id = 2, r.im_id = im, r.obj_id = obj, r.score = u(rng);
+      r.errors.push_back({obj - 1, {u(rng)}});
+      records.push_back(r);
+    }
+  const std::vector<double> th = heatpose::bop19_correct_thresholds();
+  double ar = 0;
+  for (auto _ : state) {
+    auto r = heatpose::bop_recalls(targets, gts, records, th, 1);
+    ar = r->average_recall;
+    benchmark::DoNotOptimize(ar);
+  }
+  state.counters["AR"] = ar;
+}
+
+// VSD of one estimate on a 640x480 image (depth images given; rendering is separate).
+void BM_VsdError_640x480(benchmark::State& state) {
+  const heatpose::PinholeCameraD cam{572.4, 573.6, 325.3, 242.0};
+  std::vector<float> test(640 * 480, 0.f), gt(640 * 480, 0.f), est(640 * 480, 0.f);
+  for (int y = 0; y < 480; ++y)
+    for (int x = 0; x < 640; ++x) {
+      const double dx = x - 320.0, dy = y - 240.0;
+      const auto i = static_cast<std::size_t>(y * 640 + x);
+      if (dx * dx + dy * dy < 80.0 * 80.0) gt[i] = static_cast<float>(700 + 0.01 * (dx * dx + dy * dy) / 80);
+      if ((dx - 8) * (dx - 8) + dy * dy < 80.0 * 80.0) est[i] = static_cast<float>(705 + 0.01 * ((dx - 8) * (dx - 8) + dy * dy) / 80);
+      test[i] = gt[i] > 0 ? gt[i] : 1200.f;
+    }
+  const heatpose::TensorView<const float, 2> t(test.data(), {480, 640}), g(gt.data(), {480, 640}), e(est.data(), {480, 640});
+  double first = 0;
+  for (auto _ : state) {
+    auto v = heatpose::vsd_error(t, e, g, cam, 100.0);
+    first = (*v)[0];
+    benchmark::DoNotOptimize(first);
+  }
+  state.counters["vsd_tau0.05"] = first;
+}
+
+}  // namespace
+
+BENCHMARK(BM_BopRecalls_lmo_sized)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_VsdError_640x480)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ADD)->Arg(5000)->Arg(40000)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_ADDS_tree_reuse)->Arg(5000)->Arg(40000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ADDS_rebuild_per_pose)->Arg(5000)->Arg(40000)->Unit(benchmark::kMillisecond);

@@ -597,7 +597,7 @@ int evaluate(const fs::path& dataset, const std::string& results_path, Options o
   vsd_note = "built without libpng (libpng-dev): no depth images, no VSD";
 #endif
   if (opt.dataset_name == "itodd") vsd_note = "ITODD's delta is 5 mm; this run used 15 mm";
-  std::map<std::pair<int, int>, std::vector<float>> depth_cache;
+  std::map<std::tuple<int, int, int>, std::vector<float>> gt_renders;  // (scene, im, gt_id) -> depth
   for (const auto& [index, est_id] : kept) {
     const heatpose::BopEstimate<double>& e = (*estimates)[index];
     const ImageData& im = images.at({e.scene_id, e.im_id});
@@ -637,11 +637,17 @@ int evaluate(const fs::path& dataset, const std::string& results_path, Options o
           heatpose::synth::RasterOptions<double> raster;
           raster.width = dw, raster.height = dh;
           const auto est_view = heatpose::synth::render_mesh(meshes.at(e.obj_id), e.pose, im.camera, raster);
-          const auto gt_view = heatpose::synth::render_mesh(meshes.at(e.obj_id), gt.pose, im.camera, raster);
-          if (!est_view || !gt_view) return std::fprintf(stderr, "error: rendering object %d failed\n", e.obj_id), 1;
+          // Each ground truth is rendered once, whatever the number of estimates scored against it.
+          auto cached = gt_renders.find({e.scene_id, e.im_id, gt_id});
+          if (cached == gt_renders.end()) {
+            auto view = heatpose::synth::render_mesh(meshes.at(e.obj_id), gt.pose, im.camera, raster);
+            if (!view) return std::fprintf(stderr, "error: rendering object %d failed\n", e.obj_id), 1;
+            cached = gt_renders.emplace(std::make_tuple(e.scene_id, e.im_id, gt_id), std::move(view->depth)).first;
+          }
+          if (!est_view) return std::fprintf(stderr, "error: rendering object %d failed\n", e.obj_id), 1;
           const heatpose::TensorView<const float, 2> test_view(depth_test.data(), {dh, dw});
-          auto v = heatpose::vsd_error(test_view, est_view->depth_view(), gt_view->depth_view(), im.camera, m.diameter(),
-                                       vsd_options);
+          const heatpose::TensorView<const float, 2> gt_depth(cached->second.data(), {dh, dw});
+          auto v = heatpose::vsd_error(test_view, est_view->depth_view(), gt_depth, im.camera, m.diameter(), vsd_options);
           if (!v) return std::fprintf(stderr, "error: %s\n", v.error().message.c_str()), 1;
           values = *v;
         }

@@ -675,3 +675,49 @@ TEMPLATE_TEST_CASE("vsd_error rejects bad input with a message naming the argume
   REQUIRE(missing);
   CHECK(all_equal(*missing, 0.0));
 }
+
+// ---- heatpose's rasterizer against the ray-cast sphere ----------------------------------
+
+#include "heatpose/synth/render.hpp"
+#include "heatpose/synth/shapes.hpp"
+
+TEST_CASE("vsd_error on rasterized depth (as evaluate_bop renders) agrees with ray-cast depth", "[metrics][vsd]") {
+  // evaluate_bop renders models with heatpose's z-buffer rasterizer where bop_toolkit uses
+  // OpenGL; on a finely tessellated sphere both must give the VSD of the true sphere up to
+  // the silhouette pixels (a few % of the area) and the facets (< 0.1 mm of depth).
+  const PinholeCamera<double> cam{572.4, 573.6, 325.3, 242.0};
+  const heatpose::MeshD sphere = heatpose::synth::uv_sphere<double>(50.0, 128, 64);
+  heatpose::synth::RasterOptions<double> raster;
+  raster.width = 160, raster.height = 120;
+  const PinholeCamera<double> small{cam.fx / 4, cam.fy / 4, 80, 60};
+  const double diameter = 100.0;
+  struct Case {
+    Eigen::Vector3d t_gt, t_est;
+  };
+  const Case cases[] = {{{0, 0, 700}, {0, 0, 700}},     {{0, 0, 700}, {12, -5, 700}}, {{0, 0, 700}, {0, 0, 712}},
+                        {{-20, 10, 650}, {-5, 10, 690}}, {{0, 0, 700}, {60, 0, 700}}};
+  for (const Case& c : cases) {
+    // Ray-cast: the truth, the estimate, and a test depth with a wall over the left third.
+    Depth gt(120, 160), est(120, 160), test(120, 160);
+    draw_sphere(gt, small, {c.t_gt, 50.0});
+    draw_sphere(est, small, {c.t_est, 50.0});
+    draw_sphere(test, small, {c.t_gt, 50.0});
+    draw_wall(test, 0, 120, 0, 55, 600.0);
+    std::vector<float> test_f(test.z.begin(), test.z.end()), gt_f(gt.z.begin(), gt.z.end()), est_f(est.z.begin(), est.z.end());
+    const TensorView<const float, 2> test_view(test_f.data(), {120, 160});
+    const auto exact = heatpose::vsd_error(test_view, TensorView<const float, 2>(est_f.data(), {120, 160}),
+                                           TensorView<const float, 2>(gt_f.data(), {120, 160}), small, diameter);
+    REQUIRE(exact);
+    // Rasterized: the same two poses of the mesh.
+    const auto est_r = heatpose::synth::render_mesh(sphere, heatpose::PoseD(Eigen::Matrix3d::Identity(), c.t_est), small, raster);
+    const auto gt_r = heatpose::synth::render_mesh(sphere, heatpose::PoseD(Eigen::Matrix3d::Identity(), c.t_gt), small, raster);
+    REQUIRE(est_r);
+    REQUIRE(gt_r);
+    const auto rendered = heatpose::vsd_error(test_view, est_r->depth_view(), gt_r->depth_view(), small, diameter);
+    REQUIRE(rendered);
+    for (std::size_t k = 0; k < exact->size(); ++k) {
+      CAPTURE(c.t_est.transpose(), k, (*exact)[k], (*rendered)[k]);
+      CHECK(std::abs((*exact)[k] - (*rendered)[k]) < 0.04);
+    }
+  }
+}
