@@ -97,7 +97,12 @@ void BM_ReadOnce(benchmark::State& state, int batch) {
 }
 
 template <typename T>
-void BM_Decode(benchmark::State& state, int batch, Refinement refinement) {
+void BM_Decode(benchmark::State& state, int batch, Refinement refinement, bool portable = false) {
+#if HEATPOSE_DETAIL_HEATMAP_F16C
+  heatpose::detail::heatmap_f16c_override() = portable ? 0 : -1;  // f16-portable: the scan without F16C
+#else
+  (void)portable;
+#endif
   const TensorView<const T, 4> view = batch_view<T>(batch);
   heatpose::HeatmapCodecF codec;
   heatpose::DecodeOptions<float> options;
@@ -143,9 +148,12 @@ void register_benchmarks() {
     benchmark::RegisterBenchmark(("ReadOnce/f16" + suffix).c_str(), BM_ReadOnce<heatpose::Float16>, batch);
     for (int r = 0; r < 4; ++r) {
       const std::string name = std::string(kRefinementNames[r]) + suffix;
-      benchmark::RegisterBenchmark(("Decode/f32/" + name).c_str(), BM_Decode<float>, batch, static_cast<Refinement>(r));
+      benchmark::RegisterBenchmark(("Decode/f32/" + name).c_str(), BM_Decode<float>, batch, static_cast<Refinement>(r),
+                                   false);
       benchmark::RegisterBenchmark(("Decode/f16/" + name).c_str(), BM_Decode<heatpose::Float16>, batch,
-                                   static_cast<Refinement>(r));
+                                   static_cast<Refinement>(r), false);
+      benchmark::RegisterBenchmark(("Decode/f16-portable/" + name).c_str(), BM_Decode<heatpose::Float16>, batch,
+                                   static_cast<Refinement>(r), true);
     }
   }
   benchmark::RegisterBenchmark("Memset/50x64x64", BM_Memset);
@@ -183,6 +191,17 @@ void print_ratios(const std::map<std::string, double>& s) {
         std::printf("| decode %s %s batch %d | %.1f | %.1f (read once) | %.2fx |\n", type, r, batch, t * 1e6,
                     bound * 1e6, t / bound);
       }
+  // The fp16 goal: within 1.3x of the same maps in f32, at default compiler flags.
+  std::printf("\n| fp16 vs f32, same run | f16 (F16C when the CPU has it) | f16 portable | f32 | f16 / f32 |\n|---|---|---|---|---|\n");
+  for (const int batch : {1, 16})
+    for (const char* r : kRefinementNames) {
+      const std::string suffix = std::string(r) + "/batch:" + std::to_string(batch);
+      const double f16 = get("Decode/f16/" + suffix), portable = get("Decode/f16-portable/" + suffix),
+                   f32 = get("Decode/f32/" + suffix);
+      if (f16 < 0 || f32 <= 0) continue;
+      std::printf("| %s | %.1f us | %.1f us | %.1f us | %.2fx |\n", suffix.c_str(), f16 * 1e6, portable * 1e6, f32 * 1e6,
+                  f16 / f32);
+    }
   const double render = get("Render/50x64x64"), memset = get("Memset/50x64x64");
   if (render > 0 && memset > 0)
     std::printf("| render 50x64x64 | %.1f | %.1f (memset) | %.2fx |\n", render * 1e6, memset * 1e6, render / memset);

@@ -7,9 +7,11 @@
 #include <benchmark/benchmark.h>
 
 #include <heatpose/heatpose.hpp>
+#include <heatpose/pipeline/parallel.hpp>
 #include <heatpose/synth.hpp>
 
 #include <algorithm>
+#include <map>
 #include <random>
 #include <vector>
 
@@ -69,6 +71,57 @@ void BM_Decode(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_Decode)->Arg(static_cast<int>(Refinement::Argmax))->Arg(static_cast<int>(Refinement::Dark))->ArgName("refinement");
+
+// Batches of N detections ([N, 50, 64, 64]) on 1 or 2 threads (pipeline/parallel.hpp);
+// the results are bit-identical to the serial batch (tests/test_parallel.cpp).
+struct BatchData {
+  std::vector<float> maps;
+  std::vector<CropTransformD> crops;
+};
+const BatchData& batch_data(int n) {
+  static std::map<int, BatchData> cache;
+  auto it = cache.find(n);
+  if (it != cache.end()) return it->second;
+  BatchData b;
+  const auto& d = data();
+  for (int i = 0; i < n; ++i) {
+    const auto& f = d.frames[static_cast<std::size_t>(i) % d.frames.size()];
+    b.maps.insert(b.maps.end(), f.heatmaps.begin(), f.heatmaps.end());
+    b.crops.push_back(f.crop);
+  }
+  return cache.emplace(n, std::move(b)).first->second;
+}
+
+void BM_EstimatePoseBatch(benchmark::State& state) {
+  const auto& d = data();
+  const int n = static_cast<int>(state.range(0)), threads = static_cast<int>(state.range(1));
+  const BatchData& b = batch_data(n);
+  const TensorView<const float, 4> view(b.maps.data(), {n, 50, 64, 64});
+  int ok = 0;
+  for (auto _ : state) {
+    const auto results = estimate_pose(view, b.crops, d.camera, d.keypoints, PipelineOptions<double>(), ParallelOptions{threads});
+    ok = 0;
+    for (const auto& r : results) ok += r ? 1 : 0;
+    benchmark::DoNotOptimize(ok);
+  }
+  state.counters["us_per_detection"] = benchmark::Counter(static_cast<double>(n), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  state.counters["success_%"] = 100.0 * ok / n;
+}
+BENCHMARK(BM_EstimatePoseBatch)->ArgsProduct({{8, 32}, {1, 2}})->ArgNames({"N", "threads"})->Unit(benchmark::kMicrosecond)->UseRealTime();
+
+void BM_DecodeBatch(benchmark::State& state) {
+  const auto& d = data();
+  const int n = static_cast<int>(state.range(0)), threads = static_cast<int>(state.range(1));
+  const BatchData& b = batch_data(n);
+  const TensorView<const float, 4> view(b.maps.data(), {n, 50, 64, 64});
+  std::vector<DecodedKeypoint<double>> out(static_cast<std::size_t>(n) * 50);
+  for (auto _ : state) {
+    const Status s = decode_heatmaps(d.codec, view, DecodeOptions<double>(), out.data(), ParallelOptions{threads});
+    benchmark::DoNotOptimize(out.data());
+    if (!s) state.SkipWithError(s.error().message.c_str());
+  }
+}
+BENCHMARK(BM_DecodeBatch)->ArgsProduct({{8, 32}, {1, 2}})->ArgNames({"N", "threads"})->Unit(benchmark::kMicrosecond)->UseRealTime();
 
 void run_pipeline(benchmark::State& state, const PipelineOptions<double>& options, bool rgbd) {
   const auto& d = data();

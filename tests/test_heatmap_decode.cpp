@@ -596,6 +596,56 @@ TEST_CASE("decode internals: the fast fp16 and bf16 readers are exact for every 
   REQUIRE(row_mismatches == 0);
 }
 
+#if HEATPOSE_DETAIL_HEATMAP_F16C
+TEST_CASE("decode internals: the F16C fp16 scan equals the portable one bit for bit", "[heatmap][decode]") {
+  REQUIRE(detail::heatmap_cpu_has_f16c());  // this project's CI machines have it; a CPU without fails loudly here
+  auto same = [](const detail::HeatmapScanResult& a, const detail::HeatmapScanResult& b) {
+    std::uint32_t a_max, b_max, a_min, b_min;
+    std::memcpy(&a_max, &a.max_value, 4), std::memcpy(&b_max, &b.max_value, 4);
+    std::memcpy(&a_min, &a.min_value, 4), std::memcpy(&b_min, &b.min_value, 4);
+    return a_max == b_max && a_min == b_min && a.peak_x == b.peak_x && a.peak_y == b.peak_y && a.non_finite == b.non_finite;
+  };
+  int mismatches = 0;
+  std::vector<Float16> map(2 * 16, Float16{0x2E66});  // 0.1 background
+  for (std::uint32_t bits = 0; bits <= 0xFFFFu; ++bits)
+    for (const int lane : {0, 5, 11}) {  // the low and high half of a load, and the second load
+      std::fill(map.begin(), map.end(), Float16{0x2E66});
+      map[static_cast<std::size_t>(16 + lane)] = Float16{static_cast<std::uint16_t>(bits)};
+      const detail::HeatmapPlane<Float16> plane{map.data(), 2, 16, 16, 1};
+      detail::heatmap_f16c_override() = 1;
+      const detail::HeatmapScanResult fast = detail::heatmap_scan(plane);
+      detail::heatmap_f16c_override() = 0;
+      const detail::HeatmapScanResult portable = detail::heatmap_scan(plane);
+      mismatches += same(fast, portable) ? 0 : 1;
+    }
+  detail::heatmap_f16c_override() = -1;
+  REQUIRE(mismatches == 0);
+  // Whole decodes of noisy fp16 maps: every output field identical.
+  HeatmapCodecD codec;
+  std::mt19937 rng(4);
+  const Eigen::Matrix2Xd truth = interior_points(rng, 64);
+  const std::vector<float> f32 = heatpose_test::gaussian_maps(truth, kSize, kSize, 2.0, 0.02, rng);
+  std::vector<Float16> f16(f32.size());
+  for (std::size_t i = 0; i < f32.size(); ++i) f16[i] = to_float16(f32[i]);
+  f16[5] = Float16{0x7E00};  // a NaN in map 0
+  const TensorView<const Float16, 3> view(f16.data(), {64, kSize, kSize});
+  detail::heatmap_f16c_override() = 1;
+  const auto fast = decode_heatmaps(codec, view);
+  detail::heatmap_f16c_override() = 0;
+  const auto portable = decode_heatmaps(codec, view);
+  detail::heatmap_f16c_override() = -1;
+  REQUIRE(fast);
+  REQUIRE(portable);
+  REQUIRE((*fast)[0].reason == DecodeFailure::NonFinite);
+  for (std::size_t k = 0; k < fast->size(); ++k) {
+    const auto &a = (*fast)[k], &b = (*portable)[k];
+    CHECK(a.reason == b.reason);
+    CHECK((a.valid ? a.xy == b.xy && a.covariance == b.covariance : true));
+    CHECK(a.score == b.score);
+  }
+}
+#endif
+
 TEST_CASE("decode internals: the scan finds the row-major first maximum, like a brute-force pass", "[heatmap][decode]") {
   std::mt19937 rng(21);
   std::uniform_int_distribution<int> level(0, 4);  // few distinct values: many ties

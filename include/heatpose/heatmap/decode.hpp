@@ -498,7 +498,21 @@ DecodedKeypoint<Scalar> heatmap_decode_one(const HeatmapPlane<T>& plane, const H
   const int rx = heatmap_axis_kernel(plan, cx, width, wx);
   const int ry = heatmap_axis_kernel(plan, cy, height, wy);
   Scalar blurred[3][3];
-  heatmap_blurred_stencil(plane, cx, cy, rx, ry, wx, wy, blurred);
+  if constexpr (std::is_same<T, Float16>::value) {
+    // fp16: convert the window the blur reads once (F16C where the CPU has it), not per tap.
+    constexpr int kWindow = 3 + 2 * 8;
+    if (rx <= 8 && ry <= 8) {
+      float window[kWindow * kWindow];
+      const TensorIndex x0 = cx - 1 - rx, y0 = cy - 1 - ry, w = 3 + 2 * rx, h = 3 + 2 * ry;
+      heatmap_window_to_float(plane, x0, y0, w, h, window);
+      const HeatmapPlane<float> local{window, h, w, w, 1};
+      heatmap_blurred_stencil(local, 1 + rx, 1 + ry, rx, ry, wx, wy, blurred);
+    } else {
+      heatmap_blurred_stencil(plane, cx, cy, rx, ry, wx, wy, blurred);
+    }
+  } else {
+    heatmap_blurred_stencil(plane, cx, cy, rx, ry, wx, wy, blurred);
+  }
   const HeatmapLogDerivatives<Scalar> d = heatmap_log_derivatives(blurred, kp.score);
   if (!d.concave && shared) {
     // A plateau wider than the blur: flat at its centre, so the centroid it is.

@@ -9,12 +9,24 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <type_traits>
 
 #if defined(__SSE2__) && (defined(__x86_64__) || defined(_M_X64) || defined(__i386__))
 #include <emmintrin.h>
 #define HEATPOSE_DETAIL_HEATMAP_SSE2 1
 #else
 #define HEATPOSE_DETAIL_HEATMAP_SSE2 0
+#endif
+
+// fp16 maps: F16C converts 4 halves per instruction. Selected at run time (CPUID, once), so
+// users get it without -mf16c; GCC and Clang on x86-64 only, the portable path otherwise.
+// The conversion is the compiler's builtin (what _mm_cvtph_ps expands to), so that this
+// header does not pay for <immintrin.h> (~10x the parse time of <emmintrin.h>).
+#if HEATPOSE_DETAIL_HEATMAP_SSE2 && defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#include <cpuid.h>
+#define HEATPOSE_DETAIL_HEATMAP_F16C 1
+#else
+#define HEATPOSE_DETAIL_HEATMAP_F16C 0
 #endif
 
 #include "heatpose/core/half.hpp"
@@ -153,6 +165,54 @@ inline void heatmap_load8(const BFloat16* p, __m128& lo, __m128& hi) {
   hi = _mm_castsi128_ps(_mm_unpackhi_epi16(zero, h));
 }
 
+/// The state of the vector scan (see heatmap_scan_sse): lane-wise running max, the row where
+/// each lane last rose, and the byte-wise max of the raw bits.
+struct HeatmapSseScan {
+  __m128 best = _mm_set1_ps(-std::numeric_limits<float>::infinity());
+  __m128i best_row = _mm_set1_epi32(-1);
+  __m128i bytes0 = _mm_setzero_si128(), bytes1 = _mm_setzero_si128();
+  __m128 max0 = best, max1 = best;
+
+  void begin_row() { max0 = max1 = _mm_set1_ps(-std::numeric_limits<float>::infinity()); }
+  void add(__m128 lo, __m128 hi) {
+    max0 = _mm_max_ps(lo, max0);
+    max1 = _mm_max_ps(hi, max1);
+    bytes0 = _mm_max_epu8(bytes0, _mm_castps_si128(lo));
+    bytes1 = _mm_max_epu8(bytes1, _mm_castps_si128(hi));
+  }
+  void end_row(TensorIndex y) {
+    const __m128 row_max = _mm_max_ps(max0, max1);
+    const __m128i rose = _mm_castps_si128(_mm_cmpgt_ps(row_max, best));
+    best = _mm_max_ps(row_max, best);
+    best_row = _mm_or_si128(_mm_and_si128(rose, _mm_set1_epi32(static_cast<int>(y))), _mm_andnot_si128(rose, best_row));
+  }
+  template <typename T>
+  HeatmapScanResult finish(const HeatmapPlane<T>& plane) const {
+    HeatmapScanResult result;
+    alignas(16) float lane_best[4];
+    alignas(16) std::int32_t lane_row[4];
+    alignas(16) std::uint8_t bytes[16];
+    _mm_store_ps(lane_best, best);
+    _mm_store_si128(reinterpret_cast<__m128i*>(lane_row), best_row);
+    _mm_store_si128(reinterpret_cast<__m128i*>(bytes), _mm_max_epu8(bytes0, bytes1));
+    float top = -std::numeric_limits<float>::infinity();
+    bool suspicious = false;
+    for (int l = 0; l < 4; ++l) {
+      top = lane_best[l] > top ? lane_best[l] : top;
+      suspicious = suspicious || bytes[4 * l + 3] > 0x7E;  // little-endian: byte 3 is the top
+    }
+    TensorIndex row = -1;
+    for (int l = 0; l < 4; ++l)
+      if (lane_row[l] >= 0 && lane_best[l] == top && (row < 0 || lane_row[l] < row)) row = lane_row[l];
+    if (suspicious)
+      heatmap_exact_min_and_finite(plane, result);
+    else
+      result.min_value = 0.0f;  // every element is finite and >= +0
+    heatmap_locate_peak(plane, row, top, result);
+    return result;
+  }
+};
+
 /// Rows of contiguous elements, width a multiple of 8. Lane-wise running max, with the row
 /// where each lane last rose (strictly, so the earliest row wins ties). maxps(v, m) is
 /// v > m ? v : m, so NaN never wins. Everything else is one byte-wise unsigned max of the
@@ -161,50 +221,98 @@ inline void heatmap_load8(const BFloat16* p, __m128& lo, __m128& hi) {
 /// re-read exactly; clean maps cost two instructions per four elements.
 template <typename T>
 HeatmapScanResult heatmap_scan_sse(const HeatmapPlane<T>& plane) {
-  HeatmapScanResult result;
-  const __m128 neg_inf = _mm_set1_ps(-std::numeric_limits<float>::infinity());
-  __m128 best = neg_inf;
-  __m128i best_row = _mm_set1_epi32(-1);
-  __m128i bytes0 = _mm_setzero_si128(), bytes1 = bytes0;
+  HeatmapSseScan scan;
   for (TensorIndex y = 0; y < plane.height; ++y) {
     const T* row = plane.data + y * plane.stride_y;
-    __m128 max0 = neg_inf, max1 = neg_inf;
+    scan.begin_row();
     for (TensorIndex x = 0; x < plane.width; x += 8) {
       __m128 lo, hi;
       heatmap_load8(row + x, lo, hi);
-      max0 = _mm_max_ps(lo, max0);
-      max1 = _mm_max_ps(hi, max1);
-      bytes0 = _mm_max_epu8(bytes0, _mm_castps_si128(lo));
-      bytes1 = _mm_max_epu8(bytes1, _mm_castps_si128(hi));
+      scan.add(lo, hi);
     }
-    const __m128 row_max = _mm_max_ps(max0, max1);
-    const __m128 rose = _mm_cmpgt_ps(row_max, best);
-    best = _mm_max_ps(row_max, best);
-    const __m128i rose_i = _mm_castps_si128(rose);
-    best_row = _mm_or_si128(_mm_and_si128(rose_i, _mm_set1_epi32(static_cast<int>(y))),
-                            _mm_andnot_si128(rose_i, best_row));
+    scan.end_row(y);
   }
-  alignas(16) float lane_best[4];
-  alignas(16) std::int32_t lane_row[4];
-  alignas(16) std::uint8_t bytes[16];
-  _mm_store_ps(lane_best, best);
-  _mm_store_si128(reinterpret_cast<__m128i*>(lane_row), best_row);
-  _mm_store_si128(reinterpret_cast<__m128i*>(bytes), _mm_max_epu8(bytes0, bytes1));
-  float top = -std::numeric_limits<float>::infinity();
-  bool suspicious = false;
-  for (int l = 0; l < 4; ++l) {
-    top = lane_best[l] > top ? lane_best[l] : top;
-    suspicious = suspicious || bytes[4 * l + 3] > 0x7E;  // little-endian: byte 3 is the top
+  return scan.finish(plane);
+}
+#endif
+
+#if HEATPOSE_DETAIL_HEATMAP_F16C
+/// heatmap_scan_sse for fp16 with F16C: eight halves -> floats in two instructions (exact
+/// for every non-NaN half, like heatmap_half_to_float; NaNs stay NaN, and any NaN sends the
+/// scan to its exact re-read either way).
+__attribute__((target("avx,f16c"))) inline HeatmapScanResult heatmap_scan_f16c(const HeatmapPlane<Float16>& plane) {
+  HeatmapSseScan scan;
+  for (TensorIndex y = 0; y < plane.height; ++y) {
+    const Float16* row = plane.data + y * plane.stride_y;
+    scan.begin_row();
+    for (TensorIndex x = 0; x < plane.width; x += 8) {
+      const __m128i h = _mm_loadu_si128(reinterpret_cast<const __m128i*>(row + x));
+      scan.add(reinterpret_cast<__m128>(__builtin_ia32_vcvtph2ps(reinterpret_cast<__v8hi>(h))),
+               reinterpret_cast<__m128>(__builtin_ia32_vcvtph2ps(reinterpret_cast<__v8hi>(_mm_unpackhi_epi64(h, h)))));
+    }
+    scan.end_row(y);
   }
-  TensorIndex row = -1;
-  for (int l = 0; l < 4; ++l)
-    if (lane_row[l] >= 0 && lane_best[l] == top && (row < 0 || lane_row[l] < row)) row = lane_row[l];
-  if (suspicious)
-    heatmap_exact_min_and_finite(plane, result);
-  else
-    result.min_value = 0.0f;  // every element is finite and >= +0
-  heatmap_locate_peak(plane, row, top, result);
-  return result;
+  return scan.finish(plane);
+}
+
+/// Whether fp16 scans use F16C: the CPU has it (checked once), unless a test turned it off
+/// (heatmap_f16c_override: -1 = auto, 0 = off, 1 = on when supported).
+inline int& heatmap_f16c_override() {
+  static int mode = -1;
+  return mode;
+}
+/// CPUID.1: ECX bit 29 F16C, 28 AVX, 27 OSXSAVE; XCR0 bits 1-2: the OS saves XMM/YMM state
+/// (F16C instructions are VEX-encoded).
+inline bool heatmap_cpu_has_f16c() {
+  unsigned a = 0, b = 0, c = 0, d = 0;
+  if (!__get_cpuid(1, &a, &b, &c, &d)) return false;
+  if ((c & (7u << 27)) != (7u << 27)) return false;
+  unsigned lo = 0, hi = 0;
+  __asm__("xgetbv" : "=a"(lo), "=d"(hi) : "c"(0));
+  return (lo & 6u) == 6u;
+}
+inline bool heatmap_use_f16c() {
+  static const bool supported = heatmap_cpu_has_f16c();
+  return supported && heatmap_f16c_override() != 0;
+}
+#endif
+
+/// Converts the window [x0, x0 + w) x [y0, y0 + h) of a map to floats, row-major in `out`
+/// (the fp16 refinement reads this instead of converting each stencil tap again). F16C for
+/// full blocks of 8 inside the row (never reading past it), the exact scalar reader otherwise.
+template <typename T>
+void heatmap_window_to_float(const HeatmapPlane<T>& plane, TensorIndex x0, TensorIndex y0, TensorIndex w, TensorIndex h,
+                             float* out) {
+  for (TensorIndex y = 0; y < h; ++y)
+    for (TensorIndex x = 0; x < w; ++x) out[y * w + x] = plane.at(y0 + y, x0 + x);
+}
+
+#if HEATPOSE_DETAIL_HEATMAP_F16C
+__attribute__((target("avx,f16c"))) inline void heatmap_window_to_float_f16c(const HeatmapPlane<Float16>& plane,
+                                                                             TensorIndex x0, TensorIndex y0,
+                                                                             TensorIndex w, TensorIndex h, float* out) {
+  for (TensorIndex y = 0; y < h; ++y) {
+    const Float16* row = plane.data + (y0 + y) * plane.stride_y + x0;
+    float* dst = out + y * w;
+    TensorIndex x = 0;
+    for (; x + 8 <= w; x += 8) {
+      const __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(row + x));
+      _mm_storeu_ps(dst + x, reinterpret_cast<__m128>(__builtin_ia32_vcvtph2ps(reinterpret_cast<__v8hi>(v))));
+      _mm_storeu_ps(dst + x + 4,
+                    reinterpret_cast<__m128>(__builtin_ia32_vcvtph2ps(reinterpret_cast<__v8hi>(_mm_unpackhi_epi64(v, v)))));
+    }
+    for (; x < w; ++x) dst[x] = heatmap_half_to_float(row[x].bits);
+  }
+}
+
+inline void heatmap_window_to_float(const HeatmapPlane<Float16>& plane, TensorIndex x0, TensorIndex y0, TensorIndex w,
+                                    TensorIndex h, float* out) {
+  if (plane.stride_x == 1 && heatmap_use_f16c()) {
+    heatmap_window_to_float_f16c(plane, x0, y0, w, h, out);
+    return;
+  }
+  for (TensorIndex y = 0; y < h; ++y)
+    for (TensorIndex x = 0; x < w; ++x) out[y * w + x] = plane.at(y0 + y, x0 + x);
 }
 #endif
 
@@ -215,7 +323,13 @@ HeatmapScanResult heatmap_scan_sse(const HeatmapPlane<T>& plane) {
 template <typename T>
 HeatmapScanResult heatmap_scan(const HeatmapPlane<T>& plane) {
 #if HEATPOSE_DETAIL_HEATMAP_SSE2
-  if (plane.stride_x == 1 && plane.width % 8 == 0) return heatmap_scan_sse(plane);
+  if (plane.stride_x == 1 && plane.width % 8 == 0) {
+#if HEATPOSE_DETAIL_HEATMAP_F16C
+    if constexpr (std::is_same<T, Float16>::value)
+      if (heatmap_use_f16c()) return heatmap_scan_f16c(plane);
+#endif
+    return heatmap_scan_sse(plane);
+  }
 #endif
   return heatmap_scan_scalar(plane);
 }
