@@ -598,6 +598,11 @@ int evaluate(const fs::path& dataset, const std::string& results_path, Options o
 #endif
   if (opt.dataset_name == "itodd") vsd_note = "ITODD's delta is 5 mm; this run used 15 mm";
   std::map<std::tuple<int, int, int>, std::vector<float>> gt_renders;  // (scene, im, gt_id) -> depth
+  // The test depth of the image being scored: targets come image by image, so keeping the
+  // last one read reads each depth image once.
+  std::pair<int, int> depth_image{-1, -1};
+  std::vector<float> depth_test;
+  int dw = 0, dh = 0;
   for (const auto& [index, est_id] : kept) {
     const heatpose::BopEstimate<double>& e = (*estimates)[index];
     const ImageData& im = images.at({e.scene_id, e.im_id});
@@ -605,10 +610,10 @@ int evaluate(const fs::path& dataset, const std::string& results_path, Options o
     BopErrorRecord base;
     base.scene_id = e.scene_id, base.im_id = e.im_id, base.obj_id = e.obj_id, base.est_id = est_id, base.score = e.score;
     BopErrorRecord r_mssd = base, r_mspd = base, r_ad = base, r_vsd = base;
-    std::vector<float> depth_test;
-    int dw = 0, dh = 0;
 #if defined(HEATPOSE_HAVE_PNG) && HEATPOSE_HAVE_PNG
-    if (vsd_done) {
+    if (vsd_done && depth_image != std::make_pair(e.scene_id, e.im_id)) {
+      depth_image = {e.scene_id, e.im_id};
+      depth_test.clear();
       char name[32];
       std::snprintf(name, sizeof name, "%06d.png", e.im_id);
       char scene[16];

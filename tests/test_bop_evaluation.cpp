@@ -175,7 +175,6 @@ TEST_CASE("BOP matching: greedy by error in score order, not by score order alon
     const bool bad = n >= 8;
     im.estimates[1] = {{0.9, {0.6, 0.01}}, {0.8, {bad ? 0.7 : 0.02, bad ? 0.9 : 0.6}}};
   }
-  (void)inf;
   const Converted c = convert(images);
   const auto r = bop_recalls(c.targets, c.gts, c.records, bop19_correct_thresholds(), 1);
   REQUIRE(r);

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "support/fake_dlpack.hpp"
 #include "support/test_support.hpp"
 
 using namespace heatpose;
@@ -461,27 +462,7 @@ TEST_CASE("float16_view reads 16-bit words as elements", "[core][half][tensor]")
   REQUIRE(bview.extent(0) == 4);
 }
 
-namespace {
-// A DLPack-shaped struct, as dlpack.h declares it (the adapter is templated on it).
-struct FakeDevice {
-  int device_type;
-  int device_id;
-};
-struct FakeDType {
-  std::uint8_t code;
-  std::uint8_t bits;
-  std::uint16_t lanes;
-};
-struct FakeDLTensor {
-  void* data;
-  FakeDevice device;
-  int ndim;
-  FakeDType dtype;
-  std::int64_t* shape;
-  std::int64_t* strides;
-  std::uint64_t byte_offset;
-};
-}  // namespace
+using heatpose_test::FakeDLTensor;
 
 TEST_CASE("view_from_dlpack: strides, byte offset and rejections", "[core][dlpack]") {
   std::vector<float> buffer(1 + 2 * 3 * 4);

@@ -12,30 +12,14 @@
 #include <cstring>
 #include <vector>
 
+#include "../support/fake_dlpack.hpp"
 #include "fuzz_input.hpp"
 #include "heatpose/core/dlpack.hpp"
 #include "heatpose/heatmap/decode.hpp"
 
 namespace {
 
-struct Device {
-  int device_type;
-  int device_id;
-};
-struct DType {
-  std::uint8_t code;
-  std::uint8_t bits;
-  std::uint16_t lanes;
-};
-struct Tensor {
-  void* data;
-  Device device;
-  int ndim;
-  DType dtype;
-  std::int64_t* shape;
-  std::int64_t* strides;
-  std::uint64_t byte_offset;
-};
+using Tensor = heatpose_test::FakeDLTensor;
 
 void require(bool condition) {
   if (!condition) std::abort();

@@ -12,30 +12,12 @@
 #include <vector>
 
 #include "hostile/hostile_support.hpp"
+#include "support/fake_dlpack.hpp"
 
 using namespace heatpose;
 using heatpose_hostile::contains;
 
-namespace {
-struct Device {
-  int device_type;
-  int device_id;
-};
-struct DType {
-  std::uint8_t code;
-  std::uint8_t bits;
-  std::uint16_t lanes;
-};
-struct Tensor {
-  void* data;
-  Device device;
-  int ndim;
-  DType dtype;
-  std::int64_t* shape;
-  std::int64_t* strides;
-  std::uint64_t byte_offset;
-};
-}  // namespace
+using Tensor = heatpose_test::FakeDLTensor;
 
 TEST_CASE("hostile views: overflowing extents and strides, null data", "[core][errors]") {
   std::vector<float> buffer(64, 0.f);

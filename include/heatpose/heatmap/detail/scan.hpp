@@ -311,8 +311,7 @@ inline void heatmap_window_to_float(const HeatmapPlane<Float16>& plane, TensorIn
     heatmap_window_to_float_f16c(plane, x0, y0, w, h, out);
     return;
   }
-  for (TensorIndex y = 0; y < h; ++y)
-    for (TensorIndex x = 0; x < w; ++x) out[y * w + x] = plane.at(y0 + y, x0 + x);
+  heatmap_window_to_float<Float16>(plane, x0, y0, w, h, out);  // the portable reader
 }
 #endif
 
