@@ -72,8 +72,9 @@ void BM_Decode(benchmark::State& state) {
 }
 BENCHMARK(BM_Decode)->Arg(static_cast<int>(Refinement::Argmax))->Arg(static_cast<int>(Refinement::Dark))->ArgName("refinement");
 
-// Batches of N detections ([N, 50, 64, 64]) on 1 or 2 threads (pipeline/parallel.hpp);
-// the results are bit-identical to the serial batch (tests/test_parallel.cpp).
+// Batches of N detections ([N, 50, 64, 64]) on 1 or 2 threads (pipeline/parallel.hpp),
+// started per call (pool:0) or a kept ThreadPool's (pool:1); the results are bit-identical
+// to the serial batch (tests/test_parallel.cpp).
 struct BatchData {
   std::vector<float> maps;
   std::vector<CropTransformD> crops;
@@ -91,15 +92,23 @@ const BatchData& batch_data(int n) {
   }
   return cache.emplace(n, std::move(b)).first->second;
 }
+ThreadPool& bench_pool() {
+  static ThreadPool pool(2);
+  return pool;
+}
+ParallelOptions batch_parallel(const benchmark::State& state) {
+  return ParallelOptions{static_cast<int>(state.range(1)), state.range(2) != 0 ? &bench_pool() : nullptr};
+}
 
 void BM_EstimatePoseBatch(benchmark::State& state) {
   const auto& d = data();
-  const int n = static_cast<int>(state.range(0)), threads = static_cast<int>(state.range(1));
+  const int n = static_cast<int>(state.range(0));
+  const ParallelOptions parallel = batch_parallel(state);
   const BatchData& b = batch_data(n);
   const TensorView<const float, 4> view(b.maps.data(), {n, 50, 64, 64});
   int ok = 0;
   for (auto _ : state) {
-    const auto results = estimate_pose(view, b.crops, d.camera, d.keypoints, PipelineOptions<double>(), ParallelOptions{threads});
+    const auto results = estimate_pose(view, b.crops, d.camera, d.keypoints, PipelineOptions<double>(), parallel);
     ok = 0;
     for (const auto& r : results) ok += r ? 1 : 0;
     benchmark::DoNotOptimize(ok);
@@ -107,21 +116,22 @@ void BM_EstimatePoseBatch(benchmark::State& state) {
   state.counters["us_per_detection"] = benchmark::Counter(static_cast<double>(n), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
   state.counters["success_%"] = 100.0 * ok / n;
 }
-BENCHMARK(BM_EstimatePoseBatch)->ArgsProduct({{8, 32}, {1, 2}})->ArgNames({"N", "threads"})->Unit(benchmark::kMicrosecond)->UseRealTime();
+BENCHMARK(BM_EstimatePoseBatch)->ArgsProduct({{8, 32}, {1, 2}, {0, 1}})->ArgNames({"N", "threads", "pool"})->Unit(benchmark::kMicrosecond)->UseRealTime();
 
 void BM_DecodeBatch(benchmark::State& state) {
   const auto& d = data();
-  const int n = static_cast<int>(state.range(0)), threads = static_cast<int>(state.range(1));
+  const int n = static_cast<int>(state.range(0));
+  const ParallelOptions parallel = batch_parallel(state);
   const BatchData& b = batch_data(n);
   const TensorView<const float, 4> view(b.maps.data(), {n, 50, 64, 64});
   std::vector<DecodedKeypoint<double>> out(static_cast<std::size_t>(n) * 50);
   for (auto _ : state) {
-    const Status s = decode_heatmaps(d.codec, view, DecodeOptions<double>(), out.data(), ParallelOptions{threads});
+    const Status s = decode_heatmaps(d.codec, view, DecodeOptions<double>(), out.data(), parallel);
     benchmark::DoNotOptimize(out.data());
     if (!s) state.SkipWithError(s.error().message.c_str());
   }
 }
-BENCHMARK(BM_DecodeBatch)->ArgsProduct({{8, 32}, {1, 2}})->ArgNames({"N", "threads"})->Unit(benchmark::kMicrosecond)->UseRealTime();
+BENCHMARK(BM_DecodeBatch)->ArgsProduct({{8, 32}, {1, 2}, {0, 1}})->ArgNames({"N", "threads", "pool"})->Unit(benchmark::kMicrosecond)->UseRealTime();
 
 void run_pipeline(benchmark::State& state, const PipelineOptions<double>& options, bool rgbd) {
   const auto& d = data();

@@ -8,6 +8,7 @@
 #  2b. asan-release preset: the hostile-input tests (tests/hostile/) and the fuzz-corpus
 #     replays once more, as users ship them (-O2 -DNDEBUG, HEATPOSE_ASSERT off), under ASan +
 #     UBSan: every caller-violable precondition must be a checked error, not an assert;
+#  2c. the thread pool's and parallel batches' test under ThreadSanitizer;
 #  3. installs to a staging prefix and builds tests/consumer against it with
 #     find_package(heatpose CONFIG REQUIRED) and with pkg-config, then once more through
 #     add_subdirectory, each under -Wall -Wextra -Wpedantic -Werror;
@@ -48,6 +49,13 @@ cmake --workflow --preset asan
 
 step "asan-release: hostile tests + fuzz replays, -DNDEBUG, asserts off, ASan + UBSan"
 cmake --workflow --preset asan-release
+
+step "tsan: the thread pool and the parallel batches under ThreadSanitizer"
+mkdir -p build/tsan
+printf '#define CATCH_CONFIG_MAIN\n#include <catch2/catch.hpp>\n' > build/tsan/catch_main.cpp
+g++ -std=c++17 -O1 -g -fsanitize=thread -Werror -Wall -Wextra -Iinclude -Itests -isystem /usr/include/eigen3 \
+  tests/test_parallel.cpp build/tsan/catch_main.cpp -o build/tsan/test_parallel -pthread
+TSAN_OPTIONS=halt_on_error=1 build/tsan/test_parallel
 
 step "install to a staging prefix"
 stage="$root/build/stage"

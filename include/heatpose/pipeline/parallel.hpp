@@ -3,8 +3,9 @@
 /// Batches on several threads: `decode_heatmaps` of [N, K, H, W] maps and the batched
 /// `estimate_pose`, split over `ParallelOptions::threads` std::threads (each takes the next
 /// detection, one workspace per thread). Every detection runs exactly the serial code, so
-/// the results are bit-identical to the serial calls whatever the thread count. Threads
-/// are started per call (tens of microseconds each): worth it from a few detections on.
+/// the results are bit-identical to the serial calls whatever the thread count or pool.
+/// With `ParallelOptions::pool` the batch runs on a ThreadPool the caller keeps (no thread
+/// started per call); without, threads are started per call (tens of microseconds each).
 /// Not in the umbrella header: including it costs <thread>.
 #pragma once
 
@@ -19,8 +20,11 @@
 namespace heatpose {
 
 struct ParallelOptions {
-  /// Threads to use; <= 0: std::thread::hardware_concurrency(). Never more than N.
+  /// Threads to use; <= 0: std::thread::hardware_concurrency(), or all of the pool's.
+  /// Never more than N, nor than the pool's size.
   int threads = 0;
+  /// The caller's pool to run on (not owned); null: start threads for the call.
+  ThreadPool* pool = nullptr;
 };
 
 /// decode_heatmaps on [N, K, H, W] maps (N K keypoints into `out`, image n's keypoint k at
@@ -37,7 +41,7 @@ Status decode_heatmaps(const HeatmapCodec<Scalar>& codec, const TensorView<T, 4>
   if (out == nullptr) return Status(ErrorCode::InvalidArgument, "decode_heatmaps: out (the keypoint storage) is null");
   const detail::HeatmapDecodePlan<Scalar> plan = detail::heatmap_make_plan(codec, options);
   const TensorIndex k = heatmaps.extent(1);
-  detail::parallel_for(static_cast<std::ptrdiff_t>(heatmaps.extent(0)), parallel.threads, [&](int, std::ptrdiff_t n) {
+  detail::parallel_for(static_cast<std::ptrdiff_t>(heatmaps.extent(0)), parallel.threads, parallel.pool, [&](int, std::ptrdiff_t n) {
     detail::heatmap_decode_maps(codec, heatmaps[static_cast<TensorIndex>(n)], options, plan,
                                 out + static_cast<TensorIndex>(n) * k);
   });
@@ -57,8 +61,8 @@ std::vector<PipelineResult<Scalar>> estimate_pose(const TensorView<T, 4>& heatma
     return estimate_pose(heatmaps, crops, camera, keypoints_3d, options);  // the serial form reports why
   const auto n = static_cast<std::ptrdiff_t>(heatmaps.extent(0));
   std::vector<PipelineResult<Scalar>> results(static_cast<std::size_t>(n));
-  std::vector<PipelineWorkspace<Scalar>> workspaces(static_cast<std::size_t>(detail::parallel_thread_count(parallel.threads, n)));
-  detail::parallel_for(n, parallel.threads, [&](int thread, std::ptrdiff_t i) {
+  std::vector<PipelineWorkspace<Scalar>> workspaces(static_cast<std::size_t>(detail::parallel_thread_count(parallel.threads, parallel.pool, n)));
+  detail::parallel_for(n, parallel.threads, parallel.pool, [&](int thread, std::ptrdiff_t i) {
     results[static_cast<std::size_t>(i)] =
         estimate_pose(heatmaps[static_cast<TensorIndex>(i)], crops[static_cast<std::size_t>(i)], camera, keypoints_3d,
                       options, workspaces[static_cast<std::size_t>(thread)]);

@@ -1,8 +1,8 @@
 // heatpose: keypoint heatmaps -> 6D object poses. MIT licence.
 /// \file core/detail/parallel.hpp
-/// parallel_for over [0, n) with a few std::threads (no OpenMP, no pool that outlives the
-/// call): the threads (the calling one among them) take the next index from a shared
-/// counter, which balances items of uneven cost. Each item is computed by the same code as
+/// parallel_for over [0, n) on a caller's ThreadPool, or on std::threads started for the
+/// call (no OpenMP): the threads (the calling one among them) take the next index from a
+/// shared counter, which balances items of uneven cost. Each item is computed by the same code as
 /// in a serial loop, so results do not depend on the thread count or the schedule. Only
 /// pipeline/parallel.hpp includes this (it costs <thread>).
 #pragma once
@@ -13,6 +13,8 @@
 #include <thread>
 #include <vector>
 
+#include "heatpose/core/thread_pool.hpp"
+
 namespace heatpose {
 namespace detail {
 
@@ -21,6 +23,12 @@ namespace detail {
 inline int parallel_thread_count(int threads, std::ptrdiff_t n) {
   if (threads <= 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   return static_cast<int>(std::max<std::ptrdiff_t>(1, std::min<std::ptrdiff_t>(threads, n)));
+}
+
+/// The threads parallel_for(n, threads, pool, ...) uses: as above, capped by the pool's size.
+inline int parallel_thread_count(int threads, const ThreadPool* pool, std::ptrdiff_t n) {
+  if (pool == nullptr) return parallel_thread_count(threads, n);
+  return parallel_thread_count(threads <= 0 ? pool->size() : std::min(threads, pool->size()), n);
 }
 
 /// Calls body(thread, i) once for every i in [0, n), on parallel_thread_count(threads, n)
@@ -44,6 +52,15 @@ void parallel_for(std::ptrdiff_t n, int threads, const Body& body) {
   for (int c = 1; c < t; ++c) workers.emplace_back(work, c);
   work(0);
   for (std::thread& w : workers) w.join();
+}
+
+/// As above, on `pool`'s threads when it is not null (no thread started per call).
+template <typename Body>
+void parallel_for(std::ptrdiff_t n, int threads, ThreadPool* pool, const Body& body) {
+  if (pool != nullptr)
+    pool->parallel_for(n, threads, body);
+  else
+    parallel_for(n, threads, body);
 }
 
 }  // namespace detail
