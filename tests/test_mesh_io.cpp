@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <cstring>
 #include <random>
+#include <type_traits>
+#include <utility>
 #include <string>
 #include <vector>
 
@@ -323,5 +325,147 @@ TEST_CASE("OBJ malformed input gives named errors", "[io][obj]") {
     REQUIRE(!m);
     CHECK(m.error().code == heatpose::ErrorCode::ParseError);
     require_error(m.error(), "test.obj", c.fragment);
+  }
+}
+
+namespace {
+
+// The same PLY content in ascii (decoded item by item) and in binary (the fixed-stride and
+// in-place triangle paths), for count type C and index type I, with `polygons` faces of
+// 3..6 corners among triangles; the vertex element mixes types (float, double, uchar, int16)
+// so every typed column loop runs.
+template <typename C, typename I>
+std::pair<std::string, std::string> ply_pair(std::mt19937& rng, int n, int f, double polygon_rate, bool big) {
+  std::string header_tail =
+      " 1.0\nelement vertex " + std::to_string(n) +
+      "\nproperty float x\nproperty int16 skipped\nproperty double y\nproperty float z\n"
+      "property double nx\nproperty double ny\nproperty double nz\nproperty uchar red\nproperty uchar green\n"
+      "property uchar blue\nelement face " + std::to_string(f) + "\nproperty list " +
+      (sizeof(C) == 1 ? (std::is_signed<C>::value ? "int8" : "uint8") : (sizeof(C) == 2 ? "uint16" : "int32")) + " " +
+      (sizeof(I) == 2 ? "uint16" : (std::is_signed<I>::value ? "int32" : "uint32")) + " vertex_indices\nend_header\n";
+  std::string ascii = "ply\nformat ascii" + header_tail;
+  std::string binary = std::string("ply\nformat ") + (big ? "binary_big_endian" : "binary_little_endian") + header_tail;
+  std::uniform_real_distribution<float> coord(-500.0f, 500.0f);
+  std::uniform_int_distribution<int> byte(0, 255), idx(0, n - 1), corners(4, 6);
+  std::bernoulli_distribution polygon(polygon_rate);
+  char text[64];
+  for (int v = 0; v < n; ++v) {
+    const float x = coord(rng), z = coord(rng);
+    const double y = static_cast<double>(coord(rng)) / 3.0, nx = 1.0 / (v + 1), ny = -0.5, nz = static_cast<double>(v);
+    const int r = byte(rng), g = byte(rng), b = byte(rng);
+    std::snprintf(text, sizeof text, "%.17g 7 ", static_cast<double>(x));  // the float exactly, as a double
+    ascii += text;
+    std::snprintf(text, sizeof text, "%.17g %.17g ", y, static_cast<double>(z));
+    ascii += text;
+    std::snprintf(text, sizeof text, "%.17g %.17g %.17g %d %d %d\n", nx, ny, nz, r, g, b);
+    ascii += text;
+    put<float>(binary, x, big);
+    put<std::int16_t>(binary, 7, big);
+    put<double>(binary, y, big);
+    put<float>(binary, z, big);
+    put<double>(binary, nx, big);
+    put<double>(binary, ny, big);
+    put<double>(binary, nz, big);
+    for (const int c : {r, g, b}) put<std::uint8_t>(binary, static_cast<std::uint8_t>(c), big);
+  }
+  for (int i = 0; i < f; ++i) {
+    const int k = polygon(rng) ? corners(rng) : 3;
+    ascii += std::to_string(k);
+    put<C>(binary, static_cast<C>(k), big);
+    for (int j = 0; j < k; ++j) {
+      const int index = idx(rng);
+      ascii += " " + std::to_string(index);
+      put<I>(binary, static_cast<I>(index), big);
+    }
+    ascii += "\n";
+  }
+  return {ascii, binary};
+}
+
+template <typename C, typename I, typename Scalar>
+void check_binary_equals_ascii(std::mt19937& rng, int n, int f, double polygon_rate) {
+  for (const bool big : {false, true}) {
+    const auto [ascii, binary] = ply_pair<C, I>(rng, n, f, polygon_rate, big);
+    heatpose::MeshReadOptions o;
+    o.read_colors = true;
+    const auto a = ply<Scalar>(ascii, o);
+    const auto b = ply<Scalar>(binary, o);
+    CAPTURE(sizeof(C), sizeof(I), big, polygon_rate, n, f);
+    REQUIRE(a);
+    REQUIRE(b);
+    CHECK(a->vertices == b->vertices);
+    CHECK(a->normals == b->normals);
+    CHECK(a->colors == b->colors);
+    REQUIRE(a->faces.cols() == b->faces.cols());
+    CHECK(a->faces == b->faces);
+    CHECK(a->faces.cols() >= f);
+  }
+}
+
+}  // namespace
+
+TEMPLATE_TEST_CASE("PLY binary fast paths decode what the ascii item-by-item decoder decodes", "[io][ply]", float, double) {
+  std::mt19937 rng(17);
+  // All triangles (in place), a few polygons (hand over mid-element), mostly polygons.
+  for (const double polygon_rate : {0.0, 0.01, 0.7}) {
+    check_binary_equals_ascii<std::uint8_t, std::int32_t, TestType>(rng, 300, 700, polygon_rate);
+    check_binary_equals_ascii<std::int8_t, std::uint32_t, TestType>(rng, 50, 90, polygon_rate);
+    check_binary_equals_ascii<std::uint16_t, std::uint16_t, TestType>(rng, 40, 60, polygon_rate);
+    check_binary_equals_ascii<std::int32_t, std::int32_t, TestType>(rng, 1, 3, polygon_rate);
+  }
+  // Enough records for several 64 KiB blocks of the fixed-stride decoder.
+  check_binary_equals_ascii<std::uint8_t, std::int32_t, TestType>(rng, 9000, 20000, 0.0);
+}
+
+TEST_CASE("PLY binary triangles: the in-place path reports bad faces as the item-by-item path does", "[io][ply]") {
+  auto binary_with_faces = [](const std::vector<std::vector<std::int64_t>>& faces, std::size_t cut = 0) {
+    std::string s = "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                    "property float z\nelement face " + std::to_string(faces.size()) +
+                    "\nproperty list uchar int vertex_indices\nend_header\n";
+    for (int v = 0; v < 9; ++v) put<float>(s, static_cast<float>(v), false);
+    for (const auto& face : faces) {
+      put<std::uint8_t>(s, static_cast<std::uint8_t>(face.size()), false);
+      for (const std::int64_t i : face) put<std::int32_t>(s, static_cast<std::int32_t>(i), false);
+    }
+    return s.substr(0, s.size() - cut);
+  };
+  const auto ok = ply<double>(binary_with_faces({{0, 1, 2}, {2, 1, 0}}));
+  REQUIRE(ok);
+  CHECK(ok->faces.col(1) == Eigen::Vector3i(2, 1, 0));
+  auto negative = ply<double>(binary_with_faces({{0, 1, 2}, {0, -4, 2}}));
+  REQUIRE_FALSE(negative);
+  require_error(negative.error(), "test.ply", "face 1: invalid vertex index -4");
+  auto out_of_range = ply<double>(binary_with_faces({{0, 1, 2}, {0, 1, 3}}));
+  REQUIRE_FALSE(out_of_range);
+  require_error(out_of_range.error(), "test.ply", "references vertex 3 but there are only 3");
+  auto degenerate = ply<double>(binary_with_faces({{0, 1, 2}, {0, 1}}));
+  REQUIRE_FALSE(degenerate);
+  require_error(degenerate.error(), "test.ply", "face 1 has 2 vertices");
+  auto truncated = ply<double>(binary_with_faces({{0, 1, 2}, {0, 1, 2}, {0, 1, 2}}, 2));
+  REQUIRE_FALSE(truncated);
+  require_error(truncated.error(), "test.ply", "face 2: truncated");
+  // A quad then triangles: the hand-over keeps the faces before it and fan-triangulates.
+  const auto quad = ply<double>(binary_with_faces({{0, 1, 2}, {0, 1, 2, 1}, {1, 2, 0}}));
+  REQUIRE(quad);
+  REQUIRE(quad->faces.cols() == 4);
+  CHECK(quad->faces.col(0) == Eigen::Vector3i(0, 1, 2));
+  CHECK(quad->faces.col(1) == Eigen::Vector3i(0, 1, 2));
+  CHECK(quad->faces.col(2) == Eigen::Vector3i(0, 2, 1));
+  CHECK(quad->faces.col(3) == Eigen::Vector3i(1, 2, 0));
+}
+
+TEST_CASE("read_file_bytes: files of 0, 1, one chunk, chunk + 1 and several MB bytes", "[io]") {
+  for (const std::size_t size : {std::size_t(0), std::size_t(1), std::size_t(1) << 16, (std::size_t(1) << 16) + 1,
+                                 std::size_t(6) << 20}) {
+    std::string data(size, '\0');
+    for (std::size_t i = 0; i < size; ++i) data[i] = static_cast<char>((i * 7919u) >> 3);
+    const std::string path = "heatpose_test_read_file_bytes.bin";
+    REQUIRE(heatpose::detail::write_file_bytes(path, data));
+    heatpose::detail::FileBytes bytes;
+    REQUIRE(heatpose::detail::read_file_bytes(path, bytes));
+    CAPTURE(size);
+    REQUIRE(bytes.size == size);
+    CHECK((size == 0 || std::memcmp(bytes.data.get(), data.data(), size) == 0));
+    std::remove(path.c_str());
   }
 }

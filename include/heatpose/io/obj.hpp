@@ -189,10 +189,10 @@ Expected<Mesh<Scalar>> read_obj_from_buffer(const char* data, std::size_t size, 
 /// Reads an OBJ file (see the file comment for what is supported).
 template <typename Scalar = double>
 Expected<Mesh<Scalar>> read_obj(const std::string& path, const MeshReadOptions& options = MeshReadOptions()) {
-  std::vector<char> bytes;
+  detail::FileBytes bytes;
   const Status status = detail::read_file_bytes(path, bytes);
   if (!status) return status.error();
-  return read_obj_from_buffer<Scalar>(bytes.data(), bytes.size(), path, options);
+  return read_obj_from_buffer<Scalar>(bytes.data.get(), bytes.size, path, options);
 }
 
 }  // namespace heatpose

@@ -4,14 +4,17 @@
 /// order (locale-free numbers: core/detail/numbers.hpp).
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
 
 #include "heatpose/config.hpp"
+#include "heatpose/core/detail/huge_pages.hpp"
 #include "heatpose/core/detail/numbers.hpp"
 #include "heatpose/core/expected.hpp"
 
@@ -25,36 +28,61 @@ inline bool host_is_little_endian() {
   return first == 1;
 }
 
+/// A file's bytes: a plain array, not value-initialised, so that a large file is written
+/// once (by the read) rather than zeroed first, and advised to huge pages before that write.
+struct FileBytes {
+  std::unique_ptr<char[]> data;
+  std::size_t size = 0;
+  std::size_t capacity = 0;
+  /// Grows the capacity to at least `n`, keeping the first `size` bytes.
+  void reserve(std::size_t n) {
+    if (n <= capacity) return;
+    std::unique_ptr<char[]> grown(new char[n]);
+    advise_huge_pages(grown.get(), n);
+    if (size > 0) std::memcpy(grown.get(), data.get(), size);
+    data = std::move(grown);
+    capacity = n;
+  }
+  void append(const char* bytes, std::size_t n) {
+    if (n == 0) return;
+    if (size + n > capacity) reserve(std::max(size + n, 2 * capacity));
+    std::memcpy(data.get() + size, bytes, n);
+    size += n;
+  }
+};
+
 /// Reads a whole file into `out`. The stream's reported size is trusted only after a first
 /// read succeeded (a directory opens but reports a size of ~LONG_MAX and fails to read), and
 /// only to size one allocation; the data read decides the final size.
 HEATPOSE_COMPILE_ON_USE
-Status read_file_bytes(const std::string& path, std::vector<char>& out) {
+Status read_file_bytes(const std::string& path, FileBytes& out) {
   std::FILE* file = std::fopen(path.c_str(), "rb");
   if (!file) return Status(ErrorCode::IoError, path + ": cannot open file for reading");
-  out.clear();
+  out.size = 0;
   char chunk[1 << 16];
   std::size_t got = std::fread(chunk, 1, sizeof(chunk), file);
   if (std::ferror(file) != 0) {
     std::fclose(file);
     return Status(ErrorCode::IoError, path + ": cannot read (a directory, or not a regular file?)");
   }
-  out.assign(chunk, chunk + got);
-  if (got == sizeof(chunk)) {
+  if (got == sizeof(chunk) && std::fseek(file, 0, SEEK_END) == 0) {
     // Larger than one chunk: one allocation of the real size when the stream is seekable.
-    if (std::fseek(file, 0, SEEK_END) == 0) {
-      const long size = std::ftell(file);
-      if (size > static_cast<long>(got) && std::fseek(file, static_cast<long>(got), SEEK_SET) == 0) {
-        out.resize(static_cast<std::size_t>(size));
-        const std::size_t more = std::fread(out.data() + got, 1, out.size() - got, file);
-        out.resize(got + more);
-      } else {
-        std::fseek(file, static_cast<long>(got), SEEK_SET);
-      }
+    const long size = std::ftell(file);
+    if (size > static_cast<long>(got) && std::fseek(file, static_cast<long>(got), SEEK_SET) == 0) {
+      out.reserve(static_cast<std::size_t>(size));
+      out.append(chunk, got);
+      out.size += std::fread(out.data.get() + got, 1, out.capacity - got, file);
+    } else {
+      std::fseek(file, static_cast<long>(got), SEEK_SET);
+      out.append(chunk, got);
     }
+  } else {
+    out.append(chunk, got);
+  }
+  if (got == sizeof(chunk)) {
     for (;;) {  // the rest, if the file grew or the stream is not seekable (pipes)
       got = std::fread(chunk, 1, sizeof(chunk), file);
-      out.insert(out.end(), chunk, chunk + got);
+      out.append(chunk, got);
       if (got < sizeof(chunk)) break;
     }
   }

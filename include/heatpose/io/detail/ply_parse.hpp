@@ -20,6 +20,7 @@
 
 #include <Eigen/Core>
 
+#include "heatpose/core/detail/huge_pages.hpp"
 #include "heatpose/core/expected.hpp"
 #include "heatpose/io/detail/common.hpp"
 #include "heatpose/io/mesh_types.hpp"
@@ -226,24 +227,32 @@ class PlyBinaryCursor {
   bool swap_;
 };
 
-/// Decodes one binary value of `type` at `at` (no bounds check: the caller checked).
-inline double load_ply_binary(const char* at, PlyType type, bool swap) {
-  unsigned char bytes[8];
-  const std::size_t n = ply_type_size(type);
-  std::memcpy(bytes, at, n);
-  if (swap) std::reverse(bytes, bytes + n);
+/// A value of type T stored at `at` in the file's byte order (swap: the other one).
+template <typename T>
+T load_ply_value(const char* at, bool swap) {
+  unsigned char bytes[sizeof(T)];
+  std::memcpy(bytes, at, sizeof(T));
+  if (swap) std::reverse(bytes, bytes + sizeof(T));
+  T value;
+  std::memcpy(&value, bytes, sizeof(T));
+  return value;
+}
+
+/// Calls f(T()) with T the C++ type of a PLY scalar type (false for Invalid).
+template <typename F>
+bool ply_visit_type(PlyType type, F&& f) {
   switch (type) {
-    case PlyType::Int8: { std::int8_t v; std::memcpy(&v, bytes, 1); return v; }
-    case PlyType::UInt8: return bytes[0];
-    case PlyType::Int16: { std::int16_t v; std::memcpy(&v, bytes, 2); return v; }
-    case PlyType::UInt16: { std::uint16_t v; std::memcpy(&v, bytes, 2); return v; }
-    case PlyType::Int32: { std::int32_t v; std::memcpy(&v, bytes, 4); return v; }
-    case PlyType::UInt32: { std::uint32_t v; std::memcpy(&v, bytes, 4); return v; }
-    case PlyType::Float32: { float v; std::memcpy(&v, bytes, 4); return static_cast<double>(v); }
-    case PlyType::Float64: { double v; std::memcpy(&v, bytes, 8); return v; }
+    case PlyType::Int8: f(std::int8_t()); return true;
+    case PlyType::UInt8: f(std::uint8_t()); return true;
+    case PlyType::Int16: f(std::int16_t()); return true;
+    case PlyType::UInt16: f(std::uint16_t()); return true;
+    case PlyType::Int32: f(std::int32_t()); return true;
+    case PlyType::UInt32: f(std::uint32_t()); return true;
+    case PlyType::Float32: f(float()); return true;
+    case PlyType::Float64: f(double()); return true;
     case PlyType::Invalid: break;
   }
-  return 0;
+  return false;
 }
 
 /// Sequential reader of whitespace-separated ascii numbers, tracking line numbers.
@@ -334,8 +343,20 @@ Status ply_prepare_vertex(const PlyElement& element, Eigen::Index count, const M
     if (s == PlySlot::U || s == PlySlot::V) has_uv = true;
   }
   if (!has[0] || !has[1] || !has[2]) return ply_error(name, "vertex element lacks an x, y or z property");
-  mesh.vertices.setZero(3, count);
-  if (options.read_normals && has_normal) mesh.normals.setZero(3, count);
+  // Every item writes x, y and z (or the read fails), so the vertices need no zeroing; nor
+  // do the normals when all three components are present. Not zeroing leaves the first
+  // write to the decoder, after the huge-page advice.
+  mesh.vertices.resize(3, count);
+  advise_huge_pages(mesh.vertices.data(), static_cast<std::size_t>(mesh.vertices.size()) * sizeof(Scalar));
+  if (options.read_normals && has_normal) {
+    mesh.normals.resize(3, count);
+    advise_huge_pages(mesh.normals.data(), static_cast<std::size_t>(mesh.normals.size()) * sizeof(Scalar));
+    bool all[3] = {false, false, false};
+    for (std::size_t i = 0; i < element.properties.size(); ++i)
+      if (!element.properties[i].is_list && slots[i] >= PlySlot::NX && slots[i] <= PlySlot::NZ)
+        all[static_cast<int>(slots[i]) - static_cast<int>(PlySlot::NX)] = true;
+    if (!all[0] || !all[1] || !all[2]) mesh.normals.setZero();
+  }
   if (options.read_colors && has_color) mesh.colors.setZero(3, count);
   if (options.read_uvs && has_uv) mesh.uvs.setZero(2, count);
   const bool want_normals = mesh.normals.cols() > 0, want_colors = mesh.colors.cols() > 0, want_uvs = mesh.uvs.cols() > 0;
@@ -376,8 +397,31 @@ Status ply_prepare_face(const PlyElement& element, Eigen::Index count, const std
   return Status::ok();
 }
 
+/// One property of `count` fixed-stride records, as type Src, into every `to.stride`-th
+/// Scalar of `to.row`: a loop the compiler turns into plain loads and stores.
+template <typename Src, typename Scalar>
+void ply_decode_column(const char* base, std::size_t stride, std::size_t offset, Eigen::Index begin, Eigen::Index end,
+                       bool swap, const PlyDestination<Scalar>& to) {
+  const char* at = base + static_cast<std::size_t>(begin) * stride + offset;
+  Scalar* out = to.row + begin * to.stride;
+  if (swap) {
+    for (Eigen::Index i = begin; i < end; ++i, at += stride, out += to.stride)
+      *out = static_cast<Scalar>(load_ply_value<Src>(at, true)) / to.divisor;
+  } else if (to.divisor == Scalar(1)) {  // x / 1 == x: skipping the division changes no bit
+    for (Eigen::Index i = begin; i < end; ++i, at += stride, out += to.stride) {
+      Src v;
+      std::memcpy(&v, at, sizeof(Src));
+      *out = static_cast<Scalar>(v);
+    }
+  } else {
+    for (Eigen::Index i = begin; i < end; ++i, at += stride, out += to.stride)
+      *out = static_cast<Scalar>(load_ply_value<Src>(at, false)) / to.divisor;
+  }
+}
+
 /// Binary elements without lists are fixed-stride records: decode only the properties that
-/// have a destination, straight from the buffer.
+/// have a destination, straight from the buffer, one typed loop per property over blocks
+/// of records small enough to stay in cache between the properties.
 template <typename Scalar>
 Status ply_decode_fixed_stride(const PlyElement& element, Eigen::Index count, std::size_t stride,
                                const std::vector<PlyDestination<Scalar>>& dest, PlyBinaryCursor& cursor,
@@ -399,13 +443,63 @@ Status ply_decode_fixed_stride(const PlyElement& element, Eigen::Index count, st
   }
   const char* base = cursor.current();
   const bool swap = cursor.swaps();
-  for (Eigen::Index item = 0; item < count; ++item) {
-    const char* record = base + static_cast<std::size_t>(item) * stride;
+  const Eigen::Index block = std::max<Eigen::Index>(1, static_cast<Eigen::Index>((std::size_t(64) << 10) / std::max<std::size_t>(stride, 1)));
+  for (Eigen::Index begin = 0; begin < count; begin += block) {
+    const Eigen::Index end = std::min(count, begin + block);
     for (const Field& f : fields)
-      f.to.row[item * f.to.stride] = static_cast<Scalar>(load_ply_binary(record + f.offset, f.type, swap)) / f.to.divisor;
+      ply_visit_type(f.type, [&](auto type) {
+        ply_decode_column<decltype(type)>(base, stride, f.offset, begin, end, swap, f.to);
+      });
   }
   cursor.skip(static_cast<std::size_t>(count) * stride);
   return Status::ok();
+}
+
+/// A binary face element whose only property is the index list, while every face is a
+/// triangle of valid indices: straight into `faces` (3 x count), typed loads, no triangle
+/// list in between. Returns the number of faces done; it stops early (the caller goes on
+/// item by item, which reports errors in its words) at a polygon, a bad index or the end.
+template <typename Count, typename Index>
+Eigen::Index ply_decode_binary_triangles(Eigen::Index count, PlyBinaryCursor& cursor, int* faces) {
+  const bool swap = cursor.swaps();
+  constexpr std::size_t record = sizeof(Count) + 3 * sizeof(Index);
+  const char* at = cursor.current();
+  const std::size_t available = cursor.remaining() / record;
+  const Eigen::Index limit = std::min<Eigen::Index>(count, static_cast<Eigen::Index>(std::min<std::size_t>(available, static_cast<std::size_t>(count))));
+  Eigen::Index done = 0;
+  for (; done < limit; ++done, at += record) {
+    if (load_ply_value<Count>(at, swap) != Count(3)) break;
+    const Index a = load_ply_value<Index>(at + sizeof(Count), swap);
+    const Index b = load_ply_value<Index>(at + sizeof(Count) + sizeof(Index), swap);
+    const Index c = load_ply_value<Index>(at + sizeof(Count) + 2 * sizeof(Index), swap);
+    // Valid: 0 <= index <= INT_MAX (the item-by-item rule), tested in a type wide enough.
+    const std::int64_t lo = std::min({static_cast<std::int64_t>(a), static_cast<std::int64_t>(b), static_cast<std::int64_t>(c)});
+    const std::int64_t hi = std::max({static_cast<std::int64_t>(a), static_cast<std::int64_t>(b), static_cast<std::int64_t>(c)});
+    if (lo < 0 || hi > INT_MAX) break;
+    faces[3 * done] = static_cast<int>(a);
+    faces[3 * done + 1] = static_cast<int>(b);
+    faces[3 * done + 2] = static_cast<int>(c);
+  }
+  cursor.skip(static_cast<std::size_t>(done) * record);
+  return done;
+}
+
+/// ply_decode_binary_triangles for the element's list types, if they are integer types
+/// (count: any; indices: 16 or 32 bit); 0 faces done otherwise.
+inline Eigen::Index ply_decode_binary_triangles(const PlyProperty& list, Eigen::Index count, PlyBinaryCursor& cursor,
+                                                int* faces) {
+  Eigen::Index done = 0;
+  ply_visit_type(list.count_type, [&](auto count_type) {
+    using Count = decltype(count_type);
+    if constexpr (std::is_integral<Count>::value) {
+      ply_visit_type(list.type, [&](auto index_type) {
+        using Index = decltype(index_type);
+        if constexpr (std::is_integral<Index>::value && sizeof(Index) >= 2)
+          done = ply_decode_binary_triangles<Count, Index>(count, cursor, faces);
+      });
+    }
+  });
+  return done;
 }
 
 /// One face's index list (length already read), fan-triangulated into `triangles`.
@@ -434,13 +528,13 @@ Status ply_read_face(std::size_t length, PlyType type, Eigen::Index item, Cursor
   return Status::ok();
 }
 
-/// Any element item by item (ASCII, or binary with lists): scalars to their destinations,
-/// face index lists triangulated, other lists skipped.
+/// Any element item by item from `first` (ASCII, or binary with lists): scalars to their
+/// destinations, face index lists triangulated, other lists skipped.
 template <typename Scalar, typename Cursor>
-Status ply_decode_items(const PlyElement& element, Eigen::Index count, bool ascii, const std::vector<PlySlot>& slots,
-                        const std::vector<PlyDestination<Scalar>>& dest, Cursor& cursor, const std::string& name,
-                        std::vector<int>& triangles) {
-  for (Eigen::Index item = 0; item < count; ++item) {
+Status ply_decode_items(const PlyElement& element, Eigen::Index first, Eigen::Index count, bool ascii,
+                        const std::vector<PlySlot>& slots, const std::vector<PlyDestination<Scalar>>& dest,
+                        Cursor& cursor, const std::string& name, std::vector<int>& triangles) {
+  for (Eigen::Index item = first; item < count; ++item) {
     for (std::size_t pi = 0; pi < element.properties.size(); ++pi) {
       const PlyProperty& p = element.properties[pi];
       double value = 0;
@@ -481,15 +575,17 @@ Status ply_decode_items(const PlyElement& element, Eigen::Index count, bool asci
 /// The faces from the triangulated indices, checked against the vertex count; the optional
 /// finiteness check of the vertices.
 template <typename Scalar>
-Status ply_finish_mesh(const std::vector<int>& triangles, Eigen::Index num_vertices, const MeshReadOptions& options,
-                       const std::string& name, Mesh<Scalar>& mesh) {
-  for (std::size_t i = 0; i < triangles.size(); ++i)
-    if (triangles[i] >= num_vertices)
+Status ply_finish_mesh(const std::vector<int>& triangles, bool faces_in_mesh, Eigen::Index num_vertices,
+                       const MeshReadOptions& options, const std::string& name, Mesh<Scalar>& mesh) {
+  if (!faces_in_mesh)
+    mesh.faces = Eigen::Map<const Eigen::Matrix<int, 3, Eigen::Dynamic>>(triangles.data(), 3,
+                                                                          static_cast<Eigen::Index>(triangles.size() / 3));
+  const int* index = mesh.faces.data();
+  for (Eigen::Index i = 0; i < mesh.faces.size(); ++i)
+    if (index[i] >= num_vertices)
       return ply_error(name, "face " + std::to_string(i / 3) + " (after triangulation) references vertex " +
-                                 std::to_string(triangles[i]) + " but there are only " + std::to_string(num_vertices) +
+                                 std::to_string(index[i]) + " but there are only " + std::to_string(num_vertices) +
                                  " vertices");
-  mesh.faces = Eigen::Map<const Eigen::Matrix<int, 3, Eigen::Dynamic>>(triangles.data(), 3,
-                                                                        static_cast<Eigen::Index>(triangles.size() / 3));
   if (options.require_finite)
     for (Eigen::Index i = 0; i < mesh.vertices.size(); ++i)
       if (!std::isfinite(mesh.vertices.data()[i]))
@@ -504,6 +600,7 @@ template <typename Scalar, typename Cursor>
 Status decode_ply_body(const PlyHeader& header, Cursor& cursor, bool ascii, const MeshReadOptions& options,
                        const std::string& name, Mesh<Scalar>& mesh) {
   bool have_vertex = false;
+  bool faces_in_mesh = false;  // the faces went straight into mesh.faces (all triangles)
   std::vector<int> triangles;
   Eigen::Index num_vertices = 0;
   for (const PlyElement& element : header.elements) {
@@ -522,7 +619,30 @@ Status decode_ply_body(const PlyHeader& header, Cursor& cursor, bool ascii, cons
       num_vertices = count;
     } else if (element.name == "face") {
       if (Status s = ply_prepare_face(element, count, name, slots); !s) return s;
-      triangles.reserve(static_cast<std::size_t>(count) * 3);
+      if constexpr (std::is_same<Cursor, PlyBinaryCursor>::value) {
+        // The usual binary face element, one index list of triangles: decoded in place,
+        // until (if ever) a polygon or a bad index hands over to the item-by-item path.
+        if (element.properties.size() == 1 && slots[0] == PlySlot::FaceIndices && triangles.empty() && !faces_in_mesh &&
+            count > 0) {
+          mesh.faces.resize(3, count);
+          advise_huge_pages(mesh.faces.data(), static_cast<std::size_t>(mesh.faces.size()) * sizeof(int));
+          const Eigen::Index done = ply_decode_binary_triangles(element.properties[0], count, cursor, mesh.faces.data());
+          if (done == count) {
+            faces_in_mesh = true;
+            continue;
+          }
+          triangles.reserve(static_cast<std::size_t>(count) * 3);
+          triangles.assign(mesh.faces.data(), mesh.faces.data() + 3 * done);
+          mesh.faces.resize(3, 0);
+          if (Status s = ply_decode_items(element, done, count, ascii, slots, dest, cursor, name, triangles); !s) return s;
+          continue;
+        }
+      }
+      if (faces_in_mesh) {  // a second face element: both go through the triangle list
+        triangles.assign(mesh.faces.data(), mesh.faces.data() + mesh.faces.size());
+        faces_in_mesh = false;
+      }
+      triangles.reserve(triangles.size() + static_cast<std::size_t>(count) * 3);
     }
     // An element without properties occupies no bytes: nothing to loop over, whatever its count.
     if (element.properties.empty()) continue;
@@ -536,11 +656,11 @@ Status decode_ply_body(const PlyHeader& header, Cursor& cursor, bool ascii, cons
         continue;
       }
     }
-    status = ply_decode_items(element, count, ascii, slots, dest, cursor, name, triangles);
+    status = ply_decode_items(element, 0, count, ascii, slots, dest, cursor, name, triangles);
     if (!status) return status;
   }
   if (!have_vertex) return ply_error(name, "no 'vertex' element");
-  return ply_finish_mesh(triangles, num_vertices, options, name, mesh);
+  return ply_finish_mesh(triangles, faces_in_mesh, num_vertices, options, name, mesh);
 }
 
 }  // namespace detail

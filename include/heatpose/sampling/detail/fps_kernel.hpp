@@ -6,11 +6,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <new>
 #include <limits>
 #include <vector>
 
 #include <Eigen/Core>
 
+#include "heatpose/core/detail/huge_pages.hpp"
 #include "heatpose/core/detail/linalg.hpp"
 
 namespace heatpose {
@@ -18,22 +21,40 @@ namespace detail {
 
 /// The points in structure-of-arrays form, bucketed by a uniform grid (counting sort,
 /// stable: inside a bucket the input order is kept), each bucket with the tight box of its
-/// points. Built in two passes over the input and about 6 scalars of memory per point.
+/// points. Built in two passes over the input. The per-point arrays (and the kernel's
+/// cached distances and weights) are carved from one ScratchArena block.
 template <typename Scalar>
 struct FpsBuckets {
-  using Array = Eigen::Array<Scalar, Eigen::Dynamic, 1>;
-  Array x, y, z;                       // bucket order
-  std::vector<Eigen::Index> original;  // bucket order -> input index
-  std::vector<Eigen::Index> begin;     // bucket b = [begin[b], begin[b + 1])
+  using Array = Eigen::Map<Eigen::Array<Scalar, Eigen::Dynamic, 1>, Eigen::Aligned64>;
+  Array x{nullptr, 0}, y{nullptr, 0}, z{nullptr, 0};  // bucket order
+  Array min_d2{nullptr, 0}, weights2{nullptr, 0};    // the kernel's, bucket order
+  Eigen::Index* original = nullptr;                  // bucket order -> input index
+  std::vector<Eigen::Index> begin;                   // bucket b = [begin[b], begin[b + 1])
   std::vector<Eigen::Matrix<Scalar, 3, 1>> lo, hi;
 
-  /// (Re)builds from `p`, reusing this object's memory when the size repeats.
+  /// (Re)builds from `p` in `arena`'s memory (reused when large enough); `weighted` also
+  /// carves the weights array.
   template <typename Derived>
-  void build(const Eigen::MatrixBase<Derived>& p) {
-    begin.clear();
+  void build(const Eigen::MatrixBase<Derived>& p, bool weighted, ScratchArena& arena) {
+    const Eigen::Index n = p.cols();
+    const auto un = static_cast<std::size_t>(n);
+    const std::size_t scalars = arena_bytes<Scalar>(un);
+    unsigned char* block = arena.reserve((weighted ? 5 : 4) * scalars + arena_bytes<Eigen::Index>(un) +
+                                         arena_bytes<std::uint32_t>(un));
+    auto carve = [&](std::size_t bytes) {
+      unsigned char* at = block;
+      block += bytes;
+      return at;
+    };
+    new (&x) Array(reinterpret_cast<Scalar*>(carve(scalars)), n);
+    new (&y) Array(reinterpret_cast<Scalar*>(carve(scalars)), n);
+    new (&z) Array(reinterpret_cast<Scalar*>(carve(scalars)), n);
+    new (&min_d2) Array(reinterpret_cast<Scalar*>(carve(scalars)), n);
+    new (&weights2) Array(weighted ? reinterpret_cast<Scalar*>(carve(scalars)) : nullptr, weighted ? n : 0);
+    original = reinterpret_cast<Eigen::Index*>(carve(arena_bytes<Eigen::Index>(un)));
+    std::uint32_t* cell = reinterpret_cast<std::uint32_t*>(carve(arena_bytes<std::uint32_t>(un)));
     lo.clear();
     hi.clear();
-    const Eigen::Index n = p.cols();
     Eigen::Matrix<Scalar, 3, 1> box_lo(0, 0, 0), box_hi(0, 0, 0);
     linalg_column_box(p, box_lo, box_hi);
     const Scalar extent[3] = {box_hi(0) - box_lo(0), box_hi(1) - box_lo(1), box_hi(2) - box_lo(2)};
@@ -43,10 +64,10 @@ struct FpsBuckets {
     int dims[3] = {1, 1, 1};
     double h = 0, inv_h = 0;
     auto cell_of = [&](Eigen::Index i) {
-      Eigen::Index c = 0;
+      std::uint32_t c = 0;
       for (int r = 2; r >= 0; --r) {
         const int b = std::min(dims[r] - 1, static_cast<int>(static_cast<double>(p(r, i) - box_lo[r]) * inv_h));
-        c = c * dims[r] + b;
+        c = c * static_cast<std::uint32_t>(dims[r]) + static_cast<std::uint32_t>(b);
       }
       return c;
     };
@@ -58,10 +79,9 @@ struct FpsBuckets {
         dims[r] = h > 0 ? std::max(1, std::min(1024, static_cast<int>(std::ceil(static_cast<double>(extent[r]) / h)))) : 1;
       const auto cells = static_cast<std::size_t>(dims[0]) * static_cast<std::size_t>(dims[1]) * static_cast<std::size_t>(dims[2]);
       count.assign(cells + 1, 0);
-      cell.resize(static_cast<std::size_t>(n));
       for (Eigen::Index i = 0; i < n; ++i) {
-        cell[static_cast<std::size_t>(i)] = cell_of(i);
-        ++count[static_cast<std::size_t>(cell[static_cast<std::size_t>(i)]) + 1];
+        cell[i] = cell_of(i);
+        ++count[static_cast<std::size_t>(cell[i]) + 1];
       }
       std::size_t occupied = 0;
       for (std::size_t c = 1; c <= cells; ++c) occupied += count[c] > 0;
@@ -69,18 +89,14 @@ struct FpsBuckets {
       break;
     }
     for (std::size_t c = 1; c < count.size(); ++c) count[c] += count[c - 1];
-    x.resize(n);
-    y.resize(n);
-    z.resize(n);
-    original.resize(static_cast<std::size_t>(n));
     {
       slot.assign(count.begin(), count.end() - 1);
       for (Eigen::Index i = 0; i < n; ++i) {
-        const Eigen::Index at = slot[static_cast<std::size_t>(cell[static_cast<std::size_t>(i)])]++;
+        const Eigen::Index at = slot[cell[i]]++;
         x[at] = p(0, i);
         y[at] = p(1, i);
         z[at] = p(2, i);
-        original[static_cast<std::size_t>(at)] = i;
+        original[at] = i;
       }
     }
     for (std::size_t c = 0; c + 1 < count.size(); ++c) {
@@ -103,14 +119,14 @@ struct FpsBuckets {
   std::size_t size() const { return lo.size(); }
 
  private:
-  std::vector<Eigen::Index> count, slot, cell;
+  std::vector<Eigen::Index> count, slot;
 };
 
 /// Scratch memory of the FPS kernel (see FpsWorkspace in sampling/fps.hpp).
 template <typename Scalar>
 struct FpsScratch {
+  ScratchArena arena;
   FpsBuckets<Scalar> buckets;
-  Eigen::Array<Scalar, Eigen::Dynamic, 1> min_d2, weights2;
   std::vector<Scalar> bucket_max_d2, bucket_best_score;
   std::vector<Eigen::Index> bucket_best;
 };
@@ -139,21 +155,17 @@ void farthest_point_kernel(const Eigen::MatrixBase<Derived>& points, const Eigen
   scores.clear();
   picks.reserve(static_cast<std::size_t>(k));
   scores.reserve(static_cast<std::size_t>(k));
-  scratch.buckets.build(points);
-  const FpsBuckets<Scalar>& buckets = scratch.buckets;
-  const std::size_t nb = buckets.size();
   const bool weighted = weights2_input != nullptr;
-  auto& weights2 = scratch.weights2;
-  auto& min_d2 = scratch.min_d2;
-  if (weighted) {
-    weights2.resize(n);
-    for (Eigen::Index j = 0; j < n; ++j) weights2[j] = (*weights2_input)[buckets.original[static_cast<std::size_t>(j)]];
-  }
+  scratch.buckets.build(points, weighted, scratch.arena);
+  FpsBuckets<Scalar>& buckets = scratch.buckets;
+  const std::size_t nb = buckets.size();
+  auto& weights2 = buckets.weights2;
+  auto& min_d2 = buckets.min_d2;
+  if (weighted)
+    for (Eigen::Index j = 0; j < n; ++j) weights2[j] = (*weights2_input)[buckets.original[j]];
   if (first >= 0) {
-    min_d2.resize(n);
     for (Eigen::Index j = 0; j < n; ++j) min_d2[j] = std::numeric_limits<Scalar>::infinity();
   } else {
-    min_d2.resize(n);
     for (Eigen::Index j = 0; j < n; ++j) {
       const Scalar dx = buckets.x[j] - seed(0), dy = buckets.y[j] - seed(1), dz = buckets.z[j] - seed(2);
       min_d2[j] = dx * dx + dy * dy + dz * dz;
@@ -165,40 +177,43 @@ void farthest_point_kernel(const Eigen::MatrixBase<Derived>& points, const Eigen
   bucket_max_d2.assign(nb, Scalar(0));
   bucket_best_score.assign(nb, Scalar(0));
   bucket_best.assign(nb, 0);
+  // A bucket's largest cached distance and best score (vectorised reductions); the index
+  // of its best is found only when needed (the global winner, or a tie), -1 until then.
   auto rescan = [&](std::size_t b) {
     const Eigen::Index b0 = buckets.begin[b], len = buckets.begin[b + 1] - b0;
-    Scalar max_d2 = min_d2[b0], best = weighted ? min_d2[b0] * weights2[b0] : max_d2;
-    for (Eigen::Index j = b0 + 1; j < b0 + len; ++j) {
-      max_d2 = min_d2[j] > max_d2 ? min_d2[j] : max_d2;
-      if (weighted) best = min_d2[j] * weights2[j] > best ? min_d2[j] * weights2[j] : best;
+    const auto d = min_d2.segment(b0, len);
+    bucket_max_d2[b] = d.maxCoeff();
+    bucket_best_score[b] = weighted ? (d * weights2.segment(b0, len)).maxCoeff() : bucket_max_d2[b];
+    bucket_best[b] = -1;
+  };
+  auto best_in = [&](std::size_t b) {
+    if (bucket_best[b] < 0) {
+      const Eigen::Index b0 = buckets.begin[b], b1 = buckets.begin[b + 1];
+      const Scalar best = bucket_best_score[b];
+      for (Eigen::Index j = b0; j < b1; ++j)
+        if ((weighted ? min_d2[j] * weights2[j] : min_d2[j]) == best) {
+          bucket_best[b] = j;  // first in bucket = lowest input index (stable bucketing)
+          break;
+        }
     }
-    bucket_max_d2[b] = max_d2;
-    if (!weighted) best = max_d2;
-    bucket_best_score[b] = best;
-    for (Eigen::Index j = b0; j < b0 + len; ++j)
-      if ((weighted ? min_d2[j] * weights2[j] : min_d2[j]) == best) {
-        bucket_best[b] = j;  // first in bucket = lowest input index (stable bucketing)
-        break;
-      }
+    return bucket_best[b];
   };
   auto global_best = [&](Scalar& score) {
     std::size_t best = 0;
     for (std::size_t b = 1; b < nb; ++b) {
       const Scalar s = bucket_best_score[b];
       if (s > bucket_best_score[best] ||
-          (s == bucket_best_score[best] && buckets.original[static_cast<std::size_t>(bucket_best[b])] <
-                                               buckets.original[static_cast<std::size_t>(bucket_best[best])])) {
+          (s == bucket_best_score[best] && buckets.original[best_in(b)] < buckets.original[best_in(best)])) {
         best = b;
       }
     }
     score = bucket_best_score[best];
-    return bucket_best[best];
+    return best_in(best);
   };
   Eigen::Index pick = -1;
   Scalar score = std::numeric_limits<Scalar>::infinity();
   if (first >= 0) {
-    pick = static_cast<Eigen::Index>(std::find(buckets.original.begin(), buckets.original.end(), first) -
-                                     buckets.original.begin());
+    pick = static_cast<Eigen::Index>(std::find(buckets.original, buckets.original + n, first) - buckets.original);
   } else {
     for (std::size_t b = 0; b < nb; ++b) rescan(b);
     pick = global_best(score);
@@ -209,7 +224,7 @@ void farthest_point_kernel(const Eigen::MatrixBase<Derived>& points, const Eigen
   if (first >= 0 || !keep_seed)
     std::fill(bucket_max_d2.begin(), bucket_max_d2.end(), std::numeric_limits<Scalar>::infinity());
   for (Eigen::Index step = 0; step < k; ++step) {
-    picks.push_back(buckets.original[static_cast<std::size_t>(pick)]);
+    picks.push_back(buckets.original[pick]);
     scores.push_back(std::isinf(score) ? score : std::sqrt(std::max(score, Scalar(0))));
     if (step + 1 == k) break;
     const Scalar q[3] = {buckets.x[pick], buckets.y[pick], buckets.z[pick]};
