@@ -68,38 +68,47 @@ inline void heatmap_zero_map(float* map, TensorIndex height, TensorIndex width, 
   }
 }
 
-/// g[i] = exp(-(first + i - c)^2 / (2 sigma^2)) for i in [0, count), with 4 exps instead of
+/// The constants of heatmap_gaussian_row for one sigma, computed once per render call.
+struct GaussianRowConstants {
+  double inv_two_var = 0;  // 1 / (2 sigma^2)
+  double q = 0;            // exp(-1 / sigma^2): how the step ratio shrinks per pixel
+  explicit GaussianRowConstants(double sigma) : inv_two_var(1.0 / (2.0 * sigma * sigma)), q(std::exp(-2.0 * inv_two_var)) {}
+};
+
+/// g[i] = exp(-(first + i - c)^2 / (2 sigma^2)) for i in [0, count), with 2 exps instead of
 /// `count`: exact at the pixel nearest c, then outwards by the ratio recurrence
-/// g(x + 1) / g(x) = exp(-(2 (x - c) + 1) / (2 sigma^2)), whose ratio shrinks by
-/// q = exp(-1 / sigma^2) per step. In double: 20 steps lose < 1e-14 relative.
-inline void heatmap_gaussian_row(double c, double sigma, TensorIndex first, TensorIndex count, float* g) {
-  const double inv_two_var = 1.0 / (2.0 * sigma * sigma);
-  const double q = std::exp(-2.0 * inv_two_var);
+/// g(x + 1) / g(x) = exp(-(2 (x - c) + 1) / (2 sigma^2)), whose ratio shrinks by q per step;
+/// the first backward ratio is q over the first forward one. In double: 20 steps lose
+/// < 1e-14 relative. Returns the largest value, g at the nearest pixel (both ratios <= 1).
+inline float heatmap_gaussian_row(double c, const GaussianRowConstants& k, TensorIndex first, TensorIndex count,
+                                  float* g) {
   const TensorIndex nearest = std::clamp<TensorIndex>(static_cast<TensorIndex>(std::lround(c)) - first, 0, count - 1);
   const double d0 = static_cast<double>(first + nearest) - c;
-  const double g0 = std::exp(-d0 * d0 * inv_two_var);
+  const double g0 = std::exp(-d0 * d0 * k.inv_two_var);
   g[nearest] = static_cast<float>(g0);
-  double value = g0, ratio = std::exp(-(2.0 * d0 + 1.0) * inv_two_var);  // g(x + 1) / g(x)
+  const double forward = std::exp(-(2.0 * d0 + 1.0) * k.inv_two_var);  // g(x + 1) / g(x)
+  double value = g0, ratio = forward;
   for (TensorIndex i = nearest + 1; i < count; ++i) {
     value *= ratio;
-    ratio *= q;
+    ratio *= k.q;
     g[i] = static_cast<float>(value);
   }
   value = g0;
-  ratio = std::exp(-(1.0 - 2.0 * d0) * inv_two_var);  // g(x - 1) / g(x)
+  ratio = k.q / forward;  // g(x - 1) / g(x) = exp(-(1 - 2 (x - c)) / (2 sigma^2))
   for (TensorIndex i = nearest - 1; i >= 0; --i) {
     value *= ratio;
-    ratio *= q;
+    ratio *= k.q;
     g[i] = static_cast<float>(value);
   }
+  return g[nearest];
 }
 
 /// Renders one Gaussian centred at (cx, cy) heatmap px into a zeroed [H, W] map; returns the
 /// largest value written (0 if none). `gx`, `gy` are scratch of at least W and H entries.
 template <typename Scalar>
 Scalar heatmap_render_one(float* map, TensorIndex height, TensorIndex width, TensorIndex stride_y,
-                          TensorIndex stride_x, Scalar cx, Scalar cy, Scalar sigma, Scalar radius, float* gx,
-                          float* gy) {
+                          TensorIndex stride_x, Scalar cx, Scalar cy, const GaussianRowConstants& constants,
+                          Scalar radius, float* gx, float* gy) {
   const Scalar x_lo = std::max(Scalar(0), std::ceil(cx - radius));
   const Scalar x_hi = std::min(static_cast<Scalar>(width - 1), std::floor(cx + radius));
   const Scalar y_lo = std::max(Scalar(0), std::ceil(cy - radius));
@@ -107,10 +116,8 @@ Scalar heatmap_render_one(float* map, TensorIndex height, TensorIndex width, Ten
   if (!(x_lo <= x_hi && y_lo <= y_hi)) return Scalar(0);
   const TensorIndex x0 = static_cast<TensorIndex>(x_lo), x1 = static_cast<TensorIndex>(x_hi);
   const TensorIndex y0 = static_cast<TensorIndex>(y_lo), y1 = static_cast<TensorIndex>(y_hi);
-  heatmap_gaussian_row(static_cast<double>(cx), static_cast<double>(sigma), x0, x1 - x0 + 1, gx);
-  heatmap_gaussian_row(static_cast<double>(cy), static_cast<double>(sigma), y0, y1 - y0 + 1, gy);
-  const float max_x = *std::max_element(gx, gx + (x1 - x0 + 1));
-  const float max_y = *std::max_element(gy, gy + (y1 - y0 + 1));
+  const float max_x = heatmap_gaussian_row(static_cast<double>(cx), constants, x0, x1 - x0 + 1, gx);
+  const float max_y = heatmap_gaussian_row(static_cast<double>(cy), constants, y0, y1 - y0 + 1, gy);
   for (TensorIndex y = y0; y <= y1; ++y) {
     float* row = map + y * stride_y;
     const float wy = gy[y - y0];
@@ -143,6 +150,7 @@ void heatmap_render_maps(const HeatmapCodec<Scalar>& codec, const Eigen::MatrixB
   using Vector2 = Eigen::Matrix<Scalar, 2, 1>;
   const TensorIndex num_maps = out.extent(0), height = out.extent(1), width = out.extent(2);
   const Scalar radius = codec.truncation * codec.sigma;
+  const GaussianRowConstants constants(static_cast<double>(codec.sigma));
   // Scratch for the separable factors: the window is at most min(2r + 1, size) wide.
   std::vector<float> scratch;  // only when a window exceeds the stack buffer
   constexpr TensorIndex kStack = 256;
@@ -172,7 +180,7 @@ void heatmap_render_maps(const HeatmapCodec<Scalar>& codec, const Eigen::MatrixB
       result.center_hm = center;
       result.offset_hm = xy_hm - center;
       const Scalar peak = heatmap_render_one<Scalar>(map, height, width, out.stride(1), out.stride(2), center.x(),
-                                                     center.y(), codec.sigma, radius, gx, gy);
+                                                     center.y(), constants, radius, gx, gy);
       const Scalar half = Scalar(0.5);
       const bool on_map = xy_hm.x() >= -half && xy_hm.x() <= static_cast<Scalar>(width) - half &&
                           xy_hm.y() >= -half && xy_hm.y() <= static_cast<Scalar>(height) - half;
