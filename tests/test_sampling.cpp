@@ -409,3 +409,96 @@ TEST_CASE("equalized weights: histogram equalisation of min-max normalised value
   CHECK(w[3] == 1.0);
   CHECK(heatpose::detail::equalized_weights(Eigen::VectorXd(Eigen::VectorXd::Constant(5, 2.0))).isOnes());
 }
+
+namespace {
+
+// Brute-force oracle in double: the first k points by (squared distance, index), the
+// centred covariance, Eigen's iterative solver.
+double oracle_curvature(const Eigen::Matrix3Xd& p, Eigen::Index i, int k) { return brute_curvature(p, i, k); }
+
+void check_curvature_against_oracle(const Eigen::Matrix3Xd& p, int k) {
+  const auto c = heatpose::point_curvature(p, k);
+  REQUIRE(c);
+  double worst = 0;
+  for (Eigen::Index i = 0; i < p.cols(); ++i) {
+    const double expect = oracle_curvature(p, i, k);
+    worst = std::max(worst, std::abs((*c)[i] - expect) / std::max(std::abs(expect), 1e-3));
+  }
+  CHECK(worst <= 1e-12);
+}
+
+}  // namespace
+
+TEST_CASE("curvature equals the sort-all oracle to 1e-12 in double", "[sampling][curvature]") {
+  std::mt19937 rng(21);
+  SECTION("random clouds") {
+    check_curvature_against_oracle(heatpose_test::random_points<double>(rng, 500), 30);
+    check_curvature_against_oracle(heatpose_test::random_points<double>(rng, 300), 7);
+  }
+  SECTION("a noisy plane far from the origin, an exact plane, an exact line") {
+    Eigen::Matrix3Xd plane = heatpose_test::random_points<double>(rng, 400);
+    std::normal_distribution<double> noise(0, 1e-3);
+    for (Eigen::Index i = 0; i < plane.cols(); ++i) plane(2, i) = 1e4 + noise(rng);
+    check_curvature_against_oracle(plane, 30);
+    plane.row(2).setConstant(-3.5);
+    check_curvature_against_oracle(plane, 30);
+    Eigen::Matrix3Xd line(3, 300);
+    for (Eigen::Index i = 0; i < line.cols(); ++i) {
+      const double t = std::uniform_real_distribution<double>(-10, 10)(rng);
+      line.col(i) << 1 + t, 2 - 2 * t, 3 * t;
+    }
+    check_curvature_against_oracle(line, 30);
+    const auto c = heatpose::point_curvature(line, 30);
+    REQUIRE(c);
+    CHECK(c->maxCoeff() <= 1e-14);
+  }
+  SECTION("duplicated points and ties at the k-th distance (integer grid)") {
+    const Eigen::Matrix3Xd base = heatpose_test::random_points<double>(rng, 60);
+    Eigen::Matrix3Xd dup(3, 240);
+    for (Eigen::Index i = 0; i < dup.cols(); ++i) dup.col(i) = base.col(i % 60);
+    check_curvature_against_oracle(dup, 5);   // fewer than the 4 copies + 1: only copies or near
+    check_curvature_against_oracle(dup, 30);
+    Eigen::Matrix3Xd grid(3, 216);
+    int c = 0;
+    for (int x = 0; x < 6; ++x)
+      for (int y = 0; y < 6; ++y)
+        for (int z = 0; z < 6; ++z) grid.col(c++) << x, y, 2 * z;
+    check_curvature_against_oracle(grid, 10);
+    check_curvature_against_oracle(grid, 30);
+  }
+  SECTION("small sets: N <= k") {
+    for (Eigen::Index n : {3, 4, 17, 30}) check_curvature_against_oracle(heatpose_test::random_points<double>(rng, n), 30);
+  }
+}
+
+TEST_CASE("closed-form smallest eigenvalue matches Eigen's solver", "[sampling][curvature]") {
+  std::mt19937 rng(5);
+  std::normal_distribution<double> g(0, 1);
+  auto check = [](const Eigen::Matrix3d& a) {
+    const double ours = heatpose::detail::symmetric3_smallest_eigenvalue(a(0, 0), a(0, 1), a(0, 2), a(1, 1), a(1, 2), a(2, 2));
+    const Eigen::Vector3d ev = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(a).eigenvalues();
+    const double scale = std::max(ev.cwiseAbs().maxCoeff(), 1e-300);
+    CHECK(std::abs(ours - ev[0]) <= 1e-14 * scale);
+  };
+  for (int trial = 0; trial < 2000; ++trial) {
+    Eigen::Matrix3d m;
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) m(r, c) = g(rng);
+    const Eigen::Matrix3d q = Eigen::HouseholderQR<Eigen::Matrix3d>(m).householderQ();
+    Eigen::Vector3d d(g(rng), g(rng), g(rng));
+    switch (trial % 6) {
+      case 0: break;                                   // generic
+      case 1: d << 0, 0, std::abs(d[2]) + 1; break;     // rank 1 (a line)
+      case 2: d << 0, 1 + std::abs(d[1]), 2; break;     // rank 2 (a plane)
+      case 3: d << 1e-9, 1e-9 * (1 + 1e-10), 1; break;  // near-double smallest (a thin line)
+      case 4: d << 1e-12, 1, 1; break;                  // double largest (a flat disc)
+      default: d = Eigen::Vector3d::Constant(3.0) + 1e-13 * d; break;  // near-isotropic
+    }
+    const Eigen::Matrix3d a = q * d.asDiagonal() * q.transpose();
+    check(Eigen::Matrix3d(0.5 * (a + a.transpose())));
+  }
+  check(Eigen::Matrix3d::Zero());
+  check(Eigen::Matrix3d::Identity() * 7.0);
+  check(Eigen::Vector3d(3, 3, 1).asDiagonal().toDenseMatrix());
+  check(Eigen::Vector3d(1, 3, 1).asDiagonal().toDenseMatrix());
+}

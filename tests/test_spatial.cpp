@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -188,5 +189,79 @@ TEMPLATE_TEST_CASE("point_diameter equals brute force", "[spatial][points]", flo
     Matrix3X<Scalar> p = heatpose_test::random_points<Scalar>(rng, 100);
     p(1, 50) = std::numeric_limits<Scalar>::quiet_NaN();
     CHECK(std::isnan(heatpose::point_diameter(p)));
+  }
+}
+
+namespace {
+
+// for_each_k_nearest against sorting all distances by (distance, index).
+template <typename Scalar>
+void check_self_knn(const Matrix3X<Scalar>& p, int k, int leaf_size) {
+  const heatpose::KdTree<Scalar> tree(p, leaf_size);
+  Eigen::Index expected_pos = 0;
+  const Scalar* x = tree.leaf_coordinates(0);
+  const Scalar* y = tree.leaf_coordinates(1);
+  const Scalar* z = tree.leaf_coordinates(2);
+  tree.for_each_k_nearest(k, [&](Eigen::Index pos, const typename heatpose::KdTree<Scalar>::LeafNeighbor* nb, std::size_t count) {
+    CHECK(pos == expected_pos++);
+    const Eigen::Index column = tree.leaf_order()[static_cast<std::size_t>(pos)];
+    CHECK(x[pos] == p(0, column));
+    CHECK(y[pos] == p(1, column));
+    CHECK(z[pos] == p(2, column));
+    const auto all = brute_all<Scalar>(p, p.col(column));
+    std::vector<Eigen::Index> expect, got;
+    for (const auto& n : all)
+      if (std::isfinite(n.squared_distance) && static_cast<int>(expect.size()) < k) expect.push_back(n.index);
+    for (std::size_t j = 0; j < count; ++j) {
+      const Eigen::Index c = tree.leaf_order()[static_cast<std::size_t>(nb[j].position)];
+      got.push_back(c);
+      CHECK(nb[j].squared_distance == (p.col(c) - p.col(column)).squaredNorm());
+    }
+    std::sort(expect.begin(), expect.end());
+    std::sort(got.begin(), got.end());
+    CHECK(got == expect);
+  });
+  CHECK(expected_pos == p.cols());
+}
+
+}  // namespace
+
+TEMPLATE_TEST_CASE("KdTree::for_each_k_nearest equals brute force, ties by index", "[spatial][kdtree]", float, double) {
+  using Scalar = TestType;
+  std::mt19937 rng(13);
+  SECTION("random") {
+    for (Eigen::Index n : {1, 5, 31, 400})
+      for (int k : {1, 3, 30, 500}) check_self_knn<Scalar>(heatpose_test::random_points<Scalar>(rng, n), k, 4);
+    check_self_knn<Scalar>(heatpose_test::random_points<Scalar>(rng, 600), 30, 16);
+  }
+  SECTION("duplicates, a line, a grid") {
+    const Matrix3X<Scalar> base = heatpose_test::random_points<Scalar>(rng, 20, 3.0);
+    Matrix3X<Scalar> dup(3, 100);
+    for (int i = 0; i < 100; ++i) dup.col(i) = base.col(i % 20);
+    for (int k : {2, 5, 7, 30}) check_self_knn<Scalar>(dup, k, 4);
+    Matrix3X<Scalar> line(3, 200);
+    for (int i = 0; i < 200; ++i) line.col(i) << Scalar(i % 50), Scalar(2) * Scalar(i % 50), 0;
+    check_self_knn<Scalar>(line, 9, 8);
+    Matrix3X<Scalar> grid(3, 125);
+    int c = 0;
+    for (int gx = 0; gx < 5; ++gx)
+      for (int gy = 0; gy < 5; ++gy)
+        for (int gz = 0; gz < 5; ++gz) grid.col(c++) << Scalar(gx), Scalar(gy), Scalar(gz);
+    for (int k : {4, 7, 19, 27}) check_self_knn<Scalar>(grid, k, 4);
+  }
+  SECTION("non-finite points are never returned") {
+    Matrix3X<Scalar> p = heatpose_test::random_points<Scalar>(rng, 60);
+    p(0, 5) = std::numeric_limits<Scalar>::quiet_NaN();
+    p(2, 9) = std::numeric_limits<Scalar>::infinity();
+    const heatpose::KdTree<Scalar> tree(p, 4);
+    tree.for_each_k_nearest(70, [&](Eigen::Index pos, const typename heatpose::KdTree<Scalar>::LeafNeighbor* nb, std::size_t count) {
+      const Eigen::Index column = tree.leaf_order()[static_cast<std::size_t>(pos)];
+      CHECK(count == (column == 5 || column == 9 ? 0u : 58u));
+      for (std::size_t j = 0; j < count; ++j) {
+        const Eigen::Index cj = tree.leaf_order()[static_cast<std::size_t>(nb[j].position)];
+        CHECK(cj != 5);
+        CHECK(cj != 9);
+      }
+    });
   }
 }

@@ -207,19 +207,111 @@ class KdTree {
   /// order keeps consecutive searches in the same part of the tree.
   const std::vector<Eigen::Index>& leaf_order() const { return order_; }
 
+  /// The points in leaf order, one contiguous array per axis (structure of arrays):
+  /// leaf_coordinates(r)[pos] == points()(r, leaf_order()[pos]) for r in 0..2.
+  const Scalar* leaf_coordinates(int axis) const {
+    HEATPOSE_ASSERT(axis >= 0 && axis < 3, "KdTree::leaf_coordinates: axis must be 0, 1 or 2");
+    return coords_.data() + static_cast<std::size_t>(axis) * stride_;
+  }
+
+  /// One result of for_each_k_nearest: a position in leaf order (the column
+  /// leaf_order()[position] of points()) and its squared distance to the query.
+  struct LeafNeighbor {
+    Eigen::Index position;
+    Scalar squared_distance;
+  };
+
+  /// The k nearest indexed points of every indexed point (the all-kNN self-join). Calls
+  /// `visit(position, neighbors, count)` once per point, by ascending leaf-order position,
+  /// where `neighbors[0..count)` (const LeafNeighbor*, unsorted, valid during the call only)
+  /// are the first min(k, size()) points in the order (squared distance, column index):
+  /// the query itself (distance 0) is included, and ties at the k-th distance go to the
+  /// smaller column index, so the set equals that of a sort of all distances. count is
+  /// smaller only when some points are not finite (never returned, as in k_nearest).
+  ///
+  /// Queries run in leaf order and each starts from a bound on its k-th distance: the
+  /// largest distance from it to the previous query's k neighbours (k points lie within it).
+  /// Candidates within the bound are kept unsorted and, when a buffer of 2k + 32 fills,
+  /// cut to the k best (std::nth_element), which tightens the bound. Allocates once.
+  template <typename Visit>
+  void for_each_k_nearest(int k, Visit&& visit) const {
+    HEATPOSE_ASSERT(k >= 0, "KdTree::for_each_k_nearest: k must be >= 0");
+    const Eigen::Index n = size();
+    if (n == 0) return;
+    const std::size_t wanted = static_cast<std::size_t>(std::min<Eigen::Index>(std::max(k, 0), n));
+    std::vector<LeafNeighbor> buffer(2 * wanted + 32);
+    std::vector<Eigen::Index> previous(wanted);  // the last full answer's positions
+    bool have_previous = false;
+    const Scalar* x = leaf_coordinates(0);
+    const Scalar* y = leaf_coordinates(1);
+    const Scalar* z = leaf_coordinates(2);
+    const Scalar largest = std::numeric_limits<Scalar>::max();
+    // Parents, and the leaves by position (their ranges tile 0..N-1 in leaf order).
+    std::vector<std::int32_t> parent(nodes_.size(), -1), leaves;
+    for (std::size_t v = 0; v < nodes_.size(); ++v) {
+      if (nodes_[v].left < 0) {
+        leaves.push_back(static_cast<std::int32_t>(v));
+        continue;
+      }
+      parent[static_cast<std::size_t>(nodes_[v].left)] = parent[static_cast<std::size_t>(nodes_[v].right)] =
+          static_cast<std::int32_t>(v);
+    }
+    std::sort(leaves.begin(), leaves.end(), [this](std::int32_t a, std::int32_t b) {
+      return nodes_[static_cast<std::size_t>(a)].begin < nodes_[static_cast<std::size_t>(b)].begin;
+    });
+    std::size_t leaf = 0;
+    for (Eigen::Index pos = 0; pos < n; ++pos) {
+      const std::size_t i = static_cast<std::size_t>(pos);
+      const Scalar q[3] = {x[i], y[i], z[i]};
+      while (nodes_[static_cast<std::size_t>(leaves[leaf])].end <= pos) ++leaf;
+      std::size_t count = 0;
+      if (wanted > 0) {
+        // Distances above `largest` (inf, NaN) are never kept, so the search never returns
+        // a non-finite point.
+        Scalar bound = largest;
+        if (have_previous) {
+          Scalar seed = 0;
+          for (const Eigen::Index j : previous) seed = std::max(seed, squared_distance(j, q[0], q[1], q[2]));
+          if (seed < bound) bound = seed;  // NaN (a non-finite query) keeps `largest`
+        }
+        // Start below the root: at the lowest node around the query whose box holds the
+        // ball of squared radius `bound` strictly inside (the query lies in every box on its
+        // leaf's path). A point outside that node's subtree is beyond one of its box's faces
+        // (a split plane of an ancestor lies on or beyond each face), so farther than the
+        // bound.
+        std::int32_t start = leaves[leaf];
+        while (start > 0 && !ball_inside(nodes_[static_cast<std::size_t>(start)], q, bound))
+          start = parent[static_cast<std::size_t>(start)];
+        count = k_nearest_within(q, wanted, bound, buffer, start);
+        // Fewer than k finite points within a finite seed cannot happen (the previous k
+        // are finite); kept as a guard, e.g. for a query at overflowing distances.
+        if (count < wanted && (bound < largest || start != 0)) count = k_nearest_within(q, wanted, largest, buffer, 0);
+      }
+      have_previous = count == wanted && wanted > 0;
+      if (have_previous)
+        for (std::size_t j = 0; j < wanted; ++j) previous[j] = buffer[j].position;
+      visit(pos, static_cast<const LeafNeighbor*>(buffer.data()), count);
+    }
+  }
+
   /// Number of nodes (for tests and diagnostics) and depth of the deepest leaf (root = 1).
   std::size_t node_count() const { return nodes_.size(); }
   int depth() const { return depth_; }
 
  private:
   Scalar squared_distance(Eigen::Index i, const Vector3& q) const {
-    // Eigen's own expression (one instantiation for all queries): distances are then
-    // bit-identical to what callers compute as (p.col(i) - q).squaredNorm().
-    return (sorted_.col(i) - q).squaredNorm();
+    return squared_distance(i, q[0], q[1], q[2]);
+  }
+  // Eigen's own 3-vector reduction (its summation order depends on Scalar and the SIMD
+  // target): distances are then bit-identical to what callers compute as
+  // (p.col(i) - q).squaredNorm(), and box_distance sums in the same order.
+  Scalar squared_distance(Eigen::Index i, Scalar qx, Scalar qy, Scalar qz) const {
+    const std::size_t j = static_cast<std::size_t>(i);
+    return Vector3(coords_[j] - qx, coords_[stride_ + j] - qy, coords_[2 * stride_ + j] - qz).squaredNorm();
   }
   struct Node {
     Vector3 lo, hi;  // bounding box of the node's points (finite coordinates only)
-    Eigen::Index begin, end;  // range in sorted_/order_
+    Eigen::Index begin, end;  // range in coords_/order_
     std::int32_t left, right;  // children, -1 for a leaf
   };
   struct StackEntry {
@@ -231,13 +323,21 @@ class KdTree {
   static constexpr int kMaxStack = 132;
 
   static Scalar box_distance(const Node& node, const Vector3& q) {
-    Scalar d = 0;
+    // Branch-free: at most one of lo - q, q - hi is positive (lo <= hi).
+    // Summed as squared_distance sums, so a box's distance never exceeds (rounded) that of a
+    // point inside it.
+    Vector3 gap;
+    for (int r = 0; r < 3; ++r) gap[r] = std::max(std::max(node.lo[r] - q[r], q[r] - node.hi[r]), Scalar(0));
+    return gap.squaredNorm();
+  }
+  // Whether every point at squared distance <= bound from q (inside the box) is strictly
+  // inside the box: (distance to each face)^2 > bound. False for NaN.
+  static bool ball_inside(const Node& node, const Scalar (&q)[3], Scalar bound) {
     for (int r = 0; r < 3; ++r) {
-      const Scalar below = node.lo[r] - q[r], above = q[r] - node.hi[r];
-      const Scalar gap = below > Scalar(0) ? below : (above > Scalar(0) ? above : Scalar(0));
-      d += gap * gap;
+      const Scalar gap = std::min(q[r] - node.lo[r], node.hi[r] - q[r]);
+      if (!(gap * gap > bound) || !(gap > Scalar(0))) return false;
     }
-    return d;
+    return true;
   }
   static Scalar box_max_distance(const Node& node, const Vector3& q) {
     Scalar d = 0;
@@ -262,6 +362,64 @@ class KdTree {
       if (da < bound) stack[top++] = {node.left, da};
       if (db < bound) stack[top++] = {node.right, db};
     }
+  }
+
+  // The first `wanted` points in the order (squared distance, column index) among those at
+  // squared distance <= bound from q (all of them when fewer), unsorted in
+  // buffer[0..count); returns count. Inclusive bounds throughout, so a point tied with the
+  // k-th distance but of smaller index is never pruned. A box's distance never exceeds that
+  // of a point inside it (same rounded operations, monotone), so no such point is lost.
+  std::size_t k_nearest_within(const Scalar (&q)[3], std::size_t wanted, Scalar bound,
+                               std::vector<LeafNeighbor>& buffer, std::int32_t start) const {
+    const auto less = [this](const LeafNeighbor& a, const LeafNeighbor& b) {
+      return a.squared_distance < b.squared_distance ||
+             (a.squared_distance == b.squared_distance &&
+              order_[static_cast<std::size_t>(a.position)] < order_[static_cast<std::size_t>(b.position)]);
+    };
+    const std::size_t capacity = buffer.size();
+    LeafNeighbor* out = buffer.data();
+    const auto kth = static_cast<std::ptrdiff_t>(wanted) - 1;
+    std::size_t count = 0;
+    const Vector3 query(q[0], q[1], q[2]);
+    StackEntry stack[kMaxStack];
+    int top = 0;
+    stack[top++] = {start, box_distance(nodes_[static_cast<std::size_t>(start)], query)};
+    while (top > 0) {
+      const StackEntry entry = stack[--top];
+      if (!(entry.bound <= bound)) continue;
+      const Node& node = nodes_[static_cast<std::size_t>(entry.node)];
+      if (node.left < 0) {
+        for (Eigen::Index i = node.begin; i < node.end; ++i) {
+          const Scalar d = squared_distance(i, q[0], q[1], q[2]);
+          out[count] = {i, d};  // kept only if within the bound (branch-free append)
+          count += d <= bound ? 1 : 0;
+          if (count == capacity) {  // keep the k best; the k-th is the new bound
+            std::nth_element(out, out + kth, out + count, less);
+            count = wanted;
+            bound = out[kth].squared_distance;
+          }
+        }
+        continue;
+      }
+      const Node& a = nodes_[static_cast<std::size_t>(node.left)];
+      const Node& b = nodes_[static_cast<std::size_t>(node.right)];
+      const Scalar da = box_distance(a, query), db = box_distance(b, query);
+      HEATPOSE_ASSERT(top + 2 <= kMaxStack, "KdTree: stack overflow");
+      // Branch-free: the farther child below the nearer one, each kept only within the bound.
+      // (right == left + 1, so the choice is arithmetic, not a branch.)
+      const std::int32_t right_first = da <= db ? 0 : 1;
+      const std::int32_t near_node = node.left + right_first, far_node = node.left + (1 - right_first);
+      const Scalar near_d = std::min(da, db), far_d = std::max(da, db);
+      stack[top] = {far_node, far_d};
+      top += far_d <= bound ? 1 : 0;
+      stack[top] = {near_node, near_d};
+      top += near_d <= bound ? 1 : 0;
+    }
+    if (count > wanted) {
+      std::nth_element(out, out + kth, out + count, less);
+      count = wanted;
+    }
+    return count;
   }
 
   void build() {
@@ -300,11 +458,20 @@ class KdTree {
         if (lo[r] > hi[r]) lo[r] = hi[r] = Scalar(0);  // no finite coordinate on this axis
       nodes_[static_cast<std::size_t>(job.node)].lo = lo;
       nodes_[static_cast<std::size_t>(job.node)].hi = hi;
-      if (end - begin <= leaf_size_) continue;
       int axis = 0;
       const Scalar extent[3] = {hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]};
       if (extent[1] > extent[axis]) axis = 1;
       if (extent[2] > extent[axis]) axis = 2;
+      if (end - begin <= leaf_size_) {
+        // A leaf's points sorted along its widest axis: consecutive queries in leaf order are
+        // then close, which for_each_k_nearest's seed bound relies on.
+        std::sort(order_.begin() + static_cast<std::ptrdiff_t>(begin), order_.begin() + static_cast<std::ptrdiff_t>(end),
+                  [&p, axis](Eigen::Index a, Eigen::Index b) {
+                    const Scalar ka = detail::kdtree_sort_key(p(axis, a)), kb = detail::kdtree_sort_key(p(axis, b));
+                    return ka < kb || (!(kb < ka) && a < b);
+                  });
+        continue;
+      }
       const Eigen::Index mid = begin + (end - begin) / 2;
       const auto first = order_.begin() + static_cast<std::ptrdiff_t>(begin);
       std::nth_element(first, order_.begin() + static_cast<std::ptrdiff_t>(mid),
@@ -320,16 +487,18 @@ class KdTree {
       pending.push_back({left, job.depth + 1});
       pending.push_back({left + 1, job.depth + 1});
     }
-    sorted_.resize(3, n);
-    for (Eigen::Index i = 0; i < n; ++i)
-      for (int r = 0; r < 3; ++r) sorted_(r, i) = p(r, order_[static_cast<std::size_t>(i)]);
+    stride_ = static_cast<std::size_t>(n);
+    coords_.resize(3 * stride_);
+    for (int r = 0; r < 3; ++r)
+      for (std::size_t i = 0; i < stride_; ++i) coords_[static_cast<std::size_t>(r) * stride_ + i] = p(r, order_[i]);
   }
 
   const Matrix3X* points_;
   int leaf_size_ = 16;
   int depth_ = 0;
   std::vector<Eigen::Index> order_;  // leaf order -> column of *points_
-  Matrix3X sorted_;                  // the points in leaf order
+  std::vector<Scalar> coords_;       // the points in leaf order: all x, then all y, then all z
+  std::size_t stride_ = 0;           // = N, the offset between the coordinate blocks
   std::vector<Node> nodes_;
 };
 
