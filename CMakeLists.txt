@@ -28,6 +28,7 @@ option(HEATPOSE_ASSERTS "Keep HEATPOSE_ASSERT on in heatpose's own targets in ev
 option(HEATPOSE_TESTS_HOSTILE_ONLY "With the tests: build only the hostile-input tests and the fuzz replays (asan-release preset)" OFF)
 option(HEATPOSE_HEADER_CHECK "With the tests: compile every public header alone, with and without exceptions" ON)
 option(HEATPOSE_INSTALL "Generate heatpose's install rules" ON)
+option(HEATPOSE_BUILD_PYTHON "Build the Python module (needs pybind11-dev, python3-dev, python3-numpy)" OFF)
 
 option(HEATPOSE_CCACHE "Compile heatpose's own targets through ccache when it is installed" ${HEATPOSE_IS_TOP_LEVEL})
 if(HEATPOSE_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
@@ -72,7 +73,7 @@ if(HEATPOSE_COMPILED)
   target_link_libraries(heatpose INTERFACE heatpose_compiled)
 endif()
 
-if(HEATPOSE_BUILD_TESTS OR HEATPOSE_BUILD_EXAMPLES OR HEATPOSE_BUILD_BENCHMARKS)
+if(HEATPOSE_BUILD_TESTS OR HEATPOSE_BUILD_EXAMPLES OR HEATPOSE_BUILD_BENCHMARKS OR HEATPOSE_BUILD_PYTHON)
   include(cmake/HeatposeWarnings.cmake)
   if(HEATPOSE_COMPILED)  # our warnings (and sanitizers) for the library too, never exported
     target_link_libraries(heatpose_compiled PRIVATE $<BUILD_INTERFACE:heatpose_dev_flags>)
@@ -88,6 +89,9 @@ if(HEATPOSE_BUILD_EXAMPLES)
 endif()
 if(HEATPOSE_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
+endif()
+if(HEATPOSE_BUILD_PYTHON)
+  add_subdirectory(python)
 endif()
 
 if(HEATPOSE_INSTALL)

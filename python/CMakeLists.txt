@@ -1,0 +1,30 @@
+# The Python module `heatpose` (pybind11 from Debian: pybind11-dev, python3-dev, python3-numpy).
+# Built into HEATPOSE_PYTHON_OUTPUT_DIR/heatpose (the package: __init__.py, the extension,
+# type stubs), so that PYTHONPATH=<that dir> python3 -c "import heatpose" works; installed
+# into HEATPOSE_PYTHON_INSTALL_DIR (relative to the prefix) by cmake --install.
+find_package(pybind11 CONFIG REQUIRED)
+
+set(HEATPOSE_PYTHON_OUTPUT_DIR "${CMAKE_CURRENT_BINARY_DIR}" CACHE PATH
+    "Where the built package directory heatpose/ goes")
+set(HEATPOSE_PYTHON_INSTALL_DIR "${CMAKE_INSTALL_LIBDIR}/python3/dist-packages" CACHE STRING
+    "Install destination of the package, relative to the prefix (or absolute: a site-packages)")
+
+# One translation unit per area so that the two-core build runs them in parallel.
+pybind11_add_module(heatpose_python MODULE
+  src/module.cpp src/bind_geometry.cpp src/bind_heatmap.cpp src/bind_pose.cpp src/bind_metrics.cpp)
+set_target_properties(heatpose_python PROPERTIES
+  OUTPUT_NAME _heatpose
+  LIBRARY_OUTPUT_DIRECTORY "${HEATPOSE_PYTHON_OUTPUT_DIR}/heatpose")
+target_link_libraries(heatpose_python PRIVATE heatpose::heatpose)
+if(TARGET heatpose_dev_flags)
+  target_link_libraries(heatpose_python PRIVATE heatpose_dev_flags)
+endif()
+
+set(_heatpose_python_files __init__.py __init__.pyi py.typed)
+foreach(_file IN LISTS _heatpose_python_files)
+  configure_file(heatpose/${_file} "${HEATPOSE_PYTHON_OUTPUT_DIR}/heatpose/${_file}" COPYONLY)
+endforeach()
+
+install(TARGETS heatpose_python LIBRARY DESTINATION "${HEATPOSE_PYTHON_INSTALL_DIR}/heatpose")
+install(FILES heatpose/__init__.py heatpose/__init__.pyi heatpose/py.typed
+        DESTINATION "${HEATPOSE_PYTHON_INSTALL_DIR}/heatpose")

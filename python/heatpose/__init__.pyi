@@ -1,0 +1,197 @@
+# Type stubs for the heatpose extension module (python/src/*.cpp).
+from typing import Any, Dict, Optional, Sequence, Tuple, Union
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+ArrayLike = npt.ArrayLike
+Camera = Union[Sequence[float], npt.NDArray[np.float64]]  # (fx, fy, cx, cy) or 3x3 K
+
+DECODE_FAILURES: Tuple[str, ...]
+
+class PoseError(RuntimeError): ...
+
+class Mesh:
+    def __init__(self, vertices: ArrayLike, faces: ArrayLike) -> None: ...
+    @property
+    def vertices(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def faces(self) -> npt.NDArray[np.int32]: ...
+    @property
+    def normals(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def colors(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def uvs(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def num_vertices(self) -> int: ...
+    @property
+    def num_faces(self) -> int: ...
+
+def read_mesh(path: str, read_normals: bool = False, read_colors: bool = False, read_uvs: bool = False) -> Mesh: ...
+def write_ply(path: str, mesh: Mesh, binary: bool = True) -> None: ...
+def sample_surface(mesh: Mesh, count: int, seed: int = 0) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.int32]]: ...
+def farthest_point_sampling(
+    points: ArrayLike, k: int, start_index: int = -1, return_distances: bool = False
+) -> Union[npt.NDArray[np.int64], Tuple[npt.NDArray[np.int64], npt.NDArray[np.floating]]]: ...
+def point_curvature(points: ArrayLike, knn: int = 30) -> npt.NDArray[np.floating]: ...
+def curvature_point_sampling(
+    points: ArrayLike, k: int, mode: str = "weighted_fps", knn: int = 30, min_separation: float = 0.0
+) -> npt.NDArray[np.int64]: ...
+def point_diameter(points: ArrayLike) -> float: ...
+
+class HeatmapCodec:
+    def __init__(
+        self,
+        *,
+        input_width: int = 256,
+        input_height: int = 256,
+        heatmap_width: int = 64,
+        heatmap_height: int = 64,
+        sigma: float = 2.0,
+        alignment: str = "pixel_area",
+        truncation: float = 3.0,
+    ) -> None: ...
+    input_width: int
+    input_height: int
+    heatmap_width: int
+    heatmap_height: int
+    sigma: float
+    truncation: float
+    alignment: str
+    def crop_to_heatmap(self, xy: ArrayLike) -> npt.NDArray[np.float64]: ...
+    def heatmap_to_crop(self, xy: ArrayLike) -> npt.NDArray[np.float64]: ...
+
+def render_heatmaps(
+    codec: HeatmapCodec, keypoints: ArrayLike, out: Optional[npt.NDArray[np.float32]] = None, peak_on_pixel: bool = False
+) -> Tuple[npt.NDArray[np.float32], npt.NDArray[np.float64]]: ...
+
+class DecodedKeypoints:
+    xy: npt.NDArray[np.float64]
+    xy_hm: npt.NDArray[np.float64]
+    covariance: npt.NDArray[np.float64]
+    score: npt.NDArray[np.float64]
+    valid: npt.NDArray[np.bool_]
+    on_border: npt.NDArray[np.bool_]
+    reason: npt.NDArray[np.int8]
+    peak_hm: npt.NDArray[np.int32]
+    plateau_pixels: npt.NDArray[np.int32]
+
+def decode_heatmaps(
+    codec: HeatmapCodec,
+    heatmaps: Any,
+    *,
+    refinement: str = "dark",
+    min_score: float = 0.0,
+    negative_tolerance: float = 0.0,
+    reject_border_peaks: bool = False,
+    dark_sigma: float = 0.0,
+    dark_truncation: float = 2.0,
+    soft_argmax_radius: int = 0,
+    min_variance: float = 1.0 / 12.0,
+    threads: int = 1,
+) -> DecodedKeypoints: ...
+
+def epnp(points_3d: ArrayLike, points_2d: ArrayLike, camera: Camera) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
+
+class PnpResult:
+    success: bool
+    R: npt.NDArray[np.float64]
+    t: npt.NDArray[np.float64]
+    inliers: npt.NDArray[np.bool_]
+    num_inliers: int
+    iterations: int
+    inlier_rms_px: float
+    error: str
+    def __bool__(self) -> bool: ...
+
+def solve_pnp_ransac(
+    points_3d: ArrayLike,
+    points_2d: ArrayLike,
+    camera: Camera,
+    *,
+    threshold_px: float = 3.0,
+    solver: str = "p3p",
+    max_iterations: int = 10000,
+    min_iterations: int = 10,
+    confidence: float = 0.9999,
+    seed: int = ...,
+    local_optimization: bool = True,
+    weights: Optional[ArrayLike] = None,
+) -> PnpResult: ...
+
+class PoseEstimate:
+    success: bool
+    R: npt.NDArray[np.float64]
+    t: npt.NDArray[np.float64]
+    quality: float
+    threshold_px: float
+    inlier_rms_px: float
+    num_used: int
+    num_inliers: int
+    iterations: int
+    used: npt.NDArray[np.bool_]
+    inliers: npt.NDArray[np.bool_]
+    depth_inliers: npt.NDArray[np.bool_]
+    keypoints_xy: npt.NDArray[np.float64]
+    keypoint_scores: npt.NDArray[np.float64]
+    keypoint_valid: npt.NDArray[np.bool_]
+    rejection: str
+    error: str
+    timings_us: Dict[str, float]
+    def __bool__(self) -> bool: ...
+
+def estimate_pose(
+    heatmaps: Any,
+    box: ArrayLike,
+    camera: Camera,
+    keypoints_3d: ArrayLike,
+    *,
+    codec: HeatmapCodec = ...,
+    depth: Optional[ArrayLike] = None,
+    depth_scale: float = 1.0,
+    preset: str = "default",
+    refinement: str = "preset",
+    padding: float = 1.0,
+    box_corner_origin: bool = False,
+    image_width: int = 0,
+    image_height: int = 0,
+    threads: int = 1,
+) -> Union[PoseEstimate, list]: ...
+
+def add_error(points: ArrayLike, R_est: ArrayLike, t_est: ArrayLike, R_gt: ArrayLike, t_gt: ArrayLike) -> float: ...
+def adds_error(points: ArrayLike, R_est: ArrayLike, t_est: ArrayLike, R_gt: ArrayLike, t_gt: ArrayLike) -> float: ...
+def mssd_error(
+    points: ArrayLike, R_est: ArrayLike, t_est: ArrayLike, R_gt: ArrayLike, t_gt: ArrayLike, symmetries: Optional[ArrayLike] = None
+) -> float: ...
+def mspd_error(
+    points: ArrayLike,
+    R_est: ArrayLike,
+    t_est: ArrayLike,
+    R_gt: ArrayLike,
+    t_gt: ArrayLike,
+    camera: Camera,
+    symmetries: Optional[ArrayLike] = None,
+) -> float: ...
+def rotation_error_deg(R_est: ArrayLike, R_gt: ArrayLike) -> float: ...
+
+class ObjectModel:
+    def __init__(
+        self, points: ArrayLike, *, symmetric: bool = False, diameter: float = 0.0, symmetries: Optional[ArrayLike] = None
+    ) -> None: ...
+    @property
+    def diameter(self) -> float: ...
+    @property
+    def symmetric(self) -> bool: ...
+    @property
+    def size(self) -> int: ...
+    def threshold(self, fraction: float = 0.1) -> float: ...
+    def add(self, R_est: ArrayLike, t_est: ArrayLike, R_gt: ArrayLike, t_gt: ArrayLike) -> float: ...
+    def adds(self, R_est: ArrayLike, t_est: ArrayLike, R_gt: ArrayLike, t_gt: ArrayLike) -> float: ...
+    def add_or_adds(self, R_est: ArrayLike, t_est: ArrayLike, R_gt: ArrayLike, t_gt: ArrayLike) -> float: ...
+    def mssd(self, R_est: ArrayLike, t_est: ArrayLike, R_gt: ArrayLike, t_gt: ArrayLike) -> float: ...
+
+def read_bop_results_csv(path: str) -> Dict[str, npt.NDArray[Any]]: ...
+def bop_mssd_thresholds(diameter: float) -> list: ...
+def bop_mspd_thresholds(image_width: float) -> list: ...

@@ -1,0 +1,188 @@
+// heatpose Python bindings: meshes, surface sampling, keypoint selection (FPS, curvature).
+#include "common.hpp"
+
+#include "heatpose/io/mesh.hpp"
+#include "heatpose/sampling/cps.hpp"
+#include "heatpose/sampling/curvature.hpp"
+#include "heatpose/sampling/fps.hpp"
+#include "heatpose/sampling/surface.hpp"
+#include "heatpose/spatial/points.hpp"
+
+namespace heatpose_python {
+
+namespace {
+
+/// A mesh in numpy form: vertices (N, 3) float64, faces (F, 3) int32, optional attributes.
+struct PyMesh {
+  hp::MeshD mesh;
+};
+
+template <typename S>
+py::array_t<std::int64_t> indices_out(std::vector<Eigen::Index>&& picks) {
+  std::vector<std::int64_t> out(picks.begin(), picks.end());
+  return to_array(std::move(out));
+}
+
+// FPS / curvature / CPS on float32 points in float (as the C++ call with Matrix3Xf), on
+// anything else in double.
+template <typename F>
+py::object on_points(const py::handle& points, F&& f) {
+  if (is_float32_array(points)) {
+    const auto rows = as_rows<float, 3>(points, "points");
+    return f(rows.map);
+  }
+  const auto rows = as_rows<double, 3>(points, "points");
+  return f(rows.map);
+}
+
+hp::CpsMode cps_mode(const std::string& mode) {
+  if (mode == "weighted_fps") return hp::CpsMode::WeightedFps;
+  if (mode == "top_k") return hp::CpsMode::TopK;
+  if (mode == "separated") return hp::CpsMode::Separated;
+  raise_value_error("curvature_point_sampling: mode must be 'weighted_fps', 'top_k' or 'separated', got '" + mode + "'");
+}
+
+}  // namespace
+
+void bind_geometry(py::module_& m) {
+  py::class_<PyMesh>(m, "Mesh", "A triangle mesh: vertices (N, 3) float64, faces (F, 3) int32 vertex indices.")
+      .def(py::init([](const py::handle& vertices, const py::handle& faces) {
+             PyMesh out;
+             out.mesh.vertices = as_rows<double, 3>(vertices, "vertices").map;
+             const auto f = as_contiguous<std::int32_t>(faces, "faces");
+             if (f.ndim() != 2 || f.shape(1) != 3) raise_value_error("faces: expected shape (F, 3)");
+             out.mesh.faces = Eigen::Map<const Eigen::Matrix<int, 3, Eigen::Dynamic>>(f.data(), 3, f.shape(0));
+             return out;
+           }),
+           py::arg("vertices"), py::arg("faces"))
+      .def_property_readonly("vertices", [](const PyMesh& s) { return to_rows<double, 3>(Matrix3X<double>(s.mesh.vertices)); })
+      .def_property_readonly("faces", [](const PyMesh& s) { return to_rows<int, 3>(Eigen::Matrix<int, 3, Eigen::Dynamic>(s.mesh.faces)); })
+      .def_property_readonly("normals", [](const PyMesh& s) { return to_rows<double, 3>(Matrix3X<double>(s.mesh.normals)); },
+                             "(N, 3), or (0, 3) when the file had none or they were not asked for")
+      .def_property_readonly("colors", [](const PyMesh& s) { return to_rows<double, 3>(Matrix3X<double>(s.mesh.colors)); },
+                             "(N, 3) RGB in [0, 1], or (0, 3)")
+      .def_property_readonly("uvs", [](const PyMesh& s) { return to_rows<double, 2>(Matrix2X<double>(s.mesh.uvs)); },
+                             "(N, 2) texture coordinates, or (0, 2)")
+      .def_property_readonly("num_vertices", [](const PyMesh& s) { return s.mesh.num_vertices(); })
+      .def_property_readonly("num_faces", [](const PyMesh& s) { return s.mesh.num_faces(); })
+      .def("__repr__", [](const PyMesh& s) {
+        return "<heatpose.Mesh " + std::to_string(s.mesh.num_vertices()) + " vertices, " +
+               std::to_string(s.mesh.num_faces()) + " faces>";
+      });
+
+  m.def(
+      "read_mesh",
+      [](const std::string& path, bool read_normals, bool read_colors, bool read_uvs) {
+        hp::MeshReadOptions o;
+        o.read_normals = read_normals;
+        o.read_colors = read_colors;
+        o.read_uvs = read_uvs;
+        hp::Expected<hp::MeshD> mesh = hp::Error{};
+        {
+          py::gil_scoped_release release;
+          mesh = hp::read_mesh<double>(path, o);
+        }
+        return PyMesh{unwrap(std::move(mesh))};
+      },
+      py::arg("path"), py::arg("read_normals") = false, py::arg("read_colors") = false, py::arg("read_uvs") = false,
+      "Reads a PLY (ascii or binary) or OBJ mesh. OSError if the file cannot be read, ValueError if it is malformed.");
+
+  m.def(
+      "write_ply",
+      [](const std::string& path, const PyMesh& mesh, bool binary) {
+        check(hp::write_ply(path, mesh.mesh, binary ? hp::PlyFormat::BinaryLittleEndian : hp::PlyFormat::Ascii));
+      },
+      py::arg("path"), py::arg("mesh"), py::arg("binary") = true, "Writes the mesh as PLY (binary little endian or ascii).");
+
+  m.def(
+      "sample_surface",
+      [](const PyMesh& mesh, Eigen::Index count, std::uint64_t seed) {
+        hp::SurfaceSampleOptions o;
+        o.seed = seed;
+        hp::Expected<hp::SurfaceSamplesD> s = hp::Error{};
+        {
+          py::gil_scoped_release release;
+          s = hp::sample_surface(mesh.mesh, count, o);
+        }
+        auto samples = unwrap(std::move(s));
+        return py::make_tuple(to_rows<double, 3>(std::move(samples.points)), to_array(std::move(samples.face_indices)));
+      },
+      py::arg("mesh"), py::arg("count"), py::arg("seed") = 0,
+      "count points uniformly distributed over the mesh's area: (points (count, 3), face_indices (count,)).");
+
+  m.def(
+      "farthest_point_sampling",
+      [](const py::handle& points, Eigen::Index k, Eigen::Index start_index, bool return_distances) {
+        hp::FpsOptions o;
+        o.start_index = start_index;
+        return on_points(points, [&](const auto& p) -> py::object {
+          using S = typename std::decay_t<decltype(p)>::Scalar;
+          hp::Expected<hp::FpsResult<S>> r = hp::Error{};
+          {
+            py::gil_scoped_release release;
+            r = hp::farthest_point_sampling_with_distances(p, k, o);
+          }
+          auto result = unwrap(std::move(r));
+          auto picks = indices_out<S>(std::move(result.indices));
+          if (!return_distances) return std::move(picks);
+          return py::make_tuple(picks, to_array(std::move(result.selection_distances)));
+        });
+      },
+      py::arg("points"), py::arg("k"), py::arg("start_index") = -1, py::arg("return_distances") = false,
+      "Farthest point sampling: indices of k points in pick order. start_index -1 seeds at the bounding-box centre\n"
+      "(PVNet's rule: the seed stays in the picked set), >= 0 starts at that point (Open3D's rule with 0).\n"
+      "float32 points are sampled in float, others in float64. With return_distances, also each pick's distance\n"
+      "to the points picked before it.");
+
+  m.def(
+      "point_curvature",
+      [](const py::handle& points, int knn) {
+        return on_points(points, [&](const auto& p) -> py::object {
+          using S = typename std::decay_t<decltype(p)>::Scalar;
+          hp::Expected<Eigen::Matrix<S, Eigen::Dynamic, 1>> r = hp::Error{};
+          {
+            py::gil_scoped_release release;
+            r = hp::point_curvature(p, knn);
+          }
+          auto c = unwrap(std::move(r));
+          return py::array_t<S>(c.size(), c.data());
+        });
+      },
+      py::arg("points"), py::arg("knn") = 30,
+      "Surface variation lambda0 / (lambda0 + lambda1 + lambda2) of each point's knn nearest points (itself included).");
+
+  m.def(
+      "curvature_point_sampling",
+      [](const py::handle& points, Eigen::Index k, const std::string& mode, int knn, double min_separation) {
+        hp::CpsOptions o;
+        o.mode = cps_mode(mode);
+        o.knn = knn;
+        o.min_separation = min_separation;
+        return on_points(points, [&](const auto& p) -> py::object {
+          using S = typename std::decay_t<decltype(p)>::Scalar;
+          hp::Expected<std::vector<Eigen::Index>> r = hp::Error{};
+          {
+            py::gil_scoped_release release;
+            r = hp::curvature_point_sampling(p, k, o);
+          }
+          return indices_out<S>(unwrap(std::move(r)));
+        });
+      },
+      py::arg("points"), py::arg("k"), py::arg("mode") = "weighted_fps", py::arg("knn") = 30,
+      py::arg("min_separation") = 0.0,
+      "Curvature-driven keypoints: 'weighted_fps' (FPS on distance x curvature), 'top_k' (most curved), 'separated'\n"
+      "(most curved at least min_separation apart; <= 0: 0.5 diameter / sqrt(k)).");
+
+  m.def(
+      "point_diameter",
+      [](const py::handle& points) {
+        const auto rows = as_rows<double, 3>(points, "points");
+        if (rows.map.cols() == 0) raise_value_error("point_diameter: no points");
+        if (!rows.map.allFinite()) raise_value_error("point_diameter: non-finite point");
+        py::gil_scoped_release release;
+        return hp::point_diameter(rows.map);
+      },
+      py::arg("points"), "The largest distance between two of the points (BOP's object diameter), exact.");
+}
+
+}  // namespace heatpose_python

@@ -1,0 +1,250 @@
+// heatpose Python bindings: the heatmap codec, target rendering and decoding.
+#include "common.hpp"
+
+#include "heatpose/heatmap/codec.hpp"
+#include "heatpose/heatmap/decode.hpp"
+#include "heatpose/heatmap/render.hpp"
+#include "heatpose/pipeline/parallel.hpp"
+
+namespace heatpose_python {
+
+namespace {
+
+using Codec = hp::HeatmapCodec<double>;
+
+hp::Alignment alignment_of(const std::string& name) {
+  if (name == "pixel_area") return hp::Alignment::PixelArea;
+  if (name == "corner") return hp::Alignment::Corner;
+  raise_value_error("HeatmapCodec: alignment must be 'pixel_area' or 'corner', got '" + name + "'");
+}
+const char* alignment_name(hp::Alignment a) { return a == hp::Alignment::Corner ? "corner" : "pixel_area"; }
+
+hp::Refinement refinement_of(const std::string& name) {
+  if (name == "dark") return hp::Refinement::Dark;
+  if (name == "argmax") return hp::Refinement::Argmax;
+  if (name == "quarter_offset") return hp::Refinement::QuarterOffset;
+  if (name == "soft_argmax") return hp::Refinement::SoftArgmax;
+  raise_value_error("decode_heatmaps: refinement must be 'dark', 'argmax', 'quarter_offset' or 'soft_argmax', got '" +
+                    name + "'");
+}
+
+/// Decoded keypoints as arrays with the maps' leading shape L = (K,) or (N, K).
+struct DecodedArrays {
+  py::array_t<double> xy, xy_hm, covariance, score;
+  py::array_t<bool> valid, on_border;
+  py::array_t<std::int8_t> reason;
+  py::array_t<std::int32_t> peak_hm, plateau_pixels;
+};
+
+DecodedArrays to_arrays(const std::vector<hp::DecodedKeypointD>& kps, const std::vector<py::ssize_t>& lead) {
+  auto shape = [&](std::initializer_list<py::ssize_t> tail) {
+    std::vector<py::ssize_t> s = lead;
+    s.insert(s.end(), tail);
+    return s;
+  };
+  DecodedArrays out{py::array_t<double>(shape({2})),  py::array_t<double>(shape({2})),
+                    py::array_t<double>(shape({2, 2})), py::array_t<double>(shape({})),
+                    py::array_t<bool>(shape({})),      py::array_t<bool>(shape({})),
+                    py::array_t<std::int8_t>(shape({})), py::array_t<std::int32_t>(shape({2})),
+                    py::array_t<std::int32_t>(shape({}))};
+  double* xy = out.xy.mutable_data();
+  double* xy_hm = out.xy_hm.mutable_data();
+  double* cov = out.covariance.mutable_data();
+  double* score = out.score.mutable_data();
+  bool* valid = out.valid.mutable_data();
+  bool* border = out.on_border.mutable_data();
+  std::int8_t* reason = out.reason.mutable_data();
+  std::int32_t* peak = out.peak_hm.mutable_data();
+  std::int32_t* plateau = out.plateau_pixels.mutable_data();
+  for (std::size_t i = 0; i < kps.size(); ++i) {
+    const hp::DecodedKeypointD& k = kps[i];
+    xy[2 * i] = k.xy.x();
+    xy[2 * i + 1] = k.xy.y();
+    xy_hm[2 * i] = k.xy_hm.x();
+    xy_hm[2 * i + 1] = k.xy_hm.y();
+    cov[4 * i] = k.covariance(0, 0);
+    cov[4 * i + 1] = k.covariance(0, 1);
+    cov[4 * i + 2] = k.covariance(1, 0);
+    cov[4 * i + 3] = k.covariance(1, 1);
+    score[i] = k.score;
+    valid[i] = k.valid;
+    border[i] = k.on_border;
+    reason[i] = static_cast<std::int8_t>(k.reason);
+    peak[2 * i] = k.peak_hm.x();
+    peak[2 * i + 1] = k.peak_hm.y();
+    plateau[i] = k.plateau_pixels;
+  }
+  return out;
+}
+
+}  // namespace
+
+void bind_heatmap(py::module_& m) {
+  py::class_<Codec>(m, "HeatmapCodec",
+                    "The one affine map between crop pixels (network input) and heatmap pixels (output), with the\n"
+                    "target Gaussian's sigma (heatmap px). alignment 'pixel_area': x_crop = s (x_hm + 0.5) - 0.5 with\n"
+                    "s = input / heatmap; 'corner' (UDP): x_crop = s x_hm with s = (input - 1) / (heatmap - 1).")
+      .def(py::init([](int input_width, int input_height, int heatmap_width, int heatmap_height, double sigma,
+                       const std::string& alignment, double truncation) {
+             Codec c;
+             c.input_width = input_width;
+             c.input_height = input_height;
+             c.heatmap_width = heatmap_width;
+             c.heatmap_height = heatmap_height;
+             c.sigma = sigma;
+             c.alignment = alignment_of(alignment);
+             c.truncation = truncation;
+             check(c.validate());
+             return c;
+           }),
+           py::kw_only(), py::arg("input_width") = 256, py::arg("input_height") = 256, py::arg("heatmap_width") = 64,
+           py::arg("heatmap_height") = 64, py::arg("sigma") = 2.0, py::arg("alignment") = "pixel_area",
+           py::arg("truncation") = 3.0)
+      .def_readonly("input_width", &Codec::input_width)
+      .def_readonly("input_height", &Codec::input_height)
+      .def_readonly("heatmap_width", &Codec::heatmap_width)
+      .def_readonly("heatmap_height", &Codec::heatmap_height)
+      .def_readonly("sigma", &Codec::sigma)
+      .def_readonly("truncation", &Codec::truncation)
+      .def_property_readonly("alignment", [](const Codec& c) { return alignment_name(c.alignment); })
+      .def(
+          "crop_to_heatmap",
+          [](const Codec& c, const py::handle& xy) {
+            const auto rows = as_rows<double, 2>(xy, "xy");
+            Matrix2X<double> out(2, rows.map.cols());
+            for (Eigen::Index i = 0; i < rows.map.cols(); ++i) out.col(i) = c.crop_to_heatmap(rows.map.col(i));
+            return to_rows<double, 2>(std::move(out));
+          },
+          py::arg("xy"), "(K, 2) crop px -> heatmap px")
+      .def(
+          "heatmap_to_crop",
+          [](const Codec& c, const py::handle& xy) {
+            const auto rows = as_rows<double, 2>(xy, "xy");
+            Matrix2X<double> out(2, rows.map.cols());
+            for (Eigen::Index i = 0; i < rows.map.cols(); ++i) out.col(i) = c.heatmap_to_crop(rows.map.col(i));
+            return to_rows<double, 2>(std::move(out));
+          },
+          py::arg("xy"), "(K, 2) heatmap px -> crop px")
+      .def("__repr__", [](const Codec& c) {
+        return "HeatmapCodec(input=" + std::to_string(c.input_width) + "x" + std::to_string(c.input_height) +
+               ", heatmap=" + std::to_string(c.heatmap_width) + "x" + std::to_string(c.heatmap_height) +
+               ", sigma=" + std::to_string(c.sigma) + ", alignment='" + alignment_name(c.alignment) + "')";
+      });
+
+  m.def(
+      "render_heatmaps",
+      [](const Codec& codec, const py::handle& keypoints, py::object out, bool peak_on_pixel) {
+        const auto kp = as_contiguous<double>(keypoints, "keypoints");
+        if (kp.ndim() < 2 || kp.ndim() > 3 || kp.shape(kp.ndim() - 1) != 2)
+          raise_value_error("render_heatmaps: keypoints must be (K, 2) or (N, K, 2) crop px");
+        const bool batch = kp.ndim() == 3;
+        const py::ssize_t n = batch ? kp.shape(0) : 1, k = kp.shape(batch ? 1 : 0);
+        const Eigen::Map<const Matrix2X<double>> columns(kp.data(), 2, n * k);
+        std::vector<py::ssize_t> shape = {k, codec.heatmap_height, codec.heatmap_width};
+        if (batch) shape.insert(shape.begin(), n);
+        py::array_t<float> target;
+        if (out.is_none()) {
+          target = py::array_t<float>(shape);
+        } else {
+          if (!py::isinstance<py::array_t<float>>(out) || py::reinterpret_borrow<py::array>(out).dtype().itemsize() != 4 ||
+              py::reinterpret_borrow<py::array>(out).dtype().kind() != 'f')
+            raise_type_error("render_heatmaps: out must be a float32 array");
+          target = py::reinterpret_borrow<py::array_t<float>>(out);
+          if (!target.writeable()) raise_value_error("render_heatmaps: out is read-only");
+          if (target.ndim() != static_cast<py::ssize_t>(shape.size()) ||
+              !std::equal(shape.begin(), shape.end(), target.shape()))
+            raise_value_error("render_heatmaps: out must have shape (" + std::string(py::str(py::tuple(py::cast(shape)))) + ")");
+          for (py::ssize_t d = 0; d < target.ndim(); ++d)
+            if (target.strides(d) % 4 != 0) raise_value_error("render_heatmaps: out's strides must be whole float32 elements");
+        }
+        float* data = target.mutable_data();
+        std::vector<hp::TensorIndex> strides;
+        for (py::ssize_t d = 0; d < target.ndim(); ++d) strides.push_back(static_cast<hp::TensorIndex>(target.strides(d) / 4));
+        hp::HeatmapTargetOptions o;
+        o.peak_on_pixel = peak_on_pixel;
+        std::vector<hp::RenderedKeypoint<double>> results(static_cast<std::size_t>(n * k));
+        hp::Status status;
+        {
+          py::gil_scoped_release release;
+          if (batch) {
+            const hp::TensorView<float, 4> view(data, {n, k, codec.heatmap_height, codec.heatmap_width},
+                                                {strides[0], strides[1], strides[2], strides[3]});
+            status = hp::render_heatmaps(codec, columns, view, o, results.data());
+          } else {
+            const hp::TensorView<float, 3> view(data, {k, codec.heatmap_height, codec.heatmap_width},
+                                                {strides[0], strides[1], strides[2]});
+            status = hp::render_heatmaps(codec, columns, view, o, results.data());
+          }
+        }
+        check(status);
+        std::vector<py::ssize_t> lead(shape.begin(), shape.end() - 2);
+        py::array_t<double> visibility(lead);
+        for (std::size_t i = 0; i < results.size(); ++i) visibility.mutable_data()[i] = results[i].visibility;
+        return py::make_tuple(target, visibility);
+      },
+      py::arg("codec"), py::arg("keypoints"), py::arg("out") = py::none(), py::arg("peak_on_pixel") = false,
+      "Gaussian targets for (K, 2) or (N, K, 2) keypoints in crop px: returns (maps float32 (K, H, W) or\n"
+      "(N, K, H, W), visibility (K,) or (N, K)). `out`, a float32 array of that shape (any strides), is\n"
+      "filled in place and returned. visibility is 1 on the map, the tail's peak off it, 0 when it misses.");
+
+  m.def(
+      "decode_heatmaps",
+      [](const Codec& codec, const py::handle& heatmaps, const std::string& refinement, double min_score,
+         double negative_tolerance, bool reject_border_peaks, double dark_sigma, double dark_truncation,
+         int soft_argmax_radius, double min_variance, int threads) {
+        const MapArray maps = as_maps(heatmaps, "decode_heatmaps: heatmaps", 3, 4);
+        hp::DecodeOptionsD o;
+        o.refinement = refinement_of(refinement);
+        o.min_score = min_score;
+        o.negative_tolerance = negative_tolerance;
+        o.reject_border_peaks = reject_border_peaks;
+        o.dark_sigma = dark_sigma;
+        o.dark_truncation = dark_truncation;
+        o.soft_argmax_radius = soft_argmax_radius;
+        o.min_variance = min_variance;
+        const bool batch = maps.shape.size() == 4;
+        std::vector<py::ssize_t> lead(maps.shape.begin(), maps.shape.end() - 2);
+        std::size_t count = 1;
+        for (const py::ssize_t e : lead) count *= static_cast<std::size_t>(e);
+        std::vector<hp::DecodedKeypointD> kps(count);
+        hp::Status status;
+        {
+          py::gil_scoped_release release;
+          if (batch) {
+            status = with_view<4>(maps, [&](const auto& view) {
+              return hp::decode_heatmaps(codec, view, o, kps.data(), hp::ParallelOptions{threads});
+            });
+          } else {
+            status = with_view<3>(maps, [&](const auto& view) { return hp::decode_heatmaps(codec, view, o, kps.data()); });
+          }
+        }
+        check(status);
+        return to_arrays(kps, lead);
+      },
+      py::arg("codec"), py::arg("heatmaps"), py::kw_only(), py::arg("refinement") = "dark", py::arg("min_score") = 0.0,
+      py::arg("negative_tolerance") = 0.0, py::arg("reject_border_peaks") = false, py::arg("dark_sigma") = 0.0,
+      py::arg("dark_truncation") = 2.0, py::arg("soft_argmax_radius") = 0, py::arg("min_variance") = 1.0 / 12.0,
+      py::arg("threads") = 1,
+      "Decodes (K, H, W) or (N, K, H, W) float32/float16 heatmaps (any strides, read in place) into keypoints in\n"
+      "crop px: .xy (..., 2), .covariance (..., 2, 2) crop px^2, .score, .valid, .reason (0 = valid), .xy_hm,\n"
+      ".peak_hm, .on_border, .plateau_pixels. threads > 1 (or 0: all cores) splits a batch over threads.");
+
+  py::class_<DecodedArrays>(m, "DecodedKeypoints", "decode_heatmaps' result: arrays with the maps' leading shape.")
+      .def_readonly("xy", &DecodedArrays::xy)
+      .def_readonly("xy_hm", &DecodedArrays::xy_hm)
+      .def_readonly("covariance", &DecodedArrays::covariance)
+      .def_readonly("score", &DecodedArrays::score)
+      .def_readonly("valid", &DecodedArrays::valid)
+      .def_readonly("on_border", &DecodedArrays::on_border)
+      .def_readonly("reason", &DecodedArrays::reason)
+      .def_readonly("peak_hm", &DecodedArrays::peak_hm)
+      .def_readonly("plateau_pixels", &DecodedArrays::plateau_pixels);
+
+  m.attr("DECODE_FAILURES") = py::make_tuple(
+      hp::to_string(hp::DecodeFailure::None), hp::to_string(hp::DecodeFailure::NonFinite),
+      hp::to_string(hp::DecodeFailure::Negative), hp::to_string(hp::DecodeFailure::Flat),
+      hp::to_string(hp::DecodeFailure::LowScore), hp::to_string(hp::DecodeFailure::PeakOnBorder),
+      hp::to_string(hp::DecodeFailure::NotConcave));
+}
+
+}  // namespace heatpose_python

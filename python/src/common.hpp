@@ -1,0 +1,157 @@
+// heatpose Python bindings: conversions shared by the binding translation units.
+//
+// Arrays in: points are (N, 3) rows (numpy's convention), which is exactly the memory of
+// Eigen's column-major 3 x N, so a C-contiguous float64 (or float32, where the C++ call
+// takes float) array is used in place; any other layout or real dtype is converted once.
+// Heatmaps are viewed in place through TensorView with numpy's strides (any strides that
+// are whole elements, negative too). Errors: TypeError for a wrong dtype, ValueError for a
+// wrong shape or a value the C++ call rejects (its message), OSError for I/O.
+#pragma once
+
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "heatpose/core/camera.hpp"
+#include "heatpose/core/expected.hpp"
+#include "heatpose/core/half.hpp"
+#include "heatpose/core/pose.hpp"
+#include "heatpose/core/tensor_view.hpp"
+
+namespace heatpose_python {
+
+namespace py = pybind11;
+namespace hp = heatpose;
+
+template <typename S>
+using Matrix3X = Eigen::Matrix<S, 3, Eigen::Dynamic>;
+template <typename S>
+using Matrix2X = Eigen::Matrix<S, 2, Eigen::Dynamic>;
+
+/// Raises the Python exception for a heatpose error: OSError for I/O, ValueError otherwise.
+[[noreturn]] void raise_error(const hp::Error& error);
+
+inline void check(const hp::Status& status) {
+  if (!status) raise_error(status.error());
+}
+
+template <typename T>
+T unwrap(hp::Expected<T>&& value) {
+  if (!value) raise_error(value.error());
+  return std::move(*value);
+}
+
+[[noreturn]] void raise_type_error(const std::string& message);
+[[noreturn]] void raise_value_error(const std::string& message);
+
+inline std::string dtype_name(const py::dtype& dtype) { return py::str(py::handle(dtype)).cast<std::string>(); }
+
+/// Whether `obj` is a numpy array of real numbers stored as float32.
+bool is_float32_array(const py::handle& obj);
+
+/// An (N, R) array of reals as Eigen's R x N (columns = rows of the array), used in place
+/// when it is a C-contiguous array of S, copied (converted) otherwise. `keep` holds the
+/// array the map points into.
+template <typename S, int R>
+struct Rows {
+  py::array_t<S, py::array::c_style> keep;
+  Eigen::Map<const Eigen::Matrix<S, R, Eigen::Dynamic>> map{nullptr, R, 0};
+};
+
+/// The array `obj` as C-contiguous S (no copy when it already is); TypeError naming `name`
+/// for non-numeric input.
+template <typename S>
+py::array_t<S, py::array::c_style> as_contiguous(const py::handle& obj, const char* name) {
+  py::array any = py::array::ensure(obj);
+  if (!any) raise_type_error(std::string(name) + ": expected an array of numbers");
+  const char kind = any.dtype().kind();
+  if (kind != 'f' && kind != 'i' && kind != 'u' && kind != 'b')
+    raise_type_error(std::string(name) + ": expected real numbers, got dtype " + dtype_name(any.dtype()));
+  auto out = py::array_t<S, py::array::c_style | py::array::forcecast>::ensure(any);
+  if (!out) raise_type_error(std::string(name) + ": cannot convert to " + (sizeof(S) == 4 ? "float32" : "float64"));
+  return out;
+}
+
+template <typename S, int R>
+Rows<S, R> as_rows(const py::handle& obj, const char* name) {
+  Rows<S, R> rows;
+  rows.keep = as_contiguous<S>(obj, name);
+  if (rows.keep.ndim() != 2 || rows.keep.shape(1) != R)
+    raise_value_error(std::string(name) + ": expected shape (N, " + std::to_string(R) + "), got " +
+                      std::string(py::str(py::cast(std::vector<py::ssize_t>(rows.keep.shape(), rows.keep.shape() + rows.keep.ndim())))));
+  new (&rows.map) Eigen::Map<const Eigen::Matrix<S, R, Eigen::Dynamic>>(rows.keep.data(), R, rows.keep.shape(0));
+  return rows;
+}
+
+/// An R x N Eigen matrix handed to numpy as an (N, R) array that owns it (no copy).
+template <typename S, int R>
+py::array_t<S> to_rows(Eigen::Matrix<S, R, Eigen::Dynamic>&& m) {
+  auto* owned = new Eigen::Matrix<S, R, Eigen::Dynamic>(std::move(m));
+  py::capsule free_when_done(owned, [](void* p) { delete static_cast<Eigen::Matrix<S, R, Eigen::Dynamic>*>(p); });
+  return py::array_t<S>({static_cast<py::ssize_t>(owned->cols()), static_cast<py::ssize_t>(R)},
+                        {static_cast<py::ssize_t>(R * sizeof(S)), static_cast<py::ssize_t>(sizeof(S))}, owned->data(),
+                        free_when_done);
+}
+
+/// A std::vector handed to numpy without a copy.
+template <typename T>
+py::array_t<T> to_array(std::vector<T>&& v) {
+  auto* owned = new std::vector<T>(std::move(v));
+  py::capsule free_when_done(owned, [](void* p) { delete static_cast<std::vector<T>*>(p); });
+  return py::array_t<T>({static_cast<py::ssize_t>(owned->size())}, {static_cast<py::ssize_t>(sizeof(T))}, owned->data(),
+                        free_when_done);
+}
+
+py::array_t<double> to_numpy(const Eigen::Matrix3d& m);
+py::array_t<double> to_numpy(const Eigen::Vector3d& v);
+
+/// A camera from (fx, fy, cx, cy) or a 3x3 intrinsic matrix.
+hp::PinholeCamera<double> as_camera(const py::handle& obj, const char* name = "camera");
+
+/// A pose from a 3x3 rotation and a 3-vector translation (object -> camera).
+hp::Pose<double> as_pose(const py::handle& R, const py::handle& t, const char* name);
+
+/// Heatmap element types the decoder reads in place.
+enum class MapType { Float32, Float16 };
+
+/// A numpy (or __array__ / buffer) array of heatmaps: its pointer, shape and strides in
+/// elements, checked (dtype float32 or float16, `rank` dimensions, whole-element strides).
+struct MapArray {
+  py::array keep;
+  MapType type = MapType::Float32;
+  const void* data = nullptr;
+  std::vector<hp::TensorIndex> shape, strides;
+};
+MapArray as_maps(const py::handle& obj, const char* name, int min_rank, int max_rank);
+
+template <typename T, int Rank>
+hp::TensorView<const T, Rank> view_of(const MapArray& a) {
+  typename hp::TensorView<const T, Rank>::Extents extents{}, strides{};
+  for (int d = 0; d < Rank; ++d) {
+    extents[static_cast<std::size_t>(d)] = a.shape[static_cast<std::size_t>(d)];
+    strides[static_cast<std::size_t>(d)] = a.strides[static_cast<std::size_t>(d)];
+  }
+  return hp::TensorView<const T, Rank>(static_cast<const T*>(a.data), extents, strides);
+}
+
+/// Calls f(view) with the TensorView<const T, Rank> of `a` for its element type.
+template <int Rank, typename F>
+decltype(auto) with_view(const MapArray& a, F&& f) {
+  if (a.type == MapType::Float16) return f(view_of<hp::Float16, Rank>(a));
+  return f(view_of<float, Rank>(a));
+}
+
+void bind_geometry(py::module_& m);
+void bind_heatmap(py::module_& m);
+void bind_pose(py::module_& m);
+void bind_metrics(py::module_& m);
+
+}  // namespace heatpose_python

@@ -1,0 +1,148 @@
+// heatpose Python bindings: the module and the conversions of common.hpp.
+#include "common.hpp"
+
+#include <cmath>
+#include <cstring>
+
+#include "heatpose/version.hpp"
+
+namespace heatpose_python {
+
+namespace {
+PyObject*& failure_type() {
+  static PyObject* type = nullptr;  // heatpose.PoseError, set when the module loads (never freed)
+  return type;
+}
+}  // namespace
+
+void raise_error(const hp::Error& error) {
+  switch (error.code) {
+    case hp::ErrorCode::IoError:
+      PyErr_SetString(PyExc_OSError, error.message.c_str());
+      break;
+    case hp::ErrorCode::InvalidArgument:
+    case hp::ErrorCode::ParseError:
+      PyErr_SetString(PyExc_ValueError, error.message.c_str());
+      break;
+    default:  // Degenerate, NoConsensus, NotConverged, Unsupported: the data has no answer
+      PyErr_SetString(failure_type(), (std::string(hp::to_string(error.code)) + ": " + error.message).c_str());
+      break;
+  }
+  throw py::error_already_set();
+}
+
+void raise_type_error(const std::string& message) { throw py::type_error(message); }
+void raise_value_error(const std::string& message) { throw py::value_error(message); }
+
+bool is_float32_array(const py::handle& obj) {
+  if (!py::isinstance<py::array>(obj)) return false;
+  const auto a = py::reinterpret_borrow<py::array>(obj);
+  return a.dtype().kind() == 'f' && a.dtype().itemsize() == 4;
+}
+
+py::array_t<double> to_numpy(const Eigen::Matrix3d& m) {
+  py::array_t<double> out({3, 3});
+  auto v = out.mutable_unchecked<2>();
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) v(r, c) = m(r, c);
+  return out;
+}
+
+py::array_t<double> to_numpy(const Eigen::Vector3d& t) {
+  py::array_t<double> out(3);
+  auto v = out.mutable_unchecked<1>();
+  for (int r = 0; r < 3; ++r) v(r) = t(r);
+  return out;
+}
+
+hp::PinholeCamera<double> as_camera(const py::handle& obj, const char* name) {
+  const auto a = as_contiguous<double>(obj, name);
+  hp::PinholeCamera<double> camera;
+  if (a.ndim() == 1 && a.shape(0) == 4) {
+    camera = hp::PinholeCamera<double>{a.data()[0], a.data()[1], a.data()[2], a.data()[3]};
+  } else if (a.ndim() == 2 && a.shape(0) == 3 && a.shape(1) == 3) {
+    const double* k = a.data();
+    camera = hp::PinholeCamera<double>{k[0], k[4], k[2], k[5]};
+  } else {
+    raise_value_error(std::string(name) + ": expected (fx, fy, cx, cy) or a 3x3 intrinsic matrix");
+  }
+  if (const hp::Status s = camera.validate(); !s) raise_value_error(std::string(name) + ": " + s.error().message);
+  return camera;
+}
+
+hp::Pose<double> as_pose(const py::handle& R, const py::handle& t, const char* name) {
+  const auto r = as_contiguous<double>(R, name);
+  const auto tt = as_contiguous<double>(t, name);
+  if (r.ndim() != 2 || r.shape(0) != 3 || r.shape(1) != 3)
+    raise_value_error(std::string(name) + ": the rotation must be 3x3");
+  if (tt.size() != 3) raise_value_error(std::string(name) + ": the translation must have 3 entries");
+  hp::Pose<double> pose;
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) pose.R(i, j) = r.data()[3 * i + j];
+    pose.t(i) = tt.data()[i];
+  }
+  return pose;
+}
+
+MapArray as_maps(const py::handle& obj, const char* name, int min_rank, int max_rank) {
+  MapArray out;
+  out.keep = py::array::ensure(obj);  // numpy arrays as they are; torch CPU tensors via __array__
+  if (!out.keep) raise_type_error(std::string(name) + ": expected an array (numpy, or a CPU tensor)");
+  const py::dtype dtype = out.keep.dtype();
+  if (dtype.kind() != 'f' || (dtype.itemsize() != 4 && dtype.itemsize() != 2))
+    raise_type_error(std::string(name) + ": heatmaps must be float32 or float16, got " + dtype_name(dtype));
+  out.type = dtype.itemsize() == 2 ? MapType::Float16 : MapType::Float32;
+  const auto rank = static_cast<int>(out.keep.ndim());
+  if (rank < min_rank || rank > max_rank)
+    raise_value_error(std::string(name) + ": expected " + std::to_string(min_rank) +
+                      (min_rank == max_rank ? "" : " or " + std::to_string(max_rank)) + " dimensions, got " +
+                      std::to_string(rank));
+  const auto item = static_cast<py::ssize_t>(dtype.itemsize());
+  for (int d = 0; d < rank; ++d) {
+    if (out.keep.strides(d) % item != 0) {  // e.g. a view into a packed record array
+      out.keep = py::array::ensure(py::module_::import("numpy").attr("ascontiguousarray")(out.keep));
+      break;
+    }
+  }
+  out.data = out.keep.data();
+  for (int d = 0; d < rank; ++d) {
+    out.shape.push_back(static_cast<hp::TensorIndex>(out.keep.shape(d)));
+    out.strides.push_back(static_cast<hp::TensorIndex>(out.keep.strides(d) / item));
+  }
+  return out;
+}
+
+namespace {
+
+// Test hooks: the address each conversion hands to C++, to check that no copy was made.
+std::uintptr_t points_address(const py::handle& points) {
+  if (is_float32_array(points)) return reinterpret_cast<std::uintptr_t>(as_rows<float, 3>(points, "points").map.data());
+  return reinterpret_cast<std::uintptr_t>(as_rows<double, 3>(points, "points").map.data());
+}
+std::uintptr_t maps_address(const py::handle& maps) {
+  return reinterpret_cast<std::uintptr_t>(as_maps(maps, "heatmaps", 1, 4).data);
+}
+
+}  // namespace
+
+}  // namespace heatpose_python
+
+PYBIND11_MODULE(_heatpose, m) {
+  namespace hpy = heatpose_python;
+  m.doc() =
+      "heatpose: keypoint heatmaps -> 6D object poses (sampling, heatmap codec, PnP + RANSAC, metrics).\n"
+      "Points are (N, 3) arrays (rows), poses are object -> camera (R 3x3, t 3), pixels use pixel-centre\n"
+      "coordinates. The C++ library's names and numbers; see the README's Python section.";
+  m.attr("__version__") = HEATPOSE_VERSION_STRING;
+  hpy::failure_type() = PyErr_NewExceptionWithDoc(
+      "heatpose.PoseError", "The data has no answer: degenerate geometry, no consensus, no convergence.",
+      PyExc_RuntimeError, nullptr);
+  m.attr("PoseError") = pybind11::reinterpret_borrow<pybind11::object>(hpy::failure_type());
+  hpy::bind_geometry(m);
+  hpy::bind_heatmap(m);
+  hpy::bind_pose(m);
+  hpy::bind_metrics(m);
+  auto testing = m.def_submodule("_testing", "Hooks for heatpose's own tests.");
+  testing.def("points_address", &hpy::points_address, "The address of the (N, 3) points as C++ receives them.");
+  testing.def("maps_address", &hpy::maps_address, "The address of the heatmaps as C++ receives them.");
+}
