@@ -10,7 +10,8 @@ set(HEATPOSE_PYTHON_INSTALL_DIR "${CMAKE_INSTALL_LIBDIR}/python3/dist-packages" 
     "Install destination of the package, relative to the prefix (or absolute: a site-packages)")
 
 # One translation unit per area so that the two-core build runs them in parallel.
-pybind11_add_module(heatpose_python MODULE
+# NO_EXTRAS: no LTO (a serial link of ~1 min here for no measured gain in these thin wrappers).
+pybind11_add_module(heatpose_python MODULE NO_EXTRAS
   src/module.cpp src/bind_geometry.cpp src/bind_heatmap.cpp src/bind_pose.cpp src/bind_metrics.cpp)
 set_target_properties(heatpose_python PROPERTIES
   OUTPUT_NAME _heatpose

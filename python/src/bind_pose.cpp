@@ -91,10 +91,13 @@ PointPair as_correspondences(const py::handle& points_3d, const py::handle& poin
   return p;
 }
 
-/// The crop of one detection: a box (x, y, w, h) image px cropped to the codec's input size,
-/// or (left, top, scale_x, scale_y) with crop_is_box=False.
+using Crop = hp::CropTransform<double>;
+
+/// The crop of one detection: a CropTransform as given, or a box (x, y, w, h) image px cropped
+/// to the codec's input size.
 hp::CropTransform<double> crop_of(const py::handle& box, const hp::HeatmapCodec<double>& codec, double padding,
                                   bool box_is_corner_origin) {
+  if (py::isinstance<Crop>(box)) return box.cast<Crop>();
   const auto b = as_contiguous<double>(box, "box");
   if (b.size() != 4) raise_value_error("estimate_pose: box must be (x, y, w, h) in image px");
   hp::CropOptions<double> o;
@@ -108,6 +111,50 @@ hp::CropTransform<double> crop_of(const py::handle& box, const hp::HeatmapCodec<
 }  // namespace
 
 void bind_pose(py::module_& m) {
+  py::class_<Crop>(m, "CropTransform",
+                   "The similarity between image px and crop px of one detection: crop = (image - (left, top)) * scale.")
+      .def(py::init<double, double, double, double, int, int>(), py::arg("left"), py::arg("top"), py::arg("scale_x"),
+           py::arg("scale_y"), py::arg("width"), py::arg("height"))
+      .def_static(
+          "from_box",
+          [](const py::handle& box, int width, int height, double padding, bool box_corner_origin, bool keep_aspect) {
+            const auto b = as_contiguous<double>(box, "box");
+            if (b.size() != 4) raise_value_error("CropTransform.from_box: box must be (x, y, w, h) in image px");
+            hp::CropOptions<double> o;
+            o.output_width = width;
+            o.output_height = height;
+            o.padding = padding;
+            o.origin = box_corner_origin ? hp::BoxOrigin::PixelCorner : hp::BoxOrigin::PixelCentre;
+            o.aspect = keep_aspect ? hp::CropAspect::Keep : hp::CropAspect::Stretch;
+            return unwrap(Crop::from_box(hp::Box<double>{b.data()[0], b.data()[1], b.data()[2], b.data()[3]}, o));
+          },
+          py::arg("box"), py::arg("width") = 256, py::arg("height") = 256, py::arg("padding") = 1.0,
+          py::arg("box_corner_origin") = false, py::arg("keep_aspect") = true,
+          "The crop a network sees for a detection box (x, y, w, h): scaled by padding about its centre, grown to\n"
+          "the output's aspect ratio (keep_aspect), resampled to width x height.")
+      .def_property_readonly("left", &Crop::left)
+      .def_property_readonly("top", &Crop::top)
+      .def_property_readonly("scale_x", &Crop::scale_x)
+      .def_property_readonly("scale_y", &Crop::scale_y)
+      .def_property_readonly("width", &Crop::width)
+      .def_property_readonly("height", &Crop::height)
+      .def(
+          "image_to_crop",
+          [](const Crop& c, const py::handle& xy) {
+            const auto rows = as_rows<double, 2>(xy, "xy");
+            Matrix2X<double> out = c.image_to_crop(rows.map);
+            return to_rows<double, 2>(std::move(out));
+          },
+          py::arg("xy"), "(K, 2) image px -> crop px")
+      .def(
+          "crop_to_image",
+          [](const Crop& c, const py::handle& xy) {
+            const auto rows = as_rows<double, 2>(xy, "xy");
+            Matrix2X<double> out = c.crop_to_image(rows.map);
+            return to_rows<double, 2>(std::move(out));
+          },
+          py::arg("xy"), "(K, 2) crop px -> image px");
+
   m.def(
       "epnp",
       [](const py::handle& points_3d, const py::handle& points_2d, const py::handle& camera) {
@@ -243,14 +290,21 @@ void bind_pose(py::module_& m) {
           return py::cast(to_python(r));
         }
         if (!depth.is_none()) raise_value_error("estimate_pose: depth is supported for one detection ((K, H, W) maps)");
-        const auto boxes = as_contiguous<double>(box, "boxes");
-        if (boxes.ndim() != 2 || boxes.shape(1) != 4 || boxes.shape(0) != maps.shape[0])
-          raise_value_error("estimate_pose: batched maps (N, K, H, W) need boxes of shape (N, 4)");
         std::vector<hp::CropTransform<double>> crops;
-        for (py::ssize_t i = 0; i < boxes.shape(0); ++i) {
-          py::array_t<double> one(4, boxes.data() + 4 * i);
-          crops.push_back(crop_of(one, codec, padding, box_corner_origin));
+        if (py::isinstance<py::list>(box) || py::isinstance<py::tuple>(box)) {
+          for (const py::handle item : box) crops.push_back(crop_of(item, codec, padding, box_corner_origin));
+        } else {
+          const auto boxes = as_contiguous<double>(box, "boxes");
+          if (boxes.ndim() != 2 || boxes.shape(1) != 4)
+            raise_value_error("estimate_pose: batched maps (N, K, H, W) need boxes of shape (N, 4) or N crops");
+          for (py::ssize_t i = 0; i < boxes.shape(0); ++i) {
+            py::array_t<double> one(4, boxes.data() + 4 * i);
+            crops.push_back(crop_of(one, codec, padding, box_corner_origin));
+          }
         }
+        if (static_cast<hp::TensorIndex>(crops.size()) != maps.shape[0])
+          raise_value_error("estimate_pose: " + std::to_string(crops.size()) + " boxes for " +
+                            std::to_string(maps.shape[0]) + " detections");
         std::vector<hp::PipelineResult<double>> results;
         {
           py::gil_scoped_release release;
@@ -272,7 +326,7 @@ void bind_pose(py::module_& m) {
       py::arg("threads") = 1,
       "Heatmaps of one detection (K, H, W), or of N detections (N, K, H, W) with boxes (N, 4), to the object's pose.\n"
       "box: the detection (x, y, w, h) in image px, cropped (padding x, square) to the codec's input size, as the\n"
-      "network saw it. keypoints_3d (K, 3) in the object frame. depth: an optional (H, W) map registered to the\n"
+      "network saw it, or the CropTransform itself (a list of them for a batch). keypoints_3d (K, 3) in the object frame. depth: an optional (H, W) map registered to the\n"
       "image (depth_scale converts to model units; 0 = no measurement). preset 'paper' is the HeatNet paper's\n"
       "configuration. Bad input raises ValueError; a pose the data does not support gives success False.");
 }

@@ -1,0 +1,150 @@
+"""PnP, PnP + RANSAC and heatmaps -> pose, on scenes whose truth is known."""
+import numpy as np
+import pytest
+
+import heatpose as hp
+
+CAMERA = (572.4114, 573.57043, 325.2611, 242.04899)  # LINEMOD's intrinsics
+K = np.array([[CAMERA[0], 0, CAMERA[2]], [0, CAMERA[1], CAMERA[3]], [0, 0, 1]])
+
+
+def rotation(rng):
+    q = rng.normal(size=4)
+    q /= np.linalg.norm(q)
+    w, x, y, z = q
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
+        ]
+    )
+
+
+def project(points, R, t):
+    x = points @ R.T + t
+    return np.c_[CAMERA[0] * x[:, 0] / x[:, 2] + CAMERA[2], CAMERA[1] * x[:, 1] / x[:, 2] + CAMERA[3]]
+
+
+@pytest.fixture
+def scene():
+    rng = np.random.default_rng(11)
+    points = rng.uniform(-60, 60, size=(40, 3))
+    R, t = rotation(rng), np.array([15.0, -25.0, 700.0])
+    return points, R, t, project(points, R, t)
+
+
+def test_epnp_recovers_an_exact_pose(scene):
+    points, R, t, uv = scene
+    R_est, t_est = hp.epnp(points, uv, CAMERA)
+    np.testing.assert_allclose(R_est, R, atol=1e-9)
+    np.testing.assert_allclose(t_est, t, atol=1e-6)
+    R_k, t_k = hp.epnp(points, uv, K)  # a 3x3 intrinsic matrix works too
+    np.testing.assert_allclose(t_k, t_est, atol=1e-9)
+
+
+def test_ransac_ignores_outliers(scene):
+    points, R, t, uv = scene
+    noisy = uv + np.random.default_rng(4).normal(scale=0.3, size=uv.shape)
+    noisy[:12] += 80  # 30% gross outliers
+    for solver in ("p3p", "epnp"):
+        r = hp.solve_pnp_ransac(points, noisy, CAMERA, threshold_px=3.0, solver=solver)
+        assert r.success and bool(r)
+        assert not r.inliers[:12].any() and r.inliers[12:].sum() >= 26
+        assert hp.rotation_error_deg(r.R, R) < 0.5
+        assert np.linalg.norm(r.t - t) < 5.0
+    again = hp.solve_pnp_ransac(points, noisy, CAMERA, threshold_px=3.0)
+    np.testing.assert_array_equal(again.R, hp.solve_pnp_ransac(points, noisy, CAMERA, threshold_px=3.0).R)
+
+
+def test_pnp_failures_and_bad_input(scene):
+    points, R, t, uv = scene
+    garbage = np.random.default_rng(5).uniform(0, 640, size=uv.shape)
+    r = hp.solve_pnp_ransac(points, garbage, CAMERA, threshold_px=1.0, max_iterations=200)
+    assert r.success is False or r.num_inliers < 10
+    with pytest.raises(ValueError, match="rows"):
+        hp.solve_pnp_ransac(points, uv[:10], CAMERA)
+    with pytest.raises(ValueError, match="threshold"):
+        hp.solve_pnp_ransac(points, uv, CAMERA, threshold_px=-1.0)
+    with pytest.raises(ValueError, match="camera"):
+        hp.epnp(points, uv, (1, 2, 3))
+    with pytest.raises(hp.PoseError):
+        hp.epnp(np.zeros((6, 3)), uv[:6], CAMERA)
+    bad = uv.copy()
+    bad[0, 0] = np.inf
+    with pytest.raises(ValueError):
+        hp.epnp(points, bad, CAMERA)
+
+
+def detection(points, R, t, codec, jitter=0.0, rng=None):
+    """The crop of the object's projected box and the clean target maps of its keypoints."""
+    uv = project(points, R, t)
+    lo, hi = uv.min(axis=0), uv.max(axis=0)
+    box = np.r_[lo - 10, hi - lo + 20]
+    if jitter:
+        box[:2] += rng.uniform(-jitter, jitter, size=2)
+    crop = hp.CropTransform.from_box(box, codec.input_width, codec.input_height)
+    maps, _ = hp.render_heatmaps(codec, crop.image_to_crop(uv))
+    return box, crop, maps
+
+
+def test_estimate_pose_from_target_maps(scene):
+    points, R, t, _ = scene
+    codec = hp.HeatmapCodec()
+    keypoints = points[:20]
+    box, crop, maps = detection(keypoints, R, t, codec)
+    for how in (box, crop):
+        r = hp.estimate_pose(maps, how, CAMERA, keypoints, codec=codec)
+        assert r.success, r.error
+        assert hp.rotation_error_deg(r.R, R) < 0.2 and np.linalg.norm(r.t - t) < 2.0
+        assert r.rejection == "accepted" and r.num_inliers == 20 and r.keypoints_xy.shape == (20, 2)
+    paper = hp.estimate_pose(maps, box, CAMERA, keypoints, codec=codec, preset="paper")
+    assert paper.success and hp.rotation_error_deg(paper.R, R) < 2.0
+    # RGB-D: a depth map that measures the keypoints' depth exactly.
+    depth = np.zeros((480, 640), dtype=np.float32)
+    uv = project(keypoints, R, t)
+    z = (keypoints @ R.T + t)[:, 2]
+    for (u, v), d in zip(np.round(uv).astype(int), z):
+        depth[v - 2 : v + 3, u - 2 : u + 3] = d
+    rgbd = hp.estimate_pose(maps, box, CAMERA, keypoints, codec=codec, depth=depth)
+    assert rgbd.success and np.linalg.norm(rgbd.t - t) < 3.0 and rgbd.depth_inliers.sum() >= 15
+
+
+def test_batched_estimate_pose_equals_one_by_one(scene):
+    points, R, t, _ = scene
+    codec = hp.HeatmapCodec()
+    keypoints = points[:20]
+    rng = np.random.default_rng(8)
+    boxes, maps = [], []
+    for _ in range(5):
+        box, _, m = detection(keypoints, R, t + rng.normal(scale=20, size=3), codec, jitter=5, rng=rng)
+        boxes.append(box)
+        maps.append(m)
+    batch = hp.estimate_pose(np.stack(maps), np.stack(boxes), CAMERA, keypoints, codec=codec, threads=2)
+    assert len(batch) == 5
+    for b, box, m in zip(batch, boxes, maps):
+        one = hp.estimate_pose(m, box, CAMERA, keypoints, codec=codec)
+        assert b.success and one.success
+        np.testing.assert_array_equal(b.R, one.R)
+        np.testing.assert_array_equal(b.t, one.t)
+
+
+def test_estimate_pose_rejects_garbage_and_bad_calls(scene):
+    points, R, t, _ = scene
+    codec = hp.HeatmapCodec()
+    keypoints = points[:20]
+    box, _, maps = detection(keypoints, R, t, codec)
+    rng = np.random.default_rng(9)
+    garbage, _ = hp.render_heatmaps(codec, rng.uniform(0, 256, size=(20, 2)))
+    r = hp.estimate_pose(garbage, box, CAMERA, keypoints, codec=codec)
+    assert not r.success and r.error
+    with pytest.raises(ValueError, match="box"):
+        hp.estimate_pose(maps, (1, 2, 3), CAMERA, keypoints, codec=codec)
+    with pytest.raises(ValueError, match="zero or negative size"):
+        hp.estimate_pose(maps, (10, 10, 0, 50), CAMERA, keypoints, codec=codec)
+    with pytest.raises(ValueError):
+        hp.estimate_pose(maps, box, CAMERA, keypoints[:5], codec=codec)
+    with pytest.raises(ValueError, match="preset"):
+        hp.estimate_pose(maps, box, CAMERA, keypoints, codec=codec, preset="fast")
+    with pytest.raises(ValueError, match="boxes"):
+        hp.estimate_pose(np.stack([maps, maps]), [box], CAMERA, keypoints, codec=codec)
