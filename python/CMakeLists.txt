@@ -6,8 +6,8 @@ find_package(pybind11 CONFIG REQUIRED)
 
 set(HEATPOSE_PYTHON_OUTPUT_DIR "${CMAKE_CURRENT_BINARY_DIR}" CACHE PATH
     "Where the built package directory heatpose/ goes")
-set(HEATPOSE_PYTHON_INSTALL_DIR "${CMAKE_INSTALL_LIBDIR}/python3/dist-packages" CACHE STRING
-    "Install destination of the package, relative to the prefix (or absolute: a site-packages)")
+set(HEATPOSE_PYTHON_INSTALL_DIR "lib/python3/dist-packages" CACHE STRING
+    "Install destination of the package, relative to the prefix (Debian's layout: /usr/lib/python3/dist-packages), or absolute")
 
 # One translation unit per area so that the two-core build runs them in parallel.
 # NO_EXTRAS: no LTO (a serial link of ~1 min here for no measured gain in these thin wrappers).

@@ -13,7 +13,9 @@
 #     find_package(heatpose CONFIG REQUIRED) and with pkg-config, then once more through
 #     add_subdirectory, each under -Wall -Wextra -Wpedantic -Werror;
 #  4. compiled mode (HEATPOSE_COMPILED=ON): builds heatpose_compiled, installs it, and builds
-#     the consumer against it through find_package and pkg-config.
+#     the consumer against it through find_package and pkg-config;
+#  5. scripts/python.sh: the Python module, its pytest suite (the BOP scorer checked against
+#     step 1's evaluate_bop), its install into a staging prefix.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 root=$PWD
@@ -101,5 +103,8 @@ g++ -std=c++17 $consumer_flags $(PKG_CONFIG_PATH="$stage_compiled/share/pkgconfi
   tests/consumer/main.cpp -o build/consumer-compiled-pkgconfig \
   $(PKG_CONFIG_PATH="$stage_compiled/share/pkgconfig" pkg-config --libs heatpose)
 build/consumer-compiled-pkgconfig
+
+step "python: the module (pybind11), its pytest suite, its install"
+bash scripts/python.sh
 
 step "all checks passed"

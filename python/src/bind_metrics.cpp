@@ -4,6 +4,7 @@
 #include "heatpose/metrics/add.hpp"
 #include "heatpose/metrics/adds.hpp"
 #include "heatpose/metrics/bop.hpp"
+#include "heatpose/metrics/bop_evaluation.hpp"
 #include "heatpose/metrics/bop_results.hpp"
 #include "heatpose/metrics/errors.hpp"
 #include "heatpose/metrics/object_model.hpp"
@@ -46,6 +47,59 @@ auto pose_metric(F f) {
     }
     return unwrap(std::move(e));
   };
+}
+
+std::vector<hp::BopTarget> as_targets(const py::handle& targets) {
+  const auto t = as_contiguous<std::int64_t>(targets, "targets");
+  if (t.ndim() != 2 || t.shape(1) != 4)
+    raise_value_error("targets: expected (T, 4) rows of scene_id, im_id, obj_id, inst_count");
+  std::vector<hp::BopTarget> out(static_cast<std::size_t>(t.shape(0)));
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    const std::int64_t* row = t.data() + 4 * i;
+    out[i] = hp::BopTarget{static_cast<int>(row[0]), static_cast<int>(row[1]), static_cast<int>(row[2]),
+                           static_cast<int>(row[3])};
+  }
+  return out;
+}
+
+/// {(scene_id, im_id): [(obj_id, visib_fract), ...]} in gt_id order.
+hp::BopGroundTruths as_ground_truths(const py::dict& gts) {
+  hp::BopGroundTruths out;
+  for (const auto& [key, instances] : gts) {
+    const auto image = key.cast<std::pair<int, int>>();
+    auto& list = out[image];
+    for (const py::handle instance : instances) {
+      const auto pair = instance.cast<std::pair<int, double>>();
+      list.push_back(hp::BopGroundTruth{pair.first, pair.second});
+    }
+  }
+  return out;
+}
+
+/// Records: (scene_id, im_id, obj_id, est_id, score, {gt_id: error or [errors]}).
+std::vector<hp::BopErrorRecord> as_records(const py::iterable& records) {
+  std::vector<hp::BopErrorRecord> out;
+  for (const py::handle item : records) {
+    const auto r = item.cast<py::tuple>();
+    if (r.size() != 6)
+      raise_value_error("records: each is (scene_id, im_id, obj_id, est_id, score, {gt_id: error(s)})");
+    hp::BopErrorRecord rec;
+    rec.scene_id = r[0].cast<int>();
+    rec.im_id = r[1].cast<int>();
+    rec.obj_id = r[2].cast<int>();
+    rec.est_id = r[3].cast<int>();
+    rec.score = r[4].cast<double>();
+    std::map<int, std::vector<double>> sorted;
+    for (const auto& [gt, value] : r[5].cast<py::dict>()) {
+      std::vector<double> values;
+      if (py::isinstance<py::float_>(value) || py::isinstance<py::int_>(value)) values.push_back(value.cast<double>());
+      else values = value.cast<std::vector<double>>();
+      sorted[gt.cast<int>()] = std::move(values);
+    }
+    for (auto& [gt, values] : sorted) rec.errors.emplace_back(gt, std::move(values));
+    out.push_back(std::move(rec));
+  }
+  return out;
 }
 
 }  // namespace
@@ -149,7 +203,48 @@ void bind_metrics(py::module_& m) {
         auto e = model.mssd(est, gt);
         py::gil_scoped_acquire acquire;
         return unwrap(std::move(e));
-      }, py::arg("R_est"), py::arg("t_est"), py::arg("R_gt"), py::arg("t_gt"));
+      }, py::arg("R_est"), py::arg("t_est"), py::arg("R_gt"), py::arg("t_gt"))
+      .def("mspd", [](const Model& model, const py::handle& R_est, const py::handle& t_est, const py::handle& R_gt,
+                      const py::handle& t_gt, const py::handle& camera) {
+        const hp::Pose<double> est = as_pose(R_est, t_est, "estimate"), gt = as_pose(R_gt, t_gt, "truth");
+        const hp::PinholeCamera<double> cam = as_camera(camera);
+        py::gil_scoped_release release;
+        auto e = model.mspd(est, gt, cam);
+        py::gil_scoped_acquire acquire;
+        return unwrap(std::move(e));
+      }, py::arg("R_est"), py::arg("t_est"), py::arg("R_gt"), py::arg("t_gt"), py::arg("camera"));
+
+  m.def(
+      "symmetry_transformations",
+      [](const py::object& discrete, const py::object& continuous, double max_sym_disc_step) {
+        std::vector<hp::Pose<double>> d = as_symmetries(discrete);
+        std::vector<hp::ContinuousSymmetry<double>> c;
+        if (!continuous.is_none()) {
+          for (const py::handle item : continuous) {
+            const auto pair = item.cast<py::tuple>();
+            if (pair.size() != 2) raise_value_error("symmetry_transformations: continuous entries are (axis, offset)");
+            const auto axis = as_contiguous<double>(pair[0], "axis");
+            const auto offset = as_contiguous<double>(pair[1], "offset");
+            if (axis.size() != 3 || offset.size() != 3)
+              raise_value_error("symmetry_transformations: axis and offset have 3 entries");
+            hp::ContinuousSymmetry<double> s;
+            s.axis = Eigen::Vector3d(axis.data()[0], axis.data()[1], axis.data()[2]);
+            s.offset = Eigen::Vector3d(offset.data()[0], offset.data()[1], offset.data()[2]);
+            c.push_back(s);
+          }
+        }
+        const auto poses = unwrap(hp::symmetry_transformations(d, c, max_sym_disc_step));
+        py::array_t<double> out({static_cast<py::ssize_t>(poses.size()), py::ssize_t(4), py::ssize_t(4)});
+        double* o = out.mutable_data();
+        for (std::size_t k = 0; k < poses.size(); ++k, o += 16) {
+          for (int i = 0; i < 4; ++i)
+            for (int j = 0; j < 4; ++j) o[4 * i + j] = i < 3 ? (j < 3 ? poses[k].R(i, j) : poses[k].t(i)) : (j == 3 ? 1.0 : 0.0);
+        }
+        return out;
+      },
+      py::arg("discrete") = py::none(), py::arg("continuous") = py::none(), py::arg("max_sym_disc_step") = 0.01,
+      "bop_toolkit's get_symmetry_transformations: the identity and the discrete symmetries (S, 4, 4), each\n"
+      "combined with every continuous symmetry [(axis, offset)] discretised in ceil(pi / max_sym_disc_step) steps.");
 
   m.def(
       "read_bop_results_csv",
@@ -182,6 +277,66 @@ void bind_metrics(py::module_& m) {
       },
       py::arg("path"),
       "A BOP results CSV (scene_id,im_id,obj_id,score,R,t,time) as a dict of arrays: R (E, 3, 3), t (E, 3) mm.");
+  m.def(
+      "bop_select_estimates",
+      [](const py::handle& targets, const py::dict& estimates) {
+        struct Row {
+          int scene_id, im_id, obj_id;
+          double score;
+        };
+        const auto scene = as_contiguous<std::int64_t>(estimates["scene_id"], "scene_id");
+        const auto image = as_contiguous<std::int64_t>(estimates["im_id"], "im_id");
+        const auto object = as_contiguous<std::int64_t>(estimates["obj_id"], "obj_id");
+        const auto score = as_contiguous<double>(estimates["score"], "score");
+        const auto n = static_cast<std::size_t>(scene.size());
+        if (image.size() != scene.size() || object.size() != scene.size() || score.size() != scene.size())
+          raise_value_error("bop_select_estimates: scene_id, im_id, obj_id and score differ in length");
+        std::vector<Row> rows(n);
+        for (std::size_t i = 0; i < n; ++i)
+          rows[i] = Row{static_cast<int>(scene.data()[i]), static_cast<int>(image.data()[i]),
+                        static_cast<int>(object.data()[i]), score.data()[i]};
+        const auto kept = hp::bop_select_estimates(as_targets(targets), rows);
+        py::array_t<std::int64_t> index(static_cast<py::ssize_t>(kept.size())), est_id(static_cast<py::ssize_t>(kept.size()));
+        for (std::size_t i = 0; i < kept.size(); ++i) {
+          index.mutable_data()[i] = static_cast<std::int64_t>(kept[i].first);
+          est_id.mutable_data()[i] = kept[i].second;
+        }
+        return py::make_tuple(index, est_id);
+      },
+      py::arg("targets"), py::arg("estimates"),
+      "bop_toolkit's choice of estimates: for each target (T, 4) [scene_id, im_id, obj_id, inst_count], its\n"
+      "inst_count best-scored estimates (a dict of arrays as read_bop_results_csv gives). Returns (indices into the\n"
+      "estimates, est_id = index among the estimates of the same scene, image and object).");
+  m.def(
+      "bop_recalls",
+      [](const py::handle& targets, const py::dict& ground_truths, const py::iterable& records,
+         const std::vector<double>& thresholds, int values_per_error, double visib_gt_min) {
+        const auto t = as_targets(targets);
+        const auto g = as_ground_truths(ground_truths);
+        const auto r = as_records(records);
+        hp::Expected<hp::BopRecalls> out = hp::Error{};
+        {
+          py::gil_scoped_release release;
+          out = hp::bop_recalls(t, g, r, thresholds, values_per_error, visib_gt_min);
+        }
+        const hp::BopRecalls recalls = unwrap(std::move(out));
+        py::dict result;
+        result["recalls"] = py::cast(recalls.recalls);
+        result["num_targets"] = recalls.num_targets;
+        result["average_recall"] = recalls.average_recall;
+        return result;
+      },
+      py::arg("targets"), py::arg("ground_truths"), py::arg("records"), py::arg("thresholds"),
+      py::arg("values_per_error") = 1, py::arg("visib_gt_min") = -1.0,
+      "bop_toolkit's matching and recall for one error type. targets (T, 4); ground_truths {(scene_id, im_id):\n"
+      "[(obj_id, visib_fract), ...]} in gt_id order; records [(scene_id, im_id, obj_id, est_id, score,\n"
+      "{gt_id: normalised error, or a list of values_per_error errors})]; thresholds on the normalised errors.\n"
+      "Greedy matching in score order, strict error < threshold. Returns recalls [value][threshold], num_targets,\n"
+      "average_recall.");
+  m.def("bop19_correct_thresholds", &hp::bop19_correct_thresholds,
+        "BOP19's thresholds on normalised MSSD / VSD errors: numpy.arange(0.05, 0.51, 0.05), bit for bit.");
+  m.def("bop19_mspd_thresholds", &hp::bop19_mspd_thresholds,
+        "BOP19's MSPD thresholds before the image-width factor: numpy.arange(5, 51, 5).");
   m.def("bop_mssd_thresholds", &hp::bop_mssd_thresholds<double>, py::arg("diameter"),
         "BOP19's MSSD thresholds: 0.05, 0.10, ..., 0.50 x diameter.");
   m.def("bop_mspd_thresholds", &hp::bop_mspd_thresholds<double>, py::arg("image_width"),

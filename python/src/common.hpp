@@ -13,6 +13,7 @@
 #include <pybind11/stl.h>
 
 #include <array>
+#include <map>
 #include <cstdint>
 #include <string>
 #include <utility>

@@ -77,8 +77,16 @@ class KdTree {
   /// The closest point to `query` (squared Euclidean distance). Precondition: size() > 0.
   /// Does not allocate. If no point has a finite distance, returns {-1, +inf}.
   Neighbor<Scalar> nearest(const Vector3& query) const {
+    return nearest_below(query, std::numeric_limits<Scalar>::infinity());
+  }
+
+  /// The nearest point strictly closer than sqrt(bound_squared), or {-1, bound_squared} if
+  /// there is none: with the squared distance to a known point of the tree as the bound, the
+  /// result's squared_distance is the exact nearest distance, found with far less search
+  /// (ADD-S queries every model point from near its own position).
+  Neighbor<Scalar> nearest_below(const Vector3& query, Scalar bound_squared) const {
     HEATPOSE_ASSERT(size() > 0, "KdTree::nearest: empty tree");
-    Neighbor<Scalar> best{-1, std::numeric_limits<Scalar>::infinity()};
+    Neighbor<Scalar> best{-1, bound_squared};
     if (nodes_.empty()) return best;
     StackEntry stack[kMaxStack];
     int top = 0;
