@@ -95,6 +95,22 @@ def decode_heatmaps(
 
 def epnp(points_3d: ArrayLike, points_2d: ArrayLike, camera: Camera) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
 
+class CropTransform:
+    def __init__(self, left: float, top: float, scale_x: float, scale_y: float, width: int, height: int) -> None: ...
+    @staticmethod
+    def from_box(
+        box: ArrayLike, width: int = 256, height: int = 256, padding: float = 1.0, box_corner_origin: bool = False,
+        keep_aspect: bool = True
+    ) -> "CropTransform": ...
+    left: float
+    top: float
+    scale_x: float
+    scale_y: float
+    width: int
+    height: int
+    def image_to_crop(self, xy: ArrayLike) -> npt.NDArray[np.float64]: ...
+    def crop_to_image(self, xy: ArrayLike) -> npt.NDArray[np.float64]: ...
+
 class PnpResult:
     success: bool
     R: npt.NDArray[np.float64]
@@ -144,7 +160,7 @@ class PoseEstimate:
 
 def estimate_pose(
     heatmaps: Any,
-    box: ArrayLike,
+    box: Union[ArrayLike, CropTransform, Sequence[CropTransform]],
     camera: Camera,
     keypoints_3d: ArrayLike,
     *,
@@ -191,6 +207,23 @@ class ObjectModel:
     def adds(self, R_est: ArrayLike, t_est: ArrayLike, R_gt: ArrayLike, t_gt: ArrayLike) -> float: ...
     def add_or_adds(self, R_est: ArrayLike, t_est: ArrayLike, R_gt: ArrayLike, t_gt: ArrayLike) -> float: ...
     def mssd(self, R_est: ArrayLike, t_est: ArrayLike, R_gt: ArrayLike, t_gt: ArrayLike) -> float: ...
+    def mspd(self, R_est: ArrayLike, t_est: ArrayLike, R_gt: ArrayLike, t_gt: ArrayLike, camera: Camera) -> float: ...
+
+def symmetry_transformations(
+    discrete: Optional[ArrayLike] = None, continuous: Optional[Sequence[Tuple[ArrayLike, ArrayLike]]] = None,
+    max_sym_disc_step: float = 0.01
+) -> npt.NDArray[np.float64]: ...
+def bop_select_estimates(targets: ArrayLike, estimates: Dict[str, ArrayLike]) -> Tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]]: ...
+def bop_recalls(
+    targets: ArrayLike,
+    ground_truths: Dict[Tuple[int, int], Sequence[Tuple[int, float]]],
+    records: Sequence[Tuple[int, int, int, int, float, Dict[int, Union[float, Sequence[float]]]]],
+    thresholds: Sequence[float],
+    values_per_error: int = 1,
+    visib_gt_min: float = -1.0,
+) -> Dict[str, Any]: ...
+def bop19_correct_thresholds() -> list: ...
+def bop19_mspd_thresholds() -> list: ...
 
 def read_bop_results_csv(path: str) -> Dict[str, npt.NDArray[Any]]: ...
 def bop_mssd_thresholds(diameter: float) -> list: ...
