@@ -95,41 +95,6 @@ TEMPLATE_TEST_CASE("adds_error matches the O(N^2) nearest-neighbour loop", "[met
   }
 }
 
-TEMPLATE_TEST_CASE("adds_error's bounded searches give the unbounded nearest distances bit for bit", "[metrics][adds]", float, double) {
-  // The query of model point x starts with its distance to x as the bound; summing the
-  // unbounded tree.nearest() distances in the same (Z-) order over the same tree (leaf size
-  // 32) must give the very same number.
-  using Scalar = TestType;
-  using Vector3 = Eigen::Matrix<Scalar, 3, 1>;
-  std::mt19937 rng(29);
-  Points<Scalar> raw = heatpose_test::random_points<Scalar>(rng, 3000);
-  raw.col(17) = raw.col(5);  // duplicates: ties at the bound
-  raw.col(18) = raw.col(5);
-  const Points<Scalar> p = heatpose::detail::morton_sorted<Scalar>(raw);
-  const heatpose::KdTree<Scalar> tree(p, 32);
-  for (int trial = 0; trial < 8; ++trial) {
-    const Pose<Scalar> gt = heatpose_test::random_pose<Scalar>(rng);
-    const Pose<Scalar> est = trial == 0 ? gt : perturbed(gt, rng, 0.3 * trial, 3.0 * trial);
-    const Eigen::Matrix<Scalar, 3, 3> M = est.R.transpose() * gt.R;
-    const Vector3 c = est.R.transpose() * (gt.t - est.t);
-    double sum = 0;
-    for (Eigen::Index i = 0; i < p.cols(); ++i) {
-      const Vector3 q = M * p.col(i) + c;
-      sum += std::sqrt(static_cast<double>(tree.nearest(q).squared_distance));
-      const auto bounded = tree.nearest_below(q, std::numeric_limits<Scalar>::infinity());
-      CHECK(bounded.squared_distance == tree.nearest(q).squared_distance);
-    }
-    const auto ours = heatpose::adds_error(raw, est, gt);
-    REQUIRE(ours);
-    CAPTURE(trial);
-    CHECK(*ours == static_cast<Scalar>(sum / static_cast<double>(p.cols())));
-  }
-  // A bound no point beats: {-1, bound}.
-  const auto none = tree.nearest_below(Vector3(1e6, 1e6, 1e6), Scalar(1));
-  CHECK(none.index == -1);
-  CHECK(none.squared_distance == Scalar(1));
-}
-
 TEMPLATE_TEST_CASE("a 180-degree symmetric object: ADD-S near 0, ADD large", "[metrics][adds][add]", float, double) {
   using Scalar = TestType;
   std::mt19937 rng(14);

@@ -33,11 +33,7 @@ namespace heatpose {
 namespace detail {
 
 /// ADD-S against a tree over the object-frame model points; `query_points` are the points
-/// placed by the true pose, each of them a point of the tree (the model, in any order). No
-/// input checks. Each query q_i = M x_i + c starts its search with the squared distance to
-/// x_i itself as the bound (x_i is in the tree, so the nearest distance is at most that):
-/// computed as the tree computes distances, so the result is the exact nearest distance,
-/// bit for bit what an unbounded search returns.
+/// placed by the true pose (usually the same model points). No input checks.
 template <typename Derived, typename Scalar>
 Scalar adds_error_with_tree(const KdTree<Scalar>& tree, const Eigen::MatrixBase<Derived>& query_points,
                             const Pose<Scalar>& estimate, const Pose<Scalar>& truth) {
@@ -45,10 +41,8 @@ Scalar adds_error_with_tree(const KdTree<Scalar>& tree, const Eigen::MatrixBase<
   const Eigen::Matrix<Scalar, 3, 1> c = estimate.R.transpose() * (truth.t - estimate.t);
   double sum = 0;  // float sums in double (see add_error_unchecked)
   for (Eigen::Index i = 0; i < query_points.cols(); ++i) {
-    const Eigen::Matrix<Scalar, 3, 1> x = query_points.col(i).template cast<Scalar>();
-    const Eigen::Matrix<Scalar, 3, 1> q = M * x + c;
-    const Scalar own = Eigen::Matrix<Scalar, 3, 1>(x[0] - q[0], x[1] - q[1], x[2] - q[2]).squaredNorm();
-    sum += std::sqrt(static_cast<double>(tree.nearest_below(q, own).squared_distance));
+    const Eigen::Matrix<Scalar, 3, 1> q = M * query_points.col(i).template cast<Scalar>() + c;
+    sum += std::sqrt(static_cast<double>(tree.nearest(q).squared_distance));
   }
   return static_cast<Scalar>(sum / static_cast<double>(query_points.cols()));
 }

@@ -77,16 +77,8 @@ class KdTree {
   /// The closest point to `query` (squared Euclidean distance). Precondition: size() > 0.
   /// Does not allocate. If no point has a finite distance, returns {-1, +inf}.
   Neighbor<Scalar> nearest(const Vector3& query) const {
-    return nearest_below(query, std::numeric_limits<Scalar>::infinity());
-  }
-
-  /// The nearest point strictly closer than sqrt(bound_squared), or {-1, bound_squared} if
-  /// there is none: with the squared distance to a known point of the tree as the bound, the
-  /// result's squared_distance is the exact nearest distance, found with far less search
-  /// (ADD-S queries every model point from near its own position).
-  Neighbor<Scalar> nearest_below(const Vector3& query, Scalar bound_squared) const {
     HEATPOSE_ASSERT(size() > 0, "KdTree::nearest: empty tree");
-    Neighbor<Scalar> best{-1, bound_squared};
+    Neighbor<Scalar> best{-1, std::numeric_limits<Scalar>::infinity()};
     if (nodes_.empty()) return best;
     StackEntry stack[kMaxStack];
     int top = 0;
@@ -310,9 +302,9 @@ class KdTree {
   Scalar squared_distance(Eigen::Index i, const Vector3& q) const {
     return squared_distance(i, q[0], q[1], q[2]);
   }
-  // Eigen's own 3-vector reduction (its summation order depends on Scalar and the SIMD
-  // target): distances are then bit-identical to what callers compute as
-  // (p.col(i) - q).squaredNorm(), and box_distance sums in the same order.
+  // Eigen's own 3-vector reduction: distances are bit-identical to what callers compute as
+  // (p.col(i) - q).squaredNorm() (its summation order depends on Scalar and the SIMD target:
+  // x^2 + (y^2 + z^2) for float, (x^2 + y^2) + z^2 for double with SSE2).
   Scalar squared_distance(Eigen::Index i, Scalar qx, Scalar qy, Scalar qz) const {
     const std::size_t j = static_cast<std::size_t>(i);
     return Vector3(coords_[j] - qx, coords_[stride_ + j] - qy, coords_[2 * stride_ + j] - qz).squaredNorm();
@@ -331,12 +323,19 @@ class KdTree {
   static constexpr int kMaxStack = 132;
 
   static Scalar box_distance(const Node& node, const Vector3& q) {
-    // Branch-free: at most one of lo - q, q - hi is positive (lo <= hi).
-    // Summed as squared_distance sums, so a box's distance never exceeds (rounded) that of a
-    // point inside it.
-    Vector3 gap;
-    for (int r = 0; r < 3; ++r) gap[r] = std::max(std::max(node.lo[r] - q[r], q[r] - node.hi[r]), Scalar(0));
-    return gap.squaredNorm();
+    Scalar gap[3];
+    for (int r = 0; r < 3; ++r) {
+      const Scalar below = node.lo[r] - q[r], above = q[r] - node.hi[r];
+      gap[r] = below > Scalar(0) ? below : (above > Scalar(0) ? above : Scalar(0));
+    }
+    // Each gap is at most the matching coordinate difference of any point inside (rounding is
+    // monotone), and any summation order of three squares is within 4 eps (relative) of the
+    // exact sum; shrinking by 16 eps (itself rounded) so keeps a box's distance at or below the
+    // rounded distance of every point inside it, whatever order squared_distance's reduction
+    // uses. That keeps pruning exact and for_each_k_nearest's inclusive tie rule, without an
+    // Eigen vector here (which measured 20-40% slower in ADD-S's nearest searches).
+    constexpr Scalar shrink = Scalar(1) - Scalar(16) * std::numeric_limits<Scalar>::epsilon();
+    return (gap[0] * gap[0] + gap[1] * gap[1] + gap[2] * gap[2]) * shrink;
   }
   // Whether every point at squared distance <= bound from q (inside the box) is strictly
   // inside the box: (distance to each face)^2 > bound. False for NaN.
