@@ -102,6 +102,21 @@ std::vector<hp::BopErrorRecord> as_records(const py::iterable& records) {
   return out;
 }
 
+// ObjectModel's (estimate, truth) errors: one lambda shape for each.
+template <typename Method>
+auto model_metric(Method method) {
+  return [method](const Model& model, const py::handle& R_est, const py::handle& t_est, const py::handle& R_gt,
+                  const py::handle& t_gt) {
+    const hp::Pose<double> est = as_pose(R_est, t_est, "estimate"), gt = as_pose(R_gt, t_gt, "truth");
+    hp::Expected<double> e = hp::Error{};
+    {
+      py::gil_scoped_release release;
+      e = (model.*method)(est, gt);
+    }
+    return unwrap(std::move(e));
+  };
+}
+
 }  // namespace
 
 void bind_metrics(py::module_& m) {
@@ -172,38 +187,14 @@ void bind_metrics(py::module_& m) {
       .def_property_readonly("symmetric", &Model::symmetric)
       .def_property_readonly("size", &Model::size)
       .def("threshold", &Model::threshold, py::arg("fraction") = 0.1, "fraction x diameter (the ADD(-S) threshold)")
-      .def("add", [](const Model& model, const py::handle& R_est, const py::handle& t_est, const py::handle& R_gt,
-                     const py::handle& t_gt) {
-        const hp::Pose<double> est = as_pose(R_est, t_est, "estimate"), gt = as_pose(R_gt, t_gt, "truth");
-        py::gil_scoped_release release;
-        auto e = model.add(est, gt);
-        py::gil_scoped_acquire acquire;
-        return unwrap(std::move(e));
-      }, py::arg("R_est"), py::arg("t_est"), py::arg("R_gt"), py::arg("t_gt"))
-      .def("adds", [](const Model& model, const py::handle& R_est, const py::handle& t_est, const py::handle& R_gt,
-                      const py::handle& t_gt) {
-        const hp::Pose<double> est = as_pose(R_est, t_est, "estimate"), gt = as_pose(R_gt, t_gt, "truth");
-        py::gil_scoped_release release;
-        auto e = model.adds(est, gt);
-        py::gil_scoped_acquire acquire;
-        return unwrap(std::move(e));
-      }, py::arg("R_est"), py::arg("t_est"), py::arg("R_gt"), py::arg("t_gt"))
-      .def("add_or_adds", [](const Model& model, const py::handle& R_est, const py::handle& t_est,
-                             const py::handle& R_gt, const py::handle& t_gt) {
-        const hp::Pose<double> est = as_pose(R_est, t_est, "estimate"), gt = as_pose(R_gt, t_gt, "truth");
-        py::gil_scoped_release release;
-        auto e = model.add_or_adds(est, gt);
-        py::gil_scoped_acquire acquire;
-        return unwrap(std::move(e));
-      }, py::arg("R_est"), py::arg("t_est"), py::arg("R_gt"), py::arg("t_gt"))
-      .def("mssd", [](const Model& model, const py::handle& R_est, const py::handle& t_est, const py::handle& R_gt,
-                      const py::handle& t_gt) {
-        const hp::Pose<double> est = as_pose(R_est, t_est, "estimate"), gt = as_pose(R_gt, t_gt, "truth");
-        py::gil_scoped_release release;
-        auto e = model.mssd(est, gt);
-        py::gil_scoped_acquire acquire;
-        return unwrap(std::move(e));
-      }, py::arg("R_est"), py::arg("t_est"), py::arg("R_gt"), py::arg("t_gt"))
+      .def("add", model_metric(&Model::add), py::arg("R_est"), py::arg("t_est"), py::arg("R_gt"), py::arg("t_gt"),
+           "ADD of the estimate against the truth")
+      .def("adds", model_metric(&Model::adds), py::arg("R_est"), py::arg("t_est"), py::arg("R_gt"), py::arg("t_gt"),
+           "ADD-S with the kept tree")
+      .def("add_or_adds", model_metric(&Model::add_or_adds), py::arg("R_est"), py::arg("t_est"), py::arg("R_gt"),
+           py::arg("t_gt"), "ADD-S for a symmetric model, ADD otherwise")
+      .def("mssd", model_metric(&Model::mssd), py::arg("R_est"), py::arg("t_est"), py::arg("R_gt"), py::arg("t_gt"),
+           "MSSD with the model's symmetries")
       .def("mspd", [](const Model& model, const py::handle& R_est, const py::handle& t_est, const py::handle& R_gt,
                       const py::handle& t_gt, const py::handle& camera) {
         const hp::Pose<double> est = as_pose(R_est, t_est, "estimate"), gt = as_pose(R_gt, t_gt, "truth");
