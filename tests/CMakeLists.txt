@@ -81,7 +81,7 @@ endif()
 
 # Area-specific extras (fuzz replays, data generators): tests/cmake/<area>.cmake.
 if(HEATPOSE_TESTS_HOSTILE_ONLY)
-  set(HEATPOSE_TEST_EXTRAS "${CMAKE_CURRENT_SOURCE_DIR}/cmake/fuzz.cmake")
+  set(HEATPOSE_TEST_EXTRAS "${CMAKE_CURRENT_SOURCE_DIR}/cmake/fuzz.cmake" "${CMAKE_CURRENT_SOURCE_DIR}/cmake/core.cmake")
 else()
   file(GLOB HEATPOSE_TEST_EXTRAS CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/cmake/*.cmake")
 endif()

@@ -9,6 +9,7 @@
 ///   else use(pose->R, pose->t);
 #pragma once
 
+#include <cstdlib>
 #include <optional>
 #include <string>
 #include <type_traits>
@@ -47,8 +48,31 @@ struct Error {
   std::string message;
 };
 
+namespace detail {
+
+/// Reading the value of a failed Expected: there is no value, and going on would compute
+/// with garbage and report a misleading error later. So, in every build mode (not only with
+/// HEATPOSE_ASSERTS), the assert handler gets a message with the stored error; the default
+/// handler prints it and aborts, and if an installed handler returns, this aborts. Out of
+/// line and cold, so an access costs one predictable branch.
+#if defined(__GNUC__)
+[[noreturn]] __attribute__((noinline, cold))
+#else
+[[noreturn]]
+#endif
+inline void expected_value_of_error(const Error& error) {
+  const std::string message = std::string("the value of a failed result was used; its error: ") +
+                              to_string(error.code) + ": " + error.message +
+                              " (check it first: if (!result) ... result.error().message)";
+  assert_fail("has_value()", message.c_str(), __FILE__, __LINE__);
+  std::abort();
+}
+
+}  // namespace detail
+
 /// Either a T or an Error. Contextually convertible to bool (true = has a value).
-/// Accessing the value of a failed result is a precondition violation (HEATPOSE_ASSERT).
+/// Using the value of a failed result (`*`, `->`, `value()`) prints the stored error and
+/// aborts, in every build mode: check it first (`if (!r) return r.error();`).
 template <typename T>
 class [[nodiscard]] Expected {
   static_assert(!std::is_reference<T>::value, "Expected<T&> is not supported");
@@ -65,23 +89,23 @@ class [[nodiscard]] Expected {
   explicit operator bool() const noexcept { return has_value(); }
 
   T& operator*() & {
-    HEATPOSE_ASSERT(has_value(), "Expected: value accessed on an error");
+    if (!has_value()) detail::expected_value_of_error(error_);
     return *value_;
   }
   const T& operator*() const& {
-    HEATPOSE_ASSERT(has_value(), "Expected: value accessed on an error");
+    if (!has_value()) detail::expected_value_of_error(error_);
     return *value_;
   }
   T&& operator*() && {
-    HEATPOSE_ASSERT(has_value(), "Expected: value accessed on an error");
+    if (!has_value()) detail::expected_value_of_error(error_);
     return std::move(*value_);
   }
   T* operator->() {
-    HEATPOSE_ASSERT(has_value(), "Expected: value accessed on an error");
+    if (!has_value()) detail::expected_value_of_error(error_);
     return &*value_;
   }
   const T* operator->() const {
-    HEATPOSE_ASSERT(has_value(), "Expected: value accessed on an error");
+    if (!has_value()) detail::expected_value_of_error(error_);
     return &*value_;
   }
   T& value() & { return **this; }
