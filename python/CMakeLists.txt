@@ -27,5 +27,5 @@ foreach(_file IN LISTS _heatpose_python_files)
 endforeach()
 
 install(TARGETS heatpose_python LIBRARY DESTINATION "${HEATPOSE_PYTHON_INSTALL_DIR}/heatpose")
-install(FILES heatpose/__init__.py heatpose/__init__.pyi heatpose/py.typed
-        DESTINATION "${HEATPOSE_PYTHON_INSTALL_DIR}/heatpose")
+list(TRANSFORM _heatpose_python_files PREPEND heatpose/)
+install(FILES ${_heatpose_python_files} DESTINATION "${HEATPOSE_PYTHON_INSTALL_DIR}/heatpose")

@@ -17,7 +17,6 @@ struct PyMesh {
   hp::MeshD mesh;
 };
 
-template <typename S>
 py::array_t<std::int64_t> indices_out(std::vector<Eigen::Index>&& picks) {
   std::vector<std::int64_t> out(picks.begin(), picks.end());
   return to_array(std::move(out));
@@ -77,12 +76,7 @@ void bind_geometry(py::module_& m) {
         o.read_normals = read_normals;
         o.read_colors = read_colors;
         o.read_uvs = read_uvs;
-        hp::Expected<hp::MeshD> mesh = hp::Error{};
-        {
-          py::gil_scoped_release release;
-          mesh = hp::read_mesh<double>(path, o);
-        }
-        return PyMesh{unwrap(std::move(mesh))};
+        return PyMesh{unwrap(without_gil([&] { return hp::read_mesh<double>(path, o); }))};
       },
       py::arg("path"), py::arg("read_normals") = false, py::arg("read_colors") = false, py::arg("read_uvs") = false,
       "Reads a PLY (ascii or binary) or OBJ mesh. OSError if the file cannot be read, ValueError if it is malformed.");
@@ -99,12 +93,7 @@ void bind_geometry(py::module_& m) {
       [](const PyMesh& mesh, Eigen::Index count, std::uint64_t seed) {
         hp::SurfaceSampleOptions o;
         o.seed = seed;
-        hp::Expected<hp::SurfaceSamplesD> s = hp::Error{};
-        {
-          py::gil_scoped_release release;
-          s = hp::sample_surface(mesh.mesh, count, o);
-        }
-        auto samples = unwrap(std::move(s));
+        auto samples = unwrap(without_gil([&] { return hp::sample_surface(mesh.mesh, count, o); }));
         return py::make_tuple(to_rows<double, 3>(std::move(samples.points)), to_array(std::move(samples.face_indices)));
       },
       py::arg("mesh"), py::arg("count"), py::arg("seed") = 0,
@@ -116,14 +105,8 @@ void bind_geometry(py::module_& m) {
         hp::FpsOptions o;
         o.start_index = start_index;
         return on_points(points, [&](const auto& p) -> py::object {
-          using S = typename std::decay_t<decltype(p)>::Scalar;
-          hp::Expected<hp::FpsResult<S>> r = hp::Error{};
-          {
-            py::gil_scoped_release release;
-            r = hp::farthest_point_sampling_with_distances(p, k, o);
-          }
-          auto result = unwrap(std::move(r));
-          auto picks = indices_out<S>(std::move(result.indices));
+          auto result = unwrap(without_gil([&] { return hp::farthest_point_sampling_with_distances(p, k, o); }));
+          auto picks = indices_out(std::move(result.indices));
           if (!return_distances) return std::move(picks);
           return py::make_tuple(picks, to_array(std::move(result.selection_distances)));
         });
@@ -139,12 +122,7 @@ void bind_geometry(py::module_& m) {
       [](const py::handle& points, int knn) {
         return on_points(points, [&](const auto& p) -> py::object {
           using S = typename std::decay_t<decltype(p)>::Scalar;
-          hp::Expected<Eigen::Matrix<S, Eigen::Dynamic, 1>> r = hp::Error{};
-          {
-            py::gil_scoped_release release;
-            r = hp::point_curvature(p, knn);
-          }
-          auto c = unwrap(std::move(r));
+          auto c = unwrap(without_gil([&] { return hp::point_curvature(p, knn); }));
           return py::array_t<S>(c.size(), c.data());
         });
       },
@@ -159,13 +137,7 @@ void bind_geometry(py::module_& m) {
         o.knn = knn;
         o.min_separation = min_separation;
         return on_points(points, [&](const auto& p) -> py::object {
-          using S = typename std::decay_t<decltype(p)>::Scalar;
-          hp::Expected<std::vector<Eigen::Index>> r = hp::Error{};
-          {
-            py::gil_scoped_release release;
-            r = hp::curvature_point_sampling(p, k, o);
-          }
-          return indices_out<S>(unwrap(std::move(r)));
+          return indices_out(unwrap(without_gil([&] { return hp::curvature_point_sampling(p, k, o); })));
         });
       },
       py::arg("points"), py::arg("k"), py::arg("mode") = "weighted_fps", py::arg("knn") = 30,

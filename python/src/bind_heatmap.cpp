@@ -110,19 +110,13 @@ void bind_heatmap(py::module_& m) {
       .def(
           "crop_to_heatmap",
           [](const Codec& c, const py::handle& xy) {
-            const auto rows = as_rows<double, 2>(xy, "xy");
-            Matrix2X<double> out(2, rows.map.cols());
-            for (Eigen::Index i = 0; i < rows.map.cols(); ++i) out.col(i) = c.crop_to_heatmap(rows.map.col(i));
-            return to_rows<double, 2>(std::move(out));
+            return map_rows2(xy, "xy", [&](const Eigen::Vector2d& p) { return c.crop_to_heatmap(p); });
           },
           py::arg("xy"), "(K, 2) crop px -> heatmap px")
       .def(
           "heatmap_to_crop",
           [](const Codec& c, const py::handle& xy) {
-            const auto rows = as_rows<double, 2>(xy, "xy");
-            Matrix2X<double> out(2, rows.map.cols());
-            for (Eigen::Index i = 0; i < rows.map.cols(); ++i) out.col(i) = c.heatmap_to_crop(rows.map.col(i));
-            return to_rows<double, 2>(std::move(out));
+            return map_rows2(xy, "xy", [&](const Eigen::Vector2d& p) { return c.heatmap_to_crop(p); });
           },
           py::arg("xy"), "(K, 2) heatmap px -> crop px")
       .def("__repr__", [](const Codec& c) {

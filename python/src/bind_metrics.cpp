@@ -40,12 +40,7 @@ auto pose_metric(F f) {
              const py::handle& t_gt) {
     const auto rows = as_rows<double, 3>(points, "points");
     const hp::Pose<double> est = as_pose(R_est, t_est, "estimate"), gt = as_pose(R_gt, t_gt, "truth");
-    hp::Expected<double> e = hp::Error{};
-    {
-      py::gil_scoped_release release;
-      e = f(rows.map, est, gt);
-    }
-    return unwrap(std::move(e));
+    return unwrap(without_gil([&] { return f(rows.map, est, gt); }));
   };
 }
 
@@ -108,12 +103,7 @@ auto model_metric(Method method) {
   return [method](const Model& model, const py::handle& R_est, const py::handle& t_est, const py::handle& R_gt,
                   const py::handle& t_gt) {
     const hp::Pose<double> est = as_pose(R_est, t_est, "estimate"), gt = as_pose(R_gt, t_gt, "truth");
-    hp::Expected<double> e = hp::Error{};
-    {
-      py::gil_scoped_release release;
-      e = (model.*method)(est, gt);
-    }
-    return unwrap(std::move(e));
+    return unwrap(without_gil([&] { return (model.*method)(est, gt); }));
   };
 }
 
@@ -135,10 +125,7 @@ void bind_metrics(py::module_& m) {
         const auto rows = as_rows<double, 3>(points, "points");
         const auto syms = as_symmetries(symmetries);
         const hp::Pose<double> est = as_pose(R_est, t_est, "estimate"), gt = as_pose(R_gt, t_gt, "truth");
-        py::gil_scoped_release release;
-        auto e = hp::mssd_error(rows.map, est, gt, syms);
-        py::gil_scoped_acquire acquire;
-        return unwrap(std::move(e));
+        return unwrap(without_gil([&] { return hp::mssd_error(rows.map, est, gt, syms); }));
       },
       py::arg("points"), py::arg("R_est"), py::arg("t_est"), py::arg("R_gt"), py::arg("t_gt"),
       py::arg("symmetries") = py::none(),
@@ -151,19 +138,14 @@ void bind_metrics(py::module_& m) {
         const auto syms = as_symmetries(symmetries);
         const hp::Pose<double> est = as_pose(R_est, t_est, "estimate"), gt = as_pose(R_gt, t_gt, "truth");
         const hp::PinholeCamera<double> cam = as_camera(camera);
-        py::gil_scoped_release release;
-        auto e = hp::mspd_error(rows.map, est, gt, cam, syms);
-        py::gil_scoped_acquire acquire;
-        return unwrap(std::move(e));
+        return unwrap(without_gil([&] { return hp::mspd_error(rows.map, est, gt, cam, syms); }));
       },
       py::arg("points"), py::arg("R_est"), py::arg("t_est"), py::arg("R_gt"), py::arg("t_gt"), py::arg("camera"),
       py::arg("symmetries") = py::none(), "BOP's MSPD in px: min over symmetries of the max projected distance.");
   m.def(
       "rotation_error_deg",
       [](const py::handle& R_est, const py::handle& R_gt) {
-        const hp::Pose<double> e = as_pose(R_est, py::array_t<double>(3), "R_est");
-        const hp::Pose<double> g = as_pose(R_gt, py::array_t<double>(3), "R_gt");
-        return hp::rotation_error_deg(e.R, g.R);
+        return hp::rotation_error_deg(as_rotation(R_est, "R_est"), as_rotation(R_gt, "R_gt"));
       },
       py::arg("R_est"), py::arg("R_gt"), "The angle of R_est R_gt^T, degrees.");
 
@@ -175,10 +157,7 @@ void bind_metrics(py::module_& m) {
              o.symmetric = symmetric;
              o.diameter = diameter;
              o.symmetries = as_symmetries(symmetries);
-             py::gil_scoped_release release;
-             auto model = Model::create(rows.map, o);
-             py::gil_scoped_acquire acquire;
-             return unwrap(std::move(model));
+             return unwrap(without_gil([&] { return Model::create(rows.map, o); }));
            }),
            py::arg("points"), py::kw_only(), py::arg("symmetric") = false, py::arg("diameter") = 0.0,
            py::arg("symmetries") = py::none(),
@@ -199,10 +178,7 @@ void bind_metrics(py::module_& m) {
                       const py::handle& t_gt, const py::handle& camera) {
         const hp::Pose<double> est = as_pose(R_est, t_est, "estimate"), gt = as_pose(R_gt, t_gt, "truth");
         const hp::PinholeCamera<double> cam = as_camera(camera);
-        py::gil_scoped_release release;
-        auto e = model.mspd(est, gt, cam);
-        py::gil_scoped_acquire acquire;
-        return unwrap(std::move(e));
+        return unwrap(without_gil([&] { return model.mspd(est, gt, cam); }));
       }, py::arg("R_est"), py::arg("t_est"), py::arg("R_gt"), py::arg("t_gt"), py::arg("camera"));
 
   m.def(
@@ -305,12 +281,7 @@ void bind_metrics(py::module_& m) {
         const auto t = as_targets(targets);
         const auto g = as_ground_truths(ground_truths);
         const auto r = as_records(records);
-        hp::Expected<hp::BopRecalls> out = hp::Error{};
-        {
-          py::gil_scoped_release release;
-          out = hp::bop_recalls(t, g, r, thresholds, values_per_error, visib_gt_min);
-        }
-        const hp::BopRecalls recalls = unwrap(std::move(out));
+        const hp::BopRecalls recalls = unwrap(without_gil([&] { return hp::bop_recalls(t, g, r, thresholds, values_per_error, visib_gt_min); }));
         py::dict result;
         result["recalls"] = py::cast(recalls.recalls);
         result["num_targets"] = recalls.num_targets;

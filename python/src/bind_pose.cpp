@@ -1,6 +1,8 @@
 // heatpose Python bindings: PnP, PnP + RANSAC and the heatmap -> pose pipeline.
 #include "common.hpp"
 
+#include <array>
+
 #include "heatpose/core/crop.hpp"
 #include "heatpose/pipeline/estimate_pose.hpp"
 #include "heatpose/pipeline/parallel.hpp"
@@ -93,19 +95,31 @@ PointPair as_correspondences(const py::handle& points_3d, const py::handle& poin
 
 using Crop = hp::CropTransform<double>;
 
-/// The crop of one detection: a CropTransform as given, or a box (x, y, w, h) image px cropped
-/// to the codec's input size.
-hp::CropTransform<double> crop_of(const py::handle& box, const hp::HeatmapCodec<double>& codec, double padding,
-                                  bool box_is_corner_origin) {
-  if (py::isinstance<Crop>(box)) return box.cast<Crop>();
+/// A detection box (x, y, w, h), image px.
+std::array<double, 4> as_box(const py::handle& box, const char* who) {
   const auto b = as_contiguous<double>(box, "box");
-  if (b.size() != 4) raise_value_error("estimate_pose: box must be (x, y, w, h) in image px");
+  if (b.size() != 4) raise_value_error(std::string(who) + ": box must be (x, y, w, h) in image px");
+  return {b.data()[0], b.data()[1], b.data()[2], b.data()[3]};
+}
+
+/// The crop a network sees for the box (x, y, w, h) at `box`: CropTransform::from_box.
+Crop crop_from_box(const double* box, int width, int height, double padding, bool box_corner_origin,
+                   bool keep_aspect) {
   hp::CropOptions<double> o;
-  o.output_width = codec.input_width;
-  o.output_height = codec.input_height;
+  o.output_width = width;
+  o.output_height = height;
   o.padding = padding;
-  o.origin = box_is_corner_origin ? hp::BoxOrigin::PixelCorner : hp::BoxOrigin::PixelCentre;
-  return unwrap(hp::CropTransform<double>::from_box(hp::Box<double>{b.data()[0], b.data()[1], b.data()[2], b.data()[3]}, o));
+  o.origin = box_corner_origin ? hp::BoxOrigin::PixelCorner : hp::BoxOrigin::PixelCentre;
+  o.aspect = keep_aspect ? hp::CropAspect::Keep : hp::CropAspect::Stretch;
+  return unwrap(Crop::from_box(hp::Box<double>{box[0], box[1], box[2], box[3]}, o));
+}
+
+/// The crop of one detection: a CropTransform as given, or a box cropped (square) to the
+/// codec's input size.
+Crop crop_of(const py::handle& box, const hp::HeatmapCodec<double>& codec, double padding, bool box_corner_origin) {
+  if (py::isinstance<Crop>(box)) return box.cast<Crop>();
+  return crop_from_box(as_box(box, "estimate_pose").data(), codec.input_width, codec.input_height, padding,
+                       box_corner_origin, true);
 }
 
 }  // namespace
@@ -118,15 +132,8 @@ void bind_pose(py::module_& m) {
       .def_static(
           "from_box",
           [](const py::handle& box, int width, int height, double padding, bool box_corner_origin, bool keep_aspect) {
-            const auto b = as_contiguous<double>(box, "box");
-            if (b.size() != 4) raise_value_error("CropTransform.from_box: box must be (x, y, w, h) in image px");
-            hp::CropOptions<double> o;
-            o.output_width = width;
-            o.output_height = height;
-            o.padding = padding;
-            o.origin = box_corner_origin ? hp::BoxOrigin::PixelCorner : hp::BoxOrigin::PixelCentre;
-            o.aspect = keep_aspect ? hp::CropAspect::Keep : hp::CropAspect::Stretch;
-            return unwrap(Crop::from_box(hp::Box<double>{b.data()[0], b.data()[1], b.data()[2], b.data()[3]}, o));
+            return crop_from_box(as_box(box, "CropTransform.from_box").data(), width, height, padding,
+                                 box_corner_origin, keep_aspect);
           },
           py::arg("box"), py::arg("width") = 256, py::arg("height") = 256, py::arg("padding") = 1.0,
           py::arg("box_corner_origin") = false, py::arg("keep_aspect") = true,
@@ -160,12 +167,7 @@ void bind_pose(py::module_& m) {
       [](const py::handle& points_3d, const py::handle& points_2d, const py::handle& camera) {
         const PointPair p = as_correspondences(points_3d, points_2d, "epnp");
         const hp::PinholeCamera<double> cam = as_camera(camera);
-        hp::Expected<hp::Pose<double>> pose = hp::Error{};
-        {
-          py::gil_scoped_release release;
-          pose = hp::epnp(p.points.map, p.pixels.map, cam);
-        }
-        const hp::Pose<double> result = unwrap(std::move(pose));
+        const hp::Pose<double> result = unwrap(without_gil([&] { return hp::epnp(p.points.map, p.pixels.map, cam); }));
         return py::make_tuple(to_numpy(result.R), to_numpy(result.t));
       },
       py::arg("points_3d"), py::arg("points_2d"), py::arg("camera"),
@@ -297,10 +299,9 @@ void bind_pose(py::module_& m) {
           const auto boxes = as_contiguous<double>(box, "boxes");
           if (boxes.ndim() != 2 || boxes.shape(1) != 4)
             raise_value_error("estimate_pose: batched maps (N, K, H, W) need boxes of shape (N, 4) or N crops");
-          for (py::ssize_t i = 0; i < boxes.shape(0); ++i) {
-            py::array_t<double> one(4, boxes.data() + 4 * i);
-            crops.push_back(crop_of(one, codec, padding, box_corner_origin));
-          }
+          for (py::ssize_t i = 0; i < boxes.shape(0); ++i)
+            crops.push_back(crop_from_box(boxes.data() + 4 * i, codec.input_width, codec.input_height, padding,
+                                          box_corner_origin, true));
         }
         if (static_cast<hp::TensorIndex>(crops.size()) != maps.shape[0])
           raise_value_error("estimate_pose: " + std::to_string(crops.size()) + " boxes for " +

@@ -50,6 +50,13 @@ T unwrap(hp::Expected<T>&& value) {
   return std::move(*value);
 }
 
+/// f() with the GIL released (f must not touch Python objects); its result.
+template <typename F>
+auto without_gil(F&& f) {
+  py::gil_scoped_release release;
+  return f();
+}
+
 [[noreturn]] void raise_type_error(const std::string& message);
 [[noreturn]] void raise_value_error(const std::string& message);
 
@@ -112,10 +119,22 @@ py::array_t<T> to_array(std::vector<T>&& v) {
 }
 
 py::array_t<double> to_numpy(const Eigen::Matrix3d& m);
+
+/// f(column) for every row of an (N, 2) array: an (N, 2) array of the results.
+template <typename F>
+py::array_t<double> map_rows2(const py::handle& xy, const char* name, F&& f) {
+  const auto rows = as_rows<double, 2>(xy, name);
+  Matrix2X<double> out(2, rows.map.cols());
+  for (Eigen::Index i = 0; i < rows.map.cols(); ++i) out.col(i) = f(Eigen::Vector2d(rows.map.col(i)));
+  return to_rows<double, 2>(std::move(out));
+}
 py::array_t<double> to_numpy(const Eigen::Vector3d& v);
 
 /// A camera from (fx, fy, cx, cy) or a 3x3 intrinsic matrix.
 hp::PinholeCamera<double> as_camera(const py::handle& obj, const char* name = "camera");
+
+/// A 3x3 rotation (row-major numpy layout).
+Eigen::Matrix3d as_rotation(const py::handle& R, const char* name);
 
 /// A pose from a 3x3 rotation and a 3-vector translation (object -> camera).
 hp::Pose<double> as_pose(const py::handle& R, const py::handle& t, const char* name);

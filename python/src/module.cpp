@@ -70,17 +70,19 @@ hp::PinholeCamera<double> as_camera(const py::handle& obj, const char* name) {
   return camera;
 }
 
-hp::Pose<double> as_pose(const py::handle& R, const py::handle& t, const char* name) {
+Eigen::Matrix3d as_rotation(const py::handle& R, const char* name) {
   const auto r = as_contiguous<double>(R, name);
-  const auto tt = as_contiguous<double>(t, name);
   if (r.ndim() != 2 || r.shape(0) != 3 || r.shape(1) != 3)
     raise_value_error(std::string(name) + ": the rotation must be 3x3");
-  if (tt.size() != 3) raise_value_error(std::string(name) + ": the translation must have 3 entries");
+  return Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(r.data());
+}
+
+hp::Pose<double> as_pose(const py::handle& R, const py::handle& t, const char* name) {
   hp::Pose<double> pose;
-  for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) pose.R(i, j) = r.data()[3 * i + j];
-    pose.t(i) = tt.data()[i];
-  }
+  pose.R = as_rotation(R, name);
+  const auto tt = as_contiguous<double>(t, name);
+  if (tt.size() != 3) raise_value_error(std::string(name) + ": the translation must have 3 entries");
+  pose.t = Eigen::Map<const Eigen::Vector3d>(tt.data());
   return pose;
 }
 

@@ -171,6 +171,25 @@ bool linalg_symmetric_eigen(const Eigen::Matrix<Scalar, N, N>& matrix, Eigen::Ma
   return finite;
 }
 
+/// The longest cross product of two rows of m into `out` (unnormalised), returning its
+/// squared length: for a rank-2 matrix, the direction of its kernel, from the best-conditioned
+/// pair of rows.
+template <typename Scalar>
+Scalar linalg_longest_row_cross(const Scalar (&m)[3][3], Scalar (&out)[3]) {
+  Scalar best = -1;
+  for (int i = 0; i < 3; ++i) {
+    const Scalar* u = m[(i + 1) % 3];
+    const Scalar* w = m[(i + 2) % 3];
+    const Scalar x[3] = {u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0]};
+    const Scalar n2 = x[0] * x[0] + x[1] * x[1] + x[2] * x[2];
+    if (n2 > best) {
+      best = n2;
+      for (int r = 0; r < 3; ++r) out[r] = x[r];
+    }
+  }
+  return best;
+}
+
 /// The closed-form counterpart of linalg_symmetric_eigen for 3x3 (upper triangle read):
 /// ascending eigenvalues from the trigonometric solution of the characteristic cubic of the
 /// shifted and scaled matrix B = (A - tr(A)/3 I) / max|A_ij - ...|, and eigenvectors as
@@ -221,18 +240,7 @@ bool linalg_symmetric_eigen3_direct(const Eigen::Matrix<Scalar, 3, 3>& matrix, E
   if (root[2] - root[0] <= eps) return true;  // B = lambda I to working precision
   // Unit kernel of m (rank 2): the longest cross product of two rows.
   auto kernel = [](const Scalar (&m)[3][3], Scalar (&out)[3]) {
-    Scalar best = -1;
-    for (int i = 0; i < 3; ++i) {
-      const Scalar* u = m[(i + 1) % 3];
-      const Scalar* w = m[(i + 2) % 3];
-      const Scalar x[3] = {u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0]};
-      const Scalar n2 = x[0] * x[0] + x[1] * x[1] + x[2] * x[2];
-      if (n2 > best) {
-        best = n2;
-        for (int r = 0; r < 3; ++r) out[r] = x[r];
-      }
-    }
-    const Scalar n = std::sqrt(best);
+    const Scalar n = std::sqrt(linalg_longest_row_cross(m, out));
     if (!(n > Scalar(0))) return false;
     for (int r = 0; r < 3; ++r) out[r] /= n;
     return true;

@@ -68,17 +68,11 @@ Status read_file_bytes(const std::string& path, FileBytes& out) {
   if (got == sizeof(chunk) && std::fseek(file, 0, SEEK_END) == 0) {
     // Larger than one chunk: one allocation of the real size when the stream is seekable.
     const long size = std::ftell(file);
-    if (size > static_cast<long>(got) && std::fseek(file, static_cast<long>(got), SEEK_SET) == 0) {
-      out.reserve(static_cast<std::size_t>(size));
-      out.append(chunk, got);
-      out.size += std::fread(out.data.get() + got, 1, out.capacity - got, file);
-    } else {
-      std::fseek(file, static_cast<long>(got), SEEK_SET);
-      out.append(chunk, got);
-    }
-  } else {
-    out.append(chunk, got);
+    if (size > static_cast<long>(got)) out.reserve(static_cast<std::size_t>(size));
+    std::fseek(file, static_cast<long>(got), SEEK_SET);
   }
+  out.append(chunk, got);
+  if (out.capacity > out.size) out.size += std::fread(out.data.get() + out.size, 1, out.capacity - out.size, file);
   if (got == sizeof(chunk)) {
     for (;;) {  // the rest, if the file grew or the stream is not seekable (pipes)
       got = std::fread(chunk, 1, sizeof(chunk), file);

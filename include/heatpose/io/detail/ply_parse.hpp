@@ -184,49 +184,6 @@ inline Expected<PlyHeader> parse_ply_header(const char* data, std::size_t size, 
   return header;
 }
 
-/// Sequential reader of binary values with bounds checks.
-class PlyBinaryCursor {
- public:
-  PlyBinaryCursor(const char* data, std::size_t size, bool swap) : data_(data), size_(size), swap_(swap) {}
-  std::size_t remaining() const { return size_ - pos_; }
-  std::size_t position() const { return pos_; }
-  bool skip(std::size_t bytes) {
-    if (bytes > remaining()) return false;
-    pos_ += bytes;
-    return true;
-  }
-  /// Reads one value of `type` as a double; false at end of data.
-  bool read(PlyType type, double& value) {
-    const std::size_t n = ply_type_size(type);
-    if (n > remaining()) return false;
-    unsigned char bytes[8];
-    std::memcpy(bytes, data_ + pos_, n);
-    pos_ += n;
-    if (swap_) std::reverse(bytes, bytes + n);
-    switch (type) {
-      case PlyType::Int8: { std::int8_t v; std::memcpy(&v, bytes, 1); value = v; break; }
-      case PlyType::UInt8: { value = bytes[0]; break; }
-      case PlyType::Int16: { std::int16_t v; std::memcpy(&v, bytes, 2); value = v; break; }
-      case PlyType::UInt16: { std::uint16_t v; std::memcpy(&v, bytes, 2); value = v; break; }
-      case PlyType::Int32: { std::int32_t v; std::memcpy(&v, bytes, 4); value = v; break; }
-      case PlyType::UInt32: { std::uint32_t v; std::memcpy(&v, bytes, 4); value = v; break; }
-      case PlyType::Float32: { float v; std::memcpy(&v, bytes, 4); value = static_cast<double>(v); break; }
-      case PlyType::Float64: { std::memcpy(&value, bytes, 8); break; }
-      case PlyType::Invalid: return false;
-    }
-    return true;
-  }
-  std::string describe() const { return "byte " + std::to_string(pos_); }
-  const char* current() const { return data_ + pos_; }
-  bool swaps() const { return swap_; }
-
- private:
-  const char* data_;
-  std::size_t size_;
-  std::size_t pos_ = 0;
-  bool swap_;
-};
-
 /// A value of type T stored at `at` in the file's byte order (swap: the other one).
 template <typename T>
 T load_ply_value(const char* at, bool swap) {
@@ -254,6 +211,36 @@ bool ply_visit_type(PlyType type, F&& f) {
   }
   return false;
 }
+
+/// Sequential reader of binary values with bounds checks.
+class PlyBinaryCursor {
+ public:
+  PlyBinaryCursor(const char* data, std::size_t size, bool swap) : data_(data), size_(size), swap_(swap) {}
+  std::size_t remaining() const { return size_ - pos_; }
+  std::size_t position() const { return pos_; }
+  bool skip(std::size_t bytes) {
+    if (bytes > remaining()) return false;
+    pos_ += bytes;
+    return true;
+  }
+  /// Reads one value of `type` as a double; false at end of data.
+  bool read(PlyType type, double& value) {
+    const std::size_t n = ply_type_size(type);
+    if (n == 0 || n > remaining()) return false;
+    ply_visit_type(type, [&](auto t) { value = static_cast<double>(load_ply_value<decltype(t)>(data_ + pos_, swap_)); });
+    pos_ += n;
+    return true;
+  }
+  std::string describe() const { return "byte " + std::to_string(pos_); }
+  const char* current() const { return data_ + pos_; }
+  bool swaps() const { return swap_; }
+
+ private:
+  const char* data_;
+  std::size_t size_;
+  std::size_t pos_ = 0;
+  bool swap_;
+};
 
 /// Sequential reader of whitespace-separated ascii numbers, tracking line numbers.
 class PlyAsciiCursor {
@@ -408,11 +395,8 @@ void ply_decode_column(const char* base, std::size_t stride, std::size_t offset,
     for (Eigen::Index i = begin; i < end; ++i, at += stride, out += to.stride)
       *out = static_cast<Scalar>(load_ply_value<Src>(at, true)) / to.divisor;
   } else if (to.divisor == Scalar(1)) {  // x / 1 == x: skipping the division changes no bit
-    for (Eigen::Index i = begin; i < end; ++i, at += stride, out += to.stride) {
-      Src v;
-      std::memcpy(&v, at, sizeof(Src));
-      *out = static_cast<Scalar>(v);
-    }
+    for (Eigen::Index i = begin; i < end; ++i, at += stride, out += to.stride)
+      *out = static_cast<Scalar>(load_ply_value<Src>(at, false));
   } else {
     for (Eigen::Index i = begin; i < end; ++i, at += stride, out += to.stride)
       *out = static_cast<Scalar>(load_ply_value<Src>(at, false)) / to.divisor;

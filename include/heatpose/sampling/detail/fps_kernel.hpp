@@ -176,7 +176,7 @@ void farthest_point_kernel(const Eigen::MatrixBase<Derived>& points, const Eigen
   auto& bucket_best = scratch.bucket_best;  // bucket-order index of the bucket's best score
   bucket_max_d2.assign(nb, Scalar(0));
   bucket_best_score.assign(nb, Scalar(0));
-  bucket_best.assign(nb, 0);
+  bucket_best.assign(nb, -1);  // found on demand (best_in)
   // A bucket's largest cached distance and best score (vectorised reductions); the index
   // of its best is found only when needed (the global winner, or a tie), -1 until then.
   auto rescan = [&](std::size_t b) {

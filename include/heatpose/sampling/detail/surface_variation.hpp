@@ -8,6 +8,8 @@
 #include <cmath>
 #include <cstddef>
 
+#include "heatpose/core/detail/linalg.hpp"
+
 namespace heatpose {
 namespace detail {
 
@@ -56,17 +58,7 @@ T symmetric3_smallest_eigenvalue(T a00, T a01, T a02, T a11, T a12, T a22) {
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 3; ++c) m[r][c] = b[r][c] - (r == c ? y_max : T(0));
   T v[3] = {0, 0, 0};
-  T best = -1;
-  for (int i = 0; i < 3; ++i) {
-    const T* u = m[(i + 1) % 3];
-    const T* w = m[(i + 2) % 3];
-    const T x[3] = {u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0]};
-    const T n2 = x[0] * x[0] + x[1] * x[1] + x[2] * x[2];
-    if (n2 > best) {
-      best = n2;
-      for (int r = 0; r < 3; ++r) v[r] = x[r];
-    }
-  }
+  const T best = linalg_longest_row_cross(m, v);
   if (!(best > T(0))) return shift + scale * (-root_p * (cos_t + sqrt3 * sin_t));  // not reached for finite A
   const T inv_norm = T(1) / std::sqrt(best);
   for (T& c : v) c *= inv_norm;
