@@ -2,7 +2,7 @@
 // with every refinement and prints the errors in crop px; writes a PNG grid of the noisy
 // heatmaps with the truth (white ring) and each decoder's keypoint marked.
 //
-//   decode_heatmaps [output.png] [noise sigma, default 0.03]
+//   decode_heatmaps [--noise SIGMA] [--out DIR]
 #include <heatpose/heatmap/decode.hpp>
 #include <heatpose/heatmap/render.hpp>
 
@@ -13,6 +13,8 @@
 #include <string>
 #include <vector>
 
+#include "common/args.hpp"
+#include "common/draw.hpp"
 #include "common/image.hpp"
 
 namespace {
@@ -30,8 +32,16 @@ const Rgb kColours[] = {heatpose_examples::kRed, heatpose_examples::kBlue, heatp
 }  // namespace
 
 int main(int argc, char** argv) {
-  const std::string output = argc > 1 ? argv[1] : "decode_heatmaps.png";
-  const double noise = argc > 2 ? std::atof(argv[2]) : 0.03;
+  double noise = 0.03;
+  std::string out = ".";
+  heatpose_examples::Args args("decode_heatmaps",
+                               "Renders Gaussian targets for 6 keypoints, adds noise as a network would, decodes them\n"
+                               "with every refinement, prints the errors and writes decode_heatmaps.png.");
+  args.option("--noise", noise, "standard deviation of the added noise (the maps peak at 1)", 0.0, 10.0)
+      .option("--out", out, "folder for the picture (created if missing)", "DIR");
+  if (const int exit_code = args.parse(argc, argv); exit_code >= 0) return exit_code;
+  if (!heatpose_examples::make_output_dir("decode_heatmaps", out)) return 1;
+  const std::string output = heatpose_examples::shown_path(out + "/decode_heatmaps.png");
   const heatpose::HeatmapCodecD codec;  // 256x256 crop -> 64x64 maps, sigma 2, pixel-area alignment
 
   // Keypoints in crop px, two of them close to the crop border.
@@ -88,7 +98,7 @@ int main(int argc, char** argv) {
 
   // The grid: one tile per keypoint, a window of the map around the truth, upscaled.
   const int tile = (2 * kCrop + 1) * kZoom;
-  heatpose_examples::Canvas canvas(3 * (tile + 8) + 8, 2 * (tile + 8) + 8 + 24, heatpose_examples::kWhite);
+  heatpose_examples::Canvas grid(3 * (tile + 8) + 8, 2 * (tile + 8) + 8, heatpose_examples::kWhite);
   for (int k = 0; k < kKeypoints; ++k) {
     const Eigen::Vector2d truth_hm = codec.crop_to_heatmap(keypoints.col(k));
     const int x0 = std::clamp(static_cast<int>(std::lround(truth_hm.x())) - kCrop, 0, size - (2 * kCrop + 1));
@@ -109,12 +119,18 @@ int main(int argc, char** argv) {
       const Eigen::Vector2d d = to_tile(kp.xy_hm);
       big.cross(d.x(), d.y(), 6, kColours[r]);
     }
-    canvas.paste(big, 8 + (k % 3) * (tile + 8), 8 + (k / 3) * (tile + 8));
+    char label[64];
+    std::snprintf(label, sizeof label, "keypoint %d, map px (%d..%d, %d..%d)", k, x0, x0 + 2 * kCrop, y0, y0 + 2 * kCrop);
+    big.text(4, 4, label, heatpose_examples::kWhite, 1);
+    grid.paste(big, 8 + (k % 3) * (tile + 8), 8 + (k / 3) * (tile + 8));
   }
-  // Legend: one swatch per refinement along the bottom.
-  for (int r = 0; r < 4; ++r) canvas.fill_rect(8 + r * 60, canvas.height() - 20, 40, 12, kColours[r]);
+  char title[96];
+  std::snprintf(title, sizeof title, "Decoding noisy heatmaps (noise sigma %.3f), 15x15 map px", noise);
+  std::vector<heatpose_examples::LegendEntry> legend = {{heatpose_examples::Marker::Circle, heatpose_examples::kWhite, "truth"}};
+  for (int r = 0; r < 4; ++r) legend.push_back({heatpose_examples::Marker::Cross, kColours[r], kNames[r]});
+  const heatpose_examples::Canvas canvas = heatpose_examples::captioned(grid, title, legend);
   if (!canvas.write_png(output)) {
-    std::fprintf(stderr, "could not write %s\n", output.c_str());
+    std::fprintf(stderr, "decode_heatmaps: cannot write %s\n", output.c_str());
     return 1;
   }
   std::printf("wrote %s (white ring: truth; crosses: red Argmax, blue QuarterOffset, green Dark, yellow SoftArgmax)\n",

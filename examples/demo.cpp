@@ -20,11 +20,12 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
-#include <cstring>
+#include <limits>
 #include <random>
 #include <string>
 #include <vector>
 
+#include "common/args.hpp"
 #include "common/draw.hpp"
 #include "common/image.hpp"
 #include "common/svg_plot.hpp"
@@ -92,10 +93,11 @@ double share_below(const std::vector<double>& errors, double threshold) {
          static_cast<double>(errors.size());
 }
 
-void write_pictures(const std::string& out, const DemoObject& object, const synth::SyntheticFrame<double>& frame,
+/// Writes the frame's pictures to `out` and prints where they went.
+bool write_pictures(const std::string& out, const DemoObject& object, const synth::SyntheticFrame<double>& frame,
                     const PipelineResult<double>& estimate, const HeatmapCodec<double>& codec,
                     const PinholeCameraD& camera) {
-  // 1. The heatmaps of this frame, true keypoints (green) and decoded peaks (red).
+  // 1. The heatmaps of this frame, true keypoints and decoded peaks.
   const int k_count = frame.num_keypoints;
   Eigen::Matrix2Xd truth_hm(2, k_count), decoded_hm(2, k_count);
   for (int k = 0; k < k_count; ++k) {
@@ -103,30 +105,75 @@ void write_pictures(const std::string& out, const DemoObject& object, const synt
     const auto& kp = estimate.keypoints[static_cast<std::size_t>(k)];
     decoded_hm.col(k) = kp.valid ? kp.xy_hm : Eigen::Vector2d::Constant(std::nan(""));
   }
-  ex::heatmap_grid(frame.heatmap_view(), 10, 2, truth_hm, decoded_hm).write_png(out + "/heatmaps.png");
+  const std::string size = std::to_string(codec.heatmap_width) + "x" + std::to_string(codec.heatmap_height);
+  const ex::Canvas heatmaps = ex::captioned(
+      ex::heatmap_grid(frame.heatmap_view(), 10, 2, truth_hm, decoded_hm),
+      "The " + std::to_string(k_count) + " simulated heatmaps of one " + object.name + " frame (" + size +
+          " each, colour: value / map maximum)",
+      {{ex::Marker::Circle, ex::kGreen, "true keypoint"},
+       {ex::Marker::Cross, ex::kRed, "decoded peak (DARK); none: keypoint invalid"}});
 
-  // 2. Decoded keypoints over the rendered image: inliers blue, outliers red, truth green.
-  ex::Canvas image = ex::grey_canvas(frame.view.shade, frame.view.width, frame.view.height);
+  // 2. Decoded keypoints over the rendered image, zoomed on the object: a window around the
+  //    network's crop, upscaled by `zoom`. Image px x maps to (x - x0 + 0.5) zoom - 0.5.
   const Box<double> region = frame.crop.region();
-  image.line(region.x, region.y, region.x + region.w, region.y, ex::kYellow);
-  image.line(region.x, region.y + region.h, region.x + region.w, region.y + region.h, ex::kYellow);
-  image.line(region.x, region.y, region.x, region.y + region.h, ex::kYellow);
-  image.line(region.x + region.w, region.y, region.x + region.w, region.y + region.h, ex::kYellow);
+  const int win = static_cast<int>(std::ceil(std::max(region.w, region.h) * 1.4));
+  const int zoom = std::max(1, static_cast<int>(std::lround(640.0 / win)));
+  const int wx0 = std::clamp(static_cast<int>(region.x + region.w / 2) - win / 2, 0, std::max(0, frame.view.width - win));
+  const int wy0 = std::clamp(static_cast<int>(region.y + region.h / 2) - win / 2, 0, std::max(0, frame.view.height - win));
+  auto wx = [&](double x) { return (x - wx0 + 0.5) * zoom - 0.5; };
+  auto wy = [&](double y) { return (y - wy0 + 0.5) * zoom - 0.5; };
+  PinholeCameraD window_camera = camera;
+  window_camera.fx *= zoom, window_camera.fy *= zoom;
+  window_camera.cx = wx(camera.cx), window_camera.cy = wy(camera.cy);
+  ex::Canvas image =
+      ex::grey_canvas(frame.view.shade, frame.view.width, frame.view.height).cropped(wx0, wy0, win, win).upscaled(zoom);
+  const double bx0 = wx(region.x - 0.5), by0 = wy(region.y - 0.5), bx1 = wx(region.x + region.w - 0.5),
+               by1 = wy(region.y + region.h - 0.5);
+  image.line(bx0, by0, bx1, by0, ex::kYellow, 1), image.line(bx0, by1, bx1, by1, ex::kYellow, 1);
+  image.line(bx0, by0, bx0, by1, ex::kYellow, 1), image.line(bx1, by0, bx1, by1, ex::kYellow, 1);
   ex::Canvas keypoints = image;
   for (int k = 0; k < k_count; ++k) {
-    keypoints.circle(frame.keypoints_image(0, k), frame.keypoints_image(1, k), 3.0, ex::kGreen);
+    keypoints.circle(wx(frame.keypoints_image(0, k)), wy(frame.keypoints_image(1, k)), 5.0, ex::kGreen);
     const auto& kp = estimate.keypoints[static_cast<std::size_t>(k)];
-    if (kp.valid)
-      keypoints.cross(kp.xy.x(), kp.xy.y(), 3.0,
-                      estimate.inliers[k] ? ex::kBlue : ex::kRed);
+    if (kp.valid) {
+      const double x = wx(kp.xy.x()), y = wy(kp.xy.y());
+      const ex::Rgb c = estimate.inliers[k] ? ex::kBlue : ex::kRed;
+      keypoints.line(x - 4, y - 4, x + 4, y + 4, c, 3), keypoints.line(x - 4, y + 4, x + 4, y - 4, c, 3);
+    }
   }
-  keypoints.write_png(out + "/keypoints.png");
+  const ex::Canvas keypoints_picture =
+      ex::captioned(keypoints, "Decoded keypoints, one " + object.name + " frame",
+                    {{ex::Marker::Circle, ex::kGreen, "true"},
+                     {ex::Marker::Cross, ex::kBlue, "decoded, inlier"},
+                     {ex::Marker::Cross, ex::kRed, "decoded, outlier"},
+                     {ex::Marker::Line, ex::kYellow, "network crop"}});
 
-  // 3. The pose as a 3D box: truth green, estimate blue.
+  // 3. The pose as the object's 3D bounding box: the estimate solid, the truth dashed on top
+  //    of it, so both stay visible where they coincide.
   ex::Canvas pose = image;
-  ex::draw_box(pose, camera, frame.cam_T_obj, object.box.min, object.box.max, ex::kGreen, 3.0);
-  if (estimate) ex::draw_box(pose, camera, estimate.pose, object.box.min, object.box.max, ex::kBlue, 1.0);
-  pose.write_png(out + "/pose.png");
+  if (estimate) ex::draw_box(pose, window_camera, estimate.pose, object.box.min, object.box.max, ex::kBlue, 3.0);
+  ex::draw_box(pose, window_camera, frame.cam_T_obj, object.box.min, object.box.max, ex::kGreen, 3.0, 7.0);
+  char errors[160] = "no pose: the validity gate rejected it";
+  if (estimate)
+    std::snprintf(errors, sizeof errors, "error: rotation %.2f deg, translation %.1f mm",
+                  rotation_error_deg(estimate.pose, frame.cam_T_obj), translation_error(estimate.pose, frame.cam_T_obj));
+  const ex::Canvas pose_picture =
+      ex::captioned(pose, "Pose of one " + object.name + " frame as a 3D box",
+                    {{ex::Marker::DashedLine, ex::kGreen, "true pose"},
+                     {ex::Marker::Line, ex::kBlue, "estimate (RGB)"},
+                     {ex::Marker::Line, ex::kYellow, "network crop"}},
+                    errors);
+  bool ok = true;
+  for (const auto& [name, picture] : {std::pair<const char*, const ex::Canvas*>{"heatmaps.png", &heatmaps},
+                                      {"keypoints.png", &keypoints_picture},
+                                      {"pose.png", &pose_picture}}) {
+    const std::string path = out + "/" + name;
+    if (!picture->write_png(path)) {
+      std::fprintf(stderr, "demo: cannot write %s\n", ex::shown_path(path).c_str());
+      ok = false;
+    }
+  }
+  return ok;
 }
 
 }  // namespace
@@ -136,17 +183,18 @@ int main(int argc, char** argv) {
   std::uint64_t seed = 2026;
   std::string out = ".";
   double noise_px = 3.0, outlier_rate = 0.25;
-  for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--frames") && i + 1 < argc) frames = std::max(1, std::atoi(argv[++i]));
-    else if (!std::strcmp(argv[i], "--seed") && i + 1 < argc) seed = std::strtoull(argv[++i], nullptr, 10);
-    else if (!std::strcmp(argv[i], "--out") && i + 1 < argc) out = argv[++i];
-    else if (!std::strcmp(argv[i], "--noise") && i + 1 < argc) noise_px = std::atof(argv[++i]);
-    else if (!std::strcmp(argv[i], "--outliers") && i + 1 < argc) outlier_rate = std::atof(argv[++i]);
-    else {
-      std::fprintf(stderr, "usage: %s [--frames N] [--seed S] [--out DIR] [--noise CROP_PX] [--outliers RATE]\n", argv[0]);
-      return 2;
-    }
-  }
+  ex::Args args("demo",
+                "The HeatNet geometry path on synthetic frames of two objects made by code: simulated\n"
+                "heatmaps -> keypoints -> pose, scored with ADD / ADD-S for the authors' configuration\n"
+                "and heatpose's, RGB and RGB-D. Writes heatmaps.png, keypoints.png, pose.png and\n"
+                "accuracy_curve.svg to --out.");
+  args.option("--frames", frames, "frames per object", 1, 1000000)
+      .option("--seed", seed, "random seed of the frames", 0, std::numeric_limits<long long>::max())
+      .option("--out", out, "folder for the pictures (created if missing)", "DIR")
+      .option("--noise", noise_px, "keypoint noise of the simulated network, crop px", 0.0, 100.0)
+      .option("--outliers", outlier_rate, "share of keypoints with an outlier peak", 0.0, 1.0);
+  if (const int exit_code = args.parse(argc, argv); exit_code >= 0) return exit_code;
+  if (!ex::make_output_dir("demo", out)) return 1;
   const auto camera = linemod_camera<double>();
   const int num_keypoints = 50;  // as in the paper
   std::vector<DemoObject> objects;
@@ -209,7 +257,7 @@ int main(int argc, char** argv) {
         }
         r.errors.push_back(error / object.model.diameter());  // as a fraction of the diameter
         r.errors_per_object[o].push_back(error / object.model.diameter());
-        if (o == 0 && f == 0 && c == 2) write_pictures(out, object, *frame, est, codec, camera);
+        if (o == 0 && f == 0 && c == 2 && !write_pictures(out, object, *frame, est, codec, camera)) return 1;
       }
     }
   }
@@ -248,7 +296,11 @@ int main(int argc, char** argv) {
   plot.x_max = 0.2;
   plot.y_max = 100;
   plot.width = 760;
-  ex::write_svg_plot(out + "/accuracy_curve.svg", series, plot);
-  std::printf("wrote %s/heatmaps.png, keypoints.png, pose.png, accuracy_curve.svg\n", out.c_str());
+  if (!ex::write_svg_plot(out + "/accuracy_curve.svg", series, plot)) {
+    std::fprintf(stderr, "demo: cannot write %s\n", ex::shown_path(out + "/accuracy_curve.svg").c_str());
+    return 1;
+  }
+  const std::string shown = ex::shown_path(out);
+  std::printf("wrote %s/: heatmaps.png, keypoints.png, pose.png, accuracy_curve.svg\n", shown.c_str());
   return 0;
 }

@@ -1,31 +1,38 @@
 // evaluate_bop: scores BOP-format pose estimates as bop_toolkit's eval_bop19_pose.py does
 // (AR_VSD, AR_MSSD, AR_MSPD and the BOP19 AR, pooled over the dataset's targets), and per
-// object the LINEMOD-style ADD(-S) < 10% d, ADD-S AUC, 2D projection and 5 cm 5 deg; writes
-// the ADD(-S) recall curve as an SVG plot.
+// object the LINEMOD-style ADD(-S) < 10% d, ADD-S AUC, 2D projection and 5 cm 5 deg (the
+// last two with the object's symmetries, as MSSD/MSPD); writes the ADD(-S) recall curve as
+// an SVG plot (--out DIR/recall_curve.svg, or --plot FILE).
 //
 //   evaluate_bop --make-sample DIR           # writes a small BOP-format dataset + results
-//   evaluate_bop --dataset DIR [--results FILE.csv] [--split test] [--plot curve.svg]
-//                [--dataset-name lmo] [--image-width W] [--symmetric 10,11]
-//                [--visib-gt-min F] [--no-vsd]
+//   evaluate_bop --dataset DIR [--results FILE.csv] [--split test] [--out DIR] [--plot FILE]
+//                [--dataset-name lmo] [--image-width N] [--symmetric 10,11]
+//                [--visib-gt-min X] [--no-vsd]
+//   evaluate_bop --help                      # every option with its default
+//
+// Object names in the table: models_info.json's optional "name" (a heatpose extension that
+// bop_toolkit ignores), else LINEMOD's names for lm / lmo, else obj_000001 and so on.
 //
 // bop_toolkit's rules (include/heatpose/metrics/bop_evaluation.hpp): models from
 // models_eval/ (models/ if absent); targets from test_targets_bop19.json (every instance if
 // absent), each with its inst_count best-scored estimates; valid ground truths the
-// inst_count most visible ones (scene_gt_info.json's visib_fract; --visib-gt-min F >= 0
-// keeps those with visib_fract >= F instead); per image and object, estimates in score
+// inst_count most visible ones (scene_gt_info.json's visib_fract; --visib-gt-min X >= 0
+// keeps those with visib_fract >= X instead); per image and object, estimates in score
 // order each match the free valid ground truth with the lowest error below the threshold;
-// MSPD errors scaled by 640 / the dataset's test image width (bop_toolkit's table by dataset
-// name, the directory's name unless --dataset-name; else --image-width, else the depth
-// images' width); VSD from the depth images (<split>/<scene>/depth/<im>.png, 16-bit,
+// MSPD errors scaled by 640 / the dataset's test image width (--image-width, else
+// bop_toolkit's table by dataset name, the directory's name unless --dataset-name, else the
+// depth images' width); VSD from the depth images (<split>/<scene>/depth/<im>.png, 16-bit,
 // times scene_camera's depth_scale) and the model rendered by heatpose's rasterizer.
 // ADD-S objects: --symmetric, else bop_toolkit's per-dataset list (lm: 3, 7, 10, 11; lmo:
 // 10, 11; ...).
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -35,6 +42,7 @@
 #include <string>
 #include <vector>
 
+#include "common/args.hpp"
 #include "common/svg_plot.hpp"
 #include "heatpose/io/mesh.hpp"
 #include "heatpose/io/ply.hpp"
@@ -130,6 +138,7 @@ bool parse_int_key(const std::string& key, int& value) {
 
 struct ObjectInfo {
   double diameter = 0;
+  std::string name;  // models_info.json's optional "name" (heatpose's extension), else empty
   std::vector<PoseD> discrete;
   std::vector<heatpose::ContinuousSymmetry<double>> continuous;
   bool symmetric() const { return !discrete.empty() || !continuous.empty(); }
@@ -146,6 +155,11 @@ bool read_models_info(const std::string& path, std::map<int, ObjectInfo>& object
     if (!o.is_object() || !o.contains("diameter") || !o["diameter"].is_number() || !(o["diameter"].get<double>() > 0))
       return error = f.where(it.key()) + ": object " + it.key() + " needs a positive \"diameter\"", false;
     info.diameter = o["diameter"].get<double>();
+    if (o.contains("name")) {
+      if (!o["name"].is_string())
+        return error = f.where(it.key()) + ": object " + it.key() + ": \"name\" must be a string", false;
+      info.name = o["name"].get<std::string>();
+    }
     std::vector<double> v;
     if (o.contains("symmetries_discrete")) {
       if (!o["symmetries_discrete"].is_array())
@@ -313,13 +327,26 @@ bool write_text(const fs::path& path, const std::string& text) {
   return static_cast<bool>(f);
 }
 
-int make_sample(const fs::path& dir) {
+/// `text` as one shell word (single-quoted when it holds anything but [A-Za-z0-9_./+:=-]).
+std::string shell_word(const std::string& text) {
+  const bool plain = !text.empty() && std::all_of(text.begin(), text.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || std::strchr("_./+:=-", c) != nullptr;
+  });
+  if (plain) return text;
+  std::string quoted = "'";
+  for (char c : text) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return quoted + "'";
+}
+
+/// `program` is how to run this tool again (printed in the next command).
+int make_sample(const fs::path& dir, const std::string& program) {
   std::error_code ec;
   fs::create_directories(dir / "models", ec);
   fs::create_directories(dir / "models_eval", ec);
   fs::create_directories(dir / "test" / "000001" / "depth", ec);
   if (ec) return std::fprintf(stderr, "%s: %s\n", dir.string().c_str(), ec.message().c_str()), 1;
   const heatpose::MeshD meshes[2] = {box_with_nose(), cylinder()};
+  const char* const names[2] = {"box with nose", "cylinder"};
   json info;
   for (int k = 0; k < 2; ++k) {
     char name[32];
@@ -328,6 +355,7 @@ int make_sample(const fs::path& dir) {
       if (heatpose::Status s = heatpose::write_ply((dir / folder / name).string(), meshes[k]); !s)
         return std::fprintf(stderr, "%s\n", s.error().message.c_str()), 1;
     json o;
+    o["name"] = names[k];  // heatpose's extension: the name in evaluate_bop's table
     o["diameter"] = heatpose::point_diameter(meshes[k].vertices);
     const heatpose::BoundingBox<double> bb = heatpose::bounding_box(meshes[k].vertices);
     o["min_x"] = bb.min.x(), o["min_y"] = bb.min.y(), o["min_z"] = bb.min.z();
@@ -411,9 +439,10 @@ int make_sample(const fs::path& dir) {
       !write_text(dir / "test" / "000001" / "scene_camera.json", scene_camera.dump(2)) ||
       !write_text(dir / "results.csv", heatpose::format_bop_results_csv(results)))
     return std::fprintf(stderr, "%s: cannot write the sample\n", dir.string().c_str()), 1;
+  const std::string shown = heatpose_examples::shown_path(dir);
   std::printf("wrote a BOP-format sample to %s (2 objects, 40 images, object 1 twice in every fourth); now run\n"
-              "  evaluate_bop --dataset %s --symmetric 2\n",
-              dir.string().c_str(), dir.string().c_str());
+              "  %s --dataset %s --symmetric 2\n",
+              shown.c_str(), shell_word(program).c_str(), shell_word(shown).c_str());
   return 0;
 }
 
@@ -473,11 +502,31 @@ std::string dataset_name_of(const fs::path& dataset) {
 }
 
 struct Options {
-  std::string split = "test", plot, dataset_name, symmetric;
+  std::string split = "test", plot, dataset_name;
+  std::vector<int> symmetric;  // --symmetric's ids
+  bool symmetric_given = false;
   int image_width = 0;
   double visib_gt_min = -1;
   bool vsd = true;
 };
+
+/// The name in the per-object table: models_info.json's "name", else LINEMOD's for lm / lmo,
+/// else obj_000001 and so on.
+std::string object_name(int id, const ObjectInfo& info, const std::string& dataset_name) {
+  static const char* const linemod[] = {"ape",   "benchvise", "bowl", "cam",         "can",  "cat",  "cup",  "driller",
+                                        "duck",  "eggbox",    "glue", "holepuncher", "iron", "lamp", "phone"};
+  std::string name = info.name;
+  if (name.empty() && (dataset_name == "lm" || dataset_name == "lmo") && id >= 1 && id <= 15)
+    name = linemod[id - 1];
+  if (name.empty()) {
+    char fallback[32];
+    std::snprintf(fallback, sizeof fallback, "obj_%06d", id);
+    name = fallback;
+  }
+  std::string cell;  // a "|" would split the Markdown cell
+  for (char c : name) cell += c == '|' ? std::string("\\|") : std::string(1, c);
+  return cell;
+}
 
 int evaluate(const fs::path& dataset, const std::string& results_path, Options opt) {
   using heatpose::BopErrorRecord;
@@ -494,14 +543,8 @@ int evaluate(const fs::path& dataset, const std::string& results_path, Options o
   // Symmetric objects (ADD-S in the ADD(-S) column): --symmetric, else the dataset's list.
   std::vector<int> symmetric_ids = heatpose::bop_symmetric_object_ids(opt.dataset_name);
   std::string symmetric_source = "bop_toolkit's list for '" + opt.dataset_name + "'";
-  if (!opt.symmetric.empty()) {
-    symmetric_ids.clear();
-    std::stringstream list(opt.symmetric);
-    for (std::string item; std::getline(list, item, ',');) {
-      int id = 0;
-      if (!parse_int_key(item, id)) return std::fprintf(stderr, "error: --symmetric: '%s' is not an object id\n", item.c_str()), 2;
-      symmetric_ids.push_back(id);
-    }
+  if (opt.symmetric_given) {
+    symmetric_ids = opt.symmetric;
     symmetric_source = "--symmetric";
   } else if (heatpose::bop_test_image_width(opt.dataset_name) == 0) {
     symmetric_source = "none: '" + opt.dataset_name + "' is not a known BOP dataset (pass --symmetric)";
@@ -579,7 +622,7 @@ int evaluate(const fs::path& dataset, const std::string& results_path, Options o
     meshes.emplace(id, std::move(*mesh));
   }
 
-  // MSPD's image width: the dataset's test width (bop_toolkit's table), else --image-width,
+  // MSPD's image width: --image-width, else the dataset's test width (bop_toolkit's table),
   // else the width of the depth images, else 2 cx.
   int width = opt.image_width > 0 ? opt.image_width : heatpose::bop_test_image_width(opt.dataset_name);
   std::string width_source = opt.image_width > 0 ? "--image-width" : "bop_toolkit's table";
@@ -700,10 +743,14 @@ int evaluate(const fs::path& dataset, const std::string& results_path, Options o
   if (vsd_done && !vsd_note.empty()) std::printf("\nnote: %s\n", vsd_note.c_str());
 
   // Per object: LINEMOD-style ADD(-S) < 0.1 d with BOP's matching, and the BOP ARs. AUC,
-  // proj and 5 cm 5 deg use the one-to-one assignment (each estimate to its closest free
-  // valid instance; an unassigned instance counts as wrong).
-  std::printf("\n| id | metric | targets | ADD(-S) < 0.1d | ADD-S AUC (0-100 mm) | proj < 5 px | 5cm 5deg | AR_VSD | AR_MSSD | AR_MSPD |\n"
-              "|---|---|---|---|---|---|---|---|---|---|\n");
+  // the mean ADD(-S), proj and 5 cm 5 deg use the one-to-one assignment (each estimate to
+  // its closest free valid instance; an unassigned instance counts as wrong). proj and
+  // 5 cm 5 deg take the best of the estimate turned by each of the object's symmetry
+  // transformations S (estimate o S), as MSSD and MSPD do; for an object without
+  // symmetries that is the estimate itself.
+  std::printf("\n| id | name | metric | targets | ADD(-S) < 0.1d (%%) | mean ADD(-S) (mm) | ADD-S AUC 0-100 mm (%%) "
+              "| proj < 5 px, sym (%%) | 5cm 5deg, sym (%%) | AR_VSD [0, 1] | AR_MSSD [0, 1] | AR_MSPD [0, 1] |\n"
+              "|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   std::vector<heatpose_examples::Series> series;
   const char* colours[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e"};
   const std::vector<double> fractions = heatpose::linear_thresholds(0.0, 0.3, 61);
@@ -729,8 +776,12 @@ int evaluate(const fs::path& dataset, const std::string& results_path, Options o
     // The assignment, and per assigned instance its estimate's errors.
     const auto assigned = heatpose::bop_assign(t_obj, gt_table, ad_obj, inf, 0, 1, opt.visib_gt_min);
     if (!assigned) return std::fprintf(stderr, "error: %s\n", assigned.error().message.c_str()), 1;
+    const std::vector<PoseD> identity_only{PoseD()};  // ObjectModel: no symmetries = the identity
+    const std::vector<PoseD>& syms = m.symmetries().empty() ? identity_only : m.symmetries();
     std::vector<double> adds_mm, proj, curve_errors;
     std::size_t cm_deg = 0;
+    double add_sum = 0;
+    std::size_t add_count = 0;
     for (std::size_t i = 0; i < ad_obj.size(); ++i) {
       const int g = (*assigned)[i];
       if (g < 0) continue;
@@ -738,25 +789,36 @@ int evaluate(const fs::path& dataset, const std::string& results_path, Options o
       const PoseD& truth = im.gts[static_cast<std::size_t>(g)].pose;
       const PoseD& pose = (*estimates)[ad_obj_estimate[i]].pose;
       adds_mm.push_back(m.adds(pose, truth).value_or(inf));
-      proj.push_back(m.projection_error(pose, truth, im.camera).value_or(inf));
       curve_errors.push_back(m.add_or_adds(pose, truth).value_or(inf));
-      cm_deg += heatpose::cm_degree_correct(pose, truth) ? 1u : 0u;
+      if (std::isfinite(curve_errors.back())) add_sum += curve_errors.back(), ++add_count;
+      double best_proj = inf;
+      bool cm_deg_ok = false;
+      for (const PoseD& s : syms) {
+        const PoseD turned = pose * s;  // R' = R R_s, t' = R t_s + t
+        best_proj = std::min(best_proj, m.projection_error(turned, truth, im.camera).value_or(inf));
+        cm_deg_ok = cm_deg_ok || heatpose::cm_degree_correct(turned, truth);
+      }
+      proj.push_back(best_proj);
+      cm_deg += cm_deg_ok ? 1u : 0u;
     }
+    char mean_add[32] = "-";
+    if (add_count > 0) std::snprintf(mean_add, sizeof mean_add, "%.1f", add_sum / static_cast<double>(add_count));
     const int n_targets = add_recall.num_targets;
     while (static_cast<int>(adds_mm.size()) < n_targets) adds_mm.push_back(inf), proj.push_back(inf), curve_errors.push_back(inf);
     const double auc = n_targets > 0 ? *heatpose::vocap_auc(adds_mm, 100.0) : 0.0;
     const double proj_ok = n_targets > 0 ? *heatpose::accuracy(proj, heatpose::kProjectionThresholdPx) : 0.0;
-    const std::string vsd_cell =
-        vsd_done ? std::to_string(recalls(t_obj, only(vsd), correct, taus).average_recall).substr(0, 5) : "-";
-    std::printf("| %d | %s | %d | %.2f | %.2f | %.2f | %.2f | %s | %.3f | %.3f |\n", id, m.symmetric() ? "ADD-S" : "ADD",
-                n_targets, 100 * add_recall.average_recall, 100 * auc, 100 * proj_ok,
-                n_targets > 0 ? 100.0 * static_cast<double>(cm_deg) / n_targets : 0.0, vsd_cell.c_str(),
+    char vsd_cell[32] = "-";
+    if (vsd_done) std::snprintf(vsd_cell, sizeof vsd_cell, "%.3f", recalls(t_obj, only(vsd), correct, taus).average_recall);
+    const std::string name = object_name(id, info.at(id), opt.dataset_name);
+    std::printf("| %d | %s | %s | %d | %.2f | %s | %.2f | %.2f | %.2f | %s | %.3f | %.3f |\n", id, name.c_str(),
+                m.symmetric() ? "ADD-S" : "ADD", n_targets, 100 * add_recall.average_recall, mean_add, 100 * auc,
+                100 * proj_ok, n_targets > 0 ? 100.0 * static_cast<double>(cm_deg) / n_targets : 0.0, vsd_cell,
                 recalls(t_obj, only(mssd), correct, 1).average_recall, recalls(t_obj, only(mspd), px, 1).average_recall);
     std::vector<double> thresholds;
     for (double f : fractions) thresholds.push_back(f * m.diameter());
     const auto curve = heatpose::recall_curve(curve_errors, thresholds);
     heatpose_examples::Series line;
-    line.label = "obj " + std::to_string(id) + (m.symmetric() ? " (ADD-S)" : " (ADD)");
+    line.label = std::to_string(id) + " " + name + (m.symmetric() ? " (ADD-S)" : " (ADD)");
     line.colour = colours[series.size() % 5];
     for (std::size_t k = 0; k < fractions.size() && curve; ++k) {
       line.x.push_back(fractions[k]);
@@ -764,61 +826,81 @@ int evaluate(const fs::path& dataset, const std::string& results_path, Options o
     }
     series.push_back(line);
   }
-  if (!opt.plot.empty()) {
-    heatpose_examples::PlotOptions o;
-    o.title = "ADD(-S) recall vs threshold";
-    o.x_label = "threshold (fraction of the diameter)";
-    o.y_label = "recall";
-    o.x_max = 0.3;
-    if (!heatpose_examples::write_svg_plot(opt.plot, series, o))
-      return std::fprintf(stderr, "error: %s: cannot write the plot\n", opt.plot.c_str()), 1;
-    std::printf("\nrecall curve written to %s\n", opt.plot.c_str());
-  }
+  std::printf("\nsym: minimum over the object's symmetry transformations (models_info.json), as BOP's MSSD/MSPD\n");
+  heatpose_examples::PlotOptions o;
+  o.title = "ADD(-S) recall vs threshold";
+  o.x_label = "threshold (fraction of the diameter)";
+  o.y_label = "recall";
+  o.x_max = 0.3;
+  const std::string plot = heatpose_examples::shown_path(opt.plot);
+  if (!heatpose_examples::write_svg_plot(opt.plot, series, o))
+    return std::fprintf(stderr, "error: %s: cannot write the plot\n", plot.c_str()), 1;
+  std::printf("\nrecall curve written to %s\n", plot.c_str());
   return 0;
-}
-
-int usage(FILE* to = stderr) {
-  std::fprintf(to,
-               "usage: evaluate_bop --make-sample DIR\n"
-               "       evaluate_bop --dataset DIR [--results FILE.csv] [--split test] [--plot curve.svg]\n"
-               "                    [--dataset-name NAME] [--image-width W] [--symmetric ID,ID] [--visib-gt-min F] [--no-vsd]\n");
-  return to == stderr ? 2 : 0;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string sample, dataset, results;
+  std::string sample, dataset, results, out = ".", plot, symmetric;
   Options opt;
-  opt.plot = "recall_curve.svg";
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--help" || a == "-h") return usage(stdout);
-    if (a == "--no-vsd") {
-      opt.vsd = false;
-      continue;
+  bool no_vsd = false;
+  heatpose_examples::Args args(
+      "evaluate_bop",
+      "Scores BOP-format pose estimates as bop_toolkit's eval_bop19_pose.py (AR_VSD, AR_MSSD, AR_MSPD, BOP19 AR)\n"
+      "and per object ADD(-S), ADD-S AUC, 2D projection and 5 cm 5 deg; writes the ADD(-S) recall curve (SVG).\n\n"
+      "  evaluate_bop --make-sample DIR      writes a small BOP-format dataset and its results.csv\n"
+      "  evaluate_bop --dataset DIR [--results FILE.csv] [--split test] [--out DIR] [--plot FILE]\n"
+      "               [--dataset-name lmo] [--image-width N] [--symmetric 10,11] [--visib-gt-min X] [--no-vsd]");
+  args.option("--make-sample", sample, "write a sample dataset (2 objects, 40 images) and results.csv to DIR, then stop",
+              "DIR")
+      .option("--dataset", dataset, "the BOP dataset to score (models_eval/ or models/, <split>/, test_targets_bop19.json)",
+              "DIR")
+      .option("--results", results, "the estimates in BOP's CSV format (default: <dataset>/results.csv)", "FILE.csv")
+      .option("--split", opt.split, "the dataset's folder of test scenes", "NAME")
+      .option("--out", out, "folder for recall_curve.svg, created if missing", "DIR")
+      .option("--plot", plot, "write the recall curve to exactly FILE instead of <out>/recall_curve.svg", "FILE")
+      .option("--dataset-name", opt.dataset_name,
+              "the BOP name for bop_toolkit's tables: image width, ADD-S objects (default: the dataset folder's name)",
+              "NAME")
+      .option("--image-width", opt.image_width,
+              "test image width N px, MSPD is scaled by 640 / N; 0 = bop_toolkit's width for the dataset, else the "
+              "depth images'",
+              1, 1000000)
+      .option("--symmetric", symmetric, "objects scored with ADD-S (default: bop_toolkit's list for the dataset)", "ID,ID")
+      .option("--visib-gt-min", opt.visib_gt_min,
+              "keep ground truths with visib_fract >= X; < 0 = each target's inst_count most visible, as bop_toolkit", -1.0,
+              1.0)
+      .flag("--no-vsd", no_vsd, "skip AR_VSD (and so the BOP19 AR): no depth images read, no rendering");
+  if (const int exit_code = args.parse(argc, argv); exit_code >= 0) return exit_code;
+  auto mistake = [](const std::string& what) {
+    std::fprintf(stderr, "evaluate_bop: %s (run with --help for the usage)\n", what.c_str());
+    return 2;
+  };
+  if (!symmetric.empty()) {
+    opt.symmetric_given = true;
+    std::stringstream list(symmetric);
+    for (std::string item; std::getline(list, item, ',');) {
+      int id = 0;
+      if (!parse_int_key(item, id)) return mistake("--symmetric: '" + item + "' is not an object id");
+      opt.symmetric.push_back(id);
     }
-    if (i + 1 >= argc) return usage();
-    const std::string v = argv[++i];
-    char* end = nullptr;
-    if (a == "--make-sample") sample = v;
-    else if (a == "--dataset") dataset = v;
-    else if (a == "--results") results = v;
-    else if (a == "--split") opt.split = v;
-    else if (a == "--plot") opt.plot = v;
-    else if (a == "--dataset-name") opt.dataset_name = v;
-    else if (a == "--symmetric") opt.symmetric = v;
-    else if (a == "--image-width") {
-      if (!parse_int_key(v, opt.image_width) || opt.image_width <= 0)
-        return std::fprintf(stderr, "error: --image-width: '%s' is not a positive width\n", v.c_str()), 2;
-    } else if (a == "--visib-gt-min") {
-      opt.visib_gt_min = std::strtod(v.c_str(), &end);
-      if (v.empty() || *end != '\0' || !std::isfinite(opt.visib_gt_min))
-        return std::fprintf(stderr, "error: --visib-gt-min: '%s' is not a number\n", v.c_str()), 2;
-    } else return usage();
+    if (symmetric.back() == ',') return mistake("--symmetric: '' is not an object id");
   }
-  if (!sample.empty()) return make_sample(sample);
-  if (dataset.empty()) return usage();
+  opt.vsd = !no_vsd;
+  if (!sample.empty()) {
+    // How to run this program again: its path as given (absolute) unless it came from PATH.
+    const std::string self = argc > 0 && argv[0] ? argv[0] : "evaluate_bop";
+    const std::string program = self.find('/') != std::string::npos ? heatpose_examples::shown_path(self) : self;
+    return make_sample(sample, program);
+  }
+  if (dataset.empty()) return mistake("needs --dataset DIR or --make-sample DIR");
+  if (!fs::is_directory(dataset)) return mistake("--dataset: '" + heatpose_examples::shown_path(dataset) + "' is not a folder");
   if (results.empty()) results = (fs::path(dataset) / "results.csv").string();
+  if (plot.empty()) {
+    if (!heatpose_examples::make_output_dir("evaluate_bop", out)) return 1;
+    plot = (fs::path(out) / "recall_curve.svg").string();
+  }
+  opt.plot = plot;
   return evaluate(dataset, results, opt);
 }

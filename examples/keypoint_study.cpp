@@ -11,10 +11,11 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
-#include <cstring>
 #include <random>
 #include <string>
 #include <vector>
+
+#include "common/args.hpp"
 
 using namespace heatpose;
 
@@ -47,13 +48,11 @@ Eigen::Matrix3Xd select(const Eigen::Matrix3Xd& surface, int k, const Strategy& 
 
 int main(int argc, char** argv) {
   int frames = 40;
-  for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--frames") && i + 1 < argc) frames = std::max(1, std::atoi(argv[++i]));
-    else {
-      std::fprintf(stderr, "usage: %s [--frames N]\n", argv[0]);
-      return 2;
-    }
-  }
+  heatpose_examples::Args args("keypoint_study",
+                               "How the keypoint count K and the selection strategy (FPS, each CPS mode) change ADD\n"
+                               "accuracy under increasing keypoint noise and outliers; prints a Markdown table.");
+  args.option("--frames", frames, "frames per table cell", 1, 100000);
+  if (const int exit_code = args.parse(argc, argv); exit_code >= 0) return exit_code;
   const Mesh<double> mesh = synth::demo_object<double>();
   const auto surface = sample_surface(mesh, 8000, SurfaceSampleOptions{3});
   if (!surface) return 1;

@@ -12,6 +12,8 @@
 #include <random>
 #include <vector>
 
+#include "common/args.hpp"
+
 using namespace heatpose;
 
 namespace {
@@ -79,7 +81,11 @@ void print(const char* what, const PipelineResult<double>& est, const PoseD& tru
 
 }  // namespace
 
-int main() {
+int main(int argc, char** argv) {
+  heatpose_examples::Args args("network_output",
+                               "Wraps ONNX Runtime, LibTorch, TensorRT and DLPack style output buffers as TensorViews\n"
+                               "and checks that every layout gives the same pose. No options.");
+  if (const int exit_code = args.parse(argc, argv); exit_code >= 0) return exit_code;
   // A synthetic frame stands in for the camera image + network.
   const Mesh<double> mesh = synth::demo_object<double>();
   const auto surface = sample_surface(mesh, 20000, SurfaceSampleOptions{42});

@@ -7,8 +7,14 @@
 #include <random>
 #include <vector>
 
-int main() {
+#include "common/args.hpp"
+
+int main(int argc, char** argv) {
   using namespace heatpose;
+  heatpose_examples::Args args("pnp_ransac",
+                               "solve_pnp_ransac on 40 synthetic correspondences, 16 of them wrong: prints the estimate\n"
+                               "beside the truth and which correspondences were trusted. No options.");
+  if (const int exit_code = args.parse(argc, argv); exit_code >= 0) return exit_code;
   std::mt19937_64 rng(2024);
   std::uniform_real_distribution<double> box(-50.0, 50.0), pixel(0.0, 1.0);
   std::normal_distribution<double> noise(0.0, 1.0);

@@ -2,16 +2,19 @@
 // text and PLY, and draws both sets over the model in three orthographic views (PNG), like
 // the FPS-vs-CPS figure of the heatmap paper.
 //
-//   select_keypoints [model.ply|model.obj|--demo] [K=50] [output_prefix=keypoints]
+//   select_keypoints [MODEL.ply|MODEL.obj] [K] [--out DIR] [--prefix NAME] [--demo]
 //
 // Without a model (or with --demo) it uses the procedural toy drill (synth/shapes.hpp) and
-// also writes it as demo_object.ply. The model is sampled densely and uniformly by area
+// also writes it as DIR/demo_object.ply. The model is sampled densely and uniformly by area
 // first, as PVNet does, so uneven CAD tessellation does not bias the picks.
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <string>
 #include <vector>
 
+#include "common/args.hpp"
+#include "common/draw.hpp"
 #include "common/image.hpp"
 #include "heatpose/io/mesh.hpp"
 #include "heatpose/sampling/cps.hpp"
@@ -45,9 +48,10 @@ bool write_points_ply(const std::string& path, const Eigen::Matrix3Xd& points, c
   return static_cast<bool>(heatpose::write_ply(path, m, heatpose::PlyFormat::Ascii));
 }
 
-// One orthographic view: axes (u, v) of the object frame, depth axis w (nearer = darker).
+// One orthographic view: axes (u, v) of the object frame, depth axis w (nearer = darker),
+// with its name and the two axes drawn in the lower-left corner.
 Canvas draw_view(const Eigen::Matrix3Xd& surface, const Eigen::Matrix3Xd& points, const std::vector<Eigen::Index>& fps,
-                 const std::vector<Eigen::Index>& cps, int u, int v, int w, double half_extent, const char*) {
+                 const std::vector<Eigen::Index>& cps, int u, int v, int w, double half_extent, const std::string& name) {
   const int size = 420;
   Canvas canvas(size, size);
   const double scale = (size / 2 - 20) / half_extent;
@@ -64,21 +68,59 @@ Canvas draw_view(const Eigen::Matrix3Xd& surface, const Eigen::Matrix3Xd& points
     canvas.circle(px(points.col(i)), py(points.col(i)), 6, heatpose_examples::kBlue);
     canvas.circle(px(points.col(i)), py(points.col(i)), 5, heatpose_examples::kBlue);
   }
+  const char axis_names[] = {'x', 'y', 'z'};
+  canvas.text(8, 8, name, heatpose_examples::kBlack, 2);
+  const int ox = 18, oy = size - 18;
+  canvas.line(ox, oy, ox + 40, oy, heatpose_examples::kBlack, 2);
+  canvas.line(ox, oy, ox, oy - 40, heatpose_examples::kBlack, 2);
+  canvas.text(ox + 46, oy - 6, std::string(1, axis_names[u]), heatpose_examples::kBlack, 2);
+  canvas.text(ox - 4, oy - 60, std::string(1, axis_names[v]), heatpose_examples::kBlack, 2);
   return canvas;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  const std::string model = argc > 1 ? argv[1] : "--demo";
-  const int k = argc > 2 ? std::atoi(argv[2]) : 50;
-  const std::string prefix = argc > 3 ? argv[3] : "keypoints";
+  std::string model, k_text = "50", out = ".", prefix = "keypoints";
+  bool demo = false;
+  heatpose_examples::Args args("select_keypoints",
+                               "Picks K 3D keypoints on a CAD model with FPS and with CPS (curvature, WeightedFps) and\n"
+                               "writes them as text and PLY, with a picture of both sets in three views.\n"
+                               "  select_keypoints model.ply 32      select_keypoints --demo 32");
+  args.positional("MODEL", model, "a .ply or .obj mesh or point cloud (none: the demo drill)")
+      .positional("K", k_text, "number of keypoints (default: 50)")
+      .option("--out", out, "folder for the outputs (created if missing)", "DIR")
+      .option("--prefix", prefix, "file name prefix of the outputs", "NAME")
+      .flag("--demo", demo, "use the procedural demo drill and write it as demo_object.ply");
+  if (const int exit_code = args.parse(argc, argv); exit_code >= 0) return exit_code;
+  if (demo && !model.empty()) {  // `--demo 32`: the one positional is K
+    if (k_text != "50") {
+      std::fprintf(stderr, "select_keypoints: give a MODEL or --demo, not both\n");
+      return 2;
+    }
+    k_text = model;
+    model.clear();
+  }
+  if (model.empty()) demo = true;
+  long long k_value = 0;
+  std::string why;
+  if (!heatpose_examples::parse_integer(k_text, 1, 100000, k_value, why)) {
+    std::fprintf(stderr, "select_keypoints: K: %s (run with --help for the usage)\n", why.c_str());
+    return 2;
+  }
+  const int k = static_cast<int>(k_value);
+  if (!heatpose_examples::make_output_dir("select_keypoints", out)) return 1;
+  const std::string base = out + "/" + prefix;
   heatpose::MeshD mesh;
-  if (model == "--demo") {
+  if (demo) {
     mesh = heatpose::synth::demo_object<double>();
-    if (!heatpose::write_ply("demo_object.ply", mesh)) std::fprintf(stderr, "warning: could not write demo_object.ply\n");
-    std::printf("demo object: %ld vertices, %ld faces (written to demo_object.ply)\n",
-                static_cast<long>(mesh.num_vertices()), static_cast<long>(mesh.num_faces()));
+    const std::string path = heatpose_examples::shown_path(out + "/demo_object.ply");
+    if (heatpose::Status written = heatpose::write_ply(path, mesh); !written) {
+      std::fprintf(stderr, "select_keypoints: %s\n", written.error().message.c_str());
+      return 1;
+    }
+    std::printf("demo object: %ld vertices, %ld faces (written to %s)\n", static_cast<long>(mesh.num_vertices()),
+                static_cast<long>(mesh.num_faces()), path.c_str());
   } else {
     auto read = heatpose::read_mesh<double>(model);
     if (!read) {
@@ -106,28 +148,33 @@ int main(int argc, char** argv) {
     return 1;
   }
   std::printf("model diameter %.2f, %ld surface points, K = %d\n", diameter, static_cast<long>(points.cols()), k);
-  bool ok = write_text(prefix + "_fps.txt", points, *fps) && write_text(prefix + "_cps.txt", points, *cps) &&
-            write_points_ply(prefix + "_fps.ply", points, *fps, heatpose_examples::kRed) &&
-            write_points_ply(prefix + "_cps.ply", points, *cps, heatpose_examples::kBlue);
+  bool ok = write_text(base + "_fps.txt", points, *fps) && write_text(base + "_cps.txt", points, *cps) &&
+            write_points_ply(base + "_fps.ply", points, *fps, heatpose_examples::kRed) &&
+            write_points_ply(base + "_cps.ply", points, *cps, heatpose_examples::kBlue);
   const heatpose::BoundingBox<double> box = heatpose::bounding_box(points);
   const Eigen::Matrix3Xd centred = points.colwise() - box.center();
   const double half = 0.5 * box.size().maxCoeff() * 1.05;
   const int views[3][3] = {{0, 1, 2}, {0, 2, 1}, {1, 2, 0}};  // top (x-y), front (x-z), side (y-z)
-  Canvas figure(3 * 420 + 40, 460);
+  const char* view_names[3] = {"top (x-y)", "front (x-z)", "side (y-z)"};
+  Canvas views_row(3 * 420 + 40, 430);
   for (int i = 0; i < 3; ++i) {
-    const Canvas view = draw_view(centred, centred, *fps, *cps, views[i][0], views[i][1], views[i][2], half, "");
-    figure.paste(view, 10 + i * 430, 30);
+    const Canvas view = draw_view(centred, centred, *fps, *cps, views[i][0], views[i][1], views[i][2], half, view_names[i]);
+    views_row.paste(view, 10 + i * 430, 0);
   }
-  // Legend: red discs = FPS, blue rings = CPS.
-  figure.circle(20, 15, 5, heatpose_examples::kRed, true);
-  figure.circle(120, 15, 6, heatpose_examples::kBlue);
-  figure.circle(120, 15, 5, heatpose_examples::kBlue);
-  ok = ok && figure.write_png(prefix + "_views.png");
+  const std::string name = demo ? std::string("the demo drill") : std::filesystem::path(model).filename().string();
+  const Canvas figure = heatpose_examples::captioned(
+      views_row, std::to_string(k) + " keypoints on " + name + ", orthographic views of the centred model",
+      {{heatpose_examples::Marker::Disc, heatpose_examples::kRed, "FPS (farthest point sampling)"},
+       {heatpose_examples::Marker::Ring, heatpose_examples::kBlue, "CPS (curvature, WeightedFps)"}},
+      "grey: surface points, darker = nearer the viewer");
+  ok = ok && figure.write_png(base + "_views.png");
   if (!ok) {
-    std::fprintf(stderr, "could not write the output files\n");
+    std::fprintf(stderr, "select_keypoints: could not write the output files in %s\n",
+                 heatpose_examples::shown_path(out).c_str());
     return 1;
   }
-  std::printf("wrote %s_{fps,cps}.{txt,ply} and %s_views.png (red discs: FPS, blue rings: CPS; views x-y, x-z, y-z)\n",
-              prefix.c_str(), prefix.c_str());
+  const std::string shown = heatpose_examples::shown_path(base);
+  std::printf("wrote %s_fps.txt, _cps.txt, _fps.ply, _cps.ply and _views.png (red discs: FPS, blue rings: CPS)\n",
+              shown.c_str());
   return 0;
 }

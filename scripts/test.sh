@@ -10,8 +10,9 @@
 #     UBSan: every caller-violable precondition must be a checked error, not an assert;
 #  2c. the thread pool's and parallel batches' test under ThreadSanitizer;
 #  3. installs to a staging prefix and builds tests/consumer against it with
-#     find_package(heatpose CONFIG REQUIRED) and with pkg-config, then once more through
-#     add_subdirectory, each under -Wall -Wextra -Wpedantic -Werror;
+#     find_package(heatpose CONFIG REQUIRED) (with GCC and with Clang) and with pkg-config,
+#     then through add_subdirectory and FetchContent, each under -Wall -Wextra -Wpedantic
+#     -Werror;
 #  4. compiled mode (HEATPOSE_COMPILED=ON): builds heatpose_compiled, installs it, and builds
 #     the consumer against it through find_package and pkg-config;
 #  5. scripts/python.sh: the Python module, its pytest suite (the BOP scorer checked against
@@ -20,7 +21,7 @@ set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 root=$PWD
 source scripts/deps.sh
-heatpose_ensure_packages cmake g++ make pkg-config libeigen3-dev catch2 nlohmann-json3-dev libpng-dev locales
+heatpose_ensure_packages cmake g++ make pkg-config libeigen3-dev catch2 nlohmann-json3-dev libpng-dev libstb-dev locales clang git time
 
 # Each step's elapsed time is printed at the end (the goal: the whole script <= 900 s on the
 # 2-core machine from a fresh clone).
@@ -65,11 +66,15 @@ rm -rf "$stage"
 cmake --install build/dev --prefix "$stage"
 
 consumer_flags="-Wall -Wextra -Wpedantic -Werror"
-step "consumer via find_package"
-cmake -S tests/consumer -B build/consumer-package -DCMAKE_PREFIX_PATH="$stage" \
-  -DCMAKE_CXX_FLAGS="$consumer_flags" -DHEATPOSE_CONSUMER_MODE=package
-cmake --build build/consumer-package
-build/consumer-package/consumer
+# The supported compilers (README "Supported compilers"): the same consumer with each, its
+# compile time and peak memory printed.
+for cxx in g++ clang++; do
+  step "consumer via find_package, $cxx"
+  cmake -S tests/consumer -B "build/consumer-package-$cxx" -DCMAKE_PREFIX_PATH="$stage" -DCMAKE_CXX_COMPILER="$cxx" \
+    -DCMAKE_CXX_FLAGS="$consumer_flags" -DHEATPOSE_CONSUMER_MODE=package
+  /usr/bin/time -f "consumer with $cxx: %e s, %M KB peak" cmake --build "build/consumer-package-$cxx"
+  "build/consumer-package-$cxx/consumer"
+done
 
 step "consumer via pkg-config"
 PKG_CONFIG_PATH="$stage/share/pkgconfig" pkg-config --exists --print-errors heatpose
@@ -83,6 +88,12 @@ cmake -S tests/consumer -B build/consumer-subdir -DCMAKE_CXX_FLAGS="$consumer_fl
   -DHEATPOSE_CONSUMER_MODE=subdirectory -DHEATPOSE_SOURCE_DIR="$root"
 cmake --build build/consumer-subdir
 build/consumer-subdir/consumer
+
+step "consumer via FetchContent (this clone's HEAD)"
+cmake -S tests/consumer -B build/consumer-fetch -DCMAKE_CXX_FLAGS="$consumer_flags" -DHEATPOSE_CONSUMER_MODE=fetchcontent \
+  -DHEATPOSE_GIT_REPOSITORY="$root" -DHEATPOSE_GIT_TAG="$(git rev-parse HEAD)"
+cmake --build build/consumer-fetch
+build/consumer-fetch/consumer
 
 step "compiled mode (HEATPOSE_COMPILED=ON): build, install, consumers via find_package and pkg-config"
 stage_compiled="$root/build/stage-compiled"

@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -27,9 +29,11 @@ inline Canvas grey_canvas(const std::vector<std::uint8_t>& grey, int width, int 
   return c;
 }
 
-/// The 12 edges of the axis-aligned box [lo, hi] (object frame) drawn at `cam_T_obj`.
+/// The 12 edges of the axis-aligned box [lo, hi] (object frame) drawn at `cam_T_obj`,
+/// dashed when dash > 0 (Canvas::line).
 inline void draw_box(Canvas& canvas, const heatpose::PinholeCameraD& camera, const heatpose::PoseD& cam_T_obj,
-                     const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, Rgb colour, double thickness = 2.0) {
+                     const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, Rgb colour, double thickness = 2.0,
+                     double dash = 0.0) {
   Eigen::Matrix3Xd corners(3, 8);
   for (int i = 0; i < 8; ++i)
     corners.col(i) = Eigen::Vector3d(i & 1 ? hi.x() : lo.x(), i & 2 ? hi.y() : lo.y(), i & 4 ? hi.z() : lo.z());
@@ -37,7 +41,57 @@ inline void draw_box(Canvas& canvas, const heatpose::PinholeCameraD& camera, con
   if ((p_cam.row(2).array() <= 0).any()) return;
   const Eigen::Matrix2Xd uv = camera.project(p_cam);
   const int edges[12][2] = {{0, 1}, {2, 3}, {4, 5}, {6, 7}, {0, 2}, {1, 3}, {4, 6}, {5, 7}, {0, 4}, {1, 5}, {2, 6}, {3, 7}};
-  for (const auto& e : edges) canvas.line(uv(0, e[0]), uv(1, e[0]), uv(0, e[1]), uv(1, e[1]), colour, thickness);
+  for (const auto& e : edges) canvas.line(uv(0, e[0]), uv(1, e[0]), uv(0, e[1]), uv(1, e[1]), colour, thickness, dash);
+}
+
+/// How a legend entry's sample is drawn: the same marker the picture uses.
+enum class Marker { Circle, Disc, Ring, Cross, Line, DashedLine };
+
+struct LegendEntry {
+  Marker marker;
+  Rgb colour;
+  std::string label;
+};
+
+/// Draws one legend sample centred at (x, y).
+inline void draw_marker(Canvas& c, Marker m, double x, double y, Rgb colour) {
+  switch (m) {
+    case Marker::Circle: c.circle(x, y, 5, colour); break;
+    case Marker::Disc: c.circle(x, y, 5, colour, true); break;
+    case Marker::Ring: c.circle(x, y, 6, colour), c.circle(x, y, 5, colour); break;
+    case Marker::Cross: c.line(x - 4, y - 4, x + 4, y + 4, colour, 2), c.line(x - 4, y + 4, x + 4, y - 4, colour, 2); break;
+    case Marker::Line: c.line(x - 10, y, x + 10, y, colour, 3); break;
+    case Marker::DashedLine: c.line(x - 10, y, x + 10, y, colour, 3, 4); break;
+  }
+}
+
+/// `picture` below a white band holding a title and, wrapped to the width, a legend in
+/// words: what a reader needs without the README.
+inline Canvas captioned(const Canvas& picture, const std::string& title, const std::vector<LegendEntry>& legend,
+                        const std::string& note = "") {
+  const int margin = 8, line_h = 20, scale = 2;
+  // Lay the legend out first to know the band's height.
+  std::vector<std::pair<int, int>> at;  // top-left of each entry
+  int x = margin, y = margin + 24;
+  for (const LegendEntry& e : legend) {
+    const int w = 28 + Canvas::text_width(e.label, scale) + 18;
+    if (x > margin && x + w > picture.width() - margin) x = margin, y += line_h;
+    at.emplace_back(x, y);
+    x += w;
+  }
+  const int legend_bottom = legend.empty() ? margin + 24 : y + line_h;
+  const int band = legend_bottom + (note.empty() ? 0 : line_h) + 4;
+  Canvas out(picture.width(), picture.height() + band, kWhite);
+  out.text(margin, margin, title, kBlack, scale);
+  for (std::size_t i = 0; i < legend.size(); ++i) {
+    // Dark swatch ground so light markers (yellow, white) stay visible.
+    out.fill_rect(at[i].first, at[i].second - 2, 24, 16, Rgb{60, 60, 60});
+    draw_marker(out, legend[i].marker, at[i].first + 12, at[i].second + 6, legend[i].colour);
+    out.text(at[i].first + 28, at[i].second, legend[i].label, kBlack, scale);
+  }
+  if (!note.empty()) out.text(margin, legend_bottom, note, Rgb{90, 90, 90}, scale);
+  out.paste(picture, 0, band);
+  return out;
 }
 
 /// K heatmaps [K, H, W] tiled in a grid (`columns` wide), each upscaled by `zoom`, with
@@ -62,6 +116,7 @@ inline Canvas heatmap_grid(const heatpose::TensorView<const float, 3>& maps, int
       big.circle(to_big(truth_hm(0, k)), to_big(truth_hm(1, k)), zoom * 1.5, kGreen);
     if (decoded_hm.cols() > k && std::isfinite(decoded_hm(0, k)))
       big.cross(to_big(decoded_hm(0, k)), to_big(decoded_hm(1, k)), zoom * 1.2, kRed);
+    big.text(3, 3, std::to_string(k), kWhite, 1);  // the keypoint's index
     grid.paste(big, pad + (k % columns) * (w * zoom + pad), pad + (k / columns) * (h * zoom + pad));
   }
   return grid;

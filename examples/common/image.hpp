@@ -1,6 +1,6 @@
-// Example-only helpers: an RGB canvas with a few drawing primitives, a dependency-free PNG
-// writer (stored deflate blocks: larger files, zero dependencies) and a colormap for
-// heatmaps. Not part of the library.
+// Example-only helpers: an RGB canvas with a few drawing primitives and text (stb's
+// easy_font, Debian's libstb-dev), a dependency-free PNG writer (stored deflate blocks:
+// larger files, zero dependencies) and a colormap for heatmaps. Not part of the library.
 #pragma once
 
 #include <algorithm>
@@ -8,8 +8,11 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <string>
 #include <vector>
+
+#include <stb_easy_font.h>
 
 namespace heatpose_examples {
 
@@ -52,13 +55,15 @@ class Canvas {
     for (int y = std::max(0, y0); y < std::min(height_, y0 + h); ++y)
       for (int x = std::max(0, x0); x < std::min(width_, x0 + w); ++x) at(x, y) = c;
   }
-  /// A line between pixel-centre coordinates, `thickness` pixels wide.
-  void line(double x0, double y0, double x1, double y1, Rgb c, double thickness = 1.0) {
+  /// A line between pixel-centre coordinates, `thickness` pixels wide; dashed (dashes and
+  /// gaps `dash` px long) when dash > 0.
+  void line(double x0, double y0, double x1, double y1, Rgb c, double thickness = 1.0, double dash = 0.0) {
     const double len = std::hypot(x1 - x0, y1 - y0);
     const int steps = std::max(1, static_cast<int>(std::ceil(len * 2)));
     const int r = std::max(0, static_cast<int>(std::floor((thickness - 1) / 2)));
     for (int i = 0; i <= steps; ++i) {
       const double t = static_cast<double>(i) / steps;
+      if (dash > 0 && std::fmod(t * len, 2 * dash) >= dash) continue;
       const int x = static_cast<int>(std::lround(x0 + t * (x1 - x0)));
       const int y = static_cast<int>(std::lround(y0 + t * (y1 - y0)));
       for (int dy = -r; dy <= r; ++dy)
@@ -78,10 +83,44 @@ class Canvas {
     line(cx - half, cy - half, cx + half, cy + half, c);
     line(cx - half, cy + half, cx + half, cy - half, c);
   }
+  /// Text with its top-left corner at (x, y), glyphs `scale` px per font unit (about 7
+  /// units tall); returns the width drawn. ASCII only.
+  int text(int x, int y, const std::string& s, Rgb c, int scale = 1) {
+    std::vector<char> chars(s.begin(), s.end());
+    chars.push_back('\0');
+    std::vector<char> quads(270 * chars.size() + 64);
+    const int n = stb_easy_font_print(0, 0, chars.data(), nullptr, quads.data(), static_cast<int>(quads.size()));
+    for (int q = 0; q < n; ++q) {
+      float lo[2] = {1e9f, 1e9f}, hi[2] = {-1e9f, -1e9f};
+      for (int v = 0; v < 4; ++v) {
+        float xy[2];
+        std::memcpy(xy, quads.data() + (4 * q + v) * 16, sizeof xy);  // vertex: x, y, z, rgba
+        for (int d = 0; d < 2; ++d) lo[d] = std::min(lo[d], xy[d]), hi[d] = std::max(hi[d], xy[d]);
+      }
+      const int qx = static_cast<int>(std::lround(lo[0])), qy = static_cast<int>(std::lround(lo[1]));
+      fill_rect(x + qx * scale, y + qy * scale, static_cast<int>(std::lround(hi[0] - lo[0])) * scale,
+                static_cast<int>(std::lround(hi[1] - lo[1])) * scale, c);
+    }
+    return text_width(s, scale);
+  }
+  static int text_width(const std::string& s, int scale = 1) {
+    std::vector<char> chars(s.begin(), s.end());
+    chars.push_back('\0');
+    return stb_easy_font_width(chars.data()) * scale;
+  }
   /// Copies `other` with its top-left corner at (x0, y0).
   void paste(const Canvas& other, int x0, int y0) {
     for (int y = 0; y < other.height(); ++y)
       for (int x = 0; x < other.width(); ++x) set(x0 + x, y0 + y, other.at(x, y));
+  }
+  /// The w x h window with its top-left corner at (x0, y0), clamped to the canvas.
+  Canvas cropped(int x0, int y0, int w, int h) const {
+    x0 = std::clamp(x0, 0, width_ - 1), y0 = std::clamp(y0, 0, height_ - 1);
+    w = std::clamp(w, 1, width_ - x0), h = std::clamp(h, 1, height_ - y0);
+    Canvas out(w, h);
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) out.at(x, y) = at(x0 + x, y0 + y);
+    return out;
   }
   /// Nearest-neighbour upscaling by an integer factor.
   Canvas upscaled(int factor) const {

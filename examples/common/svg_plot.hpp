@@ -47,8 +47,7 @@ inline bool write_svg_plot(const std::string& path, const std::vector<Series>& s
   std::fprintf(f, "<text x='%g' y='%d' text-anchor='middle'>%s</text>\n", left + pw / 2, o.height - 12, o.x_label.c_str());
   std::fprintf(f, "<text transform='translate(18,%g) rotate(-90)' text-anchor='middle'>%s</text>\n", top + ph / 2,
                o.y_label.c_str());
-  for (std::size_t s = 0; s < series.size(); ++s) {
-    const Series& se = series[s];
+  for (const Series& se : series) {
     std::string pts;
     for (std::size_t i = 0; i < std::min(se.x.size(), se.y.size()); ++i) {
       char buf[64];
@@ -56,10 +55,22 @@ inline bool write_svg_plot(const std::string& path, const std::vector<Series>& s
       pts += buf;
     }
     std::fprintf(f, "<polyline fill='none' stroke='%s' stroke-width='2' points='%s'/>\n", se.colour.c_str(), pts.c_str());
-    const double ly = top + 16 + 18 * static_cast<double>(s);
-    std::fprintf(f, "<line x1='%g' y1='%g' x2='%g' y2='%g' stroke='%s' stroke-width='3'/>\n", left + pw - 190, ly,
-                 left + pw - 165, ly, se.colour.c_str());
-    std::fprintf(f, "<text x='%g' y='%g'>%s</text>\n", left + pw - 160, ly + 4, se.label.c_str());
+  }
+  // The legend in the plot's lower-right corner (where recall and accuracy curves are not),
+  // on a white box sized to the longest label: 12 px sans-serif is at most ~7 px per
+  // character.
+  std::size_t longest = 0;
+  for (const Series& se : series) longest = std::max(longest, se.label.size());
+  const double box_w = 40 + 7.0 * static_cast<double>(longest), box_h = 8 + 18.0 * static_cast<double>(series.size());
+  const double bx = left + pw - box_w - 10, by = top + ph - box_h - 10;
+  if (!series.empty())
+    std::fprintf(f, "<rect x='%g' y='%g' width='%g' height='%g' fill='white' fill-opacity='0.9' stroke='#999'/>\n", bx, by,
+                 box_w, box_h);
+  for (std::size_t s = 0; s < series.size(); ++s) {
+    const double ly = by + 13 + 18 * static_cast<double>(s);
+    std::fprintf(f, "<line x1='%g' y1='%g' x2='%g' y2='%g' stroke='%s' stroke-width='3'/>\n", bx + 8, ly, bx + 32, ly,
+                 series[s].colour.c_str());
+    std::fprintf(f, "<text x='%g' y='%g'>%s</text>\n", bx + 38, ly + 4, series[s].label.c_str());
   }
   std::fprintf(f, "</svg>\n");
   return std::fclose(f) == 0;
