@@ -1,6 +1,6 @@
-// Example-only helpers: an RGB canvas with a few drawing primitives and text (stb's
-// easy_font, Debian's libstb-dev), a dependency-free PNG writer (stored deflate blocks:
-// larger files, zero dependencies) and a colormap for heatmaps. Not part of the library.
+// Example-only helpers: an RGB canvas with a few drawing primitives, text and PNG output
+// (stb's easy_font and image_write, Debian's libstb-dev), and a colormap for heatmaps. Not
+// part of the library.
 #pragma once
 
 #include <algorithm>
@@ -13,6 +13,10 @@
 #include <vector>
 
 #include <stb_easy_font.h>
+// The implementation in this program, with internal linkage (one example = one TU).
+#define STB_IMAGE_WRITE_STATIC
+#define STB_IMAGE_WRITE_IMPLEMENTATION
+#include <stb_image_write.h>
 
 namespace heatpose_examples {
 
@@ -154,77 +158,9 @@ inline Rgb colormap(double t) {
   return c;
 }
 
-namespace detail {
-inline std::uint32_t crc32(const std::uint8_t* data, std::size_t n, std::uint32_t crc = 0) {
-  static const std::array<std::uint32_t, 256> table = [] {
-    std::array<std::uint32_t, 256> t{};
-    for (std::uint32_t i = 0; i < 256; ++i) {
-      std::uint32_t c = i;
-      for (int k = 0; k < 8; ++k) c = (c & 1u) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
-      t[i] = c;
-    }
-    return t;
-  }();
-  crc = ~crc;
-  for (std::size_t i = 0; i < n; ++i) crc = table[(crc ^ data[i]) & 0xFFu] ^ (crc >> 8);
-  return ~crc;
-}
-inline void put_u32(std::vector<std::uint8_t>& out, std::uint32_t v) {
-  for (int s = 24; s >= 0; s -= 8) out.push_back(static_cast<std::uint8_t>(v >> s));
-}
-inline void put_chunk(std::vector<std::uint8_t>& out, const char* type, const std::vector<std::uint8_t>& data) {
-  put_u32(out, static_cast<std::uint32_t>(data.size()));
-  std::vector<std::uint8_t> body(type, type + 4);
-  body.insert(body.end(), data.begin(), data.end());
-  out.insert(out.end(), body.begin(), body.end());
-  put_u32(out, crc32(body.data(), body.size()));
-}
-}  // namespace detail
-
 inline bool Canvas::write_png(const std::string& path) const {
-  std::vector<std::uint8_t> raw;  // filter byte 0 + RGB per row
-  raw.reserve(static_cast<std::size_t>(height_) * (1 + 3 * static_cast<std::size_t>(width_)));
-  for (int y = 0; y < height_; ++y) {
-    raw.push_back(0);
-    for (int x = 0; x < width_; ++x) {
-      const Rgb p = at(x, y);
-      raw.push_back(p.r);
-      raw.push_back(p.g);
-      raw.push_back(p.b);
-    }
-  }
-  std::vector<std::uint8_t> z = {0x78, 0x01};  // zlib header, no compression
-  std::size_t pos = 0;
-  do {
-    const std::size_t n = std::min<std::size_t>(65535, raw.size() - pos);
-    const bool last = pos + n == raw.size();
-    z.push_back(last ? 1 : 0);
-    z.push_back(static_cast<std::uint8_t>(n & 0xFF));
-    z.push_back(static_cast<std::uint8_t>(n >> 8));
-    z.push_back(static_cast<std::uint8_t>(~n & 0xFF));
-    z.push_back(static_cast<std::uint8_t>((~n >> 8) & 0xFF));
-    z.insert(z.end(), raw.begin() + static_cast<std::ptrdiff_t>(pos), raw.begin() + static_cast<std::ptrdiff_t>(pos + n));
-    pos += n;
-  } while (pos < raw.size());
-  std::uint32_t a = 1, b = 0;  // Adler-32
-  for (const std::uint8_t v : raw) {
-    a = (a + v) % 65521u;
-    b = (b + a) % 65521u;
-  }
-  detail::put_u32(z, (b << 16) | a);
-
-  std::vector<std::uint8_t> png = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
-  std::vector<std::uint8_t> ihdr;
-  detail::put_u32(ihdr, static_cast<std::uint32_t>(width_));
-  detail::put_u32(ihdr, static_cast<std::uint32_t>(height_));
-  ihdr.insert(ihdr.end(), {8, 2, 0, 0, 0});  // 8-bit RGB
-  detail::put_chunk(png, "IHDR", ihdr);
-  detail::put_chunk(png, "IDAT", z);
-  detail::put_chunk(png, "IEND", {});
-  std::FILE* f = std::fopen(path.c_str(), "wb");
-  if (!f) return false;
-  const bool ok = std::fwrite(png.data(), 1, png.size(), f) == png.size();
-  return std::fclose(f) == 0 && ok;
+  static_assert(sizeof(Rgb) == 3, "pixels must be packed RGB bytes");
+  return stbi_write_png(path.c_str(), width_, height_, 3, pixels_.data(), width_ * 3) != 0;
 }
 
 }  // namespace heatpose_examples
