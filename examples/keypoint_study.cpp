@@ -55,7 +55,7 @@ int main(int argc, char** argv) {
   if (const int exit_code = args.parse(argc, argv); exit_code >= 0) return exit_code;
   const Mesh<double> mesh = synth::demo_object<double>();
   const auto surface = sample_surface(mesh, 8000, SurfaceSampleOptions{3});
-  if (!surface) return 1;
+  if (!surface) return std::fprintf(stderr, "keypoint_study: %s\n", surface.error().message.c_str()), 1;
   const auto camera = linemod_camera<double>();
   const double diameter = point_diameter(mesh.vertices);
   const PipelineOptions<double> options;
@@ -89,7 +89,7 @@ int main(int argc, char** argv) {
         PipelineWorkspace<double> ws;
         for (int f = 0; f < frames; ++f) {
           const auto frame = synth::make_frame(mesh.vertices, mesh.faces, keypoints, camera, options.heatmap.codec, scene, rng);
-          if (!frame) return 1;
+          if (!frame) return std::fprintf(stderr, "keypoint_study: %s\n", frame.error().message.c_str()), 1;
           const auto t0 = std::chrono::steady_clock::now();
           const auto est = estimate_pose(frame->heatmap_view(), frame->crop, camera, keypoints, options, ws);
           times.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());

@@ -89,8 +89,9 @@ int main(int argc, char** argv) {
   // A synthetic frame stands in for the camera image + network.
   const Mesh<double> mesh = synth::demo_object<double>();
   const auto surface = sample_surface(mesh, 20000, SurfaceSampleOptions{42});
+  if (!surface) return std::fprintf(stderr, "network_output: %s\n", surface.error().message.c_str()), 1;
   const auto picks = farthest_point_sampling(surface->points, 50);
-  if (!surface || !picks) return 1;
+  if (!picks) return std::fprintf(stderr, "network_output: %s\n", picks.error().message.c_str()), 1;
   Eigen::Matrix3Xd keypoints(3, 50);
   for (int k = 0; k < 50; ++k) keypoints.col(k) = surface->points.col((*picks)[static_cast<std::size_t>(k)]);
   const auto camera = linemod_camera<double>();
@@ -98,14 +99,14 @@ int main(int argc, char** argv) {
   std::mt19937_64 rng(11);
   const auto frame = synth::make_frame(mesh.vertices, mesh.faces, keypoints, camera, options.heatmap.codec,
                                        synth::SceneOptions<double>(), rng);
-  if (!frame) return 1;
+  if (!frame) return std::fprintf(stderr, "network_output: %s\n", frame.error().message.c_str()), 1;
   const int K = 50, H = 64, W = 64;
 
   // 1. ONNX Runtime: contiguous float [1, K, H, W].
   std::vector<float> ort(frame->heatmaps);
   const std::vector<std::int64_t> ort_shape = {1, K, H, W};
   const auto ort_view = view_row_major(ort.data(), ort_shape);
-  if (!ort_view) return std::printf("%s\n", ort_view.error().message.c_str()), 1;
+  if (!ort_view) return std::fprintf(stderr, "network_output: %s\n", ort_view.error().message.c_str()), 1;
   const auto a = estimate_pose((*ort_view)[0], frame->crop, camera, keypoints, options);
 
   // 2. LibTorch, channels_last: memory is NHWC, sizes stay (N, K, H, W).
@@ -116,7 +117,7 @@ int main(int argc, char** argv) {
         nhwc[static_cast<std::size_t>((y * W + x) * K + k)] = frame->heatmaps[static_cast<std::size_t>((k * H + y) * W + x)];
   const std::vector<std::int64_t> sizes = {1, K, H, W}, strides = {H * W * K, 1, W * K, K};
   const auto torch_view = view_strided(nhwc.data(), sizes, strides);
-  if (!torch_view) return 1;
+  if (!torch_view) return std::fprintf(stderr, "network_output: %s\n", torch_view.error().message.c_str()), 1;
   const auto b = estimate_pose((*torch_view)[0], frame->crop, camera, keypoints, options);
 
   // 3. TensorRT engine with an fp16 NHWC output binding, copied to host with cudaMemcpy:
@@ -130,7 +131,7 @@ int main(int argc, char** argv) {
   std::int64_t shape[3] = {K, H, W};
   DLTensor dl{ort.data(), {1 /*kDLCPU*/, 0}, 3, {2 /*kDLFloat*/, 32, 1}, shape, nullptr, 0};
   const auto dl_view = view_from_dlpack<float, 3>(dl);
-  if (!dl_view) return std::printf("%s\n", dl_view.error().message.c_str()), 1;
+  if (!dl_view) return std::fprintf(stderr, "network_output: %s\n", dl_view.error().message.c_str()), 1;
   const auto d = estimate_pose(*dl_view, frame->crop, camera, keypoints, options);
 
   std::printf("truth                              t = (%8.2f %8.2f %8.2f) mm\n", frame->cam_T_obj.t.x(),
