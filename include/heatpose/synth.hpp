@@ -11,3 +11,4 @@
 #include "heatpose/synth/render.hpp"
 #include "heatpose/synth/scene.hpp"
 #include "heatpose/synth/shapes.hpp"
+#include "heatpose/synth/training.hpp"

@@ -12,11 +12,6 @@ namespace heatpose_python {
 
 namespace {
 
-/// A mesh in numpy form: vertices (N, 3) float64, faces (F, 3) int32, optional attributes.
-struct PyMesh {
-  hp::MeshD mesh;
-};
-
 py::array_t<std::int64_t> indices_out(std::vector<Eigen::Index>&& picks) {
   std::vector<std::int64_t> out(picks.begin(), picks.end());
   return to_array(std::move(out));

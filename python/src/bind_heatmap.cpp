@@ -3,6 +3,7 @@
 
 #include "heatpose/heatmap/codec.hpp"
 #include "heatpose/heatmap/decode.hpp"
+#include "heatpose/heatmap/loss.hpp"
 #include "heatpose/heatmap/render.hpp"
 #include "heatpose/pipeline/parallel.hpp"
 
@@ -80,6 +81,22 @@ DecodedArrays to_arrays(const std::vector<hp::DecodedKeypointD>& kps, const std:
 }  // namespace
 
 void bind_heatmap(py::module_& m) {
+  m.def(
+      "focal_heatmap_loss",
+      [](const py::handle& pred, const py::handle& target, double alpha, double beta, double clamp) {
+        const auto p = as_contiguous<float>(pred, "pred");
+        const auto t = as_contiguous<float>(target, "target");
+        if (p.ndim() != t.ndim()) raise_value_error("focal_heatmap_loss: pred and target must have the same shape");
+        for (py::ssize_t d = 0; d < p.ndim(); ++d)
+          if (p.shape(d) != t.shape(d)) raise_value_error("focal_heatmap_loss: pred and target must have the same shape");
+        const hp::TensorView<const float, 1> pv(p.data(), {static_cast<hp::TensorIndex>(p.size())});
+        const hp::TensorView<const float, 1> tv(t.data(), {static_cast<hp::TensorIndex>(t.size())});
+        return unwrap(without_gil([&] { return hp::focal_heatmap_loss(pv, tv, alpha, beta, clamp); }));
+      },
+      py::arg("pred"), py::arg("target"), py::arg("alpha") = 2.0, py::arg("beta") = 4.0, py::arg("clamp") = 1e-4,
+      "CenterNet's penalty-reduced focal loss, which the HeatNet paper trains with (heatmap/loss.hpp):\n"
+      "L = -1/N [sum_{y=1} (1-p)^alpha log p + sum_{y<1} (1-y)^beta p^alpha log(1-p)], N = #(y == 1)\n"
+      "(the negative sum alone when N == 0); p clamped to [clamp, 1 - clamp]. Any shape, float32.");
   py::class_<Codec>(m, "HeatmapCodec",
                     "The one affine map between crop pixels (network input) and heatmap pixels (output), with the\n"
                     "target Gaussian's sigma (heatmap px). alignment 'pixel_area': x_crop = s (x_hm + 0.5) - 0.5 with\n"

@@ -24,6 +24,7 @@
 #include "heatpose/core/camera.hpp"
 #include "heatpose/core/expected.hpp"
 #include "heatpose/core/half.hpp"
+#include "heatpose/io/mesh_types.hpp"
 #include "heatpose/core/pose.hpp"
 #include "heatpose/core/tensor_view.hpp"
 
@@ -169,7 +170,13 @@ decltype(auto) with_view(const MapArray& a, F&& f) {
   return f(view_of<float, Rank>(a));
 }
 
+/// A mesh in numpy form: vertices (N, 3) float64, faces (F, 3) int32, optional attributes.
+struct PyMesh {
+  hp::MeshD mesh;
+};
+
 void bind_geometry(py::module_& m);
+void bind_synth(py::module_& m);
 void bind_heatmap(py::module_& m);
 void bind_pose(py::module_& m);
 void bind_metrics(py::module_& m);

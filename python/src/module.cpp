@@ -144,6 +144,8 @@ PYBIND11_MODULE(_heatpose, m) {
   hpy::bind_heatmap(m);
   hpy::bind_pose(m);
   hpy::bind_metrics(m);
+  auto synth = m.def_submodule("synth", "Rendered training data (heatpose/synth/training.hpp).");
+  hpy::bind_synth(synth);
   auto testing = m.def_submodule("_testing", "Hooks for heatpose's own tests.");
   testing.def("points_address", &hpy::points_address, "The address of the (N, 3) points as C++ receives them.");
   testing.def("maps_address", &hpy::maps_address, "The address of the heatmaps as C++ receives them.");

@@ -1,0 +1,174 @@
+#!/usr/bin/env python3
+"""Trains the small HeatNet shipped in models/heatnet-small, on CPU, and exports it.
+
+    PYTHONPATH=build/python /usr/bin/python3 examples/train/train.py --out models/heatnet-small
+
+Data: crops rendered by heatpose's rasterizer (heatpose.synth.make_training_batch: random
+poses, detection jitter, random light, object colour and background) of the demo's drill
+and can; 16 FPS keypoints per object (heatpose.farthest_point_sampling on 20k surface
+points); targets from heatpose.render_heatmaps with the Gaussian peak on the nearest pixel,
+as CenterNet and the paper's focal loss need (positives are pixels equal to 1). One network
+serves both objects: channels [16 o, 16 o + 16) are object o's, and a sample's loss uses its
+object's channels only. The can is symmetric, so its labels use the canonical pose
+(canonical_z_symmetry). Writes heatnet_small.pt (TorchScript), manifest.json and the
+keypoints files; prints a held-out ADD check at the end.
+"""
+import argparse
+import json
+import math
+import os
+import sys
+import time
+
+import numpy as np
+import torch
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import heatpose as hp  # noqa: E402
+from heatnet_small import HeatNetSmall, focal_sums  # noqa: E402
+
+CAMERA = (572.4114, 573.57043, 325.2611, 242.04899)  # LINEMOD's
+INPUT, HEATMAP, SIGMA, PADDING = 128, 32, 1.5, 1.15
+MEAN, STD = 0.5, 0.25  # input = (rgb / 255 - MEAN) / STD
+KEYPOINTS = 16
+DECODING = "argmax"  # the decoder matched to peak-on-pixel targets (see the manifest's "decoding")
+TRAIN_SEED, HELDOUT_SEED = 17, 2027
+
+
+def objects():
+    """(name, mesh, symmetric) of the two demo objects, as the C++ example builds them."""
+    return [("drill", hp.synth.demo_object(), False), ("can", hp.synth.cylinder(50.0, 120.0, 48, 6), True)]
+
+
+def select_keypoints(mesh):
+    surface, _ = hp.sample_surface(mesh, 20000, seed=1)
+    return surface[hp.farthest_point_sampling(surface, KEYPOINTS)]
+
+
+def codec():
+    return hp.HeatmapCodec(input_width=INPUT, input_height=INPUT, heatmap_width=HEATMAP, heatmap_height=HEATMAP,
+                           sigma=SIGMA)
+
+
+def batch(mesh, keypoints, symmetric, first, count, seed):
+    return hp.synth.make_training_batch(mesh, keypoints, CAMERA, input_width=INPUT, input_height=INPUT,
+                                        first_index=first, count=count, seed=seed, canonical_z_symmetry=symmetric)
+
+
+def to_input(images: np.ndarray) -> torch.Tensor:
+    x = torch.from_numpy(images).permute(0, 3, 1, 2).float()
+    return (x / 255.0 - MEAN) / STD
+
+
+def evaluate(model, objs, keypoints, c, frames, seed):
+    """ADD(-S) < 10% d on held-out samples, heatpose's default pipeline with the manifest's decoding."""
+    model.eval()
+    results = {}
+    with torch.no_grad():
+        for o, (name, mesh, symmetric) in enumerate(objs):
+            b = batch(mesh, keypoints[o], symmetric, 0, frames, seed)
+            maps = model(to_input(b["images"]))[:, o * KEYPOINTS:(o + 1) * KEYPOINTS].contiguous().numpy()
+            model_points = hp.ObjectModel(mesh.vertices, symmetric=symmetric)
+            correct = 0
+            for i in range(frames):
+                est = hp.estimate_pose(maps[i], b["boxes"][i], CAMERA, keypoints[o], codec=c, padding=PADDING,
+                                       refinement=DECODING)
+                if est.success:
+                    e = model_points.add_or_adds(est.R, est.t, b["R"][i], b["t"][i])
+                    correct += e < model_points.threshold(0.1)
+            results[name] = correct / frames
+    model.train()
+    return results
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--out", default="models/heatnet-small", help="folder for the model (default: %(default)s)")
+    parser.add_argument("--steps", type=int, default=4500, help="optimiser steps (default: %(default)s)")
+    parser.add_argument("--batch", type=int, default=32, help="crops per step, half per object (default: %(default)s)")
+    parser.add_argument("--lr", type=float, default=2e-3, help="Adam's peak learning rate (default: %(default)s)")
+    parser.add_argument("--threads", type=int, default=2, help="torch threads (default: %(default)s)")
+    parser.add_argument("--eval-frames", type=int, default=100, help="held-out frames per object at the end")
+    args = parser.parse_args()
+    if args.steps < 1 or args.batch < 2 or args.batch % 2 or not (args.lr > 0):
+        parser.error("--steps >= 1, an even --batch >= 2 and --lr > 0 are needed")
+    torch.manual_seed(TRAIN_SEED)
+    torch.set_num_threads(args.threads)
+    os.makedirs(args.out, exist_ok=True)
+
+    objs = objects()
+    keypoints = [select_keypoints(mesh) for _, mesh, _ in objs]
+    c = codec()
+    model = HeatNetSmall(len(objs) * KEYPOINTS)
+    optimiser = torch.optim.Adam(model.parameters(), lr=args.lr)
+    warmup = max(1, args.steps // 50)
+    schedule = torch.optim.lr_scheduler.LambdaLR(  # linear warm-up, then cosine to 2% of the peak
+        optimiser, lambda s: min(1.0, (s + 1) / warmup) * (0.02 + 0.98 * 0.5 * (1 + math.cos(math.pi * s / args.steps))))
+    half = args.batch // 2
+    start = time.time()
+    for step in range(args.steps):
+        images, targets = [], []
+        for o, (_, mesh, symmetric) in enumerate(objs):
+            b = batch(mesh, keypoints[o], symmetric, step * half, half, TRAIN_SEED + o)
+            maps, _ = hp.render_heatmaps(c, b["keypoints_crop"], peak_on_pixel=True)
+            images.append(b["images"])
+            targets.append(torch.from_numpy(maps))
+        pred = model(to_input(np.concatenate(images)))
+        positive = negative = 0.0
+        n = 0
+        for o in range(len(objs)):
+            p, q, k = focal_sums(pred[o * half:(o + 1) * half, o * KEYPOINTS:(o + 1) * KEYPOINTS], targets[o])
+            positive, negative, n = positive + p, negative + q, n + k
+        loss = -(positive + negative) / max(n, 1)
+        optimiser.zero_grad()
+        loss.backward()
+        optimiser.step()
+        schedule.step()
+        if step % 100 == 0 or step == args.steps - 1:
+            print(f"step {step:5d}  loss {loss.item():.4f}  lr {schedule.get_last_lr()[0]:.2e}  "
+                  f"{time.time() - start:6.0f} s", flush=True)
+    seconds = time.time() - start
+
+    model.eval()
+    scripted = torch.jit.script(model)
+    scripted.save(os.path.join(args.out, "heatnet_small.pt"))
+    for (name, _, _), k in zip(objs, keypoints):
+        np.savetxt(os.path.join(args.out, f"keypoints_{name}.txt"), k, fmt="%.6f",
+                   header="x y z (mm, object frame), one keypoint per line, in channel order")
+    accuracy = evaluate(model, objs, keypoints, c, args.eval_frames, HELDOUT_SEED + 1000)
+    manifest = {
+        "model": "heatnet_small.pt",
+        "format": "TorchScript (torch 1.13)",
+        "input": {"width": INPUT, "height": INPUT, "layout": "NCHW", "dtype": "float32", "channels": "RGB",
+                  "normalisation": "(rgb / 255 - mean) / std", "mean": MEAN, "std": STD},
+        "output": {"layout": "NKHW", "dtype": "float32", "activation": "sigmoid", "stride": INPUT // HEATMAP},
+        "codec": {"input_width": INPUT, "input_height": INPUT, "heatmap_width": HEATMAP, "heatmap_height": HEATMAP,
+                  "sigma": SIGMA, "alignment": "pixel_area"},
+        "decoding": {"refinement": DECODING,
+                     "why": "the targets put the peak on the nearest pixel (CenterNet, for the focal loss); argmax is "
+                            "their matched decoder. DARK assumes a Gaussian around the sub-pixel keypoint, but this "
+                            "network's blobs are cut on the silhouette side, so DARK pulls keypoints inward (about "
+                            "0.9 crop px) and the pose away from the camera (libtorch_pose shows both)"},
+        "crop": {"padding": PADDING, "aspect": "keep", "box_origin": "pixel_centre"},
+        "camera": {"fx": CAMERA[0], "fy": CAMERA[1], "cx": CAMERA[2], "cy": CAMERA[3], "width": 640, "height": 480},
+        "objects": [{"name": name, "first_channel": o * KEYPOINTS, "keypoints": KEYPOINTS,
+                     "keypoints_file": f"keypoints_{name}.txt", "symmetric": sym, "canonical_z_symmetry": sym,
+                     "train_seed": TRAIN_SEED + o}
+                    for o, (name, _, sym) in enumerate(objs)],
+        "heldout_seed": HELDOUT_SEED,
+        "training": {"command": "PYTHONPATH=build/python /usr/bin/python3 examples/train/train.py " + " ".join(sys.argv[1:]),
+                     "steps": args.steps, "batch": args.batch, "lr": args.lr, "threads": args.threads,
+                     "torch_seed": TRAIN_SEED, "seconds": round(seconds), "loss": "focal (alpha 2, beta 4)",
+                     "python_check_add_accuracy": accuracy},
+    }
+    with open(os.path.join(args.out, "manifest.json"), "w") as f:
+        json.dump(manifest, f, indent=2)
+        f.write("\n")
+    size = os.path.getsize(os.path.join(args.out, "heatnet_small.pt"))
+    print(f"trained {args.steps} steps in {seconds:.0f} s; wrote {os.path.abspath(args.out)} ({size / 1e6:.2f} MB model)")
+    print(f"held-out ADD(-S) < 10% d (Python check, default pipeline, {DECODING} decoding):",
+          ", ".join(f"{k} {100 * v:.1f}%" for k, v in accuracy.items()))
+
+
+if __name__ == "__main__":
+    main()
