@@ -135,19 +135,6 @@ class Args {
     return *this;
   }
 
-  /// An optional positional integer, parsed strictly.
-  template <typename Int>
-  Args& positional(const char* name, Int& out, const char* help, long long min, long long max) {
-    positionals_.push_back({name, name, help, true, std::to_string(static_cast<long long>(out)),
-                            [&out, min, max](const std::string& text, std::string& why) {
-                              long long v = 0;
-                              if (!parse_integer(text, min, max, v, why)) return false;
-                              out = static_cast<Int>(v);
-                              return true;
-                            }});
-    return *this;
-  }
-
   /// -1 to go on; otherwise the exit code to return (0 after --help, 2 after a mistake,
   /// with the usage or the mistake printed).
   int parse(int argc, char** argv) {
