@@ -80,6 +80,10 @@ if(HEATPOSE_BUILD_TESTS OR HEATPOSE_BUILD_EXAMPLES OR HEATPOSE_BUILD_BENCHMARKS 
   endif()
 endif()
 
+set(HEATPOSE_EXAMPLES "")
+if(HEATPOSE_BUILD_EXAMPLES)
+  include(cmake/HeatposeExamples.cmake)  # HEATPOSE_EXAMPLES: what examples/ builds, tests/ runs
+endif()
 if(HEATPOSE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

@@ -1,33 +1,13 @@
 # Every examples/<name>.cpp is one program. Shared example helpers (command lines, PNG/SVG
-# output with text) live in examples/common/. Examples may use header-only extras from
-# Debian (nlohmann-json3-dev, libstb-dev); the library itself never does.
-find_package(nlohmann_json QUIET)
-find_package(PNG QUIET)  # libpng-dev: 16-bit depth images for evaluate_bop's VSD
-find_path(HEATPOSE_STB_INCLUDE_DIR stb_easy_font.h PATH_SUFFIXES stb)  # libstb-dev: text in pictures
-find_package(Torch QUIET)  # libtorch-dev: libtorch_pose (a learned network in the loop)
-file(GLOB HEATPOSE_EXAMPLE_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cpp")
-foreach(source IN LISTS HEATPOSE_EXAMPLE_SOURCES)
-  get_filename_component(name "${source}" NAME_WE)
+# output with text) live in examples/common/. Examples may use extras from Debian
+# (nlohmann-json3-dev, libstb-dev, libpng-dev, libtorch-dev); the library itself never
+# does. Which examples are built: cmake/HeatposeExamples.cmake.
+foreach(name IN LISTS HEATPOSE_EXAMPLES)
+  set(source "${HEATPOSE_EXAMPLE_SOURCE_${name}}")
   file(READ "${source}" _text)
-  if(_text MATCHES "nlohmann/json.hpp" AND NOT nlohmann_json_FOUND)
-    message(STATUS "heatpose: skipping example ${name} (needs nlohmann-json3-dev)")
-    continue()
-  endif()
-  if(_text MATCHES "torch/script.h" AND NOT Torch_FOUND)
-    message(STATUS "heatpose: skipping example ${name} (needs libtorch-dev; scripts/network.sh installs it)")
-    continue()
-  endif()
-  set(_draws OFF)
-  if(_text MATCHES "common/(image|draw)\\.hpp")
-    set(_draws ON)
-  endif()
-  if(_draws AND NOT HEATPOSE_STB_INCLUDE_DIR)
-    message(STATUS "heatpose: skipping example ${name} (needs libstb-dev for the text in its pictures)")
-    continue()
-  endif()
   heatpose_add_program(${name} "${source}")
   target_include_directories(${name} PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
-  if(_draws)
+  if(_text MATCHES "common/(image|draw)\\.hpp")
     target_include_directories(${name} SYSTEM PRIVATE "${HEATPOSE_STB_INCLUDE_DIR}")
   endif()
   if(_text MATCHES "nlohmann/json.hpp")

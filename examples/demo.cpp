@@ -28,6 +28,7 @@
 #include "common/args.hpp"
 #include "common/draw.hpp"
 #include "common/image.hpp"
+#include "common/stats.hpp"
 #include "common/svg_plot.hpp"
 
 using namespace heatpose;
@@ -81,18 +82,6 @@ DemoObject make_object(std::string name, Mesh<double> mesh, bool symmetric, int 
   return DemoObject{std::move(name), std::move(mesh), symmetric, std::move(keypoints), std::move(*model), box};
 }
 
-double median(std::vector<double> v) {
-  if (v.empty()) return std::nan("");
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
-  return v[v.size() / 2];
-}
-
-double share_below(const std::vector<double>& errors, double threshold) {
-  if (errors.empty()) return 0;
-  return static_cast<double>(std::count_if(errors.begin(), errors.end(), [&](double e) { return e < threshold; })) /
-         static_cast<double>(errors.size());
-}
-
 /// Writes the frame's pictures to `out` and prints where they went.
 bool write_pictures(const std::string& out, const DemoObject& object, const synth::SyntheticFrame<double>& frame,
                     const PipelineResult<double>& estimate, const HeatmapCodec<double>& codec,
@@ -114,32 +103,26 @@ bool write_pictures(const std::string& out, const DemoObject& object, const synt
        {ex::Marker::Cross, ex::kRed, "decoded peak (DARK); none: keypoint invalid"}});
 
   // 2. Decoded keypoints over the rendered image, zoomed on the object: a window around the
-  //    network's crop, upscaled by `zoom`. Image px x maps to (x - x0 + 0.5) zoom - 0.5.
+  //    network's crop, upscaled to about 640 px wide.
   const Box<double> region = frame.crop.region();
   const int win = static_cast<int>(std::ceil(std::max(region.w, region.h) * 1.4));
-  const int zoom = std::max(1, static_cast<int>(std::lround(640.0 / win)));
-  const int wx0 = std::clamp(static_cast<int>(region.x + region.w / 2) - win / 2, 0, std::max(0, frame.view.width - win));
-  const int wy0 = std::clamp(static_cast<int>(region.y + region.h / 2) - win / 2, 0, std::max(0, frame.view.height - win));
-  auto wx = [&](double x) { return (x - wx0 + 0.5) * zoom - 0.5; };
-  auto wy = [&](double y) { return (y - wy0 + 0.5) * zoom - 0.5; };
-  PinholeCameraD window_camera = camera;
-  window_camera.fx *= zoom, window_camera.fy *= zoom;
-  window_camera.cx = wx(camera.cx), window_camera.cy = wy(camera.cy);
-  ex::Canvas image =
-      ex::grey_canvas(frame.view.shade, frame.view.width, frame.view.height).cropped(wx0, wy0, win, win).upscaled(zoom);
-  const double bx0 = wx(region.x - 0.5), by0 = wy(region.y - 0.5), bx1 = wx(region.x + region.w - 0.5),
-               by1 = wy(region.y + region.h - 0.5);
+  const ex::ZoomWindow zoom{
+      std::clamp(static_cast<int>(region.x + region.w / 2) - win / 2, 0, std::max(0, frame.view.width - win)),
+      std::clamp(static_cast<int>(region.y + region.h / 2) - win / 2, 0, std::max(0, frame.view.height - win)),
+      std::max(1, static_cast<int>(std::lround(640.0 / win)))};
+  const PinholeCameraD window_camera = zoom.camera(camera);
+  ex::Canvas image = ex::grey_canvas(frame.view.shade, frame.view.width, frame.view.height)
+                         .cropped(zoom.x0, zoom.y0, win, win)
+                         .upscaled(zoom.zoom);
+  const double bx0 = zoom.x(region.x - 0.5), by0 = zoom.y(region.y - 0.5), bx1 = zoom.x(region.x + region.w - 0.5),
+               by1 = zoom.y(region.y + region.h - 0.5);
   image.line(bx0, by0, bx1, by0, ex::kYellow, 1), image.line(bx0, by1, bx1, by1, ex::kYellow, 1);
   image.line(bx0, by0, bx0, by1, ex::kYellow, 1), image.line(bx1, by0, bx1, by1, ex::kYellow, 1);
   ex::Canvas keypoints = image;
   for (int k = 0; k < k_count; ++k) {
-    keypoints.circle(wx(frame.keypoints_image(0, k)), wy(frame.keypoints_image(1, k)), 5.0, ex::kGreen);
+    keypoints.circle(zoom.x(frame.keypoints_image(0, k)), zoom.y(frame.keypoints_image(1, k)), 5.0, ex::kGreen);
     const auto& kp = estimate.keypoints[static_cast<std::size_t>(k)];
-    if (kp.valid) {
-      const double x = wx(kp.xy.x()), y = wy(kp.xy.y());
-      const ex::Rgb c = estimate.inliers[k] ? ex::kBlue : ex::kRed;
-      keypoints.line(x - 4, y - 4, x + 4, y + 4, c, 3), keypoints.line(x - 4, y + 4, x + 4, y - 4, c, 3);
-    }
+    if (kp.valid) keypoints.cross(zoom.x(kp.xy.x()), zoom.y(kp.xy.y()), 4, estimate.inliers[k] ? ex::kBlue : ex::kRed, 3);
   }
   const ex::Canvas keypoints_picture =
       ex::captioned(keypoints, "Decoded keypoints, one " + object.name + " frame",
@@ -268,9 +251,10 @@ int main(int argc, char** argv) {
   std::printf("%-38s %9s %9s %7s %9s %10s %9s %6s\n", "", "<10% d", "<10% d", "", "deg", "mm", "median", "");
   for (std::size_t c = 0; c < configs.size(); ++c) {
     const Record& r = records[c];
-    const double a0 = 100 * share_below(r.errors_per_object[0], 0.1), a1 = 100 * share_below(r.errors_per_object[1], 0.1);
+    const double a0 = 100 * accuracy(r.errors_per_object[0], 0.1).value_or(0),
+                 a1 = 100 * accuracy(r.errors_per_object[1], 0.1).value_or(0);
     std::printf("%-38s %8.1f%% %8.1f%% %6.1f%% %9.2f %10.2f %9.0f %6d\n", configs[c].name.c_str(), a0, a1,
-                (a0 + a1) / 2, median(r.rot_deg), median(r.trans_mm), median(r.time_us), r.failures);
+                (a0 + a1) / 2, ex::median(r.rot_deg), ex::median(r.trans_mm), ex::median(r.time_us), r.failures);
   }
   std::printf("\ndiameters: drill %.1f mm, can %.1f mm (exact, over vertices); %.1f s for all frames incl. rendering\n",
               objects[0].model.diameter(), objects[1].model.diameter(), seconds);
@@ -285,7 +269,7 @@ int main(int argc, char** argv) {
     for (int i = 0; i <= 40; ++i) {
       const double t = 0.2 * i / 40.0;
       s.x.push_back(t);
-      s.y.push_back(100 * share_below(records[c].errors, t));
+      s.y.push_back(100 * accuracy(records[c].errors, t).value_or(0));
     }
     series.push_back(s);
   }

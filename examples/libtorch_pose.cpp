@@ -27,6 +27,7 @@
 #include "common/args.hpp"
 #include "common/draw.hpp"
 #include "common/image.hpp"
+#include "common/stats.hpp"
 
 using namespace heatpose;
 namespace ex = heatpose_examples;
@@ -157,12 +158,6 @@ struct Score {
   std::vector<int> correct_per_object;
 };
 
-double median(std::vector<double> v) {
-  if (v.empty()) return std::nan("");
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
-  return v[v.size() / 2];
-}
-
 /// The [K, H, W] maps of one object in sample `i` of a [N, C, H, W] tensor, without a copy.
 template <typename T>
 TensorView<const T, 3> object_maps(const torch::Tensor& out, const T* data, std::int64_t i, int first, int k) {
@@ -174,16 +169,16 @@ TensorView<const T, 3> object_maps(const torch::Tensor& out, const T* data, std:
 
 bool write_picture(const std::string& path, const Manifest& m, const ModelObject& obj, const Frame& f,
                    const TensorView<const float, 3>& maps, const PipelineResult<double>& est) {
-  const int zoom = 4, w = f.sample.width, h = f.sample.height;
+  const int w = f.sample.width, h = f.sample.height;
+  const ex::ZoomWindow zoom{0, 0, 4};  // crop px -> picture px
   ex::Canvas crop(w, h);
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {
       const std::size_t p = 3 * (static_cast<std::size_t>(y) * static_cast<std::size_t>(w) + static_cast<std::size_t>(x));
       crop.at(x, y) = ex::Rgb{f.sample.rgb[p], f.sample.rgb[p + 1], f.sample.rgb[p + 2]};
     }
-  ex::Canvas big = crop.upscaled(zoom);
-  PinholeCameraD cam = f.sample.crop.crop_camera(m.camera);  // crop px -> upscaled px
-  cam.fx *= zoom, cam.fy *= zoom, cam.cx = (cam.cx + 0.5) * zoom - 0.5, cam.cy = (cam.cy + 0.5) * zoom - 0.5;
+  ex::Canvas big = crop.upscaled(zoom.zoom);
+  const PinholeCameraD cam = zoom.camera(f.sample.crop.crop_camera(m.camera));
   const BoundingBox<double> box = bounding_box(obj.mesh.vertices);
   if (est) ex::draw_box(big, cam, est.pose, box.min, box.max, ex::kBlue, 3.0);
   ex::draw_box(big, cam, f.sample.cam_T_obj, box.min, box.max, ex::kGreen, 3.0, 7.0);
@@ -191,12 +186,11 @@ bool write_picture(const std::string& path, const Manifest& m, const ModelObject
     const auto& kp = est.keypoints[static_cast<std::size_t>(k)];
     if (!kp.valid) continue;
     const Eigen::Vector2d c = f.sample.crop.image_to_crop(kp.xy);
-    const double x = (c.x() + 0.5) * zoom - 0.5, y = (c.y() + 0.5) * zoom - 0.5;
-    const ex::Rgb colour = est.inliers[k] ? ex::kYellow : ex::kRed;
-    big.line(x - 5, y - 5, x + 5, y + 5, colour, 3), big.line(x - 5, y + 5, x + 5, y - 5, colour, 3);
+    big.cross(zoom.x(c.x()), zoom.y(c.y()), 5, est.inliers[k] ? ex::kYellow : ex::kRed, 3);
   }
   // The network's maps beside the crop: 16 per column pair, scaled to the crop's height.
-  const ex::Canvas grid = ex::heatmap_grid(maps, 4, std::max(1, (h * zoom) / (4 * static_cast<int>(maps.extent(1)) + 16)));
+  const ex::Canvas grid =
+      ex::heatmap_grid(maps, 4, std::max(1, (h * zoom.zoom) / (4 * static_cast<int>(maps.extent(1)) + 16)));
   ex::Canvas both(big.width() + grid.width() + 8, std::max(big.height(), grid.height()), ex::kWhite);
   both.paste(big, 0, 0);
   both.paste(grid, big.width() + 8, 0);
@@ -374,7 +368,8 @@ int main(int argc, char** argv) {
       mean += a / static_cast<double>(m.objects.size());
       std::printf(" %.1f%% |", a);
     }
-    std::printf(" %.1f%% | %.2f | %.2f | %d | %.0f |\n", mean, median(s.rot), median(s.trans), s.failures, median(s.us));
+    std::printf(" %.1f%% | %.2f | %.2f | %d | %.0f |\n", mean, ex::median(s.rot), ex::median(s.trans), s.failures,
+                ex::median(s.us));
   }
   std::printf("\nnetwork: %.1f ms per frame (batches of %d, %d torch threads, CPU); geometry above, per frame\n",
               network_ms / network_frames, batch, threads);

@@ -26,13 +26,18 @@
 
 namespace heatpose_examples {
 
+/// True when strtoll / strtod could read `text` whole: not empty, no leading space (they
+/// would skip it), and `end` at its end.
+inline bool read_whole(const std::string& text, const char* end) {
+  return !text.empty() && !std::isspace(static_cast<unsigned char>(text[0])) && end == text.c_str() + text.size();
+}
+
 /// Parses all of `text` as a base-10 integer in [min, max]; false (and `why`) otherwise.
 inline bool parse_integer(const std::string& text, long long min, long long max, long long& value, std::string& why) {
-  const char* begin = text.c_str();
   char* end = nullptr;
   errno = 0;
-  const long long v = text.empty() || std::isspace(static_cast<unsigned char>(text[0])) ? 0 : std::strtoll(begin, &end, 10);
-  if (text.empty() || end != begin + text.size() || std::isspace(static_cast<unsigned char>(text[0]))) {
+  const long long v = std::strtoll(text.c_str(), &end, 10);
+  if (!read_whole(text, end)) {
     why = "'" + text + "' is not an integer";
     return false;
   }
@@ -46,10 +51,9 @@ inline bool parse_integer(const std::string& text, long long min, long long max,
 
 /// Parses all of `text` as a finite number in [min, max]; false (and `why`) otherwise.
 inline bool parse_real(const std::string& text, double min, double max, double& value, std::string& why) {
-  const char* begin = text.c_str();
   char* end = nullptr;
-  const double v = text.empty() || std::isspace(static_cast<unsigned char>(text[0])) ? 0.0 : std::strtod(begin, &end);
-  if (text.empty() || end != begin + text.size() || std::isspace(static_cast<unsigned char>(text[0]))) {
+  const double v = std::strtod(text.c_str(), &end);
+  if (!read_whole(text, end)) {
     why = "'" + text + "' is not a number";
     return false;
   }

@@ -29,6 +29,18 @@ inline Canvas grey_canvas(const std::vector<std::uint8_t>& grey, int width, int 
   return c;
 }
 
+/// A window of an image, its top-left pixel at (x0, y0), shown upscaled by `zoom`: image px
+/// p lands at (p - x0 + 0.5) zoom - 0.5, so pixel centres stay pixel centres.
+struct ZoomWindow {
+  int x0 = 0, y0 = 0, zoom = 1;
+  double x(double image_x) const { return (image_x - x0 + 0.5) * zoom - 0.5; }
+  double y(double image_y) const { return (image_y - y0 + 0.5) * zoom - 0.5; }
+  /// The camera whose projections land in the zoomed window.
+  heatpose::PinholeCameraD camera(const heatpose::PinholeCameraD& c) const {
+    return heatpose::PinholeCameraD{c.fx * zoom, c.fy * zoom, x(c.cx), y(c.cy)};
+  }
+};
+
 /// The 12 edges of the axis-aligned box [lo, hi] (object frame) drawn at `cam_T_obj`,
 /// dashed when dash > 0 (Canvas::line).
 inline void draw_box(Canvas& canvas, const heatpose::PinholeCameraD& camera, const heatpose::PoseD& cam_T_obj,
@@ -59,7 +71,7 @@ inline void draw_marker(Canvas& c, Marker m, double x, double y, Rgb colour) {
     case Marker::Circle: c.circle(x, y, 5, colour); break;
     case Marker::Disc: c.circle(x, y, 5, colour, true); break;
     case Marker::Ring: c.circle(x, y, 6, colour), c.circle(x, y, 5, colour); break;
-    case Marker::Cross: c.line(x - 4, y - 4, x + 4, y + 4, colour, 2), c.line(x - 4, y + 4, x + 4, y - 4, colour, 2); break;
+    case Marker::Cross: c.cross(x, y, 4, colour, 2); break;
     case Marker::Line: c.line(x - 10, y, x + 10, y, colour, 3); break;
     case Marker::DashedLine: c.line(x - 10, y, x + 10, y, colour, 3, 4); break;
   }

@@ -83,9 +83,9 @@ class Canvas {
         if (filled ? d <= radius : std::abs(d - radius) <= 0.6) set(x, y, c);
       }
   }
-  void cross(double cx, double cy, double half, Rgb c) {
-    line(cx - half, cy - half, cx + half, cy + half, c);
-    line(cx - half, cy + half, cx + half, cy - half, c);
+  void cross(double cx, double cy, double half, Rgb c, double thickness = 1.0) {
+    line(cx - half, cy - half, cx + half, cy + half, c, thickness);
+    line(cx - half, cy + half, cx + half, cy - half, c, thickness);
   }
   /// Text with its top-left corner at (x, y), glyphs `scale` px per font unit (about 7
   /// units tall); returns the width drawn. ASCII only.

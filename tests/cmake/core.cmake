@@ -4,5 +4,5 @@ heatpose_add_program(expected_abort "${CMAKE_CURRENT_SOURCE_DIR}/expected_abort.
 foreach(_how deref arrow value)
   add_test(NAME core:expected_value_of_error:${_how}
            COMMAND "${CMAKE_COMMAND}" -DPROGRAM=$<TARGET_FILE:expected_abort> -DHOW=${_how}
-                   -P "${CMAKE_CURRENT_SOURCE_DIR}/cmake/expect_abort.cmake.in")
+                   -P "${CMAKE_CURRENT_SOURCE_DIR}/cmake/scripts/expect_abort.cmake")
 endforeach()

@@ -1,14 +1,15 @@
 # examples: every example's command line behaves the same (examples/common/args.hpp):
 # --help prints the usage and exits 0, an unknown flag and a bad number exit 2 with a
 # message naming the flag, outputs go to --out and are reported with absolute paths.
-if(HEATPOSE_BUILD_EXAMPLES)
-  # examples/ is configured after tests/, so its targets do not exist yet: the programs
-  # that draw are tested when their text font (libstb-dev) is there, as examples/ builds them.
-  find_path(HEATPOSE_STB_INCLUDE_DIR stb_easy_font.h PATH_SUFFIXES stb)
-  set(_examples_programs keypoint_study pnp_ransac network_output)
-  if(HEATPOSE_STB_INCLUDE_DIR)
-    list(APPEND _examples_programs demo select_keypoints decode_heatmaps)
-  endif()
+if(HEATPOSE_EXAMPLES)
+  # The command-line checks below cover these; others have their own files (metrics.cmake:
+  # evaluate_bop, network.cmake: libtorch_pose).
+  set(_examples_programs "")
+  foreach(program IN ITEMS demo select_keypoints decode_heatmaps keypoint_study pnp_ransac network_output)
+    if(program IN_LIST HEATPOSE_EXAMPLES)
+      list(APPEND _examples_programs ${program})
+    endif()
+  endforeach()
   set(_examples_expect "${CMAKE_CURRENT_SOURCE_DIR}/cmake/scripts/expect_exit.cmake")
   set(_examples_out "${CMAKE_CURRENT_BINARY_DIR}/examples_out")
   # _example_cli(<program> <test name> <exit code> <regex> <"|"-separated arguments>)

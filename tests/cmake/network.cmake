@@ -3,15 +3,10 @@
 # does): the model and its manifest load, and of the first two held-out frames of each
 # object at least three of the four poses are within 10% of the diameter (all four here;
 # one is allowed to flip with another CPU's float rounding in the network).
-if(HEATPOSE_BUILD_EXAMPLES)
-  find_package(Torch QUIET)
-  find_package(nlohmann_json QUIET)
-  find_path(HEATPOSE_STB_INCLUDE_DIR stb_easy_font.h PATH_SUFFIXES stb)
-  if(Torch_FOUND AND nlohmann_json_FOUND AND HEATPOSE_STB_INCLUDE_DIR)
-    add_test(NAME test_network_example:libtorch_pose
-             COMMAND libtorch_pose --model "${PROJECT_SOURCE_DIR}/models/heatnet-small" --frames 2 --threads 1
-                     --out "${CMAKE_CURRENT_BINARY_DIR}/network_smoke" --require-accuracy 0.75)
-    set_tests_properties(test_network_example:libtorch_pose PROPERTIES
-                         PASS_REGULAR_EXPRESSION "network: heatnet-small ADD accuracy [0-9.]+% on 4 held-out frames")
-  endif()
+if("libtorch_pose" IN_LIST HEATPOSE_EXAMPLES)
+  add_test(NAME test_network_example:libtorch_pose
+           COMMAND libtorch_pose --model "${PROJECT_SOURCE_DIR}/models/heatnet-small" --frames 2 --threads 1
+                   --out "${CMAKE_CURRENT_BINARY_DIR}/network_smoke" --require-accuracy 0.75)
+  set_tests_properties(test_network_example:libtorch_pose PROPERTIES
+                       PASS_REGULAR_EXPRESSION "network: heatnet-small ADD accuracy [0-9.]+% on 4 held-out frames")
 endif()

@@ -19,6 +19,7 @@
 #include <cstdint>
 #include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -189,13 +190,13 @@ Expected<TrainingSample<Scalar>> make_training_sample(const Eigen::Matrix<Scalar
     };
     s.width = input_width, s.height = input_height;
     s.rgb.resize(static_cast<std::size_t>(input_width) * static_cast<std::size_t>(input_height) * 3);
-    s.mask = view->mask;
+    s.mask = std::move(view->mask);
     for (int r = 0; r < input_height; ++r)
       for (int col = 0; col < input_width; ++col) {
         const auto x = static_cast<std::size_t>(col), y = static_cast<std::size_t>(r);
         const std::size_t p = y * static_cast<std::size_t>(input_width) + x;
         for (int c = 0; c < 3; ++c) {
-          const double value = view->mask[p] ? albedo[c] * view->shade[p]
+          const double value = s.mask[p] ? albedo[c] * view->shade[p]
                                              : base[c] + col_sin[c][x] * row_cos[c][y] + col_cos[c][x] * row_sin[c][y] + noise();
           s.rgb[3 * p + static_cast<std::size_t>(c)] = static_cast<std::uint8_t>(std::lround(std::clamp(value, 0.0, 255.0)));
         }

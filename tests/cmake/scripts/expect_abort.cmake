@@ -1,5 +1,5 @@
 # Runs PROGRAM HOW; passes when it fails (a non-zero exit or a signal) and stderr names the
-# stored error. (A .in suffix so tests/CMakeLists.txt's glob of *.cmake does not include it.)
+# stored error.
 execute_process(COMMAND "${PROGRAM}" "${HOW}" RESULT_VARIABLE result OUTPUT_VARIABLE out ERROR_VARIABLE err)
 if(result EQUAL 0)
   message(FATAL_ERROR "expected_abort ${HOW}: exited 0 (stdout: ${out})")
