@@ -175,10 +175,12 @@ void BM_MSSD_continuous_symmetry(benchmark::State& state) {
 
 #if defined(HEATPOSE_HAVE_OPEN3D)
 /// Open3D with the same scheme as ObjectModel: one KDTreeFlann over the object-frame points,
-/// queries moved into the estimate's frame and asked in the same Z-order.
+/// queries moved into the estimate's frame and asked in the same order (our tree's leaf order).
 void BM_Open3D_ADDS_tree_reuse(benchmark::State& state) {
   const Eigen::Index n = state.range(0);
-  const Eigen::MatrixXd data = heatpose::detail::morton_sorted<double>(points(n));
+  const heatpose::KdTreeD ordering(points(n), 32);
+  Eigen::MatrixXd data(3, n);
+  for (Eigen::Index i = 0; i < n; ++i) data.col(i) = points(n).col(ordering.leaf_order()[static_cast<std::size_t>(i)]);
   const open3d::geometry::KDTreeFlann tree(data);
   std::vector<int> index(1);
   std::vector<double> d2(1);

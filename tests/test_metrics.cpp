@@ -19,7 +19,6 @@
 #include "heatpose/metrics/errors.hpp"
 #include "heatpose/metrics/object_model.hpp"
 #include "heatpose/metrics/recall.hpp"
-#include "heatpose/metrics/detail/morton.hpp"
 #include "support/metrics_support.hpp"
 #include "support/test_support.hpp"
 
@@ -217,32 +216,6 @@ TEMPLATE_TEST_CASE("ObjectModel: exact diameter, and copies/moves keep a valid t
   heatpose::ObjectModelOptions<Scalar> given;
   given.diameter = Scalar(123.5);
   CHECK(heatpose::ObjectModel<Scalar>::create(p, given)->diameter() == Scalar(123.5));
-}
-
-TEMPLATE_TEST_CASE("Z-ordering is a permutation that keeps neighbours together", "[metrics][model]", float, double) {
-  using Scalar = TestType;
-  std::mt19937 rng(26);
-  Points<Scalar> p = heatpose_test::random_points<Scalar>(rng, 300);
-  p.col(5) = p.col(9);  // duplicates survive
-  const Points<Scalar> z = heatpose::detail::morton_sorted<Scalar>(p);
-  REQUIRE(z.cols() == p.cols());
-  auto sorted_columns = [](const Points<Scalar>& m) {
-    std::vector<std::vector<Scalar>> cols;
-    for (Eigen::Index i = 0; i < m.cols(); ++i) cols.push_back({m(0, i), m(1, i), m(2, i)});
-    std::sort(cols.begin(), cols.end());
-    return cols;
-  };
-  CHECK(sorted_columns(z) == sorted_columns(p));
-  // Consecutive points are much closer along the curve than in the (random) input order.
-  double step_in = 0, step_z = 0;
-  for (Eigen::Index i = 1; i < p.cols(); ++i) {
-    step_in += (p.col(i) - p.col(i - 1)).template cast<double>().norm();
-    step_z += (z.col(i) - z.col(i - 1)).template cast<double>().norm();
-  }
-  CHECK(step_z < 0.5 * step_in);
-  CHECK(heatpose::detail::morton_sorted<Scalar>(p.leftCols(1)) == p.leftCols(1));
-  const Points<Scalar> flat = Points<Scalar>::Zero(3, 4);  // zero extent on every axis
-  CHECK(heatpose::detail::morton_sorted<Scalar>(flat) == flat);
 }
 
 TEMPLATE_TEST_CASE("ADD over keypoints vs over vertices", "[metrics][add][keypoints]", float, double) {

@@ -24,7 +24,6 @@
 
 #include "heatpose/core/expected.hpp"
 #include "heatpose/core/pose.hpp"
-#include "heatpose/metrics/detail/morton.hpp"
 #include "heatpose/metrics/detail/validate.hpp"
 #include "heatpose/spatial/kdtree.hpp"
 
@@ -32,19 +31,24 @@ namespace heatpose {
 
 namespace detail {
 
-/// ADD-S against a tree over the object-frame model points; `query_points` are the points
-/// placed by the true pose (usually the same model points). No input checks.
-template <typename Derived, typename Scalar>
-Scalar adds_error_with_tree(const KdTree<Scalar>& tree, const Eigen::MatrixBase<Derived>& query_points,
-                            const Pose<Scalar>& estimate, const Pose<Scalar>& truth) {
+/// ADD-S against a tree over the object-frame model points, whose own points are the
+/// queries (ADD-S sums over the same model points), asked in the tree's leaf order: the
+/// moved points keep their neighbours, so consecutive searches visit the same nodes and
+/// leaves (the ordering comes with the tree; no separate sort). No input checks.
+template <typename Scalar>
+Scalar adds_error_with_tree(const KdTree<Scalar>& tree, const Pose<Scalar>& estimate, const Pose<Scalar>& truth) {
   const Eigen::Matrix<Scalar, 3, 3> M = estimate.R.transpose() * truth.R;
   const Eigen::Matrix<Scalar, 3, 1> c = estimate.R.transpose() * (truth.t - estimate.t);
+  const Scalar* x = tree.leaf_coordinates(0);
+  const Scalar* y = tree.leaf_coordinates(1);
+  const Scalar* z = tree.leaf_coordinates(2);
   double sum = 0;  // float sums in double (see add_error_unchecked)
-  for (Eigen::Index i = 0; i < query_points.cols(); ++i) {
-    const Eigen::Matrix<Scalar, 3, 1> q = M * query_points.col(i).template cast<Scalar>() + c;
+  const auto n = static_cast<std::size_t>(tree.size());
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Matrix<Scalar, 3, 1> q = M * Eigen::Matrix<Scalar, 3, 1>(x[i], y[i], z[i]) + c;
     sum += std::sqrt(static_cast<double>(tree.nearest(q).squared_distance));
   }
-  return static_cast<Scalar>(sum / static_cast<double>(query_points.cols()));
+  return static_cast<Scalar>(sum / static_cast<double>(n));
 }
 
 }  // namespace detail
@@ -58,10 +62,9 @@ Expected<Scalar> adds_error(const Eigen::MatrixBase<Derived>& points, const Pose
   if (Status s = detail::validate_metric_points(points, "adds_error"); !s) return s.error();
   if (Status s = detail::validate_metric_poses(estimate, truth, "adds_error"); !s) return s.error();
   if (Status s = detail::validate_adds_estimate(estimate, "adds_error"); !s) return s.error();
-  // Z-ordered points serve as both the tree's data and the (coherent) queries.
-  const Eigen::Matrix<Scalar, 3, Eigen::Dynamic> model = detail::morton_sorted<Scalar>(points.template cast<Scalar>());
+  const Eigen::Matrix<Scalar, 3, Eigen::Dynamic> model = points.template cast<Scalar>();
   const KdTree<Scalar> tree(model, 32);
-  return detail::adds_error_with_tree(tree, model, estimate, truth);
+  return detail::adds_error_with_tree(tree, estimate, truth);
 }
 
 }  // namespace heatpose

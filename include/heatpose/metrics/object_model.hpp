@@ -15,7 +15,7 @@
 /// To score as the HeatNet authors' code did (ADD over the 50 keypoints, see metrics/add.hpp)
 /// build a second model from the keypoints with `diameter` set to the full model's.
 ///
-/// ADD-S asks its N queries in Z-order (metrics/detail/morton.hpp) for cache locality.
+/// ADD-S asks its N queries in the tree's leaf order, so consecutive searches stay in cache.
 /// Copying deep-copies the points and rebuilds the tree (O(N log N)); moving is cheap and
 /// keeps the tree (the points live on the heap, so their address survives the move). A
 /// moved-from model may only be assigned to or destroyed.
@@ -32,7 +32,6 @@
 #include "heatpose/core/camera.hpp"
 #include "heatpose/core/expected.hpp"
 #include "heatpose/core/pose.hpp"
-#include "heatpose/metrics/detail/morton.hpp"
 #include "heatpose/metrics/detail/validate.hpp"
 #include "heatpose/metrics/add.hpp"
 #include "heatpose/metrics/adds.hpp"
@@ -75,8 +74,7 @@ class ObjectModel {
         diameter_(other.diameter_),
         symmetric_(other.symmetric_),
         symmetries_(other.symmetries_),
-        leaf_size_(other.leaf_size_),
-        queries_(other.queries_) {}
+        leaf_size_(other.leaf_size_) {}
   ObjectModel(ObjectModel&&) noexcept = default;
   ObjectModel& operator=(const ObjectModel& other) {
     if (this != &other) *this = ObjectModel(other);
@@ -105,7 +103,7 @@ class ObjectModel {
   Expected<Scalar> adds(const Pose<Scalar>& estimate, const Pose<Scalar>& truth) const {
     if (Status s = detail::validate_metric_poses(estimate, truth, "ObjectModel::adds"); !s) return s.error();
     if (Status s = detail::validate_adds_estimate(estimate, "ObjectModel::adds"); !s) return s.error();
-    return detail::adds_error_with_tree(*tree_, queries_, estimate, truth);
+    return detail::adds_error_with_tree(*tree_, estimate, truth);
   }
 
   /// ADD-S when the model is symmetric, else ADD ("ADD(-S)" of the LINEMOD tables).
@@ -140,7 +138,6 @@ class ObjectModel {
   bool symmetric_ = false;
   std::vector<Pose<Scalar>> symmetries_;
   int leaf_size_ = 32;
-  Matrix3X queries_;  // the points in Z-order: coherent ADD-S queries (same set, same mean)
 };
 
 /// Defined outside the class so that it is not implicitly inline: compiled mode's extern
@@ -165,7 +162,6 @@ Expected<ObjectModel<Scalar>> ObjectModel<Scalar>::create(const Eigen::MatrixBas
   model.symmetries_ = std::move(options.symmetries);
   model.leaf_size_ = options.leaf_size;
   model.tree_ = std::make_unique<KdTree<Scalar>>(*model.points_, model.leaf_size_);
-  model.queries_ = detail::morton_sorted(*model.points_);
   return model;
 }
 

@@ -246,16 +246,10 @@ class KdTree {
     const Scalar* y = leaf_coordinates(1);
     const Scalar* z = leaf_coordinates(2);
     const Scalar largest = std::numeric_limits<Scalar>::max();
-    // Parents, and the leaves by position (their ranges tile 0..N-1 in leaf order).
-    std::vector<std::int32_t> parent(nodes_.size(), -1), leaves;
-    for (std::size_t v = 0; v < nodes_.size(); ++v) {
-      if (nodes_[v].left < 0) {
-        leaves.push_back(static_cast<std::int32_t>(v));
-        continue;
-      }
-      parent[static_cast<std::size_t>(nodes_[v].left)] = parent[static_cast<std::size_t>(nodes_[v].right)] =
-          static_cast<std::int32_t>(v);
-    }
+    // The leaves by position (their ranges tile 0..N-1 in leaf order).
+    std::vector<std::int32_t> leaves;
+    for (std::size_t v = 0; v < nodes_.size(); ++v)
+      if (nodes_[v].left < 0) leaves.push_back(static_cast<std::int32_t>(v));
     std::sort(leaves.begin(), leaves.end(), [this](std::int32_t a, std::int32_t b) {
       return nodes_[static_cast<std::size_t>(a)].begin < nodes_[static_cast<std::size_t>(b)].begin;
     });
@@ -281,7 +275,7 @@ class KdTree {
         // bound.
         std::int32_t start = leaves[leaf];
         while (start > 0 && !ball_inside(nodes_[static_cast<std::size_t>(start)], q, bound))
-          start = parent[static_cast<std::size_t>(start)];
+          start = parent_[static_cast<std::size_t>(start)];
         count = k_nearest_within(q, wanted, bound, buffer, start);
         // Fewer than k finite points within a finite seed cannot happen (the previous k
         // are finite); kept as a guard, e.g. for a query at overflowing distances.
@@ -429,42 +423,57 @@ class KdTree {
     return count;
   }
 
+  // One point during the build: its sort keys (NaN mapped to +inf) next to its column, so
+  // the selections compare contiguous values instead of reading the matrix through indices.
+  struct BuildItem {
+    Scalar key[3];
+    Eigen::Index column;
+  };
+
   void build() {
     const Eigen::Index n = points_->cols();
     nodes_.clear();
+    parent_.clear();
     depth_ = 0;
     if (n == 0) return;
-    order_.resize(static_cast<std::size_t>(n));
-    for (Eigen::Index i = 0; i < n; ++i) order_[static_cast<std::size_t>(i)] = i;
-    nodes_.reserve(static_cast<std::size_t>(2 * (n / leaf_size_ + 1)));
+    const Matrix3X& p = *points_;
+    std::vector<BuildItem> items(static_cast<std::size_t>(n));
+    for (Eigen::Index i = 0; i < n; ++i)
+      items[static_cast<std::size_t>(i)] = {
+          {detail::kdtree_sort_key(p(0, i)), detail::kdtree_sort_key(p(1, i)), detail::kdtree_sort_key(p(2, i))}, i};
+    // Median splits: at most 2^ceil(log2(n / leaf_size)) leaves, twice that many nodes.
+    std::size_t leaves = 1;
+    while (static_cast<Eigen::Index>(leaves) * leaf_size_ < n) leaves *= 2;
+    nodes_.reserve(2 * leaves);
+    parent_.reserve(nodes_.capacity());
     nodes_.push_back(Node{Vector3(0, 0, 0), Vector3(0, 0, 0), 0, n, -1, -1});
+    parent_.push_back(-1);
     struct Pending {
       std::int32_t node;
       int depth;
     };
     std::vector<Pending> pending{{0, 1}};
-    const Matrix3X& p = *points_;
     while (!pending.empty()) {
       const Pending job = pending.back();
       pending.pop_back();
       depth_ = std::max(depth_, job.depth);
       const Eigen::Index begin = nodes_[static_cast<std::size_t>(job.node)].begin;
       const Eigen::Index end = nodes_[static_cast<std::size_t>(job.node)].end;
+      const auto first = items.begin() + static_cast<std::ptrdiff_t>(begin);
+      const auto last = items.begin() + static_cast<std::ptrdiff_t>(end);
       const Scalar inf = std::numeric_limits<Scalar>::infinity();
-      Vector3 lo(inf, inf, inf), hi(-inf, -inf, -inf);
-      for (Eigen::Index i = begin; i < end; ++i) {
-        const Eigen::Index j = order_[static_cast<std::size_t>(i)];
+      Scalar lo[3] = {inf, inf, inf}, hi[3] = {-inf, -inf, -inf};
+      for (auto it = first; it != last; ++it)
         for (int r = 0; r < 3; ++r) {
-          const Scalar c = p(r, j);
-          if (!std::isfinite(c)) continue;
+          const Scalar c = it->key[r];
+          if (!std::isfinite(c)) continue;  // the box holds finite coordinates only
           lo[r] = std::min(lo[r], c);
           hi[r] = std::max(hi[r], c);
         }
-      }
       for (int r = 0; r < 3; ++r)
         if (lo[r] > hi[r]) lo[r] = hi[r] = Scalar(0);  // no finite coordinate on this axis
-      nodes_[static_cast<std::size_t>(job.node)].lo = lo;
-      nodes_[static_cast<std::size_t>(job.node)].hi = hi;
+      nodes_[static_cast<std::size_t>(job.node)].lo = Vector3(lo[0], lo[1], lo[2]);
+      nodes_[static_cast<std::size_t>(job.node)].hi = Vector3(hi[0], hi[1], hi[2]);
       int axis = 0;
       const Scalar extent[3] = {hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]};
       if (extent[1] > extent[axis]) axis = 1;
@@ -472,32 +481,32 @@ class KdTree {
       if (end - begin <= leaf_size_) {
         // A leaf's points sorted along its widest axis: consecutive queries in leaf order are
         // then close, which for_each_k_nearest's seed bound relies on.
-        std::sort(order_.begin() + static_cast<std::ptrdiff_t>(begin), order_.begin() + static_cast<std::ptrdiff_t>(end),
-                  [&p, axis](Eigen::Index a, Eigen::Index b) {
-                    const Scalar ka = detail::kdtree_sort_key(p(axis, a)), kb = detail::kdtree_sort_key(p(axis, b));
-                    return ka < kb || (!(kb < ka) && a < b);
-                  });
+        std::sort(first, last, [axis](const BuildItem& u, const BuildItem& v) {
+          return u.key[axis] < v.key[axis] || (!(v.key[axis] < u.key[axis]) && u.column < v.column);
+        });
         continue;
       }
       const Eigen::Index mid = begin + (end - begin) / 2;
-      const auto first = order_.begin() + static_cast<std::ptrdiff_t>(begin);
-      std::nth_element(first, order_.begin() + static_cast<std::ptrdiff_t>(mid),
-                       order_.begin() + static_cast<std::ptrdiff_t>(end),
-                       [&p, axis](Eigen::Index a, Eigen::Index b) {
-                         return detail::kdtree_sort_key(p(axis, a)) < detail::kdtree_sort_key(p(axis, b));
-                       });
+      std::nth_element(first, items.begin() + static_cast<std::ptrdiff_t>(mid), last,
+                       [axis](const BuildItem& u, const BuildItem& v) { return u.key[axis] < v.key[axis]; });
       const auto left = static_cast<std::int32_t>(nodes_.size());
       nodes_.push_back(Node{Vector3(0, 0, 0), Vector3(0, 0, 0), begin, mid, -1, -1});
       nodes_.push_back(Node{Vector3(0, 0, 0), Vector3(0, 0, 0), mid, end, -1, -1});
+      parent_.push_back(job.node);
+      parent_.push_back(job.node);
       nodes_[static_cast<std::size_t>(job.node)].left = left;
       nodes_[static_cast<std::size_t>(job.node)].right = left + 1;
       pending.push_back({left, job.depth + 1});
       pending.push_back({left + 1, job.depth + 1});
     }
     stride_ = static_cast<std::size_t>(n);
+    order_.resize(stride_);
     coords_.resize(3 * stride_);
-    for (int r = 0; r < 3; ++r)
-      for (std::size_t i = 0; i < stride_; ++i) coords_[static_cast<std::size_t>(r) * stride_ + i] = p(r, order_[i]);
+    for (std::size_t i = 0; i < stride_; ++i) {
+      const Eigen::Index column = items[i].column;
+      order_[i] = column;
+      for (int r = 0; r < 3; ++r) coords_[static_cast<std::size_t>(r) * stride_ + i] = p(r, column);
+    }
   }
 
   const Matrix3X* points_;
@@ -507,6 +516,7 @@ class KdTree {
   std::vector<Scalar> coords_;       // the points in leaf order: all x, then all y, then all z
   std::size_t stride_ = 0;           // = N, the offset between the coordinate blocks
   std::vector<Node> nodes_;
+  std::vector<std::int32_t> parent_;  // parent of each node, -1 for the root
 };
 
 using KdTreeF = KdTree<float>;
