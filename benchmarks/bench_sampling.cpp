@@ -11,6 +11,7 @@
 #include <cstdlib>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -124,11 +125,15 @@ void fps_ours_float(benchmark::State& state, Eigen::Index n) {
   }
 }
 
-void curvature_ours(benchmark::State& state, Eigen::Index n) {
+/// point_curvature as users call it (its uniform-grid search), or through a kd-tree built
+/// per call (the search it used before, and still uses when given a tree).
+void curvature_ours(benchmark::State& state, Eigen::Index n, bool kdtree) {
   const Matrix3Xd& p = surface_points(n);
   Eigen::VectorXd c;
   for (auto _ : state) {
-    auto r = heatpose::point_curvature(p, 30);
+    std::optional<heatpose::KdTreeD> tree;
+    if (kdtree) tree.emplace(p);
+    auto r = heatpose::point_curvature(p, 30, kdtree ? &*tree : nullptr);
     c = std::move(*r);
     benchmark::DoNotOptimize(c.data());
   }
@@ -314,7 +319,8 @@ int main(int argc, char** argv) {
     benchmark::RegisterBenchmark(("fps/open3d" + tag).c_str(), fps_open3d, n)->Unit(benchmark::kMillisecond);
 #endif
   }
-  benchmark::RegisterBenchmark("curvature_k30/ours/N=100000", curvature_ours, 100000)->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("curvature_k30/ours/N=100000", curvature_ours, 100000, false)->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("curvature_k30_kdtree/ours/N=100000", curvature_ours, 100000, true)->Unit(benchmark::kMillisecond);
   benchmark::RegisterBenchmark("kdtree_build/ours/N=100000", kdtree_build_ours, 100000)->Unit(benchmark::kMillisecond);
   benchmark::RegisterBenchmark("kdtree_knn10_x10000/ours/N=100000", kdtree_knn_ours, 100000)->Unit(benchmark::kMillisecond);
   benchmark::RegisterBenchmark("diameter_surface/ours/N=100000", diameter_ours, 100000, false)->Unit(benchmark::kMillisecond);

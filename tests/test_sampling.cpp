@@ -328,6 +328,36 @@ TEMPLATE_TEST_CASE("curvature matches brute force and closed-form cases", "[samp
   }
 }
 
+TEMPLATE_TEST_CASE("curvature: the grid search and a given kd-tree agree", "[sampling][curvature]", float, double) {
+  using Scalar = TestType;
+  std::mt19937 rng(10);
+  const auto object = heatpose::synth::demo_object<Scalar>();
+  const auto surface = heatpose::sample_surface(object, 4000, {3});
+  REQUIRE(surface);
+  // A surface sample, the same with an outlier (its block must grow), and a heap of
+  // duplicates that makes the grid a bad fit (point_curvature then builds a kd-tree).
+  Matrix3X<Scalar> outlier = surface->points;
+  outlier.col(123) << Scalar(900), Scalar(-700), Scalar(400);
+  Matrix3X<Scalar> heap = surface->points;
+  heap.leftCols(2500).colwise() = Eigen::Matrix<Scalar, 3, 1>(1, 2, 3);
+  const Matrix3X<Scalar>& sample = surface->points;
+  for (const Matrix3X<Scalar>* p : std::initializer_list<const Matrix3X<Scalar>*>{&sample, &outlier, &heap}) {
+    for (int k : {3, 12, 30}) {
+      const heatpose::KdTree<Scalar> tree(*p);
+      const auto with_tree = heatpose::point_curvature(*p, k, &tree);
+      const auto searched = heatpose::point_curvature(*p, k);
+      REQUIRE(with_tree);
+      REQUIRE(searched);
+      CHECK((*with_tree - *searched).cwiseAbs().maxCoeff() <= Scalar(heatpose_test::tol<Scalar>(1e-13, 2e-6)));
+    }
+  }
+  const Eigen::Matrix3Xd hd = heap.template cast<double>();
+  const auto c = heatpose::point_curvature(heap, 30);
+  REQUIRE(c);
+  for (Eigen::Index i : {0, 2499, 2500, 3999})
+    CHECK(static_cast<double>((*c)[i]) == Approx(brute_curvature(hd, i, 30)).margin(heatpose_test::tol<Scalar>(1e-9, 1e-4)));
+}
+
 TEMPLATE_TEST_CASE("CPS modes", "[sampling][cps]", float, double) {
   using Scalar = TestType;
   const auto object = heatpose::synth::demo_object<Scalar>();

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "heatpose/spatial/kdtree.hpp"
+#include "heatpose/spatial/uniform_grid.hpp"
 #include "heatpose/spatial/points.hpp"
 #include "support/test_support.hpp"
 
@@ -264,4 +265,119 @@ TEMPLATE_TEST_CASE("KdTree::for_each_k_nearest equals brute force, ties by index
       }
     });
   }
+}
+
+namespace {
+
+// UniformGrid::for_each_k_nearest against sorting all distances by (distance, column).
+template <typename Scalar>
+void check_grid_knn(const Matrix3X<Scalar>& p, int k, int points_per_cell) {
+  REQUIRE(heatpose::UniformGrid<Scalar>::usable(p));
+  const heatpose::UniformGrid<Scalar> grid(p, points_per_cell);
+  REQUIRE(grid.size() == p.cols());
+  const auto dims = grid.dimensions();
+  CHECK(static_cast<double>(dims[0]) * dims[1] * dims[2] <= 8.0 * static_cast<double>(p.cols()) + 64);
+  Eigen::Index expected_pos = 0;
+  const Scalar* x = grid.coordinates(0);
+  const Scalar* y = grid.coordinates(1);
+  const Scalar* z = grid.coordinates(2);
+  std::vector<Eigen::Index> seen;
+  grid.for_each_k_nearest(k, [&](Eigen::Index pos, const typename heatpose::UniformGrid<Scalar>::CellNeighbor* nb,
+                                 std::size_t count) {
+    CHECK(pos == expected_pos++);
+    const Eigen::Index column = grid.order()[static_cast<std::size_t>(pos)];
+    seen.push_back(column);
+    CHECK(x[pos] == p(0, column));
+    CHECK(y[pos] == p(1, column));
+    CHECK(z[pos] == p(2, column));
+    const auto all = brute_all<Scalar>(p, p.col(column));
+    std::vector<Eigen::Index> expect, got;
+    for (const auto& n : all)
+      if (static_cast<int>(expect.size()) < k) expect.push_back(n.index);
+    for (std::size_t j = 0; j < count; ++j) {
+      const Eigen::Index c = grid.order()[static_cast<std::size_t>(nb[j].position)];
+      got.push_back(c);
+      CHECK(nb[j].squared_distance == (p.col(c) - p.col(column)).squaredNorm());
+    }
+    std::sort(expect.begin(), expect.end());
+    std::sort(got.begin(), got.end());
+    CHECK(got == expect);
+  });
+  CHECK(expected_pos == p.cols());
+  std::sort(seen.begin(), seen.end());
+  for (Eigen::Index i = 0; i < p.cols(); ++i) CHECK(seen[static_cast<std::size_t>(i)] == i);
+}
+
+}  // namespace
+
+TEMPLATE_TEST_CASE("UniformGrid::for_each_k_nearest equals brute force, ties by column", "[spatial][grid]", float, double) {
+  using Scalar = TestType;
+  std::mt19937 rng(17);
+  SECTION("random clouds, every cell size") {
+    for (Eigen::Index n : {1, 5, 31, 400})
+      for (int k : {1, 3, 30, 500})
+        for (int per_cell : {1, 4, 12}) check_grid_knn<Scalar>(heatpose_test::random_points<Scalar>(rng, n), k, per_cell);
+  }
+  SECTION("duplicates, a line, a plane, a lattice (ties everywhere), identical points") {
+    const Matrix3X<Scalar> base = heatpose_test::random_points<Scalar>(rng, 20, 3.0);
+    Matrix3X<Scalar> dup(3, 100);
+    for (int i = 0; i < 100; ++i) dup.col(i) = base.col(i % 20);
+    for (int k : {2, 5, 7, 30}) check_grid_knn<Scalar>(dup, k, 4);
+    Matrix3X<Scalar> line(3, 200);
+    for (int i = 0; i < 200; ++i) line.col(i) << Scalar(i % 50), Scalar(2) * Scalar(i % 50), 0;
+    check_grid_knn<Scalar>(line, 9, 8);
+    Matrix3X<Scalar> plane = heatpose_test::random_points<Scalar>(rng, 300);
+    plane.row(2).setConstant(Scalar(7));  // zero extent along z
+    check_grid_knn<Scalar>(plane, 30, 12);
+    Matrix3X<Scalar> lattice(3, 216);
+    int c = 0;
+    for (int gx = 0; gx < 6; ++gx)
+      for (int gy = 0; gy < 6; ++gy)
+        for (int gz = 0; gz < 6; ++gz) lattice.col(c++) << Scalar(gx), Scalar(gy), Scalar(gz);
+    for (int k : {4, 7, 19, 27, 33}) check_grid_knn<Scalar>(lattice, k, 3);
+    const Matrix3X<Scalar> same = Matrix3X<Scalar>::Constant(3, 40, Scalar(-2.5));
+    check_grid_knn<Scalar>(same, 10, 12);
+  }
+  SECTION("clusters far apart and an outlier: blocks grow until the answer is proven") {
+    Matrix3X<Scalar> clusters(3, 301);
+    clusters.leftCols(150) = heatpose_test::random_points<Scalar>(rng, 150, 1.0);
+    clusters.middleCols(150, 150) = heatpose_test::random_points<Scalar>(rng, 150, 1.0);
+    clusters.middleCols(150, 150).row(0).array() += Scalar(400);
+    clusters.col(300) << Scalar(200), Scalar(-300), Scalar(90);  // alone: its neighbours are far
+    for (int k : {1, 12, 30, 160}) check_grid_knn<Scalar>(clusters, k, 12);
+    // Dense sheet with sparse borders (a surface sample's typical density contrast).
+    Matrix3X<Scalar> sheet = heatpose_test::random_points<Scalar>(rng, 500, 20.0);
+    sheet.leftCols(400).row(2) *= Scalar(0.01);
+    check_grid_knn<Scalar>(sheet, 30, 12);
+  }
+  SECTION("usable: finite coordinates whose squared distances do not overflow") {
+    Matrix3X<Scalar> p = heatpose_test::random_points<Scalar>(rng, 10);
+    CHECK(heatpose::UniformGrid<Scalar>::usable(p));
+    CHECK(heatpose::UniformGrid<Scalar>::usable(Matrix3X<Scalar>(3, 0)));
+    p(1, 3) = std::numeric_limits<Scalar>::quiet_NaN();
+    CHECK_FALSE(heatpose::UniformGrid<Scalar>::usable(p));
+    p(1, 3) = std::numeric_limits<Scalar>::infinity();
+    CHECK_FALSE(heatpose::UniformGrid<Scalar>::usable(p));
+    p(1, 3) = std::numeric_limits<Scalar>::max() / Scalar(4);
+    CHECK_FALSE(heatpose::UniformGrid<Scalar>::usable(p));
+    const heatpose::UniformGrid<Scalar> empty{Matrix3X<Scalar>(3, 0)};
+    CHECK(empty.size() == 0);
+    CHECK(empty.k_nearest_cost() == 0.0);
+    int visits = 0;
+    empty.for_each_k_nearest(5, [&](Eigen::Index, const auto*, std::size_t) { ++visits; });
+    CHECK(visits == 0);
+  }
+}
+
+TEST_CASE("UniformGrid::k_nearest_cost tells a spread cloud from a heap of duplicates", "[spatial][grid]") {
+  std::mt19937 rng(18);
+  const Matrix3X<double> spread = heatpose_test::random_points<double>(rng, 4000);
+  const heatpose::UniformGrid<double> good(spread);
+  CHECK(good.k_nearest_cost() < 27.0 * 12 * 1.5);  // a 3x3x3 block of ~12-point cells
+  CHECK(good.k_nearest_cost() > 12.0);
+  Matrix3X<double> heap(3, 4000);
+  heap.leftCols(3900).colwise() = Eigen::Vector3d(1, 2, 3);  // 3900 copies of one point
+  heap.rightCols(100) = heatpose_test::random_points<double>(rng, 100);
+  const heatpose::UniformGrid<double> bad(heap);
+  CHECK(bad.k_nearest_cost() > 3000.0);  // the heap's queries scan the whole heap
 }

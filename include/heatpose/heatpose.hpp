@@ -22,6 +22,7 @@
 #include "heatpose/io/ply.hpp"
 
 #include "heatpose/spatial/kdtree.hpp"
+#include "heatpose/spatial/uniform_grid.hpp"
 #include "heatpose/spatial/points.hpp"
 
 #include "heatpose/sampling/cps.hpp"

@@ -12,10 +12,15 @@
 /// comes from a closed-form symmetric 3x3 solver (sampling/detail/surface_variation.hpp,
 /// accurate to ~eps tr(C) also for planar and linear neighbourhoods).
 ///
-/// The neighbours come from KdTree::for_each_k_nearest (all points queried in leaf order,
-/// each search seeded with a bound from the previous one), so no per-point allocation.
+/// The neighbours come from UniformGrid::for_each_k_nearest (the queries of a cell share its
+/// 3x3x3 block of cells, ~2x faster than a tree on surface and volume samples), or from
+/// KdTree::for_each_k_nearest when a tree is given or the grid would suit the points badly
+/// (UniformGrid::k_nearest_cost: heavy clusters, many duplicates). Both are exact with the
+/// same tie rule, so the neighbour sets are the same; the covariance sums them in another
+/// order, so the two paths agree to rounding (~1e-16 on sigma), not bit for bit.
 #pragma once
 
+#include <algorithm>
 #include <cstddef>
 #include <optional>
 #include <vector>
@@ -25,12 +30,13 @@
 #include "heatpose/core/expected.hpp"
 #include "heatpose/sampling/detail/surface_variation.hpp"
 #include "heatpose/spatial/kdtree.hpp"
+#include "heatpose/spatial/uniform_grid.hpp"
 
 namespace heatpose {
 
 /// Surface variation of every point using its `knn` nearest points (clamped to N; knn >= 3
-/// needed for a meaningful value, smaller is an error). Reuses `tree` if given (it must index
-/// `points`). Errors (InvalidArgument): no points, knn < 3, non-finite points.
+/// needed for a meaningful value, smaller is an error). Searches `tree` if given (it must
+/// index `points`), else a UniformGrid (or a KdTree it builds, see the file comment). Errors (InvalidArgument): no points, knn < 3, non-finite points.
 template <typename Scalar>
 Expected<Eigen::Matrix<Scalar, Eigen::Dynamic, 1>> point_curvature(const Eigen::Matrix<Scalar, 3, Eigen::Dynamic>& points,
                                                                    int knn = 30, const KdTree<Scalar>* tree = nullptr) {
@@ -39,20 +45,29 @@ Expected<Eigen::Matrix<Scalar, Eigen::Dynamic, 1>> point_curvature(const Eigen::
   if (!points.allFinite()) return Error{ErrorCode::InvalidArgument, "point_curvature: non-finite point"};
   if (tree != nullptr && &tree->points() != &points)
     return Error{ErrorCode::InvalidArgument, "point_curvature: tree must index these points (the same matrix object)"};
+  Eigen::Matrix<Scalar, Eigen::Dynamic, 1> curvature(points.cols());
+  const auto accumulate = [&curvature](const Scalar* x, const Scalar* y, const Scalar* z,
+                                       const std::vector<Eigen::Index>& order) {
+    return [&curvature, x, y, z, &order](Eigen::Index pos, const auto* neighbors, std::size_t count) {
+      const auto i = static_cast<std::size_t>(pos);
+      const double origin[3] = {static_cast<double>(x[i]), static_cast<double>(y[i]), static_cast<double>(z[i])};
+      curvature[order[i]] = static_cast<Scalar>(detail::surface_variation_of(x, y, z, neighbors, count, origin));
+    };
+  };
+  if (!tree && UniformGrid<Scalar>::usable(points)) {
+    // ~0.4 k points per cell: the 3x3x3 block then holds ~4-10 k, and few queries need more.
+    const UniformGrid<Scalar> grid(points, std::max(1, (2 * knn + 2) / 5));
+    // A kd-tree query evaluates ~4-5 k points; keep the grid unless its blocks are far fuller.
+    if (grid.k_nearest_cost() <= 16.0 * knn + 64.0) {
+      grid.for_each_k_nearest(knn, accumulate(grid.coordinates(0), grid.coordinates(1), grid.coordinates(2), grid.order()));
+      return curvature;
+    }
+  }
   std::optional<KdTree<Scalar>> own;
   if (!tree) own.emplace(points);
   const KdTree<Scalar>& index = tree ? *tree : *own;
-  Eigen::Matrix<Scalar, Eigen::Dynamic, 1> curvature(points.cols());
-  const Scalar* x = index.leaf_coordinates(0);
-  const Scalar* y = index.leaf_coordinates(1);
-  const Scalar* z = index.leaf_coordinates(2);
-  const std::vector<Eigen::Index>& order = index.leaf_order();
-  index.for_each_k_nearest(knn, [&](Eigen::Index pos, const typename KdTree<Scalar>::LeafNeighbor* neighbors,
-                                    std::size_t count) {
-    const auto i = static_cast<std::size_t>(pos);
-    const double origin[3] = {static_cast<double>(x[i]), static_cast<double>(y[i]), static_cast<double>(z[i])};
-    curvature[order[i]] = static_cast<Scalar>(detail::surface_variation_of(x, y, z, neighbors, count, origin));
-  });
+  index.for_each_k_nearest(knn, accumulate(index.leaf_coordinates(0), index.leaf_coordinates(1),
+                                           index.leaf_coordinates(2), index.leaf_order()));
   return curvature;
 }
 

@@ -1,0 +1,405 @@
+// heatpose: keypoint heatmaps -> 6D object poses. MIT licence.
+/// \file spatial/uniform_grid.hpp
+/// `UniformGrid<Scalar>`: 3xN points bucketed into cubic cells of one size, for the exact
+/// all-k-nearest self-join (every point's k nearest points), the query behind per-point
+/// curvature.
+///
+/// The cell side h is chosen so that occupied cells hold about `points_per_cell` points
+/// (from the bounding box, then rescaled by the measured occupancy, which works for surfaces
+/// and solids alike); a counting sort puts the points in cell order, so a cell and each row
+/// of cells are contiguous ranges. The queries of one cell share the candidates of the
+/// 3x3x3 block around it. For each query the squared distances to the block's points come
+/// from one branch-free loop; a threshold carried from the previous query (adjusted until it
+/// holds k to k + 24 candidates) cuts them to a few dozen, which are ranked exactly. The
+/// answer is accepted when the k-th distance is below the query's distance to the block's
+/// inner faces (no point outside the block can be as close); otherwise the block grows by
+/// one ring of cells until it is, or until it covers the grid. So every answer is exact.
+///
+/// The grid owns copies of the coordinates (cell order, structure of arrays) and never
+/// refers to the caller's matrix after construction. k_nearest_cost() estimates the work of
+/// a self-join, so callers can fall back to KdTree on inputs a uniform grid suits badly
+/// (heavy clusters far apart, many duplicates).
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "heatpose/config.hpp"
+
+namespace heatpose {
+
+template <typename Scalar>
+class UniformGrid {
+  static_assert(std::is_floating_point<Scalar>::value, "UniformGrid<Scalar>: Scalar must be float or double");
+
+ public:
+  using Matrix3X = Eigen::Matrix<Scalar, 3, Eigen::Dynamic>;
+
+  /// One result of for_each_k_nearest: a position in cell order (the column order()[position]
+  /// of the indexed points) and its squared distance to the query.
+  struct CellNeighbor {
+    Eigen::Index position;
+    Scalar squared_distance;
+  };
+
+  /// Buckets `points` (finite coordinates whose squared distances do not overflow: check
+  /// first, e.g. with usable()) into cells holding about `points_per_cell` (>= 1) points.
+  /// O(N) time, about 4 scalars and 1 index per point, plus one counter per cell (at most
+  /// 8 N + 64 cells).
+  explicit UniformGrid(const Matrix3X& points, int points_per_cell = 12) {
+    HEATPOSE_ASSERT(points_per_cell >= 1, "UniformGrid: points_per_cell must be >= 1");
+    build(points, std::max(1, points_per_cell));
+  }
+
+  /// Whether `points` can be gridded: all coordinates finite and the squared diagonal of
+  /// their bounding box finite (squared distances then never overflow to inf).
+  static bool usable(const Matrix3X& points) {
+    if (!points.allFinite()) return false;
+    if (points.cols() == 0) return true;
+    const Eigen::Matrix<Scalar, 3, 1> extent = points.rowwise().maxCoeff() - points.rowwise().minCoeff();
+    return std::isfinite(extent.squaredNorm());
+  }
+
+  Eigen::Index size() const { return static_cast<Eigen::Index>(order_.size()); }
+  /// Cell order -> column of the indexed points (a permutation of 0..N-1).
+  const std::vector<Eigen::Index>& order() const { return order_; }
+  /// The points in cell order, one array per axis: coordinates(r)[pos] == points(r, order()[pos]).
+  const Scalar* coordinates(int axis) const {
+    HEATPOSE_ASSERT(axis >= 0 && axis < 3, "UniformGrid::coordinates: axis must be 0, 1 or 2");
+    return coords_[static_cast<std::size_t>(axis)].data();
+  }
+  Scalar cell_size() const { return h_; }
+  /// Cells per axis.
+  std::array<int, 3> dimensions() const { return {dims_[0], dims_[1], dims_[2]}; }
+
+  /// Estimated distance evaluations per point of a k-nearest self-join: the mean population
+  /// of the 3x3x3 blocks its queries scan first. A KdTree search evaluates about 4-5 k points
+  /// per query; a value far above that says the grid suits these points badly (clusters far
+  /// apart, many duplicates).
+  double k_nearest_cost() const {
+    const std::size_t n = order_.size();
+    if (n == 0) return 0.0;
+    double total = 0;
+    for (int gz = 0; gz < dims_[2]; ++gz)
+      for (int gy = 0; gy < dims_[1]; ++gy)
+        for (int gx = 0; gx < dims_[0]; ++gx) {
+          const std::size_t id = cell_id(gx, gy, gz);
+          const Eigen::Index population = start_[id + 1] - start_[id];
+          if (population > 0)
+            total += static_cast<double>(population) * static_cast<double>(block_population(gx, gy, gz, 1));
+        }
+    return total / static_cast<double>(n);
+  }
+
+  /// The k nearest points of every point (itself included), with KdTree::for_each_k_nearest's
+  /// contract: `visit(position, neighbors, count)` once per point by ascending position, where
+  /// `neighbors[0..count)` (const CellNeighbor*, unsorted, valid during the call only) are the
+  /// first min(k, size()) points in the order (squared distance, column index) (ties at the
+  /// k-th distance go to the smaller column). Squared distances are Eigen's
+  /// (p_j - p_i).squaredNorm(), bit for bit. Allocates a few buffers once.
+  template <typename Visit>
+  void for_each_k_nearest(int k, Visit&& visit) const {
+    HEATPOSE_ASSERT(k >= 0, "UniformGrid::for_each_k_nearest: k must be >= 0");
+    const Eigen::Index n = size();
+    const std::size_t wanted = static_cast<std::size_t>(std::min<Eigen::Index>(std::max(k, 0), n));
+    std::vector<CellNeighbor> result(std::max<std::size_t>(wanted, 1));
+    if (wanted == 0) {
+      for (Eigen::Index pos = 0; pos < n; ++pos) visit(pos, static_cast<const CellNeighbor*>(result.data()), 0);
+      return;
+    }
+    Block block, grown;  // the cell's 3x3x3 block; a larger one for queries that need it
+    Scratch scratch;
+    Scalar guess = h_ * h_;  // the threshold carried from query to query
+    const Scalar* x = coordinates(0);
+    const Scalar* y = coordinates(1);
+    const Scalar* z = coordinates(2);
+    for (int gz = 0; gz < dims_[2]; ++gz)
+      for (int gy = 0; gy < dims_[1]; ++gy)
+        for (int gx = 0; gx < dims_[0]; ++gx) {
+          const std::size_t id = cell_id(gx, gy, gz);
+          if (start_[id] == start_[id + 1]) continue;
+          gather(gx, gy, gz, 1, block);
+          grown.radius = 0;
+          for (Eigen::Index pos = start_[id]; pos < start_[id + 1]; ++pos) {
+            const std::size_t i = static_cast<std::size_t>(pos);
+            const Scalar q[3] = {x[i], y[i], z[i]};
+            const Block* use = &block;
+            for (;;) {
+              if (use->size() >= wanted && rank(*use, q, wanted, guess, scratch, result)) break;
+              if (use->covers_grid) {  // fewer than k points in total cannot happen here
+                HEATPOSE_ASSERT(false, "UniformGrid: the whole grid holds fewer than k points");
+                break;
+              }
+              if (grown.radius <= use->radius) gather(gx, gy, gz, use->radius + 1, grown);
+              use = &grown;
+            }
+            visit(pos, static_cast<const CellNeighbor*>(result.data()), wanted);
+          }
+        }
+  }
+
+ private:
+  // The candidates of a block of cells: coordinates (structure of arrays), positions, and
+  // the block's inner faces (+-inf where the block reaches the grid's side).
+  struct Block {
+    std::vector<Scalar> x, y, z;
+    std::vector<Eigen::Index> position;
+    Scalar lower[3], upper[3];
+    int radius = 0;
+    bool covers_grid = false;
+    std::size_t size() const { return position.size(); }
+  };
+  // Per-query buffers of rank(), kept across queries.
+  struct Scratch {
+    std::vector<Scalar> distance, exact;
+    std::vector<CellNeighbor> survivors, ties;
+  };
+
+  std::size_t cell_id(int gx, int gy, int gz) const {
+    return (static_cast<std::size_t>(gz) * static_cast<std::size_t>(dims_[1]) + static_cast<std::size_t>(gy)) *
+               static_cast<std::size_t>(dims_[0]) +
+           static_cast<std::size_t>(gx);
+  }
+
+  Eigen::Index block_population(int gx, int gy, int gz, int radius) const {
+    const int x0 = std::max(0, gx - radius), x1 = std::min(dims_[0] - 1, gx + radius);
+    Eigen::Index total = 0;
+    for (int zz = std::max(0, gz - radius); zz <= std::min(dims_[2] - 1, gz + radius); ++zz)
+      for (int yy = std::max(0, gy - radius); yy <= std::min(dims_[1] - 1, gy + radius); ++yy)
+        total += start_[cell_id(x1, yy, zz) + 1] - start_[cell_id(x0, yy, zz)];
+    return total;
+  }
+
+  // The points of the cells within `radius` (Chebyshev, in cells) of cell (gx, gy, gz): each
+  // row of cells is one contiguous range in cell order.
+  void gather(int gx, int gy, int gz, int radius, Block& out) const {
+    out.x.clear();
+    out.y.clear();
+    out.z.clear();
+    out.position.clear();
+    out.radius = radius;
+    const int c[3] = {gx, gy, gz};
+    int from[3], to[3];
+    out.covers_grid = true;
+    for (int r = 0; r < 3; ++r) {
+      from[r] = std::max(0, c[r] - radius);
+      to[r] = std::min(dims_[r] - 1, c[r] + radius);
+      out.covers_grid = out.covers_grid && from[r] == 0 && to[r] == dims_[r] - 1;
+      // Cell assignment rounds (p - lo) / h, so a face is only known to within a few ulps of
+      // the coordinates' magnitude: pull it towards the query by that much.
+      out.lower[r] = from[r] > 0 ? lo_[r] + static_cast<Scalar>(from[r]) * h_ + slack_
+                                 : -std::numeric_limits<Scalar>::infinity();
+      out.upper[r] = to[r] < dims_[r] - 1 ? lo_[r] + static_cast<Scalar>(to[r] + 1) * h_ - slack_
+                                          : std::numeric_limits<Scalar>::infinity();
+    }
+    for (int zz = from[2]; zz <= to[2]; ++zz)
+      for (int yy = from[1]; yy <= to[1]; ++yy) {
+        const Eigen::Index b = start_[cell_id(from[0], yy, zz)], e = start_[cell_id(to[0], yy, zz) + 1];
+        const auto ub = static_cast<std::ptrdiff_t>(b), ue = static_cast<std::ptrdiff_t>(e);
+        out.x.insert(out.x.end(), coords_[0].begin() + ub, coords_[0].begin() + ue);
+        out.y.insert(out.y.end(), coords_[1].begin() + ub, coords_[1].begin() + ue);
+        out.z.insert(out.z.end(), coords_[2].begin() + ub, coords_[2].begin() + ue);
+        for (Eigen::Index j = b; j < e; ++j) out.position.push_back(j);
+      }
+  }
+
+  // How many of d[0..m) are <= t. Counted in Scalar (GCC vectorises that form, not an
+  // integer count of floating-point comparisons), in chunks whose counts stay exact.
+  static std::size_t count_at_most(const Scalar* d, std::size_t m, Scalar t) {
+    constexpr std::size_t chunk = std::size_t(1) << 20;  // < 2^24: exact in float
+    std::size_t total = 0;
+    for (std::size_t begin = 0; begin < m; begin += chunk) {
+      const std::size_t end = std::min(m, begin + chunk);
+      Scalar count = 0;
+      for (std::size_t j = begin; j < end; ++j) count += d[j] <= t ? Scalar(1) : Scalar(0);
+      total += static_cast<std::size_t>(count);
+    }
+    return total;
+  }
+
+  // The `wanted` nearest candidates of q in `block` into result[0..wanted), if the block
+  // provably holds them (the k-th distance is below q's distance to every inner face).
+  bool rank(const Block& block, const Scalar (&q)[3], std::size_t wanted, Scalar& guess, Scratch& scratch,
+            std::vector<CellNeighbor>& result) const {
+    const std::size_t m = block.size();
+    scratch.distance.resize(m);
+    Scalar* d = scratch.distance.data();
+    const Scalar* bx = block.x.data();
+    const Scalar* by = block.y.data();
+    const Scalar* bz = block.z.data();
+    // A threshold T with wanted to wanted + 24 candidates at or below it, starting from the
+    // previous query's (T only grows past the largest distance when the block holds exactly
+    // `wanted`). The first count comes with the distances, in one vectorised loop.
+    Scalar threshold = guess > Scalar(0) ? guess : std::numeric_limits<Scalar>::min();
+    std::size_t count = 0;
+    {
+      constexpr std::size_t chunk = std::size_t(1) << 20;  // counts in Scalar stay exact
+      for (std::size_t begin = 0; begin < m; begin += chunk) {
+        const std::size_t end = std::min(m, begin + chunk);
+        Scalar partial = 0;
+        for (std::size_t j = begin; j < end; ++j) {
+          const Scalar dx = bx[j] - q[0], dy = by[j] - q[1], dz = bz[j] - q[2];
+          d[j] = dx * dx + dy * dy + dz * dz;
+          partial += d[j] <= threshold ? Scalar(1) : Scalar(0);
+        }
+        count += static_cast<std::size_t>(partial);
+      }
+    }
+    for (int attempt = 0;; ++attempt) {
+      if (count < wanted) {
+        threshold *= Scalar(1.5);
+        if (!(threshold <= std::numeric_limits<Scalar>::max())) threshold = std::numeric_limits<Scalar>::infinity();
+      } else if (count > wanted + 24 && attempt < 48) {
+        threshold *= Scalar(0.8);
+      } else {
+        break;
+      }
+      count = count_at_most(d, m, threshold);
+    }
+    // Every candidate whose exact distance can be <= the exact wanted-th: any summation order
+    // of three squares is within 2 eps (relative, plus underflow) of the exact sum, so a
+    // margin of 16 eps keeps them all (see kdtree.hpp's box_distance).
+    const Scalar loose = threshold * (Scalar(1) + Scalar(16) * std::numeric_limits<Scalar>::epsilon()) +
+                         Scalar(8) * std::numeric_limits<Scalar>::denorm_min();
+    // The buffers only grow (no per-query initialisation).
+    if (scratch.survivors.size() < m) scratch.survivors.resize(m);
+    if (scratch.exact.size() < m) scratch.exact.resize(m);
+    CellNeighbor* survivors = scratch.survivors.data();
+    Scalar* exact = scratch.exact.data();
+    std::size_t kept = 0;
+    for (std::size_t j = 0; j < m; ++j) {  // branch-free compaction
+      survivors[kept].position = static_cast<Eigen::Index>(j);
+      kept += d[j] <= loose ? 1 : 0;
+    }
+    for (std::size_t s = 0; s < kept; ++s) {
+      const auto j = static_cast<std::size_t>(survivors[s].position);
+      exact[s] = Eigen::Matrix<Scalar, 3, 1>(bx[j] - q[0], by[j] - q[1], bz[j] - q[2]).squaredNorm();
+      survivors[s] = {block.position[j], exact[s]};
+    }
+    // The wanted-th exact distance t, by a selection over the distances alone.
+    const auto kth = static_cast<std::ptrdiff_t>(wanted) - 1;
+    std::nth_element(exact, exact + kth, exact + kept);
+    const Scalar t = exact[static_cast<std::size_t>(kth)];
+    guess = t * Scalar(1.3);  // about 1.3 k candidates on a surface: usually one counting pass
+    // Points outside the block are at least `margin` away from q along some axis.
+    Scalar margin = std::numeric_limits<Scalar>::infinity();
+    for (int r = 0; r < 3; ++r) margin = std::min(margin, std::min(q[r] - block.lower[r], block.upper[r] - q[r]));
+    const Scalar shrink = Scalar(1) - Scalar(16) * std::numeric_limits<Scalar>::epsilon();
+    if (!(margin > Scalar(0) && t < margin * margin * shrink) && !block.covers_grid) return false;
+    // Those below t, then of those at t the ones of smallest column.
+    std::size_t below = 0;
+    scratch.ties.clear();
+    for (std::size_t s = 0; s < kept; ++s) {
+      const CellNeighbor c = survivors[s];
+      result[below] = c;  // below < wanted: fewer than `wanted` distances are below t
+      below += c.squared_distance < t ? 1 : 0;
+      if (c.squared_distance == t) scratch.ties.push_back(c);
+    }
+    const std::size_t need = wanted - below;
+    if (scratch.ties.size() > need)
+      std::nth_element(scratch.ties.begin(), scratch.ties.begin() + static_cast<std::ptrdiff_t>(need) - 1,
+                       scratch.ties.end(), [this](const CellNeighbor& a, const CellNeighbor& b) {
+                         return order_[static_cast<std::size_t>(a.position)] <
+                                order_[static_cast<std::size_t>(b.position)];
+                       });
+    std::copy(scratch.ties.begin(), scratch.ties.begin() + static_cast<std::ptrdiff_t>(need),
+              result.begin() + static_cast<std::ptrdiff_t>(below));
+    return true;
+  }
+
+  void build(const Matrix3X& points, int points_per_cell) {
+    const Eigen::Index n = points.cols();
+    const auto un = static_cast<std::size_t>(n);
+    dims_[0] = dims_[1] = dims_[2] = 1;
+    lo_[0] = lo_[1] = lo_[2] = Scalar(0);
+    h_ = Scalar(0);
+    slack_ = Scalar(0);
+    if (n == 0) {
+      start_.assign(2, 0);
+      return;
+    }
+    Scalar extent[3];
+    Scalar magnitude = 0;
+    for (int r = 0; r < 3; ++r) {
+      lo_[r] = points.row(r).minCoeff();
+      const Scalar hi = points.row(r).maxCoeff();
+      extent[r] = hi - lo_[r];
+      magnitude = std::max(magnitude, std::max(std::abs(lo_[r]), std::abs(hi)));
+    }
+    const double largest = static_cast<double>(std::max(extent[0], std::max(extent[1], extent[2])));
+    const double volume = std::max(static_cast<double>(extent[0]), largest * 1e-3) *
+                          std::max(static_cast<double>(extent[1]), largest * 1e-3) *
+                          std::max(static_cast<double>(extent[2]), largest * 1e-3);
+    std::vector<std::uint32_t> cell(un);
+    const std::size_t max_cells = std::min<std::size_t>(8 * un + 64, std::numeric_limits<std::uint32_t>::max());
+    // First guess: a solid filling the box; then rescale by the occupancy measured (a
+    // surface fills fewer, fuller cells: its population per cell grows like h^2).
+    double h = largest > 0 ? std::cbrt(volume * points_per_cell / static_cast<double>(n)) : 0.0;
+    for (int attempt = 0; attempt < 4; ++attempt) {
+      if (h > 0) {
+        for (int r = 0; r < 3; ++r)
+          dims_[r] = std::max(1, std::min(1024, static_cast<int>(std::ceil(static_cast<double>(extent[r]) / h))));
+        while (static_cast<std::size_t>(dims_[0]) * static_cast<std::size_t>(dims_[1]) * static_cast<std::size_t>(dims_[2]) >
+               max_cells) {
+          h *= 1.25;
+          for (int r = 0; r < 3; ++r)
+            dims_[r] = std::max(1, std::min(1024, static_cast<int>(std::ceil(static_cast<double>(extent[r]) / h))));
+        }
+      }
+      const double inv_h = h > 0 ? 1.0 / h : 0.0;
+      const std::size_t cells =
+          static_cast<std::size_t>(dims_[0]) * static_cast<std::size_t>(dims_[1]) * static_cast<std::size_t>(dims_[2]);
+      start_.assign(cells + 1, 0);
+      for (Eigen::Index i = 0; i < n; ++i) {
+        std::size_t id = 0;
+        for (int r = 2; r >= 0; --r) {
+          const double u = static_cast<double>(points(r, i) - lo_[r]) * inv_h;
+          const int c = std::min(dims_[r] - 1, static_cast<int>(u));
+          id = id * static_cast<std::size_t>(dims_[r]) + static_cast<std::size_t>(c);
+        }
+        cell[static_cast<std::size_t>(i)] = static_cast<std::uint32_t>(id);
+        ++start_[id + 1];
+      }
+      std::size_t occupied = 0;
+      for (std::size_t c = 1; c <= cells; ++c) occupied += start_[c] > 0 ? 1 : 0;
+      const double mean = static_cast<double>(n) / static_cast<double>(occupied);
+      h_ = static_cast<Scalar>(h);
+      if (h <= 0 || attempt == 3 || (mean < 1.5 * points_per_cell && mean > points_per_cell / 1.5)) break;
+      const double rescaled = h * std::sqrt(points_per_cell / mean);
+      if (!(rescaled > 0) || !std::isfinite(rescaled)) break;
+      h = rescaled;
+    }
+    // The cells' faces are known to within the rounding of (p - lo) / h and of lo + c h (a
+    // few ulps of the coordinates and of h at most, float h_ against the double h included).
+    slack_ = Scalar(32) * std::numeric_limits<Scalar>::epsilon() * (magnitude + h_);
+    for (std::size_t c = 1; c < start_.size(); ++c) start_[c] += start_[c - 1];
+    std::vector<Eigen::Index> slot(start_.begin(), start_.end() - 1);
+    order_.resize(un);
+    for (auto& axis : coords_) axis.resize(un);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const auto at = static_cast<std::size_t>(slot[cell[static_cast<std::size_t>(i)]]++);
+      order_[at] = i;
+      for (int r = 0; r < 3; ++r) coords_[static_cast<std::size_t>(r)][at] = points(r, i);
+    }
+  }
+
+  std::vector<Eigen::Index> order_;     // cell order -> column
+  std::vector<Scalar> coords_[3];       // the points in cell order, per axis
+  std::vector<Eigen::Index> start_;     // cell c = positions [start_[c], start_[c + 1])
+  int dims_[3] = {1, 1, 1};
+  Scalar lo_[3] = {0, 0, 0};
+  Scalar h_ = 0;
+  Scalar slack_ = 0;
+};
+
+using UniformGridF = UniformGrid<float>;
+using UniformGridD = UniformGrid<double>;
+
+}  // namespace heatpose
