@@ -195,17 +195,20 @@ TEMPLATE_TEST_CASE("point_diameter equals brute force", "[spatial][points]", flo
 
 namespace {
 
-// for_each_k_nearest against sorting all distances by (distance, index).
-template <typename Scalar>
-void check_self_knn(const Matrix3X<Scalar>& p, int k, int leaf_size) {
-  const heatpose::KdTree<Scalar> tree(p, leaf_size);
+// A k-nearest self-join (KdTree or UniformGrid for_each_k_nearest) against sorting all
+// distances by (distance, column): visits by ascending position, the structure's coordinate
+// arrays match its order, neighbour sets and squared distances exact. Returns the columns
+// visited, in visit order.
+template <typename Scalar, typename Index>
+std::vector<Eigen::Index> check_self_join(const Matrix3X<Scalar>& p, int k, const Index& index,
+                                          const std::vector<Eigen::Index>& order, const Scalar* x, const Scalar* y,
+                                          const Scalar* z) {
   Eigen::Index expected_pos = 0;
-  const Scalar* x = tree.leaf_coordinates(0);
-  const Scalar* y = tree.leaf_coordinates(1);
-  const Scalar* z = tree.leaf_coordinates(2);
-  tree.for_each_k_nearest(k, [&](Eigen::Index pos, const typename heatpose::KdTree<Scalar>::LeafNeighbor* nb, std::size_t count) {
+  std::vector<Eigen::Index> visited;
+  index.for_each_k_nearest(k, [&](Eigen::Index pos, const auto* nb, std::size_t count) {
     CHECK(pos == expected_pos++);
-    const Eigen::Index column = tree.leaf_order()[static_cast<std::size_t>(pos)];
+    const Eigen::Index column = order[static_cast<std::size_t>(pos)];
+    visited.push_back(column);
     CHECK(x[pos] == p(0, column));
     CHECK(y[pos] == p(1, column));
     CHECK(z[pos] == p(2, column));
@@ -214,7 +217,7 @@ void check_self_knn(const Matrix3X<Scalar>& p, int k, int leaf_size) {
     for (const auto& n : all)
       if (std::isfinite(n.squared_distance) && static_cast<int>(expect.size()) < k) expect.push_back(n.index);
     for (std::size_t j = 0; j < count; ++j) {
-      const Eigen::Index c = tree.leaf_order()[static_cast<std::size_t>(nb[j].position)];
+      const Eigen::Index c = order[static_cast<std::size_t>(nb[j].position)];
       got.push_back(c);
       CHECK(nb[j].squared_distance == (p.col(c) - p.col(column)).squaredNorm());
     }
@@ -223,6 +226,14 @@ void check_self_knn(const Matrix3X<Scalar>& p, int k, int leaf_size) {
     CHECK(got == expect);
   });
   CHECK(expected_pos == p.cols());
+  return visited;
+}
+
+template <typename Scalar>
+void check_self_knn(const Matrix3X<Scalar>& p, int k, int leaf_size) {
+  const heatpose::KdTree<Scalar> tree(p, leaf_size);
+  check_self_join(p, k, tree, tree.leaf_order(), tree.leaf_coordinates(0), tree.leaf_coordinates(1),
+                  tree.leaf_coordinates(2));
 }
 
 }  // namespace
@@ -269,7 +280,7 @@ TEMPLATE_TEST_CASE("KdTree::for_each_k_nearest equals brute force, ties by index
 
 namespace {
 
-// UniformGrid::for_each_k_nearest against sorting all distances by (distance, column).
+// UniformGrid::for_each_k_nearest against brute force; every point visited once.
 template <typename Scalar>
 void check_grid_knn(const Matrix3X<Scalar>& p, int k, int points_per_cell) {
   REQUIRE(heatpose::UniformGrid<Scalar>::usable(p));
@@ -277,33 +288,8 @@ void check_grid_knn(const Matrix3X<Scalar>& p, int k, int points_per_cell) {
   REQUIRE(grid.size() == p.cols());
   const auto dims = grid.dimensions();
   CHECK(static_cast<double>(dims[0]) * dims[1] * dims[2] <= 8.0 * static_cast<double>(p.cols()) + 64);
-  Eigen::Index expected_pos = 0;
-  const Scalar* x = grid.coordinates(0);
-  const Scalar* y = grid.coordinates(1);
-  const Scalar* z = grid.coordinates(2);
-  std::vector<Eigen::Index> seen;
-  grid.for_each_k_nearest(k, [&](Eigen::Index pos, const typename heatpose::UniformGrid<Scalar>::CellNeighbor* nb,
-                                 std::size_t count) {
-    CHECK(pos == expected_pos++);
-    const Eigen::Index column = grid.order()[static_cast<std::size_t>(pos)];
-    seen.push_back(column);
-    CHECK(x[pos] == p(0, column));
-    CHECK(y[pos] == p(1, column));
-    CHECK(z[pos] == p(2, column));
-    const auto all = brute_all<Scalar>(p, p.col(column));
-    std::vector<Eigen::Index> expect, got;
-    for (const auto& n : all)
-      if (static_cast<int>(expect.size()) < k) expect.push_back(n.index);
-    for (std::size_t j = 0; j < count; ++j) {
-      const Eigen::Index c = grid.order()[static_cast<std::size_t>(nb[j].position)];
-      got.push_back(c);
-      CHECK(nb[j].squared_distance == (p.col(c) - p.col(column)).squaredNorm());
-    }
-    std::sort(expect.begin(), expect.end());
-    std::sort(got.begin(), got.end());
-    CHECK(got == expect);
-  });
-  CHECK(expected_pos == p.cols());
+  std::vector<Eigen::Index> seen =
+      check_self_join(p, k, grid, grid.order(), grid.coordinates(0), grid.coordinates(1), grid.coordinates(2));
   std::sort(seen.begin(), seen.end());
   for (Eigen::Index i = 0; i < p.cols(); ++i) CHECK(seen[static_cast<std::size_t>(i)] == i);
 }
