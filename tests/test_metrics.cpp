@@ -19,6 +19,8 @@
 #include "heatpose/metrics/errors.hpp"
 #include "heatpose/metrics/object_model.hpp"
 #include "heatpose/metrics/recall.hpp"
+#include "heatpose/sampling/surface.hpp"
+#include "heatpose/synth/shapes.hpp"
 #include "support/metrics_support.hpp"
 #include "support/test_support.hpp"
 
@@ -92,6 +94,38 @@ TEMPLATE_TEST_CASE("adds_error matches the O(N^2) nearest-neighbour loop", "[met
     CHECK(static_cast<double>(*reused) == Approx(oracle).epsilon(tol<Scalar>(1e-10, 1e-4)).margin(tol<Scalar>(1e-9, 2e-3)));
     CHECK(*reused <= *model->add(est, gt) + Scalar(tol<Scalar>(1e-9, 1e-3)));  // ADD-S <= ADD always
   }
+}
+
+TEMPLATE_TEST_CASE("ADD-S: surfaces, far-off estimates and the kd-tree fallback agree with brute force", "[metrics][adds]",
+                   float, double) {
+  using Scalar = TestType;
+  std::mt19937 rng(15);
+  const auto object = heatpose::synth::demo_object<Scalar>();
+  const auto surface = heatpose::sample_surface(object, 1500, {4});
+  REQUIRE(surface);
+  const Points<Scalar>& p = surface->points;
+  auto model = heatpose::ObjectModel<Scalar>::create(p);
+  REQUIRE(model);
+  const Pose<Scalar> gt = heatpose_test::random_pose<Scalar>(rng);
+  // From a fine pose to one far from the object (every query then needs the kd-tree), and
+  // one whose queries start near the surface and drift away (the block widens, then falls back).
+  for (const double shift : {0.0, 1.0, 8.0, 40.0, 300.0, 5000.0}) {
+    for (const double angle : {0.0, 0.05, 0.6}) {
+      const Pose<Scalar> est = perturbed(gt, rng, angle, shift);
+      const double oracle = metrics_test::brute_adds(p, est, gt);
+      const auto free_fn = heatpose::adds_error(p, est, gt);
+      const auto reused = model->adds(est, gt);
+      REQUIRE(free_fn);
+      REQUIRE(reused);
+      const double tol = heatpose_test::tol<Scalar>(1e-10, 2e-5) * std::max(1.0, oracle);
+      CHECK(static_cast<double>(*free_fn) == Approx(oracle).margin(tol));
+      CHECK(static_cast<double>(*reused) == Approx(oracle).margin(tol));
+    }
+  }
+  // A copied model keeps scoring the same.
+  const heatpose::ObjectModel<Scalar> copy = *model;
+  const Pose<Scalar> est = perturbed(gt, rng, 0.1, 3.0);
+  CHECK(*copy.adds(est, gt) == *model->adds(est, gt));
 }
 
 TEMPLATE_TEST_CASE("a 180-degree symmetric object: ADD-S near 0, ADD large", "[metrics][adds][add]", float, double) {

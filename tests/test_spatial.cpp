@@ -201,7 +201,7 @@ namespace {
 // visited, in visit order.
 template <typename Scalar, typename Index>
 std::vector<Eigen::Index> check_self_join(const Matrix3X<Scalar>& p, int k, const Index& index,
-                                          const std::vector<Eigen::Index>& order, const Scalar* x, const Scalar* y,
+                                          const Eigen::Index* order, const Scalar* x, const Scalar* y,
                                           const Scalar* z) {
   Eigen::Index expected_pos = 0;
   std::vector<Eigen::Index> visited;
@@ -232,7 +232,7 @@ std::vector<Eigen::Index> check_self_join(const Matrix3X<Scalar>& p, int k, cons
 template <typename Scalar>
 void check_self_knn(const Matrix3X<Scalar>& p, int k, int leaf_size) {
   const heatpose::KdTree<Scalar> tree(p, leaf_size);
-  check_self_join(p, k, tree, tree.leaf_order(), tree.leaf_coordinates(0), tree.leaf_coordinates(1),
+  check_self_join(p, k, tree, tree.leaf_order().data(), tree.leaf_coordinates(0), tree.leaf_coordinates(1),
                   tree.leaf_coordinates(2));
 }
 
@@ -287,7 +287,7 @@ void check_grid_knn(const Matrix3X<Scalar>& p, int k, int points_per_cell) {
   const heatpose::UniformGrid<Scalar> grid(p, points_per_cell);
   REQUIRE(grid.size() == p.cols());
   const auto dims = grid.dimensions();
-  CHECK(static_cast<double>(dims[0]) * dims[1] * dims[2] <= 8.0 * static_cast<double>(p.cols()) + 64);
+  CHECK(static_cast<double>(dims[0]) * dims[1] * dims[2] <= 4.0 * static_cast<double>(p.cols()) + 64);
   std::vector<Eigen::Index> seen =
       check_self_join(p, k, grid, grid.order(), grid.coordinates(0), grid.coordinates(1), grid.coordinates(2));
   std::sort(seen.begin(), seen.end());
@@ -366,4 +366,45 @@ TEST_CASE("UniformGrid::k_nearest_cost tells a spread cloud from a heap of dupli
   heap.rightCols(100) = heatpose_test::random_points<double>(rng, 100);
   const heatpose::UniformGrid<double> bad(heap);
   CHECK(bad.k_nearest_cost() > 3000.0);  // the heap's queries scan the whole heap
+}
+
+TEMPLATE_TEST_CASE("UniformGrid::nearest_in_block is exact when it answers", "[spatial][grid]", float, double) {
+  using Scalar = TestType;
+  using Vector3 = Eigen::Matrix<Scalar, 3, 1>;
+  std::mt19937 rng(19);
+  const Matrix3X<Scalar> p = heatpose_test::random_points<Scalar>(rng, 800);
+  // Queries near the points, between them, outside the box and far away.
+  Matrix3X<Scalar> queries(3, 400);
+  queries.leftCols(200) = p.leftCols(200) + heatpose_test::random_points<Scalar>(rng, 200, 2.0);
+  queries.middleCols(200, 100) = heatpose_test::random_points<Scalar>(rng, 100, 80.0);
+  queries.rightCols(100) = heatpose_test::random_points<Scalar>(rng, 100, 2000.0);
+  for (const int per_cell : {1, 2, 8}) {
+    const heatpose::UniformGrid<Scalar> grid(p, per_cell);
+    int answered = 0;
+    for (Eigen::Index qi = 0; qi < queries.cols(); ++qi) {
+      const Vector3 q = queries.col(qi);
+      const auto all = brute_all<Scalar>(p, q);
+      Scalar explicit_min = std::numeric_limits<Scalar>::infinity();
+      for (Eigen::Index i = 0; i < p.cols(); ++i) {
+        const Vector3 d = p.col(i) - q;
+        explicit_min = std::min(explicit_min, (d.x() * d.x() + d.y() * d.y()) + d.z() * d.z());
+      }
+      for (const int radius : {1, 2, 3}) {
+        Scalar d = -1;
+        if (!grid.nearest_in_block(q, radius, d)) continue;
+        ++answered;
+        CHECK(d == explicit_min);
+        CHECK(static_cast<double>(d) == Approx(static_cast<double>(all[0].squared_distance)).epsilon(1e-6));
+      }
+      Scalar d = -1;
+      REQUIRE(grid.nearest_in_block(q, 1 << 20, d));  // a block over the whole grid always answers
+      CHECK(d == explicit_min);
+    }
+    CHECK(answered > 300);  // most nearby queries are answered by small blocks
+  }
+  const heatpose::UniformGrid<Scalar> grid(p);
+  Scalar d = 0;
+  CHECK_FALSE(grid.nearest_in_block(Vector3(std::numeric_limits<Scalar>::quiet_NaN(), 0, 0), 1, d));
+  const heatpose::UniformGrid<Scalar> empty{Matrix3X<Scalar>(3, 0)};
+  CHECK_FALSE(empty.nearest_in_block(Vector3(0, 0, 0), 5, d));
 }

@@ -3,9 +3,9 @@
 /// `ObjectModel<Scalar>`: one object prepared for scoring many poses. Holds its own copy of
 /// the model points (object frame, model units), the exact diameter (max pairwise distance,
 /// BOP's models_info "diameter"), whether the object is scored with ADD-S (LINEMOD: eggbox
-/// and glue), the BOP symmetry transformations for MSSD / MSPD, and a kd-tree built ONCE
-/// over the object-frame points. ADD-S queries move the truth-posed points into the
-/// estimate's object frame (see metrics/adds.hpp), so no tree is built per pose.
+/// and glue), the BOP symmetry transformations for MSSD / MSPD, and a kd-tree and a uniform
+/// grid built ONCE over the object-frame points. ADD-S queries move the truth-posed points
+/// into the estimate's object frame (see metrics/adds.hpp), so no index is built per pose.
 ///
 ///   auto model = heatpose::ObjectModelD::create(mesh.vertices, {/*symmetric=*/true});
 ///   if (!model) return fail(model.error().message);
@@ -15,9 +15,9 @@
 /// To score as the HeatNet authors' code did (ADD over the 50 keypoints, see metrics/add.hpp)
 /// build a second model from the keypoints with `diameter` set to the full model's.
 ///
-/// ADD-S asks its N queries in the tree's leaf order, so consecutive searches stay in cache.
-/// Copying deep-copies the points and rebuilds the tree (O(N log N)); moving is cheap and
-/// keeps the tree (the points live on the heap, so their address survives the move). A
+/// ADD-S asks its N queries in the grid's cell order, so consecutive searches stay in cache.
+/// Copying deep-copies the points and the grid and rebuilds the tree (O(N log N)); moving is
+/// cheap and keeps both (the points live on the heap, so their address survives the move). A
 /// moved-from model may only be assigned to or destroyed.
 #pragma once
 
@@ -38,6 +38,7 @@
 #include "heatpose/metrics/bop.hpp"
 #include "heatpose/metrics/errors.hpp"
 #include "heatpose/spatial/kdtree.hpp"
+#include "heatpose/spatial/uniform_grid.hpp"
 #include "heatpose/spatial/points.hpp"
 
 namespace heatpose {
@@ -71,6 +72,7 @@ class ObjectModel {
   ObjectModel(const ObjectModel& other)
       : points_(other.points_ ? std::make_unique<Matrix3X>(*other.points_) : nullptr),
         tree_(points_ ? std::make_unique<KdTree<Scalar>>(*points_, other.leaf_size_) : nullptr),
+        grid_(other.grid_ ? std::make_unique<UniformGrid<Scalar>>(*other.grid_) : nullptr),
         diameter_(other.diameter_),
         symmetric_(other.symmetric_),
         symmetries_(other.symmetries_),
@@ -99,10 +101,11 @@ class ObjectModel {
     return detail::add_error_unchecked(*points_, estimate, truth);
   }
 
-  /// ADD-S with the stored tree (metrics/adds.hpp): N exact nearest-neighbour queries.
+  /// ADD-S with the stored grid and tree (metrics/adds.hpp): N exact nearest-neighbour queries.
   Expected<Scalar> adds(const Pose<Scalar>& estimate, const Pose<Scalar>& truth) const {
     if (Status s = detail::validate_metric_poses(estimate, truth, "ObjectModel::adds"); !s) return s.error();
     if (Status s = detail::validate_adds_estimate(estimate, "ObjectModel::adds"); !s) return s.error();
+    if (grid_) return detail::adds_error_with_grid(*grid_, *points_, tree_.get(), estimate, truth);
     return detail::adds_error_with_tree(*tree_, estimate, truth);
   }
 
@@ -134,6 +137,7 @@ class ObjectModel {
 
   std::unique_ptr<Matrix3X> points_;      // heap: the tree points here, and moves keep the address
   std::unique_ptr<KdTree<Scalar>> tree_;  // over *points_
+  std::unique_ptr<UniformGrid<Scalar>> grid_;  // over the points too (ADD-S), unless they overflow
   Scalar diameter_ = 0;
   bool symmetric_ = false;
   std::vector<Pose<Scalar>> symmetries_;
@@ -162,6 +166,7 @@ Expected<ObjectModel<Scalar>> ObjectModel<Scalar>::create(const Eigen::MatrixBas
   model.symmetries_ = std::move(options.symmetries);
   model.leaf_size_ = options.leaf_size;
   model.tree_ = std::make_unique<KdTree<Scalar>>(*model.points_, model.leaf_size_);
+  if (UniformGrid<Scalar>::usable(*model.points_)) model.grid_ = std::make_unique<UniformGrid<Scalar>>(*model.points_, 1);
   return model;
 }
 

@@ -46,17 +46,17 @@ Expected<Eigen::Matrix<Scalar, Eigen::Dynamic, 1>> point_curvature(const Eigen::
   if (tree != nullptr && &tree->points() != &points)
     return Error{ErrorCode::InvalidArgument, "point_curvature: tree must index these points (the same matrix object)"};
   Eigen::Matrix<Scalar, Eigen::Dynamic, 1> curvature(points.cols());
-  const auto accumulate = [&curvature](const Scalar* x, const Scalar* y, const Scalar* z,
-                                       const std::vector<Eigen::Index>& order) {
-    return [&curvature, x, y, z, &order](Eigen::Index pos, const auto* neighbors, std::size_t count) {
+  const auto accumulate = [&curvature](const Scalar* x, const Scalar* y, const Scalar* z, const Eigen::Index* order) {
+    return [&curvature, x, y, z, order](Eigen::Index pos, const auto* neighbors, std::size_t count) {
       const auto i = static_cast<std::size_t>(pos);
       const double origin[3] = {static_cast<double>(x[i]), static_cast<double>(y[i]), static_cast<double>(z[i])};
       curvature[order[i]] = static_cast<Scalar>(detail::surface_variation_of(x, y, z, neighbors, count, origin));
     };
   };
   if (!tree && UniformGrid<Scalar>::usable(points)) {
-    // ~0.4 k points per cell: the 3x3x3 block then holds ~4-10 k, and few queries need more.
-    const UniformGrid<Scalar> grid(points, std::max(1, (2 * knn + 2) / 5));
+    // ~k/2 points per cell (measured best at k = 30 on surface samples): the 3x3x3 block then
+    // holds ~4-5 k, and few queries need a wider one.
+    const UniformGrid<Scalar> grid(points, std::max(1, knn / 2));
     // A kd-tree query evaluates ~4-5 k points; keep the grid unless its blocks are far fuller.
     if (grid.k_nearest_cost() <= 16.0 * knn + 64.0) {
       grid.for_each_k_nearest(knn, accumulate(grid.coordinates(0), grid.coordinates(1), grid.coordinates(2), grid.order()));
@@ -67,7 +67,7 @@ Expected<Eigen::Matrix<Scalar, Eigen::Dynamic, 1>> point_curvature(const Eigen::
   if (!tree) own.emplace(points);
   const KdTree<Scalar>& index = tree ? *tree : *own;
   index.for_each_k_nearest(knn, accumulate(index.leaf_coordinates(0), index.leaf_coordinates(1),
-                                           index.leaf_coordinates(2), index.leaf_order()));
+                                           index.leaf_coordinates(2), index.leaf_order().data()));
   return curvature;
 }
 

@@ -26,12 +26,14 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <vector>
 
 #include <Eigen/Core>
 
 #include "heatpose/config.hpp"
+#include "heatpose/core/detail/huge_pages.hpp"
 
 namespace heatpose {
 
@@ -51,29 +53,38 @@ class UniformGrid {
 
   /// Buckets `points` (finite coordinates whose squared distances do not overflow: check
   /// first, e.g. with usable()) into cells holding about `points_per_cell` (>= 1) points.
-  /// O(N) time, about 4 scalars and 1 index per point, plus one counter per cell (at most
-  /// 8 N + 64 cells).
-  explicit UniformGrid(const Matrix3X& points, int points_per_cell = 12) {
+  /// O(N) time, 3 scalars, 1 index and (while building) 1 cell number per point, plus one
+  /// 32-bit counter per cell (at most 4 N + 64 cells).
+  template <typename Derived>
+  explicit UniformGrid(const Eigen::MatrixBase<Derived>& points, int points_per_cell = 12) {
+    static_assert(Derived::RowsAtCompileTime == 3 || Derived::RowsAtCompileTime == Eigen::Dynamic,
+                  "UniformGrid: points must be 3xN");
+    HEATPOSE_ASSERT(points.rows() == 3, "UniformGrid: points must be 3xN");
     HEATPOSE_ASSERT(points_per_cell >= 1, "UniformGrid: points_per_cell must be >= 1");
     build(points, std::max(1, points_per_cell));
   }
 
-  /// Whether `points` can be gridded: all coordinates finite and the squared diagonal of
-  /// their bounding box finite (squared distances then never overflow to inf).
-  static bool usable(const Matrix3X& points) {
+  /// Whether `points` can be gridded: fewer than 2^32 - 1 of them, all coordinates finite
+  /// and the squared diagonal of their bounding box finite (squared distances then never
+  /// overflow to inf).
+  template <typename Derived>
+  static bool usable(const Eigen::MatrixBase<Derived>& points) {
+    if (points.rows() != 3) return false;
+    if (points.cols() >= static_cast<Eigen::Index>(std::numeric_limits<std::uint32_t>::max() - 1)) return false;
     if (!points.allFinite()) return false;
     if (points.cols() == 0) return true;
-    const Eigen::Matrix<Scalar, 3, 1> extent = points.rowwise().maxCoeff() - points.rowwise().minCoeff();
+    const Eigen::Matrix<Scalar, 3, 1> extent =
+        (points.rowwise().maxCoeff() - points.rowwise().minCoeff()).template cast<Scalar>();
     return std::isfinite(extent.squaredNorm());
   }
 
   Eigen::Index size() const { return static_cast<Eigen::Index>(order_.size()); }
   /// Cell order -> column of the indexed points (a permutation of 0..N-1).
-  const std::vector<Eigen::Index>& order() const { return order_; }
+  const Eigen::Index* order() const { return order_.data(); }
   /// The points in cell order, one array per axis: coordinates(r)[pos] == points(r, order()[pos]).
   const Scalar* coordinates(int axis) const {
     HEATPOSE_ASSERT(axis >= 0 && axis < 3, "UniformGrid::coordinates: axis must be 0, 1 or 2");
-    return coords_[static_cast<std::size_t>(axis)].data();
+    return coords_.data() + static_cast<std::size_t>(axis) * order_.size();
   }
   Scalar cell_size() const { return h_; }
   /// Cells per axis.
@@ -96,6 +107,64 @@ class UniformGrid {
             total += static_cast<double>(population) * static_cast<double>(block_population(gx, gy, gz, 1));
         }
     return total / static_cast<double>(n);
+  }
+
+  /// The squared distance from `query` (any point, inside the grid's box or not) to the
+  /// nearest indexed point, when the block of cells within `radius` (>= 1, Chebyshev, in
+  /// cells) of the query's cell (clamped into the grid) proves it: its distance is below the
+  /// query's distance to the block's inner faces, so no point outside is as close. Then
+  /// returns true; otherwise false (the nearest point is farther: widen the block or use a
+  /// KdTree), also for an empty grid or a non-finite query. Distances are summed as
+  /// (dx^2 + dy^2) + dz^2 (a vectorised minimum over the block's rows); Eigen's squaredNorm
+  /// may differ in the last bit. Does not allocate.
+  bool nearest_in_block(const Eigen::Matrix<Scalar, 3, 1>& query, int radius, Scalar& squared_distance) const {
+    if (order_.size() == 0 || !query.allFinite()) return false;
+    radius = std::max(1, radius);
+    int from[3], to[3];
+    Scalar lower[3], upper[3];
+    bool covers_grid = true;
+    for (int r = 0; r < 3; ++r) {
+      const double u = static_cast<double>(query[r] - lo_[r]) * inv_h_;
+      const int c = u <= 0 ? 0 : (u >= static_cast<double>(dims_[r] - 1) ? dims_[r] - 1 : static_cast<int>(u));
+      from[r] = std::max(0, c - radius);
+      to[r] = std::min(dims_[r] - 1, c + radius);
+      covers_grid = covers_grid && from[r] == 0 && to[r] == dims_[r] - 1;
+      lower[r] = from[r] > 0 ? lo_[r] + static_cast<Scalar>(from[r]) * h_ + slack_ : -std::numeric_limits<Scalar>::infinity();
+      upper[r] = to[r] < dims_[r] - 1 ? lo_[r] + static_cast<Scalar>(to[r] + 1) * h_ - slack_
+                                      : std::numeric_limits<Scalar>::infinity();
+    }
+    const Scalar qx = query[0], qy = query[1], qz = query[2];
+    const Scalar* x = coordinates(0);
+    const Scalar* y = coordinates(1);
+    const Scalar* z = coordinates(2);
+    Scalar best = std::numeric_limits<Scalar>::infinity();
+    for (int zz = from[2]; zz <= to[2]; ++zz)
+      for (int yy = from[1]; yy <= to[1]; ++yy) {
+        const auto b = static_cast<std::size_t>(start_[cell_id(from[0], yy, zz)]);
+        const auto e = static_cast<std::size_t>(start_[cell_id(to[0], yy, zz) + 1]);
+        Scalar m0 = best, m1 = best;  // two chains of minima
+        std::size_t j = b;
+        for (; j + 1 < e; j += 2) {
+          const Scalar ax = x[j] - qx, ay = y[j] - qy, az = z[j] - qz;
+          const Scalar bx = x[j + 1] - qx, by = y[j + 1] - qy, bz = z[j + 1] - qz;
+          const Scalar da = (ax * ax + ay * ay) + az * az, db = (bx * bx + by * by) + bz * bz;
+          m0 = da < m0 ? da : m0;
+          m1 = db < m1 ? db : m1;
+        }
+        if (j < e) {
+          const Scalar ax = x[j] - qx, ay = y[j] - qy, az = z[j] - qz;
+          const Scalar da = (ax * ax + ay * ay) + az * az;
+          m0 = da < m0 ? da : m0;
+        }
+        best = m1 < m0 ? m1 : m0;
+      }
+    if (!(best <= std::numeric_limits<Scalar>::max())) return false;  // an empty block
+    Scalar margin = std::numeric_limits<Scalar>::infinity();
+    for (int r = 0; r < 3; ++r) margin = std::min(margin, std::min(query[r] - lower[r], upper[r] - query[r]));
+    const Scalar shrink = Scalar(1) - Scalar(16) * std::numeric_limits<Scalar>::epsilon();
+    if (!covers_grid && !(margin > Scalar(0) && best < margin * margin * shrink)) return false;
+    squared_distance = best;
+    return true;
   }
 
   /// The k nearest points of every point (itself included), with KdTree::for_each_k_nearest's
@@ -203,9 +272,9 @@ class UniformGrid {
       for (int yy = from[1]; yy <= to[1]; ++yy) {
         const Eigen::Index b = start_[cell_id(from[0], yy, zz)], e = start_[cell_id(to[0], yy, zz) + 1];
         const auto ub = static_cast<std::ptrdiff_t>(b), ue = static_cast<std::ptrdiff_t>(e);
-        out.x.insert(out.x.end(), coords_[0].begin() + ub, coords_[0].begin() + ue);
-        out.y.insert(out.y.end(), coords_[1].begin() + ub, coords_[1].begin() + ue);
-        out.z.insert(out.z.end(), coords_[2].begin() + ub, coords_[2].begin() + ue);
+        out.x.insert(out.x.end(), coordinates(0) + ub, coordinates(0) + ue);
+        out.y.insert(out.y.end(), coordinates(1) + ub, coordinates(1) + ue);
+        out.z.insert(out.z.end(), coordinates(2) + ub, coordinates(2) + ue);
         for (Eigen::Index j = b; j < e; ++j) out.position.push_back(j);
       }
   }
@@ -314,7 +383,8 @@ class UniformGrid {
     return true;
   }
 
-  void build(const Matrix3X& points, int points_per_cell) {
+  template <typename Derived>
+  void build(const Eigen::MatrixBase<Derived>& points, int points_per_cell) {
     const Eigen::Index n = points.cols();
     const auto un = static_cast<std::size_t>(n);
     dims_[0] = dims_[1] = dims_[2] = 1;
@@ -322,23 +392,40 @@ class UniformGrid {
     h_ = Scalar(0);
     slack_ = Scalar(0);
     if (n == 0) {
-      start_.assign(2, 0);
+      start_ = detail::HugePageArray<std::uint32_t>(2);
+      start_[0] = start_[1] = 0;
       return;
     }
+    // The grid spans the 0.2% to 99.8% range of each axis (from a sample of ~2000 points);
+    // points beyond fall into the outer cells, which reach to infinity (their outer faces
+    // never bound a query), so a few far points do not coarsen the cells of the rest.
     Scalar extent[3];
     Scalar magnitude = 0;
+    const Eigen::Index stride = std::max<Eigen::Index>(1, n / 2048);
+    std::vector<Scalar> sample(static_cast<std::size_t>((n + stride - 1) / stride));
     for (int r = 0; r < 3; ++r) {
-      lo_[r] = points.row(r).minCoeff();
-      const Scalar hi = points.row(r).maxCoeff();
-      extent[r] = hi - lo_[r];
-      magnitude = std::max(magnitude, std::max(std::abs(lo_[r]), std::abs(hi)));
+      const Scalar min = static_cast<Scalar>(points.row(r).minCoeff());
+      const Scalar max = static_cast<Scalar>(points.row(r).maxCoeff());
+      magnitude = std::max(magnitude, std::max(std::abs(min), std::abs(max)));
+      Scalar low = min, high = max;
+      if (n >= 1000) {
+        for (std::size_t j = 0; j < sample.size(); ++j)
+          sample[j] = static_cast<Scalar>(points(r, static_cast<Eigen::Index>(j) * stride));
+        const auto cut = static_cast<std::ptrdiff_t>(sample.size() / 500);
+        std::nth_element(sample.begin(), sample.begin() + cut, sample.end());
+        low = sample[static_cast<std::size_t>(cut)];
+        std::nth_element(sample.begin(), sample.end() - 1 - cut, sample.end());
+        high = sample[sample.size() - 1 - static_cast<std::size_t>(cut)];
+      }
+      lo_[r] = low;
+      extent[r] = high - low;
     }
     const double largest = static_cast<double>(std::max(extent[0], std::max(extent[1], extent[2])));
     const double volume = std::max(static_cast<double>(extent[0]), largest * 1e-3) *
                           std::max(static_cast<double>(extent[1]), largest * 1e-3) *
                           std::max(static_cast<double>(extent[2]), largest * 1e-3);
-    std::vector<std::uint32_t> cell(un);
-    const std::size_t max_cells = std::min<std::size_t>(8 * un + 64, std::numeric_limits<std::uint32_t>::max());
+    detail::HugePageArray<std::uint32_t> cell(un);
+    const std::size_t max_cells = std::min<std::size_t>(4 * un + 64, std::numeric_limits<std::uint32_t>::max() - 1);
     // First guess: a solid filling the box; then rescale by the occupancy measured (a
     // surface fills fewer, fuller cells: its population per cell grows like h^2).
     double h = largest > 0 ? std::cbrt(volume * points_per_cell / static_cast<double>(n)) : 0.0;
@@ -356,12 +443,13 @@ class UniformGrid {
       const double inv_h = h > 0 ? 1.0 / h : 0.0;
       const std::size_t cells =
           static_cast<std::size_t>(dims_[0]) * static_cast<std::size_t>(dims_[1]) * static_cast<std::size_t>(dims_[2]);
-      start_.assign(cells + 1, 0);
+      start_ = detail::HugePageArray<std::uint32_t>(cells + 1);
+      std::memset(start_.data(), 0, (cells + 1) * sizeof(std::uint32_t));
       for (Eigen::Index i = 0; i < n; ++i) {
         std::size_t id = 0;
         for (int r = 2; r >= 0; --r) {
-          const double u = static_cast<double>(points(r, i) - lo_[r]) * inv_h;
-          const int c = std::min(dims_[r] - 1, static_cast<int>(u));
+          const double u = static_cast<double>(static_cast<Scalar>(points(r, i)) - lo_[r]) * inv_h;
+          const int c = u <= 0 ? 0 : (u >= static_cast<double>(dims_[r] - 1) ? dims_[r] - 1 : static_cast<int>(u));
           id = id * static_cast<std::size_t>(dims_[r]) + static_cast<std::size_t>(c);
         }
         cell[static_cast<std::size_t>(i)] = static_cast<std::uint32_t>(id);
@@ -371,6 +459,7 @@ class UniformGrid {
       for (std::size_t c = 1; c <= cells; ++c) occupied += start_[c] > 0 ? 1 : 0;
       const double mean = static_cast<double>(n) / static_cast<double>(occupied);
       h_ = static_cast<Scalar>(h);
+      inv_h_ = inv_h;
       if (h <= 0 || attempt == 3 || (mean < 1.5 * points_per_cell && mean > points_per_cell / 1.5)) break;
       const double rescaled = h * std::sqrt(points_per_cell / mean);
       if (!(rescaled > 0) || !std::isfinite(rescaled)) break;
@@ -379,23 +468,29 @@ class UniformGrid {
     // The cells' faces are known to within the rounding of (p - lo) / h and of lo + c h (a
     // few ulps of the coordinates and of h at most, float h_ against the double h included).
     slack_ = Scalar(32) * std::numeric_limits<Scalar>::epsilon() * (magnitude + h_);
+    // Counting sort in place: start_[c] runs from the cell's begin to its end while it is
+    // filled, then every entry moves up one slot to become the next cell's begin.
     for (std::size_t c = 1; c < start_.size(); ++c) start_[c] += start_[c - 1];
-    std::vector<Eigen::Index> slot(start_.begin(), start_.end() - 1);
-    order_.resize(un);
-    for (auto& axis : coords_) axis.resize(un);
+    order_ = detail::HugePageArray<Eigen::Index>(un);
+    coords_ = detail::HugePageArray<Scalar>(3 * un);
     for (Eigen::Index i = 0; i < n; ++i) {
-      const auto at = static_cast<std::size_t>(slot[cell[static_cast<std::size_t>(i)]]++);
+      const auto at = static_cast<std::size_t>(start_[cell[static_cast<std::size_t>(i)]]++);
       order_[at] = i;
-      for (int r = 0; r < 3; ++r) coords_[static_cast<std::size_t>(r)][at] = points(r, i);
+      for (int r = 0; r < 3; ++r) coords_[static_cast<std::size_t>(r) * un + at] = static_cast<Scalar>(points(r, i));
     }
+    for (std::size_t c = start_.size() - 1; c > 0; --c) start_[c] = start_[c - 1];
+    start_[0] = 0;
   }
 
-  std::vector<Eigen::Index> order_;     // cell order -> column
-  std::vector<Scalar> coords_[3];       // the points in cell order, per axis
-  std::vector<Eigen::Index> start_;     // cell c = positions [start_[c], start_[c + 1])
+  // Huge-page arrays: on hosts where a first touch costs ~10 us per 4 KiB page, plain
+  // vectors made page faults most of the build time at 10^5 points.
+  detail::HugePageArray<Eigen::Index> order_;   // cell order -> column
+  detail::HugePageArray<Scalar> coords_;        // the points in cell order: all x, all y, all z
+  detail::HugePageArray<std::uint32_t> start_;  // cell c = positions [start_[c], start_[c + 1])
   int dims_[3] = {1, 1, 1};
   Scalar lo_[3] = {0, 0, 0};
   Scalar h_ = 0;
+  double inv_h_ = 0;  // the 1 / h that assigned the cells
   Scalar slack_ = 0;
 };
 

@@ -10,7 +10,11 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <memory>
+#include <new>
+#include <type_traits>
+#include <utility>
 
 #if defined(__linux__)
 #include <sys/mman.h>
@@ -57,6 +61,72 @@ class ScratchArena {
  private:
   std::unique_ptr<unsigned char[]> block_;
   std::size_t capacity_ = 0;
+};
+
+/// Arrays from this size up are placed in whole, aligned huge pages (HugePageArray).
+constexpr std::size_t kHugePageArrayMinBytes = std::size_t(512) << 10;
+constexpr std::size_t kHugePageBytes = std::size_t(2) << 20;
+
+/// A fixed-size array of n trivially copyable T, contents uninitialised. From 512 KiB up it
+/// occupies whole 2 MiB-aligned huge pages, advised before the first touch (so a few faults
+/// instead of one per 4 KiB page, at the price of up to 2 MiB of slack); smaller arrays use
+/// plain operator new. Copies are deep.
+template <typename T>
+class HugePageArray {
+  static_assert(std::is_trivially_copyable<T>::value, "HugePageArray: T must be trivially copyable");
+
+ public:
+  HugePageArray() = default;
+  explicit HugePageArray(std::size_t n) { allocate(n); }
+  HugePageArray(const HugePageArray& other) : HugePageArray(other.size_) {
+    if (size_ > 0) std::memcpy(data_, other.data_, size_ * sizeof(T));
+  }
+  HugePageArray(HugePageArray&& other) noexcept : data_(other.data_), size_(other.size_), huge_(other.huge_) {
+    other.data_ = nullptr;
+    other.size_ = 0;
+  }
+  HugePageArray& operator=(HugePageArray other) noexcept {
+    std::swap(data_, other.data_);
+    std::swap(size_, other.size_);
+    std::swap(huge_, other.huge_);
+    return *this;
+  }
+  ~HugePageArray() { release(); }
+
+  std::size_t size() const { return size_; }
+  T* data() { return data_; }
+  const T* data() const { return data_; }
+  T& operator[](std::size_t i) { return data_[i]; }
+  const T& operator[](std::size_t i) const { return data_[i]; }
+
+ private:
+  void allocate(std::size_t n) {
+    size_ = n;
+    const std::size_t bytes = n * sizeof(T);
+    if (bytes == 0) return;
+    huge_ = bytes >= kHugePageArrayMinBytes;
+    if (!huge_) {
+      data_ = static_cast<T*>(::operator new(bytes));
+      return;
+    }
+    const std::size_t rounded = (bytes + kHugePageBytes - 1) / kHugePageBytes * kHugePageBytes;
+    data_ = static_cast<T*>(::operator new(rounded, std::align_val_t(kHugePageBytes)));
+#if defined(__linux__) && defined(MADV_HUGEPAGE) && !defined(HEATPOSE_NO_HUGE_PAGES)
+    (void)madvise(static_cast<void*>(data_), rounded, MADV_HUGEPAGE);
+#endif
+  }
+  void release() {
+    if (data_ == nullptr) return;
+    if (huge_)
+      ::operator delete(static_cast<void*>(data_), std::align_val_t(kHugePageBytes));
+    else
+      ::operator delete(static_cast<void*>(data_));
+    data_ = nullptr;
+  }
+
+  T* data_ = nullptr;
+  std::size_t size_ = 0;
+  bool huge_ = false;
 };
 
 /// Bytes for `count` objects of T, rounded up to a multiple of 64 (keeps carved arrays aligned).
