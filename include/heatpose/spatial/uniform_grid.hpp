@@ -119,20 +119,11 @@ class UniformGrid {
   /// may differ in the last bit. Does not allocate.
   bool nearest_in_block(const Eigen::Matrix<Scalar, 3, 1>& query, int radius, Scalar& squared_distance) const {
     if (order_.size() == 0 || !query.allFinite()) return false;
-    radius = std::max(1, radius);
-    int from[3], to[3];
-    Scalar lower[3], upper[3];
-    bool covers_grid = true;
-    for (int r = 0; r < 3; ++r) {
-      const double u = static_cast<double>(query[r] - lo_[r]) * inv_h_;
-      const int c = u <= 0 ? 0 : (u >= static_cast<double>(dims_[r] - 1) ? dims_[r] - 1 : static_cast<int>(u));
-      from[r] = std::max(0, c - radius);
-      to[r] = std::min(dims_[r] - 1, c + radius);
-      covers_grid = covers_grid && from[r] == 0 && to[r] == dims_[r] - 1;
-      lower[r] = from[r] > 0 ? lo_[r] + static_cast<Scalar>(from[r]) * h_ + slack_ : -std::numeric_limits<Scalar>::infinity();
-      upper[r] = to[r] < dims_[r] - 1 ? lo_[r] + static_cast<Scalar>(to[r] + 1) * h_ - slack_
-                                      : std::numeric_limits<Scalar>::infinity();
-    }
+    int cell[3];
+    for (int r = 0; r < 3; ++r) cell[r] = clamp_cell(static_cast<double>(query[r] - lo_[r]) * inv_h_, dims_[r]);
+    const Span span = span_around(cell, std::max(1, radius));
+    const int(&from)[3] = span.from;
+    const int(&to)[3] = span.to;
     const Scalar qx = query[0], qy = query[1], qz = query[2];
     const Scalar* x = coordinates(0);
     const Scalar* y = coordinates(1);
@@ -159,10 +150,7 @@ class UniformGrid {
         best = m1 < m0 ? m1 : m0;
       }
     if (!(best <= std::numeric_limits<Scalar>::max())) return false;  // an empty block
-    Scalar margin = std::numeric_limits<Scalar>::infinity();
-    for (int r = 0; r < 3; ++r) margin = std::min(margin, std::min(query[r] - lower[r], upper[r] - query[r]));
-    const Scalar shrink = Scalar(1) - Scalar(16) * std::numeric_limits<Scalar>::epsilon();
-    if (!covers_grid && !(margin > Scalar(0) && best < margin * margin * shrink)) return false;
+    if (!span.proves(query.data(), best)) return false;
     squared_distance = best;
     return true;
   }
@@ -202,7 +190,7 @@ class UniformGrid {
             const Block* use = &block;
             for (;;) {
               if (use->size() >= wanted && rank(*use, q, wanted, guess, scratch, result)) break;
-              if (use->covers_grid) {  // fewer than k points in total cannot happen here
+              if (use->span.covers_grid) {  // fewer than k points in total cannot happen here
                 HEATPOSE_ASSERT(false, "UniformGrid: the whole grid holds fewer than k points");
                 break;
               }
@@ -217,12 +205,28 @@ class UniformGrid {
  private:
   // The candidates of a block of cells: coordinates (structure of arrays), positions, and
   // the block's inner faces (+-inf where the block reaches the grid's side).
+  // A block of cells: the index ranges per axis and its inner faces (+-inf where it reaches
+  // the grid's side; the outer cells extend to infinity).
+  struct Span {
+    int from[3], to[3];
+    Scalar lower[3], upper[3];
+    bool covers_grid;
+    // Whether a point at squared distance d from q (inside the block's cells) is provably
+    // nearer than every point outside: d is below q's squared distance to each inner face.
+    bool proves(const Scalar* q, Scalar d) const {
+      if (covers_grid) return true;
+      Scalar margin = std::numeric_limits<Scalar>::infinity();
+      for (int r = 0; r < 3; ++r) margin = std::min(margin, std::min(q[r] - lower[r], upper[r] - q[r]));
+      const Scalar shrink = Scalar(1) - Scalar(16) * std::numeric_limits<Scalar>::epsilon();
+      return margin > Scalar(0) && d < margin * margin * shrink;
+    }
+  };
+  // The candidates of a block: coordinates (structure of arrays) and positions.
   struct Block {
     std::vector<Scalar> x, y, z;
     std::vector<Eigen::Index> position;
-    Scalar lower[3], upper[3];
+    Span span{};
     int radius = 0;
-    bool covers_grid = false;
     std::size_t size() const { return position.size(); }
   };
   // Per-query buffers of rank(), kept across queries.
@@ -246,6 +250,29 @@ class UniformGrid {
     return total;
   }
 
+  // A cell coordinate from (p - lo) / h, clamped into [0, dims - 1] (0 for NaN).
+  static int clamp_cell(double u, int dims) {
+    return u > 0 ? (u >= static_cast<double>(dims - 1) ? dims - 1 : static_cast<int>(u)) : 0;
+  }
+
+  // The block of cells within `radius` (Chebyshev) of `cell`, clipped to the grid.
+  Span span_around(const int (&cell)[3], int radius) const {
+    Span span{};
+    span.covers_grid = true;
+    for (int r = 0; r < 3; ++r) {
+      span.from[r] = std::max(0, cell[r] - radius);
+      span.to[r] = std::min(dims_[r] - 1, cell[r] + radius);
+      span.covers_grid = span.covers_grid && span.from[r] == 0 && span.to[r] == dims_[r] - 1;
+      // Cell assignment rounds (p - lo) / h, so a face is only known to within a few ulps of
+      // the coordinates' magnitude: pull it towards the query by that much.
+      span.lower[r] = span.from[r] > 0 ? lo_[r] + static_cast<Scalar>(span.from[r]) * h_ + slack_
+                                       : -std::numeric_limits<Scalar>::infinity();
+      span.upper[r] = span.to[r] < dims_[r] - 1 ? lo_[r] + static_cast<Scalar>(span.to[r] + 1) * h_ - slack_
+                                                : std::numeric_limits<Scalar>::infinity();
+    }
+    return span;
+  }
+
   // The points of the cells within `radius` (Chebyshev, in cells) of cell (gx, gy, gz): each
   // row of cells is one contiguous range in cell order.
   void gather(int gx, int gy, int gz, int radius, Block& out) const {
@@ -254,20 +281,10 @@ class UniformGrid {
     out.z.clear();
     out.position.clear();
     out.radius = radius;
-    const int c[3] = {gx, gy, gz};
-    int from[3], to[3];
-    out.covers_grid = true;
-    for (int r = 0; r < 3; ++r) {
-      from[r] = std::max(0, c[r] - radius);
-      to[r] = std::min(dims_[r] - 1, c[r] + radius);
-      out.covers_grid = out.covers_grid && from[r] == 0 && to[r] == dims_[r] - 1;
-      // Cell assignment rounds (p - lo) / h, so a face is only known to within a few ulps of
-      // the coordinates' magnitude: pull it towards the query by that much.
-      out.lower[r] = from[r] > 0 ? lo_[r] + static_cast<Scalar>(from[r]) * h_ + slack_
-                                 : -std::numeric_limits<Scalar>::infinity();
-      out.upper[r] = to[r] < dims_[r] - 1 ? lo_[r] + static_cast<Scalar>(to[r] + 1) * h_ - slack_
-                                          : std::numeric_limits<Scalar>::infinity();
-    }
+    const int cell[3] = {gx, gy, gz};
+    out.span = span_around(cell, radius);
+    const int(&from)[3] = out.span.from;
+    const int(&to)[3] = out.span.to;
     for (int zz = from[2]; zz <= to[2]; ++zz)
       for (int yy = from[1]; yy <= to[1]; ++yy) {
         const Eigen::Index b = start_[cell_id(from[0], yy, zz)], e = start_[cell_id(to[0], yy, zz) + 1];
@@ -357,11 +374,7 @@ class UniformGrid {
     std::nth_element(exact, exact + kth, exact + kept);
     const Scalar t = exact[static_cast<std::size_t>(kth)];
     guess = t * Scalar(1.3);  // about 1.3 k candidates on a surface: usually one counting pass
-    // Points outside the block are at least `margin` away from q along some axis.
-    Scalar margin = std::numeric_limits<Scalar>::infinity();
-    for (int r = 0; r < 3; ++r) margin = std::min(margin, std::min(q[r] - block.lower[r], block.upper[r] - q[r]));
-    const Scalar shrink = Scalar(1) - Scalar(16) * std::numeric_limits<Scalar>::epsilon();
-    if (!(margin > Scalar(0) && t < margin * margin * shrink) && !block.covers_grid) return false;
+    if (!block.span.proves(q, t)) return false;
     // Those below t, then of those at t the ones of smallest column.
     std::size_t below = 0;
     scratch.ties.clear();
@@ -449,7 +462,7 @@ class UniformGrid {
         std::size_t id = 0;
         for (int r = 2; r >= 0; --r) {
           const double u = static_cast<double>(static_cast<Scalar>(points(r, i)) - lo_[r]) * inv_h;
-          const int c = u <= 0 ? 0 : (u >= static_cast<double>(dims_[r] - 1) ? dims_[r] - 1 : static_cast<int>(u));
+          const int c = clamp_cell(u, dims_[r]);
           id = id * static_cast<std::size_t>(dims_[r]) + static_cast<std::size_t>(c);
         }
         cell[static_cast<std::size_t>(i)] = static_cast<std::uint32_t>(id);
