@@ -54,21 +54,28 @@ def main():
     rng = np.random.default_rng(0)
     rows = []
 
-    # ADD-S on a 40k-point model, per pose.
-    points = rng.normal(size=(40000, 3)) * [40.0, 25.0, 15.0]
+    # ADD-S on a 40k-point model, per pose: a solid cloud (the estimate 3 deg / 6.7 mm off), and
+    # a surface, as CAD vertices are (an ellipsoid shell; the estimate 6 deg / 9 mm off, so
+    # most true points lie a few millimetres off the estimated surface).
+    cloud = rng.normal(size=(40000, 3)) * [40.0, 25.0, 15.0]
+    directions = rng.normal(size=(40000, 3))
+    directions /= np.linalg.norm(directions, axis=1, keepdims=True)
+    shell = directions * (1.0 + 0.01 * rng.normal(size=(40000, 1))) * [60.0, 40.0, 30.0]
     R_gt, t_gt = rotation(30, [1, 2, 3]), np.array([10.0, -5.0, 800.0])
-    R_est, t_est = rotation(33, [1, 2, 3.2]), t_gt + [2.0, 1.0, 6.0]
+    for name, points, R_est, t_est in (
+        ("40k points", cloud, rotation(33, [1, 2, 3.2]), t_gt + [2.0, 1.0, 6.0]),
+        ("40k-point surface", shell, rotation(36, [1, 2, 3.3]), t_gt + [5.0, -4.0, 6.0]),
+    ):
+        def scipy_adds():
+            est = points @ R_est.T + t_est
+            return cKDTree(est).query(points @ R_gt.T + t_gt)[0].mean()
 
-    def scipy_adds():
-        est = points @ R_est.T + t_est
-        return cKDTree(est).query(points @ R_gt.T + t_gt)[0].mean()
-
-    t_scipy, ref = median_time(scipy_adds, args.repeats)
-    t_ours, ours = median_time(lambda: hp.adds_error(points, R_est, t_est, R_gt, t_gt), args.repeats)
-    rows.append(("adds_error, 40k points, per pose (cKDTree per pose)", t_ours, t_scipy, abs(ours - ref)))
-    model = hp.ObjectModel(points)
-    t_model, ours = median_time(lambda: model.adds(R_est, t_est, R_gt, t_gt), args.repeats)
-    rows.append(("ObjectModel.adds, 40k points, per pose (tree kept)", t_model, t_scipy, abs(ours - ref)))
+        t_scipy, ref = median_time(scipy_adds, args.repeats)
+        t_ours, ours = median_time(lambda: hp.adds_error(points, R_est, t_est, R_gt, t_gt), args.repeats)
+        rows.append((f"adds_error, {name}, per pose (cKDTree per pose)", t_ours, t_scipy, abs(ours - ref)))
+        model = hp.ObjectModel(points)
+        t_model, ours = median_time(lambda: model.adds(R_est, t_est, R_gt, t_gt), args.repeats)
+        rows.append((f"ObjectModel.adds, {name}, per pose (index kept)", t_model, t_scipy, abs(ours - ref)))
 
     # Training targets: 64 crops x 50 keypoints x 64 x 64.
     codec = hp.HeatmapCodec(sigma=2.0)

@@ -39,14 +39,16 @@ namespace detail {
 /// ADD-S with the model's own points as queries (ADD-S sums over the model points), each
 /// moved into the estimate's frame, q = M x + c. `grid` indexes the model (object frame);
 /// the queries are its points in cell order, so consecutive ones stay close. Each is
-/// answered by the grid's block search (UniformGrid::nearest_in_block, the block widened up
-/// to kMaxBlockRadius cells and sized from the previous answer), else by `tree`, or by a
-/// kd-tree over `model` built on the first such query (a far-off estimate). After a miss the
-/// next 32 queries go to the tree directly. No input checks.
+/// answered by the grid's block search (UniformGrid::nearest_in_block, the block sized from
+/// the previous answer and widened up to 12 cells), else by `tree`, or by
+/// a kd-tree over `model` built on the first such query (a far-off estimate). After a miss
+/// the next 32 queries go to the tree directly. No input checks.
 template <typename Scalar, typename Derived>
 Scalar adds_error_with_grid(const UniformGrid<Scalar>& grid, const Eigen::MatrixBase<Derived>& model,
                             const KdTree<Scalar>* tree, const Pose<Scalar>& estimate, const Pose<Scalar>& truth) {
-  constexpr int kMaxBlockRadius = 4;
+  // Up to 12 cells: on 40k-point shells with estimates ~9 mm off, even such blocks cost less
+  // than a tree search (and far less than building a tree).
+  constexpr int kMaxBlockRadius = 12;
   const Eigen::Matrix<Scalar, 3, 3> M = estimate.R.transpose() * truth.R;
   const Eigen::Matrix<Scalar, 3, 1> c = estimate.R.transpose() * (truth.t - estimate.t);
   const Scalar* x = grid.coordinates(0);
