@@ -408,3 +408,29 @@ TEMPLATE_TEST_CASE("UniformGrid::nearest_in_block is exact when it answers", "[s
   const heatpose::UniformGrid<Scalar> empty{Matrix3X<Scalar>(3, 0)};
   CHECK_FALSE(empty.nearest_in_block(Vector3(0, 0, 0), 5, d));
 }
+
+TEMPLATE_TEST_CASE("UniformGrid stays exact far from the origin (cell faces known to a few ulps)", "[spatial][grid]", float,
+                   double) {
+  using Scalar = TestType;
+  std::mt19937 rng(20);
+  // A small cloud at a large offset: coordinates of ~1e4 with a spacing of ~0.05, so the
+  // rounding of (p - lo) / h and of the faces is a visible fraction of a cell in float.
+  Matrix3X<Scalar> p = heatpose_test::random_points<Scalar>(rng, 600, 1.0);
+  p.row(0).array() += Scalar(12345.678);
+  p.row(1).array() -= Scalar(9876.5);
+  p.row(2).array() += Scalar(4321.0);
+  for (const int per_cell : {1, 3, 12}) check_grid_knn<Scalar>(p, 20, per_cell);
+  const heatpose::UniformGrid<Scalar> grid(p, 1);
+  for (Eigen::Index i = 0; i < 200; ++i) {
+    const Eigen::Matrix<Scalar, 3, 1> q = p.col(i) + heatpose_test::random_points<Scalar>(rng, 1, 0.3).col(0);
+    Scalar best = std::numeric_limits<Scalar>::infinity();
+    for (Eigen::Index j = 0; j < p.cols(); ++j) {
+      const Eigen::Matrix<Scalar, 3, 1> d = p.col(j) - q;
+      best = std::min(best, (d.x() * d.x() + d.y() * d.y()) + d.z() * d.z());
+    }
+    for (const int radius : {1, 2, 4}) {
+      Scalar d = -1;
+      if (grid.nearest_in_block(q, radius, d)) CHECK(d == best);
+    }
+  }
+}
