@@ -434,3 +434,24 @@ TEMPLATE_TEST_CASE("UniformGrid stays exact far from the origin (cell faces know
     }
   }
 }
+
+TEST_CASE("UniformGrid over points usable() rejects is empty, not undefined", "[spatial][grid]") {
+  std::mt19937 rng(21);
+  Matrix3X<double> p = heatpose_test::random_points<double>(rng, 50);
+  p(2, 7) = std::numeric_limits<double>::quiet_NaN();
+  const Eigen::MatrixXd two_rows = Eigen::MatrixXd::Ones(2, 10);
+  Matrix3X<double> huge = heatpose_test::random_points<double>(rng, 10);
+  huge(0, 3) = 1e200;
+  std::vector<heatpose::UniformGrid<double>> grids;
+  grids.emplace_back(p);
+  grids.emplace_back(two_rows);
+  grids.emplace_back(huge);
+  for (const heatpose::UniformGrid<double>& grid : grids) {
+    CHECK(grid.size() == 0);
+    int visits = 0;
+    grid.for_each_k_nearest(3, [&](Eigen::Index, const auto*, std::size_t) { ++visits; });
+    CHECK(visits == 0);
+    double d = 0;
+    CHECK_FALSE(grid.nearest_in_block(Eigen::Vector3d(0, 0, 0), 3, d));
+  }
+}

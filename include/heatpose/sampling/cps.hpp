@@ -84,7 +84,8 @@ template <typename Derived>
 Expected<CpsResult<typename Derived::Scalar>> curvature_point_sampling_with_scores(
     const Eigen::MatrixBase<Derived>& points_in, Eigen::Index k, const CpsOptions& options = CpsOptions()) {
   using Scalar = typename Derived::Scalar;
-  const Status valid = detail::validate_sampling_input(points_in, k, "curvature_point_sampling");
+  Eigen::Matrix<Scalar, 3, 1> box_lo, box_hi;
+  const Status valid = detail::validate_sampling_input(points_in, k, "curvature_point_sampling", &box_lo, &box_hi);
   if (!valid) return valid.error();
   const Eigen::Matrix<Scalar, 3, Eigen::Dynamic> points = points_in;
   const Eigen::Index n = points.cols();
@@ -100,7 +101,8 @@ Expected<CpsResult<typename Derived::Scalar>> curvature_point_sampling_with_scor
     const Eigen::Array<Scalar, Eigen::Dynamic, 1> w2 = w.square();
     // Virtual seed at the mean: the first pick maximises ||p - mean|| * w.
     detail::FpsScratch<Scalar> scratch;
-    detail::farthest_point_kernel<Scalar>(points, mean, &w2, -1, /*keep_seed=*/false, k, result.indices, result.scores, scratch);
+    detail::farthest_point_kernel<Scalar>(points, mean, &w2, -1, /*keep_seed=*/false, k, result.indices, result.scores, scratch,
+                                          box_lo, box_hi);
     return result;
   }
 

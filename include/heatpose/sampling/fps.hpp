@@ -72,12 +72,26 @@ Status validate_sampling_input(const Eigen::MatrixBase<Derived>& points, Eigen::
     return Status(ErrorCode::InvalidArgument, std::string(who) + ": k = " + std::to_string(k) +
                                                   " exceeds the number of points " + std::to_string(points.cols()));
   }
-  if (!points.allFinite()) return Status(ErrorCode::InvalidArgument, std::string(who) + ": non-finite point");
+  if (points.cols() >= Eigen::Index(0xffffffff))
+    return Status(ErrorCode::InvalidArgument, std::string(who) + ": more than 2^32 - 2 points");
+  // One pass over the points for both the finiteness check and the bounding box (at 10^6
+  // points each pass is ~1-2 ms): x * 0 is NaN exactly when x is not finite.
+  using Scalar = typename Derived::Scalar;
+  const Eigen::Index n = points.cols();
+  Scalar lo_r[3], hi_r[3], poison[3] = {0, 0, 0};
+  for (int r = 0; r < 3; ++r) lo_r[r] = hi_r[r] = points(r, 0);
+  for (Eigen::Index i = 0; i < n; ++i)
+    for (int r = 0; r < 3; ++r) {
+      const Scalar v = points(r, i);
+      lo_r[r] = v < lo_r[r] ? v : lo_r[r];
+      hi_r[r] = v > hi_r[r] ? v : hi_r[r];
+      poison[r] += v * Scalar(0);
+    }
+  if (!(poison[0] == 0 && poison[1] == 0 && poison[2] == 0))
+    return Status(ErrorCode::InvalidArgument, std::string(who) + ": non-finite point");
   // Squared distances of points this far apart overflow Scalar: every comparison would be
   // inf against inf, and the FPS bucket grid's cell size 0 x inf.
-  using Scalar = typename Derived::Scalar;
-  Eigen::Matrix<Scalar, 3, 1> lo(0, 0, 0), hi(0, 0, 0);
-  linalg_column_box(points, lo, hi);
+  const Eigen::Matrix<Scalar, 3, 1> lo(lo_r[0], lo_r[1], lo_r[2]), hi(hi_r[0], hi_r[1], hi_r[2]);
   Scalar diagonal2 = 0;
   for (int r = 0; r < 3; ++r) diagonal2 += (hi(r) - lo(r)) * (hi(r) - lo(r));
   if (!std::isfinite(static_cast<double>(diagonal2)))
@@ -109,8 +123,7 @@ Expected<FpsResult<typename Derived::Scalar>> farthest_point_sampling_with_dista
   if (k == 0) return result;
   for (int r = 0; r < 3; ++r) centre(r) = (lo(r) + hi(r)) / Scalar(2);
   detail::farthest_point_kernel<Scalar>(points, centre, nullptr, options.start_index, /*keep_seed=*/true, k,
-                                        result.indices,
-                                        result.selection_distances, workspace.scratch);
+                                        result.indices, result.selection_distances, workspace.scratch, lo, hi);
   return result;
 }
 

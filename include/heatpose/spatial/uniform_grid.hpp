@@ -51,17 +51,19 @@ class UniformGrid {
     Scalar squared_distance;
   };
 
-  /// Buckets `points` (finite coordinates whose squared distances do not overflow: check
-  /// first, e.g. with usable()) into cells holding about `points_per_cell` (>= 1) points.
-  /// O(N) time, 3 scalars, 1 index and (while building) 1 cell number per point, plus one
-  /// 32-bit counter per cell (at most 4 N + 64 cells).
+  /// Buckets `points` (3xN) into cells holding about `points_per_cell` points (values below
+  /// 1 count as 1). O(N) time, 3 scalars, 1 index and (while building) 1 cell number per
+  /// point, plus one 32-bit counter per cell (at most 4 N + 64 cells). Points that usable()
+  /// rejects (not 3 rows, a non-finite coordinate, an overflowing range) give an empty grid:
+  /// size() == 0, and every search finds nothing.
   template <typename Derived>
   explicit UniformGrid(const Eigen::MatrixBase<Derived>& points, int points_per_cell = 12) {
     static_assert(Derived::RowsAtCompileTime == 3 || Derived::RowsAtCompileTime == Eigen::Dynamic,
                   "UniformGrid: points must be 3xN");
-    HEATPOSE_ASSERT(points.rows() == 3, "UniformGrid: points must be 3xN");
-    HEATPOSE_ASSERT(points_per_cell >= 1, "UniformGrid: points_per_cell must be >= 1");
-    build(points, std::max(1, points_per_cell));
+    if (usable(points))
+      build(points, std::max(1, points_per_cell));
+    else
+      build(Matrix3X(3, 0), 1);
   }
 
   /// Whether `points` can be gridded: fewer than 2^32 - 1 of them, all coordinates finite

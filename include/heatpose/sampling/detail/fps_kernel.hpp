@@ -28,19 +28,23 @@ struct FpsBuckets {
   using Array = Eigen::Map<Eigen::Array<Scalar, Eigen::Dynamic, 1>, Eigen::Aligned64>;
   Array x{nullptr, 0}, y{nullptr, 0}, z{nullptr, 0};  // bucket order
   Array min_d2{nullptr, 0}, weights2{nullptr, 0};    // the kernel's, bucket order
-  Eigen::Index* original = nullptr;                  // bucket order -> input index
+  std::uint32_t* original = nullptr;                 // bucket order -> input index (N < 2^32 - 1)
   std::vector<Eigen::Index> begin;                   // bucket b = [begin[b], begin[b + 1])
   std::vector<Eigen::Matrix<Scalar, 3, 1>> lo, hi;
 
-  /// (Re)builds from `p` in `arena`'s memory (reused when large enough); `weighted` also
-  /// carves the weights array.
+  /// (Re)builds from `p` (bounding box [box_lo, box_hi]) in `arena`'s memory (reused when
+  /// large enough); `weighted` also carves the weights array.
+  /// min_d2 gets each point's squared distance to `from` in the same pass, summed as
+  /// (dx^2 + dy^2) + dz^2 like the kernel's updates; input column `column` (if >= 0) has its
+  /// bucket-order position recorded in `column_position`.
   template <typename Derived>
-  void build(const Eigen::MatrixBase<Derived>& p, bool weighted, ScratchArena& arena) {
+  void build(const Eigen::MatrixBase<Derived>& p, bool weighted, ScratchArena& arena,
+             const Eigen::Matrix<Scalar, 3, 1>& box_lo, const Eigen::Matrix<Scalar, 3, 1>& box_hi,
+             const Eigen::Matrix<Scalar, 3, 1>& from, Eigen::Index column) {
     const Eigen::Index n = p.cols();
     const auto un = static_cast<std::size_t>(n);
     const std::size_t scalars = arena_bytes<Scalar>(un);
-    unsigned char* block = arena.reserve((weighted ? 5 : 4) * scalars + arena_bytes<Eigen::Index>(un) +
-                                         arena_bytes<std::uint32_t>(un));
+    unsigned char* block = arena.reserve((weighted ? 5 : 4) * scalars + 2 * arena_bytes<std::uint32_t>(un));
     auto carve = [&](std::size_t bytes) {
       unsigned char* at = block;
       block += bytes;
@@ -51,12 +55,10 @@ struct FpsBuckets {
     new (&z) Array(reinterpret_cast<Scalar*>(carve(scalars)), n);
     new (&min_d2) Array(reinterpret_cast<Scalar*>(carve(scalars)), n);
     new (&weights2) Array(weighted ? reinterpret_cast<Scalar*>(carve(scalars)) : nullptr, weighted ? n : 0);
-    original = reinterpret_cast<Eigen::Index*>(carve(arena_bytes<Eigen::Index>(un)));
+    original = reinterpret_cast<std::uint32_t*>(carve(arena_bytes<std::uint32_t>(un)));
     std::uint32_t* cell = reinterpret_cast<std::uint32_t*>(carve(arena_bytes<std::uint32_t>(un)));
     lo.clear();
     hi.clear();
-    Eigen::Matrix<Scalar, 3, 1> box_lo(0, 0, 0), box_hi(0, 0, 0);
-    linalg_column_box(p, box_lo, box_hi);
     const Scalar extent[3] = {box_hi(0) - box_lo(0), box_hi(1) - box_lo(1), box_hi(2) - box_lo(2)};
     const double largest = static_cast<double>(std::max(extent[0], std::max(extent[1], extent[2])));
     // A surface of N points fills ~6 G^2 cells of a G^3 grid: aim for ~128 points per cell;
@@ -91,13 +93,18 @@ struct FpsBuckets {
     for (std::size_t c = 1; c < count.size(); ++c) count[c] += count[c - 1];
     {
       slot.assign(count.begin(), count.end() - 1);
+      const Scalar f0 = from(0), f1 = from(1), f2 = from(2);
       for (Eigen::Index i = 0; i < n; ++i) {
         const Eigen::Index at = slot[cell[i]]++;
-        x[at] = p(0, i);
-        y[at] = p(1, i);
-        z[at] = p(2, i);
-        original[at] = i;
+        const Scalar px = p(0, i), py = p(1, i), pz = p(2, i);
+        x[at] = px;
+        y[at] = py;
+        z[at] = pz;
+        original[at] = static_cast<std::uint32_t>(i);
+        const Scalar dx = px - f0, dy = py - f1, dz = pz - f2;
+        min_d2[at] = dx * dx + dy * dy + dz * dz;
       }
+      column_position = column >= 0 ? slot_of(column, cell, count) : -1;
     }
     for (std::size_t c = 0; c + 1 < count.size(); ++c) {
       if (count[c + 1] == count[c]) continue;
@@ -117,8 +124,17 @@ struct FpsBuckets {
     begin.push_back(n);
   }
   std::size_t size() const { return lo.size(); }
+  Eigen::Index column_position = -1;  // see build()
 
  private:
+  // The bucket-order position of input column `column`: its bucket's begin plus the number
+  // of earlier columns in the same bucket (the sort is stable).
+  Eigen::Index slot_of(Eigen::Index column, const std::uint32_t* cell, const std::vector<Eigen::Index>& starts) const {
+    const std::uint32_t c = cell[column];
+    Eigen::Index position = starts[c];
+    for (Eigen::Index i = 0; i < column; ++i) position += cell[i] == c ? 1 : 0;
+    return position;
+  }
   std::vector<Eigen::Index> count, slot;
 };
 
@@ -149,28 +165,25 @@ template <typename Scalar, typename Derived>
 void farthest_point_kernel(const Eigen::MatrixBase<Derived>& points, const Eigen::Matrix<Scalar, 3, 1>& seed,
                            const Eigen::Array<Scalar, Eigen::Dynamic, 1>* weights2_input, Eigen::Index first,
                            bool keep_seed, Eigen::Index k, std::vector<Eigen::Index>& picks, std::vector<Scalar>& scores,
-                           FpsScratch<Scalar>& scratch) {
+                           FpsScratch<Scalar>& scratch, const Eigen::Matrix<Scalar, 3, 1>& box_lo,
+                           const Eigen::Matrix<Scalar, 3, 1>& box_hi) {
   const Eigen::Index n = points.cols();
   picks.clear();
   scores.clear();
   picks.reserve(static_cast<std::size_t>(k));
   scores.reserve(static_cast<std::size_t>(k));
   const bool weighted = weights2_input != nullptr;
-  scratch.buckets.build(points, weighted, scratch.arena);
+  // The cached distances start as those to the first pick (a forced one) or to the seed,
+  // filled while the points are bucketed (one pass over them less).
+  const Eigen::Matrix<Scalar, 3, 1> first_point =
+      first >= 0 ? Eigen::Matrix<Scalar, 3, 1>(points.col(first).template cast<Scalar>()) : seed;
+  scratch.buckets.build(points, weighted, scratch.arena, box_lo, box_hi, first_point, first);
   FpsBuckets<Scalar>& buckets = scratch.buckets;
   const std::size_t nb = buckets.size();
   auto& weights2 = buckets.weights2;
   auto& min_d2 = buckets.min_d2;
   if (weighted)
     for (Eigen::Index j = 0; j < n; ++j) weights2[j] = (*weights2_input)[buckets.original[j]];
-  if (first >= 0) {
-    for (Eigen::Index j = 0; j < n; ++j) min_d2[j] = std::numeric_limits<Scalar>::infinity();
-  } else {
-    for (Eigen::Index j = 0; j < n; ++j) {
-      const Scalar dx = buckets.x[j] - seed(0), dy = buckets.y[j] - seed(1), dz = buckets.z[j] - seed(2);
-      min_d2[j] = dx * dx + dy * dy + dz * dz;
-    }
-  }
   auto& bucket_max_d2 = scratch.bucket_max_d2;
   auto& bucket_best_score = scratch.bucket_best_score;
   auto& bucket_best = scratch.bucket_best;  // bucket-order index of the bucket's best score
@@ -212,18 +225,28 @@ void farthest_point_kernel(const Eigen::MatrixBase<Derived>& points, const Eigen
   };
   Eigen::Index pick = -1;
   Scalar score = std::numeric_limits<Scalar>::infinity();
+  Eigen::Index step = 0;
   if (first >= 0) {
-    pick = static_cast<Eigen::Index>(std::find(buckets.original, buckets.original + n, first) - buckets.original);
+    // The forced first pick, whose update of every cached distance the build already made
+    // (min(inf, d) = d): emit it, mark it, and find the second pick.
+    picks.push_back(first);
+    scores.push_back(score);
+    if (k == 1) return;
+    min_d2[buckets.column_position] = Scalar(-1);
+    for (std::size_t b = 0; b < nb; ++b) rescan(b);
+    pick = global_best(score);
+    step = 1;
   } else {
     for (std::size_t b = 0; b < nb; ++b) rescan(b);
     pick = global_best(score);
-    if (!keep_seed) for (Eigen::Index j = 0; j < n; ++j) min_d2[j] = std::numeric_limits<Scalar>::infinity();
+    if (!keep_seed) {
+      // The seed is forgotten: unknown (infinite) cached distances, so every bucket is
+      // visited by the second pick. With a kept seed the rescan above is exact.
+      for (Eigen::Index j = 0; j < n; ++j) min_d2[j] = std::numeric_limits<Scalar>::infinity();
+      std::fill(bucket_max_d2.begin(), bucket_max_d2.end(), std::numeric_limits<Scalar>::infinity());
+    }
   }
-  // Unknown (infinite) cached distances: every bucket is visited by the second pick. With a
-  // kept seed the rescan above is exact, so pruning starts at once.
-  if (first >= 0 || !keep_seed)
-    std::fill(bucket_max_d2.begin(), bucket_max_d2.end(), std::numeric_limits<Scalar>::infinity());
-  for (Eigen::Index step = 0; step < k; ++step) {
+  for (; step < k; ++step) {
     picks.push_back(buckets.original[pick]);
     scores.push_back(std::isinf(score) ? score : std::sqrt(std::max(score, Scalar(0))));
     if (step + 1 == k) break;
