@@ -116,7 +116,7 @@ void bind_metrics(py::module_& m) {
         (std::string("ADD: mean distance between the model points under both poses. ") + pose_args).c_str());
   m.def("adds_error", pose_metric([](const auto& p, const auto& e, const auto& g) { return hp::adds_error(p, e, g); }),
         py::arg("points"), py::arg("R_est"), py::arg("t_est"), py::arg("R_gt"), py::arg("t_gt"),
-        (std::string("ADD-S: mean distance from each true point to the closest estimated point (exact kd-tree). ") +
+        (std::string("ADD-S: mean distance from each true point to the closest estimated point (exact: a uniform grid, a kd-tree for far queries). ") +
          pose_args).c_str());
   m.def(
       "mssd_error",
@@ -150,7 +150,7 @@ void bind_metrics(py::module_& m) {
       py::arg("R_est"), py::arg("R_gt"), "The angle of R_est R_gt^T, degrees.");
 
   py::class_<Model>(m, "ObjectModel",
-                    "A model's points with their kd-tree and diameter, for scoring many poses (ADD, ADD-S, MSSD).")
+                    "A model's points with their nearest-neighbour indexes (grid and kd-tree) and diameter, for scoring many poses (ADD, ADD-S, MSSD).")
       .def(py::init([](const py::handle& points, bool symmetric, double diameter, const py::object& symmetries) {
              const auto rows = as_rows<double, 3>(points, "points");
              hp::ObjectModelOptions<double> o;
