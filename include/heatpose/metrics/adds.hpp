@@ -118,10 +118,9 @@ Expected<Scalar> adds_error(const Eigen::MatrixBase<Derived>& points, const Pose
   if (Status s = detail::validate_metric_points(points, "adds_error"); !s) return s.error();
   if (Status s = detail::validate_metric_poses(estimate, truth, "adds_error"); !s) return s.error();
   if (Status s = detail::validate_adds_estimate(estimate, "adds_error"); !s) return s.error();
-  if (UniformGrid<Scalar>::usable(points)) {
-    const UniformGrid<Scalar> grid(points, 1);
-    return detail::adds_error_with_grid<Scalar>(grid, points, nullptr, estimate, truth);
-  }
+  // The grid checks usable() itself: points it rejects (an overflowing range) leave it empty.
+  const UniformGrid<Scalar> grid(points, 1);
+  if (grid.size() > 0) return detail::adds_error_with_grid<Scalar>(grid, points, nullptr, estimate, truth);
   const Eigen::Matrix<Scalar, 3, Eigen::Dynamic> model = points.template cast<Scalar>();
   const KdTree<Scalar> tree(model, 32);
   return detail::adds_error_with_tree(tree, estimate, truth);

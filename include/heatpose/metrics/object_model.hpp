@@ -166,7 +166,8 @@ Expected<ObjectModel<Scalar>> ObjectModel<Scalar>::create(const Eigen::MatrixBas
   model.symmetries_ = std::move(options.symmetries);
   model.leaf_size_ = options.leaf_size;
   model.tree_ = std::make_unique<KdTree<Scalar>>(*model.points_, model.leaf_size_);
-  if (UniformGrid<Scalar>::usable(*model.points_)) model.grid_ = std::make_unique<UniformGrid<Scalar>>(*model.points_, 1);
+  model.grid_ = std::make_unique<UniformGrid<Scalar>>(*model.points_, 1);
+  if (model.grid_->size() == 0) model.grid_.reset();  // points the grid rejects (an overflowing range)
   return model;
 }
 

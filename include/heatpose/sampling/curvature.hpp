@@ -53,12 +53,13 @@ Expected<Eigen::Matrix<Scalar, Eigen::Dynamic, 1>> point_curvature(const Eigen::
       curvature[order[i]] = static_cast<Scalar>(detail::surface_variation_of(x, y, z, neighbors, count, origin));
     };
   };
-  if (!tree && UniformGrid<Scalar>::usable(points)) {
+  if (!tree) {
     // ~k/2 points per cell (measured best at k = 30 on surface samples): the 3x3x3 block then
-    // holds ~4-5 k, and few queries need a wider one.
+    // holds ~4-5 k, and few queries need a wider one. Points the grid rejects (an overflowing
+    // range) leave it empty.
     const UniformGrid<Scalar> grid(points, std::max(1, knn / 2));
     // A kd-tree query evaluates ~4-5 k points; keep the grid unless its blocks are far fuller.
-    if (grid.k_nearest_cost() <= 16.0 * knn + 64.0) {
+    if (grid.size() > 0 && grid.k_nearest_cost() <= 16.0 * knn + 64.0) {
       grid.for_each_k_nearest(knn, accumulate(grid.coordinates(0), grid.coordinates(1), grid.coordinates(2), grid.order()));
       return curvature;
     }
