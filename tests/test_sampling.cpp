@@ -210,6 +210,133 @@ TEMPLATE_TEST_CASE("FPS properties: prefix, distances, ties, duplicates", "[samp
   CHECK(std::set<Eigen::Index>(dup->begin(), dup->end()).size() == 10);
 }
 
+namespace {
+
+// The greedy rule with cached squared distances, in Scalar arithmetic and the library's
+// summation order ((dx^2 + dy^2) + dz^2), over the points in input order: no buckets, no
+// pruning. Start: a vertex, or (start = -1) the box centre kept as a virtual pick. Ties go
+// to the lowest index (strict > scan).
+template <typename Scalar>
+std::vector<Eigen::Index> cached_distance_fps(const Matrix3X<Scalar>& p, Eigen::Index k, Eigen::Index start) {
+  const Eigen::Index n = p.cols();
+  auto sq = [&](Eigen::Index i, const Scalar* q) {
+    const Scalar dx = p(0, i) - q[0], dy = p(1, i) - q[1], dz = p(2, i) - q[2];
+    return dx * dx + dy * dy + dz * dz;
+  };
+  std::vector<Scalar> d(static_cast<std::size_t>(n));
+  std::vector<char> taken(static_cast<std::size_t>(n), 0);
+  std::vector<Eigen::Index> picks;
+  Scalar q[3];
+  if (start >= 0) {
+    for (int r = 0; r < 3; ++r) q[r] = p(r, start);
+    picks.push_back(start);
+    taken[static_cast<std::size_t>(start)] = 1;
+  } else {
+    for (int r = 0; r < 3; ++r) q[r] = (p.row(r).minCoeff() + p.row(r).maxCoeff()) / Scalar(2);
+  }
+  for (Eigen::Index i = 0; i < n; ++i) d[static_cast<std::size_t>(i)] = sq(i, q);
+  while (static_cast<Eigen::Index>(picks.size()) < k) {
+    Eigen::Index best = -1;
+    for (Eigen::Index i = 0; i < n; ++i)
+      if (!taken[static_cast<std::size_t>(i)] && (best < 0 || d[static_cast<std::size_t>(i)] > d[static_cast<std::size_t>(best)]))
+        best = i;
+    picks.push_back(best);
+    taken[static_cast<std::size_t>(best)] = 1;
+    for (int r = 0; r < 3; ++r) q[r] = p(r, best);
+    for (Eigen::Index i = 0; i < n; ++i)
+      d[static_cast<std::size_t>(i)] = std::min(d[static_cast<std::size_t>(i)], sq(i, q));
+  }
+  return picks;
+}
+
+}  // namespace
+
+TEMPLATE_TEST_CASE("FPS on large clouds equals the cached-distance rule", "[sampling][fps]", float, double) {
+  // Above ~32k points the bucketing sorts in two levels (groups of cells, then cells);
+  // these clouds reach every branch of it: a surface, a solid (the coarser grid), a cell
+  // holding more points than a group (a group of its own, next to groups of many cells),
+  // a line, far clusters with a mostly empty grid, and a large offset from the origin.
+  using Scalar = TestType;
+  std::mt19937 rng(29);
+  std::vector<std::pair<const char*, Matrix3X<Scalar>>> clouds;
+  auto surface = heatpose::sample_surface(heatpose::synth::demo_object<Scalar>(), 60000, {5});
+  REQUIRE(surface);
+  clouds.emplace_back("surface", surface->points);
+  clouds.emplace_back("solid", heatpose_test::random_points<Scalar>(rng, 50000));
+  {
+    Matrix3X<Scalar> heap(3, 60000);
+    heap.leftCols(25000) = heatpose_test::random_points<Scalar>(rng, 25000);
+    heap.middleCols(25000, 25000).colwise() = Eigen::Matrix<Scalar, 3, 1>(Scalar(3), Scalar(-2), Scalar(7));
+    for (Eigen::Index i = 0; i < 10000; ++i) heap.col(50000 + i) << Scalar(-40), Scalar(i % 997) / Scalar(10), Scalar(20);
+    // Shuffle so that every group's level-1 scatter interleaves the three parts.
+    std::vector<Eigen::Index> order(60000);
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<Eigen::Index>(i);
+    std::shuffle(order.begin(), order.end(), rng);
+    Matrix3X<Scalar> shuffled(3, 60000);
+    for (Eigen::Index i = 0; i < 60000; ++i) shuffled.col(i) = heap.col(order[static_cast<std::size_t>(i)]);
+    clouds.emplace_back("heap, line and cloud", shuffled);
+  }
+  {
+    Matrix3X<Scalar> far = heatpose_test::random_points<Scalar>(rng, 40000, 1.0);
+    far.rightCols(20000).array() += Scalar(500);
+    far.col(123) << Scalar(-900), Scalar(0), Scalar(0);  // one outlier
+    clouds.emplace_back("two far clusters", far);
+  }
+  {
+    Matrix3X<Scalar> offset = heatpose_test::random_points<Scalar>(rng, 40000, 10.0);
+    offset.array() += Scalar(1000);
+    clouds.emplace_back("offset", offset);
+  }
+  for (const auto& [name, p] : clouds) {
+    INFO(name);
+    for (const Eigen::Index start : {Eigen::Index(-1), Eigen::Index(0), p.cols() - 1}) {
+      INFO("start " << start);
+      heatpose::FpsOptions o;
+      o.start_index = start;
+      const auto picks = heatpose::farthest_point_sampling(p, 24, o);
+      REQUIRE(picks);
+      CHECK(*picks == cached_distance_fps(p, 24, start));
+    }
+  }
+}
+
+TEMPLATE_TEST_CASE("FPS reads packed and strided points alike", "[sampling][fps]", float, double) {
+  // A Matrix3X is scanned as packed xyz triples; a Map with an outer stride and an
+  // expression go through the per-coordinate loop. Same picks, same errors.
+  using Scalar = TestType;
+  std::mt19937 rng(8);
+  for (const Eigen::Index n : {Eigen::Index(1), Eigen::Index(3), Eigen::Index(4), Eigen::Index(7), Eigen::Index(5001)}) {
+    const Matrix3X<Scalar> p = heatpose_test::random_points<Scalar>(rng, n);
+    Eigen::Matrix<Scalar, 4, Eigen::Dynamic> padded = Eigen::Matrix<Scalar, 4, Eigen::Dynamic>::Zero(4, n);
+    padded.topRows(3) = p;
+    const Eigen::Map<const Matrix3X<Scalar>, 0, Eigen::OuterStride<>> strided(padded.data(), 3, n, Eigen::OuterStride<>(4));
+    const Eigen::Index k = std::min<Eigen::Index>(n, 9);
+    const auto packed = heatpose::farthest_point_sampling_with_distances(p, k);
+    const auto from_map = heatpose::farthest_point_sampling_with_distances(strided, k);
+    const auto from_expression = heatpose::farthest_point_sampling_with_distances(p * Scalar(1), k);
+    REQUIRE(packed);
+    REQUIRE(from_map);
+    REQUIRE(from_expression);
+    CHECK(packed->indices == from_map->indices);
+    CHECK(packed->indices == from_expression->indices);
+    CHECK(packed->selection_distances == from_map->selection_distances);
+    CHECK(packed->indices == cached_distance_fps(p, k, -1));
+  }
+  // A non-finite coordinate anywhere (inside a block of four points, in the tail, any axis)
+  // is found by the packed scan.
+  const Matrix3X<Scalar> base = heatpose_test::random_points<Scalar>(rng, 7);
+  for (Eigen::Index column = 0; column < 7; ++column)
+    for (int r = 0; r < 3; ++r)
+      for (const Scalar bad : {std::numeric_limits<Scalar>::quiet_NaN(), std::numeric_limits<Scalar>::infinity(),
+                               -std::numeric_limits<Scalar>::infinity()}) {
+        Matrix3X<Scalar> p = base;
+        p(r, column) = bad;
+        const auto result = heatpose::farthest_point_sampling(p, 2);
+        REQUIRE(!result);
+        CHECK(result.error().message.find("non-finite") != std::string::npos);
+      }
+}
+
 TEST_CASE("FPS errors", "[sampling][fps]") {
   Eigen::Matrix3Xd p = Eigen::Matrix3Xd::Random(3, 5);
   CHECK(!heatpose::farthest_point_sampling(Eigen::Matrix3Xd(3, 0), 1));

@@ -41,28 +41,6 @@ inline void advise_huge_pages(const void* data, std::size_t bytes) {
 #endif
 }
 
-/// One block of raw scratch memory, kept while large enough and advised to huge pages when
-/// (re)allocated: per-point arrays carved from one block share its huge pages, where
-/// separate allocations of a few MB each would not hold a single aligned one.
-class ScratchArena {
- public:
-  /// At least `bytes` bytes, 64-byte aligned; contents unspecified. Invalidates earlier
-  /// pointers when it grows.
-  unsigned char* reserve(std::size_t bytes) {
-    if (bytes + 64 > capacity_) {
-      block_.reset(new unsigned char[bytes + 64]);
-      capacity_ = bytes + 64;
-      advise_huge_pages(block_.get(), capacity_);
-    }
-    const auto address = reinterpret_cast<std::uintptr_t>(block_.get());
-    return block_.get() + ((64 - address % 64) % 64);
-  }
-
- private:
-  std::unique_ptr<unsigned char[]> block_;
-  std::size_t capacity_ = 0;
-};
-
 /// Arrays from this size up are placed in whole, aligned huge pages (HugePageArray).
 constexpr std::size_t kHugePageArrayMinBytes = std::size_t(512) << 10;
 constexpr std::size_t kHugePageBytes = std::size_t(2) << 20;
@@ -127,6 +105,24 @@ class HugePageArray {
   T* data_ = nullptr;
   std::size_t size_ = 0;
   bool huge_ = false;
+};
+
+/// One block of raw scratch memory, kept while large enough: per-point arrays carved from
+/// one block share its huge pages (a HugePageArray: whole aligned ones, where separate
+/// allocations of a few MB each, or an unaligned block, would leave megabytes of 4 KiB
+/// pages at its ends).
+class ScratchArena {
+ public:
+  /// At least `bytes` bytes, 64-byte aligned; contents unspecified. Invalidates earlier
+  /// pointers when it grows.
+  unsigned char* reserve(std::size_t bytes) {
+    if (bytes + 64 > block_.size()) block_ = HugePageArray<unsigned char>(bytes + 64);
+    const auto address = reinterpret_cast<std::uintptr_t>(block_.data());
+    return block_.data() + ((64 - address % 64) % 64);
+  }
+
+ private:
+  HugePageArray<unsigned char> block_;
 };
 
 /// Bytes for `count` objects of T, rounded up to a multiple of 64 (keeps carved arrays aligned).

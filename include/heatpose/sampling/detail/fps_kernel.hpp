@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <new>
 #include <limits>
 #include <vector>
@@ -21,8 +22,15 @@ namespace detail {
 
 /// The points in structure-of-arrays form, bucketed by a uniform grid (counting sort,
 /// stable: inside a bucket the input order is kept), each bucket with the tight box of its
-/// points. Built in two passes over the input. The per-point arrays (and the kernel's
-/// cached distances and weights) are carved from one ScratchArena block.
+/// points. The per-point arrays (and the kernel's cached distances and weights) are carved
+/// from one ScratchArena block.
+///
+/// The sort runs in two levels, like a two-digit radix sort: a scatter straight into ~8k
+/// cells of 128 points writes to ~40k places at once and misses the cache on nearly every
+/// point (at 10^6 points it was 3/4 of the whole FPS). So the cells are first grouped into
+/// runs of consecutive cells of ~8192 points (~120 groups at 10^6: few enough write
+/// streams for L1), and each group, now small enough for L2, is then sorted into its cells
+/// in place through a small buffer.
 template <typename Scalar>
 struct FpsBuckets {
   using Array = Eigen::Map<Eigen::Array<Scalar, Eigen::Dynamic, 1>, Eigen::Aligned64>;
@@ -30,13 +38,16 @@ struct FpsBuckets {
   Array min_d2{nullptr, 0}, weights2{nullptr, 0};    // the kernel's, bucket order
   std::uint32_t* original = nullptr;                 // bucket order -> input index (N < 2^32 - 1)
   std::vector<Eigen::Index> begin;                   // bucket b = [begin[b], begin[b + 1])
-  std::vector<Eigen::Matrix<Scalar, 3, 1>> lo, hi;
+  std::vector<Scalar> lo[3], hi[3];                  // bucket boxes, one array per axis
+
+  /// Points per group of the first sort level (see above).
+  static constexpr Eigen::Index kGroupPoints = 8192;
 
   /// (Re)builds from `p` (bounding box [box_lo, box_hi]) in `arena`'s memory (reused when
   /// large enough); `weighted` also carves the weights array.
-  /// min_d2 gets each point's squared distance to `from` in the same pass, summed as
-  /// (dx^2 + dy^2) + dz^2 like the kernel's updates; input column `column` (if >= 0) has its
-  /// bucket-order position recorded in `column_position`.
+  /// min_d2 gets each point's squared distance to `from`, summed as (dx^2 + dy^2) + dz^2
+  /// like the kernel's updates; input column `column` (if >= 0) has its bucket-order
+  /// position recorded in `column_position`.
   template <typename Derived>
   void build(const Eigen::MatrixBase<Derived>& p, bool weighted, ScratchArena& arena,
              const Eigen::Matrix<Scalar, 3, 1>& box_lo, const Eigen::Matrix<Scalar, 3, 1>& box_hi,
@@ -57,24 +68,32 @@ struct FpsBuckets {
     new (&weights2) Array(weighted ? reinterpret_cast<Scalar*>(carve(scalars)) : nullptr, weighted ? n : 0);
     original = reinterpret_cast<std::uint32_t*>(carve(arena_bytes<std::uint32_t>(un)));
     std::uint32_t* cell = reinterpret_cast<std::uint32_t*>(carve(arena_bytes<std::uint32_t>(un)));
-    lo.clear();
-    hi.clear();
+    for (int r = 0; r < 3; ++r) {
+      lo[r].clear();
+      hi[r].clear();
+    }
+    begin.clear();
     const Scalar extent[3] = {box_hi(0) - box_lo(0), box_hi(1) - box_lo(1), box_hi(2) - box_lo(2)};
     const double largest = static_cast<double>(std::max(extent[0], std::max(extent[1], extent[2])));
     // A surface of N points fills ~6 G^2 cells of a G^3 grid: aim for ~128 points per cell;
-    // a solid cloud fills G^3 cells, so coarsen if the cells come out too sparse.
+    // a solid cloud fills G^3 cells, so coarsen if the cells come out too sparse. G^3 <= N
+    // keeps the cell counters within N.
     int dims[3] = {1, 1, 1};
     double h = 0, inv_h = 0;
-    auto cell_of = [&](Eigen::Index i) {
-      std::uint32_t c = 0;
-      for (int r = 2; r >= 0; --r) {
-        const int b = std::min(dims[r] - 1, static_cast<int>(static_cast<double>(p(r, i) - box_lo[r]) * inv_h));
-        c = c * static_cast<std::uint32_t>(dims[r]) + static_cast<std::uint32_t>(b);
-      }
-      return c;
+    // The cell of a point, from its coordinates converted to Scalar (the sorted copies are
+    // those, so the second level recomputes exactly the first level's cells).
+    auto cell_of = [&](Scalar vx, Scalar vy, Scalar vz) {
+      const int bx = std::min(dims[0] - 1, static_cast<int>(static_cast<double>(vx - box_lo[0]) * inv_h));
+      const int by = std::min(dims[1] - 1, static_cast<int>(static_cast<double>(vy - box_lo[1]) * inv_h));
+      const int bz = std::min(dims[2] - 1, static_cast<int>(static_cast<double>(vz - box_lo[2]) * inv_h));
+      return (static_cast<std::uint32_t>(bz) * static_cast<std::uint32_t>(dims[1]) + static_cast<std::uint32_t>(by)) *
+                 static_cast<std::uint32_t>(dims[0]) +
+             static_cast<std::uint32_t>(bx);
     };
     for (int attempt = 0; attempt < 2; ++attempt) {
-      const double g = attempt == 0 ? std::sqrt(static_cast<double>(n) / 768.0) : std::cbrt(static_cast<double>(n) / 96.0);
+      const double cap = std::floor(std::cbrt(static_cast<double>(n)));
+      const double g = std::min(cap, attempt == 0 ? std::sqrt(static_cast<double>(n) / 768.0)
+                                                  : std::cbrt(static_cast<double>(n) / 96.0));
       h = largest > 0 && g >= 1 ? largest / std::floor(g) : 0;
       inv_h = h > 0 ? 1.0 / h : 0.0;
       for (int r = 0; r < 3; ++r)
@@ -82,7 +101,7 @@ struct FpsBuckets {
       const auto cells = static_cast<std::size_t>(dims[0]) * static_cast<std::size_t>(dims[1]) * static_cast<std::size_t>(dims[2]);
       count.assign(cells + 1, 0);
       for (Eigen::Index i = 0; i < n; ++i) {
-        cell[i] = cell_of(i);
+        cell[i] = cell_of(static_cast<Scalar>(p(0, i)), static_cast<Scalar>(p(1, i)), static_cast<Scalar>(p(2, i)));
         ++count[static_cast<std::size_t>(cell[i]) + 1];
       }
       std::size_t occupied = 0;
@@ -90,52 +109,114 @@ struct FpsBuckets {
       if (attempt == 0 && n > 4096 && static_cast<double>(occupied) > static_cast<double>(n) / 48.0) continue;
       break;
     }
-    for (std::size_t c = 1; c < count.size(); ++c) count[c] += count[c - 1];
-    {
-      slot.assign(count.begin(), count.end() - 1);
-      const Scalar f0 = from(0), f1 = from(1), f2 = from(2);
-      for (Eigen::Index i = 0; i < n; ++i) {
-        const Eigen::Index at = slot[cell[i]]++;
-        const Scalar px = p(0, i), py = p(1, i), pz = p(2, i);
-        x[at] = px;
-        y[at] = py;
-        z[at] = pz;
-        original[at] = static_cast<std::uint32_t>(i);
-        const Scalar dx = px - f0, dy = py - f1, dz = pz - f2;
-        min_d2[at] = dx * dx + dy * dy + dz * dz;
+    const std::size_t cells = count.size() - 1;
+    // Groups of consecutive cells: one closes once it holds kGroupPoints, and a cell that
+    // large alone is a group of its own, so a group of several cells holds < 2 kGroupPoints.
+    // A cloud that fits in L2 is one group, sorted straight into its cells by level 1.
+    const bool direct = n <= 4 * kGroupPoints;
+    group_first.assign(1, 0);
+    if (!direct) {
+      group_of.resize(cells);
+      Eigen::Index in_group = 0;
+      for (std::size_t c = 0; c < cells; ++c) {
+        const Eigen::Index m = count[c + 1];
+        if (in_group >= kGroupPoints || (m >= kGroupPoints && in_group > 0)) {
+          group_first.push_back(static_cast<std::uint32_t>(c));
+          in_group = 0;
+        }
+        in_group += m;
+        group_of[c] = static_cast<std::uint32_t>(group_first.size() - 1);
       }
-      column_position = column >= 0 ? slot_of(column, cell, count) : -1;
     }
-    for (std::size_t c = 0; c + 1 < count.size(); ++c) {
-      if (count[c + 1] == count[c]) continue;
-      begin.push_back(count[c]);
-      const Eigen::Index b0 = count[c], b1 = count[c + 1];
-      Scalar l[3] = {x[b0], y[b0], z[b0]}, u[3] = {x[b0], y[b0], z[b0]};
-      for (Eigen::Index j = b0 + 1; j < b1; ++j) {
-        const Scalar v[3] = {x[j], y[j], z[j]};
-        for (int r = 0; r < 3; ++r) {
-          l[r] = v[r] < l[r] ? v[r] : l[r];
-          u[r] = v[r] > u[r] ? v[r] : u[r];
+    group_first.push_back(static_cast<std::uint32_t>(cells));
+    for (std::size_t c = 1; c <= cells; ++c) count[c] += count[c - 1];  // count[c] = start of cell c
+    // Level 1: scatter into the groups, or the cells (stable).
+    if (direct) {
+      slot.assign(count.begin(), count.end() - 1);
+    } else {
+      slot.resize(group_first.size() - 1);
+      for (std::size_t g = 0; g + 1 < group_first.size(); ++g) slot[g] = count[group_first[g]];
+    }
+    auto put = [&](Eigen::Index at, Eigen::Index i) {
+      x[at] = static_cast<Scalar>(p(0, i));
+      y[at] = static_cast<Scalar>(p(1, i));
+      z[at] = static_cast<Scalar>(p(2, i));
+      original[at] = static_cast<std::uint32_t>(i);
+    };
+    // Grouped, each point's cell goes along for level 2, parked in the top 4n bytes of
+    // min_d2: level 2 writes min_d2 group by group from the bottom, and the bytes of group
+    // g's distances end below where the cells of any later group start. memcpy, so no
+    // aliasing question.
+    unsigned char* parked = reinterpret_cast<unsigned char*>(min_d2.data()) + (sizeof(Scalar) - sizeof(std::uint32_t)) * un;
+    static_assert(sizeof(Scalar) >= sizeof(std::uint32_t), "a cell index must fit in a Scalar");
+    if (direct) {
+      for (Eigen::Index i = 0; i < n; ++i) put(slot[cell[i]]++, i);
+    } else {
+      for (Eigen::Index i = 0; i < n; ++i) {
+        const Eigen::Index at = slot[group_of[cell[i]]]++;
+        put(at, i);
+        std::memcpy(parked + sizeof(std::uint32_t) * static_cast<std::size_t>(at), cell + i, sizeof(std::uint32_t));
+      }
+    }
+    // Level 2, per group: sort into its cells through the buffer (stable), then the cells'
+    // boxes and first cached distances while the group is still in cache.
+    const Scalar f0 = from(0), f1 = from(1), f2 = from(2);
+    for (std::size_t g = 0; g + 1 < group_first.size(); ++g) {
+      const std::size_t c0 = group_first[g], c1 = group_first[g + 1];
+      const Eigen::Index s0 = count[c0], s1 = count[c1], len = s1 - s0;
+      if (!direct && c1 - c0 > 1 && len > 0) {
+        const auto ulen = static_cast<std::size_t>(len);
+        buffer_xyz.resize(3 * ulen);
+        buffer_index.resize(2 * ulen);  // input indices, then cells
+        Scalar* bx = buffer_xyz.data();
+        Scalar* by = bx + len;
+        Scalar* bz = by + len;
+        std::uint32_t* bi = buffer_index.data();
+        std::uint32_t* bc = bi + len;
+        std::copy(&x[s0], &x[s0] + len, bx);
+        std::copy(&y[s0], &y[s0] + len, by);
+        std::copy(&z[s0], &z[s0] + len, bz);
+        std::copy(original + s0, original + s1, bi);
+        std::memcpy(bc, parked + sizeof(std::uint32_t) * static_cast<std::size_t>(s0), sizeof(std::uint32_t) * ulen);
+        slot.resize(std::max(slot.size(), c1 - c0));
+        for (std::size_t c = c0; c < c1; ++c) slot[c - c0] = count[c];
+        for (Eigen::Index j = 0; j < len; ++j) {
+          const Eigen::Index at = slot[bc[j] - c0]++;
+          x[at] = bx[j];
+          y[at] = by[j];
+          z[at] = bz[j];
+          original[at] = bi[j];
         }
       }
-      lo.emplace_back(l[0], l[1], l[2]);
-      hi.emplace_back(u[0], u[1], u[2]);
+      for (std::size_t c = c0; c < c1; ++c) {
+        const Eigen::Index b0 = count[c], len_c = count[c + 1] - b0;
+        if (len_c == 0) continue;
+        begin.push_back(b0);
+        const auto cx = x.segment(b0, len_c), cy = y.segment(b0, len_c), cz = z.segment(b0, len_c);
+        lo[0].push_back(cx.minCoeff());
+        lo[1].push_back(cy.minCoeff());
+        lo[2].push_back(cz.minCoeff());
+        hi[0].push_back(cx.maxCoeff());
+        hi[1].push_back(cy.maxCoeff());
+        hi[2].push_back(cz.maxCoeff());
+        min_d2.segment(b0, len_c) = (cx - f0).square() + (cy - f1).square() + (cz - f2).square();
+      }
     }
     begin.push_back(n);
+    column_position = -1;
+    if (column >= 0) {
+      const std::uint32_t target = static_cast<std::uint32_t>(column);
+      for (Eigen::Index j = count[cell[column]]; column_position < 0; ++j)
+        if (original[j] == target) column_position = j;
+    }
   }
-  std::size_t size() const { return lo.size(); }
+  std::size_t size() const { return lo[0].size(); }
   Eigen::Index column_position = -1;  // see build()
 
  private:
-  // The bucket-order position of input column `column`: its bucket's begin plus the number
-  // of earlier columns in the same bucket (the sort is stable).
-  Eigen::Index slot_of(Eigen::Index column, const std::uint32_t* cell, const std::vector<Eigen::Index>& starts) const {
-    const std::uint32_t c = cell[column];
-    Eigen::Index position = starts[c];
-    for (Eigen::Index i = 0; i < column; ++i) position += cell[i] == c ? 1 : 0;
-    return position;
-  }
   std::vector<Eigen::Index> count, slot;
+  std::vector<std::uint32_t> group_of, group_first, buffer_index;
+  std::vector<Scalar> buffer_xyz;
 };
 
 /// Scratch memory of the FPS kernel (see FpsWorkspace in sampling/fps.hpp).
@@ -246,26 +327,28 @@ void farthest_point_kernel(const Eigen::MatrixBase<Derived>& points, const Eigen
       std::fill(bucket_max_d2.begin(), bucket_max_d2.end(), std::numeric_limits<Scalar>::infinity());
     }
   }
+  const auto nb_index = static_cast<Eigen::Index>(nb);
+  Eigen::Array<Scalar, Eigen::Dynamic, 1> bound(nb_index);
   for (; step < k; ++step) {
     picks.push_back(buckets.original[pick]);
     scores.push_back(std::isinf(score) ? score : std::sqrt(std::max(score, Scalar(0))));
     if (step + 1 == k) break;
     const Scalar q[3] = {buckets.x[pick], buckets.y[pick], buckets.z[pick]};
     min_d2[pick] = Scalar(-1);
+    // Lower bounds of the new squared distances over each bucket's box, all buckets at
+    // once, summed in the per-point order with the same rounding direction, so skipping a
+    // bucket is exact. (At most one of lo - q and q - hi is positive: the gap is their
+    // maximum with 0.)
+    auto gap = [&](int r) {
+      const auto l = Eigen::Map<const Eigen::Array<Scalar, Eigen::Dynamic, 1>>(buckets.lo[r].data(), nb_index);
+      const auto h = Eigen::Map<const Eigen::Array<Scalar, Eigen::Dynamic, 1>>(buckets.hi[r].data(), nb_index);
+      return (l - q[r]).max(q[r] - h).max(Scalar(0));
+    };
+    bound = gap(0).square() + gap(1).square() + gap(2).square();
     for (std::size_t b = 0; b < nb; ++b) {
       const Eigen::Index b0 = buckets.begin[b];
       const bool holds_pick = pick >= b0 && pick < buckets.begin[b + 1];
-      if (!holds_pick) {
-        // Lower bound of the new squared distance over the bucket's box, summed in the
-        // per-point order with the same rounding direction, so skipping is exact.
-        Scalar bound = 0;
-        for (int r = 0; r < 3; ++r) {
-          const Scalar below = buckets.lo[b][r] - q[r], above = q[r] - buckets.hi[b][r];
-          const Scalar gap = below > Scalar(0) ? below : (above > Scalar(0) ? above : Scalar(0));
-          bound += gap * gap;
-        }
-        if (!(bound < bucket_max_d2[b])) continue;
-      }
+      if (!holds_pick && !(bound[static_cast<Eigen::Index>(b)] < bucket_max_d2[b])) continue;
       const Eigen::Index len = buckets.begin[b + 1] - b0;
       auto d = min_d2.segment(b0, len);
       d = d.min((buckets.x.segment(b0, len) - q[0]).square() + (buckets.y.segment(b0, len) - q[1]).square() +
