@@ -63,20 +63,25 @@ using FpsResultD = FpsResult<double>;
 namespace detail {
 
 /// The bounding box of n packed xyz triples and, per axis, the sum of x * 0 (NaN exactly
-/// when some coordinate is not finite). Four points per step in 12 independent lanes, which
-/// Eigen keeps in vector registers: 4x faster than a loop per point, whose min/max chains
-/// are serial.
+/// when some coordinate is not finite). Four points per step into 12 independent
+/// accumulators: ~2.7x faster than a loop per point, whose min/max chains are serial. (Eigen
+/// arrays of 12 lanes run faster still but cost every TU that calls FPS 0.5 s and 40 MB.)
 template <typename Scalar>
 void packed_box(const Scalar* xyz, Eigen::Index n, Scalar lo[3], Scalar hi[3], Scalar poison[3]) {
-  using Lanes = Eigen::Array<Scalar, 12, 1>;
+  constexpr int kLanes = 12;
+  Scalar l[kLanes], u[kLanes], zero[kLanes];
+  for (int t = 0; t < kLanes; ++t) {
+    l[t] = u[t] = xyz[t % 3];
+    zero[t] = 0;
+  }
   const Eigen::Index blocks = n / 4;
-  const Eigen::Map<const Eigen::Array<Scalar, 12, Eigen::Dynamic>> block(xyz, 12, blocks);
-  Lanes l, u, zero = Lanes::Zero();
-  for (int t = 0; t < 12; ++t) l[t] = u[t] = xyz[t % 3];
   for (Eigen::Index j = 0; j < blocks; ++j) {
-    l = l.min(block.col(j));
-    u = u.max(block.col(j));
-    zero += block.col(j) * Scalar(0);
+    const Scalar* v = xyz + kLanes * j;
+    for (int t = 0; t < kLanes; ++t) {
+      l[t] = v[t] < l[t] ? v[t] : l[t];
+      u[t] = v[t] > u[t] ? v[t] : u[t];
+      zero[t] += v[t] * Scalar(0);
+    }
   }
   for (int r = 0; r < 3; ++r) {
     lo[r] = std::min(std::min(l[r], l[r + 3]), std::min(l[r + 6], l[r + 9]));

@@ -327,28 +327,26 @@ void farthest_point_kernel(const Eigen::MatrixBase<Derived>& points, const Eigen
       std::fill(bucket_max_d2.begin(), bucket_max_d2.end(), std::numeric_limits<Scalar>::infinity());
     }
   }
-  const auto nb_index = static_cast<Eigen::Index>(nb);
-  Eigen::Array<Scalar, Eigen::Dynamic, 1> bound(nb_index);
   for (; step < k; ++step) {
     picks.push_back(buckets.original[pick]);
     scores.push_back(std::isinf(score) ? score : std::sqrt(std::max(score, Scalar(0))));
     if (step + 1 == k) break;
     const Scalar q[3] = {buckets.x[pick], buckets.y[pick], buckets.z[pick]};
     min_d2[pick] = Scalar(-1);
-    // Lower bounds of the new squared distances over each bucket's box, all buckets at
-    // once, summed in the per-point order with the same rounding direction, so skipping a
-    // bucket is exact. (At most one of lo - q and q - hi is positive: the gap is their
-    // maximum with 0.)
-    auto gap = [&](int r) {
-      const auto l = Eigen::Map<const Eigen::Array<Scalar, Eigen::Dynamic, 1>>(buckets.lo[r].data(), nb_index);
-      const auto h = Eigen::Map<const Eigen::Array<Scalar, Eigen::Dynamic, 1>>(buckets.hi[r].data(), nb_index);
-      return (l - q[r]).max(q[r] - h).max(Scalar(0));
-    };
-    bound = gap(0).square() + gap(1).square() + gap(2).square();
     for (std::size_t b = 0; b < nb; ++b) {
       const Eigen::Index b0 = buckets.begin[b];
       const bool holds_pick = pick >= b0 && pick < buckets.begin[b + 1];
-      if (!holds_pick && !(bound[static_cast<Eigen::Index>(b)] < bucket_max_d2[b])) continue;
+      if (!holds_pick) {
+        // Lower bound of the new squared distance over the bucket's box, summed in the
+        // per-point order with the same rounding direction, so skipping is exact.
+        Scalar bound = 0;
+        for (int r = 0; r < 3; ++r) {
+          const Scalar below = buckets.lo[r][b] - q[r], above = q[r] - buckets.hi[r][b];
+          const Scalar gap = below > Scalar(0) ? below : (above > Scalar(0) ? above : Scalar(0));
+          bound += gap * gap;
+        }
+        if (!(bound < bucket_max_d2[b])) continue;
+      }
       const Eigen::Index len = buckets.begin[b + 1] - b0;
       auto d = min_d2.segment(b0, len);
       d = d.min((buckets.x.segment(b0, len) - q[0]).square() + (buckets.y.segment(b0, len) - q[1]).square() +
