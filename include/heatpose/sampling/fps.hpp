@@ -39,9 +39,10 @@ struct FpsOptions {
   Eigen::Index start_index = -1;
 };
 
-/// Reusable scratch memory (about 6 scalars per point). Passing the same workspace to
-/// repeated calls avoids re-allocating it: on systems where touching fresh pages is slow,
-/// allocation is most of the cost at N = 10^6. Not thread-safe: one per thread.
+/// Reusable scratch memory: 4 scalars and 2 32-bit indices per point (one block, in huge
+/// pages where Linux offers them). Passing the same workspace to repeated calls saves its
+/// allocation and first touch (~10% of a call at N = 10^6 here; far more where the kernel
+/// cannot give huge pages and each 4 KiB page faults alone). Not thread-safe: one per thread.
 template <typename Scalar>
 struct FpsWorkspace {
   detail::FpsScratch<Scalar> scratch;

@@ -49,6 +49,11 @@ constexpr std::size_t kHugePageBytes = std::size_t(2) << 20;
 /// occupies whole 2 MiB-aligned huge pages, advised before the first touch (so a few faults
 /// instead of one per 4 KiB page, at the price of up to 2 MiB of slack); smaller arrays use
 /// plain operator new. Copies are deep.
+///
+/// The alignment is done by hand inside a plain allocation 2 MiB larger (the slack is never
+/// touched, so never resident): glibc serves an aligned operator new of this size with a
+/// fresh mmap every time, zeroed page by page by the kernel, where a plain one comes from the
+/// heap from the second call on (its mmap threshold rises to the size last freed).
 template <typename T>
 class HugePageArray {
   static_assert(std::is_trivially_copyable<T>::value, "HugePageArray: T must be trivially copyable");
@@ -59,14 +64,15 @@ class HugePageArray {
   HugePageArray(const HugePageArray& other) : HugePageArray(other.size_) {
     if (size_ > 0) std::memcpy(data_, other.data_, size_ * sizeof(T));
   }
-  HugePageArray(HugePageArray&& other) noexcept : data_(other.data_), size_(other.size_), huge_(other.huge_) {
+  HugePageArray(HugePageArray&& other) noexcept : data_(other.data_), size_(other.size_), block_(other.block_) {
     other.data_ = nullptr;
     other.size_ = 0;
+    other.block_ = nullptr;
   }
   HugePageArray& operator=(HugePageArray other) noexcept {
     std::swap(data_, other.data_);
     std::swap(size_, other.size_);
-    std::swap(huge_, other.huge_);
+    std::swap(block_, other.block_);
     return *this;
   }
   ~HugePageArray() { release(); }
@@ -82,29 +88,28 @@ class HugePageArray {
     size_ = n;
     const std::size_t bytes = n * sizeof(T);
     if (bytes == 0) return;
-    huge_ = bytes >= kHugePageArrayMinBytes;
-    if (!huge_) {
-      data_ = static_cast<T*>(::operator new(bytes));
+    if (bytes < kHugePageArrayMinBytes) {
+      block_ = ::operator new(bytes);
+      data_ = static_cast<T*>(block_);
       return;
     }
     const std::size_t rounded = (bytes + kHugePageBytes - 1) / kHugePageBytes * kHugePageBytes;
-    data_ = static_cast<T*>(::operator new(rounded, std::align_val_t(kHugePageBytes)));
+    block_ = ::operator new(rounded + kHugePageBytes);
+    const auto start = reinterpret_cast<std::uintptr_t>(block_);
+    data_ = reinterpret_cast<T*>((start + kHugePageBytes - 1) & ~(std::uintptr_t(kHugePageBytes) - 1));
 #if defined(__linux__) && defined(MADV_HUGEPAGE) && !defined(HEATPOSE_NO_HUGE_PAGES)
     (void)madvise(static_cast<void*>(data_), rounded, MADV_HUGEPAGE);
 #endif
   }
   void release() {
-    if (data_ == nullptr) return;
-    if (huge_)
-      ::operator delete(static_cast<void*>(data_), std::align_val_t(kHugePageBytes));
-    else
-      ::operator delete(static_cast<void*>(data_));
+    if (block_ != nullptr) ::operator delete(block_);
+    block_ = nullptr;
     data_ = nullptr;
   }
 
   T* data_ = nullptr;
   std::size_t size_ = 0;
-  bool huge_ = false;
+  void* block_ = nullptr;  // what operator new returned
 };
 
 /// One block of raw scratch memory, kept while large enough: per-point arrays carved from

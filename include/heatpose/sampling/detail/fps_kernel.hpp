@@ -25,12 +25,13 @@ namespace detail {
 /// points. The per-point arrays (and the kernel's cached distances and weights) are carved
 /// from one ScratchArena block.
 ///
-/// The sort runs in two levels, like a two-digit radix sort: a scatter straight into ~8k
-/// cells of 128 points writes to ~40k places at once and misses the cache on nearly every
-/// point (at 10^6 points it was 3/4 of the whole FPS). So the cells are first grouped into
-/// runs of consecutive cells of ~8192 points (~120 groups at 10^6: few enough write
-/// streams for L1), and each group, now small enough for L2, is then sorted into its cells
-/// in place through a small buffer.
+/// Large clouds are sorted in two levels, like a two-digit radix sort. A scatter straight
+/// into ~8k cells of 128 points (10^6 points) writes ~40k places at once, more cache lines
+/// than L2 holds, and slows down whenever L3 is contended: measured here, interleaved with
+/// the rest of the code equal, 24-40 ms for FPS at 10^6 against 25-28 ms in two levels. So
+/// the cells are first grouped into runs of consecutive cells of ~8192 points (~120 groups:
+/// few enough write streams for L1), and each group, now small enough for L2, is then
+/// sorted into its cells in place through a small buffer.
 template <typename Scalar>
 struct FpsBuckets {
   using Array = Eigen::Map<Eigen::Array<Scalar, Eigen::Dynamic, 1>, Eigen::Aligned64>;
@@ -42,6 +43,9 @@ struct FpsBuckets {
 
   /// Points per group of the first sort level (see above).
   static constexpr Eigen::Index kGroupPoints = 8192;
+  /// Up to this many bytes of sorted coordinates and indices, one level (measured here:
+  /// one level is faster up to ~4 x 10^5 double points, two are from ~7 x 10^5 on).
+  static constexpr std::size_t kDirectBytes = std::size_t(8) << 20;
 
   /// (Re)builds from `p` (bounding box [box_lo, box_hi]) in `arena`'s memory (reused when
   /// large enough); `weighted` also carves the weights array.
@@ -75,9 +79,12 @@ struct FpsBuckets {
     begin.clear();
     const Scalar extent[3] = {box_hi(0) - box_lo(0), box_hi(1) - box_lo(1), box_hi(2) - box_lo(2)};
     const double largest = static_cast<double>(std::max(extent[0], std::max(extent[1], extent[2])));
-    // A surface of N points fills ~6 G^2 cells of a G^3 grid: aim for ~128 points per cell;
-    // a solid cloud fills G^3 cells, so coarsen if the cells come out too sparse. G^3 <= N
-    // keeps the cell counters within N.
+    // A surface of N points fills ~6 G^2 cells of a G^3 grid: aim for `per_cell` points per
+    // cell; a solid cloud fills G^3 cells, so coarsen if the cells come out too sparse.
+    // Small clouds get smaller cells (31 points at 10^4, 128 from 4 x 10^4 on): every pick
+    // tests every cell's box, so more cells pay only while N is small (measured at 10^4:
+    // 0.15 ms against 0.21 with 128). G^3 <= N keeps the cell counters within N.
+    const double per_cell = std::min(128.0, std::max(16.0, static_cast<double>(n) / 320.0));
     int dims[3] = {1, 1, 1};
     double h = 0, inv_h = 0;
     // The cell of a point, from its coordinates converted to Scalar (the sorted copies are
@@ -92,8 +99,8 @@ struct FpsBuckets {
     };
     for (int attempt = 0; attempt < 2; ++attempt) {
       const double cap = std::floor(std::cbrt(static_cast<double>(n)));
-      const double g = std::min(cap, attempt == 0 ? std::sqrt(static_cast<double>(n) / 768.0)
-                                                  : std::cbrt(static_cast<double>(n) / 96.0));
+      const double g = std::min(cap, attempt == 0 ? std::sqrt(static_cast<double>(n) / (6.0 * per_cell))
+                                                  : std::cbrt(static_cast<double>(n) / (0.75 * per_cell)));
       h = largest > 0 && g >= 1 ? largest / std::floor(g) : 0;
       inv_h = h > 0 ? 1.0 / h : 0.0;
       for (int r = 0; r < 3; ++r)
@@ -106,14 +113,15 @@ struct FpsBuckets {
       }
       std::size_t occupied = 0;
       for (std::size_t c = 1; c <= cells; ++c) occupied += count[c] > 0;
-      if (attempt == 0 && n > 4096 && static_cast<double>(occupied) > static_cast<double>(n) / 48.0) continue;
+      if (attempt == 0 && n > 4096 && static_cast<double>(occupied) > static_cast<double>(n) / (0.375 * per_cell)) continue;
       break;
     }
     const std::size_t cells = count.size() - 1;
     // Groups of consecutive cells: one closes once it holds kGroupPoints, and a cell that
     // large alone is a group of its own, so a group of several cells holds < 2 kGroupPoints.
-    // A cloud that fits in L2 is one group, sorted straight into its cells by level 1.
-    const bool direct = n <= 4 * kGroupPoints;
+    // A cloud whose sorted copy fits in kDirectBytes is one group, sorted straight into its
+    // cells by level 1 (its scatter then stays in cache).
+    const bool direct = un * (3 * sizeof(Scalar) + sizeof(std::uint32_t)) <= kDirectBytes;
     group_first.assign(1, 0);
     if (!direct) {
       group_of.resize(cells);
