@@ -27,11 +27,10 @@ namespace detail {
 ///
 /// Large clouds are sorted in two levels, like a two-digit radix sort. A scatter straight
 /// into ~8k cells of 128 points (10^6 points) writes ~40k places at once, more cache lines
-/// than L2 holds, and slows down whenever L3 is contended: measured here, interleaved with
-/// the rest of the code equal, 24-40 ms for FPS at 10^6 against 25-28 ms in two levels. So
-/// the cells are first grouped into runs of consecutive cells of ~8192 points (~120 groups:
-/// few enough write streams for L1), and each group, now small enough for L2, is then
-/// sorted into its cells in place through a small buffer.
+/// than L2 holds, and slows down whenever L3 is contended (benchmarks/README.md, "Speed
+/// goals, fourth part"). So the cells are first grouped into runs of consecutive cells of
+/// ~8192 points (~120 groups: few enough write streams for L1), and each group, now small
+/// enough for L2, is then sorted into its cells in place through a small buffer.
 template <typename Scalar>
 struct FpsBuckets {
   using Array = Eigen::Map<Eigen::Array<Scalar, Eigen::Dynamic, 1>, Eigen::Aligned64>;
@@ -43,8 +42,9 @@ struct FpsBuckets {
 
   /// Points per group of the first sort level (see above).
   static constexpr Eigen::Index kGroupPoints = 8192;
-  /// Up to this many bytes of sorted coordinates and indices, one level (measured here:
-  /// one level is faster up to ~4 x 10^5 double points, two are from ~7 x 10^5 on).
+  /// Up to this many bytes of sorted coordinates and indices, one level (measured here: at
+  /// 10^5 double points one level buckets in 0.54 ms against 0.95; from 2 to 7 x 10^5 the two
+  /// trade places with the compiler flags; at 10^6 two levels are steadier).
   static constexpr std::size_t kDirectBytes = std::size_t(8) << 20;
 
   /// (Re)builds from `p` (bounding box [box_lo, box_hi]) in `arena`'s memory (reused when
