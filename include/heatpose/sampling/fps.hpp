@@ -28,7 +28,6 @@
 #include <Eigen/Core>
 
 #include "heatpose/config.hpp"
-#include "heatpose/core/detail/linalg.hpp"
 #include "heatpose/core/expected.hpp"
 #include "heatpose/sampling/detail/fps_kernel.hpp"
 
@@ -63,16 +62,18 @@ using FpsResultD = FpsResult<double>;
 
 namespace detail {
 
-/// The bounding box of n packed xyz triples and, per axis, the sum of x * 0 (NaN exactly
-/// when some coordinate is not finite). Four points per step into 12 independent
-/// accumulators: ~2.7x faster than a loop per point, whose min/max chains are serial. (Eigen
-/// arrays of 12 lanes run faster still but cost every TU that calls FPS 0.5 s and 40 MB.)
+/// Folds the first 4 floor(n / 4) of n packed xyz triples into the box [lo, hi] and, per
+/// axis, into the sum of x * 0 (NaN exactly when some coordinate is not finite); returns
+/// how many points it took. Four points per step into 12 independent accumulators: ~2.7x
+/// faster than a loop per point, whose min/max chains are serial. (Eigen arrays of 12 lanes
+/// run faster still but cost every TU that calls FPS 0.5 s and 40 MB.)
 template <typename Scalar>
-void packed_box(const Scalar* xyz, Eigen::Index n, Scalar lo[3], Scalar hi[3], Scalar poison[3]) {
+Eigen::Index packed_box(const Scalar* xyz, Eigen::Index n, Scalar lo[3], Scalar hi[3], Scalar poison[3]) {
   constexpr int kLanes = 12;
   Scalar l[kLanes], u[kLanes], zero[kLanes];
   for (int t = 0; t < kLanes; ++t) {
-    l[t] = u[t] = xyz[t % 3];
+    l[t] = lo[t % 3];
+    u[t] = hi[t % 3];
     zero[t] = 0;
   }
   const Eigen::Index blocks = n / 4;
@@ -87,15 +88,9 @@ void packed_box(const Scalar* xyz, Eigen::Index n, Scalar lo[3], Scalar hi[3], S
   for (int r = 0; r < 3; ++r) {
     lo[r] = std::min(std::min(l[r], l[r + 3]), std::min(l[r + 6], l[r + 9]));
     hi[r] = std::max(std::max(u[r], u[r + 3]), std::max(u[r + 6], u[r + 9]));
-    poison[r] = (zero[r] + zero[r + 3]) + (zero[r + 6] + zero[r + 9]);
+    poison[r] += (zero[r] + zero[r + 3]) + (zero[r + 6] + zero[r + 9]);
   }
-  for (Eigen::Index i = 4 * blocks; i < n; ++i)
-    for (int r = 0; r < 3; ++r) {
-      const Scalar v = xyz[3 * i + r];
-      lo[r] = v < lo[r] ? v : lo[r];
-      hi[r] = v > hi[r] ? v : hi[r];
-      poison[r] += v * Scalar(0);
-    }
+  return 4 * blocks;
 }
 
 template <typename Derived>
@@ -116,21 +111,19 @@ Status validate_sampling_input(const Eigen::MatrixBase<Derived>& points, Eigen::
   using Scalar = typename Derived::Scalar;
   const Eigen::Index n = points.cols();
   Scalar lo_r[3], hi_r[3], poison[3] = {0, 0, 0};
-  bool packed = false;  // xyz triples back to back in memory (a Matrix3X, a Map of one)
+  for (int r = 0; r < 3; ++r) lo_r[r] = hi_r[r] = points(r, 0);
+  Eigen::Index done = 0;  // xyz triples back to back in memory (a Matrix3X, a Map of one): by blocks
   if constexpr (bool(Derived::Flags & Eigen::DirectAccessBit) && !bool(Derived::Flags & Eigen::RowMajorBit)) {
-    packed = points.derived().innerStride() == 1 && points.derived().outerStride() == 3;
-    if (packed) packed_box(points.derived().data(), n, lo_r, hi_r, poison);
+    if (points.derived().innerStride() == 1 && points.derived().outerStride() == 3)
+      done = packed_box(points.derived().data(), n, lo_r, hi_r, poison);
   }
-  if (!packed) {
-    for (int r = 0; r < 3; ++r) lo_r[r] = hi_r[r] = points(r, 0);
-    for (Eigen::Index i = 0; i < n; ++i)
-      for (int r = 0; r < 3; ++r) {
-        const Scalar v = points(r, i);
-        lo_r[r] = v < lo_r[r] ? v : lo_r[r];
-        hi_r[r] = v > hi_r[r] ? v : hi_r[r];
-        poison[r] += v * Scalar(0);
-      }
-  }
+  for (Eigen::Index i = done; i < n; ++i)
+    for (int r = 0; r < 3; ++r) {
+      const Scalar v = points(r, i);
+      lo_r[r] = v < lo_r[r] ? v : lo_r[r];
+      hi_r[r] = v > hi_r[r] ? v : hi_r[r];
+      poison[r] += v * Scalar(0);
+    }
   if (!(poison[0] == 0 && poison[1] == 0 && poison[2] == 0))
     return Status(ErrorCode::InvalidArgument, std::string(who) + ": non-finite point");
   // Squared distances of points this far apart overflow Scalar: every comparison would be

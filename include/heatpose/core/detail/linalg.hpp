@@ -36,24 +36,6 @@ bool linalg_all_finite(const Eigen::Matrix<Scalar, R, C>& m) {
   return true;
 }
 
-/// Per-row minimum and maximum over the columns of a 3xN matrix (any Eigen expression with
-/// element access): the axis-aligned box of N points. Leaves lo/hi untouched for N = 0.
-template <typename Derived, typename Scalar>
-void linalg_column_box(const Eigen::MatrixBase<Derived>& p, Eigen::Matrix<Scalar, 3, 1>& lo,
-                       Eigen::Matrix<Scalar, 3, 1>& hi) {
-  if (p.cols() == 0) return;
-  for (int r = 0; r < 3; ++r) {
-    Scalar a = static_cast<Scalar>(p(r, 0)), b = a;
-    for (Eigen::Index i = 1; i < p.cols(); ++i) {
-      const Scalar v = static_cast<Scalar>(p(r, i));
-      a = v < a ? v : a;
-      b = v > b ? v : b;
-    }
-    lo(r) = a;
-    hi(r) = b;
-  }
-}
-
 /// Products of fixed-size matrices as plain loops: a b, a^T b and a b^T. Each Eigen product
 /// expression instantiates dozens of templates; at these sizes the loops are as fast.
 template <typename Scalar, int R, int K, int C>

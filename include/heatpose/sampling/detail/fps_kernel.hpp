@@ -15,7 +15,6 @@
 #include <Eigen/Core>
 
 #include "heatpose/core/detail/huge_pages.hpp"
-#include "heatpose/core/detail/linalg.hpp"
 
 namespace heatpose {
 namespace detail {
