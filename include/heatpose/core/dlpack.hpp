@@ -15,6 +15,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <type_traits>
 
@@ -66,7 +67,10 @@ struct DlpackCode<std::int32_t> {
 /// A read-only view of a DLTensor whose element type is T (float, double, Float16,
 /// BFloat16, uint8_t or int32_t) and whose ndim is Rank. Fails with a message for a device
 /// that is not host memory, a rank or dtype mismatch, vector lanes, a null data pointer, a
-/// byte_offset that is not a multiple of sizeof(T), or non-positive extents.
+/// byte_offset that is not a multiple of sizeof(T), non-positive extents, extents or strides
+/// whose products overflow (validate_view), or a byte_offset so large that the tensor would
+/// end more than PTRDIFF_MAX bytes past `data` or wrap the address space. (A byte_offset that
+/// passes, like a shape that passes, is trusted to lie inside the caller's allocation.)
 template <typename T, int Rank, typename DLTensorT>
 Expected<TensorView<const T, Rank>> view_from_dlpack(const DLTensorT& tensor) {
   using Code = detail::DlpackCode<std::remove_cv_t<T>>;
@@ -90,20 +94,38 @@ Expected<TensorView<const T, Rank>> view_from_dlpack(const DLTensorT& tensor) {
   if (tensor.shape == nullptr) return Error{ErrorCode::InvalidArgument, "view_from_dlpack: null shape"};
   std::array<TensorIndex, static_cast<std::size_t>(Rank)> extents{};
   std::array<TensorIndex, static_cast<std::size_t>(Rank)> strides{};
-  std::size_t running = 1;  // unsigned: absurd shapes wrap, and the check below rejects them
-  for (int d = Rank - 1; d >= 0; --d) {
+  for (int d = 0; d < Rank; ++d) {
     const auto ud = static_cast<std::size_t>(d);
     extents[ud] = static_cast<TensorIndex>(tensor.shape[d]);
     if (extents[ud] <= 0)
       return Error{ErrorCode::InvalidArgument, "view_from_dlpack: extent " + std::to_string(d) + " is " +
                                                    std::to_string(extents[ud]) + " (must be > 0)"};
-    strides[ud] = tensor.strides != nullptr ? static_cast<TensorIndex>(tensor.strides[d]) : static_cast<TensorIndex>(running);
-    running *= static_cast<std::size_t>(extents[ud]);
+    if (tensor.strides != nullptr) strides[ud] = static_cast<TensorIndex>(tensor.strides[d]);
   }
-  const auto* base = static_cast<const unsigned char*>(static_cast<const void*>(tensor.data)) + byte_offset;
-  const TensorView<const T, Rank> view(reinterpret_cast<const T*>(base), extents, strides);
-  if (Status s = validate_view(view, "view_from_dlpack"); !s) return s.error();  // count and stride overflow
-  return view;
+  const auto* data = static_cast<const T*>(static_cast<const void*>(tensor.data));
+  // Checked before any pointer arithmetic: element count and stride reach (validate_view).
+  using View = TensorView<const T, Rank>;
+  const View at_data = tensor.strides != nullptr ? View(data, extents, strides) : View(data, extents);
+  if (Status s = validate_view(at_data, "view_from_dlpack"); !s) return s.error();
+  // Bytes the elements reach above and below data + byte_offset (fit: validate_view bounds
+  // the reach by PTRDIFF_MAX / sizeof(T)). data + byte_offset + [-below, above) must lie in
+  // one object (at most PTRDIFF_MAX bytes) and must not wrap the address space.
+  std::uint64_t above = sizeof(T), below = 0;
+  for (int d = 0; d < Rank; ++d) {
+    const TensorIndex st = at_data.stride(d);
+    const auto far = static_cast<std::uint64_t>(st < 0 ? -st : st) * static_cast<std::uint64_t>(at_data.extent(d) - 1) *
+                     sizeof(T);
+    (st < 0 ? below : above) += far;
+  }
+  const auto max_object = static_cast<std::uint64_t>(std::numeric_limits<std::ptrdiff_t>::max());
+  const auto address = static_cast<std::uint64_t>(reinterpret_cast<std::uintptr_t>(tensor.data));
+  const auto max_address = static_cast<std::uint64_t>(std::numeric_limits<std::uintptr_t>::max());
+  if (above > max_object || byte_offset > max_object - above || byte_offset + above > max_address - address ||
+      address + byte_offset < below)
+    return Error{ErrorCode::InvalidArgument, "view_from_dlpack: byte_offset " + std::to_string(byte_offset) +
+                                                 " overflows (the tensor would end more than PTRDIFF_MAX bytes "
+                                                 "past data, or wrap the address space)"};
+  return View(data + byte_offset / sizeof(T), at_data.extents(), at_data.strides());
 }
 
 }  // namespace heatpose

@@ -16,8 +16,10 @@
 /// Heatmaps are `[K, H, W]` or `[N, K, H, W]`; NCHW, NHWC and padded rows are all just
 /// strides (see the factories at the end). Element access is bounds-checked through
 /// HEATPOSE_ASSERT (debug builds). Functions that take a view check it with
-/// `validate_view()` and return an error, not a crash, for a null pointer or an empty or
-/// negative extent.
+/// `validate_view()` and return an error, not a crash, for a null pointer, an empty or
+/// negative extent, or extents and strides whose products overflow. Nothing here overflows
+/// on hostile extents: a row-major view whose extents' product overflows gets zero strides
+/// and size() 0, and validate_view() rejects it.
 #pragma once
 
 #include <array>
@@ -35,6 +37,20 @@ namespace heatpose {
 /// Element counts and strides: signed, like Eigen::Index and DLPack's int64_t.
 using TensorIndex = std::ptrdiff_t;
 
+namespace detail {
+/// out = a * b; false (out unspecified) when the product overflows TensorIndex.
+inline bool checked_index_mul(TensorIndex a, TensorIndex b, TensorIndex& out) noexcept {
+#if defined(__GNUC__) || defined(__clang__)
+  return !__builtin_mul_overflow(a, b, &out);
+#else
+  constexpr TensorIndex hi = std::numeric_limits<TensorIndex>::max(), lo = std::numeric_limits<TensorIndex>::min();
+  if (a > 0 ? (b > 0 ? a > hi / b : b < lo / a) : (b > 0 ? a < lo / b : (a != 0 && b < hi / a))) return false;
+  out = a * b;
+  return true;
+#endif
+}
+}  // namespace detail
+
 template <typename T, int Rank>
 class TensorView {
   static_assert(Rank >= 1, "TensorView: Rank must be at least 1");
@@ -48,15 +64,16 @@ class TensorView {
   /// An empty view (null data, zero extents); validate_view() rejects it.
   TensorView() noexcept : data_(nullptr), extents_{}, strides_{} {}
 
-  /// Row-major (C-contiguous) view: the last index varies fastest.
+  /// Row-major (C-contiguous) view: the last index varies fastest. If the extents' product
+  /// overflows TensorIndex, the strides are all zero and validate_view() rejects the view.
   TensorView(T* data, const Extents& extents) noexcept : data_(data), extents_(extents), strides_{} {
-    // Unsigned so that absurd extents wrap instead of overflowing (undefined behaviour);
-    // validate_view() then rejects the view because its element count overflows.
-    std::size_t stride = 1;
+    Extents strides{};
+    TensorIndex stride = 1;
     for (int d = Rank - 1; d >= 0; --d) {
-      strides_[idx(d)] = static_cast<TensorIndex>(stride);
-      stride *= static_cast<std::size_t>(extents_[idx(d)]);
+      strides[idx(d)] = stride;
+      if (!detail::checked_index_mul(stride, extents_[idx(d)], stride)) return;
     }
+    strides_ = strides;
   }
 
   /// Arbitrary strides, in elements (may be zero for broadcasting or negative for flips).
@@ -79,20 +96,22 @@ class TensorView {
     HEATPOSE_ASSERT(d >= 0 && d < Rank, "TensorView::stride: dimension out of range");
     return strides_[idx(d)];
   }
-  /// Number of elements (product of extents); 0 if any extent is <= 0.
+  /// Number of elements (product of extents); 0 if any extent is <= 0 or if the product
+  /// overflows TensorIndex (validate_view() rejects both).
   TensorIndex size() const noexcept {
     TensorIndex n = 1;
-    for (int d = 0; d < Rank; ++d) n *= extents_[idx(d)] > 0 ? extents_[idx(d)] : 0;
+    for (int d = 0; d < Rank; ++d)
+      if (extents_[idx(d)] <= 0 || !detail::checked_index_mul(n, extents_[idx(d)], n)) return 0;
     return n;
   }
   bool empty() const noexcept { return size() == 0; }
 
-  /// True when the strides are row-major with no gaps.
+  /// True when the strides are row-major with no gaps (false if the extents' product overflows).
   bool is_contiguous() const noexcept {
     TensorIndex expected = 1;
     for (int d = Rank - 1; d >= 0; --d) {
       if (extents_[idx(d)] != 1 && strides_[idx(d)] != expected) return false;
-      expected *= extents_[idx(d)];
+      if (!detail::checked_index_mul(expected, extents_[idx(d)], expected)) return false;
     }
     return true;
   }
@@ -151,8 +170,12 @@ Status validate_view(const TensorView<T, Rank>& view, const char* what = "tensor
   TensorIndex count = 1, reach = 0;
   for (int d = 0; d < Rank; ++d) {
     const TensorIndex e = view.extent(d), st = view.stride(d);
-    if (count > limit / e)
-      return Status(ErrorCode::InvalidArgument, std::string(what) + ": the extents' product overflows");
+    if (count > limit / e) {
+      std::string shape;
+      for (int k = 0; k < Rank; ++k) shape += (k == 0 ? "" : " x ") + std::to_string(view.extent(k));
+      return Status(ErrorCode::InvalidArgument, std::string(what) + ": the extents' product overflows (" + shape +
+                                                    " elements of " + std::to_string(sizeof(T)) + " bytes)");
+    }
     count *= e;
     if (st == std::numeric_limits<TensorIndex>::min())
       return Status(ErrorCode::InvalidArgument, std::string(what) + ": stride " + std::to_string(d) + " overflows");
@@ -187,20 +210,26 @@ template <typename T>
 TensorView<T, 4> nchw_view(T* data, TensorIndex n, TensorIndex c, TensorIndex h, TensorIndex w) {
   return TensorView<T, 4>(data, {n, c, h, w});
 }
-/// [N, C, H, W] (logical order) over a contiguous NHWC buffer (channels last).
+/// [N, C, H, W] (logical order) over a contiguous NHWC buffer (channels last). Extents whose
+/// product overflows give zero strides, which validate_view() rejects (as the row-major constructor).
 template <typename T>
 TensorView<T, 4> nhwc_view(T* data, TensorIndex n, TensorIndex h, TensorIndex w, TensorIndex c) {
-  return TensorView<T, 4>(data, {n, c, h, w}, {h * w * c, 1, w * c, c});
+  TensorIndex wc = 0, hwc = 0;
+  if (!detail::checked_index_mul(w, c, wc) || !detail::checked_index_mul(h, wc, hwc))
+    return TensorView<T, 4>(data, {n, c, h, w}, {});
+  return TensorView<T, 4>(data, {n, c, h, w}, {hwc, 1, wc, c});
 }
 /// [C, H, W] over a contiguous CHW buffer.
 template <typename T>
 TensorView<T, 3> chw_view(T* data, TensorIndex c, TensorIndex h, TensorIndex w) {
   return TensorView<T, 3>(data, {c, h, w});
 }
-/// [C, H, W] (logical order) over a contiguous HWC buffer.
+/// [C, H, W] (logical order) over a contiguous HWC buffer (overflow: as nhwc_view).
 template <typename T>
 TensorView<T, 3> hwc_view(T* data, TensorIndex h, TensorIndex w, TensorIndex c) {
-  return TensorView<T, 3>(data, {c, h, w}, {1, w * c, c});
+  TensorIndex wc = 0;
+  if (!detail::checked_index_mul(w, c, wc)) return TensorView<T, 3>(data, {c, h, w}, {});
+  return TensorView<T, 3>(data, {c, h, w}, {1, wc, c});
 }
 
 /// A read-only view of 16-bit words as IEEE binary16 / bfloat16 elements.
