@@ -1,7 +1,8 @@
 // Heatmap decode and render, against the memory lower bound measured in the same run:
 // decode vs one plain pass that reads (and converts) the whole tensor, render vs a memset
-// of the output. Then an accuracy table of every decoder on clean, sigma-mismatched, noisy
-// and half-precision maps (mean / p95 error in heatmap px).
+// of the output; decode of 50 all-zero maps (a ReLU head's hidden keypoints: Flat) and of 50
+// signed maps (an MSE head). Then an accuracy table of every decoder on clean,
+// sigma-mismatched, noisy, half-precision and signed maps (mean / p95 error in heatmap px).
 //
 //   bench_heatmap --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
@@ -33,6 +34,8 @@ struct Data {
   std::vector<float> f32;                    // [16, 50, 64, 64], noise 0.02
   std::vector<std::uint16_t> f16;            // the same in IEEE half
   std::vector<float> render_out;             // [50, 64, 64]
+  std::vector<float> zero;                   // [50, 64, 64] all zero (a ReLU head's hidden keypoints)
+  std::vector<float> signed_maps;            // [50, 64, 64], noise 0.05 not clipped (an MSE head)
   Eigen::Matrix2Xf keypoints_crop;           // 2 x 50
 };
 
@@ -44,6 +47,9 @@ const Data& data() {
     out.f32 = heatpose_test::gaussian_maps(out.truth_hm, kSize, kSize, 2.0, 0.02, rng);
     out.f16 = heatpose_test::to_float16_bits(out.f32);
     out.render_out.resize(static_cast<std::size_t>(kKeypoints * kSize * kSize));
+    out.zero.assign(static_cast<std::size_t>(kKeypoints * kSize * kSize), 0.0f);
+    out.signed_maps = heatpose_test::gaussian_maps(out.truth_hm.leftCols(kKeypoints), kSize, kSize, 2.0, 0.05, rng,
+                                                   /*clip_negative=*/false);
     const heatpose::HeatmapCodecF codec;
     out.keypoints_crop.resize(2, kKeypoints);
     for (int k = 0; k < kKeypoints; ++k)
@@ -117,6 +123,21 @@ void BM_Decode(benchmark::State& state, int batch, Refinement refinement, bool p
                           static_cast<std::int64_t>(static_cast<std::size_t>(view.size()) * sizeof(T)));
 }
 
+// 50 maps of one kind (all zero, or signed MSE-like maps), f32, default options (DARK).
+void BM_DecodeMaps(benchmark::State& state, const std::vector<float>* maps) {
+  const TensorView<const float, 3> view(maps->data(), {kKeypoints, kSize, kSize});
+  const heatpose::HeatmapCodecF codec;
+  const heatpose::DecodeOptions<float> options;
+  std::vector<heatpose::DecodedKeypoint<float>> out(static_cast<std::size_t>(kKeypoints));
+  for (auto _ : state) {
+    const heatpose::Status status = heatpose::decode_heatmaps(codec, view, options, out.data());
+    benchmark::DoNotOptimize(status);
+    benchmark::DoNotOptimize(out.data());
+  }
+  state.counters["valid"] = static_cast<double>(
+      std::count_if(out.begin(), out.end(), [](const heatpose::DecodedKeypoint<float>& kp) { return kp.valid; }));
+}
+
 void BM_Memset(benchmark::State& state) {
   std::vector<float>& out = const_cast<std::vector<float>&>(data().render_out);
   for (auto _ : state) {
@@ -156,6 +177,8 @@ void register_benchmarks() {
                                    static_cast<Refinement>(r), true);
     }
   }
+  benchmark::RegisterBenchmark("Decode/f32/Dark/all-zero/batch:1", BM_DecodeMaps, &data().zero);
+  benchmark::RegisterBenchmark("Decode/f32/Dark/signed-noise-0.05/batch:1", BM_DecodeMaps, &data().signed_maps);
   benchmark::RegisterBenchmark("Memset/50x64x64", BM_Memset);
   benchmark::RegisterBenchmark("Render/50x64x64", BM_Render);
 }
@@ -230,6 +253,20 @@ void print_accuracy() {
   conditions.push_back({"noise 0.05", heatpose_test::gaussian_maps(truth, kSize, kSize, 2.0, 0.05, rng)});
   conditions.push_back({"fp16 clean", rendered, true});
   conditions.push_back({"fp16 noise 0.02", conditions[3].maps, true});
+  // Signed maps of an MSE-trained head (noise of 5% of the peak, not clipped: about half the
+  // background < 0), decoded at the default options, and the same maps clipped at 0.
+  std::vector<float> signed_gauss = heatpose_test::gaussian_maps(truth, kSize, kSize, 2.0, 0.05, rng, false);
+  std::vector<float> signed_uniform = heatpose_test::gaussian_maps(truth, kSize, kSize, 2.0, 0.0, rng);
+  std::uniform_real_distribution<double> uniform(-0.05, 0.05);
+  for (float& v : signed_uniform) v = static_cast<float>(static_cast<double>(v) + uniform(rng));
+  auto clipped = [](std::vector<float> m) {
+    for (float& v : m) v = std::max(v, 0.0f);
+    return m;
+  };
+  conditions.push_back({"signed, N(0, 0.05^2) (MSE head)", signed_gauss});
+  conditions.push_back({"the same clipped at 0", clipped(signed_gauss)});
+  conditions.push_back({"signed, U(-0.05, 0.05) (MSE head)", signed_uniform});
+  conditions.push_back({"the same clipped at 0", clipped(signed_uniform)});
   std::printf("\n## Accuracy (heatmap px, %d keypoints per row, mean / p95; invalid count)\n\n", n);
   std::printf("| maps | Argmax | QuarterOffset | Dark | SoftArgmax |\n|---|---|---|---|---|\n");
   for (const Condition& c : conditions) {

@@ -1,6 +1,6 @@
 // Heatmap decoding: round trips through the renderer, independently generated Gaussians
 // (other sigma, noise, anisotropic), layouts, half precision, bad maps, covariance,
-// mmpose's historical DARK bugs, crop -> image, batches, threads.
+// mmpose's historical DARK bugs, crop -> image, batches, threads, signed (MSE-trained) maps.
 #include <catch2/catch.hpp>
 
 #include <heatpose/heatmap/decode.hpp>
@@ -142,6 +142,176 @@ TEST_CASE("decode: independent Gaussians of another sigma, and with noise", "[he
   }
 }
 
+namespace {
+
+// Maps of an MSE-trained head: a Gaussian peak of 1 plus zero-mean noise of 5% of the peak,
+// not clipped (about half the background is negative); uniform or Gaussian noise.
+std::vector<float> signed_maps(const Eigen::Matrix2Xd& centres, bool gaussian_noise, double noise, std::mt19937& rng) {
+  if (gaussian_noise) return heatpose_test::gaussian_maps(centres, kSize, kSize, 2.0, noise, rng, /*clip_negative=*/false);
+  std::vector<float> maps = heatpose_test::gaussian_maps(centres, kSize, kSize, 2.0, 0.0, rng);
+  std::uniform_real_distribution<double> u(-noise, noise);
+  for (float& v : maps) v = static_cast<float>(static_cast<double>(v) + u(rng));
+  return maps;
+}
+
+}  // namespace
+
+TEMPLATE_TEST_CASE("decode: signed maps of an MSE-trained head decode at the default options, as if clipped",
+                   "[heatmap][decode][signed]", float, double) {
+  HeatmapCodec<TestType> codec;  // sigma 2, stride 4
+  std::mt19937 rng(31);
+  const int n = 1500;
+  const Eigen::Matrix2Xd truth = heatpose_test::random_heatmap_points(rng, n, 2.0, kSize - 3.0);
+  for (const bool gaussian : {false, true}) {
+    const std::vector<float> maps = signed_maps(truth, gaussian, 0.05, rng);
+    std::vector<float> clipped = maps;
+    for (float& v : clipped) v = std::max(v, 0.0f);
+    int signed_count = 0;  // maps with a negative entry (all of them: under the old rule, all invalid)
+    for (int k = 0; k < n; ++k)
+      signed_count += *std::min_element(maps.begin() + k * kSize * kSize, maps.begin() + (k + 1) * kSize * kSize) < 0;
+    REQUIRE(signed_count == n);
+    const TensorView<const float, 3> view(maps.data(), {n, kSize, kSize});
+    const TensorView<const float, 3> clipped_view(clipped.data(), {n, kSize, kSize});
+    for (const Refinement r : {Refinement::Dark, Refinement::Argmax, Refinement::QuarterOffset, Refinement::SoftArgmax}) {
+      const auto kps = decode(codec, view, r);  // default options
+      const ErrorStats s = errors(kps, truth);
+      const ErrorStats c = errors(decode(codec, clipped_view, r), truth);
+      const double valid = 1.0 - static_cast<double>(s.invalid) / n;
+      CAPTURE(gaussian, static_cast<int>(r), valid, s.mean, s.max, c.mean, c.max, c.invalid);
+      REQUIRE(valid >= 0.99);
+      REQUIRE(c.invalid == 0);
+      // As accurate as decoding the maps clipped at 0 (the mean over all n keypoints).
+      REQUIRE(s.mean * n / (n - s.invalid) <= 1.05 * c.mean + 1e-3);
+      if (r == Refinement::Dark) {
+        REQUIRE(s.mean < (gaussian ? 0.07 : 0.04));  // measured 0.054 / 0.031 px (max 0.69 / 0.32 of 20000)
+        REQUIRE(s.max < 1.0);
+      }
+      double trace = 0;
+      for (const auto& kp : kps) {
+        if (!kp.valid) {
+          REQUIRE(kp.reason == DecodeFailure::Negative);  // only the extreme noise tail
+          continue;
+        }
+        REQUIRE(kp.xy.allFinite());
+        REQUIRE(kp.covariance.allFinite());
+        REQUIRE(kp.covariance(0, 0) > 0);
+        REQUIRE(kp.covariance.determinant() > 0);
+        trace += static_cast<double>(kp.covariance.trace()) / (n - s.invalid);
+      }
+      // The target's spread, 2 (sigma * stride)^2 = 128 crop px^2 (clipping would add ~2%).
+      REQUIRE(trace == Approx(128.0).epsilon(0.03));
+    }
+  }
+}
+
+TEMPLATE_TEST_CASE("decode: mostly negative, all-negative, noise-only and constant maps still fail",
+                   "[heatmap][decode][signed]", float, double) {
+  HeatmapCodec<TestType> codec;
+  std::mt19937 rng(32);
+  Eigen::Matrix2Xd centre(2, 1);
+  centre << 30.3, 20.7;
+  const std::vector<float> bump = heatpose_test::gaussian_maps(centre, kSize, kSize, 2.0, 0.0, rng);  // peak 0.978
+  std::uniform_real_distribution<double> jitter(-0.02, 0.02);
+  auto make = [&](auto value) {
+    std::vector<float> m(bump.size());
+    for (std::size_t i = 0; i < m.size(); ++i) m[i] = static_cast<float>(value(static_cast<double>(bump[i])));
+    return m;
+  };
+  struct Case {
+    const char* name;
+    std::vector<float> map;
+    DecodeFailure reason;
+  };
+  std::vector<Case> cases;
+  cases.push_back({"mostly negative: -0.5 + noise under a bump to +0.1",
+                   make([&](double g) { return -0.5 + 0.6 * g + jitter(rng); }), DecodeFailure::Negative});
+  cases.push_back({"mostly negative: -0.5 under a bump to +0.98", make([](double g) { return -0.5 + 1.48 * g; }),
+                   DecodeFailure::Negative});
+  cases.push_back({"all negative: -0.2 under a bump to -0.05", make([](double g) { return -0.2 + 0.15 * g; }),
+                   DecodeFailure::Negative});
+  cases.push_back({"constant -0.4", make([](double) { return -0.4; }), DecodeFailure::Negative});
+  cases.push_back({"constant 0.4", make([](double) { return 0.4; }), DecodeFailure::Flat});
+  cases.push_back({"all zero", make([](double) { return 0.0; }), DecodeFailure::Flat});
+  cases.push_back({"all -0 (not negative)", make([](double) { return -0.0; }), DecodeFailure::Flat});
+  cases.push_back({"zero but one -1e-30 (a maximum of 0 tolerates nothing)", make([](double) { return 0.0; }),
+                   DecodeFailure::Negative});
+  cases.back().map[100] = -1e-30f;
+  // An MSE head's channel for a hidden keypoint: noise alone (-min/max ~ 1).
+  std::normal_distribution<double> normal(0.0, 0.05);
+  cases.push_back({"Gaussian noise alone", make([&](double) { return normal(rng); }), DecodeFailure::Negative});
+  cases.push_back({"uniform noise alone", make([&](double) { return 2.5 * jitter(rng); }), DecodeFailure::Negative});
+  cases.push_back({"the bump with one entry at -0.35 of its peak", bump, DecodeFailure::Negative});
+  cases.back().map[10 * kSize + 50] = -0.35f * 0.978f;
+  cases.push_back({"the bump with one entry at -0.28 of its peak", bump, DecodeFailure::None});
+  cases.back().map[10 * kSize + 50] = -0.28f * 0.978f;
+  for (const Case& c : cases)
+    for (const Refinement r : {Refinement::Dark, Refinement::Argmax, Refinement::QuarterOffset, Refinement::SoftArgmax}) {
+      const auto kp = decode(codec, TensorView<const float, 3>(c.map.data(), {1, kSize, kSize}), r)[0];
+      CAPTURE(c.name, static_cast<int>(r), to_string(kp.reason));
+      REQUIRE(kp.reason == c.reason);
+      REQUIRE(kp.valid == (c.reason == DecodeFailure::None));
+      if (!kp.valid) REQUIRE(kp.covariance.isZero());
+    }
+  // Tolerance 0: any negative entry fails (the strict rule); infinity: none does, and then a
+  // maximum not above min_score is LowScore.
+  DecodeOptions<TestType> strict;
+  strict.negative_tolerance = 0;
+  const std::vector<float> one_signed = make([](double g) { return g - 1e-3; });
+  auto kp = decode_heatmaps(codec, TensorView<const float, 3>(one_signed.data(), {1, kSize, kSize}), strict);
+  REQUIRE((*kp)[0].reason == DecodeFailure::Negative);
+  REQUIRE((*decode_heatmaps(codec, TensorView<const float, 3>(one_signed.data(), {1, kSize, kSize})))[0].valid);
+  DecodeOptions<TestType> any;
+  any.negative_tolerance = std::numeric_limits<TestType>::infinity();
+  kp = decode_heatmaps(codec, TensorView<const float, 3>(cases[2].map.data(), {1, kSize, kSize}), any);
+  REQUIRE((*kp)[0].reason == DecodeFailure::LowScore);
+  kp = decode_heatmaps(codec, TensorView<const float, 3>(cases[1].map.data(), {1, kSize, kSize}), any);
+  REQUIRE((*kp)[0].reason != DecodeFailure::Negative);
+  // The tolerance must be a fraction >= 0.
+  for (const TestType bad : {TestType(-0.1), std::numeric_limits<TestType>::quiet_NaN()}) {
+    DecodeOptions<TestType> o;
+    o.negative_tolerance = bad;
+    const auto r = decode_heatmaps(codec, TensorView<const float, 3>(bump.data(), {1, kSize, kSize}), o);
+    REQUIRE_FALSE(r);
+    REQUIRE(r.error().message.find("negative_tolerance") != std::string::npos);
+  }
+}
+
+TEMPLATE_TEST_CASE("decode: a peak over a negative floor never feeds DARK's log a non-positive value",
+                   "[heatmap][decode][signed]", float, double) {
+  // Sharp bumps over a floor just inside the tolerance: the blurred stencil holds values
+  // <= 0, which the log reads at 1e-10 of the peak. Valid keypoints stay finite, near the
+  // bump, with a positive definite covariance; the others are NotConcave.
+  HeatmapCodec<TestType> codec;
+  std::mt19937 rng(33);
+  int valid = 0, not_concave = 0;
+  for (const double width : {0.5, 0.8, 1.0, 1.1, 1.2, 1.5, 2.0})
+    for (const double floor : {-0.1, -0.2, -0.28}) {
+      Eigen::Matrix2Xd centre(2, 1);
+      centre << 31.2, 33.6;
+      std::vector<float> map = heatpose_test::gaussian_maps(centre, kSize, kSize, width, 0.0, rng);
+      const float peak = *std::max_element(map.begin(), map.end());
+      for (float& v : map) v = static_cast<float>(static_cast<double>(v) * (1.0 - floor) + floor * peak);
+      for (const Refinement r : {Refinement::Dark, Refinement::Argmax, Refinement::QuarterOffset, Refinement::SoftArgmax}) {
+        const auto kp = decode(codec, TensorView<const float, 3>(map.data(), {1, kSize, kSize}), r)[0];
+        CAPTURE(width, floor, static_cast<int>(r), to_string(kp.reason), kp.xy_hm.transpose());
+        if (kp.valid) {
+          ++valid;
+          REQUIRE(kp.xy.allFinite());
+          REQUIRE((kp.xy_hm.template cast<double>() - centre.col(0)).norm() < 1.5);
+          REQUIRE(kp.covariance.allFinite());
+          REQUIRE(kp.covariance(0, 0) > 0);
+          REQUIRE(kp.covariance.determinant() > 0);
+        } else {
+          ++not_concave;
+          REQUIRE(kp.reason == DecodeFailure::NotConcave);
+          REQUIRE(kp.covariance.isZero());
+        }
+      }
+    }
+  CAPTURE(valid, not_concave);
+  REQUIRE(valid > 0);
+}
+
 TEST_CASE("decode: NHWC and padded-row views decode identically to NCHW", "[heatmap][decode]") {
   std::mt19937 rng(4);
   HeatmapCodecF codec;
@@ -227,7 +397,7 @@ TEST_CASE("decode: bad maps are invalid with a reason, never NaN marked valid", 
     }
   map(2, 5, 7) = std::numeric_limits<float>::quiet_NaN();
   map(3, 40, 40) = std::numeric_limits<float>::infinity();
-  map(4, 10, 10) = -0.01f;
+  map(4, 10, 10) = -0.5f;  // half the peak (0.978) below 0: beyond the default tolerance, 0.3 of the peak
   map(5, 0, 33) = 2.f;  // peak on the border
   map(6, 63, 63) = 2.f;
   // map 7 stays a clean Gaussian: the bad neighbours do not affect it.
@@ -263,9 +433,9 @@ TEST_CASE("decode: bad maps are invalid with a reason, never NaN marked valid", 
     REQUIRE(kept[7].plateau_pixels == 1);
     REQUIRE(kept[0].plateau_pixels == 0);  // all zero: no peak
   }
-  // Tolerating negative values (an MSE head) and a score threshold.
+  // A looser tolerance (a head with deep negative lobes) and a score threshold.
   DecodeOptions<double> options;
-  options.negative_tolerance = 0.05;
+  options.negative_tolerance = 0.6;  // map 4: -0.5 is 0.51 of its peak
   options.min_score = 0.5;
   auto kps = decode_heatmaps(codec, view, options);
   REQUIRE(kps);
@@ -686,5 +856,85 @@ TEST_CASE("decode internals: the scan finds the row-major first maximum, like a 
     const detail::HeatmapScanResult r = detail::heatmap_scan(contiguous);
     REQUIRE(r.non_finite);
     REQUIRE_FALSE(std::isnan(r.max_value));
+  }
+}
+
+TEST_CASE("decode internals: the plateau pass stops once the region outgrows the target window", "[heatmap][decode]") {
+  using detail::heatmap_plateau;
+  const TensorIndex window = 13;  // sigma 2, truncation 3
+  // All zero (a ReLU head's hidden keypoint): the first row is already wider than a target.
+  const std::vector<float> zero(static_cast<std::size_t>(kSize * kSize), 0.f);
+  detail::HeatmapPlateau p = heatmap_plateau(detail::HeatmapPlane<float>{zero.data(), kSize, kSize, kSize, 1}, 0, 0.f, window);
+  REQUIRE(p.oversized);
+  REQUIRE(p.y1 == 0);  // one row read, not 64
+  // A column 1 px wide from row 5 down: stops at the row that makes it 14 px tall.
+  std::vector<float> column(zero);
+  for (int y = 5; y < kSize; ++y) column[static_cast<std::size_t>(y * kSize + 20)] = 1.f;
+  p = heatmap_plateau(detail::HeatmapPlane<float>{column.data(), kSize, kSize, kSize, 1}, 5, 1.f, window);
+  REQUIRE(p.oversized);
+  REQUIRE(p.y1 == 5 + window);
+  REQUIRE(p.count == window + 1);
+  // A 13x13 plateau fits: read to the end of the map (a second region could follow), with
+  // exact moments.
+  std::vector<float> square(zero);
+  for (int y = 40; y < 40 + window; ++y)
+    for (int x = 3; x < 3 + window; ++x) square[static_cast<std::size_t>(y * kSize + x)] = 1.f;
+  p = heatmap_plateau(detail::HeatmapPlane<float>{square.data(), kSize, kSize, kSize, 1}, 40, 1.f, window);
+  REQUIRE_FALSE(p.oversized);
+  REQUIRE(p.single_region);
+  REQUIRE(p.count == window * window);
+  REQUIRE(p.mean_x == 9.0);
+  REQUIRE(p.mean_y == 46.0);
+  REQUIRE(p.var_x == Approx(14.0));  // (13^2 - 1) / 12
+  // Through decode: the all-zero map is still Flat, with no peak.
+  const HeatmapCodecD codec;
+  const auto kp = decode(codec, TensorView<const float, 3>(zero.data(), {1, kSize, kSize}))[0];
+  REQUIRE(kp.reason == DecodeFailure::Flat);
+  REQUIRE(kp.plateau_pixels == 0);
+}
+
+TEST_CASE("decode internals: the vector re-read of signed maps equals the scalar one, every element type",
+          "[heatmap][decode][signed]") {
+  // Signed maps (MSE heads) are re-read for their exact minimum every time: the vector
+  // re-read must give the scalar pass's minimum and finiteness, NaN and Inf included.
+  std::mt19937 rng(22);
+  std::normal_distribution<float> noise(0.0f, 0.05f);
+  std::uniform_int_distribution<int> spot(0, 16 * 24 - 1), kind(0, 3);
+  for (int trial = 0; trial < 300; ++trial) {
+    const int h = 16, w = 24;
+    std::vector<float> map(static_cast<std::size_t>(h * w));
+    for (float& v : map) v = noise(rng);
+    const float specials[4] = {std::numeric_limits<float>::infinity(), -std::numeric_limits<float>::infinity(),
+                               std::numeric_limits<float>::quiet_NaN(), -0.0f};
+    for (int s = 0; s < trial % 3; ++s) map[static_cast<std::size_t>(spot(rng))] = specials[kind(rng)];
+    if (trial % 5 == 0) map[static_cast<std::size_t>(spot(rng))] = -1e-30f;  // 0 in fp16, -0 or tiny in bf16
+    std::vector<Float16> f16(map.size());
+    std::vector<BFloat16> bf16(map.size());
+    for (std::size_t i = 0; i < map.size(); ++i) f16[i] = to_float16(map[i]), bf16[i] = to_bfloat16(map[i]);
+    auto check = [&](const auto* data) {
+      using T = std::remove_const_t<std::remove_pointer_t<decltype(data)>>;
+      const detail::HeatmapPlane<T> plane{data, h, w, w, 1};
+      detail::HeatmapScanResult vector_pass, scalar_pass;
+#if HEATPOSE_DETAIL_HEATMAP_SSE2
+      detail::heatmap_exact_min_and_finite_sse(plane, vector_pass);
+#else
+      detail::heatmap_exact_min_and_finite(plane, vector_pass);
+#endif
+      detail::heatmap_exact_min_and_finite(plane, scalar_pass);
+      CAPTURE(trial, sizeof(T), scalar_pass.min_value, vector_pass.min_value);
+      REQUIRE(vector_pass.non_finite == scalar_pass.non_finite);
+      REQUIRE(vector_pass.min_value == scalar_pass.min_value);  // +0 == -0: the sign of a zero minimum is free
+      // And the whole scan agrees with the column-major (scalar) path.
+      std::vector<T> transposed(static_cast<std::size_t>(h * w));
+      for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) transposed[static_cast<std::size_t>(x * h + y)] = data[y * w + x];
+      const detail::HeatmapScanResult a = detail::heatmap_scan(plane);
+      const detail::HeatmapScanResult b = detail::heatmap_scan(detail::HeatmapPlane<T>{transposed.data(), h, w, 1, h});
+      REQUIRE(a.non_finite == b.non_finite);
+      if (!a.non_finite && a.min_value < 0) REQUIRE(a.min_value == b.min_value);
+    };
+    check(map.data());
+    check(f16.data());
+    check(bf16.data());
   }
 }

@@ -233,12 +233,15 @@ void bind_heatmap(py::module_& m) {
         return to_arrays(kps, lead);
       },
       py::arg("codec"), py::arg("heatmaps"), py::kw_only(), py::arg("refinement") = "dark", py::arg("min_score") = 0.0,
-      py::arg("negative_tolerance") = 0.0, py::arg("reject_border_peaks") = false, py::arg("dark_sigma") = 0.0,
-      py::arg("dark_truncation") = 2.0, py::arg("soft_argmax_radius") = 0, py::arg("min_variance") = 1.0 / 12.0,
-      py::arg("threads") = 1,
+      py::arg("negative_tolerance") = hp::DecodeOptionsD{}.negative_tolerance, py::arg("reject_border_peaks") = false,
+      py::arg("dark_sigma") = 0.0, py::arg("dark_truncation") = 2.0, py::arg("soft_argmax_radius") = 0,
+      py::arg("min_variance") = 1.0 / 12.0, py::arg("threads") = 1,
       "Decodes (K, H, W) or (N, K, H, W) float32/float16 heatmaps (any strides, read in place) into keypoints in\n"
       "crop px: .xy (..., 2), .covariance (..., 2, 2) crop px^2, .score, .valid, .reason (0 = valid), .xy_hm,\n"
-      ".peak_hm, .on_border, .plateau_pixels. threads > 1 (or 0: all cores) splits a batch over threads.");
+      ".peak_hm, .on_border, .plateau_pixels. threads > 1 (or 0: all cores) splits a batch over threads.\n"
+      "negative_tolerance is relative to the peak: an entry below -negative_tolerance * max(peak, 0) makes\n"
+      "the map invalid (default 0.3: MSE-trained heads, noise of +-5% of the peak, decode; 0 rejects any\n"
+      "negative entry, inf accepts all).");
 
   py::class_<DecodedArrays>(m, "DecodedKeypoints", "decode_heatmaps' result: arrays with the maps' leading shape.")
       .def_readonly("xy", &DecodedArrays::xy)

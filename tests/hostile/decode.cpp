@@ -1,5 +1,6 @@
 // Hostile input to decode_heatmaps: codecs and options out of range, null outputs, maps of
-// the wrong size, and maps holding NaN, Inf, negative values, plateaus or nothing at all.
+// the wrong size, and maps holding NaN, Inf, negative values (beyond the tolerance, or a
+// peak over a negative floor), plateaus or nothing at all.
 #include <catch2/catch.hpp>
 
 #include <heatpose/core/half.hpp>
@@ -53,6 +54,11 @@ TEST_CASE("hostile decode: codecs, options and outputs out of range are errors n
   o = options;
   o.dark_sigma = std::numeric_limits<double>::infinity();
   fails(codec, o, "dark_sigma");
+  for (const double t : {-0.1, -std::numeric_limits<double>::infinity(), std::numeric_limits<double>::quiet_NaN()}) {
+    o = options;
+    o.negative_tolerance = t;
+    fails(codec, o, "negative_tolerance");
+  }
   // Legal extremes: a huge sigma (the windows are capped, no overflowing cast) and a huge
   // SoftArgmax radius (clipped to the map).
   c = codec;
@@ -74,7 +80,13 @@ TEST_CASE("hostile decode: bad maps are invalid keypoints with a reason, never v
   const Case cases[] = {{0.f, nan, DecodeFailure::NonFinite},
                         {0.f, inf, DecodeFailure::NonFinite},
                         {0.f, -inf, DecodeFailure::NonFinite},
-                        {0.2f, -0.5f, DecodeFailure::Negative},
+                        {0.2f, -0.5f, DecodeFailure::Negative},   // -0.5 is 2.5x the peak
+                        {-0.5f, 0.1f, DecodeFailure::Negative},   // mostly negative, a positive spike
+                        {-0.2f, -0.05f, DecodeFailure::Negative}, // all negative
+                        {-0.4f, -0.4f, DecodeFailure::Negative},  // constant negative
+                        {0.f, -std::numeric_limits<float>::denorm_min(), DecodeFailure::Negative},  // peak 0
+                        {0.f, -0.f, DecodeFailure::Flat},         // -0 is not negative
+                        {-std::numeric_limits<float>::max(), 1.f, DecodeFailure::Negative},
                         {0.f, 0.f, DecodeFailure::Flat},
                         {1.f, 1.f, DecodeFailure::Flat},
                         {std::numeric_limits<float>::max(), std::numeric_limits<float>::max(), DecodeFailure::Flat},
@@ -95,17 +107,30 @@ TEST_CASE("hostile decode: bad maps are invalid keypoints with a reason, never v
   }
   // A lone spike on a constant floor: a peak without curvature information after the blur
   // is still either a valid, finite keypoint or NotConcave, and values near FLT_MAX do not
-  // overflow the log map into a valid NaN.
-  for (const float spike : {1.f, std::numeric_limits<float>::max(), std::numeric_limits<float>::min()}) {
-    std::vector<float> map(64 * 64, 0.f);
-    map[64 * 20 + 30] = spike;
-    const auto kp = decode_heatmaps(codec, TensorView<const float, 3>(map.data(), {1, 64, 64}));
-    REQUIRE(kp);
-    CAPTURE(spike, to_string((*kp)[0].reason));
-    if ((*kp)[0].valid) {
-      CHECK((*kp)[0].xy.allFinite());
-      CHECK((*kp)[0].covariance.allFinite());
-      CHECK(((*kp)[0].xy_hm - Eigen::Vector2d(30, 20)).norm() <= std::sqrt(2.0) + 1e-9);
+  // overflow the log map into a valid NaN. The negative floors (within the default
+  // tolerance) make the whole blurred stencil <= 0, which DARK's log must survive.
+  for (const float floor : {0.f, -0.25f}) {
+    for (const float spike : {1.f, std::numeric_limits<float>::max(), std::numeric_limits<float>::min()}) {
+      std::vector<float> map(64 * 64, floor * spike);
+      map[64 * 20 + 30] = spike;
+      const TensorView<const float, 3> view(map.data(), {1, 64, 64});
+      const auto kp = decode_heatmaps(codec, view);
+      const auto kpf = decode_heatmaps(HeatmapCodecF{}, view);  // float: 1e-10 of FLT_MIN underflows
+      REQUIRE(kp);
+      REQUIRE(kpf);
+      CAPTURE(floor, spike, to_string((*kp)[0].reason), to_string((*kpf)[0].reason));
+      CHECK(((*kp)[0].valid || (*kp)[0].reason == DecodeFailure::NotConcave));
+      CHECK(((*kpf)[0].valid || (*kpf)[0].reason == DecodeFailure::NotConcave));
+      if ((*kp)[0].valid) {
+        CHECK((*kp)[0].xy.allFinite());
+        CHECK((*kp)[0].covariance.allFinite());
+        CHECK(((*kp)[0].xy_hm - Eigen::Vector2d(30, 20)).norm() <= std::sqrt(2.0) + 1e-9);
+      }
+      if ((*kpf)[0].valid) {
+        CHECK((*kpf)[0].xy.allFinite());
+        CHECK((*kpf)[0].covariance.allFinite());
+        CHECK(((*kpf)[0].xy_hm - Eigen::Vector2f(30, 20)).norm() <= std::sqrt(2.0f) + 1e-5f);
+      }
     }
   }
   // fp16 maps holding every NaN and Inf bit pattern class.

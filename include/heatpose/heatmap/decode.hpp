@@ -25,13 +25,33 @@
 /// **Plateaus** (saturated or clamped outputs: neighbouring pixels share the maximum): the
 /// pixels equal to the maximum must form one region, each row of it a single run touching
 /// the previous row's run, no wider or taller than the codec's target window (2 ceil(3
-/// sigma) + 1 px at the default truncation). The refinement then runs from the plateau
-/// pixel nearest the centroid instead of from p (a corner of the plateau); where the
-/// modulated map is flat there too (a plateau wider than the blur), the keypoint is the
-/// centroid, with the covariance of a uniform distribution over the plateau's pixels (their
-/// coordinates' covariance + 1/12 px^2 per axis). `plateau_pixels` says how many pixels
+/// sigma) + 1 px at the default truncation; the pass that checks this stops as soon as the
+/// region outgrows the window, so an all-zero map costs one row more than the scan). The
+/// refinement then runs from the plateau pixel nearest the centroid instead of from p (a
+/// corner of the plateau); where the modulated map is flat there too (a plateau wider than
+/// the blur), the keypoint is the centroid, with the covariance of a uniform distribution
+/// over the plateau's pixels (their coordinates' covariance + 1/12 px^2 per axis). `plateau_pixels` says how many pixels
 /// shared the maximum. Any other shared maximum (a constant map, two separate plateaus, a
 /// ring) is `Flat`.
+///
+/// **Signed maps** (heads trained with MSE: a peak of ~1 plus zero-mean noise, so about half
+/// the background is below 0). The tolerance is relative to the peak: with P = max(maximum, 0),
+///     the map is invalid (Negative) if some entry v < -negative_tolerance * P,
+/// default 0.3 (0: no negative entry at all; +inf: no check). So a map whose maximum is not
+/// above 0 is Negative as soon as an entry is < 0 (all-negative and constant negative maps;
+/// -0 is not < 0, and an all-zero map is Flat), and so is a mostly negative map (a floor of
+/// -0.5 under a small positive bump: -min/P >= 1). Why 0.3, measured on 50000 maps per case
+/// (sigma 2, 64x64, random sub-pixel centres, peak 1, noise not clipped): with uniform
+/// +-5% noise -min/P <= 0.055; with Gaussian noise of sd 5% (4096 px reach 4-6 sd) its
+/// median is 0.18, p99.9 0.26, max 0.31, so 0.3 keeps 99.998%, 0.25 99.81% and 0.2 86%
+/// (0.25 sits on the knee); maps of noise alone (an MSE head's hidden keypoint) give
+/// -min/P >= 0.6, so 0.3 rejects all of them with a 2x margin. Nothing else changes for
+/// negative entries: DARK's blur averages the zero-mean noise (keypoints as accurate as on
+/// the map clipped at 0, covariance nearer the target's: clipping adds a positive floor),
+/// its log reads max(B, 1e-10 P) (at least the smallest subnormal), so a blurred value that
+/// is not positive (only a spike over a negative floor gives one) is a steep fall-off and
+/// never the log of a non-positive number; QuarterOffset compares signed neighbours;
+/// SoftArgmax weighs max(H, 0).
 ///
 /// **Covariance** (the weight PnP uses), the same for every refinement: the inverse of the
 /// negative Hessian of L at the stencil, minus the variance v the blur adds per axis (v is
@@ -45,9 +65,10 @@
 /// the keypoint NotConcave.
 ///
 /// **Invalid maps** (`valid = false`, `reason` says why, nothing crashes): NaN/Inf entries,
-/// entries below -negative_tolerance, a flat map (constant, all zero, or a shared maximum
-/// that is not one target-sized plateau), a peak not above min_score, a peak on the border
-/// with `reject_border_peaks`, or a modulated log map that is not concave at the peak.
+/// an entry below -negative_tolerance times the peak (see signed maps), a flat map
+/// (constant, all zero, or a shared maximum that is not one target-sized plateau), a peak not
+/// above min_score, a peak on the border with `reject_border_peaks`, or a modulated log map
+/// that is not concave at the peak.
 /// Invalid keypoints carry the peak pixel's position when there is one (border, low score,
 /// not concave), NaN otherwise; their covariance is zero.
 ///
@@ -88,7 +109,7 @@ enum class Refinement {
 enum class DecodeFailure {
   None,          ///< valid
   NonFinite,     ///< the map holds NaN or Inf
-  Negative,      ///< an entry is below -negative_tolerance
+  Negative,      ///< an entry is below -negative_tolerance * max(peak, 0)
   Flat,          ///< no peak: the maximum is shared by a region that is not one target-sized plateau (constant maps)
   LowScore,      ///< the peak is not above min_score
   PeakOnBorder,  ///< with reject_border_peaks: the peak is on the outermost row or column
@@ -99,7 +120,7 @@ inline constexpr const char* to_string(DecodeFailure reason) noexcept {
   switch (reason) {
     case DecodeFailure::None: return "valid";
     case DecodeFailure::NonFinite: return "heatmap has NaN or Inf entries";
-    case DecodeFailure::Negative: return "heatmap has negative entries";
+    case DecodeFailure::Negative: return "heatmap has negative entries beyond the tolerance";
     case DecodeFailure::Flat: return "heatmap is flat at its maximum";
     case DecodeFailure::LowScore: return "peak below min_score";
     case DecodeFailure::PeakOnBorder: return "peak on the heatmap border";
@@ -113,9 +134,14 @@ struct DecodeOptions {
   Refinement refinement = Refinement::Dark;
   /// The peak must be strictly above this to be valid (0: any positive peak).
   Scalar min_score = 0;
-  /// Entries below -negative_tolerance make the map invalid. Heads trained with MSE emit
-  /// small negative values: raise it (infinity accepts everything finite).
-  Scalar negative_tolerance = 0;
+  /// Relative to the peak: an entry below -negative_tolerance * max(peak, 0) makes the map
+  /// invalid (Negative). 0.3 lets heads trained with MSE (noise of 5% of the peak, half the
+  /// background negative) decode (99.998% of maps with Gaussian noise) and still rejects
+  /// maps of noise alone and mostly negative ones; a map whose maximum is not > 0 fails once
+  /// any entry is < 0. See the file comment (signed maps) for the measurement. 0 rejects any
+  /// negative entry; infinity accepts every finite map (then a maximum <= min_score is
+  /// LowScore). Must be >= 0. (Before this rule the tolerance was absolute, default 0.)
+  Scalar negative_tolerance = Scalar(0.3);
   /// A peak on the outermost row/column is refined from the interior and flagged
   /// `on_border` (default; DARK then errs by ~0.04 heatmap px on targets cut by the edge),
   /// or, with true, invalid (PeakOnBorder).
@@ -281,8 +307,11 @@ struct HeatmapLogDerivatives {
 
 template <typename Scalar>
 HeatmapLogDerivatives<Scalar> heatmap_log_derivatives(const Scalar (&blurred)[3][3], Scalar score) {
-  // log of values clamped away from 0: a zero neighbour reads as a very sharp peak.
-  const Scalar tiny = std::max(score, std::numeric_limits<Scalar>::min()) * Scalar(1e-10);
+  // log of values clamped away from 0, relative to the peak: a zero or negative blurred value
+  // (a spike over a negative floor, on signed maps) reads as a very sharp fall-off. The
+  // denorm_min floor keeps it positive where 1e-10 of a tiny float peak underflows to 0.
+  const Scalar tiny = std::max(std::max(score, std::numeric_limits<Scalar>::min()) * Scalar(1e-10),
+                               std::numeric_limits<Scalar>::denorm_min());
   Scalar l[3][3];
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) l[i][j] = std::log(std::max(blurred[i][j], tiny));
@@ -369,24 +398,28 @@ Eigen::Matrix<Scalar, 2, 2> heatmap_covariance(TensorIndex cx, TensorIndex cy, c
 /// The pixels sharing the maximum, found from p = (px, py), the first maximum in row-major
 /// order (so no earlier row holds one): their count, bounding box and coordinate moments,
 /// and whether they form one region whose rows are single runs, each touching (8-connected)
-/// the previous row's run. Stops at the first sign of a second region. Called only when a
+/// the previous row's run. Stops at the first sign of a second region, and as soon as the
+/// region's bounding box is wider or taller than `max_extent` px (the target window):
+/// `oversized`, and the moments cover only the rows read. So an all-zero or constant map
+/// (Flat either way) reads one row here, not the rest of the map. Called only when a
 /// neighbour of p equals the maximum, so unique peaks never pay for this second pass.
 struct HeatmapPlateau {
   bool single_region = true;
+  bool oversized = false;  ///< wider or taller than max_extent; the rest of the fields are partial
   TensorIndex count = 0;
   TensorIndex x0 = 0, x1 = -1, y0 = 0, y1 = -1;
   double mean_x = 0, mean_y = 0, var_x = 0, var_y = 0, cov_xy = 0;
 };
 
 template <typename T>
-HeatmapPlateau heatmap_plateau(const HeatmapPlane<T>& plane, TensorIndex py, float max_value) {
+HeatmapPlateau heatmap_plateau(const HeatmapPlane<T>& plane, TensorIndex py, float max_value, TensorIndex max_extent) {
   HeatmapPlateau r;
   r.x0 = plane.width;
   r.y0 = py;
   double sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0;
   TensorIndex prev_a = 0, prev_b = -1;
   bool ended = false;
-  for (TensorIndex y = py; y < plane.height && r.single_region; ++y) {
+  for (TensorIndex y = py; y < plane.height && r.single_region && !r.oversized; ++y) {
     TensorIndex a = -1, b = -1;
     int runs = 0;
     bool in_run = false;
@@ -411,6 +444,7 @@ HeatmapPlateau heatmap_plateau(const HeatmapPlane<T>& plane, TensorIndex py, flo
     r.x0 = std::min(r.x0, a);
     r.x1 = std::max(r.x1, b);
     r.y1 = y;
+    r.oversized = r.x1 - r.x0 + 1 > max_extent || r.y1 - r.y0 + 1 > max_extent;
     prev_a = a, prev_b = b;
   }
   const double n = static_cast<double>(r.count);
@@ -440,6 +474,15 @@ Eigen::Matrix<Scalar, 2, 2> heatmap_plateau_covariance(const HeatmapPlateau& pla
   return heatmap_floor_eigenvalues(cov, min_variance);
 }
 
+/// The signed-map rule (file comment): some entry is below -tolerance * max(peak, 0). `min`
+/// is the scan's minimum (exact whenever it is negative). An infinite tolerance accepts every
+/// finite map (and is not multiplied: inf * 0 would be NaN).
+template <typename Scalar>
+bool heatmap_too_negative(Scalar min, Scalar peak, Scalar tolerance) {
+  if (!(min < 0) || tolerance == std::numeric_limits<Scalar>::infinity()) return false;
+  return min < -tolerance * std::max(peak, Scalar(0));
+}
+
 /// One map: scan, validity checks, the chosen refinement, the clamp to the peak's pixel
 /// neighbourhood, and the covariance. Each refinement is its own function above.
 template <typename Scalar, typename T>
@@ -459,7 +502,8 @@ DecodedKeypoint<Scalar> heatmap_decode_one(const HeatmapPlane<T>& plane, const H
   const HeatmapScanResult scan = heatmap_scan(plane);
   if (scan.non_finite) return fail(DecodeFailure::NonFinite);
   kp.score = static_cast<Scalar>(scan.max_value);
-  if (static_cast<Scalar>(scan.min_value) < -options.negative_tolerance) return fail(DecodeFailure::Negative);
+  if (heatmap_too_negative(static_cast<Scalar>(scan.min_value), kp.score, options.negative_tolerance))
+    return fail(DecodeFailure::Negative);
   if (scan.peak_x < 0) return fail(DecodeFailure::Flat);
   const TensorIndex px = scan.peak_x, py = scan.peak_y, width = plane.width, height = plane.height;
   // A neighbour shares the maximum: a plateau (the first maximum has none before it in
@@ -470,10 +514,8 @@ DecodedKeypoint<Scalar> heatmap_decode_one(const HeatmapPlane<T>& plane, const H
   TensorIndex cx0 = px, cy0 = py;  // the refinement's centre pixel
   HeatmapPlateau plateau;
   if (shared) {
-    plateau = heatmap_plateau(plane, py, scan.max_value);
-    if (!plateau.single_region || plateau.x1 - plateau.x0 + 1 > plan.plateau_max_extent ||
-        plateau.y1 - plateau.y0 + 1 > plan.plateau_max_extent)
-      return fail(DecodeFailure::Flat);
+    plateau = heatmap_plateau(plane, py, scan.max_value, plan.plateau_max_extent);
+    if (!plateau.single_region || plateau.oversized) return fail(DecodeFailure::Flat);
     // Refine from the plateau pixel nearest its centroid (ties of a quantised peak, as in
     // bf16, are plateaus of 2-3 pixels: DARK from there is as exact as from a unique peak).
     const auto rx0 = static_cast<TensorIndex>(std::lround(plateau.mean_x));
@@ -571,8 +613,11 @@ Status heatmap_check_decode_args(const HeatmapCodec<Scalar>& codec, const Decode
     return Status(ErrorCode::InvalidArgument, "decode_heatmaps: dark_sigma must be finite");
   if (!(std::isfinite(options.min_variance) && options.min_variance > 0))
     return Status(ErrorCode::InvalidArgument, "decode_heatmaps: min_variance must be finite and > 0");
-  if (std::isnan(options.min_score) || std::isnan(options.negative_tolerance))
-    return Status(ErrorCode::InvalidArgument, "decode_heatmaps: min_score and negative_tolerance must not be NaN");
+  if (std::isnan(options.min_score))
+    return Status(ErrorCode::InvalidArgument, "decode_heatmaps: min_score must not be NaN");
+  if (!(options.negative_tolerance >= 0))
+    return Status(ErrorCode::InvalidArgument,
+                  "decode_heatmaps: negative_tolerance (a fraction of the peak) must be >= 0 (infinity: no limit)");
   return Status::ok();
 }
 

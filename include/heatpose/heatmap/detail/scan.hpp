@@ -165,6 +165,35 @@ inline void heatmap_load8(const BFloat16* p, __m128& lo, __m128& hi) {
   hi = _mm_castsi128_ps(_mm_unpackhi_epi16(zero, h));
 }
 
+/// heatmap_exact_min_and_finite for rows of contiguous elements, width a multiple of 8: the
+/// same minimum (minps ignores NaN as the scalar `v < m ? v : m` does; only the sign of a zero
+/// minimum may differ, which no check can see) and the same finiteness (v - v is NaN exactly
+/// for Inf and NaN). Signed maps (MSE heads) take this re-read every time: with it, 50 signed
+/// 64x64 maps decode in 1.6-2.1x the time of 50 clean ones, 3.3-3.9x with the scalar re-read
+/// (benchmarks/README.md).
+template <typename T>
+void heatmap_exact_min_and_finite_sse(const HeatmapPlane<T>& plane, HeatmapScanResult& result) {
+  __m128 min0 = _mm_set1_ps(std::numeric_limits<float>::infinity()), min1 = min0;
+  __m128 bad = _mm_setzero_ps();
+  for (TensorIndex y = 0; y < plane.height; ++y) {
+    const T* row = plane.data + y * plane.stride_y;
+    for (TensorIndex x = 0; x < plane.width; x += 8) {
+      __m128 lo, hi;
+      heatmap_load8(row + x, lo, hi);
+      min0 = _mm_min_ps(lo, min0);
+      min1 = _mm_min_ps(hi, min1);
+      bad = _mm_or_ps(bad, _mm_cmpunord_ps(_mm_sub_ps(lo, lo), _mm_sub_ps(hi, hi)));
+    }
+  }
+  alignas(16) float lanes[8];
+  _mm_store_ps(lanes, min0);
+  _mm_store_ps(lanes + 4, min1);
+  float lowest = std::numeric_limits<float>::infinity();
+  for (const float v : lanes) lowest = v < lowest ? v : lowest;
+  result.min_value = lowest;
+  result.non_finite = result.non_finite || _mm_movemask_ps(bad) != 0;
+}
+
 /// The state of the vector scan (see heatmap_scan_sse): lane-wise running max, the row where
 /// each lane last rose, and the byte-wise max of the raw bits.
 struct HeatmapSseScan {
@@ -205,7 +234,7 @@ struct HeatmapSseScan {
     for (int l = 0; l < 4; ++l)
       if (lane_row[l] >= 0 && lane_best[l] == top && (row < 0 || lane_row[l] < row)) row = lane_row[l];
     if (suspicious)
-      heatmap_exact_min_and_finite(plane, result);
+      heatmap_exact_min_and_finite_sse(plane, result);
     else
       result.min_value = 0.0f;  // every element is finite and >= +0
     heatmap_locate_peak(plane, row, top, result);
@@ -218,7 +247,7 @@ struct HeatmapSseScan {
 /// v > m ? v : m, so NaN never wins. Everything else is one byte-wise unsigned max of the
 /// raw bits: a float's top byte is sign << 7 | exponent >> 1, so a top byte above 0x7E
 /// means a negative value (incl. -0), Inf, NaN or a value >= 2^127. Only then is the map
-/// re-read exactly; clean maps cost two instructions per four elements.
+/// re-read exactly (vectorised too); clean maps cost two instructions per four elements.
 template <typename T>
 HeatmapScanResult heatmap_scan_sse(const HeatmapPlane<T>& plane) {
   HeatmapSseScan scan;
