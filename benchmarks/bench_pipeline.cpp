@@ -135,15 +135,15 @@ BENCHMARK(BM_DecodeBatch)->ArgsProduct({{8, 32}, {1, 2}, {0, 1}})->ArgNames({"N"
 
 void run_pipeline(benchmark::State& state, const PipelineOptions<double>& options, bool rgbd) {
   const auto& d = data();
-  PipelineWorkspace<double> ws;
+  RgbdWorkspace<double> ws;
   std::vector<double> add, rot;
   double decode_us = 0, ransac_us = 0, depth_us = 0;
   std::size_t f = 0, calls = 0;
   for (auto _ : state) {
     const std::size_t i = f++ % d.frames.size();
     const auto& frame = d.frames[i];
-    const auto est = rgbd ? estimate_pose(frame.heatmap_view(), frame.crop, d.camera, d.keypoints, frame.view.depth_view(), options, ws)
-                          : estimate_pose(frame.heatmap_view(), frame.crop, d.camera, d.keypoints, options, ws);
+    const auto est = rgbd ? estimate_pose(frame.heatmap_view(), frame.crop, d.camera, d.keypoints, frame.view.depth_view(), options, DepthOptions<double>{}, ws)
+                          : estimate_pose(frame.heatmap_view(), frame.crop, d.camera, d.keypoints, options, ws.rgb);
     benchmark::DoNotOptimize(est.pose.t.data());
     decode_us += est.timings.decode_us;
     ransac_us += est.timings.ransac_us;

@@ -151,16 +151,16 @@ int main(int argc, char** argv) {
   std::vector<Row> rows;
   for (const double f : {0.0, 0.2, 0.3, 0.4, 0.5, 0.6}) {
     PipelineOptionsD o;
-    o.gate.min_inlier_fraction = f;
+    o.pose.gate.min_inlier_fraction = f;
     char name[64];
     std::snprintf(name, sizeof name, "min_inlier_fraction %.1f%s", f, f == 0.4 ? " (default)" : "");
     rows.push_back({name, o});
   }
   PipelineOptionsD no_gate;
-  no_gate.gate.min_inliers = 4;
-  no_gate.gate.min_inlier_fraction = 0;
-  no_gate.gate.min_spread_fraction = 0;
-  no_gate.gate.view_margin = -1;
+  no_gate.pose.gate.min_inliers = 4;
+  no_gate.pose.gate.min_inlier_fraction = 0;
+  no_gate.pose.gate.min_spread_fraction = 0;
+  no_gate.pose.gate.view_margin = -1;
   rows.insert(rows.begin(), {"no gate (>= 4 inliers only)", no_gate});
   rows.push_back({"PipelineOptions::paper()", PipelineOptionsD::paper()});
   for (const Row& row : rows) {

@@ -208,7 +208,7 @@ int main(int argc, char** argv) {
               100 * scene.network.missing_rate, 100 * scene.box_jitter, scene.depth_noise_at_1000);
 
   std::vector<Record> records(configs.size());
-  std::vector<PipelineWorkspace<double>> workspaces(configs.size());
+  std::vector<RgbdWorkspace<double>> workspaces(configs.size());
   std::mt19937_64 rng(seed);
   const auto start = std::chrono::steady_clock::now();
   for (std::size_t o = 0; o < objects.size(); ++o) {
@@ -223,9 +223,9 @@ int main(int argc, char** argv) {
         const auto t0 = std::chrono::steady_clock::now();
         const PipelineResult<double> est =
             configs[c].rgbd ? estimate_pose(frame->heatmap_view(), frame->crop, camera, object.keypoints,
-                                            frame->view.depth_view(), configs[c].options, workspaces[c])
+                                            frame->view.depth_view(), configs[c].options, DepthOptions<double>{}, workspaces[c])
                             : estimate_pose(frame->heatmap_view(), frame->crop, camera, object.keypoints,
-                                            configs[c].options, workspaces[c]);
+                                            configs[c].options, workspaces[c].rgb);
         const double us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
         Record& r = records[c];
         r.time_us.push_back(us);

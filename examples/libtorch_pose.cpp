@@ -252,8 +252,8 @@ int main(int argc, char** argv) {
   dark.options.heatmap.decoding.refinement = Refinement::Dark;
   configs.push_back(dark);
   Config no_gate{"  validity gate off", base};
-  no_gate.options.gate.min_inliers = 4, no_gate.options.gate.min_inlier_fraction = 0;
-  no_gate.options.gate.min_spread_fraction = 0, no_gate.options.gate.view_margin = -1;
+  no_gate.options.pose.gate.min_inliers = 4, no_gate.options.pose.gate.min_inlier_fraction = 0;
+  no_gate.options.pose.gate.min_spread_fraction = 0, no_gate.options.pose.gate.view_margin = -1;
   configs.push_back(no_gate);
   Config half{"  fp16 maps (the output tensor in half)", base};
   half.half = true;
@@ -273,7 +273,7 @@ int main(int argc, char** argv) {
               m.refinement_name.c_str(), m.objects.size(), frames, static_cast<unsigned long long>(m.heldout_seed));
   std::vector<Score> scores(configs.size());
   for (Score& s : scores) s.correct_per_object.assign(m.objects.size(), 0);
-  std::vector<PipelineWorkspace<double>> workspaces(configs.size());
+  std::vector<RgbdWorkspace<double>> workspaces(configs.size());
   double network_ms = 0;
   int network_frames = 0;
   const int batch = 16;
@@ -329,9 +329,9 @@ int main(int argc, char** argv) {
           const Config& config = configs[c];
           const auto t1 = std::chrono::steady_clock::now();
           const PipelineResult<double> est =
-              config.rgbd ? estimate_pose(maps, f.sample.crop, m.camera, obj.keypoints, depth, config.options, workspaces[c])
-              : config.half ? estimate_pose(maps_half, f.sample.crop, m.camera, obj.keypoints, config.options, workspaces[c])
-                            : estimate_pose(maps, f.sample.crop, m.camera, obj.keypoints, config.options, workspaces[c]);
+              config.rgbd ? estimate_pose(maps, f.sample.crop, m.camera, obj.keypoints, depth, config.options, DepthOptions<double>{}, workspaces[c])
+              : config.half ? estimate_pose(maps_half, f.sample.crop, m.camera, obj.keypoints, config.options, workspaces[c].rgb)
+                            : estimate_pose(maps, f.sample.crop, m.camera, obj.keypoints, config.options, workspaces[c].rgb);
           Score& s = scores[c];
           s.us.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t1).count());
           double e = INFINITY;

@@ -3,10 +3,13 @@
 // translation unit that calls them. The lists live beside each template, in its header.
 #include <heatpose/heatmap/decode.hpp>
 #include <heatpose/pipeline/estimate_pose.hpp>
+#include <heatpose/pipeline/estimate_pose_rgbd.hpp>
 
 namespace heatpose {
 HEATPOSE_INSTANTIATE_PIPELINE(, float)
 HEATPOSE_INSTANTIATE_PIPELINE(, double)
+HEATPOSE_INSTANTIATE_PIPELINE_RGBD(, float)
+HEATPOSE_INSTANTIATE_PIPELINE_RGBD(, double)
 HEATPOSE_INSTANTIATE_DECODE(, float)
 HEATPOSE_INSTANTIATE_DECODE(, double)
 }  // namespace heatpose

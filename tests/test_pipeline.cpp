@@ -5,6 +5,7 @@
 #include <heatpose/metrics/add.hpp>
 #include <heatpose/metrics/errors.hpp>
 #include <heatpose/pipeline/estimate_pose.hpp>
+#include <heatpose/pipeline/estimate_pose_rgbd.hpp>
 #include <heatpose/sampling/fps.hpp>
 #include <heatpose/sampling/surface.hpp>
 #include <heatpose/spatial/points.hpp>
@@ -212,4 +213,34 @@ TEST_CASE("estimate_pose: bad input is a clear error, never a pose", "[pipeline]
   // RGB-D with flat maps also fails cleanly.
   REQUIRE_FALSE(estimate_pose(TensorView<const float, 3>(flat.data(), {16, 64, 64}), frame.crop, fx.camera, fx.keypoints,
                               frame.view.depth_view()));
+}
+
+TEST_CASE("estimate_pose: maps of a signed (MSE-trained) head decode at the default options", "[pipeline]") {
+  const Fixture fx;
+  std::mt19937_64 rng(7);
+  std::normal_distribution<float> noise(0.f, 1.f);
+  int valid = 0, total = 0, correct_default = 0, correct_paper = 0;
+  const int frames = 10;
+  for (int trial = 0; trial < frames; ++trial) {
+    auto frame = fx.frame(clean_scene(), rng);
+    // Gaussian noise of 5% of each map's peak, clipped nowhere.
+    const std::size_t plane = static_cast<std::size_t>(frame.heatmap_height * frame.heatmap_width);
+    for (std::size_t k = 0; k < static_cast<std::size_t>(frame.num_keypoints); ++k) {
+      float* map = frame.heatmaps.data() + k * plane;
+      const float peak = *std::max_element(map, map + plane);
+      for (std::size_t i = 0; i < plane; ++i) map[i] += 0.05f * peak * noise(rng);
+    }
+    const auto est = estimate_pose(frame.heatmap_view(), frame.crop, fx.camera, fx.keypoints);
+    for (const auto& kp : est.keypoints) valid += kp.valid ? 1 : 0;
+    total += static_cast<int>(est.keypoints.size());
+    if (est && *add_error(fx.mesh.vertices, est.pose, frame.cam_T_obj) < 0.1 * fx.diameter) ++correct_default;
+    const auto paper = estimate_pose(frame.heatmap_view(), frame.crop, fx.camera, fx.keypoints,
+                                     PipelineOptions<double>::paper());
+    if (paper && *add_error(fx.mesh.vertices, paper.pose, frame.cam_T_obj) < 0.1 * fx.diameter) ++correct_paper;
+  }
+  INFO(valid << " of " << total << " keypoints valid; poses right: default " << correct_default << ", paper "
+             << correct_paper << " of " << frames);
+  CHECK(valid >= 0.99 * total);
+  CHECK(correct_default == frames);
+  CHECK(correct_paper == frames);
 }

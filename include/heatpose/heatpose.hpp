@@ -40,6 +40,7 @@
 #include "heatpose/solvers/p3p.hpp"
 #include "heatpose/solvers/rigid.hpp"
 
+#include "heatpose/refine/covariance.hpp"
 #include "heatpose/refine/refine_pose.hpp"
 #include "heatpose/refine/robust_loss.hpp"
 
@@ -61,4 +62,8 @@
 #include "heatpose/metrics/vsd.hpp"
 
 #include "heatpose/pipeline/estimate_pose.hpp"
+#include "heatpose/pipeline/estimate_pose_rgbd.hpp"
+#include "heatpose/pipeline/gate.hpp"
+#include "heatpose/pipeline/keypoints.hpp"
+#include "heatpose/pipeline/pose_from_keypoints.hpp"
 

@@ -87,7 +87,7 @@ def decode_heatmaps(
     *,
     refinement: str = "dark",
     min_score: float = 0.0,
-    negative_tolerance: float = 0.0,
+    negative_tolerance: float = 0.3,
     reject_border_peaks: bool = False,
     dark_sigma: float = 0.0,
     dark_truncation: float = 2.0,
@@ -103,7 +103,7 @@ class CropTransform:
     @staticmethod
     def from_box(
         box: ArrayLike, width: int = 256, height: int = 256, padding: float = 1.0, box_corner_origin: bool = False,
-        keep_aspect: bool = True
+        keep_aspect: bool = True, box_format: str = "xywh"
     ) -> "CropTransform": ...
     left: float
     top: float
@@ -144,6 +144,9 @@ class PoseEstimate:
     success: bool
     R: npt.NDArray[np.float64]
     t: npt.NDArray[np.float64]
+    covariance: npt.NDArray[np.float64]
+    rotation_std_deg: npt.NDArray[np.float64]
+    translation_std: npt.NDArray[np.float64]
     quality: float
     threshold_px: float
     inlier_rms_px: float
@@ -174,10 +177,62 @@ def estimate_pose(
     refinement: str = "preset",
     padding: float = 1.0,
     box_corner_origin: bool = False,
+    box_format: str = "xywh",
     image_width: int = 0,
     image_height: int = 0,
+    min_score: Optional[float] = None,
+    negative_tolerance: Optional[float] = None,
+    max_rotation_std_deg: float = 0.0,
+    max_translation_std: float = 0.0,
     threads: int = 1,
 ) -> Union[PoseEstimate, list]: ...
+
+def pose_from_keypoints(
+    keypoints_xy: ArrayLike,
+    camera: Camera,
+    keypoints_3d: ArrayLike,
+    *,
+    information: Optional[ArrayLike] = None,
+    covariances: Optional[ArrayLike] = None,
+    scores: Optional[ArrayLike] = None,
+    valid: Optional[ArrayLike] = None,
+    threshold_px: float = 3.0,
+    depth: Optional[ArrayLike] = None,
+    depth_scale: float = 1.0,
+    depth_sigma: float = 3.0,
+    image_width: int = 0,
+    image_height: int = 0,
+    max_rotation_std_deg: float = 0.0,
+    max_translation_std: float = 0.0,
+) -> PoseEstimate: ...
+
+class GateReport:
+    accepted: bool
+    rejection: str
+    quality: float
+    inlier_fraction: float
+    spread_ratio: float
+    mirror_ratio: float
+    scale_ratio: float
+    image_scale: float
+    def __bool__(self) -> bool: ...
+
+def gate_pose(
+    R: ArrayLike,
+    t: ArrayLike,
+    keypoints_3d: ArrayLike,
+    inliers: ArrayLike,
+    camera: Camera,
+    *,
+    num_used: Optional[int] = None,
+    keypoints_xy: Optional[ArrayLike] = None,
+    information: Optional[ArrayLike] = None,
+    covariance: Optional[ArrayLike] = None,
+    image_width: int = 0,
+    image_height: int = 0,
+    max_rotation_std_deg: float = 0.0,
+    max_translation_std: float = 0.0,
+) -> GateReport: ...
 
 def add_error(points: ArrayLike, R_est: ArrayLike, t_est: ArrayLike, R_gt: ArrayLike, t_gt: ArrayLike) -> float: ...
 def adds_error(points: ArrayLike, R_est: ArrayLike, t_est: ArrayLike, R_gt: ArrayLike, t_gt: ArrayLike) -> float: ...

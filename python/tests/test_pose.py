@@ -148,3 +148,100 @@ def test_estimate_pose_rejects_garbage_and_bad_calls(scene):
         hp.estimate_pose(maps, box, CAMERA, keypoints, codec=codec, preset="fast")
     with pytest.raises(ValueError, match="boxes"):
         hp.estimate_pose(np.stack([maps, maps]), [box], CAMERA, keypoints, codec=codec)
+
+
+def test_convention_mismatches_never_give_a_wrong_success():
+    """The mistakes between a network's conventions and the call: errors naming both sides, or
+    rejections by the validity gate; 0 of 20 detections each a wrong pose reported as success."""
+    rng = np.random.default_rng(21)
+    keypoints = rng.uniform(-60, 60, size=(20, 3))
+    codec = hp.HeatmapCodec()
+    right = lambda r, R, t: hp.rotation_error_deg(r.R, R) < 5 and np.linalg.norm(r.t - t) < 20
+    wrong = {"transposed": 0, "corners": 0, "reversed": 0}
+    for _ in range(20):
+        R, t = rotation(rng), np.r_[rng.uniform(-60, 60, 2), rng.uniform(600, 900)]
+        box, crop, maps = detection(keypoints, R, t, codec)
+        base = hp.estimate_pose(maps, box, CAMERA, keypoints, codec=codec)
+        assert base.success and right(base, R, t), base.error
+        # A crop made at 128 px for a 256 px codec: an error naming both sizes.
+        with pytest.raises(ValueError, match="128x128.*256x256"):
+            hp.estimate_pose(maps, hp.CropTransform.from_box(box, 128, 128), CAMERA, keypoints, codec=codec)
+        # Maps read transposed, corners read as (x, y, w, h), the 3D keypoints in reverse order.
+        x1, y1, w, h = box
+        corners = np.r_[x1, y1, x1 + w, y1 + h]
+        for name, r in (
+            ("transposed", hp.estimate_pose(maps.transpose(0, 2, 1), box, CAMERA, keypoints, codec=codec)),
+            ("corners", hp.estimate_pose(maps, corners, CAMERA, keypoints, codec=codec)),
+            ("reversed", hp.estimate_pose(maps, box, CAMERA, keypoints[::-1], codec=codec)),
+        ):
+            wrong[name] += int(r.success and not right(r, R, t))
+        named = hp.estimate_pose(maps, corners, CAMERA, keypoints, codec=codec, box_format="xyxy")
+        assert named.success and right(named, R, t)
+    assert wrong == {"transposed": 0, "corners": 0, "reversed": 0}
+    with pytest.raises(ValueError, match="box_format"):
+        hp.estimate_pose(maps, box, CAMERA, keypoints, codec=codec, box_format="yxhw")
+
+
+def test_pose_from_keypoints_and_the_gate_on_any_pose(scene):
+    points, R, t, uv = scene
+    rng = np.random.default_rng(3)
+    cov = np.tile(np.diag([0.8**2, 0.5**2]), (len(points), 1, 1))
+    noisy = uv + rng.normal(size=uv.shape) * [0.8, 0.5]
+    r = hp.pose_from_keypoints(noisy, CAMERA, points, covariances=cov)
+    assert r.success, r.error
+    assert r.covariance.shape == (6, 6) and np.allclose(r.covariance, r.covariance.T)
+    assert np.allclose(r.rotation_std_deg, np.degrees(np.sqrt(np.diag(r.covariance)[:3])))
+    assert np.allclose(r.translation_std, np.sqrt(np.diag(r.covariance)[3:]))
+    # The truth is within its uncertainty (chi-square(6): P(d^2 > 30) ~ 4e-5).
+    w = np.array(hp.rotation_error_deg(R, r.R))  # magnitude only: use the full vector below
+    ang = R @ r.R.T
+    axis = np.array([ang[2, 1] - ang[1, 2], ang[0, 2] - ang[2, 0], ang[1, 0] - ang[0, 1]]) / 2
+    e = np.r_[axis, t - r.t]  # small angles: sin ~ angle
+    assert e @ np.linalg.solve(r.covariance, e) < 30 and w < 1
+    # information instead of covariances: the same pose.
+    same = hp.pose_from_keypoints(noisy, CAMERA, points, information=np.linalg.inv(cov))
+    np.testing.assert_allclose(same.R, r.R, atol=1e-12)
+    # Missing keypoints are skipped; K below the minimum is an error naming both.
+    valid = np.ones(len(points), dtype=bool)
+    valid[:5] = False
+    part = hp.pose_from_keypoints(noisy, CAMERA, points, valid=valid)
+    assert part.success and part.num_used == len(points) - 5 and not part.used[:5].any()
+    with pytest.raises(ValueError, match="K = 3 keypoints, fewer than min_keypoints = 6"):
+        hp.pose_from_keypoints(noisy[:3], CAMERA, points[:3])
+    with pytest.raises(ValueError, match="information or covariances"):
+        hp.pose_from_keypoints(noisy, CAMERA, points, information=cov, covariances=cov)
+    # An uncertainty limit below the pose's own: rejected by the gate, not an exception.
+    strict = hp.pose_from_keypoints(noisy, CAMERA, points, covariances=cov, max_translation_std=1e-3)
+    assert not strict.success and strict.rejection.startswith("the pose is more uncertain")
+    # The gate on any pose: the truth passes, the mirror check sees a mirrored pattern.
+    report = hp.gate_pose(r.R, r.t, points, r.inliers, CAMERA, keypoints_xy=noisy, information=np.linalg.inv(cov))
+    assert report.accepted and report.quality == pytest.approx(1.0) and report.mirror_ratio > 1
+    assert report.scale_ratio <= 1 and report.image_scale > 0
+    mirrored = np.c_[uv[:, 0], 2 * uv[:, 1].mean() - uv[:, 1]]  # flipped upside down
+    flipped = hp.pose_from_keypoints(mirrored, CAMERA, points, threshold_px=8.0)
+    assert not flipped.success
+
+
+def test_signed_head_maps_decode_at_the_default_options(scene):
+    """An MSE-trained head's maps: a positive peak over small negative noise, clipped nowhere."""
+    points, R, t, _ = scene
+    codec = hp.HeatmapCodec()
+    keypoints = points[:20]
+    _, _, maps = detection(keypoints, R, t, codec)
+    rng = np.random.default_rng(17)
+    signed = (maps + rng.normal(scale=0.05, size=maps.shape)).astype(np.float32)
+    assert (signed < 0).mean() > 0.3
+    for preset in ("default", "paper"):
+        r = hp.estimate_pose(signed, hp.CropTransform.from_box(detection(keypoints, R, t, codec)[0]), CAMERA,
+                             keypoints, codec=codec, preset=preset)
+        assert r.success, r.error
+        assert r.keypoint_valid.mean() >= 0.99
+        assert hp.rotation_error_deg(r.R, R) < 2.0 and np.linalg.norm(r.t - t) < 10.0
+    decoded = hp.decode_heatmaps(codec, signed)
+    assert decoded.valid.mean() >= 0.99
+    # The old absolute rule is one keyword away; a mostly negative map still fails.
+    strict = hp.decode_heatmaps(codec, signed, negative_tolerance=0.0)
+    assert strict.valid.mean() < 0.5
+    negative = np.full((1, 64, 64), -0.5, dtype=np.float32)
+    negative[0, 30, 30] = 0.1
+    assert not hp.decode_heatmaps(codec, negative).valid[0]

@@ -14,6 +14,7 @@
 #include "fuzz_input.hpp"
 #include "heatpose/heatmap/render.hpp"
 #include "heatpose/pipeline/estimate_pose.hpp"
+#include "heatpose/pipeline/estimate_pose_rgbd.hpp"
 
 namespace {
 
@@ -31,6 +32,11 @@ void run(heatpose_fuzz::FuzzInput& in) {
   codec.heatmap_width = codec.heatmap_height = 16;
   codec.sigma = Scalar(1.5);
   if (in.byte() == 0) codec.sigma = static_cast<Scalar>(in.option(0.5, 3));
+
+  // Crops at the codec's input size (another size is an error, tested in tests/hostile).
+  heatpose::CropOptions<Scalar> crop_options;
+  crop_options.output_width = codec.input_width;
+  crop_options.output_height = codec.input_height;
 
   heatpose::PinholeCamera<Scalar> camera;
   camera.fx = camera.fy = static_cast<Scalar>(in.byte() < 240 ? in.in_range(200, 900) : in.option(0, 1e4));
@@ -62,7 +68,7 @@ void run(heatpose_fuzz::FuzzInput& in) {
       const Eigen::Matrix<Scalar, 2, 1> lo = image.rowwise().minCoeff(), hi = image.rowwise().maxCoeff();
       box = {lo.x(), lo.y(), std::max(hi.x() - lo.x(), Scalar(1)), std::max(hi.y() - lo.y(), Scalar(1))};
     }
-    const auto crop = heatpose::CropTransform<Scalar>::from_box(box);
+    const auto crop = heatpose::CropTransform<Scalar>::from_box(box, crop_options);
     if (crop) {
       Eigen::Matrix<Scalar, 2, Eigen::Dynamic> in_crop(2, k);
       for (int j = 0; j < k; ++j) in_crop.col(j) = crop->image_to_crop(image.col(j));
@@ -79,7 +85,7 @@ void run(heatpose_fuzz::FuzzInput& in) {
         static_cast<float>(in.option(-1, 2));
   if (in.byte() == 0) box.x = static_cast<Scalar>(in.option(0, 1e4));
   if (in.byte() == 0) box.w = static_cast<Scalar>(in.option(0, 1e3));
-  const auto crop = heatpose::CropTransform<Scalar>::from_box(box);
+  const auto crop = heatpose::CropTransform<Scalar>::from_box(box, crop_options);
   if (!crop) return;
 
   heatpose::PipelineOptions<Scalar> o;
@@ -87,40 +93,42 @@ void run(heatpose_fuzz::FuzzInput& in) {
   o.heatmap.codec = codec;
   o.heatmap.decoding.refinement = static_cast<heatpose::Refinement>(in.integer(0, 3));
   o.heatmap.decoding.reject_border_peaks = in.flag();
-  if (in.flag()) o.min_score = static_cast<Scalar>(in.option(0, 0.9));
-  o.drop_duplicate_pixels = in.flag();
-  o.use_scores = in.flag();
-  o.use_covariance = in.flag();
+  if (in.flag()) o.heatmap.decoding.min_score = static_cast<Scalar>(in.option(0, 0.9));
+  o.pose.drop_duplicate_pixels = in.flag();
+  o.pose.use_scores = in.flag();
+  o.pose.use_covariance = in.flag();
   if (in.flag()) o.border_variance_scale = static_cast<Scalar>(in.option(1, 10));
   if (in.flag()) o.threshold_heatmap_px = static_cast<Scalar>(in.option(0, 5));
-  if (in.flag()) o.pnp.threshold_px = static_cast<Scalar>(in.option(0.5, 20));
-  if (in.flag()) o.pnp.ransac.confidence = static_cast<Scalar>(in.option(0.5, 1));
+  if (in.flag()) o.pose.pnp.threshold_px = static_cast<Scalar>(in.option(0.5, 20));
+  if (in.flag()) o.pose.pnp.ransac.confidence = static_cast<Scalar>(in.option(0.5, 1));
   // Bounded so that each case stays fast; the bound itself is validated elsewhere.
-  o.pnp.ransac.max_iterations = static_cast<int>(in.integer(-2, 300));
-  o.pnp.ransac.min_iterations = static_cast<int>(in.integer(-2, 50));
-  o.pnp.ransac.local_optimization = in.flag();
-  o.pnp.ransac.sampling = static_cast<heatpose::Sampling>(in.integer(0, 2));
-  o.pnp.solver = in.flag() ? heatpose::MinimalSolver::EPnP : heatpose::MinimalSolver::P3P;
-  o.pnp.epnp_sample_size = static_cast<int>(in.integer(3, 6));
-  o.min_keypoints = static_cast<int>(in.integer(-1, 12));
-  o.gate.min_inliers = static_cast<int>(in.integer(2, 12));
-  if (in.flag()) o.gate.min_inlier_fraction = static_cast<Scalar>(in.option(0, 1));
-  if (in.flag()) o.gate.min_spread_fraction = static_cast<Scalar>(in.option(0, 1));
+  o.pose.pnp.ransac.max_iterations = static_cast<int>(in.integer(-2, 300));
+  o.pose.pnp.ransac.min_iterations = static_cast<int>(in.integer(-2, 50));
+  o.pose.pnp.ransac.local_optimization = in.flag();
+  o.pose.pnp.ransac.sampling = static_cast<heatpose::Sampling>(in.integer(0, 2));
+  o.pose.pnp.solver = in.flag() ? heatpose::MinimalSolver::EPnP : heatpose::MinimalSolver::P3P;
+  o.pose.pnp.epnp_sample_size = static_cast<int>(in.integer(3, 6));
+  o.pose.min_keypoints = static_cast<int>(in.integer(-1, 12));
+  o.pose.gate.min_inliers = static_cast<int>(in.integer(2, 12));
+  if (in.flag()) o.pose.gate.min_inlier_fraction = static_cast<Scalar>(in.option(0, 1));
+  if (in.flag()) o.pose.gate.min_spread_fraction = static_cast<Scalar>(in.option(0, 1));
   const heatpose::TensorView<const float, 3> view(maps.data(), {k, 16, 16});
 
   heatpose::PipelineResult<Scalar> result;
   if (in.flag()) {
     // RGB-D: a depth map of the image, flat at a fuzzed distance with holes and spikes.
-    if (in.flag()) o.depth_scale = static_cast<Scalar>(in.option(0.5, 2));
-    o.depth_window = static_cast<int>(in.integer(-1, 17));
-    if (in.flag()) o.depth_inlier_threshold = static_cast<Scalar>(in.option(1, 50));
-    if (in.flag()) o.depth_sigma = static_cast<Scalar>(in.option(0.5, 10));
+    heatpose::DepthOptions<Scalar> depth_options;
+    if (in.flag()) depth_options.depth_scale = static_cast<Scalar>(in.option(0.5, 2));
+    depth_options.depth_window = static_cast<int>(in.integer(-1, 17));
+    if (in.flag()) depth_options.rigid.threshold = static_cast<Scalar>(in.option(1, 50));
+    if (in.flag()) depth_options.depth_sigma = static_cast<Scalar>(in.option(0.5, 10));
     const int dw = static_cast<int>(in.integer(1, 64)), dh = static_cast<int>(in.integer(1, 64));
     std::vector<std::uint16_t> depth(static_cast<std::size_t>(dw * dh));
     const auto z = static_cast<std::uint16_t>(in.integer(0, 2000));
     for (auto& v : depth) v = in.byte() < 20 ? static_cast<std::uint16_t>(in.u16()) : z;
     result = heatpose::estimate_pose(view, *crop, camera, keypoints,
-                                     heatpose::TensorView<const std::uint16_t, 2>(depth.data(), {dh, dw}), o);
+                                     heatpose::TensorView<const std::uint16_t, 2>(depth.data(), {dh, dw}), o,
+                                     depth_options);
   } else {
     result = heatpose::estimate_pose(view, *crop, camera, keypoints, o);
   }
@@ -134,8 +142,13 @@ void run(heatpose_fuzz::FuzzInput& in) {
   require(result.pose.R.determinant() > 0);
   require(result.rejection == heatpose::GateFailure::None);
   require(result.quality > 0 && result.quality <= 1);
-  require(result.num_inliers >= o.gate.min_inliers);
-  require(static_cast<Scalar>(result.num_inliers) >= o.gate.min_inlier_fraction * static_cast<Scalar>(result.num_used) - Scalar(1e-6));
+  // A success carries a finite, symmetric, positive semi-definite covariance.
+  require(result.covariance.allFinite());
+  require((result.covariance - result.covariance.transpose()).cwiseAbs().maxCoeff() <=
+          Scalar(1e-5) * (Scalar(1) + result.covariance.cwiseAbs().maxCoeff()));
+  for (int a = 0; a < 6; ++a) require(result.covariance(a, a) >= 0);
+  require(result.num_inliers >= o.pose.gate.min_inliers);
+  require(static_cast<Scalar>(result.num_inliers) >= o.pose.gate.min_inlier_fraction * static_cast<Scalar>(result.num_used) - Scalar(1e-6));
   const Vector3 centroid = keypoints.rowwise().mean();
   require((result.pose.R * centroid + result.pose.t).z() > 0);
 }

@@ -5,6 +5,7 @@
 
 #include <heatpose/heatmap/render.hpp>
 #include <heatpose/pipeline/estimate_pose.hpp>
+#include <heatpose/pipeline/estimate_pose_rgbd.hpp>
 #include <heatpose/synth/scene.hpp>
 
 #include <limits>
@@ -79,33 +80,52 @@ TEST_CASE("pose gate: options are validated, and a rejected pose reports its num
     CHECK(est.error().code == ErrorCode::InvalidArgument);
     return est.error().message;
   };
+  auto depth_message = [&](const DepthOptions<double>& o) {
+    const std::vector<float> depth(480 * 640, 500.f);
+    const auto est = estimate_pose(view, crop, d.camera, d.keypoints, TensorView<const float, 2>(depth.data(), {480, 640}),
+                                   PipelineOptions<double>{}, o);
+    REQUIRE_FALSE(est);
+    CHECK(est.error().code == ErrorCode::InvalidArgument);
+    return est.error().message;
+  };
   PipelineOptions<double> o;
-  o.gate.min_inlier_fraction = 2;
-  CHECK(contains(message(o), "gate.min_inlier_fraction"));
+  o.pose.gate.min_inlier_fraction = 2;
+  CHECK(contains(message(o), "pose: gate.min_inlier_fraction"));
   o = PipelineOptions<double>{};
-  o.pnp.ransac.confidence = 2;
-  CHECK(contains(message(o), "ransac.confidence"));
+  o.pose.pnp.ransac.confidence = 2;
+  CHECK(contains(message(o), "pose: pnp: ransac.confidence"));
   o = PipelineOptions<double>{};
-  o.pnp.ransac.max_iterations = 0;
+  o.pose.pnp.ransac.max_iterations = 0;
   CHECK(contains(message(o), "iterations"));
   o = PipelineOptions<double>{};
-  o.pnp.threshold_px = -3;
+  o.threshold_heatmap_px = 0;
+  o.pose.pnp.threshold_px = -3;
   CHECK(contains(message(o), "threshold_px"));
+  // Both thresholds set: which one holds would be a silent choice.
   o = PipelineOptions<double>{};
-  o.depth_inlier_threshold = 0;
-  CHECK(contains(message(o), "depth_inlier_threshold"));
+  o.pose.pnp.threshold_px = 5;
+  CHECK(contains(message(o), "both threshold_heatmap_px"));
   o = PipelineOptions<double>{};
-  o.depth_sigma = 0;
-  CHECK(contains(message(o), "depth_sigma"));
+  o.pose.min_keypoints = 3;
+  CHECK(contains(message(o), "min_keypoints"));
+  DepthOptions<double> depth;
+  depth.rigid.threshold = 0;
+  CHECK(contains(depth_message(depth), "depth.rigid: threshold"));
+  depth = DepthOptions<double>{};
+  depth.depth_sigma = 0;
+  CHECK(contains(depth_message(depth), "depth.depth_sigma"));
+  depth = DepthOptions<double>{};
+  depth.depth_scale = std::numeric_limits<double>::quiet_NaN();
+  CHECK(contains(depth_message(depth), "depth.depth_scale"));
+  depth = DepthOptions<double>{};
+  depth.depth_window = 100000;
+  CHECK(contains(depth_message(depth), "depth.depth_window"));
+  depth = DepthOptions<double>{};
+  depth.rigid.ransac.confidence = 0;
+  CHECK(contains(depth_message(depth), "depth.rigid: ransac.confidence"));
   o = PipelineOptions<double>{};
-  o.depth_scale = std::numeric_limits<double>::quiet_NaN();
-  CHECK(contains(message(o), "depth_scale"));
-  o = PipelineOptions<double>{};
-  o.depth_window = 100000;
-  CHECK(contains(message(o), "depth_window"));
-  o = PipelineOptions<double>{};
-  o.pnp.solver = MinimalSolver::EPnP;
-  o.pnp.epnp_sample_size = 6;
+  o.pose.pnp.solver = MinimalSolver::EPnP;
+  o.pose.pnp.epnp_sample_size = 6;
   CHECK(contains(message(o), "epnp_sample_size"));
   // A crop whose scale is infinite (from_box rejects zero-size boxes; a crop built directly
   // can still carry an infinite scale).
@@ -160,13 +180,13 @@ TEST_CASE("hostile pipeline: wrong shapes, cameras, keypoints and depth maps are
              "heatmaps");
   // Options: min_score NaN, border_variance_scale below 1, a gate with min_inliers 2.
   PipelineOptionsD o;
-  o.min_score = std::numeric_limits<double>::quiet_NaN();
+  o.heatmap.decoding.min_score = std::numeric_limits<double>::quiet_NaN();
   fails_with(estimate_pose(view, frame->crop, d.camera, d.keypoints, o), "min_score");
   o = PipelineOptionsD{};
   o.border_variance_scale = 0.5;
   fails_with(estimate_pose(view, frame->crop, d.camera, d.keypoints, o), "border_variance_scale");
   o = PipelineOptionsD{};
-  o.gate.min_inliers = 2;
+  o.pose.gate.min_inliers = 2;
   fails_with(estimate_pose(view, frame->crop, d.camera, d.keypoints, o), "gate.min_inliers");
   o = PipelineOptionsD{};
   o.heatmap.codec.sigma = 0;

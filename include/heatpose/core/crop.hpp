@@ -25,13 +25,19 @@
 
 namespace heatpose {
 
-/// An axis-aligned box: top-left corner (x, y) and size (w, h), in image pixels.
+/// An axis-aligned box: top-left corner (x, y) and size (w, h), in image pixels. Detectors
+/// that give corners (x1, y1, x2, y2) or a centre and size: from_corners / from_centre (a
+/// corner box read as (x, y, w, h) gives a crop larger than the network's and a wrong pose).
 template <typename Scalar>
 struct Box {
   Scalar x = 0;
   Scalar y = 0;
   Scalar w = 0;
   Scalar h = 0;
+  static Box from_corners(Scalar x1, Scalar y1, Scalar x2, Scalar y2) { return Box{x1, y1, x2 - x1, y2 - y1}; }
+  static Box from_centre(Scalar cx, Scalar cy, Scalar width, Scalar height) {
+    return Box{cx - width / 2, cy - height / 2, width, height};
+  }
   Scalar center_x() const { return x + w / 2; }
   Scalar center_y() const { return y + h / 2; }
 };

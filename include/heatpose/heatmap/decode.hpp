@@ -156,6 +156,22 @@ struct DecodeOptions {
   int soft_argmax_radius = 0;
   /// Floor of the covariance eigenvalues, heatmap px^2.
   Scalar min_variance = Scalar(1) / Scalar(12);
+
+  /// InvalidArgument naming the field, prefixed by `who`.
+  Status validate(const char* who) const {
+    const std::string name(who);
+    if (!(std::isfinite(dark_truncation) && dark_truncation > 0))
+      return Status(ErrorCode::InvalidArgument, name + ": dark_truncation must be finite and > 0");
+    if (!(dark_sigma <= 0 || std::isfinite(dark_sigma)))
+      return Status(ErrorCode::InvalidArgument, name + ": dark_sigma must be finite");
+    if (!(std::isfinite(min_variance) && min_variance > 0))
+      return Status(ErrorCode::InvalidArgument, name + ": min_variance must be finite and > 0");
+    if (std::isnan(min_score)) return Status(ErrorCode::InvalidArgument, name + ": min_score must not be NaN");
+    if (!(negative_tolerance >= 0))
+      return Status(ErrorCode::InvalidArgument,
+                    name + ": negative_tolerance (a fraction of the peak) must be >= 0 (infinity: no limit)");
+    return Status::ok();
+  }
 };
 using DecodeOptionsF = DecodeOptions<float>;
 using DecodeOptionsD = DecodeOptions<double>;
@@ -607,18 +623,7 @@ Status heatmap_check_decode_args(const HeatmapCodec<Scalar>& codec, const Decode
                                                   std::to_string(width) + " but the codec expects " +
                                                   std::to_string(codec.heatmap_height) + "x" +
                                                   std::to_string(codec.heatmap_width));
-  if (!(std::isfinite(options.dark_truncation) && options.dark_truncation > 0))
-    return Status(ErrorCode::InvalidArgument, "decode_heatmaps: dark_truncation must be finite and > 0");
-  if (!(options.dark_sigma <= 0 || std::isfinite(options.dark_sigma)))
-    return Status(ErrorCode::InvalidArgument, "decode_heatmaps: dark_sigma must be finite");
-  if (!(std::isfinite(options.min_variance) && options.min_variance > 0))
-    return Status(ErrorCode::InvalidArgument, "decode_heatmaps: min_variance must be finite and > 0");
-  if (std::isnan(options.min_score))
-    return Status(ErrorCode::InvalidArgument, "decode_heatmaps: min_score must not be NaN");
-  if (!(options.negative_tolerance >= 0))
-    return Status(ErrorCode::InvalidArgument,
-                  "decode_heatmaps: negative_tolerance (a fraction of the peak) must be >= 0 (infinity: no limit)");
-  return Status::ok();
+  return options.validate("decode_heatmaps");
 }
 
 template <typename Scalar, typename T>

@@ -56,6 +56,18 @@ struct RefineOptions {
   Scalar depth_loss_scale = Scalar(10);  ///< c of the depth loss, model units
   Scalar step_tolerance = Scalar(1e-10);
   Scalar cost_tolerance = Scalar(1e-12);
+
+  /// InvalidArgument naming the field, prefixed by `who`.
+  Status validate(const char* who) const {
+    const std::string name(who);
+    const auto finite_positive = [](Scalar v) { return std::isfinite(static_cast<double>(v)) && v > 0; };
+    if (max_iterations < 0) return Status(ErrorCode::InvalidArgument, name + ": max_iterations must be >= 0");
+    if (!finite_positive(loss_scale) || !finite_positive(depth_loss_scale))
+      return Status(ErrorCode::InvalidArgument, name + ": loss_scale and depth_loss_scale must be finite and > 0");
+    if (!(step_tolerance >= 0) || !(cost_tolerance >= 0))
+      return Status(ErrorCode::InvalidArgument, name + ": step_tolerance and cost_tolerance must be >= 0");
+    return Status::ok();
+  }
 };
 using RefineOptionsF = RefineOptions<float>;
 using RefineOptionsD = RefineOptions<double>;
@@ -148,8 +160,7 @@ Expected<RefineResult<Scalar>> refine_pose(const Eigen::MatrixBase<D3>& points, 
   if (const Status s = detail::check_pnp_input("refine_pose", points, image_points, camera, 1); !s)
     return s.error();
   if (!initial.is_finite()) return Error{ErrorCode::InvalidArgument, "refine_pose: initial pose is not finite"};
-  if (options.max_iterations < 0)
-    return Error{ErrorCode::InvalidArgument, "refine_pose: max_iterations must be >= 0"};
+  if (const Status s = options.validate("refine_pose"); !s) return s.error();
   detail::RefineBuffers buf;
   buf.x = points.template cast<double>();
   buf.uv = image_points.template cast<double>();

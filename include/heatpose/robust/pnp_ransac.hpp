@@ -81,8 +81,9 @@ struct PnpRansacOptions {
     if (solver == MinimalSolver::EPnP && epnp_sample_size != 4 && epnp_sample_size != 5)
       return Status(ErrorCode::InvalidArgument, name + ": epnp_sample_size must be 4 or 5, got " +
                                                     std::to_string(epnp_sample_size));
-    if (local_optimization_iterations < 0 || refine.max_iterations < 0)
-      return Status(ErrorCode::InvalidArgument, name + ": LM iteration counts must be >= 0");
+    if (local_optimization_iterations < 0)
+      return Status(ErrorCode::InvalidArgument, name + ": local_optimization_iterations must be >= 0");
+    if (const Status s = refine.validate((name + ": refine").c_str()); !s) return s;
     return Status::ok();
   }
 };

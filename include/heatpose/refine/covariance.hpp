@@ -1,0 +1,159 @@
+// heatpose: keypoint heatmaps -> 6D object poses. MIT licence.
+/// \file refine/covariance.hpp
+/// `pose_covariance`: the 6x6 covariance of a refined pose cam_T_obj = (R, t), first order,
+/// from the normal equations of the weighted least-squares problem refine_pose solves.
+///
+/// Parameterisation (the frame and the units of the result): the true pose is
+///     R_true = exp([w]x) R,   t_true = t + dt,   xi = (w, dt),
+/// w the rotation tangent in the CAMERA frame (rad), dt the translation in model units
+/// (e.g. mm); covariance(xi) is returned with rows/columns (w_x, w_y, w_z, dt_x, dt_y, dt_z).
+/// The Jacobian of a camera-frame point p = R X + t is dp/dxi = [-[R X]x, I].
+///
+/// Noise model. Reprojection residual r_i = pi(p_i) - u_i (px) has covariance Lambda_i^-1
+/// (terms.information, the decoder's covariances inverted), or s^2 I when no information is
+/// given, s^2 estimated from the residuals: sum_i ||r_i||^2 / (2 n - 6) over the active points.
+/// Weights w_i (terms.weights: scores, 0 = not used) enter as refine_pose uses them, so the
+/// estimate is the sandwich
+///     Sigma = H^-1 M H^-1,  H = sum w_i J_i^T Lambda_i J_i,  M = sum w_i^2 J_i^T Lambda_i J_i,
+/// which is exact to first order for any weights (with all w_i = 1 it is H^-1). Depth terms
+/// (terms.depth_points with weight wd_i = 1 / sigma_d^2) are range measurements: only the
+/// component along the viewing ray of p_i counts, J_d = (p_i / |p_i|)^T dp/dxi, with
+/// information wd_i (the lateral part of a lifted point repeats the pixel's information).
+/// Robust losses are not modelled: call it on the inliers (weight 0 for the others).
+#pragma once
+
+#include <cmath>
+#include <string>
+
+#include <Eigen/Core>
+
+#include "heatpose/core/camera.hpp"
+#include "heatpose/core/expected.hpp"
+#include "heatpose/core/pose.hpp"
+#include "heatpose/core/detail/linalg.hpp"
+#include "heatpose/refine/refine_pose.hpp"
+
+namespace heatpose {
+
+template <typename Scalar>
+using PoseCovariance = Eigen::Matrix<Scalar, 6, 6>;
+
+/// Per-axis standard deviations of a pose covariance in readable units.
+template <typename Scalar>
+struct PoseStdDev {
+  Eigen::Matrix<Scalar, 3, 1> rotation_deg = Eigen::Matrix<Scalar, 3, 1>::Zero();  ///< about camera x, y, z, degrees
+  Eigen::Matrix<Scalar, 3, 1> translation = Eigen::Matrix<Scalar, 3, 1>::Zero();   ///< along camera x, y, z, model units
+};
+
+/// sqrt of the diagonal: rotation in degrees, translation in model units.
+template <typename Scalar>
+PoseStdDev<Scalar> pose_std_dev(const PoseCovariance<Scalar>& covariance) {
+  PoseStdDev<Scalar> s;
+  const double to_deg = 180.0 / 3.14159265358979323846;
+  for (int a = 0; a < 3; ++a) {
+    s.rotation_deg(a) = static_cast<Scalar>(std::sqrt(std::max(0.0, static_cast<double>(covariance(a, a)))) * to_deg);
+    s.translation(a) = static_cast<Scalar>(std::sqrt(std::max(0.0, static_cast<double>(covariance(a + 3, a + 3)))));
+  }
+  return s;
+}
+
+/// The covariance of `cam_T_obj` (see the file comment) for 3xN object points, 2xN image
+/// points (px), the camera and the per-point terms. Fails (InvalidArgument) on mismatched or
+/// non-finite input, or (NoConsensus) when the active points do not constrain all six degrees
+/// of freedom (fewer than 3 active points, or a singular information matrix).
+template <typename D3, typename D2, typename Scalar>
+Expected<PoseCovariance<Scalar>> pose_covariance(const Eigen::MatrixBase<D3>& points,
+                                                 const Eigen::MatrixBase<D2>& image_points,
+                                                 const PinholeCamera<Scalar>& camera, const Pose<Scalar>& cam_T_obj,
+                                                 const PointTerms<Scalar>& terms = {}) {
+  if (const Status s = detail::check_pnp_input("pose_covariance", points, image_points, camera, 1); !s) return s.error();
+  if (!cam_T_obj.is_finite()) return Error{ErrorCode::InvalidArgument, "pose_covariance: cam_T_obj is not finite"};
+  detail::RefineBuffers buf;
+  detail::RefineProblem checked;
+  const Eigen::Index n = points.cols();
+  if (const Status s = detail::refine_fill_terms("pose_covariance", n, terms, buf, checked); !s) return s.error();
+  const double fx = static_cast<double>(camera.fx), fy = static_cast<double>(camera.fy);
+  const double cx = static_cast<double>(camera.cx), cy = static_cast<double>(camera.cy);
+  const Pose<double> pose = cam_T_obj.template cast<double>();
+  Eigen::Matrix<double, 6, 6> h, m;
+  detail::linalg_set_zero(h);
+  detail::linalg_set_zero(m);
+  double sum_sq = 0;
+  int active = 0;
+  // Accumulates a * j^T L j into out for a 2x6 (rows = 2) or 1x6 (rows = 1) Jacobian.
+  auto add = [](Eigen::Matrix<double, 6, 6>& out, double a, const double (*j)[6], int rows, const double (*l)[2]) {
+    for (int p = 0; p < 6; ++p)
+      for (int q = 0; q < 6; ++q) {
+        double s = 0;
+        for (int r = 0; r < rows; ++r)
+          for (int c = 0; c < rows; ++c) s += j[r][p] * l[r][c] * j[c][q];
+        out(p, q) += a * s;
+      }
+  };
+  for (Eigen::Index i = 0; i < n; ++i) {
+    double rx[3], p[3];
+    for (int r = 0; r < 3; ++r) {
+      rx[r] = pose.R(r, 0) * static_cast<double>(points(0, i)) + pose.R(r, 1) * static_cast<double>(points(1, i)) +
+              pose.R(r, 2) * static_cast<double>(points(2, i));
+      p[r] = rx[r] + pose.t(r);
+    }
+    if (!(p[2] > 0)) continue;
+    // dp/dxi = [-[R X]x, I]: column a of -[q]x is e_a x q.
+    const double dp[3][6] = {{0, rx[2], -rx[1], 1, 0, 0}, {-rx[2], 0, rx[0], 0, 1, 0}, {rx[1], -rx[0], 0, 0, 0, 1}};
+    const double w = checked.weights ? checked.weights[i] : 1.0;
+    if (w > 0) {
+      const double iz = 1.0 / p[2];
+      const double du[2][3] = {{fx * iz, 0, -fx * p[0] * iz * iz}, {0, fy * iz, -fy * p[1] * iz * iz}};
+      double j[2][6];
+      for (int r = 0; r < 2; ++r)
+        for (int c = 0; c < 6; ++c) j[r][c] = du[r][0] * dp[0][c] + du[r][1] * dp[1][c] + du[r][2] * dp[2][c];
+      double l[2][2] = {{1, 0}, {0, 1}};
+      if (checked.information) {
+        const Eigen::Matrix2d& info = checked.information[i];
+        l[0][0] = info(0, 0), l[0][1] = info(0, 1), l[1][0] = info(1, 0), l[1][1] = info(1, 1);
+      }
+      add(h, w, j, 2, l);
+      add(m, w * w, j, 2, l);
+      const double ru = fx * p[0] * iz + cx - static_cast<double>(image_points(0, i));
+      const double rv = fy * p[1] * iz + cy - static_cast<double>(image_points(1, i));
+      sum_sq += ru * ru + rv * rv;
+      ++active;
+    }
+    const double wd = checked.depth_weights ? checked.depth_weights[i] : 0.0;
+    if (wd > 0) {
+      const double len = std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
+      double j[1][6];
+      for (int c = 0; c < 6; ++c) j[0][c] = (p[0] * dp[0][c] + p[1] * dp[1][c] + p[2] * dp[2][c]) / len;
+      const double l[2][2] = {{1, 0}, {0, 0}};
+      add(h, wd, j, 1, l);
+      add(m, wd, j, 1, l);  // weight = information: the sandwich term equals the Hessian term
+    }
+  }
+  if (active < 3)
+    return Error{ErrorCode::NoConsensus, "pose_covariance: " + std::to_string(active) +
+                                             " points with a positive weight in front of the camera (need 3)"};
+  // Sigma = H^-1 M H^-1 through the Cholesky factor of H.
+  Eigen::Matrix<double, 6, 6> l = h;
+  if (!detail::linalg_cholesky(l))
+    return Error{ErrorCode::NoConsensus, "pose_covariance: the points do not constrain all six degrees of freedom"};
+  Eigen::Matrix<double, 6, 6> x = m;
+  detail::linalg_cholesky_solve(l, x);  // H^-1 M
+  Eigen::Matrix<double, 6, 6> xt = x.transpose();
+  detail::linalg_cholesky_solve(l, xt);  // H^-1 (H^-1 M)^T = H^-1 M H^-1 (M, H symmetric)
+  double scale = 1.0;
+  if (!checked.information) {
+    const int dof = 2 * active - 6;
+    if (dof <= 0)
+      return Error{ErrorCode::NoConsensus, "pose_covariance: without information matrices the noise is estimated "
+                                           "from the residuals, which needs more than 3 points"};
+    scale = sum_sq / dof;
+  }
+  PoseCovariance<Scalar> out;
+  for (int r = 0; r < 6; ++r)
+    for (int c = 0; c < 6; ++c) out(r, c) = static_cast<Scalar>(scale * 0.5 * (xt(r, c) + xt(c, r)));
+  if (!detail::linalg_all_finite(out))
+    return Error{ErrorCode::NoConsensus, "pose_covariance: the covariance is not finite (in this Scalar type)"};
+  return out;
+}
+
+}  // namespace heatpose
