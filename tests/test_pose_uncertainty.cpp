@@ -377,7 +377,7 @@ TEST_CASE("pose_from_keypoints: bad keypoints and options are errors naming the 
   o = KeypointPoseOptionsD{};
   o.pnp.ransac.seed = 0;
   o.pnp.threshold_px = 0;
-  fails_with(pose_from_keypoints(kp, d.camera, d.keypoints, o), "pnp: threshold_px");
+  fails_with(pose_from_keypoints(kp, d.camera, d.keypoints, o), "pose_from_keypoints: pnp.threshold_px");
   // Too few valid keypoints is data, not an argument: NoConsensus naming the counts.
   bad = kp;
   bad.valid = InlierMask::Constant(20, false);

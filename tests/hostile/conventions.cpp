@@ -124,3 +124,40 @@ TEST_CASE("conventions: every mismatch between the network's conventions and the
   CHECK(corner_box.wrong == 0);
   CHECK(corner_box.errors + corner_box.rejected + corner_box.right + corner_box.wrong >= 15);
 }
+
+TEST_CASE("conventions: mismatches a shape can show are errors naming both sides", "[pipeline][conventions]") {
+  const auto& d = demo();
+  const auto k = d.keypoints.cols();
+  // A non-square codec (192x256 crops, 48x64 maps): its maps read as (W, H).
+  PipelineOptionsD o;
+  o.heatmap.codec.input_width = 256, o.heatmap.codec.input_height = 192;
+  o.heatmap.codec.heatmap_width = 64, o.heatmap.codec.heatmap_height = 48;
+  CropOptions<double> crop_options;
+  crop_options.output_width = 256, crop_options.output_height = 192;
+  const auto crop = *CropTransformD::from_box({250, 150, 140, 110}, crop_options);
+  std::vector<float> maps(static_cast<std::size_t>(k) * 48 * 64, 0.f);
+  const auto transposed = estimate_pose(TensorView<const float, 3>(maps.data(), {k, 64, 48}), crop, d.camera,
+                                        d.keypoints, o);
+  REQUIRE_FALSE(transposed);
+  CHECK(transposed.error().code == ErrorCode::InvalidArgument);
+  CHECK(contains(transposed.error().message, "heatmaps are 64x48 but the codec expects 48x64"));
+  // One channel fewer than keypoints (a head trained on another keypoint set).
+  const auto fewer = estimate_pose(TensorView<const float, 3>(maps.data(), {k - 1, 48, 64}), crop, d.camera,
+                                   d.keypoints, o);
+  REQUIRE_FALSE(fewer);
+  const std::string expected = std::to_string(k - 1) + " heatmaps but " + std::to_string(k) + " 3D keypoints";
+  CHECK(contains(fewer.error().message, expected.c_str()));
+  // The crop made for the square default codec: 256x256 against 256x192.
+  const auto square = estimate_pose(TensorView<const float, 3>(maps.data(), {k, 48, 64}),
+                                    *CropTransformD::from_box({250, 150, 140, 110}), d.camera, d.keypoints, o);
+  REQUIRE_FALSE(square);
+  CHECK(contains(square.error().message, "256x256"));
+  CHECK(contains(square.error().message, "256x192"));
+  // The same threshold set twice.
+  PipelineOptionsD twice;
+  twice.pose.pnp.threshold_px = 6;
+  const auto both = estimate_pose(TensorView<const float, 3>(maps.data(), {k, 64, 64}),
+                                  *CropTransformD::from_box({250, 150, 140, 110}), d.camera, d.keypoints, twice);
+  REQUIRE_FALSE(both);
+  CHECK(contains(both.error().message, "both threshold_heatmap_px"));
+}

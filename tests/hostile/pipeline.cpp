@@ -90,10 +90,10 @@ TEST_CASE("pose gate: options are validated, and a rejected pose reports its num
   };
   PipelineOptions<double> o;
   o.pose.gate.min_inlier_fraction = 2;
-  CHECK(contains(message(o), "pose: gate.min_inlier_fraction"));
+  CHECK(contains(message(o), "estimate_pose: pose.gate.min_inlier_fraction"));
   o = PipelineOptions<double>{};
   o.pose.pnp.ransac.confidence = 2;
-  CHECK(contains(message(o), "pose: pnp: ransac.confidence"));
+  CHECK(contains(message(o), "estimate_pose: pose.pnp.ransac.confidence"));
   o = PipelineOptions<double>{};
   o.pose.pnp.ransac.max_iterations = 0;
   CHECK(contains(message(o), "iterations"));
@@ -110,7 +110,8 @@ TEST_CASE("pose gate: options are validated, and a rejected pose reports its num
   CHECK(contains(message(o), "min_keypoints"));
   DepthOptions<double> depth;
   depth.rigid.threshold = 0;
-  CHECK(contains(depth_message(depth), "depth.rigid: threshold"));
+  CAPTURE(depth_message(depth));
+  CHECK(contains(depth_message(depth), "depth.rigid.threshold"));
   depth = DepthOptions<double>{};
   depth.depth_sigma = 0;
   CHECK(contains(depth_message(depth), "depth.depth_sigma"));
@@ -122,7 +123,7 @@ TEST_CASE("pose gate: options are validated, and a rejected pose reports its num
   CHECK(contains(depth_message(depth), "depth.depth_window"));
   depth = DepthOptions<double>{};
   depth.rigid.ransac.confidence = 0;
-  CHECK(contains(depth_message(depth), "depth.rigid: ransac.confidence"));
+  CHECK(contains(depth_message(depth), "depth.rigid.ransac.confidence"));
   o = PipelineOptions<double>{};
   o.pose.pnp.solver = MinimalSolver::EPnP;
   o.pose.pnp.epnp_sample_size = 6;

@@ -143,4 +143,19 @@ class [[nodiscard]] Status {
   bool ok_ = true;
 };
 
+namespace detail {
+
+/// A nested options struct's failure, its field path extended: "who: x must..." becomes
+/// "who: field.x must..." (the nested validate() was called with `who`; strings are built
+/// only on failure, so a valid call allocates nothing).
+inline Status status_in_field(Status status, const char* who, const char* field) {
+  if (status) return status;
+  const std::string head = std::string(who) + ": ";
+  const std::string& message = status.error().message;
+  if (message.compare(0, head.size(), head) != 0) return status;
+  return Status(status.error().code, head + field + "." + message.substr(head.size()));
+}
+
+}  // namespace detail
+
 }  // namespace heatpose

@@ -159,17 +159,17 @@ struct DecodeOptions {
 
   /// InvalidArgument naming the field, prefixed by `who`.
   Status validate(const char* who) const {
-    const std::string name(who);
+    const auto name = [who] { return std::string(who); };
     if (!(std::isfinite(dark_truncation) && dark_truncation > 0))
-      return Status(ErrorCode::InvalidArgument, name + ": dark_truncation must be finite and > 0");
+      return Status(ErrorCode::InvalidArgument, name() + ": dark_truncation must be finite and > 0");
     if (!(dark_sigma <= 0 || std::isfinite(dark_sigma)))
-      return Status(ErrorCode::InvalidArgument, name + ": dark_sigma must be finite");
+      return Status(ErrorCode::InvalidArgument, name() + ": dark_sigma must be finite");
     if (!(std::isfinite(min_variance) && min_variance > 0))
-      return Status(ErrorCode::InvalidArgument, name + ": min_variance must be finite and > 0");
-    if (std::isnan(min_score)) return Status(ErrorCode::InvalidArgument, name + ": min_score must not be NaN");
+      return Status(ErrorCode::InvalidArgument, name() + ": min_variance must be finite and > 0");
+    if (std::isnan(min_score)) return Status(ErrorCode::InvalidArgument, name() + ": min_score must not be NaN");
     if (!(negative_tolerance >= 0))
       return Status(ErrorCode::InvalidArgument,
-                    name + ": negative_tolerance (a fraction of the peak) must be >= 0 (infinity: no limit)");
+                    name() + ": negative_tolerance (a fraction of the peak) must be >= 0 (infinity: no limit)");
     return Status::ok();
   }
 };

@@ -74,8 +74,9 @@ struct PipelineOptions {
                         " heatmap px) and pose.pnp.threshold_px (" +
                         std::to_string(static_cast<double>(pose.pnp.threshold_px)) +
                         " image px) are set: set threshold_heatmap_px = 0 to use an image-px threshold");
-    if (Status s = heatmap.decoding.validate("estimate_pose: heatmap.decoding"); !s) return s;
-    return pose.validate("estimate_pose: pose");
+    if (Status s = heatmap.decoding.validate("estimate_pose"); !s)
+      return detail::status_in_field(s, "estimate_pose", "heatmap.decoding");
+    return detail::status_in_field(pose.validate("estimate_pose"), "estimate_pose", "pose");
   }
 
   /// The paper's configuration, reproduced with heatpose's solver: argmax decoding,
@@ -151,6 +152,13 @@ Status pipeline_decode(const TensorView<T, 3>& heatmaps, const CropTransform<Sca
   if (keypoints_3d.cols() != heatmaps.extent(0))
     return Status(ErrorCode::InvalidArgument, "estimate_pose: " + std::to_string(heatmaps.extent(0)) + " heatmaps but " +
                                                   std::to_string(keypoints_3d.cols()) + " 3D keypoints");
+  if (keypoints_3d.cols() < options.pose.min_keypoints)
+    return Status(ErrorCode::InvalidArgument, "estimate_pose: K = " + std::to_string(keypoints_3d.cols()) +
+                                                  " keypoints, fewer than min_keypoints = " +
+                                                  std::to_string(options.pose.min_keypoints) +
+                                                  " (a pose needs at least that many)");
+  if (!keypoints_3d.allFinite())
+    return Status(ErrorCode::InvalidArgument, "estimate_pose: keypoints_3d has non-finite entries");
   if (Status s = decode_image_keypoints(options.heatmap, heatmaps, crop, options.border_variance_scale, ws.decoded,
                                         ws.keypoints);
       !s)
@@ -178,8 +186,9 @@ PipelineResult<Scalar> estimate_pose(const TensorView<T, 3>& heatmaps, const Cro
   const double decode_us = detail::pipeline_elapsed_us(t0);
   KeypointPoseOptions<Scalar> pose_options = options.pose;
   pose_options.pnp.threshold_px = result.threshold_px;
-  static_cast<KeypointPoseResult<Scalar>&>(result) =
-      pose_from_keypoints(workspace.keypoints, camera, keypoints_3d, pose_options, workspace.pose);
+  // The decoded keypoints are finite with positive-definite information (to_image_keypoints)
+  // and the options and 3D keypoints are checked: the stage runs without its input checks.
+  detail::pose_run(workspace.keypoints, camera, keypoints_3d, pose_options, workspace.pose, result);
   result.timings.decode_us = decode_us;
   result.timings.total_us = detail::pipeline_elapsed_us(t0);
   return result;

@@ -55,16 +55,16 @@ struct DepthOptions {
 
   /// InvalidArgument naming the field, prefixed by `who`.
   Status validate(const char* who) const {
-    const std::string name = std::string(who) + ": depth.";
+    const auto name = [who] { return std::string(who) + ": depth."; };
     const auto finite = [](Scalar v) { return std::isfinite(static_cast<double>(v)); };
     if (!(finite(depth_scale) && depth_scale > 0))
-      return Status(ErrorCode::InvalidArgument, name + "depth_scale must be finite and > 0");
+      return Status(ErrorCode::InvalidArgument, name() + "depth_scale must be finite and > 0");
     if (depth_window < 0 || depth_window > 16)
-      return Status(ErrorCode::InvalidArgument, name + "depth_window must be in [0, 16] (a (2r+1)^2 window)");
+      return Status(ErrorCode::InvalidArgument, name() + "depth_window must be in [0, 16] (a (2r+1)^2 window)");
     if (!(finite(depth_sigma) && depth_sigma > 0))
-      return Status(ErrorCode::InvalidArgument, name + "depth_sigma must be finite and > 0");
-    if (Status s = joint_refine.validate((name + "joint_refine").c_str()); !s) return s;
-    return rigid.validate((name + "rigid").c_str());
+      return Status(ErrorCode::InvalidArgument, name() + "depth_sigma must be finite and > 0");
+    if (Status s = joint_refine.validate(who); !s) return detail::status_in_field(s, who, "depth.joint_refine");
+    return detail::status_in_field(rigid.validate(who), who, "depth.rigid");
   }
 };
 using DepthOptionsF = DepthOptions<float>;

@@ -48,7 +48,6 @@
 #include "heatpose/pipeline/detail/gate_checks.hpp"
 #include "heatpose/pipeline/keypoints.hpp"
 #include "heatpose/refine/covariance.hpp"
-#include "heatpose/refine/refine_pose.hpp"
 #include "heatpose/robust/ransac.hpp"
 
 namespace heatpose {
@@ -115,25 +114,25 @@ struct PoseGateOptions {
 
   /// InvalidArgument naming the field (prefixed by `who` and "gate.").
   Status validate(const char* who) const {
-    const std::string name = std::string(who) + ": gate.";
+    const auto name = [who] { return std::string(who) + ": gate."; };
     const auto finite = [](Scalar v) { return std::isfinite(static_cast<double>(v)); };
-    if (min_inliers < 4) return Status(ErrorCode::InvalidArgument, name + "min_inliers must be >= 4");
+    if (min_inliers < 4) return Status(ErrorCode::InvalidArgument, name() + "min_inliers must be >= 4");
     if (!(min_inlier_fraction >= 0 && min_inlier_fraction <= 1))
-      return Status(ErrorCode::InvalidArgument, name + "min_inlier_fraction must be in [0, 1]");
+      return Status(ErrorCode::InvalidArgument, name() + "min_inlier_fraction must be in [0, 1]");
     if (!(min_spread_fraction >= 0 && min_spread_fraction <= 1))
-      return Status(ErrorCode::InvalidArgument, name + "min_spread_fraction must be in [0, 1]");
+      return Status(ErrorCode::InvalidArgument, name() + "min_spread_fraction must be in [0, 1]");
     if (!finite(view_margin))
-      return Status(ErrorCode::InvalidArgument, name + "view_margin must be finite (negative: no view check)");
+      return Status(ErrorCode::InvalidArgument, name() + "view_margin must be finite (negative: no view check)");
     if (image_width < 0 || image_height < 0)
-      return Status(ErrorCode::InvalidArgument, name + "image_width and image_height must be >= 0 (0: from the camera)");
+      return Status(ErrorCode::InvalidArgument, name() + "image_width and image_height must be >= 0 (0: from the camera)");
     if (!(finite(max_rotation_std_deg) && max_rotation_std_deg >= 0))
-      return Status(ErrorCode::InvalidArgument, name + "max_rotation_std_deg must be finite and >= 0 (0: no limit)");
+      return Status(ErrorCode::InvalidArgument, name() + "max_rotation_std_deg must be finite and >= 0 (0: no limit)");
     if (!(finite(competitor_f) && competitor_f >= 1))
-      return Status(ErrorCode::InvalidArgument, name + "competitor_f must be finite and >= 1");
+      return Status(ErrorCode::InvalidArgument, name() + "competitor_f must be finite and >= 1");
     if (!(finite(max_scale_error) && max_scale_error >= 1))
-      return Status(ErrorCode::InvalidArgument, name + "max_scale_error must be finite and >= 1");
+      return Status(ErrorCode::InvalidArgument, name() + "max_scale_error must be finite and >= 1");
     if (!(finite(max_translation_std) && max_translation_std >= 0))
-      return Status(ErrorCode::InvalidArgument, name + "max_translation_std must be finite and >= 0 (0: no limit)");
+      return Status(ErrorCode::InvalidArgument, name() + "max_translation_std must be finite and >= 0 (0: no limit)");
     return Status::ok();
   }
 };
@@ -244,31 +243,19 @@ GateReport<Scalar> gate_pose(const Pose<Scalar>& cam_T_obj, const Eigen::MatrixB
   else if (!in_view) why = GateFailure::OutOfView;
   if (why == GateFailure::None && keypoints && (options.check_mirror || options.check_scale)) {
     HEATPOSE_ASSERT(keypoints->size() == k_count, "gate_pose: one image keypoint per 3D keypoint");
-    detail::GateInliers<Scalar> in;
-    const Eigen::Index m = detail::gate_pack_inliers(*keypoints, keypoints_3d, inliers, in);
-    if (m >= 6) {
-      // The null hypothesis: the pose's best 2D fit to its inliers (6 parameters).
-      Pose<Scalar> best = cam_T_obj;
-      Scalar scale = 1;
-      const double own = detail::gate_scale_fit(cam_T_obj, camera, in, false, best, scale);
-      // Significantly better: C_own - C_other > F(1, 2m - p) C_other / (2m - p).
-      const auto better = [&](double other, int parameters) {
-        const double dof = static_cast<double>(std::max<Eigen::Index>(1, 2 * m - parameters));
-        return own - other > detail::gate_f_threshold(static_cast<double>(options.competitor_f), dof) * other / dof;
-      };
-      if (own > 0 && std::isfinite(own) && options.check_mirror) {
-        const double mirror = detail::gate_mirror_cost(best, camera, in);
-        report.mirror_ratio = static_cast<Scalar>(mirror / own);
-        if (better(mirror, 6)) why = GateFailure::Mirrored;
-      }
-      if (own > 0 && std::isfinite(own) && options.check_scale && why == GateFailure::None) {
-        Pose<Scalar> rescaled;
-        const double fit = detail::gate_scale_fit(best, camera, in, true, rescaled, scale);
-        report.scale_ratio = static_cast<Scalar>(std::min(1.0, fit / own));
-        report.image_scale = scale;
-        if (better(fit, 7) && (scale > options.max_scale_error || scale * options.max_scale_error < 1))
-          why = GateFailure::ScaleMismatch;
-      }
+    detail::GateInliers in;
+    detail::gate_pack_inliers(*keypoints, keypoints_3d, inliers, in);
+    if (in.size() >= 6) {
+      const PinholeCamera<double> cam{static_cast<double>(camera.fx), static_cast<double>(camera.fy),
+                                      static_cast<double>(camera.cx), static_cast<double>(camera.cy)};
+      const detail::GateCompetitors c =
+          detail::gate_competitors(cam_T_obj.template cast<double>(), in, cam, options.check_mirror, options.check_scale,
+                                   static_cast<double>(options.competitor_f), static_cast<double>(options.max_scale_error));
+      report.mirror_ratio = static_cast<Scalar>(c.mirror_ratio);
+      report.scale_ratio = static_cast<Scalar>(c.scale_ratio);
+      report.image_scale = static_cast<Scalar>(c.scale);
+      if (c.mirrored) why = GateFailure::Mirrored;
+      else if (c.rescaled) why = GateFailure::ScaleMismatch;
     }
   }
   if (why == GateFailure::None && !certain) why = GateFailure::Uncertain;

@@ -39,10 +39,10 @@ struct ImageKeypoints {
   /// solver reads is checked: sizes K, finite valid positions, finite scores >= 0, symmetric
   /// PSD finite information matrices on valid keypoints.
   Status validate(const char* who) const {
-    const std::string name = std::string(who) + ": keypoints.";
+    const auto name = [who] { return std::string(who) + ": keypoints."; };
     const Eigen::Index k = size();
     const auto size_error = [&](const char* member, std::size_t got) {
-      return Status(ErrorCode::InvalidArgument, name + member + " has " + std::to_string(got) +
+      return Status(ErrorCode::InvalidArgument, name() + member + " has " + std::to_string(got) +
                                                     " entries for K = " + std::to_string(k) + " keypoints (or 0)");
     };
     if (!information.empty() && static_cast<Eigen::Index>(information.size()) != k)
@@ -52,7 +52,7 @@ struct ImageKeypoints {
     for (Eigen::Index i = 0; i < k; ++i) {
       if (!is_valid(i)) continue;
       const auto at = [&](const char* what) {
-        return Status(ErrorCode::InvalidArgument, name + what + " of keypoint " + std::to_string(i));
+        return Status(ErrorCode::InvalidArgument, name() + what + " of keypoint " + std::to_string(i));
       };
       if (!(std::isfinite(static_cast<double>(xy(0, i))) && std::isfinite(static_cast<double>(xy(1, i)))))
         return at("xy is not finite (mark it invalid instead)");

@@ -62,7 +62,7 @@ struct KeypointPoseOptions {
     if (min_keypoints < 4)
       return Status(ErrorCode::InvalidArgument, std::string(who) + ": min_keypoints must be >= 4, got " +
                                                     std::to_string(min_keypoints));
-    if (Status s = pnp.validate((std::string(who) + ": pnp").c_str()); !s) return s;
+    if (Status s = pnp.validate(who); !s) return detail::status_in_field(s, who, "pnp");
     return gate.validate(who);
   }
 };
@@ -131,16 +131,16 @@ Status pose_check_input(const char* who, const ImageKeypoints<Scalar>& keypoints
                         const Eigen::MatrixBase<D3>& keypoints_3d, const KeypointPoseOptions<Scalar>& options) {
   if (Status s = camera.validate(); !s) return s;
   if (Status s = options.validate(who); !s) return s;
-  const std::string name(who);
-  if (keypoints_3d.rows() != 3) return Status(ErrorCode::InvalidArgument, name + ": keypoints_3d must be 3xK");
+  const auto name = [who] { return std::string(who); };
+  if (keypoints_3d.rows() != 3) return Status(ErrorCode::InvalidArgument, name() + ": keypoints_3d must be 3xK");
   if (keypoints_3d.cols() != keypoints.size())
-    return Status(ErrorCode::InvalidArgument, name + ": " + std::to_string(keypoints.size()) + " image keypoints but " +
+    return Status(ErrorCode::InvalidArgument, name() + ": " + std::to_string(keypoints.size()) + " image keypoints but " +
                                                   std::to_string(keypoints_3d.cols()) + " 3D keypoints");
   if (keypoints.size() < options.min_keypoints)
-    return Status(ErrorCode::InvalidArgument, name + ": K = " + std::to_string(keypoints.size()) +
+    return Status(ErrorCode::InvalidArgument, name() + ": K = " + std::to_string(keypoints.size()) +
                                                   " keypoints, fewer than min_keypoints = " +
                                                   std::to_string(options.min_keypoints) + " (a pose needs at least that many)");
-  if (!keypoints_3d.allFinite()) return Status(ErrorCode::InvalidArgument, name + ": keypoints_3d has non-finite entries");
+  if (!keypoints_3d.allFinite()) return Status(ErrorCode::InvalidArgument, name() + ": keypoints_3d has non-finite entries");
   return keypoints.validate(who);
 }
 
@@ -258,6 +258,26 @@ void pose_finish(const ImageKeypoints<Scalar>& keypoints, const Eigen::MatrixBas
 
 }  // namespace detail
 
+namespace detail {
+
+/// Steps 1-4 on checked input (pose_check_input, or estimate_pose's own checks of decoded
+/// keypoints, which the decoder makes finite and positive definite).
+template <typename Scalar, typename D3>
+void pose_run(const ImageKeypoints<Scalar>& keypoints, const PinholeCamera<Scalar>& camera,
+              const Eigen::MatrixBase<D3>& keypoints_3d, const KeypointPoseOptions<Scalar>& options,
+              KeypointPoseWorkspace<Scalar>& workspace, KeypointPoseResult<Scalar>& result) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const bool have_information = !keypoints.information.empty();
+  pose_select(keypoints, keypoints_3d, options, workspace, result);
+  pose_ransac(camera, options, have_information, workspace, result);
+  if (result.status)
+    pose_finish(keypoints, keypoints_3d, camera, options, have_information, workspace,
+                static_cast<const Eigen::Matrix<Scalar, 3, 1>*>(nullptr), static_cast<const Scalar*>(nullptr), result);
+  result.timings.ransac_us = result.timings.total_us = pipeline_elapsed_us(t0);
+}
+
+}  // namespace detail
+
 /// The pose from K image keypoints and the K 3D keypoints (see the file comment).
 /// `workspace` keeps buffers between calls; use one per thread.
 template <typename Scalar, typename D3>
@@ -266,18 +286,9 @@ KeypointPoseResult<Scalar> pose_from_keypoints(const ImageKeypoints<Scalar>& key
                                                const Eigen::MatrixBase<D3>& keypoints_3d,
                                                const KeypointPoseOptions<Scalar>& options,
                                                KeypointPoseWorkspace<Scalar>& workspace) {
-  const auto t0 = std::chrono::steady_clock::now();
   KeypointPoseResult<Scalar> result;
   result.status = detail::pose_check_input("pose_from_keypoints", keypoints, camera, keypoints_3d, options);
-  if (!result.status) return result;
-  const bool have_information = !keypoints.information.empty();
-  detail::pose_select(keypoints, keypoints_3d, options, workspace, result);
-  detail::pose_ransac(camera, options, have_information, workspace, result);
-  if (result.status)
-    detail::pose_finish(keypoints, keypoints_3d, camera, options, have_information, workspace,
-                        static_cast<const Eigen::Matrix<Scalar, 3, 1>*>(nullptr), static_cast<const Scalar*>(nullptr),
-                        result);
-  result.timings.ransac_us = result.timings.total_us = detail::pipeline_elapsed_us(t0);
+  if (result.status) detail::pose_run(keypoints, camera, keypoints_3d, options, workspace, result);
   return result;
 }
 

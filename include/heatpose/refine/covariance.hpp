@@ -76,20 +76,9 @@ Expected<PoseCovariance<Scalar>> pose_covariance(const Eigen::MatrixBase<D3>& po
   const double cx = static_cast<double>(camera.cx), cy = static_cast<double>(camera.cy);
   const Pose<double> pose = cam_T_obj.template cast<double>();
   Eigen::Matrix<double, 6, 6> h, m;
-  detail::linalg_set_zero(h);
-  detail::linalg_set_zero(m);
   double sum_sq = 0;
   int active = 0;
-  // Accumulates a * j^T L j into out for a 2x6 (rows = 2) or 1x6 (rows = 1) Jacobian.
-  auto add = [](Eigen::Matrix<double, 6, 6>& out, double a, const double (*j)[6], int rows, const double (*l)[2]) {
-    for (int p = 0; p < 6; ++p)
-      for (int q = 0; q < 6; ++q) {
-        double s = 0;
-        for (int r = 0; r < rows; ++r)
-          for (int c = 0; c < rows; ++c) s += j[r][p] * l[r][c] * j[c][q];
-        out(p, q) += a * s;
-      }
-  };
+  double hs[21] = {}, ms[21] = {};  // upper triangles, row by row
   for (Eigen::Index i = 0; i < n; ++i) {
     double rx[3], p[3];
     for (int r = 0; r < 3; ++r) {
@@ -107,13 +96,19 @@ Expected<PoseCovariance<Scalar>> pose_covariance(const Eigen::MatrixBase<D3>& po
       double j[2][6];
       for (int r = 0; r < 2; ++r)
         for (int c = 0; c < 6; ++c) j[r][c] = du[r][0] * dp[0][c] + du[r][1] * dp[1][c] + du[r][2] * dp[2][c];
-      double l[2][2] = {{1, 0}, {0, 1}};
+      double l00 = 1, l01 = 0, l11 = 1;
       if (checked.information) {
         const Eigen::Matrix2d& info = checked.information[i];
-        l[0][0] = info(0, 0), l[0][1] = info(0, 1), l[1][0] = info(1, 0), l[1][1] = info(1, 1);
+        l00 = info(0, 0), l01 = info(0, 1), l11 = info(1, 1);
       }
-      add(h, w, j, 2, l);
-      add(m, w * w, j, 2, l);
+      double lj0[6], lj1[6];  // Lambda J
+      for (int c = 0; c < 6; ++c) lj0[c] = l00 * j[0][c] + l01 * j[1][c], lj1[c] = l01 * j[0][c] + l11 * j[1][c];
+      for (int a = 0, k = 0; a < 6; ++a)
+        for (int b = a; b < 6; ++b, ++k) {
+          const double v = j[0][a] * lj0[b] + j[1][a] * lj1[b];
+          hs[k] += w * v;
+          ms[k] += w * w * v;
+        }
       const double ru = fx * p[0] * iz + cx - static_cast<double>(image_points(0, i));
       const double rv = fy * p[1] * iz + cy - static_cast<double>(image_points(1, i));
       sum_sq += ru * ru + rv * rv;
@@ -122,13 +117,15 @@ Expected<PoseCovariance<Scalar>> pose_covariance(const Eigen::MatrixBase<D3>& po
     const double wd = checked.depth_weights ? checked.depth_weights[i] : 0.0;
     if (wd > 0) {
       const double len = std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
-      double j[1][6];
-      for (int c = 0; c < 6; ++c) j[0][c] = (p[0] * dp[0][c] + p[1] * dp[1][c] + p[2] * dp[2][c]) / len;
-      const double l[2][2] = {{1, 0}, {0, 0}};
-      add(h, wd, j, 1, l);
-      add(m, wd, j, 1, l);  // weight = information: the sandwich term equals the Hessian term
+      double j[6];
+      for (int c = 0; c < 6; ++c) j[c] = (p[0] * dp[0][c] + p[1] * dp[1][c] + p[2] * dp[2][c]) / len;
+      // weight = information: the sandwich term equals the Hessian term
+      for (int a = 0, k = 0; a < 6; ++a)
+        for (int b = a; b < 6; ++b, ++k) hs[k] += wd * j[a] * j[b], ms[k] += wd * j[a] * j[b];
     }
   }
+  for (int a = 0, k = 0; a < 6; ++a)
+    for (int b = a; b < 6; ++b, ++k) h(a, b) = h(b, a) = hs[k], m(a, b) = m(b, a) = ms[k];
   if (active < 3)
     return Error{ErrorCode::NoConsensus, "pose_covariance: " + std::to_string(active) +
                                              " points with a positive weight in front of the camera (need 3)"};

@@ -59,13 +59,13 @@ struct RefineOptions {
 
   /// InvalidArgument naming the field, prefixed by `who`.
   Status validate(const char* who) const {
-    const std::string name(who);
+    const auto name = [who] { return std::string(who); };
     const auto finite_positive = [](Scalar v) { return std::isfinite(static_cast<double>(v)) && v > 0; };
-    if (max_iterations < 0) return Status(ErrorCode::InvalidArgument, name + ": max_iterations must be >= 0");
+    if (max_iterations < 0) return Status(ErrorCode::InvalidArgument, name() + ": max_iterations must be >= 0");
     if (!finite_positive(loss_scale) || !finite_positive(depth_loss_scale))
-      return Status(ErrorCode::InvalidArgument, name + ": loss_scale and depth_loss_scale must be finite and > 0");
+      return Status(ErrorCode::InvalidArgument, name() + ": loss_scale and depth_loss_scale must be finite and > 0");
     if (!(step_tolerance >= 0) || !(cost_tolerance >= 0))
-      return Status(ErrorCode::InvalidArgument, name + ": step_tolerance and cost_tolerance must be >= 0");
+      return Status(ErrorCode::InvalidArgument, name() + ": step_tolerance and cost_tolerance must be >= 0");
     return Status::ok();
   }
 };
@@ -97,13 +97,13 @@ struct RefineBuffers {
 template <typename Scalar>
 Status refine_fill_terms(const char* who, Eigen::Index n, const PointTerms<Scalar>& terms, RefineBuffers& buf,
                          RefineProblem& pb) {
-  const std::string name(who);
+  const auto name = [who] { return std::string(who); };
   if (terms.weights) {
     buf.weights.resize(n);
     for (Eigen::Index i = 0; i < n; ++i) {
       const double w = static_cast<double>(terms.weights[i]);
       if (!(w >= 0) || !std::isfinite(w))
-        return Status(ErrorCode::InvalidArgument, name + ": weight " + std::to_string(i) + " is negative or not finite");
+        return Status(ErrorCode::InvalidArgument, name() + ": weight " + std::to_string(i) + " is negative or not finite");
       buf.weights(i) = w;
     }
     pb.weights = buf.weights.data();
@@ -119,7 +119,7 @@ Status refine_fill_terms(const char* who, Eigen::Index n, const PointTerms<Scala
       if (!std::isfinite(norm2) || m00 < 0 || m11 < 0 || det < -1e-12 * (1.0 + norm2) ||
           std::abs(m01 - m10) > 1e-6 * (std::abs(m00) + std::abs(m11) + 1e-300))
         return Status(ErrorCode::InvalidArgument,
-                      name + ": information matrix " + std::to_string(i) + " is not symmetric positive semi-definite");
+                      name() + ": information matrix " + std::to_string(i) + " is not symmetric positive semi-definite");
       Eigen::Matrix2d& sym = buf.information[static_cast<std::size_t>(i)];
       sym(0, 0) = m00, sym(1, 1) = m11, sym(0, 1) = sym(1, 0) = 0.5 * (m01 + m10);
     }
@@ -131,13 +131,13 @@ Status refine_fill_terms(const char* who, Eigen::Index n, const PointTerms<Scala
     for (Eigen::Index i = 0; i < n; ++i) {
       const double wd = terms.depth_weights ? static_cast<double>(terms.depth_weights[i]) : 1.0;
       if (!(wd >= 0) || !std::isfinite(wd))
-        return Status(ErrorCode::InvalidArgument, name + ": depth weight " + std::to_string(i) + " is negative or not finite");
+        return Status(ErrorCode::InvalidArgument, name() + ": depth weight " + std::to_string(i) + " is negative or not finite");
       buf.depth_weights(i) = wd;
       const auto& p = terms.depth_points[i];
       bool finite = true;
       for (int r = 0; r < 3; ++r) finite = finite && std::isfinite(static_cast<double>(p(r)));
       if (wd > 0 && !finite)
-        return Status(ErrorCode::InvalidArgument, name + ": depth point " + std::to_string(i) + " is not finite");
+        return Status(ErrorCode::InvalidArgument, name() + ": depth point " + std::to_string(i) + " is not finite");
       for (int r = 0; r < 3; ++r) buf.depth_points(r, i) = wd > 0 ? static_cast<double>(p(r)) : 0.0;
     }
     pb.depth_points = buf.depth_points.data();

@@ -75,15 +75,15 @@ struct PnpRansacOptions {
   /// InvalidArgument naming the option (prefixed by `who`) when one is out of range.
   Status validate(const char* who) const {
     if (const Status s = ransac.validate(who); !s) return s;
-    const std::string name(who);
+    const auto name = [who] { return std::string(who); };
     if (!(threshold_px > 0) || !std::isfinite(static_cast<double>(threshold_px)))
-      return Status(ErrorCode::InvalidArgument, name + ": threshold_px must be finite and > 0");
+      return Status(ErrorCode::InvalidArgument, name() + ": threshold_px must be finite and > 0");
     if (solver == MinimalSolver::EPnP && epnp_sample_size != 4 && epnp_sample_size != 5)
-      return Status(ErrorCode::InvalidArgument, name + ": epnp_sample_size must be 4 or 5, got " +
+      return Status(ErrorCode::InvalidArgument, name() + ": epnp_sample_size must be 4 or 5, got " +
                                                     std::to_string(epnp_sample_size));
     if (local_optimization_iterations < 0)
-      return Status(ErrorCode::InvalidArgument, name + ": local_optimization_iterations must be >= 0");
-    if (const Status s = refine.validate((name + ": refine").c_str()); !s) return s;
+      return Status(ErrorCode::InvalidArgument, name() + ": local_optimization_iterations must be >= 0");
+    if (const Status s = refine.validate(who); !s) return detail::status_in_field(s, who, "refine");
     return Status::ok();
   }
 };

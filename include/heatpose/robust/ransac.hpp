@@ -94,17 +94,17 @@ struct RansacOptions {
 
   /// InvalidArgument naming the option (prefixed by `who`) when one is out of range.
   Status validate(const char* who) const {
-    const std::string name = std::string(who) + ": ransac.";
+    const auto name = [who] { return std::string(who) + ": ransac."; };
     if (!(confidence > 0 && confidence < 1))
-      return Status(ErrorCode::InvalidArgument, name + "confidence must be in (0, 1)");
+      return Status(ErrorCode::InvalidArgument, name() + "confidence must be in (0, 1)");
     if (min_iterations < 0 || max_iterations < 1 || min_iterations > max_iterations)
-      return Status(ErrorCode::InvalidArgument, name + "iterations need 0 <= min_iterations <= max_iterations, max >= 1");
+      return Status(ErrorCode::InvalidArgument, name() + "iterations need 0 <= min_iterations <= max_iterations, max >= 1");
     if (local_optimization_steps < 0 || final_steps < 0)
-      return Status(ErrorCode::InvalidArgument, name + "local_optimization_steps and final_steps must be >= 0");
+      return Status(ErrorCode::InvalidArgument, name() + "local_optimization_steps and final_steps must be >= 0");
     if (!(final_threshold_scale >= 1) || !std::isfinite(static_cast<double>(final_threshold_scale)))
-      return Status(ErrorCode::InvalidArgument, name + "final_threshold_scale must be finite and >= 1");
-    if (min_inliers < 0) return Status(ErrorCode::InvalidArgument, name + "min_inliers must be >= 0");
-    if (prosac_uniform_after < 1) return Status(ErrorCode::InvalidArgument, name + "prosac_uniform_after must be >= 1");
+      return Status(ErrorCode::InvalidArgument, name() + "final_threshold_scale must be finite and >= 1");
+    if (min_inliers < 0) return Status(ErrorCode::InvalidArgument, name() + "min_inliers must be >= 0");
+    if (prosac_uniform_after < 1) return Status(ErrorCode::InvalidArgument, name() + "prosac_uniform_after must be >= 1");
     return Status::ok();
   }
 };

@@ -1,8 +1,11 @@
 // heatpose: keypoint heatmaps -> 6D object poses. MIT licence.
 /// \file pipeline/detail/gate_checks.hpp
 /// The gate's two competing hypotheses (pipeline/gate.hpp): the object's mirror image, and
-/// the pose seen through a wrongly scaled image. Each refits the inlier keypoints under the
-/// competitor and returns its weighted reprojection cost over the pose's own.
+/// the pose seen through a uniformly rescaled image. Both are least-squares fits of the
+/// inlier keypoints, cost C = 1/2 sum w r^T Lambda r, with 6 (mirror) or 7 (pose + log s)
+/// parameters. A first Gauss-Newton model at the starting point predicts each competitor's
+/// cost; only when the prediction comes near a rejection are the fits iterated (so a true
+/// detection costs two evaluations of the normal equations, ~2% of estimate_pose).
 #pragma once
 
 #include <algorithm>
@@ -12,172 +15,174 @@
 
 #include <Eigen/Core>
 
+#include "heatpose/config.hpp"
 #include "heatpose/core/camera.hpp"
 #include "heatpose/core/pose.hpp"
 #include "heatpose/core/detail/linalg.hpp"
 #include "heatpose/core/detail/so3.hpp"
 #include "heatpose/pipeline/keypoints.hpp"
-#include "heatpose/refine/refine_pose.hpp"
 #include "heatpose/robust/ransac.hpp"
 
 namespace heatpose {
 namespace detail {
 
-/// The inlier keypoints packed for a refit: object points, pixels, weights (scores) and
-/// information matrices (empty = identity).
-template <typename Scalar>
+using GateMatrix7 = Eigen::Matrix<double, 7, 7>;
+using GateVector7 = Eigen::Matrix<double, 7, 1>;
+
+/// The inlier keypoints packed for the fits, in double: object points, their mirror image
+/// (z -> -z, object frame), pixels, weights (scores), information matrices (identity when
+/// none), and the pixels' centroid (the centre of the rescaling).
 struct GateInliers {
-  Eigen::Matrix<Scalar, 3, Eigen::Dynamic> object;
-  Eigen::Matrix<Scalar, 2, Eigen::Dynamic> pixels;
-  std::vector<Scalar> weights;
-  std::vector<Eigen::Matrix<Scalar, 2, 2>> information;
-  PointTerms<Scalar> terms() const {
-    PointTerms<Scalar> t;
-    t.weights = weights.data();
-    if (!information.empty()) t.information = information.data();
-    return t;
-  }
+  Eigen::Matrix<double, 3, Eigen::Dynamic> object, mirror;
+  Eigen::Matrix<double, 2, Eigen::Dynamic> pixels;
+  std::vector<double> weights;
+  std::vector<Eigen::Matrix2d> information;
+  double centre[2] = {0, 0};
+  Eigen::Index size() const { return object.cols(); }
 };
 
+/// At most kGateMaxInliers inliers, evenly spread over the keypoint order (the tests' power
+/// grows with m, their cost too; 16 keep both transposed maps and corner boxes past the
+/// thresholds on the demo, benchmarks/README.md).
+constexpr Eigen::Index kGateMaxInliers = 16;
+
 template <typename Scalar, typename D3>
-Eigen::Index gate_pack_inliers(const ImageKeypoints<Scalar>& keypoints, const Eigen::MatrixBase<D3>& keypoints_3d,
-                               const InlierMask& inliers, GateInliers<Scalar>& out) {
-  Eigen::Index m = 0;
-  for (Eigen::Index k = 0; k < inliers.size(); ++k) m += inliers[k] ? 1 : 0;
+void gate_pack_inliers(const ImageKeypoints<Scalar>& keypoints, const Eigen::MatrixBase<D3>& keypoints_3d,
+                       const InlierMask& inliers, GateInliers& out) {
+  Eigen::Index total = 0;
+  for (Eigen::Index k = 0; k < inliers.size(); ++k) total += inliers[k] ? 1 : 0;
+  const Eigen::Index m = std::min(total, kGateMaxInliers);
   out.object.resize(3, m);
   out.pixels.resize(2, m);
   out.weights.resize(static_cast<std::size_t>(m));
-  out.information.resize(keypoints.information.empty() ? 0 : static_cast<std::size_t>(m));
-  for (Eigen::Index k = 0, i = 0; k < inliers.size(); ++k) {
+  out.information.resize(static_cast<std::size_t>(m));
+  out.centre[0] = out.centre[1] = 0;
+  for (Eigen::Index k = 0, seen = 0, i = 0; k < inliers.size() && i < m; ++k) {
     if (!inliers[k]) continue;
-    for (int r = 0; r < 3; ++r) out.object(r, i) = static_cast<Scalar>(keypoints_3d(r, k));
-    out.pixels.col(i) = keypoints.xy.col(k);
-    out.weights[static_cast<std::size_t>(i)] = keypoints.score(k);
-    if (!out.information.empty())
-      out.information[static_cast<std::size_t>(i)] = keypoints.information[static_cast<std::size_t>(k)];
+    const Eigen::Index rank = seen++;
+    if (rank != i * total / m) continue;  // the i-th of m evenly spaced inliers
+    for (int r = 0; r < 3; ++r) out.object(r, i) = static_cast<double>(keypoints_3d(r, k));
+    for (int r = 0; r < 2; ++r) out.pixels(r, i) = static_cast<double>(keypoints.xy(r, k));
+    out.weights[static_cast<std::size_t>(i)] = static_cast<double>(keypoints.score(k));
+    Eigen::Matrix2d& l = out.information[static_cast<std::size_t>(i)];
+    if (keypoints.information.empty()) l.setIdentity();
+    else l = keypoints.information[static_cast<std::size_t>(k)].template cast<double>();
+    for (int r = 0; r < 2; ++r) out.centre[r] += out.pixels(r, i) / static_cast<double>(m);
     ++i;
   }
-  return m;
+  out.mirror = out.object;
+  out.mirror.row(2) = -out.mirror.row(2);
 }
 
-/// Mirror: the 3D keypoints reflected (z -> -z, object frame), refined (a few LM iterations)
-/// from the pose's depth-reversed twin R_m = D R S, t_m = D (t - c) + c (D, S: z reflections
-/// in the camera and object frames, c the inliers' camera-frame centroid), which projects like
-/// the pose under weak perspective. Returns the mirror's cost, or infinity if it fails.
-template <typename Scalar>
-double gate_mirror_cost(const Pose<Scalar>& cam_T_obj, const PinholeCamera<Scalar>& camera,
-                        const GateInliers<Scalar>& in) {
-  const Eigen::Index m = in.object.cols();
-  Eigen::Matrix<Scalar, 3, Eigen::Dynamic> mirror = in.object;
-  Eigen::Matrix<Scalar, 3, 1> centre = Eigen::Matrix<Scalar, 3, 1>::Zero();
-  for (Eigen::Index i = 0; i < m; ++i) {
-    mirror(2, i) = -mirror(2, i);
-    centre += cam_T_obj.R * in.object.col(i) + cam_T_obj.t;
+/// C at (pose, log s) for `points` (the object or its mirror), and, when h is given, the
+/// Gauss-Newton normal equations in (w, dt, log s): steps rotate about the camera-frame
+/// centroid q of the points, p' = exp([w]x)(p - q) + q + dt. Infinity when a point is not in
+/// front of the camera.
+HEATPOSE_COMPILE_ON_USE
+double gate_evaluate(const Pose<double>& pose, double log_s, const Eigen::Matrix<double, 3, Eigen::Dynamic>& points,
+                     const GateInliers& in, const PinholeCamera<double>& camera, const Eigen::Vector3d& q,
+                     GateMatrix7* h, GateVector7* g) {
+  const double s = std::exp(log_s);
+  double cost = 0;
+  double hs[28] = {}, gs[7] = {};  // the upper triangle of H, row by row; g
+  double r_[9], t_[3], q_[3];
+  for (int a = 0; a < 3; ++a) {
+    t_[a] = pose.t(a), q_[a] = q(a);
+    for (int b = 0; b < 3; ++b) r_[3 * a + b] = pose.R(a, b);
   }
-  centre /= static_cast<Scalar>(m);
-  Pose<Scalar> twin = cam_T_obj;
-  twin.R.row(2) = -twin.R.row(2);  // D R
-  twin.R.col(2) = -twin.R.col(2);  // (D R) S
-  twin.t = Eigen::Matrix<Scalar, 3, 1>(cam_T_obj.t.x(), cam_T_obj.t.y(), Scalar(2) * centre.z() - cam_T_obj.t.z());
-  RefineOptions<Scalar> fit;
-  fit.max_iterations = 10;
-  const auto other = refine_pose(mirror, in.pixels, camera, twin, fit, in.terms());
-  return other ? static_cast<double>(other->final_cost) : std::numeric_limits<double>::infinity();
+  const double fx = camera.fx, fy = camera.fy, cx = camera.cx, cy = camera.cy;
+  for (Eigen::Index i = 0; i < points.cols(); ++i) {
+    const double* xo = points.data() + 3 * i;
+    double x[3];
+    for (int r = 0; r < 3; ++r) x[r] = r_[3 * r] * xo[0] + r_[3 * r + 1] * xo[1] + r_[3 * r + 2] * xo[2] + t_[r];
+    if (!(x[2] > 0)) return std::numeric_limits<double>::infinity();
+    const double iz = 1.0 / x[2];
+    const double u = x[0] * iz, v = x[1] * iz;
+    const double proj[2] = {fx * u + cx, fy * v + cy};
+    const double res[2] = {in.centre[0] + s * (proj[0] - in.centre[0]) - in.pixels(0, i),
+                           in.centre[1] + s * (proj[1] - in.centre[1]) - in.pixels(1, i)};
+    const Eigen::Matrix2d& l = in.information[static_cast<std::size_t>(i)];
+    const double w = in.weights[static_cast<std::size_t>(i)];
+    const double l00 = w * l(0, 0), l01 = w * 0.5 * (l(0, 1) + l(1, 0)), l11 = w * l(1, 1);
+    const double lr0 = l00 * res[0] + l01 * res[1], lr1 = l01 * res[0] + l11 * res[1];
+    cost += 0.5 * (res[0] * lr0 + res[1] * lr1);
+    if (!h) continue;
+    // J = s du/dp [-[x - q]x, I] | s (proj - centre): du/dp = [fx/z, 0, -fx u/z; 0, fy/z, -fy v/z].
+    const double qx = x[0] - q_[0], qy = x[1] - q_[1], qz = x[2] - q_[2];
+    const double ax = s * fx * iz, ay = s * fy * iz;  // scaled rows of du/dp: (1, 0, -u) and (0, 1, -v)
+    const double j0[7] = {ax * (-u * qy), ax * (qz + u * qx), ax * (-qy), ax, 0, -ax * u, s * (proj[0] - in.centre[0])};
+    const double j1[7] = {ay * (-qz - v * qy), ay * (v * qx), ay * qx, 0, ay, -ay * v, s * (proj[1] - in.centre[1])};
+    double m0[7], m1[7];  // Lambda J
+    for (int b = 0; b < 7; ++b) {
+      m0[b] = l00 * j0[b] + l01 * j1[b];
+      m1[b] = l01 * j0[b] + l11 * j1[b];
+      gs[b] += m0[b] * res[0] + m1[b] * res[1];
+    }
+    for (int a = 0, k = 0; a < 7; ++a)
+      for (int b = a; b < 7; ++b, ++k) hs[k] += m0[a] * j0[b] + m1[a] * j1[b];
+  }
+  if (h) {
+    for (int a = 0, k = 0; a < 7; ++a) {
+      (*g)(a) = gs[a];
+      for (int b = a; b < 7; ++b, ++k) (*h)(a, b) = (*h)(b, a) = hs[k];
+    }
+  }
+  return cost;
 }
 
-/// Scale: the keypoints explained by the pose seen through an image scaled by s about the
-/// inliers' pixel centroid c, u ~ c + s (pi(R X + t) - c): seven parameters (the pose, log s),
-/// Levenberg-Marquardt from the pose and s = 1. A crop made from a wrong box (corners read as
-/// width and height), a wrong padding or crop size, or intrinsics of another resolution scale
-/// the keypoint pattern, which a pose explains only up to perspective (depth trades for scale
-/// under weak perspective).
-/// The scale starts at `scale` and, with `free_scale` false, stays there: at 1, the pose's
-/// own best fit to these inliers (the RGB-D pose, or a pose refined on more points, is not
-/// quite the 2D optimum), the null hypothesis the rescaled fit is tested against. Returns
-/// the cost at the optimum; `pose_out` and `scale` receive it.
-template <typename Scalar>
-double gate_scale_fit(const Pose<Scalar>& cam_T_obj, const PinholeCamera<Scalar>& camera,
-                      const GateInliers<Scalar>& in, bool free_scale, Pose<Scalar>& pose_out, Scalar& scale) {
-  const Eigen::Index m = in.object.cols();
-  const double fx = static_cast<double>(camera.fx), fy = static_cast<double>(camera.fy);
-  const double cx = static_cast<double>(camera.cx), cy = static_cast<double>(camera.cy);
-  double c[2] = {0, 0};
-  for (Eigen::Index i = 0; i < m; ++i)
-    for (int r = 0; r < 2; ++r) c[r] += static_cast<double>(in.pixels(r, i)) / static_cast<double>(m);
-  Pose<double> pose = cam_T_obj.template cast<double>();
-  double log_s = std::log(static_cast<double>(scale));
-  // One evaluation: cost, and (when h) the 7x7 normal equations; steps rotate about the
-  // camera-frame centroid q of the points (as refine/detail/lm.hpp does).
+HEATPOSE_COMPILE_ON_USE
+Eigen::Vector3d gate_centroid(const Pose<double>& pose, const Eigen::Matrix<double, 3, Eigen::Dynamic>& points) {
   Eigen::Vector3d q = Eigen::Vector3d::Zero();
-  for (Eigen::Index i = 0; i < m; ++i) q += pose.R * in.object.col(i).template cast<double>() + pose.t;
-  q /= static_cast<double>(m);
-  auto evaluate = [&](const Pose<double>& p, double ls, Eigen::Matrix<double, 7, 7>* h,
-                      Eigen::Matrix<double, 7, 1>* g) {
-    const double s = std::exp(ls);
-    double cost = 0;
-    if (h) h->setZero(), g->setZero();
-    for (Eigen::Index i = 0; i < m; ++i) {
-      const Eigen::Vector3d x = p.R * in.object.col(i).template cast<double>() + p.t;
-      if (!(x.z() > 0)) return std::numeric_limits<double>::infinity();
-      const double iz = 1.0 / x.z();
-      const double proj[2] = {fx * x.x() * iz + cx, fy * x.y() * iz + cy};
-      double r[2];
-      for (int a = 0; a < 2; ++a) r[a] = c[a] + s * (proj[a] - c[a]) - static_cast<double>(in.pixels(a, i));
-      double l[2][2] = {{1, 0}, {0, 1}};
-      if (!in.information.empty()) {
-        const auto& info = in.information[static_cast<std::size_t>(i)];
-        for (int a = 0; a < 2; ++a)
-          for (int b = 0; b < 2; ++b) l[a][b] = static_cast<double>(info(a, b));
-      }
-      const double w = static_cast<double>(in.weights[static_cast<std::size_t>(i)]);
-      const double lr[2] = {l[0][0] * r[0] + l[0][1] * r[1], l[1][0] * r[0] + l[1][1] * r[1]};
-      cost += 0.5 * w * (r[0] * lr[0] + r[1] * lr[1]);
-      if (!h) continue;
-      const double qi[3] = {x.x() - q.x(), x.y() - q.y(), x.z() - q.z()};
-      const double dp[3][6] = {{0, qi[2], -qi[1], 1, 0, 0}, {-qi[2], 0, qi[0], 0, 1, 0}, {qi[1], -qi[0], 0, 0, 0, 1}};
-      const double du[2][3] = {{fx * iz, 0, -fx * x.x() * iz * iz}, {0, fy * iz, -fy * x.y() * iz * iz}};
-      double j[2][7];
-      for (int a = 0; a < 2; ++a) {
-        for (int b = 0; b < 6; ++b) j[a][b] = s * (du[a][0] * dp[0][b] + du[a][1] * dp[1][b] + du[a][2] * dp[2][b]);
-        j[a][6] = s * (proj[a] - c[a]);
-      }
-      for (int a = 0; a < 7; ++a) {
-        const double lj[2] = {l[0][0] * j[0][a] + l[0][1] * j[1][a], l[1][0] * j[0][a] + l[1][1] * j[1][a]};
-        (*g)(a) += w * (lj[0] * r[0] + lj[1] * r[1]);
-        for (int b = 0; b < 7; ++b) (*h)(a, b) += w * (lj[0] * j[0][b] + lj[1] * j[1][b]);
-      }
-    }
-    return cost;
-  };
-  Eigen::Matrix<double, 7, 7> h;
-  Eigen::Matrix<double, 7, 1> g;
-  double cost = evaluate(pose, log_s, &h, &g);
+  for (Eigen::Index i = 0; i < points.cols(); ++i) q += pose.R * points.col(i) + pose.t;
+  return q / static_cast<double>(std::max<Eigen::Index>(1, points.cols()));
+}
+
+/// The decrease 1/2 g^T H^-1 g a Gauss-Newton step predicts, over the first `n` parameters
+/// (6: the pose, 7: with the scale); -1 when H is not positive definite. `step` receives it.
+HEATPOSE_COMPILE_ON_USE
+double gate_predicted_decrease(const GateMatrix7& h, const GateVector7& g, int n, GateVector7* step = nullptr) {
+  GateMatrix7 a = h;
+  GateVector7 x = -g;
+  if (n < 7) {
+    for (int d = 0; d < 7; ++d) a(6, d) = a(d, 6) = 0;
+    a(6, 6) = 1, x(6) = 0;
+  }
+  if (!linalg_cholesky(a)) return -1;
+  linalg_cholesky_solve(a, x);
+  if (step) *step = x;
+  return std::max(0.0, -0.5 * g.dot(x));
+}
+
+/// Levenberg-Marquardt on (pose, log s) from (pose, log_s), the scale held when !free_scale:
+/// the cost at the optimum; pose and log_s receive it.
+HEATPOSE_COMPILE_ON_USE
+double gate_fit(Pose<double>& pose, double& log_s, const Eigen::Matrix<double, 3, Eigen::Dynamic>& points,
+                const GateInliers& in, const PinholeCamera<double>& camera, bool free_scale) {
+  GateMatrix7 h;
+  GateVector7 g;
+  Eigen::Vector3d q = gate_centroid(pose, points);
+  double cost = gate_evaluate(pose, log_s, points, in, camera, q, &h, &g);
   double lambda = 1e-4;
   for (int iteration = 0; iteration < 20 && std::isfinite(cost); ++iteration) {
-    if (!free_scale) {
-      for (int d = 0; d < 7; ++d) h(6, d) = h(d, 6) = 0;
-      h(6, 6) = 1, g(6) = 0;
-    }
-    Eigen::Matrix<double, 7, 7> a = h;
+    GateMatrix7 a = h;
     for (int d = 0; d < 7; ++d) a(d, d) += lambda * (h(d, d) + 1e-12);
-    Eigen::Matrix<double, 7, 1> step = -g;
-    if (!linalg_cholesky(a)) {
+    GateVector7 step = GateVector7::Zero();
+    const double decrease = gate_predicted_decrease(a, g, free_scale ? 7 : 6, &step);
+    if (decrease < 0) {
       lambda *= 10;
+      if (lambda > 1e8) break;
       continue;
     }
-    linalg_cholesky_solve(a, step);
-    const Eigen::Vector3d w(step(0), step(1), step(2));
-    const Eigen::Matrix3d rot = so3_exp(w, 1e-8);
-    Pose<double> trial(rot * pose.R, rot * (pose.t - q) + q + Eigen::Vector3d(step(3), step(4), step(5)));
+    if (decrease <= 1e-12 * cost) break;
+    const Eigen::Matrix3d rot = so3_exp(Eigen::Vector3d(step(0), step(1), step(2)), 1e-8);
+    const Pose<double> trial(rot * pose.R, rot * (pose.t - q) + q + Eigen::Vector3d(step(3), step(4), step(5)));
     const double trial_log_s = log_s + step(6);
-    const double trial_cost = evaluate(trial, trial_log_s, nullptr, nullptr);
+    const double trial_cost = gate_evaluate(trial, trial_log_s, points, in, camera, q, nullptr, nullptr);
     if (trial_cost < cost) {
       const bool small = cost - trial_cost < 1e-8 * cost;
       pose = trial, log_s = trial_log_s;
-      q = Eigen::Vector3d::Zero();
-      for (Eigen::Index i = 0; i < m; ++i) q += pose.R * in.object.col(i).template cast<double>() + pose.t;
-      q /= static_cast<double>(m);
-      cost = evaluate(pose, log_s, &h, &g);
+      q = gate_centroid(pose, points);
+      cost = gate_evaluate(pose, log_s, points, in, camera, q, &h, &g);
       lambda = std::max(lambda / 10, 1e-12);
       if (small) break;
     } else {
@@ -185,19 +190,97 @@ double gate_scale_fit(const Pose<Scalar>& cam_T_obj, const PinholeCamera<Scalar>
       if (lambda > 1e8) break;
     }
   }
-  scale = static_cast<Scalar>(std::exp(log_s));
-  pose_out = pose.template cast<Scalar>();
   return cost;
+}
+
+/// The pose's depth-reversed twin for the mirrored points: R_m = D R S, t_m = D (t - c) + c
+/// (D, S: z reflections in the camera and object frames, c the inliers' camera-frame
+/// centroid); it projects the mirror like the pose projects the object under weak perspective.
+HEATPOSE_COMPILE_ON_USE
+Pose<double> gate_mirror_twin(const Pose<double>& pose, const Eigen::Matrix<double, 3, Eigen::Dynamic>& object) {
+  const Eigen::Vector3d c = gate_centroid(pose, object);
+  Pose<double> twin = pose;
+  twin.R.row(2) = -twin.R.row(2);  // D R
+  twin.R.col(2) = -twin.R.col(2);  // (D R) S
+  twin.t.z() = 2 * c.z() - pose.t.z();
+  return twin;
 }
 
 /// The upper tail of F(1, dof) at the tail probability of z^2 = f under F(1, infinity): the
 /// square of Student's t quantile by its Cornish-Fisher expansion in z (Abramowitz & Stegun
 /// 26.7.5; a slight overestimate for small dof, so never more rejections than the tail says).
-inline double gate_f_threshold(double f, double dof) {
+HEATPOSE_COMPILE_ON_USE
+double gate_f_threshold(double f, double dof) {
   const double z = std::sqrt(f), z3 = z * z * z, z5 = z3 * z * z, z7 = z5 * z * z;
   const double t = z + (z3 + z) / (4 * dof) + (5 * z5 + 16 * z3 + 3 * z) / (96 * dof * dof) +
                    (3 * z7 + 19 * z5 + 17 * z3 - 15 * z) / (384 * dof * dof * dof);
   return t * t;
+}
+
+/// What the two hypotheses found (GateReport's numbers and the decisions).
+struct GateCompetitors {
+  double mirror_ratio = 0, scale_ratio = 0, scale = 0;
+  bool mirrored = false, rescaled = false;
+};
+
+/// Both tests on a pose and its packed inliers (m >= 6). `f` is the large-sample F threshold,
+/// `max_scale` the tolerated scale error.
+HEATPOSE_COMPILE_ON_USE
+GateCompetitors gate_competitors(const Pose<double>& pose, const GateInliers& in, const PinholeCamera<double>& camera,
+                                 bool check_mirror, bool check_scale, double f, double max_scale) {
+  GateCompetitors out;
+  const auto m = static_cast<double>(in.size());
+  const double thr6 = gate_f_threshold(f, 2 * m - 6), thr7 = gate_f_threshold(f, 2 * m - 7);
+  // The predictions at the pose: the null (6 parameters) and the rescaled image (7).
+  GateMatrix7 h;
+  GateVector7 g, step;
+  const double c0 = gate_evaluate(pose, 0.0, in.object, in, camera, gate_centroid(pose, in.object), &h, &g);
+  if (!(std::isfinite(c0) && c0 > 0)) return out;
+  step.setZero();
+  const double d6 = std::max(0.0, gate_predicted_decrease(h, g, 6));
+  const double d7 = std::max(d6, gate_predicted_decrease(h, g, 7, &step));
+  double null_cost = std::max(c0 - d6, 1e-300);
+  bool null_fitted = false;
+  Pose<double> null_pose = pose;
+  auto fit_null = [&] {
+    if (null_fitted) return;
+    double log_s = 0;
+    null_cost = std::max(gate_fit(null_pose, log_s, in.object, in, camera, false), 1e-300);
+    null_fitted = true;
+  };
+  if (check_mirror) {
+    Pose<double> twin = gate_mirror_twin(pose, in.object);
+    GateMatrix7 hm;
+    GateVector7 gm;
+    // One Gauss-Newton step's prediction from the twin (its raw cost alone is no guide: on
+    // transposed maps it can exceed 25x the pose's and still refine to a tenth of it).
+    const double cm0 = gate_evaluate(twin, 0.0, in.mirror, in, camera, gate_centroid(twin, in.mirror), &hm, &gm);
+    double mirror = std::isfinite(cm0) ? std::max(0.0, cm0 - std::max(0.0, gate_predicted_decrease(hm, gm, 6))) : cm0;
+    if (mirror < null_cost) {  // the mirror might explain the keypoints better: fit both
+      fit_null();
+      twin = gate_mirror_twin(null_pose, in.object);
+      double log_s = 0;
+      mirror = gate_fit(twin, log_s, in.mirror, in, camera, false);
+      out.mirrored = null_cost - mirror > thr6 * mirror / (2 * m - 6);
+    }
+    out.mirror_ratio = mirror / null_cost;
+  }
+  if (check_scale && !out.mirrored) {
+    const double alt = std::max(c0 - d7, 1e-300);
+    out.scale_ratio = std::min(1.0, alt / null_cost);
+    out.scale = std::exp(step(6));
+    if (d7 - d6 > 0.7 * thr7 * alt / (2 * m - 7)) {  // near a rejection: fit both
+      fit_null();
+      Pose<double> rescaled = null_pose;
+      double log_s = 0;
+      const double fitted = gate_fit(rescaled, log_s, in.object, in, camera, true);
+      out.scale_ratio = std::min(1.0, fitted / null_cost);
+      out.scale = std::exp(log_s);
+      out.rescaled = null_cost - fitted > thr7 * fitted / (2 * m - 7) &&
+                     (out.scale > max_scale || out.scale * max_scale < 1);
+    }
+  }
+  return out;
 }
 
 }  // namespace detail
