@@ -135,7 +135,9 @@ Expected<PoseCovariance<Scalar>> pose_covariance(const Eigen::MatrixBase<D3>& po
     return Error{ErrorCode::NoConsensus, "pose_covariance: the points do not constrain all six degrees of freedom"};
   Eigen::Matrix<double, 6, 6> x = m;
   detail::linalg_cholesky_solve(l, x);  // H^-1 M
-  Eigen::Matrix<double, 6, 6> xt = x.transpose();
+  Eigen::Matrix<double, 6, 6> xt;
+  for (int r = 0; r < 6; ++r)
+    for (int c = 0; c < 6; ++c) xt(r, c) = x(c, r);
   detail::linalg_cholesky_solve(l, xt);  // H^-1 (H^-1 M)^T = H^-1 M H^-1 (M, H symmetric)
   double scale = 1.0;
   if (!checked.information) {

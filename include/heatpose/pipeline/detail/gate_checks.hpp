@@ -65,13 +65,15 @@ void gate_pack_inliers(const ImageKeypoints<Scalar>& keypoints, const Eigen::Mat
     for (int r = 0; r < 2; ++r) out.pixels(r, i) = static_cast<double>(keypoints.xy(r, k));
     out.weights[static_cast<std::size_t>(i)] = static_cast<double>(keypoints.score(k));
     Eigen::Matrix2d& l = out.information[static_cast<std::size_t>(i)];
-    if (keypoints.information.empty()) l.setIdentity();
-    else l = keypoints.information[static_cast<std::size_t>(k)].template cast<double>();
+    for (int a = 0; a < 2; ++a)
+      for (int b = 0; b < 2; ++b)
+        l(a, b) = keypoints.information.empty() ? (a == b ? 1.0 : 0.0)
+                                                : static_cast<double>(keypoints.information[static_cast<std::size_t>(k)](a, b));
     for (int r = 0; r < 2; ++r) out.centre[r] += out.pixels(r, i) / static_cast<double>(m);
     ++i;
   }
   out.mirror = out.object;
-  out.mirror.row(2) = -out.mirror.row(2);
+  for (Eigen::Index i = 0; i < m; ++i) out.mirror(2, i) = -out.mirror(2, i);
 }
 
 /// C at (pose, log s) for `points` (the object or its mirror), and, when h is given, the
@@ -132,9 +134,14 @@ double gate_evaluate(const Pose<double>& pose, double log_s, const Eigen::Matrix
 
 HEATPOSE_COMPILE_ON_USE
 Eigen::Vector3d gate_centroid(const Pose<double>& pose, const Eigen::Matrix<double, 3, Eigen::Dynamic>& points) {
-  Eigen::Vector3d q = Eigen::Vector3d::Zero();
-  for (Eigen::Index i = 0; i < points.cols(); ++i) q += pose.R * points.col(i) + pose.t;
-  return q / static_cast<double>(std::max<Eigen::Index>(1, points.cols()));
+  // Element loops: no Eigen expression in these non-template-dependent bodies, which every
+  // translation unit including this header would instantiate.
+  double q[3] = {0, 0, 0};
+  for (Eigen::Index i = 0; i < points.cols(); ++i)
+    for (int r = 0; r < 3; ++r)
+      q[r] += pose.R(r, 0) * points(0, i) + pose.R(r, 1) * points(1, i) + pose.R(r, 2) * points(2, i) + pose.t(r);
+  const double n = static_cast<double>(std::max<Eigen::Index>(1, points.cols()));
+  return Eigen::Vector3d(q[0] / n, q[1] / n, q[2] / n);
 }
 
 /// The decrease 1/2 g^T H^-1 g a Gauss-Newton step predicts, over the first `n` parameters
@@ -142,7 +149,8 @@ Eigen::Vector3d gate_centroid(const Pose<double>& pose, const Eigen::Matrix<doub
 HEATPOSE_COMPILE_ON_USE
 double gate_predicted_decrease(const GateMatrix7& h, const GateVector7& g, int n, GateVector7* step = nullptr) {
   GateMatrix7 a = h;
-  GateVector7 x = -g;
+  GateVector7 x;
+  for (int d = 0; d < 7; ++d) x(d) = -g(d);
   if (n < 7) {
     for (int d = 0; d < 7; ++d) a(6, d) = a(d, 6) = 0;
     a(6, 6) = 1, x(6) = 0;
@@ -150,7 +158,9 @@ double gate_predicted_decrease(const GateMatrix7& h, const GateVector7& g, int n
   if (!linalg_cholesky(a)) return -1;
   linalg_cholesky_solve(a, x);
   if (step) *step = x;
-  return std::max(0.0, -0.5 * g.dot(x));
+  double gx = 0;
+  for (int d = 0; d < 7; ++d) gx += g(d) * x(d);
+  return std::max(0.0, -0.5 * gx);
 }
 
 /// Levenberg-Marquardt on (pose, log s) from (pose, log_s), the scale held when !free_scale:
@@ -166,7 +176,8 @@ double gate_fit(Pose<double>& pose, double& log_s, const Eigen::Matrix<double, 3
   for (int iteration = 0; iteration < 20 && std::isfinite(cost); ++iteration) {
     GateMatrix7 a = h;
     for (int d = 0; d < 7; ++d) a(d, d) += lambda * (h(d, d) + 1e-12);
-    GateVector7 step = GateVector7::Zero();
+    GateVector7 step;
+    linalg_set_zero(step);
     const double decrease = gate_predicted_decrease(a, g, free_scale ? 7 : 6, &step);
     if (decrease < 0) {
       lambda *= 10;
@@ -175,7 +186,12 @@ double gate_fit(Pose<double>& pose, double& log_s, const Eigen::Matrix<double, 3
     }
     if (decrease <= 1e-12 * cost) break;
     const Eigen::Matrix3d rot = so3_exp(Eigen::Vector3d(step(0), step(1), step(2)), 1e-8);
-    const Pose<double> trial(rot * pose.R, rot * (pose.t - q) + q + Eigen::Vector3d(step(3), step(4), step(5)));
+    Pose<double> trial;
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) trial.R(r, c) = rot(r, 0) * pose.R(0, c) + rot(r, 1) * pose.R(1, c) + rot(r, 2) * pose.R(2, c);
+      trial.t(r) = rot(r, 0) * (pose.t(0) - q(0)) + rot(r, 1) * (pose.t(1) - q(1)) + rot(r, 2) * (pose.t(2) - q(2)) + q(r) +
+                   step(3 + r);
+    }
     const double trial_log_s = log_s + step(6);
     const double trial_cost = gate_evaluate(trial, trial_log_s, points, in, camera, q, nullptr, nullptr);
     if (trial_cost < cost) {
@@ -200,8 +216,8 @@ HEATPOSE_COMPILE_ON_USE
 Pose<double> gate_mirror_twin(const Pose<double>& pose, const Eigen::Matrix<double, 3, Eigen::Dynamic>& object) {
   const Eigen::Vector3d c = gate_centroid(pose, object);
   Pose<double> twin = pose;
-  twin.R.row(2) = -twin.R.row(2);  // D R
-  twin.R.col(2) = -twin.R.col(2);  // (D R) S
+  for (int i = 0; i < 3; ++i) twin.R(2, i) = -twin.R(2, i);  // D R
+  for (int i = 0; i < 3; ++i) twin.R(i, 2) = -twin.R(i, 2);  // (D R) S
   twin.t.z() = 2 * c.z() - pose.t.z();
   return twin;
 }
@@ -236,7 +252,7 @@ GateCompetitors gate_competitors(const Pose<double>& pose, const GateInliers& in
   GateVector7 g, step;
   const double c0 = gate_evaluate(pose, 0.0, in.object, in, camera, gate_centroid(pose, in.object), &h, &g);
   if (!(std::isfinite(c0) && c0 > 0)) return out;
-  step.setZero();
+  linalg_set_zero(step);
   const double d6 = std::max(0.0, gate_predicted_decrease(h, g, 6));
   const double d7 = std::max(d6, gate_predicted_decrease(h, g, 7, &step));
   double null_cost = std::max(c0 - d6, 1e-300);
