@@ -1,6 +1,6 @@
 // Uses heatpose the way an outside project would, through the umbrella header: renders the
 // Gaussian targets of 12 projected keypoints into a crop, recovers the pose with
-// estimate_pose and solve_pnp_ransac, and checks both. In compiled mode
+// estimate_pose, pose_from_keypoints and solve_pnp_ransac, and checks them. In compiled mode
 // (HEATPOSE_COMPILED=ON) these calls resolve to heatpose_compiled's instantiations.
 #include <heatpose/heatpose.hpp>
 
@@ -31,8 +31,17 @@ int main() {
       estimate_pose(TensorView<const float, 3>(maps.data(), {12, 64, 64}), *crop, camera, keypoints, options);
   if (!est) return std::puts(est.error().message.c_str()), 1;
 
+  // The second stage alone, on keypoints from elsewhere (here the exact projections): the
+  // same RANSAC, refinement, covariance and gate.
+  ImageKeypoints<double> mine;
+  mine.xy = uv;
+  const KeypointPoseResult<double> own = pose_from_keypoints(mine, camera, keypoints);
+  if (!own) return std::puts(own.error().message.c_str()), 1;
+  if (!own.covariance.allFinite() || (own.pose.t - cam_T_obj.t).norm() > 1e-3) return std::puts("pose_from_keypoints"), 1;
+
   const double rotation_error = (est.pose.R - cam_T_obj.R).norm(), translation_error = (est.pose.t - cam_T_obj.t).norm();
-  std::printf("heatpose %s: RANSAC |dR| %.2e; estimate_pose |dR| %.2e, |dt| %.3f mm\n", version_string(),
-              (ransac.pose.R - cam_T_obj.R).norm(), rotation_error, translation_error);
+  std::printf("heatpose %s: RANSAC |dR| %.2e; estimate_pose |dR| %.2e, |dt| %.3f mm (std %.2f mm along z)\n",
+              version_string(), (ransac.pose.R - cam_T_obj.R).norm(), rotation_error, translation_error,
+              est.translation_std.z());
   return (ransac.pose.R - cam_T_obj.R).norm() < 1e-6 && rotation_error < 0.02 && translation_error < 10 ? 0 : 1;
 }
