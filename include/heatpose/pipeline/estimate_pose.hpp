@@ -148,17 +148,10 @@ Status pipeline_decode(const TensorView<T, 3>& heatmaps, const CropTransform<Sca
   if (Status s = validate_view(heatmaps, "estimate_pose: heatmaps"); !s) return s;
   if (Status s = options.validate(); !s) return s;
   if (Status s = camera.validate(); !s) return s;
-  if (keypoints_3d.rows() != 3) return Status(ErrorCode::InvalidArgument, "estimate_pose: keypoints_3d must be 3xK");
-  if (keypoints_3d.cols() != heatmaps.extent(0))
-    return Status(ErrorCode::InvalidArgument, "estimate_pose: " + std::to_string(heatmaps.extent(0)) + " heatmaps but " +
-                                                  std::to_string(keypoints_3d.cols()) + " 3D keypoints");
-  if (keypoints_3d.cols() < options.pose.min_keypoints)
-    return Status(ErrorCode::InvalidArgument, "estimate_pose: K = " + std::to_string(keypoints_3d.cols()) +
-                                                  " keypoints, fewer than min_keypoints = " +
-                                                  std::to_string(options.pose.min_keypoints) +
-                                                  " (a pose needs at least that many)");
-  if (!keypoints_3d.allFinite())
-    return Status(ErrorCode::InvalidArgument, "estimate_pose: keypoints_3d has non-finite entries");
+  if (Status s = pose_check_keypoints_3d("estimate_pose", keypoints_3d, heatmaps.extent(0), "heatmaps",
+                                         options.pose.min_keypoints);
+      !s)
+    return s;
   if (Status s = decode_image_keypoints(options.heatmap, heatmaps, crop, options.border_variance_scale, ws.decoded,
                                         ws.keypoints);
       !s)
@@ -168,6 +161,14 @@ Status pipeline_decode(const TensorView<T, 3>& heatmaps, const CropTransform<Sca
   if (!(std::isfinite(static_cast<double>(result.threshold_px)) && result.threshold_px > 0))
     return Status(ErrorCode::InvalidArgument, "estimate_pose: the RANSAC threshold must be finite and > 0");
   return Status::ok();
+}
+
+/// The pose stage's options for one detection: options.pose with the threshold in image px.
+template <typename Scalar>
+KeypointPoseOptions<Scalar> pipeline_pose_options(const PipelineOptions<Scalar>& options, Scalar threshold_px) {
+  KeypointPoseOptions<Scalar> pose = options.pose;
+  pose.pnp.threshold_px = threshold_px;
+  return pose;
 }
 
 }  // namespace detail
@@ -184,8 +185,7 @@ PipelineResult<Scalar> estimate_pose(const TensorView<T, 3>& heatmaps, const Cro
   result.status = detail::pipeline_decode(heatmaps, crop, camera, keypoints_3d, options, workspace, result);
   if (!result.status) return result;
   const double decode_us = detail::pipeline_elapsed_us(t0);
-  KeypointPoseOptions<Scalar> pose_options = options.pose;
-  pose_options.pnp.threshold_px = result.threshold_px;
+  const KeypointPoseOptions<Scalar> pose_options = detail::pipeline_pose_options(options, result.threshold_px);
   // The decoded keypoints are finite with positive-definite information (to_image_keypoints)
   // and the options and 3D keypoints are checked: the stage runs without its input checks.
   detail::pose_run(workspace.keypoints, camera, keypoints_3d, pose_options, workspace.pose, result);

@@ -79,43 +79,39 @@ struct RgbdWorkspace {
 using RgbdWorkspaceF = RgbdWorkspace<float>;
 using RgbdWorkspaceD = RgbdWorkspace<double>;
 
-/// RGB-D pose from K image keypoints, the K 3D keypoints and the depth map (see the file
-/// comment); `options.pnp.threshold_px` is the 2D inlier threshold in image px.
+namespace detail {
+
+/// The RGB-D stages on checked input (pose_check_input or estimate_pose's checks, the depth
+/// view and options validated).
 template <typename Scalar, typename D, typename D3>
-KeypointPoseResult<Scalar> pose_from_keypoints(const ImageKeypoints<Scalar>& keypoints,
-                                               const PinholeCamera<Scalar>& camera,
-                                               const Eigen::MatrixBase<D3>& keypoints_3d, const TensorView<D, 2>& depth,
-                                               const KeypointPoseOptions<Scalar>& options,
-                                               const DepthOptions<Scalar>& depth_options, RgbdWorkspace<Scalar>& ws) {
+void pose_run_rgbd(const ImageKeypoints<Scalar>& keypoints, const PinholeCamera<Scalar>& camera,
+                   const Eigen::MatrixBase<D3>& keypoints_3d, const TensorView<D, 2>& depth,
+                   const KeypointPoseOptions<Scalar>& options, const DepthOptions<Scalar>& depth_options,
+                   RgbdWorkspace<Scalar>& ws, KeypointPoseResult<Scalar>& result) {
   const auto t0 = std::chrono::steady_clock::now();
-  KeypointPoseResult<Scalar> result;
-  result.status = detail::pose_check_input("pose_from_keypoints", keypoints, camera, keypoints_3d, options);
-  if (result.status) result.status = validate_view(depth, "pose_from_keypoints: depth");
-  if (result.status) result.status = depth_options.validate("pose_from_keypoints");
-  if (!result.status) return result;
   KeypointPoseWorkspace<Scalar>& sel = ws.rgb.pose;
   const bool have_information = !keypoints.information.empty();
-  detail::pose_select(keypoints, keypoints_3d, options, sel, result);
-  detail::pose_ransac(camera, options, have_information, sel, result);
-  result.timings.ransac_us = detail::pipeline_elapsed_us(t0);
+  pose_select(keypoints, keypoints_3d, options, sel, result);
+  pose_ransac(camera, options, have_information, sel, result);
+  result.timings.ransac_us = pipeline_elapsed_us(t0);
   const auto t1 = std::chrono::steady_clock::now();
   result.depth_inliers = InlierMask::Constant(keypoints.size(), false);
-  if (result.num_used < options.min_keypoints) return result;  // the RGB stage's NoConsensus
-  detail::RgbdParams<Scalar> params;
+  if (result.num_used < options.min_keypoints) return;  // the RGB stage's NoConsensus
+  RgbdParams<Scalar> params;
   params.depth_scale = depth_options.depth_scale;
   params.window = depth_options.depth_window;
   params.depth_weight = Scalar(1) / (depth_options.depth_sigma * depth_options.depth_sigma);
   params.threshold_3d = depth_options.rigid.threshold;
   params.use_scores = options.use_scores;
   params.use_covariance = options.use_covariance;
-  detail::rgbd_lift(sel, depth, camera, params, ws.depth);
+  rgbd_lift(sel, depth, camera, params, ws.depth);
   Pose<Scalar> cam_T_obj;
-  if (!detail::rgbd_choose(static_cast<bool>(result.status), result.pose, sel, ws.depth, camera, params,
+  if (!rgbd_choose(static_cast<bool>(result.status), result.pose, sel, ws.depth, camera, params,
                            depth_options.rigid, result.threshold_px, cam_T_obj)) {
-    result.timings.depth_us = detail::pipeline_elapsed_us(t1);
-    return result;  // neither RGB nor depth gave a pose: the RGB stage's failure
+    result.timings.depth_us = pipeline_elapsed_us(t1);
+    return;  // neither RGB nor depth gave a pose: the RGB stage's failure
   }
-  cam_T_obj = detail::rgbd_joint_refinement(cam_T_obj, sel, depth, camera, params, depth_options.joint_refine,
+  cam_T_obj = rgbd_joint_refinement(cam_T_obj, sel, depth, camera, params, depth_options.joint_refine,
                                             have_information, result.threshold_px, ws.depth);
   // Flags, counts and inlier RMS of the returned pose.
   result.pose = cam_T_obj;
@@ -135,10 +131,27 @@ KeypointPoseResult<Scalar> pose_from_keypoints(const ImageKeypoints<Scalar>& key
   result.inlier_rms_px =
       result.num_inliers > 0 ? static_cast<Scalar>(std::sqrt(sum_sq / result.num_inliers)) : Scalar(0);
   result.status = Status::ok();
-  detail::pose_finish(keypoints, keypoints_3d, camera, options, have_information, sel, ws.depth.measured.data(),
+  pose_finish(keypoints, keypoints_3d, camera, options, have_information, sel, ws.depth.measured.data(),
                       ws.depth.joint_depth_weights.data(), result);
-  result.timings.depth_us = detail::pipeline_elapsed_us(t1);
-  result.timings.total_us = detail::pipeline_elapsed_us(t0);
+  result.timings.depth_us = pipeline_elapsed_us(t1);
+  result.timings.total_us = pipeline_elapsed_us(t0);
+}
+
+}  // namespace detail
+
+/// RGB-D pose from K image keypoints, the K 3D keypoints and the depth map (see the file
+/// comment); `options.pnp.threshold_px` is the 2D inlier threshold in image px.
+template <typename Scalar, typename D, typename D3>
+KeypointPoseResult<Scalar> pose_from_keypoints(const ImageKeypoints<Scalar>& keypoints,
+                                               const PinholeCamera<Scalar>& camera,
+                                               const Eigen::MatrixBase<D3>& keypoints_3d, const TensorView<D, 2>& depth,
+                                               const KeypointPoseOptions<Scalar>& options,
+                                               const DepthOptions<Scalar>& depth_options, RgbdWorkspace<Scalar>& ws) {
+  KeypointPoseResult<Scalar> result;
+  result.status = detail::pose_check_input("pose_from_keypoints", keypoints, camera, keypoints_3d, options);
+  if (result.status) result.status = validate_view(depth, "pose_from_keypoints: depth");
+  if (result.status) result.status = depth_options.validate("pose_from_keypoints");
+  if (result.status) detail::pose_run_rgbd(keypoints, camera, keypoints_3d, depth, options, depth_options, ws, result);
   return result;
 }
 
@@ -151,12 +164,13 @@ PipelineResult<Scalar> estimate_pose(const TensorView<T, 3>& heatmaps, const Cro
   const auto t0 = std::chrono::steady_clock::now();
   PipelineResult<Scalar> result;
   result.status = detail::pipeline_decode(heatmaps, crop, camera, keypoints_3d, options, workspace.rgb, result);
+  if (result.status) result.status = validate_view(depth, "estimate_pose: depth");
+  if (result.status) result.status = depth_options.validate("estimate_pose");
   if (!result.status) return result;
   const double decode_us = detail::pipeline_elapsed_us(t0);
-  KeypointPoseOptions<Scalar> pose_options = options.pose;
-  pose_options.pnp.threshold_px = result.threshold_px;
-  static_cast<KeypointPoseResult<Scalar>&>(result) = pose_from_keypoints(
-      workspace.rgb.keypoints, camera, keypoints_3d, depth, pose_options, depth_options, workspace);
+  // Decoded keypoints, checked options and 3D keypoints: the stages run without re-checking.
+  detail::pose_run_rgbd(workspace.rgb.keypoints, camera, keypoints_3d, depth,
+                        detail::pipeline_pose_options(options, result.threshold_px), depth_options, workspace, result);
   result.timings.decode_us = decode_us;
   result.timings.total_us = detail::pipeline_elapsed_us(t0);
   return result;

@@ -125,22 +125,33 @@ inline double pipeline_elapsed_us(std::chrono::steady_clock::time_point since) {
   return std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - since).count();
 }
 
+/// The 3D keypoints against the K inputs (`noun`: "image keypoints", "heatmaps"): 3xK, K >=
+/// min_keypoints, finite. Shared by pose_from_keypoints and estimate_pose.
+template <typename D3>
+Status pose_check_keypoints_3d(const char* who, const Eigen::MatrixBase<D3>& keypoints_3d, Eigen::Index k,
+                               const char* noun, int min_keypoints) {
+  const auto name = [who] { return std::string(who); };
+  if (keypoints_3d.rows() != 3) return Status(ErrorCode::InvalidArgument, name() + ": keypoints_3d must be 3xK");
+  if (keypoints_3d.cols() != k)
+    return Status(ErrorCode::InvalidArgument, name() + ": " + std::to_string(k) + " " + noun + " but " +
+                                                  std::to_string(keypoints_3d.cols()) + " 3D keypoints");
+  if (k < min_keypoints)
+    return Status(ErrorCode::InvalidArgument, name() + ": K = " + std::to_string(k) +
+                                                  " keypoints, fewer than min_keypoints = " + std::to_string(min_keypoints) +
+                                                  " (a pose needs at least that many)");
+  if (!keypoints_3d.allFinite()) return Status(ErrorCode::InvalidArgument, name() + ": keypoints_3d has non-finite entries");
+  return Status::ok();
+}
+
 /// The checks every keypoint-to-pose entry runs before any work.
 template <typename Scalar, typename D3>
 Status pose_check_input(const char* who, const ImageKeypoints<Scalar>& keypoints, const PinholeCamera<Scalar>& camera,
                         const Eigen::MatrixBase<D3>& keypoints_3d, const KeypointPoseOptions<Scalar>& options) {
   if (Status s = camera.validate(); !s) return s;
   if (Status s = options.validate(who); !s) return s;
-  const auto name = [who] { return std::string(who); };
-  if (keypoints_3d.rows() != 3) return Status(ErrorCode::InvalidArgument, name() + ": keypoints_3d must be 3xK");
-  if (keypoints_3d.cols() != keypoints.size())
-    return Status(ErrorCode::InvalidArgument, name() + ": " + std::to_string(keypoints.size()) + " image keypoints but " +
-                                                  std::to_string(keypoints_3d.cols()) + " 3D keypoints");
-  if (keypoints.size() < options.min_keypoints)
-    return Status(ErrorCode::InvalidArgument, name() + ": K = " + std::to_string(keypoints.size()) +
-                                                  " keypoints, fewer than min_keypoints = " +
-                                                  std::to_string(options.min_keypoints) + " (a pose needs at least that many)");
-  if (!keypoints_3d.allFinite()) return Status(ErrorCode::InvalidArgument, name() + ": keypoints_3d has non-finite entries");
+  if (Status s = pose_check_keypoints_3d(who, keypoints_3d, keypoints.size(), "image keypoints", options.min_keypoints);
+      !s)
+    return s;
   return keypoints.validate(who);
 }
 
