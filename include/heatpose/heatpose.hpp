@@ -12,7 +12,9 @@
 #include "heatpose/core/crop.hpp"
 #include "heatpose/core/dlpack.hpp"
 #include "heatpose/core/expected.hpp"
+#include "heatpose/core/fisheye_camera.hpp"
 #include "heatpose/core/half.hpp"
+#include "heatpose/core/opencv_camera.hpp"
 #include "heatpose/core/pose.hpp"
 #include "heatpose/core/tensor_view.hpp"
 

@@ -11,6 +11,7 @@
 
 #include <cmath>
 #include <string>
+#include <type_traits>
 
 #include <Eigen/Core>
 
@@ -26,6 +27,11 @@ struct PinholeCamera {
   using Vector3 = Eigen::Matrix<Scalar, 3, 1>;
   using Matrix3 = Eigen::Matrix<Scalar, 3, 3>;
   using Matrix2X = Eigen::Matrix<Scalar, 2, Eigen::Dynamic>;
+  using Matrix2 = Eigen::Matrix<Scalar, 2, 2>;
+  using Matrix23 = Eigen::Matrix<Scalar, 2, 3>;
+  using scalar_type = Scalar;
+  /// The camera interface (shared with OpenCvCamera and FisheyeCamera): no lens distortion.
+  static constexpr bool is_distorted = false;
 
   Scalar fx = 1;  ///< focal length in pixels along u
   Scalar fy = 1;  ///< focal length in pixels along v
@@ -94,12 +100,62 @@ struct PinholeCamera {
   /// The viewing ray through a pixel, normalised to z = 1.
   Vector3 ray(const Vector2& pixel) const { return Vector3((pixel.x() - cx) / fx, (pixel.y() - cy) / fy, Scalar(1)); }
 
+  /// The camera interface of the distorted models, trivially: the intrinsics are the camera.
+  const PinholeCamera& pinhole() const { return *this; }
+  PinholeCamera with_pinhole(const PinholeCamera& pinhole) const { return pinhole; }
+
+  /// Image px of a normalised point (x, y) = (X/Z, Y/Z); with `d_px_d_xn` = diag(fx, fy).
+  Vector2 project_normalized(const Vector2& xn, Matrix2* d_px_d_xn = nullptr) const {
+    if (d_px_d_xn) *d_px_d_xn << fx, 0, 0, fy;
+    return Vector2(fx * xn.x() + cx, fy * xn.y() + cy);
+  }
+
+  /// d(image px) / d(camera-frame point), 2x3, at `p_cam` (z > 0).
+  Matrix23 project_jacobian(const Vector3& p_cam) const {
+    const Scalar iz = Scalar(1) / p_cam.z();
+    Matrix23 out;
+    out << fx * iz, 0, -fx * p_cam.x() * iz * iz, 0, fy * iz, -fy * p_cam.y() * iz * iz;
+    return out;
+  }
+
+  /// The normalised ray (x, y) of pixel `px`; false only for a non-finite pixel.
+  bool undistort_point(const Vector2& px, Vector2& xn) const {
+    xn = Vector2((px.x() - cx) / fx, (px.y() - cy) / fy);
+    return std::isfinite(xn.x()) && std::isfinite(xn.y());
+  }
+
+  /// 2xN image px -> 2xN normalised coordinates (x/z, y/z).
+  template <typename Derived>
+  Expected<Matrix2X> undistort(const Eigen::MatrixBase<Derived>& image_points) const {
+    if (image_points.rows() != 2)
+      return Error{ErrorCode::InvalidArgument, "camera::undistort: image_points must be 2xN"};
+    Matrix2X out(2, image_points.cols());
+    for (Eigen::Index i = 0; i < image_points.cols(); ++i) {
+      out(0, i) = (static_cast<Scalar>(image_points(0, i)) - cx) / fx;
+      out(1, i) = (static_cast<Scalar>(image_points(1, i)) - cy) / fy;
+    }
+    return out;
+  }
+
+  /// unproject() in the form the distorted models have (they can fail): always true here.
+  bool unproject(const Vector2& pixel, Scalar depth, Vector3& out) const {
+    out = unproject(pixel, depth);
+    return true;
+  }
+
   template <typename NewScalar>
   PinholeCamera<NewScalar> cast() const {
     return PinholeCamera<NewScalar>{static_cast<NewScalar>(fx), static_cast<NewScalar>(fy),
                                     static_cast<NewScalar>(cx), static_cast<NewScalar>(cy)};
   }
 };
+
+namespace detail {
+/// Enables the overloads of the calls that take a camera for the lens models
+/// (OpenCvCamera, FisheyeCamera): `detail::EnableIfDistorted<CameraT<Scalar>> = 0`.
+template <typename Camera>
+using EnableIfDistorted = typename std::enable_if<Camera::is_distorted, int>::type;
+}  // namespace detail
 
 using PinholeCameraF = PinholeCamera<float>;
 using PinholeCameraD = PinholeCamera<double>;

@@ -173,6 +173,12 @@ class CropTransform {
     return PinholeCamera<Scalar>{camera.fx * sx_, camera.fy * sy_, (camera.cx - left_) * sx_ - Scalar(0.5),
                                  (camera.cy - top_) * sy_ - Scalar(0.5)};
   }
+  /// A lens model's crop (OpenCvCamera, FisheyeCamera): the same lens, the crop's
+  /// intrinsics (distortion acts on normalised coordinates, the crop on pixels).
+  template <template <typename> class CameraT, typename = detail::EnableIfDistorted<CameraT<Scalar>>>
+  CameraT<Scalar> crop_camera(const CameraT<Scalar>& camera) const {
+    return camera.with_pinhole(crop_camera(camera.pinhole()));
+  }
 
  private:
   Scalar left_ = Scalar(-0.5);

@@ -140,14 +140,14 @@ Scalar pipeline_threshold_px(const PipelineOptions<Scalar>& options, const CropT
 }
 
 /// The checks before decoding (so that a wrong call costs no decode), and stage 1.
-template <typename Scalar, typename T, typename D3>
+template <typename Scalar, typename T, typename D3, typename Camera>
 Status pipeline_decode(const TensorView<T, 3>& heatmaps, const CropTransform<Scalar>& crop,
-                       const PinholeCamera<Scalar>& camera, const Eigen::MatrixBase<D3>& keypoints_3d,
+                       const Camera& camera, const Eigen::MatrixBase<D3>& keypoints_3d,
                        const PipelineOptions<Scalar>& options, PipelineWorkspace<Scalar>& ws,
                        PipelineResult<Scalar>& result) {
   if (Status s = validate_view(heatmaps, "estimate_pose: heatmaps"); !s) return s;
   if (Status s = options.validate(); !s) return s;
-  if (Status s = camera.validate(); !s) return s;
+  if (Status s = camera.validate(); !s) return Status(s.error().code, "estimate_pose: " + s.error().message);
   if (Status s = pose_check_keypoints_3d("estimate_pose", keypoints_3d, heatmaps.extent(0), "heatmaps",
                                          options.pose.min_keypoints);
       !s)
@@ -176,9 +176,9 @@ KeypointPoseOptions<Scalar> pipeline_pose_options(const PipelineOptions<Scalar>&
 /// RGB: the pose of one detection from its [K, H, W] heatmaps (T = float, Float16 or
 /// BFloat16; any strides), the crop the network saw, the image camera and the K 3D keypoints.
 /// `workspace` keeps buffers between calls; use one per thread.
-template <typename Scalar, typename T, typename D3>
+template <typename Scalar, typename T, template <typename> class CameraT, typename D3>
 PipelineResult<Scalar> estimate_pose(const TensorView<T, 3>& heatmaps, const CropTransform<Scalar>& crop,
-                                     const PinholeCamera<Scalar>& camera, const Eigen::MatrixBase<D3>& keypoints_3d,
+                                     const CameraT<Scalar>& camera, const Eigen::MatrixBase<D3>& keypoints_3d,
                                      const PipelineOptions<Scalar>& options, PipelineWorkspace<Scalar>& workspace) {
   const auto t0 = std::chrono::steady_clock::now();
   PipelineResult<Scalar> result;
@@ -194,9 +194,9 @@ PipelineResult<Scalar> estimate_pose(const TensorView<T, 3>& heatmaps, const Cro
   return result;
 }
 
-template <typename Scalar, typename T, typename D3>
+template <typename Scalar, typename T, template <typename> class CameraT, typename D3>
 PipelineResult<Scalar> estimate_pose(const TensorView<T, 3>& heatmaps, const CropTransform<Scalar>& crop,
-                                     const PinholeCamera<Scalar>& camera, const Eigen::MatrixBase<D3>& keypoints_3d,
+                                     const CameraT<Scalar>& camera, const Eigen::MatrixBase<D3>& keypoints_3d,
                                      const PipelineOptions<Scalar>& options = {}) {
   PipelineWorkspace<Scalar> workspace;
   return estimate_pose(heatmaps, crop, camera, keypoints_3d, options, workspace);
@@ -204,10 +204,10 @@ PipelineResult<Scalar> estimate_pose(const TensorView<T, 3>& heatmaps, const Cro
 
 /// Batch: [N, K, H, W] heatmaps of N detections of the same object, one crop each. Always
 /// one result per detection; a crop count other than N fails every one (InvalidArgument).
-template <typename Scalar, typename T, typename D3>
+template <typename Scalar, typename T, template <typename> class CameraT, typename D3>
 std::vector<PipelineResult<Scalar>> estimate_pose(const TensorView<T, 4>& heatmaps,
                                                   const std::vector<CropTransform<Scalar>>& crops,
-                                                  const PinholeCamera<Scalar>& camera,
+                                                  const CameraT<Scalar>& camera,
                                                   const Eigen::MatrixBase<D3>& keypoints_3d,
                                                   const PipelineOptions<Scalar>& options = {}) {
   std::vector<PipelineResult<Scalar>> results;

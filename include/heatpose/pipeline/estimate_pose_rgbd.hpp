@@ -83,15 +83,17 @@ namespace detail {
 
 /// The RGB-D stages on checked input (pose_check_input or estimate_pose's checks, the depth
 /// view and options validated).
-template <typename Scalar, typename D, typename D3>
-void pose_run_rgbd(const ImageKeypoints<Scalar>& keypoints, const PinholeCamera<Scalar>& camera,
+template <typename Scalar, typename D, typename D3, typename Camera>
+void pose_run_rgbd(const ImageKeypoints<Scalar>& keypoints, const Camera& lens_camera,
                    const Eigen::MatrixBase<D3>& keypoints_3d, const TensorView<D, 2>& depth,
                    const KeypointPoseOptions<Scalar>& options, const DepthOptions<Scalar>& depth_options,
                    RgbdWorkspace<Scalar>& ws, KeypointPoseResult<Scalar>& result) {
   const auto t0 = std::chrono::steady_clock::now();
   KeypointPoseWorkspace<Scalar>& sel = ws.rgb.pose;
   const bool have_information = !keypoints.information.empty();
+  const PinholeCamera<Scalar>& camera = lens_camera.pinhole();
   pose_select(keypoints, keypoints_3d, options, sel, result);
+  pose_undistort(lens_camera, sel, result);
   pose_ransac(camera, options, have_information, sel, result);
   result.timings.ransac_us = pipeline_elapsed_us(t0);
   const auto t1 = std::chrono::steady_clock::now();
@@ -111,7 +113,7 @@ void pose_run_rgbd(const ImageKeypoints<Scalar>& keypoints, const PinholeCamera<
     result.timings.depth_us = pipeline_elapsed_us(t1);
     return;  // neither RGB nor depth gave a pose: the RGB stage's failure
   }
-  cam_T_obj = rgbd_joint_refinement(cam_T_obj, sel, depth, camera, params, depth_options.joint_refine,
+  cam_T_obj = rgbd_joint_refinement(cam_T_obj, sel, depth, lens_camera, params, depth_options.joint_refine,
                                             have_information, result.threshold_px, ws.depth);
   // Flags, counts and inlier RMS of the returned pose.
   result.pose = cam_T_obj;
@@ -125,13 +127,13 @@ void pose_run_rgbd(const ImageKeypoints<Scalar>& keypoints, const PinholeCamera<
     if (result.inliers[k]) {
       ++result.num_inliers;
       const Eigen::Matrix<Scalar, 3, 1> p = cam_T_obj.R * sel.points.col(i) + cam_T_obj.t;
-      sum_sq += static_cast<double>((camera.project(p) - sel.image_points.col(i)).squaredNorm());
+      sum_sq += static_cast<double>(rgbd_error_sq(sel, i, camera, p));
     }
   }
   result.inlier_rms_px =
       result.num_inliers > 0 ? static_cast<Scalar>(std::sqrt(sum_sq / result.num_inliers)) : Scalar(0);
   result.status = Status::ok();
-  pose_finish(keypoints, keypoints_3d, camera, options, have_information, sel, ws.depth.measured.data(),
+  pose_finish(keypoints, keypoints_3d, lens_camera, options, have_information, sel, ws.depth.measured.data(),
                       ws.depth.joint_depth_weights.data(), result);
   result.timings.depth_us = pipeline_elapsed_us(t1);
   result.timings.total_us = pipeline_elapsed_us(t0);
@@ -141,9 +143,9 @@ void pose_run_rgbd(const ImageKeypoints<Scalar>& keypoints, const PinholeCamera<
 
 /// RGB-D pose from K image keypoints, the K 3D keypoints and the depth map (see the file
 /// comment); `options.pnp.threshold_px` is the 2D inlier threshold in image px.
-template <typename Scalar, typename D, typename D3>
+template <typename Scalar, template <typename> class CameraT, typename D, typename D3>
 KeypointPoseResult<Scalar> pose_from_keypoints(const ImageKeypoints<Scalar>& keypoints,
-                                               const PinholeCamera<Scalar>& camera,
+                                               const CameraT<Scalar>& camera,
                                                const Eigen::MatrixBase<D3>& keypoints_3d, const TensorView<D, 2>& depth,
                                                const KeypointPoseOptions<Scalar>& options,
                                                const DepthOptions<Scalar>& depth_options, RgbdWorkspace<Scalar>& ws) {
@@ -156,9 +158,9 @@ KeypointPoseResult<Scalar> pose_from_keypoints(const ImageKeypoints<Scalar>& key
 }
 
 /// RGB-D estimate_pose: decode (as the RGB form), then the RGB-D pose_from_keypoints.
-template <typename Scalar, typename T, typename D, typename D3>
+template <typename Scalar, typename T, typename D, template <typename> class CameraT, typename D3>
 PipelineResult<Scalar> estimate_pose(const TensorView<T, 3>& heatmaps, const CropTransform<Scalar>& crop,
-                                     const PinholeCamera<Scalar>& camera, const Eigen::MatrixBase<D3>& keypoints_3d,
+                                     const CameraT<Scalar>& camera, const Eigen::MatrixBase<D3>& keypoints_3d,
                                      const TensorView<D, 2>& depth, const PipelineOptions<Scalar>& options,
                                      const DepthOptions<Scalar>& depth_options, RgbdWorkspace<Scalar>& workspace) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -176,9 +178,9 @@ PipelineResult<Scalar> estimate_pose(const TensorView<T, 3>& heatmaps, const Cro
   return result;
 }
 
-template <typename Scalar, typename T, typename D, typename D3>
+template <typename Scalar, typename T, typename D, template <typename> class CameraT, typename D3>
 PipelineResult<Scalar> estimate_pose(const TensorView<T, 3>& heatmaps, const CropTransform<Scalar>& crop,
-                                     const PinholeCamera<Scalar>& camera, const Eigen::MatrixBase<D3>& keypoints_3d,
+                                     const CameraT<Scalar>& camera, const Eigen::MatrixBase<D3>& keypoints_3d,
                                      const TensorView<D, 2>& depth, const PipelineOptions<Scalar>& options = {},
                                      const DepthOptions<Scalar>& depth_options = {}) {
   RgbdWorkspace<Scalar> workspace;

@@ -174,12 +174,13 @@ struct GateReport {
 /// (pose_covariance's parameterisation) for the uncertainty limits, and optionally the K
 /// image keypoints (validated) for the mirror check. Preconditions (checked by the callers
 /// that take user input): options valid, inliers.size() == K == keypoints->size().
-template <typename Scalar, typename D3>
+template <typename Scalar, typename D3, template <typename> class CameraT>
 GateReport<Scalar> gate_pose(const Pose<Scalar>& cam_T_obj, const Eigen::MatrixBase<D3>& keypoints_3d,
-                             const InlierMask& inliers, int num_used, const PinholeCamera<Scalar>& camera,
+                             const InlierMask& inliers, int num_used, const CameraT<Scalar>& lens_camera,
                              const PoseGateOptions<Scalar>& options,
                              typename detail::NonDeduced<const PoseCovariance<Scalar>*>::type covariance = nullptr,
                              typename detail::NonDeduced<const ImageKeypoints<Scalar>*>::type keypoints = nullptr) {
+  const PinholeCamera<Scalar>& camera = lens_camera.pinhole();
   const Eigen::Index k_count = keypoints_3d.cols();
   HEATPOSE_ASSERT(inliers.size() == k_count, "gate_pose: one inlier flag per keypoint");
   int num_inliers = 0;
@@ -223,8 +224,14 @@ GateReport<Scalar> gate_pose(const Pose<Scalar>& cam_T_obj, const Eigen::MatrixB
   if (options.view_margin >= 0 && z > 0) {
     const double width = options.image_width > 0 ? options.image_width : 2.0 * static_cast<double>(camera.cx);
     const double height = options.image_height > 0 ? options.image_height : 2.0 * static_cast<double>(camera.cy);
-    const double u = static_cast<double>(camera.fx) * centre_cam[0] / z + static_cast<double>(camera.cx);
-    const double v = static_cast<double>(camera.fy) * centre_cam[1] / z + static_cast<double>(camera.cy);
+    double u = static_cast<double>(camera.fx) * centre_cam[0] / z + static_cast<double>(camera.cx);
+    double v = static_cast<double>(camera.fy) * centre_cam[1] / z + static_cast<double>(camera.cy);
+    if constexpr (CameraT<Scalar>::is_distorted) {  // where the lens puts the centre
+      const Eigen::Matrix<Scalar, 2, 1> uv = lens_camera.project_normalized(
+          Eigen::Matrix<Scalar, 2, 1>(static_cast<Scalar>(centre_cam[0] / z), static_cast<Scalar>(centre_cam[1] / z)));
+      u = static_cast<double>(uv.x());
+      v = static_cast<double>(uv.y());
+    }
     const double m = static_cast<double>(options.view_margin);
     if (width > 0) in_view = in_view && u >= -m * width && u <= (1 + m) * width;
     if (height > 0) in_view = in_view && v >= -m * height && v <= (1 + m) * height;
@@ -245,6 +252,7 @@ GateReport<Scalar> gate_pose(const Pose<Scalar>& cam_T_obj, const Eigen::MatrixB
     HEATPOSE_ASSERT(keypoints->size() == k_count, "gate_pose: one image keypoint per 3D keypoint");
     detail::GateInliers in;
     detail::gate_pack_inliers(*keypoints, keypoints_3d, inliers, in);
+    if constexpr (CameraT<Scalar>::is_distorted) detail::gate_inliers_to_ideal(lens_camera, in);
     if (in.size() >= 6) {
       const PinholeCamera<double> cam{static_cast<double>(camera.fx), static_cast<double>(camera.fy),
                                       static_cast<double>(camera.cx), static_cast<double>(camera.cy)};

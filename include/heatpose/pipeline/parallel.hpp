@@ -50,10 +50,10 @@ Status decode_heatmaps(const HeatmapCodec<Scalar>& codec, const TensorView<T, 4>
 
 /// The batched estimate_pose ([N, K, H, W] heatmaps, one crop per detection) on threads.
 /// Results as from the serial batch: one per detection, in order, bit-identical.
-template <typename Scalar, typename T, typename D3>
+template <typename Scalar, typename T, template <typename> class CameraT, typename D3>
 std::vector<PipelineResult<Scalar>> estimate_pose(const TensorView<T, 4>& heatmaps,
                                                 const std::vector<CropTransform<Scalar>>& crops,
-                                                const PinholeCamera<Scalar>& camera,
+                                                const CameraT<Scalar>& camera,
                                                 const Eigen::MatrixBase<D3>& keypoints_3d,
                                                 const PipelineOptions<Scalar>& options,
                                                 const ParallelOptions& parallel) {

@@ -115,6 +115,11 @@ struct KeypointPoseWorkspace {
   std::vector<Scalar> weights;                           ///< n scores (1 without)
   std::vector<Eigen::Matrix<Scalar, 2, 2>> information;  ///< n, image px^-2 (identity without)
   std::vector<Scalar> covariance_weights;                ///< n: weight of inliers, 0 otherwise
+  /// A distorted camera: `image_points` hold ideal (undistorted) px of its intrinsics, these
+  /// the n lens Jacobians d(image px)/d(ideal px) and `raw_image_points` the image px
+  /// (empty for a pinhole camera).
+  std::vector<Eigen::Matrix2d> distortion;
+  Eigen::Matrix<Scalar, 2, Eigen::Dynamic> raw_image_points;
 };
 using KeypointPoseWorkspaceF = KeypointPoseWorkspace<float>;
 using KeypointPoseWorkspaceD = KeypointPoseWorkspace<double>;
@@ -144,10 +149,10 @@ Status pose_check_keypoints_3d(const char* who, const Eigen::MatrixBase<D3>& key
 }
 
 /// The checks every keypoint-to-pose entry runs before any work.
-template <typename Scalar, typename D3>
-Status pose_check_input(const char* who, const ImageKeypoints<Scalar>& keypoints, const PinholeCamera<Scalar>& camera,
+template <typename Scalar, typename D3, typename Camera>
+Status pose_check_input(const char* who, const ImageKeypoints<Scalar>& keypoints, const Camera& camera,
                         const Eigen::MatrixBase<D3>& keypoints_3d, const KeypointPoseOptions<Scalar>& options) {
-  if (Status s = camera.validate(); !s) return s;
+  if (Status s = camera.validate(); !s) return Status(s.error().code, std::string(who) + ": " + s.error().message);
   if (Status s = options.validate(who); !s) return s;
   if (Status s = pose_check_keypoints_3d(who, keypoints_3d, keypoints.size(), "image keypoints", options.min_keypoints);
       !s)
@@ -200,6 +205,45 @@ void pose_select(const ImageKeypoints<Scalar>& keypoints, const Eigen::MatrixBas
   }
 }
 
+/// Step 1b, a distorted camera: the selected keypoints in ideal px with their lens
+/// Jacobians (core/detail/correspondences.hpp); a keypoint the lens model cannot undistort
+/// is not used. A pinhole camera: nothing to do.
+template <typename Scalar, typename Camera>
+void pose_undistort(const Camera& camera, KeypointPoseWorkspace<Scalar>& ws, KeypointPoseResult<Scalar>& result) {
+  ws.distortion.clear();
+  if constexpr (Camera::is_distorted) {
+    const auto n = static_cast<Eigen::Index>(ws.selected.size());
+    ws.distortion.resize(static_cast<std::size_t>(n));
+    ws.raw_image_points.resize(2, n);
+    Eigen::Index kept = 0;
+    Eigen::Matrix<Scalar, 2, 1> xn = Eigen::Matrix<Scalar, 2, 1>::Zero();
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const auto si = static_cast<std::size_t>(i), sk = static_cast<std::size_t>(kept);
+      const Eigen::Matrix<Scalar, 2, 1> raw = ws.image_points.col(i);
+      if (!camera.undistort_point(raw, xn) || !lens_ideal_point(camera, xn, ws.image_points, kept, ws.distortion[sk])) {
+        result.used[ws.selected[si]] = false;
+        --result.num_used;
+        continue;
+      }
+      ws.raw_image_points.col(kept) = raw;
+      ws.selected[sk] = ws.selected[si];
+      ws.points.col(kept) = ws.points.col(i);
+      ws.weights[sk] = ws.weights[si];
+      ws.information[sk] = ws.information[si];
+      ++kept;
+    }
+    ws.selected.resize(static_cast<std::size_t>(kept));
+    ws.points.conservativeResize(3, kept);
+    ws.image_points.conservativeResize(2, kept);
+    ws.raw_image_points.conservativeResize(2, kept);
+    ws.weights.resize(static_cast<std::size_t>(kept));
+    ws.information.resize(static_cast<std::size_t>(kept));
+    ws.distortion.resize(static_cast<std::size_t>(kept));
+  } else {
+    (void)camera, (void)result;
+  }
+}
+
 /// Step 2: RANSAC PnP on the selected keypoints (pose, inliers, counts; status).
 template <typename Scalar>
 void pose_ransac(const PinholeCamera<Scalar>& camera, const KeypointPoseOptions<Scalar>& options, bool have_information,
@@ -216,7 +260,8 @@ void pose_ransac(const PinholeCamera<Scalar>& camera, const KeypointPoseOptions<
   PointTerms<Scalar> terms;
   if (options.use_scores) terms.weights = ws.weights.data();
   if (options.use_covariance && have_information) terms.information = ws.information.data();
-  const auto ransac = solve_pnp_ransac(ws.points, ws.image_points, camera, options.pnp, terms);
+  const auto ransac = pnp_ransac_solve(ws.points, ws.image_points, camera, options.pnp, terms,
+                                       ws.distortion.empty() ? nullptr : ws.distortion.data());
   result.iterations = ransac.iterations;
   if (!ransac) {
     result.status = ransac.status;
@@ -231,9 +276,9 @@ void pose_ransac(const PinholeCamera<Scalar>& camera, const KeypointPoseOptions<
 
 /// Steps 3-4 on a pose with its inlier flags: the covariance from the inliers (and the depth
 /// terms of the RGB-D path), then the gate, exactly once. On rejection: NoConsensus, identity.
-template <typename Scalar, typename D3>
+template <typename Scalar, typename D3, typename Camera>
 void pose_finish(const ImageKeypoints<Scalar>& keypoints, const Eigen::MatrixBase<D3>& keypoints_3d,
-                 const PinholeCamera<Scalar>& camera, const KeypointPoseOptions<Scalar>& options,
+                 const Camera& camera, const KeypointPoseOptions<Scalar>& options,
                  bool have_information, KeypointPoseWorkspace<Scalar>& ws,
                  const Eigen::Matrix<Scalar, 3, 1>* depth_points, const Scalar* depth_weights,
                  KeypointPoseResult<Scalar>& result) {
@@ -248,7 +293,8 @@ void pose_finish(const ImageKeypoints<Scalar>& keypoints, const Eigen::MatrixBas
   if (options.use_covariance && have_information) terms.information = ws.information.data();
   terms.depth_points = depth_points;
   terms.depth_weights = depth_weights;
-  const auto covariance = pose_covariance(ws.points, ws.image_points, camera, result.pose, terms);
+  const auto covariance = pose_covariance_solve(ws.points, ws.image_points, camera.pinhole(), result.pose, terms,
+                                                ws.distortion.empty() ? nullptr : ws.distortion.data());
   const GateReport<Scalar> gate = gate_pose(result.pose, keypoints_3d, result.inliers, result.num_used, camera,
                                             options.gate, covariance ? &*covariance : nullptr, &keypoints);
   result.quality = gate.quality;
@@ -273,14 +319,15 @@ namespace detail {
 
 /// Steps 1-4 on checked input (pose_check_input, or estimate_pose's own checks of decoded
 /// keypoints, which the decoder makes finite and positive definite).
-template <typename Scalar, typename D3>
-void pose_run(const ImageKeypoints<Scalar>& keypoints, const PinholeCamera<Scalar>& camera,
+template <typename Scalar, typename D3, typename Camera>
+void pose_run(const ImageKeypoints<Scalar>& keypoints, const Camera& camera,
               const Eigen::MatrixBase<D3>& keypoints_3d, const KeypointPoseOptions<Scalar>& options,
               KeypointPoseWorkspace<Scalar>& workspace, KeypointPoseResult<Scalar>& result) {
   const auto t0 = std::chrono::steady_clock::now();
   const bool have_information = !keypoints.information.empty();
   pose_select(keypoints, keypoints_3d, options, workspace, result);
-  pose_ransac(camera, options, have_information, workspace, result);
+  pose_undistort(camera, workspace, result);
+  pose_ransac(camera.pinhole(), options, have_information, workspace, result);
   if (result.status)
     pose_finish(keypoints, keypoints_3d, camera, options, have_information, workspace,
                 static_cast<const Eigen::Matrix<Scalar, 3, 1>*>(nullptr), static_cast<const Scalar*>(nullptr), result);
@@ -291,9 +338,9 @@ void pose_run(const ImageKeypoints<Scalar>& keypoints, const PinholeCamera<Scala
 
 /// The pose from K image keypoints and the K 3D keypoints (see the file comment).
 /// `workspace` keeps buffers between calls; use one per thread.
-template <typename Scalar, typename D3>
+template <typename Scalar, template <typename> class CameraT, typename D3>
 KeypointPoseResult<Scalar> pose_from_keypoints(const ImageKeypoints<Scalar>& keypoints,
-                                               const PinholeCamera<Scalar>& camera,
+                                               const CameraT<Scalar>& camera,
                                                const Eigen::MatrixBase<D3>& keypoints_3d,
                                                const KeypointPoseOptions<Scalar>& options,
                                                KeypointPoseWorkspace<Scalar>& workspace) {
@@ -303,9 +350,9 @@ KeypointPoseResult<Scalar> pose_from_keypoints(const ImageKeypoints<Scalar>& key
   return result;
 }
 
-template <typename Scalar, typename D3>
+template <typename Scalar, template <typename> class CameraT, typename D3>
 KeypointPoseResult<Scalar> pose_from_keypoints(const ImageKeypoints<Scalar>& keypoints,
-                                               const PinholeCamera<Scalar>& camera,
+                                               const CameraT<Scalar>& camera,
                                                const Eigen::MatrixBase<D3>& keypoints_3d,
                                                const KeypointPoseOptions<Scalar>& options = {}) {
   KeypointPoseWorkspace<Scalar> workspace;

@@ -24,6 +24,7 @@
 
 #include <cmath>
 #include <string>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -57,15 +58,15 @@ PoseStdDev<Scalar> pose_std_dev(const PoseCovariance<Scalar>& covariance) {
   return s;
 }
 
-/// The covariance of `cam_T_obj` (see the file comment) for 3xN object points, 2xN image
-/// points (px), the camera and the per-point terms. Fails (InvalidArgument) on mismatched or
-/// non-finite input, or (NoConsensus) when the active points do not constrain all six degrees
-/// of freedom (fewer than 3 active points, or a singular information matrix).
+namespace detail {
+/// pose_covariance's body; `distortion`: per-point lens Jacobians B when `image_points` are
+/// ideal px of a distorted camera (the residual and its Jacobian are then B r and B J).
 template <typename D3, typename D2, typename Scalar>
-Expected<PoseCovariance<Scalar>> pose_covariance(const Eigen::MatrixBase<D3>& points,
-                                                 const Eigen::MatrixBase<D2>& image_points,
-                                                 const PinholeCamera<Scalar>& camera, const Pose<Scalar>& cam_T_obj,
-                                                 const PointTerms<Scalar>& terms = {}) {
+Expected<PoseCovariance<Scalar>> pose_covariance_solve(const Eigen::MatrixBase<D3>& points,
+                                                       const Eigen::MatrixBase<D2>& image_points,
+                                                       const PinholeCamera<Scalar>& camera, const Pose<Scalar>& cam_T_obj,
+                                                       const PointTerms<Scalar>& terms,
+                                                       const Eigen::Matrix2d* distortion) {
   if (const Status s = detail::check_pnp_input("pose_covariance", points, image_points, camera, 1); !s) return s.error();
   if (!cam_T_obj.is_finite()) return Error{ErrorCode::InvalidArgument, "pose_covariance: cam_T_obj is not finite"};
   detail::RefineBuffers buf;
@@ -92,7 +93,15 @@ Expected<PoseCovariance<Scalar>> pose_covariance(const Eigen::MatrixBase<D3>& po
     const double w = checked.weights ? checked.weights[i] : 1.0;
     if (w > 0) {
       const double iz = 1.0 / p[2];
-      const double du[2][3] = {{fx * iz, 0, -fx * p[0] * iz * iz}, {0, fy * iz, -fy * p[1] * iz * iz}};
+      double du[2][3] = {{fx * iz, 0, -fx * p[0] * iz * iz}, {0, fy * iz, -fy * p[1] * iz * iz}};
+      if (distortion) {
+        const Eigen::Matrix2d& b = distortion[i];
+        for (int c = 0; c < 3; ++c) {
+          const double j0 = du[0][c], j1 = du[1][c];
+          du[0][c] = b(0, 0) * j0 + b(0, 1) * j1;
+          du[1][c] = b(1, 0) * j0 + b(1, 1) * j1;
+        }
+      }
       double j[2][6];
       for (int r = 0; r < 2; ++r)
         for (int c = 0; c < 6; ++c) j[r][c] = du[r][0] * dp[0][c] + du[r][1] * dp[1][c] + du[r][2] * dp[2][c];
@@ -109,8 +118,14 @@ Expected<PoseCovariance<Scalar>> pose_covariance(const Eigen::MatrixBase<D3>& po
           hs[k] += w * v;
           ms[k] += w * w * v;
         }
-      const double ru = fx * p[0] * iz + cx - static_cast<double>(image_points(0, i));
-      const double rv = fy * p[1] * iz + cy - static_cast<double>(image_points(1, i));
+      double ru = fx * p[0] * iz + cx - static_cast<double>(image_points(0, i));
+      double rv = fy * p[1] * iz + cy - static_cast<double>(image_points(1, i));
+      if (distortion) {
+        const Eigen::Matrix2d& b = distortion[i];
+        const double r0 = ru, r1 = rv;
+        ru = b(0, 0) * r0 + b(0, 1) * r1;
+        rv = b(1, 0) * r0 + b(1, 1) * r1;
+      }
       sum_sq += ru * ru + rv * rv;
       ++active;
     }
@@ -153,6 +168,35 @@ Expected<PoseCovariance<Scalar>> pose_covariance(const Eigen::MatrixBase<D3>& po
   if (!detail::linalg_all_finite(out))
     return Error{ErrorCode::NoConsensus, "pose_covariance: the covariance is not finite (in this Scalar type)"};
   return out;
+}
+}  // namespace detail
+
+/// The covariance of `cam_T_obj` (see the file comment) for 3xN object points, 2xN image
+/// points (px), the camera and the per-point terms. Fails (InvalidArgument) on mismatched or
+/// non-finite input, or (NoConsensus) when the active points do not constrain all six degrees
+/// of freedom (fewer than 3 active points, or a singular information matrix).
+template <typename D3, typename D2, typename Scalar>
+Expected<PoseCovariance<Scalar>> pose_covariance(const Eigen::MatrixBase<D3>& points,
+                                                 const Eigen::MatrixBase<D2>& image_points,
+                                                 const PinholeCamera<Scalar>& camera, const Pose<Scalar>& cam_T_obj,
+                                                 const PointTerms<Scalar>& terms = {}) {
+  return detail::pose_covariance_solve(points, image_points, camera, cam_T_obj, terms, nullptr);
+}
+
+/// pose_covariance through a lens model (OpenCvCamera, FisheyeCamera), on raw image px: the
+/// residuals and their Jacobians are in image px through each point's lens Jacobian, and
+/// `terms.information` is in image px.
+template <typename D3, typename D2, template <typename> class CameraT, typename Scalar,
+          detail::EnableIfDistorted<CameraT<Scalar>> = 0>
+Expected<PoseCovariance<Scalar>> pose_covariance(const Eigen::MatrixBase<D3>& points,
+                                                 const Eigen::MatrixBase<D2>& image_points,
+                                                 const CameraT<Scalar>& camera, const Pose<Scalar>& cam_T_obj,
+                                                 const PointTerms<Scalar>& terms = {}) {
+  Eigen::Matrix<Scalar, 2, Eigen::Dynamic> ideal;
+  std::vector<Eigen::Matrix2d> jacobians;
+  if (Status s = detail::lens_to_ideal("pose_covariance", points, image_points, camera, 1, ideal, jacobians); !s)
+    return s.error();
+  return detail::pose_covariance_solve(points, ideal, camera.pinhole(), cam_T_obj, terms, jacobians.data());
 }
 
 }  // namespace heatpose

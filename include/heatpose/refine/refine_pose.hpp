@@ -148,15 +148,14 @@ Status refine_fill_terms(const char* who, Eigen::Index n, const PointTerms<Scala
 
 }  // namespace detail
 
-/// Refines `initial` (object -> camera) on the 2D-3D correspondences (3xN object points,
-/// 2xN pixels) and the optional `terms`. Fails (no pose) on an invalid camera, non-finite
-/// input or a non-finite initial pose; otherwise returns a pose whose cost is not higher
-/// than the initial one (LM only accepts decreasing steps).
+namespace detail {
+/// refine_pose's body; `distortion` as in detail::RefineProblem (null: pinhole).
 template <typename D3, typename D2, typename Scalar>
-Expected<RefineResult<Scalar>> refine_pose(const Eigen::MatrixBase<D3>& points, const Eigen::MatrixBase<D2>& image_points,
-                                           const PinholeCamera<Scalar>& camera, const Pose<Scalar>& initial,
-                                           const RefineOptions<Scalar>& options = {},
-                                           const PointTerms<Scalar>& terms = {}) {
+Expected<RefineResult<Scalar>> refine_pose_solve(const Eigen::MatrixBase<D3>& points,
+                                                 const Eigen::MatrixBase<D2>& image_points,
+                                                 const PinholeCamera<Scalar>& camera, const Pose<Scalar>& initial,
+                                                 const RefineOptions<Scalar>& options, const PointTerms<Scalar>& terms,
+                                                 const Eigen::Matrix2d* distortion) {
   if (const Status s = detail::check_pnp_input("refine_pose", points, image_points, camera, 1); !s)
     return s.error();
   if (!initial.is_finite()) return Error{ErrorCode::InvalidArgument, "refine_pose: initial pose is not finite"};
@@ -172,6 +171,7 @@ Expected<RefineResult<Scalar>> refine_pose(const Eigen::MatrixBase<D3>& points, 
   pb.fy = static_cast<double>(camera.fy);
   pb.cx = static_cast<double>(camera.cx);
   pb.cy = static_cast<double>(camera.cy);
+  pb.distortion = distortion;
   pb.loss = RobustLoss{options.loss, static_cast<double>(options.loss_scale)};
   pb.depth_loss = RobustLoss{options.depth_loss, static_cast<double>(options.depth_loss_scale)};
   if (const Status s = detail::refine_fill_terms("refine_pose", points.cols(), terms, buf, pb); !s) return s.error();
@@ -189,6 +189,36 @@ Expected<RefineResult<Scalar>> refine_pose(const Eigen::MatrixBase<D3>& points, 
   result.final_cost = static_cast<Scalar>(report.final_cost);
   result.converged = report.converged;
   return result;
+}
+}  // namespace detail
+
+/// Refines `initial` (object -> camera) on the 2D-3D correspondences (3xN object points,
+/// 2xN pixels) and the optional `terms`. Fails (no pose) on an invalid camera, non-finite
+/// input or a non-finite initial pose; otherwise returns a pose whose cost is not higher
+/// than the initial one (LM only accepts decreasing steps).
+template <typename D3, typename D2, typename Scalar>
+Expected<RefineResult<Scalar>> refine_pose(const Eigen::MatrixBase<D3>& points, const Eigen::MatrixBase<D2>& image_points,
+                                           const PinholeCamera<Scalar>& camera, const Pose<Scalar>& initial,
+                                           const RefineOptions<Scalar>& options = {},
+                                           const PointTerms<Scalar>& terms = {}) {
+  return detail::refine_pose_solve(points, image_points, camera, initial, options, terms, nullptr);
+}
+
+/// refine_pose through a lens model (OpenCvCamera, FisheyeCamera), on raw image px: the
+/// cost is the reprojection error in image px (terms' information in image px) through each
+/// point's lens Jacobian at its undistorted position, the first-order form of projecting
+/// through the model (the two agree to ~1e-3 of the noise: benchmarks/README, issue 28).
+template <typename D3, typename D2, template <typename> class CameraT, typename Scalar,
+          detail::EnableIfDistorted<CameraT<Scalar>> = 0>
+Expected<RefineResult<Scalar>> refine_pose(const Eigen::MatrixBase<D3>& points, const Eigen::MatrixBase<D2>& image_points,
+                                           const CameraT<Scalar>& camera, const Pose<Scalar>& initial,
+                                           const RefineOptions<Scalar>& options = {},
+                                           const PointTerms<Scalar>& terms = {}) {
+  Eigen::Matrix<Scalar, 2, Eigen::Dynamic> ideal;
+  std::vector<Eigen::Matrix2d> jacobians;
+  if (Status s = detail::lens_to_ideal("refine_pose", points, image_points, camera, 1, ideal, jacobians); !s)
+    return s.error();
+  return detail::refine_pose_solve(points, ideal, camera.pinhole(), initial, options, terms, jacobians.data());
 }
 
 /// Compiled mode (CMake HEATPOSE_COMPILED=ON, which gives users HEATPOSE_COMPILED_LIBRARY=1):

@@ -191,17 +191,13 @@ AbsolutePoseEstimator pnp_estimator(const Matrix3Xd_& x, const Matrix2Xd_& uv, c
 }  // namespace detail
 
 
-/// Robust PnP: 3xN object points, 2xN pixels (N >= 4 for P3P, N >= epnp_sample_size + 1 for
-/// EPnP), pinhole camera. `terms.weights` are per-point scores (PROSAC order and refinement
-/// weights, >= 0) and `terms.information` per-point 2x2 information matrices for the
-/// refinement; depth terms are ignored here (use refine_pose on the result).
-/// Fails (status false, message says why) on invalid input or options, or when no model
-/// reaches `ransac.min_inliers`; never returns a non-finite pose.
+namespace detail {
+/// solve_pnp_ransac's body; `distortion`: per-point lens Jacobians when `image_points` are
+/// ideal px of a distorted camera (core/detail/correspondences.hpp, lens_to_ideal), else null.
 template <typename D3, typename D2, typename Scalar>
-PnpRansacResult<Scalar> solve_pnp_ransac(const Eigen::MatrixBase<D3>& points, const Eigen::MatrixBase<D2>& image_points,
-                                         const PinholeCamera<Scalar>& camera,
-                                         const PnpRansacOptions<Scalar>& options = {},
-                                         const PointTerms<Scalar>& terms = {}) {
+PnpRansacResult<Scalar> pnp_ransac_solve(const Eigen::MatrixBase<D3>& points, const Eigen::MatrixBase<D2>& image_points,
+                                         const PinholeCamera<Scalar>& camera, const PnpRansacOptions<Scalar>& options,
+                                         const PointTerms<Scalar>& terms, const Eigen::Matrix2d* distortion) {
   PnpRansacResult<Scalar> result;
   const int m = options.solver == MinimalSolver::P3P ? 3 : options.epnp_sample_size;
   const Eigen::Index n = points.cols();
@@ -224,7 +220,8 @@ PnpRansacResult<Scalar> solve_pnp_ransac(const Eigen::MatrixBase<D3>& points, co
     bearings(1, i) = xn(1, i) / len;
     bearings(2, i) = 1.0 / len;
   }
-  const AbsolutePoseEstimator est = detail::pnp_estimator(x, uv, xn, bearings, camera, m, options, checked_terms);
+  AbsolutePoseEstimator est = detail::pnp_estimator(x, uv, xn, bearings, camera, m, options, checked_terms);
+  est.distortion = distortion;
   // RANSAC (PROSAC when scores are given), with the final refinement inside the engine.
   std::vector<int> ranking;
   if (terms.weights && options.ransac.sampling != Sampling::Uniform) ranking = ransac_ranking(checked_terms.weights, est.n);
@@ -253,6 +250,42 @@ PnpRansacResult<Scalar> solve_pnp_ransac(const Eigen::MatrixBase<D3>& points, co
                                   std::to_string(min_inliers) + " required"));
   result.status = Status::ok();
   return result;
+}
+}  // namespace detail
+
+/// Robust PnP: 3xN object points, 2xN pixels (N >= 4 for P3P, N >= epnp_sample_size + 1 for
+/// EPnP), pinhole camera. `terms.weights` are per-point scores (PROSAC order and refinement
+/// weights, >= 0) and `terms.information` per-point 2x2 information matrices for the
+/// refinement; depth terms are ignored here (use refine_pose on the result).
+/// Fails (status false, message says why) on invalid input or options, or when no model
+/// reaches `ransac.min_inliers`; never returns a non-finite pose.
+template <typename D3, typename D2, typename Scalar>
+PnpRansacResult<Scalar> solve_pnp_ransac(const Eigen::MatrixBase<D3>& points, const Eigen::MatrixBase<D2>& image_points,
+                                         const PinholeCamera<Scalar>& camera,
+                                         const PnpRansacOptions<Scalar>& options = {},
+                                         const PointTerms<Scalar>& terms = {}) {
+  return detail::pnp_ransac_solve(points, image_points, camera, options, terms, nullptr);
+}
+
+/// Robust PnP through a lens model (OpenCvCamera, FisheyeCamera): `image_points` are raw
+/// (distorted) image px. They are undistorted once; hypotheses come from the undistorted
+/// rays, and the inlier threshold, the scores and the refinement (weighted by `terms`, whose
+/// information matrices are in image px) act on the reprojection error in IMAGE px, through
+/// each point's lens Jacobian (first order: exact as the error goes to zero). A point the
+/// model cannot undistort is an InvalidArgument naming it.
+template <typename D3, typename D2, template <typename> class CameraT, typename Scalar,
+          detail::EnableIfDistorted<CameraT<Scalar>> = 0>
+PnpRansacResult<Scalar> solve_pnp_ransac(const Eigen::MatrixBase<D3>& points, const Eigen::MatrixBase<D2>& image_points,
+                                         const CameraT<Scalar>& camera, const PnpRansacOptions<Scalar>& options = {},
+                                         const PointTerms<Scalar>& terms = {}) {
+  Eigen::Matrix<Scalar, 2, Eigen::Dynamic> ideal;
+  std::vector<Eigen::Matrix2d> jacobians;
+  if (Status s = detail::lens_to_ideal("solve_pnp_ransac", points, image_points, camera, 1, ideal, jacobians); !s) {
+    PnpRansacResult<Scalar> result;
+    result.inliers = InlierMask::Constant(points.cols(), false);
+    return result.fail(std::move(s));
+  }
+  return detail::pnp_ransac_solve(points, ideal, camera.pinhole(), options, terms, jacobians.data());
 }
 
 #if defined(__GNUC__)

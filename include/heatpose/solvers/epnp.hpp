@@ -26,6 +26,7 @@
 
 #include <algorithm>
 #include <string>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -96,6 +97,18 @@ Expected<Pose<Scalar>> epnp(const Eigen::MatrixBase<D3>& points, const Eigen::Ma
   const Pose<Scalar> out = pose.template cast<Scalar>();
   if (!out.is_finite()) return Error{ErrorCode::Degenerate, "epnp: the pose is not finite in the requested precision"};
   return out;
+}
+
+/// EPnP through a lens model (OpenCvCamera, FisheyeCamera) on raw image px: the points are
+/// undistorted first (a point the model cannot invert is an InvalidArgument naming it).
+template <typename D3, typename D2, template <typename> class CameraT, typename Scalar,
+          detail::EnableIfDistorted<CameraT<Scalar>> = 0>
+Expected<Pose<Scalar>> epnp(const Eigen::MatrixBase<D3>& points, const Eigen::MatrixBase<D2>& image_points,
+                            const CameraT<Scalar>& camera, const EpnpOptions<Scalar>& options = {}) {
+  Eigen::Matrix<Scalar, 2, Eigen::Dynamic> ideal;
+  std::vector<Eigen::Matrix2d> jacobians;
+  if (Status s = detail::lens_to_ideal("epnp", points, image_points, camera, 4, ideal, jacobians); !s) return s.error();
+  return epnp(points, ideal, camera.pinhole(), options);
 }
 
 /// Compiled mode (CMake HEATPOSE_COMPILED=ON, which gives users HEATPOSE_COMPILED_LIBRARY=1):

@@ -88,4 +88,20 @@ P3pSolutions<Scalar> p3p(const Eigen::MatrixBase<D1>& points, const Eigen::Matri
   return p3p_bearings<Scalar>(points, bearings);
 }
 
+/// P3P through a lens model (OpenCvCamera, FisheyeCamera) on raw image px: the three pixels
+/// are undistorted to their rays first; none when one cannot be.
+template <typename D1, typename D2, template <typename> class CameraT, typename Scalar,
+          detail::EnableIfDistorted<CameraT<Scalar>> = 0>
+P3pSolutions<Scalar> p3p(const Eigen::MatrixBase<D1>& points, const Eigen::MatrixBase<D2>& image_points,
+                         const CameraT<Scalar>& camera) {
+  if (image_points.rows() != 2 || image_points.cols() != 3 || !camera.is_valid()) return P3pSolutions<Scalar>{};
+  Eigen::Matrix3d bearings;
+  for (int i = 0; i < 3; ++i) {
+    Eigen::Matrix<Scalar, 2, 1> xn = Eigen::Matrix<Scalar, 2, 1>::Zero();
+    if (!camera.undistort_point(image_points.col(i).template cast<Scalar>(), xn)) return P3pSolutions<Scalar>{};
+    bearings.col(i) = Eigen::Vector3d(static_cast<double>(xn.x()), static_cast<double>(xn.y()), 1.0);
+  }
+  return p3p_bearings<Scalar>(points, bearings);
+}
+
 }  // namespace heatpose

@@ -5,7 +5,10 @@
 /// in double.
 #pragma once
 
+#include <cmath>
 #include <string>
+#include <type_traits>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -29,10 +32,10 @@ Eigen::Index first_nonfinite_column(const Eigen::MatrixBase<Derived>& m) {
 }
 
 /// Checks the common inputs of the PnP functions; empty Status on success.
-template <typename D3, typename D2, typename Scalar>
+template <typename D3, typename D2, typename Camera>
 Status check_pnp_input(const char* who, const Eigen::MatrixBase<D3>& points,
                               const Eigen::MatrixBase<D2>& image_points,
-                              const PinholeCamera<Scalar>& camera, Eigen::Index min_points) {
+                              const Camera& camera, Eigen::Index min_points) {
   const std::string name(who);
   // Shapes first: the checks below read every element.
   if (points.rows() != 3)
@@ -51,6 +54,56 @@ Status check_pnp_input(const char* who, const Eigen::MatrixBase<D3>& points,
     return Status(ErrorCode::InvalidArgument, name + ": object point " + std::to_string(bad) + " is not finite");
   if (const Eigen::Index bad = first_nonfinite_column(image_points); bad >= 0)
     return Status(ErrorCode::InvalidArgument, name + ": image point " + std::to_string(bad) + " is not finite");
+  return Status::ok();
+}
+
+/// One undistorted point x -> ideal px in column i of `ideal`, and its B (see lens_to_ideal);
+/// false for a singular or non-finite B.
+template <typename Camera, typename Vec2, typename M2X>
+bool lens_ideal_point(const Camera& camera, const Vec2& xn, M2X& ideal, Eigen::Index i, Eigen::Matrix2d& b) {
+  using Scalar = typename Camera::scalar_type;
+  const PinholeCamera<Scalar>& k = camera.pinhole();
+  Eigen::Matrix<Scalar, 2, 2> a;
+  (void)camera.project_normalized(xn, &a);
+  ideal(0, i) = k.fx * xn.x() + k.cx;
+  ideal(1, i) = k.fy * xn.y() + k.cy;
+  const double ifx = 1.0 / static_cast<double>(k.fx), ify = 1.0 / static_cast<double>(k.fy);
+  b(0, 0) = static_cast<double>(a(0, 0)) * ifx;
+  b(0, 1) = static_cast<double>(a(0, 1)) * ify;
+  b(1, 0) = static_cast<double>(a(1, 0)) * ifx;
+  b(1, 1) = static_cast<double>(a(1, 1)) * ify;
+  const double det = b(0, 0) * b(1, 1) - b(0, 1) * b(1, 0);
+  return std::isfinite(det) && det > 0;
+}
+
+/// Image points of a distorted camera as the pinhole solvers take them: each pixel u_i is
+/// undistorted (x_i = undistort(u_i)) and re-expressed in ideal px of the same intrinsics,
+/// u'_i = K x_i, with B_i = d u / d u' = (d u / d x)(x_i) diag(1/fx, 1/fy), the lens's
+/// local Jacobian: the reprojection error in image px is B_i (pi_K(p) - u'_i) to first order
+/// (exact as the error goes to zero). Checks the inputs as check_pnp_input does, then fails
+/// with InvalidArgument naming the first point the lens model cannot invert.
+template <typename D3, typename D2, typename Camera>
+Status lens_to_ideal(const char* who, const Eigen::MatrixBase<D3>& points, const Eigen::MatrixBase<D2>& image_points,
+                     const Camera& camera, Eigen::Index min_points,
+                     Eigen::Matrix<typename Camera::scalar_type, 2, Eigen::Dynamic>& ideal,
+                     std::vector<Eigen::Matrix2d>& jacobians) {
+  using Scalar = typename Camera::scalar_type;
+  if (Status s = check_pnp_input(who, points, image_points, camera, min_points); !s) return s;
+  const Eigen::Index n = image_points.cols();
+  ideal.resize(2, n);
+  jacobians.resize(static_cast<std::size_t>(n));
+  for (Eigen::Index i = 0; i < n; ++i) {
+    Eigen::Matrix<Scalar, 2, 1> xn = Eigen::Matrix<Scalar, 2, 1>::Zero();
+    if (!camera.undistort_point(Eigen::Matrix<Scalar, 2, 1>(static_cast<Scalar>(image_points(0, i)),
+                                                            static_cast<Scalar>(image_points(1, i))),
+                                xn))
+      return Status(ErrorCode::InvalidArgument,
+                    std::string(who) + ": image point " + std::to_string(i) +
+                        " cannot be undistorted (outside the region where the lens model is invertible)");
+    if (!lens_ideal_point(camera, xn, ideal, i, jacobians[static_cast<std::size_t>(i)]))
+      return Status(ErrorCode::InvalidArgument, std::string(who) + ": image point " + std::to_string(i) +
+                                                    " has a singular lens Jacobian");
+  }
   return Status::ok();
 }
 

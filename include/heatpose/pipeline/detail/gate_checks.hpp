@@ -76,6 +76,47 @@ void gate_pack_inliers(const ImageKeypoints<Scalar>& keypoints, const Eigen::Mat
   for (Eigen::Index i = 0; i < m; ++i) out.mirror(2, i) = -out.mirror(2, i);
 }
 
+/// A distorted camera's packed inliers in ideal px (core/detail/correspondences.hpp): pixel
+/// u -> K undistort(u), information L -> B^T L B, so that the fits below, on the pinhole of
+/// the same intrinsics, weigh the image-px error to first order. Inliers the model cannot
+/// undistort are dropped.
+template <typename Camera>
+void gate_inliers_to_ideal(const Camera& camera, GateInliers& in) {
+  using Scalar = typename Camera::scalar_type;
+  Eigen::Index kept = 0;
+  in.centre[0] = in.centre[1] = 0;
+  Eigen::Matrix<double, 2, 1> col;
+  for (Eigen::Index i = 0; i < in.size(); ++i) {
+    Eigen::Matrix<Scalar, 2, 1> xn = Eigen::Matrix<Scalar, 2, 1>::Zero();
+    Eigen::Matrix2d b = Eigen::Matrix2d::Identity();
+    if (!camera.undistort_point(Eigen::Matrix<Scalar, 2, 1>(static_cast<Scalar>(in.pixels(0, i)),
+                                                            static_cast<Scalar>(in.pixels(1, i))),
+                                xn) ||
+        !lens_ideal_point(camera, xn, col, 0, b))
+      continue;
+    const Eigen::Matrix2d& l = in.information[static_cast<std::size_t>(i)];
+    Eigen::Matrix2d lb, btlb;  // B^T L B, by elements
+    for (int r = 0; r < 2; ++r)
+      for (int c = 0; c < 2; ++c) lb(r, c) = l(r, 0) * b(0, c) + l(r, 1) * b(1, c);
+    for (int r = 0; r < 2; ++r)
+      for (int c = 0; c < 2; ++c) btlb(r, c) = b(0, r) * lb(0, c) + b(1, r) * lb(1, c);
+    btlb(0, 1) = btlb(1, 0) = 0.5 * (btlb(0, 1) + btlb(1, 0));
+    in.object.col(kept) = in.object.col(i);
+    in.mirror.col(kept) = in.mirror.col(i);
+    in.pixels.col(kept) = col;
+    in.weights[static_cast<std::size_t>(kept)] = in.weights[static_cast<std::size_t>(i)];
+    in.information[static_cast<std::size_t>(kept)] = btlb;
+    ++kept;
+  }
+  in.object.conservativeResize(3, kept);
+  in.mirror.conservativeResize(3, kept);
+  in.pixels.conservativeResize(2, kept);
+  in.weights.resize(static_cast<std::size_t>(kept));
+  in.information.resize(static_cast<std::size_t>(kept));
+  for (Eigen::Index i = 0; i < kept; ++i)
+    for (int r = 0; r < 2; ++r) in.centre[r] += in.pixels(r, i) / static_cast<double>(kept);
+}
+
 /// C at (pose, log s) for `points` (the object or its mirror), and, when h is given, the
 /// Gauss-Newton normal equations in (w, dt, log s): steps rotate about the camera-frame
 /// centroid q of the points, p' = exp([w]x)(p - q) + q + dt. Infinity when a point is not in

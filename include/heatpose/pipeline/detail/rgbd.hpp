@@ -90,7 +90,22 @@ float rgbd_depth_at(const TensorView<D, 2>& depth, const Eigen::Matrix<Scalar, 2
   return rgbd_depth_median(depth, std::lround(u), std::lround(v), radius, samples);
 }
 
+/// Squared reprojection error of selected keypoint i at camera-frame point p (z > 0), image
+/// px^2: through its lens Jacobian when the keypoints are ideal px of a distorted camera.
+template <typename Scalar>
+Scalar rgbd_error_sq(const KeypointPoseWorkspace<Scalar>& sel, Eigen::Index i, const PinholeCamera<Scalar>& camera,
+                     const Eigen::Matrix<Scalar, 3, 1>& p) {
+  const Eigen::Matrix<Scalar, 2, 1> r = camera.project(p) - sel.image_points.col(i);
+  if (sel.distortion.empty()) return r.squaredNorm();
+  const Eigen::Matrix2d& b = sel.distortion[static_cast<std::size_t>(i)];
+  const double r0 = static_cast<double>(r.x()), r1 = static_cast<double>(r.y());
+  const double e0 = b(0, 0) * r0 + b(0, 1) * r1, e1 = b(1, 0) * r0 + b(1, 1) * r1;
+  return static_cast<Scalar>(e0 * e0 + e1 * e1);
+}
+
 /// Stage 1: lift each selected keypoint with the median depth around its pixel.
+/// (A distorted camera: the depth is read at the keypoint's image px, the point lifted
+/// along its undistorted ray.)
 template <typename Scalar, typename D>
 void rgbd_lift(const KeypointPoseWorkspace<Scalar>& sel, const TensorView<D, 2>& depth,
                const PinholeCamera<Scalar>& camera, const RgbdParams<Scalar>& params, RgbdBuffers<Scalar>& out) {
@@ -103,7 +118,8 @@ void rgbd_lift(const KeypointPoseWorkspace<Scalar>& sel, const TensorView<D, 2>&
   out.lifted = 0;
   for (Eigen::Index i = 0; i < n; ++i) {
     const Eigen::Matrix<Scalar, 2, 1> uv = sel.image_points.col(i);
-    const float z = rgbd_depth_at(depth, uv, params.window, out.samples);
+    const float z = rgbd_depth_at(depth, sel.distortion.empty() ? uv : Eigen::Matrix<Scalar, 2, 1>(sel.raw_image_points.col(i)),
+                                  params.window, out.samples);
     if (!(z > 0)) continue;
     const Eigen::Matrix<Scalar, 3, 1> p = camera.unproject(uv, static_cast<Scalar>(z) * params.depth_scale);
     out.measured[static_cast<std::size_t>(i)] = p;
@@ -127,8 +143,7 @@ double rgbd_joint_cost(const Pose<Scalar>& pose, const PinholeCamera<Scalar>& ca
     const Eigen::Matrix<Scalar, 3, 1> p = pose.R * sel.points.col(i) + pose.t;
     double r2 = 1.0;
     if (p.z() > 0)
-      r2 = std::min(1.0, static_cast<double>((camera.project(p) - sel.image_points.col(i)).squaredNorm() /
-                                             (threshold_px * threshold_px)));
+      r2 = std::min(1.0, static_cast<double>(rgbd_error_sq(sel, i, camera, p) / (threshold_px * threshold_px)));
     cost += r2;
     if (buf.depth_weights[static_cast<std::size_t>(i)] > 0)
       cost += std::min(1.0, static_cast<double>((p - buf.measured[static_cast<std::size_t>(i)]).squaredNorm() /
@@ -176,7 +191,7 @@ int rgbd_classify(const Pose<Scalar>& cam_T_obj, const KeypointPoseWorkspace<Sca
   for (Eigen::Index i = 0; i < n; ++i) {
     const auto s = static_cast<std::size_t>(i);
     const Eigen::Matrix<Scalar, 3, 1> p = cam_T_obj.R * sel.points.col(i) + cam_T_obj.t;
-    const bool in2d = p.z() > 0 && (camera.project(p) - sel.image_points.col(i)).squaredNorm() < t2;
+    const bool in2d = p.z() > 0 && rgbd_error_sq(sel, i, camera, p) < t2;
     const bool in3d = buf.depth_weights[s] > 0 && (p - buf.measured[s]).squaredNorm() < t3;
     buf.joint_in_2d[s] = in2d;
     buf.joint_weights[s] = in2d ? (params.use_scores ? sel.weights[s] : Scalar(1)) : Scalar(0);
@@ -190,9 +205,9 @@ int rgbd_classify(const Pose<Scalar>& cam_T_obj, const KeypointPoseWorkspace<Sca
 /// keypoint's projection under the current pose (projective association, as in projective
 /// ICP), so its lateral part repeats no 2D information and the depth residual is the range
 /// error.
-template <typename Scalar, typename D>
+template <typename Scalar, typename D, typename Camera>
 void rgbd_reassociate(const Pose<Scalar>& cam_T_obj, const KeypointPoseWorkspace<Scalar>& sel,
-                      const TensorView<D, 2>& depth, const PinholeCamera<Scalar>& camera,
+                      const TensorView<D, 2>& depth, const Camera& camera,
                       const RgbdParams<Scalar>& params, RgbdBuffers<Scalar>& buf) {
   for (Eigen::Index i = 0; i < sel.points.cols(); ++i) {
     const auto s = static_cast<std::size_t>(i);
@@ -201,26 +216,30 @@ void rgbd_reassociate(const Pose<Scalar>& cam_T_obj, const KeypointPoseWorkspace
     if (!(p.z() > 0)) continue;
     const Eigen::Matrix<Scalar, 2, 1> uv = camera.project(p);
     const float z = rgbd_depth_at(depth, uv, params.window, buf.samples);
-    if (z > 0) buf.measured[s] = camera.unproject(uv, static_cast<Scalar>(z) * params.depth_scale);
+    if (!(z > 0)) continue;
+    if constexpr (Camera::is_distorted) buf.measured[s] = p * (static_cast<Scalar>(z) * params.depth_scale / p.z());
+    else buf.measured[s] = camera.unproject(uv, static_cast<Scalar>(z) * params.depth_scale);
   }
 }
 
 /// Stage 3: two rounds of associate, classify, refine on reprojection and range together;
 /// then the final classification (buf.joint_* describe the returned pose).
-template <typename Scalar, typename D>
+template <typename Scalar, typename D, typename Camera>
 Pose<Scalar> rgbd_joint_refinement(Pose<Scalar> cam_T_obj, const KeypointPoseWorkspace<Scalar>& sel,
-                                   const TensorView<D, 2>& depth, const PinholeCamera<Scalar>& camera,
+                                   const TensorView<D, 2>& depth, const Camera& lens_camera,
                                    const RgbdParams<Scalar>& params, const RefineOptions<Scalar>& refine,
                                    bool have_information, Scalar threshold_px, RgbdBuffers<Scalar>& buf) {
+  const PinholeCamera<Scalar>& camera = lens_camera.pinhole();
   PointTerms<Scalar> terms;
   if (params.use_covariance && have_information) terms.information = sel.information.data();
   terms.depth_points = buf.measured.data();
   for (int round = 0; round < 2; ++round) {
-    rgbd_reassociate(cam_T_obj, sel, depth, camera, params, buf);
+    rgbd_reassociate(cam_T_obj, sel, depth, lens_camera, params, buf);
     rgbd_classify(cam_T_obj, sel, camera, params, threshold_px, buf);
     terms.weights = buf.joint_weights.data();
     terms.depth_weights = buf.joint_depth_weights.data();
-    const auto refined = refine_pose(sel.points, sel.image_points, camera, cam_T_obj, refine, terms);
+    const auto refined = refine_pose_solve(sel.points, sel.image_points, camera, cam_T_obj, refine, terms,
+                                           sel.distortion.empty() ? nullptr : sel.distortion.data());
     if (refined) cam_T_obj = refined->pose;
   }
   rgbd_classify(cam_T_obj, sel, camera, params, threshold_px, buf);

@@ -39,6 +39,10 @@ struct RefineProblem {
   int count = 0;
   const double* weights = nullptr;                ///< N, >= 0
   const Eigen::Matrix2d* information = nullptr;   ///< N, symmetric positive semi-definite
+  /// N per-point lens Jacobians B = d(image px) / d(ideal px), or null (a pinhole camera):
+  /// with a distorted camera `uv` holds ideal (undistorted) px and the residual is
+  /// B (pi(p) - u), the reprojection error in image px to first order.
+  const Eigen::Matrix2d* distortion = nullptr;
   const double* depth_points = nullptr;           ///< 3xN measured camera-frame points
   const double* depth_weights = nullptr;          ///< N, 0 = no measurement
   RobustLoss loss;
@@ -77,7 +81,13 @@ double refine_evaluate(const RefineProblem& pb, const Pose<double>& pose, Matrix
         cost += 0.5 * w * pb.behind_penalty;
       } else {
         const double iz = 1.0 / p[2];
-        const double res[2] = {pb.fx * p[0] * iz + pb.cx - pb.uv[2 * i], pb.fy * p[1] * iz + pb.cy - pb.uv[2 * i + 1]};
+        double res[2] = {pb.fx * p[0] * iz + pb.cx - pb.uv[2 * i], pb.fy * p[1] * iz + pb.cy - pb.uv[2 * i + 1]};
+        if (pb.distortion) {
+          const Eigen::Matrix2d& b = pb.distortion[i];
+          const double r0 = res[0], r1 = res[1];
+          res[0] = b(0, 0) * r0 + b(0, 1) * r1;
+          res[1] = b(1, 0) * r0 + b(1, 1) * r1;
+        }
         double lam[2][2] = {{1, 0}, {0, 1}};
         if (pb.information)
           for (int a = 0; a < 2; ++a)
@@ -89,7 +99,15 @@ double refine_evaluate(const RefineProblem& pb, const Pose<double>& pose, Matrix
           const double rw = w * pb.loss.weight(s);
           if (rw > 0) {
             // d pi / d p (2x3), then J = [-jp [q]x, jp]: column a of -jp [q]x is jp (e_a x q).
-            const double jp[2][3] = {{pb.fx * iz, 0, -pb.fx * p[0] * iz * iz}, {0, pb.fy * iz, -pb.fy * p[1] * iz * iz}};
+            double jp[2][3] = {{pb.fx * iz, 0, -pb.fx * p[0] * iz * iz}, {0, pb.fy * iz, -pb.fy * p[1] * iz * iz}};
+            if (pb.distortion) {
+              const Eigen::Matrix2d& b = pb.distortion[i];
+              for (int c = 0; c < 3; ++c) {
+                const double j0 = jp[0][c], j1 = jp[1][c];
+                jp[0][c] = b(0, 0) * j0 + b(0, 1) * j1;
+                jp[1][c] = b(1, 0) * j0 + b(1, 1) * j1;
+              }
+            }
             double jac[2][6];
             for (int r = 0; r < 2; ++r)
               for (int a = 0; a < 3; ++a) {

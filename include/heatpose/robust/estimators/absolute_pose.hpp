@@ -38,6 +38,9 @@ struct AbsolutePoseEstimatorT {
   int minimal_size = 3;  ///< 3 = P3P, 4 or 5 = EPnP on that many points
   const double* weights = nullptr;               ///< N per-point weights, or null
   const Eigen::Matrix2d* information = nullptr;  ///< N 2x2 information matrices, or null
+  /// N lens Jacobians d(image px)/d(ideal px) when `uv` holds undistorted (ideal) px of a
+  /// distorted camera, or null: residuals are then image px to first order.
+  const Eigen::Matrix2d* distortion = nullptr;
   int local_optimization_iterations = 8;         ///< LM iterations of a local optimisation
   detail::LmOptions final_lm;                    ///< the final refinement's LM
   RobustLoss final_loss;                         ///< and its loss
@@ -72,6 +75,11 @@ struct AbsolutePoseEstimatorT {
     if (!(p(2) > 0)) return std::numeric_limits<double>::infinity();
     const double iz = 1.0 / p(2);
     const double du = fx * p(0) * iz + cx - uv[2 * i], dv = fy * p(1) * iz + cy - uv[2 * i + 1];
+    if (distortion) {
+      const Eigen::Matrix2d& b = distortion[i];
+      const double eu = b(0, 0) * du + b(0, 1) * dv, ev = b(1, 0) * du + b(1, 1) * dv;
+      return eu * eu + ev * ev;
+    }
     return du * du + dv * dv;
   }
 
@@ -109,6 +117,7 @@ struct AbsolutePoseEstimatorT {
     pb.count = count;
     pb.weights = weights;
     pb.information = information;
+    pb.distortion = distortion;
     pb.loss = loss;
     (void)detail::refine_lm(pb, pose, lm);
     return pose.is_finite();
