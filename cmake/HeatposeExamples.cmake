@@ -6,6 +6,7 @@ find_package(nlohmann_json QUIET)  # nlohmann-json3-dev: evaluate_bop, libtorch_
 find_package(PNG QUIET)  # libpng-dev: 16-bit depth images for evaluate_bop's VSD
 find_path(HEATPOSE_STB_INCLUDE_DIR stb_easy_font.h PATH_SUFFIXES stb)  # libstb-dev: text in pictures
 find_package(Torch QUIET)  # libtorch-dev: libtorch_pose (a learned network in the loop)
+include("${CMAKE_CURRENT_LIST_DIR}/HeatposeCalibration.cmake")  # libyaml-cpp-dev, libtinyxml2-dev: common/calibration.hpp
 
 set(HEATPOSE_EXAMPLES "")
 file(GLOB _heatpose_example_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_LIST_DIR}/../examples/*.cpp")
@@ -16,6 +17,8 @@ foreach(_source IN LISTS _heatpose_example_sources)
     message(STATUS "heatpose: skipping example ${_name} (needs nlohmann-json3-dev)")
   elseif(_text MATCHES "torch/script.h" AND NOT Torch_FOUND)
     message(STATUS "heatpose: skipping example ${_name} (needs libtorch-dev; scripts/network.sh installs it)")
+  elseif(_text MATCHES "common/calibration\\.hpp" AND NOT TARGET heatpose_calibration)
+    message(STATUS "heatpose: skipping example ${_name} (needs libyaml-cpp-dev and libtinyxml2-dev for calibration files)")
   elseif(_text MATCHES "common/(image|draw)\\.hpp" AND NOT HEATPOSE_STB_INCLUDE_DIR)
     message(STATUS "heatpose: skipping example ${_name} (needs libstb-dev for the text in its pictures)")
   else()
