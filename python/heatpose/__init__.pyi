@@ -1,12 +1,35 @@
 # Type stubs for the heatpose extension module (python/src/*.cpp).
-from typing import Any, Dict, Optional, Sequence, Tuple, Union
+from typing import Any, Dict, Literal, Optional, Sequence, Tuple, Union, overload
 
 import numpy as np
 import numpy.typing as npt
 
 __version__: str
 ArrayLike = npt.ArrayLike
-Camera = Union[Sequence[float], npt.NDArray[np.float64]]  # (fx, fy, cx, cy) or 3x3 K
+# (fx, fy, cx, cy), a 3x3 K, or a CameraModel. Every call that takes `camera` also takes, keyword-only,
+# camera_matrix= (3x3) with dist_coeffs= (OpenCV's order, 4/5/8/12/14 values) or fisheye= (k1..k4).
+Camera = Union[Sequence[float], npt.NDArray[np.float64], "CameraModel"]
+
+class CameraModel:
+    """K with OpenCV's distCoeffs, or cv::fisheye's k1..k4, or neither; pickleable."""
+    def __init__(
+        self, camera_matrix: ArrayLike, dist_coeffs: Optional[ArrayLike] = None, fisheye: Optional[ArrayLike] = None
+    ) -> None: ...
+    @property
+    def camera_matrix(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def dist_coeffs(self) -> Optional[npt.NDArray[np.float64]]: ...
+    @property
+    def fisheye(self) -> Optional[npt.NDArray[np.float64]]: ...
+    @property
+    def model(self) -> Literal["pinhole", "opencv", "fisheye"]: ...
+    @property
+    def intrinsics(self) -> Tuple[float, float, float, float]: ...
+    def project(
+        self, points: ArrayLike, R: Optional[ArrayLike] = None, t: Optional[ArrayLike] = None
+    ) -> npt.NDArray[np.float64]: ...
+    def undistort(self, points_2d: ArrayLike) -> npt.NDArray[np.float64]: ...
+    def __eq__(self, other: object) -> bool: ...
 
 DECODE_FAILURES: Tuple[str, ...]
 
@@ -96,7 +119,15 @@ def decode_heatmaps(
     threads: int = 1,
 ) -> DecodedKeypoints: ...
 
-def epnp(points_3d: ArrayLike, points_2d: ArrayLike, camera: Camera) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
+def epnp(
+    points_3d: ArrayLike,
+    points_2d: ArrayLike,
+    camera: Optional[Camera] = None,
+    *,
+    camera_matrix: Optional[ArrayLike] = None,
+    dist_coeffs: Optional[ArrayLike] = None,
+    fisheye: Optional[ArrayLike] = None,
+) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
 
 class CropTransform:
     def __init__(self, left: float, top: float, scale_x: float, scale_y: float, width: int, height: int) -> None: ...
@@ -113,6 +144,14 @@ class CropTransform:
     height: int
     def image_to_crop(self, xy: ArrayLike) -> npt.NDArray[np.float64]: ...
     def crop_to_image(self, xy: ArrayLike) -> npt.NDArray[np.float64]: ...
+    def crop_camera(
+        self,
+        camera: Optional[Camera] = None,
+        *,
+        camera_matrix: Optional[ArrayLike] = None,
+        dist_coeffs: Optional[ArrayLike] = None,
+        fisheye: Optional[ArrayLike] = None,
+    ) -> CameraModel: ...
 
 class PnpResult:
     success: bool
@@ -128,8 +167,11 @@ class PnpResult:
 def solve_pnp_ransac(
     points_3d: ArrayLike,
     points_2d: ArrayLike,
-    camera: Camera,
+    camera: Optional[Camera] = None,
     *,
+    camera_matrix: Optional[ArrayLike] = None,
+    dist_coeffs: Optional[ArrayLike] = None,
+    fisheye: Optional[ArrayLike] = None,
     threshold_px: float = 3.0,
     solver: str = "p3p",
     max_iterations: int = 10000,
@@ -164,12 +206,15 @@ class PoseEstimate:
     timings_us: Dict[str, float]
     def __bool__(self) -> bool: ...
 
+@overload
 def estimate_pose(
     heatmaps: Any,
     box: Union[ArrayLike, CropTransform, Sequence[CropTransform]],
     camera: Camera,
     keypoints_3d: ArrayLike,
     *,
+    dist_coeffs: Optional[ArrayLike] = None,
+    fisheye: Optional[ArrayLike] = None,
     codec: HeatmapCodec = ...,
     depth: Optional[ArrayLike] = None,
     depth_scale: float = 1.0,
@@ -187,11 +232,62 @@ def estimate_pose(
     threads: int = 1,
 ) -> Union[PoseEstimate, list]: ...
 
+@overload
+def estimate_pose(
+    heatmaps: Any,
+    box: Union[ArrayLike, CropTransform, Sequence[CropTransform]],
+    *,
+    keypoints_3d: ArrayLike,
+    camera_matrix: ArrayLike,
+    dist_coeffs: Optional[ArrayLike] = None,
+    fisheye: Optional[ArrayLike] = None,
+    codec: HeatmapCodec = ...,
+    depth: Optional[ArrayLike] = None,
+    depth_scale: float = 1.0,
+    preset: str = "default",
+    refinement: str = "preset",
+    padding: float = 1.0,
+    box_corner_origin: bool = False,
+    box_format: str = "xywh",
+    image_width: int = 0,
+    image_height: int = 0,
+    min_score: Optional[float] = None,
+    negative_tolerance: Optional[float] = None,
+    max_rotation_std_deg: float = 0.0,
+    max_translation_std: float = 0.0,
+    threads: int = 1,
+) -> Union[PoseEstimate, list]: ...
+
+@overload
 def pose_from_keypoints(
     keypoints_xy: ArrayLike,
     camera: Camera,
     keypoints_3d: ArrayLike,
     *,
+    dist_coeffs: Optional[ArrayLike] = None,
+    fisheye: Optional[ArrayLike] = None,
+    information: Optional[ArrayLike] = None,
+    covariances: Optional[ArrayLike] = None,
+    scores: Optional[ArrayLike] = None,
+    valid: Optional[ArrayLike] = None,
+    threshold_px: float = 3.0,
+    depth: Optional[ArrayLike] = None,
+    depth_scale: float = 1.0,
+    depth_sigma: float = 3.0,
+    image_width: int = 0,
+    image_height: int = 0,
+    max_rotation_std_deg: float = 0.0,
+    max_translation_std: float = 0.0,
+) -> PoseEstimate: ...
+
+@overload
+def pose_from_keypoints(
+    keypoints_xy: ArrayLike,
+    *,
+    keypoints_3d: ArrayLike,
+    camera_matrix: ArrayLike,
+    dist_coeffs: Optional[ArrayLike] = None,
+    fisheye: Optional[ArrayLike] = None,
     information: Optional[ArrayLike] = None,
     covariances: Optional[ArrayLike] = None,
     scores: Optional[ArrayLike] = None,
@@ -222,8 +318,11 @@ def gate_pose(
     t: ArrayLike,
     keypoints_3d: ArrayLike,
     inliers: ArrayLike,
-    camera: Camera,
+    camera: Optional[Camera] = None,
     *,
+    camera_matrix: Optional[ArrayLike] = None,
+    dist_coeffs: Optional[ArrayLike] = None,
+    fisheye: Optional[ArrayLike] = None,
     num_used: Optional[int] = None,
     keypoints_xy: Optional[ArrayLike] = None,
     information: Optional[ArrayLike] = None,
@@ -245,8 +344,12 @@ def mspd_error(
     t_est: ArrayLike,
     R_gt: ArrayLike,
     t_gt: ArrayLike,
-    camera: Camera,
+    camera: Optional[Camera] = None,
     symmetries: Optional[ArrayLike] = None,
+    *,
+    camera_matrix: Optional[ArrayLike] = None,
+    dist_coeffs: Optional[ArrayLike] = None,  # a pinhole: zero (or no) coefficients
+    fisheye: Optional[ArrayLike] = None,
 ) -> float: ...
 def rotation_error_deg(R_est: ArrayLike, R_gt: ArrayLike) -> float: ...
 
@@ -265,7 +368,18 @@ class ObjectModel:
     def adds(self, R_est: ArrayLike, t_est: ArrayLike, R_gt: ArrayLike, t_gt: ArrayLike) -> float: ...
     def add_or_adds(self, R_est: ArrayLike, t_est: ArrayLike, R_gt: ArrayLike, t_gt: ArrayLike) -> float: ...
     def mssd(self, R_est: ArrayLike, t_est: ArrayLike, R_gt: ArrayLike, t_gt: ArrayLike) -> float: ...
-    def mspd(self, R_est: ArrayLike, t_est: ArrayLike, R_gt: ArrayLike, t_gt: ArrayLike, camera: Camera) -> float: ...
+    def mspd(
+        self,
+        R_est: ArrayLike,
+        t_est: ArrayLike,
+        R_gt: ArrayLike,
+        t_gt: ArrayLike,
+        camera: Optional[Camera] = None,
+        *,
+        camera_matrix: Optional[ArrayLike] = None,
+        dist_coeffs: Optional[ArrayLike] = None,
+        fisheye: Optional[ArrayLike] = None,
+    ) -> float: ...
 
 def symmetry_transformations(
     discrete: Optional[ArrayLike] = None, continuous: Optional[Sequence[Tuple[ArrayLike, ArrayLike]]] = None,

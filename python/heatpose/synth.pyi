@@ -1,20 +1,20 @@
 """Rendered training data: the generator heatpose's C++ evaluation uses too."""
-from typing import Dict, Sequence, Union
+from typing import Dict, Optional, Sequence, Union
 
 import numpy as np
 import numpy.typing as npt
 from numpy.typing import ArrayLike
 
-from . import Mesh
+from . import CameraModel, Mesh
 
-Camera = Union[Sequence[float], ArrayLike]
+Camera = Union[Sequence[float], ArrayLike, CameraModel]
 
 def demo_object() -> Mesh: ...
 def cylinder(radius: float, height: float, segments: int = 32, stacks: int = 1) -> Mesh: ...
 def make_training_batch(
     mesh: Mesh,
     keypoints_3d: ArrayLike,
-    camera: Camera,
+    camera: Optional[Camera] = None,
     input_width: int = 128,
     input_height: int = 128,
     first_index: int = 0,
@@ -24,4 +24,8 @@ def make_training_batch(
     box_jitter: float = 0.1,
     z_min: float = 600.0,
     z_max: float = 1100.0,
+    *,
+    camera_matrix: Optional[ArrayLike] = None,  # a pinhole: zero (or no) dist_coeffs
+    dist_coeffs: Optional[ArrayLike] = None,
+    fisheye: Optional[ArrayLike] = None,
 ) -> Dict[str, npt.NDArray[np.generic]]: ...

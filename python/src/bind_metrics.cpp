@@ -13,6 +13,8 @@ namespace heatpose_python {
 
 namespace {
 
+const char* const kMspdPinhole = "BOP's MSPD projects through K alone: its images are undistorted";
+
 using Model = hp::ObjectModel<double>;
 
 std::vector<hp::Pose<double>> as_symmetries(const py::object& symmetries) {
@@ -133,15 +135,19 @@ void bind_metrics(py::module_& m) {
   m.def(
       "mspd_error",
       [](const py::handle& points, const py::handle& R_est, const py::handle& t_est, const py::handle& R_gt,
-         const py::handle& t_gt, const py::handle& camera, const py::object& symmetries) {
+         const py::handle& t_gt, const py::object& camera, const py::object& symmetries,
+         const py::object& camera_matrix, const py::object& dist_coeffs, const py::object& fisheye) {
         const auto rows = as_rows<double, 3>(points, "points");
         const auto syms = as_symmetries(symmetries);
         const hp::Pose<double> est = as_pose(R_est, t_est, "estimate"), gt = as_pose(R_gt, t_gt, "truth");
-        const hp::PinholeCamera<double> cam = as_camera(camera);
+        const hp::PinholeCamera<double> cam =
+            pinhole_camera_of("mspd_error", kMspdPinhole, camera, camera_matrix, dist_coeffs, fisheye);
         return unwrap(without_gil([&] { return hp::mspd_error(rows.map, est, gt, cam, syms); }));
       },
-      py::arg("points"), py::arg("R_est"), py::arg("t_est"), py::arg("R_gt"), py::arg("t_gt"), py::arg("camera"),
-      py::arg("symmetries") = py::none(), "BOP's MSPD in px: min over symmetries of the max projected distance.");
+      py::arg("points"), py::arg("R_est"), py::arg("t_est"), py::arg("R_gt"), py::arg("t_gt"),
+      py::arg("camera") = py::none(), py::arg("symmetries") = py::none(), py::kw_only(), HEATPOSE_PY_CAMERA_KWARGS,
+      "BOP's MSPD in px: min over symmetries of the max projected distance. camera: (fx, fy, cx, cy), a 3x3 K,\n"
+      "or camera_matrix= (a pinhole: BOP's images are undistorted; non-zero dist_coeffs raise ValueError).");
   m.def(
       "rotation_error_deg",
       [](const py::handle& R_est, const py::handle& R_gt) {
@@ -175,11 +181,15 @@ void bind_metrics(py::module_& m) {
       .def("mssd", model_metric(&Model::mssd), py::arg("R_est"), py::arg("t_est"), py::arg("R_gt"), py::arg("t_gt"),
            "MSSD with the model's symmetries")
       .def("mspd", [](const Model& model, const py::handle& R_est, const py::handle& t_est, const py::handle& R_gt,
-                      const py::handle& t_gt, const py::handle& camera) {
+                      const py::handle& t_gt, const py::object& camera, const py::object& camera_matrix,
+                      const py::object& dist_coeffs, const py::object& fisheye) {
         const hp::Pose<double> est = as_pose(R_est, t_est, "estimate"), gt = as_pose(R_gt, t_gt, "truth");
-        const hp::PinholeCamera<double> cam = as_camera(camera);
+        const hp::PinholeCamera<double> cam =
+            pinhole_camera_of("ObjectModel.mspd", kMspdPinhole, camera, camera_matrix, dist_coeffs, fisheye);
         return unwrap(without_gil([&] { return model.mspd(est, gt, cam); }));
-      }, py::arg("R_est"), py::arg("t_est"), py::arg("R_gt"), py::arg("t_gt"), py::arg("camera"));
+      }, py::arg("R_est"), py::arg("t_est"), py::arg("R_gt"), py::arg("t_gt"), py::arg("camera") = py::none(),
+      py::kw_only(), HEATPOSE_PY_CAMERA_KWARGS,
+      "MSPD with the model's symmetries, px (a pinhole camera, as mspd_error).");
 
   m.def(
       "symmetry_transformations",

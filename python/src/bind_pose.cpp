@@ -261,18 +261,35 @@ void bind_pose(py::module_& m) {
             Matrix2X<double> out = c.crop_to_image(rows.map);
             return to_rows<double, 2>(std::move(out));
           },
-          py::arg("xy"), "(K, 2) crop px -> image px");
+          py::arg("xy"), "(K, 2) crop px -> image px")
+      .def(
+          "crop_camera",
+          [](const Crop& c, const py::object& camera, const py::object& camera_matrix, const py::object& dist_coeffs,
+             const py::object& fisheye) {
+            const CameraModel model =
+                camera_model_of("CropTransform.crop_camera", camera, camera_matrix, dist_coeffs, fisheye);
+            // The lens acts on normalised coordinates, the crop on pixels: only K changes.
+            return CameraModel::make(model.kind, c.crop_camera(model.pinhole), model.coefficients,
+                                     "CropTransform.crop_camera");
+          },
+          py::arg("camera") = py::none(), py::kw_only(), HEATPOSE_PY_CAMERA_KWARGS,
+          "The camera of the crop (a CameraModel): projecting with it gives crop px; the same lens, the crop's K.\n"
+          HEATPOSE_PY_CAMERA_DOC);
 
   m.def(
       "epnp",
-      [](const py::handle& points_3d, const py::handle& points_2d, const py::handle& camera) {
+      [](const py::handle& points_3d, const py::handle& points_2d, const py::object& camera,
+         const py::object& camera_matrix, const py::object& dist_coeffs, const py::object& fisheye) {
         const PointPair p = as_correspondences(points_3d, points_2d, "epnp");
-        const hp::PinholeCamera<double> cam = as_camera(camera);
-        const hp::Pose<double> result = unwrap(without_gil([&] { return hp::epnp(p.points.map, p.pixels.map, cam); }));
+        const AnyCamera cam = camera_of("epnp", camera, camera_matrix, dist_coeffs, fisheye);
+        const hp::Pose<double> result = unwrap(without_gil([&] {
+          return with_camera(cam, [&](const auto& c) { return hp::epnp(p.points.map, p.pixels.map, c); });
+        }));
         return py::make_tuple(to_numpy(result.R), to_numpy(result.t));
       },
-      py::arg("points_3d"), py::arg("points_2d"), py::arg("camera"),
-      "EPnP (+ Gauss-Newton) on N >= 4 correspondences: (R, t) object -> camera. camera: (fx, fy, cx, cy) or 3x3 K.\n"
+      py::arg("points_3d"), py::arg("points_2d"), py::arg("camera") = py::none(), py::kw_only(),
+      HEATPOSE_PY_CAMERA_KWARGS,
+      "EPnP (+ Gauss-Newton) on N >= 4 correspondences: (R, t) object -> camera.\n" HEATPOSE_PY_CAMERA_DOC
       "Raises PoseError for degenerate geometry (coincident or collinear points).");
 
   py::class_<PnpResult>(m, "PnpResult", "solve_pnp_ransac's result (success False: no model had enough inliers).")
@@ -288,11 +305,12 @@ void bind_pose(py::module_& m) {
 
   m.def(
       "solve_pnp_ransac",
-      [](const py::handle& points_3d, const py::handle& points_2d, const py::handle& camera, double threshold_px,
+      [](const py::handle& points_3d, const py::handle& points_2d, const py::object& camera,
+         const py::object& camera_matrix, const py::object& dist_coeffs, const py::object& fisheye, double threshold_px,
          const std::string& solver, int max_iterations, int min_iterations, double confidence, std::uint64_t seed,
          bool local_optimization, const py::object& weights) {
         const PointPair p = as_correspondences(points_3d, points_2d, "solve_pnp_ransac");
-        const hp::PinholeCamera<double> cam = as_camera(camera);
+        const AnyCamera cam = camera_of("solve_pnp_ransac", camera, camera_matrix, dist_coeffs, fisheye);
         hp::PnpRansacOptions<double> o;
         o.threshold_px = threshold_px;
         o.solver = solver_of(solver);
@@ -312,7 +330,7 @@ void bind_pose(py::module_& m) {
         hp::PnpRansacResult<double> r;
         {
           py::gil_scoped_release release;
-          r = hp::solve_pnp_ransac(p.points.map, p.pixels.map, cam, o, terms);
+          r = with_camera(cam, [&](const auto& c) { return hp::solve_pnp_ransac(p.points.map, p.pixels.map, c, o, terms); });
         }
         if (!r && r.error().code == hp::ErrorCode::InvalidArgument) raise_error(r.error());
         PnpResult out;
@@ -326,12 +344,14 @@ void bind_pose(py::module_& m) {
         out.error = r ? std::string() : r.error().message;
         return out;
       },
-      py::arg("points_3d"), py::arg("points_2d"), py::arg("camera"), py::kw_only(), py::arg("threshold_px") = 3.0,
+      py::arg("points_3d"), py::arg("points_2d"), py::arg("camera") = py::none(), py::kw_only(), HEATPOSE_PY_CAMERA_KWARGS,
+      py::arg("threshold_px") = 3.0,
       py::arg("solver") = "p3p", py::arg("max_iterations") = 10000, py::arg("min_iterations") = 10,
       py::arg("confidence") = 0.9999, py::arg("seed") = 0x2545F4914F6CDD1Dull, py::arg("local_optimization") = true,
       py::arg("weights") = py::none(),
       "PnP + RANSAC (P3P or EPnP samples, local optimisation, final refinement): points_3d (N, 3), points_2d (N, 2)\n"
-      "image px. Bad input raises ValueError; no consensus gives success False with .error.");
+      "image px.\n" HEATPOSE_PY_CAMERA_DOC "threshold_px is in image px (through the lens). Bad input raises\n"
+      "ValueError; no consensus gives success False with .error.");
 
   py::class_<PoseResult>(m, "PoseEstimate", "estimate_pose's result: .success, .R, .t (object -> camera), and why.")
       .def_readonly("success", &PoseResult::success)
@@ -361,13 +381,14 @@ void bind_pose(py::module_& m) {
 
   m.def(
       "estimate_pose",
-      [](const py::handle& heatmaps, const py::handle& box, const py::handle& camera, const py::handle& keypoints_3d,
+      [](const py::handle& heatmaps, const py::handle& box, const py::object& camera, const py::handle& keypoints_3d,
+         const py::object& camera_matrix, const py::object& dist_coeffs, const py::object& fisheye,
          const hp::HeatmapCodec<double>& codec, const py::object& depth, double depth_scale, const std::string& preset,
          const std::string& refinement, double padding, bool box_corner_origin, const std::string& box_format,
          int image_width, int image_height, const py::object& min_score, const py::object& negative_tolerance,
          double max_rotation_std_deg, double max_translation_std, int threads) {
         const MapArray maps = as_maps(heatmaps, "estimate_pose: heatmaps", 3, 4);
-        const hp::PinholeCamera<double> cam = as_camera(camera);
+        const AnyCamera cam = camera_of("estimate_pose", camera, camera_matrix, dist_coeffs, fisheye);
         const auto model = as_rows<double, 3>(keypoints_3d, "keypoints_3d");
         hp::PipelineOptions<double> o;
         if (preset == "paper") o = hp::PipelineOptions<double>::paper();
@@ -387,14 +408,18 @@ void bind_pose(py::module_& m) {
           hp::PipelineResult<double> r;
           if (depth.is_none()) {
             py::gil_scoped_release release;
-            r = with_view<3>(maps, [&](const auto& view) { return hp::estimate_pose(view, crop, cam, model.map, o); });
+            r = with_view<3>(maps, [&](const auto& view) {
+              return with_camera(cam, [&](const auto& c) { return hp::estimate_pose(view, crop, c, model.map, o); });
+            });
           } else {
             const auto d = as_contiguous<float>(depth, "depth");
             if (d.ndim() != 2) raise_value_error("estimate_pose: depth must be an (H, W) array");
             const hp::TensorView<const float, 2> depth_view(d.data(), {d.shape(0), d.shape(1)});
             py::gil_scoped_release release;
             r = with_view<3>(maps, [&](const auto& view) {
-              return hp::estimate_pose(view, crop, cam, model.map, depth_view, o, depth_options);
+              return with_camera(cam, [&](const auto& c) {
+                return hp::estimate_pose(view, crop, c, model.map, depth_view, o, depth_options);
+              });
             });
           }
           if (!r && r.error().code == hp::ErrorCode::InvalidArgument) raise_error(r.error());
@@ -419,7 +444,9 @@ void bind_pose(py::module_& m) {
         {
           py::gil_scoped_release release;
           results = with_view<4>(maps, [&](const auto& view) {
-            return hp::estimate_pose(view, crops, cam, model.map, o, hp::ParallelOptions{threads});
+            return with_camera(cam, [&](const auto& c) {
+              return hp::estimate_pose(view, crops, c, model.map, o, hp::ParallelOptions{threads});
+            });
           });
         }
         py::list out;
@@ -429,8 +456,8 @@ void bind_pose(py::module_& m) {
         }
         return py::object(out);
       },
-      py::arg("heatmaps"), py::arg("box"), py::arg("camera"), py::arg("keypoints_3d"), py::kw_only(),
-      py::arg("codec") = hp::HeatmapCodec<double>(), py::arg("depth") = py::none(), py::arg("depth_scale") = 1.0,
+      py::arg("heatmaps"), py::arg("box"), py::arg("camera") = py::none(), py::arg("keypoints_3d"), py::kw_only(),
+      HEATPOSE_PY_CAMERA_KWARGS, py::arg("codec") = hp::HeatmapCodec<double>(), py::arg("depth") = py::none(), py::arg("depth_scale") = 1.0,
       py::arg("preset") = "default", py::arg("refinement") = "preset", py::arg("padding") = 1.0,
       py::arg("box_corner_origin") = false, py::arg("box_format") = "xywh", py::arg("image_width") = 0,
       py::arg("image_height") = 0, py::arg("min_score") = py::none(), py::arg("negative_tolerance") = py::none(),
@@ -438,7 +465,8 @@ void bind_pose(py::module_& m) {
       "Heatmaps of one detection (K, H, W), or of N detections (N, K, H, W) with boxes (N, 4), to the object's pose.\n"
       "box: the detection in image px (box_format 'xywh' = x, y, width, height; 'xyxy' = corners; 'cxcywh'), cropped\n"
       "(padding x, square) to the codec's input size, as the network saw it, or the CropTransform itself (a list of\n"
-      "them for a batch; its size must be the codec's input size). keypoints_3d (K, 3) in the object frame. depth: an\n"
+      "them for a batch; its size must be the codec's input size). keypoints_3d (K, 3) in the object frame.\n"
+      HEATPOSE_PY_CAMERA_DOC "depth: an\n"
       "optional (H, W) map registered to the image (depth_scale converts to model units; 0 = no measurement). preset\n"
       "'paper' is the HeatNet paper's configuration. min_score / negative_tolerance: the decoder's (None: the preset's).\n"
       "max_rotation_std_deg / max_translation_std: reject poses more uncertain (0: no limit). A success carries\n"
@@ -446,19 +474,22 @@ void bind_pose(py::module_& m) {
 
   m.def(
       "pose_from_keypoints",
-      [](const py::handle& keypoints_xy, const py::handle& camera, const py::handle& keypoints_3d,
+      [](const py::handle& keypoints_xy, const py::object& camera, const py::handle& keypoints_3d,
+         const py::object& camera_matrix, const py::object& dist_coeffs, const py::object& fisheye,
          const py::object& information, const py::object& covariances, const py::object& scores,
          const py::object& valid, double threshold_px, const py::object& depth, double depth_scale, double depth_sigma,
          int image_width, int image_height, double max_rotation_std_deg, double max_translation_std) {
         const hp::ImageKeypoints<double> kp = as_image_keypoints(keypoints_xy, information, covariances, scores, valid);
-        const hp::PinholeCamera<double> cam = as_camera(camera);
+        const AnyCamera cam = camera_of("pose_from_keypoints", camera, camera_matrix, dist_coeffs, fisheye);
         const auto model = as_rows<double, 3>(keypoints_3d, "keypoints_3d");
         hp::KeypointPoseOptions<double> o;
         o.pnp.threshold_px = threshold_px;
         PoseKeywords{image_width, image_height, max_rotation_std_deg, max_translation_std}.apply(o);
         hp::KeypointPoseResult<double> r;
         if (depth.is_none()) {
-          r = run_pose([&] { return hp::pose_from_keypoints(kp, cam, model.map, o); });
+          r = run_pose([&] {
+            return with_camera(cam, [&](const auto& c) { return hp::pose_from_keypoints(kp, c, model.map, o); });
+          });
         } else {
           const auto d = as_contiguous<float>(depth, "depth");
           if (d.ndim() != 2) raise_value_error("pose_from_keypoints: depth must be an (H, W) array");
@@ -467,7 +498,11 @@ void bind_pose(py::module_& m) {
           depth_options.depth_scale = depth_scale;
           depth_options.depth_sigma = depth_sigma;
           hp::RgbdWorkspace<double> ws;
-          r = run_pose([&] { return hp::pose_from_keypoints(kp, cam, model.map, depth_view, o, depth_options, ws); });
+          r = run_pose([&] {
+            return with_camera(cam, [&](const auto& c) {
+              return hp::pose_from_keypoints(kp, c, model.map, depth_view, o, depth_options, ws);
+            });
+          });
         }
         if (!r && r.error().code == hp::ErrorCode::InvalidArgument) raise_error(r.error());
         PoseResult out = to_python(r);
@@ -480,14 +515,14 @@ void bind_pose(py::module_& m) {
         }
         return out;
       },
-      py::arg("keypoints_xy"), py::arg("camera"), py::arg("keypoints_3d"), py::kw_only(),
-      py::arg("information") = py::none(), py::arg("covariances") = py::none(), py::arg("scores") = py::none(),
+      py::arg("keypoints_xy"), py::arg("camera") = py::none(), py::arg("keypoints_3d"), py::kw_only(),
+      HEATPOSE_PY_CAMERA_KWARGS, py::arg("information") = py::none(), py::arg("covariances") = py::none(), py::arg("scores") = py::none(),
       py::arg("valid") = py::none(), py::arg("threshold_px") = 3.0, py::arg("depth") = py::none(),
       py::arg("depth_scale") = 1.0, py::arg("depth_sigma") = 3.0, py::arg("image_width") = 0,
       py::arg("image_height") = 0, py::arg("max_rotation_std_deg") = 0.0, py::arg("max_translation_std") = 0.0,
-      "The pose from K image keypoints (K, 2) in image px from any source (another decoder, keypoints undistorted\n"
-      "by your code) and the K 3D keypoints: the same weighted RANSAC, refinement, covariance and validity gate as\n"
-      "estimate_pose. information or covariances: (K, 2, 2) per keypoint, image px (neither: the noise is estimated\n"
+      "The pose from K image keypoints (K, 2) in image px from any source (another decoder) and the K 3D\n"
+      "keypoints: the same weighted RANSAC, refinement, covariance and validity gate as estimate_pose.\n"
+      HEATPOSE_PY_CAMERA_DOC "information or covariances: (K, 2, 2) per keypoint, image px (neither: the noise is estimated\n"
       "from the residuals); scores (K,) confidences; valid (K,) False = missing; threshold_px: RANSAC's inlier\n"
       "threshold, image px. depth: an optional (H, W) map for the RGB-D path. Returns a PoseEstimate.");
 
@@ -505,12 +540,13 @@ void bind_pose(py::module_& m) {
   m.def(
       "gate_pose",
       [](const py::handle& R, const py::handle& t, const py::handle& keypoints_3d, const py::handle& inliers,
-         const py::handle& camera, const py::object& num_used, const py::object& keypoints_xy,
+         const py::object& camera, const py::object& camera_matrix, const py::object& dist_coeffs,
+         const py::object& fisheye, const py::object& num_used, const py::object& keypoints_xy,
          const py::object& information, const py::object& covariance, int image_width, int image_height,
          double max_rotation_std_deg, double max_translation_std) {
         const hp::Pose<double> pose = as_pose(R, t, "gate_pose");
         const auto model = as_rows<double, 3>(keypoints_3d, "keypoints_3d");
-        const hp::PinholeCamera<double> cam = as_camera(camera);
+        const AnyCamera cam = camera_of("gate_pose", camera, camera_matrix, dist_coeffs, fisheye);
         const auto k = model.map.cols();
         const auto flags = py::array_t<bool, py::array::c_style | py::array::forcecast>::ensure(inliers);
         if (!flags || flags.ndim() != 1 || flags.shape(0) != k)
@@ -539,15 +575,17 @@ void bind_pose(py::module_& m) {
           if (kp.size() != k) raise_value_error("gate_pose: keypoints_xy must have one row per 3D keypoint");
           check(kp.validate("gate_pose"));
         }
-        return hp::gate_pose(pose, model.map, mask, used, cam, o, have_cov ? &cov : nullptr, have_kp ? &kp : nullptr);
+        return with_camera(cam, [&](const auto& c) {
+          return hp::gate_pose(pose, model.map, mask, used, c, o, have_cov ? &cov : nullptr, have_kp ? &kp : nullptr);
+        });
       },
-      py::arg("R"), py::arg("t"), py::arg("keypoints_3d"), py::arg("inliers"), py::arg("camera"), py::kw_only(),
-      py::arg("num_used") = py::none(), py::arg("keypoints_xy") = py::none(), py::arg("information") = py::none(),
+      py::arg("R"), py::arg("t"), py::arg("keypoints_3d"), py::arg("inliers"), py::arg("camera") = py::none(),
+      py::kw_only(), HEATPOSE_PY_CAMERA_KWARGS, py::arg("num_used") = py::none(), py::arg("keypoints_xy") = py::none(), py::arg("information") = py::none(),
       py::arg("covariance") = py::none(), py::arg("image_width") = 0, py::arg("image_height") = 0,
       py::arg("max_rotation_std_deg") = 0.0, py::arg("max_translation_std") = 0.0,
       "The pose-validity gate on any pose (R, t) and its keypoints: inliers (K,) flags, num_used (default K);\n"
       "keypoints_xy (K, 2) image px (and information (K, 2, 2)) enable the mirror and scale checks; covariance\n"
-      "(6, 6) the uncertainty limits. Returns a GateReport.");
+      "(6, 6) the uncertainty limits.\n" HEATPOSE_PY_CAMERA_DOC "Returns a GateReport.");
 }
 
 }  // namespace heatpose_python

@@ -25,11 +25,14 @@ void bind_synth(py::module_& m) {
       "A closed cylinder along z, centred at the origin (the demo's can: cylinder(50, 120, 48, 6)).");
   m.def(
       "make_training_batch",
-      [](const PyMesh& mesh, const py::handle& keypoints_3d, const py::handle& camera, int input_width, int input_height,
+      [](const PyMesh& mesh, const py::handle& keypoints_3d, const py::object& camera, int input_width, int input_height,
          std::int64_t first_index, std::int64_t count, std::uint64_t seed, bool canonical_z_symmetry, double box_jitter,
-         double z_min, double z_max) {
+         double z_min, double z_max, const py::object& camera_matrix, const py::object& dist_coeffs,
+         const py::object& fisheye) {
         const Matrix3X<double> keypoints = as_rows<double, 3>(keypoints_3d, "keypoints_3d").map;
-        const hp::PinholeCamera<double> cam = as_camera(camera);
+        const hp::PinholeCamera<double> cam =
+            pinhole_camera_of("make_training_batch", "the renderer projects through K alone", camera, camera_matrix,
+                              dist_coeffs, fisheye);
         if (count < 1 || count > 100000) raise_value_error("make_training_batch: count must be in [1, 100000]");
         if (first_index < 0) raise_value_error("make_training_batch: first_index must be >= 0");
         hp::synth::TrainingSampleOptions<double> options;
@@ -74,16 +77,17 @@ void bind_synth(py::module_& m) {
         out["images"] = images, out["R"] = R, out["t"] = t, out["boxes"] = boxes, out["keypoints_crop"] = kp;
         return out;
       },
-      py::arg("mesh"), py::arg("keypoints_3d"), py::arg("camera"), py::arg("input_width") = 128,
+      py::arg("mesh"), py::arg("keypoints_3d"), py::arg("camera") = py::none(), py::arg("input_width") = 128,
       py::arg("input_height") = 128, py::arg("first_index") = 0, py::arg("count") = 1, py::arg("seed") = 0,
       py::arg("canonical_z_symmetry") = false, py::arg("box_jitter") = 0.1, py::arg("z_min") = 600.0,
-      py::arg("z_max") = 1100.0,
+      py::arg("z_max") = 1100.0, py::kw_only(), HEATPOSE_PY_CAMERA_KWARGS,
       "Samples first_index .. first_index + count - 1 of the stream `seed` (each sample depends only on\n"
       "(seed, index), as synth::training_sample_rng in C++): a random pose, the object's box with\n"
       "detection jitter, its crop rendered at input_width x input_height with random light, colour and\n"
       "background. Returns a dict: images (N, H, W, 3) uint8, R (N, 3, 3), t (N, 3) (canonical for a\n"
       "z-symmetric object with canonical_z_symmetry), boxes (N, 4) image px (x, y, w, h), keypoints_crop\n"
-      "(N, K, 2) crop px.");
+      "(N, K, 2) crop px. camera: (fx, fy, cx, cy), a 3x3 K, or camera_matrix= (a pinhole: non-zero\n"
+      "dist_coeffs / fisheye raise ValueError).");
 }
 
 }  // namespace heatpose_python

@@ -17,11 +17,14 @@
 #include <cstdint>
 #include <string>
 #include <utility>
+#include <variant>
 #include <vector>
 
 #include <Eigen/Core>
 
 #include "heatpose/core/camera.hpp"
+#include "heatpose/core/fisheye_camera.hpp"
+#include "heatpose/core/opencv_camera.hpp"
 #include "heatpose/core/expected.hpp"
 #include "heatpose/core/half.hpp"
 #include "heatpose/io/mesh_types.hpp"
@@ -134,6 +137,59 @@ py::array_t<double> to_numpy(const Eigen::Vector3d& v);
 /// A camera from (fx, fy, cx, cy) or a 3x3 intrinsic matrix.
 hp::PinholeCamera<double> as_camera(const py::handle& obj, const char* name = "camera");
 
+/// The C++ camera a call runs with: the three models every camera-taking call accepts.
+using AnyCamera = std::variant<hp::PinholeCamera<double>, hp::OpenCvCamera<double>, hp::FisheyeCamera<double>>;
+
+/// heatpose.CameraModel: a lens as OpenCV users hold it (K with distCoeffs in OpenCV's order,
+/// or cv::fisheye's k1..k4), kept as given, and the C++ camera the calls use (the pinhole
+/// itself for all-zero (or no) OpenCV coefficients, so that those give exactly the pinhole
+/// answer).
+struct CameraModel {
+  enum class Kind { Pinhole, OpenCv, Fisheye };
+  Kind kind = Kind::Pinhole;
+  hp::PinholeCamera<double> pinhole;
+  std::vector<double> coefficients;  // dist_coeffs (OpenCv) or k1..k4 (Fisheye) as given; empty for Pinhole
+  AnyCamera camera;
+
+  /// Checked: InvalidArgument naming the problem (who is the caller's name for messages).
+  static CameraModel make(Kind kind, const hp::PinholeCamera<double>& pinhole, std::vector<double> coefficients,
+                          const std::string& who);
+  const char* model_name() const;
+};
+
+/// The camera of a call that takes one: `camera` ((fx, fy, cx, cy), a 3x3 K or a
+/// heatpose.CameraModel), or `camera_matrix` (3x3), each optionally with `dist_coeffs`
+/// (4/5/8/12/14 values in OpenCV's order, any (N,), (1, N) or (N, 1) array) or `fisheye`
+/// (4 values) as cv2 takes them. ValueError naming the argument (and `who`) otherwise.
+CameraModel camera_model_of(const char* who, const py::handle& camera, const py::handle& camera_matrix,
+                            const py::handle& dist_coeffs, const py::handle& fisheye);
+inline AnyCamera camera_of(const char* who, const py::handle& camera, const py::handle& camera_matrix,
+                           const py::handle& dist_coeffs, const py::handle& fisheye) {
+  return camera_model_of(who, camera, camera_matrix, dist_coeffs, fisheye).camera;
+}
+/// The same for a call whose C++ side takes a pinhole camera only: ValueError for a lens
+/// with distortion (zero dist_coeffs are the pinhole and accepted).
+hp::PinholeCamera<double> pinhole_camera_of(const char* who, const char* why, const py::handle& camera,
+                                            const py::handle& camera_matrix, const py::handle& dist_coeffs,
+                                            const py::handle& fisheye);
+
+/// f(camera) with the C++ camera type of `c` (PinholeCamera, OpenCvCamera or FisheyeCamera).
+template <typename F>
+decltype(auto) with_camera(const AnyCamera& c, F&& f) {
+  return std::visit(std::forward<F>(f), c);
+}
+
+/// The keyword arguments every call that takes a camera adds (after py::kw_only()), in this
+/// order in the bound function: camera_matrix, dist_coeffs, fisheye.
+#define HEATPOSE_PY_CAMERA_KWARGS \
+  py::arg("camera_matrix") = py::none(), py::arg("dist_coeffs") = py::none(), py::arg("fisheye") = py::none()
+
+/// The docstring sentence on those arguments.
+#define HEATPOSE_PY_CAMERA_DOC                                                                                   \
+  "camera: (fx, fy, cx, cy), a 3x3 K or a CameraModel; or camera_matrix= (3x3) with dist_coeffs= (OpenCV's\n"    \
+  "order, 4/5/8/12/14 values) or fisheye= (k1..k4, cv::fisheye), as cv2.solvePnP takes them (dist_coeffs /\n"   \
+  "fisheye may also go with an array camera). Image points are raw (distorted) px.\n"
+
 /// A 3x3 rotation (row-major numpy layout).
 Eigen::Matrix3d as_rotation(const py::handle& R, const char* name);
 
@@ -175,6 +231,7 @@ struct PyMesh {
   hp::MeshD mesh;
 };
 
+void bind_camera(py::module_& m);
 void bind_geometry(py::module_& m);
 void bind_synth(py::module_& m);
 void bind_heatmap(py::module_& m);

@@ -140,6 +140,7 @@ PYBIND11_MODULE(_heatpose, m) {
       "heatpose.PoseError", "The data has no answer: degenerate geometry, no consensus, no convergence.",
       PyExc_RuntimeError, nullptr);
   m.attr("PoseError") = pybind11::reinterpret_borrow<pybind11::object>(hpy::failure_type());
+  hpy::bind_camera(m);
   hpy::bind_geometry(m);
   hpy::bind_heatmap(m);
   hpy::bind_pose(m);
