@@ -159,26 +159,21 @@ bool write_pictures(const std::string& out, const DemoObject& object, const synt
   return ok;
 }
 
-}  // namespace
+struct DemoRun {
+  int frames;
+  std::uint64_t seed;
+  std::string out;
+  double noise_px, outlier_rate;
+};
 
-int main(int argc, char** argv) {
-  int frames = 150;
-  std::uint64_t seed = 2026;
-  std::string out = ".";
-  double noise_px = 3.0, outlier_rate = 0.25;
-  ex::Args args("demo",
-                "The HeatNet geometry path on synthetic frames of two objects made by code: simulated\n"
-                "heatmaps -> keypoints -> pose, scored with ADD / ADD-S for the authors' configuration\n"
-                "and heatpose's, RGB and RGB-D. Writes heatmaps.png, keypoints.png, pose.png and\n"
-                "accuracy_curve.svg to --out.");
-  args.option("--frames", frames, "frames per object", 1, 1000000)
-      .option("--seed", seed, "random seed of the frames", 0, std::numeric_limits<long long>::max())
-      .option("--out", out, "folder for the pictures (created if missing)", "DIR")
-      .option("--noise", noise_px, "keypoint noise of the simulated network, crop px", 0.0, 100.0)
-      .option("--outliers", outlier_rate, "share of keypoints with an outlier peak", 0.0, 1.0);
-  if (const int exit_code = args.parse(argc, argv); exit_code >= 0) return exit_code;
-  if (!ex::make_output_dir("demo", out)) return 1;
-  const auto camera = linemod_camera<double>();
+/// The demo on frames rendered through `camera` (any model); with a lens model, one more row
+/// shows what ignoring the lens costs (its pinhole intrinsics only).
+template <typename Camera>
+int run_demo(const Camera& camera, const char* camera_name, const DemoRun& run) {
+  const int frames = run.frames;
+  const std::uint64_t seed = run.seed;
+  const std::string& out = run.out;
+  const double noise_px = run.noise_px, outlier_rate = run.outlier_rate;
   const int num_keypoints = 50;  // as in the paper
   std::vector<DemoObject> objects;
   objects.push_back(make_object("drill", synth::demo_object<double>(), false, num_keypoints));
@@ -190,6 +185,7 @@ int main(int argc, char** argv) {
       {"heatpose (DARK, weighted LO-RANSAC)", PipelineOptions<double>(), false},
       {"heatpose + depth (RGB-D, joint)", PipelineOptions<double>(), true},
   };
+  if constexpr (Camera::is_distorted) configs.push_back({"heatpose, lens ignored (pinhole only)", PipelineOptions<double>(), false});
   const HeatmapCodec<double> codec = configs[0].options.heatmap.codec;
 
   synth::SceneOptions<double> scene;
@@ -200,8 +196,8 @@ int main(int argc, char** argv) {
   scene.box_jitter = 0.1;
   scene.network.background_noise = 0.02;
 
-  std::printf("heatpose %s demo: %d frames x %zu objects, %d FPS keypoints, LINEMOD camera\n", version_string(),
-              frames, objects.size(), num_keypoints);
+  std::printf("heatpose %s demo: %d frames x %zu objects, %d FPS keypoints, %s\n", version_string(), frames,
+              objects.size(), num_keypoints, camera_name);
   std::printf("simulated network: %.1f crop-px noise, %.0f%% outlier peaks, %.0f%% spurious, %.0f%% missing; "
               "box jitter %.0f%%; depth noise %.1f mm at 1 m\n\n",
               scene.network.position_noise_px, 100 * scene.network.outlier_rate, 100 * scene.network.spurious_peak_rate,
@@ -221,9 +217,12 @@ int main(int argc, char** argv) {
       }
       for (std::size_t c = 0; c < configs.size(); ++c) {
         const auto t0 = std::chrono::steady_clock::now();
+        const bool ignore_lens = c == 4;
         const PipelineResult<double> est =
             configs[c].rgbd ? estimate_pose(frame->heatmap_view(), frame->crop, camera, object.keypoints,
                                             frame->view.depth_view(), configs[c].options, DepthOptions<double>{}, workspaces[c])
+            : ignore_lens   ? estimate_pose(frame->heatmap_view(), frame->crop, camera.pinhole(), object.keypoints,
+                                            configs[c].options, workspaces[c].rgb)
                             : estimate_pose(frame->heatmap_view(), frame->crop, camera, object.keypoints,
                                             configs[c].options, workspaces[c].rgb);
         const double us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
@@ -240,7 +239,7 @@ int main(int argc, char** argv) {
         }
         r.errors.push_back(error / object.model.diameter());  // as a fraction of the diameter
         r.errors_per_object[o].push_back(error / object.model.diameter());
-        if (o == 0 && f == 0 && c == 2 && !write_pictures(out, object, *frame, est, codec, camera)) return 1;
+        if (o == 0 && f == 0 && c == 2 && !write_pictures(out, object, *frame, est, codec, camera.pinhole())) return 1;
       }
     }
   }
@@ -261,11 +260,11 @@ int main(int argc, char** argv) {
 
   // Accuracy against the threshold (fraction of the diameter), all configurations.
   std::vector<ex::Series> series;
-  const char* colours[] = {"#d62728", "#ff9896", "#1f77b4", "#2ca02c"};
+  const char* colours[] = {"#d62728", "#ff9896", "#1f77b4", "#2ca02c", "#7f7f7f"};
   for (std::size_t c = 0; c < configs.size(); ++c) {
     ex::Series s;
     s.label = configs[c].name;
-    s.colour = colours[c % 4];
+    s.colour = colours[c % 5];
     for (int i = 0; i <= 40; ++i) {
       const double t = 0.2 * i / 40.0;
       s.x.push_back(t);
@@ -287,4 +286,36 @@ int main(int argc, char** argv) {
   const std::string shown = ex::shown_path(out);
   std::printf("wrote %s/: heatmaps.png, keypoints.png, pose.png, accuracy_curve.svg\n", shown.c_str());
   return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int frames = 150;
+  std::uint64_t seed = 2026;
+  std::string out = ".";
+  double noise_px = 3.0, outlier_rate = 0.25;
+  std::string lens = "none";
+  ex::Args args("demo",
+                "The HeatNet geometry path on synthetic frames of two objects made by code: simulated\n"
+                "heatmaps -> keypoints -> pose, scored with ADD / ADD-S for the authors' configuration\n"
+                "and heatpose's, RGB and RGB-D. Writes heatmaps.png, keypoints.png, pose.png and\n"
+                "accuracy_curve.svg to --out.");
+  args.option("--frames", frames, "frames per object", 1, 1000000)
+      .option("--seed", seed, "random seed of the frames", 0, std::numeric_limits<long long>::max())
+      .option("--out", out, "folder for the pictures (created if missing)", "DIR")
+      .option("--noise", noise_px, "keypoint noise of the simulated network, crop px", 0.0, 100.0)
+      .option("--outliers", outlier_rate, "share of keypoints with an outlier peak", 0.0, 1.0)
+      .option("--distortion", lens, "lens of the camera: none (LINEMOD's pinhole), barrel (OpenCV model, 5 coefficients), "
+              "realsense (a RealSense-like lens), fisheye (cv::fisheye); frames are rendered through it", "MODEL");
+  if (const int exit_code = args.parse(argc, argv); exit_code >= 0) return exit_code;
+  if (!ex::make_output_dir("demo", out)) return 1;
+  const PinholeCameraD pinhole = linemod_camera<double>();
+  const DemoRun run{frames, seed, out, noise_px, outlier_rate};
+  if (lens == "none") return run_demo(pinhole, "LINEMOD camera", run);
+  if (lens == "barrel") return run_demo(OpenCvCameraD(pinhole, {-0.28, 0.07, 0.0006, -0.0004, -0.008}), "barrel lens (OpenCV, 5 coefficients)", run);
+  if (lens == "realsense") return run_demo(OpenCvCameraD(pinhole, {0.15, -0.35, 0.0012, -0.0018, 0.2}), "RealSense-like lens (OpenCV, 5 coefficients)", run);
+  if (lens == "fisheye") return run_demo(FisheyeCameraD(pinhole, {0.08, -0.02, 0.004, -0.001}), "fisheye lens (cv::fisheye)", run);
+  std::fprintf(stderr, "demo: --distortion must be none, barrel, realsense or fisheye, got '%s'\n", lens.c_str());
+  return 2;
 }

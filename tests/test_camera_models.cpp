@@ -291,3 +291,107 @@ TEST_CASE("PnP family through lens models: exact on noise-free corner-to-corner 
   run(OpenCvCameraD(kPin, kFull14));
   run(FisheyeCameraD(kPin, kFisheye));
 }
+
+#include <heatpose/synth.hpp>
+
+namespace {
+
+struct LensRun {
+  double median_trans_mm = 0;
+  int successes = 0;
+  int frames = 0;
+};
+
+// estimate_pose on frames rendered through `lens`, solved with `solve_camera`.
+template <typename Lens, typename SolveCamera>
+LensRun run_frames(const Lens& lens, const SolveCamera& solve_camera, double lateral, bool rgbd, std::uint64_t seed) {
+  const auto setup = synth::make_demo_setup<double>(12, 4000, 5);
+  REQUIRE(setup);
+  synth::SceneOptions<double> scene;
+  scene.lateral = lateral;
+  scene.max_attempts = 400;
+  scene.network.position_noise_px = 1.0;
+  std::mt19937_64 rng(seed);
+  std::vector<double> errors;
+  LensRun run;
+  for (int f = 0; f < 12; ++f) {
+    auto frame = synth::make_frame(setup->mesh.vertices, setup->mesh.faces, setup->keypoints, lens, setup->codec, scene, rng);
+    REQUIRE(frame);
+    ++run.frames;
+    const auto est = rgbd ? estimate_pose(frame->heatmap_view(), frame->crop, solve_camera, setup->keypoints,
+                                          frame->view.depth_view())
+                          : estimate_pose(frame->heatmap_view(), frame->crop, solve_camera, setup->keypoints);
+    if (!est) continue;
+    ++run.successes;
+    errors.push_back((est.pose.t - frame->cam_T_obj.t).norm());
+  }
+  std::sort(errors.begin(), errors.end());
+  run.median_trans_mm = errors.empty() ? 1e9 : errors[errors.size() / 2];
+  return run;
+}
+
+}  // namespace
+
+TEST_CASE("pipeline through a lens: as accurate off-axis as on it; ignoring the lens is not", "[camera][lens][pipeline]") {
+  const OpenCvCameraD lens(linemod_camera<double>(), kBarrel8);
+  const LensRun centre = run_frames(lens, lens, 0.03, false, 1);
+  const LensRun corner = run_frames(lens, lens, 0.4, false, 2);
+  const LensRun ignored = run_frames(lens, lens.pinhole(), 0.4, false, 2);
+  INFO("median translation error, mm: centre " << centre.median_trans_mm << ", off-axis " << corner.median_trans_mm
+                                               << ", off-axis with the lens ignored " << ignored.median_trans_mm);
+  CHECK(centre.successes >= 11);
+  CHECK(corner.successes >= 11);
+  CHECK(corner.median_trans_mm < 2.0 * centre.median_trans_mm + 1.0);
+  CHECK(ignored.median_trans_mm > 3.0 * corner.median_trans_mm);
+  // RGB-D: the depth rendered through the lens, read at the raw pixel, lifted along the ray.
+  const LensRun depth = run_frames(lens, lens, 0.4, true, 3);
+  INFO("RGB-D off-axis median translation error " << depth.median_trans_mm << " mm");
+  CHECK(depth.successes >= 11);
+  CHECK(depth.median_trans_mm < corner.median_trans_mm);
+  // A fisheye lens the same way.
+  const FisheyeCameraD fe(linemod_camera<double>(), std::array<double, 4>{0.08, -0.02, 0.004, -0.001});
+  const LensRun fe_corner = run_frames(fe, fe, 0.4, false, 4);
+  CHECK(fe_corner.successes >= 11);
+  CHECK(fe_corner.median_trans_mm < 2.0 * centre.median_trans_mm + 1.0);
+}
+
+TEST_CASE("synth through a lens: rendered depth and keypoints follow the lens model", "[camera][lens][synth]") {
+  const auto setup = synth::make_demo_setup<double>(8, 2000, 9);
+  REQUIRE(setup);
+  const OpenCvCameraD lens(linemod_camera<double>(), kBarrel8);
+  PoseD pose;
+  pose.R = Eigen::AngleAxisd(0.5, Eigen::Vector3d(0.3, 1, 0.2).normalized()).toRotationMatrix();
+  pose.t = Eigen::Vector3d(-200, -130, 700);  // towards the top-left corner
+  const auto view = synth::render_mesh(setup->mesh, pose, lens);
+  REQUIRE(view);
+  // Every surface pixel's depth is the z of a point of the mesh's surface on that pixel's
+  // ray: reprojecting (ray * depth) lands on the pixel, and the face plane contains it.
+  const Eigen::Matrix3Xd p_cam = pose.apply(setup->mesh.vertices);
+  int checked = 0;
+  for (int v = 0; v < view->height; v += 7)
+    for (int u = 0; u < view->width; u += 7) {
+      const int f = view->face[static_cast<std::size_t>(v * view->width + u)];
+      if (f < 0) continue;
+      const double z = view->depth_at(u, v);
+      Eigen::Vector3d p(0, 0, 0);
+      REQUIRE(lens.unproject(Eigen::Vector2d(u, v), z, p));
+      CHECK((lens.project(p) - Eigen::Vector2d(u, v)).norm() < 1e-6);
+      const Eigen::Vector3d a = p_cam.col(setup->mesh.faces(0, f)), b = p_cam.col(setup->mesh.faces(1, f)),
+                            c = p_cam.col(setup->mesh.faces(2, f));
+      const Eigen::Vector3d n = (b - a).cross(c - a).normalized();
+      CHECK(std::abs(n.dot(p - a)) < 1e-3);  // float depth
+      ++checked;
+    }
+  CHECK(checked > 50);
+  // The mask matches the pinhole render warped through the lens at the centre of the object.
+  const Eigen::Vector2d centre_px = lens.project(pose.t);
+  CHECK(view->mask[static_cast<std::size_t>(std::lround(centre_px.y()) * view->width + std::lround(centre_px.x()))] == 255);
+  // A training sample through the lens: its crop keypoints are the lens projections.
+  std::mt19937_64 rng(4);
+  synth::TrainingSampleOptions<double> options;
+  const auto sample = synth::make_training_sample(setup->mesh.vertices, setup->mesh.faces, setup->keypoints, lens, 128,
+                                                  128, options, rng);
+  REQUIRE(sample);
+  const Eigen::Matrix2Xd expected = sample->crop.image_to_crop(lens.project(sample->cam_T_obj.apply(setup->keypoints)));
+  CHECK((sample->keypoints_crop - expected).cwiseAbs().maxCoeff() < 1e-9);
+}

@@ -105,11 +105,16 @@ class FisheyeCamera : public detail::LensCameraBase<FisheyeCamera<Scalar>, Scala
       return true;
     }
     double theta = 0;
-    if (!detail::lens_invert_radial(Theta{kd_}, td, max_theta_, theta)) return false;
-    // One Newton polish of the bisection's root (it is already at double precision).
-    double f = 0, df = 0;
-    detail::lens_fisheye_theta(kd_, theta, f, df);
-    if (df > 0) theta -= (f - td) / df;
+    if (!detail::lens_invert_radial(Theta{kd_}, td, max_theta_, theta, 1e-9)) return false;
+    // Newton polishes the bracketed root (theta_d is increasing there).
+    for (int it = 0; it < 8; ++it) {
+      double f = 0, df = 0;
+      detail::lens_fisheye_theta(kd_, theta, f, df);
+      if (!(df > 0)) break;
+      const double step = (f - td) / df;
+      theta -= step;
+      if (std::abs(step) <= 1e-17 * (1 + theta)) break;
+    }
     if (!(theta >= 0 && theta < max_theta_)) return false;
     const double scale = std::tan(theta) / td;
     x = xd * scale, y = yd * scale;

@@ -131,18 +131,23 @@ class OpenCvCamera : public detail::LensCameraBase<OpenCvCamera<Scalar>, Scalar>
       ux = (inv[0] * xd + inv[1] * yd + inv[2]) / w;
       uy = (inv[3] * xd + inv[4] * yd + inv[5]) / w;
     }
+    const double target[2] = {xd, yd};
+    const auto distort = [this](double a, double b, double* o, double* j) { distort_normalized(a, b, o, j); };
+    const auto accept = [&](double res, double det) {
+      return std::isfinite(x) && std::isfinite(y) && res <= tolerance && det > 0 &&
+             x * x + y * y <= max_radius_ * max_radius_;
+    };
+    double det = 0;
+    // A cheap start first: three of cv::undistortPoints' fixed-point steps, then Newton.
+    if (fixed_point_start(ux, uy, x, y) && accept(detail::lens_newton(distort, target, 1e-3 * tolerance, x, y, det), det))
+      return true;
+    // The safe start: bisection on the radial part inside the monotone region.
     const double rd = std::sqrt(ux * ux + uy * uy);
     double r = 0;
-    if (rd > 0 && !detail::lens_invert_radial(Radial{&lens_}, rd, max_radius_, r)) return false;
+    if (rd > 0 && !detail::lens_invert_radial(Radial{&lens_}, rd, max_radius_, r, 1e-9)) return false;
     x = rd > 0 ? ux * r / rd : 0.0;
     y = rd > 0 ? uy * r / rd : 0.0;
-    const double target[2] = {xd, yd};
-    double det = 0;
-    const double res =
-        detail::lens_newton([this](double a, double b, double* o, double* j) { distort_normalized(a, b, o, j); },
-                            target, x, y, det);
-    return std::isfinite(x) && std::isfinite(y) && res <= tolerance && det > 0 &&
-           x * x + y * y <= max_radius_ * max_radius_;
+    return accept(detail::lens_newton(distort, target, 1e-3 * tolerance, x, y, det), det);
   }
 
  private:
@@ -159,6 +164,22 @@ class OpenCvCamera : public detail::LensCameraBase<OpenCvCamera<Scalar>, Scalar>
       return true;
     }
   };
+
+  // x = (x0 - delta(x)) / g(r2), three times from x = x0 (the untilted distorted point).
+  bool fixed_point_start(double x0, double y0, double& x, double& y) const {
+    const double* k = lens_.k;
+    x = x0, y = y0;
+    for (int it = 0; it < 3; ++it) {
+      const double r2 = x * x + y * y;
+      double g = 0, dg = 0;
+      if (!detail::lens_opencv_radial(lens_, r2, g, dg) || !(g > 0)) return false;
+      const double dx = 2 * k[2] * x * y + k[3] * (r2 + 2 * x * x) + k[8] * r2 + k[9] * r2 * r2;
+      const double dy = k[2] * (r2 + 2 * y * y) + 2 * k[3] * x * y + k[10] * r2 + k[11] * r2 * r2;
+      x = (x0 - dx) / g;
+      y = (y0 - dy) / g;
+    }
+    return std::isfinite(x) && std::isfinite(y) && x * x + y * y <= max_radius_ * max_radius_;
+  }
 
   static bool invert3(const double* m, double* inv) {
     const double c00 = m[4] * m[8] - m[5] * m[7], c01 = m[5] * m[6] - m[3] * m[8], c02 = m[3] * m[7] - m[4] * m[6];

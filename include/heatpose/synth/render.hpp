@@ -152,10 +152,82 @@ Expected<RenderedView> render_mesh(const Eigen::Matrix<Scalar, 3, Eigen::Dynamic
   return view;
 }
 
+/// Renders through a lens model (OpenCvCamera, FisheyeCamera): what that camera's raw,
+/// distorted image shows. Each pixel's ray is its undistorted normalised point; the face it
+/// hits is read from a pinhole rendering of the same intrinsics on a canvas covering every
+/// ray (nearest sample, so silhouettes are placed to half a pinhole pixel), and the depth is
+/// that face's plane intersected with the pixel's own ray (exact for the face). Pixels the
+/// model cannot undistort, or whose ray leaves a canvas capped at 4x the image in each
+/// direction, show background.
+template <typename Scalar, template <typename> class CameraT, heatpose::detail::EnableIfDistorted<CameraT<Scalar>> = 0>
+Expected<RenderedView> render_mesh(const Eigen::Matrix<Scalar, 3, Eigen::Dynamic>& vertices,
+                                   const Eigen::Matrix<int, 3, Eigen::Dynamic>& faces, const Pose<Scalar>& cam_T_obj,
+                                   const CameraT<Scalar>& camera, const RasterOptions<Scalar>& options = {}) {
+  if (Status s = camera.validate(); !s) return Error{s.error().code, "render_mesh: " + s.error().message};
+  if (options.width <= 0 || options.height <= 0 || options.width > 16384 || options.height > 16384)
+    return Error{ErrorCode::InvalidArgument, "render_mesh: image size must be in [1, 16384]"};
+  const PinholeCamera<Scalar>& k = camera.pinhole();
+  const std::size_t pixels = static_cast<std::size_t>(options.width) * static_cast<std::size_t>(options.height);
+  std::vector<Eigen::Matrix<Scalar, 2, 1>> rays(pixels, Eigen::Matrix<Scalar, 2, 1>::Zero());
+  std::vector<char> has_ray(pixels, 0);
+  double lo_u = 0, hi_u = options.width - 1, lo_v = 0, hi_v = options.height - 1;
+  for (int v = 0; v < options.height; ++v)
+    for (int u = 0; u < options.width; ++u) {
+      const std::size_t i = static_cast<std::size_t>(v) * static_cast<std::size_t>(options.width) + static_cast<std::size_t>(u);
+      if (!camera.undistort_point(Eigen::Matrix<Scalar, 2, 1>(static_cast<Scalar>(u), static_cast<Scalar>(v)), rays[i]))
+        continue;
+      has_ray[i] = 1;
+      const double iu = static_cast<double>(k.fx * rays[i].x() + k.cx), iv = static_cast<double>(k.fy * rays[i].y() + k.cy);
+      lo_u = std::min(lo_u, iu), hi_u = std::max(hi_u, iu), lo_v = std::min(lo_v, iv), hi_v = std::max(hi_v, iv);
+    }
+  // The pinhole canvas: every ray's ideal px, 2 px margin, at most 4x the image per side.
+  const double cap_u = 4.0 * options.width, cap_v = 4.0 * options.height;
+  lo_u = std::max(lo_u, -cap_u), hi_u = std::min(hi_u, options.width + cap_u);
+  lo_v = std::max(lo_v, -cap_v), hi_v = std::min(hi_v, options.height + cap_v);
+  const int off_u = static_cast<int>(std::floor(lo_u)) - 2, off_v = static_cast<int>(std::floor(lo_v)) - 2;
+  RasterOptions<Scalar> canvas = options;
+  canvas.width = std::min(16384, static_cast<int>(std::ceil(hi_u)) + 3 - off_u);
+  canvas.height = std::min(16384, static_cast<int>(std::ceil(hi_v)) + 3 - off_v);
+  const PinholeCamera<Scalar> shifted{k.fx, k.fy, k.cx - static_cast<Scalar>(off_u), k.cy - static_cast<Scalar>(off_v)};
+  auto base = render_mesh<Scalar>(vertices, faces, cam_T_obj, shifted, canvas);
+  if (!base) return base;
+  const Eigen::Matrix<Scalar, 3, Eigen::Dynamic> p_cam = cam_T_obj.apply(vertices);
+  RenderedView view;
+  view.width = options.width;
+  view.height = options.height;
+  view.depth.assign(pixels, 0.f);
+  view.mask.assign(pixels, 0);
+  view.face.assign(pixels, -1);
+  view.shade.assign(pixels, options.background);
+  for (std::size_t i = 0; i < pixels; ++i) {
+    if (!has_ray[i]) continue;
+    const long cu = std::lround(static_cast<double>(shifted.fx * rays[i].x() + shifted.cx));
+    const long cv = std::lround(static_cast<double>(shifted.fy * rays[i].y() + shifted.cy));
+    if (cu < 0 || cv < 0 || cu >= base->width || cv >= base->height) continue;
+    const std::size_t j = static_cast<std::size_t>(cv) * static_cast<std::size_t>(base->width) + static_cast<std::size_t>(cu);
+    const int f = base->face[j];
+    if (f < 0) continue;
+    // The face's plane n . p = n . a met by the ray p = z (x, y, 1).
+    const Eigen::Matrix<Scalar, 3, 1> a = p_cam.col(faces(0, f)), b = p_cam.col(faces(1, f)), c = p_cam.col(faces(2, f));
+    const Eigen::Matrix<Scalar, 3, 1> n = (b - a).cross(c - a);
+    const Scalar denom = n.x() * rays[i].x() + n.y() * rays[i].y() + n.z();
+    Scalar z = static_cast<Scalar>(base->depth[j]);
+    if (std::abs(denom) > Scalar(1e-12) * n.norm()) {
+      const Scalar exact = n.dot(a) / denom;
+      if (std::isfinite(exact) && exact > 0) z = exact;
+    }
+    view.depth[i] = static_cast<float>(z);
+    view.mask[i] = 255;
+    view.face[i] = f;
+    view.shade[i] = base->shade[j];
+  }
+  return view;
+}
+
 /// Duck-typed overload for any mesh with `vertices` (3xN) and `faces` (3xF int) members,
 /// e.g. heatpose::Mesh<Scalar>.
-template <typename MeshT, typename Scalar>
-auto render_mesh(const MeshT& mesh, const Pose<Scalar>& cam_T_obj, const PinholeCamera<Scalar>& camera,
+template <typename MeshT, typename Scalar, template <typename> class CameraT>
+auto render_mesh(const MeshT& mesh, const Pose<Scalar>& cam_T_obj, const CameraT<Scalar>& camera,
                  const RasterOptions<Scalar>& options = {}) -> decltype(mesh.vertices, mesh.faces, Expected<RenderedView>(Error{})) {
   return render_mesh<Scalar>(mesh.vertices, mesh.faces, cam_T_obj, camera, options);
 }
@@ -163,9 +235,9 @@ auto render_mesh(const MeshT& mesh, const Pose<Scalar>& cam_T_obj, const Pinhole
 /// Per point (3xN, object frame): true when it projects inside the image and is not hidden
 /// by the rendered surface, i.e. its depth is within `tolerance` (model units) of the z-buffer
 /// at the nearest pixel (or in front of it). Self-occluded keypoints come out false.
-template <typename Scalar, typename Derived>
+template <typename Scalar, typename Derived, template <typename> class CameraT>
 std::vector<bool> visible_points(const Eigen::MatrixBase<Derived>& points_obj, const Pose<Scalar>& cam_T_obj,
-                                 const PinholeCamera<Scalar>& camera, const RenderedView& view, Scalar tolerance) {
+                                 const CameraT<Scalar>& camera, const RenderedView& view, Scalar tolerance) {
   std::vector<bool> visible(static_cast<std::size_t>(points_obj.cols()), false);
   const Eigen::Matrix<Scalar, 3, Eigen::Dynamic> p_cam = cam_T_obj.apply(points_obj);
   for (Eigen::Index i = 0; i < points_obj.cols(); ++i) {

@@ -64,13 +64,14 @@ struct SyntheticFrame {
 };
 
 /// Renders one frame of `vertices`/`faces` (object frame, model units) with `keypoints_3d`
-/// (3xK, object frame). Fails when the camera is invalid or no pose within
+/// (3xK, object frame), seen by `camera` (any model: a lens camera renders the raw,
+/// distorted image and its keypoints). Fails when the camera is invalid or no pose within
 /// `max_attempts` keeps the object inside the image.
-template <typename Scalar, typename Codec, typename Rng>
+template <typename Scalar, typename Codec, typename Rng, template <typename> class CameraT>
 Expected<SyntheticFrame<Scalar>> make_frame(const Eigen::Matrix<Scalar, 3, Eigen::Dynamic>& vertices,
                                             const Eigen::Matrix<int, 3, Eigen::Dynamic>& faces,
                                             const Eigen::Matrix<Scalar, 3, Eigen::Dynamic>& keypoints_3d,
-                                            const PinholeCamera<Scalar>& camera, const Codec& codec,
+                                            const CameraT<Scalar>& camera, const Codec& codec,
                                             const SceneOptions<Scalar>& options, Rng& rng) {
   using Vector2 = Eigen::Matrix<Scalar, 2, 1>;
   using Vector3 = Eigen::Matrix<Scalar, 3, 1>;

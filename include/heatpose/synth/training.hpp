@@ -97,13 +97,14 @@ Pose<Scalar> canonical_z_symmetric_pose(const Pose<Scalar>& cam_T_obj) {
 
 /// One sample of `vertices` / `faces` (object frame, model units, a closed mesh) with
 /// `keypoints_3d` (3xK, object frame), seen by `camera` through a crop of
-/// `input_width` x `input_height` px. Fails on an invalid camera, empty mesh or size, bad
+/// `input_width` x `input_height` px (any camera model: through a lens camera the crop is
+/// of the raw, distorted image). Fails on an invalid camera, empty mesh or size, bad
 /// options, or when no pose within `max_attempts` keeps the object inside the image.
-template <typename Scalar, typename Rng>
+template <typename Scalar, typename Rng, template <typename> class CameraT>
 Expected<TrainingSample<Scalar>> make_training_sample(const Eigen::Matrix<Scalar, 3, Eigen::Dynamic>& vertices,
                                                       const Eigen::Matrix<int, 3, Eigen::Dynamic>& faces,
                                                       const Eigen::Matrix<Scalar, 3, Eigen::Dynamic>& keypoints_3d,
-                                                      const PinholeCamera<Scalar>& camera, int input_width,
+                                                      const CameraT<Scalar>& camera, int input_width,
                                                       int input_height, const TrainingSampleOptions<Scalar>& options,
                                                       Rng& rng) {
   using Vector3 = Eigen::Matrix<Scalar, 3, 1>;

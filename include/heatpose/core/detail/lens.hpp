@@ -168,7 +168,7 @@ double lens_monotone_limit(const F& f, double r_end) {
 /// Solves rho(r) = target for r in [0, r_max] by bisection (rho increasing there); false
 /// when target is beyond rho(r_max).
 template <typename F>
-bool lens_invert_radial(const F& f, double target, double r_max, double& r) {
+bool lens_invert_radial(const F& f, double target, double r_max, double& r, double rel_tolerance = 1e-16) {
   double rho = 0, drho = 0;
   double hi = std::isfinite(r_max) ? r_max : 1.0;
   if (!std::isfinite(r_max)) {
@@ -176,7 +176,7 @@ bool lens_invert_radial(const F& f, double target, double r_max, double& r) {
   }
   if (!f(hi, rho, drho) || rho < target) return false;
   double lo = 0;
-  for (int i = 0; i < 200 && hi - lo > 1e-16 * (1 + hi); ++i) {
+  for (int i = 0; i < 200 && hi - lo > rel_tolerance * (1 + hi); ++i) {
     const double mid = 0.5 * (lo + hi);
     if (f(mid, rho, drho) && rho < target) lo = mid;
     else hi = mid;
@@ -186,21 +186,22 @@ bool lens_invert_radial(const F& f, double target, double r_max, double& r) {
 }
 
 /// Newton's method on d(x) = target (distorted normalised coordinates), from (x, y), with
-/// backtracking; stops when a step no longer reduces the residual. Returns the final
-/// residual norm (normalised units) and the determinant of the Jacobian there.
+/// backtracking; stops when the residual is below `done` or a step no longer reduces it.
+/// Returns the final residual norm (normalised units) and the Jacobian's determinant there.
 template <typename Distort>
-double lens_newton(const Distort& distort, const double* target, double& x, double& y, double& det) {
+double lens_newton(const Distort& distort, const double* target, double done, double& x, double& y, double& det) {
   double d[2], j[4];
   distort(x, y, d, j);
   double rx = d[0] - target[0], ry = d[1] - target[1];
   double res = std::sqrt(rx * rx + ry * ry);
   det = j[0] * j[3] - j[1] * j[2];
-  for (int it = 0; it < 100 && res > 0; ++it) {
+  for (int it = 0; it < 100 && res > done; ++it) {
     if (!(std::abs(det) > 1e-300)) break;
     const double sx = (j[3] * rx - j[1] * ry) / det, sy = (-j[2] * rx + j[0] * ry) / det;
+    if (std::abs(sx) + std::abs(sy) <= 1e-15 * (1 + std::abs(x) + std::abs(y))) break;  // at machine precision
     double step = 1;
     bool improved = false;
-    for (int h = 0; h < 40; ++h, step *= 0.5) {
+    for (int h = 0; h < 20; ++h, step *= 0.5) {
       const double nx = x - step * sx, ny = y - step * sy;
       double nd[2], nj[4];
       distort(nx, ny, nd, nj);
