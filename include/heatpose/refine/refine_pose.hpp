@@ -207,7 +207,8 @@ Expected<RefineResult<Scalar>> refine_pose(const Eigen::MatrixBase<D3>& points, 
 /// refine_pose through a lens model (OpenCvCamera, FisheyeCamera), on raw image px: the
 /// cost is the reprojection error in image px (terms' information in image px) through each
 /// point's lens Jacobian at its undistorted position, the first-order form of projecting
-/// through the model (the two agree to ~1e-3 of the noise: benchmarks/README, issue 28).
+/// through the model (on a strong barrel lens near a corner the two poses differ by 2% of
+/// their error, and neither is more accurate: benchmarks/README, "Lens distortion").
 template <typename D3, typename D2, template <typename> class CameraT, typename Scalar,
           detail::EnableIfDistorted<CameraT<Scalar>> = 0>
 Expected<RefineResult<Scalar>> refine_pose(const Eigen::MatrixBase<D3>& points, const Eigen::MatrixBase<D2>& image_points,
