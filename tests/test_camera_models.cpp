@@ -395,3 +395,47 @@ TEST_CASE("synth through a lens: rendered depth and keypoints follow the lens mo
   const Eigen::Matrix2Xd expected = sample->crop.image_to_crop(lens.project(sample->cam_T_obj.apply(setup->keypoints)));
   CHECK((sample->keypoints_crop - expected).cwiseAbs().maxCoeff() < 1e-9);
 }
+
+TEST_CASE("metrics through a lens: 2D projection error, MSPD and VSD's distances", "[camera][lens][metrics]") {
+  const OpenCvCameraD lens(linemod_camera<double>(), kBarrel8);
+  std::mt19937 rng(21);
+  std::uniform_real_distribution<double> u(-40, 40);
+  Eigen::Matrix3Xd pts(3, 30);
+  for (int i = 0; i < 30; ++i) pts.col(i) = Eigen::Vector3d(u(rng), u(rng), u(rng));
+  PoseD truth, est;
+  truth.t = Eigen::Vector3d(-220, -150, 650);  // near the top-left corner
+  est = truth;
+  est.R = Eigen::AngleAxisd(0.02, Eigen::Vector3d(0, 1, 0)).toRotationMatrix();
+  est.t += Eigen::Vector3d(2, -1, 5);
+  double mean = 0, worst = 0;  // oracle: the same sums through lens.project
+  for (int i = 0; i < 30; ++i) {
+    const double d = (lens.project(Eigen::Vector3d(est.R * pts.col(i) + est.t)) -
+                      lens.project(Eigen::Vector3d(truth.R * pts.col(i) + truth.t))).norm();
+    mean += d / 30, worst = std::max(worst, d);
+  }
+  const auto proj = projection_error_2d(pts, est, truth, lens);
+  REQUIRE(proj);
+  CHECK(*proj == Approx(mean).epsilon(1e-12));
+  const auto mspd = mspd_error(pts, est, truth, lens);
+  REQUIRE(mspd);
+  CHECK(*mspd == Approx(worst).epsilon(1e-12));
+  const auto model = ObjectModel<double>::create(pts);
+  REQUIRE(model);
+  CHECK(*model->mspd(est, truth, lens) == Approx(worst).epsilon(1e-12));
+  CHECK(*model->projection_error(est, truth, lens) == Approx(mean).epsilon(1e-12));
+  // VSD's distance image: |depth| * |(x', y', 1)| with (x', y') each pixel's undistorted ray.
+  std::vector<float> depth(48 * 64, 500.f);
+  const TensorView<const float, 2> dv(depth.data(), {48, 64});
+  std::vector<double> dist;
+  REQUIRE(depth_to_distance(dv, lens, dist));
+  for (int r = 0; r < 48; r += 5)
+    for (int c = 0; c < 64; c += 7) {
+      Eigen::Vector2d xn(0, 0);
+      REQUIRE(lens.undistort_point(Eigen::Vector2d(c, r), xn));
+      CHECK(dist[static_cast<std::size_t>(r * 64 + c)] == Approx(500.0 * std::sqrt(xn.squaredNorm() + 1)).epsilon(1e-12));
+    }
+  // The same depth for test, estimate and truth: no misalignment at any tau.
+  const auto vsd = vsd_error(dv, dv, dv, lens, 100.0);
+  REQUIRE(vsd);
+  for (double e : *vsd) CHECK(e == 0.0);
+}

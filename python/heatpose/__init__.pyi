@@ -348,7 +348,7 @@ def mspd_error(
     symmetries: Optional[ArrayLike] = None,
     *,
     camera_matrix: Optional[ArrayLike] = None,
-    dist_coeffs: Optional[ArrayLike] = None,  # a pinhole: zero (or no) coefficients
+    dist_coeffs: Optional[ArrayLike] = None,  # any lens: projections go through it
     fisheye: Optional[ArrayLike] = None,
 ) -> float: ...
 def rotation_error_deg(R_est: ArrayLike, R_gt: ArrayLike) -> float: ...

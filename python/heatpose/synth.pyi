@@ -25,7 +25,7 @@ def make_training_batch(
     z_min: float = 600.0,
     z_max: float = 1100.0,
     *,
-    camera_matrix: Optional[ArrayLike] = None,  # a pinhole: zero (or no) dist_coeffs
+    camera_matrix: Optional[ArrayLike] = None,  # with dist_coeffs= / fisheye=: crops of the raw, distorted image
     dist_coeffs: Optional[ArrayLike] = None,
     fisheye: Optional[ArrayLike] = None,
 ) -> Dict[str, npt.NDArray[np.generic]]: ...

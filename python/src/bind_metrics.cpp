@@ -13,7 +13,6 @@ namespace heatpose_python {
 
 namespace {
 
-const char* const kMspdPinhole = "BOP's MSPD projects through K alone: its images are undistorted";
 
 using Model = hp::ObjectModel<double>;
 
@@ -140,14 +139,14 @@ void bind_metrics(py::module_& m) {
         const auto rows = as_rows<double, 3>(points, "points");
         const auto syms = as_symmetries(symmetries);
         const hp::Pose<double> est = as_pose(R_est, t_est, "estimate"), gt = as_pose(R_gt, t_gt, "truth");
-        const hp::PinholeCamera<double> cam =
-            pinhole_camera_of("mspd_error", kMspdPinhole, camera, camera_matrix, dist_coeffs, fisheye);
-        return unwrap(without_gil([&] { return hp::mspd_error(rows.map, est, gt, cam, syms); }));
+        const AnyCamera cam = camera_of("mspd_error", camera, camera_matrix, dist_coeffs, fisheye);
+        return unwrap(without_gil(
+            [&] { return with_camera(cam, [&](const auto& c) { return hp::mspd_error(rows.map, est, gt, c, syms); }); }));
       },
       py::arg("points"), py::arg("R_est"), py::arg("t_est"), py::arg("R_gt"), py::arg("t_gt"),
       py::arg("camera") = py::none(), py::arg("symmetries") = py::none(), py::kw_only(), HEATPOSE_PY_CAMERA_KWARGS,
       "BOP's MSPD in px: min over symmetries of the max projected distance. camera: (fx, fy, cx, cy), a 3x3 K,\n"
-      "or camera_matrix= (a pinhole: BOP's images are undistorted; non-zero dist_coeffs raise ValueError).");
+      "a CameraModel, or camera_matrix= with dist_coeffs= / fisheye= (projections through the lens).");
   m.def(
       "rotation_error_deg",
       [](const py::handle& R_est, const py::handle& R_gt) {
@@ -184,12 +183,11 @@ void bind_metrics(py::module_& m) {
                       const py::handle& t_gt, const py::object& camera, const py::object& camera_matrix,
                       const py::object& dist_coeffs, const py::object& fisheye) {
         const hp::Pose<double> est = as_pose(R_est, t_est, "estimate"), gt = as_pose(R_gt, t_gt, "truth");
-        const hp::PinholeCamera<double> cam =
-            pinhole_camera_of("ObjectModel.mspd", kMspdPinhole, camera, camera_matrix, dist_coeffs, fisheye);
-        return unwrap(without_gil([&] { return model.mspd(est, gt, cam); }));
+        const AnyCamera cam = camera_of("ObjectModel.mspd", camera, camera_matrix, dist_coeffs, fisheye);
+        return unwrap(without_gil([&] { return with_camera(cam, [&](const auto& c) { return model.mspd(est, gt, c); }); }));
       }, py::arg("R_est"), py::arg("t_est"), py::arg("R_gt"), py::arg("t_gt"), py::arg("camera") = py::none(),
       py::kw_only(), HEATPOSE_PY_CAMERA_KWARGS,
-      "MSPD with the model's symmetries, px (a pinhole camera, as mspd_error).");
+      "MSPD with the model's symmetries, px (any camera, as mspd_error).");
 
   m.def(
       "symmetry_transformations",

@@ -30,9 +30,7 @@ void bind_synth(py::module_& m) {
          double z_min, double z_max, const py::object& camera_matrix, const py::object& dist_coeffs,
          const py::object& fisheye) {
         const Matrix3X<double> keypoints = as_rows<double, 3>(keypoints_3d, "keypoints_3d").map;
-        const hp::PinholeCamera<double> cam =
-            pinhole_camera_of("make_training_batch", "the renderer projects through K alone", camera, camera_matrix,
-                              dist_coeffs, fisheye);
+        const AnyCamera cam = camera_of("make_training_batch", camera, camera_matrix, dist_coeffs, fisheye);
         if (count < 1 || count > 100000) raise_value_error("make_training_batch: count must be in [1, 100000]");
         if (first_index < 0) raise_value_error("make_training_batch: first_index must be >= 0");
         hp::synth::TrainingSampleOptions<double> options;
@@ -54,8 +52,10 @@ void bind_synth(py::module_& m) {
           const std::size_t image_size = static_cast<std::size_t>(h * w * 3);
           for (std::int64_t i = 0; i < count; ++i) {
             auto rng = hp::synth::training_sample_rng(seed, static_cast<std::uint64_t>(first_index + i));
-            auto s = hp::synth::make_training_sample(mesh.mesh.vertices, mesh.mesh.faces, keypoints, cam, input_width,
+            auto s = with_camera(cam, [&](const auto& c) {
+              return hp::synth::make_training_sample(mesh.mesh.vertices, mesh.mesh.faces, keypoints, c, input_width,
                                                      input_height, options, rng);
+            });
             if (!s) return s.error();
             const auto j = static_cast<std::size_t>(i);
             std::copy(s->rgb.begin(), s->rgb.end(), image_data + j * image_size);
@@ -86,8 +86,8 @@ void bind_synth(py::module_& m) {
       "detection jitter, its crop rendered at input_width x input_height with random light, colour and\n"
       "background. Returns a dict: images (N, H, W, 3) uint8, R (N, 3, 3), t (N, 3) (canonical for a\n"
       "z-symmetric object with canonical_z_symmetry), boxes (N, 4) image px (x, y, w, h), keypoints_crop\n"
-      "(N, K, 2) crop px. camera: (fx, fy, cx, cy), a 3x3 K, or camera_matrix= (a pinhole: non-zero\n"
-      "dist_coeffs / fisheye raise ValueError).");
+      "(N, K, 2) crop px. camera: (fx, fy, cx, cy), a 3x3 K, a CameraModel, or camera_matrix= with\n"
+      "dist_coeffs= / fisheye= (the crops are then of the raw, distorted image).");
 }
 
 }  // namespace heatpose_python

@@ -232,31 +232,39 @@ def test_crop_camera_keeps_the_lens():
         np.testing.assert_allclose(cropped.project(p), crop.image_to_crop(camera.project(p)), rtol=0, atol=1e-9)
 
 
-def test_pinhole_only_calls_take_camera_matrix_and_refuse_a_lens():
+def test_mspd_and_training_batches_through_a_lens():
     rng = np.random.default_rng(7)
     points = rng.uniform(-30, 30, (50, 3))
-    R, t = np.eye(3), np.array([0.0, 0.0, 500.0])
+    R, t = np.eye(3), np.array([120.0, -80.0, 500.0])
     R2 = rotation([0, 1, 0], 0.01)
     a = hp.mspd_error(points, R2, t, R, t, K)
     assert a == hp.mspd_error(points, R2, t, R, t, camera_matrix=K, dist_coeffs=np.zeros(5))
     assert a == hp.mspd_error(points, R2, t, R, t, hp.CameraModel(K))
     model = hp.ObjectModel(points)
     assert model.mspd(R2, t, R, t, camera_matrix=K) == pytest.approx(a)
-    for call in (lambda **kw: hp.mspd_error(points, R2, t, R, t, camera_matrix=K, **kw),
-                 lambda **kw: model.mspd(R2, t, R, t, camera_matrix=K, **kw)):
-        with pytest.raises(ValueError, match="pinhole"):
-            call(**LENSES["opencv5"])
-        with pytest.raises(ValueError, match="pinhole"):
-            call(**LENSES["fisheye"])
+    for name in ("opencv5", "fisheye"):
+        camera = hp.CameraModel(K, **LENSES[name])
+        # Oracle: the max distance between the two poses' projections through the lens (no symmetry).
+        expected = np.max(np.linalg.norm(camera.project(points, R2, t) - camera.project(points, R, t), axis=1))
+        assert hp.mspd_error(points, R2, t, R, t, camera_matrix=K, **LENSES[name]) == pytest.approx(expected, abs=1e-9)
+        assert model.mspd(R2, t, R, t, camera) == pytest.approx(expected, abs=1e-9)
     mesh = hp.synth.cylinder(50, 120, 16, 2)
     kp = np.array([[0, 0, 60.0], [0, 0, -60], [50, 0, 0], [0, 50, 0]])
     kw = dict(input_width=32, input_height=32, count=1)
+    Kl = np.array([[572.4, 0, 325.3], [0, 573.6, 242.0], [0, 0, 1]])
     a = hp.synth.make_training_batch(mesh, kp, (572.4, 573.6, 325.3, 242.0), **kw)
-    b = hp.synth.make_training_batch(mesh, kp, camera_matrix=np.array([[572.4, 0, 325.3], [0, 573.6, 242.0], [0, 0, 1]]),
-                                     dist_coeffs=np.zeros(5), **kw)
+    b = hp.synth.make_training_batch(mesh, kp, camera_matrix=Kl, dist_coeffs=np.zeros(5), **kw)
     np.testing.assert_array_equal(a["images"], b["images"])
-    with pytest.raises(ValueError, match="make_training_batch: takes a pinhole"):
-        hp.synth.make_training_batch(mesh, kp, camera_matrix=K, **LENSES["opencv5"], **kw)
+    # Through a lens: the crop keypoints are the lens projections mapped into the crop box.
+    lens = dict(dist_coeffs=np.array([-0.28, 0.07, 0.0006, -0.0004, -0.008]))
+    c = hp.synth.make_training_batch(mesh, kp, camera_matrix=Kl, **lens, **kw)
+    camera = hp.CameraModel(Kl, **lens)
+    uv = camera.project(kp, c["R"][0], c["t"][0])
+    crop = hp.CropTransform.from_box(c["boxes"][0], 32, 32, padding=1.15)
+    np.testing.assert_allclose(crop.image_to_crop(uv), c["keypoints_crop"][0], atol=1e-9)
+    # They are the lens's, not the pinhole's (the samples sit near the axis: small but clear).
+    pin = hp.CameraModel(Kl).project(kp, c["R"][0], c["t"][0])
+    assert np.max(np.abs(uv - pin)) > 1e-3
 
 
 # --- pickling ------------------------------------------------------------------------------------

@@ -153,13 +153,13 @@ Expected<Scalar> mssd_error(const Eigen::MatrixBase<Derived>& points, const Pose
 /// MSPD (see the file comment), in pixels. An estimate that puts a point at z <= 0 gives
 /// +infinity; a true pose (under any symmetry) that does is an InvalidArgument error, as are
 /// the input errors of mssd_error and an invalid camera.
-template <typename Derived, typename Scalar>
+template <typename Derived, typename Scalar, template <typename> class CameraT>
 Expected<Scalar> mspd_error(const Eigen::MatrixBase<Derived>& points, const Pose<Scalar>& estimate,
-                            const Pose<Scalar>& truth, const PinholeCamera<Scalar>& camera,
+                            const Pose<Scalar>& truth, const CameraT<Scalar>& camera,
                             const std::vector<Pose<Scalar>>& symmetries = {}) {
   if (Status s = detail::validate_metric_points(points, "mspd_error"); !s) return s.error();
   if (Status s = detail::validate_metric_poses(estimate, truth, "mspd_error"); !s) return s.error();
-  if (Status s = camera.validate(); !s) return s.error();
+  if (Status s = camera.validate(); !s) return Error{s.error().code, "mspd_error: " + s.error().message};
   for (const Pose<Scalar>& s : symmetries)
     if (!s.is_finite()) return Error{ErrorCode::InvalidArgument, "mspd_error: a symmetry is not finite"};
   const std::vector<Pose<Scalar>>& syms = symmetries.empty() ? detail::identity_symmetry<Scalar>() : symmetries;

@@ -74,12 +74,12 @@ inline constexpr double kProjectionThresholdPx = 5.0;
 /// through the camera centre and return a meaningless finite number.
 /// Errors (InvalidArgument): empty / non-3xN / non-finite points or poses, an invalid
 /// camera, or a true pose that puts a model point at z <= 0.
-template <typename Derived, typename Scalar>
+template <typename Derived, typename Scalar, template <typename> class CameraT>
 Expected<Scalar> projection_error_2d(const Eigen::MatrixBase<Derived>& points, const Pose<Scalar>& estimate,
-                                     const Pose<Scalar>& truth, const PinholeCamera<Scalar>& camera) {
+                                     const Pose<Scalar>& truth, const CameraT<Scalar>& camera) {
   if (Status s = detail::validate_metric_points(points, "projection_error_2d"); !s) return s.error();
   if (Status s = detail::validate_metric_poses(estimate, truth, "projection_error_2d"); !s) return s.error();
-  if (Status s = camera.validate(); !s) return s.error();
+  if (Status s = camera.validate(); !s) return Error{s.error().code, "projection_error_2d: " + s.error().message};
   double sum = 0;
   bool estimate_behind = false;
   for (Eigen::Index i = 0; i < points.cols(); ++i) {

@@ -121,14 +121,15 @@ class ObjectModel {
   }
 
   /// MSPD with the stored symmetries (metrics/bop.hpp), in pixels.
-  Expected<Scalar> mspd(const Pose<Scalar>& estimate, const Pose<Scalar>& truth,
-                        const PinholeCamera<Scalar>& camera) const {
+  template <template <typename> class CameraT>
+  Expected<Scalar> mspd(const Pose<Scalar>& estimate, const Pose<Scalar>& truth, const CameraT<Scalar>& camera) const {
     return mspd_error(*points_, estimate, truth, camera, symmetries_);
   }
 
   /// Mean 2D projection error in pixels (metrics/errors.hpp).
+  template <template <typename> class CameraT>
   Expected<Scalar> projection_error(const Pose<Scalar>& estimate, const Pose<Scalar>& truth,
-                                    const PinholeCamera<Scalar>& camera) const {
+                                    const CameraT<Scalar>& camera) const {
     return projection_error_2d(*points_, estimate, truth, camera);
   }
 

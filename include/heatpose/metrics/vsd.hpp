@@ -136,26 +136,67 @@ bool overlapping_sphere_projections(double radius, const Eigen::Matrix<Scalar, 3
   return proj_dist < radius * (1.0 / ze + 1.0 / zg);
 }
 
+namespace detail {
+
+/// Each pixel's normalised ray (x', y'): separable rows and columns for a pinhole camera
+/// (bop_toolkit's arithmetic exactly), per pixel through the lens for a lens model (pixels
+/// the model cannot undistort get the ray (0, 0), i.e. distance = |depth|; a renderer
+/// leaves them empty).
+struct VsdRays {
+  std::vector<double> xs, ys;  ///< pinhole: per column, per row; lens: per pixel (row-major)
+  bool per_pixel = false;
+  TensorIndex cols = 0;
+  double x(TensorIndex r, TensorIndex c) const {
+    return per_pixel ? xs[static_cast<std::size_t>(r * cols + c)] : xs[static_cast<std::size_t>(c)];
+  }
+  double y(TensorIndex r, TensorIndex c) const {
+    return per_pixel ? ys[static_cast<std::size_t>(r * cols + c)] : ys[static_cast<std::size_t>(r)];
+  }
+};
+
+template <typename Camera>
+VsdRays vsd_rays(const Camera& camera, TensorIndex rows, TensorIndex cols) {
+  using Scalar = typename Camera::scalar_type;
+  VsdRays rays;
+  rays.cols = cols;
+  if constexpr (Camera::is_distorted) {
+    rays.per_pixel = true;
+    rays.xs.assign(static_cast<std::size_t>(rows * cols), 0.0);
+    rays.ys.assign(static_cast<std::size_t>(rows * cols), 0.0);
+    for (TensorIndex r = 0; r < rows; ++r)
+      for (TensorIndex c = 0; c < cols; ++c) {
+        Eigen::Matrix<Scalar, 2, 1> xn = Eigen::Matrix<Scalar, 2, 1>::Zero();
+        if (!camera.undistort_point(Eigen::Matrix<Scalar, 2, 1>(static_cast<Scalar>(c), static_cast<Scalar>(r)), xn))
+          continue;
+        rays.xs[static_cast<std::size_t>(r * cols + c)] = static_cast<double>(xn.x());
+        rays.ys[static_cast<std::size_t>(r * cols + c)] = static_cast<double>(xn.y());
+      }
+  } else {
+    rays.xs = vsd_ray_coordinates(cols, static_cast<double>(camera.cx), static_cast<double>(camera.fx));
+    rays.ys = vsd_ray_coordinates(rows, static_cast<double>(camera.cy), static_cast<double>(camera.fy));
+  }
+  return rays;
+}
+
+}  // namespace detail
+
 /// bop_toolkit's misc.depth_im_to_dist_im_fast: the distance image of a depth image,
 ///   out[r * W + c] = sqrt((x' d)^2 + (y' d)^2 + d^2),  x' = (c - cx) / fx,  y' = (r - cy) / fy,
 /// d = double(depth(r, c)), in float64, with integer pixel coordinates (column c, row r, no
 /// +0.5). A zero depth gives 0; NaN and infinity propagate. `out` is resized to H * W
 /// (row-major). Errors (InvalidArgument, `out` untouched): a view that fails validate_view(),
 /// an invalid camera.
-template <typename T, typename Scalar>
-Status depth_to_distance(const TensorView<T, 2>& depth, const PinholeCamera<Scalar>& camera, std::vector<double>& out) {
+template <typename T, typename Scalar, template <typename> class CameraT>
+Status depth_to_distance(const TensorView<T, 2>& depth, const CameraT<Scalar>& camera, std::vector<double>& out) {
   if (Status s = validate_view(depth, "depth_to_distance: depth"); !s) return s;
   if (Status s = camera.validate(); !s) return Status(s.error().code, "depth_to_distance: " + s.error().message);
   const TensorIndex rows = depth.extent(0), cols = depth.extent(1);
-  const std::vector<double> xs =
-      detail::vsd_ray_coordinates(cols, static_cast<double>(camera.cx), static_cast<double>(camera.fx));
-  const std::vector<double> ys =
-      detail::vsd_ray_coordinates(rows, static_cast<double>(camera.cy), static_cast<double>(camera.fy));
+  const detail::VsdRays rays = detail::vsd_rays(camera, rows, cols);
   out.assign(static_cast<std::size_t>(rows) * static_cast<std::size_t>(cols), 0.0);
   for (TensorIndex r = 0; r < rows; ++r)
     for (TensorIndex c = 0; c < cols; ++c)
-      out[static_cast<std::size_t>(r * cols + c)] = detail::vsd_distance(
-          static_cast<double>(depth(r, c)), xs[static_cast<std::size_t>(c)], ys[static_cast<std::size_t>(r)]);
+      out[static_cast<std::size_t>(r * cols + c)] =
+          detail::vsd_distance(static_cast<double>(depth(r, c)), rays.x(r, c), rays.y(r, c));
   return Status::ok();
 }
 
@@ -187,9 +228,9 @@ struct VsdOptions {
 /// invalid camera, a diameter that is not finite and > 0, a delta that is not finite and
 /// >= 0, no taus or a tau that is not finite and > 0, a NaN or infinite rendered depth
 /// (or one whose distance overflows).
-template <typename TT, typename TE, typename TG, typename Scalar>
+template <typename TT, typename TE, typename TG, typename Scalar, template <typename> class CameraT>
 Expected<std::vector<double>> vsd_error(const TensorView<TT, 2>& depth_test, const TensorView<TE, 2>& depth_est,
-                                        const TensorView<TG, 2>& depth_gt, const PinholeCamera<Scalar>& camera,
+                                        const TensorView<TG, 2>& depth_gt, const CameraT<Scalar>& camera,
                                         double diameter, const VsdOptions& options = {}) {
   if (Status s = validate_view(depth_test, "vsd_error: depth_test"); !s) return s.error();
   if (Status s = validate_view(depth_est, "vsd_error: depth_est"); !s) return s.error();
@@ -219,10 +260,7 @@ Expected<std::vector<double>> vsd_error(const TensorView<TT, 2>& depth_test, con
       return Error{ErrorCode::InvalidArgument, "vsd_error: options.taus[" + std::to_string(k) +
                                                    "] must be finite and > 0 (got " + std::to_string(taus[k]) + ")"};
 
-  const std::vector<double> xs =
-      detail::vsd_ray_coordinates(cols, static_cast<double>(camera.cx), static_cast<double>(camera.fx));
-  const std::vector<double> ys =
-      detail::vsd_ray_coordinates(rows, static_cast<double>(camera.cy), static_cast<double>(camera.fy));
+  const detail::VsdRays rays = detail::vsd_rays(camera, rows, cols);
   // bop_toolkit compares a float32 difference with the Python float delta, which numpy
   // converts to float32.
   const float delta = detail::vsd_to_float32(options.delta);
@@ -236,9 +274,8 @@ Expected<std::vector<double>> vsd_error(const TensorView<TT, 2>& depth_test, con
   std::vector<std::int64_t> costly(taus.size(), 0);  // intersection pixels with dist >= tau
   std::int64_t inter = 0, uni = 0;
   for (TensorIndex r = 0; r < rows; ++r) {
-    const double y_ray = ys[static_cast<std::size_t>(r)];
     for (TensorIndex c = 0; c < cols; ++c) {
-      const double x_ray = xs[static_cast<std::size_t>(c)];
+      const double x_ray = rays.x(r, c), y_ray = rays.y(r, c);
       const double dist_est = detail::vsd_distance(static_cast<double>(depth_est(r, c)), x_ray, y_ray);
       if (!std::isfinite(dist_est)) return rendered_error("depth_est", r, c);
       const double dist_gt = detail::vsd_distance(static_cast<double>(depth_gt(r, c)), x_ray, y_ray);
