@@ -104,16 +104,12 @@ class FisheyeCamera : public detail::LensCameraBase<FisheyeCamera<Scalar>, Scala
       x = xd, y = yd;
       return true;
     }
-    double theta = 0;
-    if (!detail::lens_invert_radial(Theta{kd_}, td, max_theta_, theta, 1e-9)) return false;
-    // Newton polishes the bracketed root (theta_d is increasing there).
-    for (int it = 0; it < 8; ++it) {
-      double f = 0, df = 0;
-      detail::lens_fisheye_theta(kd_, theta, f, df);
-      if (!(df > 0)) break;
-      const double step = (f - td) / df;
-      theta -= step;
-      if (std::abs(step) <= 1e-17 * (1 + theta)) break;
+    // Newton from theta = theta_d (cv::fisheye's start); where it leaves the monotone branch
+    // or stalls, a bisection bracket first.
+    double theta = std::min(td, 0.5 * max_theta_);
+    if (!newton_theta(td, theta)) {
+      if (!detail::lens_invert_radial(Theta{kd_}, td, max_theta_, theta, 1e-9)) return false;
+      (void)newton_theta(td, theta);
     }
     if (!(theta >= 0 && theta < max_theta_)) return false;
     const double scale = std::tan(theta) / td;
@@ -125,6 +121,20 @@ class FisheyeCamera : public detail::LensCameraBase<FisheyeCamera<Scalar>, Scala
   }
 
  private:
+  // Newton on theta_d(theta) = td; true when it converged inside [0, max_theta).
+  bool newton_theta(double td, double& theta) const {
+    for (int it = 0; it < 12; ++it) {
+      double f = 0, df = 0;
+      detail::lens_fisheye_theta(kd_, theta, f, df);
+      if (!(df > 0)) return false;
+      const double step = (f - td) / df;
+      theta -= step;
+      if (!(theta >= 0 && theta < max_theta_)) return false;
+      if (std::abs(step) <= 1e-15 * (1 + theta)) return true;
+    }
+    return false;
+  }
+
   template <typename>
   friend class FisheyeCamera;
 

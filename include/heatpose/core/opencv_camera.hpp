@@ -139,15 +139,18 @@ class OpenCvCamera : public detail::LensCameraBase<OpenCvCamera<Scalar>, Scalar>
     };
     double det = 0;
     // A cheap start first: three of cv::undistortPoints' fixed-point steps, then Newton.
-    if (fixed_point_start(ux, uy, x, y) && accept(detail::lens_newton(distort, target, 1e-3 * tolerance, x, y, det), det))
-      return true;
+    if (fixed_point_start(ux, uy, x, y)) {
+      const double res = detail::lens_newton(distort, target, 1e-3 * tolerance, x, y, det);
+      if (accept(res, det)) return true;
+    }
     // The safe start: bisection on the radial part inside the monotone region.
     const double rd = std::sqrt(ux * ux + uy * uy);
     double r = 0;
     if (rd > 0 && !detail::lens_invert_radial(Radial{&lens_}, rd, max_radius_, r, 1e-9)) return false;
     x = rd > 0 ? ux * r / rd : 0.0;
     y = rd > 0 ? uy * r / rd : 0.0;
-    return accept(detail::lens_newton(distort, target, 1e-3 * tolerance, x, y, det), det);
+    const double res = detail::lens_newton(distort, target, 1e-3 * tolerance, x, y, det);
+    return accept(res, det);
   }
 
  private:
