@@ -139,11 +139,16 @@ hp::PinholeCamera<double> pinhole_camera_of(const char* who, const char* why, co
 
 namespace {
 
+// The array properties are read-only copies (the model is immutable: a write raises
+// instead of changing a temporary).
 py::object coefficients_out(const CameraModel& c, CameraModel::Kind kind) {
   if (c.kind != kind) return py::none();
   std::vector<double> v = c.coefficients;
-  return to_array(std::move(v));
+  return read_only(to_array(std::move(v)));
 }
+py::object camera_matrix_out(const CameraModel& c) { return read_only(to_numpy(c.pinhole.K())); }
+py::object dist_coeffs_out(const CameraModel& c) { return coefficients_out(c, CameraModel::Kind::OpenCv); }
+py::object fisheye_out(const CameraModel& c) { return coefficients_out(c, CameraModel::Kind::Fisheye); }
 
 std::string num(double v) { return py::repr(py::float_(v)); }  // Python's shortest round trip
 
@@ -165,6 +170,36 @@ CameraModel::Kind kind_of(const std::string& name) {
   raise_value_error("CameraModel: model must be 'pinhole', 'opencv' or 'fisheye', got '" + name + "'");
 }
 
+py::object camera_state(const CameraModel& c) {
+  return py::make_tuple(kStateVersion, std::string(c.model_name()),
+                        py::make_tuple(c.pinhole.fx, c.pinhole.fy, c.pinhole.cx, c.pinhole.cy), py::cast(c.coefficients));
+}
+
+/// (1, model, (fx, fy, cx, cy), coefficients); also the unversioned 3-tuple of earlier builds.
+CameraModel camera_from_state(const py::object& state) {
+  const char* type = "CameraModel";
+  py::tuple f;
+  if (py::isinstance<py::tuple>(state) && py::len(state) == 3 && py::isinstance<py::str>(state.cast<py::tuple>()[0]))
+    f = state.cast<py::tuple>();
+  else
+    f = state_fields(state, type, 3);
+  const auto model = state_value<std::string>(f, 0, type, "model");
+  const auto k = state_value<std::array<double, 4>>(f, 1, type, "intrinsics");
+  const auto coefficients = state_value<std::vector<double>>(f, 2, type, "coefficients");
+  try {
+    return CameraModel::make(kind_of(model), hp::PinholeCamera<double>{k[0], k[1], k[2], k[3]}, coefficients, type);
+  } catch (const py::value_error& e) {
+    raise_bad_state(type, e.what());
+  }
+}
+
+bool camera_equal(const CameraModel& a, const py::object& other) {
+  if (!py::isinstance<CameraModel>(other)) return false;
+  const CameraModel& b = other.cast<const CameraModel&>();
+  return a.kind == b.kind && a.pinhole.fx == b.pinhole.fx && a.pinhole.fy == b.pinhole.fy &&
+         a.pinhole.cx == b.pinhole.cx && a.pinhole.cy == b.pinhole.cy && a.coefficients == b.coefficients;
+}
+
 }  // namespace
 
 void bind_camera(py::module_& m) {
@@ -173,17 +208,15 @@ void bind_camera(py::module_& m) {
       "A camera as OpenCV users hold it: camera_matrix (3x3 K) with dist_coeffs (OpenCV's order: k1 k2 p1 p2\n"
       "[k3 [k4 k5 k6 [s1 s2 s3 s4 [taux tauy]]]], 4/5/8/12/14 values, as cv2.calibrateCamera returns them) or\n"
       "fisheye (k1..k4, as cv2.fisheye.calibrate returns them), or neither (pinhole). Accepted wherever a call\n"
-      "takes `camera`; pickleable. All-zero dist_coeffs give exactly the pinhole's answers.")
+      "takes `camera`; pickleable (copy / deepcopy too). All-zero dist_coeffs give exactly the pinhole's answers.")
       .def(py::init([](const py::handle& camera_matrix, const py::object& dist_coeffs, const py::object& fisheye) {
              return camera_model_of("CameraModel", py::none(), camera_matrix, dist_coeffs, fisheye);
            }),
            py::arg("camera_matrix"), py::arg("dist_coeffs") = py::none(), py::arg("fisheye") = py::none())
-      .def_property_readonly("camera_matrix", [](const CameraModel& c) { return to_numpy(c.pinhole.K()); },
-                             "(3, 3) K")
-      .def_property_readonly("dist_coeffs", [](const CameraModel& c) { return coefficients_out(c, CameraModel::Kind::OpenCv); },
-                             "OpenCV's coefficients as given ((N,) float64), None unless model is 'opencv'")
-      .def_property_readonly("fisheye", [](const CameraModel& c) { return coefficients_out(c, CameraModel::Kind::Fisheye); },
-                             "k1..k4 ((4,) float64), None unless model is 'fisheye'")
+      .def_property_readonly("camera_matrix", &camera_matrix_out, "(3, 3) K, a read-only copy")
+      .def_property_readonly("dist_coeffs", &dist_coeffs_out,
+                             "OpenCV's coefficients as given ((N,) float64, a read-only copy), None unless model is 'opencv'")
+      .def_property_readonly("fisheye", &fisheye_out, "k1..k4 ((4,) float64, a read-only copy), None unless model is 'fisheye'")
       .def_property_readonly("model", [](const CameraModel& c) { return std::string(c.model_name()); },
                              "'pinhole', 'opencv' or 'fisheye'")
       .def_property_readonly("intrinsics",
@@ -225,25 +258,8 @@ void bind_camera(py::module_& m) {
           "Normalised rays (x/z, y/z) (N, 2) of raw image px (N, 2), as cv2.undistortPoints without R and P, to\n"
           "1e-9 px; ValueError naming a point the lens cannot invert (beyond its monotone region).")
       .def("__repr__", &repr)
-      .def("__eq__",
-           [](const CameraModel& a, const py::object& other) {
-             if (!py::isinstance<CameraModel>(other)) return false;
-             const CameraModel b = other.cast<CameraModel>();
-             return a.kind == b.kind && a.pinhole.fx == b.pinhole.fx && a.pinhole.fy == b.pinhole.fy &&
-                    a.pinhole.cx == b.pinhole.cx && a.pinhole.cy == b.pinhole.cy && a.coefficients == b.coefficients;
-           })
-      .def(py::pickle(
-          [](const CameraModel& c) {
-            return py::make_tuple(std::string(c.model_name()),
-                                  py::make_tuple(c.pinhole.fx, c.pinhole.fy, c.pinhole.cx, c.pinhole.cy),
-                                  py::cast(c.coefficients));
-          },
-          [](const py::tuple& state) {
-            if (state.size() != 3) raise_value_error("CameraModel: bad pickled state");
-            const auto k = state[1].cast<std::array<double, 4>>();
-            return CameraModel::make(kind_of(state[0].cast<std::string>()), hp::PinholeCamera<double>{k[0], k[1], k[2], k[3]},
-                                     state[2].cast<std::vector<double>>(), "CameraModel");
-          }));
+      .def("__eq__", &camera_equal)
+      .def(py::pickle(&camera_state, &camera_from_state));
 }
 
 }  // namespace heatpose_python

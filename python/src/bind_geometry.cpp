@@ -36,27 +36,80 @@ hp::CpsMode cps_mode(const std::string& mode) {
   raise_value_error("curvature_point_sampling: mode must be 'weighted_fps', 'top_k' or 'separated', got '" + mode + "'");
 }
 
+PyMesh make_mesh(const py::handle& vertices, const py::handle& faces) {
+  PyMesh out;
+  out.mesh.vertices = as_rows<double, 3>(vertices, "vertices").map;
+  const auto f = as_contiguous<std::int32_t>(faces, "faces");
+  if (f.ndim() != 2 || f.shape(1) != 3) raise_value_error("faces: expected shape (F, 3)");
+  out.mesh.faces = Eigen::Map<const Eigen::Matrix<int, 3, Eigen::Dynamic>>(f.data(), 3, f.shape(0));
+  return out;
+}
+
+// The arrays are read-only views of the mesh's own storage (no copy; the view keeps the
+// Mesh alive): a write raises instead of changing a temporary.
+const PyMesh& mesh_of(const py::object& self) { return self.cast<const PyMesh&>(); }
+py::array_t<double> mesh_vertices(const py::object& self) { return read_only_rows(mesh_of(self).mesh.vertices, self); }
+py::array_t<int> mesh_faces(const py::object& self) { return read_only_rows(mesh_of(self).mesh.faces, self); }
+py::array_t<double> mesh_normals(const py::object& self) { return read_only_rows(mesh_of(self).mesh.normals, self); }
+py::array_t<double> mesh_colors(const py::object& self) { return read_only_rows(mesh_of(self).mesh.colors, self); }
+py::array_t<double> mesh_uvs(const py::object& self) { return read_only_rows(mesh_of(self).mesh.uvs, self); }
+
+/// mesh.vertices = array: the same number of vertices (so that the faces stay valid and
+/// earlier views see the new values), written in place.
+void set_mesh_vertices(PyMesh& s, const py::handle& vertices) {
+  const auto rows = as_rows<double, 3>(vertices, "vertices");
+  if (rows.map.cols() != s.mesh.vertices.cols())
+    raise_value_error("Mesh.vertices: expected " + std::to_string(s.mesh.vertices.cols()) + " vertices (the faces index them), got " +
+                      std::to_string(rows.map.cols()) + "; build a new Mesh(vertices, faces) to change the topology");
+  s.mesh.vertices = rows.map;
+}
+
+py::object mesh_state(const PyMesh& s) {
+  const hp::MeshD& m = s.mesh;
+  return py::make_tuple(kStateVersion, to_rows<double, 3>(Matrix3X<double>(m.vertices)),
+                        to_rows<int, 3>(Eigen::Matrix<int, 3, Eigen::Dynamic>(m.faces)),
+                        to_rows<double, 3>(Matrix3X<double>(m.normals)), to_rows<double, 3>(Matrix3X<double>(m.colors)),
+                        to_rows<double, 2>(Matrix2X<double>(m.uvs)));
+}
+
+template <typename S, int R>
+Eigen::Matrix<S, R, Eigen::Dynamic> state_rows(const py::tuple& f, std::size_t i, const char* field) {
+  const auto a = state_array<S>(f, i, "Mesh", field, {-1, R});
+  return Eigen::Map<const Eigen::Matrix<S, R, Eigen::Dynamic>>(a.data(), R, a.shape(0));
+}
+
+PyMesh mesh_from_state(const py::object& state) {
+  const py::tuple f = state_fields(state, "Mesh", 5);
+  PyMesh out;
+  hp::MeshD& m = out.mesh;
+  m.vertices = state_rows<double, 3>(f, 0, "vertices");
+  m.faces = state_rows<int, 3>(f, 1, "faces");
+  m.normals = state_rows<double, 3>(f, 2, "normals");
+  m.colors = state_rows<double, 3>(f, 3, "colors");
+  m.uvs = state_rows<double, 2>(f, 4, "uvs");
+  const auto n = m.vertices.cols();
+  for (const auto cols : {m.normals.cols(), m.colors.cols(), m.uvs.cols()})
+    if (cols != 0 && cols != n) raise_bad_state("Mesh", "an attribute's row count differs from the vertices'");
+  return out;
+}
+
 }  // namespace
 
 void bind_geometry(py::module_& m) {
-  py::class_<PyMesh>(m, "Mesh", "A triangle mesh: vertices (N, 3) float64, faces (F, 3) int32 vertex indices.")
-      .def(py::init([](const py::handle& vertices, const py::handle& faces) {
-             PyMesh out;
-             out.mesh.vertices = as_rows<double, 3>(vertices, "vertices").map;
-             const auto f = as_contiguous<std::int32_t>(faces, "faces");
-             if (f.ndim() != 2 || f.shape(1) != 3) raise_value_error("faces: expected shape (F, 3)");
-             out.mesh.faces = Eigen::Map<const Eigen::Matrix<int, 3, Eigen::Dynamic>>(f.data(), 3, f.shape(0));
-             return out;
-           }),
-           py::arg("vertices"), py::arg("faces"))
-      .def_property_readonly("vertices", [](const PyMesh& s) { return to_rows<double, 3>(Matrix3X<double>(s.mesh.vertices)); })
-      .def_property_readonly("faces", [](const PyMesh& s) { return to_rows<int, 3>(Eigen::Matrix<int, 3, Eigen::Dynamic>(s.mesh.faces)); })
-      .def_property_readonly("normals", [](const PyMesh& s) { return to_rows<double, 3>(Matrix3X<double>(s.mesh.normals)); },
-                             "(N, 3), or (0, 3) when the file had none or they were not asked for")
-      .def_property_readonly("colors", [](const PyMesh& s) { return to_rows<double, 3>(Matrix3X<double>(s.mesh.colors)); },
-                             "(N, 3) RGB in [0, 1], or (0, 3)")
-      .def_property_readonly("uvs", [](const PyMesh& s) { return to_rows<double, 2>(Matrix2X<double>(s.mesh.uvs)); },
-                             "(N, 2) texture coordinates, or (0, 2)")
+  py::class_<PyMesh>(m, "Mesh",
+                     "A triangle mesh: vertices (N, 3) float64, faces (F, 3) int32 vertex indices. The array properties\n"
+                     "are read-only views of the mesh's storage (no copy; writing raises); assign a whole (N, 3) array to\n"
+                     "`vertices` to move them. Pickleable (copy / deepcopy too).")
+      .def(py::init(&make_mesh), py::arg("vertices"), py::arg("faces"))
+      .def_property("vertices", &mesh_vertices, &set_mesh_vertices,
+                    "(N, 3) float64, a read-only view of the mesh's storage. Assigning an (N, 3) array (the same N)\n"
+                    "replaces the positions in place (views taken before see the new values).")
+      .def_property_readonly("faces", &mesh_faces, "(F, 3) int32 vertex indices, a read-only view")
+      .def_property_readonly("normals", &mesh_normals,
+                             "(N, 3), or (0, 3) when the file had none or they were not asked for; a read-only view")
+      .def_property_readonly("colors", &mesh_colors, "(N, 3) RGB in [0, 1], or (0, 3); a read-only view")
+      .def_property_readonly("uvs", &mesh_uvs, "(N, 2) texture coordinates, or (0, 2); a read-only view")
+      .def(py::pickle(&mesh_state, &mesh_from_state))
       .def_property_readonly("num_vertices", [](const PyMesh& s) { return s.mesh.num_vertices(); })
       .def_property_readonly("num_faces", [](const PyMesh& s) { return s.mesh.num_faces(); })
       .def("__repr__", [](const PyMesh& s) {

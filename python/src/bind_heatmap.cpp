@@ -78,6 +78,84 @@ DecodedArrays to_arrays(const std::vector<hp::DecodedKeypointD>& kps, const std:
   return out;
 }
 
+Codec make_codec(int input_width, int input_height, int heatmap_width, int heatmap_height, double sigma,
+                 const std::string& alignment, double truncation) {
+  Codec c;
+  c.input_width = input_width;
+  c.input_height = input_height;
+  c.heatmap_width = heatmap_width;
+  c.heatmap_height = heatmap_height;
+  c.sigma = sigma;
+  c.alignment = alignment_of(alignment);
+  c.truncation = truncation;
+  check(c.validate());
+  return c;
+}
+
+std::string codec_repr(const Codec& c) {
+  return "HeatmapCodec(input=" + std::to_string(c.input_width) + "x" + std::to_string(c.input_height) +
+         ", heatmap=" + std::to_string(c.heatmap_width) + "x" + std::to_string(c.heatmap_height) +
+         ", sigma=" + std::to_string(c.sigma) + ", alignment='" + alignment_name(c.alignment) + "')";
+}
+
+py::object codec_state(const Codec& c) {
+  return py::make_tuple(kStateVersion, c.input_width, c.input_height, c.heatmap_width, c.heatmap_height, c.sigma,
+                        std::string(alignment_name(c.alignment)), c.truncation);
+}
+
+bool codec_equal(const Codec& a, const py::object& other) {
+  if (!py::isinstance<Codec>(other)) return false;
+  return codec_state(a).equal(codec_state(other.cast<const Codec&>()));
+}
+
+py::int_ codec_hash(const Codec& c) { return py::int_(py::hash(codec_state(c))); }
+
+Codec codec_from_state(const py::object& state) {
+  const char* type = "HeatmapCodec";
+  const py::tuple f = state_fields(state, type, 7);
+  const int iw = state_value<int>(f, 0, type, "input_width"), ih = state_value<int>(f, 1, type, "input_height");
+  const int hw = state_value<int>(f, 2, type, "heatmap_width"), hh = state_value<int>(f, 3, type, "heatmap_height");
+  const double sigma = state_value<double>(f, 4, type, "sigma"), truncation = state_value<double>(f, 6, type, "truncation");
+  const auto alignment = state_value<std::string>(f, 5, type, "alignment");
+  try {
+    return make_codec(iw, ih, hw, hh, sigma, alignment, truncation);
+  } catch (const py::error_already_set& e) {  // validate()'s message
+    if (!e.matches(PyExc_ValueError)) throw;
+    raise_bad_state(type, py::str(e.value()).cast<std::string>());
+  } catch (const py::value_error& e) {  // alignment_of's
+    raise_bad_state(type, e.what());
+  }
+}
+
+py::object decoded_state(const DecodedArrays& d) {
+  return py::make_tuple(kStateVersion, d.xy, d.xy_hm, d.covariance, d.score, d.valid, d.on_border, d.reason, d.peak_hm,
+                        d.plateau_pixels);
+}
+
+DecodedArrays decoded_from_state(const py::object& state) {
+  const char* type = "DecodedKeypoints";
+  const py::tuple f = state_fields(state, type, 9);
+  const py::array score = py::array::ensure(f[3]);
+  if (!score || score.ndim() < 1 || score.ndim() > 2) raise_bad_state(type, "score must be a (K,) or (N, K) array");
+  const std::vector<py::ssize_t> lead(score.shape(), score.shape() + score.ndim());
+  auto with = [&](std::initializer_list<py::ssize_t> tail) {
+    std::vector<py::ssize_t> s = lead;
+    s.insert(s.end(), tail);
+    return s;
+  };
+  DecodedArrays d;
+  d.xy = state_array<double>(f, 0, type, "xy", with({2}));
+  d.xy_hm = state_array<double>(f, 1, type, "xy_hm", with({2}));
+  d.covariance = state_array<double>(f, 2, type, "covariance", with({2, 2}));
+  d.score = state_array<double>(f, 3, type, "score", with({}));
+  d.valid = state_array<bool>(f, 4, type, "valid", with({}));
+  d.on_border = state_array<bool>(f, 5, type, "on_border", with({}));
+  d.reason = state_array<std::int8_t>(f, 6, type, "reason", with({}));
+  d.peak_hm = state_array<std::int32_t>(f, 7, type, "peak_hm", with({2}));
+  d.plateau_pixels = state_array<std::int32_t>(f, 8, type, "plateau_pixels", with({}));
+  return d;
+}
+
 }  // namespace
 
 void bind_heatmap(py::module_& m) {
@@ -100,20 +178,9 @@ void bind_heatmap(py::module_& m) {
   py::class_<Codec>(m, "HeatmapCodec",
                     "The one affine map between crop pixels (network input) and heatmap pixels (output), with the\n"
                     "target Gaussian's sigma (heatmap px). alignment 'pixel_area': x_crop = s (x_hm + 0.5) - 0.5 with\n"
-                    "s = input / heatmap; 'corner' (UDP): x_crop = s x_hm with s = (input - 1) / (heatmap - 1).")
-      .def(py::init([](int input_width, int input_height, int heatmap_width, int heatmap_height, double sigma,
-                       const std::string& alignment, double truncation) {
-             Codec c;
-             c.input_width = input_width;
-             c.input_height = input_height;
-             c.heatmap_width = heatmap_width;
-             c.heatmap_height = heatmap_height;
-             c.sigma = sigma;
-             c.alignment = alignment_of(alignment);
-             c.truncation = truncation;
-             check(c.validate());
-             return c;
-           }),
+                    "s = input / heatmap; 'corner' (UDP): x_crop = s x_hm with s = (input - 1) / (heatmap - 1).\n"
+                    "A value (==, hash); pickleable (copy / deepcopy too).")
+      .def(py::init(&make_codec),
            py::kw_only(), py::arg("input_width") = 256, py::arg("input_height") = 256, py::arg("heatmap_width") = 64,
            py::arg("heatmap_height") = 64, py::arg("sigma") = 2.0, py::arg("alignment") = "pixel_area",
            py::arg("truncation") = 3.0)
@@ -136,11 +203,10 @@ void bind_heatmap(py::module_& m) {
             return map_rows2(xy, "xy", [&](const Eigen::Vector2d& p) { return c.heatmap_to_crop(p); });
           },
           py::arg("xy"), "(K, 2) heatmap px -> crop px")
-      .def("__repr__", [](const Codec& c) {
-        return "HeatmapCodec(input=" + std::to_string(c.input_width) + "x" + std::to_string(c.input_height) +
-               ", heatmap=" + std::to_string(c.heatmap_width) + "x" + std::to_string(c.heatmap_height) +
-               ", sigma=" + std::to_string(c.sigma) + ", alignment='" + alignment_name(c.alignment) + "')";
-      });
+      .def("__repr__", &codec_repr)
+      .def("__eq__", &codec_equal)
+      .def("__hash__", &codec_hash)
+      .def(py::pickle(&codec_state, &codec_from_state));
 
   m.def(
       "render_heatmaps",
@@ -236,8 +302,9 @@ void bind_heatmap(py::module_& m) {
       py::arg("negative_tolerance") = hp::DecodeOptionsD{}.negative_tolerance, py::arg("reject_border_peaks") = false,
       py::arg("dark_sigma") = 0.0, py::arg("dark_truncation") = 2.0, py::arg("soft_argmax_radius") = 0,
       py::arg("min_variance") = 1.0 / 12.0, py::arg("threads") = 1,
-      "Decodes (K, H, W) or (N, K, H, W) float32/float16 heatmaps (any strides, read in place) into keypoints in\n"
-      "crop px: .xy (..., 2), .covariance (..., 2, 2) crop px^2, .score, .valid, .reason (0 = valid), .xy_hm,\n"
+      "Decodes (K, H, W) or (N, K, H, W) heatmaps into keypoints in crop px. float32 / float16 are read in place (any\n"
+      "strides), float64 is converted to float32 once; numpy arrays or CPU tensors (requires_grad is fine: read only).\n"
+      "Result: .xy (..., 2), .covariance (..., 2, 2) crop px^2, .score, .valid, .reason (0 = valid), .xy_hm,\n"
       ".peak_hm, .on_border, .plateau_pixels. threads > 1 (or 0: all cores) splits a batch over threads.\n"
       "negative_tolerance is relative to the peak: an entry below -negative_tolerance * max(peak, 0) makes\n"
       "the map invalid (default 0.3: MSE-trained heads, noise of +-5% of the peak, decode; 0 rejects any\n"
@@ -252,7 +319,8 @@ void bind_heatmap(py::module_& m) {
       .def_readonly("on_border", &DecodedArrays::on_border)
       .def_readonly("reason", &DecodedArrays::reason)
       .def_readonly("peak_hm", &DecodedArrays::peak_hm)
-      .def_readonly("plateau_pixels", &DecodedArrays::plateau_pixels);
+      .def_readonly("plateau_pixels", &DecodedArrays::plateau_pixels)
+      .def(py::pickle(&decoded_state, &decoded_from_state));
 
   m.attr("DECODE_FAILURES") = py::make_tuple(
       hp::to_string(hp::DecodeFailure::None), hp::to_string(hp::DecodeFailure::NonFinite),

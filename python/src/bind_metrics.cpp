@@ -108,6 +108,55 @@ auto model_metric(Method method) {
   };
 }
 
+Model make_model(const py::handle& points, bool symmetric, double diameter, const py::object& symmetries) {
+  const auto rows = as_rows<double, 3>(points, "points");
+  hp::ObjectModelOptions<double> o;
+  o.symmetric = symmetric;
+  o.diameter = diameter;
+  o.symmetries = as_symmetries(symmetries);
+  return unwrap(without_gil([&] { return Model::create(rows.map, o); }));
+}
+
+/// (S, 4, 4) rigid transformations.
+py::array_t<double> symmetries_out(const std::vector<hp::Pose<double>>& poses) {
+  py::array_t<double> out({static_cast<py::ssize_t>(poses.size()), py::ssize_t(4), py::ssize_t(4)});
+  double* o = out.mutable_data();
+  for (std::size_t k = 0; k < poses.size(); ++k, o += 16) {
+    for (int i = 0; i < 4; ++i)
+      for (int j = 0; j < 4; ++j) o[4 * i + j] = i < 3 ? (j < 3 ? poses[k].R(i, j) : poses[k].t(i)) : (j == 3 ? 1.0 : 0.0);
+  }
+  return out;
+}
+
+/// The points: a read-only view of the model's storage (the tree indexes them).
+py::array_t<double> model_points(const py::object& self) { return read_only_rows(self.cast<const Model&>().points(), self); }
+py::array_t<double> model_symmetries(const Model& model) {
+  return py::reinterpret_steal<py::array_t<double>>(read_only(symmetries_out(model.symmetries())).release());
+}
+
+// The state: the points, the flags and the diameter as computed (so that loading does not
+// recompute it: the same answers bit for bit); the indexes are rebuilt on load.
+py::object model_state(const Model& model) {
+  return py::make_tuple(kStateVersion, to_rows<double, 3>(Matrix3X<double>(model.points())), model.symmetric(),
+                        model.diameter(), symmetries_out(model.symmetries()));
+}
+
+Model model_from_state(const py::object& state) {
+  const char* type = "ObjectModel";
+  const py::tuple f = state_fields(state, type, 4);
+  const py::array_t<double> points = state_array<double>(f, 0, type, "points", {-1, 3});
+  const bool symmetric = state_value<bool>(f, 1, type, "symmetric");
+  const double diameter = state_value<double>(f, 2, type, "diameter");
+  const py::array_t<double> symmetries = state_array<double>(f, 3, type, "symmetries", {-1, 4, 4});
+  if (!(diameter > 0)) raise_bad_state(type, "the diameter must be > 0");
+  try {
+    return make_model(points, symmetric, diameter, symmetries);
+  } catch (const py::error_already_set& e) {
+    if (!e.matches(PyExc_ValueError)) throw;
+    raise_bad_state(type, py::str(e.value()).cast<std::string>());
+  }
+}
+
 }  // namespace
 
 void bind_metrics(py::module_& m) {
@@ -155,21 +204,20 @@ void bind_metrics(py::module_& m) {
       py::arg("R_est"), py::arg("R_gt"), "The angle of R_est R_gt^T, degrees.");
 
   py::class_<Model>(m, "ObjectModel",
-                    "A model's points with their nearest-neighbour indexes (grid and kd-tree) and diameter, for scoring many poses (ADD, ADD-S, MSSD).")
-      .def(py::init([](const py::handle& points, bool symmetric, double diameter, const py::object& symmetries) {
-             const auto rows = as_rows<double, 3>(points, "points");
-             hp::ObjectModelOptions<double> o;
-             o.symmetric = symmetric;
-             o.diameter = diameter;
-             o.symmetries = as_symmetries(symmetries);
-             return unwrap(without_gil([&] { return Model::create(rows.map, o); }));
-           }),
+                    "A model's points with their nearest-neighbour indexes (grid and kd-tree) and diameter, for scoring many poses (ADD, ADD-S, MSSD).\n"
+                    "Pickleable (copy / deepcopy too): the points, flags, diameter and symmetries travel, the indexes are\n"
+                    "rebuilt on load (the same answers, bit for bit).")
+      .def(py::init(&make_model),
            py::arg("points"), py::kw_only(), py::arg("symmetric") = false, py::arg("diameter") = 0.0,
            py::arg("symmetries") = py::none(),
            "points (N, 3); symmetric: add_or_adds scores ADD-S; diameter <= 0: computed exactly from the points.")
       .def_property_readonly("diameter", &Model::diameter)
       .def_property_readonly("symmetric", &Model::symmetric)
       .def_property_readonly("size", &Model::size)
+      .def_property_readonly("points", &model_points, "(N, 3) float64, a read-only view of the model's points")
+      .def_property_readonly("symmetries", &model_symmetries,
+                             "(S, 4, 4) symmetry transformations as given ((0, 4, 4): the identity only), a read-only copy")
+      .def(py::pickle(&model_state, &model_from_state))
       .def("threshold", &Model::threshold, py::arg("fraction") = 0.1, "fraction x diameter (the ADD(-S) threshold)")
       .def("add", model_metric(&Model::add), py::arg("R_est"), py::arg("t_est"), py::arg("R_gt"), py::arg("t_gt"),
            "ADD of the estimate against the truth")
@@ -208,14 +256,7 @@ void bind_metrics(py::module_& m) {
             c.push_back(s);
           }
         }
-        const auto poses = unwrap(hp::symmetry_transformations(d, c, max_sym_disc_step));
-        py::array_t<double> out({static_cast<py::ssize_t>(poses.size()), py::ssize_t(4), py::ssize_t(4)});
-        double* o = out.mutable_data();
-        for (std::size_t k = 0; k < poses.size(); ++k, o += 16) {
-          for (int i = 0; i < 4; ++i)
-            for (int j = 0; j < 4; ++j) o[4 * i + j] = i < 3 ? (j < 3 ? poses[k].R(i, j) : poses[k].t(i)) : (j == 3 ? 1.0 : 0.0);
-        }
-        return out;
+        return symmetries_out(unwrap(hp::symmetry_transformations(d, c, max_sym_disc_step)));
       },
       py::arg("discrete") = py::none(), py::arg("continuous") = py::none(), py::arg("max_sym_disc_step") = 0.01,
       "bop_toolkit's get_symmetry_transformations: the identity and the discrete symmetries (S, 4, 4), each\n"

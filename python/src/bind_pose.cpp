@@ -2,6 +2,7 @@
 #include "common.hpp"
 
 #include <array>
+#include <cmath>
 
 #include "heatpose/core/crop.hpp"
 #include "heatpose/pipeline/estimate_pose.hpp"
@@ -220,12 +221,134 @@ hp::KeypointPoseResult<double> run_pose(F&& f) {
   return f();
 }
 
+// ---- CropTransform: checked construction, value semantics, pickling.
+
+Crop make_crop(double left, double top, double scale_x, double scale_y, int width, int height) {
+  if (!(std::isfinite(left) && std::isfinite(top) && std::isfinite(scale_x) && std::isfinite(scale_y)))
+    raise_value_error("CropTransform: left, top and the scales must be finite");
+  if (!(scale_x > 0 && scale_y > 0 && width > 0 && height > 0))
+    raise_value_error("CropTransform: the scales and the size must be > 0");
+  return Crop(left, top, scale_x, scale_y, width, height);
+}
+
+py::object crop_state(const Crop& c) {
+  return py::make_tuple(kStateVersion, c.left(), c.top(), c.scale_x(), c.scale_y(), c.width(), c.height());
+}
+
+Crop crop_from_state(const py::object& state) {
+  const char* type = "CropTransform";
+  const py::tuple f = state_fields(state, type, 6);
+  const double left = state_value<double>(f, 0, type, "left"), top = state_value<double>(f, 1, type, "top");
+  const double sx = state_value<double>(f, 2, type, "scale_x"), sy = state_value<double>(f, 3, type, "scale_y");
+  const int w = state_value<int>(f, 4, type, "width"), h = state_value<int>(f, 5, type, "height");
+  try {
+    return make_crop(left, top, sx, sy, w, h);
+  } catch (const py::value_error& e) {
+    raise_bad_state(type, e.what());
+  }
+}
+
+bool crop_equal(const Crop& a, const py::object& other) {
+  return py::isinstance<Crop>(other) && crop_state(a).equal(crop_state(other.cast<const Crop&>()));
+}
+py::int_ crop_hash(const Crop& c) { return py::int_(py::hash(crop_state(c))); }
+std::string crop_repr(const Crop& c) {
+  return "CropTransform(left=" + py::repr(py::float_(c.left())).cast<std::string>() +
+         ", top=" + py::repr(py::float_(c.top())).cast<std::string>() +
+         ", scale_x=" + py::repr(py::float_(c.scale_x())).cast<std::string>() +
+         ", scale_y=" + py::repr(py::float_(c.scale_y())).cast<std::string>() + ", width=" + std::to_string(c.width()) +
+         ", height=" + std::to_string(c.height()) + ")";
+}
+
+// ---- The results: pickled field by field (arrays copied on load).
+
+py::object pnp_state(const PnpResult& r) {
+  return py::make_tuple(kStateVersion, r.success, r.R, r.t, r.inliers, r.num_inliers, r.iterations, r.inlier_rms_px,
+                        r.error);
+}
+
+PnpResult pnp_from_state(const py::object& state) {
+  const char* type = "PnpResult";
+  const py::tuple f = state_fields(state, type, 8);
+  PnpResult r;
+  r.success = state_value<bool>(f, 0, type, "success");
+  r.R = state_array<double>(f, 1, type, "R", {3, 3});
+  r.t = state_array<double>(f, 2, type, "t", {3});
+  r.inliers = state_array<bool>(f, 3, type, "inliers", {-1});
+  r.num_inliers = state_value<int>(f, 4, type, "num_inliers");
+  r.iterations = state_value<int>(f, 5, type, "iterations");
+  r.inlier_rms_px = state_value<double>(f, 6, type, "inlier_rms_px");
+  r.error = state_value<std::string>(f, 7, type, "error");
+  return r;
+}
+
+py::object pose_state(const PoseResult& r) {
+  return py::make_tuple(kStateVersion, r.success, r.R, r.t, r.quality, r.threshold_px, r.inlier_rms_px, r.num_used,
+                        r.num_inliers, r.iterations, r.used, r.inliers, r.depth_inliers, r.keypoint_valid,
+                        r.keypoints_xy, r.keypoint_scores, r.covariance, r.rotation_std_deg, r.translation_std,
+                        r.rejection, r.error, r.timings_us);
+}
+
+PoseResult pose_from_state(const py::object& state) {
+  const char* type = "PoseEstimate";
+  const py::tuple f = state_fields(state, type, 21);
+  PoseResult r;
+  r.success = state_value<bool>(f, 0, type, "success");
+  r.R = state_array<double>(f, 1, type, "R", {3, 3});
+  r.t = state_array<double>(f, 2, type, "t", {3});
+  r.quality = state_value<double>(f, 3, type, "quality");
+  r.threshold_px = state_value<double>(f, 4, type, "threshold_px");
+  r.inlier_rms_px = state_value<double>(f, 5, type, "inlier_rms_px");
+  r.num_used = state_value<int>(f, 6, type, "num_used");
+  r.num_inliers = state_value<int>(f, 7, type, "num_inliers");
+  r.iterations = state_value<int>(f, 8, type, "iterations");
+  r.used = state_array_any<bool>(f, 9, type, "used");
+  r.inliers = state_array_any<bool>(f, 10, type, "inliers");
+  r.depth_inliers = state_array_any<bool>(f, 11, type, "depth_inliers");
+  r.keypoint_valid = state_array_any<bool>(f, 12, type, "keypoint_valid");
+  r.keypoints_xy = state_array_any<double>(f, 13, type, "keypoints_xy");
+  r.keypoint_scores = state_array_any<double>(f, 14, type, "keypoint_scores");
+  r.covariance = state_array<double>(f, 15, type, "covariance", {6, 6});
+  r.rotation_std_deg = state_array<double>(f, 16, type, "rotation_std_deg", {3});
+  r.translation_std = state_array<double>(f, 17, type, "translation_std", {3});
+  r.rejection = state_value<std::string>(f, 18, type, "rejection");
+  r.error = state_value<std::string>(f, 19, type, "error");
+  if (!py::isinstance<py::dict>(f[20])) raise_bad_state(type, "timings_us must be a dict");
+  r.timings_us = py::dict(f[20]);  // a copy
+  return r;
+}
+
+using Gate = hp::GateReport<double>;
+constexpr int kGateFailures = static_cast<int>(hp::GateFailure::Uncertain) + 1;
+
+py::object gate_state(const Gate& g) {
+  return py::make_tuple(kStateVersion, static_cast<int>(g.rejection), g.quality, g.inlier_fraction, g.spread_ratio,
+                        g.mirror_ratio, g.scale_ratio, g.image_scale);
+}
+
+Gate gate_from_state(const py::object& state) {
+  const char* type = "GateReport";
+  const py::tuple f = state_fields(state, type, 7);
+  const int rejection = state_value<int>(f, 0, type, "rejection");
+  if (rejection < 0 || rejection >= kGateFailures) raise_bad_state(type, "unknown rejection " + std::to_string(rejection));
+  Gate g;
+  g.rejection = static_cast<hp::GateFailure>(rejection);
+  g.quality = state_value<double>(f, 1, type, "quality");
+  g.inlier_fraction = state_value<double>(f, 2, type, "inlier_fraction");
+  g.spread_ratio = state_value<double>(f, 3, type, "spread_ratio");
+  g.mirror_ratio = state_value<double>(f, 4, type, "mirror_ratio");
+  g.scale_ratio = state_value<double>(f, 5, type, "scale_ratio");
+  g.image_scale = state_value<double>(f, 6, type, "image_scale");
+  return g;
+}
+
 }  // namespace
 
 void bind_pose(py::module_& m) {
   py::class_<Crop>(m, "CropTransform",
-                   "The similarity between image px and crop px of one detection: crop = (image - (left, top)) * scale.")
-      .def(py::init<double, double, double, double, int, int>(), py::arg("left"), py::arg("top"), py::arg("scale_x"),
+                   "The similarity between image px and crop px of one detection: crop = (image - (left, top)) * scale.\n"
+                   "A value (==, hash); pickleable (copy / deepcopy too).")
+      .def(py::init(&make_crop), py::arg("left"), py::arg("top"), py::arg("scale_x"),
            py::arg("scale_y"), py::arg("width"), py::arg("height"))
       .def_static(
           "from_box",
@@ -246,6 +369,10 @@ void bind_pose(py::module_& m) {
       .def_property_readonly("scale_y", &Crop::scale_y)
       .def_property_readonly("width", &Crop::width)
       .def_property_readonly("height", &Crop::height)
+      .def("__eq__", &crop_equal)
+      .def("__hash__", &crop_hash)
+      .def("__repr__", &crop_repr)
+      .def(py::pickle(&crop_state, &crop_from_state))
       .def(
           "image_to_crop",
           [](const Crop& c, const py::handle& xy) {
@@ -301,7 +428,8 @@ void bind_pose(py::module_& m) {
       .def_readonly("iterations", &PnpResult::iterations)
       .def_readonly("inlier_rms_px", &PnpResult::inlier_rms_px)
       .def_readonly("error", &PnpResult::error)
-      .def("__bool__", [](const PnpResult& r) { return r.success; });
+      .def("__bool__", [](const PnpResult& r) { return r.success; })
+      .def(py::pickle(&pnp_state, &pnp_from_state));
 
   m.def(
       "solve_pnp_ransac",
@@ -377,7 +505,8 @@ void bind_pose(py::module_& m) {
       .def_readonly("rejection", &PoseResult::rejection, "why the validity gate rejected the pose ('accepted' if not)")
       .def_readonly("error", &PoseResult::error)
       .def_readonly("timings_us", &PoseResult::timings_us)
-      .def("__bool__", [](const PoseResult& r) { return r.success; });
+      .def("__bool__", [](const PoseResult& r) { return r.success; })
+      .def(py::pickle(&pose_state, &pose_from_state));
 
   m.def(
       "estimate_pose",
@@ -535,7 +664,8 @@ void bind_pose(py::module_& m) {
       .def_readonly("mirror_ratio", &hp::GateReport<double>::mirror_ratio)
       .def_readonly("scale_ratio", &hp::GateReport<double>::scale_ratio)
       .def_readonly("image_scale", &hp::GateReport<double>::image_scale)
-      .def("__bool__", [](const hp::GateReport<double>& g) { return static_cast<bool>(g); });
+      .def("__bool__", [](const hp::GateReport<double>& g) { return static_cast<bool>(g); })
+      .def(py::pickle(&gate_state, &gate_from_state));
 
   m.def(
       "gate_pose",

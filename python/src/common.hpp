@@ -66,6 +66,78 @@ auto without_gil(F&& f) {
 
 inline std::string dtype_name(const py::dtype& dtype) { return py::str(py::handle(dtype)).cast<std::string>(); }
 
+/// What numpy should read for `obj`: a numpy array as it is; a tensor (anything with a
+/// `device`, such as torch's) only from the CPU (TypeError naming `name` and `.cpu()` for
+/// a CUDA / other-device tensor), detached when it requires grad (read only, the graph is
+/// untouched: `.detach()` shares the memory).
+py::object host_array_source(const py::handle& obj, const char* name);
+
+// ---- Pickling: every value type's state is a tuple (version, fields...).
+
+/// The version of the pickled states this module writes.
+constexpr int kStateVersion = 1;
+
+/// ValueError: "heatpose.<type>: cannot unpickle: <why>".
+[[noreturn]] void raise_bad_state(const char* type, const std::string& why);
+
+/// The fields of a pickled `state` after its version, checked: ValueError (raise_bad_state)
+/// unless it is a tuple (kStateVersion, `fields` values).
+py::tuple state_fields(const py::object& state, const char* type, std::size_t fields);
+
+/// Field i of `fields` as T; ValueError naming `field` when it does not convert.
+template <typename T>
+T state_value(const py::tuple& fields, std::size_t i, const char* type, const char* field) {
+  try {
+    return fields[i].cast<T>();
+  } catch (const py::cast_error&) {
+    raise_bad_state(type, std::string(field) + " has the wrong type (" +
+                              std::string(py::str(fields[i].get_type().attr("__name__"))) + ")");
+  }
+}
+
+/// Field i as a fresh C-contiguous array of T with `shape` (-1: any extent); ValueError
+/// naming `field` otherwise. A copy, so that an unpickled (or copied) value owns its arrays.
+template <typename T>
+py::array_t<T> state_array(const py::tuple& fields, std::size_t i, const char* type, const char* field,
+                           std::vector<py::ssize_t> shape) {
+  auto a = py::array_t<T, py::array::c_style | py::array::forcecast>::ensure(fields[i]);
+  if (!a) {
+    PyErr_Clear();
+    raise_bad_state(type, std::string(field) + " is not an array");
+  }
+  bool ok = a.ndim() == static_cast<py::ssize_t>(shape.size());
+  for (std::size_t d = 0; ok && d < shape.size(); ++d) {
+    if (shape[d] < 0) shape[d] = a.shape(static_cast<py::ssize_t>(d));
+    ok = a.shape(static_cast<py::ssize_t>(d)) == shape[d];
+  }
+  if (!ok) raise_bad_state(type, std::string(field) + " has the wrong shape");
+  return py::array_t<T>(shape, a.data());  // no base: copies
+}
+
+/// Field i as a fresh C-contiguous array of T of any shape; ValueError naming `field`
+/// when it is not an array.
+template <typename T>
+py::array_t<T> state_array_any(const py::tuple& fields, std::size_t i, const char* type, const char* field) {
+  const py::array a = py::array::ensure(fields[i]);
+  if (!a) {
+    PyErr_Clear();
+    raise_bad_state(type, std::string(field) + " is not an array");
+  }
+  return state_array<T>(fields, i, type, field, std::vector<py::ssize_t>(static_cast<std::size_t>(a.ndim()), -1));
+}
+
+/// `a`, marked read-only (numpy raises "assignment destination is read-only" on a write).
+py::array read_only(py::array a);
+
+/// A read-only numpy view of C++ storage: an (N, R) array over the R x N column-major
+/// matrix `m`, which `owner` (the Python object holding it) keeps alive.
+template <typename S, int R>
+py::array_t<S> read_only_rows(const Eigen::Matrix<S, R, Eigen::Dynamic>& m, const py::handle& owner) {
+  py::array_t<S> out({static_cast<py::ssize_t>(m.cols()), static_cast<py::ssize_t>(R)},
+                     {static_cast<py::ssize_t>(R * sizeof(S)), static_cast<py::ssize_t>(sizeof(S))}, m.data(), owner);
+  return py::reinterpret_steal<py::array_t<S>>(read_only(std::move(out)).release());
+}
+
 /// Whether `obj` is a numpy array of real numbers stored as float32.
 bool is_float32_array(const py::handle& obj);
 
@@ -82,7 +154,7 @@ struct Rows {
 /// for non-numeric input.
 template <typename S>
 py::array_t<S, py::array::c_style> as_contiguous(const py::handle& obj, const char* name) {
-  py::array any = py::array::ensure(obj);
+  py::array any = py::array::ensure(host_array_source(obj, name));
   if (!any) raise_type_error(std::string(name) + ": expected an array of numbers");
   const char kind = any.dtype().kind();
   if (kind != 'f' && kind != 'i' && kind != 'u' && kind != 'b')
@@ -200,7 +272,10 @@ hp::Pose<double> as_pose(const py::handle& R, const py::handle& t, const char* n
 enum class MapType { Float32, Float16 };
 
 /// A numpy (or __array__ / buffer) array of heatmaps: its pointer, shape and strides in
-/// elements, checked (dtype float32 or float16, `rank` dimensions, whole-element strides).
+/// elements, checked (`rank` dimensions). float32 and float16 are read in place (any
+/// whole-element strides); float64 is converted to float32 once (a C-contiguous copy: the
+/// decoder works in float32, whose 24-bit mantissa is far below any heatmap's noise). CPU
+/// tensors are read through numpy (host_array_source: detached if they require grad).
 struct MapArray {
   py::array keep;
   MapType type = MapType::Float32;

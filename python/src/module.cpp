@@ -34,6 +34,47 @@ void raise_error(const hp::Error& error) {
 void raise_type_error(const std::string& message) { throw py::type_error(message); }
 void raise_value_error(const std::string& message) { throw py::value_error(message); }
 
+py::object host_array_source(const py::handle& obj, const char* name) {
+  if (py::isinstance<py::array>(obj) || !py::hasattr(obj, "device")) return py::reinterpret_borrow<py::object>(obj);
+  const py::object device = obj.attr("device");
+  const std::string type = py::hasattr(device, "type") ? py::str(device.attr("type")).cast<std::string>() : std::string();
+  const bool cuda = py::hasattr(obj, "is_cuda") && py::bool_(obj.attr("is_cuda"));
+  if (cuda || type != "cpu")
+    raise_type_error(std::string(name) + ": the tensor is on device '" + py::str(device).cast<std::string>() +
+                     "'; heatpose reads host memory: pass tensor.detach().cpu() (or .cpu())");
+  if (py::hasattr(obj, "requires_grad") && py::bool_(obj.attr("requires_grad")) && py::hasattr(obj, "detach"))
+    return obj.attr("detach")();  // the same memory, without the graph (heatpose only reads it)
+  return py::reinterpret_borrow<py::object>(obj);
+}
+
+void raise_bad_state(const char* type, const std::string& why) {
+  throw py::value_error(std::string("heatpose.") + type + ": cannot unpickle: " + why);
+}
+
+py::tuple state_fields(const py::object& state, const char* type, std::size_t fields) {
+  if (!py::isinstance<py::tuple>(state))
+    raise_bad_state(type, std::string("the state must be a tuple, got ") +
+                              py::str(state.get_type().attr("__name__")).cast<std::string>());
+  const auto t = py::reinterpret_borrow<py::tuple>(state);
+  if (t.size() == 0 || !py::isinstance<py::int_>(t[0]))
+    raise_bad_state(type, "the state must start with its version (an int)");
+  const int version = t[0].cast<int>();
+  if (version != kStateVersion)
+    raise_bad_state(type, "state version " + std::to_string(version) + " is not " + std::to_string(kStateVersion) +
+                              " (pickled by another heatpose version?)");
+  if (t.size() != fields + 1)
+    raise_bad_state(type, "expected " + std::to_string(fields) + " fields after the version, got " +
+                              std::to_string(t.size() - 1));
+  py::tuple out(fields);
+  for (std::size_t i = 0; i < fields; ++i) out[i] = t[i + 1];
+  return out;
+}
+
+py::array read_only(py::array a) {
+  a.attr("setflags")(py::arg("write") = false);
+  return a;
+}
+
 bool is_float32_array(const py::handle& obj) {
   if (!py::isinstance<py::array>(obj)) return false;
   const auto a = py::reinterpret_borrow<py::array>(obj);
@@ -88,11 +129,13 @@ hp::Pose<double> as_pose(const py::handle& R, const py::handle& t, const char* n
 
 MapArray as_maps(const py::handle& obj, const char* name, int min_rank, int max_rank) {
   MapArray out;
-  out.keep = py::array::ensure(obj);  // numpy arrays as they are; torch CPU tensors via __array__
+  out.keep = py::array::ensure(host_array_source(obj, name));  // numpy as it is; CPU tensors via __array__
   if (!out.keep) raise_type_error(std::string(name) + ": expected an array (numpy, or a CPU tensor)");
+  if (out.keep.dtype().kind() == 'f' && out.keep.dtype().itemsize() == 8)
+    out.keep = py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(out.keep);  // float64: one copy
   const py::dtype dtype = out.keep.dtype();
   if (dtype.kind() != 'f' || (dtype.itemsize() != 4 && dtype.itemsize() != 2))
-    raise_type_error(std::string(name) + ": heatmaps must be float32 or float16, got " + dtype_name(dtype));
+    raise_type_error(std::string(name) + ": heatmaps must be float32, float16 or float64, got " + dtype_name(dtype));
   out.type = dtype.itemsize() == 2 ? MapType::Float16 : MapType::Float32;
   const auto rank = static_cast<int>(out.keep.ndim());
   if (rank < min_rank || rank > max_rank)

@@ -108,8 +108,8 @@ def test_bad_maps_are_invalid_keypoints_and_bad_calls_raise(codec, keypoints):
     assert not d.valid[3] and hp.DECODE_FAILURES[d.reason[3]] == "heatmap has NaN or Inf entries"
     assert not d.valid[4] and hp.DECODE_FAILURES[d.reason[4]] == "heatmap is flat at its maximum"
     assert d.valid[[0, 1, 2, 5]].all()
-    with pytest.raises(TypeError, match="float32 or float16"):
-        hp.decode_heatmaps(codec, maps.astype(np.float64))
+    with pytest.raises(TypeError, match="float32, float16 or float64"):
+        hp.decode_heatmaps(codec, np.zeros(maps.shape, np.int32))
     with pytest.raises(ValueError, match="dimensions"):
         hp.decode_heatmaps(codec, maps[0])
     with pytest.raises(ValueError, match="32x64|64x32|heatmap"):

@@ -1,0 +1,344 @@
+"""Pickle, copy and deepcopy of every value type; spawn workers (multiprocessing, a torch DataLoader)
+that receive a codec, a mesh, a crop and a camera, render targets and decode them; read-only views;
+the inputs training code has (float64 maps, tensors that require grad, a CUDA tensor's message)."""
+import copy
+import multiprocessing
+import pickle
+
+import numpy as np
+import pytest
+
+import heatpose as hp
+
+CAMERA = (572.4114, 573.57043, 325.2611, 242.04899)
+K = np.array([[CAMERA[0], 0, CAMERA[2]], [0, CAMERA[1], CAMERA[3]], [0, 0, 1]])
+R0 = np.array([[0.36, 0.48, -0.8], [-0.8, 0.6, 0.0], [0.48, 0.64, 0.6]])
+T0 = np.array([10.0, -20.0, 700.0])
+
+
+def round_trip(value):
+    return pickle.loads(pickle.dumps(value, protocol=pickle.HIGHEST_PROTOCOL))
+
+
+def fields(value, names):
+    return {name: getattr(value, name) for name in names}
+
+
+def assert_same_fields(a, b, names):
+    for name in names:
+        x, y = getattr(a, name), getattr(b, name)
+        if isinstance(x, np.ndarray):
+            assert x.dtype == y.dtype and x.shape == y.shape, name
+            np.testing.assert_array_equal(x, y, err_msg=name)
+        else:
+            assert x == y, name
+
+
+def copies(value):
+    """The pickled copy (every protocol), copy.copy and copy.deepcopy."""
+    out = [pickle.loads(pickle.dumps(value, protocol=p)) for p in range(2, pickle.HIGHEST_PROTOCOL + 1)]
+    return out + [copy.copy(value), copy.deepcopy(value)]
+
+
+CODEC_FIELDS = ["input_width", "input_height", "heatmap_width", "heatmap_height", "sigma", "alignment", "truncation"]
+CROP_FIELDS = ["left", "top", "scale_x", "scale_y", "width", "height"]
+MESH_FIELDS = ["vertices", "faces", "normals", "colors", "uvs", "num_vertices", "num_faces"]
+DECODED_FIELDS = ["xy", "xy_hm", "covariance", "score", "valid", "on_border", "reason", "peak_hm", "plateau_pixels"]
+PNP_FIELDS = ["success", "R", "t", "inliers", "num_inliers", "iterations", "inlier_rms_px", "error"]
+POSE_FIELDS = [
+    "success", "R", "t", "covariance", "rotation_std_deg", "translation_std", "quality", "threshold_px",
+    "inlier_rms_px", "num_used", "num_inliers", "iterations", "used", "inliers", "depth_inliers", "keypoints_xy",
+    "keypoint_scores", "keypoint_valid", "rejection", "error", "timings_us",
+]
+GATE_FIELDS = ["accepted", "rejection", "quality", "inlier_fraction", "spread_ratio", "mirror_ratio", "scale_ratio",
+               "image_scale"]
+
+
+@pytest.fixture(scope="module")
+def scene():
+    codec = hp.HeatmapCodec(input_width=128, input_height=128, heatmap_width=32, heatmap_height=32, sigma=1.5)
+    mesh = hp.synth.demo_object()
+    keypoints = mesh.vertices[hp.farthest_point_sampling(mesh.vertices, 8)]
+    x = keypoints @ R0.T + T0
+    uv = np.c_[CAMERA[0] * x[:, 0] / x[:, 2] + CAMERA[2], CAMERA[1] * x[:, 1] / x[:, 2] + CAMERA[3]]
+    lo, hi = uv.min(axis=0), uv.max(axis=0)
+    crop = hp.CropTransform.from_box(np.r_[lo - 10, hi - lo + 20], codec.input_width, codec.input_height)
+    maps, _ = hp.render_heatmaps(codec, crop.image_to_crop(uv))
+    return codec, mesh, keypoints, uv, crop, maps
+
+
+def test_codec_crop_and_camera_round_trip(scene):
+    codec, _, _, _, crop, _ = scene
+    corner = hp.HeatmapCodec(input_width=192, input_height=256, heatmap_width=48, heatmap_height=64, sigma=2.5,
+                             alignment="corner", truncation=4.0)
+    for value in (codec, corner):
+        for back in copies(value):
+            assert back == value and hash(back) == hash(value)
+            assert_same_fields(back, value, CODEC_FIELDS)
+    for back in copies(crop):
+        assert back == crop and hash(back) == hash(crop)
+        assert_same_fields(back, crop, CROP_FIELDS)
+        np.testing.assert_array_equal(back.image_to_crop([[300.0, 200.0]]), crop.image_to_crop([[300.0, 200.0]]))
+    for camera in (hp.CameraModel(K), hp.CameraModel(K, dist_coeffs=[0.1, -0.05, 1e-3, 2e-3, 0.01]),
+                   hp.CameraModel(K, fisheye=[0.1, 0.01, 0.0, 0.0])):
+        for back in copies(camera):
+            assert back == camera and repr(back) == repr(camera)
+    # a CameraModel pickled by an earlier build (unversioned state) still loads
+    old = hp.CameraModel.__new__(hp.CameraModel)
+    old.__setstate__(("opencv", CAMERA, [0.1, 0.0, 0.0, 0.0]))
+    assert old == hp.CameraModel(K, dist_coeffs=[0.1, 0.0, 0.0, 0.0])
+
+
+def test_mesh_round_trip_and_deepcopy_independence(scene, tmp_path):
+    _, mesh, _, _, _, _ = scene
+    for back in copies(mesh):
+        assert_same_fields(back, mesh, MESH_FIELDS)
+    # attributes travel too
+    path = tmp_path / "m.ply"
+    rich = hp.Mesh(np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0]]), np.array([[0, 1, 2]]))
+    hp.write_ply(str(path), rich)
+    back = round_trip(hp.read_mesh(str(path), read_normals=True, read_colors=True, read_uvs=True))
+    assert_same_fields(back, rich, ["vertices", "faces"])
+    deep = copy.deepcopy(mesh)
+    deep.vertices = deep.vertices * 2
+    np.testing.assert_array_equal(deep.vertices, 2 * mesh.vertices)  # the original is untouched
+    assert not np.shares_memory(deep.vertices, mesh.vertices)
+
+
+def test_object_model_answers_the_same_after_a_round_trip(scene):
+    _, mesh, _, _, _, _ = scene
+    syms = hp.symmetry_transformations(continuous=[((0, 0, 1), (0, 0, 0))], max_sym_disc_step=0.5)
+    c, s = np.cos(0.06), np.sin(0.06)
+    R_est = R0 @ np.array([[1, 0, 0], [0, c, -s], [0, s, c]])
+    t_est = T0 + [1.0, -2.0, 3.0]
+    for model in (hp.ObjectModel(mesh.vertices), hp.ObjectModel(mesh.vertices[::7], symmetric=True, symmetries=syms)):
+        for back in copies(model):
+            assert back.size == model.size and back.symmetric == model.symmetric
+            assert back.diameter == model.diameter
+            np.testing.assert_array_equal(back.points, model.points)
+            np.testing.assert_array_equal(back.symmetries, model.symmetries)
+            for metric in ("add", "adds", "add_or_adds", "mssd"):  # bit for bit
+                assert getattr(back, metric)(R_est, t_est, R0, T0) == getattr(model, metric)(R_est, t_est, R0, T0)
+            assert back.mspd(R_est, t_est, R0, T0, CAMERA) == model.mspd(R_est, t_est, R0, T0, CAMERA)
+
+
+def test_results_round_trip(scene):
+    codec, _, keypoints, uv, crop, maps = scene
+    decoded = hp.decode_heatmaps(codec, maps)
+    batch = hp.decode_heatmaps(codec, np.stack([maps, maps]))
+    for value in (decoded, batch):
+        for back in copies(value):
+            assert_same_fields(back, value, DECODED_FIELDS)
+    deep = copy.deepcopy(decoded)
+    deep.xy[0, 0] = -1.0
+    assert decoded.xy[0, 0] != -1.0
+
+    pnp = hp.solve_pnp_ransac(keypoints, uv, CAMERA)
+    failed = hp.solve_pnp_ransac(keypoints[:6], np.random.default_rng(1).uniform(0, 600, (6, 2)), CAMERA,
+                                 threshold_px=0.01, max_iterations=20)
+    for value in (pnp, failed):
+        for back in copies(value):
+            assert_same_fields(back, value, PNP_FIELDS)
+            assert bool(back) == bool(value)
+
+    pose = hp.estimate_pose(maps, crop, CAMERA, keypoints, codec=codec)
+    assert pose.success
+    from_kp = hp.pose_from_keypoints(uv, CAMERA, keypoints)
+    for value in (pose, from_kp):
+        for back in copies(value):
+            assert_same_fields(back, value, POSE_FIELDS)
+    deep = copy.deepcopy(pose)
+    deep.timings_us["total"] = -1.0
+    assert pose.timings_us["total"] != -1.0
+
+    gate = hp.gate_pose(pose.R, pose.t, keypoints, pose.inliers, CAMERA, keypoints_xy=uv)
+    rejected = hp.gate_pose(pose.R, -pose.t, keypoints, pose.inliers, CAMERA)
+    for value in (gate, rejected):
+        for back in copies(value):
+            assert_same_fields(back, value, GATE_FIELDS)
+    assert not rejected.accepted
+
+
+@pytest.mark.parametrize("cls", [hp.HeatmapCodec, hp.CropTransform, hp.CameraModel, hp.Mesh, hp.ObjectModel,
+                                 hp.DecodedKeypoints, hp.PnpResult, hp.PoseEstimate, hp.GateReport])
+def test_a_bad_state_is_a_value_error(cls):
+    for state in [(), (99,), "nonsense", (1, "x")]:
+        obj = cls.__new__(cls)
+        with pytest.raises(ValueError, match="cannot unpickle"):
+            obj.__setstate__(state)
+
+
+def test_bad_field_values_are_value_errors():
+    codec = hp.HeatmapCodec.__new__(hp.HeatmapCodec)
+    with pytest.raises(ValueError, match="cannot unpickle.*sigma"):
+        codec.__setstate__((1, 256, 256, 64, 64, -1.0, "pixel_area", 3.0))
+    crop = hp.CropTransform.__new__(hp.CropTransform)
+    with pytest.raises(ValueError, match="cannot unpickle.*width"):
+        crop.__setstate__((1, 0.0, 0.0, 1.0, 1.0, "wide", 1))
+    with pytest.raises(ValueError, match="cannot unpickle"):
+        crop.__setstate__((1, 0.0, 0.0, -1.0, 1.0, 1, 1))
+    mesh = hp.Mesh.__new__(hp.Mesh)
+    with pytest.raises(ValueError, match="cannot unpickle.*faces"):
+        mesh.__setstate__((1, np.zeros((3, 3)), np.zeros((1, 4)), np.zeros((0, 3)), np.zeros((0, 3)), np.zeros((0, 2))))
+    with pytest.raises(ValueError, match="CropTransform: the scales"):
+        hp.CropTransform(0, 0, 0.0, 1.0, 10, 10)
+
+
+# ---- spawn workers: each receives the values pickled, renders targets and decodes them.
+
+def render_and_decode(job):
+    codec, mesh, crop, camera, keypoint_ids = job
+    keypoints = mesh.vertices[keypoint_ids]
+    uv = camera.project(keypoints, R0, T0)
+    maps, visibility = hp.render_heatmaps(codec, crop.image_to_crop(uv))
+    decoded = hp.decode_heatmaps(codec, maps)
+    return maps, visibility, crop.crop_to_image(decoded.xy), decoded
+
+
+def expected_for(job):
+    return render_and_decode(pickle.loads(pickle.dumps(job)))
+
+
+def jobs(scene):
+    codec, mesh, _, _, crop, _ = scene
+    camera = hp.CameraModel(K, dist_coeffs=[0.05, -0.02, 0.0, 0.0])
+    ids = hp.farthest_point_sampling(mesh.vertices, 8)
+    return [(codec, mesh, crop, camera, ids), (codec, mesh, crop, camera, ids[::-1].copy())]
+
+
+def assert_same_results(got, want):
+    for g, w in zip(got, want):
+        np.testing.assert_array_equal(g[0], w[0])
+        np.testing.assert_array_equal(g[1], w[1])
+        np.testing.assert_array_equal(g[2], w[2])
+        assert_same_fields(g[3], w[3], DECODED_FIELDS)
+
+
+def test_a_spawn_pool_renders_and_decodes_in_its_workers(scene):
+    work = jobs(scene)
+    with multiprocessing.get_context("spawn").Pool(2) as pool:
+        got = pool.map(render_and_decode, work)
+    want = [render_and_decode(job) for job in work]
+    assert_same_results(got, want)
+    assert got[0][3].valid.all()
+
+
+class TargetDataset:
+    """A map-style dataset holding heatpose values: pickled to each spawn worker."""
+
+    def __init__(self, work):
+        self.work = work
+
+    def __len__(self):
+        return len(self.work)
+
+    def __getitem__(self, i):
+        maps, visibility, xy, decoded = render_and_decode(self.work[i])
+        return maps, visibility, xy, decoded.valid
+
+
+def test_a_spawn_torch_dataloader_renders_and_decodes_in_its_workers(scene):
+    torch = pytest.importorskip("torch")
+    work = jobs(scene) * 2
+    loader = torch.utils.data.DataLoader(TargetDataset(work), batch_size=None, num_workers=2,
+                                         multiprocessing_context="spawn")
+    got = list(loader)
+    assert len(got) == len(work)
+    for (maps, visibility, xy, valid), job in zip(got, work):
+        want = render_and_decode(job)
+        np.testing.assert_array_equal(maps.numpy(), want[0])
+        np.testing.assert_array_equal(visibility.numpy(), want[1])
+        np.testing.assert_array_equal(xy.numpy(), want[2])
+        np.testing.assert_array_equal(valid.numpy(), want[3].valid)
+
+
+# ---- views, not silent copies
+
+def test_mesh_arrays_are_read_only_views(scene):
+    _, mesh, _, _, _, _ = scene
+    mesh = copy.deepcopy(mesh)
+    before = mesh.vertices.copy()
+    for name in ("vertices", "faces", "normals", "colors", "uvs"):
+        array = getattr(mesh, name)
+        assert not array.flags.writeable, name
+    with pytest.raises(ValueError, match="read-only"):
+        mesh.vertices[...] *= 100
+    with pytest.raises(ValueError, match="read-only"):
+        mesh.faces[0, 0] = 1
+    np.testing.assert_array_equal(mesh.vertices, before)
+    view = mesh.vertices
+    assert np.shares_memory(view, mesh.vertices)  # a view of the storage, not a copy per access
+    mesh.vertices = before * 100  # the whole-array setter, in place
+    np.testing.assert_array_equal(mesh.vertices, before * 100)
+    np.testing.assert_array_equal(view, before * 100)
+    with pytest.raises(ValueError, match="vertices"):
+        mesh.vertices = before[:10]
+    alone = hp.synth.demo_object().vertices  # the view keeps its Mesh alive
+    assert alone.shape[1] == 3 and np.isfinite(alone).all()
+    model = hp.ObjectModel(before)
+    with pytest.raises(ValueError, match="read-only"):
+        model.points[0, 0] = 1.0
+    camera = hp.CameraModel(K, dist_coeffs=[0.1, 0, 0, 0])
+    for array in (camera.camera_matrix, camera.dist_coeffs):
+        with pytest.raises(ValueError, match="read-only"):
+            array[0] = 0
+
+
+# ---- inputs training code has
+
+def test_float64_heatmaps_decode_as_float32(scene):
+    codec, _, keypoints, _, crop, maps = scene
+    as32 = hp.decode_heatmaps(codec, maps)
+    as64 = hp.decode_heatmaps(codec, maps.astype(np.float64))
+    assert_same_fields(as64, as32, DECODED_FIELDS)
+    strided = np.asfortranarray(maps.astype(np.float64))
+    assert_same_fields(hp.decode_heatmaps(codec, strided), as32, DECODED_FIELDS)
+    batch = np.stack([maps, maps]).astype(np.float64)
+    assert_same_fields(hp.decode_heatmaps(codec, batch, threads=2), hp.decode_heatmaps(codec, np.stack([maps, maps])),
+                       DECODED_FIELDS)
+    one = hp.estimate_pose(maps.astype(np.float64), crop, CAMERA, keypoints, codec=codec)
+    assert_same_fields(one, hp.estimate_pose(maps, crop, CAMERA, keypoints, codec=codec),
+                       [f for f in POSE_FIELDS if f != "timings_us"])
+    many = hp.estimate_pose(batch, [crop, crop], CAMERA, keypoints, codec=codec)
+    assert len(many) == 2 and all(r.success for r in many)
+    np.testing.assert_array_equal(many[0].R, one.R)
+
+
+def test_tensors_that_require_grad_are_read(scene):
+    torch = pytest.importorskip("torch")
+    codec, _, keypoints, _, crop, maps = scene
+    tensor = torch.from_numpy(maps.copy()).requires_grad_(True)
+    decoded = hp.decode_heatmaps(codec, tensor)
+    assert_same_fields(decoded, hp.decode_heatmaps(codec, maps), DECODED_FIELDS)
+    assert hp._testing.maps_address(tensor) == tensor.data_ptr()  # detached, not copied
+    assert tensor.requires_grad and tensor.grad is None
+    pose = hp.estimate_pose(tensor, crop, CAMERA, torch.from_numpy(keypoints).requires_grad_(True), codec=codec)
+    assert pose.success
+    assert_same_fields(hp.decode_heatmaps(codec, tensor.double()), decoded, DECODED_FIELDS)  # float64 tensor too
+
+
+class FakeCudaTensor:
+    """What a CUDA tensor shows heatpose: a device that is not the CPU."""
+
+    class device:
+        type = "cuda"
+
+        def __str__(self):
+            return "cuda:0"
+
+    device = device()
+    is_cuda = True
+    requires_grad = False
+
+    def __array__(self, dtype=None):
+        raise TypeError("can't convert cuda:0 device type tensor to numpy. Use Tensor.cpu() first.")
+
+
+def test_a_cuda_tensor_is_told_to_move_to_the_cpu(scene):
+    codec, _, keypoints, _, crop, _ = scene
+    with pytest.raises(TypeError, match=r"cuda:0.*\.cpu\(\)"):
+        hp.decode_heatmaps(codec, FakeCudaTensor())
+    with pytest.raises(TypeError, match=r"\.cpu\(\)"):
+        hp.estimate_pose(FakeCudaTensor(), crop, CAMERA, keypoints, codec=codec)
+    with pytest.raises(TypeError, match=r"points_3d.*\.cpu\(\)"):
+        hp.solve_pnp_ransac(FakeCudaTensor(), np.zeros((8, 2)), CAMERA)
