@@ -120,12 +120,11 @@ class OpenCvCamera : public detail::LensCameraBase<OpenCvCamera<Scalar>, Scalar>
   /// The inverse of distort_normalized to `tolerance` (normalised units); false where there
   /// is none.
   bool undistort_normalized(double xd, double yd, double tolerance, double& x, double& y) const {
-    // Untilt exactly (T is a homography), then invert the radial part by bisection for a
-    // start and polish on the whole model by Newton's method.
+    // Untilt exactly (T is a homography), find a start, polish on the whole model by Newton.
     double ux = xd, uy = yd;
     if (lens_.tilted) {
-      double inv[9];
-      if (!invert3(lens_.tilt, inv)) return false;
+      if (!lens_.tilt_invertible) return false;
+      const double* inv = lens_.tilt_inverse;
       const double w = inv[6] * xd + inv[7] * yd + inv[8];
       if (!(std::abs(w) > 1e-300)) return false;
       ux = (inv[0] * xd + inv[1] * yd + inv[2]) / w;
@@ -170,29 +169,17 @@ class OpenCvCamera : public detail::LensCameraBase<OpenCvCamera<Scalar>, Scalar>
 
   // x = (x0 - delta(x)) / g(r2), three times from x = x0 (the untilted distorted point).
   bool fixed_point_start(double x0, double y0, double& x, double& y) const {
-    const double* k = lens_.k;
     x = x0, y = y0;
     for (int it = 0; it < 3; ++it) {
       const double r2 = x * x + y * y;
       double g = 0, dg = 0;
       if (!detail::lens_opencv_radial(lens_, r2, g, dg) || !(g > 0)) return false;
-      const double dx = 2 * k[2] * x * y + k[3] * (r2 + 2 * x * x) + k[8] * r2 + k[9] * r2 * r2;
-      const double dy = k[2] * (r2 + 2 * y * y) + 2 * k[3] * x * y + k[10] * r2 + k[11] * r2 * r2;
+      double dx = 0, dy = 0;
+      detail::lens_opencv_offset(lens_.k, x, y, r2, dx, dy);
       x = (x0 - dx) / g;
       y = (y0 - dy) / g;
     }
     return std::isfinite(x) && std::isfinite(y) && x * x + y * y <= max_radius_ * max_radius_;
-  }
-
-  static bool invert3(const double* m, double* inv) {
-    const double c00 = m[4] * m[8] - m[5] * m[7], c01 = m[5] * m[6] - m[3] * m[8], c02 = m[3] * m[7] - m[4] * m[6];
-    const double det = m[0] * c00 + m[1] * c01 + m[2] * c02;
-    if (!(std::abs(det) > 1e-300)) return false;
-    const double id = 1.0 / det;
-    inv[0] = c00 * id, inv[1] = (m[2] * m[7] - m[1] * m[8]) * id, inv[2] = (m[1] * m[5] - m[2] * m[4]) * id;
-    inv[3] = c01 * id, inv[4] = (m[0] * m[8] - m[2] * m[6]) * id, inv[5] = (m[2] * m[3] - m[0] * m[5]) * id;
-    inv[6] = c02 * id, inv[7] = (m[1] * m[6] - m[0] * m[7]) * id, inv[8] = (m[0] * m[4] - m[1] * m[3]) * id;
-    return true;
   }
 
   template <typename T>
@@ -204,7 +191,10 @@ class OpenCvCamera : public detail::LensCameraBase<OpenCvCamera<Scalar>, Scalar>
     }
     count_ = count < 0 ? -1 : static_cast<int>(std::min<std::ptrdiff_t>(count, 1 << 30));  // kept for validate()
     lens_.tilted = lens_.k[12] != 0 || lens_.k[13] != 0;
-    if (lens_.tilted) detail::lens_tilt_matrix(lens_.k[12], lens_.k[13], lens_.tilt);
+    if (lens_.tilted) {
+      detail::lens_tilt_matrix(lens_.k[12], lens_.k[13], lens_.tilt);
+      lens_.tilt_invertible = detail::lens_invert3(lens_.tilt, lens_.tilt_inverse);
+    }
     bool finite = true;
     for (double v : lens_.k) finite = finite && std::isfinite(v);
     max_radius_ = finite ? detail::lens_monotone_limit(Radial{&lens_}, 100.0) : 0.0;

@@ -224,13 +224,15 @@ GateReport<Scalar> gate_pose(const Pose<Scalar>& cam_T_obj, const Eigen::MatrixB
   if (options.view_margin >= 0 && z > 0) {
     const double width = options.image_width > 0 ? options.image_width : 2.0 * static_cast<double>(camera.cx);
     const double height = options.image_height > 0 ? options.image_height : 2.0 * static_cast<double>(camera.cy);
-    double u = static_cast<double>(camera.fx) * centre_cam[0] / z + static_cast<double>(camera.cx);
-    double v = static_cast<double>(camera.fy) * centre_cam[1] / z + static_cast<double>(camera.cy);
+    double u = 0, v = 0;
     if constexpr (CameraT<Scalar>::is_distorted) {  // where the lens puts the centre
       const Eigen::Matrix<Scalar, 2, 1> uv = lens_camera.project_normalized(
           Eigen::Matrix<Scalar, 2, 1>(static_cast<Scalar>(centre_cam[0] / z), static_cast<Scalar>(centre_cam[1] / z)));
       u = static_cast<double>(uv.x());
       v = static_cast<double>(uv.y());
+    } else {
+      u = static_cast<double>(camera.fx) * centre_cam[0] / z + static_cast<double>(camera.cx);
+      v = static_cast<double>(camera.fy) * centre_cam[1] / z + static_cast<double>(camera.cy);
     }
     const double m = static_cast<double>(options.view_margin);
     if (width > 0) in_view = in_view && u >= -m * width && u <= (1 + m) * width;

@@ -191,7 +191,15 @@ Expected<RenderedView> render_mesh(const Eigen::Matrix<Scalar, 3, Eigen::Dynamic
   const PinholeCamera<Scalar> shifted{k.fx, k.fy, k.cx - static_cast<Scalar>(off_u), k.cy - static_cast<Scalar>(off_v)};
   auto base = render_mesh<Scalar>(vertices, faces, cam_T_obj, shifted, canvas);
   if (!base) return base;
+  // Each face's plane n . p = offset in the camera frame, once per face.
   const Eigen::Matrix<Scalar, 3, Eigen::Dynamic> p_cam = cam_T_obj.apply(vertices);
+  Eigen::Matrix<Scalar, 3, Eigen::Dynamic> normals(3, faces.cols());
+  std::vector<Scalar> offsets(static_cast<std::size_t>(faces.cols()));
+  for (Eigen::Index f = 0; f < faces.cols(); ++f) {
+    const Eigen::Matrix<Scalar, 3, 1> a = p_cam.col(faces(0, f));
+    normals.col(f) = (p_cam.col(faces(1, f)) - a).cross(p_cam.col(faces(2, f)) - a);
+    offsets[static_cast<std::size_t>(f)] = normals.col(f).dot(a);
+  }
   RenderedView view;
   view.width = options.width;
   view.height = options.height;
@@ -207,13 +215,12 @@ Expected<RenderedView> render_mesh(const Eigen::Matrix<Scalar, 3, Eigen::Dynamic
     const std::size_t j = static_cast<std::size_t>(cv) * static_cast<std::size_t>(base->width) + static_cast<std::size_t>(cu);
     const int f = base->face[j];
     if (f < 0) continue;
-    // The face's plane n . p = n . a met by the ray p = z (x, y, 1).
-    const Eigen::Matrix<Scalar, 3, 1> a = p_cam.col(faces(0, f)), b = p_cam.col(faces(1, f)), c = p_cam.col(faces(2, f));
-    const Eigen::Matrix<Scalar, 3, 1> n = (b - a).cross(c - a);
+    // The face's plane n . p = offset met by the ray p = z (x, y, 1).
+    const Eigen::Matrix<Scalar, 3, 1> n = normals.col(f);
     const Scalar denom = n.x() * rays[i].x() + n.y() * rays[i].y() + n.z();
     Scalar z = static_cast<Scalar>(base->depth[j]);
     if (std::abs(denom) > Scalar(1e-12) * n.norm()) {
-      const Scalar exact = n.dot(a) / denom;
+      const Scalar exact = offsets[static_cast<std::size_t>(f)] / denom;
       if (std::isfinite(exact) && exact > 0) z = exact;
     }
     view.depth[i] = static_cast<float>(z);

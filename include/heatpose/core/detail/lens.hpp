@@ -34,9 +34,31 @@ namespace detail {
 /// Coefficients of the standard model, padded with zeros to 14, plus the tilt matrix.
 struct LensOpenCv {
   double k[14] = {};   ///< k1 k2 p1 p2 k3 k4 k5 k6 s1 s2 s3 s4 taux tauy
-  double tilt[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};  ///< T, row-major
+  double tilt[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};          ///< T, row-major
+  double tilt_inverse[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};  ///< T^-1, row-major (when invertible)
   bool tilted = false;
+  bool tilt_invertible = true;
 };
+
+/// The 3x3 inverse of row-major `m` into `inv`; false when m is singular.
+HEATPOSE_COMPILE_ON_USE
+bool lens_invert3(const double* m, double* inv) {
+  const double c00 = m[4] * m[8] - m[5] * m[7], c01 = m[5] * m[6] - m[3] * m[8], c02 = m[3] * m[7] - m[4] * m[6];
+  const double det = m[0] * c00 + m[1] * c01 + m[2] * c02;
+  if (!(std::abs(det) > 1e-300)) return false;
+  const double id = 1.0 / det;
+  inv[0] = c00 * id, inv[1] = (m[2] * m[7] - m[1] * m[8]) * id, inv[2] = (m[1] * m[5] - m[2] * m[4]) * id;
+  inv[3] = c01 * id, inv[4] = (m[0] * m[8] - m[2] * m[6]) * id, inv[5] = (m[2] * m[3] - m[0] * m[5]) * id;
+  inv[6] = c02 * id, inv[7] = (m[1] * m[6] - m[0] * m[7]) * id, inv[8] = (m[0] * m[4] - m[1] * m[3]) * id;
+  return true;
+}
+
+/// The standard model's additive terms at (x, y), r2 = x^2 + y^2: tangential and thin prism,
+///     dx = 2 p1 x y + p2 (r2 + 2 x^2) + s1 r2 + s2 r2^2,  dy = p1 (r2 + 2 y^2) + 2 p2 x y + s3 r2 + s4 r2^2.
+inline void lens_opencv_offset(const double* k, double x, double y, double r2, double& dx, double& dy) {
+  dx = 2 * k[2] * x * y + k[3] * (r2 + 2 * x * x) + k[8] * r2 + k[9] * r2 * r2;
+  dy = k[2] * (r2 + 2 * y * y) + 2 * k[3] * x * y + k[10] * r2 + k[11] * r2 * r2;
+}
 
 /// T(taux, tauy) as OpenCV's computeTiltProjectionMatrix builds it.
 HEATPOSE_COMPILE_ON_USE
@@ -75,8 +97,9 @@ void lens_opencv_distort(const LensOpenCv& m, double x, double y, double* out, d
   const double b = 1 + r2 * (k[5] + r2 * (k[6] + r2 * k[7]));
   const double ib = 1.0 / b;  // OpenCV divides by the denominator as it is
   const double g = a * ib;
-  const double xd0 = x * g + 2 * k[2] * x * y + k[3] * (r2 + 2 * x * x) + k[8] * r2 + k[9] * r2 * r2;
-  const double yd0 = y * g + k[2] * (r2 + 2 * y * y) + 2 * k[3] * x * y + k[10] * r2 + k[11] * r2 * r2;
+  double dx = 0, dy = 0;
+  lens_opencv_offset(k, x, y, r2, dx, dy);
+  const double xd0 = x * g + dx, yd0 = y * g + dy;
   double j0[4] = {};
   if (jac) {
     const double da = k[0] + r2 * (2 * k[1] + 3 * r2 * k[4]);
@@ -147,11 +170,10 @@ void lens_fisheye_distort(const double* k, double x, double y, double* out, doub
 template <typename F>
 double lens_monotone_limit(const F& f, double r_end) {
   double r = 0, rho = 0, drho = 0;
-  double prev = 0;
   while (r < r_end) {
     const double next = std::min(r_end, r + 0.004 * (1 + r));
     if (!f(next, rho, drho) || !(drho > 0)) {
-      double lo = prev = r, hi = next;
+      double lo = r, hi = next;
       for (int i = 0; i < 60; ++i) {
         const double mid = 0.5 * (lo + hi);
         if (f(mid, rho, drho) && drho > 0) lo = mid;
@@ -161,7 +183,6 @@ double lens_monotone_limit(const F& f, double r_end) {
     }
     r = next;
   }
-  (void)prev;
   return std::numeric_limits<double>::infinity();
 }
 
