@@ -3,11 +3,16 @@
 // cv::fisheye::projectPoints, the undistortion residual against cv::undistortPoints'
 // default, robust PnP with the same distCoeffs on the same correspondences against
 // cv::solvePnPRansac and cv::solvePnP (accuracy beside time, and the ratio), accuracy at the
-// image centre against the corners, and what ignoring the lens costs on the same frames.
+// image centre against the corners, what ignoring the lens costs on the same frames, and the
+// refinement's first-order lens weighting against refining through the exact model.
 #include <benchmark/benchmark.h>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Geometry>
 
 #include <heatpose/core/fisheye_camera.hpp>
 #include <heatpose/core/opencv_camera.hpp>
+#include <heatpose/refine/refine_pose.hpp>
 #include <heatpose/robust/pnp_ransac.hpp>
 
 #include <algorithm>
@@ -256,6 +261,51 @@ void report_pnp(const char* lens_name, const Camera& cam, const std::vector<doub
   }
 }
 
+/// The refinement's first-order weighting (each keypoint's lens Jacobian at its undistorted
+/// position) against Gauss-Newton on the exact reprojection error through the lens (central
+/// differences), both started at the truth, on 300 problems near the image corner.
+template <typename Camera>
+void report_first_order(const char* lens_name, const Camera& cam) {
+  const auto problems = make_problems(cam, Eigen::Vector2d(75, 60), 300, 50, 1.0, 0.0, 1);
+  auto residuals = [&](const Problem& p, const PoseD& pose) {
+    Eigen::VectorXd r(2 * p.points.cols());
+    for (Eigen::Index i = 0; i < p.points.cols(); ++i)
+      r.segment<2>(2 * i) = cam.project(Eigen::Vector3d(pose.R * p.points.col(i) + pose.t)) - p.pixels.col(i);
+    return r;
+  };
+  auto step = [](const PoseD& pose, const Eigen::Matrix<double, 6, 1>& d) {
+    PoseD q = pose;
+    q.R = PoseD::from_axis_angle(Eigen::Vector3d(d.head<3>())).R * pose.R;
+    q.t = pose.t + d.tail<3>();
+    return q;
+  };
+  std::vector<double> first, exact, apart;
+  for (const Problem& p : problems) {
+    RefineOptionsD o;
+    o.max_iterations = 50;
+    o.cost_tolerance = 1e-14;
+    const auto f = refine_pose(p.points, p.pixels, cam, p.truth, o);
+    if (!f) continue;
+    PoseD e = p.truth;
+    for (int it = 0; it < 30; ++it) {
+      const Eigen::VectorXd r = residuals(p, e);
+      Eigen::MatrixXd j(r.size(), 6);
+      for (int a = 0; a < 6; ++a) {
+        Eigen::Matrix<double, 6, 1> d = Eigen::Matrix<double, 6, 1>::Zero();
+        d(a) = a < 3 ? 1e-7 : 1e-5;
+        j.col(a) = (residuals(p, step(e, d)) - residuals(p, step(e, -d))) / (2 * d(a));
+      }
+      const Eigen::Matrix<double, 6, 1> d = -(j.transpose() * j).ldlt().solve(j.transpose() * r);
+      e = step(e, d);
+      if (d.norm() < 1e-12) break;
+    }
+    first.push_back((f->pose.t - p.truth.t).norm());
+    exact.push_back((e.t - p.truth.t).norm());
+    apart.push_back((f->pose.t - e.t).norm());
+  }
+  std::printf("  %-52s %10.4f %10.4f %12.5f\n", lens_name, median(first), median(exact), median(apart));
+}
+
 void BM_UndistortBarrel(benchmark::State& state) {
   const OpenCvCameraD cam(kPin, kBarrel);
   const auto g = grid();
@@ -294,6 +344,11 @@ int main(int argc, char** argv) {
   report_pnp("strong barrel lens (OpenCV model, 8 coefficients)", OpenCvCameraD(kPin, kBarrel), kBarrel, false);
   report_pnp("RealSense-like lens (OpenCV model, 5 coefficients)", OpenCvCameraD(kPin, kRealSense), kRealSense, false);
   report_pnp("fisheye lens (cv::fisheye, k1..k4)", FisheyeCameraD(kPin, kFisheyeK), kFisheyeK, true);
+  std::printf("\n## Refinement near the corner: first-order lens weighting vs exact through the lens (median mm)\n");
+  std::printf("  %-52s %10s %10s %12s\n", "lens", "first", "exact", "apart");
+  report_first_order("strong barrel lens (8 coefficients)", OpenCvCameraD(kPin, kBarrel));
+  report_first_order("RealSense-like lens (5 coefficients)", OpenCvCameraD(kPin, kRealSense));
+  report_first_order("fisheye lens", FisheyeCameraD(kPin, kFisheyeK));
   if (report_only) return 0;
   int bargc = static_cast<int>(args.size());
   benchmark::Initialize(&bargc, args.data());
