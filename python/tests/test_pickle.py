@@ -252,6 +252,74 @@ def test_a_spawn_torch_dataloader_renders_and_decodes_in_its_workers(scene):
         np.testing.assert_array_equal(valid.numpy(), want[3].valid)
 
 
+# ---- torch.multiprocessing spawn (what DDP uses): each process receives a codec, a mesh, an ObjectModel, a
+# CameraModel and a PoseEstimate pickled, renders targets, decodes them, estimates the pose and scores it.
+
+def pose_numbers(job):
+    codec, mesh, model, camera, crop, reference, keypoint_ids = job
+    keypoints = mesh.vertices[keypoint_ids]
+    uv = camera.project(keypoints, R0, T0)
+    maps, visibility = hp.render_heatmaps(codec, crop.image_to_crop(uv))
+    decoded = hp.decode_heatmaps(codec, maps)
+    pose = hp.estimate_pose(maps, crop, camera, keypoints, codec=codec)
+    return {
+        "maps_sum": float(maps.sum(dtype=np.float64)), "visibility": visibility, "xy": decoded.xy,
+        "valid": decoded.valid, "success": pose.success, "R": pose.R, "t": pose.t, "covariance": pose.covariance,
+        "add": model.add(pose.R, pose.t, R0, T0), "add_reference": model.add(reference.R, reference.t, R0, T0),
+        "reference_R": reference.R, "reference_t": reference.t, "reference_used": reference.used,
+        "diameter": model.diameter, "threshold": model.threshold(0.1),
+    }
+
+
+def torch_spawned(rank, work, out_dir):
+    """torch.multiprocessing.spawn's entry point: fn(rank, *args); the results go back through a file."""
+    import os
+    with open(os.path.join(out_dir, f"{rank}.pkl"), "wb") as f:
+        pickle.dump(pose_numbers(work[rank]), f)
+
+
+def pose_jobs(scene):
+    codec, mesh, keypoints, _, crop, maps = scene
+    camera = hp.CameraModel(K, dist_coeffs=[0.05, -0.02, 0.0, 0.0])
+    model = hp.ObjectModel(mesh.vertices)
+    reference = hp.estimate_pose(maps, crop, CAMERA, keypoints, codec=codec)
+    assert reference.success
+    ids = hp.farthest_point_sampling(mesh.vertices, 8)
+    return [(codec, mesh, model, camera, crop, reference, ids), (codec, mesh, model, camera, crop, reference,
+                                                                 ids[::-1].copy())]
+
+
+def assert_same_numbers(got, want):
+    assert got.keys() == want.keys()
+    for name in want:
+        if isinstance(want[name], np.ndarray):
+            np.testing.assert_array_equal(got[name], want[name], err_msg=name)
+        else:
+            assert got[name] == want[name], name
+
+
+def test_torch_multiprocessing_spawn_renders_decodes_and_scores(scene, tmp_path):
+    mp = pytest.importorskip("torch.multiprocessing")
+    work = pose_jobs(scene)
+    mp.spawn(torch_spawned, args=(work, str(tmp_path)), nprocs=2, join=True)
+    for rank, job in enumerate(work):
+        with open(tmp_path / f"{rank}.pkl", "rb") as f:
+            got = pickle.load(f)
+        want = pose_numbers(job)  # the parent's answer on its own (unpickled) values
+        assert_same_numbers(got, want)
+        assert got["success"] and got["valid"].all() and got["add"] < 0.01 * got["diameter"]
+        assert got["add_reference"] < 0.01 * got["diameter"]
+
+
+def test_a_torch_spawn_pool_renders_decodes_and_scores(scene):
+    mp = pytest.importorskip("torch.multiprocessing")
+    work = pose_jobs(scene)
+    with mp.get_context("spawn").Pool(2) as pool:
+        got = pool.map(pose_numbers, work)
+    for g, job in zip(got, work):
+        assert_same_numbers(g, pose_numbers(job))
+
+
 # ---- views, not silent copies
 
 def test_mesh_arrays_are_read_only_views(scene):
