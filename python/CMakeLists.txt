@@ -12,7 +12,7 @@ set(HEATPOSE_PYTHON_INSTALL_DIR "lib/python3/dist-packages" CACHE STRING
 # One translation unit per area so that the two-core build runs them in parallel.
 # NO_EXTRAS: no LTO (a serial link of ~1 min here for no measured gain in these thin wrappers).
 pybind11_add_module(heatpose_python MODULE NO_EXTRAS
-  src/module.cpp src/bind_camera.cpp src/bind_geometry.cpp src/bind_heatmap.cpp src/bind_pose.cpp src/bind_metrics.cpp src/bind_synth.cpp)
+  src/module.cpp src/bind_camera.cpp src/bind_geometry.cpp src/bind_heatmap.cpp src/bind_pose.cpp src/bind_pose_types.cpp src/bind_metrics.cpp src/bind_synth.cpp)
 set_target_properties(heatpose_python PROPERTIES
   OUTPUT_NAME _heatpose
   LIBRARY_OUTPUT_DIRECTORY "${HEATPOSE_PYTHON_OUTPUT_DIR}/heatpose")

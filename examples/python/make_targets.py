@@ -65,7 +65,7 @@ def main(argv=None):
         uv = project(mesh.vertices, R, t)
         lo, hi = uv.min(axis=0), uv.max(axis=0)
         box = np.r_[lo, hi - lo] + rng.normal(scale=3.0, size=4)  # a detector's jitter
-        crop = hp.CropTransform.from_box(box, 256, 256, padding=1.2)
+        crop = hp.CropTransform.from_box(box, output_width=256, output_height=256, padding=1.2)
         keypoints_crop.append(crop.image_to_crop(project(keypoints_3d, R, t)))
         boxes.append(box)
         poses.append(np.c_[R, t])

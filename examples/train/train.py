@@ -64,6 +64,9 @@ def evaluate(model, objs, keypoints, c, frames, seed):
     """ADD(-S) < 10% d on held-out samples, heatpose's default pipeline with the manifest's decoding."""
     model.eval()
     results = {}
+    options = hp.PipelineOptions()
+    options.heatmap.decoding.refinement = DECODING
+    crop = hp.CropOptions(output_width=INPUT, output_height=INPUT, padding=PADDING)
     with torch.no_grad():
         for o, (name, mesh, symmetric) in enumerate(objs):
             b = batch(mesh, keypoints[o], symmetric, 0, frames, seed)
@@ -71,8 +74,8 @@ def evaluate(model, objs, keypoints, c, frames, seed):
             model_points = hp.ObjectModel(mesh.vertices, symmetric=symmetric)
             correct = 0
             for i in range(frames):
-                est = hp.estimate_pose(maps[i], b["boxes"][i], CAMERA, keypoints[o], codec=c, padding=PADDING,
-                                       refinement=DECODING)
+                est = hp.estimate_pose(maps[i], b["boxes"][i], CAMERA, keypoints[o], codec=c, options=options,
+                                       crop=crop)
                 if est.success:
                     e = model_points.add_or_adds(est.R, est.t, b["R"][i], b["t"][i])
                     correct += e < model_points.threshold(0.1)

@@ -1,10 +1,11 @@
 # Type stubs for the heatpose extension module (python/src/*.cpp).
 # Every value class pickles (copy.copy / copy.deepcopy too): HeatmapCodec, CameraModel, Mesh, ObjectModel,
-# CropTransform, DecodedKeypoints, PnpResult, PoseEstimate, GateReport.
+# CropTransform, DecodedKeypoints, PnpRansacResult, KeypointPoseResult, PipelineResult, GateReport, and the
+# options classes (DecodeOptions, ..., PipelineOptions), whose constructors take their fields as keywords.
 # Heatmaps (the `heatmaps` of decode_heatmaps / estimate_pose): numpy arrays or CPU tensors (requires_grad is
 # fine: read only, detached), float32 / float16 read in place, float64 converted to float32 once. A tensor on
 # another device raises TypeError naming .cpu().
-from typing import Any, Dict, Literal, Optional, Sequence, Tuple, Union, overload
+from typing import Any, Dict, List, Literal, Optional, Sequence, Tuple, Union, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -13,7 +14,12 @@ __version__: str
 ArrayLike = npt.ArrayLike
 # (fx, fy, cx, cy), a 3x3 K, or a CameraModel. Every call that takes `camera` also takes, keyword-only,
 # camera_matrix= (3x3) with dist_coeffs= (OpenCV's order, 4/5/8/12/14 values) or fisheye= (k1..k4).
-Camera = Union[Sequence[float], npt.NDArray[np.float64], "CameraModel"]
+Camera = Union[Sequence[float], npt.NDArray[Any], "CameraModel"]
+# Heatmaps: a numpy array (float32 / float16 in place, float64 converted once), a CPU torch tensor, or anything
+# with __dlpack__ / __array__.
+Heatmaps = Any
+BoxFormat = Literal["xywh", "xyxy", "cxcywh"]
+Refinement = Literal["dark", "argmax", "quarter_offset", "soft_argmax"]
 
 class CameraModel:
     """K with OpenCV's distCoeffs, or cv::fisheye's k1..k4, or neither; pickleable."""
@@ -96,14 +102,375 @@ class HeatmapCodec:
     def crop_to_heatmap(self, xy: ArrayLike) -> npt.NDArray[np.float64]: ...
     def heatmap_to_crop(self, xy: ArrayLike) -> npt.NDArray[np.float64]: ...
 
+Loss = Literal["trivial", "huber", "cauchy", "truncated"]
+
+class DecodeOptions:
+    """How decode_heatmaps reads maps (C++ DecodeOptions). Keyword construction checked by the C++ validate(); pickleable."""
+    _fields: Tuple[str, ...]
+    refinement: Refinement
+    min_score: float
+    negative_tolerance: float
+    reject_border_peaks: bool
+    dark_sigma: float
+    dark_truncation: float
+    soft_argmax_radius: int
+    min_variance: float
+    def __init__(
+        self,
+        *,
+        refinement: Refinement = ...,
+        min_score: float = ...,
+        negative_tolerance: float = ...,
+        reject_border_peaks: bool = ...,
+        dark_sigma: float = ...,
+        dark_truncation: float = ...,
+        soft_argmax_radius: int = ...,
+        min_variance: float = ...,
+    ) -> None: ...
+    def replace(
+        self,
+        *,
+        refinement: Refinement = ...,
+        min_score: float = ...,
+        negative_tolerance: float = ...,
+        reject_border_peaks: bool = ...,
+        dark_sigma: float = ...,
+        dark_truncation: float = ...,
+        soft_argmax_radius: int = ...,
+        min_variance: float = ...,
+    ) -> DecodeOptions: ...
+    def validate(self) -> None: ...
+
+class HeatmapTargetOptions:
+    """How render_heatmaps draws targets. Keyword construction checked by the C++ validate(); pickleable."""
+    _fields: Tuple[str, ...]
+    peak_on_pixel: bool
+    def __init__(self, *, peak_on_pixel: bool = ...) -> None: ...
+    def replace(self, *, peak_on_pixel: bool = ...) -> HeatmapTargetOptions: ...
+    def validate(self) -> None: ...
+
+class HeatmapScheme:
+    """A network's heatmap convention: the codec (geometry, sigma), how targets are drawn and how Keyword construction checked by the C++ validate(); pickleable."""
+    _fields: Tuple[str, ...]
+    codec: HeatmapCodec
+    target: HeatmapTargetOptions
+    decoding: DecodeOptions
+    def __init__(
+        self,
+        *,
+        codec: HeatmapCodec = ...,
+        target: HeatmapTargetOptions = ...,
+        decoding: DecodeOptions = ...,
+    ) -> None: ...
+    def replace(
+        self,
+        *,
+        codec: HeatmapCodec = ...,
+        target: HeatmapTargetOptions = ...,
+        decoding: DecodeOptions = ...,
+    ) -> HeatmapScheme: ...
+    def validate(self) -> None: ...
+
+class RansacOptions:
+    """The RANSAC engine's options, shared by every estimator (C++ RansacOptions). Keyword construction checked by the C++ validate(); pickleable."""
+    _fields: Tuple[str, ...]
+    confidence: float
+    min_iterations: int
+    max_iterations: int
+    seed: int
+    sampling: Literal["auto", "uniform", "prosac"]
+    local_optimization: bool
+    local_optimization_steps: int
+    final_refinement: bool
+    final_steps: int
+    final_threshold_scale: float
+    min_inliers: int
+    prosac_uniform_after: int
+    def __init__(
+        self,
+        *,
+        confidence: float = ...,
+        min_iterations: int = ...,
+        max_iterations: int = ...,
+        seed: int = ...,
+        sampling: Literal["auto", "uniform", "prosac"] = ...,
+        local_optimization: bool = ...,
+        local_optimization_steps: int = ...,
+        final_refinement: bool = ...,
+        final_steps: int = ...,
+        final_threshold_scale: float = ...,
+        min_inliers: int = ...,
+        prosac_uniform_after: int = ...,
+    ) -> None: ...
+    def replace(
+        self,
+        *,
+        confidence: float = ...,
+        min_iterations: int = ...,
+        max_iterations: int = ...,
+        seed: int = ...,
+        sampling: Literal["auto", "uniform", "prosac"] = ...,
+        local_optimization: bool = ...,
+        local_optimization_steps: int = ...,
+        final_refinement: bool = ...,
+        final_steps: int = ...,
+        final_threshold_scale: float = ...,
+        min_inliers: int = ...,
+        prosac_uniform_after: int = ...,
+    ) -> RansacOptions: ...
+    def validate(self) -> None: ...
+
+class RefineOptions:
+    """Levenberg-Marquardt pose refinement (C++ RefineOptions). Keyword construction checked by the C++ validate(); pickleable."""
+    _fields: Tuple[str, ...]
+    max_iterations: int
+    loss: Loss
+    loss_scale: float
+    depth_loss: Loss
+    depth_loss_scale: float
+    step_tolerance: float
+    cost_tolerance: float
+    def __init__(
+        self,
+        *,
+        max_iterations: int = ...,
+        loss: Loss = ...,
+        loss_scale: float = ...,
+        depth_loss: Loss = ...,
+        depth_loss_scale: float = ...,
+        step_tolerance: float = ...,
+        cost_tolerance: float = ...,
+    ) -> None: ...
+    def replace(
+        self,
+        *,
+        max_iterations: int = ...,
+        loss: Loss = ...,
+        loss_scale: float = ...,
+        depth_loss: Loss = ...,
+        depth_loss_scale: float = ...,
+        step_tolerance: float = ...,
+        cost_tolerance: float = ...,
+    ) -> RefineOptions: ...
+    def validate(self) -> None: ...
+
+class PnpRansacOptions:
+    """Robust PnP: the engine, the final refinement, the minimal solver and the inlier threshold Keyword construction checked by the C++ validate(); pickleable."""
+    _fields: Tuple[str, ...]
+    ransac: RansacOptions
+    refine: RefineOptions
+    solver: Literal["p3p", "epnp"]
+    epnp_sample_size: int
+    threshold_px: float
+    local_optimization_iterations: int
+    def __init__(
+        self,
+        *,
+        ransac: RansacOptions = ...,
+        refine: RefineOptions = ...,
+        solver: Literal["p3p", "epnp"] = ...,
+        epnp_sample_size: int = ...,
+        threshold_px: float = ...,
+        local_optimization_iterations: int = ...,
+    ) -> None: ...
+    def replace(
+        self,
+        *,
+        ransac: RansacOptions = ...,
+        refine: RefineOptions = ...,
+        solver: Literal["p3p", "epnp"] = ...,
+        epnp_sample_size: int = ...,
+        threshold_px: float = ...,
+        local_optimization_iterations: int = ...,
+    ) -> PnpRansacOptions: ...
+    def validate(self) -> None: ...
+
+class RigidRansacOptions:
+    """Robust 3D-3D alignment (C++ RigidRansacOptions). Keyword construction checked by the C++ validate(); pickleable."""
+    _fields: Tuple[str, ...]
+    ransac: RansacOptions
+    threshold: float
+    def __init__(self, *, ransac: RansacOptions = ..., threshold: float = ...) -> None: ...
+    def replace(self, *, ransac: RansacOptions = ..., threshold: float = ...) -> RigidRansacOptions: ...
+    def validate(self) -> None: ...
+
+class PoseGateOptions:
+    """The pose-validity gate every success passes (C++ PoseGateOptions). Keyword construction checked by the C++ validate(); pickleable."""
+    _fields: Tuple[str, ...]
+    min_inliers: int
+    min_inlier_fraction: float
+    min_spread_fraction: float
+    view_margin: float
+    image_width: int
+    image_height: int
+    max_rotation_std_deg: float
+    max_translation_std: float
+    check_mirror: bool
+    check_scale: bool
+    competitor_f: float
+    max_scale_error: float
+    def __init__(
+        self,
+        *,
+        min_inliers: int = ...,
+        min_inlier_fraction: float = ...,
+        min_spread_fraction: float = ...,
+        view_margin: float = ...,
+        image_width: int = ...,
+        image_height: int = ...,
+        max_rotation_std_deg: float = ...,
+        max_translation_std: float = ...,
+        check_mirror: bool = ...,
+        check_scale: bool = ...,
+        competitor_f: float = ...,
+        max_scale_error: float = ...,
+    ) -> None: ...
+    def replace(
+        self,
+        *,
+        min_inliers: int = ...,
+        min_inlier_fraction: float = ...,
+        min_spread_fraction: float = ...,
+        view_margin: float = ...,
+        image_width: int = ...,
+        image_height: int = ...,
+        max_rotation_std_deg: float = ...,
+        max_translation_std: float = ...,
+        check_mirror: bool = ...,
+        check_scale: bool = ...,
+        competitor_f: float = ...,
+        max_scale_error: float = ...,
+    ) -> PoseGateOptions: ...
+    def validate(self) -> None: ...
+
+class KeypointPoseOptions:
+    """Keypoints -> pose: selection, RANSAC PnP, refinement, gate (C++ KeypointPoseOptions). Keyword construction checked by the C++ validate(); pickleable."""
+    _fields: Tuple[str, ...]
+    drop_duplicate_pixels: bool
+    use_scores: bool
+    use_covariance: bool
+    min_keypoints: int
+    pnp: PnpRansacOptions
+    gate: PoseGateOptions
+    def __init__(
+        self,
+        *,
+        drop_duplicate_pixels: bool = ...,
+        use_scores: bool = ...,
+        use_covariance: bool = ...,
+        min_keypoints: int = ...,
+        pnp: PnpRansacOptions = ...,
+        gate: PoseGateOptions = ...,
+    ) -> None: ...
+    def replace(
+        self,
+        *,
+        drop_duplicate_pixels: bool = ...,
+        use_scores: bool = ...,
+        use_covariance: bool = ...,
+        min_keypoints: int = ...,
+        pnp: PnpRansacOptions = ...,
+        gate: PoseGateOptions = ...,
+    ) -> KeypointPoseOptions: ...
+    def validate(self) -> None: ...
+
+class DepthOptions:
+    """The RGB-D stage (C++ DepthOptions). Keyword construction checked by the C++ validate(); pickleable."""
+    _fields: Tuple[str, ...]
+    depth_scale: float
+    depth_window: int
+    depth_sigma: float
+    rigid: RigidRansacOptions
+    joint_refine: RefineOptions
+    def __init__(
+        self,
+        *,
+        depth_scale: float = ...,
+        depth_window: int = ...,
+        depth_sigma: float = ...,
+        rigid: RigidRansacOptions = ...,
+        joint_refine: RefineOptions = ...,
+    ) -> None: ...
+    def replace(
+        self,
+        *,
+        depth_scale: float = ...,
+        depth_window: int = ...,
+        depth_sigma: float = ...,
+        rigid: RigidRansacOptions = ...,
+        joint_refine: RefineOptions = ...,
+    ) -> DepthOptions: ...
+    def validate(self) -> None: ...
+
+class PipelineOptions:
+    """Heatmaps -> pose (C++ PipelineOptions): heatmap (HeatmapScheme: codec and decoding), Keyword construction checked by the C++ validate(); pickleable."""
+    _fields: Tuple[str, ...]
+    heatmap: HeatmapScheme
+    border_variance_scale: float
+    threshold_heatmap_px: float
+    pose: KeypointPoseOptions
+    def __init__(
+        self,
+        *,
+        heatmap: HeatmapScheme = ...,
+        border_variance_scale: float = ...,
+        threshold_heatmap_px: float = ...,
+        pose: KeypointPoseOptions = ...,
+    ) -> None: ...
+    def replace(
+        self,
+        *,
+        heatmap: HeatmapScheme = ...,
+        border_variance_scale: float = ...,
+        threshold_heatmap_px: float = ...,
+        pose: KeypointPoseOptions = ...,
+    ) -> PipelineOptions: ...
+    def validate(self) -> None: ...
+    @staticmethod
+    def paper() -> PipelineOptions: ...
+
+class CropOptions:
+    """How a detection box becomes the network's crop (C++ CropOptions). Keyword construction checked by the C++ validate(); pickleable."""
+    _fields: Tuple[str, ...]
+    output_width: int
+    output_height: int
+    padding: float
+    aspect: Literal["keep", "stretch"]
+    origin: Literal["pixel_centre", "pixel_corner"]
+    def __init__(
+        self,
+        *,
+        output_width: int = ...,
+        output_height: int = ...,
+        padding: float = ...,
+        aspect: Literal["keep", "stretch"] = ...,
+        origin: Literal["pixel_centre", "pixel_corner"] = ...,
+    ) -> None: ...
+    def replace(
+        self,
+        *,
+        output_width: int = ...,
+        output_height: int = ...,
+        padding: float = ...,
+        aspect: Literal["keep", "stretch"] = ...,
+        origin: Literal["pixel_centre", "pixel_corner"] = ...,
+    ) -> CropOptions: ...
+    def validate(self) -> None: ...
+
 def focal_heatmap_loss(
     pred: ArrayLike, target: ArrayLike, alpha: float = 2.0, beta: float = 4.0, clamp: float = 1e-4
 ) -> float: ...
 def render_heatmaps(
-    codec: HeatmapCodec, keypoints: ArrayLike, out: Optional[npt.NDArray[np.float32]] = None, peak_on_pixel: bool = False
+    codec: HeatmapCodec,
+    keypoints: ArrayLike,
+    out: Optional[npt.NDArray[np.float32]] = None,
+    options: Optional[HeatmapTargetOptions] = None,
+    *,
+    peak_on_pixel: bool = ...,
 ) -> Tuple[npt.NDArray[np.float32], npt.NDArray[np.float64]]: ...
 
 class DecodedKeypoints:
+    """decode_heatmaps' result: new arrays with the maps' leading shape (K,) or (N, K); pickleable."""
     xy: npt.NDArray[np.float64]
     xy_hm: npt.NDArray[np.float64]
     covariance: npt.NDArray[np.float64]
@@ -116,17 +483,18 @@ class DecodedKeypoints:
 
 def decode_heatmaps(
     codec: HeatmapCodec,
-    heatmaps: Any,
+    heatmaps: Heatmaps,
+    options: Optional[DecodeOptions] = None,
     *,
-    refinement: str = "dark",
-    min_score: float = 0.0,
-    negative_tolerance: float = 0.3,
-    reject_border_peaks: bool = False,
-    dark_sigma: float = 0.0,
-    dark_truncation: float = 2.0,
-    soft_argmax_radius: int = 0,
-    min_variance: float = 1.0 / 12.0,
     threads: int = 1,
+    refinement: Refinement = ...,
+    min_score: float = ...,
+    negative_tolerance: float = ...,
+    reject_border_peaks: bool = ...,
+    dark_sigma: float = ...,
+    dark_truncation: float = ...,
+    soft_argmax_radius: int = ...,
+    min_variance: float = ...,
 ) -> DecodedKeypoints: ...
 
 def epnp(
@@ -140,20 +508,34 @@ def epnp(
 ) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
 
 class CropTransform:
+    """image px <-> crop px of one detection; a value (==, hash), pickleable."""
     def __init__(self, left: float, top: float, scale_x: float, scale_y: float, width: int, height: int) -> None: ...
     def __eq__(self, other: object) -> bool: ...
     def __hash__(self) -> int: ...
     @staticmethod
     def from_box(
-        box: ArrayLike, width: int = 256, height: int = 256, padding: float = 1.0, box_corner_origin: bool = False,
-        keep_aspect: bool = True, box_format: str = "xywh"
-    ) -> "CropTransform": ...
-    left: float
-    top: float
-    scale_x: float
-    scale_y: float
-    width: int
-    height: int
+        box: ArrayLike,
+        options: Optional[CropOptions] = None,
+        *,
+        box_format: BoxFormat = "xywh",
+        output_width: int = ...,
+        output_height: int = ...,
+        padding: float = ...,
+        aspect: Literal["keep", "stretch"] = ...,
+        origin: Literal["pixel_centre", "pixel_corner"] = ...,
+    ) -> CropTransform: ...
+    @property
+    def left(self) -> float: ...
+    @property
+    def top(self) -> float: ...
+    @property
+    def scale_x(self) -> float: ...
+    @property
+    def scale_y(self) -> float: ...
+    @property
+    def width(self) -> int: ...
+    @property
+    def height(self) -> int: ...
     def image_to_crop(self, xy: ArrayLike) -> npt.NDArray[np.float64]: ...
     def crop_to_image(self, xy: ArrayLike) -> npt.NDArray[np.float64]: ...
     def crop_camera(
@@ -165,15 +547,28 @@ class CropTransform:
         fisheye: Optional[ArrayLike] = None,
     ) -> CameraModel: ...
 
-class PnpResult:
-    success: bool
-    R: npt.NDArray[np.float64]
-    t: npt.NDArray[np.float64]
-    inliers: npt.NDArray[np.bool_]
-    num_inliers: int
-    iterations: int
-    inlier_rms_px: float
-    error: str
+class PnpRansacResult:
+    """solve_pnp_ransac's result; arrays are read-only views; pickleable."""
+    @property
+    def success(self) -> bool: ...
+    @property
+    def R(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def t(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def inliers(self) -> npt.NDArray[np.bool_]: ...
+    @property
+    def num_inliers(self) -> int: ...
+    @property
+    def iterations(self) -> int: ...
+    @property
+    def local_optimizations(self) -> int: ...
+    @property
+    def inlier_rms_px(self) -> float: ...
+    @property
+    def error(self) -> str: ...
+    @property
+    def error_code(self) -> str: ...
     def __bool__(self) -> bool: ...
 
 def solve_pnp_ransac(
@@ -184,145 +579,164 @@ def solve_pnp_ransac(
     camera_matrix: Optional[ArrayLike] = None,
     dist_coeffs: Optional[ArrayLike] = None,
     fisheye: Optional[ArrayLike] = None,
-    threshold_px: float = 3.0,
-    solver: str = "p3p",
-    max_iterations: int = 10000,
-    min_iterations: int = 10,
-    confidence: float = 0.9999,
-    seed: int = ...,
-    local_optimization: bool = True,
+    options: Optional[PnpRansacOptions] = None,
     weights: Optional[ArrayLike] = None,
-) -> PnpResult: ...
+    ransac: RansacOptions = ...,
+    refine: RefineOptions = ...,
+    solver: Literal["p3p", "epnp"] = ...,
+    epnp_sample_size: int = ...,
+    threshold_px: float = ...,
+    local_optimization_iterations: int = ...,
+) -> PnpRansacResult: ...
 
-class PoseEstimate:
-    success: bool
-    R: npt.NDArray[np.float64]
-    t: npt.NDArray[np.float64]
-    covariance: npt.NDArray[np.float64]
-    rotation_std_deg: npt.NDArray[np.float64]
-    translation_std: npt.NDArray[np.float64]
-    quality: float
-    threshold_px: float
-    inlier_rms_px: float
-    num_used: int
-    num_inliers: int
-    iterations: int
-    used: npt.NDArray[np.bool_]
-    inliers: npt.NDArray[np.bool_]
-    depth_inliers: npt.NDArray[np.bool_]
-    keypoints_xy: npt.NDArray[np.float64]
-    keypoint_scores: npt.NDArray[np.float64]
-    keypoint_valid: npt.NDArray[np.bool_]
-    rejection: str
-    error: str
-    timings_us: Dict[str, float]
+class PipelineTimings:
+    @property
+    def decode_us(self) -> float: ...
+    @property
+    def ransac_us(self) -> float: ...
+    @property
+    def depth_us(self) -> float: ...
+    @property
+    def total_us(self) -> float: ...
+
+class KeypointPoseResult:
+    """pose_from_keypoints' result (and estimate_pose's base); arrays are read-only views; pickleable."""
+    @property
+    def success(self) -> bool: ...
+    @property
+    def R(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def t(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def covariance(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def rotation_std_deg(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def translation_std(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def used(self) -> npt.NDArray[np.bool_]: ...
+    @property
+    def inliers(self) -> npt.NDArray[np.bool_]: ...
+    @property
+    def depth_inliers(self) -> npt.NDArray[np.bool_]: ...
+    @property
+    def num_used(self) -> int: ...
+    @property
+    def num_inliers(self) -> int: ...
+    @property
+    def iterations(self) -> int: ...
+    @property
+    def inlier_rms_px(self) -> float: ...
+    @property
+    def threshold_px(self) -> float: ...
+    @property
+    def quality(self) -> float: ...
+    @property
+    def rejection(self) -> str: ...
+    @property
+    def timings(self) -> PipelineTimings: ...
+    @property
+    def error(self) -> str: ...
+    @property
+    def error_code(self) -> str: ...
     def __bool__(self) -> bool: ...
 
+class PipelineResult(KeypointPoseResult):
+    """estimate_pose's result: a KeypointPoseResult and the K decoded keypoints (image px)."""
+    @property
+    def keypoints(self) -> DecodedKeypoints: ...
+
+# estimate_pose: one detection ((K, H, W) maps, one box or CropTransform) gives a PipelineResult, a batch
+# ((N, K, H, W) maps, N boxes or crops) a list of them. An ndarray box can be either (shape (4,) or (N, 4)).
 @overload
 def estimate_pose(
-    heatmaps: Any,
-    box: Union[ArrayLike, CropTransform, Sequence[CropTransform]],
-    camera: Camera,
-    keypoints_3d: ArrayLike,
+    heatmaps: Heatmaps,
+    box: Union[CropTransform, Tuple[float, float, float, float], Sequence[float]],
+    camera: Optional[Camera] = None,
+    keypoints_3d: ArrayLike = ...,
     *,
+    camera_matrix: Optional[ArrayLike] = None,
     dist_coeffs: Optional[ArrayLike] = None,
     fisheye: Optional[ArrayLike] = None,
-    codec: HeatmapCodec = ...,
+    codec: Optional[HeatmapCodec] = None,
+    options: Optional[PipelineOptions] = None,
+    crop: Optional[CropOptions] = None,
+    box_format: BoxFormat = "xywh",
     depth: Optional[ArrayLike] = None,
-    depth_scale: float = 1.0,
-    preset: str = "default",
-    refinement: str = "preset",
-    padding: float = 1.0,
-    box_corner_origin: bool = False,
-    box_format: str = "xywh",
-    image_width: int = 0,
-    image_height: int = 0,
-    min_score: Optional[float] = None,
-    negative_tolerance: Optional[float] = None,
-    max_rotation_std_deg: float = 0.0,
-    max_translation_std: float = 0.0,
+    depth_options: Optional[DepthOptions] = None,
     threads: int = 1,
-) -> Union[PoseEstimate, list]: ...
-
+) -> PipelineResult: ...
 @overload
 def estimate_pose(
-    heatmaps: Any,
-    box: Union[ArrayLike, CropTransform, Sequence[CropTransform]],
+    heatmaps: Heatmaps,
+    box: Union[Sequence[CropTransform], Sequence[Sequence[float]]],
+    camera: Optional[Camera] = None,
+    keypoints_3d: ArrayLike = ...,
     *,
-    keypoints_3d: ArrayLike,
-    camera_matrix: ArrayLike,
+    camera_matrix: Optional[ArrayLike] = None,
     dist_coeffs: Optional[ArrayLike] = None,
     fisheye: Optional[ArrayLike] = None,
-    codec: HeatmapCodec = ...,
+    codec: Optional[HeatmapCodec] = None,
+    options: Optional[PipelineOptions] = None,
+    crop: Optional[CropOptions] = None,
+    box_format: BoxFormat = "xywh",
     depth: Optional[ArrayLike] = None,
-    depth_scale: float = 1.0,
-    preset: str = "default",
-    refinement: str = "preset",
-    padding: float = 1.0,
-    box_corner_origin: bool = False,
-    box_format: str = "xywh",
-    image_width: int = 0,
-    image_height: int = 0,
-    min_score: Optional[float] = None,
-    negative_tolerance: Optional[float] = None,
-    max_rotation_std_deg: float = 0.0,
-    max_translation_std: float = 0.0,
+    depth_options: Optional[DepthOptions] = None,
     threads: int = 1,
-) -> Union[PoseEstimate, list]: ...
-
+) -> List[PipelineResult]: ...
 @overload
+def estimate_pose(
+    heatmaps: Heatmaps,
+    box: npt.NDArray[Any],
+    camera: Optional[Camera] = None,
+    keypoints_3d: ArrayLike = ...,
+    *,
+    camera_matrix: Optional[ArrayLike] = None,
+    dist_coeffs: Optional[ArrayLike] = None,
+    fisheye: Optional[ArrayLike] = None,
+    codec: Optional[HeatmapCodec] = None,
+    options: Optional[PipelineOptions] = None,
+    crop: Optional[CropOptions] = None,
+    box_format: BoxFormat = "xywh",
+    depth: Optional[ArrayLike] = None,
+    depth_options: Optional[DepthOptions] = None,
+    threads: int = 1,
+) -> Any: ...  # PipelineResult for a (4,) box, List[PipelineResult] for (N, 4) boxes
+
 def pose_from_keypoints(
     keypoints_xy: ArrayLike,
-    camera: Camera,
-    keypoints_3d: ArrayLike,
+    camera: Optional[Camera] = None,
+    keypoints_3d: ArrayLike = ...,
     *,
+    camera_matrix: Optional[ArrayLike] = None,
     dist_coeffs: Optional[ArrayLike] = None,
     fisheye: Optional[ArrayLike] = None,
     information: Optional[ArrayLike] = None,
     covariances: Optional[ArrayLike] = None,
     scores: Optional[ArrayLike] = None,
     valid: Optional[ArrayLike] = None,
-    threshold_px: float = 3.0,
+    options: Optional[KeypointPoseOptions] = None,
     depth: Optional[ArrayLike] = None,
-    depth_scale: float = 1.0,
-    depth_sigma: float = 3.0,
-    image_width: int = 0,
-    image_height: int = 0,
-    max_rotation_std_deg: float = 0.0,
-    max_translation_std: float = 0.0,
-) -> PoseEstimate: ...
-
-@overload
-def pose_from_keypoints(
-    keypoints_xy: ArrayLike,
-    *,
-    keypoints_3d: ArrayLike,
-    camera_matrix: ArrayLike,
-    dist_coeffs: Optional[ArrayLike] = None,
-    fisheye: Optional[ArrayLike] = None,
-    information: Optional[ArrayLike] = None,
-    covariances: Optional[ArrayLike] = None,
-    scores: Optional[ArrayLike] = None,
-    valid: Optional[ArrayLike] = None,
-    threshold_px: float = 3.0,
-    depth: Optional[ArrayLike] = None,
-    depth_scale: float = 1.0,
-    depth_sigma: float = 3.0,
-    image_width: int = 0,
-    image_height: int = 0,
-    max_rotation_std_deg: float = 0.0,
-    max_translation_std: float = 0.0,
-) -> PoseEstimate: ...
+    depth_options: Optional[DepthOptions] = None,
+) -> KeypointPoseResult: ...
 
 class GateReport:
-    accepted: bool
-    rejection: str
-    quality: float
-    inlier_fraction: float
-    spread_ratio: float
-    mirror_ratio: float
-    scale_ratio: float
-    image_scale: float
+    @property
+    def accepted(self) -> bool: ...
+    @property
+    def rejection(self) -> str: ...
+    @property
+    def quality(self) -> float: ...
+    @property
+    def inlier_fraction(self) -> float: ...
+    @property
+    def spread_ratio(self) -> float: ...
+    @property
+    def mirror_ratio(self) -> float: ...
+    @property
+    def scale_ratio(self) -> float: ...
+    @property
+    def image_scale(self) -> float: ...
     def __bool__(self) -> bool: ...
 
 def gate_pose(
@@ -339,10 +753,19 @@ def gate_pose(
     keypoints_xy: Optional[ArrayLike] = None,
     information: Optional[ArrayLike] = None,
     covariance: Optional[ArrayLike] = None,
-    image_width: int = 0,
-    image_height: int = 0,
-    max_rotation_std_deg: float = 0.0,
-    max_translation_std: float = 0.0,
+    options: Optional[PoseGateOptions] = None,
+    min_inliers: int = ...,
+    min_inlier_fraction: float = ...,
+    min_spread_fraction: float = ...,
+    view_margin: float = ...,
+    image_width: int = ...,
+    image_height: int = ...,
+    max_rotation_std_deg: float = ...,
+    max_translation_std: float = ...,
+    check_mirror: bool = ...,
+    check_scale: bool = ...,
+    competitor_f: float = ...,
+    max_scale_error: float = ...,
 ) -> GateReport: ...
 
 def add_error(points: ArrayLike, R_est: ArrayLike, t_est: ArrayLike, R_gt: ArrayLike, t_gt: ArrayLike) -> float: ...
@@ -418,3 +841,63 @@ def bop_mssd_thresholds(diameter: float) -> list: ...
 def bop_mspd_thresholds(image_width: float) -> list: ...
 
 from . import synth as synth
+
+# ---- BOP scoring: VSD, the model depth it is computed on, and the BOP19 evaluation's kernels
+# (python/src/bind_metrics.cpp; used by heatpose.bop, the Python evaluate_bop).
+def vsd_error(
+    depth_test: ArrayLike,
+    depth_est: ArrayLike,
+    depth_gt: ArrayLike,
+    camera: Optional[Camera],
+    diameter: float,
+    *,
+    delta: float = 15.0,
+    taus: Optional[Sequence[float]] = None,
+    camera_matrix: Optional[ArrayLike] = None,
+    dist_coeffs: Optional[ArrayLike] = None,
+    fisheye: Optional[ArrayLike] = None,
+) -> list[float]: ...  # one error in [0, 1] per tau (default BOP19's 10)
+def render_depth(
+    mesh: Mesh,
+    R: ArrayLike,
+    t: ArrayLike,
+    camera: Optional[Camera],
+    width: int,
+    height: int,
+    *,
+    camera_matrix: Optional[ArrayLike] = None,
+    dist_coeffs: Optional[ArrayLike] = None,
+    fisheye: Optional[ArrayLike] = None,
+) -> npt.NDArray[np.float32]: ...  # (height, width) camera-frame z, 0 = background
+def overlapping_sphere_projections(radius: float, t_est: ArrayLike, t_gt: ArrayLike) -> bool: ...
+def bop_test_image_width(dataset: str) -> int: ...  # 0 for an unknown name
+def bop_symmetric_object_ids(dataset: str) -> list[int]: ...
+def bop_assign(
+    targets: ArrayLike,
+    ground_truths: Dict[Tuple[int, int], Sequence[Tuple[int, float]]],
+    records: Sequence[Tuple[int, int, int, int, float, Dict[int, Union[float, Sequence[float]]]]],
+    threshold: float = ...,  # +inf
+    value: int = 0,
+    values_per_error: int = 1,
+    visib_gt_min: float = -1.0,
+) -> npt.NDArray[np.int64]: ...  # per record its gt_id, or -1
+def projection_error_2d(
+    points: ArrayLike,
+    R_est: ArrayLike,
+    t_est: ArrayLike,
+    R_gt: ArrayLike,
+    t_gt: ArrayLike,
+    camera: Optional[Camera] = None,
+    *,
+    camera_matrix: Optional[ArrayLike] = None,
+    dist_coeffs: Optional[ArrayLike] = None,
+    fisheye: Optional[ArrayLike] = None,
+) -> float: ...
+def cm_degree_correct(
+    R_est: ArrayLike, t_est: ArrayLike, R_gt: ArrayLike, t_gt: ArrayLike, max_translation: float = 50.0,
+    max_rotation_deg: float = 5.0
+) -> bool: ...
+def accuracy(errors: Sequence[float], threshold: float) -> float: ...
+def vocap_auc(errors: Sequence[float], max_threshold: float) -> float: ...
+def recall_curve(errors: Sequence[float], thresholds: Sequence[float]) -> list[float]: ...
+def linear_thresholds(first: float, last: float, count: int) -> list[float]: ...

@@ -1,10 +1,12 @@
 // heatpose Python bindings: the heatmap codec, target rendering and decoding.
 #include "common.hpp"
+#include "options.hpp"
 
 #include "heatpose/heatmap/codec.hpp"
 #include "heatpose/heatmap/decode.hpp"
 #include "heatpose/heatmap/loss.hpp"
 #include "heatpose/heatmap/render.hpp"
+#include "heatpose/heatmap/scheme.hpp"
 #include "heatpose/pipeline/parallel.hpp"
 
 namespace heatpose_python {
@@ -20,14 +22,10 @@ hp::Alignment alignment_of(const std::string& name) {
 }
 const char* alignment_name(hp::Alignment a) { return a == hp::Alignment::Corner ? "corner" : "pixel_area"; }
 
-hp::Refinement refinement_of(const std::string& name) {
-  if (name == "dark") return hp::Refinement::Dark;
-  if (name == "argmax") return hp::Refinement::Argmax;
-  if (name == "quarter_offset") return hp::Refinement::QuarterOffset;
-  if (name == "soft_argmax") return hp::Refinement::SoftArgmax;
-  raise_value_error("decode_heatmaps: refinement must be 'dark', 'argmax', 'quarter_offset' or 'soft_argmax', got '" +
-                    name + "'");
-}
+const std::array<Choice<hp::Refinement>, 4> kRefinements = {{{hp::Refinement::Dark, "dark"},
+                                                              {hp::Refinement::Argmax, "argmax"},
+                                                              {hp::Refinement::QuarterOffset, "quarter_offset"},
+                                                              {hp::Refinement::SoftArgmax, "soft_argmax"}}};
 
 /// Decoded keypoints as arrays with the maps' leading shape L = (K,) or (N, K).
 struct DecodedArrays {
@@ -76,6 +74,105 @@ DecodedArrays to_arrays(const std::vector<hp::DecodedKeypointD>& kps, const std:
     plateau[i] = k.plateau_pixels;
   }
   return out;
+}
+
+
+using DecodeOptions = hp::DecodeOptions<double>;
+/// The float32 target array of render_heatmaps: `out` checked (dtype, shape, whole-element
+/// strides, writeable), or a new one; its strides in elements.
+py::array_t<float> target_array(const py::object& out, const std::vector<py::ssize_t>& shape,
+                                std::vector<hp::TensorIndex>& strides) {
+  py::array_t<float> target;
+  if (out.is_none()) {
+    target = py::array_t<float>(shape);
+  } else {
+    if (!py::isinstance<py::array>(out) || py::reinterpret_borrow<py::array>(out).dtype().itemsize() != 4 ||
+        py::reinterpret_borrow<py::array>(out).dtype().kind() != 'f')
+      raise_type_error("render_heatmaps: out must be a float32 array");
+    target = py::reinterpret_borrow<py::array_t<float>>(out);
+    if (!target.writeable()) raise_value_error("render_heatmaps: out is read-only");
+    if (target.ndim() != static_cast<py::ssize_t>(shape.size()) || !std::equal(shape.begin(), shape.end(), target.shape()))
+      raise_value_error("render_heatmaps: out must have shape " + std::string(py::str(py::tuple(py::cast(shape)))));
+    for (py::ssize_t d = 0; d < target.ndim(); ++d)
+      if (target.strides(d) % 4 != 0) raise_value_error("render_heatmaps: out's strides must be whole float32 elements");
+  }
+  for (py::ssize_t d = 0; d < target.ndim(); ++d) strides.push_back(static_cast<hp::TensorIndex>(target.strides(d) / 4));
+  return target;
+}
+
+/// render_heatmaps(codec, keypoints (K, 2) | (N, K, 2), out, options, **fields) -> (maps, visibility).
+py::tuple render(const Codec& codec, const py::handle& keypoints, const py::object& out, const py::object& options,
+                 const py::kwargs& fields) {
+  const auto o = options_of<hp::HeatmapTargetOptions>(options, fields, "render_heatmaps");
+  const auto kp = as_contiguous<double>(keypoints, "keypoints");
+  if (kp.ndim() < 2 || kp.ndim() > 3 || kp.shape(kp.ndim() - 1) != 2)
+    raise_value_error("render_heatmaps: keypoints must be (K, 2) or (N, K, 2) crop px");
+  const bool batch = kp.ndim() == 3;
+  const py::ssize_t n = batch ? kp.shape(0) : 1, k = kp.shape(batch ? 1 : 0);
+  std::vector<py::ssize_t> shape = {k, codec.heatmap_height, codec.heatmap_width};
+  if (batch) shape.insert(shape.begin(), n);
+  std::vector<hp::TensorIndex> s;
+  py::array_t<float> target = target_array(out, shape, s);
+  float* data = target.mutable_data();
+  const Eigen::Map<const Matrix2X<double>> columns(kp.data(), 2, n * k);
+  std::vector<hp::RenderedKeypoint<double>> results(static_cast<std::size_t>(n * k));
+  check(without_gil([&] {
+    const hp::TensorIndex h = codec.heatmap_height, w = codec.heatmap_width;
+    if (batch) return hp::render_heatmaps(codec, columns, hp::TensorView<float, 4>(data, {n, k, h, w}, {s[0], s[1], s[2], s[3]}), o, results.data());
+    return hp::render_heatmaps(codec, columns, hp::TensorView<float, 3>(data, {k, h, w}, {s[0], s[1], s[2]}), o, results.data());
+  }));
+  py::array_t<double> visibility(std::vector<py::ssize_t>(shape.begin(), shape.end() - 2));
+  for (std::size_t i = 0; i < results.size(); ++i) visibility.mutable_data()[i] = results[i].visibility;
+  return py::make_tuple(target, visibility);
+}
+
+/// decode_heatmaps(codec, heatmaps (K, H, W) | (N, K, H, W), options, threads, **fields).
+DecodedArrays decode(const Codec& codec, const py::handle& heatmaps, const py::object& options, int threads,
+                     const py::kwargs& fields) {
+  const auto o = options_of<DecodeOptions>(options, fields, "decode_heatmaps");
+  const MapArray maps = as_maps(heatmaps, "decode_heatmaps: heatmaps", 3, 4);
+  const std::vector<py::ssize_t> lead(maps.shape.begin(), maps.shape.end() - 2);
+  std::size_t count = 1;
+  for (const py::ssize_t e : lead) count *= static_cast<std::size_t>(e);
+  std::vector<hp::DecodedKeypointD> kps(count);
+  check(without_gil([&] {
+    if (maps.shape.size() == 4)
+      return with_view<4>(maps, [&](const auto& v) { return hp::decode_heatmaps(codec, v, o, kps.data(), hp::ParallelOptions{threads}); });
+    return with_view<3>(maps, [&](const auto& v) { return hp::decode_heatmaps(codec, v, o, kps.data()); });
+  }));
+  return to_arrays(kps, lead);
+}
+
+using Scheme = hp::HeatmapScheme<double>;
+
+void bind_decode_options(py::module_& m) {
+  OptionsClass<DecodeOptions>(m, "DecodeOptions", "How decode_heatmaps reads maps (C++ DecodeOptions).")
+      .choice("refinement", &DecodeOptions::refinement, kRefinements,
+              "'dark' (default: Gaussian modulation + Newton step), 'argmax', 'quarter_offset', 'soft_argmax'")
+      .field("min_score", &DecodeOptions::min_score, "the peak must be strictly above this to be valid")
+      .field("negative_tolerance", &DecodeOptions::negative_tolerance,
+             "an entry below -negative_tolerance * max(peak, 0) makes the map invalid (0.3: MSE heads decode;\n"
+             "0 rejects any negative entry, inf accepts all)")
+      .field("reject_border_peaks", &DecodeOptions::reject_border_peaks, "True: a peak on the outermost row/column is invalid (False: decoded, flagged on_border)")
+      .field("dark_sigma", &DecodeOptions::dark_sigma, "std of DARK's modulation blur, heatmap px (<= 0: the codec's sigma)")
+      .field("dark_truncation", &DecodeOptions::dark_truncation, "the blur kernel reaches this many blur sigmas (capped at 32 px)")
+      .field("soft_argmax_radius", &DecodeOptions::soft_argmax_radius, "half-width of the soft_argmax window, heatmap px (<= 0: ceil(truncation * sigma))")
+      .field("min_variance", &DecodeOptions::min_variance, "floor of the covariance eigenvalues, heatmap px^2")
+      .finish([](const DecodeOptions& o) { return o.validate("DecodeOptions"); });
+  OptionsClass<hp::HeatmapTargetOptions>(m, "HeatmapTargetOptions", "How render_heatmaps draws targets.")
+      .field("peak_on_pixel", &hp::HeatmapTargetOptions::peak_on_pixel,
+             "centre each Gaussian on the nearest pixel (value exactly 1 there), CenterNet style")
+      .finish([](const hp::HeatmapTargetOptions&) { return hp::Status(); });
+  OptionsClass<Scheme>(m, "HeatmapScheme",
+                       "A network's heatmap convention: the codec (geometry, sigma), how targets are drawn and how\n"
+                       "maps are decoded (C++ HeatmapScheme).")
+      .field("codec", &Scheme::codec, "HeatmapCodec: crop <-> heatmap px and sigma")
+      .field("target", &Scheme::target, "HeatmapTargetOptions: how targets are drawn")
+      .field("decoding", &Scheme::decoding, "DecodeOptions: how maps are read")
+      .finish([](const Scheme& o) -> hp::Status {
+        if (hp::Status s = o.codec.validate(); !s) return s;
+        return o.decoding.validate("HeatmapScheme.decoding");
+      });
 }
 
 Codec make_codec(int input_width, int input_height, int heatmap_width, int heatmap_height, double sigma,
@@ -158,6 +255,10 @@ DecodedArrays decoded_from_state(const py::object& state) {
 
 }  // namespace
 
+py::object decoded_keypoints(const std::vector<hp::DecodedKeypoint<double>>& keypoints) {
+  return py::cast(to_arrays(keypoints, {static_cast<py::ssize_t>(keypoints.size())}));
+}
+
 void bind_heatmap(py::module_& m) {
   m.def(
       "focal_heatmap_loss",
@@ -208,107 +309,7 @@ void bind_heatmap(py::module_& m) {
       .def("__hash__", &codec_hash)
       .def(py::pickle(&codec_state, &codec_from_state));
 
-  m.def(
-      "render_heatmaps",
-      [](const Codec& codec, const py::handle& keypoints, py::object out, bool peak_on_pixel) {
-        const auto kp = as_contiguous<double>(keypoints, "keypoints");
-        if (kp.ndim() < 2 || kp.ndim() > 3 || kp.shape(kp.ndim() - 1) != 2)
-          raise_value_error("render_heatmaps: keypoints must be (K, 2) or (N, K, 2) crop px");
-        const bool batch = kp.ndim() == 3;
-        const py::ssize_t n = batch ? kp.shape(0) : 1, k = kp.shape(batch ? 1 : 0);
-        const Eigen::Map<const Matrix2X<double>> columns(kp.data(), 2, n * k);
-        std::vector<py::ssize_t> shape = {k, codec.heatmap_height, codec.heatmap_width};
-        if (batch) shape.insert(shape.begin(), n);
-        py::array_t<float> target;
-        if (out.is_none()) {
-          target = py::array_t<float>(shape);
-        } else {
-          if (!py::isinstance<py::array_t<float>>(out) || py::reinterpret_borrow<py::array>(out).dtype().itemsize() != 4 ||
-              py::reinterpret_borrow<py::array>(out).dtype().kind() != 'f')
-            raise_type_error("render_heatmaps: out must be a float32 array");
-          target = py::reinterpret_borrow<py::array_t<float>>(out);
-          if (!target.writeable()) raise_value_error("render_heatmaps: out is read-only");
-          if (target.ndim() != static_cast<py::ssize_t>(shape.size()) ||
-              !std::equal(shape.begin(), shape.end(), target.shape()))
-            raise_value_error("render_heatmaps: out must have shape (" + std::string(py::str(py::tuple(py::cast(shape)))) + ")");
-          for (py::ssize_t d = 0; d < target.ndim(); ++d)
-            if (target.strides(d) % 4 != 0) raise_value_error("render_heatmaps: out's strides must be whole float32 elements");
-        }
-        float* data = target.mutable_data();
-        std::vector<hp::TensorIndex> strides;
-        for (py::ssize_t d = 0; d < target.ndim(); ++d) strides.push_back(static_cast<hp::TensorIndex>(target.strides(d) / 4));
-        hp::HeatmapTargetOptions o;
-        o.peak_on_pixel = peak_on_pixel;
-        std::vector<hp::RenderedKeypoint<double>> results(static_cast<std::size_t>(n * k));
-        hp::Status status;
-        {
-          py::gil_scoped_release release;
-          if (batch) {
-            const hp::TensorView<float, 4> view(data, {n, k, codec.heatmap_height, codec.heatmap_width},
-                                                {strides[0], strides[1], strides[2], strides[3]});
-            status = hp::render_heatmaps(codec, columns, view, o, results.data());
-          } else {
-            const hp::TensorView<float, 3> view(data, {k, codec.heatmap_height, codec.heatmap_width},
-                                                {strides[0], strides[1], strides[2]});
-            status = hp::render_heatmaps(codec, columns, view, o, results.data());
-          }
-        }
-        check(status);
-        std::vector<py::ssize_t> lead(shape.begin(), shape.end() - 2);
-        py::array_t<double> visibility(lead);
-        for (std::size_t i = 0; i < results.size(); ++i) visibility.mutable_data()[i] = results[i].visibility;
-        return py::make_tuple(target, visibility);
-      },
-      py::arg("codec"), py::arg("keypoints"), py::arg("out") = py::none(), py::arg("peak_on_pixel") = false,
-      "Gaussian targets for (K, 2) or (N, K, 2) keypoints in crop px: returns (maps float32 (K, H, W) or\n"
-      "(N, K, H, W), visibility (K,) or (N, K)). `out`, a float32 array of that shape (any strides), is\n"
-      "filled in place and returned. visibility is 1 on the map, the tail's peak off it, 0 when it misses.");
-
-  m.def(
-      "decode_heatmaps",
-      [](const Codec& codec, const py::handle& heatmaps, const std::string& refinement, double min_score,
-         double negative_tolerance, bool reject_border_peaks, double dark_sigma, double dark_truncation,
-         int soft_argmax_radius, double min_variance, int threads) {
-        const MapArray maps = as_maps(heatmaps, "decode_heatmaps: heatmaps", 3, 4);
-        hp::DecodeOptionsD o;
-        o.refinement = refinement_of(refinement);
-        o.min_score = min_score;
-        o.negative_tolerance = negative_tolerance;
-        o.reject_border_peaks = reject_border_peaks;
-        o.dark_sigma = dark_sigma;
-        o.dark_truncation = dark_truncation;
-        o.soft_argmax_radius = soft_argmax_radius;
-        o.min_variance = min_variance;
-        const bool batch = maps.shape.size() == 4;
-        std::vector<py::ssize_t> lead(maps.shape.begin(), maps.shape.end() - 2);
-        std::size_t count = 1;
-        for (const py::ssize_t e : lead) count *= static_cast<std::size_t>(e);
-        std::vector<hp::DecodedKeypointD> kps(count);
-        hp::Status status;
-        {
-          py::gil_scoped_release release;
-          if (batch) {
-            status = with_view<4>(maps, [&](const auto& view) {
-              return hp::decode_heatmaps(codec, view, o, kps.data(), hp::ParallelOptions{threads});
-            });
-          } else {
-            status = with_view<3>(maps, [&](const auto& view) { return hp::decode_heatmaps(codec, view, o, kps.data()); });
-          }
-        }
-        check(status);
-        return to_arrays(kps, lead);
-      },
-      py::arg("codec"), py::arg("heatmaps"), py::kw_only(), py::arg("refinement") = "dark", py::arg("min_score") = 0.0,
-      py::arg("negative_tolerance") = hp::DecodeOptionsD{}.negative_tolerance, py::arg("reject_border_peaks") = false,
-      py::arg("dark_sigma") = 0.0, py::arg("dark_truncation") = 2.0, py::arg("soft_argmax_radius") = 0,
-      py::arg("min_variance") = 1.0 / 12.0, py::arg("threads") = 1,
-      "Decodes (K, H, W) or (N, K, H, W) heatmaps into keypoints in crop px. float32 / float16 are read in place (any\n"
-      "strides), float64 is converted to float32 once; numpy arrays or CPU tensors (requires_grad is fine: read only).\n"
-      "Result: .xy (..., 2), .covariance (..., 2, 2) crop px^2, .score, .valid, .reason (0 = valid), .xy_hm,\n"
-      ".peak_hm, .on_border, .plateau_pixels. threads > 1 (or 0: all cores) splits a batch over threads.\n"
-      "negative_tolerance is relative to the peak: an entry below -negative_tolerance * max(peak, 0) makes\n"
-      "the map invalid (default 0.3: MSE-trained heads, noise of +-5% of the peak, decode; 0 rejects any\n"
-      "negative entry, inf accepts all).");
+  bind_decode_options(m);
 
   py::class_<DecodedArrays>(m, "DecodedKeypoints", "decode_heatmaps' result: arrays with the maps' leading shape.")
       .def_readonly("xy", &DecodedArrays::xy)
@@ -321,6 +322,22 @@ void bind_heatmap(py::module_& m) {
       .def_readonly("peak_hm", &DecodedArrays::peak_hm)
       .def_readonly("plateau_pixels", &DecodedArrays::plateau_pixels)
       .def(py::pickle(&decoded_state, &decoded_from_state));
+
+  m.def("render_heatmaps", &render, py::arg("codec"), py::arg("keypoints"), py::arg("out") = py::none(),
+        py::arg("options") = py::none(),
+        "Gaussian targets for (K, 2) or (N, K, 2) keypoints in crop px: returns (maps float32 (K, H, W) or\n"
+        "(N, K, H, W), visibility (K,) or (N, K)). `out`, a float32 array of that shape (any strides), is\n"
+        "filled in place and returned (else a new array). visibility is 1 on the map, the tail's peak off it,\n"
+        "0 when it misses. options: HeatmapTargetOptions; keyword arguments set its fields (peak_on_pixel=True).");
+
+  m.def("decode_heatmaps", &decode, py::arg("codec"), py::arg("heatmaps"), py::arg("options") = py::none(),
+        py::kw_only(), py::arg("threads") = 1,
+        "Decodes (K, H, W) or (N, K, H, W) heatmaps into keypoints in crop px. float32 / float16 are read in place\n"
+        "(any strides), float64 is converted to float32 once (a copy); numpy arrays, CPU tensors (requires_grad is\n"
+        "fine: read only) or any __dlpack__ CPU tensor. options: DecodeOptions; keyword arguments set its fields\n"
+        "(refinement='argmax', min_score=0.1, negative_tolerance=...). Result (DecodedKeypoints, new arrays): .xy\n"
+        "(..., 2), .covariance (..., 2, 2) crop px^2, .score, .valid, .reason (0 = valid), .xy_hm, .peak_hm,\n"
+        ".on_border, .plateau_pixels. threads > 1 (or 0: all cores) splits a batch over threads.");
 
   m.attr("DECODE_FAILURES") = py::make_tuple(
       hp::to_string(hp::DecodeFailure::None), hp::to_string(hp::DecodeFailure::NonFinite),

@@ -31,6 +31,11 @@
 #include "heatpose/core/pose.hpp"
 #include "heatpose/core/tensor_view.hpp"
 
+namespace heatpose {
+template <typename Scalar>
+struct DecodedKeypoint;
+}  // namespace heatpose
+
 namespace heatpose_python {
 
 namespace py = pybind11;
@@ -38,6 +43,8 @@ namespace hp = heatpose;
 
 template <typename S>
 using Matrix3X = Eigen::Matrix<S, 3, Eigen::Dynamic>;
+template <typename S>
+using Matrix3XMap = Eigen::Map<const Matrix3X<S>>;
 template <typename S>
 using Matrix2X = Eigen::Matrix<S, 2, Eigen::Dynamic>;
 
@@ -306,11 +313,30 @@ struct PyMesh {
   hp::MeshD mesh;
 };
 
+/// K decoded keypoints as a heatpose.DecodedKeypoints (new (K, ...) arrays).
+py::object decoded_keypoints(const std::vector<hp::DecodedKeypoint<double>>& keypoints);
+
+/// A read-only numpy view of an Eigen matrix or array (column-major, any size) that `owner`
+/// (the Python object holding it) keeps alive: 1-D for a (row or column) vector, else (rows, cols).
+template <typename Derived>
+py::array matrix_view(const Eigen::PlainObjectBase<Derived>& m, const py::handle& owner) {
+  using S = typename Derived::Scalar;
+  const auto item = static_cast<py::ssize_t>(sizeof(S));
+  py::array out;
+  if (Derived::IsVectorAtCompileTime)
+    out = py::array_t<S>({static_cast<py::ssize_t>(m.size())}, {item}, m.data(), owner);
+  else
+    out = py::array_t<S>({static_cast<py::ssize_t>(m.rows()), static_cast<py::ssize_t>(m.cols())},
+                         {item, item * static_cast<py::ssize_t>(m.rows())}, m.data(), owner);
+  return read_only(std::move(out));
+}
+
 void bind_camera(py::module_& m);
 void bind_geometry(py::module_& m);
 void bind_synth(py::module_& m);
 void bind_heatmap(py::module_& m);
 void bind_pose(py::module_& m);
+void bind_pose_types(py::module_& m);
 void bind_metrics(py::module_& m);
 
 }  // namespace heatpose_python

@@ -1,5 +1,6 @@
 // heatpose Python bindings: the module and the conversions of common.hpp.
 #include "common.hpp"
+#include "options.hpp"
 
 #include <cmath>
 #include <cstring>
@@ -73,6 +74,64 @@ py::tuple state_fields(const py::object& state, const char* type, std::size_t fi
 py::array read_only(py::array a) {
   a.attr("setflags")(py::arg("write") = false);
   return a;
+}
+
+// ---- Options classes (options.hpp).
+
+namespace {
+std::string type_name(const py::handle& obj) { return py::str(obj.get_type().attr("__name__")).cast<std::string>(); }
+py::tuple fields_of(const py::handle& options) { return options.get_type().attr("_fields"); }
+}  // namespace
+
+py::object apply_fields(py::object options, const py::dict& fields, const char* who) {
+  const py::tuple names = fields_of(options);
+  for (const auto item : fields) {
+    const py::str key(item.first);
+    if (!names.contains(key)) {
+      std::string known;
+      for (const py::handle n : names) known += std::string(known.empty() ? "" : ", ") + py::str(n).cast<std::string>();
+      raise_type_error(std::string(who) + ": " + type_name(options) + " has no option '" + key.cast<std::string>() +
+                       "' (its options: " + known + ")");
+    }
+    try {
+      options.attr(key) = item.second;
+    } catch (const py::error_already_set& e) {
+      if (!e.matches(PyExc_TypeError)) throw;
+      raise_type_error(std::string(who) + ": " + type_name(options) + "." + key.cast<std::string>() + " expects " +
+                       type_name(options.attr(key)) + ", got " + type_name(item.second));
+    }
+  }
+  return options;
+}
+
+std::string options_repr(const py::object& self) {
+  std::string out = type_name(self) + "(";
+  bool first = true;
+  for (const py::handle name : fields_of(self)) {
+    out += std::string(first ? "" : ", ") + py::str(name).cast<std::string>() + "=" +
+           py::repr(self.attr(name)).cast<std::string>();
+    first = false;
+  }
+  return out + ")";
+}
+
+bool options_equal(const py::object& self, const py::object& other) {
+  if (!other.get_type().is(self.get_type())) return false;
+  for (const py::handle name : fields_of(self))
+    if (!self.attr(name).equal(other.attr(name))) return false;
+  return true;
+}
+
+py::object options_state(const py::object& self) {
+  py::dict fields;
+  for (const py::handle name : fields_of(self)) fields[name] = self.attr(name);
+  return py::make_tuple(kStateVersion, fields);
+}
+
+py::dict options_state_fields(const py::object& state, const char* type) {
+  const py::tuple f = state_fields(state, type, 1);
+  if (!py::isinstance<py::dict>(f[0])) raise_bad_state(type, "the fields must be a dict");
+  return py::reinterpret_borrow<py::dict>(f[0]);
 }
 
 bool is_float32_array(const py::handle& obj) {

@@ -206,7 +206,7 @@ def test_estimate_pose_through_the_lens():
     uv = camera.project(p_cam)
     box = np.r_[uv.min(0) - 10, uv.max(0) - uv.min(0) + 20]
     codec = hp.HeatmapCodec(sigma=2.0)
-    crop = hp.CropTransform.from_box(box, codec.input_width, codec.input_height)
+    crop = hp.CropTransform.from_box(box, output_width=codec.input_width, output_height=codec.input_height)
     maps, _ = hp.render_heatmaps(codec, crop.image_to_crop(uv))
     with_lens = hp.estimate_pose(maps, box, keypoints_3d=points, codec=codec, camera_matrix=K, **lens)
     assert with_lens.success, with_lens.error or with_lens.rejection
@@ -224,7 +224,7 @@ def test_estimate_pose_through_the_lens():
 def test_crop_camera_keeps_the_lens():
     for lens in LENSES.values():
         camera = hp.CameraModel(K, **lens)
-        crop = hp.CropTransform.from_box([200, 150, 120, 90], 256, 256)
+        crop = hp.CropTransform.from_box([200, 150, 120, 90], output_width=256, output_height=256)
         cropped = crop.crop_camera(camera)
         assert cropped.model == camera.model
         assert cropped == crop.crop_camera(camera_matrix=K, **lens)
@@ -260,7 +260,7 @@ def test_mspd_and_training_batches_through_a_lens():
     c = hp.synth.make_training_batch(mesh, kp, camera_matrix=Kl, **lens, **kw)
     camera = hp.CameraModel(Kl, **lens)
     uv = camera.project(kp, c["R"][0], c["t"][0])
-    crop = hp.CropTransform.from_box(c["boxes"][0], 32, 32, padding=1.15)
+    crop = hp.CropTransform.from_box(c["boxes"][0], output_width=32, output_height=32, padding=1.15)
     np.testing.assert_allclose(crop.image_to_crop(uv), c["keypoints_crop"][0], atol=1e-9)
     # They are the lens's, not the pinhole's (the samples sit near the axis: small but clear).
     pin = hp.CameraModel(Kl).project(kp, c["R"][0], c["t"][0])

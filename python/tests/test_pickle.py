@@ -44,12 +44,14 @@ CODEC_FIELDS = ["input_width", "input_height", "heatmap_width", "heatmap_height"
 CROP_FIELDS = ["left", "top", "scale_x", "scale_y", "width", "height"]
 MESH_FIELDS = ["vertices", "faces", "normals", "colors", "uvs", "num_vertices", "num_faces"]
 DECODED_FIELDS = ["xy", "xy_hm", "covariance", "score", "valid", "on_border", "reason", "peak_hm", "plateau_pixels"]
-PNP_FIELDS = ["success", "R", "t", "inliers", "num_inliers", "iterations", "inlier_rms_px", "error"]
+PNP_FIELDS = ["success", "R", "t", "inliers", "num_inliers", "iterations", "local_optimizations", "inlier_rms_px",
+              "error", "error_code"]
 POSE_FIELDS = [
     "success", "R", "t", "covariance", "rotation_std_deg", "translation_std", "quality", "threshold_px",
-    "inlier_rms_px", "num_used", "num_inliers", "iterations", "used", "inliers", "depth_inliers", "keypoints_xy",
-    "keypoint_scores", "keypoint_valid", "rejection", "error", "timings_us",
+    "inlier_rms_px", "num_used", "num_inliers", "iterations", "used", "inliers", "depth_inliers", "rejection",
+    "error", "error_code",
 ]
+TIMING_FIELDS = ["decode_us", "ransac_us", "depth_us", "total_us"]
 GATE_FIELDS = ["accepted", "rejection", "quality", "inlier_fraction", "spread_ratio", "mirror_ratio", "scale_ratio",
                "image_scale"]
 
@@ -62,7 +64,8 @@ def scene():
     x = keypoints @ R0.T + T0
     uv = np.c_[CAMERA[0] * x[:, 0] / x[:, 2] + CAMERA[2], CAMERA[1] * x[:, 1] / x[:, 2] + CAMERA[3]]
     lo, hi = uv.min(axis=0), uv.max(axis=0)
-    crop = hp.CropTransform.from_box(np.r_[lo - 10, hi - lo + 20], codec.input_width, codec.input_height)
+    crop = hp.CropTransform.from_box(np.r_[lo - 10, hi - lo + 20], output_width=codec.input_width,
+                                     output_height=codec.input_height)
     maps, _ = hp.render_heatmaps(codec, crop.image_to_crop(uv))
     return codec, mesh, keypoints, uv, crop, maps
 
@@ -135,7 +138,9 @@ def test_results_round_trip(scene):
 
     pnp = hp.solve_pnp_ransac(keypoints, uv, CAMERA)
     failed = hp.solve_pnp_ransac(keypoints[:6], np.random.default_rng(1).uniform(0, 600, (6, 2)), CAMERA,
-                                 threshold_px=0.01, max_iterations=20)
+                                 options=hp.PnpRansacOptions(threshold_px=0.01,
+                                                             ransac=hp.RansacOptions(max_iterations=20)))
+    assert not failed and failed.error_code == "no consensus"
     for value in (pnp, failed):
         for back in copies(value):
             assert_same_fields(back, value, PNP_FIELDS)
@@ -144,13 +149,24 @@ def test_results_round_trip(scene):
     pose = hp.estimate_pose(maps, crop, CAMERA, keypoints, codec=codec)
     assert pose.success
     from_kp = hp.pose_from_keypoints(uv, CAMERA, keypoints)
+    assert type(pose) is hp.PipelineResult and type(from_kp) is hp.KeypointPoseResult
     for value in (pose, from_kp):
         for back in copies(value):
+            assert type(back) is type(value)
             assert_same_fields(back, value, POSE_FIELDS)
-    deep = copy.deepcopy(pose)
-    deep.timings_us["total"] = -1.0
-    assert pose.timings_us["total"] != -1.0
+            assert_same_fields(back.timings, value.timings, TIMING_FIELDS)
+    for back in copies(pose):
+        assert_same_fields(back.keypoints, pose.keypoints, DECODED_FIELDS)
+    assert pose.keypoints.xy.shape == (len(keypoints), 2)
+    # the arrays are read-only views of the result: a write raises instead of vanishing
+    for name in ("R", "t", "covariance", "inliers", "used"):
+        with pytest.raises(ValueError, match="read-only"):
+            getattr(pose, name)[0] = 0
+    R = pose.R
+    del pose  # the view keeps its result alive
+    assert np.isfinite(R).all() and abs(np.linalg.det(R) - 1) < 1e-9
 
+    pose = from_kp
     gate = hp.gate_pose(pose.R, pose.t, keypoints, pose.inliers, CAMERA, keypoints_xy=uv)
     rejected = hp.gate_pose(pose.R, -pose.t, keypoints, pose.inliers, CAMERA)
     for value in (gate, rejected):
@@ -159,8 +175,70 @@ def test_results_round_trip(scene):
     assert not rejected.accepted
 
 
+OPTIONS = ["DecodeOptions", "HeatmapTargetOptions", "HeatmapScheme", "RansacOptions", "RefineOptions",
+           "PnpRansacOptions", "RigidRansacOptions", "PoseGateOptions", "KeypointPoseOptions", "DepthOptions",
+           "PipelineOptions", "CropOptions"]
+
+
+@pytest.mark.parametrize("name", OPTIONS)
+def test_options_round_trip_with_every_field(name):
+    cls = getattr(hp, name)
+    default = cls()
+    assert cls._fields and all(hasattr(default, f) for f in cls._fields)
+    assert repr(default).startswith(name + "(") and all(f + "=" in repr(default) for f in cls._fields)
+    for back in copies(default):
+        assert type(back) is cls and back == default
+    changed = copy.deepcopy(default)
+    first = cls._fields[0]
+    value = getattr(changed, first)
+    if isinstance(value, bool):
+        setattr(changed, first, not value)
+    elif isinstance(value, (int, float)):
+        setattr(changed, first, value + 1 if isinstance(value, int) else value * 0.5)
+    if getattr(changed, first) != getattr(default, first):
+        assert changed != default and cls() == default  # the copy is independent
+        for back in copies(changed):
+            assert back == changed
+    state = default.__getstate__()
+    assert state[0] == 1 and set(state[1]) == set(cls._fields)
+
+
+def test_options_nest_validate_and_name_the_field():
+    o = hp.PipelineOptions.paper()
+    assert o.heatmap.decoding.refinement == "argmax" and o.pose.pnp.solver == "epnp"
+    assert o.pose.pnp.ransac.max_iterations == 100 and o.pose.drop_duplicate_pixels
+    o.pose.gate.image_width = 640  # nested attributes write into the parent
+    o.heatmap.decoding.negative_tolerance = 0.5
+    assert o.pose.gate.image_width == 640 and o.heatmap.decoding.negative_tolerance == 0.5
+    back = round_trip(o)
+    assert back == o and back.pose.gate.image_width == 640 and back != hp.PipelineOptions.paper()
+    nested = hp.PipelineOptions(pose=hp.KeypointPoseOptions(gate=hp.PoseGateOptions(min_inliers=8)),
+                                heatmap=hp.HeatmapScheme(decoding=hp.DecodeOptions(refinement="soft_argmax")))
+    assert nested.pose.gate.min_inliers == 8 and nested.heatmap.decoding.refinement == "soft_argmax"
+    assert hp.DecodeOptions(min_score=0.2).replace(min_score=0.3).min_score == 0.3
+    with pytest.raises(ValueError, match="min_variance"):
+        hp.DecodeOptions(min_variance=-1.0)
+    with pytest.raises(ValueError, match="refinement must be 'dark', 'argmax'"):
+        hp.DecodeOptions(refinement="gaussian")
+    with pytest.raises(TypeError, match="has no option 'nonsense'"):
+        hp.RansacOptions(nonsense=1)
+    with pytest.raises(TypeError, match="max_iterations expects int, got float"):
+        hp.RansacOptions(max_iterations=2.5)
+    with pytest.raises(ValueError, match="confidence"):
+        hp.RansacOptions(confidence=1.5)
+    with pytest.raises(ValueError, match="PoseGateOptions: gate.min_inliers must be >= 4"):
+        hp.PipelineOptions(pose=hp.KeypointPoseOptions(gate=hp.PoseGateOptions(min_inliers=-1)))
+    bad = hp.PipelineOptions()
+    bad.pose.gate.min_inliers = -1  # attribute writes are checked where the options are used
+    with pytest.raises(ValueError, match="pose.gate.min_inliers"):
+        bad.validate()
+    with pytest.raises(TypeError, match="options must be a heatpose.DecodeOptions"):
+        hp.decode_heatmaps(hp.HeatmapCodec(), np.zeros((1, 64, 64), np.float32), hp.PipelineOptions())
+
+
 @pytest.mark.parametrize("cls", [hp.HeatmapCodec, hp.CropTransform, hp.CameraModel, hp.Mesh, hp.ObjectModel,
-                                 hp.DecodedKeypoints, hp.PnpResult, hp.PoseEstimate, hp.GateReport])
+                                 hp.DecodedKeypoints, hp.PnpRansacResult, hp.KeypointPoseResult, hp.PipelineResult,
+                                 hp.GateReport, hp.PipelineTimings] + [getattr(hp, name) for name in OPTIONS])
 def test_a_bad_state_is_a_value_error(cls):
     for state in [(), (99,), "nonsense", (1, "x")]:
         obj = cls.__new__(cls)
@@ -365,8 +443,7 @@ def test_float64_heatmaps_decode_as_float32(scene):
     assert_same_fields(hp.decode_heatmaps(codec, batch, threads=2), hp.decode_heatmaps(codec, np.stack([maps, maps])),
                        DECODED_FIELDS)
     one = hp.estimate_pose(maps.astype(np.float64), crop, CAMERA, keypoints, codec=codec)
-    assert_same_fields(one, hp.estimate_pose(maps, crop, CAMERA, keypoints, codec=codec),
-                       [f for f in POSE_FIELDS if f != "timings_us"])
+    assert_same_fields(one, hp.estimate_pose(maps, crop, CAMERA, keypoints, codec=codec), POSE_FIELDS)
     many = hp.estimate_pose(batch, [crop, crop], CAMERA, keypoints, codec=codec)
     assert len(many) == 2 and all(r.success for r in many)
     np.testing.assert_array_equal(many[0].R, one.R)

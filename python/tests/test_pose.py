@@ -60,7 +60,8 @@ def test_ransac_ignores_outliers(scene):
 def test_pnp_failures_and_bad_input(scene):
     points, R, t, uv = scene
     garbage = np.random.default_rng(5).uniform(0, 640, size=uv.shape)
-    r = hp.solve_pnp_ransac(points, garbage, CAMERA, threshold_px=1.0, max_iterations=200)
+    r = hp.solve_pnp_ransac(points, garbage, CAMERA, threshold_px=1.0,
+                            options=hp.PnpRansacOptions(ransac=hp.RansacOptions(max_iterations=200)))
     assert r.success is False or r.num_inliers < 10
     with pytest.raises(ValueError, match="rows"):
         hp.solve_pnp_ransac(points, uv[:10], CAMERA)
@@ -83,7 +84,7 @@ def detection(points, R, t, codec, jitter=0.0, rng=None):
     box = np.r_[lo - 10, hi - lo + 20]
     if jitter:
         box[:2] += rng.uniform(-jitter, jitter, size=2)
-    crop = hp.CropTransform.from_box(box, codec.input_width, codec.input_height)
+    crop = hp.CropTransform.from_box(box, output_width=codec.input_width, output_height=codec.input_height)
     maps, _ = hp.render_heatmaps(codec, crop.image_to_crop(uv))
     return box, crop, maps
 
@@ -97,8 +98,8 @@ def test_estimate_pose_from_target_maps(scene):
         r = hp.estimate_pose(maps, how, CAMERA, keypoints, codec=codec)
         assert r.success, r.error
         assert hp.rotation_error_deg(r.R, R) < 0.2 and np.linalg.norm(r.t - t) < 2.0
-        assert r.rejection == "accepted" and r.num_inliers == 20 and r.keypoints_xy.shape == (20, 2)
-    paper = hp.estimate_pose(maps, box, CAMERA, keypoints, codec=codec, preset="paper")
+        assert r.rejection == "accepted" and r.num_inliers == 20 and r.keypoints.xy.shape == (20, 2)
+    paper = hp.estimate_pose(maps, box, CAMERA, keypoints, codec=codec, options=hp.PipelineOptions.paper())
     assert paper.success and hp.rotation_error_deg(paper.R, R) < 2.0
     # RGB-D: a depth map that measures the keypoints' depth exactly.
     depth = np.zeros((480, 640), dtype=np.float32)
@@ -144,8 +145,12 @@ def test_estimate_pose_rejects_garbage_and_bad_calls(scene):
         hp.estimate_pose(maps, (10, 10, 0, 50), CAMERA, keypoints, codec=codec)
     with pytest.raises(ValueError):
         hp.estimate_pose(maps, box, CAMERA, keypoints[:5], codec=codec)
-    with pytest.raises(ValueError, match="preset"):
-        hp.estimate_pose(maps, box, CAMERA, keypoints, codec=codec, preset="fast")
+    with pytest.raises(TypeError, match="options must be a heatpose.PipelineOptions"):
+        hp.estimate_pose(maps, box, CAMERA, keypoints, codec=codec, options="paper")
+    with pytest.raises(ValueError, match="threshold_heatmap_px"):  # C++ validate(), the field named
+        o = hp.PipelineOptions()
+        o.pose.pnp.threshold_px = 5.0
+        hp.estimate_pose(maps, box, CAMERA, keypoints, codec=codec, options=o)
     with pytest.raises(ValueError, match="boxes"):
         hp.estimate_pose(np.stack([maps, maps]), [box], CAMERA, keypoints, codec=codec)
 
@@ -165,7 +170,7 @@ def test_convention_mismatches_never_give_a_wrong_success():
         assert base.success and right(base, R, t), base.error
         # A crop made at 128 px for a 256 px codec: an error naming both sizes.
         with pytest.raises(ValueError, match="128x128.*256x256"):
-            hp.estimate_pose(maps, hp.CropTransform.from_box(box, 128, 128), CAMERA, keypoints, codec=codec)
+            hp.estimate_pose(maps, hp.CropTransform.from_box(box, output_width=128, output_height=128), CAMERA, keypoints, codec=codec)
         # Maps read transposed, corners read as (x, y, w, h), the 3D keypoints in reverse order.
         x1, y1, w, h = box
         corners = np.r_[x1, y1, x1 + w, y1 + h]
@@ -211,14 +216,16 @@ def test_pose_from_keypoints_and_the_gate_on_any_pose(scene):
     with pytest.raises(ValueError, match="information or covariances"):
         hp.pose_from_keypoints(noisy, CAMERA, points, information=cov, covariances=cov)
     # An uncertainty limit below the pose's own: rejected by the gate, not an exception.
-    strict = hp.pose_from_keypoints(noisy, CAMERA, points, covariances=cov, max_translation_std=1e-3)
+    strict = hp.pose_from_keypoints(noisy, CAMERA, points, covariances=cov,
+                                    options=hp.KeypointPoseOptions(gate=hp.PoseGateOptions(max_translation_std=1e-3)))
     assert not strict.success and strict.rejection.startswith("the pose is more uncertain")
     # The gate on any pose: the truth passes, the mirror check sees a mirrored pattern.
     report = hp.gate_pose(r.R, r.t, points, r.inliers, CAMERA, keypoints_xy=noisy, information=np.linalg.inv(cov))
     assert report.accepted and report.quality == pytest.approx(1.0) and report.mirror_ratio > 1
     assert report.scale_ratio <= 1 and report.image_scale > 0
     mirrored = np.c_[uv[:, 0], 2 * uv[:, 1].mean() - uv[:, 1]]  # flipped upside down
-    flipped = hp.pose_from_keypoints(mirrored, CAMERA, points, threshold_px=8.0)
+    flipped = hp.pose_from_keypoints(mirrored, CAMERA, points,
+                                     options=hp.KeypointPoseOptions(pnp=hp.PnpRansacOptions(threshold_px=8.0)))
     assert not flipped.success
 
 
@@ -231,11 +238,11 @@ def test_signed_head_maps_decode_at_the_default_options(scene):
     rng = np.random.default_rng(17)
     signed = (maps + rng.normal(scale=0.05, size=maps.shape)).astype(np.float32)
     assert (signed < 0).mean() > 0.3
-    for preset in ("default", "paper"):
+    for preset in (hp.PipelineOptions(), hp.PipelineOptions.paper()):
         r = hp.estimate_pose(signed, hp.CropTransform.from_box(detection(keypoints, R, t, codec)[0]), CAMERA,
-                             keypoints, codec=codec, preset=preset)
+                             keypoints, codec=codec, options=preset)
         assert r.success, r.error
-        assert r.keypoint_valid.mean() >= 0.99
+        assert r.keypoints.valid.mean() >= 0.99
         assert hp.rotation_error_deg(r.R, R) < 2.0 and np.linalg.norm(r.t - t) < 10.0
     decoded = hp.decode_heatmaps(codec, signed)
     assert decoded.valid.mean() >= 0.99

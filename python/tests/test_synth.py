@@ -36,7 +36,7 @@ def test_batches_project_the_keypoints_and_do_not_depend_on_the_split():
         np.testing.assert_allclose(R @ R.T, np.eye(3), atol=1e-12)
         x = kp @ R.T + t
         uv = np.c_[fx * x[:, 0] / x[:, 2] + cx, fy * x[:, 1] / x[:, 2] + cy]
-        crop = hp.CropTransform.from_box(b["boxes"][i], 96, 96, padding=1.15)
+        crop = hp.CropTransform.from_box(b["boxes"][i], output_width=96, output_height=96, padding=1.15)
         np.testing.assert_allclose(crop.image_to_crop(uv), b["keypoints_crop"][i], atol=1e-9)
         # The box holds the whole model's projection (before its jitter of <= 10%).
         v = mesh.vertices @ R.T + t
