@@ -21,10 +21,15 @@
 // order each match the free valid ground truth with the lowest error below the threshold;
 // MSPD errors scaled by 640 / the dataset's test image width (--image-width, else
 // bop_toolkit's table by dataset name, the directory's name unless --dataset-name, else the
-// depth images' width); VSD from the depth images (<split>/<scene>/depth/<im>.png, 16-bit,
+// width of the first depth image, read from its header even with --no-vsd; an error when
+// none of these gives it); VSD from the depth images (<split>/<scene>/depth/<im>.png, 16-bit,
 // times scene_camera's depth_scale) and the model rendered by heatpose's rasterizer.
 // ADD-S objects: --symmetric, else bop_toolkit's per-dataset list (lm: 3, 7, 10, 11; lmo:
 // 10, 11; ...).
+//
+// The Python scorer, `python3 -m heatpose.bop` (python/heatpose/bop.py), takes the same
+// arguments with the same defaults and prints the same numbers (python/tests/test_bop.py
+// compares the two); keep them in step.
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -240,6 +245,16 @@ bool read_depth_png(const std::string& path, double scale, std::vector<float>& d
   width = static_cast<int>(image.width), height = static_cast<int>(image.height);
   depth.resize(pixels.size());
   for (std::size_t i = 0; i < pixels.size(); ++i) depth[i] = static_cast<float>(pixels[i]) * static_cast<float>(scale);
+  return true;
+}
+
+/// The width of a PNG from its header alone (no pixels decoded).
+bool png_width(const std::string& path, int& width, std::string& error) {
+  png_image image{};
+  image.version = PNG_IMAGE_VERSION;
+  if (!png_image_begin_read_from_file(&image, path.c_str())) return error = path + ": " + image.message, false;
+  width = static_cast<int>(image.width);
+  png_image_free(&image);
   return true;
 }
 
@@ -623,9 +638,34 @@ int evaluate(const fs::path& dataset, const std::string& results_path, Options o
   }
 
   // MSPD's image width: --image-width, else the dataset's test width (bop_toolkit's table),
-  // else the width of the depth images, else 2 cx.
+  // else the width of the first depth image (in scene, image order; its header only, so
+  // --no-vsd scores MSPD alike), else an error asking for --image-width.
   int width = opt.image_width > 0 ? opt.image_width : heatpose::bop_test_image_width(opt.dataset_name);
   std::string width_source = opt.image_width > 0 ? "--image-width" : "bop_toolkit's table";
+  if (width == 0) {
+#if defined(HEATPOSE_HAVE_PNG) && HEATPOSE_HAVE_PNG
+    for (const auto& [key, unused] : images) {
+      (void)unused;
+      char scene[16], name[32];
+      std::snprintf(scene, sizeof scene, "%06d", key.first);
+      std::snprintf(name, sizeof name, "%06d.png", key.second);
+      const fs::path path = dataset / opt.split / scene / "depth" / name;
+      if (!fs::exists(path)) continue;
+      if (!png_width(path.string(), width, error)) return std::fprintf(stderr, "error: %s\n", error.c_str()), 1;
+      width_source = "the depth images";
+      break;
+    }
+    const char* why = "has no depth images";
+#else
+    const char* why = "cannot be read here (built without libpng, libpng-dev)";
+#endif
+    if (width == 0)
+      return std::fprintf(stderr,
+                          "error: MSPD needs the test image width: '%s' is not in bop_toolkit's table and %s %s; "
+                          "pass --image-width N\n",
+                          opt.dataset_name.c_str(), (dataset / opt.split).string().c_str(), why),
+             1;
+  }
 
   // Errors of the kept estimates (the inst_count best of each target) against every ground
   // truth of their object in the image.
@@ -634,12 +674,12 @@ int evaluate(const fs::path& dataset, const std::string& results_path, Options o
   const double inf = std::numeric_limits<double>::infinity();
   const heatpose::VsdOptions vsd_options;  // delta 15 mm (ITODD: 5), BOP19 taus
   bool vsd_done = opt.vsd;
-  std::string vsd_note;
+  std::string vsd_note = opt.vsd ? "" : "--no-vsd";
 #if !(defined(HEATPOSE_HAVE_PNG) && HEATPOSE_HAVE_PNG)
+  if (vsd_done) vsd_note = "built without libpng (libpng-dev): no depth images, no VSD";
   vsd_done = false;
-  vsd_note = "built without libpng (libpng-dev): no depth images, no VSD";
 #endif
-  if (opt.dataset_name == "itodd") vsd_note = "ITODD's delta is 5 mm; this run used 15 mm";
+  if (vsd_done && opt.dataset_name == "itodd") vsd_note = "ITODD's delta is 5 mm; this run used 15 mm";
   std::map<std::tuple<int, int, int>, std::vector<float>> gt_renders;  // (scene, im, gt_id) -> depth
   // The test depth of the image being scored: targets come image by image, so keeping the
   // last one read reads each depth image once.
@@ -668,7 +708,6 @@ int evaluate(const fs::path& dataset, const std::string& results_path, Options o
       } else if (!read_depth_png(path.string(), im.depth_scale, depth_test, dw, dh, error)) {
         return std::fprintf(stderr, "error: %s\n", error.c_str()), 1;
       }
-      if (width == 0 && dw > 0) width = dw, width_source = "the depth images";
     }
 #endif
     for (std::size_t g = 0; g < im.gts.size(); ++g) {
@@ -704,10 +743,6 @@ int evaluate(const fs::path& dataset, const std::string& results_path, Options o
     }
     mssd.push_back(std::move(r_mssd)), mspd.push_back(std::move(r_mspd)), ad.push_back(std::move(r_ad));
     if (vsd_done) vsd.push_back(std::move(r_vsd));
-  }
-  if (width == 0) {
-    width = static_cast<int>(std::lround(2 * images.begin()->second.camera.cx));
-    width_source = "2 cx of the first camera (pass --image-width)";
   }
   for (BopErrorRecord& r : mspd)
     for (auto& [gt_id, values] : r.errors) values[0] *= 640.0 / static_cast<double>(width);
@@ -865,13 +900,14 @@ int main(int argc, char** argv) {
               "NAME")
       .option("--image-width", opt.image_width,
               "test image width N px, MSPD is scaled by 640 / N; 0 = bop_toolkit's width for the dataset, else the "
-              "depth images'",
-              1, 1000000)
+              "first depth image's (an error if neither is known)",
+              0, 1000000)
       .option("--symmetric", symmetric, "objects scored with ADD-S (default: bop_toolkit's list for the dataset)", "ID,ID")
       .option("--visib-gt-min", opt.visib_gt_min,
               "keep ground truths with visib_fract >= X; < 0 = each target's inst_count most visible, as bop_toolkit", -1.0,
               1.0)
-      .flag("--no-vsd", no_vsd, "skip AR_VSD (and so the BOP19 AR): no depth images read, no rendering");
+      .flag("--no-vsd", no_vsd, "skip AR_VSD (and so the BOP19 AR): no rendering, no depth images decoded (the first one's header gives "
+            "the MSPD width when the dataset table does not)");
   if (const int exit_code = args.parse(argc, argv); exit_code >= 0) return exit_code;
   auto mistake = [](const std::string& what) {
     std::fprintf(stderr, "evaluate_bop: %s (run with --help for the usage)\n", what.c_str());

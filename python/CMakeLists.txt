@@ -21,7 +21,7 @@ if(TARGET heatpose_dev_flags)
   target_link_libraries(heatpose_python PRIVATE heatpose_dev_flags)
 endif()
 
-set(_heatpose_python_files __init__.py __init__.pyi synth.pyi py.typed)
+set(_heatpose_python_files __init__.py __init__.pyi synth.pyi bop.py py.typed)
 foreach(_file IN LISTS _heatpose_python_files)
   configure_file(heatpose/${_file} "${HEATPOSE_PYTHON_OUTPUT_DIR}/heatpose/${_file}" COPYONLY)
 endforeach()

@@ -1,5 +1,12 @@
-// heatpose Python bindings: ADD, ADD-S, the BOP errors, ObjectModel, BOP results files.
+// heatpose Python bindings: ADD, ADD-S, the BOP errors (VSD with the model's depth rendered
+// as evaluate_bop renders it), ObjectModel, BOP results files, the BOP tables and recalls
+// that heatpose.bop (python/heatpose/bop.py, the Python evaluate_bop) scores with.
 #include "common.hpp"
+
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <vector>
 
 #include "heatpose/metrics/add.hpp"
 #include "heatpose/metrics/adds.hpp"
@@ -8,6 +15,9 @@
 #include "heatpose/metrics/bop_results.hpp"
 #include "heatpose/metrics/errors.hpp"
 #include "heatpose/metrics/object_model.hpp"
+#include "heatpose/metrics/recall.hpp"
+#include "heatpose/metrics/vsd.hpp"
+#include "heatpose/synth/render.hpp"
 
 namespace heatpose_python {
 
@@ -155,6 +165,114 @@ Model model_from_state(const py::object& state) {
     if (!e.matches(PyExc_ValueError)) throw;
     raise_bad_state(type, py::str(e.value()).cast<std::string>());
   }
+}
+
+// ---- VSD and what evaluate_bop scores around it.
+
+/// An (H, W) depth image as float64 (a C-contiguous copy unless it already is; float32,
+/// uint16 and every other real dtype convert exactly).
+py::array_t<double, py::array::c_style> depth_image(const py::handle& obj, const char* name) {
+  auto a = as_contiguous<double>(obj, name);
+  if (a.ndim() != 2)
+    raise_value_error(std::string("vsd_error: ") + name + ": expected an (H, W) depth image, got " +
+                      std::to_string(a.ndim()) + " dimensions");
+  return a;
+}
+
+hp::TensorView<const double, 2> depth_view(const py::array_t<double, py::array::c_style>& a) {
+  return hp::TensorView<const double, 2>(a.data(), {static_cast<hp::TensorIndex>(a.shape(0)), static_cast<hp::TensorIndex>(a.shape(1))});
+}
+
+hp::VsdOptions vsd_options(double delta, const py::object& taus) {
+  hp::VsdOptions options;
+  options.delta = delta;
+  if (!taus.is_none()) {
+    const auto t = as_contiguous<double>(taus, "taus");
+    if (t.ndim() != 1) raise_value_error("vsd_error: taus: expected a list of numbers");
+    options.taus.assign(t.data(), t.data() + t.size());
+  }
+  return options;
+}
+
+std::vector<double> vsd(const py::handle& depth_test, const py::handle& depth_est, const py::handle& depth_gt,
+                        const py::object& camera, double diameter, double delta, const py::object& taus,
+                        const py::object& camera_matrix, const py::object& dist_coeffs, const py::object& fisheye) {
+  const auto test = depth_image(depth_test, "depth_test"), est = depth_image(depth_est, "depth_est");
+  const auto gt = depth_image(depth_gt, "depth_gt");
+  const hp::VsdOptions options = vsd_options(delta, taus);
+  const AnyCamera cam = camera_of("vsd_error", camera, camera_matrix, dist_coeffs, fisheye);
+  auto errors = without_gil([&] {
+    return with_camera(cam, [&](const auto& c) {
+      return hp::vsd_error(depth_view(test), depth_view(est), depth_view(gt), c, diameter, options);
+    });
+  });
+  if (errors) return std::move(*errors);
+  std::string message = errors.error().message;  // names options.delta / options.taus: keywords here
+  if (const auto at = message.find("options."); at != std::string::npos) message.erase(at, 8);
+  raise_value_error(message);
+}
+
+/// The depth (camera-frame z, 0 = background) of `mesh` at the pose, as evaluate_bop renders
+/// models for VSD (heatpose's z-buffer rasterizer): an (height, width) float32 array.
+py::array_t<float> render_depth(const PyMesh& mesh, const py::handle& R, const py::handle& t, const py::object& camera,
+                                int width, int height, const py::object& camera_matrix, const py::object& dist_coeffs,
+                                const py::object& fisheye) {
+  if (width < 1 || width > 16384 || height < 1 || height > 16384)
+    raise_value_error("render_depth: width and height must be in [1, 16384], got " + std::to_string(width) + " x " +
+                      std::to_string(height));
+  const hp::Pose<double> pose = as_pose(R, t, "pose");
+  const AnyCamera cam = camera_of("render_depth", camera, camera_matrix, dist_coeffs, fisheye);
+  hp::synth::RasterOptions<double> raster;
+  raster.width = width, raster.height = height;
+  auto view = unwrap(without_gil(
+      [&] { return with_camera(cam, [&](const auto& c) { return hp::synth::render_mesh(mesh.mesh, pose, c, raster); }); }));
+  auto* owned = new std::vector<float>(std::move(view.depth));
+  py::capsule free_when_done(owned, [](void* p) { delete static_cast<std::vector<float>*>(p); });
+  return py::array_t<float>({static_cast<py::ssize_t>(height), static_cast<py::ssize_t>(width)}, owned->data(), free_when_done);
+}
+
+Eigen::Vector3d vector3(const py::handle& v, const char* name) {
+  const auto a = as_contiguous<double>(v, name);
+  if (a.size() != 3) raise_value_error(std::string(name) + ": expected 3 numbers, got " + std::to_string(a.size()));
+  return Eigen::Vector3d(a.data()[0], a.data()[1], a.data()[2]);
+}
+
+bool overlapping_spheres(double radius, const py::handle& t_est, const py::handle& t_gt) {
+  return hp::overlapping_sphere_projections(radius, vector3(t_est, "t_est"), vector3(t_gt, "t_gt"));
+}
+
+py::array_t<std::int64_t> bop_assign(const py::handle& targets, const py::dict& ground_truths, const py::iterable& records,
+                                     double threshold, int value, int values_per_error, double visib_gt_min) {
+  const auto t = as_targets(targets);
+  const auto g = as_ground_truths(ground_truths);
+  const auto r = as_records(records);
+  std::vector<int> matched = unwrap(without_gil(
+      [&] { return hp::bop_assign(t, g, r, threshold, value, values_per_error, visib_gt_min); }));
+  return to_array(std::vector<std::int64_t>(matched.begin(), matched.end()));
+}
+
+double projection_error(const py::handle& points, const py::handle& R_est, const py::handle& t_est, const py::handle& R_gt,
+                        const py::handle& t_gt, const py::object& camera, const py::object& camera_matrix,
+                        const py::object& dist_coeffs, const py::object& fisheye) {
+  const auto rows = as_rows<double, 3>(points, "points");
+  const hp::Pose<double> est = as_pose(R_est, t_est, "estimate"), gt = as_pose(R_gt, t_gt, "truth");
+  const AnyCamera cam = camera_of("projection_error_2d", camera, camera_matrix, dist_coeffs, fisheye);
+  return unwrap(without_gil(
+      [&] { return with_camera(cam, [&](const auto& c) { return hp::projection_error_2d(rows.map, est, gt, c); }); }));
+}
+
+bool cm_degree(const py::handle& R_est, const py::handle& t_est, const py::handle& R_gt, const py::handle& t_gt,
+               double max_translation, double max_rotation_deg) {
+  hp::CmDegreeOptions<double> o;
+  o.max_translation = max_translation, o.max_rotation_deg = max_rotation_deg;
+  return hp::cm_degree_correct(as_pose(R_est, t_est, "estimate"), as_pose(R_gt, t_gt, "truth"), o);
+}
+
+/// The recall at each threshold (fraction of errors strictly below it).
+std::vector<double> recall_at(const std::vector<double>& errors, const std::vector<double>& thresholds) {
+  std::vector<double> out;
+  for (const auto& p : unwrap(hp::recall_curve(errors, thresholds))) out.push_back(p.recall);
+  return out;
 }
 
 }  // namespace
@@ -352,6 +470,48 @@ void bind_metrics(py::module_& m) {
         "BOP19's MSSD thresholds: 0.05, 0.10, ..., 0.50 x diameter.");
   m.def("bop_mspd_thresholds", &hp::bop_mspd_thresholds<double>, py::arg("image_width"),
         "BOP19's MSPD thresholds: 5, 10, ..., 50 x image_width / 640 px.");
+  m.def("vsd_error", &vsd, py::arg("depth_test"), py::arg("depth_est"), py::arg("depth_gt"), py::arg("camera"),
+        py::arg("diameter"), py::kw_only(), py::arg("delta") = 15.0, py::arg("taus") = py::none(), HEATPOSE_PY_CAMERA_KWARGS,
+        "BOP19's VSD (bop_toolkit pose_error.vsd, visibility 'bop19', step cost), one error in [0, 1] per tau.\n"
+        "depth_test: the measured depth (H, W) in mm, 0 = none (BOP: float32(png) * depth_scale); depth_est,\n"
+        "depth_gt: the model's depth (camera z, 0 = background) rendered at the two poses (render_depth); any real\n"
+        "dtype, converted to float64 (exact for float32). camera: the test image's, as mssd_error / mspd_error take it.\n"
+        "delta: visibility tolerance, mm (BOP: 15, ITODD 5); taus: fractions of the diameter (default BOP19's\n"
+        "0.05..0.5, numpy.arange(0.05, 0.51, 0.05)).");
+  m.def("render_depth", &render_depth, py::arg("mesh"), py::arg("R"), py::arg("t"), py::arg("camera"), py::arg("width"),
+        py::arg("height"), py::kw_only(), HEATPOSE_PY_CAMERA_KWARGS,
+        "The depth (camera-frame z, model units; 0 = background) of the mesh at the pose (object -> camera), as the\n"
+        "C++ evaluate_bop renders models for VSD (heatpose's z-buffer rasterizer): (height, width) float32.");
+  m.def("overlapping_sphere_projections", &overlapping_spheres, py::arg("radius"), py::arg("t_est"), py::arg("t_gt"),
+        "bop_toolkit's pre-check of VSD: whether the image discs of spheres of radius at t_est and t_gt overlap\n"
+        "(BOP scores VSD = 1 for every tau, without rendering, when not; radius = diameter / 2).");
+  m.def("bop_test_image_width", &hp::bop_test_image_width, py::arg("dataset"),
+        "The test image width of a BOP dataset (bop_toolkit dataset_params: lmo 640, tless 720, itodd 1280, ...),\n"
+        "which scales MSPD by 640 / width; 0 for an unknown name.");
+  m.def("bop_symmetric_object_ids", &hp::bop_symmetric_object_ids, py::arg("dataset"),
+        "bop_toolkit's symmetric objects of a BOP dataset, scored with ADD-S in ADD(-S) (lmo: [10, 11]); [] if unknown.");
+  m.def("bop_assign", &bop_assign, py::arg("targets"), py::arg("ground_truths"), py::arg("records"),
+        py::arg("threshold") = std::numeric_limits<double>::infinity(), py::arg("value") = 0,
+        py::arg("values_per_error") = 1, py::arg("visib_gt_min") = -1.0,
+        "bop_recalls' matching alone: per record, the gt_id it matches at threshold on error value `value`, or -1\n"
+        "(int64). threshold inf: each estimate takes its closest free valid ground truth (a one-to-one assignment).");
+  m.def("projection_error_2d", &projection_error, py::arg("points"), py::arg("R_est"), py::arg("t_est"), py::arg("R_gt"),
+        py::arg("t_gt"), py::arg("camera") = py::none(), py::kw_only(), HEATPOSE_PY_CAMERA_KWARGS,
+        "The 2D projection error (bop_toolkit proj): mean px distance of the points projected with both poses;\n"
+        "inf when the estimate puts a point at or behind the camera.");
+  m.def("cm_degree_correct", &cm_degree, py::arg("R_est"), py::arg("t_est"), py::arg("R_gt"), py::arg("t_gt"),
+        py::arg("max_translation") = 50.0, py::arg("max_rotation_deg") = 5.0,
+        "n cm n degree: translation error < max_translation (model units; 50 = 5 cm in mm) and rotation error <\n"
+        "max_rotation_deg (both strict); False for non-finite poses.");
+  m.def("accuracy", [](const std::vector<double>& errors, double threshold) { return unwrap(hp::accuracy(errors, threshold)); },
+        py::arg("errors"), py::arg("threshold"), "The fraction of errors strictly below threshold (NaN: wrong).");
+  m.def("vocap_auc", [](const std::vector<double>& errors, double max_threshold) { return unwrap(hp::vocap_auc(errors, max_threshold)); },
+        py::arg("errors"), py::arg("max_threshold"),
+        "PoseCNN's VOCap area under the accuracy curve over [0, max_threshold], in [0, 1] (ADD-S AUC: 100 mm).");
+  m.def("recall_curve", &recall_at, py::arg("errors"), py::arg("thresholds"),
+        "The fraction of errors strictly below each threshold.");
+  m.def("linear_thresholds", &hp::linear_thresholds<double>, py::arg("first"), py::arg("last"), py::arg("count"),
+        "count thresholds evenly spaced over [first, last], both included.");
 }
 
 }  // namespace heatpose_python
