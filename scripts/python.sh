@@ -10,7 +10,7 @@ set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 root=$PWD
 source scripts/deps.sh
-heatpose_ensure_packages cmake g++ make libeigen3-dev pybind11-dev python3-dev python3-numpy python3-pytest python3-scipy python3-opencv python3-torch
+heatpose_ensure_packages cmake g++ make libeigen3-dev pybind11-dev python3-dev python3-numpy python3-pytest python3-scipy python3-opencv python3-torch python3-mypy
 python=${PYTHON:-/usr/bin/python3}
 
 cmake -S . -B build/python-cmake -DCMAKE_BUILD_TYPE=Release -DHEATPOSE_BUILD_PYTHON=ON \

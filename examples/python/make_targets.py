@@ -11,15 +11,18 @@ Without --mesh, a 80 x 50 x 30 mm box stands in for the model.
 import argparse
 import sys
 import time
+from typing import List, Optional, Sequence, Tuple
 
 import numpy as np
+import numpy.typing as npt
 
 import heatpose as hp
 
 CAMERA = (572.4114, 573.57043, 325.2611, 242.04899)
+Array = npt.NDArray[np.float64]
 
 
-def box_mesh(size=(80.0, 50.0, 30.0)):
+def box_mesh(size: Tuple[float, float, float] = (80.0, 50.0, 30.0)) -> hp.Mesh:
     sx, sy, sz = (s / 2 for s in size)
     v = np.array([[x, y, z] for x in (-sx, sx) for y in (-sy, sy) for z in (-sz, sz)])
     f = [[0, 1, 3], [0, 3, 2], [4, 6, 7], [4, 7, 5], [0, 4, 5], [0, 5, 1], [2, 3, 7], [2, 7, 6],
@@ -27,7 +30,7 @@ def box_mesh(size=(80.0, 50.0, 30.0)):
     return hp.Mesh(v, np.array(f, dtype=np.int32))
 
 
-def random_rotation(rng):
+def random_rotation(rng: np.random.Generator) -> Array:
     q = rng.normal(size=4)
     w, x, y, z = q / np.linalg.norm(q)
     return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
@@ -35,12 +38,13 @@ def random_rotation(rng):
                      [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
 
 
-def project(points, R, t):
+def project(points: Array, R: Array, t: Array) -> Array:
     x = points @ R.T + t
-    return np.c_[CAMERA[0] * x[:, 0] / x[:, 2] + CAMERA[2], CAMERA[1] * x[:, 1] / x[:, 2] + CAMERA[3]]
+    uv: Array = np.c_[CAMERA[0] * x[:, 0] / x[:, 2] + CAMERA[2], CAMERA[1] * x[:, 1] / x[:, 2] + CAMERA[3]]
+    return uv
 
 
-def main(argv=None):
+def main(argv: Optional[Sequence[str]] = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--mesh", help="PLY or OBJ model (mm); default: a box")
     ap.add_argument("--crops", type=int, default=64)
@@ -58,7 +62,9 @@ def main(argv=None):
     codec = hp.HeatmapCodec(input_width=256, input_height=256, heatmap_width=64, heatmap_height=64, sigma=args.sigma)
 
     rng = np.random.default_rng(args.seed)
-    model_uv, boxes, keypoints_crop, poses = [], [], [], []
+    boxes: List[Array] = []
+    crops: List[Array] = []
+    poses: List[Array] = []
     for _ in range(args.crops):
         R = random_rotation(rng)
         t = np.array([rng.uniform(-80, 80), rng.uniform(-60, 60), rng.uniform(600, 1000)])
@@ -66,10 +72,10 @@ def main(argv=None):
         lo, hi = uv.min(axis=0), uv.max(axis=0)
         box = np.r_[lo, hi - lo] + rng.normal(scale=3.0, size=4)  # a detector's jitter
         crop = hp.CropTransform.from_box(box, output_width=256, output_height=256, padding=1.2)
-        keypoints_crop.append(crop.image_to_crop(project(keypoints_3d, R, t)))
+        crops.append(crop.image_to_crop(project(keypoints_3d, R, t)))
         boxes.append(box)
         poses.append(np.c_[R, t])
-    keypoints_crop = np.stack(keypoints_crop)
+    keypoints_crop = np.stack(crops)
 
     start = time.perf_counter()
     maps, visibility = hp.render_heatmaps(codec, keypoints_crop)

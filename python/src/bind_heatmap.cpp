@@ -101,7 +101,7 @@ py::array_t<float> target_array(const py::object& out, const std::vector<py::ssi
 }
 
 /// render_heatmaps(codec, keypoints (K, 2) | (N, K, 2), out, options, **fields) -> (maps, visibility).
-py::tuple render(const Codec& codec, const py::handle& keypoints, const py::object& out, const py::object& options,
+py::tuple render(const Codec& codec, const ArrayLike& keypoints, const OptionalArray& out, const OptionalOf<hp::HeatmapTargetOptions>& options,
                  const py::kwargs& fields) {
   const auto o = options_of<hp::HeatmapTargetOptions>(options, fields, "render_heatmaps");
   const auto kp = as_contiguous<double>(keypoints, "keypoints");
@@ -127,7 +127,7 @@ py::tuple render(const Codec& codec, const py::handle& keypoints, const py::obje
 }
 
 /// decode_heatmaps(codec, heatmaps (K, H, W) | (N, K, H, W), options, threads, **fields).
-DecodedArrays decode(const Codec& codec, const py::handle& heatmaps, const py::object& options, int threads,
+DecodedArrays decode(const Codec& codec, const ArrayLike& heatmaps, const OptionalOf<DecodeOptions>& options, int threads,
                      const py::kwargs& fields) {
   const auto o = options_of<DecodeOptions>(options, fields, "decode_heatmaps");
   const MapArray maps = as_maps(heatmaps, "decode_heatmaps: heatmaps", 3, 4);

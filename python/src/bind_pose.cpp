@@ -200,8 +200,8 @@ std::string crop_repr(const Crop& c) {
 
 // ---- The calls.
 
-py::tuple epnp(const py::handle& points_3d, const py::handle& points_2d, const py::object& camera,
-               const py::object& camera_matrix, const py::object& dist_coeffs, const py::object& fisheye) {
+py::tuple epnp(const ArrayLike& points_3d, const ArrayLike& points_2d, const CameraArg& camera,
+               const OptionalArray& camera_matrix, const OptionalArray& dist_coeffs, const OptionalArray& fisheye) {
   const PointPair p = as_correspondences(points_3d, points_2d, "epnp");
   const AnyCamera cam = camera_of("epnp", camera, camera_matrix, dist_coeffs, fisheye);
   const hp::Pose<double> pose = unwrap(without_gil([&] {
@@ -210,10 +210,10 @@ py::tuple epnp(const py::handle& points_3d, const py::handle& points_2d, const p
   return py::make_tuple(to_numpy(pose.R), to_numpy(pose.t));
 }
 
-hp::PnpRansacResult<double> solve_pnp_ransac(const py::handle& points_3d, const py::handle& points_2d,
-                                             const py::object& camera, const py::object& camera_matrix,
-                                             const py::object& dist_coeffs, const py::object& fisheye,
-                                             const py::object& options, const py::object& weights, const py::kwargs& fields) {
+hp::PnpRansacResult<double> solve_pnp_ransac(const ArrayLike& points_3d, const ArrayLike& points_2d,
+                                             const CameraArg& camera, const OptionalArray& camera_matrix,
+                                             const OptionalArray& dist_coeffs, const OptionalArray& fisheye,
+                                             const OptionalOf<hp::PnpRansacOptions<double>>& options, const OptionalArray& weights, const py::kwargs& fields) {
   const auto o = options_of<hp::PnpRansacOptions<double>>(options, fields, "solve_pnp_ransac");
   const PointPair p = as_correspondences(points_3d, points_2d, "solve_pnp_ransac");
   const AnyCamera cam = camera_of("solve_pnp_ransac", camera, camera_matrix, dist_coeffs, fisheye);
@@ -284,29 +284,29 @@ py::list estimate_batch(const MapArray& maps, const std::vector<Crop>& crops, co
   return out;
 }
 
-py::object estimate_pose(const py::handle& heatmaps, const py::handle& box, const py::object& camera,
-                         const py::handle& keypoints_3d, const py::object& camera_matrix, const py::object& dist_coeffs,
-                         const py::object& fisheye, const py::object& codec, const py::object& options,
-                         const py::object& crop, const std::string& box_format, const py::object& depth,
-                         const py::object& depth_options, int threads) {
+PoseOrPoses estimate_pose(const ArrayLike& heatmaps, const BoxArg& box, const CameraArg& camera,
+                         const ArrayLike& keypoints_3d, const OptionalArray& camera_matrix, const OptionalArray& dist_coeffs,
+                         const OptionalArray& fisheye, const OptionalOf<hp::HeatmapCodec<double>>& codec, const OptionalOf<Pipeline>& options,
+                         const OptionalOf<CropOptions>& crop, const std::string& box_format, const OptionalArray& depth,
+                         const OptionalOf<DepthOptions>& depth_options, int threads) {
   const Pipeline o = pipeline_options_of(options, codec);
   const CropOptions crop_o = crop_options_of(crop, o.heatmap.codec);
   const MapArray maps = as_maps(heatmaps, "estimate_pose: heatmaps", 3, 4);
   const AnyCamera cam = camera_of("estimate_pose", camera, camera_matrix, dist_coeffs, fisheye);
   const auto model = as_rows<double, 3>(keypoints_3d, "keypoints_3d");
   if (maps.shape.size() == 3)
-    return py::cast(estimate_one(maps, crop_of(box, box_format, crop_o), cam, model.map, o, depth, depth_options));
+    return PoseOrPoses(py::cast(estimate_one(maps, crop_of(box, box_format, crop_o), cam, model.map, o, depth, depth_options)));
   if (!depth.is_none()) raise_value_error("estimate_pose: depth is supported for one detection ((K, H, W) maps)");
-  return estimate_batch(maps, crops_of(box, box_format, crop_o, maps.shape[0]), cam, model.map, o, threads);
+  return PoseOrPoses(estimate_batch(maps, crops_of(box, box_format, crop_o, maps.shape[0]), cam, model.map, o, threads));
 }
 
-hp::KeypointPoseResult<double> pose_from_keypoints(const py::handle& keypoints_xy, const py::object& camera,
-                                                   const py::handle& keypoints_3d, const py::object& camera_matrix,
-                                                   const py::object& dist_coeffs, const py::object& fisheye,
-                                                   const py::object& information, const py::object& covariances,
-                                                   const py::object& scores, const py::object& valid,
-                                                   const py::object& options, const py::object& depth,
-                                                   const py::object& depth_options) {
+hp::KeypointPoseResult<double> pose_from_keypoints(const ArrayLike& keypoints_xy, const CameraArg& camera,
+                                                   const ArrayLike& keypoints_3d, const OptionalArray& camera_matrix,
+                                                   const OptionalArray& dist_coeffs, const OptionalArray& fisheye,
+                                                   const OptionalArray& information, const OptionalArray& covariances,
+                                                   const OptionalArray& scores, const OptionalArray& valid,
+                                                   const OptionalOf<KeypointOptions>& options, const OptionalArray& depth,
+                                                   const OptionalOf<DepthOptions>& depth_options) {
   const auto o = options_of<KeypointOptions>(options, py::dict(), "pose_from_keypoints");
   const hp::ImageKeypoints<double> kp = as_image_keypoints(keypoints_xy, information, covariances, scores, valid);
   const AnyCamera cam = camera_of("pose_from_keypoints", camera, camera_matrix, dist_coeffs, fisheye);
@@ -345,11 +345,11 @@ GateInputs gate_inputs(const py::object& covariance, const py::object& keypoints
   return in;
 }
 
-hp::GateReport<double> gate_pose(const py::handle& R, const py::handle& t, const py::handle& keypoints_3d,
-                                 const py::handle& inliers, const py::object& camera, const py::object& camera_matrix,
-                                 const py::object& dist_coeffs, const py::object& fisheye, const py::object& num_used,
-                                 const py::object& keypoints_xy, const py::object& information,
-                                 const py::object& covariance, const py::object& options, const py::kwargs& fields) {
+hp::GateReport<double> gate_pose(const ArrayLike& R, const ArrayLike& t, const ArrayLike& keypoints_3d,
+                                 const ArrayLike& inliers, const CameraArg& camera, const OptionalArray& camera_matrix,
+                                 const OptionalArray& dist_coeffs, const OptionalArray& fisheye, const OptionalOf<int>& num_used,
+                                 const OptionalArray& keypoints_xy, const OptionalArray& information,
+                                 const OptionalArray& covariance, const OptionalOf<hp::PoseGateOptions<double>>& options, const py::kwargs& fields) {
   const auto o = options_of<hp::PoseGateOptions<double>>(options, fields, "gate_pose");
   check(o.validate("gate_pose"));
   const hp::Pose<double> pose = as_pose(R, t, "gate_pose");
@@ -365,21 +365,21 @@ hp::GateReport<double> gate_pose(const py::handle& R, const py::handle& t, const
   });
 }
 
-Crop from_box(const py::handle& box, const py::object& options, const std::string& box_format, const py::kwargs& fields) {
+Crop from_box(const ArrayLike& box, const OptionalOf<CropOptions>& options, const std::string& box_format, const py::kwargs& fields) {
   return crop_from_box(as_box(box, box_format, "CropTransform.from_box"),
                        options_of<CropOptions>(options, fields, "CropTransform.from_box"));
 }
 
-py::array_t<double> image_to_crop(const Crop& c, const py::handle& xy) {
+py::array_t<double> image_to_crop(const Crop& c, const ArrayLike& xy) {
   const auto rows = as_rows<double, 2>(xy, "xy");
   return to_rows<double, 2>(Matrix2X<double>(c.image_to_crop(rows.map)));
 }
-py::array_t<double> crop_to_image(const Crop& c, const py::handle& xy) {
+py::array_t<double> crop_to_image(const Crop& c, const ArrayLike& xy) {
   const auto rows = as_rows<double, 2>(xy, "xy");
   return to_rows<double, 2>(Matrix2X<double>(c.crop_to_image(rows.map)));
 }
-CameraModel crop_camera(const Crop& c, const py::object& camera, const py::object& camera_matrix,
-                        const py::object& dist_coeffs, const py::object& fisheye) {
+CameraModel crop_camera(const Crop& c, const CameraArg& camera, const OptionalArray& camera_matrix,
+                        const OptionalArray& dist_coeffs, const OptionalArray& fisheye) {
   const CameraModel model = camera_model_of("CropTransform.crop_camera", camera, camera_matrix, dist_coeffs, fisheye);
   // The lens acts on normalised coordinates, the crop on pixels: only K changes.
   return CameraModel::make(model.kind, c.crop_camera(model.pinhole), model.coefficients, "CropTransform.crop_camera");

@@ -48,6 +48,36 @@ using Matrix3XMap = Eigen::Map<const Matrix3X<S>>;
 template <typename S>
 using Matrix2X = Eigen::Matrix<S, 2, Eigen::Dynamic>;
 
+// ---- Argument types: any Python object, shown in signatures (help(), docstrings) under the
+// name users know (numpy.typing.ArrayLike, Optional[PipelineOptions]) instead of `object`.
+
+inline bool accept_any(PyObject*) { return true; }
+/// An array-like argument (numpy array, CPU tensor, nested sequence), converted by the call.
+struct ArrayLike : py::object {
+  PYBIND11_OBJECT_DEFAULT(ArrayLike, py::object, accept_any)
+};
+/// An optional array-like argument (None allowed).
+struct OptionalArray : py::object {
+  PYBIND11_OBJECT_DEFAULT(OptionalArray, py::object, accept_any)
+};
+/// A camera argument: (fx, fy, cx, cy), a 3x3 K or a CameraModel, or None.
+struct CameraArg : py::object {
+  PYBIND11_OBJECT_DEFAULT(CameraArg, py::object, accept_any)
+};
+/// A detection: a box (4 numbers), a CropTransform, or N of either for a batch.
+struct BoxArg : py::object {
+  PYBIND11_OBJECT_DEFAULT(BoxArg, py::object, accept_any)
+};
+/// estimate_pose's result: a PipelineResult, or a list of them for a batch.
+struct PoseOrPoses : py::object {
+  PYBIND11_OBJECT_DEFAULT(PoseOrPoses, py::object, accept_any)
+};
+/// An optional T (a bound class), checked by the call that reads it (options_of).
+template <typename T>
+struct OptionalOf : py::object {
+  PYBIND11_OBJECT_DEFAULT(OptionalOf, py::object, accept_any)
+};
+
 /// Raises the Python exception for a heatpose error: OSError for I/O, ValueError otherwise.
 [[noreturn]] void raise_error(const hp::Error& error);
 
@@ -340,3 +370,32 @@ void bind_pose_types(py::module_& m);
 void bind_metrics(py::module_& m);
 
 }  // namespace heatpose_python
+
+namespace pybind11 {
+namespace detail {
+template <>
+struct handle_type_name<heatpose_python::ArrayLike> {
+  static constexpr auto name = const_name("numpy.typing.ArrayLike");
+};
+template <>
+struct handle_type_name<heatpose_python::OptionalArray> {
+  static constexpr auto name = const_name("Optional[numpy.typing.ArrayLike]");
+};
+template <>
+struct handle_type_name<heatpose_python::CameraArg> {
+  static constexpr auto name = const_name("Optional[Union[heatpose.CameraModel, numpy.typing.ArrayLike]]");
+};
+template <>
+struct handle_type_name<heatpose_python::BoxArg> {
+  static constexpr auto name = const_name("Union[numpy.typing.ArrayLike, heatpose.CropTransform, Sequence[heatpose.CropTransform]]");
+};
+template <>
+struct handle_type_name<heatpose_python::PoseOrPoses> {
+  static constexpr auto name = const_name("Union[heatpose.PipelineResult, List[heatpose.PipelineResult]]");
+};
+template <typename T>
+struct handle_type_name<heatpose_python::OptionalOf<T>> {
+  static constexpr auto name = const_name("Optional[") + make_caster<T>::name + const_name("]");
+};
+}  // namespace detail
+}  // namespace pybind11
