@@ -36,7 +36,17 @@ void raise_type_error(const std::string& message) { throw py::type_error(message
 void raise_value_error(const std::string& message) { throw py::value_error(message); }
 
 py::object host_array_source(const py::handle& obj, const char* name) {
-  if (py::isinstance<py::array>(obj) || !py::hasattr(obj, "device")) return py::reinterpret_borrow<py::object>(obj);
+  if (py::isinstance<py::array>(obj)) return py::reinterpret_borrow<py::object>(obj);
+  if (!py::hasattr(obj, "device")) {
+    if (!py::hasattr(obj, "__dlpack__") || py::hasattr(obj, "__array__")) return py::reinterpret_borrow<py::object>(obj);
+    // A DLPack producer without __array__ (e.g. a JAX array): numpy views its host memory in place.
+    try {
+      return py::module_::import("numpy").attr("from_dlpack")(obj);
+    } catch (const py::error_already_set& e) {
+      raise_type_error(std::string(name) + ": cannot read the __dlpack__ tensor on the host (" +
+                       py::str(e.value()).cast<std::string>() + "); pass a CPU tensor (.cpu())");
+    }
+  }
   const py::object device = obj.attr("device");
   const std::string type = py::hasattr(device, "type") ? py::str(device.attr("type")).cast<std::string>() : std::string();
   const bool cuda = py::hasattr(obj, "is_cuda") && py::bool_(obj.attr("is_cuda"));

@@ -487,3 +487,41 @@ def test_a_cuda_tensor_is_told_to_move_to_the_cpu(scene):
         hp.estimate_pose(FakeCudaTensor(), crop, CAMERA, keypoints, codec=codec)
     with pytest.raises(TypeError, match=r"points_3d.*\.cpu\(\)"):
         hp.solve_pnp_ransac(FakeCudaTensor(), np.zeros((8, 2)), CAMERA)
+
+
+# ---- DLPack: CPU tensors in and out without a copy
+
+class DlpackOnly:
+    """A producer that offers only the DLPack protocol (as JAX arrays do), not __array__."""
+
+    def __init__(self, tensor):
+        self.tensor = tensor
+
+    def __dlpack__(self, stream=None):
+        return self.tensor.__dlpack__()
+
+    def __dlpack_device__(self):
+        return self.tensor.__dlpack_device__()
+
+
+def test_dlpack_in_and_out_without_a_copy(scene):
+    torch = pytest.importorskip("torch")
+    codec, _, keypoints, uv, crop, maps = scene
+    rendered, visibility = hp.render_heatmaps(codec, crop.image_to_crop(uv))
+    out = torch.utils.dlpack.from_dlpack(rendered)  # heatpose's arrays export through numpy's __dlpack__
+    assert out.data_ptr() == rendered.ctypes.data and out.dtype == torch.float32
+    np.testing.assert_array_equal(out.numpy(), maps)
+    decoded = hp.decode_heatmaps(codec, maps)
+    xy = torch.utils.dlpack.from_dlpack(decoded.xy)
+    assert xy.data_ptr() == decoded.xy.ctypes.data
+    tensor = torch.from_numpy(maps.copy())
+    producer = DlpackOnly(tensor)
+    assert not hasattr(producer, "__array__")
+    assert hp._testing.maps_address(producer) == tensor.data_ptr()  # read in place
+    assert_same_fields(hp.decode_heatmaps(codec, producer), decoded, DECODED_FIELDS)
+    pose = hp.estimate_pose(producer, crop, CAMERA, keypoints, codec=codec)
+    assert pose.success
+    # result arrays are read-only views: DLPack cannot mark read-only, so numpy refuses to export them
+    with pytest.raises(BufferError):
+        pose.R.__dlpack__()
+    np.testing.assert_array_equal(torch.from_numpy(pose.R.copy()).numpy(), pose.R)
