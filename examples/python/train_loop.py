@@ -25,7 +25,7 @@ import math
 import statistics
 import sys
 import time
-from typing import Dict, List, Optional, Sequence
+from typing import Dict, List, Optional, Protocol, Sequence
 
 import numpy as np
 import numpy.typing as npt
@@ -42,6 +42,26 @@ STRIDE = 4  # crop px per heatmap px
 MEAN, STD = 0.5, 0.25  # network input = (rgb / 255 - MEAN) / STD
 
 Sample = Dict[str, torch.Tensor]
+
+
+class Pose(Protocol):
+    """What validation reads of estimate_pose's result."""
+
+    @property
+    def success(self) -> bool: ...
+    @property
+    def R(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def t(self) -> npt.NDArray[np.float64]: ...
+
+
+def crop_of(box: npt.NDArray[np.float64], size: int) -> List[float]:
+    """(left, top, scale_x, scale_y) of the size x size crop synth.make_training_batch cut around `box`
+    (x, y, w, h, image px): a square of CROP_PADDING x the box's longer side about its centre
+    (CropTransform::from_box's rule); hp.CropTransform(*crop_of(box, size), size, size) is that crop."""
+    x, y, w, h = (float(v) for v in box)
+    side = max(w, h) * CROP_PADDING
+    return [x + w / 2 - side / 2, y + h / 2 - side / 2, size / side, size / side]
 
 
 class RenderedCrops(Dataset[Sample]):
@@ -77,7 +97,7 @@ class RenderedCrops(Dataset[Sample]):
             "target": torch.from_numpy(maps),
             "visibility": torch.from_numpy(visibility),
             "keypoints_crop": torch.from_numpy(keypoints_crop),
-            "box": torch.from_numpy(b["boxes"][0].astype(np.float64)),  # (x, y, w, h), image px
+            "crop": torch.tensor(crop_of(b["boxes"][0].astype(np.float64), c.input_width), dtype=torch.float64),
             "R": torch.from_numpy(b["R"][0].astype(np.float64)),
             "t": torch.from_numpy(b["t"][0].astype(np.float64)),
         }
@@ -110,14 +130,15 @@ def loader(dataset: RenderedCrops, batch_size: int, workers: int, shuffle: bool)
                       generator=torch.Generator().manual_seed(0) if shuffle else None)
 
 
-def estimate_poses(maps: torch.Tensor, boxes: torch.Tensor, camera: hp.CameraModel,
-                   keypoints_3d: npt.NDArray[np.float64], codec: hp.HeatmapCodec) -> List[hp.PoseEstimate]:
+def estimate_poses(maps: torch.Tensor, crop_params: torch.Tensor, camera: hp.CameraModel,
+                   keypoints_3d: npt.NDArray[np.float64], codec: hp.HeatmapCodec) -> Sequence[Pose]:
     """One pose per detection: a batch of (N, K, h, w) maps with each detection's crop."""
-    crops = [hp.CropTransform.from_box(box, codec.input_width, codec.input_height, CROP_PADDING)
-             for box in boxes.numpy()]
+    crops = []
+    for left, top, scale_x, scale_y in crop_params.tolist():
+        crops.append(hp.CropTransform(left, top, scale_x, scale_y, codec.input_width, codec.input_height))
     poses = hp.estimate_pose(maps.detach().cpu().contiguous(), crops, camera, keypoints_3d, codec=codec)
-    assert isinstance(poses, list)
-    return [p for p in poses if isinstance(p, hp.PoseEstimate)]
+    assert isinstance(poses, list) and len(poses) == len(crops)  # a batch gives a list, one per detection
+    return poses
 
 
 class Score:
@@ -131,7 +152,7 @@ class Score:
         self.correct = 0
         self.add_mm: List[float] = []
 
-    def add(self, poses: Sequence[hp.PoseEstimate], R_gt: torch.Tensor, t_gt: torch.Tensor) -> None:
+    def add(self, poses: Sequence[Pose], R_gt: torch.Tensor, t_gt: torch.Tensor) -> None:
         for pose, R, t in zip(poses, R_gt.numpy(), t_gt.numpy()):
             self.frames += 1
             if not pose.success:
@@ -184,7 +205,7 @@ def validate(model: TinyHeatNet, data: DataLoader[Sample], camera: hp.CameraMode
         for batch in data:
             maps = model(batch["image"])
             for name, m in (("network", maps), ("targets", batch["target"])):
-                scores[name].add(estimate_poses(m, batch["box"], camera, keypoints_3d, codec), batch["R"], batch["t"])
+                scores[name].add(estimate_poses(m, batch["crop"], camera, keypoints_3d, codec), batch["R"], batch["t"])
             decoded = hp.decode_heatmaps(codec, maps.contiguous())
             error = np.linalg.norm(decoded.xy - batch["keypoints_crop"].numpy(), axis=-1)
             pixel_errors.extend(error[decoded.valid].tolist())

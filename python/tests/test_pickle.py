@@ -177,12 +177,12 @@ def test_results_round_trip(scene):
 
 OPTIONS = ["DecodeOptions", "HeatmapTargetOptions", "HeatmapScheme", "RansacOptions", "RefineOptions",
            "PnpRansacOptions", "RigidRansacOptions", "PoseGateOptions", "KeypointPoseOptions", "DepthOptions",
-           "PipelineOptions", "CropOptions"]
+           "PipelineOptions", "CropOptions", "CpsOptions", "MeshReadOptions"]
 
 
-@pytest.mark.parametrize("name", OPTIONS)
+@pytest.mark.parametrize("name", OPTIONS + ["TrainingSampleOptions"])
 def test_options_round_trip_with_every_field(name):
-    cls = getattr(hp, name)
+    cls = getattr(hp, name) if hasattr(hp, name) else getattr(hp.synth, name)
     default = cls()
     assert cls._fields and all(hasattr(default, f) for f in cls._fields)
     assert repr(default).startswith(name + "(") and all(f + "=" in repr(default) for f in cls._fields)
@@ -393,7 +393,7 @@ def test_a_torch_spawn_pool_renders_decodes_and_scores(scene):
     mp = pytest.importorskip("torch.multiprocessing")
     work = pose_jobs(scene)
     with mp.get_context("spawn").Pool(2) as pool:
-        got = pool.map(pose_numbers, work)
+        got = pool.map_async(pose_numbers, work).get(timeout=120)  # a worker that dies fails, not hangs, the test
     for g, job in zip(got, work):
         assert_same_numbers(g, pose_numbers(job))
 
