@@ -1,5 +1,6 @@
 // heatpose Python bindings: meshes, surface sampling, keypoint selection (FPS, curvature).
 #include "common.hpp"
+#include "options.hpp"
 
 #include "heatpose/io/mesh.hpp"
 #include "heatpose/sampling/cps.hpp"
@@ -29,11 +30,43 @@ py::object on_points(const py::handle& points, F&& f) {
   return f(rows.map);
 }
 
-hp::CpsMode cps_mode(const std::string& mode) {
-  if (mode == "weighted_fps") return hp::CpsMode::WeightedFps;
-  if (mode == "top_k") return hp::CpsMode::TopK;
-  if (mode == "separated") return hp::CpsMode::Separated;
-  raise_value_error("curvature_point_sampling: mode must be 'weighted_fps', 'top_k' or 'separated', got '" + mode + "'");
+const std::array<Choice<hp::CpsMode>, 3> kCpsModes = {
+    {{hp::CpsMode::WeightedFps, "weighted_fps"}, {hp::CpsMode::TopK, "top_k"}, {hp::CpsMode::Separated, "separated"}}};
+
+void bind_geometry_options(py::module_& m) {
+  using Cps = hp::CpsOptions;
+  OptionsClass<Cps>(m, "CpsOptions", "Curvature point sampling (C++ CpsOptions).")
+      .choice("mode", &Cps::mode, kCpsModes,
+              "'weighted_fps' (FPS on distance x curvature), 'top_k' (most curved), 'separated' (most curved at\n"
+              "least min_separation apart)")
+      .field("knn", &Cps::knn, "neighbourhood size for the curvature")
+      .field("min_separation", &Cps::min_separation, "separated: minimum distance between picks (<= 0: 0.5 d / sqrt(k))")
+      .finish([](const Cps& o) {
+        return o.knn >= 3 && std::isfinite(o.min_separation)
+                   ? hp::Status()
+                   : hp::Status(hp::ErrorCode::InvalidArgument, "CpsOptions: knn must be >= 3 and min_separation finite");
+      });
+  using Read = hp::MeshReadOptions;
+  OptionsClass<Read>(m, "MeshReadOptions", "What read_mesh reads (C++ MeshReadOptions).")
+      .field("read_normals", &Read::read_normals, "vertex normals, when the file has them")
+      .field("read_colors", &Read::read_colors, "vertex colours, when the file has them")
+      .field("read_uvs", &Read::read_uvs, "texture coordinates, when the file has them")
+      .field("require_finite", &Read::require_finite, "reject NaN or infinite vertex coordinates (a ParseError)")
+      .finish([](const Read&) { return hp::Status(); })
+      .def_static("all", &Read::all, "Every attribute.");
+}
+
+PyMesh read_mesh(const std::string& path, const OptionalOf<hp::MeshReadOptions>& options, const py::kwargs& fields) {
+  const auto o = options_of<hp::MeshReadOptions>(options, fields, "read_mesh");
+  return PyMesh{unwrap(without_gil([&] { return hp::read_mesh<double>(path, o); }))};
+}
+
+py::object curvature_point_sampling(const ArrayLike& points, Eigen::Index k, const OptionalOf<hp::CpsOptions>& options,
+                                    const py::kwargs& fields) {
+  const auto o = options_of<hp::CpsOptions>(options, fields, "curvature_point_sampling");
+  return on_points(points, [&](const auto& p) -> py::object {
+    return indices_out(unwrap(without_gil([&] { return hp::curvature_point_sampling(p, k, o); })));
+  });
 }
 
 PyMesh make_mesh(const py::handle& vertices, const py::handle& faces) {
@@ -96,6 +129,7 @@ PyMesh mesh_from_state(const py::object& state) {
 }  // namespace
 
 void bind_geometry(py::module_& m) {
+  bind_geometry_options(m);
   py::class_<PyMesh>(m, "Mesh",
                      "A triangle mesh: vertices (N, 3) float64, faces (F, 3) int32 vertex indices. The array properties\n"
                      "are read-only views of the mesh's storage (no copy; writing raises); assign a whole (N, 3) array to\n"
@@ -117,17 +151,9 @@ void bind_geometry(py::module_& m) {
                std::to_string(s.mesh.num_faces()) + " faces>";
       });
 
-  m.def(
-      "read_mesh",
-      [](const std::string& path, bool read_normals, bool read_colors, bool read_uvs) {
-        hp::MeshReadOptions o;
-        o.read_normals = read_normals;
-        o.read_colors = read_colors;
-        o.read_uvs = read_uvs;
-        return PyMesh{unwrap(without_gil([&] { return hp::read_mesh<double>(path, o); }))};
-      },
-      py::arg("path"), py::arg("read_normals") = false, py::arg("read_colors") = false, py::arg("read_uvs") = false,
-      "Reads a PLY (ascii or binary) or OBJ mesh. OSError if the file cannot be read, ValueError if it is malformed.");
+  m.def("read_mesh", &read_mesh, py::arg("path"), py::arg("options") = py::none(),
+        "Reads a PLY (ascii or binary) or OBJ mesh. options: MeshReadOptions; keyword arguments set its fields\n"
+        "(read_normals=True). OSError if the file cannot be read, ValueError if it is malformed.");
 
   m.def(
       "write_ply",
@@ -177,21 +203,11 @@ void bind_geometry(py::module_& m) {
       py::arg("points"), py::arg("knn") = 30,
       "Surface variation lambda0 / (lambda0 + lambda1 + lambda2) of each point's knn nearest points (itself included).");
 
-  m.def(
-      "curvature_point_sampling",
-      [](const py::handle& points, Eigen::Index k, const std::string& mode, int knn, double min_separation) {
-        hp::CpsOptions o;
-        o.mode = cps_mode(mode);
-        o.knn = knn;
-        o.min_separation = min_separation;
-        return on_points(points, [&](const auto& p) -> py::object {
-          return indices_out(unwrap(without_gil([&] { return hp::curvature_point_sampling(p, k, o); })));
-        });
-      },
-      py::arg("points"), py::arg("k"), py::arg("mode") = "weighted_fps", py::arg("knn") = 30,
-      py::arg("min_separation") = 0.0,
-      "Curvature-driven keypoints: 'weighted_fps' (FPS on distance x curvature), 'top_k' (most curved), 'separated'\n"
-      "(most curved at least min_separation apart; <= 0: 0.5 diameter / sqrt(k)).");
+  m.def("curvature_point_sampling", &curvature_point_sampling, py::arg("points"), py::arg("k"),
+        py::arg("options") = py::none(),
+        "Curvature-driven keypoints: k indices. options: CpsOptions; keyword arguments set its fields (mode=\n"
+        "'weighted_fps': FPS on distance x curvature, 'top_k': most curved, 'separated': most curved at least\n"
+        "min_separation apart (<= 0: 0.5 diameter / sqrt(k)); knn=30).");
 
   m.def(
       "point_diameter",

@@ -1,6 +1,7 @@
 // heatpose Python bindings: rendered training samples (heatpose/synth/training.hpp), the
 // generator C++ evaluation uses too.
 #include "common.hpp"
+#include "options.hpp"
 
 #include <cmath>
 
@@ -9,7 +10,23 @@
 
 namespace heatpose_python {
 
+using Options = hp::synth::TrainingSampleOptions<double>;
+
 void bind_synth(py::module_& m) {
+  OptionsClass<Options>(m, "TrainingSampleOptions", "How make_training_batch draws a sample (C++ synth::TrainingSampleOptions).")
+      .field("z_min", &Options::z_min, "object distance range, model units (mm)")
+      .field("z_max", &Options::z_max, "object distance range, model units (mm)")
+      .field("lateral", &Options::lateral, "|x|, |y| of the object origin <= lateral * z")
+      .field("box_jitter", &Options::box_jitter, "detection error, fraction of the box size")
+      .field("crop_padding", &Options::crop_padding, "crop = jittered box * padding, square")
+      .field("image_width", &Options::image_width, "the camera image the box must stay inside")
+      .field("image_height", &Options::image_height, "the camera image the box must stay inside")
+      .field("ambient_min", &Options::ambient_min, "shade = ambient + (1 - ambient) |n . l|, ambient uniform in range")
+      .field("ambient_max", &Options::ambient_max, "upper end of the ambient range")
+      .field("background_noise", &Options::background_noise, "per-pixel noise of the background, grey levels (std)")
+      .field("canonical_z_symmetry", &Options::canonical_z_symmetry, "canonical pose for a z-symmetric object")
+      .field("max_attempts", &Options::max_attempts, "resample poses whose box leaves the image at most this often")
+      .finish([](const Options&) { return hp::Status(); });
   m.def("demo_object", [] { return PyMesh{hp::synth::demo_object<double>()}; },
         "The demo's toy drill (asymmetric, LINEMOD size, mm), as C++ synth::demo_object().");
   m.def(
@@ -25,19 +42,15 @@ void bind_synth(py::module_& m) {
       "A closed cylinder along z, centred at the origin (the demo's can: cylinder(50, 120, 48, 6)).");
   m.def(
       "make_training_batch",
-      [](const PyMesh& mesh, const py::handle& keypoints_3d, const py::object& camera, int input_width, int input_height,
-         std::int64_t first_index, std::int64_t count, std::uint64_t seed, bool canonical_z_symmetry, double box_jitter,
-         double z_min, double z_max, const py::object& camera_matrix, const py::object& dist_coeffs,
-         const py::object& fisheye) {
+      [](const PyMesh& mesh, const ArrayLike& keypoints_3d, const CameraArg& camera, int input_width, int input_height,
+         std::int64_t first_index, std::int64_t count, std::uint64_t seed, const OptionalArray& camera_matrix,
+         const OptionalArray& dist_coeffs, const OptionalArray& fisheye, const OptionalOf<Options>& options_arg,
+         const py::kwargs& fields) {
+        const auto options = options_of<Options>(options_arg, fields, "make_training_batch");
         const Matrix3X<double> keypoints = as_rows<double, 3>(keypoints_3d, "keypoints_3d").map;
         const AnyCamera cam = camera_of("make_training_batch", camera, camera_matrix, dist_coeffs, fisheye);
         if (count < 1 || count > 100000) raise_value_error("make_training_batch: count must be in [1, 100000]");
         if (first_index < 0) raise_value_error("make_training_batch: first_index must be >= 0");
-        hp::synth::TrainingSampleOptions<double> options;
-        options.canonical_z_symmetry = canonical_z_symmetry;
-        options.box_jitter = box_jitter;
-        options.z_min = z_min;
-        options.z_max = z_max;
         const auto n = static_cast<py::ssize_t>(count), k = static_cast<py::ssize_t>(keypoints.cols());
         const auto h = static_cast<py::ssize_t>(input_height), w = static_cast<py::ssize_t>(input_width);
         if (input_width < 8 || input_height < 8 || input_width > 4096 || input_height > 4096)
@@ -79,14 +92,14 @@ void bind_synth(py::module_& m) {
       },
       py::arg("mesh"), py::arg("keypoints_3d"), py::arg("camera") = py::none(), py::arg("input_width") = 128,
       py::arg("input_height") = 128, py::arg("first_index") = 0, py::arg("count") = 1, py::arg("seed") = 0,
-      py::arg("canonical_z_symmetry") = false, py::arg("box_jitter") = 0.1, py::arg("z_min") = 600.0,
-      py::arg("z_max") = 1100.0, py::kw_only(), HEATPOSE_PY_CAMERA_KWARGS,
+      py::kw_only(), HEATPOSE_PY_CAMERA_KWARGS, py::arg("options") = py::none(),
       "Samples first_index .. first_index + count - 1 of the stream `seed` (each sample depends only on\n"
       "(seed, index), as synth::training_sample_rng in C++): a random pose, the object's box with\n"
       "detection jitter, its crop rendered at input_width x input_height with random light, colour and\n"
       "background. Returns a dict: images (N, H, W, 3) uint8, R (N, 3, 3), t (N, 3) (canonical for a\n"
       "z-symmetric object with canonical_z_symmetry), boxes (N, 4) image px (x, y, w, h), keypoints_crop\n"
-      "(N, K, 2) crop px. camera: (fx, fy, cx, cy), a 3x3 K, a CameraModel, or camera_matrix= with\n"
+      "(N, K, 2) crop px. options: synth.TrainingSampleOptions; keyword arguments set its fields\n"
+      "(canonical_z_symmetry=True, box_jitter=0.1, z_min=600, z_max=1100, crop_padding=1.15, ...). camera: (fx, fy, cx, cy), a 3x3 K, a CameraModel, or camera_matrix= with\n"
       "dist_coeffs= / fisheye= (the crops are then of the raw, distorted image).");
 }
 

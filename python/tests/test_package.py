@@ -19,7 +19,7 @@ def test_every_public_name_has_a_stub_and_a_docstring():
     assert undocumented == []
     # The synth submodule: its own stub file, every public name in it, documented.
     synth_tree = ast.parse(open(os.path.join(os.path.dirname(STUBS), "synth.pyi")).read())
-    synth_stubbed = {n.name for n in synth_tree.body if isinstance(n, ast.FunctionDef)}
+    synth_stubbed = {n.name for n in synth_tree.body if isinstance(n, (ast.FunctionDef, ast.ClassDef))}
     synth_public = {n for n in dir(hp.synth) if not n.startswith("_")}
     assert sorted(synth_public - synth_stubbed) == []
     assert [n for n in synth_public if not (getattr(hp.synth, n).__doc__ or "").strip()] == []

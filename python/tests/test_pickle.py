@@ -232,6 +232,20 @@ def test_options_nest_validate_and_name_the_field():
     bad.pose.gate.min_inliers = -1  # attribute writes are checked where the options are used
     with pytest.raises(ValueError, match="pose.gate.min_inliers"):
         bad.validate()
+    # an options object and its fields as keywords are the same call
+    points = np.random.default_rng(3).normal(size=(500, 3)) * [30.0, 20.0, 10.0]
+    np.testing.assert_array_equal(hp.curvature_point_sampling(points, 8, hp.CpsOptions(mode="top_k", knn=20)),
+                                  hp.curvature_point_sampling(points, 8, mode="top_k", knn=20))
+    mesh = hp.synth.demo_object()
+    kw = dict(input_width=32, input_height=32, count=2, seed=5)
+    by_object = hp.synth.make_training_batch(mesh, points[:8], CAMERA, options=hp.synth.TrainingSampleOptions(
+        box_jitter=0.0, z_min=800.0, z_max=900.0), **kw)
+    by_keyword = hp.synth.make_training_batch(mesh, points[:8], CAMERA, box_jitter=0.0, z_min=800.0, z_max=900.0, **kw)
+    for key in by_object:
+        np.testing.assert_array_equal(by_object[key], by_keyword[key])
+    assert ((by_object["t"][:, 2] >= 800) & (by_object["t"][:, 2] <= 900)).all()
+    with pytest.raises(TypeError, match="has no option 'z_mn'"):
+        hp.synth.make_training_batch(mesh, points[:8], CAMERA, z_mn=1.0, **kw)
     with pytest.raises(TypeError, match="options must be a heatpose.DecodeOptions"):
         hp.decode_heatmaps(hp.HeatmapCodec(), np.zeros((1, 64, 64), np.float32), hp.PipelineOptions())
 
