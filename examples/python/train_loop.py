@@ -240,7 +240,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         torch.set_num_threads(args.threads)
 
     mesh = hp.synth.demo_object()
-    surface, _ = hp.sample_surface(mesh, 20000, args.seed)
+    surface, _ = hp.sample_surface(mesh, 20000, seed=args.seed)
     keypoints_3d = np.ascontiguousarray(surface[hp.farthest_point_sampling(surface, args.keypoints)])
     camera = hp.CameraModel(K)
     codec = hp.HeatmapCodec(input_width=args.crop, input_height=args.crop, heatmap_width=args.crop // STRIDE,

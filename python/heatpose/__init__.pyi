@@ -107,18 +107,42 @@ def read_mesh(
     require_finite: bool = ...,
 ) -> Mesh: ...
 def write_ply(path: str, mesh: Mesh, binary: bool = True) -> None: ...
-def sample_surface(mesh: Mesh, count: int, seed: int = 0) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.int32]]: ...
+class SurfaceSampleOptions:
+    """Area-uniform surface sampling; keyword construction; pickleable."""
+    _fields: Tuple[str, ...]
+    seed: int
+    def __init__(self, *, seed: int = ...) -> None: ...
+    def replace(self, *, seed: int = ...) -> SurfaceSampleOptions: ...
+    def validate(self) -> None: ...
+
+class FpsOptions:
+    """Farthest point sampling (start_index -1: PVNet's bounding-box-centre seed); keyword construction; pickleable."""
+    _fields: Tuple[str, ...]
+    start_index: int
+    def __init__(self, *, start_index: int = ...) -> None: ...
+    def replace(self, *, start_index: int = ...) -> FpsOptions: ...
+    def validate(self) -> None: ...
+
+def sample_surface(
+    mesh: Mesh, count: int, options: Optional[SurfaceSampleOptions] = None, *, seed: int = ...
+) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.int32]]: ...
 @overload
 def farthest_point_sampling(
-    points: ArrayLike, k: int, start_index: int = -1, return_distances: Literal[False] = False
+    points: ArrayLike,
+    k: int,
+    options: Optional[FpsOptions] = None,
+    *,
+    return_distances: Literal[False] = False,
+    start_index: int = ...,
 ) -> npt.NDArray[np.int64]: ...
 @overload
 def farthest_point_sampling(
-    points: ArrayLike, k: int, start_index: int = -1, *, return_distances: Literal[True]
-) -> Tuple[npt.NDArray[np.int64], npt.NDArray[np.floating[Any]]]: ...
-@overload
-def farthest_point_sampling(
-    points: ArrayLike, k: int, start_index: int, return_distances: Literal[True]
+    points: ArrayLike,
+    k: int,
+    options: Optional[FpsOptions] = None,
+    *,
+    return_distances: Literal[True],
+    start_index: int = ...,
 ) -> Tuple[npt.NDArray[np.int64], npt.NDArray[np.floating[Any]]]: ...
 def point_curvature(points: ArrayLike, knn: int = 30) -> npt.NDArray[np.floating[Any]]: ...
 def curvature_point_sampling(
@@ -844,7 +868,13 @@ def rotation_error_deg(R_est: ArrayLike, R_gt: ArrayLike) -> float: ...
 
 class ObjectModel:
     def __init__(
-        self, points: ArrayLike, *, symmetric: bool = False, diameter: float = 0.0, symmetries: Optional[ArrayLike] = None
+        self,
+        points: ArrayLike,
+        *,
+        symmetric: bool = False,
+        diameter: float = 0.0,
+        symmetries: Optional[ArrayLike] = None,
+        leaf_size: int = 32,
     ) -> None: ...
     @property
     def diameter(self) -> float: ...
@@ -898,6 +928,16 @@ from . import synth as synth
 
 # ---- BOP scoring: VSD, the model depth it is computed on, and the BOP19 evaluation's kernels
 # (python/src/bind_metrics.cpp; used by heatpose.bop, the Python evaluate_bop).
+class VsdOptions:
+    """BOP19's VSD; keyword construction; pickleable."""
+    _fields: Tuple[str, ...]
+    delta: float
+    taus: Tuple[float, ...]
+    normalized_by_diameter: bool
+    def __init__(self, *, delta: float = ..., taus: Sequence[float] = ..., normalized_by_diameter: bool = ...) -> None: ...
+    def replace(self, *, delta: float = ..., taus: Sequence[float] = ..., normalized_by_diameter: bool = ...) -> VsdOptions: ...
+    def validate(self) -> None: ...
+
 def vsd_error(
     depth_test: ArrayLike,
     depth_est: ArrayLike,
@@ -905,11 +945,13 @@ def vsd_error(
     camera: Optional[Camera],
     diameter: float,
     *,
-    delta: float = 15.0,
-    taus: Optional[Sequence[float]] = None,
     camera_matrix: Optional[ArrayLike] = None,
     dist_coeffs: Optional[ArrayLike] = None,
     fisheye: Optional[ArrayLike] = None,
+    options: Optional[VsdOptions] = None,
+    delta: float = ...,
+    taus: Sequence[float] = ...,
+    normalized_by_diameter: bool = ...,
 ) -> list[float]: ...  # one error in [0, 1] per tau (default BOP19's 10)
 def render_depth(
     mesh: Mesh,
@@ -947,9 +989,24 @@ def projection_error_2d(
     dist_coeffs: Optional[ArrayLike] = None,
     fisheye: Optional[ArrayLike] = None,
 ) -> float: ...
+class CmDegreeOptions:
+    """n cm n degree; keyword construction; pickleable."""
+    _fields: Tuple[str, ...]
+    max_translation: float
+    max_rotation_deg: float
+    def __init__(self, *, max_translation: float = ..., max_rotation_deg: float = ...) -> None: ...
+    def replace(self, *, max_translation: float = ..., max_rotation_deg: float = ...) -> CmDegreeOptions: ...
+    def validate(self) -> None: ...
+
 def cm_degree_correct(
-    R_est: ArrayLike, t_est: ArrayLike, R_gt: ArrayLike, t_gt: ArrayLike, max_translation: float = 50.0,
-    max_rotation_deg: float = 5.0
+    R_est: ArrayLike,
+    t_est: ArrayLike,
+    R_gt: ArrayLike,
+    t_gt: ArrayLike,
+    options: Optional[CmDegreeOptions] = None,
+    *,
+    max_translation: float = ...,
+    max_rotation_deg: float = ...,
 ) -> bool: ...
 def accuracy(errors: Sequence[float], threshold: float) -> float: ...
 def vocap_auc(errors: Sequence[float], max_threshold: float) -> float: ...

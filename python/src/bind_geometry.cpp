@@ -56,6 +56,37 @@ void bind_geometry_options(py::module_& m) {
       .def_static("all", &Read::all, "Every attribute.");
 }
 
+void bind_sampling_options(py::module_& m) {
+  OptionsClass<hp::FpsOptions>(m, "FpsOptions", "Farthest point sampling (C++ FpsOptions).")
+      .field("start_index", &hp::FpsOptions::start_index,
+             "-1: seed at the bounding-box centre (PVNet's rule), >= 0: start at that point (Open3D's rule with 0)")
+      .finish([](const hp::FpsOptions& o) {
+        return o.start_index >= -1 ? hp::Status()
+                                   : hp::Status(hp::ErrorCode::InvalidArgument, "FpsOptions: start_index must be >= -1");
+      });
+  OptionsClass<hp::SurfaceSampleOptions>(m, "SurfaceSampleOptions", "Area-uniform surface sampling (C++ SurfaceSampleOptions).")
+      .field("seed", &hp::SurfaceSampleOptions::seed, "the sampler's seed (same seed, same points)")
+      .finish([](const hp::SurfaceSampleOptions&) { return hp::Status(); });
+}
+
+py::tuple sample_surface(const PyMesh& mesh, Eigen::Index count, const OptionalOf<hp::SurfaceSampleOptions>& options,
+                         const py::kwargs& fields) {
+  const auto o = options_of<hp::SurfaceSampleOptions>(options, fields, "sample_surface");
+  auto samples = unwrap(without_gil([&] { return hp::sample_surface(mesh.mesh, count, o); }));
+  return py::make_tuple(to_rows<double, 3>(std::move(samples.points)), to_array(std::move(samples.face_indices)));
+}
+
+py::object farthest_point_sampling(const ArrayLike& points, Eigen::Index k, const OptionalOf<hp::FpsOptions>& options,
+                                   bool return_distances, const py::kwargs& fields) {
+  const auto o = options_of<hp::FpsOptions>(options, fields, "farthest_point_sampling");
+  return on_points(points, [&](const auto& p) -> py::object {
+    auto result = unwrap(without_gil([&] { return hp::farthest_point_sampling_with_distances(p, k, o); }));
+    auto picks = indices_out(std::move(result.indices));
+    if (!return_distances) return std::move(picks);
+    return py::make_tuple(picks, to_array(std::move(result.selection_distances)));
+  });
+}
+
 PyMesh read_mesh(const std::string& path, const OptionalOf<hp::MeshReadOptions>& options, const py::kwargs& fields) {
   const auto o = options_of<hp::MeshReadOptions>(options, fields, "read_mesh");
   return PyMesh{unwrap(without_gil([&] { return hp::read_mesh<double>(path, o); }))};
@@ -130,6 +161,7 @@ PyMesh mesh_from_state(const py::object& state) {
 
 void bind_geometry(py::module_& m) {
   bind_geometry_options(m);
+  bind_sampling_options(m);
   py::class_<PyMesh>(m, "Mesh",
                      "A triangle mesh: vertices (N, 3) float64, faces (F, 3) int32 vertex indices. The array properties\n"
                      "are read-only views of the mesh's storage (no copy; writing raises); assign a whole (N, 3) array to\n"
@@ -162,34 +194,16 @@ void bind_geometry(py::module_& m) {
       },
       py::arg("path"), py::arg("mesh"), py::arg("binary") = true, "Writes the mesh as PLY (binary little endian or ascii).");
 
-  m.def(
-      "sample_surface",
-      [](const PyMesh& mesh, Eigen::Index count, std::uint64_t seed) {
-        hp::SurfaceSampleOptions o;
-        o.seed = seed;
-        auto samples = unwrap(without_gil([&] { return hp::sample_surface(mesh.mesh, count, o); }));
-        return py::make_tuple(to_rows<double, 3>(std::move(samples.points)), to_array(std::move(samples.face_indices)));
-      },
-      py::arg("mesh"), py::arg("count"), py::arg("seed") = 0,
-      "count points uniformly distributed over the mesh's area: (points (count, 3), face_indices (count,)).");
+  m.def("sample_surface", &sample_surface, py::arg("mesh"), py::arg("count"), py::arg("options") = py::none(),
+        "count points uniformly distributed over the mesh's area: (points (count, 3), face_indices (count,)).\n"
+        "options: SurfaceSampleOptions; keyword arguments set its fields (seed=0).");
 
-  m.def(
-      "farthest_point_sampling",
-      [](const py::handle& points, Eigen::Index k, Eigen::Index start_index, bool return_distances) {
-        hp::FpsOptions o;
-        o.start_index = start_index;
-        return on_points(points, [&](const auto& p) -> py::object {
-          auto result = unwrap(without_gil([&] { return hp::farthest_point_sampling_with_distances(p, k, o); }));
-          auto picks = indices_out(std::move(result.indices));
-          if (!return_distances) return std::move(picks);
-          return py::make_tuple(picks, to_array(std::move(result.selection_distances)));
-        });
-      },
-      py::arg("points"), py::arg("k"), py::arg("start_index") = -1, py::arg("return_distances") = false,
-      "Farthest point sampling: indices of k points in pick order. start_index -1 seeds at the bounding-box centre\n"
-      "(PVNet's rule: the seed stays in the picked set), >= 0 starts at that point (Open3D's rule with 0).\n"
-      "float32 points are sampled in float, others in float64. With return_distances, also each pick's distance\n"
-      "to the points picked before it.");
+  m.def("farthest_point_sampling", &farthest_point_sampling, py::arg("points"), py::arg("k"),
+        py::arg("options") = py::none(), py::kw_only(), py::arg("return_distances") = false,
+        "Farthest point sampling: indices of k points in pick order. options: FpsOptions; keyword arguments set its\n"
+        "fields (start_index=-1 seeds at the bounding-box centre (PVNet's rule: the seed stays in the picked set),\n"
+        ">= 0 starts at that point (Open3D's rule with 0)). float32 points are sampled in float, others in float64.\n"
+        "With return_distances, also each pick's distance to the points picked before it.");
 
   m.def(
       "point_curvature",

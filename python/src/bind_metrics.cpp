@@ -2,6 +2,7 @@
 // as evaluate_bop renders it), ObjectModel, BOP results files, the BOP tables and recalls
 // that heatpose.bop (python/heatpose/bop.py, the Python evaluate_bop) scores with.
 #include "common.hpp"
+#include "options.hpp"
 
 #include <cstdint>
 #include <limits>
@@ -118,11 +119,13 @@ auto model_metric(Method method) {
   };
 }
 
-Model make_model(const py::handle& points, bool symmetric, double diameter, const py::object& symmetries) {
+Model make_model(const py::handle& points, bool symmetric, double diameter, const py::object& symmetries,
+                 int leaf_size) {
   const auto rows = as_rows<double, 3>(points, "points");
   hp::ObjectModelOptions<double> o;
   o.symmetric = symmetric;
   o.diameter = diameter;
+  o.leaf_size = leaf_size;
   o.symmetries = as_symmetries(symmetries);
   return unwrap(without_gil([&] { return Model::create(rows.map, o); }));
 }
@@ -160,7 +163,8 @@ Model model_from_state(const py::object& state) {
   const py::array_t<double> symmetries = state_array<double>(f, 3, type, "symmetries", {-1, 4, 4});
   if (!(diameter > 0)) raise_bad_state(type, "the diameter must be > 0");
   try {
-    return make_model(points, symmetric, diameter, symmetries);
+    // the kd-tree's leaf size is not part of the state: the indexes answer exactly at any leaf size
+    return make_model(points, symmetric, diameter, symmetries, hp::ObjectModelOptions<double>{}.leaf_size);
   } catch (const py::error_already_set& e) {
     if (!e.matches(PyExc_ValueError)) throw;
     raise_bad_state(type, py::str(e.value()).cast<std::string>());
@@ -183,23 +187,43 @@ hp::TensorView<const double, 2> depth_view(const py::array_t<double, py::array::
   return hp::TensorView<const double, 2>(a.data(), {static_cast<hp::TensorIndex>(a.shape(0)), static_cast<hp::TensorIndex>(a.shape(1))});
 }
 
-hp::VsdOptions vsd_options(double delta, const py::object& taus) {
-  hp::VsdOptions options;
-  options.delta = delta;
-  if (!taus.is_none()) {
-    const auto t = as_contiguous<double>(taus, "taus");
-    if (t.ndim() != 1) raise_value_error("vsd_error: taus: expected a list of numbers");
-    options.taus.assign(t.data(), t.data() + t.size());
-  }
-  return options;
+void bind_metric_options(py::module_& m) {
+  using Vsd = hp::VsdOptions;
+  OptionsClass<Vsd>(m, "VsdOptions", "BOP19's VSD (C++ VsdOptions).")
+      .field("delta", &Vsd::delta, "visibility tolerance, mm (BOP: 15, ITODD 5)")
+      .property(
+          "taus", [](const Vsd& o) { return py::tuple(py::cast(o.taus)); },
+          [](Vsd& o, const std::vector<double>& taus) { o.taus = taus; },
+          "misalignment tolerances (a tuple; assign a new sequence to change them), one error per tau")
+      .field("normalized_by_diameter", &Vsd::normalized_by_diameter, "taus are fractions of the diameter")
+      .finish([](const Vsd& o) -> hp::Status {
+        if (!(std::isfinite(o.delta) && o.delta >= 0))  // vsd_error's rules, checked at construction too
+          return hp::Status(hp::ErrorCode::InvalidArgument, "VsdOptions: delta must be finite and >= 0");
+        for (std::size_t i = 0; i < o.taus.size(); ++i)
+          if (!(std::isfinite(o.taus[i]) && o.taus[i] > 0))
+            return hp::Status(hp::ErrorCode::InvalidArgument,
+                              "VsdOptions: taus[" + std::to_string(i) + "] must be finite and > 0");
+        return o.taus.empty() ? hp::Status(hp::ErrorCode::InvalidArgument, "VsdOptions: taus must not be empty")
+                              : hp::Status();
+      });
+  using Cm = hp::CmDegreeOptions<double>;
+  OptionsClass<Cm>(m, "CmDegreeOptions", "n cm n degree (C++ CmDegreeOptions).")
+      .field("max_translation", &Cm::max_translation, "model units (50 = 5 cm in mm; 0.05 for metres)")
+      .field("max_rotation_deg", &Cm::max_rotation_deg, "degrees")
+      .finish([](const Cm& o) {
+        return std::isfinite(o.max_translation) && std::isfinite(o.max_rotation_deg)
+                   ? hp::Status()
+                   : hp::Status(hp::ErrorCode::InvalidArgument, "CmDegreeOptions: the limits must be finite");
+      });
 }
 
 std::vector<double> vsd(const py::handle& depth_test, const py::handle& depth_est, const py::handle& depth_gt,
-                        const py::object& camera, double diameter, double delta, const py::object& taus,
-                        const py::object& camera_matrix, const py::object& dist_coeffs, const py::object& fisheye) {
+                        const CameraArg& camera, double diameter, const OptionalArray& camera_matrix,
+                        const OptionalArray& dist_coeffs, const OptionalArray& fisheye,
+                        const OptionalOf<hp::VsdOptions>& options_arg, const py::kwargs& fields) {
   const auto test = depth_image(depth_test, "depth_test"), est = depth_image(depth_est, "depth_est");
   const auto gt = depth_image(depth_gt, "depth_gt");
-  const hp::VsdOptions options = vsd_options(delta, taus);
+  const auto options = options_of<hp::VsdOptions>(options_arg, fields, "vsd_error");
   const AnyCamera cam = camera_of("vsd_error", camera, camera_matrix, dist_coeffs, fisheye);
   auto errors = without_gil([&] {
     return with_camera(cam, [&](const auto& c) {
@@ -207,9 +231,7 @@ std::vector<double> vsd(const py::handle& depth_test, const py::handle& depth_es
     });
   });
   if (errors) return std::move(*errors);
-  std::string message = errors.error().message;  // names options.delta / options.taus: keywords here
-  if (const auto at = message.find("options."); at != std::string::npos) message.erase(at, 8);
-  raise_value_error(message);
+  raise_value_error(errors.error().message);
 }
 
 /// The depth (camera-frame z, 0 = background) of `mesh` at the pose, as evaluate_bop renders
@@ -261,10 +283,11 @@ double projection_error(const py::handle& points, const py::handle& R_est, const
       [&] { return with_camera(cam, [&](const auto& c) { return hp::projection_error_2d(rows.map, est, gt, c); }); }));
 }
 
-bool cm_degree(const py::handle& R_est, const py::handle& t_est, const py::handle& R_gt, const py::handle& t_gt,
-               double max_translation, double max_rotation_deg) {
-  hp::CmDegreeOptions<double> o;
-  o.max_translation = max_translation, o.max_rotation_deg = max_rotation_deg;
+bool cm_degree(const ArrayLike& R_est, const ArrayLike& t_est, const ArrayLike& R_gt, const ArrayLike& t_gt,
+               const OptionalOf<hp::CmDegreeOptions<double>>& options, const py::kwargs& fields) {
+  const auto o = options_of<hp::CmDegreeOptions<double>>(options, fields, "cm_degree_correct");
+  if (!(std::isfinite(o.max_translation) && std::isfinite(o.max_rotation_deg)))
+    raise_value_error("cm_degree_correct: max_translation and max_rotation_deg must be finite");
   return hp::cm_degree_correct(as_pose(R_est, t_est, "estimate"), as_pose(R_gt, t_gt, "truth"), o);
 }
 
@@ -278,6 +301,7 @@ std::vector<double> recall_at(const std::vector<double>& errors, const std::vect
 }  // namespace
 
 void bind_metrics(py::module_& m) {
+  bind_metric_options(m);
   const char* pose_args = "points (N, 3) in the object frame; R_est, t_est and R_gt, t_gt object -> camera.";
   m.def("add_error", pose_metric([](const auto& p, const auto& e, const auto& g) { return hp::add_error(p, e, g); }),
         py::arg("points"), py::arg("R_est"), py::arg("t_est"), py::arg("R_gt"), py::arg("t_gt"),
@@ -327,8 +351,9 @@ void bind_metrics(py::module_& m) {
                     "rebuilt on load (the same answers, bit for bit).")
       .def(py::init(&make_model),
            py::arg("points"), py::kw_only(), py::arg("symmetric") = false, py::arg("diameter") = 0.0,
-           py::arg("symmetries") = py::none(),
-           "points (N, 3); symmetric: add_or_adds scores ADD-S; diameter <= 0: computed exactly from the points.")
+           py::arg("symmetries") = py::none(), py::arg("leaf_size") = hp::ObjectModelOptions<double>{}.leaf_size,
+           "points (N, 3); symmetric: add_or_adds scores ADD-S; diameter <= 0: computed exactly from the points;\n"
+           "symmetries (S, 4, 4) for MSSD / MSPD; leaf_size: the kd-tree's (the C++ ObjectModelOptions' fields).")
       .def_property_readonly("diameter", &Model::diameter)
       .def_property_readonly("symmetric", &Model::symmetric)
       .def_property_readonly("size", &Model::size)
@@ -471,13 +496,13 @@ void bind_metrics(py::module_& m) {
   m.def("bop_mspd_thresholds", &hp::bop_mspd_thresholds<double>, py::arg("image_width"),
         "BOP19's MSPD thresholds: 5, 10, ..., 50 x image_width / 640 px.");
   m.def("vsd_error", &vsd, py::arg("depth_test"), py::arg("depth_est"), py::arg("depth_gt"), py::arg("camera"),
-        py::arg("diameter"), py::kw_only(), py::arg("delta") = 15.0, py::arg("taus") = py::none(), HEATPOSE_PY_CAMERA_KWARGS,
+        py::arg("diameter"), py::kw_only(), HEATPOSE_PY_CAMERA_KWARGS, py::arg("options") = py::none(),
         "BOP19's VSD (bop_toolkit pose_error.vsd, visibility 'bop19', step cost), one error in [0, 1] per tau.\n"
         "depth_test: the measured depth (H, W) in mm, 0 = none (BOP: float32(png) * depth_scale); depth_est,\n"
         "depth_gt: the model's depth (camera z, 0 = background) rendered at the two poses (render_depth); any real\n"
         "dtype, converted to float64 (exact for float32). camera: the test image's, as mssd_error / mspd_error take it.\n"
-        "delta: visibility tolerance, mm (BOP: 15, ITODD 5); taus: fractions of the diameter (default BOP19's\n"
-        "0.05..0.5, numpy.arange(0.05, 0.51, 0.05)).");
+        "options: VsdOptions; keyword arguments set its fields (delta: visibility tolerance, mm (BOP: 15, ITODD 5);\n"
+        "taus: fractions of the diameter (default BOP19's 0.05..0.5, numpy.arange(0.05, 0.51, 0.05))).");
   m.def("render_depth", &render_depth, py::arg("mesh"), py::arg("R"), py::arg("t"), py::arg("camera"), py::arg("width"),
         py::arg("height"), py::kw_only(), HEATPOSE_PY_CAMERA_KWARGS,
         "The depth (camera-frame z, model units; 0 = background) of the mesh at the pose (object -> camera), as the\n"
@@ -500,8 +525,8 @@ void bind_metrics(py::module_& m) {
         "The 2D projection error (bop_toolkit proj): mean px distance of the points projected with both poses;\n"
         "inf when the estimate puts a point at or behind the camera.");
   m.def("cm_degree_correct", &cm_degree, py::arg("R_est"), py::arg("t_est"), py::arg("R_gt"), py::arg("t_gt"),
-        py::arg("max_translation") = 50.0, py::arg("max_rotation_deg") = 5.0,
-        "n cm n degree: translation error < max_translation (model units; 50 = 5 cm in mm) and rotation error <\n"
+        py::arg("options") = py::none(),
+        "n cm n degree (options: CmDegreeOptions, or its fields as keywords): translation error < max_translation (model units; 50 = 5 cm in mm) and rotation error <\n"
         "max_rotation_deg (both strict); False for non-finite poses.");
   m.def("accuracy", [](const std::vector<double>& errors, double threshold) { return unwrap(hp::accuracy(errors, threshold)); },
         py::arg("errors"), py::arg("threshold"), "The fraction of errors strictly below threshold (NaN: wrong).");

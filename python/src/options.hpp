@@ -77,6 +77,15 @@ class OptionsClass {
     return *this;
   }
 
+  /// A field read and written through get(const T&) and set(T&, value) (e.g. a list shown as a
+  /// tuple, so that an in-place append raises instead of changing a copy).
+  template <typename Get, typename Set>
+  OptionsClass& property(const char* name, Get get, Set set, const char* doc) {
+    cls_.def_property(name, get, set, doc);
+    fields_.append(name);
+    return *this;
+  }
+
   /// Adds construction, validate, replace, repr, ==, copy and pickling; `validate(const T&)`
   /// returns T's C++ Status.
   template <typename Validate>

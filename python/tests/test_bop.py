@@ -190,9 +190,9 @@ def test_vsd_and_render_errors_name_the_argument():
         hp.vsd_error(z, z, np.zeros((4, 5, 1)), (500, 500, 2, 2), 10.0)
     with pytest.raises(ValueError, match="vsd_error: diameter must be finite and > 0"):
         hp.vsd_error(z, z, z, (500, 500, 2, 2), 0.0)
-    with pytest.raises(ValueError, match="vsd_error: delta must be finite"):
+    with pytest.raises(ValueError, match="vsd_error: options.delta must be finite"):
         hp.vsd_error(z, z, z, (500, 500, 2, 2), 10.0, delta=-1.0)
-    with pytest.raises(ValueError, match=r"vsd_error: taus\[1\] must be finite and > 0"):
+    with pytest.raises(ValueError, match=r"vsd_error: options.taus\[1\] must be finite and > 0"):
         hp.vsd_error(z, z, z, (500, 500, 2, 2), 10.0, taus=[0.1, 0.0])
     with pytest.raises(ValueError, match="render_depth: width and height must be in"):
         hp.render_depth(hp.synth.cylinder(30, 90, 12, 2), np.eye(3), [0, 0, 500], (500, 500, 2, 2), 0, 4)

@@ -177,7 +177,8 @@ def test_results_round_trip(scene):
 
 OPTIONS = ["DecodeOptions", "HeatmapTargetOptions", "HeatmapScheme", "RansacOptions", "RefineOptions",
            "PnpRansacOptions", "RigidRansacOptions", "PoseGateOptions", "KeypointPoseOptions", "DepthOptions",
-           "PipelineOptions", "CropOptions", "CpsOptions", "MeshReadOptions"]
+           "PipelineOptions", "CropOptions", "CpsOptions", "MeshReadOptions", "FpsOptions", "SurfaceSampleOptions",
+           "VsdOptions", "CmDegreeOptions"]
 
 
 @pytest.mark.parametrize("name", OPTIONS + ["TrainingSampleOptions"])
@@ -244,6 +245,16 @@ def test_options_nest_validate_and_name_the_field():
     for key in by_object:
         np.testing.assert_array_equal(by_object[key], by_keyword[key])
     assert ((by_object["t"][:, 2] >= 800) & (by_object["t"][:, 2] <= 900)).all()
+    np.testing.assert_array_equal(hp.farthest_point_sampling(points, 6, hp.FpsOptions(start_index=3)),
+                                  hp.farthest_point_sampling(points, 6, start_index=3))
+    vsd = hp.VsdOptions(taus=[0.1, 0.2])
+    assert vsd.taus == (0.1, 0.2)  # a tuple: an in-place append raises instead of changing a copy
+    with pytest.raises(AttributeError):
+        vsd.taus.append(0.3)  # type: ignore[attr-defined]
+    with pytest.raises(ValueError, match=r"taus\[1\] must be finite and > 0"):
+        hp.VsdOptions(taus=[0.1, 0.0])
+    assert not hp.cm_degree_correct(np.eye(3), [0, 0, 60.0], np.eye(3), [0, 0, 0.0])
+    assert hp.cm_degree_correct(np.eye(3), [0, 0, 60.0], np.eye(3), [0, 0, 0.0], hp.CmDegreeOptions(max_translation=70))
     with pytest.raises(TypeError, match="has no option 'z_mn'"):
         hp.synth.make_training_batch(mesh, points[:8], CAMERA, z_mn=1.0, **kw)
     with pytest.raises(TypeError, match="options must be a heatpose.DecodeOptions"):
