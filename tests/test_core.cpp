@@ -408,6 +408,49 @@ TEST_CASE("Float16: exact conversion of all 65536 values and round trip", "[core
   }
 }
 
+namespace {
+// The textbook branchy binary16 -> float (core's reader before it went branch-free), kept
+// as an oracle for the bits, NaN payloads included.
+float branchy_half_to_float(std::uint16_t h) {
+  const std::uint32_t sign = static_cast<std::uint32_t>(h & 0x8000u) << 16;
+  const std::uint32_t exponent = (h >> 10) & 0x1Fu;
+  std::uint32_t mantissa = h & 0x3FFu;
+  std::uint32_t bits;
+  if (exponent == 0x1Fu) {
+    bits = sign | 0x7F800000u | (mantissa << 13);
+  } else if (exponent != 0) {
+    bits = sign | ((exponent + 112u) << 23) | (mantissa << 13);
+  } else if (mantissa == 0) {
+    bits = sign;
+  } else {
+    std::uint32_t e = 113u;
+    while ((mantissa & 0x400u) == 0) {
+      mantissa <<= 1;
+      --e;
+    }
+    bits = sign | (e << 23) | ((mantissa & 0x3FFu) << 13);
+  }
+  float f;
+  std::memcpy(&f, &bits, 4);
+  return f;
+}
+}  // namespace
+
+TEST_CASE("Float16: to_float and load_as_float equal the branchy conversion bit for bit (all 65536)", "[core][half]") {
+  int mismatches = 0;
+  for (std::uint32_t bits = 0; bits <= 0xFFFFu; ++bits) {
+    const Float16 h{static_cast<std::uint16_t>(bits)};
+    const float want = branchy_half_to_float(h.bits);
+    for (const float got : {to_float(h), load_as_float(h)}) {
+      std::uint32_t want_bits, got_bits;
+      std::memcpy(&want_bits, &want, 4);
+      std::memcpy(&got_bits, &got, 4);
+      mismatches += want_bits != got_bits;
+    }
+  }
+  REQUIRE(mismatches == 0);
+}
+
 TEST_CASE("Float16: rounding from float is nearest-even (brute-force oracle)", "[core][half]") {
   // All finite non-negative binary16 values, ascending.
   std::vector<double> values;

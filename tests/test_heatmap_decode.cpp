@@ -735,12 +735,18 @@ TEST_CASE("decode internals: the fast fp16 and bf16 readers are exact for every 
   int mismatches = 0, row_mismatches = 0;
   for (std::uint32_t bits = 0; bits <= 0xFFFFu; ++bits) {
     const Float16 h{static_cast<std::uint16_t>(bits)};
-    const float want = to_float(h);
-    const float got = detail::heatmap_half_to_float(h.bits);
-    std::uint32_t want_bits, got_bits;
-    std::memcpy(&want_bits, &want, 4);
-    std::memcpy(&got_bits, &got, 4);
-    mismatches += want_bits != got_bits;
+    const float want = to_float(h);  // core's one fp16 reader (test_core checks it)
+#if HEATPOSE_DETAIL_HEATMAP_SSE2
+    // The scan's lane-wise form of it, bit for bit (NaN payloads included).
+    alignas(16) float lanes[4];
+    _mm_store_ps(lanes, detail::heatmap_half4_to_float(_mm_set1_epi32(static_cast<int>(bits))));
+    for (const float got : lanes) {
+      std::uint32_t want_bits, got_bits;
+      std::memcpy(&want_bits, &want, 4);
+      std::memcpy(&got_bits, &got, 4);
+      mismatches += want_bits != got_bits;
+    }
+#endif
     // The map readers: 2x8 (vector path where available) and 2x11 (scalar path) maps of
     // one value; the scan's max, min and finiteness must match the exact conversion.
     for (const int width : {8, 11}) {

@@ -38,23 +38,23 @@ inline std::uint32_t float_to_bits(float f) noexcept {
 }
 }  // namespace detail
 
-/// Exact binary16 -> float, including subnormals, infinities and NaN payloads.
+/// Exact binary16 -> float, including subnormals, infinities and NaN payloads: the one fp16
+/// reader (heatmap decoding, the focal loss and depth maps all read through it). Branch-free,
+/// because heatmaps mix zeros and normals at random, which makes a branch per exponent class
+/// mispredict on every other element: the exponent is rebased with one add, a subnormal
+/// (m * 2^-24, a normal float) renormalised by an exact float subtraction, Inf/NaN rebased
+/// once more. tests/test_core.cpp checks it over all 65536 halves against the binary16
+/// definition and, bit for bit, against the textbook branchy conversion.
 inline float to_float(Float16 h) noexcept {
-  const std::uint32_t sign = static_cast<std::uint32_t>(h.bits & 0x8000u) << 16;
-  const std::uint32_t exponent = (h.bits >> 10) & 0x1Fu;
-  std::uint32_t mantissa = h.bits & 0x3FFu;
-  if (exponent == 0x1Fu)  // Inf / NaN
-    return detail::bits_to_float(sign | 0x7F800000u | (mantissa << 13));
-  if (exponent != 0)  // normal: rebias 15 -> 127
-    return detail::bits_to_float(sign | ((exponent + 112u) << 23) | (mantissa << 13));
-  if (mantissa == 0) return detail::bits_to_float(sign);  // +-0
-  // Subnormal: value = mantissa * 2^-24; normalise it.
-  std::uint32_t e = 113u;  // exponent field of 2^-14
-  while ((mantissa & 0x400u) == 0) {
-    mantissa <<= 1;
-    --e;
-  }
-  return detail::bits_to_float(sign | (e << 23) | ((mantissa & 0x3FFu) << 13));
+  const std::uint32_t magnitude = static_cast<std::uint32_t>(h.bits & 0x7FFFu) << 13;
+  const std::uint32_t exponent = magnitude & 0x0F800000u;
+  std::uint32_t bits = magnitude + 0x38000000u;  // rebias 15 -> 127
+  const std::uint32_t inf_nan = 0u - static_cast<std::uint32_t>(exponent == 0x0F800000u);
+  bits += inf_nan & 0x38000000u;  // exponent 255
+  const float subnormal = detail::bits_to_float(bits + 0x00800000u) - detail::bits_to_float(113u << 23);
+  const std::uint32_t tiny = 0u - static_cast<std::uint32_t>(exponent == 0u);
+  bits = (bits & ~tiny) | (detail::float_to_bits(subnormal) & tiny);
+  return detail::bits_to_float(bits | (static_cast<std::uint32_t>(h.bits & 0x8000u) << 16));
 }
 
 /// Exact bfloat16 -> float (the upper half of a float).
@@ -97,7 +97,8 @@ inline Float16 to_float16(float f) noexcept {
   return Float16{static_cast<std::uint16_t>(sign | value)};
 }
 
-/// Reads any supported element as float: float, double, Float16, BFloat16.
+/// Reads any supported element as float: float, double, Float16, BFloat16 (the one load set;
+/// heatmap/detail/scan.hpp's planes read through it too).
 inline float load_as_float(float v) noexcept { return v; }
 inline float load_as_float(double v) noexcept { return static_cast<float>(v); }
 inline float load_as_float(Float16 v) noexcept { return to_float(v); }

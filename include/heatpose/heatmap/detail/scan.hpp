@@ -1,8 +1,9 @@
 // heatpose: keypoint heatmaps -> 6D object poses. MIT licence.
 /// \file heatmap/detail/scan.hpp
 /// Internals of heatmap/decode.hpp: the single read pass over a map (max, argmax, min,
-/// finiteness; SSE2 where the compiler targets it, portable scalar code otherwise), a
-/// branch-free fp16 reader, and the Gaussian-modulated 3x3 stencil DARK's Newton step needs.
+/// finiteness; SSE2 where the compiler targets it, portable scalar code otherwise) and the
+/// Gaussian-modulated 3x3 stencil DARK's Newton step needs. Elements are read as
+/// core/half.hpp's load_as_float does (its to_float(Float16) is the one fp16 reader).
 #pragma once
 
 #include <algorithm>
@@ -35,27 +36,6 @@
 namespace heatpose {
 namespace detail {
 
-/// Branch-free binary16 -> float, bit-identical to to_float(Float16) for all 65536 inputs
-/// (tested exhaustively): the exponent is rebased with one add, subnormals renormalised by
-/// a float subtraction (exact), Inf/NaN rebased once more. Heatmaps mix zeros and normals
-/// at random, which makes the branchy reference mispredict on every other element.
-inline float heatmap_half_to_float(std::uint16_t h) noexcept {
-  const std::uint32_t magnitude = static_cast<std::uint32_t>(h & 0x7FFFu) << 13;
-  const std::uint32_t exponent = magnitude & 0x0F800000u;
-  std::uint32_t bits = magnitude + 0x38000000u;                       // rebias 15 -> 127
-  const std::uint32_t inf_nan = 0u - static_cast<std::uint32_t>(exponent == 0x0F800000u);
-  bits += inf_nan & 0x38000000u;                                      // exponent 255
-  const float subnormal = bits_to_float(bits + 0x00800000u) - bits_to_float(113u << 23);
-  const std::uint32_t tiny = 0u - static_cast<std::uint32_t>(exponent == 0u);
-  bits = (bits & ~tiny) | (float_to_bits(subnormal) & tiny);
-  return bits_to_float(bits | (static_cast<std::uint32_t>(h & 0x8000u) << 16));
-}
-
-inline float heatmap_load(float v) noexcept { return v; }
-inline float heatmap_load(double v) noexcept { return static_cast<float>(v); }
-inline float heatmap_load(Float16 v) noexcept { return heatmap_half_to_float(v.bits); }
-inline float heatmap_load(BFloat16 v) noexcept { return to_float(v); }
-
 /// One [H, W] map: base pointer and strides in elements.
 template <typename T>
 struct HeatmapPlane {
@@ -64,7 +44,7 @@ struct HeatmapPlane {
   TensorIndex width = 0;
   TensorIndex stride_y = 0;
   TensorIndex stride_x = 0;
-  float at(TensorIndex y, TensorIndex x) const { return heatmap_load(data[y * stride_y + x * stride_x]); }
+  float at(TensorIndex y, TensorIndex x) const { return load_as_float(data[y * stride_y + x * stride_x]); }
 };
 
 struct HeatmapScanResult {
@@ -114,7 +94,7 @@ HeatmapScanResult heatmap_scan_scalar(const HeatmapPlane<T>& plane) {
     const T* row = plane.data + y * plane.stride_y;
     float row_max = -std::numeric_limits<float>::infinity();
     for (TensorIndex x = 0; x < plane.width; ++x) {
-      const float v = heatmap_load(row[x * plane.stride_x]);
+      const float v = load_as_float(row[x * plane.stride_x]);
       row_max = v > row_max ? v : row_max;
       result.min_value = v < result.min_value ? v : result.min_value;
       sum += v;
@@ -135,8 +115,8 @@ inline void heatmap_load8(const float* p, __m128& lo, __m128& hi) {
   hi = _mm_loadu_ps(p + 4);
 }
 
-/// Four binary16 values (zero-extended to 32 bits) -> floats, the same arithmetic as
-/// heatmap_half_to_float.
+/// Four binary16 values (zero-extended to 32 bits) -> floats: core/half.hpp's to_float(Float16),
+/// lane by lane (the same arithmetic, so bit-identical; tested over all 65536 halves).
 inline __m128 heatmap_half4_to_float(__m128i w) {
   const __m128i exp_mask = _mm_set1_epi32(0x0F800000);
   const __m128i rebias = _mm_set1_epi32(0x38000000);
@@ -267,7 +247,7 @@ HeatmapScanResult heatmap_scan_sse(const HeatmapPlane<T>& plane) {
 
 #if HEATPOSE_DETAIL_HEATMAP_F16C
 /// heatmap_scan_sse for fp16 with F16C: eight halves -> floats in two instructions (exact
-/// for every non-NaN half, like heatmap_half_to_float; NaNs stay NaN, and any NaN sends the
+/// for every non-NaN half, like to_float(Float16); NaNs stay NaN, and any NaN sends the
 /// scan to its exact re-read either way).
 __attribute__((target("avx,f16c"))) inline HeatmapScanResult heatmap_scan_f16c(const HeatmapPlane<Float16>& plane) {
   HeatmapSseScan scan;
@@ -330,7 +310,7 @@ __attribute__((target("avx,f16c"))) inline void heatmap_window_to_float_f16c(con
       _mm_storeu_ps(dst + x + 4,
                     reinterpret_cast<__m128>(__builtin_ia32_vcvtph2ps(reinterpret_cast<__v8hi>(_mm_unpackhi_epi64(v, v)))));
     }
-    for (; x < w; ++x) dst[x] = heatmap_half_to_float(row[x].bits);
+    for (; x < w; ++x) dst[x] = to_float(row[x]);
   }
 }
 
