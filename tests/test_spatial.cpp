@@ -105,6 +105,125 @@ TEMPLATE_TEST_CASE("KdTree on degenerate sets", "[spatial][kdtree]", float, doub
   }
 }
 
+namespace {
+
+// Every query kind of one tree against a brute-force oracle (points at a NaN distance never
+// count; k_nearest and nearest take finite distances only), with the index-level rules: radius_search and k_nearest below the k-th distance return exactly the
+// oracle's points (ties by index); k_nearest's points at the k-th distance are some of the
+// tied ones; nearest and farthest return a point at the oracle's distance.
+template <typename Scalar>
+void check_oracle(const Matrix3X<Scalar>& p, const heatpose::KdTree<Scalar>& tree, const Eigen::Matrix<Scalar, 3, 1>& q) {
+  std::vector<heatpose::Neighbor<Scalar>> all;  // the non-NaN distances (+inf included), by (distance, index)
+  for (Eigen::Index i = 0; i < p.cols(); ++i) {
+    const Scalar d = (p.col(i) - q).squaredNorm();
+    if (!std::isnan(d)) all.push_back({i, d});
+  }
+  std::sort(all.begin(), all.end(), &heatpose::detail::neighbor_less<Scalar>);
+  const auto distance_of = [&](Eigen::Index i) { return (p.col(i) - q).squaredNorm(); };
+  const auto nn = tree.nearest(q);
+  if (all.empty() || !(all[0].squared_distance < std::numeric_limits<Scalar>::infinity())) {
+    CHECK(nn.index == -1);
+  } else {
+    REQUIRE(nn.index >= 0);
+    CHECK(nn.squared_distance == all[0].squared_distance);
+    CHECK(distance_of(nn.index) == nn.squared_distance);
+  }
+  std::vector<heatpose::Neighbor<Scalar>> out;
+  for (int k : {1, 2, 5, 16, static_cast<int>(p.cols()) + 3}) {
+    tree.k_nearest(q, k, out);
+    std::size_t finite = 0;
+    for (const auto& n : all) finite += n.squared_distance < std::numeric_limits<Scalar>::infinity() ? 1 : 0;
+    REQUIRE(out.size() == std::min<std::size_t>(static_cast<std::size_t>(k), finite));
+    if (out.empty()) continue;
+    const Scalar kth = out.back().squared_distance;
+    std::size_t below = 0;
+    for (std::size_t i = 0; i < out.size(); ++i) {
+      CHECK(out[i].squared_distance == all[i].squared_distance);
+      CHECK(distance_of(out[i].index) == out[i].squared_distance);
+      if (i > 0) CHECK(heatpose::detail::neighbor_less(out[i - 1], out[i]));  // sorted, no repeats
+      if (out[i].squared_distance < kth) {
+        CHECK(out[i].index == all[i].index);
+        ++below;
+      }
+    }
+    for (std::size_t i = below; i < out.size(); ++i) CHECK(out[i].squared_distance == kth);
+  }
+  const Scalar inf = std::numeric_limits<Scalar>::infinity();
+  for (Scalar radius : {Scalar(0), Scalar(1), Scalar(2.5), Scalar(6), inf}) {
+    tree.radius_search(q, radius, out);
+    std::vector<heatpose::Neighbor<Scalar>> inside;
+    for (const auto& n : all)
+      if (n.squared_distance <= radius * radius) inside.push_back(n);
+    REQUIRE(out.size() == inside.size());
+    for (std::size_t i = 0; i < out.size(); ++i) {
+      CHECK(out[i].index == inside[i].index);
+      CHECK(out[i].squared_distance == inside[i].squared_distance);
+    }
+  }
+  if (!p.allFinite()) return;  // boxes hold finite coordinates only: farthest is for finite clouds
+  for (Scalar floor : {Scalar(-1), Scalar(0), Scalar(4), Scalar(30)}) {
+    const auto far = tree.farthest(q, floor);
+    if (all.empty() || !(all.back().squared_distance > floor)) {
+      CHECK(far.index == -1);
+      CHECK(far.squared_distance == floor);
+    } else {
+      REQUIRE(far.index >= 0);
+      CHECK(far.squared_distance == all.back().squared_distance);
+      CHECK(distance_of(far.index) == far.squared_distance);
+    }
+  }
+}
+
+}  // namespace
+
+TEMPLATE_TEST_CASE("KdTree queries equal a brute-force oracle on random clouds with ties and duplicates", "[spatial][kdtree]",
+                   float, double) {
+  using Scalar = TestType;
+  std::mt19937 rng(29);
+  std::uniform_real_distribution<double> u(-4, 4);
+  for (int cloud = 0; cloud < 24; ++cloud) {
+    const Eigen::Index n = std::vector<Eigen::Index>{1, 3, 9, 40, 150, 700}[static_cast<std::size_t>(cloud % 6)];
+    const int kind = cloud % 4;  // 0 continuous, 1 integer lattice (many ties), 2 few distinct points, 3 non-finite ones
+    Matrix3X<Scalar> p(3, n);
+    for (Eigen::Index i = 0; i < n; ++i)
+      for (int r = 0; r < 3; ++r) {
+        const double v = u(rng);
+        p(r, i) = static_cast<Scalar>(kind == 1 ? std::round(v) : kind == 2 ? 2.0 * std::round(v / 4) : v);
+      }
+    if (kind == 3 && n > 2) {
+      p(1, 0) = std::numeric_limits<Scalar>::quiet_NaN();
+      p(0, n - 1) = -std::numeric_limits<Scalar>::infinity();
+    }
+    for (int leaf : {1, 3, 16}) {
+      const heatpose::KdTree<Scalar> tree(p, leaf);
+      for (int qi = 0; qi < 12; ++qi) {
+        Eigen::Matrix<Scalar, 3, 1> q;
+        for (int r = 0; r < 3; ++r) q[r] = static_cast<Scalar>(kind == 1 || kind == 2 ? std::round(u(rng)) : 1.5 * u(rng));
+        if (qi == 0) q = p.col(n / 2);                          // on a point (and its duplicates)
+        if (qi == 1) q = Eigen::Matrix<Scalar, 3, 1>(40, -3, 1);  // outside the cloud
+        check_oracle<Scalar>(p, tree, q);
+      }
+    }
+  }
+}
+
+TEMPLATE_TEST_CASE("KdTree::radius_search with an infinite radius returns every finite point, overflow or not",
+                   "[spatial][kdtree]", float, double) {
+  using Scalar = TestType;
+  std::mt19937 rng(31);
+  const Scalar inf = std::numeric_limits<Scalar>::infinity();
+  for (Eigen::Index n : {3, 100}) {  // one leaf, many nodes
+    const Matrix3X<Scalar> p = heatpose_test::random_points<Scalar>(rng, n);
+    const heatpose::KdTree<Scalar> tree(p, 4);
+    std::vector<heatpose::Neighbor<Scalar>> out;
+    for (const Eigen::Matrix<Scalar, 3, 1>& q : {Eigen::Matrix<Scalar, 3, 1>(0, 0, 0), Eigen::Matrix<Scalar, 3, 1>(inf, 0, 0),
+                                                  Eigen::Matrix<Scalar, 3, 1>(std::numeric_limits<Scalar>::max(), 0, 0)}) {
+      tree.radius_search(q, inf, out);
+      CHECK(out.size() == static_cast<std::size_t>(n));  // every squared distance is <= inf
+    }
+  }
+}
+
 TEST_CASE("KdTree depth stays logarithmic on sorted input", "[spatial][kdtree]") {
   const Eigen::Index n = 1 << 16;
   Eigen::Matrix3Xd p(3, n);

@@ -6,7 +6,9 @@
 /// at most ceil(log2(N / leaf_size)) + 1, sorted or duplicated input included) and keeps an
 /// axis-aligned box per node; a node is skipped when the squared distance from the query to
 /// its box cannot improve the current answer. Build and search are iterative (explicit
-/// stacks), so no input causes deep recursion.
+/// stacks), so no input causes deep recursion. Every query runs the one traversal, search(),
+/// with a result set that decides what is kept (nearest, k-nearest, radius, farthest, and
+/// the self-join's buffered k-nearest), as nanoflann's result sets do.
 ///
 /// Lifetime rule: the tree keeps a pointer to the caller's matrix (for `points()`) and a
 /// leaf-ordered copy for locality. The matrix must outlive the tree and must not be resized;
@@ -78,25 +80,9 @@ class KdTree {
   /// Does not allocate. If no point has a finite distance, returns {-1, +inf}.
   Neighbor<Scalar> nearest(const Vector3& query) const {
     HEATPOSE_ASSERT(size() > 0, "KdTree::nearest: empty tree");
-    Neighbor<Scalar> best{-1, std::numeric_limits<Scalar>::infinity()};
-    if (nodes_.empty()) return best;
-    StackEntry stack[kMaxStack];
-    int top = 0;
-    stack[top++] = {0, box_distance(nodes_[0], query)};
-    while (top > 0) {
-      const StackEntry entry = stack[--top];
-      if (!(entry.bound < best.squared_distance)) continue;
-      const Node& node = nodes_[static_cast<std::size_t>(entry.node)];
-      if (node.left < 0) {
-        for (Eigen::Index i = node.begin; i < node.end; ++i) {
-          const Scalar d = squared_distance(i, query);
-          if (d < best.squared_distance) best = {order_[static_cast<std::size_t>(i)], d};
-        }
-        continue;
-      }
-      push_children(node, query, best.squared_distance, stack, top);
-    }
-    return best;
+    NearestSet set{order_.data(), {-1, std::numeric_limits<Scalar>::infinity()}};
+    if (!nodes_.empty()) search(query, 0, set);
+    return set.best;
   }
 
   /// The min(k, size()) closest points (fewer if some points are not finite), sorted by
@@ -107,36 +93,10 @@ class KdTree {
     out.clear();
     HEATPOSE_ASSERT(k >= 0, "KdTree::k_nearest: k must be >= 0");
     if (k <= 0 || nodes_.empty()) return;
-    const std::size_t wanted = static_cast<std::size_t>(std::min<Eigen::Index>(k, size()));
-    const auto less = &detail::neighbor_less<Scalar>;
-    Scalar worst = std::numeric_limits<Scalar>::infinity();
-    StackEntry stack[kMaxStack];
-    int top = 0;
-    stack[top++] = {0, box_distance(nodes_[0], query)};
-    while (top > 0) {
-      const StackEntry entry = stack[--top];
-      if (!(entry.bound < worst)) continue;
-      const Node& node = nodes_[static_cast<std::size_t>(entry.node)];
-      if (node.left < 0) {
-        for (Eigen::Index i = node.begin; i < node.end; ++i) {
-          const Scalar d = squared_distance(i, query);
-          if (!(d < worst)) continue;
-          const Neighbor<Scalar> candidate{order_[static_cast<std::size_t>(i)], d};
-          if (out.size() < wanted) {
-            out.push_back(candidate);
-            std::push_heap(out.begin(), out.end(), less);
-          } else {
-            std::pop_heap(out.begin(), out.end(), less);
-            out.back() = candidate;
-            std::push_heap(out.begin(), out.end(), less);
-          }
-          if (out.size() == wanted) worst = out.front().squared_distance;
-        }
-        continue;
-      }
-      push_children(node, query, worst, stack, top);
-    }
-    std::sort_heap(out.begin(), out.end(), less);
+    KNearestSet set{order_.data(), out, static_cast<std::size_t>(std::min<Eigen::Index>(k, size())),
+                    std::numeric_limits<Scalar>::infinity()};
+    search(query, 0, set);
+    std::sort_heap(out.begin(), out.end(), &detail::neighbor_less<Scalar>);
   }
 
   /// All points with squared distance <= radius^2, sorted by ascending distance (ties by
@@ -144,25 +104,8 @@ class KdTree {
   void radius_search(const Vector3& query, Scalar radius, std::vector<Neighbor<Scalar>>& out) const {
     out.clear();
     if (!(radius >= Scalar(0)) || nodes_.empty()) return;
-    const Scalar r2 = radius * radius;
-    StackEntry stack[kMaxStack];
-    int top = 0;
-    stack[top++] = {0, box_distance(nodes_[0], query)};
-    while (top > 0) {
-      const StackEntry entry = stack[--top];
-      if (!(entry.bound <= r2)) continue;
-      const Node& node = nodes_[static_cast<std::size_t>(entry.node)];
-      if (node.left < 0) {
-        for (Eigen::Index i = node.begin; i < node.end; ++i) {
-          const Scalar d = squared_distance(i, query);
-          if (d <= r2) out.push_back({order_[static_cast<std::size_t>(i)], d});
-        }
-        continue;
-      }
-      // Inclusive bound: push both children when they can hold a point at distance <= r.
-      push_children(node, query, std::nextafter(r2, std::numeric_limits<Scalar>::infinity()), stack,
-                    top);
-    }
+    RadiusSet set{order_.data(), out, radius * radius};
+    search(query, 0, set);
     std::sort(out.begin(), out.end(), &detail::neighbor_less<Scalar>);
   }
 
@@ -171,36 +114,9 @@ class KdTree {
   /// Used for the exact diameter (nodes whose farthest box corner is not beyond the bound
   /// are skipped). Does not allocate.
   Neighbor<Scalar> farthest(const Vector3& query, Scalar min_squared_distance = Scalar(-1)) const {
-    Neighbor<Scalar> best{-1, min_squared_distance};
-    if (nodes_.empty()) return best;
-    StackEntry stack[kMaxStack];
-    int top = 0;
-    stack[top++] = {0, box_max_distance(nodes_[0], query)};
-    while (top > 0) {
-      const StackEntry entry = stack[--top];
-      if (!(entry.bound > best.squared_distance)) continue;
-      const Node& node = nodes_[static_cast<std::size_t>(entry.node)];
-      if (node.left < 0) {
-        for (Eigen::Index i = node.begin; i < node.end; ++i) {
-          const Scalar d = squared_distance(i, query);
-          if (d > best.squared_distance) best = {order_[static_cast<std::size_t>(i)], d};
-        }
-        continue;
-      }
-      const Node& a = nodes_[static_cast<std::size_t>(node.left)];
-      const Node& b = nodes_[static_cast<std::size_t>(node.right)];
-      const Scalar da = box_max_distance(a, query), db = box_max_distance(b, query);
-      HEATPOSE_ASSERT(top + 2 <= kMaxStack, "KdTree: stack overflow");
-      // Farther box popped first.
-      if (da > db) {
-        if (db > best.squared_distance) stack[top++] = {node.right, db};
-        if (da > best.squared_distance) stack[top++] = {node.left, da};
-      } else {
-        if (da > best.squared_distance) stack[top++] = {node.left, da};
-        if (db > best.squared_distance) stack[top++] = {node.right, db};
-      }
-    }
-    return best;
+    FarthestSet set{order_.data(), {-1, min_squared_distance}};
+    if (!nodes_.empty()) search(query, 0, set);
+    return set.best;
   }
 
   /// Column indices in leaf order (a permutation of 0..N-1): iterating queries in this
@@ -349,78 +265,164 @@ class KdTree {
     return d;
   }
 
-  void push_children(const Node& node, const Vector3& query, Scalar bound, StackEntry* stack,
-                     int& top) const {
-    const Node& a = nodes_[static_cast<std::size_t>(node.left)];
-    const Node& b = nodes_[static_cast<std::size_t>(node.right)];
-    const Scalar da = box_distance(a, query), db = box_distance(b, query);
-    HEATPOSE_ASSERT(top + 2 <= kMaxStack, "KdTree: stack overflow");
-    // The nearer child goes on top so it is searched first.
-    if (da <= db) {
-      if (db < bound) stack[top++] = {node.right, db};
-      if (da < bound) stack[top++] = {node.left, da};
-    } else {
-      if (da < bound) stack[top++] = {node.left, da};
-      if (db < bound) stack[top++] = {node.right, db};
-    }
-  }
-
-  // The first `wanted` points in the order (squared distance, column index) among those at
-  // squared distance <= bound from q (all of them when fewer), unsorted in
-  // buffer[0..count); returns count. Inclusive bounds throughout, so a point tied with the
-  // k-th distance but of smaller index is never pruned. A box's distance never exceeds that
-  // of a point inside it (same rounded operations, monotone), so no such point is lost.
-  std::size_t k_nearest_within(const Scalar (&q)[3], std::size_t wanted, Scalar bound,
-                               std::vector<LeafNeighbor>& buffer, std::int32_t start) const {
-    const auto less = [this](const LeafNeighbor& a, const LeafNeighbor& b) {
-      return a.squared_distance < b.squared_distance ||
-             (a.squared_distance == b.squared_distance &&
-              order_[static_cast<std::size_t>(a.position)] < order_[static_cast<std::size_t>(b.position)]);
-    };
-    const std::size_t capacity = buffer.size();
-    LeafNeighbor* out = buffer.data();
-    const auto kth = static_cast<std::ptrdiff_t>(wanted) - 1;
-    std::size_t count = 0;
-    const Vector3 query(q[0], q[1], q[2]);
+  // The one traversal; what it keeps is up to a result set (nanoflann's KNNResultSet /
+  // RadiusResultSet idea), which answers two questions:
+  //   set.reaches(bound): can a node whose box lies at `bound` still change the answer (the
+  //     set's current worst distance, strict or inclusive, tightening as candidates come in);
+  //   set.add(position, d): a point at leaf-order `position`, squared distance d.
+  // Set::kFarthest selects the bound of a node: the box's nearest point (box_distance) for the
+  // nearest-point sets, its farthest corner (box_max_distance) for FarthestSet. The child the
+  // set wants first (nearer, or farther for kFarthest; the left one on a tie) is searched
+  // first; each child is pushed only when reachable, and checked again when popped (the answer
+  // may have tightened). Set::kBranchFreePush pushes without a branch (right == left + 1, so
+  // the choice is arithmetic): the self-join's many short searches gain by it, while the
+  // one-query searches keep the branches, which measured faster for them (release build,
+  // bench_sampling medians of 9 interleaved runs: diameter_sphere 1.22x and diameter_surface
+  // 1.05x the branchy time, kdtree_knn10 1.03x).
+  template <typename Set>
+  void search(const Vector3& query, std::int32_t start, Set& set) const {
     StackEntry stack[kMaxStack];
     int top = 0;
-    stack[top++] = {start, box_distance(nodes_[static_cast<std::size_t>(start)], query)};
+    stack[top++] = {start, node_bound<Set::kFarthest>(nodes_[static_cast<std::size_t>(start)], query)};
     while (top > 0) {
       const StackEntry entry = stack[--top];
-      if (!(entry.bound <= bound)) continue;
+      if (!set.reaches(entry.bound)) continue;
       const Node& node = nodes_[static_cast<std::size_t>(entry.node)];
       if (node.left < 0) {
-        for (Eigen::Index i = node.begin; i < node.end; ++i) {
-          const Scalar d = squared_distance(i, q[0], q[1], q[2]);
-          out[count] = {i, d};  // kept only if within the bound (branch-free append)
-          count += d <= bound ? 1 : 0;
-          if (count == capacity) {  // keep the k best; the k-th is the new bound
-            std::nth_element(out, out + kth, out + count, less);
-            count = wanted;
-            bound = out[kth].squared_distance;
-          }
-        }
+        for (Eigen::Index i = node.begin; i < node.end; ++i) set.add(i, squared_distance(i, query[0], query[1], query[2]));
         continue;
       }
-      const Node& a = nodes_[static_cast<std::size_t>(node.left)];
-      const Node& b = nodes_[static_cast<std::size_t>(node.right)];
-      const Scalar da = box_distance(a, query), db = box_distance(b, query);
+      const Scalar da = node_bound<Set::kFarthest>(nodes_[static_cast<std::size_t>(node.left)], query);
+      const Scalar db = node_bound<Set::kFarthest>(nodes_[static_cast<std::size_t>(node.right)], query);
       HEATPOSE_ASSERT(top + 2 <= kMaxStack, "KdTree: stack overflow");
-      // Branch-free: the farther child below the nearer one, each kept only within the bound.
-      // (right == left + 1, so the choice is arithmetic, not a branch.)
-      const std::int32_t right_first = da <= db ? 0 : 1;
-      const std::int32_t near_node = node.left + right_first, far_node = node.left + (1 - right_first);
-      const Scalar near_d = std::min(da, db), far_d = std::max(da, db);
-      stack[top] = {far_node, far_d};
-      top += far_d <= bound ? 1 : 0;
-      stack[top] = {near_node, near_d};
-      top += near_d <= bound ? 1 : 0;
+      // The second child goes below the first.
+      const bool left_first = Set::kFarthest ? da > db : da <= db;
+      if constexpr (Set::kBranchFreePush) {
+        const std::int32_t first = node.left + (left_first ? 0 : 1), second = node.left + (left_first ? 1 : 0);
+        const Scalar first_d = left_first ? da : db, second_d = left_first ? db : da;
+        stack[top] = {second, second_d};
+        top += set.reaches(second_d) ? 1 : 0;
+        stack[top] = {first, first_d};
+        top += set.reaches(first_d) ? 1 : 0;
+      } else if (left_first) {
+        if (set.reaches(db)) stack[top++] = {node.right, db};
+        if (set.reaches(da)) stack[top++] = {node.left, da};
+      } else {
+        if (set.reaches(da)) stack[top++] = {node.left, da};
+        if (set.reaches(db)) stack[top++] = {node.right, db};
+      }
     }
-    if (count > wanted) {
-      std::nth_element(out, out + kth, out + count, less);
+  }
+  template <bool kFarthest>
+  static Scalar node_bound(const Node& node, const Vector3& q) {
+    if constexpr (kFarthest)
+      return box_max_distance(node, q);
+    else
+      return box_distance(node, q);
+  }
+
+  // The result sets. Each maps leaf-order positions to columns through `order` (order_).
+  // nearest(): the first point met at the smallest distance (strict, so an equal one later
+  // does not replace it).
+  struct NearestSet {
+    static constexpr bool kFarthest = false;
+    static constexpr bool kBranchFreePush = false;
+    const Eigen::Index* order;
+    Neighbor<Scalar> best;
+    bool reaches(Scalar bound) const { return bound < best.squared_distance; }
+    void add(Eigen::Index i, Scalar d) {
+      if (d < best.squared_distance) best = {order[static_cast<std::size_t>(i)], d};
+    }
+  };
+  // farthest(): the first point met at the largest distance above the floor it starts with.
+  struct FarthestSet {
+    static constexpr bool kFarthest = true;
+    static constexpr bool kBranchFreePush = false;
+    const Eigen::Index* order;
+    Neighbor<Scalar> best;
+    bool reaches(Scalar bound) const { return bound > best.squared_distance; }
+    void add(Eigen::Index i, Scalar d) {
+      if (d > best.squared_distance) best = {order[static_cast<std::size_t>(i)], d};
+    }
+  };
+  // k_nearest(): a max-heap (detail::neighbor_less) of the `wanted` best so far; once full,
+  // its top is the worst distance, and only strictly nearer points and nodes are taken.
+  struct KNearestSet {
+    static constexpr bool kFarthest = false;
+    static constexpr bool kBranchFreePush = false;
+    const Eigen::Index* order;
+    std::vector<Neighbor<Scalar>>& out;
+    std::size_t wanted;
+    Scalar worst;
+    bool reaches(Scalar bound) const { return bound < worst; }
+    void add(Eigen::Index i, Scalar d) {
+      if (!(d < worst)) return;
+      const auto less = &detail::neighbor_less<Scalar>;
+      const Neighbor<Scalar> candidate{order[static_cast<std::size_t>(i)], d};
+      if (out.size() < wanted) {
+        out.push_back(candidate);
+        std::push_heap(out.begin(), out.end(), less);
+      } else {
+        std::pop_heap(out.begin(), out.end(), less);
+        out.back() = candidate;
+        std::push_heap(out.begin(), out.end(), less);
+      }
+      if (out.size() == wanted) worst = out.front().squared_distance;
+    }
+  };
+  // radius_search(): every point at squared distance <= r2 (inclusive, nodes too).
+  struct RadiusSet {
+    static constexpr bool kFarthest = false;
+    static constexpr bool kBranchFreePush = false;
+    const Eigen::Index* order;
+    std::vector<Neighbor<Scalar>>& out;
+    Scalar r2;
+    bool reaches(Scalar bound) const { return bound <= r2; }
+    void add(Eigen::Index i, Scalar d) {
+      if (d <= r2) out.push_back({order[static_cast<std::size_t>(i)], d});
+    }
+  };
+  // for_each_k_nearest's: the first `wanted` points in the order (squared distance, column
+  // index) among those at squared distance <= bound, unsorted in out[0..count). Candidates
+  // within the bound are appended branch-free; when the buffer fills, std::nth_element keeps
+  // the `wanted` best and the wanted-th becomes the bound. Inclusive bounds throughout, so a
+  // point tied with the k-th distance but of smaller column is never pruned. A box's distance
+  // never exceeds that of a point inside it (see box_distance), so no such point is lost.
+  struct BufferedKNearestSet {
+    static constexpr bool kFarthest = false;
+    static constexpr bool kBranchFreePush = true;
+    const Eigen::Index* order;
+    LeafNeighbor* out;
+    std::size_t capacity, wanted, count;
+    Scalar bound;
+    bool reaches(Scalar b) const { return b <= bound; }
+    void add(Eigen::Index i, Scalar d) {
+      out[count] = {i, d};  // kept only if within the bound
+      count += d <= bound ? 1 : 0;
+      if (count == capacity) {  // keep the k best; the k-th is the new bound
+        keep_best();
+        bound = out[wanted - 1].squared_distance;
+      }
+    }
+    void keep_best() {
+      const Eigen::Index* columns = order;
+      const auto less = [columns](const LeafNeighbor& a, const LeafNeighbor& b) {
+        return a.squared_distance < b.squared_distance ||
+               (a.squared_distance == b.squared_distance &&
+                columns[static_cast<std::size_t>(a.position)] < columns[static_cast<std::size_t>(b.position)]);
+      };
+      std::nth_element(out, out + static_cast<std::ptrdiff_t>(wanted) - 1, out + count, less);
       count = wanted;
     }
-    return count;
+  };
+
+  // for_each_k_nearest's search of one query, from node `start`; returns the count in buffer.
+  std::size_t k_nearest_within(const Scalar (&q)[3], std::size_t wanted, Scalar bound,
+                               std::vector<LeafNeighbor>& buffer, std::int32_t start) const {
+    BufferedKNearestSet set{order_.data(), buffer.data(), buffer.size(), wanted, 0, bound};
+    search(Vector3(q[0], q[1], q[2]), start, set);
+    if (set.count > wanted) set.keep_best();
+    return set.count;
   }
 
   // One point during the build: its sort keys (NaN mapped to +inf) next to its column, so
