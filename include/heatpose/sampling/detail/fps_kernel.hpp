@@ -30,6 +30,20 @@ namespace detail {
 /// goals, fourth part"). So the cells are first grouped into runs of consecutive cells of
 /// ~8192 points (~120 groups: few enough write streams for L1), and each group, now small
 /// enough for L2, is then sorted into its cells in place through a small buffer.
+///
+/// Why not spatial/uniform_grid.hpp's UniformGrid (the other uniform grid): FPS was run on
+/// it (the grid's cell order, occupied cells as buckets, their tight boxes and first cached
+/// distances computed after it) and measured 1.45-4.2x slower (bench_sampling fps rows,
+/// release build, medians of 7 interleaved runs, with the grid's points_per_cell at 3x
+/// the kernel's per_cell so the bucket counts come closest: 94/277/2700 against 59/172/2303 at
+/// 10^4/10^5/10^6 points; 2.1-5.9x at the same per_cell). The build is the difference:
+/// UniformGrid costs 0.11/1.75/25.8 ms against 0.04/0.41/10.9 ms for this one, because it
+/// allocates fresh huge-page arrays per construction (these live in FpsWorkspace's arena,
+/// reused across calls, beside the kernel's cached distances and weights), sizes its cells
+/// with up to four counting passes and a percentile sample (here one or two passes), keeps
+/// 8-byte column indices, and scatters in one level. FPS also needs what the grid does not
+/// keep: each bucket's tight box (the pruning bound per pick; a grid cell's cube is looser)
+/// and its largest cached distance, updated as picks come in.
 template <typename Scalar>
 struct FpsBuckets {
   using Array = Eigen::Map<Eigen::Array<Scalar, Eigen::Dynamic, 1>, Eigen::Aligned64>;
