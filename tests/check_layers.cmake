@@ -1,7 +1,9 @@
-# Every include inside include/heatpose points down the layers of the README's Architecture
-# section: a header may include its own module and modules of a lower layer, never a higher
-# one or one of the same layer; a module's internals (detail/) may include of their own
-# module only leaf type headers (those that include none of its internals). Run: cmake -DROOT=<repo> -P tests/check_layers.cmake (ctest: include_layering)
+# Every include inside include/heatpose points down the layers of docs/architecture.md: a
+# header may include its own module and modules of a lower layer, never a higher one or one of
+# the same layer. A module's internals (<module>/detail/) are its own: no other module includes
+# them, core/detail (the one shared internal module) excepted. Inside a module, internals may
+# include only the module's leaf type headers (those that include none of its internals).
+# Run: cmake -DROOT=<repo> -P tests/check_layers.cmake (ctest: include_layering)
 set(layer_core 0)
 set(layer_spatial 1)
 set(layer_io 1)
@@ -52,6 +54,12 @@ foreach(header IN LISTS headers)
       endif()
       continue()
     endif()
+    # Internals stay in their module: only core/detail is shared.
+    if(dep MATCHES "^heatpose/[a-z_]+/detail/" AND NOT other STREQUAL "core")
+      message(SEND_ERROR "${header} includes ${dep}, an internal of module '${other}' (only core/detail is shared: "
+                         "use the module's public API)")
+      math(EXPR violations "${violations} + 1")
+    endif()
     if(NOT layer_${other} LESS layer_${self})
       message(SEND_ERROR "${header} (layer ${layer_${self}}) includes ${dep} (layer ${layer_${other}})")
       math(EXPR violations "${violations} + 1")
@@ -60,6 +68,6 @@ foreach(header IN LISTS headers)
 endforeach()
 list(LENGTH headers count)
 if(violations GREATER 0)
-  message(FATAL_ERROR "${violations} include(s) point up or sideways")
+  message(FATAL_ERROR "${violations} include(s) point up or sideways, or into another module's internals")
 endif()
-message(STATUS "include layering: ${count} headers, every include points down")
+message(STATUS "include layering: ${count} headers, every include points down, no module's internals used outside it")

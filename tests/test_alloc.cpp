@@ -103,15 +103,9 @@ TEST_CASE("allocation check: EPnP and P3P hypotheses allocate nothing", "[alloc]
   Eigen::Matrix3Xd bearings(3, 20);
   for (int i = 0; i < 20; ++i) bearings.col(i) = Eigen::Vector3d(xn(0, i), xn(1, i), 1.0).normalized();
   AbsolutePoseEstimator est;
-  est.x = p.data();
-  est.uv = uv.data();
+  est.problem = RefineProblem::reprojection(p.data(), uv.data(), 20, cam);
   est.xn = xn.data();
   est.bearings = bearings.data();
-  est.fx = cam.fx;
-  est.fy = cam.fy;
-  est.cx = cam.cx;
-  est.cy = cam.cy;
-  est.n = 20;
   const int sample[5] = {0, 3, 7, 11, 19};
   PoseD models[AbsolutePoseEstimator::kMaxModels];
   for (int use_p3p = 0; use_p3p < 2; ++use_p3p) {

@@ -422,8 +422,7 @@ TEST_CASE("ransac helpers: PROSAC ranking and inlier statistics", "[ransac][engi
   CHECK((mask == (InlierMask(5) << true, true, true, true, false).finished()).all());
 }
 
-TEST_CASE("solve_pnp_ransac: options are validated in every build, and the old spelling maps exactly",
-          "[ransac][pnp][errors]") {
+TEST_CASE("solve_pnp_ransac: options are validated in every build", "[ransac][pnp][errors]") {
   const auto cam = linemod_camera<double>();
   std::mt19937_64 rng(21);
   const Problem pb = make_problem(rng, 40, 0.3, 1.0);
@@ -446,31 +445,4 @@ TEST_CASE("solve_pnp_ransac: options are validated in every build, and the old s
   o = PnpRansacOptions<double>{};
   o.ransac.max_iterations = 0;
   CHECK(message(o).find("iterations") != std::string::npos);
-
-#if defined(__GNUC__)
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wdeprecated-declarations"
-#endif
-  LegacyRansacOptions<double> legacy;
-  legacy.threshold_px = 4;
-  legacy.max_iterations = 300;
-  legacy.refinement_iterations = 10;
-  legacy.refinement_threshold_scale = 1.5;
-  legacy.seed = 99;
-  const auto old_way = solve_pnp_ransac(pb.points, pb.pixels, cam, legacy);
-#if defined(__GNUC__)
-#pragma GCC diagnostic pop
-#endif
-  PnpRansacOptions<double> now;
-  now.threshold_px = 4;
-  now.ransac.max_iterations = 300;
-  now.refine.max_iterations = 10;
-  now.ransac.final_threshold_scale = 1.5;
-  now.ransac.seed = 99;
-  const auto new_way = solve_pnp_ransac(pb.points, pb.pixels, cam, now);
-  REQUIRE(old_way);
-  REQUIRE(new_way);
-  CHECK(old_way.pose.R == new_way.pose.R);
-  CHECK(old_way.pose.t == new_way.pose.t);
-  CHECK(old_way.iterations == new_way.iterations);
 }

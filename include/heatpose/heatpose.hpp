@@ -43,6 +43,7 @@
 #include "heatpose/solvers/rigid.hpp"
 
 #include "heatpose/refine/covariance.hpp"
+#include "heatpose/refine/lm.hpp"
 #include "heatpose/refine/refine_pose.hpp"
 #include "heatpose/refine/robust_loss.hpp"
 

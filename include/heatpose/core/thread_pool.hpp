@@ -1,6 +1,7 @@
 // heatpose: keypoint heatmaps -> 6D object poses. MIT licence.
 /// \file core/thread_pool.hpp
-/// A small persistent pool of std::threads for the batch entry points (pipeline/parallel.hpp).
+/// A small persistent pool of std::threads for the batch entry points (pipeline/parallel.hpp,
+/// heatmap/decode_parallel.hpp), and `ParallelOptions`, how such a batch is split.
 /// Starting threads per call costs tens of microseconds each, which is most of the gain on
 /// a batch of 8 detections; a pool the caller keeps pays that once. The pool owns nothing
 /// but its threads: each job is a loop over [0, n) whose items the caller's thread and the
@@ -134,6 +135,15 @@ class ThreadPool {
   int job_threads_ = 0;
   std::atomic<std::ptrdiff_t> next_{0};
   std::atomic<int> pending_{0};
+};
+
+/// How a batch entry point (pipeline/parallel.hpp, heatmap/decode_parallel.hpp) runs on threads.
+struct ParallelOptions {
+  /// Threads to use; <= 0: std::thread::hardware_concurrency(), or all of the pool's.
+  /// Never more than N, nor than the pool's size.
+  int threads = 0;
+  /// The caller's pool to run on (not owned); null: start threads for the call.
+  ThreadPool* pool = nullptr;
 };
 
 }  // namespace heatpose

@@ -70,7 +70,7 @@ Expected<PoseCovariance<Scalar>> pose_covariance_solve(const Eigen::MatrixBase<D
   if (const Status s = detail::check_pnp_input("pose_covariance", points, image_points, camera, 1); !s) return s.error();
   if (!cam_T_obj.is_finite()) return Error{ErrorCode::InvalidArgument, "pose_covariance: cam_T_obj is not finite"};
   detail::RefineBuffers buf;
-  detail::RefineProblem checked;
+  RefineProblem checked;
   const Eigen::Index n = points.cols();
   if (const Status s = detail::refine_fill_terms("pose_covariance", n, terms, buf, checked); !s) return s.error();
   const double fx = static_cast<double>(camera.fx), fy = static_cast<double>(camera.fy);
@@ -94,14 +94,7 @@ Expected<PoseCovariance<Scalar>> pose_covariance_solve(const Eigen::MatrixBase<D
     if (w > 0) {
       const double iz = 1.0 / p[2];
       double du[2][3] = {{fx * iz, 0, -fx * p[0] * iz * iz}, {0, fy * iz, -fy * p[1] * iz * iz}};
-      if (distortion) {
-        const Eigen::Matrix2d& b = distortion[i];
-        for (int c = 0; c < 3; ++c) {
-          const double j0 = du[0][c], j1 = du[1][c];
-          du[0][c] = b(0, 0) * j0 + b(0, 1) * j1;
-          du[1][c] = b(1, 0) * j0 + b(1, 1) * j1;
-        }
-      }
+      if (distortion) detail::refine_through_lens(distortion[i], du);
       double j[2][6];
       for (int r = 0; r < 2; ++r)
         for (int c = 0; c < 6; ++c) j[r][c] = du[r][0] * dp[0][c] + du[r][1] * dp[1][c] + du[r][2] * dp[2][c];

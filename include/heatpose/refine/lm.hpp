@@ -1,7 +1,10 @@
 // heatpose: keypoint heatmaps -> 6D object poses. MIT licence.
-/// \file refine/detail/lm.hpp
-/// Levenberg-Marquardt over SE(3) for pose refinement, on raw double arrays so that RANSAC's
-/// local optimisation can call it on an index subset without copies or allocation.
+/// \file refine/lm.hpp
+/// `refine_lm`: Levenberg-Marquardt over SE(3) on a `RefineProblem`, a view of raw double
+/// arrays, so that refine_pose, EPnP's polishing (solvers/epnp.hpp) and RANSAC's local
+/// optimisation (robust/estimators/absolute_pose.hpp) share one engine and can run it on an
+/// index subset without copies or allocation. `RefineOptions` / `RefineResult` are the one
+/// option and result pair of every refinement.
 ///
 /// Parameterisation: a step (w, dt) rotates the camera-frame points p = R X + t about a pivot
 /// c (the centroid of the refined points, fixed per solve) and then translates them:
@@ -14,22 +17,88 @@
 ///   depth         r = R X_i + t - P_i        (model units), s = ||r||^2, weight wd_i
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <string>
 
 #include <Eigen/Core>
 
+#include "heatpose/config.hpp"
+#include "heatpose/core/camera.hpp"
 #include "heatpose/core/detail/linalg.hpp"
 #include "heatpose/core/detail/so3.hpp"
+#include "heatpose/core/expected.hpp"
 #include "heatpose/core/pose.hpp"
 #include "heatpose/refine/robust_loss.hpp"
 
 namespace heatpose {
-namespace detail {
 
-using Matrix6d_ = Eigen::Matrix<double, 6, 6>;
-using Vector6d_ = Eigen::Matrix<double, 6, 1>;
+/// The refinement's options: iterations, the robust losses of both residual blocks, and the
+/// stopping tolerances.
+template <typename Scalar>
+struct RefineOptions {
+  int max_iterations = 25;
+  LossType loss = LossType::Trivial;
+  Scalar loss_scale = Scalar(2);        ///< c of the reprojection loss, px (after Lambda)
+  LossType depth_loss = LossType::Trivial;
+  Scalar depth_loss_scale = Scalar(10);  ///< c of the depth loss, model units
+  Scalar step_tolerance = Scalar(1e-10);  ///< |dw| (rad) and |dt| / (1 + |t|)
+  Scalar cost_tolerance = Scalar(1e-12);  ///< relative cost decrease
 
+  /// InvalidArgument naming the field, prefixed by `who`.
+  Status validate(const char* who) const {
+    const auto name = [who] { return std::string(who); };
+    const auto finite_positive = [](Scalar v) { return std::isfinite(static_cast<double>(v)) && v > 0; };
+    if (max_iterations < 0) return Status(ErrorCode::InvalidArgument, name() + ": max_iterations must be >= 0");
+    if (!finite_positive(loss_scale) || !finite_positive(depth_loss_scale))
+      return Status(ErrorCode::InvalidArgument, name() + ": loss_scale and depth_loss_scale must be finite and > 0");
+    if (!(step_tolerance >= 0) || !(cost_tolerance >= 0))
+      return Status(ErrorCode::InvalidArgument, name() + ": step_tolerance and cost_tolerance must be >= 0");
+    return Status::ok();
+  }
+
+  /// The same options in another precision (the LM runs in double).
+  template <typename Other>
+  RefineOptions<Other> cast() const {
+    RefineOptions<Other> o;
+    o.max_iterations = max_iterations;
+    o.loss = loss;
+    o.loss_scale = static_cast<Other>(loss_scale);
+    o.depth_loss = depth_loss;
+    o.depth_loss_scale = static_cast<Other>(depth_loss_scale);
+    o.step_tolerance = static_cast<Other>(step_tolerance);
+    o.cost_tolerance = static_cast<Other>(cost_tolerance);
+    return o;
+  }
+};
+using RefineOptionsF = RefineOptions<float>;
+using RefineOptionsD = RefineOptions<double>;
+
+template <typename Scalar>
+struct RefineResult {
+  Pose<Scalar> pose;
+  int iterations = 0;
+  Scalar initial_cost = 0;  ///< C at the initial pose
+  Scalar final_cost = 0;    ///< C at the returned pose (never above initial_cost)
+  bool converged = false;   ///< a step or cost tolerance was met before max_iterations
+
+  /// The same result in another precision.
+  template <typename Other>
+  RefineResult<Other> cast() const {
+    RefineResult<Other> r;
+    r.pose = pose.template cast<Other>();
+    r.iterations = iterations;
+    r.initial_cost = static_cast<Other>(initial_cost);
+    r.final_cost = static_cast<Other>(final_cost);
+    r.converged = converged;
+    return r;
+  }
+};
+using RefineResultF = RefineResult<float>;
+using RefineResultD = RefineResult<double>;
+
+/// The problem refine_lm solves, as views of the caller's double arrays (nothing owned).
 struct RefineProblem {
   const double* x = nullptr;   ///< 3xN object points (column-major)
   const double* uv = nullptr;  ///< 2xN pixels (column-major); null = no reprojection terms
@@ -45,18 +114,46 @@ struct RefineProblem {
   const Eigen::Matrix2d* distortion = nullptr;
   const double* depth_points = nullptr;           ///< 3xN measured camera-frame points
   const double* depth_weights = nullptr;          ///< N, 0 = no measurement
-  RobustLoss loss;
-  RobustLoss depth_loss;
   /// Cost charged for a point at or behind the camera plane (no gradient): makes LM reject
   /// steps that push points behind the camera.
   double behind_penalty = 1e8;
+
+  /// The reprojection problem on n points (3xN object points `x`, 2xN pixels `uv`) under the
+  /// pinhole `camera`; the optional terms stay null.
+  template <typename Scalar>
+  static RefineProblem reprojection(const double* x, const double* uv, int n, const PinholeCamera<Scalar>& camera) {
+    RefineProblem pb;
+    pb.x = x;
+    pb.uv = uv;
+    pb.n = n;
+    pb.fx = static_cast<double>(camera.fx);
+    pb.fy = static_cast<double>(camera.fy);
+    pb.cx = static_cast<double>(camera.cx);
+    pb.cy = static_cast<double>(camera.cy);
+    return pb;
+  }
 };
+
+namespace detail {
+
+using Matrix6d_ = Eigen::Matrix<double, 6, 6>;
+using Vector6d_ = Eigen::Matrix<double, 6, 1>;
+
+/// The chain rule through a lens: d(image px)/dp = B d(ideal px)/dp for the 2x3 Jacobian `j`
+/// of the ideal pixel, B = d(image px)/d(ideal px) (RefineProblem::distortion).
+inline void refine_through_lens(const Eigen::Matrix2d& b, double (&j)[2][3]) {
+  for (int c = 0; c < 3; ++c) {
+    const double j0 = j[0][c], j1 = j[1][c];
+    j[0][c] = b(0, 0) * j0 + b(0, 1) * j1;
+    j[1][c] = b(1, 0) * j0 + b(1, 1) * j1;
+  }
+}
 
 /// 1/2 sum w rho(s); fills the IRLS normal equations (steps about `pivot`, camera frame)
 /// when h and g are non-null.
 HEATPOSE_COMPILE_ON_USE
-double refine_evaluate(const RefineProblem& pb, const Pose<double>& pose, Matrix6d_* h, Vector6d_* g,
-                              const Eigen::Vector3d& pivot) {
+double refine_evaluate(const RefineProblem& pb, const RobustLoss& loss, const RobustLoss& depth_loss,
+                       const Pose<double>& pose, Matrix6d_* h, Vector6d_* g, const Eigen::Vector3d& pivot) {
   double cost = 0;
   for (int a = 0; a < 6; ++a) {
     if (g) (*g)(a) = 0;
@@ -94,20 +191,13 @@ double refine_evaluate(const RefineProblem& pb, const Pose<double>& pose, Matrix
             for (int b = 0; b < 2; ++b) lam[a][b] = pb.information[i](a, b);
         const double lr[2] = {lam[0][0] * res[0] + lam[0][1] * res[1], lam[1][0] * res[0] + lam[1][1] * res[1]};
         const double s = res[0] * lr[0] + res[1] * lr[1];
-        cost += 0.5 * w * pb.loss.cost(s);
+        cost += 0.5 * w * loss.cost(s);
         if (h) {
-          const double rw = w * pb.loss.weight(s);
+          const double rw = w * loss.weight(s);
           if (rw > 0) {
             // d pi / d p (2x3), then J = [-jp [q]x, jp]: column a of -jp [q]x is jp (e_a x q).
             double jp[2][3] = {{pb.fx * iz, 0, -pb.fx * p[0] * iz * iz}, {0, pb.fy * iz, -pb.fy * p[1] * iz * iz}};
-            if (pb.distortion) {
-              const Eigen::Matrix2d& b = pb.distortion[i];
-              for (int c = 0; c < 3; ++c) {
-                const double j0 = jp[0][c], j1 = jp[1][c];
-                jp[0][c] = b(0, 0) * j0 + b(0, 1) * j1;
-                jp[1][c] = b(1, 0) * j0 + b(1, 1) * j1;
-              }
-            }
+            if (pb.distortion) refine_through_lens(pb.distortion[i], jp);
             double jac[2][6];
             for (int r = 0; r < 2; ++r)
               for (int a = 0; a < 3; ++a) {
@@ -131,9 +221,9 @@ double refine_evaluate(const RefineProblem& pb, const Pose<double>& pose, Matrix
         const double* di = pb.depth_points + 3 * i;
         const double res[3] = {p[0] - di[0], p[1] - di[1], p[2] - di[2]};
         const double s = res[0] * res[0] + res[1] * res[1] + res[2] * res[2];
-        cost += 0.5 * wd * pb.depth_loss.cost(s);
+        cost += 0.5 * wd * depth_loss.cost(s);
         if (h) {
-          const double rw = wd * pb.depth_loss.weight(s);
+          const double rw = wd * depth_loss.weight(s);
           if (rw > 0) {
             // J = [-[q]x, I] (3x6), so J^T J = [E^T E, E^T; E, I] and J^T r = [E^T r; r] with
             // E's column a = eq[a].
@@ -184,32 +274,31 @@ Eigen::Vector3d refine_pivot(const RefineProblem& pb, const Pose<double>& pose) 
   return Eigen::Vector3d(0, 0, 0);
 }
 
-struct LmOptions {
-  int max_iterations = 20;
-  double step_tolerance = 1e-10;   ///< |dw| (rad) and |dt| / (1 + |t|)
-  double cost_tolerance = 1e-12;   ///< relative cost decrease
-  double initial_lambda = 1e-4;    ///< damping relative to diag(H)
-};
+/// Marquardt's initial damping, relative to diag(H).
+constexpr double kLmInitialLambda = 1e-4;
 
-struct LmReport {
-  int iterations = 0;
-  double initial_cost = 0;
-  double final_cost = 0;
-  bool converged = false;
-};
+}  // namespace detail
 
-/// Minimises refine_evaluate over the pose (in place). Never makes the cost worse.
+/// Minimises the problem's cost over the pose from `initial` (object -> camera) with
+/// Levenberg-Marquardt, the losses, iterations and tolerances being the options'. Never makes
+/// the cost worse: without a step that lowers it the result's pose is `initial`. No checks
+/// and no allocation: the caller validates the inputs (refine_pose does).
 HEATPOSE_COMPILE_ON_USE
-LmReport refine_lm(const RefineProblem& pb, Pose<double>& pose, const LmOptions& settings) {
-  LmReport report;
-  Matrix6d_ h;
-  Vector6d_ g;
-  const Eigen::Vector3d pivot = refine_pivot(pb, pose);
-  double cost = refine_evaluate(pb, pose, &h, &g, pivot);
+RefineResult<double> refine_lm(const RefineProblem& pb, const Pose<double>& initial,
+                               const RefineOptions<double>& options) {
+  RefineResult<double> report;
+  report.pose = initial;
+  Pose<double>& pose = report.pose;
+  const RobustLoss loss{options.loss, options.loss_scale};
+  const RobustLoss depth_loss{options.depth_loss, options.depth_loss_scale};
+  detail::Matrix6d_ h;
+  detail::Vector6d_ g;
+  const Eigen::Vector3d pivot = detail::refine_pivot(pb, pose);
+  double cost = detail::refine_evaluate(pb, loss, depth_loss, pose, &h, &g, pivot);
   report.initial_cost = report.final_cost = cost;
   if (!std::isfinite(cost)) return report;
-  double lambda = settings.initial_lambda;
-  for (int it = 0; it < settings.max_iterations; ++it) {
+  double lambda = detail::kLmInitialLambda;
+  for (int it = 0; it < options.max_iterations; ++it) {
     report.iterations = it + 1;
     bool zero_gradient = true, finite_step = true;
     for (int d = 0; d < 6; ++d) zero_gradient = zero_gradient && g(d) == 0;
@@ -220,18 +309,18 @@ LmReport refine_lm(const RefineProblem& pb, Pose<double>& pose, const LmOptions&
     double diag_max = 1.0;
     for (int d = 0; d < 6; ++d) diag_max = std::max(diag_max, h(d, d));
     const double diag_floor = 1e-12 * diag_max;
-    Matrix6d_ a = h;
+    detail::Matrix6d_ a = h;
     for (int d = 0; d < 6; ++d) a(d, d) += lambda * std::max(h(d, d), diag_floor) + diag_floor;
     // a = H + damping is positive definite unless H is rank-deficient in a direction the
     // damping does not reach; a failed factorisation is a rejected step (more damping).
-    Vector6d_ step;
+    detail::Vector6d_ step;
     for (int d = 0; d < 6; ++d) step(d) = -g(d);
-    if (!linalg_cholesky(a)) {
+    if (!detail::linalg_cholesky(a)) {
       lambda *= 8.0;
       if (lambda > 1e12) break;
       continue;
     }
-    linalg_cholesky_solve(a, step);
+    detail::linalg_cholesky_solve(a, step);
     double rot2 = 0, trans2 = 0, t2 = 0;
     for (int d = 0; d < 3; ++d) {
       rot2 += step(d) * step(d);
@@ -240,8 +329,8 @@ LmReport refine_lm(const RefineProblem& pb, Pose<double>& pose, const LmOptions&
     }
     for (int d = 0; d < 6; ++d) finite_step = finite_step && std::isfinite(step(d));
     if (!finite_step) break;
-    if (std::sqrt(rot2) < settings.step_tolerance &&
-        std::sqrt(trans2) < settings.step_tolerance * (1.0 + std::sqrt(t2))) {
+    if (std::sqrt(rot2) < options.step_tolerance &&
+        std::sqrt(trans2) < options.step_tolerance * (1.0 + std::sqrt(t2))) {
       report.converged = true;
       break;
     }
@@ -252,18 +341,18 @@ LmReport refine_lm(const RefineProblem& pb, Pose<double>& pose, const LmOptions&
       for (int c = 0; c < 6; ++c) hs += h(r, c) * step(c);
       predicted -= step(r) * (g(r) + 0.5 * hs);
     }
-    if (predicted <= settings.cost_tolerance * cost) {
+    if (predicted <= options.cost_tolerance * cost) {
       report.converged = true;
       break;
     }
-    const Pose<double> candidate = refine_retract(pose, step, pivot);
-    const double new_cost = refine_evaluate(pb, candidate, nullptr, nullptr, pivot);
+    const Pose<double> candidate = detail::refine_retract(pose, step, pivot);
+    const double new_cost = detail::refine_evaluate(pb, loss, depth_loss, candidate, nullptr, nullptr, pivot);
     if (std::isfinite(new_cost) && new_cost <= cost) {
       const double decrease = cost - new_cost;
       pose = candidate;
-      cost = refine_evaluate(pb, pose, &h, &g, pivot);
+      cost = detail::refine_evaluate(pb, loss, depth_loss, pose, &h, &g, pivot);
       lambda = std::max(lambda * 0.2, 1e-12);
-      if (decrease <= settings.cost_tolerance * cost) {
+      if (decrease <= options.cost_tolerance * cost) {
         report.converged = true;
         break;
       }
@@ -276,5 +365,4 @@ LmReport refine_lm(const RefineProblem& pb, Pose<double>& pose, const LmOptions&
   return report;
 }
 
-}  // namespace detail
 }  // namespace heatpose

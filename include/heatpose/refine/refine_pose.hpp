@@ -25,7 +25,7 @@
 #include "heatpose/core/expected.hpp"
 #include "heatpose/core/pose.hpp"
 #include "heatpose/core/detail/correspondences.hpp"
-#include "heatpose/refine/detail/lm.hpp"
+#include "heatpose/refine/lm.hpp"
 #include "heatpose/refine/robust_loss.hpp"
 
 namespace heatpose {
@@ -46,42 +46,6 @@ struct PointTerms {
 };
 using PointTermsF = PointTerms<float>;
 using PointTermsD = PointTerms<double>;
-
-template <typename Scalar>
-struct RefineOptions {
-  int max_iterations = 25;
-  LossType loss = LossType::Trivial;
-  Scalar loss_scale = Scalar(2);        ///< c of the reprojection loss, px (after Lambda)
-  LossType depth_loss = LossType::Trivial;
-  Scalar depth_loss_scale = Scalar(10);  ///< c of the depth loss, model units
-  Scalar step_tolerance = Scalar(1e-10);
-  Scalar cost_tolerance = Scalar(1e-12);
-
-  /// InvalidArgument naming the field, prefixed by `who`.
-  Status validate(const char* who) const {
-    const auto name = [who] { return std::string(who); };
-    const auto finite_positive = [](Scalar v) { return std::isfinite(static_cast<double>(v)) && v > 0; };
-    if (max_iterations < 0) return Status(ErrorCode::InvalidArgument, name() + ": max_iterations must be >= 0");
-    if (!finite_positive(loss_scale) || !finite_positive(depth_loss_scale))
-      return Status(ErrorCode::InvalidArgument, name() + ": loss_scale and depth_loss_scale must be finite and > 0");
-    if (!(step_tolerance >= 0) || !(cost_tolerance >= 0))
-      return Status(ErrorCode::InvalidArgument, name() + ": step_tolerance and cost_tolerance must be >= 0");
-    return Status::ok();
-  }
-};
-using RefineOptionsF = RefineOptions<float>;
-using RefineOptionsD = RefineOptions<double>;
-
-template <typename Scalar>
-struct RefineResult {
-  Pose<Scalar> pose;
-  int iterations = 0;
-  Scalar initial_cost = 0;  ///< C at the initial pose
-  Scalar final_cost = 0;    ///< C at the returned pose (never above initial_cost)
-  bool converged = false;   ///< a step or cost tolerance was met before max_iterations
-};
-using RefineResultF = RefineResult<float>;
-using RefineResultD = RefineResult<double>;
 
 namespace detail {
 
@@ -149,7 +113,7 @@ Status refine_fill_terms(const char* who, Eigen::Index n, const PointTerms<Scala
 }  // namespace detail
 
 namespace detail {
-/// refine_pose's body; `distortion` as in detail::RefineProblem (null: pinhole).
+/// refine_pose's body; `distortion` as in RefineProblem (null: pinhole).
 template <typename D3, typename D2, typename Scalar>
 Expected<RefineResult<Scalar>> refine_pose_solve(const Eigen::MatrixBase<D3>& points,
                                                  const Eigen::MatrixBase<D2>& image_points,
@@ -163,32 +127,12 @@ Expected<RefineResult<Scalar>> refine_pose_solve(const Eigen::MatrixBase<D3>& po
   detail::RefineBuffers buf;
   buf.x = points.template cast<double>();
   buf.uv = image_points.template cast<double>();
-  detail::RefineProblem pb;
-  pb.x = buf.x.data();
-  pb.uv = buf.uv.data();
-  pb.n = static_cast<int>(points.cols());
-  pb.fx = static_cast<double>(camera.fx);
-  pb.fy = static_cast<double>(camera.fy);
-  pb.cx = static_cast<double>(camera.cx);
-  pb.cy = static_cast<double>(camera.cy);
+  RefineProblem pb = RefineProblem::reprojection(buf.x.data(), buf.uv.data(), static_cast<int>(points.cols()), camera);
   pb.distortion = distortion;
-  pb.loss = RobustLoss{options.loss, static_cast<double>(options.loss_scale)};
-  pb.depth_loss = RobustLoss{options.depth_loss, static_cast<double>(options.depth_loss_scale)};
   if (const Status s = detail::refine_fill_terms("refine_pose", points.cols(), terms, buf, pb); !s) return s.error();
-  detail::LmOptions settings;
-  settings.max_iterations = options.max_iterations;
-  settings.step_tolerance = static_cast<double>(options.step_tolerance);
-  settings.cost_tolerance = static_cast<double>(options.cost_tolerance);
-  Pose<double> pose = initial.template cast<double>();
-  pose.normalize();
-  const detail::LmReport report = detail::refine_lm(pb, pose, settings);
-  RefineResult<Scalar> result;
-  result.pose = pose.template cast<Scalar>();
-  result.iterations = report.iterations;
-  result.initial_cost = static_cast<Scalar>(report.initial_cost);
-  result.final_cost = static_cast<Scalar>(report.final_cost);
-  result.converged = report.converged;
-  return result;
+  Pose<double> start = initial.template cast<double>();
+  start.normalize();
+  return refine_lm(pb, start, options.template cast<double>()).template cast<Scalar>();
 }
 }  // namespace detail
 

@@ -16,7 +16,6 @@
 #pragma once
 
 #include <cmath>
-#include <cstdint>
 #include <string>
 #include <utility>
 #include <vector>
@@ -31,7 +30,6 @@
 #include "heatpose/refine/refine_pose.hpp"
 #include "heatpose/robust/estimators/absolute_pose.hpp"
 #include "heatpose/robust/ransac.hpp"
-#include "heatpose/solvers/detail/common.hpp"
 
 namespace heatpose {
 
@@ -91,100 +89,39 @@ using PnpRansacOptionsF = PnpRansacOptions<float>;
 using PnpRansacOptionsD = PnpRansacOptions<double>;
 
 template <typename Scalar>
-struct PnpRansacResult {
+struct PnpRansacResult : RansacStatus<PnpRansacResult<Scalar>> {
   Pose<Scalar> pose;           ///< cam_T_obj: object -> camera
   InlierMask inliers;          ///< per point: error < threshold_px for `pose`
   int num_inliers = 0;
   int iterations = 0;          ///< minimal samples drawn
   int local_optimizations = 0;
   Scalar inlier_rms_px = 0;    ///< RMS reprojection error over the inliers, px
-  Status status;               ///< why it failed, when it did
-
-  explicit operator bool() const { return static_cast<bool>(status); }
-  const Error& error() const { return status.error(); }
-  /// This result, failed with `why`.
-  PnpRansacResult fail(Status why) {
-    status = std::move(why);
-    return *this;
-  }
 };
 using PnpRansacResultF = PnpRansacResult<float>;
 using PnpRansacResultD = PnpRansacResult<double>;
 
-#if defined(__GNUC__)
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wdeprecated-declarations"
-#endif
-/// The options of solve_pnp_ransac before they split into {ransac, refine, solver,
-/// threshold_px}: kept so that existing code compiles (rename RansacOptions to this).
-template <typename Scalar>
-struct [[deprecated("use PnpRansacOptions: {ransac, refine, solver, threshold_px}")]] LegacyRansacOptions {
-  Scalar threshold_px = Scalar(3);
-  Scalar confidence = Scalar(0.999);
-  int min_iterations = 10;
-  int max_iterations = 10000;
-  std::uint64_t seed = 0x2545F4914F6CDD1Dull;
-  MinimalSolver solver = MinimalSolver::P3P;
-  int epnp_sample_size = 5;
-  bool local_optimization = true;
-  bool final_refinement = true;
-  Sampling sampling = Sampling::Auto;
-  int local_optimization_iterations = 8;
-  int refinement_iterations = 25;
-  Scalar refinement_threshold_scale = Scalar(2);
-  int min_inliers = 0;
-
-  PnpRansacOptions<Scalar> to_pnp_ransac_options() const {
-    PnpRansacOptions<Scalar> o;
-    o.threshold_px = threshold_px;
-    o.ransac.confidence = confidence;
-    o.ransac.min_iterations = min_iterations;
-    o.ransac.max_iterations = max_iterations;
-    o.ransac.seed = seed;
-    o.solver = solver;
-    o.epnp_sample_size = epnp_sample_size;
-    o.ransac.local_optimization = local_optimization;
-    o.ransac.final_refinement = final_refinement;
-    o.ransac.sampling = sampling;
-    o.local_optimization_iterations = local_optimization_iterations;
-    o.refine.max_iterations = refinement_iterations;
-    o.ransac.final_threshold_scale = refinement_threshold_scale;
-    o.ransac.min_inliers = min_inliers;
-    return o;
-  }
-};
-#if defined(__GNUC__)
-#pragma GCC diagnostic pop
-#endif
-
 namespace detail {
 
-/// The estimator over the normalised inputs of one solve_pnp_ransac call.
+/// The estimator over the normalised inputs of one solve_pnp_ransac call; `checked_terms`:
+/// the weights and information matrices refine_fill_terms checked (its depth terms unused).
 template <typename Scalar>
 AbsolutePoseEstimator pnp_estimator(const Matrix3Xd_& x, const Matrix2Xd_& uv, const Matrix2Xd_& xn,
                                     const Matrix3Xd_& bearings, const PinholeCamera<Scalar>& camera, int sample_size,
-                                    const PnpRansacOptions<Scalar>& options, const RefineProblem& checked_terms) {
+                                    const PnpRansacOptions<Scalar>& options, const RefineProblem& checked_terms,
+                                    const Eigen::Matrix2d* distortion) {
   AbsolutePoseEstimator est;
-  est.x = x.data();
-  est.uv = uv.data();
+  est.problem = RefineProblem::reprojection(x.data(), uv.data(), static_cast<int>(x.cols()), camera);
+  est.problem.weights = checked_terms.weights;
+  est.problem.information = checked_terms.information;
+  est.problem.distortion = distortion;
   est.xn = xn.data();
   est.bearings = bearings.data();
-  est.fx = static_cast<double>(camera.fx);
-  est.fy = static_cast<double>(camera.fy);
-  est.cx = static_cast<double>(camera.cx);
-  est.cy = static_cast<double>(camera.cy);
-  est.n = static_cast<int>(x.cols());
   est.minimal_size = sample_size;
-  est.weights = checked_terms.weights;
-  est.information = checked_terms.information;
   est.local_optimization_iterations = options.local_optimization_iterations;
-  est.final_lm.max_iterations = options.refine.max_iterations;
-  est.final_lm.step_tolerance = static_cast<double>(options.refine.step_tolerance);
-  est.final_lm.cost_tolerance = static_cast<double>(options.refine.cost_tolerance);
-  est.final_loss = RobustLoss{options.refine.loss, static_cast<double>(options.refine.loss_scale)};
+  est.final_refine = options.refine.template cast<double>();
   // The planar mirror is an alternative of the final refinement only: no PCA without one.
   est.planar = options.ransac.final_refinement &&
-               solver_is_planar(x.data(), est.n, 1e-3, est.plane_centroid, est.plane_normal);
+               points_are_planar(x.data(), est.problem.n, 1e-3, est.plane_centroid, est.plane_normal);
   return est;
 }
 
@@ -206,7 +143,7 @@ PnpRansacResult<Scalar> pnp_ransac_solve(const Eigen::MatrixBase<D3>& points, co
   if (Status s = detail::check_pnp_input("solve_pnp_ransac", points, image_points, camera, m + 1); !s)
     return result.fail(std::move(s));
   detail::RefineBuffers terms_buffers;
-  detail::RefineProblem checked_terms;
+  RefineProblem checked_terms;
   if (Status s = detail::refine_fill_terms("solve_pnp_ransac", n, terms, terms_buffers, checked_terms); !s)
     return result.fail(std::move(s));
   // Normalise: double copies, normalised image points and unit bearings.
@@ -220,13 +157,11 @@ PnpRansacResult<Scalar> pnp_ransac_solve(const Eigen::MatrixBase<D3>& points, co
     bearings(1, i) = xn(1, i) / len;
     bearings(2, i) = 1.0 / len;
   }
-  AbsolutePoseEstimator est = detail::pnp_estimator(x, uv, xn, bearings, camera, m, options, checked_terms);
-  est.distortion = distortion;
+  const AbsolutePoseEstimator est =
+      detail::pnp_estimator(x, uv, xn, bearings, camera, m, options, checked_terms, distortion);
   // RANSAC (PROSAC when scores are given), with the final refinement inside the engine.
-  std::vector<int> ranking;
-  if (terms.weights && options.ransac.sampling != Sampling::Uniform) ranking = ransac_ranking(checked_terms.weights, est.n);
   const double threshold = static_cast<double>(options.threshold_px);
-  const RansacResult<Pose<double>> best = ransac(est, options.ransac, threshold, ranking.empty() ? nullptr : ranking.data());
+  const RansacResult<Pose<double>> best = ransac_scored(est, options.ransac, threshold, checked_terms.weights);
   result.iterations = best.iterations;
   result.local_optimizations = best.lo_runs;
   if (!best.found)
@@ -287,22 +222,6 @@ PnpRansacResult<Scalar> solve_pnp_ransac(const Eigen::MatrixBase<D3>& points, co
   }
   return detail::pnp_ransac_solve(points, ideal, camera.pinhole(), options, terms, jacobians.data());
 }
-
-#if defined(__GNUC__)
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wdeprecated-declarations"
-#endif
-/// Deprecated spelling: solve_pnp_ransac with the PnP options before they split into
-/// {ransac, refine, solver, threshold_px}; see LegacyRansacOptions.
-template <typename D3, typename D2, typename Scalar>
-[[deprecated("use PnpRansacOptions")]] PnpRansacResult<Scalar> solve_pnp_ransac(
-    const Eigen::MatrixBase<D3>& points, const Eigen::MatrixBase<D2>& image_points, const PinholeCamera<Scalar>& camera,
-    const LegacyRansacOptions<Scalar>& options, const PointTerms<Scalar>& terms = {}) {
-  return solve_pnp_ransac(points, image_points, camera, options.to_pnp_ransac_options(), terms);
-}
-#if defined(__GNUC__)
-#pragma GCC diagnostic pop
-#endif
 
 /// Compiled mode (CMake HEATPOSE_COMPILED=ON, which gives users HEATPOSE_COMPILED_LIBRARY=1):
 /// these instantiations, for S = float and double, are compiled once into heatpose_compiled

@@ -122,25 +122,6 @@ struct RansacResult {
   double score = std::numeric_limits<double>::infinity();  ///< MSAC cost of `model`
 };
 
-/// Deprecated spellings of the engine's types (before every estimator shared RansacOptions).
-template <typename Model>
-using RansacEstimate [[deprecated("use RansacResult")]] = RansacResult<Model>;
-
-/// Deprecated: the engine's flat settings with the threshold inside; use RansacOptions and
-/// pass the threshold to ransac() (or use solve_pnp_ransac / solve_rigid_ransac).
-struct [[deprecated("use RansacOptions<double> and pass the threshold to ransac()")]] RansacSettings {
-  double threshold = 1.0;
-  double confidence = 0.999;
-  int min_iterations = 0;
-  int max_iterations = 10000;
-  std::uint64_t seed = 0x2545F4914F6CDD1Dull;
-  bool local_optimization = true;
-  int lo_steps = 3;
-  bool final_refinement = true;
-  int final_steps = 3;
-  int prosac_uniform_after = 5000;
-};
-
 namespace detail {
 
 /// The number of iterations after which an all-inlier sample has been drawn with the given
@@ -364,6 +345,32 @@ InlierStats ransac_inliers(const Estimator& est, const typename Estimator::Model
   return stats;
 }
 
+/// ransac() as every robust entry point runs it: PROSAC in the order of the per-datum
+/// `scores` (num_data() values, e.g. heatmap peaks) unless options.sampling is Uniform;
+/// uniform sampling when `scores` is null.
+template <typename Estimator, typename Scalar, typename Weight>
+RansacResult<typename Estimator::Model> ransac_scored(const Estimator& est, const RansacOptions<Scalar>& options,
+                                                      double threshold, const Weight* scores) {
+  std::vector<int> ranking;
+  if (scores && options.sampling != Sampling::Uniform) ranking = ransac_ranking(scores, est.num_data());
+  return ransac(est, options, threshold, ranking.empty() ? nullptr : ranking.data());
+}
+
+/// What every robust entry point's result shares (PnpRansacResult, RigidRansacResult): its
+/// status, tested by `if (result)`, and the error when it failed. `Result` is the result type.
+template <typename Result>
+struct RansacStatus {
+  Status status;  ///< why it failed, when it did
+
+  explicit operator bool() const { return static_cast<bool>(status); }
+  const Error& error() const { return status.error(); }
+  /// This result, failed with `why`.
+  Result fail(Status why) {
+    status = std::move(why);
+    return static_cast<const Result&>(*this);
+  }
+};
+
 /// Runs LO-MSAC with `est`: inlier threshold `threshold` (residual units, finite, > 0).
 /// Invalid options (RansacOptions::validate says why) or threshold, or fewer data than a
 /// sample, return found = false without running. `ranking` (nullable): data indices best
@@ -424,29 +431,5 @@ RansacResult<typename Estimator::Model> ransac(const Estimator& est, const Ransa
   }
   return best;
 }
-
-#if defined(__GNUC__)
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wdeprecated-declarations"
-#endif
-/// Deprecated: the engine with the flat RansacSettings.
-template <typename Estimator>
-[[deprecated("use ransac(est, RansacOptions, threshold, ranking)")]] RansacResult<typename Estimator::Model> ransac(
-    const Estimator& est, const RansacSettings& settings, const int* ranking = nullptr) {
-  RansacOptions<double> options;
-  options.confidence = settings.confidence;
-  options.min_iterations = settings.min_iterations;
-  options.max_iterations = settings.max_iterations;
-  options.seed = settings.seed;
-  options.local_optimization = settings.local_optimization;
-  options.local_optimization_steps = settings.lo_steps;
-  options.final_refinement = settings.final_refinement;
-  options.final_steps = settings.final_steps;
-  options.prosac_uniform_after = settings.prosac_uniform_after;
-  return ransac(est, options, settings.threshold, ranking);
-}
-#if defined(__GNUC__)
-#pragma GCC diagnostic pop
-#endif
 
 }  // namespace heatpose

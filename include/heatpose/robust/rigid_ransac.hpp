@@ -44,21 +44,12 @@ using RigidRansacOptionsF = RigidRansacOptions<float>;
 using RigidRansacOptionsD = RigidRansacOptions<double>;
 
 template <typename Scalar>
-struct RigidRansacResult {
+struct RigidRansacResult : RansacStatus<RigidRansacResult<Scalar>> {
   Pose<Scalar> pose;   ///< dst_T_src: dst = R src + t
   InlierMask inliers;  ///< per pair: residual < threshold for `pose`
   int num_inliers = 0;
   int iterations = 0;
   Scalar inlier_rms = 0;  ///< RMS residual over the inliers, model units
-  Status status;
-
-  explicit operator bool() const { return static_cast<bool>(status); }
-  const Error& error() const { return status.error(); }
-  /// This result, failed with `why`.
-  RigidRansacResult fail(Status why) {
-    status = std::move(why);
-    return *this;
-  }
 };
 using RigidRansacResultF = RigidRansacResult<float>;
 using RigidRansacResultD = RigidRansacResult<double>;
@@ -100,10 +91,8 @@ RigidRansacResult<Scalar> solve_rigid_ransac(const Eigen::MatrixBase<DS>& points
   est.dst = dst.data();
   est.weights = scores ? w.data() : nullptr;
   est.n = static_cast<int>(n);
-  std::vector<int> ranking;
-  if (scores && options.ransac.sampling != Sampling::Uniform) ranking = ransac_ranking(w.data(), est.n);
   const double threshold = static_cast<double>(options.threshold);
-  const RansacResult<Pose<double>> best = ransac(est, options.ransac, threshold, ranking.empty() ? nullptr : ranking.data());
+  const RansacResult<Pose<double>> best = ransac_scored(est, options.ransac, threshold, est.weights);
   result.iterations = best.iterations;
   if (!best.found)
     return result.fail(Status(ErrorCode::NoConsensus, "solve_rigid_ransac: no sample gave a transform in " +

@@ -34,7 +34,7 @@
 #include "heatpose/core/camera.hpp"
 #include "heatpose/core/expected.hpp"
 #include "heatpose/core/pose.hpp"
-#include "heatpose/refine/detail/lm.hpp"
+#include "heatpose/refine/lm.hpp"
 #include "heatpose/solvers/detail/common.hpp"
 #include "heatpose/solvers/detail/epnp.hpp"
 
@@ -58,6 +58,34 @@ struct EpnpOptions {
 using EpnpOptionsF = EpnpOptions<float>;
 using EpnpOptionsD = EpnpOptions<double>;
 
+/// EPnP on raw doubles, the form RANSAC's hypotheses use (no checks, no allocation, no
+/// refinement): 3xN object points and 2xN NORMALISED image points ((u - cx) / fx, (v - cy) /
+/// fy), column-major, n >= 4. False when EPnP fails (too few, coincident or collinear
+/// points, no solution in front of the camera); `planar_ratio` as in EpnpOptions.
+HEATPOSE_COMPILE_ON_USE
+bool epnp_normalized(const double* points, const double* normalized_points, int n, double planar_ratio,
+                     Pose<double>& pose) {
+  return detail::solver_epnp(points, normalized_points, n, planar_ratio, pose) == detail::EpnpFailure::None;
+}
+
+/// Whether the n object points (3xN, column-major) lie on a plane: their thinnest principal
+/// axis (standard deviation) is at most `ratio` times the widest (EpnpOptions::planar_ratio).
+/// Writes their centroid and the unit plane normal (the thinnest axis).
+HEATPOSE_COMPILE_ON_USE
+bool points_are_planar(const double* points, int n, double ratio, Eigen::Vector3d& centroid, Eigen::Vector3d& normal) {
+  return detail::solver_is_planar(points, n, ratio, centroid, normal);
+}
+
+/// The other pose of the two-fold planar ambiguity (Schweighofer and Pinz, PAMI 2006) of
+/// `pose` for object points on the plane through `centroid` with unit `normal` (object
+/// frame): it reprojects the plane almost as `pose` does. A starting point: refine it before
+/// comparing reprojection errors (epnp and robust PnP do).
+HEATPOSE_COMPILE_ON_USE
+Pose<double> planar_mirror_pose(const Pose<double>& pose, const Eigen::Vector3d& normal,
+                                const Eigen::Vector3d& centroid) {
+  return detail::solver_planar_mirror(pose, normal, centroid);
+}
+
 /// EPnP on n >= 4 correspondences: 3xN object points, 2xN pixels, pinhole camera.
 /// Fails with InvalidArgument for n < 4, non-finite values or an invalid camera, and with
 /// Degenerate for coincident or collinear object points or when no candidate puts most
@@ -76,21 +104,15 @@ Expected<Pose<Scalar>> epnp(const Eigen::MatrixBase<D3>& points, const Eigen::Ma
   const bool disambiguate = info.planar && options.resolve_planar_ambiguity;
   if (options.refine_iterations > 0 || disambiguate) {
     const detail::Matrix2Xd_ px = image_points.template cast<double>();
-    detail::RefineProblem pb;
-    pb.x = x.data();
-    pb.uv = px.data();
-    pb.n = static_cast<int>(x.cols());
-    pb.fx = static_cast<double>(camera.fx);
-    pb.fy = static_cast<double>(camera.fy);
-    pb.cx = static_cast<double>(camera.cx);
-    pb.cy = static_cast<double>(camera.cy);
-    detail::LmOptions settings;
-    settings.max_iterations = disambiguate ? std::max(options.refine_iterations, 5) : options.refine_iterations;
-    const detail::LmReport first = detail::refine_lm(pb, pose, settings);
+    const RefineProblem pb = RefineProblem::reprojection(x.data(), px.data(), static_cast<int>(x.cols()), camera);
+    RefineOptions<double> lm;  // the defaults' tolerances, no robust loss
+    lm.max_iterations = disambiguate ? std::max(options.refine_iterations, 5) : options.refine_iterations;
+    const RefineResult<double> first = refine_lm(pb, pose, lm);
+    pose = first.pose;
     if (disambiguate) {
-      Pose<double> mirror = detail::solver_planar_mirror(pose, info.normal, info.centroid);
-      const detail::LmReport second = detail::refine_lm(pb, mirror, settings);
-      if (mirror.is_finite() && second.final_cost < first.final_cost) pose = mirror;
+      const RefineResult<double> second =
+          refine_lm(pb, planar_mirror_pose(pose, info.normal, info.centroid), lm);
+      if (second.pose.is_finite() && second.final_cost < first.final_cost) pose = second.pose;
     }
   }
   if (!pose.is_finite()) return Error{ErrorCode::Degenerate, "epnp: no finite solution"};

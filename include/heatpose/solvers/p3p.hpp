@@ -49,6 +49,13 @@ struct P3pSolutions {
 using P3pSolutionsF = P3pSolutions<float>;
 using P3pSolutionsD = P3pSolutions<double>;
 
+/// Lambda Twist on raw doubles, the form RANSAC's hypotheses use (no checks, no allocation):
+/// three object points and three UNIT bearing vectors (camera frame). Writes up to 4 poses
+/// p_cam = R p_obj + t into `poses` and returns their count (0: degenerate, no solution).
+HEATPOSE_COMPILE_ON_USE
+int p3p_lambda_twist(const Eigen::Vector3d points[3], const Eigen::Vector3d bearings[3], Pose<double> poses[4]) {
+  return detail::solver_p3p_lambda_twist(points, bearings, poses);
+}
 
 /// P3P from three object points (3x3, one per column, object frame) and three unit bearing
 /// vectors (3x3, camera frame; normalised here). Up to 4 poses p_cam = R p_obj + t.

@@ -71,6 +71,21 @@ Expected<SimilarityTransform<double>> solver_align(const char* who, const Eigen:
 
 }  // namespace detail
 
+/// The weighted rigid fit on raw doubles, the form RANSAC's hypotheses and refits use (no
+/// checks, no allocation): min sum_k w_i ||dst_i - (R src_i + t)||^2 over the `count` pairs
+/// i = indices[k] (null: the first `count`) of 3xN column-major `src`, `dst`; `weights`
+/// (null: all 1) are indexed by pair. False, with `pose` untouched, for fewer than 3 pairs,
+/// coincident or collinear points, or weights that are negative or sum to 0.
+HEATPOSE_COMPILE_ON_USE
+bool kabsch_fit(const double* src, const double* dst, const double* weights, const int* indices, int count,
+                Pose<double>& pose) {
+  Pose<double> fit;
+  if (detail::solver_rigid_fit(src, dst, weights, indices, count, false, fit, nullptr) != detail::RigidFitFailure::None)
+    return false;
+  pose = fit;
+  return true;
+}
+
 /// Rigid alignment dst ~= R src + t (3xN each, N >= 3, not collinear). Degenerate for
 /// coincident or collinear points; InvalidArgument for non-finite input.
 template <typename DS, typename DD>

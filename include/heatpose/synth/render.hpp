@@ -38,8 +38,6 @@ struct RasterOptions {
   Scalar ambient = Scalar(0.25);   ///< shade = ambient + (1 - ambient) |n . l|
   std::uint8_t background = 40;    ///< grey level where no surface is hit
 };
-template <typename Scalar>
-using RenderOptions [[deprecated("use RasterOptions (heatmap targets: heatpose::HeatmapTargetOptions)")]] = RasterOptions<Scalar>;
 
 /// Row-major images, width x height. `depth` is 0 and `face` is -1 where nothing is hit.
 struct RenderedView {

@@ -3,8 +3,9 @@
 /// parallel_for over [0, n) on a caller's ThreadPool, or on std::threads started for the
 /// call (no OpenMP): the threads (the calling one among them) take the next index from a
 /// shared counter, which balances items of uneven cost. Each item is computed by the same code as
-/// in a serial loop, so results do not depend on the thread count or the schedule. Only
-/// pipeline/parallel.hpp includes this (it costs <thread>).
+/// in a serial loop, so results do not depend on the thread count or the schedule. Only the
+/// batch headers (pipeline/parallel.hpp, heatmap/decode_parallel.hpp) include this (it costs
+/// <thread>).
 #pragma once
 
 #include <algorithm>

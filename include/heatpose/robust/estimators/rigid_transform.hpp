@@ -10,7 +10,7 @@
 
 #include "heatpose/config.hpp"
 #include "heatpose/core/pose.hpp"
-#include "heatpose/solvers/detail/common.hpp"
+#include "heatpose/solvers/rigid.hpp"
 
 namespace heatpose {
 
@@ -27,10 +27,7 @@ struct RigidTransformEstimatorT {
   int num_data() const { return n; }
   int sample_size() const { return 3; }
   int solve_minimal(const int* sample, Model* models) const {
-    return detail::solver_rigid_fit(src, dst, nullptr, sample, 3, false, models[0], nullptr) ==
-                   detail::RigidFitFailure::None
-               ? 1
-               : 0;
+    return kabsch_fit(src, dst, nullptr, sample, 3, models[0]) ? 1 : 0;
   }
   double residual_squared(const Model& pose, int i) const {
     double d2 = 0;
@@ -42,17 +39,9 @@ struct RigidTransformEstimatorT {
     return d2;
   }
   bool refine(const int* indices, int count, Model& pose) const {
-    Pose<double> fit;
-    if (detail::solver_rigid_fit(src, dst, weights, indices, count, false, fit, nullptr) != detail::RigidFitFailure::None)
-      return false;
-    pose = fit;
-    return true;
+    return kabsch_fit(src, dst, weights, indices, count, pose);
   }
 };
 using RigidTransformEstimator = RigidTransformEstimatorT<>;
-
-namespace detail {
-using RigidEstimator = RigidTransformEstimator;  // the name inside heatpose before it was public
-}  // namespace detail
 
 }  // namespace heatpose
