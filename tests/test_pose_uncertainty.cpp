@@ -387,3 +387,52 @@ TEST_CASE("pose_from_keypoints: bad keypoints and options are errors naming the 
   CHECK(few.error().code == ErrorCode::NoConsensus);
   CHECK(few.error().message.find("only 5 of 20 keypoints are valid (need 6)") != std::string::npos);
 }
+
+TEST_CASE("the gate's default uncertainty limits reject poses the keypoints do not determine", "[pipeline][gate]") {
+  // Keypoints scattered at random in a 24 px box (a barely trained network's maps decode to
+  // such peaks): with a 20 px threshold every keypoint is an inlier of some far, tiny pose,
+  // which passed every other check. Its covariance says the data do not determine it.
+  const auto& d = demo();
+  KeypointPoseOptionsD no_limits;
+  no_limits.pnp.threshold_px = 20;
+  no_limits.gate.max_rotation_std_deg = 0;
+  no_limits.gate.max_relative_depth_std = 0;
+  KeypointPoseOptionsD defaults;
+  defaults.pnp.threshold_px = 20;
+  int accepted_without = 0, accepted_with = 0, uncertain = 0;
+  for (std::uint64_t seed = 0; seed < 10; ++seed) {
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<double> u(-12, 12);
+    ImageKeypointsD kp;
+    kp.xy.resize(2, d.keypoints.cols());
+    for (Eigen::Index i = 0; i < kp.size(); ++i) kp.xy.col(i) = Eigen::Vector2d(d.camera.cx + u(rng), d.camera.cy + u(rng));
+    const auto loose = pose_from_keypoints(kp, d.camera, d.keypoints, no_limits);
+    const auto gated = pose_from_keypoints(kp, d.camera, d.keypoints, defaults);
+    if (loose) {
+      ++accepted_without;
+      const double relative_depth = loose.translation_std.z() / loose.pose.t.z();
+      CHECK((loose.rotation_std_deg.maxCoeff() > 30 || relative_depth > 0.25));
+      CHECK(loose.pose.t.z() > 3 * 750);  // far too far: the object is ~750 mm away when it fills such a box
+    }
+    if (gated) ++accepted_with;
+    if (!gated && gated.rejection == GateFailure::Uncertain) ++uncertain;
+  }
+  CHECK(accepted_without >= 8);  // what the gate accepted before its default limits
+  CHECK(accepted_with == 0);
+  CHECK(uncertain == accepted_without);
+
+  // True poses keep passing: the demo's keypoints with 1 px noise, and the same at 5 m.
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> noise(0, 1.0);
+  for (const double z : {750.0, 5000.0}) {
+    const PoseD truth = PoseD::from_axis_angle(Eigen::Vector3d(0.4, -0.7, 0.3), Eigen::Vector3d(30, -20, z));
+    ImageKeypointsD kp;
+    kp.xy.resize(2, d.keypoints.cols());
+    for (Eigen::Index i = 0; i < kp.size(); ++i)
+      kp.xy.col(i) = d.camera.project(Eigen::Vector3d(truth.R * d.keypoints.col(i) + truth.t)) +
+                     Eigen::Vector2d(noise(rng), noise(rng));
+    const auto r = pose_from_keypoints(kp, d.camera, d.keypoints, KeypointPoseOptionsD{});
+    CHECK(r);
+    CHECK(r.rejection == GateFailure::None);
+  }
+}

@@ -252,3 +252,22 @@ def test_signed_head_maps_decode_at_the_default_options(scene):
     negative = np.full((1, 64, 64), -0.5, dtype=np.float32)
     negative[0, 30, 30] = 0.1
     assert not hp.decode_heatmaps(codec, negative).valid[0]
+
+
+def test_the_gate_rejects_poses_the_keypoints_do_not_determine(scene):
+    """Keypoints at random in a 24 px box (a barely trained network's peaks): some far, tiny pose
+    explains them within 20 px; its covariance says the data do not determine it (default limits)."""
+    points, _, _, _ = scene
+    loose_gate = hp.PoseGateOptions(max_rotation_std_deg=0, max_relative_depth_std=0)
+    rejected = 0
+    for seed in range(6):
+        uv = np.array([CAMERA[2], CAMERA[3]]) + np.random.default_rng(seed).uniform(-12, 12, size=(len(points), 2))
+        loose = hp.pose_from_keypoints(uv, CAMERA, points, options=hp.KeypointPoseOptions(
+            pnp=hp.PnpRansacOptions(threshold_px=20.0), gate=loose_gate))
+        gated = hp.pose_from_keypoints(uv, CAMERA, points, options=hp.KeypointPoseOptions(
+            pnp=hp.PnpRansacOptions(threshold_px=20.0)))
+        assert not gated.success
+        if loose.success:
+            assert loose.rotation_std_deg.max() > 30 or loose.translation_std[2] / loose.t[2] > 0.25
+            rejected += gated.rejection == "the pose is more uncertain than allowed"
+    assert rejected >= 4

@@ -26,8 +26,16 @@
 ///    Rejected when the rescaled fit's cost is significantly lower (competitor_f) and s is
 ///    off by more than max_scale_error (measured on the demo: cost ratio 0.81-0.99 at s in
 ///    0.88-1.18 on true crops, 0.10-0.66 at s 1.5-3.8 on corner boxes);
-///  - when a covariance is given and a limit set: every per-axis standard deviation of the
-///    rotation (deg) and of the translation (model units) is within it.
+///  - when a covariance is given: the rotation's standard deviation about every camera axis is
+///    within max_rotation_std_deg (default 30 deg) and the depth's, relative to the object's
+///    depth, within max_relative_depth_std (default 0.25); with the caller's absolute limit,
+///    every translation axis within max_translation_std. The defaults reject only poses the
+///    keypoints do not determine: maps of a barely trained network decoded to keypoints that a
+///    pose 3-10x too far explains within the threshold, with rotation std 60-380 deg and depth
+///    std 1.3-6x the depth, passed every other check (examples/python/train_loop.py after 300
+///    steps: 56-63 of 64 accepted, median ADD 2-8 m), while true poses from noisy target maps
+///    stay within 12 deg and 9% with 8 keypoints, 5 deg and 4% with 50 (32x32 maps, noise 0.05,
+///    200 training crops of the demo drill).
 /// A network that failed, a false detection or a crop that does not hold the object gives
 /// peaks that no pose explains together, so only a few keypoints agree: the fraction is
 /// what separates them; a crop far from where the maps were made shifts a pattern that only
@@ -92,10 +100,13 @@ struct PoseGateOptions {
   Scalar view_margin = Scalar(0.25);
   int image_width = 0;
   int image_height = 0;
-  /// Largest accepted standard deviation of the rotation about any camera axis, degrees,
-  /// and of the translation along any camera axis, model units (0: no limit). Needs the
-  /// pose's covariance.
-  Scalar max_rotation_std_deg = 0;
+  /// Largest accepted standard deviation of the rotation about any camera axis, degrees
+  /// (0: no limit); of the depth along the camera z axis relative to the object centre's
+  /// depth (0: no limit); of the translation along any camera axis, model units (0: no
+  /// limit). Need the pose's covariance. The first two are scale-free sanity limits on by
+  /// default (see the file comment); the third is the caller's accuracy requirement.
+  Scalar max_rotation_std_deg = Scalar(30);
+  Scalar max_relative_depth_std = Scalar(0.25);
   Scalar max_translation_std = 0;
   /// The two competing explanations (see the file comment): the pose is rejected when one
   /// lowers the weighted cost C by more than `competitor_f` residual variances,
@@ -131,6 +142,8 @@ struct PoseGateOptions {
       return Status(ErrorCode::InvalidArgument, name() + "competitor_f must be finite and >= 1");
     if (!(finite(max_scale_error) && max_scale_error >= 1))
       return Status(ErrorCode::InvalidArgument, name() + "max_scale_error must be finite and >= 1");
+    if (!(finite(max_relative_depth_std) && max_relative_depth_std >= 0))
+      return Status(ErrorCode::InvalidArgument, name() + "max_relative_depth_std must be finite and >= 0 (0: no limit)");
     if (!(finite(max_translation_std) && max_translation_std >= 0))
       return Status(ErrorCode::InvalidArgument, name() + "max_translation_std must be finite and >= 0 (0: no limit)");
     return Status::ok();
@@ -243,6 +256,9 @@ GateReport<Scalar> gate_pose(const Pose<Scalar>& cam_T_obj, const Eigen::MatrixB
     const PoseStdDev<Scalar> sd = pose_std_dev(*covariance);
     if (options.max_rotation_std_deg > 0) certain = certain && sd.rotation_deg.maxCoeff() <= options.max_rotation_std_deg;
     if (options.max_translation_std > 0) certain = certain && sd.translation.maxCoeff() <= options.max_translation_std;
+    if (options.max_relative_depth_std > 0)
+      certain = certain && z > 0 &&
+                static_cast<double>(sd.translation.z()) <= static_cast<double>(options.max_relative_depth_std) * z;
   }
   GateFailure why = GateFailure::None;
   if (num_inliers < options.min_inliers) why = GateFailure::FewInliers;
