@@ -382,6 +382,7 @@ class PoseGateOptions:
     image_width: int
     image_height: int
     max_rotation_std_deg: float
+    max_relative_depth_std: float
     max_translation_std: float
     check_mirror: bool
     check_scale: bool
@@ -397,6 +398,7 @@ class PoseGateOptions:
         image_width: int = ...,
         image_height: int = ...,
         max_rotation_std_deg: float = ...,
+        max_relative_depth_std: float = ...,
         max_translation_std: float = ...,
         check_mirror: bool = ...,
         check_scale: bool = ...,
@@ -413,6 +415,7 @@ class PoseGateOptions:
         image_width: int = ...,
         image_height: int = ...,
         max_rotation_std_deg: float = ...,
+        max_relative_depth_std: float = ...,
         max_translation_std: float = ...,
         check_mirror: bool = ...,
         check_scale: bool = ...,
@@ -839,6 +842,7 @@ def gate_pose(
     image_width: int = ...,
     image_height: int = ...,
     max_rotation_std_deg: float = ...,
+    max_relative_depth_std: float = ...,
     max_translation_std: float = ...,
     check_mirror: bool = ...,
     check_scale: bool = ...,

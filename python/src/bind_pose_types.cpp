@@ -90,7 +90,10 @@ void bind_pipeline_options(py::module_& m) {
       .field("view_margin", &GateOptions::view_margin, "the centre may project this fraction outside the image")
       .field("image_width", &GateOptions::image_width, "image width, px (0: no view check)")
       .field("image_height", &GateOptions::image_height, "image height, px (0: no view check)")
-      .field("max_rotation_std_deg", &GateOptions::max_rotation_std_deg, "reject a larger rotation std (0: no limit)")
+      .field("max_rotation_std_deg", &GateOptions::max_rotation_std_deg,
+             "reject a larger rotation std about any camera axis, deg (default 30; 0: no limit)")
+      .field("max_relative_depth_std", &GateOptions::max_relative_depth_std,
+             "reject a larger depth std / depth (default 0.25; 0: no limit)")
       .field("max_translation_std", &GateOptions::max_translation_std, "reject a larger translation std (0: no limit)")
       .field("check_mirror", &GateOptions::check_mirror, "reject when the mirror image explains the keypoints better")
       .field("check_scale", &GateOptions::check_scale, "reject when a rescaled image explains them far better")
