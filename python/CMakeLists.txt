@@ -17,6 +17,14 @@ set_target_properties(heatpose_python PROPERTIES
   OUTPUT_NAME _heatpose
   LIBRARY_OUTPUT_DIRECTORY "${HEATPOSE_PYTHON_OUTPUT_DIR}/heatpose")
 target_link_libraries(heatpose_python PRIVATE heatpose::heatpose)
+# Hot loops at 32-byte boundaries: the decoder's peak scan ran 1.6x slower in this large module than
+# in a small one from the same code, its loop's branch straddling a 32-byte fetch block (AMD EPYC;
+# benchmarks/README.md, "Python per-call overhead"); aligned, it runs as in C++.
+include(CheckCXXCompilerFlag)
+check_cxx_compiler_flag(-falign-loops=64 HEATPOSE_HAVE_ALIGN_LOOPS)
+if(HEATPOSE_HAVE_ALIGN_LOOPS)
+  target_compile_options(heatpose_python PRIVATE -falign-loops=64)
+endif()
 if(TARGET heatpose_dev_flags)
   target_link_libraries(heatpose_python PRIVATE heatpose_dev_flags)
 endif()

@@ -186,22 +186,25 @@ def overhead(args):
         ]
         rows = []
         for name, n, f in calls:
-            cpp = cpp_per_call_us(program, folder, name, n, args.repeats, args.min_time)
-            py = 1e6 * per_call_time(f, n, args.repeats, args.min_time)
-            rows.append((name, n, cpp, py))
-    print(f"\nPer-call overhead of the bindings (medians of {args.repeats}; {maps.shape[1]} keypoints, "
+            # Interleaved pairs (one C++ repetition, then one Python repetition), so that the VM's slow
+            # phases, which last seconds, hit both sides of a pair: the ratio and the overhead are the
+            # medians over the pairs, the times the medians of each side.
+            pairs = [(cpp_per_call_us(program, folder, name, n, 1, args.min_time),
+                      1e6 * per_call_time(f, n, 1, args.min_time)) for _ in range(args.repeats)]
+            rows.append((name, n, statistics.median(c for c, _ in pairs), statistics.median(p for _, p in pairs),
+                         statistics.median(p - c for c, p in pairs), statistics.median(p / c for c, p in pairs)))
+    print(f"\nPer-call overhead of the bindings (medians of {args.repeats} interleaved C++/Python pairs; {maps.shape[1]} keypoints, "
           f"{maps.shape[2]}x{maps.shape[3]} float32 maps; per detection for the batches of 16)\n")
     print("| call | C++ | Python | overhead (Python - C++) | Python / C++ | C++ inside the Python call | goal |")
     print("|---|---|---|---|---|---|---|")
-    for name, n, cpp, py in rows:
-        over = py - cpp
-        met = over * n <= 5.0 or (n == 16 and py <= 1.2 * cpp)
+    for name, n, cpp, py, over, ratio in rows:
+        met = over * n <= 5.0 or (n == 16 and ratio <= 1.2)
         goal = ("met" if met else "not met") + (" (<= 5 us per call)" if n == 1 else " (<= 1.2x or <= 5 us per call)")
         check = f"{inner[name]:.1f} us" if name in inner else "-"
         fn, size = name.split("/")
         label = f"`{fn}`, " + ("1 detection" if n == 1 else "batch of 16, per detection")
         print(f"| {label} | {cpp:.2f} us | {py:.2f} us | {over:+.2f} us{f' ({over * n:+.1f} us per call)' if n > 1 else ''}"
-              f" | {py / cpp:.3f}x | {check} | {goal} |")
+              f" | {ratio:.3f}x | {check} | {goal} |")
     if args.write_inputs:
         print(f"\ninputs kept in {os.path.abspath(args.write_inputs)}")
 
