@@ -35,7 +35,6 @@ struct HeatmapTargetOptions {
   /// Centre each Gaussian on the nearest pixel (value exactly 1 there), CenterNet style.
   bool peak_on_pixel = false;
 };
-using RenderOptions [[deprecated("use HeatmapTargetOptions")]] = HeatmapTargetOptions;
 
 /// What render_heatmaps did for one keypoint.
 template <typename Scalar>

@@ -114,8 +114,6 @@ struct PipelineResult : KeypointPoseResult<Scalar> {
 };
 using PipelineResultF = PipelineResult<float>;
 using PipelineResultD = PipelineResult<double>;
-template <typename Scalar>
-using PoseEstimate = PipelineResult<Scalar>;  ///< the name before results all ended in Result
 
 /// Buffers reused across calls (one per thread), one member per stage: with a workspace, a
 /// steady-state call allocates only inside the solver.

@@ -18,6 +18,108 @@
 namespace heatpose {
 namespace detail {
 
+// Linear algebra only EPnP uses (core/detail/linalg.hpp holds what several modules share).
+
+/// The inverse of the lower-triangular L (from linalg_cholesky); the result is lower
+/// triangular with zeros above the diagonal.
+template <typename Scalar, int N>
+Eigen::Matrix<Scalar, N, N> linalg_lower_inverse(const Eigen::Matrix<Scalar, N, N>& l) {
+  Eigen::Matrix<Scalar, N, N> inv;
+  for (int c = 0; c < N; ++c)
+    for (int r = 0; r < N; ++r) {
+      if (r < c) {
+        inv(r, c) = Scalar(0);
+        continue;
+      }
+      Scalar s = r == c ? Scalar(1) : Scalar(0);
+      for (int k = c; k < r; ++k) s -= l(r, k) * inv(k, c);
+      inv(r, c) = s / l(r, r);
+    }
+  return inv;
+}
+
+/// Least-squares solution of A x = b (R >= C, or underdetermined with zeros in the free
+/// unknowns) by Householder QR with column pivoting: the basic solution, in which the
+/// unknowns of columns whose pivot falls below C * eps * |largest pivot| are zero (the rank
+/// rule of Eigen's ColPivHouseholderQR). Returns the numerical rank.
+template <typename Scalar, int R, int C>
+int linalg_least_squares(const Eigen::Matrix<Scalar, R, C>& matrix, const Eigen::Matrix<Scalar, R, 1>& rhs,
+                         Eigen::Matrix<Scalar, C, 1>& x) {
+  constexpr int D = R < C ? R : C;
+  Scalar a[R][C];
+  Scalar b[R];
+  for (int r = 0; r < R; ++r) {
+    b[r] = rhs(r);
+    for (int c = 0; c < C; ++c) a[r][c] = matrix(r, c);
+  }
+  int perm[C];
+  Scalar norm2[C];
+  for (int c = 0; c < C; ++c) {
+    perm[c] = c;
+    norm2[c] = 0;
+    for (int r = 0; r < R; ++r) norm2[c] += a[r][c] * a[r][c];
+  }
+  Scalar diag[D];
+  Scalar max_pivot = 0;
+  for (int k = 0; k < D; ++k) {
+    // Pivot: the remaining column of largest norm (recomputed: sizes are tiny and this
+    // avoids the downdating cancellation).
+    int best = k;
+    for (int c = k; c < C; ++c) {
+      norm2[c] = 0;
+      for (int r = k; r < R; ++r) norm2[c] += a[r][c] * a[r][c];
+      if (norm2[c] > norm2[best]) best = c;
+    }
+    if (best != k) {
+      for (int r = 0; r < R; ++r) std::swap(a[r][k], a[r][best]);
+      std::swap(perm[k], perm[best]);
+      std::swap(norm2[k], norm2[best]);
+    }
+    const Scalar norm = std::sqrt(norm2[k]);
+    if (!(norm > Scalar(0))) {
+      for (int j = k; j < D; ++j) diag[j] = 0;
+      break;
+    }
+    // Householder reflector H = I - 2 v v^T / (v^T v) mapping column k below row k onto
+    // alpha e_k, alpha of opposite sign to a[k][k] (no cancellation).
+    const Scalar alpha = a[k][k] > 0 ? -norm : norm;
+    Scalar vvec[R];
+    for (int r = k; r < R; ++r) vvec[r] = a[r][k];
+    vvec[k] -= alpha;
+    Scalar vtv = 0;
+    for (int r = k; r < R; ++r) vtv += vvec[r] * vvec[r];
+    if (vtv > Scalar(0)) {
+      for (int c = k + 1; c < C; ++c) {
+        Scalar dot = 0;
+        for (int r = k; r < R; ++r) dot += vvec[r] * a[r][c];
+        const Scalar f = Scalar(2) * dot / vtv;
+        for (int r = k; r < R; ++r) a[r][c] -= f * vvec[r];
+      }
+      Scalar dot = 0;
+      for (int r = k; r < R; ++r) dot += vvec[r] * b[r];
+      const Scalar f = Scalar(2) * dot / vtv;
+      for (int r = k; r < R; ++r) b[r] -= f * vvec[r];
+    }
+    a[k][k] = alpha;
+    for (int r = k + 1; r < R; ++r) a[r][k] = 0;
+    diag[k] = alpha;
+    if (k == 0) max_pivot = std::abs(alpha);
+  }
+  const Scalar threshold = std::numeric_limits<Scalar>::epsilon() * Scalar(D) * max_pivot;
+  int rank = 0;
+  while (rank < D && std::abs(diag[rank]) > threshold) ++rank;
+  Scalar z[C];
+  for (int c = 0; c < C; ++c) z[c] = 0;
+  for (int i = rank - 1; i >= 0; --i) {
+    Scalar s = b[i];
+    for (int c = i + 1; c < rank; ++c) s -= a[i][c] * z[c];
+    z[i] = s / a[i][i];
+  }
+  for (int c = 0; c < C; ++c) x(perm[c]) = z[c];
+  return rank;
+}
+
+
 enum class EpnpFailure { None, TooFew, Coincident, Collinear, NoSolution, BehindCamera };
 
 inline const char* to_string(EpnpFailure f) {

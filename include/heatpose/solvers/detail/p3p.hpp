@@ -17,6 +17,154 @@
 namespace heatpose {
 namespace detail {
 
+// Linear algebra only P3P uses (core/detail/linalg.hpp holds what several modules share).
+
+/// The closed-form counterpart of linalg_symmetric_eigen for 3x3 (upper triangle read):
+/// ascending eigenvalues from the trigonometric solution of the characteristic cubic of the
+/// shifted and scaled matrix B = (A - tr(A)/3 I) / max|A_ij - ...|, and eigenvectors as
+/// kernels of B - lambda I (the largest cross product of two of its rows). The most isolated
+/// eigenvalue is solved first; the second is the kernel within the plane orthogonal to it, so
+/// the vectors stay orthonormal at (near-)double eigenvalues. About 5x faster than Jacobi;
+/// accurate to ~eps |A| (not relatively for tiny eigenvalues: use Jacobi where that matters).
+/// Returns false for non-finite input.
+template <typename Scalar>
+bool linalg_symmetric_eigen3_direct(const Eigen::Matrix<Scalar, 3, 3>& matrix, Eigen::Matrix<Scalar, 3, 1>& values,
+                                    Eigen::Matrix<Scalar, 3, 3>& vectors) {
+  Scalar b[3][3];
+  for (int r = 0; r < 3; ++r)
+    for (int c = r; c < 3; ++c) b[r][c] = b[c][r] = matrix(r, c);
+  const Scalar shift = (b[0][0] + b[1][1] + b[2][2]) / Scalar(3);
+  Scalar scale = 0;
+  for (int r = 0; r < 3; ++r) {
+    b[r][r] -= shift;
+    for (int c = 0; c < 3; ++c) scale = std::max(scale, std::abs(b[r][c]));
+  }
+  if (!std::isfinite(scale) || !std::isfinite(shift)) return false;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) vectors(r, c) = r == c ? Scalar(1) : Scalar(0);
+  if (scale == Scalar(0)) {
+    for (int i = 0; i < 3; ++i) values(i) = shift;
+    return true;
+  }
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) b[r][c] /= scale;
+  // det(B - x I) = -(x^3 - c2 x^2 + c1 x - c0); with x = c2/3 + y the depressed cubic
+  // y^3 - 3 p y - 2 q = 0 has the roots 2 sqrt(p) cos(phi + 2 pi k / 3), 3 phi = atan2(., q).
+  const Scalar c0 = b[0][0] * b[1][1] * b[2][2] + Scalar(2) * b[0][1] * b[0][2] * b[1][2] - b[0][0] * b[1][2] * b[1][2] -
+                    b[1][1] * b[0][2] * b[0][2] - b[2][2] * b[0][1] * b[0][1];
+  const Scalar c1 = b[0][0] * b[1][1] - b[0][1] * b[0][1] + b[0][0] * b[2][2] - b[0][2] * b[0][2] + b[1][1] * b[2][2] -
+                    b[1][2] * b[1][2];
+  const Scalar c2_3 = (b[0][0] + b[1][1] + b[2][2]) / Scalar(3);
+  const Scalar p = std::max((Scalar(3) * c2_3 * c2_3 - c1) / Scalar(3), Scalar(0));
+  const Scalar q = (c0 + c2_3 * (Scalar(2) * c2_3 * c2_3 - c1)) / Scalar(2);
+  const Scalar disc = std::max(p * p * p - q * q, Scalar(0));
+  const Scalar rho = std::sqrt(p), phi = std::atan2(std::sqrt(disc), q) / Scalar(3);
+  const Scalar cs = std::cos(phi), sn = std::sin(phi), sqrt3 = Scalar(1.7320508075688772935);
+  Scalar root[3] = {c2_3 - rho * (cs + sqrt3 * sn), c2_3 - rho * (cs - sqrt3 * sn), c2_3 + Scalar(2) * rho * cs};
+  if (root[0] > root[1]) std::swap(root[0], root[1]);
+  if (root[1] > root[2]) std::swap(root[1], root[2]);
+  if (root[0] > root[1]) std::swap(root[0], root[1]);
+  for (int i = 0; i < 3; ++i) values(i) = root[i] * scale + shift;
+  const Scalar eps = std::numeric_limits<Scalar>::epsilon();
+  if (root[2] - root[0] <= eps) return true;  // B = lambda I to working precision
+  // Unit kernel of m (rank 2): the longest cross product of two rows.
+  auto kernel = [](const Scalar (&m)[3][3], Scalar (&out)[3]) {
+    const Scalar n = std::sqrt(linalg_longest_row_cross(m, out));
+    if (!(n > Scalar(0))) return false;
+    for (int r = 0; r < 3; ++r) out[r] /= n;
+    return true;
+  };
+  const int k = root[2] - root[1] > root[1] - root[0] ? 2 : 0;  // the most isolated root
+  Scalar m[3][3];
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) m[r][c] = b[r][c] - (r == c ? root[k] : Scalar(0));
+  Scalar ek[3];
+  if (!kernel(m, ek)) return true;
+  // The middle root's vector: orthogonal to ek and to the rows of B - root[1] I (projected
+  // onto the plane orthogonal to ek); any unit vector of that plane when they vanish.
+  Scalar best = -1, row[3] = {0, 0, 0};
+  for (int r = 0; r < 3; ++r) {
+    Scalar x[3];
+    for (int c = 0; c < 3; ++c) x[c] = b[r][c] - (r == c ? root[1] : Scalar(0));
+    const Scalar d = x[0] * ek[0] + x[1] * ek[1] + x[2] * ek[2];
+    for (int c = 0; c < 3; ++c) x[c] -= d * ek[c];
+    const Scalar n2 = x[0] * x[0] + x[1] * x[1] + x[2] * x[2];
+    if (n2 > best) {
+      best = n2;
+      for (int c = 0; c < 3; ++c) row[c] = x[c];
+    }
+  }
+  if (!(best > eps * eps)) {  // double root: the axis ek is least aligned with
+    const int a = std::abs(ek[0]) <= std::abs(ek[1]) && std::abs(ek[0]) <= std::abs(ek[2]) ? 0
+                  : std::abs(ek[1]) <= std::abs(ek[2])                                    ? 1
+                                                                                          : 2;
+    for (int c = 0; c < 3; ++c) row[c] = (c == a ? Scalar(1) : Scalar(0)) - ek[a] * ek[c];
+  }
+  Scalar e1[3] = {ek[1] * row[2] - ek[2] * row[1], ek[2] * row[0] - ek[0] * row[2], ek[0] * row[1] - ek[1] * row[0]};
+  const Scalar n1 = std::sqrt(e1[0] * e1[0] + e1[1] * e1[1] + e1[2] * e1[2]);
+  if (!(n1 > Scalar(0))) return true;
+  for (int c = 0; c < 3; ++c) e1[c] /= n1;
+  const Scalar em[3] = {ek[1] * e1[2] - ek[2] * e1[1], ek[2] * e1[0] - ek[0] * e1[2], ek[0] * e1[1] - ek[1] * e1[0]};
+  const int other = 2 - k;
+  for (int r = 0; r < 3; ++r) {
+    vectors(r, k) = ek[r];
+    vectors(r, 1) = e1[r];
+    vectors(r, other) = em[r];
+  }
+  return true;
+}
+
+/// The rotation of the unit quaternion nearest to the one read from m (Shepperd's method on
+/// the largest of trace and diagonal): restores orthonormality of an almost-rotation at a
+/// fraction of an SVD's cost. The caller rules out matrices far from SO(3).
+template <typename Scalar>
+Eigen::Matrix<Scalar, 3, 3> linalg_rotation_via_quaternion(const Eigen::Matrix<Scalar, 3, 3>& m) {
+  const Scalar tr = m(0, 0) + m(1, 1) + m(2, 2);
+  Scalar w, x, y, z;
+  if (tr > m(0, 0) && tr > m(1, 1) && tr > m(2, 2)) {
+    const Scalar s = std::sqrt(tr + Scalar(1)) * Scalar(2);
+    w = s / Scalar(4), x = (m(2, 1) - m(1, 2)) / s, y = (m(0, 2) - m(2, 0)) / s, z = (m(1, 0) - m(0, 1)) / s;
+  } else if (m(0, 0) >= m(1, 1) && m(0, 0) >= m(2, 2)) {
+    const Scalar s = std::sqrt(Scalar(1) + m(0, 0) - m(1, 1) - m(2, 2)) * Scalar(2);
+    w = (m(2, 1) - m(1, 2)) / s, x = s / Scalar(4), y = (m(0, 1) + m(1, 0)) / s, z = (m(0, 2) + m(2, 0)) / s;
+  } else if (m(1, 1) >= m(2, 2)) {
+    const Scalar s = std::sqrt(Scalar(1) + m(1, 1) - m(0, 0) - m(2, 2)) * Scalar(2);
+    w = (m(0, 2) - m(2, 0)) / s, x = (m(0, 1) + m(1, 0)) / s, y = s / Scalar(4), z = (m(1, 2) + m(2, 1)) / s;
+  } else {
+    const Scalar s = std::sqrt(Scalar(1) + m(2, 2) - m(0, 0) - m(1, 1)) * Scalar(2);
+    w = (m(1, 0) - m(0, 1)) / s, x = (m(0, 2) + m(2, 0)) / s, y = (m(1, 2) + m(2, 1)) / s, z = s / Scalar(4);
+  }
+  const Scalar n = std::sqrt(w * w + x * x + y * y + z * z);
+  w /= n, x /= n, y /= n, z /= n;
+  Eigen::Matrix<Scalar, 3, 3> r;
+  r(0, 0) = Scalar(1) - Scalar(2) * (y * y + z * z);
+  r(0, 1) = Scalar(2) * (x * y - w * z);
+  r(0, 2) = Scalar(2) * (x * z + w * y);
+  r(1, 0) = Scalar(2) * (x * y + w * z);
+  r(1, 1) = Scalar(1) - Scalar(2) * (x * x + z * z);
+  r(1, 2) = Scalar(2) * (y * z - w * x);
+  r(2, 0) = Scalar(2) * (x * z - w * y);
+  r(2, 1) = Scalar(2) * (y * z + w * x);
+  r(2, 2) = Scalar(1) - Scalar(2) * (x * x + y * y);
+  return r;
+}
+
+/// m^-1 by cofactors: the rows of the inverse are (c1 x c2, c2 x c0, c0 x c1) / det for the
+/// columns c_i of m. The caller rules out a (near-)singular m.
+template <typename Scalar>
+Eigen::Matrix<Scalar, 3, 3> linalg_inverse3(const Eigen::Matrix<Scalar, 3, 3>& m) {
+  Eigen::Matrix<Scalar, 3, 3> inv;
+  for (int r = 0; r < 3; ++r) {
+    const int a = (r + 1) % 3, b = (r + 2) % 3;  // row r of the inverse: c_a x c_b
+    inv(r, 0) = m(1, a) * m(2, b) - m(2, a) * m(1, b);
+    inv(r, 1) = m(2, a) * m(0, b) - m(0, a) * m(2, b);
+    inv(r, 2) = m(0, a) * m(1, b) - m(1, a) * m(0, b);
+  }
+  const Scalar det = m(0, 0) * inv(0, 0) + m(1, 0) * inv(0, 1) + m(2, 0) * inv(0, 2);
+  return inv / det;
+}
+
+
 /// Gauss-Newton on the three depth equations (see the file comment).
 HEATPOSE_COMPILE_ON_USE
 void solver_p3p_refine_depths(double l[3], double a12, double a13, double a23, double b12, double b13, double b23) {
