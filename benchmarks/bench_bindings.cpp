@@ -221,7 +221,8 @@ void render_heatmaps_n(benchmark::State& state) {
     std::vector<hp::RenderedKeypoint<double>> results(static_cast<std::size_t>(N * d.keypoints));
     hp::Status s;
     if constexpr (N == 1) {
-      s = hp::render_heatmaps(d.codec, kp, hp::TensorView<float, 3>(out.data(), {d.keypoints, h, w}), o, results.data());
+      s = hp::render_heatmaps(d.codec, kp, hp::TensorView<float, 3>(out.data(), {d.keypoints, h, w}), o,
+                              results.data());
     } else {
       s = hp::render_heatmaps(d.codec, kp, hp::TensorView<float, 4>(out.data(), {N, d.keypoints, h, w}), o,
                               results.data());
@@ -238,8 +239,10 @@ int main(int argc, char** argv) {
   std::string dir;
   std::vector<char*> rest;
   for (int i = 0; i < argc; ++i) {
-    if (i > 0 && std::strncmp(argv[i], "--inputs=", 9) == 0) dir = argv[i] + 9;
-    else rest.push_back(argv[i]);
+    if (i > 0 && std::strncmp(argv[i], "--inputs=", 9) == 0)
+      dir = argv[i] + 9;
+    else
+      rest.push_back(argv[i]);
   }
   if (dir.empty()) {
     std::fprintf(stderr,

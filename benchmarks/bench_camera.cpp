@@ -121,8 +121,8 @@ Score score(const std::vector<Problem>& problems, Solve solve) {
 }
 
 void print_row(const char* name, const Score& s, double ref_us) {
-  std::printf("  %-44s %9.3f %9.2f %9.1f %7.2fx %5d\n", name, s.rot_deg, s.trans_mm, s.us, ref_us > 0 ? s.us / ref_us : 1.0,
-              s.failures);
+  std::printf("  %-44s %9.3f %9.2f %9.1f %7.2fx %5d\n", name, s.rot_deg, s.trans_mm, s.us,
+              ref_us > 0 ? s.us / ref_us : 1.0, s.failures);
 }
 
 #if defined(HEATPOSE_HAVE_OPENCV)
@@ -157,7 +157,8 @@ void report_parity() {
     const double t0 = now_us();
     for (const auto& px : g) {
       Eigen::Vector2d xn(0, 0);
-      if (cam.undistort_point(px, xn)) rays.push_back(xn), ours = std::max(ours, (cam.project_normalized(xn) - px).norm());
+      if (cam.undistort_point(px, xn))
+        rays.push_back(xn), ours = std::max(ours, (cam.project_normalized(xn) - px).norm());
     }
     t_ours = (now_us() - t0) / static_cast<double>(g.size());
 #if defined(HEATPOSE_HAVE_OPENCV)
@@ -165,16 +166,21 @@ void report_parity() {
     for (const auto& r : rays) obj.emplace_back(r.x(), r.y(), 1.0);
     std::vector<cv::Point2d> img, src, und;
     const cv::Mat k = cv_k(cam.pinhole()), d(coeffs);
-    if (fisheye) cv::fisheye::projectPoints(obj, img, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), k, d);
-    else cv::projectPoints(obj, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), k, d, img);
+    if (fisheye)
+      cv::fisheye::projectPoints(obj, img, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), k, d);
+    else
+      cv::projectPoints(obj, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), k, d, img);
     proj = 0;
     for (std::size_t i = 0; i < rays.size(); ++i)
-      proj = std::max(proj, (cam.project(Eigen::Vector3d(rays[i].x(), rays[i].y(), 1)) -
-                             Eigen::Vector2d(img[i].x, img[i].y)).norm());
+      proj = std::max(
+          proj,
+          (cam.project(Eigen::Vector3d(rays[i].x(), rays[i].y(), 1)) - Eigen::Vector2d(img[i].x, img[i].y)).norm());
     for (const auto& px : g) src.emplace_back(px.x(), px.y());
     const double t1 = now_us();
-    if (fisheye) cv::fisheye::undistortPoints(src, und, k, d);
-    else cv::undistortPoints(src, und, k, d);
+    if (fisheye)
+      cv::fisheye::undistortPoints(src, und, k, d);
+    else
+      cv::undistortPoints(src, und, k, d);
     t_cv = (now_us() - t1) / static_cast<double>(g.size());
     theirs = 0;
     for (std::size_t i = 0; i < src.size(); ++i)
@@ -336,8 +342,10 @@ int main(int argc, char** argv) {
   bool report_only = false;
   std::vector<char*> args{argv[0]};
   for (int i = 1; i < argc; ++i) {
-    if (std::string(argv[i]) == "--report-only") report_only = true;
-    else args.push_back(argv[i]);
+    if (std::string(argv[i]) == "--report-only")
+      report_only = true;
+    else
+      args.push_back(argv[i]);
   }
   std::printf("# Lens models (LINEMOD intrinsics; medians over 200 problems; times per call, us)\n");
   report_parity();

@@ -30,13 +30,13 @@ constexpr int kSize = 64;
 constexpr int kMaxBatch = 16;
 
 struct Data {
-  Eigen::Matrix2Xd truth_hm;                 // kMaxBatch * kKeypoints positions
-  std::vector<float> f32;                    // [16, 50, 64, 64], noise 0.02
-  std::vector<std::uint16_t> f16;            // the same in IEEE half
-  std::vector<float> render_out;             // [50, 64, 64]
-  std::vector<float> zero;                   // [50, 64, 64] all zero (a ReLU head's hidden keypoints)
-  std::vector<float> signed_maps;            // [50, 64, 64], noise 0.05 not clipped (an MSE head)
-  Eigen::Matrix2Xf keypoints_crop;           // 2 x 50
+  Eigen::Matrix2Xd truth_hm;        // kMaxBatch * kKeypoints positions
+  std::vector<float> f32;           // [16, 50, 64, 64], noise 0.02
+  std::vector<std::uint16_t> f16;   // the same in IEEE half
+  std::vector<float> render_out;    // [50, 64, 64]
+  std::vector<float> zero;          // [50, 64, 64] all zero (a ReLU head's hidden keypoints)
+  std::vector<float> signed_maps;   // [50, 64, 64], noise 0.05 not clipped (an MSE head)
+  Eigen::Matrix2Xf keypoints_crop;  // 2 x 50
 };
 
 const Data& data() {
@@ -215,15 +215,17 @@ void print_ratios(const std::map<std::string, double>& s) {
                     bound * 1e6, t / bound);
       }
   // The fp16 goal: within 1.3x of the same maps in f32, at default compiler flags.
-  std::printf("\n| fp16 vs f32, same run | f16 (F16C when the CPU has it) | f16 portable | f32 | f16 / f32 |\n|---|---|---|---|---|\n");
+  std::printf(
+      "\n| fp16 vs f32, same run | f16 (F16C when the CPU has it) | f16 portable | f32 | f16 / f32 "
+      "|\n|---|---|---|---|---|\n");
   for (const int batch : {1, 16})
     for (const char* r : kRefinementNames) {
       const std::string suffix = std::string(r) + "/batch:" + std::to_string(batch);
       const double f16 = get("Decode/f16/" + suffix), portable = get("Decode/f16-portable/" + suffix),
                    f32 = get("Decode/f32/" + suffix);
       if (f16 < 0 || f32 <= 0) continue;
-      std::printf("| %s | %.1f us | %.1f us | %.1f us | %.2fx |\n", suffix.c_str(), f16 * 1e6, portable * 1e6, f32 * 1e6,
-                  f16 / f32);
+      std::printf("| %s | %.1f us | %.1f us | %.1f us | %.2fx |\n", suffix.c_str(), f16 * 1e6, portable * 1e6,
+                  f32 * 1e6, f16 / f32);
     }
   const double render = get("Render/50x64x64"), memset = get("Memset/50x64x64");
   if (render > 0 && memset > 0)
@@ -275,12 +277,12 @@ void print_accuracy() {
     for (int r = 0; r < 4; ++r) {
       heatpose::DecodeOptions<double> options;
       options.refinement = static_cast<Refinement>(r);
-      const auto kps = c.half ? heatpose::decode_heatmaps(codec,
-                                                          heatpose::float16_view<3>(bits.data(), {n, kSize, kSize},
-                                                                                    {kSize * kSize, kSize, 1}),
-                                                          options)
-                              : heatpose::decode_heatmaps(codec, TensorView<const float, 3>(c.maps.data(), {n, kSize, kSize}),
-                                                          options);
+      const auto kps =
+          c.half
+              ? heatpose::decode_heatmaps(
+                    codec, heatpose::float16_view<3>(bits.data(), {n, kSize, kSize}, {kSize * kSize, kSize, 1}),
+                    options)
+              : heatpose::decode_heatmaps(codec, TensorView<const float, 3>(c.maps.data(), {n, kSize, kSize}), options);
       std::vector<double> e;
       int invalid = 0;
       for (int k = 0; k < n; ++k) {

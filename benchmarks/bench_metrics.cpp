@@ -87,7 +87,8 @@ const heatpose::ObjectModelD& model(Eigen::Index n) {
 double brute_force_adds(const Eigen::Matrix3Xd& p, const PoseD& estimate, const PoseD& truth) {
   const Eigen::Matrix3Xd pe = estimate.apply(p), pg = truth.apply(p);
   double sum = 0;
-  for (Eigen::Index i = 0; i < pg.cols(); ++i) sum += std::sqrt((pe.colwise() - pg.col(i)).colwise().squaredNorm().minCoeff());
+  for (Eigen::Index i = 0; i < pg.cols(); ++i)
+    sum += std::sqrt((pe.colwise() - pg.col(i)).colwise().squaredNorm().minCoeff());
   return sum / static_cast<double>(p.cols());
 }
 
@@ -95,7 +96,8 @@ double brute_force_adds(const Eigen::Matrix3Xd& p, const PoseD& estimate, const 
 double reference_adds(Eigen::Index n) {
   static std::map<Eigen::Index, double> cache;
   auto it = cache.find(n);
-  if (it == cache.end()) it = cache.emplace(n, brute_force_adds(points(n), pairs()[0].estimate, pairs()[0].truth)).first;
+  if (it == cache.end())
+    it = cache.emplace(n, brute_force_adds(points(n), pairs()[0].estimate, pairs()[0].truth)).first;
   return it->second;
 }
 
@@ -239,7 +241,8 @@ class RatioReporter : public benchmark::ConsoleReporter {
   void ReportRuns(const std::vector<Run>& runs) override {
     for (const Run& r : runs) {
       const std::string name = r.run_name.function_name + "/" + r.run_name.args;
-      if (r.run_type == Run::RT_Aggregate && r.aggregate_name == "median") times_[name] = r.GetAdjustedCPUTime() * unit_ms(r);
+      if (r.run_type == Run::RT_Aggregate && r.aggregate_name == "median")
+        times_[name] = r.GetAdjustedCPUTime() * unit_ms(r);
       if (r.run_type == Run::RT_Iteration && !times_.count(name)) times_[name] = r.GetAdjustedCPUTime() * unit_ms(r);
     }
     ConsoleReporter::ReportRuns(runs);
@@ -252,10 +255,11 @@ class RatioReporter : public benchmark::ConsoleReporter {
                   get("BM_ADDS_rebuild_per_pose", n), get("BM_ADDS_brute_force", n));
       std::printf(" | brute/reuse %.0fx | rebuild/reuse %.2fx", get("BM_ADDS_brute_force", n) / reuse,
                   get("BM_ADDS_rebuild_per_pose", n) / reuse);
-      const double o3d_reuse = get("BM_Open3D_ADDS_tree_reuse", n), o3d_rebuild = get("BM_Open3D_ADDS_rebuild_per_pose", n);
+      const double o3d_reuse = get("BM_Open3D_ADDS_tree_reuse", n),
+                   o3d_rebuild = get("BM_Open3D_ADDS_rebuild_per_pose", n);
       if (o3d_reuse > 0)
-        std::printf(" | Open3D KDTreeFlann reuse / ours %.2fx | Open3D ComputePointCloudDistance / ours %.2fx", o3d_reuse / reuse,
-                    o3d_rebuild / reuse);
+        std::printf(" | Open3D KDTreeFlann reuse / ours %.2fx | Open3D ComputePointCloudDistance / ours %.2fx",
+                    o3d_reuse / reuse, o3d_rebuild / reuse);
       std::printf("\n");
     }
   }
@@ -318,10 +322,12 @@ void BM_VsdError_640x480(benchmark::State& state) {
       const double dx = x - 320.0, dy = y - 240.0;
       const auto i = static_cast<std::size_t>(y * 640 + x);
       if (dx * dx + dy * dy < 80.0 * 80.0) gt[i] = static_cast<float>(700 + 0.01 * (dx * dx + dy * dy) / 80);
-      if ((dx - 8) * (dx - 8) + dy * dy < 80.0 * 80.0) est[i] = static_cast<float>(705 + 0.01 * ((dx - 8) * (dx - 8) + dy * dy) / 80);
+      if ((dx - 8) * (dx - 8) + dy * dy < 80.0 * 80.0)
+        est[i] = static_cast<float>(705 + 0.01 * ((dx - 8) * (dx - 8) + dy * dy) / 80);
       test[i] = gt[i] > 0 ? gt[i] : 1200.f;
     }
-  const heatpose::TensorView<const float, 2> t(test.data(), {480, 640}), g(gt.data(), {480, 640}), e(est.data(), {480, 640});
+  const heatpose::TensorView<const float, 2> t(test.data(), {480, 640}), g(gt.data(), {480, 640}),
+      e(est.data(), {480, 640});
   double first = 0;
   for (auto _ : state) {
     auto v = heatpose::vsd_error(t, e, g, cam, 100.0);

@@ -47,7 +47,8 @@ const Dataset& data() {
 
 void report_accuracy(benchmark::State& state, const std::vector<double>& add, const std::vector<double>& rot) {
   const auto& d = data();
-  const double ok = static_cast<double>(std::count_if(add.begin(), add.end(), [&](double e) { return e < 0.1 * d.diameter; }));
+  const double ok =
+      static_cast<double>(std::count_if(add.begin(), add.end(), [&](double e) { return e < 0.1 * d.diameter; }));
   state.counters["ADD<0.1d_%"] = 100.0 * ok / static_cast<double>(std::max<std::size_t>(1, add.size()));
   std::vector<double> r = rot;
   if (!r.empty()) {
@@ -70,7 +71,10 @@ void BM_Decode(benchmark::State& state) {
     if (!s) state.SkipWithError(s.error().message.c_str());
   }
 }
-BENCHMARK(BM_Decode)->Arg(static_cast<int>(Refinement::Argmax))->Arg(static_cast<int>(Refinement::Dark))->ArgName("refinement");
+BENCHMARK(BM_Decode)
+    ->Arg(static_cast<int>(Refinement::Argmax))
+    ->Arg(static_cast<int>(Refinement::Dark))
+    ->ArgName("refinement");
 
 // Batches of N detections ([N, 50, 64, 64]) on 1 or 2 threads (pipeline/parallel.hpp),
 // started per call (pool:0) or a kept ThreadPool's (pool:1); the results are bit-identical
@@ -113,10 +117,15 @@ void BM_EstimatePoseBatch(benchmark::State& state) {
     for (const auto& r : results) ok += r ? 1 : 0;
     benchmark::DoNotOptimize(ok);
   }
-  state.counters["us_per_detection"] = benchmark::Counter(static_cast<double>(n), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  state.counters["us_per_detection"] = benchmark::Counter(
+      static_cast<double>(n), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
   state.counters["success_%"] = 100.0 * ok / n;
 }
-BENCHMARK(BM_EstimatePoseBatch)->ArgsProduct({{8, 32}, {1, 2}, {0, 1}})->ArgNames({"N", "threads", "pool"})->Unit(benchmark::kMicrosecond)->UseRealTime();
+BENCHMARK(BM_EstimatePoseBatch)
+    ->ArgsProduct({{8, 32}, {1, 2}, {0, 1}})
+    ->ArgNames({"N", "threads", "pool"})
+    ->Unit(benchmark::kMicrosecond)
+    ->UseRealTime();
 
 void BM_DecodeBatch(benchmark::State& state) {
   const auto& d = data();
@@ -131,7 +140,11 @@ void BM_DecodeBatch(benchmark::State& state) {
     if (!s) state.SkipWithError(s.error().message.c_str());
   }
 }
-BENCHMARK(BM_DecodeBatch)->ArgsProduct({{8, 32}, {1, 2}, {0, 1}})->ArgNames({"N", "threads", "pool"})->Unit(benchmark::kMicrosecond)->UseRealTime();
+BENCHMARK(BM_DecodeBatch)
+    ->ArgsProduct({{8, 32}, {1, 2}, {0, 1}})
+    ->ArgNames({"N", "threads", "pool"})
+    ->Unit(benchmark::kMicrosecond)
+    ->UseRealTime();
 
 void run_pipeline(benchmark::State& state, const PipelineOptions<double>& options, bool rgbd) {
   const auto& d = data();
@@ -142,7 +155,8 @@ void run_pipeline(benchmark::State& state, const PipelineOptions<double>& option
   for (auto _ : state) {
     const std::size_t i = f++ % d.frames.size();
     const auto& frame = d.frames[i];
-    const auto est = rgbd ? estimate_pose(frame.heatmap_view(), frame.crop, d.camera, d.keypoints, frame.view.depth_view(), options, DepthOptions<double>{}, ws)
+    const auto est = rgbd ? estimate_pose(frame.heatmap_view(), frame.crop, d.camera, d.keypoints,
+                                          frame.view.depth_view(), options, DepthOptions<double>{}, ws)
                           : estimate_pose(frame.heatmap_view(), frame.crop, d.camera, d.keypoints, options, ws.rgb);
     benchmark::DoNotOptimize(est.pose.t.data());
     decode_us += est.timings.decode_us;
@@ -163,7 +177,9 @@ void run_pipeline(benchmark::State& state, const PipelineOptions<double>& option
 
 void BM_EstimatePose_Heatpose(benchmark::State& state) { run_pipeline(state, PipelineOptions<double>(), false); }
 void BM_EstimatePose_HeatposeRgbd(benchmark::State& state) { run_pipeline(state, PipelineOptions<double>(), true); }
-void BM_EstimatePose_PaperConfig(benchmark::State& state) { run_pipeline(state, PipelineOptions<double>::paper(), false); }
+void BM_EstimatePose_PaperConfig(benchmark::State& state) {
+  run_pipeline(state, PipelineOptions<double>::paper(), false);
+}
 BENCHMARK(BM_EstimatePose_Heatpose)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_EstimatePose_HeatposeRgbd)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_EstimatePose_PaperConfig)->Unit(benchmark::kMicrosecond);
@@ -191,7 +207,8 @@ void BM_OpenCV_PaperConfig(benchmark::State& state) {
         img.emplace_back(out[static_cast<std::size_t>(k)].xy.x(), out[static_cast<std::size_t>(k)].xy.y());
       }
     cv::Mat rvec, tvec;
-    const bool ok = obj.size() >= 6 && cv::solvePnPRansac(obj, img, K, cv::noArray(), rvec, tvec, false, 100, 4.0, 0.99);
+    const bool ok =
+        obj.size() >= 6 && cv::solvePnPRansac(obj, img, K, cv::noArray(), rvec, tvec, false, 100, 4.0, 0.99);
     if (f <= d.frames.size()) {
       if (ok) {
         cv::Mat R;

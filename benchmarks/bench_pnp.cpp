@@ -135,8 +135,10 @@ Stats run(const std::vector<Problem>& problems, int reps, const std::function<bo
 void print_row(const std::string& name, const Stats& s, const Stats* ours) {
   std::printf("| %-34s | %9.1f | %6.3f | %6.3f | %6.2f | %6.2f | %5.1f%% |", name.c_str(), s.median_us, s.med_rot,
               s.p90_rot, s.med_t, s.p90_t, s.wrong);
-  if (ours) std::printf(" %6.3f |", ours->median_us / s.median_us);
-  else std::printf("        |");
+  if (ours)
+    std::printf(" %6.3f |", ours->median_us / s.median_us);
+  else
+    std::printf("        |");
   std::printf("\n");
 }
 
@@ -154,8 +156,11 @@ bool cv_solve(const Problem& p, PoseD& pose, int flags, bool ransac, int iterati
   }
   cv::Mat rvec, tvec;
   bool ok = false;
-  if (ransac) ok = cv::solvePnPRansac(obj, img, camera_matrix(), cv::noArray(), rvec, tvec, false, iterations, 8.0f, 0.99, cv::noArray(), flags);
-  else ok = cv::solvePnP(obj, img, camera_matrix(), cv::noArray(), rvec, tvec, false, flags);
+  if (ransac)
+    ok = cv::solvePnPRansac(obj, img, camera_matrix(), cv::noArray(), rvec, tvec, false, iterations, 8.0f, 0.99,
+                            cv::noArray(), flags);
+  else
+    ok = cv::solvePnP(obj, img, camera_matrix(), cv::noArray(), rvec, tvec, false, flags);
   if (!ok || rvec.empty()) return false;
   cv::Mat r;
   cv::Rodrigues(rvec, r);
@@ -192,23 +197,35 @@ void report(const Scene& scene, int reps) {
       print_row("heatpose epnp", ours, nullptr);
       EpnpOptions<double> opt;
       opt.refine_iterations = 5;
-      print_row("heatpose epnp + LM (5 it)", run(problems, reps, [&](const Problem& p, PoseD& pose) {
-                  const auto r = epnp(p.points, p.pixels, cam, opt);
-                  if (r) pose = *r;
-                  return static_cast<bool>(r);
-                }),
+      print_row("heatpose epnp + LM (5 it)",
+                run(problems, reps,
+                    [&](const Problem& p, PoseD& pose) {
+                      const auto r = epnp(p.points, p.pixels, cam, opt);
+                      if (r) pose = *r;
+                      return static_cast<bool>(r);
+                    }),
                 nullptr);
       print_row("oracle: LM from the truth", run(problems, 1, oracle_solve), nullptr);
 #if defined(HEATPOSE_HAVE_OPENCV)
-      print_row("cv::solvePnP EPNP", run(problems, reps, [](const Problem& p, PoseD& pose) { return cv_solve(p, pose, cv::SOLVEPNP_EPNP, false); }), &ours);
-      print_row("cv::solvePnP SQPNP", run(problems, reps, [](const Problem& p, PoseD& pose) { return cv_solve(p, pose, cv::SOLVEPNP_SQPNP, false); }), &ours);
-      print_row("cv::solvePnP ITERATIVE", run(problems, reps, [](const Problem& p, PoseD& pose) { return cv_solve(p, pose, cv::SOLVEPNP_ITERATIVE, false); }), &ours);
+      print_row("cv::solvePnP EPNP",
+                run(problems, reps,
+                    [](const Problem& p, PoseD& pose) { return cv_solve(p, pose, cv::SOLVEPNP_EPNP, false); }),
+                &ours);
+      print_row("cv::solvePnP SQPNP",
+                run(problems, reps,
+                    [](const Problem& p, PoseD& pose) { return cv_solve(p, pose, cv::SOLVEPNP_SQPNP, false); }),
+                &ours);
+      print_row("cv::solvePnP ITERATIVE",
+                run(problems, reps,
+                    [](const Problem& p, PoseD& pose) { return cv_solve(p, pose, cv::SOLVEPNP_ITERATIVE, false); }),
+                &ours);
 #endif
     }
   }
   for (double outliers : {0.3, 0.5, 0.7}) {
     const auto problems = make_problems(scene, 200, 50, outliers, noise, false, 99);
-    std::string title = "RANSAC, n = 50, " + std::to_string(static_cast<int>(outliers * 100)) + "% outliers, noise 2 px";
+    std::string title =
+        "RANSAC, n = 50, " + std::to_string(static_cast<int>(outliers * 100)) + "% outliers, noise 2 px";
     header(title.c_str());
     PnpRansacOptions<double> opt;
     opt.threshold_px = 5.0;  // 2.45 sigma for sigma = 2 px
@@ -221,10 +238,20 @@ void report(const Scene& scene, int reps) {
     print_row("oracle: LM from the truth, true inliers", run(problems, 1, oracle_solve), nullptr);
 #if defined(HEATPOSE_HAVE_OPENCV)
     cv::setNumThreads(1);
-    print_row("cv::solvePnPRansac defaults", run(problems, reps, [](const Problem& p, PoseD& pose) { return cv_solve(p, pose, cv::SOLVEPNP_ITERATIVE, true, 100); }), &ours);
-    print_row("cv::solvePnPRansac P3P", run(problems, reps, [](const Problem& p, PoseD& pose) { return cv_solve(p, pose, cv::SOLVEPNP_P3P, true, 100); }), &ours);
+    print_row("cv::solvePnPRansac defaults",
+              run(problems, reps,
+                  [](const Problem& p, PoseD& pose) { return cv_solve(p, pose, cv::SOLVEPNP_ITERATIVE, true, 100); }),
+              &ours);
+    print_row("cv::solvePnPRansac P3P",
+              run(problems, reps,
+                  [](const Problem& p, PoseD& pose) { return cv_solve(p, pose, cv::SOLVEPNP_P3P, true, 100); }),
+              &ours);
     if (outliers > 0.6)
-      print_row("cv::solvePnPRansac 1000 iterations", run(problems, reps, [](const Problem& p, PoseD& pose) { return cv_solve(p, pose, cv::SOLVEPNP_ITERATIVE, true, 1000); }), &ours);
+      print_row(
+          "cv::solvePnPRansac 1000 iterations",
+          run(problems, reps,
+              [](const Problem& p, PoseD& pose) { return cv_solve(p, pose, cv::SOLVEPNP_ITERATIVE, true, 1000); }),
+          &ours);
 #endif
   }
 }
@@ -283,14 +310,19 @@ int main(int argc, char** argv) {
   std::vector<char*> args{argv[0]};
   for (int i = 1; i < argc; ++i) {
     const std::string a(argv[i]);
-    if (a == "--report-only") report_only = true;
-    else if (a == "--reference-only") small = false;
-    else if (a == "--half" && i + 1 < argc) g_reference.half = std::atof(argv[++i]);
-    else args.push_back(argv[i]);
+    if (a == "--report-only")
+      report_only = true;
+    else if (a == "--reference-only")
+      small = false;
+    else if (a == "--half" && i + 1 < argc)
+      g_reference.half = std::atof(argv[++i]);
+    else
+      args.push_back(argv[i]);
   }
-  std::printf("# PnP report (LINEMOD intrinsics, Gaussian pixel noise; wrong = rotation > %.0f deg or "
-              "translation > %.0f mm; time = median of %d repetitions of the mean per call)\n",
-              kWrongDeg, kWrongMm, reps);
+  std::printf(
+      "# PnP report (LINEMOD intrinsics, Gaussian pixel noise; wrong = rotation > %.0f deg or "
+      "translation > %.0f mm; time = median of %d repetitions of the mean per call)\n",
+      kWrongDeg, kWrongMm, reps);
   report(g_reference, reps);
   if (small) report(kSmall, reps);
   if (report_only) return 0;

@@ -75,7 +75,8 @@ open3d::geometry::PointCloud to_open3d(const Matrix3Xd& p) {
 double min_pairwise(const Matrix3Xd& p, const std::vector<Eigen::Index>& picks) {
   double best = INFINITY;
   for (std::size_t a = 0; a < picks.size(); ++a)
-    for (std::size_t b = a + 1; b < picks.size(); ++b) best = std::min(best, (p.col(picks[a]) - p.col(picks[b])).norm());
+    for (std::size_t b = a + 1; b < picks.size(); ++b)
+      best = std::min(best, (p.col(picks[a]) - p.col(picks[b])).norm());
   return best;
 }
 
@@ -139,11 +140,12 @@ void curvature_ours(benchmark::State& state, Eigen::Index n, bool kdtree) {
   }
   state.counters["mean_curv"] = c.mean();
 #if defined(HEATPOSE_HAVE_OPEN3D)
-  const auto cov = open3d::geometry::PointCloud::EstimatePerPointCovariances(to_open3d(p),
-                                                                              open3d::geometry::KDTreeSearchParamKNN(30));
+  const auto cov = open3d::geometry::PointCloud::EstimatePerPointCovariances(
+      to_open3d(p), open3d::geometry::KDTreeSearchParamKNN(30));
   double worst = 0;
   for (Eigen::Index i = 0; i < n; ++i) {
-    const Eigen::Vector3d ev = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov[static_cast<std::size_t>(i)]).eigenvalues();
+    const Eigen::Vector3d ev =
+        Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov[static_cast<std::size_t>(i)]).eigenvalues();
     const double theirs = ev.sum() > 0 ? std::max(0.0, ev[0]) / ev.sum() : 0.0;
     worst = std::max(worst, std::abs(theirs - c[i]));
   }
@@ -223,7 +225,8 @@ void fps_open3d(benchmark::State& state, Eigen::Index n) {
 void curvature_open3d(benchmark::State& state, Eigen::Index n) {
   const auto cloud = to_open3d(surface_points(n));
   for (auto _ : state) {
-    auto r = open3d::geometry::PointCloud::EstimatePerPointCovariances(cloud, open3d::geometry::KDTreeSearchParamKNN(30));
+    auto r =
+        open3d::geometry::PointCloud::EstimatePerPointCovariances(cloud, open3d::geometry::KDTreeSearchParamKNN(30));
     benchmark::DoNotOptimize(r.data());
   }
 }
@@ -296,8 +299,10 @@ class RatioReporter : public benchmark::ConsoleReporter {
       std::string peer = name;
       peer.replace(pos, 5, "/open3d");
       auto it = times_.find(peer);
-      if (it == times_.end() && name.rfind("fps_workspace/", 0) == 0) it = times_.find("fps/open3d" + name.substr(pos + 5));
-      if (it != times_.end()) std::printf("  %-40s %.3f\n", name.substr(0, pos).append(name.substr(pos + 5)).c_str(), ours / it->second);
+      if (it == times_.end() && name.rfind("fps_workspace/", 0) == 0)
+        it = times_.find("fps/open3d" + name.substr(pos + 5));
+      if (it != times_.end())
+        std::printf("  %-40s %.3f\n", name.substr(0, pos).append(name.substr(pos + 5)).c_str(), ours / it->second);
     }
   }
 
@@ -313,28 +318,45 @@ int main(int argc, char** argv) {
   for (Eigen::Index n : {10000, 100000, 1000000}) {
     const std::string tag = "/N=" + std::to_string(n);
     benchmark::RegisterBenchmark(("fps/ours" + tag).c_str(), fps_ours, n)->Unit(benchmark::kMillisecond);
-    benchmark::RegisterBenchmark(("fps_workspace/ours" + tag).c_str(), fps_ours_workspace, n)->Unit(benchmark::kMillisecond);
+    benchmark::RegisterBenchmark(("fps_workspace/ours" + tag).c_str(), fps_ours_workspace, n)
+        ->Unit(benchmark::kMillisecond);
     benchmark::RegisterBenchmark(("fps_float/ours" + tag).c_str(), fps_ours_float, n)->Unit(benchmark::kMillisecond);
 #if defined(HEATPOSE_HAVE_OPEN3D)
     benchmark::RegisterBenchmark(("fps/open3d" + tag).c_str(), fps_open3d, n)->Unit(benchmark::kMillisecond);
 #endif
   }
-  benchmark::RegisterBenchmark("curvature_k30/ours/N=100000", curvature_ours, 100000, false)->Unit(benchmark::kMillisecond);
-  benchmark::RegisterBenchmark("curvature_k30_kdtree/ours/N=100000", curvature_ours, 100000, true)->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("curvature_k30/ours/N=100000", curvature_ours, 100000, false)
+      ->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("curvature_k30_kdtree/ours/N=100000", curvature_ours, 100000, true)
+      ->Unit(benchmark::kMillisecond);
   benchmark::RegisterBenchmark("kdtree_build/ours/N=100000", kdtree_build_ours, 100000)->Unit(benchmark::kMillisecond);
-  benchmark::RegisterBenchmark("kdtree_knn10_x10000/ours/N=100000", kdtree_knn_ours, 100000)->Unit(benchmark::kMillisecond);
-  benchmark::RegisterBenchmark("diameter_surface/ours/N=100000", diameter_ours, 100000, false)->Unit(benchmark::kMillisecond);
-  benchmark::RegisterBenchmark("diameter_sphere/ours/N=100000", diameter_ours, 100000, true)->Unit(benchmark::kMillisecond);
-  benchmark::RegisterBenchmark("ply_read_binary_buffer/ours/1M_vertices", ply_read_ours, PlyFormat::BinaryLittleEndian)->Unit(benchmark::kMillisecond);
-  benchmark::RegisterBenchmark("ply_read_ascii_buffer/ours/1M_vertices", ply_read_ours, PlyFormat::Ascii)->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("kdtree_knn10_x10000/ours/N=100000", kdtree_knn_ours, 100000)
+      ->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("diameter_surface/ours/N=100000", diameter_ours, 100000, false)
+      ->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("diameter_sphere/ours/N=100000", diameter_ours, 100000, true)
+      ->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("ply_read_binary_buffer/ours/1M_vertices", ply_read_ours, PlyFormat::BinaryLittleEndian)
+      ->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("ply_read_ascii_buffer/ours/1M_vertices", ply_read_ours, PlyFormat::Ascii)
+      ->Unit(benchmark::kMillisecond);
 #if defined(HEATPOSE_HAVE_OPEN3D)
-  benchmark::RegisterBenchmark("curvature_k30/open3d/N=100000", curvature_open3d, 100000)->Unit(benchmark::kMillisecond);
-  benchmark::RegisterBenchmark("kdtree_build/open3d/N=100000", kdtree_build_open3d, 100000)->Unit(benchmark::kMillisecond);
-  benchmark::RegisterBenchmark("kdtree_knn10_x10000/open3d/N=100000", kdtree_knn_open3d, 100000)->Unit(benchmark::kMillisecond);
-  benchmark::RegisterBenchmark("ply_read_binary_file/ours/1M_vertices", ply_read_ours_file, PlyFormat::BinaryLittleEndian)->Unit(benchmark::kMillisecond);
-  benchmark::RegisterBenchmark("ply_read_binary_file/open3d/1M_vertices", ply_read_open3d, PlyFormat::BinaryLittleEndian)->Unit(benchmark::kMillisecond);
-  benchmark::RegisterBenchmark("ply_read_ascii_file/ours/1M_vertices", ply_read_ours_file, PlyFormat::Ascii)->Unit(benchmark::kMillisecond);
-  benchmark::RegisterBenchmark("ply_read_ascii_file/open3d/1M_vertices", ply_read_open3d, PlyFormat::Ascii)->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("curvature_k30/open3d/N=100000", curvature_open3d, 100000)
+      ->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("kdtree_build/open3d/N=100000", kdtree_build_open3d, 100000)
+      ->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("kdtree_knn10_x10000/open3d/N=100000", kdtree_knn_open3d, 100000)
+      ->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("ply_read_binary_file/ours/1M_vertices", ply_read_ours_file,
+                               PlyFormat::BinaryLittleEndian)
+      ->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("ply_read_binary_file/open3d/1M_vertices", ply_read_open3d,
+                               PlyFormat::BinaryLittleEndian)
+      ->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("ply_read_ascii_file/ours/1M_vertices", ply_read_ours_file, PlyFormat::Ascii)
+      ->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("ply_read_ascii_file/open3d/1M_vertices", ply_read_open3d, PlyFormat::Ascii)
+      ->Unit(benchmark::kMillisecond);
 #endif
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;

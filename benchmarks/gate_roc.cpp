@@ -57,8 +57,10 @@ Inputs make_inputs(int n) {
   clean_scene.network.missing_rate = 0.05;
   std::mt19937_64 rng(2026);
   for (int i = 0; i < n; ++i) {
-    in.demo_frames.push_back(*synth::make_frame(s.mesh.vertices, s.mesh.faces, s.keypoints, s.camera, s.codec, demo_scene, rng));
-    in.clean_frames.push_back(*synth::make_frame(s.mesh.vertices, s.mesh.faces, s.keypoints, s.camera, s.codec, clean_scene, rng));
+    in.demo_frames.push_back(
+        *synth::make_frame(s.mesh.vertices, s.mesh.faces, s.keypoints, s.camera, s.codec, demo_scene, rng));
+    in.clean_frames.push_back(
+        *synth::make_frame(s.mesh.vertices, s.mesh.faces, s.keypoints, s.camera, s.codec, clean_scene, rng));
   }
   const auto k = s.keypoints.cols();
   std::uniform_real_distribution<double> crop_px(4.0, 252.0);
@@ -66,7 +68,8 @@ Inputs make_inputs(int n) {
     Eigen::Matrix2Xd peaks(2, k);
     for (Eigen::Index j = 0; j < k; ++j) peaks.col(j) << crop_px(rng), crop_px(rng);
     std::vector<float> maps(static_cast<std::size_t>(k) * 64 * 64);
-    if (!render_heatmaps(s.codec, peaks, TensorView<float, 3>(maps.data(), {k, 64, 64}), HeatmapTargetOptions{}, nullptr))
+    if (!render_heatmaps(s.codec, peaks, TensorView<float, 3>(maps.data(), {k, 64, 64}), HeatmapTargetOptions{},
+                         nullptr))
       std::abort();
     in.random_maps.push_back(std::move(maps));
     in.random_crops.push_back(in.demo_frames[static_cast<std::size_t>(i)].crop);  // a plausible box
@@ -141,8 +144,9 @@ int main(int argc, char** argv) {
   }
   const Inputs in = make_inputs(frames);
   std::printf("pose-validity gate on %d frames of each kind (demo object, 50 keypoints)\n\n", frames);
-  std::printf("| gate | true accepted, demo net | wrong among them | true accepted, cleaner net | random peaks rejected |"
-              " off-object crop rejected (1 / 4 / 16 widths) | near crop rejected (0.25 width) |\n");
+  std::printf(
+      "| gate | true accepted, demo net | wrong among them | true accepted, cleaner net | random peaks rejected |"
+      " off-object crop rejected (1 / 4 / 16 widths) | near crop rejected (0.25 width) |\n");
   std::printf("|---|---|---|---|---|---|---|\n");
   struct Row {
     std::string name;
@@ -169,8 +173,8 @@ int main(int argc, char** argv) {
     const Counts random = run_random(in, row.options);
     const Counts s1 = run_shifted(in, 1, row.options), s4 = run_shifted(in, 4, row.options),
                  s16 = run_shifted(in, 16, row.options), near = run_shifted(in, 0.25, row.options);
-    std::printf("| %s | %.2f%% | %d | %.2f%% | %.2f%% | %.2f / %.2f / %.2f%% | %.2f%% |\n", row.name.c_str(), demo.rate(),
-                demo.wrong, clean.rate(), 100.0 - random.rate(), 100.0 - s1.rate(), 100.0 - s4.rate(),
+    std::printf("| %s | %.2f%% | %d | %.2f%% | %.2f%% | %.2f / %.2f / %.2f%% | %.2f%% |\n", row.name.c_str(),
+                demo.rate(), demo.wrong, clean.rate(), 100.0 - random.rate(), 100.0 - s1.rate(), 100.0 - s4.rate(),
                 100.0 - s16.rate(), 100.0 - near.rate());
   }
   return 0;

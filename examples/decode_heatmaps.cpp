@@ -23,8 +23,8 @@ using heatpose::Refinement;
 using heatpose_examples::Rgb;
 
 constexpr int kKeypoints = 6;
-constexpr int kZoom = 16;     // screen px per heatmap px
-constexpr int kCrop = 7;      // half-size of the shown window, heatmap px
+constexpr int kZoom = 16;  // screen px per heatmap px
+constexpr int kCrop = 7;   // half-size of the shown window, heatmap px
 const char* const kNames[] = {"Argmax", "QuarterOffset", "Dark", "SoftArgmax"};
 const Rgb kColours[] = {heatpose_examples::kRed, heatpose_examples::kBlue, heatpose_examples::kGreen,
                         heatpose_examples::kYellow};
@@ -120,13 +120,15 @@ int main(int argc, char** argv) {
       big.cross(d.x(), d.y(), 6, kColours[r]);
     }
     char label[64];
-    std::snprintf(label, sizeof label, "keypoint %d, map px (%d..%d, %d..%d)", k, x0, x0 + 2 * kCrop, y0, y0 + 2 * kCrop);
+    std::snprintf(label, sizeof label, "keypoint %d, map px (%d..%d, %d..%d)", k, x0, x0 + 2 * kCrop, y0,
+                  y0 + 2 * kCrop);
     big.text(4, 4, label, heatpose_examples::kWhite, 1);
     grid.paste(big, 8 + (k % 3) * (tile + 8), 8 + (k / 3) * (tile + 8));
   }
   char title[96];
   std::snprintf(title, sizeof title, "Decoding noisy heatmaps (noise sigma %.3f), 15x15 map px", noise);
-  std::vector<heatpose_examples::LegendEntry> legend = {{heatpose_examples::Marker::Circle, heatpose_examples::kWhite, "truth"}};
+  std::vector<heatpose_examples::LegendEntry> legend = {
+      {heatpose_examples::Marker::Circle, heatpose_examples::kWhite, "truth"}};
   for (int r = 0; r < 4; ++r) legend.push_back({heatpose_examples::Marker::Cross, kColours[r], kNames[r]});
   const heatpose_examples::Canvas canvas = heatpose_examples::captioned(grid, title, legend);
   if (!canvas.write_png(output)) {

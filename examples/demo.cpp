@@ -52,7 +52,7 @@ struct Config {
 };
 
 struct Record {
-  std::vector<double> errors;         // ADD or ADD-S, mm (inf when no pose)
+  std::vector<double> errors;  // ADD or ADD-S, mm (inf when no pose)
   std::vector<double> errors_per_object[2];
   std::vector<double> rot_deg, trans_mm, time_us;
   int failures = 0;
@@ -95,12 +95,12 @@ bool write_pictures(const std::string& out, const DemoObject& object, const synt
     decoded_hm.col(k) = kp.valid ? kp.xy_hm : Eigen::Vector2d::Constant(std::nan(""));
   }
   const std::string size = std::to_string(codec.heatmap_width) + "x" + std::to_string(codec.heatmap_height);
-  const ex::Canvas heatmaps = ex::captioned(
-      ex::heatmap_grid(frame.heatmap_view(), 10, 2, truth_hm, decoded_hm),
-      "The " + std::to_string(k_count) + " simulated heatmaps of one " + object.name + " frame (" + size +
-          " each, colour: value / map maximum)",
-      {{ex::Marker::Circle, ex::kGreen, "true keypoint"},
-       {ex::Marker::Cross, ex::kRed, "decoded peak (DARK); none: keypoint invalid"}});
+  const ex::Canvas heatmaps =
+      ex::captioned(ex::heatmap_grid(frame.heatmap_view(), 10, 2, truth_hm, decoded_hm),
+                    "The " + std::to_string(k_count) + " simulated heatmaps of one " + object.name + " frame (" + size +
+                        " each, colour: value / map maximum)",
+                    {{ex::Marker::Circle, ex::kGreen, "true keypoint"},
+                     {ex::Marker::Cross, ex::kRed, "decoded peak (DARK); none: keypoint invalid"}});
 
   // 2. Decoded keypoints over the rendered image, zoomed on the object: a window around the
   //    network's crop, upscaled to about 640 px wide.
@@ -122,14 +122,14 @@ bool write_pictures(const std::string& out, const DemoObject& object, const synt
   for (int k = 0; k < k_count; ++k) {
     keypoints.circle(zoom.x(frame.keypoints_image(0, k)), zoom.y(frame.keypoints_image(1, k)), 5.0, ex::kGreen);
     const auto& kp = estimate.keypoints[static_cast<std::size_t>(k)];
-    if (kp.valid) keypoints.cross(zoom.x(kp.xy.x()), zoom.y(kp.xy.y()), 4, estimate.inliers[k] ? ex::kBlue : ex::kRed, 3);
+    if (kp.valid)
+      keypoints.cross(zoom.x(kp.xy.x()), zoom.y(kp.xy.y()), 4, estimate.inliers[k] ? ex::kBlue : ex::kRed, 3);
   }
-  const ex::Canvas keypoints_picture =
-      ex::captioned(keypoints, "Decoded keypoints, one " + object.name + " frame",
-                    {{ex::Marker::Circle, ex::kGreen, "true"},
-                     {ex::Marker::Cross, ex::kBlue, "decoded, inlier"},
-                     {ex::Marker::Cross, ex::kRed, "decoded, outlier"},
-                     {ex::Marker::Line, ex::kYellow, "network crop"}});
+  const ex::Canvas keypoints_picture = ex::captioned(keypoints, "Decoded keypoints, one " + object.name + " frame",
+                                                     {{ex::Marker::Circle, ex::kGreen, "true"},
+                                                      {ex::Marker::Cross, ex::kBlue, "decoded, inlier"},
+                                                      {ex::Marker::Cross, ex::kRed, "decoded, outlier"},
+                                                      {ex::Marker::Line, ex::kYellow, "network crop"}});
 
   // 3. The pose as the object's 3D bounding box: the estimate solid, the truth dashed on top
   //    of it, so both stay visible where they coincide.
@@ -139,13 +139,13 @@ bool write_pictures(const std::string& out, const DemoObject& object, const synt
   char errors[160] = "no pose: the validity gate rejected it";
   if (estimate)
     std::snprintf(errors, sizeof errors, "error: rotation %.2f deg, translation %.1f mm",
-                  rotation_error_deg(estimate.pose, frame.cam_T_obj), translation_error(estimate.pose, frame.cam_T_obj));
-  const ex::Canvas pose_picture =
-      ex::captioned(pose, "Pose of one " + object.name + " frame as a 3D box",
-                    {{ex::Marker::DashedLine, ex::kGreen, "true pose"},
-                     {ex::Marker::Line, ex::kBlue, "estimate (RGB)"},
-                     {ex::Marker::Line, ex::kYellow, "network crop"}},
-                    errors);
+                  rotation_error_deg(estimate.pose, frame.cam_T_obj),
+                  translation_error(estimate.pose, frame.cam_T_obj));
+  const ex::Canvas pose_picture = ex::captioned(pose, "Pose of one " + object.name + " frame as a 3D box",
+                                                {{ex::Marker::DashedLine, ex::kGreen, "true pose"},
+                                                 {ex::Marker::Line, ex::kBlue, "estimate (RGB)"},
+                                                 {ex::Marker::Line, ex::kYellow, "network crop"}},
+                                                errors);
   bool ok = true;
   for (const auto& [name, picture] : {std::pair<const char*, const ex::Canvas*>{"heatmaps.png", &heatmaps},
                                       {"keypoints.png", &keypoints_picture},
@@ -185,7 +185,8 @@ int run_demo(const Camera& camera, const char* camera_name, const DemoRun& run) 
       {"heatpose (DARK, weighted LO-RANSAC)", PipelineOptions<double>(), false},
       {"heatpose + depth (RGB-D, joint)", PipelineOptions<double>(), true},
   };
-  if constexpr (Camera::is_distorted) configs.push_back({"heatpose, lens ignored (pinhole only)", PipelineOptions<double>(), false});
+  if constexpr (Camera::is_distorted)
+    configs.push_back({"heatpose, lens ignored (pinhole only)", PipelineOptions<double>(), false});
   const HeatmapCodec<double> codec = configs[0].options.heatmap.codec;
 
   synth::SceneOptions<double> scene;
@@ -198,10 +199,11 @@ int run_demo(const Camera& camera, const char* camera_name, const DemoRun& run) 
 
   std::printf("heatpose %s demo: %d frames x %zu objects, %d FPS keypoints, %s\n", version_string(), frames,
               objects.size(), num_keypoints, camera_name);
-  std::printf("simulated network: %.1f crop-px noise, %.0f%% outlier peaks, %.0f%% spurious, %.0f%% missing; "
-              "box jitter %.0f%%; depth noise %.1f mm at 1 m\n\n",
-              scene.network.position_noise_px, 100 * scene.network.outlier_rate, 100 * scene.network.spurious_peak_rate,
-              100 * scene.network.missing_rate, 100 * scene.box_jitter, scene.depth_noise_at_1000);
+  std::printf(
+      "simulated network: %.1f crop-px noise, %.0f%% outlier peaks, %.0f%% spurious, %.0f%% missing; "
+      "box jitter %.0f%%; depth noise %.1f mm at 1 m\n\n",
+      scene.network.position_noise_px, 100 * scene.network.outlier_rate, 100 * scene.network.spurious_peak_rate,
+      100 * scene.network.missing_rate, 100 * scene.box_jitter, scene.depth_noise_at_1000);
 
   std::vector<Record> records(configs.size());
   std::vector<RgbdWorkspace<double>> workspaces(configs.size());
@@ -210,7 +212,8 @@ int run_demo(const Camera& camera, const char* camera_name, const DemoRun& run) 
   for (std::size_t o = 0; o < objects.size(); ++o) {
     const DemoObject& object = objects[o];
     for (int f = 0; f < frames; ++f) {
-      auto frame = synth::make_frame(object.mesh.vertices, object.mesh.faces, object.keypoints, camera, codec, scene, rng);
+      auto frame =
+          synth::make_frame(object.mesh.vertices, object.mesh.faces, object.keypoints, camera, codec, scene, rng);
       if (!frame) {
         std::fprintf(stderr, "frame failed: %s\n", frame.error().message.c_str());
         return 1;
@@ -219,12 +222,13 @@ int run_demo(const Camera& camera, const char* camera_name, const DemoRun& run) 
         const auto t0 = std::chrono::steady_clock::now();
         const bool ignore_lens = c == 4;
         const PipelineResult<double> est =
-            configs[c].rgbd ? estimate_pose(frame->heatmap_view(), frame->crop, camera, object.keypoints,
-                                            frame->view.depth_view(), configs[c].options, DepthOptions<double>{}, workspaces[c])
-            : ignore_lens   ? estimate_pose(frame->heatmap_view(), frame->crop, camera.pinhole(), object.keypoints,
-                                            configs[c].options, workspaces[c].rgb)
-                            : estimate_pose(frame->heatmap_view(), frame->crop, camera, object.keypoints,
-                                            configs[c].options, workspaces[c].rgb);
+            configs[c].rgbd
+                ? estimate_pose(frame->heatmap_view(), frame->crop, camera, object.keypoints, frame->view.depth_view(),
+                                configs[c].options, DepthOptions<double>{}, workspaces[c])
+            : ignore_lens ? estimate_pose(frame->heatmap_view(), frame->crop, camera.pinhole(), object.keypoints,
+                                          configs[c].options, workspaces[c].rgb)
+                          : estimate_pose(frame->heatmap_view(), frame->crop, camera, object.keypoints,
+                                          configs[c].options, workspaces[c].rgb);
         const double us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
         Record& r = records[c];
         r.time_us.push_back(us);
@@ -306,16 +310,23 @@ int main(int argc, char** argv) {
       .option("--out", out, "folder for the pictures (created if missing)", "DIR")
       .option("--noise", noise_px, "keypoint noise of the simulated network, crop px", 0.0, 100.0)
       .option("--outliers", outlier_rate, "share of keypoints with an outlier peak", 0.0, 1.0)
-      .option("--distortion", lens, "lens of the camera: none (LINEMOD's pinhole), barrel (OpenCV model, 5 coefficients), "
-              "realsense (a RealSense-like lens), fisheye (cv::fisheye); frames are rendered through it", "MODEL");
+      .option("--distortion", lens,
+              "lens of the camera: none (LINEMOD's pinhole), barrel (OpenCV model, 5 coefficients), "
+              "realsense (a RealSense-like lens), fisheye (cv::fisheye); frames are rendered through it",
+              "MODEL");
   if (const int exit_code = args.parse(argc, argv); exit_code >= 0) return exit_code;
   if (!ex::make_output_dir("demo", out)) return 1;
   const PinholeCameraD pinhole = linemod_camera<double>();
   const DemoRun run{frames, seed, out, noise_px, outlier_rate};
   if (lens == "none") return run_demo(pinhole, "LINEMOD camera", run);
-  if (lens == "barrel") return run_demo(OpenCvCameraD(pinhole, {-0.28, 0.07, 0.0006, -0.0004, -0.008}), "barrel lens (OpenCV, 5 coefficients)", run);
-  if (lens == "realsense") return run_demo(OpenCvCameraD(pinhole, {0.15, -0.35, 0.0012, -0.0018, 0.2}), "RealSense-like lens (OpenCV, 5 coefficients)", run);
-  if (lens == "fisheye") return run_demo(FisheyeCameraD(pinhole, {0.08, -0.02, 0.004, -0.001}), "fisheye lens (cv::fisheye)", run);
+  if (lens == "barrel")
+    return run_demo(OpenCvCameraD(pinhole, {-0.28, 0.07, 0.0006, -0.0004, -0.008}),
+                    "barrel lens (OpenCV, 5 coefficients)", run);
+  if (lens == "realsense")
+    return run_demo(OpenCvCameraD(pinhole, {0.15, -0.35, 0.0012, -0.0018, 0.2}),
+                    "RealSense-like lens (OpenCV, 5 coefficients)", run);
+  if (lens == "fisheye")
+    return run_demo(FisheyeCameraD(pinhole, {0.08, -0.02, 0.004, -0.001}), "fisheye lens (cv::fisheye)", run);
   std::fprintf(stderr, "demo: --distortion must be none, barrel, realsense or fisheye, got '%s'\n", lens.c_str());
   return 2;
 }

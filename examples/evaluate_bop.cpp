@@ -113,7 +113,8 @@ bool load_json(const std::string& path, JsonFile& out, std::string& error) {
   try {
     out.value = json::parse(out.text);
   } catch (const json::parse_error& e) {
-    error = path + ":" + std::to_string(line_at(out.text, e.byte == 0 ? 0 : e.byte - 1)) + ": malformed JSON (" + e.what() + ")";
+    error = path + ":" + std::to_string(line_at(out.text, e.byte == 0 ? 0 : e.byte - 1)) + ": malformed JSON (" +
+            e.what() + ")";
     return false;
   }
   if (!out.value.is_object()) {
@@ -154,7 +155,8 @@ bool read_models_info(const std::string& path, std::map<int, ObjectInfo>& object
   if (!load_json(path, f, error)) return false;
   for (auto it = f.value.begin(); it != f.value.end(); ++it) {
     int id = 0;
-    if (!parse_int_key(it.key(), id)) return error = f.where(it.key()) + ": object key '" + it.key() + "' is not an id", false;
+    if (!parse_int_key(it.key(), id))
+      return error = f.where(it.key()) + ": object key '" + it.key() + "' is not an id", false;
     const json& o = it.value();
     ObjectInfo info;
     if (!o.is_object() || !o.contains("diameter") || !o["diameter"].is_number() || !(o["diameter"].get<double>() > 0))
@@ -184,7 +186,9 @@ bool read_models_info(const std::string& path, std::map<int, ObjectInfo>& object
         std::vector<double> offset;
         if (!s.is_object() || !s.contains("axis") || !s.contains("offset") || !numbers(s["axis"], 3, v) ||
             !numbers(s["offset"], 3, offset))
-          return error = f.where(it.key()) + ": object " + it.key() + ": a continuous symmetry needs 3-number axis and offset", false;
+          return error = f.where(it.key()) + ": object " + it.key() +
+                         ": a continuous symmetry needs 3-number axis and offset",
+                 false;
         heatpose::ContinuousSymmetry<double> c;
         c.axis = Eigen::Vector3d(v[0], v[1], v[2]);
         c.offset = Eigen::Vector3d(offset[0], offset[1], offset[2]);
@@ -208,19 +212,23 @@ bool read_scene(const fs::path& scene_dir, int scene_id, std::vector<GtInstance>
   if (!load_json((scene_dir / "scene_camera.json").string(), cam, error)) return false;
   for (auto it = gt.value.begin(); it != gt.value.end(); ++it) {
     int im_id = 0;
-    if (!parse_int_key(it.key(), im_id)) return error = gt.where(it.key()) + ": image key '" + it.key() + "' is not an id", false;
+    if (!parse_int_key(it.key(), im_id))
+      return error = gt.where(it.key()) + ": image key '" + it.key() + "' is not an id", false;
     std::vector<double> k;
-    if (!cam.value.contains(it.key()) || !cam.value[it.key()].is_object() || !numbers(cam.value[it.key()].value("cam_K", json()), 9, k))
+    if (!cam.value.contains(it.key()) || !cam.value[it.key()].is_object() ||
+        !numbers(cam.value[it.key()].value("cam_K", json()), 9, k))
       return error = cam.path + ":" + std::to_string(line_of_key(cam.text, it.key())) + ": image " + it.key() +
-                     " needs \"cam_K\" (9 numbers)", false;
+                     " needs \"cam_K\" (9 numbers)",
+             false;
     const heatpose::PinholeCameraD camera{k[0], k[4], k[2], k[5]};
-    if (!it.value().is_array()) return error = gt.where(it.key()) + ": image " + it.key() + " must hold a list of annotations", false;
+    if (!it.value().is_array())
+      return error = gt.where(it.key()) + ": image " + it.key() + " must hold a list of annotations", false;
     int index = 0;
     for (const json& a : it.value()) {
       std::vector<double> r, t;
       const std::string what = gt.where(it.key()) + ": image " + it.key() + ", annotation " + std::to_string(index++);
-      if (!a.is_object() || !numbers(a.value("cam_R_m2c", json()), 9, r) || !numbers(a.value("cam_t_m2c", json()), 3, t) ||
-          !a.contains("obj_id") || !a["obj_id"].is_number_integer())
+      if (!a.is_object() || !numbers(a.value("cam_R_m2c", json()), 9, r) ||
+          !numbers(a.value("cam_t_m2c", json()), 3, t) || !a.contains("obj_id") || !a["obj_id"].is_number_integer())
         return error = what + ": needs cam_R_m2c (9 numbers), cam_t_m2c (3 numbers) and an integer obj_id", false;
       Eigen::Matrix3d R;
       for (int q = 0; q < 9; ++q) R(q / 3, q % 3) = r[static_cast<std::size_t>(q)];
@@ -241,7 +249,8 @@ bool read_depth_png(const std::string& path, double scale, std::vector<float>& d
   if (!png_image_begin_read_from_file(&image, path.c_str())) return error = path + ": " + image.message, false;
   image.format = PNG_FORMAT_LINEAR_Y;  // 16-bit grey, no gamma change for 16-bit input
   std::vector<png_uint_16> pixels(PNG_IMAGE_SIZE(image) / 2);
-  if (!png_image_finish_read(&image, nullptr, pixels.data(), 0, nullptr)) return error = path + ": " + image.message, false;
+  if (!png_image_finish_read(&image, nullptr, pixels.data(), 0, nullptr))
+    return error = path + ": " + image.message, false;
   width = static_cast<int>(image.width), height = static_cast<int>(image.height);
   depth.resize(pixels.size());
   for (std::size_t i = 0; i < pixels.size(); ++i) depth[i] = static_cast<float>(pixels[i]) * static_cast<float>(scale);
@@ -315,7 +324,8 @@ heatpose::MeshD cylinder() {  // symmetric about z: radius 30, height 90
   for (int r = 0; r < rings; ++r)
     for (int s = 0; s < segments; ++s) {
       const double a = 2 * 3.14159265358979323846 * s / segments;
-      m.vertices.col(r * segments + s) = Eigen::Vector3d(30 * std::cos(a), 30 * std::sin(a), -45 + 90.0 * r / (rings - 1));
+      m.vertices.col(r * segments + s) =
+          Eigen::Vector3d(30 * std::cos(a), 30 * std::sin(a), -45 + 90.0 * r / (rings - 1));
     }
   m.faces.resize(3, 2 * (rings - 1) * segments);
   int k = 0;
@@ -330,7 +340,8 @@ heatpose::MeshD cylinder() {  // symmetric about z: radius 30, height 90
 
 json pose_json(const PoseD& p, int obj_id) {
   json a;
-  a["cam_R_m2c"] = std::vector<double>{p.R(0, 0), p.R(0, 1), p.R(0, 2), p.R(1, 0), p.R(1, 1), p.R(1, 2), p.R(2, 0), p.R(2, 1), p.R(2, 2)};
+  a["cam_R_m2c"] = std::vector<double>{p.R(0, 0), p.R(0, 1), p.R(0, 2), p.R(1, 0), p.R(1, 1),
+                                       p.R(1, 2), p.R(2, 0), p.R(2, 1), p.R(2, 2)};
   a["cam_t_m2c"] = std::vector<double>{p.t.x(), p.t.y(), p.t.z()};
   a["obj_id"] = obj_id;
   return a;
@@ -392,8 +403,9 @@ int make_sample(const fs::path& dir, const std::string& program) {
     const int copies = im % 4 == 0 ? 2 : 1;
     for (int c = 0; c < copies; ++c) {
       const Eigen::Vector3d axis = Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized();
-      instances.push_back({1, PoseD(Eigen::AngleAxisd(3.0 * u(rng), axis).toRotationMatrix(),
-                                    Eigen::Vector3d(-60 - 120 * c + 15 * g(rng), 40 * (c - 0.5) + 10 * g(rng), 700 + 100 * u(rng)))});
+      instances.push_back(
+          {1, PoseD(Eigen::AngleAxisd(3.0 * u(rng), axis).toRotationMatrix(),
+                    Eigen::Vector3d(-60 - 120 * c + 15 * g(rng), 40 * (c - 0.5) + 10 * g(rng), 700 + 100 * u(rng)))});
     }
     {
       const Eigen::Vector3d axis = Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized();
@@ -435,10 +447,12 @@ int make_sample(const fs::path& dir, const std::string& program) {
       e.scene_id = 1, e.im_id = im, e.obj_id = obj, e.score = u(rng), e.pose = estimate, e.time = 0.02;
       results.push_back(e);
     }
-    for (const auto& [obj, n] : inst_count) targets.push_back({{"scene_id", 1}, {"im_id", im}, {"obj_id", obj}, {"inst_count", n}});
+    for (const auto& [obj, n] : inst_count)
+      targets.push_back({{"scene_id", 1}, {"im_id", im}, {"obj_id", obj}, {"inst_count", n}});
     scene_gt[std::to_string(im)] = annotations;
     scene_gt_info[std::to_string(im)] = gt_info;
-    scene_camera[std::to_string(im)] = {{"cam_K", {cam.fx, 0, cam.cx, 0, cam.fy, cam.cy, 0, 0, 1}}, {"depth_scale", 1.0}};
+    scene_camera[std::to_string(im)] = {{"cam_K", {cam.fx, 0, cam.cx, 0, cam.fy, cam.cy, 0, 0, 1}},
+                                        {"depth_scale", 1.0}};
 #if defined(HEATPOSE_HAVE_PNG) && HEATPOSE_HAVE_PNG
     char name[32];
     std::snprintf(name, sizeof name, "%06d.png", im);
@@ -455,9 +469,10 @@ int make_sample(const fs::path& dir, const std::string& program) {
       !write_text(dir / "results.csv", heatpose::format_bop_results_csv(results)))
     return std::fprintf(stderr, "%s: cannot write the sample\n", dir.string().c_str()), 1;
   const std::string shown = heatpose_examples::shown_path(dir);
-  std::printf("wrote a BOP-format sample to %s (2 objects, 40 images, object 1 twice in every fourth); now run\n"
-              "  %s --dataset %s --symmetric 2\n",
-              shown.c_str(), shell_word(program).c_str(), shell_word(shown).c_str());
+  std::printf(
+      "wrote a BOP-format sample to %s (2 objects, 40 images, object 1 twice in every fourth); now run\n"
+      "  %s --dataset %s --symmetric 2\n",
+      shown.c_str(), shell_word(program).c_str(), shell_word(shown).c_str());
   return 0;
 }
 
@@ -485,8 +500,10 @@ bool read_targets(const fs::path& path, std::vector<heatpose::BopTarget>& target
         !t.contains("inst_count") || !t["scene_id"].is_number_integer() || !t["im_id"].is_number_integer() ||
         !t["obj_id"].is_number_integer() || !t["inst_count"].is_number_integer())
       return error = path.string() + ": target " + std::to_string(targets.size()) +
-                     " needs integer scene_id, im_id, obj_id and inst_count", false;
-    targets.push_back({t["scene_id"].get<int>(), t["im_id"].get<int>(), t["obj_id"].get<int>(), t["inst_count"].get<int>()});
+                     " needs integer scene_id, im_id, obj_id and inst_count",
+             false;
+    targets.push_back(
+        {t["scene_id"].get<int>(), t["im_id"].get<int>(), t["obj_id"].get<int>(), t["inst_count"].get<int>()});
   }
   return true;
 }
@@ -528,11 +545,10 @@ struct Options {
 /// The name in the per-object table: models_info.json's "name", else LINEMOD's for lm / lmo,
 /// else obj_000001 and so on.
 std::string object_name(int id, const ObjectInfo& info, const std::string& dataset_name) {
-  static const char* const linemod[] = {"ape",   "benchvise", "bowl", "cam",         "can",  "cat",  "cup",  "driller",
-                                        "duck",  "eggbox",    "glue", "holepuncher", "iron", "lamp", "phone"};
+  static const char* const linemod[] = {"ape",  "benchvise", "bowl", "cam",         "can",  "cat",  "cup",  "driller",
+                                        "duck", "eggbox",    "glue", "holepuncher", "iron", "lamp", "phone"};
   std::string name = info.name;
-  if (name.empty() && (dataset_name == "lm" || dataset_name == "lmo") && id >= 1 && id <= 15)
-    name = linemod[id - 1];
+  if (name.empty() && (dataset_name == "lm" || dataset_name == "lmo") && id >= 1 && id <= 15) name = linemod[id - 1];
   if (name.empty()) {
     char fallback[32];
     std::snprintf(fallback, sizeof fallback, "obj_%06d", id);
@@ -573,7 +589,8 @@ int evaluate(const fs::path& dataset, const std::string& results_path, Options o
   std::vector<fs::path> scenes;
   for (const auto& entry : fs::directory_iterator(dataset / opt.split, ec))
     if (entry.is_directory()) scenes.push_back(entry.path());
-  if (ec) return std::fprintf(stderr, "error: %s: %s\n", (dataset / opt.split).string().c_str(), ec.message().c_str()), 1;
+  if (ec)
+    return std::fprintf(stderr, "error: %s: %s\n", (dataset / opt.split).string().c_str(), ec.message().c_str()), 1;
   std::sort(scenes.begin(), scenes.end());
   for (const fs::path& s : scenes) {
     int scene_id = 0;
@@ -585,7 +602,8 @@ int evaluate(const fs::path& dataset, const std::string& results_path, Options o
     if (!error.empty()) return std::fprintf(stderr, "error: %s\n", error.c_str()), 1;
     have_gt_info = have_gt_info && found;
     JsonFile cam;
-    if (!load_json((s / "scene_camera.json").string(), cam, error)) return std::fprintf(stderr, "error: %s\n", error.c_str()), 1;
+    if (!load_json((s / "scene_camera.json").string(), cam, error))
+      return std::fprintf(stderr, "error: %s\n", error.c_str()), 1;
     for (const GtInstance& g : gts) {
       ImageData& im = images[{scene_id, g.im_id}];
       im.camera = g.camera;
@@ -598,7 +616,8 @@ int evaluate(const fs::path& dataset, const std::string& results_path, Options o
       gt_table[{scene_id, g.im_id}].push_back({g.obj_id, fract});
     }
   }
-  if (images.empty()) return std::fprintf(stderr, "error: no ground truth found under %s\n", (dataset / opt.split).string().c_str()), 1;
+  if (images.empty())
+    return std::fprintf(stderr, "error: no ground truth found under %s\n", (dataset / opt.split).string().c_str()), 1;
   std::vector<heatpose::BopTarget> targets;
   const fs::path targets_path = dataset / "test_targets_bop19.json";
   const bool have_targets = fs::exists(targets_path);
@@ -614,7 +633,8 @@ int evaluate(const fs::path& dataset, const std::string& results_path, Options o
   for (const heatpose::BopTarget& t : targets) {
     if (!images.count({t.scene_id, t.im_id}))
       return std::fprintf(stderr, "error: target scene %d image %d has no ground truth\n", t.scene_id, t.im_id), 1;
-    if (!info.count(t.obj_id)) return std::fprintf(stderr, "error: target object %d is not in models_info.json\n", t.obj_id), 1;
+    if (!info.count(t.obj_id))
+      return std::fprintf(stderr, "error: target object %d is not in models_info.json\n", t.obj_id), 1;
   }
 
   // Models with their symmetries (MSSD, MSPD) and the ADD / ADD-S choice.
@@ -626,7 +646,8 @@ int evaluate(const fs::path& dataset, const std::string& results_path, Options o
     auto mesh = heatpose::read_mesh<double>((models_dir / name).string());
     if (!mesh) return std::fprintf(stderr, "error: %s\n", mesh.error().message.c_str()), 1;
     auto syms = heatpose::symmetry_transformations<double>(obj.discrete, obj.continuous);
-    if (!syms) return std::fprintf(stderr, "error: models_info.json, object %d: %s\n", id, syms.error().message.c_str()), 1;
+    if (!syms)
+      return std::fprintf(stderr, "error: models_info.json, object %d: %s\n", id, syms.error().message.c_str()), 1;
     heatpose::ObjectModelOptions<double> options;
     options.symmetric = std::find(symmetric_ids.begin(), symmetric_ids.end(), id) != symmetric_ids.end();
     options.diameter = obj.diameter;  // models_info's diameter, as bop_toolkit normalises by
@@ -691,7 +712,8 @@ int evaluate(const fs::path& dataset, const std::string& results_path, Options o
     const ImageData& im = images.at({e.scene_id, e.im_id});
     const heatpose::ObjectModelD& m = models.at(e.obj_id);
     BopErrorRecord base;
-    base.scene_id = e.scene_id, base.im_id = e.im_id, base.obj_id = e.obj_id, base.est_id = est_id, base.score = e.score;
+    base.scene_id = e.scene_id, base.im_id = e.im_id, base.obj_id = e.obj_id, base.est_id = est_id,
+    base.score = e.score;
     BopErrorRecord r_mssd = base, r_mspd = base, r_ad = base, r_vsd = base;
 #if defined(HEATPOSE_HAVE_PNG) && HEATPOSE_HAVE_PNG
     if (vsd_done && depth_image != std::make_pair(e.scene_id, e.im_id)) {
@@ -734,7 +756,8 @@ int evaluate(const fs::path& dataset, const std::string& results_path, Options o
           if (!est_view) return std::fprintf(stderr, "error: rendering object %d failed\n", e.obj_id), 1;
           const heatpose::TensorView<const float, 2> test_view(depth_test.data(), {dh, dw});
           const heatpose::TensorView<const float, 2> gt_depth(cached->second.data(), {dh, dw});
-          auto v = heatpose::vsd_error(test_view, est_view->depth_view(), gt_depth, im.camera, m.diameter(), vsd_options);
+          auto v =
+              heatpose::vsd_error(test_view, est_view->depth_view(), gt_depth, im.camera, m.diameter(), vsd_options);
           if (!v) return std::fprintf(stderr, "error: %s\n", v.error().message.c_str()), 1;
           values = *v;
         }
@@ -760,9 +783,10 @@ int evaluate(const fs::path& dataset, const std::string& results_path, Options o
   std::printf("BOP19 evaluation (bop_toolkit's rules): %d ground-truth targets in %zu images, %zu estimates scored\n",
               all_mssd.num_targets, images.size(), kept.size());
   std::printf("  models: %s; targets: %s; visib_gt_min %g%s\n", models_dir.string().c_str(),
-              have_targets ? "test_targets_bop19.json" : "every instance (no test_targets_bop19.json)", opt.visib_gt_min,
-              have_gt_info ? "" : " (no scene_gt_info.json: visib_fract 1)");
-  std::printf("  MSPD image width %d px (%s); ADD-S objects: %s\n\n", width, width_source.c_str(), symmetric_source.c_str());
+              have_targets ? "test_targets_bop19.json" : "every instance (no test_targets_bop19.json)",
+              opt.visib_gt_min, have_gt_info ? "" : " (no scene_gt_info.json: visib_fract 1)");
+  std::printf("  MSPD image width %d px (%s); ADD-S objects: %s\n\n", width, width_source.c_str(),
+              symmetric_source.c_str());
   std::printf("| error | average recall |\n|---|---|\n");
   double ar_vsd = std::nan("");
   if (vsd_done) {
@@ -783,9 +807,10 @@ int evaluate(const fs::path& dataset, const std::string& results_path, Options o
   // 5 cm 5 deg take the best of the estimate turned by each of the object's symmetry
   // transformations S (estimate o S), as MSSD and MSPD do; for an object without
   // symmetries that is the estimate itself.
-  std::printf("\n| id | name | metric | targets | ADD(-S) < 0.1d (%%) | mean ADD(-S) (mm) | ADD-S AUC 0-100 mm (%%) "
-              "| proj < 5 px, sym (%%) | 5cm 5deg, sym (%%) | AR_VSD [0, 1] | AR_MSSD [0, 1] | AR_MSPD [0, 1] |\n"
-              "|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  std::printf(
+      "\n| id | name | metric | targets | ADD(-S) < 0.1d (%%) | mean ADD(-S) (mm) | ADD-S AUC 0-100 mm (%%) "
+      "| proj < 5 px, sym (%%) | 5cm 5deg, sym (%%) | AR_VSD [0, 1] | AR_MSSD [0, 1] | AR_MSPD [0, 1] |\n"
+      "|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   std::vector<heatpose_examples::Series> series;
   const char* colours[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e"};
   const std::vector<double> fractions = heatpose::linear_thresholds(0.0, 0.3, 61);
@@ -839,16 +864,19 @@ int evaluate(const fs::path& dataset, const std::string& results_path, Options o
     char mean_add[32] = "-";
     if (add_count > 0) std::snprintf(mean_add, sizeof mean_add, "%.1f", add_sum / static_cast<double>(add_count));
     const int n_targets = add_recall.num_targets;
-    while (static_cast<int>(adds_mm.size()) < n_targets) adds_mm.push_back(inf), proj.push_back(inf), curve_errors.push_back(inf);
+    while (static_cast<int>(adds_mm.size()) < n_targets)
+      adds_mm.push_back(inf), proj.push_back(inf), curve_errors.push_back(inf);
     const double auc = n_targets > 0 ? *heatpose::vocap_auc(adds_mm, 100.0) : 0.0;
     const double proj_ok = n_targets > 0 ? *heatpose::accuracy(proj, heatpose::kProjectionThresholdPx) : 0.0;
     char vsd_cell[32] = "-";
-    if (vsd_done) std::snprintf(vsd_cell, sizeof vsd_cell, "%.3f", recalls(t_obj, only(vsd), correct, taus).average_recall);
+    if (vsd_done)
+      std::snprintf(vsd_cell, sizeof vsd_cell, "%.3f", recalls(t_obj, only(vsd), correct, taus).average_recall);
     const std::string name = object_name(id, info.at(id), opt.dataset_name);
     std::printf("| %d | %s | %s | %d | %.2f | %s | %.2f | %.2f | %.2f | %s | %.3f | %.3f |\n", id, name.c_str(),
                 m.symmetric() ? "ADD-S" : "ADD", n_targets, 100 * add_recall.average_recall, mean_add, 100 * auc,
                 100 * proj_ok, n_targets > 0 ? 100.0 * static_cast<double>(cm_deg) / n_targets : 0.0, vsd_cell,
-                recalls(t_obj, only(mssd), correct, 1).average_recall, recalls(t_obj, only(mspd), px, 1).average_recall);
+                recalls(t_obj, only(mssd), correct, 1).average_recall,
+                recalls(t_obj, only(mspd), px, 1).average_recall);
     std::vector<double> thresholds;
     for (double f : fractions) thresholds.push_back(f * m.diameter());
     const auto curve = heatpose::recall_curve(curve_errors, thresholds);
@@ -887,10 +915,10 @@ int main(int argc, char** argv) {
       "  evaluate_bop --make-sample DIR      writes a small BOP-format dataset and its results.csv\n"
       "  evaluate_bop --dataset DIR [--results FILE.csv] [--split test] [--out DIR] [--plot FILE]\n"
       "               [--dataset-name lmo] [--image-width N] [--symmetric 10,11] [--visib-gt-min X] [--no-vsd]");
-  args.option("--make-sample", sample, "write a sample dataset (2 objects, 40 images) and results.csv to DIR, then stop",
-              "DIR")
-      .option("--dataset", dataset, "the BOP dataset to score (models_eval/ or models/, <split>/, test_targets_bop19.json)",
-              "DIR")
+  args.option("--make-sample", sample,
+              "write a sample dataset (2 objects, 40 images) and results.csv to DIR, then stop", "DIR")
+      .option("--dataset", dataset,
+              "the BOP dataset to score (models_eval/ or models/, <split>/, test_targets_bop19.json)", "DIR")
       .option("--results", results, "the estimates in BOP's CSV format (default: <dataset>/results.csv)", "FILE.csv")
       .option("--split", opt.split, "the dataset's folder of test scenes", "NAME")
       .option("--out", out, "folder for recall_curve.svg, created if missing", "DIR")
@@ -902,11 +930,13 @@ int main(int argc, char** argv) {
               "test image width N px, MSPD is scaled by 640 / N; 0 = bop_toolkit's width for the dataset, else the "
               "first depth image's (an error if neither is known)",
               0, 1000000)
-      .option("--symmetric", symmetric, "objects scored with ADD-S (default: bop_toolkit's list for the dataset)", "ID,ID")
+      .option("--symmetric", symmetric, "objects scored with ADD-S (default: bop_toolkit's list for the dataset)",
+              "ID,ID")
       .option("--visib-gt-min", opt.visib_gt_min,
-              "keep ground truths with visib_fract >= X; < 0 = each target's inst_count most visible, as bop_toolkit", -1.0,
-              1.0)
-      .flag("--no-vsd", no_vsd, "skip AR_VSD (and so the BOP19 AR): no rendering, no depth images decoded (the first one's header gives "
+              "keep ground truths with visib_fract >= X; < 0 = each target's inst_count most visible, as bop_toolkit",
+              -1.0, 1.0)
+      .flag("--no-vsd", no_vsd,
+            "skip AR_VSD (and so the BOP19 AR): no rendering, no depth images decoded (the first one's header gives "
             "the MSPD width when the dataset table does not)");
   if (const int exit_code = args.parse(argc, argv); exit_code >= 0) return exit_code;
   auto mistake = [](const std::string& what) {
@@ -931,7 +961,8 @@ int main(int argc, char** argv) {
     return make_sample(sample, program);
   }
   if (dataset.empty()) return mistake("needs --dataset DIR or --make-sample DIR");
-  if (!fs::is_directory(dataset)) return mistake("--dataset: '" + heatpose_examples::shown_path(dataset) + "' is not a folder");
+  if (!fs::is_directory(dataset))
+    return mistake("--dataset: '" + heatpose_examples::shown_path(dataset) + "' is not a folder");
   if (results.empty()) results = (fs::path(dataset) / "results.csv").string();
   if (plot.empty()) {
     if (!heatpose_examples::make_output_dir("evaluate_bop", out)) return 1;

@@ -64,10 +64,13 @@ int main(int argc, char** argv) {
                                             {"CPS TopK", false, CpsMode::TopK},
                                             {"CPS Separated", false, CpsMode::Separated},
                                             {"CPS WeightedFps", false, CpsMode::WeightedFps}};
-  const std::vector<Condition> conditions = {{"1.5 px / 10%", 1.5, 0.10}, {"3 px / 25%", 3.0, 0.25}, {"5 px / 40%", 5.0, 0.40}};
+  const std::vector<Condition> conditions = {
+      {"1.5 px / 10%", 1.5, 0.10}, {"3 px / 25%", 3.0, 0.25}, {"5 px / 40%", 5.0, 0.40}};
 
-  std::printf("ADD accuracy (< 10%% of the %.0f mm diameter) and median pose time, %d frames per cell;\n", diameter, frames);
-  std::printf("columns: keypoint noise (crop px) / outlier-peak rate; 10%% spurious peaks and 5%% missing everywhere.\n\n");
+  std::printf("ADD accuracy (< 10%% of the %.0f mm diameter) and median pose time, %d frames per cell;\n", diameter,
+              frames);
+  std::printf(
+      "columns: keypoint noise (crop px) / outlier-peak rate; 10%% spurious peaks and 5%% missing everywhere.\n\n");
   std::printf("| K | strategy |");
   for (const auto& c : conditions) std::printf(" %s |", c.name);
   std::printf(" us/frame |\n|---|---|");
@@ -88,7 +91,8 @@ int main(int argc, char** argv) {
         int correct = 0;
         PipelineWorkspace<double> ws;
         for (int f = 0; f < frames; ++f) {
-          const auto frame = synth::make_frame(mesh.vertices, mesh.faces, keypoints, camera, options.heatmap.codec, scene, rng);
+          const auto frame =
+              synth::make_frame(mesh.vertices, mesh.faces, keypoints, camera, options.heatmap.codec, scene, rng);
           if (!frame) return std::fprintf(stderr, "keypoint_study: %s\n", frame.error().message.c_str()), 1;
           const auto t0 = std::chrono::steady_clock::now();
           const auto est = estimate_pose(frame->heatmap_view(), frame->crop, camera, keypoints, options, ws);

@@ -73,7 +73,8 @@ Expected<Eigen::Matrix3Xd> read_keypoints(const std::string& path) {
     if (line.empty() || line[0] == '#') continue;
     std::istringstream s(line);
     double x, y, z;
-    if (!(s >> x >> y >> z)) return Error{ErrorCode::ParseError, path + ":" + std::to_string(number) + ": expected x y z"};
+    if (!(s >> x >> y >> z))
+      return Error{ErrorCode::ParseError, path + ":" + std::to_string(number) + ": expected x y z"};
     v.insert(v.end(), {x, y, z});
   }
   Eigen::Matrix3Xd k = Eigen::Map<Eigen::Matrix3Xd>(v.data(), 3, static_cast<Eigen::Index>(v.size() / 3));
@@ -92,7 +93,8 @@ Expected<Manifest> read_manifest(const std::string& dir) {
     m.mean = j.at("input").at("mean").get<double>(), m.std = j.at("input").at("std").get<double>();
     const json& c = j.at("codec");
     m.codec.input_width = c.at("input_width").get<int>(), m.codec.input_height = c.at("input_height").get<int>();
-    m.codec.heatmap_width = c.at("heatmap_width").get<int>(), m.codec.heatmap_height = c.at("heatmap_height").get<int>();
+    m.codec.heatmap_width = c.at("heatmap_width").get<int>(),
+    m.codec.heatmap_height = c.at("heatmap_height").get<int>();
     m.codec.sigma = c.at("sigma").get<double>();
     if (c.at("alignment").get<std::string>() != "pixel_area")
       return Error{ErrorCode::Unsupported, path + ": only the pixel_area alignment is read here"};
@@ -106,7 +108,8 @@ Expected<Manifest> read_manifest(const std::string& dir) {
       bool found = false;
       for (const auto& [name, r] : known)
         if (m.refinement_name == name) m.refinement = r, found = true;
-      if (!found) return Error{ErrorCode::ParseError, path + ": unknown decoding.refinement '" + m.refinement_name + "'"};
+      if (!found)
+        return Error{ErrorCode::ParseError, path + ": unknown decoding.refinement '" + m.refinement_name + "'"};
     }
     const json& cam = j.at("camera");
     m.camera = PinholeCameraD{cam.at("fx").get<double>(), cam.at("fy").get<double>(), cam.at("cx").get<double>(),
@@ -163,8 +166,9 @@ template <typename T>
 TensorView<const T, 3> object_maps(const torch::Tensor& out, const T* data, std::int64_t i, int first, int k) {
   const auto s = out.strides();
   const T* base = data + i * s[0] + first * s[1];
-  return TensorView<const T, 3>(base, {k, static_cast<TensorIndex>(out.size(2)), static_cast<TensorIndex>(out.size(3))},
-                                {static_cast<TensorIndex>(s[1]), static_cast<TensorIndex>(s[2]), static_cast<TensorIndex>(s[3])});
+  return TensorView<const T, 3>(
+      base, {k, static_cast<TensorIndex>(out.size(2)), static_cast<TensorIndex>(out.size(3))},
+      {static_cast<TensorIndex>(s[1]), static_cast<TensorIndex>(s[2]), static_cast<TensorIndex>(s[3])});
 }
 
 bool write_picture(const std::string& path, const Manifest& m, const ModelObject& obj, const Frame& f,
@@ -174,7 +178,8 @@ bool write_picture(const std::string& path, const Manifest& m, const ModelObject
   ex::Canvas crop(w, h);
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {
-      const std::size_t p = 3 * (static_cast<std::size_t>(y) * static_cast<std::size_t>(w) + static_cast<std::size_t>(x));
+      const std::size_t p =
+          3 * (static_cast<std::size_t>(y) * static_cast<std::size_t>(w) + static_cast<std::size_t>(x));
       crop.at(x, y) = ex::Rgb{f.sample.rgb[p], f.sample.rgb[p + 1], f.sample.rgb[p + 2]};
     }
   ex::Canvas big = crop.upscaled(zoom.zoom);
@@ -201,7 +206,8 @@ bool write_picture(const std::string& path, const Manifest& m, const ModelObject
                   obj.symmetric ? "-S" : "", obj.model->add_or_adds(est.pose, f.sample.cam_T_obj).value_or(INFINITY),
                   obj.model->threshold(0.1));
   const ex::Canvas picture = ex::captioned(
-      both, "HeatNet-small on a held-out " + obj.name + " crop, and its " + std::to_string(maps.extent(0)) + " heatmaps",
+      both,
+      "HeatNet-small on a held-out " + obj.name + " crop, and its " + std::to_string(maps.extent(0)) + " heatmaps",
       {{ex::Marker::DashedLine, ex::kGreen, "true pose"},
        {ex::Marker::Line, ex::kBlue, "estimate (RGB, " + m.refinement_name + ")"},
        {ex::Marker::Cross, ex::kYellow, "keypoint, inlier"},
@@ -235,7 +241,9 @@ int main(int argc, char** argv) {
   try {
     net = torch::jit::load(m.model_file);
   } catch (const c10::Error& e) {
-    return std::fprintf(stderr, "libtorch_pose: %s: cannot load the model (%s)\n", m.model_file.c_str(), e.what_without_backtrace()), 1;
+    return std::fprintf(stderr, "libtorch_pose: %s: cannot load the model (%s)\n", m.model_file.c_str(),
+                        e.what_without_backtrace()),
+           1;
   }
   net.eval();
 
@@ -267,10 +275,11 @@ int main(int argc, char** argv) {
   configs.push_back(dark_depth);
   configs.push_back({"paper + depth", paper, true});
 
-  std::printf("model %s: input %dx%d, maps %dx%d (sigma %.1f, %s decoding), %zu objects; %d held-out frames each "
-              "(seed %llu)\n",
-              m.model_file.c_str(), m.width, m.height, m.codec.heatmap_width, m.codec.heatmap_height, m.codec.sigma,
-              m.refinement_name.c_str(), m.objects.size(), frames, static_cast<unsigned long long>(m.heldout_seed));
+  std::printf(
+      "model %s: input %dx%d, maps %dx%d (sigma %.1f, %s decoding), %zu objects; %d held-out frames each "
+      "(seed %llu)\n",
+      m.model_file.c_str(), m.width, m.height, m.codec.heatmap_width, m.codec.heatmap_height, m.codec.sigma,
+      m.refinement_name.c_str(), m.objects.size(), frames, static_cast<unsigned long long>(m.heldout_seed));
   std::vector<Score> scores(configs.size());
   for (Score& s : scores) s.correct_per_object.assign(m.objects.size(), 0);
   std::vector<RgbdWorkspace<double>> workspaces(configs.size());
@@ -293,8 +302,8 @@ int main(int argc, char** argv) {
       torch::Tensor input = torch::empty({n, 3, m.height, m.width});
       for (int i = 0; i < n; ++i) {
         auto rng = synth::training_sample_rng(m.heldout_seed + o, static_cast<std::uint64_t>(first + i));
-        auto s = synth::make_training_sample(obj.mesh.vertices, obj.mesh.faces, obj.keypoints, m.camera, m.width, m.height,
-                                             sample_options, rng);
+        auto s = synth::make_training_sample(obj.mesh.vertices, obj.mesh.faces, obj.keypoints, m.camera, m.width,
+                                             m.height, sample_options, rng);
         if (!s) return std::fprintf(stderr, "libtorch_pose: %s\n", s.error().message.c_str()), 1;
         Frame f{std::move(*s), {}};
         synth::RasterOptions<double> raster;
@@ -314,9 +323,11 @@ int main(int argc, char** argv) {
       if (output.dim() != 4 || output.size(0) != n || output.size(2) != m.codec.heatmap_height ||
           output.size(3) != m.codec.heatmap_width || output.scalar_type() != torch::kFloat)
         return std::fprintf(stderr, "libtorch_pose: the network's output is not [N, C, %d, %d] float\n",
-                            m.codec.heatmap_height, m.codec.heatmap_width), 1;
+                            m.codec.heatmap_height, m.codec.heatmap_width),
+               1;
       if (obj.first_channel + k > output.size(1))
-        return std::fprintf(stderr, "libtorch_pose: object %s needs channels beyond the output's\n", obj.name.c_str()), 1;
+        return std::fprintf(stderr, "libtorch_pose: object %s needs channels beyond the output's\n", obj.name.c_str()),
+               1;
       const torch::Tensor output_half = output.to(torch::kHalf);
       const float* data = output.data_ptr<float>();
       const Float16* half_data = reinterpret_cast<const Float16*>(output_half.data_ptr<at::Half>());
@@ -329,9 +340,11 @@ int main(int argc, char** argv) {
           const Config& config = configs[c];
           const auto t1 = std::chrono::steady_clock::now();
           const PipelineResult<double> est =
-              config.rgbd ? estimate_pose(maps, f.sample.crop, m.camera, obj.keypoints, depth, config.options, DepthOptions<double>{}, workspaces[c])
-              : config.half ? estimate_pose(maps_half, f.sample.crop, m.camera, obj.keypoints, config.options, workspaces[c].rgb)
-                            : estimate_pose(maps, f.sample.crop, m.camera, obj.keypoints, config.options, workspaces[c].rgb);
+              config.rgbd ? estimate_pose(maps, f.sample.crop, m.camera, obj.keypoints, depth, config.options,
+                                          DepthOptions<double>{}, workspaces[c])
+              : config.half
+                  ? estimate_pose(maps_half, f.sample.crop, m.camera, obj.keypoints, config.options, workspaces[c].rgb)
+                  : estimate_pose(maps, f.sample.crop, m.camera, obj.keypoints, config.options, workspaces[c].rgb);
           Score& s = scores[c];
           s.us.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t1).count());
           double e = INFINITY;
@@ -355,7 +368,8 @@ int main(int argc, char** argv) {
   }
 
   std::printf("\n| pipeline on the network's maps |");
-  for (const ModelObject& obj : m.objects) std::printf(" %s %s < 10%% d |", obj.name.c_str(), obj.symmetric ? "ADD-S" : "ADD");
+  for (const ModelObject& obj : m.objects)
+    std::printf(" %s %s < 10%% d |", obj.name.c_str(), obj.symmetric ? "ADD-S" : "ADD");
   std::printf(" mean | median rot (deg) | median trans (mm) | no pose | geometry (us/frame) |\n|---|");
   for (std::size_t o = 0; o < m.objects.size(); ++o) std::printf("---|");
   std::printf("---|---|---|---|---|\n");

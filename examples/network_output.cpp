@@ -114,7 +114,8 @@ int main(int argc, char** argv) {
   for (int k = 0; k < K; ++k)
     for (int y = 0; y < H; ++y)
       for (int x = 0; x < W; ++x)
-        nhwc[static_cast<std::size_t>((y * W + x) * K + k)] = frame->heatmaps[static_cast<std::size_t>((k * H + y) * W + x)];
+        nhwc[static_cast<std::size_t>((y * W + x) * K + k)] =
+            frame->heatmaps[static_cast<std::size_t>((k * H + y) * W + x)];
   const std::vector<std::int64_t> sizes = {1, K, H, W}, strides = {H * W * K, 1, W * K, K};
   const auto torch_view = view_strided(nhwc.data(), sizes, strides);
   if (!torch_view) return std::fprintf(stderr, "network_output: %s\n", torch_view.error().message.c_str()), 1;

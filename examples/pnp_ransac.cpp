@@ -11,14 +11,15 @@
 
 int main(int argc, char** argv) {
   using namespace heatpose;
-  heatpose_examples::Args args("pnp_ransac",
-                               "solve_pnp_ransac on 40 synthetic correspondences, 16 of them wrong: prints the estimate\n"
-                               "beside the truth and which correspondences were trusted. No options.");
+  heatpose_examples::Args args(
+      "pnp_ransac",
+      "solve_pnp_ransac on 40 synthetic correspondences, 16 of them wrong: prints the estimate\n"
+      "beside the truth and which correspondences were trusted. No options.");
   if (const int exit_code = args.parse(argc, argv); exit_code >= 0) return exit_code;
   std::mt19937_64 rng(2024);
   std::uniform_real_distribution<double> box(-50.0, 50.0), pixel(0.0, 1.0);
   std::normal_distribution<double> noise(0.0, 1.0);
-  const int n = 40, wrong = 16;  // 40% of the keypoints are wrong
+  const int n = 40, wrong = 16;   // 40% of the keypoints are wrong
   Eigen::Matrix3Xd points(3, n);  // object frame, mm
   for (Eigen::Index i = 0; i < points.size(); ++i) points.data()[i] = box(rng);
   const auto camera = linemod_camera<double>();
@@ -42,8 +43,8 @@ int main(int argc, char** argv) {
   }
   const Eigen::Vector3d aa_est = result.pose.axis_angle(), aa_true = truth.axis_angle();
   std::printf("                 axis-angle (rad)              translation (mm)\n");
-  std::printf("truth     %7.4f %7.4f %7.4f     %8.2f %8.2f %8.2f\n", aa_true.x(), aa_true.y(), aa_true.z(),
-              truth.t.x(), truth.t.y(), truth.t.z());
+  std::printf("truth     %7.4f %7.4f %7.4f     %8.2f %8.2f %8.2f\n", aa_true.x(), aa_true.y(), aa_true.z(), truth.t.x(),
+              truth.t.y(), truth.t.z());
   std::printf("estimate  %7.4f %7.4f %7.4f     %8.2f %8.2f %8.2f\n", aa_est.x(), aa_est.y(), aa_est.z(),
               result.pose.t.x(), result.pose.t.y(), result.pose.t.z());
   const double rot_err = std::acos(std::min(1.0, ((result.pose.R.transpose() * truth.R).trace() - 1) / 2)) * 57.29578;

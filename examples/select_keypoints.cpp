@@ -51,7 +51,8 @@ bool write_points_ply(const std::string& path, const Eigen::Matrix3Xd& points, c
 // One orthographic view: axes (u, v) of the object frame, depth axis w (nearer = darker),
 // with its name and the two axes drawn in the lower-left corner.
 Canvas draw_view(const Eigen::Matrix3Xd& surface, const Eigen::Matrix3Xd& points, const std::vector<Eigen::Index>& fps,
-                 const std::vector<Eigen::Index>& cps, int u, int v, int w, double half_extent, const std::string& name) {
+                 const std::vector<Eigen::Index>& cps, int u, int v, int w, double half_extent,
+                 const std::string& name) {
   const int size = 420;
   Canvas canvas(size, size);
   const double scale = (size / 2 - 20) / half_extent;
@@ -63,7 +64,8 @@ Canvas draw_view(const Eigen::Matrix3Xd& surface, const Eigen::Matrix3Xd& points
     const auto g = static_cast<std::uint8_t>(120 + 100 * (1 - t));
     canvas.blend(static_cast<int>(std::lround(px(p))), static_cast<int>(std::lround(py(p))), Rgb{g, g, g}, 0.6);
   }
-  for (const Eigen::Index i : fps) canvas.circle(px(points.col(i)), py(points.col(i)), 5, heatpose_examples::kRed, true);
+  for (const Eigen::Index i : fps)
+    canvas.circle(px(points.col(i)), py(points.col(i)), 5, heatpose_examples::kRed, true);
   for (const Eigen::Index i : cps) {
     canvas.circle(px(points.col(i)), py(points.col(i)), 6, heatpose_examples::kBlue);
     canvas.circle(px(points.col(i)), py(points.col(i)), 5, heatpose_examples::kBlue);
@@ -83,10 +85,11 @@ Canvas draw_view(const Eigen::Matrix3Xd& surface, const Eigen::Matrix3Xd& points
 int main(int argc, char** argv) {
   std::string model, k_text = "50", out = ".", prefix = "keypoints";
   bool demo = false;
-  heatpose_examples::Args args("select_keypoints",
-                               "Picks K 3D keypoints on a CAD model with FPS and with CPS (curvature, WeightedFps) and\n"
-                               "writes them as text and PLY, with a picture of both sets in three views.\n"
-                               "  select_keypoints model.ply 32      select_keypoints --demo 32");
+  heatpose_examples::Args args(
+      "select_keypoints",
+      "Picks K 3D keypoints on a CAD model with FPS and with CPS (curvature, WeightedFps) and\n"
+      "writes them as text and PLY, with a picture of both sets in three views.\n"
+      "  select_keypoints model.ply 32      select_keypoints --demo 32");
   args.positional("MODEL", model, "a .ply or .obj mesh or point cloud (none: the demo drill)")
       .positional("K", k_text, "number of keypoints (default: 50)")
       .option("--out", out, "folder for the outputs (created if missing)", "DIR")
@@ -158,7 +161,8 @@ int main(int argc, char** argv) {
   const char* view_names[3] = {"top (x-y)", "front (x-z)", "side (y-z)"};
   Canvas views_row(3 * 420 + 40, 430);
   for (int i = 0; i < 3; ++i) {
-    const Canvas view = draw_view(centred, centred, *fps, *cps, views[i][0], views[i][1], views[i][2], half, view_names[i]);
+    const Canvas view =
+        draw_view(centred, centred, *fps, *cps, views[i][0], views[i][1], views[i][2], half, view_names[i]);
     views_row.paste(view, 10 + i * 430, 0);
   }
   const std::string name = demo ? std::string("the demo drill") : std::filesystem::path(model).filename().string();

@@ -12,8 +12,8 @@ std::atomic<int> g_news{0};
 }  // namespace
 
 #define EIGEN_RUNTIME_NO_MALLOC
-#define eigen_assert(x)                   \
-  do {                                    \
+#define eigen_assert(x)                     \
+  do {                                      \
     if (!(x)) g_eigen_mallocs.fetch_add(1); \
   } while (false)
 
@@ -69,9 +69,9 @@ int allocations_in(F&& f) {
 TEST_CASE("allocation check: the counters see allocations", "[alloc]") {
   // The check itself must be able to fail.
   CHECK(allocations_in([] {
-    Eigen::MatrixXd m(7, 7);
-    m.setZero();
-  }) >= 1);
+          Eigen::MatrixXd m(7, 7);
+          m.setZero();
+        }) >= 1);
   // Through volatile pointers: a new-expression may legally be elided by the optimiser.
   void* (*volatile allocate)(std::size_t) = static_cast<void* (*)(std::size_t)>(&::operator new);
   void (*volatile release)(void*) noexcept = static_cast<void (*)(void*) noexcept>(&::operator delete);

@@ -59,7 +59,8 @@ double reference_recall(const std::vector<Image>& images, double th, double visi
       for (std::size_t i = 0; i < g; ++i) order[i] = i;
       for (std::size_t a = 0; a < g; ++a)
         for (std::size_t b = a + 1; b < g; ++b)
-          if (im.visib[order[b]] > im.visib[order[a]] || (im.visib[order[b]] == im.visib[order[a]] && order[b] < order[a]))
+          if (im.visib[order[b]] > im.visib[order[a]] ||
+              (im.visib[order[b]] == im.visib[order[a]] && order[b] < order[a]))
             std::swap(order[a], order[b]);
       std::map<int, int> left = im.inst_count;
       for (std::size_t i : order)
@@ -70,7 +71,8 @@ double reference_recall(const std::vector<Image>& images, double th, double visi
       // The inst_count best scores (ties: file order), in that order.
       std::vector<std::size_t> idx(ests.size());
       for (std::size_t i = 0; i < idx.size(); ++i) idx[i] = i;
-      std::stable_sort(idx.begin(), idx.end(), [&](std::size_t a, std::size_t b) { return ests[a].first > ests[b].first; });
+      std::stable_sort(idx.begin(), idx.end(),
+                       [&](std::size_t a, std::size_t b) { return ests[a].first > ests[b].first; });
       idx.resize(std::min<std::size_t>(idx.size(), static_cast<std::size_t>(im.inst_count.at(obj))));
       std::vector<bool> used(g, false);
       for (std::size_t e : idx) {
@@ -128,9 +130,9 @@ Converted convert(const std::vector<Image>& images) {
 TEST_CASE("BOP19 thresholds are numpy's arange values, bit for bit", "[metrics][bop]") {
   const std::vector<double> th = bop19_correct_thresholds();
   REQUIRE(th.size() == 10);
-  const double expected[10] = {0x1.999999999999ap-5, 0x1.999999999999ap-4, 0x1.3333333333334p-3, 0x1.999999999999ap-3,
-                               0x1.0p-2,             0x1.3333333333333p-2, 0x1.6666666666667p-2, 0x1.999999999999ap-2,
-                               0x1.ccccccccccccdp-2, 0x1.0p-1};
+  const double expected[10] = {
+      0x1.999999999999ap-5, 0x1.999999999999ap-4, 0x1.3333333333334p-3, 0x1.999999999999ap-3, 0x1.0p-2,
+      0x1.3333333333333p-2, 0x1.6666666666667p-2, 0x1.999999999999ap-2, 0x1.ccccccccccccdp-2, 0x1.0p-1};
   for (int k = 0; k < 10; ++k) CHECK(th[static_cast<std::size_t>(k)] == expected[k]);
   CHECK(th[5] == 0.3);
   CHECK(th[5] != 0.05 * 6);  // the old heatpose rule: 0.30000000000000004

@@ -20,8 +20,8 @@ const PinholeCameraD kPin{600, 610, 320, 240};
 // A RealSense-like lens (the issue's), a strong barrel rational lens, all 14 terms.
 const std::vector<double> kPlumbBob{0.15, -0.35, 0.0012, -0.0018, 0.2};
 const std::vector<double> kBarrel8{-0.3, 0.1, 0.001, 0.002, -0.02, 0.05, 0.01, 0.002};
-const std::vector<double> kFull14{-0.3, 0.1, 0.001, 0.002, -0.02, 0.05, 0.01, 0.002,
-                                  0.001, -0.002, 0.003, 0.0005, 0.02, -0.03};
+const std::vector<double> kFull14{-0.3,  0.1,   0.001,  0.002, -0.02,  0.05, 0.01,
+                                  0.002, 0.001, -0.002, 0.003, 0.0005, 0.02, -0.03};
 const std::array<double, 4> kFisheye{0.05, -0.01, 0.002, -0.0005};
 
 std::vector<OpenCvCameraD> opencv_cameras() {
@@ -108,7 +108,8 @@ TEST_CASE("FisheyeCamera: the equidistant closed form", "[camera][lens]") {
   const FisheyeCameraD cam(kPin, kFisheye);
   REQUIRE(cam.validate());
   const double x = 0.8, y = -0.5, r = std::hypot(x, y), th = std::atan(r);
-  const double td = th * (1 + 0.05 * th * th - 0.01 * std::pow(th, 4) + 0.002 * std::pow(th, 6) - 0.0005 * std::pow(th, 8));
+  const double td =
+      th * (1 + 0.05 * th * th - 0.01 * std::pow(th, 4) + 0.002 * std::pow(th, 6) - 0.0005 * std::pow(th, 8));
   const Eigen::Vector2d uv = cam.project_normalized(Eigen::Vector2d(x, y));
   CHECK(uv.x() == Approx(600 * x * td / r + 320).epsilon(1e-14));
   CHECK(uv.y() == Approx(610 * y * td / r + 240).epsilon(1e-14));
@@ -281,7 +282,8 @@ TEST_CASE("PnP family through lens models: exact on noise-free corner-to-corner 
     CHECK((ref->pose.t - truth.t).norm() < 1e-6);
     const auto p3 = p3p(x.leftCols(3), uv.leftCols(3), cam);
     bool found = false;
-    for (int k = 0; k < p3.count; ++k) found = found || (p3.poses[static_cast<std::size_t>(k)].t - truth.t).norm() < 1e-5;
+    for (int k = 0; k < p3.count; ++k)
+      found = found || (p3.poses[static_cast<std::size_t>(k)].t - truth.t).norm() < 1e-5;
     CHECK(found);
     // Ignoring the lens is wrong by far more.
     const auto ignored = solve_pnp_ransac(x, uv, cam.pinhole());
@@ -315,7 +317,8 @@ LensRun run_frames(const Lens& lens, const SolveCamera& solve_camera, double lat
   std::vector<double> errors;
   LensRun run;
   for (int f = 0; f < 12; ++f) {
-    auto frame = synth::make_frame(setup->mesh.vertices, setup->mesh.faces, setup->keypoints, lens, setup->codec, scene, rng);
+    auto frame =
+        synth::make_frame(setup->mesh.vertices, setup->mesh.faces, setup->keypoints, lens, setup->codec, scene, rng);
     REQUIRE(frame);
     ++run.frames;
     const auto est = rgbd ? estimate_pose(frame->heatmap_view(), frame->crop, solve_camera, setup->keypoints,
@@ -332,7 +335,8 @@ LensRun run_frames(const Lens& lens, const SolveCamera& solve_camera, double lat
 
 }  // namespace
 
-TEST_CASE("pipeline through a lens: as accurate off-axis as on it; ignoring the lens is not", "[camera][lens][pipeline]") {
+TEST_CASE("pipeline through a lens: as accurate off-axis as on it; ignoring the lens is not",
+          "[camera][lens][pipeline]") {
   const OpenCvCameraD lens(linemod_camera<double>(), kBarrel8);
   const LensRun centre = run_frames(lens, lens, 0.03, false, 1);
   const LensRun corner = run_frames(lens, lens, 0.4, false, 2);
@@ -385,7 +389,8 @@ TEST_CASE("synth through a lens: rendered depth and keypoints follow the lens mo
   CHECK(checked > 50);
   // The mask matches the pinhole render warped through the lens at the centre of the object.
   const Eigen::Vector2d centre_px = lens.project(pose.t);
-  CHECK(view->mask[static_cast<std::size_t>(std::lround(centre_px.y()) * view->width + std::lround(centre_px.x()))] == 255);
+  CHECK(view->mask[static_cast<std::size_t>(std::lround(centre_px.y()) * view->width + std::lround(centre_px.x()))] ==
+        255);
   // A training sample through the lens: its crop keypoints are the lens projections.
   std::mt19937_64 rng(4);
   synth::TrainingSampleOptions<double> options;
@@ -410,7 +415,8 @@ TEST_CASE("metrics through a lens: 2D projection error, MSPD and VSD's distances
   double mean = 0, worst = 0;  // oracle: the same sums through lens.project
   for (int i = 0; i < 30; ++i) {
     const double d = (lens.project(Eigen::Vector3d(est.R * pts.col(i) + est.t)) -
-                      lens.project(Eigen::Vector3d(truth.R * pts.col(i) + truth.t))).norm();
+                      lens.project(Eigen::Vector3d(truth.R * pts.col(i) + truth.t)))
+                         .norm();
     mean += d / 30, worst = std::max(worst, d);
   }
   const auto proj = projection_error_2d(pts, est, truth, lens);
@@ -432,7 +438,8 @@ TEST_CASE("metrics through a lens: 2D projection error, MSPD and VSD's distances
     for (int c = 0; c < 64; c += 7) {
       Eigen::Vector2d xn(0, 0);
       REQUIRE(lens.undistort_point(Eigen::Vector2d(c, r), xn));
-      CHECK(dist[static_cast<std::size_t>(r * 64 + c)] == Approx(500.0 * std::sqrt(xn.squaredNorm() + 1)).epsilon(1e-12));
+      CHECK(dist[static_cast<std::size_t>(r * 64 + c)] ==
+            Approx(500.0 * std::sqrt(xn.squaredNorm() + 1)).epsilon(1e-12));
     }
   // The same depth for test, estimate and truth: no misalignment at any tau.
   const auto vsd = vsd_error(dv, dv, dv, lens, 100.0);

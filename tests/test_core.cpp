@@ -39,8 +39,7 @@ TEST_CASE("version: numbers and string agree", "[core][version]") {
   REQUIRE(v.major == HEATPOSE_VERSION_MAJOR);
   REQUIRE(v.minor == HEATPOSE_VERSION_MINOR);
   REQUIRE(v.patch == HEATPOSE_VERSION_PATCH);
-  const std::string expected =
-      std::to_string(v.major) + "." + std::to_string(v.minor) + "." + std::to_string(v.patch);
+  const std::string expected = std::to_string(v.major) + "." + std::to_string(v.minor) + "." + std::to_string(v.patch);
   REQUIRE(expected == version_string());
   REQUIRE(HEATPOSE_VERSION == v.major * 10000 + v.minor * 100 + v.patch);
 }
@@ -100,15 +99,15 @@ TEMPLATE_TEST_CASE("Pose: default identity, apply, inverse, compose", "[core][po
 
   // apply == R p + t, column by column.
   const auto moved = a.apply(pts);
-  for (Eigen::Index i = 0; i < pts.cols(); ++i)
-    REQUIRE((moved.col(i) - (a.R * pts.col(i) + a.t)).norm() <= eps);
+  for (Eigen::Index i = 0; i < pts.cols(); ++i) REQUIRE((moved.col(i) - (a.R * pts.col(i) + a.t)).norm() <= eps);
   // (a * b)(p) == a(b(p)).
   const auto ab = (a * b).apply(pts);
   const auto a_b = a.apply(b.apply(pts));
   REQUIRE((ab - a_b).cwiseAbs().maxCoeff() <= eps);
   // a^-1 * a == identity.
   const P round = a.inverse() * a;
-  REQUIRE((round.R - Eigen::Matrix<TestType, 3, 3>::Identity()).cwiseAbs().maxCoeff() <= TestType(tol<TestType>(1e-12, 1e-5)));
+  REQUIRE((round.R - Eigen::Matrix<TestType, 3, 3>::Identity()).cwiseAbs().maxCoeff() <=
+          TestType(tol<TestType>(1e-12, 1e-5)));
   REQUIRE(round.t.norm() <= eps);
   REQUIRE((a.inverse().apply(moved) - pts).cwiseAbs().maxCoeff() <= eps);
   // Single-point operator* agrees with apply.
@@ -454,7 +453,8 @@ TEST_CASE("Float16: to_float and load_as_float equal the branchy conversion bit 
 TEST_CASE("Float16: rounding from float is nearest-even (brute-force oracle)", "[core][half]") {
   // All finite non-negative binary16 values, ascending.
   std::vector<double> values;
-  for (std::uint32_t bits = 0; bits < 0x7C00u; ++bits) values.push_back(static_cast<double>(to_float(Float16{static_cast<std::uint16_t>(bits)})));
+  for (std::uint32_t bits = 0; bits < 0x7C00u; ++bits)
+    values.push_back(static_cast<double>(to_float(Float16{static_cast<std::uint16_t>(bits)})));
   std::mt19937 rng(13);
   std::uniform_real_distribution<double> logmag(-26, 16.5);
   for (int trial = 0; trial < 20000; ++trial) {
@@ -486,8 +486,10 @@ TEST_CASE("BFloat16: exact conversion and nearest-even rounding", "[core][half]"
     std::uint32_t fbits;
     std::memcpy(&fbits, &f, 4);
     REQUIRE(fbits == (bits << 16));
-    if (!std::isnan(f)) REQUIRE(to_bfloat16(f).bits == bits);
-    else REQUIRE(std::isnan(to_float(to_bfloat16(f))));
+    if (!std::isnan(f))
+      REQUIRE(to_bfloat16(f).bits == bits);
+    else
+      REQUIRE(std::isnan(to_float(to_bfloat16(f))));
   }
   // 1 + 2^-8 is exactly halfway between 1 and 1 + 2^-7: ties to even (1.0).
   REQUIRE(to_bfloat16(1.0f + 1.0f / 256.0f).bits == 0x3F80u);
@@ -643,8 +645,8 @@ TEST_CASE("linalg: 3x3 SVD and nearest rotation match Eigen's JacobiSVD", "[core
     for (int r = 0; r < 3; ++r)
       for (int c = 0; c < 3; ++c) h(r, c) = u(rng);
     if (trial % 5 == 1) h.col(2) = 0.3 * h.col(0) - 2.0 * h.col(1);  // rank 2 (planar moments)
-    if (trial % 5 == 2) h = h.col(0) * h.row(1);                      // rank 1
-    if (trial % 5 == 3) h *= 1e-150;                                  // tiny scale
+    if (trial % 5 == 2) h = h.col(0) * h.row(1);                     // rank 1
+    if (trial % 5 == 3) h *= 1e-150;                                 // tiny scale
     Eigen::Matrix3d uu, vv;
     Eigen::Vector3d sv;
     REQUIRE(detail::linalg_svd3(h, uu, sv, vv));

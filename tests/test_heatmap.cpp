@@ -19,8 +19,7 @@
 using namespace heatpose;
 using heatpose_test::tol;
 
-TEMPLATE_TEST_CASE("HeatmapCodec: pixel-area and corner formulas, both directions", "[heatmap][codec]", float,
-                   double) {
+TEMPLATE_TEST_CASE("HeatmapCodec: pixel-area and corner formulas, both directions", "[heatmap][codec]", float, double) {
   using V = Eigen::Matrix<TestType, 2, 1>;
   HeatmapCodec<TestType> codec;  // 256 -> 64, stride 4
   REQUIRE(codec.validate());
@@ -201,7 +200,8 @@ TEST_CASE("render_heatmaps: the batch form equals rendering each image", "[heatm
     auto one = render_heatmaps(codec, kp.middleCols(i * k_count, k_count),
                                TensorView<float, 3>(single.data(), {k_count, 64, 64}));
     REQUIRE(one);
-    for (std::size_t e = 0; e < single.size(); ++e) REQUIRE(single[e] == batch[static_cast<std::size_t>(i) * single.size() + e]);
+    for (std::size_t e = 0; e < single.size(); ++e)
+      REQUIRE(single[e] == batch[static_cast<std::size_t>(i) * single.size() + e]);
     for (int k = 0; k < k_count; ++k)
       REQUIRE((*one)[static_cast<std::size_t>(k)].visibility ==
               (*result)[static_cast<std::size_t>(i * k_count + k)].visibility);
@@ -234,7 +234,8 @@ TEST_CASE("focal_heatmap_loss: CenterNet's definition", "[heatmap][loss]") {
   // Two pixels by hand: a positive predicted 0.5 and a negative (y = 0.5) predicted 0.25.
   std::vector<float> pred = {0.5f, 0.25f};
   std::vector<float> gt = {1.0f, 0.5f};
-  auto loss = focal_heatmap_loss(TensorView<const float, 1>(pred.data(), {2}), TensorView<const float, 1>(gt.data(), {2}));
+  auto loss =
+      focal_heatmap_loss(TensorView<const float, 1>(pred.data(), {2}), TensorView<const float, 1>(gt.data(), {2}));
   REQUIRE(loss);
   const double by_hand = -(0.25 * std::log(0.5) + std::pow(0.5, 4) * 0.0625 * std::log(0.75));
   REQUIRE(*loss == Approx(by_hand).epsilon(1e-12));
@@ -312,7 +313,8 @@ TEST_CASE("HeatmapScheme: encode and decode are the free functions with the sche
   CHECK(a == b);
   const auto decoded = scheme.decode(TensorView<const float, 4>(a.data(), {2, 3, 64, 64}));
   REQUIRE(decoded);
-  const auto oracle = decode_heatmaps(scheme.codec, TensorView<const float, 4>(a.data(), {2, 3, 64, 64}), scheme.decoding);
+  const auto oracle =
+      decode_heatmaps(scheme.codec, TensorView<const float, 4>(a.data(), {2, 3, 64, 64}), scheme.decoding);
   REQUIRE(oracle);
   REQUIRE(decoded->size() == 6);
   for (std::size_t k = 0; k < 6; ++k) {

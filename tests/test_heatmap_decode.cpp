@@ -47,7 +47,8 @@ std::vector<float> render(const HeatmapCodec<Scalar>& codec, const Eigen::Matrix
 
 template <typename Scalar, typename T>
 std::vector<DecodedKeypoint<Scalar>> decode(const HeatmapCodec<Scalar>& codec, const TensorView<T, 3>& view,
-                                            Refinement refinement = Refinement::Dark, bool reject_border_peaks = false) {
+                                            Refinement refinement = Refinement::Dark,
+                                            bool reject_border_peaks = false) {
   DecodeOptions<Scalar> options;
   options.refinement = refinement;
   options.reject_border_peaks = reject_border_peaks;
@@ -147,7 +148,8 @@ namespace {
 // Maps of an MSE-trained head: a Gaussian peak of 1 plus zero-mean noise of 5% of the peak,
 // not clipped (about half the background is negative); uniform or Gaussian noise.
 std::vector<float> signed_maps(const Eigen::Matrix2Xd& centres, bool gaussian_noise, double noise, std::mt19937& rng) {
-  if (gaussian_noise) return heatpose_test::gaussian_maps(centres, kSize, kSize, 2.0, noise, rng, /*clip_negative=*/false);
+  if (gaussian_noise)
+    return heatpose_test::gaussian_maps(centres, kSize, kSize, 2.0, noise, rng, /*clip_negative=*/false);
   std::vector<float> maps = heatpose_test::gaussian_maps(centres, kSize, kSize, 2.0, 0.0, rng);
   std::uniform_real_distribution<double> u(-noise, noise);
   for (float& v : maps) v = static_cast<float>(static_cast<double>(v) + u(rng));
@@ -172,7 +174,8 @@ TEMPLATE_TEST_CASE("decode: signed maps of an MSE-trained head decode at the def
     REQUIRE(signed_count == n);
     const TensorView<const float, 3> view(maps.data(), {n, kSize, kSize});
     const TensorView<const float, 3> clipped_view(clipped.data(), {n, kSize, kSize});
-    for (const Refinement r : {Refinement::Dark, Refinement::Argmax, Refinement::QuarterOffset, Refinement::SoftArgmax}) {
+    for (const Refinement r :
+         {Refinement::Dark, Refinement::Argmax, Refinement::QuarterOffset, Refinement::SoftArgmax}) {
       const auto kps = decode(codec, view, r);  // default options
       const ErrorStats s = errors(kps, truth);
       const ErrorStats c = errors(decode(codec, clipped_view, r), truth);
@@ -245,7 +248,8 @@ TEMPLATE_TEST_CASE("decode: mostly negative, all-negative, noise-only and consta
   cases.push_back({"the bump with one entry at -0.28 of its peak", bump, DecodeFailure::None});
   cases.back().map[10 * kSize + 50] = -0.28f * 0.978f;
   for (const Case& c : cases)
-    for (const Refinement r : {Refinement::Dark, Refinement::Argmax, Refinement::QuarterOffset, Refinement::SoftArgmax}) {
+    for (const Refinement r :
+         {Refinement::Dark, Refinement::Argmax, Refinement::QuarterOffset, Refinement::SoftArgmax}) {
       const auto kp = decode(codec, TensorView<const float, 3>(c.map.data(), {1, kSize, kSize}), r)[0];
       CAPTURE(c.name, static_cast<int>(r), to_string(kp.reason));
       REQUIRE(kp.reason == c.reason);
@@ -291,7 +295,8 @@ TEMPLATE_TEST_CASE("decode: a peak over a negative floor never feeds DARK's log 
       std::vector<float> map = heatpose_test::gaussian_maps(centre, kSize, kSize, width, 0.0, rng);
       const float peak = *std::max_element(map.begin(), map.end());
       for (float& v : map) v = static_cast<float>(static_cast<double>(v) * (1.0 - floor) + floor * peak);
-      for (const Refinement r : {Refinement::Dark, Refinement::Argmax, Refinement::QuarterOffset, Refinement::SoftArgmax}) {
+      for (const Refinement r :
+           {Refinement::Dark, Refinement::Argmax, Refinement::QuarterOffset, Refinement::SoftArgmax}) {
         const auto kp = decode(codec, TensorView<const float, 3>(map.data(), {1, kSize, kSize}), r)[0];
         CAPTURE(width, floor, static_cast<int>(r), to_string(kp.reason), kp.xy_hm.transpose());
         if (kp.valid) {
@@ -398,15 +403,15 @@ TEST_CASE("decode: bad maps are invalid with a reason, never NaN marked valid", 
   map(2, 5, 7) = std::numeric_limits<float>::quiet_NaN();
   map(3, 40, 40) = std::numeric_limits<float>::infinity();
   map(4, 10, 10) = -0.5f;  // half the peak (0.978) below 0: beyond the default tolerance, 0.3 of the peak
-  map(5, 0, 33) = 2.f;  // peak on the border
+  map(5, 0, 33) = 2.f;     // peak on the border
   map(6, 63, 63) = 2.f;
   // map 7 stays a clean Gaussian: the bad neighbours do not affect it.
   const TensorView<const float, 3> view(maps.data(), {n, kSize, kSize});
   for (const Refinement r : {Refinement::Argmax, Refinement::QuarterOffset, Refinement::Dark, Refinement::SoftArgmax}) {
     const auto kps = decode(codec, view, r, /*reject_border_peaks=*/true);
-    const DecodeFailure expected[n] = {DecodeFailure::Flat,     DecodeFailure::Flat,         DecodeFailure::NonFinite,
-                                       DecodeFailure::NonFinite, DecodeFailure::Negative,     DecodeFailure::PeakOnBorder,
-                                       DecodeFailure::PeakOnBorder, DecodeFailure::None};
+    const DecodeFailure expected[n] = {
+        DecodeFailure::Flat,     DecodeFailure::Flat,         DecodeFailure::NonFinite,    DecodeFailure::NonFinite,
+        DecodeFailure::Negative, DecodeFailure::PeakOnBorder, DecodeFailure::PeakOnBorder, DecodeFailure::None};
     for (int k = 0; k < n; ++k) {
       const auto& kp = kps[static_cast<std::size_t>(k)];
       CAPTURE(k, to_string(kp.reason));
@@ -456,7 +461,8 @@ TEST_CASE("decode: bad maps are invalid with a reason, never NaN marked valid", 
           0.95 * (std::exp(-(dx2 + (y - 27.0) * (y - 27.0)) / 8.0) + std::exp(-(dx2 + (y - 37.0) * (y - 37.0)) / 8.0)));
     }
   saddle[static_cast<std::size_t>(32 * kSize + 32)] = 1.f;
-  auto s = decode_heatmaps(codec, TensorView<const float, 3>(saddle.data(), {1, kSize, kSize}), DecodeOptions<double>{});
+  auto s =
+      decode_heatmaps(codec, TensorView<const float, 3>(saddle.data(), {1, kSize, kSize}), DecodeOptions<double>{});
   REQUIRE((*s)[0].peak_hm == Eigen::Vector2i(32, 32));
   REQUIRE_FALSE((*s)[0].valid);
   REQUIRE((*s)[0].reason == DecodeFailure::NotConcave);
@@ -520,7 +526,7 @@ TEST_CASE("decode: mmpose DARK regression - the second-derivative step size", "[
   Eigen::Matrix2d cov;
   cov << 4.0, -1.2, -1.2, 3.0;
   for (const Eigen::Vector2d& centre : {Eigen::Vector2d(20.45, 33.0), Eigen::Vector2d(40.0, 12.46),
-                                       Eigen::Vector2d(25.41, 25.44), Eigen::Vector2d(50.0, 50.0)}) {
+                                        Eigen::Vector2d(25.41, 25.44), Eigen::Vector2d(50.0, 50.0)}) {
     const std::vector<float> map = heatpose_test::anisotropic_map(centre, cov, kSize, kSize);
     const auto kp = decode(codec, TensorView<const float, 3>(map.data(), {1, kSize, kSize}))[0];
     REQUIRE(kp.valid);
@@ -573,7 +579,7 @@ TEST_CASE("decode: border peaks refine from the interior (the default)", "[heatm
   const DecodeOptions<double> options;
   REQUIRE_FALSE(options.reject_border_peaks);
   for (const Eigen::Vector2d& centre : {Eigen::Vector2d(0.2, 30.6), Eigen::Vector2d(-0.4, 63.3),
-                                       Eigen::Vector2d(63.1, 0.45), Eigen::Vector2d(1.2, 62.7)}) {
+                                        Eigen::Vector2d(63.1, 0.45), Eigen::Vector2d(1.2, 62.7)}) {
     const std::vector<float> rendered = render(codec, Eigen::Matrix2Xd(centre));
     auto kp = decode_heatmaps(codec, TensorView<const float, 3>(rendered.data(), {1, kSize, kSize}), options);
     REQUIRE(kp);
@@ -592,7 +598,8 @@ std::vector<float> saturated_map(const Eigen::Vector2d& centre, double sigma, do
   for (int y = 0; y < kSize; ++y)
     for (int x = 0; x < kSize; ++x) {
       const double d2 = (x - centre.x()) * (x - centre.x()) + (y - centre.y()) * (y - centre.y());
-      map[static_cast<std::size_t>(y * kSize + x)] = static_cast<float>(std::min(1.0, gain * std::exp(-d2 / (2 * sigma * sigma))));
+      map[static_cast<std::size_t>(y * kSize + x)] =
+          static_cast<float>(std::min(1.0, gain * std::exp(-d2 / (2 * sigma * sigma))));
     }
   return map;
 }
@@ -614,7 +621,8 @@ TEST_CASE("decode: a saturated plateau decodes from its centre, ambiguous maxima
     for (int y = 0; y < kSize; ++y)
       for (int x = 0; x < kSize; ++x)
         if (map[static_cast<std::size_t>(y * kSize + x)] == 1.0f) sx += x, sy += y, ++count;
-    for (const Refinement r : {Refinement::Argmax, Refinement::QuarterOffset, Refinement::Dark, Refinement::SoftArgmax}) {
+    for (const Refinement r :
+         {Refinement::Argmax, Refinement::QuarterOffset, Refinement::Dark, Refinement::SoftArgmax}) {
       const auto kp = decode(codec, TensorView<const float, 3>(map.data(), {1, kSize, kSize}), r)[0];
       CAPTURE(trial, g, centre.transpose(), count, to_string(kp.reason));
       REQUIRE(kp.valid);
@@ -622,7 +630,8 @@ TEST_CASE("decode: a saturated plateau decodes from its centre, ambiguous maxima
       // The first maximum sits at the plateau's top-left edge, up to ~4 px from the
       // centre at gain 30: the refinement starts from the pixel nearest the plateau's
       // centroid instead (the oracle: that centroid, by brute force).
-      REQUIRE((kp.peak_hm.cast<double>() - Eigen::Vector2d(sx / count, sy / count)).norm() <= 0.5 * std::sqrt(2.0) + 1e-9);
+      REQUIRE((kp.peak_hm.cast<double>() - Eigen::Vector2d(sx / count, sy / count)).norm() <=
+              0.5 * std::sqrt(2.0) + 1e-9);
       const double error = (kp.xy_hm - centre).norm();
       worst[static_cast<int>(r)] = std::max(worst[static_cast<int>(r)], error);
       REQUIRE(kp.covariance.allFinite());
@@ -719,8 +728,14 @@ TEST_CASE("decode: concurrent calls on different data agree with serial ones", "
   const auto serial_a = decode(codec, va), serial_b = decode(codec, vb);
   std::vector<DecodedKeypoint<float>> out_a(n), out_b(n);
   bool ok_a = false, ok_b = false;
-  std::thread ta([&] { for (int r = 0; r < 20; ++r) ok_a = static_cast<bool>(decode_heatmaps(codec, va, DecodeOptions<float>{}, out_a.data())); });
-  std::thread tb([&] { for (int r = 0; r < 20; ++r) ok_b = static_cast<bool>(decode_heatmaps(codec, vb, DecodeOptions<float>{}, out_b.data())); });
+  std::thread ta([&] {
+    for (int r = 0; r < 20; ++r)
+      ok_a = static_cast<bool>(decode_heatmaps(codec, va, DecodeOptions<float>{}, out_a.data()));
+  });
+  std::thread tb([&] {
+    for (int r = 0; r < 20; ++r)
+      ok_b = static_cast<bool>(decode_heatmaps(codec, vb, DecodeOptions<float>{}, out_b.data()));
+  });
   ta.join();
   tb.join();
   REQUIRE(ok_a);
@@ -779,7 +794,8 @@ TEST_CASE("decode internals: the F16C fp16 scan equals the portable one bit for 
     std::uint32_t a_max, b_max, a_min, b_min;
     std::memcpy(&a_max, &a.max_value, 4), std::memcpy(&b_max, &b.max_value, 4);
     std::memcpy(&a_min, &a.min_value, 4), std::memcpy(&b_min, &b.min_value, 4);
-    return a_max == b_max && a_min == b_min && a.peak_x == b.peak_x && a.peak_y == b.peak_y && a.non_finite == b.non_finite;
+    return a_max == b_max && a_min == b_min && a.peak_x == b.peak_x && a.peak_y == b.peak_y &&
+           a.non_finite == b.non_finite;
   };
   int mismatches = 0;
   std::vector<Float16> map(2 * 16, Float16{0x2E66});  // 0.1 background
@@ -822,7 +838,8 @@ TEST_CASE("decode internals: the F16C fp16 scan equals the portable one bit for 
 }
 #endif
 
-TEST_CASE("decode internals: the scan finds the row-major first maximum, like a brute-force pass", "[heatmap][decode]") {
+TEST_CASE("decode internals: the scan finds the row-major first maximum, like a brute-force pass",
+          "[heatmap][decode]") {
   std::mt19937 rng(21);
   std::uniform_int_distribution<int> level(0, 4);  // few distinct values: many ties
   for (int trial = 0; trial < 200; ++trial) {
@@ -870,7 +887,8 @@ TEST_CASE("decode internals: the plateau pass stops once the region outgrows the
   const TensorIndex window = 13;  // sigma 2, truncation 3
   // All zero (a ReLU head's hidden keypoint): the first row is already wider than a target.
   const std::vector<float> zero(static_cast<std::size_t>(kSize * kSize), 0.f);
-  detail::HeatmapPlateau p = heatmap_plateau(detail::HeatmapPlane<float>{zero.data(), kSize, kSize, kSize, 1}, 0, 0.f, window);
+  detail::HeatmapPlateau p =
+      heatmap_plateau(detail::HeatmapPlane<float>{zero.data(), kSize, kSize, kSize, 1}, 0, 0.f, window);
   REQUIRE(p.oversized);
   REQUIRE(p.y1 == 0);  // one row read, not 64
   // A column 1 px wide from row 5 down: stops at the row that makes it 14 px tall.

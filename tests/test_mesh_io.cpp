@@ -17,12 +17,12 @@ namespace {
 
 template <typename Scalar>
 heatpose::Expected<heatpose::Mesh<Scalar>> ply(const std::string& text,
-                                              const heatpose::MeshReadOptions& o = heatpose::MeshReadOptions()) {
+                                               const heatpose::MeshReadOptions& o = heatpose::MeshReadOptions()) {
   return heatpose::read_ply_from_buffer<Scalar>(text.data(), text.size(), "test.ply", o);
 }
 template <typename Scalar>
 heatpose::Expected<heatpose::Mesh<Scalar>> obj(const std::string& text,
-                                              const heatpose::MeshReadOptions& o = heatpose::MeshReadOptions()) {
+                                               const heatpose::MeshReadOptions& o = heatpose::MeshReadOptions()) {
   return heatpose::read_obj_from_buffer<Scalar>(text.data(), text.size(), "test.obj", o);
 }
 
@@ -165,8 +165,8 @@ TEMPLATE_TEST_CASE("PLY write -> read is exact", "[io][ply]", float, double) {
   std::mt19937 rng(1);
   for (bool attributes : {false, true}) {
     const auto m = random_mesh<TestType>(rng, 50, 70, attributes);
-    for (auto format : {heatpose::PlyFormat::Ascii, heatpose::PlyFormat::BinaryLittleEndian,
-                        heatpose::PlyFormat::BinaryBigEndian}) {
+    for (auto format :
+         {heatpose::PlyFormat::Ascii, heatpose::PlyFormat::BinaryLittleEndian, heatpose::PlyFormat::BinaryBigEndian}) {
       const auto bytes = heatpose::write_ply_to_buffer(m, format);
       REQUIRE(bytes);
       const auto back = ply<TestType>(*bytes, heatpose::MeshReadOptions::all());
@@ -210,7 +210,8 @@ TEST_CASE("PLY writer rejects inconsistent meshes", "[io][ply]") {
 }
 
 TEST_CASE("PLY malformed input gives named errors", "[io][ply]") {
-  const std::string head = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n";
+  const std::string head =
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n";
   const std::string faces = "element face 1\nproperty list uchar int vertex_indices\nend_header\n";
   const std::string good_vertices = "0 0 0\n1 0 0\n0 1 0\n";
   REQUIRE(ply<double>(head + faces + good_vertices + "3 0 1 2\n"));
@@ -340,7 +341,8 @@ std::pair<std::string, std::string> ply_pair(std::mt19937& rng, int n, int f, do
       " 1.0\nelement vertex " + std::to_string(n) +
       "\nproperty float x\nproperty int16 skipped\nproperty double y\nproperty float z\n"
       "property double nx\nproperty double ny\nproperty double nz\nproperty uchar red\nproperty uchar green\n"
-      "property uchar blue\nelement face " + std::to_string(f) + "\nproperty list " +
+      "property uchar blue\nelement face " +
+      std::to_string(f) + "\nproperty list " +
       (sizeof(C) == 1 ? (std::is_signed<C>::value ? "int8" : "uint8") : (sizeof(C) == 2 ? "uint16" : "int32")) + " " +
       (sizeof(I) == 2 ? "uint16" : (std::is_signed<I>::value ? "int32" : "uint32")) + " vertex_indices\nend_header\n";
   std::string ascii = "ply\nformat ascii" + header_tail;
@@ -404,7 +406,8 @@ void check_binary_equals_ascii(std::mt19937& rng, int n, int f, double polygon_r
 
 }  // namespace
 
-TEMPLATE_TEST_CASE("PLY binary fast paths decode what the ascii item-by-item decoder decodes", "[io][ply]", float, double) {
+TEMPLATE_TEST_CASE("PLY binary fast paths decode what the ascii item-by-item decoder decodes", "[io][ply]", float,
+                   double) {
   std::mt19937 rng(17);
   // All triangles (in place), a few polygons (hand over mid-element), mostly polygons.
   for (const double polygon_rate : {0.0, 0.01, 0.7}) {
@@ -419,9 +422,10 @@ TEMPLATE_TEST_CASE("PLY binary fast paths decode what the ascii item-by-item dec
 
 TEST_CASE("PLY binary triangles: the in-place path reports bad faces as the item-by-item path does", "[io][ply]") {
   auto binary_with_faces = [](const std::vector<std::vector<std::int64_t>>& faces, std::size_t cut = 0) {
-    std::string s = "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
-                    "property float z\nelement face " + std::to_string(faces.size()) +
-                    "\nproperty list uchar int vertex_indices\nend_header\n";
+    std::string s =
+        "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+        "property float z\nelement face " +
+        std::to_string(faces.size()) + "\nproperty list uchar int vertex_indices\nend_header\n";
     for (int v = 0; v < 9; ++v) put<float>(s, static_cast<float>(v), false);
     for (const auto& face : faces) {
       put<std::uint8_t>(s, static_cast<std::uint8_t>(face.size()), false);
@@ -455,8 +459,8 @@ TEST_CASE("PLY binary triangles: the in-place path reports bad faces as the item
 }
 
 TEST_CASE("read_file_bytes: files of 0, 1, one chunk, chunk + 1 and several MB bytes", "[io]") {
-  for (const std::size_t size : {std::size_t(0), std::size_t(1), std::size_t(1) << 16, (std::size_t(1) << 16) + 1,
-                                 std::size_t(6) << 20}) {
+  for (const std::size_t size :
+       {std::size_t(0), std::size_t(1), std::size_t(1) << 16, (std::size_t(1) << 16) + 1, std::size_t(6) << 20}) {
     std::string data(size, '\0');
     for (std::size_t i = 0; i < size; ++i) data[i] = static_cast<char>((i * 7919u) >> 3);
     const std::string path = "heatpose_test_read_file_bytes.bin";

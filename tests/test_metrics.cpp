@@ -73,7 +73,8 @@ TEMPLATE_TEST_CASE("ADD of a pure translation error is |dt| for any point set", 
   est.t += Eigen::Matrix<Scalar, 3, 1>(Scalar(3), Scalar(-4), Scalar(12));  // |dt| = 13
   CHECK(static_cast<double>(*heatpose::add_error(p, est, gt)) == Approx(13.0).epsilon(tol<Scalar>(1e-12, 1e-5)));
   // The same for a 4-point "keypoint" subset: translation errors do not depend on the points.
-  CHECK(static_cast<double>(*heatpose::add_error(p.leftCols(4), est, gt)) == Approx(13.0).epsilon(tol<Scalar>(1e-12, 1e-5)));
+  CHECK(static_cast<double>(*heatpose::add_error(p.leftCols(4), est, gt)) ==
+        Approx(13.0).epsilon(tol<Scalar>(1e-12, 1e-5)));
 }
 
 TEMPLATE_TEST_CASE("adds_error matches the O(N^2) nearest-neighbour loop", "[metrics][adds]", float, double) {
@@ -90,14 +91,16 @@ TEMPLATE_TEST_CASE("adds_error matches the O(N^2) nearest-neighbour loop", "[met
     const auto reused = model->adds(est, gt);
     REQUIRE(free_fn);
     REQUIRE(reused);
-    CHECK(static_cast<double>(*free_fn) == Approx(oracle).epsilon(tol<Scalar>(1e-10, 1e-4)).margin(tol<Scalar>(1e-9, 2e-3)));
-    CHECK(static_cast<double>(*reused) == Approx(oracle).epsilon(tol<Scalar>(1e-10, 1e-4)).margin(tol<Scalar>(1e-9, 2e-3)));
+    CHECK(static_cast<double>(*free_fn) ==
+          Approx(oracle).epsilon(tol<Scalar>(1e-10, 1e-4)).margin(tol<Scalar>(1e-9, 2e-3)));
+    CHECK(static_cast<double>(*reused) ==
+          Approx(oracle).epsilon(tol<Scalar>(1e-10, 1e-4)).margin(tol<Scalar>(1e-9, 2e-3)));
     CHECK(*reused <= *model->add(est, gt) + Scalar(tol<Scalar>(1e-9, 1e-3)));  // ADD-S <= ADD always
   }
 }
 
-TEMPLATE_TEST_CASE("ADD-S: surfaces, far-off estimates and the kd-tree fallback agree with brute force", "[metrics][adds]",
-                   float, double) {
+TEMPLATE_TEST_CASE("ADD-S: surfaces, far-off estimates and the kd-tree fallback agree with brute force",
+                   "[metrics][adds]", float, double) {
   using Scalar = TestType;
   std::mt19937 rng(15);
   const auto object = heatpose::synth::demo_object<Scalar>();
@@ -215,7 +218,8 @@ TEMPLATE_TEST_CASE("metrics reject empty, misshapen and non-finite input", "[met
 // ---------------------------------------------------------------------------------------
 // ObjectModel
 
-TEMPLATE_TEST_CASE("ObjectModel: exact diameter, and copies/moves keep a valid tree", "[metrics][model]", float, double) {
+TEMPLATE_TEST_CASE("ObjectModel: exact diameter, and copies/moves keep a valid tree", "[metrics][model]", float,
+                   double) {
   using Scalar = TestType;
   std::mt19937 rng(17);
   const Points<Scalar> p = heatpose_test::random_points<Scalar>(rng, 150);
@@ -272,7 +276,8 @@ TEMPLATE_TEST_CASE("ADD over keypoints vs over vertices", "[metrics][add][keypoi
 // ---------------------------------------------------------------------------------------
 // Rotation / translation / 5cm5deg / projection
 
-TEMPLATE_TEST_CASE("rotation_error_deg is the relative angle, exact near 0 and 180", "[metrics][errors]", float, double) {
+TEMPLATE_TEST_CASE("rotation_error_deg is the relative angle, exact near 0 and 180", "[metrics][errors]", float,
+                   double) {
   using Scalar = TestType;
   std::mt19937 rng(19);
   for (double angle_deg : {0.001, 0.01, 0.5, 5.0, 45.0, 90.0, 135.0, 179.0, 179.99}) {
@@ -280,7 +285,8 @@ TEMPLATE_TEST_CASE("rotation_error_deg is the relative angle, exact near 0 and 1
     std::normal_distribution<double> n(0.0, 1.0);
     const Eigen::Vector3d axis = Eigen::Vector3d(n(rng), n(rng), n(rng)).normalized();
     const Eigen::Matrix<Scalar, 3, 3> Re =
-        (Eigen::AngleAxisd(angle_deg * 3.14159265358979323846 / 180.0, axis).toRotationMatrix() * Rg.template cast<double>())
+        (Eigen::AngleAxisd(angle_deg * 3.14159265358979323846 / 180.0, axis).toRotationMatrix() *
+         Rg.template cast<double>())
             .template cast<Scalar>();
     // Float: rotation entries carry ~6e-8 rounding, i.e. ~1e-5 degrees of angle noise.
     CHECK(static_cast<double>(heatpose::rotation_error_deg<Scalar>(Re, Rg)) ==
@@ -329,7 +335,8 @@ TEMPLATE_TEST_CASE("projection_error_2d matches projecting each point", "[metric
     }
     const auto e = heatpose::projection_error_2d(p, est, gt, cam.cast<Scalar>());
     REQUIRE(e);
-    CHECK(static_cast<double>(*e) == Approx(sum / 300.0).epsilon(tol<Scalar>(1e-10, 1e-3)).margin(tol<Scalar>(1e-9, 1e-3)));
+    CHECK(static_cast<double>(*e) ==
+          Approx(sum / 300.0).epsilon(tol<Scalar>(1e-10, 1e-3)).margin(tol<Scalar>(1e-9, 1e-3)));
   }
   // An estimate behind the camera is maximally wrong; a truth behind it is bad input.
   const Pose<Scalar> gt = heatpose_test::random_pose<Scalar>(rng);
@@ -430,7 +437,8 @@ TEMPLATE_TEST_CASE("MSSD and MSPD match the brute-force min-max over symmetries"
   CHECK(static_cast<double>(*heatpose::mssd_error(p, turned, gt)) > 50.0);
 }
 
-TEMPLATE_TEST_CASE("MSSD with a discretised continuous symmetry is within the BOP step", "[metrics][bop]", float, double) {
+TEMPLATE_TEST_CASE("MSSD with a discretised continuous symmetry is within the BOP step", "[metrics][bop]", float,
+                   double) {
   using Scalar = TestType;
   // A ring of radius 40 about the z axis: any turn about z maps it onto itself up to the
   // ring's own sampling; the discretisation leaves at most 2 r sin(pi / n) of MSSD.
@@ -458,8 +466,8 @@ TEST_CASE("cou_mask and cou_box are 1 - IoU", "[metrics][bop]") {
   Eigen::ArrayXXi a = Eigen::ArrayXXi::Zero(4, 5);
   Eigen::ArrayXXi b = a;
   CHECK(*heatpose::cou_mask(a, b) == 1.0);  // both empty
-  a.block(0, 0, 2, 2).setConstant(1);  // 4 px
-  b.block(1, 1, 2, 2).setConstant(7);  // 4 px, overlap 1
+  a.block(0, 0, 2, 2).setConstant(1);       // 4 px
+  b.block(1, 1, 2, 2).setConstant(7);       // 4 px, overlap 1
   CHECK(*heatpose::cou_mask(a, b) == Approx(1.0 - 1.0 / 7.0));
   CHECK(*heatpose::cou_mask(a, a) == 0.0);
   const Eigen::ArrayXXi wrong = Eigen::ArrayXXi::Zero(3, 5);
@@ -474,7 +482,8 @@ TEST_CASE("cou_mask and cou_box are 1 - IoU", "[metrics][bop]") {
 // ---------------------------------------------------------------------------------------
 // Recall, VOCap AUC, tables
 
-TEMPLATE_TEST_CASE("accuracy and recall_curve count errors strictly below each threshold", "[metrics][recall]", float, double) {
+TEMPLATE_TEST_CASE("accuracy and recall_curve count errors strictly below each threshold", "[metrics][recall]", float,
+                   double) {
   using Scalar = TestType;
   std::mt19937 rng(23);
   std::exponential_distribution<double> ex(0.1);
@@ -544,7 +553,7 @@ TEMPLATE_TEST_CASE("vocap_auc equals PoseCNN's MATLAB VOCap", "[metrics][auc]", 
 
 TEST_CASE("AccuracyTable: per-object rows and the mean over objects", "[metrics][table]") {
   heatpose::AccuracyTable table;
-  for (int i = 0; i < 10; ++i) table.add(1, i < 9 ? 1.0 : 50.0, 10.0);  // 90 %
+  for (int i = 0; i < 10; ++i) table.add(1, i < 9 ? 1.0 : 50.0, 10.0);                                      // 90 %
   for (int i = 0; i < 2; ++i) table.add(10, i == 0 ? 2.0 : std::numeric_limits<double>::infinity(), 10.0);  // 50 %
   table.add(10, std::nan(""), 10.0);  // NaN counts as wrong: 1/3
   table.set_name(1, "ape");
@@ -613,15 +622,16 @@ TEST_CASE("malformed BOP results CSV names the file and line", "[metrics][csv]")
              Catch::StartsWith("res.csv:3: expected 7 comma-separated fields, got 6"));
   CHECK_THAT(message(header + "\n" + good + "1,2,3,0.9,1 0 0 0 1 0 0 0,10 20 700,0.5\n"),
              Catch::StartsWith("res.csv:4: R must be 9"));
-  CHECK_THAT(message(header + "1,2,3,0.9,1 0 0 0 1 0 0 0 1,10 nan 700,0.5\n"), Catch::StartsWith("res.csv:2: t must be 3"));
+  CHECK_THAT(message(header + "1,2,3,0.9,1 0 0 0 1 0 0 0 1,10 nan 700,0.5\n"),
+             Catch::StartsWith("res.csv:2: t must be 3"));
   CHECK_THAT(message(header + "x,2,3,0.9,1 0 0 0 1 0 0 0 1,10 20 700,0.5\n"), Catch::StartsWith("res.csv:2: scene_id"));
   CHECK_THAT(message(header + "1,2,3,high,1 0 0 0 1 0 0 0 1,10 20 700,0.5\n"), Catch::StartsWith("res.csv:2: score"));
   CHECK_THAT(message(header + "1,2,3,0.9,1 0 0 0 2 0 0 0 1,10 20 700,0.5\n"),
              Catch::StartsWith("res.csv:2: R is not a rotation"));
   CHECK_THAT(message(header + "1,2,3,0.9,1 0 0 0 1 0 0 0 1,10 20 700,0.5 s\n"), Catch::StartsWith("res.csv:2: time"));
   // CRLF and blank lines are fine.
-  const auto crlf = heatpose::parse_bop_results_csv<double>("scene_id,im_id,obj_id,score,R,t,time\r\n\r\n" +
-                                                            std::string("1,2,3,0.9,1 0 0 0 1 0 0 0 1,10 20 700,0.5\r\n"));
+  const auto crlf = heatpose::parse_bop_results_csv<double>(
+      "scene_id,im_id,obj_id,score,R,t,time\r\n\r\n" + std::string("1,2,3,0.9,1 0 0 0 1 0 0 0 1,10 20 700,0.5\r\n"));
   REQUIRE(crlf);
   REQUIRE(crlf->size() == 1);
   CHECK((*crlf)[0].pose.t.z() == 700.0);

@@ -57,9 +57,9 @@ TEST_CASE("parallel estimate_pose equals the serial batch bit for bit, any threa
   for (const auto& r : serial) successes += r ? 1 : 0;
   CHECK(successes >= b.n - 1);
   ThreadPool pool(3);
-  for (const ParallelOptions parallel : {ParallelOptions{1}, ParallelOptions{2}, ParallelOptions{3}, ParallelOptions{0},
-                                         ParallelOptions{64}, ParallelOptions{0, &pool}, ParallelOptions{2, &pool},
-                                         ParallelOptions{0, &pool}}) {
+  for (const ParallelOptions parallel :
+       {ParallelOptions{1}, ParallelOptions{2}, ParallelOptions{3}, ParallelOptions{0}, ParallelOptions{64},
+        ParallelOptions{0, &pool}, ParallelOptions{2, &pool}, ParallelOptions{0, &pool}}) {
     const int threads = parallel.threads;
     const bool pooled = parallel.pool != nullptr;
     const auto par = estimate_pose(view, b.crops, b.setup.camera, b.setup.keypoints, PipelineOptionsD{}, parallel);
@@ -72,12 +72,14 @@ TEST_CASE("parallel estimate_pose equals the serial batch bit for bit, any threa
       CHECK(par[i].num_inliers == serial[i].num_inliers);
       CHECK(same_bits(par[i].quality, serial[i].quality));
       CHECK((par[i].inliers == serial[i].inliers).all());
-      for (std::size_t j = 0; j < par[i].keypoints.size(); ++j) CHECK(par[i].keypoints[j].xy == serial[i].keypoints[j].xy);
+      for (std::size_t j = 0; j < par[i].keypoints.size(); ++j)
+        CHECK(par[i].keypoints[j].xy == serial[i].keypoints[j].xy);
     }
   }
   // Errors are those of the serial form.
   const std::vector<CropTransformD> fewer(b.crops.begin(), b.crops.begin() + 3);
-  const auto bad = estimate_pose(view, fewer, b.setup.camera, b.setup.keypoints, PipelineOptionsD{}, ParallelOptions{2});
+  const auto bad =
+      estimate_pose(view, fewer, b.setup.camera, b.setup.keypoints, PipelineOptionsD{}, ParallelOptions{2});
   REQUIRE(bad.size() == static_cast<std::size_t>(b.n));
   for (const auto& r : bad) CHECK_FALSE(r);
 }
@@ -150,7 +152,8 @@ TEST_CASE("ThreadPool: every index once, thread ids within the job's threads, fo
   CHECK(defaulted.size() >= 1);
 }
 
-TEST_CASE("ThreadPool: a job started inside a job, or while another caller's job runs, runs serially", "[core][parallel]") {
+TEST_CASE("ThreadPool: a job started inside a job, or while another caller's job runs, runs serially",
+          "[core][parallel]") {
   ThreadPool pool(2);
   std::atomic<int> inner_items{0}, inner_bad_thread{0};
   pool.parallel_for(6, 0, [&](int, std::ptrdiff_t) {
@@ -165,9 +168,11 @@ TEST_CASE("ThreadPool: a job started inside a job, or while another caller's job
   // Two callers share the pool: both finish, every item of each exactly once.
   std::vector<std::atomic<int>> a(200), b(200);
   std::thread other([&] {
-    for (int r = 0; r < 20; ++r) pool.parallel_for(10, 0, [&](int, std::ptrdiff_t i) { ++b[static_cast<std::size_t>(r * 10 + i)]; });
+    for (int r = 0; r < 20; ++r)
+      pool.parallel_for(10, 0, [&](int, std::ptrdiff_t i) { ++b[static_cast<std::size_t>(r * 10 + i)]; });
   });
-  for (int r = 0; r < 20; ++r) pool.parallel_for(10, 0, [&](int, std::ptrdiff_t i) { ++a[static_cast<std::size_t>(r * 10 + i)]; });
+  for (int r = 0; r < 20; ++r)
+    pool.parallel_for(10, 0, [&](int, std::ptrdiff_t i) { ++a[static_cast<std::size_t>(r * 10 + i)]; });
   other.join();
   for (std::size_t i = 0; i < 200; ++i) {
     CHECK(a[i].load() == 1);
@@ -175,7 +180,8 @@ TEST_CASE("ThreadPool: a job started inside a job, or while another caller's job
   }
 }
 
-TEST_CASE("ThreadPool: workers asleep after a pause still take part; destroyed idle or right after a job", "[core][parallel]") {
+TEST_CASE("ThreadPool: workers asleep after a pause still take part; destroyed idle or right after a job",
+          "[core][parallel]") {
   ThreadPool pool(2);
   for (int round = 0; round < 3; ++round) {
     std::this_thread::sleep_for(std::chrono::milliseconds(2));  // past the spin: the worker sleeps

@@ -87,8 +87,8 @@ TEST_CASE("estimate_pose: noisy heatmaps with outliers and missing keypoints", "
   for (int trial = 0; trial < frames; ++trial) {
     const auto frame = fx.frame(scene, rng);
     const auto ours = estimate_pose(frame.heatmap_view(), frame.crop, fx.camera, fx.keypoints);
-    const auto paper = estimate_pose(frame.heatmap_view(), frame.crop, fx.camera, fx.keypoints,
-                                     PipelineOptions<double>::paper());
+    const auto paper =
+        estimate_pose(frame.heatmap_view(), frame.crop, fx.camera, fx.keypoints, PipelineOptions<double>::paper());
     if (ours && *add_error(fx.mesh.vertices, ours.pose, frame.cam_T_obj) < 0.1 * fx.diameter) ++correct_ours;
     if (paper && *add_error(fx.mesh.vertices, paper.pose, frame.cam_T_obj) < 0.1 * fx.diameter) ++correct_paper;
     if (ours) {
@@ -170,7 +170,8 @@ TEST_CASE("estimate_pose: batch equals single calls; fp16 maps agree with float"
 
   std::vector<Float16> halves(per);
   for (std::size_t i = 0; i < per; ++i) halves[i] = to_float16(a.heatmaps[i]);
-  const auto half = estimate_pose(TensorView<const Float16, 3>(halves.data(), {16, 64, 64}), a.crop, fx.camera, fx.keypoints);
+  const auto half =
+      estimate_pose(TensorView<const Float16, 3>(halves.data(), {16, 64, 64}), a.crop, fx.camera, fx.keypoints);
   const auto full = estimate_pose(a.heatmap_view(), a.crop, fx.camera, fx.keypoints);
   REQUIRE(half);
   REQUIRE(full);
@@ -211,8 +212,8 @@ TEST_CASE("estimate_pose: bad input is a clear error, never a pose", "[pipeline]
   REQUIRE_FALSE(r);
   REQUIRE(r.pose.is_finite());
   // RGB-D with flat maps also fails cleanly.
-  REQUIRE_FALSE(estimate_pose(TensorView<const float, 3>(flat.data(), {16, 64, 64}), frame.crop, fx.camera, fx.keypoints,
-                              frame.view.depth_view()));
+  REQUIRE_FALSE(estimate_pose(TensorView<const float, 3>(flat.data(), {16, 64, 64}), frame.crop, fx.camera,
+                              fx.keypoints, frame.view.depth_view()));
 }
 
 TEST_CASE("estimate_pose: maps of a signed (MSE-trained) head decode at the default options", "[pipeline]") {
@@ -234,8 +235,8 @@ TEST_CASE("estimate_pose: maps of a signed (MSE-trained) head decode at the defa
     for (const auto& kp : est.keypoints) valid += kp.valid ? 1 : 0;
     total += static_cast<int>(est.keypoints.size());
     if (est && *add_error(fx.mesh.vertices, est.pose, frame.cam_T_obj) < 0.1 * fx.diameter) ++correct_default;
-    const auto paper = estimate_pose(frame.heatmap_view(), frame.crop, fx.camera, fx.keypoints,
-                                     PipelineOptions<double>::paper());
+    const auto paper =
+        estimate_pose(frame.heatmap_view(), frame.crop, fx.camera, fx.keypoints, PipelineOptions<double>::paper());
     if (paper && *add_error(fx.mesh.vertices, paper.pose, frame.cam_T_obj) < 0.1 * fx.diameter) ++correct_paper;
   }
   INFO(valid << " of " << total << " keypoints valid; poses right: default " << correct_default << ", paper "

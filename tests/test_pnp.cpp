@@ -229,7 +229,8 @@ TEST_CASE("refine_pose: information matrices, weights, robust losses and depth t
   REQUIRE(plain);
   REQUIRE(weighted);
   const double e_plain = rotation_error_deg<double>(plain->pose.R, truth.R) + (plain->pose.t - truth.t).norm() / 10;
-  const double e_weighted = rotation_error_deg<double>(weighted->pose.R, truth.R) + (weighted->pose.t - truth.t).norm() / 10;
+  const double e_weighted =
+      rotation_error_deg<double>(weighted->pose.R, truth.R) + (weighted->pose.t - truth.t).norm() / 10;
   CHECK(e_weighted < e_plain);
 
   // Outliers: a robust loss ignores them, least squares does not.
@@ -337,14 +338,12 @@ TEST_CASE("epnp: the reduced null space agrees with the published 12x12 eigen-de
         for (Eigen::Index i = 0; i < n; ++i) uv.col(i) += Eigen::Vector2d(noise(rng), noise(rng));
         const Eigen::Matrix2Xd xn = detail::normalized_image_points(uv, cam);
         PoseD a, b, ca, cb;
-        REQUIRE(detail::solver_epnp(p.data(), clean.data(), n, 1e-3, ca, nullptr) ==
-                detail::EpnpFailure::None);
+        REQUIRE(detail::solver_epnp(p.data(), clean.data(), n, 1e-3, ca, nullptr) == detail::EpnpFailure::None);
         REQUIRE(detail::solver_epnp(p.data(), clean.data(), n, 1e-3, cb, nullptr, PublishedEpnpNullSpace()) ==
                 detail::EpnpFailure::None);
         CHECK((ca.R - truth.R).norm() < 1e-6);
         CHECK((cb.R - truth.R).norm() < 1e-6);
-        REQUIRE(detail::solver_epnp(p.data(), xn.data(), n, 1e-3, a, nullptr) ==
-                detail::EpnpFailure::None);
+        REQUIRE(detail::solver_epnp(p.data(), xn.data(), n, 1e-3, a, nullptr) == detail::EpnpFailure::None);
         REQUIRE(detail::solver_epnp(p.data(), xn.data(), n, 1e-3, b, nullptr, PublishedEpnpNullSpace()) ==
                 detail::EpnpFailure::None);
         err_reduced += rotation_error_deg<double>(a.R, truth.R);
@@ -412,7 +411,8 @@ TEST_CASE("epnp: planar scenes reach the maximum-likelihood pose of the two-fold
     if (far && truth_basin_ok && reprojection_cost(cam, *r, p, uv) > 1.0001 * floor) ++missed;
     const auto polished = refine_pose(p, uv, cam, *without);
     REQUIRE(polished);
-    if (rotation_error_deg<double>(without->R, truth.R) > 5.0 && truth_basin_ok && polished->final_cost > 1.0001 * floor)
+    if (rotation_error_deg<double>(without->R, truth.R) > 5.0 && truth_basin_ok &&
+        polished->final_cost > 1.0001 * floor)
       ++missed_without;
   }
   // When both basins fit about equally well the lower one is the wrong one nearly as often as

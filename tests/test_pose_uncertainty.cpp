@@ -23,9 +23,7 @@ const synth::DemoSetup<double>& demo() {
   return d;
 }
 
-PoseD true_pose() {
-  return PoseD::from_axis_angle(Eigen::Vector3d(0.4, -0.7, 0.3), Eigen::Vector3d(30, -20, 750));
-}
+PoseD true_pose() { return PoseD::from_axis_angle(Eigen::Vector3d(0.4, -0.7, 0.3), Eigen::Vector3d(30, -20, 750)); }
 
 /// A random symmetric positive-definite 2x2 covariance with standard deviations in [lo, hi].
 Eigen::Matrix2d random_covariance(std::mt19937_64& rng, double lo, double hi) {
@@ -75,8 +73,8 @@ TEST_CASE("pose_covariance equals the inverse normal equations of a numerical Ja
   // R' = exp([w]x) R, t' = t + dt.
   auto perturbed = [&](const Eigen::Matrix<double, 6, 1>& xi) {
     const Eigen::Vector3d w = xi.head<3>();
-    const Eigen::Matrix3d rot = w.norm() > 0 ? Eigen::AngleAxisd(w.norm(), w.normalized()).toRotationMatrix()
-                                             : Eigen::Matrix3d::Identity();
+    const Eigen::Matrix3d rot =
+        w.norm() > 0 ? Eigen::AngleAxisd(w.norm(), w.normalized()).toRotationMatrix() : Eigen::Matrix3d::Identity();
     return PoseD(rot * pose.R, pose.t + xi.tail<3>());
   };
   Eigen::Matrix<double, 6, 6> h = Eigen::Matrix<double, 6, 6>::Zero(), m = h, h_depth = h;
@@ -350,7 +348,8 @@ TEST_CASE("pose_from_keypoints: bad keypoints and options are errors naming the 
   three.xy = kp.xy.leftCols(3);
   fails_with(pose_from_keypoints(three, d.camera, Eigen::Matrix3Xd(d.keypoints.leftCols(3))),
              "K = 3 keypoints, fewer than min_keypoints = 6");
-  fails_with(pose_from_keypoints(kp, d.camera, Eigen::Matrix3Xd(d.keypoints.leftCols(10))), "20 image keypoints but 10");
+  fails_with(pose_from_keypoints(kp, d.camera, Eigen::Matrix3Xd(d.keypoints.leftCols(10))),
+             "20 image keypoints but 10");
   ImageKeypointsD bad = kp;
   bad.scores.assign(5, 1.0);
   fails_with(pose_from_keypoints(bad, d.camera, d.keypoints), "keypoints.scores has 5 entries for K = 20");
@@ -405,7 +404,8 @@ TEST_CASE("the gate's default uncertainty limits reject poses the keypoints do n
     std::uniform_real_distribution<double> u(-12, 12);
     ImageKeypointsD kp;
     kp.xy.resize(2, d.keypoints.cols());
-    for (Eigen::Index i = 0; i < kp.size(); ++i) kp.xy.col(i) = Eigen::Vector2d(d.camera.cx + u(rng), d.camera.cy + u(rng));
+    for (Eigen::Index i = 0; i < kp.size(); ++i)
+      kp.xy.col(i) = Eigen::Vector2d(d.camera.cx + u(rng), d.camera.cy + u(rng));
     const auto loose = pose_from_keypoints(kp, d.camera, d.keypoints, no_limits);
     const auto gated = pose_from_keypoints(kp, d.camera, d.keypoints, defaults);
     if (loose) {

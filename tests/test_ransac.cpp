@@ -94,7 +94,8 @@ TEST_CASE("ransac engine: line fit with 60% outliers, LO reaches the inlier leas
   std::vector<Eigen::Vector2d> data;
   for (int i = 0; i < 40; ++i) data.emplace_back(u(rng), 0.0);
   for (int i = 0; i < 60; ++i) data.emplace_back(u(rng), u(rng) * 5);
-  for (int i = 0; i < 40; ++i) data[static_cast<std::size_t>(i)].y() = 2.0 * data[static_cast<std::size_t>(i)].x() - 1.0 + 0.01 * u(rng);
+  for (int i = 0; i < 40; ++i)
+    data[static_cast<std::size_t>(i)].y() = 2.0 * data[static_cast<std::size_t>(i)].x() - 1.0 + 0.01 * u(rng);
   LineEstimator est;
   est.data = &data;
   RansacOptions<double> s;
@@ -219,7 +220,8 @@ TEST_CASE("solve_pnp_ransac: same seed, same result; EPnP hypotheses; PROSAC wit
 
   // Scores that rank inliers first: PROSAC needs far fewer samples than uniform sampling.
   std::vector<double> scores(50);
-  for (int i = 0; i < 50; ++i) scores[static_cast<std::size_t>(i)] = pb.outlier[static_cast<std::size_t>(i)] ? 0.2 : 0.9;
+  for (int i = 0; i < 50; ++i)
+    scores[static_cast<std::size_t>(i)] = pb.outlier[static_cast<std::size_t>(i)] ? 0.2 : 0.9;
   PointTerms<double> terms;
   terms.weights = scores.data();
   PnpRansacOptions<double> p = opt;

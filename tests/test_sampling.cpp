@@ -112,8 +112,8 @@ std::vector<Eigen::Index> pvnet_init_center_rule(const Eigen::Matrix3Xf& p, Eige
   std::vector<bool> taken(static_cast<std::size_t>(n), false);
   auto sq = [](float a, float b, float c) { return a * a + b * b + c * c; };
   for (Eigen::Index i = 0; i < n; ++i)
-    dist[static_cast<std::size_t>(i)] = sq(p(0, i) - (hi[0] + lo[0]) * 0.5f, p(1, i) - (hi[1] + lo[1]) * 0.5f,
-                                          p(2, i) - (hi[2] + lo[2]) * 0.5f);
+    dist[static_cast<std::size_t>(i)] =
+        sq(p(0, i) - (hi[0] + lo[0]) * 0.5f, p(1, i) - (hi[1] + lo[1]) * 0.5f, p(2, i) - (hi[2] + lo[2]) * 0.5f);
   std::vector<Eigen::Index> picks;
   while (static_cast<Eigen::Index>(picks.size()) < k) {
     Eigen::Index best = 0;
@@ -177,7 +177,8 @@ TEMPLATE_TEST_CASE("FPS properties: prefix, distances, ties, duplicates", "[samp
     double d = static_cast<double>((p.col(large->indices[j]) - centre).norm());
     for (std::size_t l = 0; l < j; ++l)
       d = std::min(d, static_cast<double>((p.col(large->indices[j]) - p.col(large->indices[l])).norm()));
-    CHECK(static_cast<double>(large->selection_distances[j]) == Approx(d).epsilon(heatpose_test::tol<Scalar>(1e-12, 1e-5)));
+    CHECK(static_cast<double>(large->selection_distances[j]) ==
+          Approx(d).epsilon(heatpose_test::tol<Scalar>(1e-12, 1e-5)));
     CHECK(large->selection_distances[j] <= large->selection_distances[j - 1]);
   }
   heatpose::FpsOptions o;
@@ -238,7 +239,8 @@ std::vector<Eigen::Index> cached_distance_fps(const Matrix3X<Scalar>& p, Eigen::
   while (static_cast<Eigen::Index>(picks.size()) < k) {
     Eigen::Index best = -1;
     for (Eigen::Index i = 0; i < n; ++i)
-      if (!taken[static_cast<std::size_t>(i)] && (best < 0 || d[static_cast<std::size_t>(i)] > d[static_cast<std::size_t>(best)]))
+      if (!taken[static_cast<std::size_t>(i)] &&
+          (best < 0 || d[static_cast<std::size_t>(i)] > d[static_cast<std::size_t>(best)]))
         best = i;
     picks.push_back(best);
     taken[static_cast<std::size_t>(best)] = 1;
@@ -267,7 +269,8 @@ TEMPLATE_TEST_CASE("FPS on large clouds equals the cached-distance rule", "[samp
     Matrix3X<Scalar> heap(3, 60000);
     heap.leftCols(25000) = heatpose_test::random_points<Scalar>(rng, 25000);
     heap.middleCols(25000, 25000).colwise() = Eigen::Matrix<Scalar, 3, 1>(Scalar(3), Scalar(-2), Scalar(7));
-    for (Eigen::Index i = 0; i < 10000; ++i) heap.col(50000 + i) << Scalar(-40), Scalar(i % 997) / Scalar(10), Scalar(20);
+    for (Eigen::Index i = 0; i < 10000; ++i)
+      heap.col(50000 + i) << Scalar(-40), Scalar(i % 997) / Scalar(10), Scalar(20);
     // Shuffle so that every group's level-1 scatter interleaves the three parts.
     std::vector<Eigen::Index> order(60000);
     for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<Eigen::Index>(i);
@@ -305,11 +308,13 @@ TEMPLATE_TEST_CASE("FPS reads packed and strided points alike", "[sampling][fps]
   // expression go through the per-coordinate loop. Same picks, same errors.
   using Scalar = TestType;
   std::mt19937 rng(8);
-  for (const Eigen::Index n : {Eigen::Index(1), Eigen::Index(3), Eigen::Index(4), Eigen::Index(7), Eigen::Index(5001)}) {
+  for (const Eigen::Index n :
+       {Eigen::Index(1), Eigen::Index(3), Eigen::Index(4), Eigen::Index(7), Eigen::Index(5001)}) {
     const Matrix3X<Scalar> p = heatpose_test::random_points<Scalar>(rng, n);
     Eigen::Matrix<Scalar, 4, Eigen::Dynamic> padded = Eigen::Matrix<Scalar, 4, Eigen::Dynamic>::Zero(4, n);
     padded.topRows(3) = p;
-    const Eigen::Map<const Matrix3X<Scalar>, 0, Eigen::OuterStride<>> strided(padded.data(), 3, n, Eigen::OuterStride<>(4));
+    const Eigen::Map<const Matrix3X<Scalar>, 0, Eigen::OuterStride<>> strided(padded.data(), 3, n,
+                                                                              Eigen::OuterStride<>(4));
     const Eigen::Index k = std::min<Eigen::Index>(n, 9);
     const auto packed = heatpose::farthest_point_sampling_with_distances(p, k);
     const auto from_map = heatpose::farthest_point_sampling_with_distances(strided, k);
@@ -405,7 +410,8 @@ TEMPLATE_TEST_CASE("curvature matches brute force and closed-form cases", "[samp
     REQUIRE(c);
     const Eigen::Matrix3Xd pd = p.template cast<double>();
     for (Eigen::Index i = 0; i < p.cols(); i += 7)
-      CHECK(static_cast<double>((*c)[i]) == Approx(brute_curvature(pd, i, 12)).margin(heatpose_test::tol<Scalar>(1e-9, 1e-4)));
+      CHECK(static_cast<double>((*c)[i]) ==
+            Approx(brute_curvature(pd, i, 12)).margin(heatpose_test::tol<Scalar>(1e-9, 1e-4)));
   }
   SECTION("a plane gives 0, never above 1/3") {
     Matrix3X<Scalar> plane = heatpose_test::random_points<Scalar>(rng, 500);
@@ -482,7 +488,8 @@ TEMPLATE_TEST_CASE("curvature: the grid search and a given kd-tree agree", "[sam
   const auto c = heatpose::point_curvature(heap, 30);
   REQUIRE(c);
   for (Eigen::Index i : {0, 2499, 2500, 3999})
-    CHECK(static_cast<double>((*c)[i]) == Approx(brute_curvature(hd, i, 30)).margin(heatpose_test::tol<Scalar>(1e-9, 1e-4)));
+    CHECK(static_cast<double>((*c)[i]) ==
+          Approx(brute_curvature(hd, i, 30)).margin(heatpose_test::tol<Scalar>(1e-9, 1e-4)));
 }
 
 TEMPLATE_TEST_CASE("CPS modes", "[sampling][cps]", float, double) {
@@ -613,7 +620,7 @@ TEST_CASE("curvature equals the sort-all oracle to 1e-12 in double", "[sampling]
     const Eigen::Matrix3Xd base = heatpose_test::random_points<double>(rng, 60);
     Eigen::Matrix3Xd dup(3, 240);
     for (Eigen::Index i = 0; i < dup.cols(); ++i) dup.col(i) = base.col(i % 60);
-    check_curvature_against_oracle(dup, 5);   // fewer than the 4 copies + 1: only copies or near
+    check_curvature_against_oracle(dup, 5);  // fewer than the 4 copies + 1: only copies or near
     check_curvature_against_oracle(dup, 30);
     Eigen::Matrix3Xd grid(3, 216);
     int c = 0;
@@ -624,7 +631,8 @@ TEST_CASE("curvature equals the sort-all oracle to 1e-12 in double", "[sampling]
     check_curvature_against_oracle(grid, 30);
   }
   SECTION("small sets: N <= k") {
-    for (Eigen::Index n : {3, 4, 17, 30}) check_curvature_against_oracle(heatpose_test::random_points<double>(rng, n), 30);
+    for (Eigen::Index n : {3, 4, 17, 30})
+      check_curvature_against_oracle(heatpose_test::random_points<double>(rng, n), 30);
   }
 }
 
@@ -632,7 +640,8 @@ TEST_CASE("closed-form smallest eigenvalue matches Eigen's solver", "[sampling][
   std::mt19937 rng(5);
   std::normal_distribution<double> g(0, 1);
   auto check = [](const Eigen::Matrix3d& a) {
-    const double ours = heatpose::detail::symmetric3_smallest_eigenvalue(a(0, 0), a(0, 1), a(0, 2), a(1, 1), a(1, 2), a(2, 2));
+    const double ours =
+        heatpose::detail::symmetric3_smallest_eigenvalue(a(0, 0), a(0, 1), a(0, 2), a(1, 1), a(1, 2), a(2, 2));
     const Eigen::Vector3d ev = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(a).eigenvalues();
     const double scale = std::max(ev.cwiseAbs().maxCoeff(), 1e-300);
     CHECK(std::abs(ours - ev[0]) <= 1e-14 * scale);
@@ -644,11 +653,11 @@ TEST_CASE("closed-form smallest eigenvalue matches Eigen's solver", "[sampling][
     const Eigen::Matrix3d q = Eigen::HouseholderQR<Eigen::Matrix3d>(m).householderQ();
     Eigen::Vector3d d(g(rng), g(rng), g(rng));
     switch (trial % 6) {
-      case 0: break;                                   // generic
-      case 1: d << 0, 0, std::abs(d[2]) + 1; break;     // rank 1 (a line)
-      case 2: d << 0, 1 + std::abs(d[1]), 2; break;     // rank 2 (a plane)
-      case 3: d << 1e-9, 1e-9 * (1 + 1e-10), 1; break;  // near-double smallest (a thin line)
-      case 4: d << 1e-12, 1, 1; break;                  // double largest (a flat disc)
+      case 0: break;                                                   // generic
+      case 1: d << 0, 0, std::abs(d[2]) + 1; break;                    // rank 1 (a line)
+      case 2: d << 0, 1 + std::abs(d[1]), 2; break;                    // rank 2 (a plane)
+      case 3: d << 1e-9, 1e-9 * (1 + 1e-10), 1; break;                 // near-double smallest (a thin line)
+      case 4: d << 1e-12, 1, 1; break;                                 // double largest (a flat disc)
       default: d = Eigen::Vector3d::Constant(3.0) + 1e-13 * d; break;  // near-isotropic
     }
     const Eigen::Matrix3d a = q * d.asDiagonal() * q.transpose();

@@ -112,7 +112,8 @@ namespace {
 // oracle's points (ties by index); k_nearest's points at the k-th distance are some of the
 // tied ones; nearest and farthest return a point at the oracle's distance.
 template <typename Scalar>
-void check_oracle(const Matrix3X<Scalar>& p, const heatpose::KdTree<Scalar>& tree, const Eigen::Matrix<Scalar, 3, 1>& q) {
+void check_oracle(const Matrix3X<Scalar>& p, const heatpose::KdTree<Scalar>& tree,
+                  const Eigen::Matrix<Scalar, 3, 1>& q) {
   std::vector<heatpose::Neighbor<Scalar>> all;  // the non-NaN distances (+inf included), by (distance, index)
   for (Eigen::Index i = 0; i < p.cols(); ++i) {
     const Scalar d = (p.col(i) - q).squaredNorm();
@@ -176,14 +177,15 @@ void check_oracle(const Matrix3X<Scalar>& p, const heatpose::KdTree<Scalar>& tre
 
 }  // namespace
 
-TEMPLATE_TEST_CASE("KdTree queries equal a brute-force oracle on random clouds with ties and duplicates", "[spatial][kdtree]",
-                   float, double) {
+TEMPLATE_TEST_CASE("KdTree queries equal a brute-force oracle on random clouds with ties and duplicates",
+                   "[spatial][kdtree]", float, double) {
   using Scalar = TestType;
   std::mt19937 rng(29);
   std::uniform_real_distribution<double> u(-4, 4);
   for (int cloud = 0; cloud < 24; ++cloud) {
     const Eigen::Index n = std::vector<Eigen::Index>{1, 3, 9, 40, 150, 700}[static_cast<std::size_t>(cloud % 6)];
-    const int kind = cloud % 4;  // 0 continuous, 1 integer lattice (many ties), 2 few distinct points, 3 non-finite ones
+    const int kind =
+        cloud % 4;  // 0 continuous, 1 integer lattice (many ties), 2 few distinct points, 3 non-finite ones
     Matrix3X<Scalar> p(3, n);
     for (Eigen::Index i = 0; i < n; ++i)
       for (int r = 0; r < 3; ++r) {
@@ -198,8 +200,9 @@ TEMPLATE_TEST_CASE("KdTree queries equal a brute-force oracle on random clouds w
       const heatpose::KdTree<Scalar> tree(p, leaf);
       for (int qi = 0; qi < 12; ++qi) {
         Eigen::Matrix<Scalar, 3, 1> q;
-        for (int r = 0; r < 3; ++r) q[r] = static_cast<Scalar>(kind == 1 || kind == 2 ? std::round(u(rng)) : 1.5 * u(rng));
-        if (qi == 0) q = p.col(n / 2);                          // on a point (and its duplicates)
+        for (int r = 0; r < 3; ++r)
+          q[r] = static_cast<Scalar>(kind == 1 || kind == 2 ? std::round(u(rng)) : 1.5 * u(rng));
+        if (qi == 0) q = p.col(n / 2);                            // on a point (and its duplicates)
         if (qi == 1) q = Eigen::Matrix<Scalar, 3, 1>(40, -3, 1);  // outside the cloud
         check_oracle<Scalar>(p, tree, q);
       }
@@ -216,8 +219,9 @@ TEMPLATE_TEST_CASE("KdTree::radius_search with an infinite radius returns every 
     const Matrix3X<Scalar> p = heatpose_test::random_points<Scalar>(rng, n);
     const heatpose::KdTree<Scalar> tree(p, 4);
     std::vector<heatpose::Neighbor<Scalar>> out;
-    for (const Eigen::Matrix<Scalar, 3, 1>& q : {Eigen::Matrix<Scalar, 3, 1>(0, 0, 0), Eigen::Matrix<Scalar, 3, 1>(inf, 0, 0),
-                                                  Eigen::Matrix<Scalar, 3, 1>(std::numeric_limits<Scalar>::max(), 0, 0)}) {
+    for (const Eigen::Matrix<Scalar, 3, 1>& q :
+         {Eigen::Matrix<Scalar, 3, 1>(0, 0, 0), Eigen::Matrix<Scalar, 3, 1>(inf, 0, 0),
+          Eigen::Matrix<Scalar, 3, 1>(std::numeric_limits<Scalar>::max(), 0, 0)}) {
       tree.radius_search(q, inf, out);
       CHECK(out.size() == static_cast<std::size_t>(n));  // every squared distance is <= inf
     }
@@ -385,15 +389,16 @@ TEMPLATE_TEST_CASE("KdTree::for_each_k_nearest equals brute force, ties by index
     p(0, 5) = std::numeric_limits<Scalar>::quiet_NaN();
     p(2, 9) = std::numeric_limits<Scalar>::infinity();
     const heatpose::KdTree<Scalar> tree(p, 4);
-    tree.for_each_k_nearest(70, [&](Eigen::Index pos, const typename heatpose::KdTree<Scalar>::LeafNeighbor* nb, std::size_t count) {
-      const Eigen::Index column = tree.leaf_order()[static_cast<std::size_t>(pos)];
-      CHECK(count == (column == 5 || column == 9 ? 0u : 58u));
-      for (std::size_t j = 0; j < count; ++j) {
-        const Eigen::Index cj = tree.leaf_order()[static_cast<std::size_t>(nb[j].position)];
-        CHECK(cj != 5);
-        CHECK(cj != 9);
-      }
-    });
+    tree.for_each_k_nearest(
+        70, [&](Eigen::Index pos, const typename heatpose::KdTree<Scalar>::LeafNeighbor* nb, std::size_t count) {
+          const Eigen::Index column = tree.leaf_order()[static_cast<std::size_t>(pos)];
+          CHECK(count == (column == 5 || column == 9 ? 0u : 58u));
+          for (std::size_t j = 0; j < count; ++j) {
+            const Eigen::Index cj = tree.leaf_order()[static_cast<std::size_t>(nb[j].position)];
+            CHECK(cj != 5);
+            CHECK(cj != 9);
+          }
+        });
   }
 }
 
@@ -415,13 +420,15 @@ void check_grid_knn(const Matrix3X<Scalar>& p, int k, int points_per_cell) {
 
 }  // namespace
 
-TEMPLATE_TEST_CASE("UniformGrid::for_each_k_nearest equals brute force, ties by column", "[spatial][grid]", float, double) {
+TEMPLATE_TEST_CASE("UniformGrid::for_each_k_nearest equals brute force, ties by column", "[spatial][grid]", float,
+                   double) {
   using Scalar = TestType;
   std::mt19937 rng(17);
   SECTION("random clouds, every cell size") {
     for (Eigen::Index n : {1, 5, 31, 400})
       for (int k : {1, 3, 30, 500})
-        for (int per_cell : {1, 4, 12}) check_grid_knn<Scalar>(heatpose_test::random_points<Scalar>(rng, n), k, per_cell);
+        for (int per_cell : {1, 4, 12})
+          check_grid_knn<Scalar>(heatpose_test::random_points<Scalar>(rng, n), k, per_cell);
   }
   SECTION("duplicates, a line, a plane, a lattice (ties everywhere), identical points") {
     const Matrix3X<Scalar> base = heatpose_test::random_points<Scalar>(rng, 20, 3.0);
@@ -528,8 +535,8 @@ TEMPLATE_TEST_CASE("UniformGrid::nearest_in_block is exact when it answers", "[s
   CHECK_FALSE(empty.nearest_in_block(Vector3(0, 0, 0), 5, d));
 }
 
-TEMPLATE_TEST_CASE("UniformGrid stays exact far from the origin (cell faces known to a few ulps)", "[spatial][grid]", float,
-                   double) {
+TEMPLATE_TEST_CASE("UniformGrid stays exact far from the origin (cell faces known to a few ulps)", "[spatial][grid]",
+                   float, double) {
   using Scalar = TestType;
   std::mt19937 rng(20);
   // A small cloud at a large offset: coordinates of ~1e4 with a spacing of ~0.05, so the

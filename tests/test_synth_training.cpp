@@ -48,8 +48,8 @@ TEST_CASE("make_training_sample: the crop is the full image seen through the cro
         agree += in_crop == in_full ? 1 : 0;
         object_px += in_crop ? 1 : 0;
       }
-    CHECK(object_px > 1000);                           // the object fills a good part of the crop
-    CHECK(agree >= compared - compared / 25);          // >= 96%: only silhouette pixels differ
+    CHECK(object_px > 1000);                   // the object fills a good part of the crop
+    CHECK(agree >= compared - compared / 25);  // >= 96%: only silhouette pixels differ
     // The box holds the whole object: every object pixel of the crop maps inside it padded.
     const Eigen::Matrix2Xd kp_image = camera.project(s->cam_T_obj.apply(keypoints));
     const Eigen::Matrix2Xd kp_crop = s->crop.image_to_crop(kp_image);
@@ -71,7 +71,7 @@ TEST_CASE("make_training_sample: the canonical pose of a symmetric can", "[synth
     const auto b = synth::make_training_sample(can.vertices, can.faces, keypoints, camera, 64, 64, canonical, rng_b);
     REQUIRE(a);
     REQUIRE(b);
-    CHECK(a->rgb == b->rgb);                          // the image does not change
+    CHECK(a->rgb == b->rgb);  // the image does not change
     CHECK((a->cam_T_obj.t - b->cam_T_obj.t).norm() == 0);
     // b = a * S with S a rotation about z, possibly after the half turn about x.
     const Eigen::Matrix3d S = a->cam_T_obj.R.transpose() * b->cam_T_obj.R;

@@ -26,10 +26,9 @@ using heatpose::VsdOptions;
 namespace {
 
 // BOP19's taus, as numpy.arange(0.05, 0.51, 0.05) makes them (the reference values).
-const std::vector<double> kTaus = {0x1.999999999999ap-5, 0x1.999999999999ap-4, 0x1.3333333333334p-3,
-                                   0x1.999999999999ap-3, 0x1.0p-2,             0x1.3333333333333p-2,
-                                   0x1.6666666666667p-2, 0x1.999999999999ap-2, 0x1.ccccccccccccdp-2,
-                                   0x1.0p-1};
+const std::vector<double> kTaus = {
+    0x1.999999999999ap-5, 0x1.999999999999ap-4, 0x1.3333333333334p-3, 0x1.999999999999ap-3, 0x1.0p-2,
+    0x1.3333333333333p-2, 0x1.6666666666667p-2, 0x1.999999999999ap-2, 0x1.ccccccccccccdp-2, 0x1.0p-1};
 
 VsdOptions bop_options(double delta = 15.0) {
   VsdOptions o;
@@ -50,8 +49,7 @@ struct Sphere {
 struct Depth {
   TensorIndex rows = 0, cols = 0;
   std::vector<double> z;
-  Depth(TensorIndex r, TensorIndex c, double fill = 0.0)
-      : rows(r), cols(c), z(static_cast<std::size_t>(r * c), fill) {}
+  Depth(TensorIndex r, TensorIndex c, double fill = 0.0) : rows(r), cols(c), z(static_cast<std::size_t>(r * c), fill) {}
   double& at(TensorIndex r, TensorIndex c) { return z[static_cast<std::size_t>(r * cols + c)]; }
   double at(TensorIndex r, TensorIndex c) const { return z[static_cast<std::size_t>(r * cols + c)]; }
 };
@@ -122,9 +120,9 @@ TensorView<const T, 2> view_of(const std::vector<T>& v, TensorIndex rows, Tensor
 // Each pixel of the union costs 1, except those of the intersection, which cost
 // [|D_g - D_e| / diameter >= tau]; e = total cost / |union|.
 std::vector<double> oracle_vsd(const std::vector<double>& test, const std::vector<double>& est,
-                               const std::vector<double>& gt, TensorIndex rows, TensorIndex cols, double fx,
-                               double fy, double cx, double cy, double diameter, double delta,
-                               const std::vector<double>& taus, bool normalized = true) {
+                               const std::vector<double>& gt, TensorIndex rows, TensorIndex cols, double fx, double fy,
+                               double cx, double cy, double diameter, double delta, const std::vector<double>& taus,
+                               bool normalized = true) {
   std::vector<double> cost(taus.size(), 0.0);
   double union_pixels = 0;
   for (TensorIndex y = 0; y < rows; ++y)
@@ -328,7 +326,8 @@ TEMPLATE_TEST_CASE("depth_to_distance: integer pixel coordinates, 0 stays 0", "[
   for (std::size_t r = 0; r < 3; ++r)
     for (std::size_t c = 0; c < 4; ++c) padded[r * 6 + c] = mm[r * 4 + c];
   std::vector<double> out_padded, out_dense;
-  REQUIRE(heatpose::depth_to_distance(TensorView<const std::uint16_t, 2>(padded.data(), {3, 4}, {6, 1}), cam, out_padded));
+  REQUIRE(
+      heatpose::depth_to_distance(TensorView<const std::uint16_t, 2>(padded.data(), {3, 4}, {6, 1}), cam, out_padded));
   REQUIRE(heatpose::depth_to_distance(view_of(mm, 3, 4), cam, out_dense));
   std::vector<double> untouched;
   CHECK_FALSE(heatpose::depth_to_distance(TensorView<const float, 2>(nullptr, {3, 4}), cam, untouched));
@@ -461,8 +460,8 @@ TEST_CASE("vsd_error: uint16 test depth and any strides give the same numbers", 
   // uint16 test depth, float renders; the oracle sees the same values.
   const std::vector<std::uint16_t> t16 = stored_as<std::uint16_t>(test);
   const std::vector<float> ef = stored_as<float>(est), gf = stored_as<float>(gt);
-  const auto e16 = heatpose::vsd_error(view_of(t16, kRows, kCols), view_of(ef, kRows, kCols),
-                                       view_of(gf, kRows, kCols), kCam, kDiameter, bop);
+  const auto e16 = heatpose::vsd_error(view_of(t16, kRows, kCols), view_of(ef, kRows, kCols), view_of(gf, kRows, kCols),
+                                       kCam, kDiameter, bop);
   REQUIRE(e16);
   const std::vector<double> reference = check_vsd<float>(test, est, gt, kCam, kDiameter, bop);
   CHECK(*e16 == reference);
@@ -483,12 +482,12 @@ TEST_CASE("vsd_error: uint16 test depth and any strides give the same numbers", 
   const TensorView<const float, 2> padded_view(padded.data(), {kRows, kCols}, {171, 1});
   const TensorView<const float, 2> colmajor_view(colmajor.data(), {kRows, kCols}, {1, kRows});
   const TensorView<const float, 2> flipped_view(flipped.data() + (kRows - 1) * kCols, {kRows, kCols}, {-kCols, 1});
-  const auto a = heatpose::vsd_error(padded_view, view_of(ef, kRows, kCols), view_of(gf, kRows, kCols), kCam,
-                                     kDiameter, bop);
-  const auto b = heatpose::vsd_error(colmajor_view, view_of(ef, kRows, kCols), view_of(gf, kRows, kCols), kCam,
-                                     kDiameter, bop);
-  const auto c = heatpose::vsd_error(flipped_view, view_of(ef, kRows, kCols), view_of(gf, kRows, kCols), kCam,
-                                     kDiameter, bop);
+  const auto a =
+      heatpose::vsd_error(padded_view, view_of(ef, kRows, kCols), view_of(gf, kRows, kCols), kCam, kDiameter, bop);
+  const auto b =
+      heatpose::vsd_error(colmajor_view, view_of(ef, kRows, kCols), view_of(gf, kRows, kCols), kCam, kDiameter, bop);
+  const auto c =
+      heatpose::vsd_error(flipped_view, view_of(ef, kRows, kCols), view_of(gf, kRows, kCols), kCam, kDiameter, bop);
   REQUIRE(a);
   REQUIRE(b);
   REQUIRE(c);
@@ -525,7 +524,7 @@ TEMPLATE_TEST_CASE("vsd_error closed-form cases", "[metrics][vsd]", float, doubl
   // 10 x 10 image, f = 1000, principal point between pixels: every pixel has x', y' != 0
   // but |x'|, |y'| <= 0.0045, so the distance is the depth times 1 + at most 2e-5.
   const PinholeCamera<T> cam{T(1000), T(1000), T(4.5), T(4.5)};
-  const Depth gt = block(10, 10, 2, 6, 2, 6, 1000.0);  // 16 pixels at 1000 mm
+  const Depth gt = block(10, 10, 2, 6, 2, 6, 1000.0);             // 16 pixels at 1000 mm
   const Depth scene = block(10, 10, 2, 6, 2, 6, 1000.0, 2000.0);  // the object, on a wall at 2000
 
   SECTION("est behind the visible truth by 70 mm, same silhouette: seen only through V_g") {
@@ -559,9 +558,7 @@ TEMPLATE_TEST_CASE("vsd_error closed-form cases", "[metrics][vsd]", float, doubl
     const std::vector<double> e = vsd_of(wall, gt, gt, cam, 200.0, bop);
     CHECK(all_equal(e, 1.0));
   }
-  SECTION("est == truth on the visible scene: 0") {
-    CHECK(all_equal(vsd_of(scene, gt, gt, cam, 200.0, bop), 0.0));
-  }
+  SECTION("est == truth on the visible scene: 0") { CHECK(all_equal(vsd_of(scene, gt, gt, cam, 200.0, bop), 0.0)); }
 }
 
 TEMPLATE_TEST_CASE("vsd_error uses distances, >= tau, and dist / diameter", "[metrics][vsd]", float, double) {
@@ -661,13 +658,14 @@ TEMPLATE_TEST_CASE("vsd_error rejects bad input with a message naming the argume
   expect_error(heatpose::vsd_error(v, v, v, cam, 100.0, bad_delta), "delta");
   // Camera.
   expect_error(heatpose::vsd_error(v, v, v, PinholeCamera<T>{T(0), T(500), T(4.5), T(3.5)}, 100.0), "camera");
-  expect_error(heatpose::vsd_error(v, v, v, PinholeCamera<T>{T(500), T(500), std::numeric_limits<T>::quiet_NaN(), T(3.5)},
-                                   100.0),
+  expect_error(heatpose::vsd_error(
+                   v, v, v, PinholeCamera<T>{T(500), T(500), std::numeric_limits<T>::quiet_NaN(), T(3.5)}, 100.0),
                "camera");
   // Non-finite rendered depth: an error, naming the image and the pixel.
   std::vector<float> bad = ok;
   bad[3 * 10 + 7] = std::numeric_limits<float>::quiet_NaN();
-  expect_error(heatpose::vsd_error(v, view_of(bad, 8, 10), v, cam, 100.0), "depth_est is not finite at row 3, column 7");
+  expect_error(heatpose::vsd_error(v, view_of(bad, 8, 10), v, cam, 100.0),
+               "depth_est is not finite at row 3, column 7");
   bad[3 * 10 + 7] = std::numeric_limits<float>::infinity();
   expect_error(heatpose::vsd_error(v, v, view_of(bad, 8, 10), cam, 100.0), "depth_gt");
   // ... but in the measured depth it is a missing value.
@@ -694,8 +692,11 @@ TEST_CASE("vsd_error on rasterized depth (as evaluate_bop renders) agrees with r
   struct Case {
     Eigen::Vector3d t_gt, t_est;
   };
-  const Case cases[] = {{{0, 0, 700}, {0, 0, 700}},     {{0, 0, 700}, {12, -5, 700}}, {{0, 0, 700}, {0, 0, 712}},
-                        {{-20, 10, 650}, {-5, 10, 690}}, {{0, 0, 700}, {60, 0, 700}}};
+  const Case cases[] = {{{0, 0, 700}, {0, 0, 700}},
+                        {{0, 0, 700}, {12, -5, 700}},
+                        {{0, 0, 700}, {0, 0, 712}},
+                        {{-20, 10, 650}, {-5, 10, 690}},
+                        {{0, 0, 700}, {60, 0, 700}}};
   for (const Case& c : cases) {
     // Ray-cast: the truth, the estimate, and a test depth with a wall over the left third.
     Depth gt(120, 160), est(120, 160), test(120, 160);
@@ -703,14 +704,17 @@ TEST_CASE("vsd_error on rasterized depth (as evaluate_bop renders) agrees with r
     draw_sphere(est, small, {c.t_est, 50.0});
     draw_sphere(test, small, {c.t_gt, 50.0});
     draw_wall(test, 0, 120, 0, 55, 600.0);
-    std::vector<float> test_f(test.z.begin(), test.z.end()), gt_f(gt.z.begin(), gt.z.end()), est_f(est.z.begin(), est.z.end());
+    std::vector<float> test_f(test.z.begin(), test.z.end()), gt_f(gt.z.begin(), gt.z.end()),
+        est_f(est.z.begin(), est.z.end());
     const TensorView<const float, 2> test_view(test_f.data(), {120, 160});
     const auto exact = heatpose::vsd_error(test_view, TensorView<const float, 2>(est_f.data(), {120, 160}),
                                            TensorView<const float, 2>(gt_f.data(), {120, 160}), small, diameter);
     REQUIRE(exact);
     // Rasterized: the same two poses of the mesh.
-    const auto est_r = heatpose::synth::render_mesh(sphere, heatpose::PoseD(Eigen::Matrix3d::Identity(), c.t_est), small, raster);
-    const auto gt_r = heatpose::synth::render_mesh(sphere, heatpose::PoseD(Eigen::Matrix3d::Identity(), c.t_gt), small, raster);
+    const auto est_r =
+        heatpose::synth::render_mesh(sphere, heatpose::PoseD(Eigen::Matrix3d::Identity(), c.t_est), small, raster);
+    const auto gt_r =
+        heatpose::synth::render_mesh(sphere, heatpose::PoseD(Eigen::Matrix3d::Identity(), c.t_gt), small, raster);
     REQUIRE(est_r);
     REQUIRE(gt_r);
     const auto rendered = heatpose::vsd_error(test_view, est_r->depth_view(), gt_r->depth_view(), small, diameter);

@@ -88,7 +88,8 @@ inline bool make_output_dir(const char* program, const std::string& dir) {
 
 class Args {
  public:
-  Args(std::string program, std::string description) : program_(std::move(program)), description_(std::move(description)) {}
+  Args(std::string program, std::string description)
+      : program_(std::move(program)), description_(std::move(description)) {}
 
   /// A switch without a value (`--no-vsd`).
   Args& flag(const char* name, bool& out, const char* help) {

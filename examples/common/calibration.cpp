@@ -86,7 +86,8 @@ Expected<RawMatrix> make_matrix(const std::string& name, const std::string& key,
   if (auto e = to_int(rows_text, m.rows)) return parse_error(name, key + ".rows", *e);
   if (auto e = to_int(cols_text, m.cols)) return parse_error(name, key + ".cols", *e);
   if (m.rows < 0 || m.cols < 0 || m.rows > 100000 || m.cols > 100000)
-    return parse_error(name, key, "rows x cols " + std::to_string(m.rows) + "x" + std::to_string(m.cols) + " is out of range");
+    return parse_error(name, key,
+                       "rows x cols " + std::to_string(m.rows) + "x" + std::to_string(m.cols) + " is out of range");
   if (dt) {  // OpenCV's element type: [channels]type, e.g. "d", "f", "3d"
     const std::string_view t = trim(*dt);
     std::size_t digits = 0;
@@ -96,15 +97,18 @@ Expected<RawMatrix> make_matrix(const std::string& name, const std::string& key,
   }
   const long long expected = static_cast<long long>(m.rows) * m.cols;
   if (static_cast<long long>(tokens.size()) != expected)
-    return parse_error(name, key, std::to_string(m.rows) + "x" + std::to_string(m.cols) + " needs " +
-                                      std::to_string(expected) + " values, data has " + std::to_string(tokens.size()));
+    return parse_error(name, key,
+                       std::to_string(m.rows) + "x" + std::to_string(m.cols) + " needs " + std::to_string(expected) +
+                           " values, data has " + std::to_string(tokens.size()));
   m.data.resize(tokens.size());
   for (std::size_t i = 0; i < tokens.size(); ++i)
-    if (auto e = to_double(tokens[i], m.data[i])) return parse_error(name, key + ".data[" + std::to_string(i) + "]", *e);
+    if (auto e = to_double(tokens[i], m.data[i]))
+      return parse_error(name, key + ".data[" + std::to_string(i) + "]", *e);
   return m;
 }
 
-Expected<RawMatrix> make_sequence(const std::string& name, const std::string& key, const std::vector<std::string>& tokens) {
+Expected<RawMatrix> make_sequence(const std::string& name, const std::string& key,
+                                  const std::vector<std::string>& tokens) {
   RawMatrix m;
   m.key = key;
   m.sequence = true;
@@ -160,7 +164,8 @@ class YamlSource {
   }
 
  private:
-  std::optional<Error> tokens_of(const YAML::Node& seq, const std::string& key, std::vector<std::string>& tokens) const {
+  std::optional<Error> tokens_of(const YAML::Node& seq, const std::string& key,
+                                 std::vector<std::string>& tokens) const {
     tokens.reserve(seq.size());
     for (const YAML::Node& item : seq) {
       if (!item.IsScalar())
@@ -213,13 +218,13 @@ class XmlSource {
     const tinyxml2::XMLElement* cols = element->FirstChildElement("cols");
     const tinyxml2::XMLElement* data = element->FirstChildElement("data");
     const tinyxml2::XMLElement* dt = element->FirstChildElement("dt");
-    for (const auto& [what, part] : {std::pair<const char*, const tinyxml2::XMLElement*>{"rows", rows}, {"cols", cols},
-                                     {"data", data}})
+    for (const auto& [what, part] :
+         {std::pair<const char*, const tinyxml2::XMLElement*>{"rows", rows}, {"cols", cols}, {"data", data}})
       if (!part) return parse_error(name_, std::string(key) + "." + what, "missing");
     std::optional<std::string> dt_text;
     if (dt) dt_text = dt->GetText() ? dt->GetText() : "";
-    return make_matrix(name_, key, rows->GetText() ? rows->GetText() : "", cols->GetText() ? cols->GetText() : "", dt_text,
-                       split_whitespace(data->GetText() ? data->GetText() : ""));
+    return make_matrix(name_, key, rows->GetText() ? rows->GetText() : "", cols->GetText() ? cols->GetText() : "",
+                       dt_text, split_whitespace(data->GetText() ? data->GetText() : ""));
   }
 
  private:
@@ -281,8 +286,9 @@ Expected<Calibration> build(const Source& source, const std::string& name, std::
     return parse_error(name, "camera_matrix", "missing (no camera_matrix, cameraMatrix, Camera_Matrix or K)");
   if (k->sequence ? k->data.size() != 9 : k->rows != 3 || k->cols != 3)
     return parse_error(name, k->key,
-                       k->sequence ? "expected 9 values (3x3), got " + std::to_string(k->data.size())
-                                   : "expected a 3x3 matrix, got " + std::to_string(k->rows) + "x" + std::to_string(k->cols));
+                       k->sequence
+                           ? "expected 9 values (3x3), got " + std::to_string(k->data.size())
+                           : "expected a 3x3 matrix, got " + std::to_string(k->rows) + "x" + std::to_string(k->cols));
   const std::vector<double>& K = k->data;
   const double scale = std::max({std::abs(K[0]), std::abs(K[4]), 1.0});
   if (std::abs(K[1]) > 1e-12 * scale)
@@ -300,8 +306,8 @@ Expected<Calibration> build(const Source& source, const std::string& name, std::
   if (!d) return d.error();
   if (!d->key.empty()) {
     if (d->rows != 1 && d->cols != 1 && d->rows * d->cols != 0)
-      return parse_error(name, d->key,
-                         "expected a 1xN or Nx1 matrix, got " + std::to_string(d->rows) + "x" + std::to_string(d->cols));
+      return parse_error(
+          name, d->key, "expected a 1xN or Nx1 matrix, got " + std::to_string(d->rows) + "x" + std::to_string(d->cols));
     c.coefficients = d->data;
   }
   const std::string d_key = d->key.empty() ? std::string("distortion_coefficients") : d->key;
@@ -352,8 +358,9 @@ Expected<Calibration> build(const Source& source, const std::string& name, std::
   } else {
     if (n != 4 && n != 5 && n != 8 && n != 12 && n != 14)
       return parse_error(name, d_key,
-                         std::to_string(n) + " coefficients; OpenCV's models take 4, 5, 8, 12 or 14 "
-                                             "(k1 k2 p1 p2 [k3 [k4 k5 k6 [s1 s2 s3 s4 [taux tauy]]]])");
+                         std::to_string(n) +
+                             " coefficients; OpenCV's models take 4, 5, 8, 12 or 14 "
+                             "(k1 k2 p1 p2 [k3 [k4 k5 k6 [s1 s2 s3 s4 [taux tauy]]]])");
     c.model = "opencv";
     if (heatpose::Status s = heatpose::OpenCvCameraD(c.pinhole, c.coefficients).validate(); !s)
       return parse_error(name, d_key, s.error().message);
@@ -382,8 +389,9 @@ Expected<Calibration> parse_xml(const std::string& text, const std::string& name
     return parse_error(name, "", std::string("malformed XML: ") + (doc.ErrorStr() ? doc.ErrorStr() : "unknown error"));
   const tinyxml2::XMLElement* root = doc.RootElement();
   if (!root || std::string_view(root->Name()) != "opencv_storage")
-    return parse_error(name, "", std::string("not an OpenCV FileStorage XML file (root element <") +
-                                     (root ? root->Name() : "") + ">, expected <opencv_storage>)");
+    return parse_error(name, "",
+                       std::string("not an OpenCV FileStorage XML file (root element <") + (root ? root->Name() : "") +
+                           ">, expected <opencv_storage>)");
   return build(XmlSource(root, name), name, "opencv-xml");
 }
 
@@ -417,8 +425,7 @@ heatpose::Expected<Calibration> read_calibration(const std::string& path) {
     char buffer[1 << 16];
     while (in.read(buffer, sizeof buffer) || in.gcount() > 0) {
       text.append(buffer, static_cast<std::size_t>(in.gcount()));
-      if (text.size() > kMaxFileBytes)
-        return parse_error(path, "", "larger than 64 MiB: not a calibration file");
+      if (text.size() > kMaxFileBytes) return parse_error(path, "", "larger than 64 MiB: not a calibration file");
     }
     if (in.bad()) return Error{ErrorCode::IoError, path + ": read error"};
     return parse_calibration(text, path);

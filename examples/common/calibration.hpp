@@ -48,13 +48,13 @@
 namespace heatpose_examples {
 
 struct Calibration {
-  int width = 0;   ///< image width in pixels; 0 when the file does not say
-  int height = 0;  ///< image height in pixels; 0 when the file does not say
+  int width = 0;                  ///< image width in pixels; 0 when the file does not say
+  int height = 0;                 ///< image height in pixels; 0 when the file does not say
   std::string model = "pinhole";  ///< "pinhole", "opencv" or "fisheye"
-  std::string format;             ///< "opencv-xml"; "opencv-yaml" (OpenCV's %YAML:1.0 or !!opencv-matrix); else "ros-yaml"
-  std::string camera_name;        ///< ROS camera_name; empty when absent
+  std::string format;       ///< "opencv-xml"; "opencv-yaml" (OpenCV's %YAML:1.0 or !!opencv-matrix); else "ros-yaml"
+  std::string camera_name;  ///< ROS camera_name; empty when absent
   heatpose::PinholeCameraD pinhole;
-  std::vector<double> coefficients;  ///< as in the file (OpenCV's order; k1..k4 for fisheye); empty for pinhole
+  std::vector<double> coefficients;   ///< as in the file (OpenCV's order; k1..k4 for fisheye); empty for pinhole
   std::vector<double> rectification;  ///< ROS rectification_matrix, 9 values row-major; empty when absent
   std::vector<double> projection;     ///< ROS projection_matrix, 12 values row-major; empty when absent
 

@@ -52,7 +52,8 @@ inline void draw_box(Canvas& canvas, const heatpose::PinholeCameraD& camera, con
   const Eigen::Matrix3Xd p_cam = cam_T_obj.apply(corners);
   if ((p_cam.row(2).array() <= 0).any()) return;
   const Eigen::Matrix2Xd uv = camera.project(p_cam);
-  const int edges[12][2] = {{0, 1}, {2, 3}, {4, 5}, {6, 7}, {0, 2}, {1, 3}, {4, 6}, {5, 7}, {0, 4}, {1, 5}, {2, 6}, {3, 7}};
+  const int edges[12][2] = {{0, 1}, {2, 3}, {4, 5}, {6, 7}, {0, 2}, {1, 3},
+                            {4, 6}, {5, 7}, {0, 4}, {1, 5}, {2, 6}, {3, 7}};
   for (const auto& e : edges) canvas.line(uv(0, e[0]), uv(1, e[0]), uv(0, e[1]), uv(1, e[1]), colour, thickness, dash);
 }
 

@@ -144,17 +144,20 @@ class Canvas {
 
 /// A perceptual dark-blue -> teal -> yellow colormap (viridis-like), t in [0, 1].
 inline Rgb colormap(double t) {
-  static constexpr std::array<std::array<double, 3>, 5> stops = {{{68, 1, 84}, {59, 82, 139}, {33, 145, 140},
-                                                                   {94, 201, 98}, {253, 231, 37}}};
+  static constexpr std::array<std::array<double, 3>, 5> stops = {
+      {{68, 1, 84}, {59, 82, 139}, {33, 145, 140}, {94, 201, 98}, {253, 231, 37}}};
   if (!(t >= 0)) t = 0;  // also NaN
   if (t > 1) t = 1;
   const double s = t * 4;
   const int i = std::min(3, static_cast<int>(s));
   const double f = s - i;
   Rgb c;
-  c.r = static_cast<std::uint8_t>(std::lround(stops[static_cast<std::size_t>(i)][0] * (1 - f) + stops[static_cast<std::size_t>(i + 1)][0] * f));
-  c.g = static_cast<std::uint8_t>(std::lround(stops[static_cast<std::size_t>(i)][1] * (1 - f) + stops[static_cast<std::size_t>(i + 1)][1] * f));
-  c.b = static_cast<std::uint8_t>(std::lround(stops[static_cast<std::size_t>(i)][2] * (1 - f) + stops[static_cast<std::size_t>(i + 1)][2] * f));
+  c.r = static_cast<std::uint8_t>(
+      std::lround(stops[static_cast<std::size_t>(i)][0] * (1 - f) + stops[static_cast<std::size_t>(i + 1)][0] * f));
+  c.g = static_cast<std::uint8_t>(
+      std::lround(stops[static_cast<std::size_t>(i)][1] * (1 - f) + stops[static_cast<std::size_t>(i + 1)][1] * f));
+  c.b = static_cast<std::uint8_t>(
+      std::lround(stops[static_cast<std::size_t>(i)][2] * (1 - f) + stops[static_cast<std::size_t>(i + 1)][2] * f));
   return c;
 }
 

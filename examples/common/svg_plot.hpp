@@ -32,10 +32,12 @@ inline bool write_svg_plot(const std::string& path, const std::vector<Series>& s
   const double pw = o.width - left - right, ph = o.height - top - bottom;
   auto sx = [&](double x) { return left + (x - o.x_min) / (o.x_max - o.x_min) * pw; };
   auto sy = [&](double y) { return top + ph - (y - o.y_min) / (o.y_max - o.y_min) * ph; };
-  std::fprintf(f, "<svg xmlns='http://www.w3.org/2000/svg' width='%d' height='%d' font-family='sans-serif' font-size='12'>\n",
-               o.width, o.height);
+  std::fprintf(
+      f, "<svg xmlns='http://www.w3.org/2000/svg' width='%d' height='%d' font-family='sans-serif' font-size='12'>\n",
+      o.width, o.height);
   std::fprintf(f, "<rect width='100%%' height='100%%' fill='white'/>\n");
-  std::fprintf(f, "<text x='%g' y='22' font-size='15' text-anchor='middle'>%s</text>\n", left + pw / 2, o.title.c_str());
+  std::fprintf(f, "<text x='%g' y='22' font-size='15' text-anchor='middle'>%s</text>\n", left + pw / 2,
+               o.title.c_str());
   for (int i = 0; i <= 5; ++i) {
     const double gx = o.x_min + (o.x_max - o.x_min) * i / 5, gy = o.y_min + (o.y_max - o.y_min) * i / 5;
     std::fprintf(f, "<line x1='%g' y1='%g' x2='%g' y2='%g' stroke='#ddd'/>\n", sx(gx), top, sx(gx), top + ph);
@@ -44,7 +46,8 @@ inline bool write_svg_plot(const std::string& path, const std::vector<Series>& s
     std::fprintf(f, "<text x='%g' y='%g' text-anchor='end'>%g</text>\n", left - 6, sy(gy) + 4, gy);
   }
   std::fprintf(f, "<rect x='%g' y='%g' width='%g' height='%g' fill='none' stroke='black'/>\n", left, top, pw, ph);
-  std::fprintf(f, "<text x='%g' y='%d' text-anchor='middle'>%s</text>\n", left + pw / 2, o.height - 12, o.x_label.c_str());
+  std::fprintf(f, "<text x='%g' y='%d' text-anchor='middle'>%s</text>\n", left + pw / 2, o.height - 12,
+               o.x_label.c_str());
   std::fprintf(f, "<text transform='translate(18,%g) rotate(-90)' text-anchor='middle'>%s</text>\n", top + ph / 2,
                o.y_label.c_str());
   for (const Series& se : series) {
@@ -54,7 +57,8 @@ inline bool write_svg_plot(const std::string& path, const std::vector<Series>& s
       std::snprintf(buf, sizeof buf, "%.2f,%.2f ", sx(se.x[i]), sy(se.y[i]));
       pts += buf;
     }
-    std::fprintf(f, "<polyline fill='none' stroke='%s' stroke-width='2' points='%s'/>\n", se.colour.c_str(), pts.c_str());
+    std::fprintf(f, "<polyline fill='none' stroke='%s' stroke-width='2' points='%s'/>\n", se.colour.c_str(),
+                 pts.c_str());
   }
   // The legend in the plot's lower-right corner (where recall and accuracy curves are not),
   // on a white box sized to the longest label: 12 px sans-serif is at most ~7 px per
@@ -64,8 +68,8 @@ inline bool write_svg_plot(const std::string& path, const std::vector<Series>& s
   const double box_w = 40 + 7.0 * static_cast<double>(longest), box_h = 8 + 18.0 * static_cast<double>(series.size());
   const double bx = left + pw - box_w - 10, by = top + ph - box_h - 10;
   if (!series.empty())
-    std::fprintf(f, "<rect x='%g' y='%g' width='%g' height='%g' fill='white' fill-opacity='0.9' stroke='#999'/>\n", bx, by,
-                 box_w, box_h);
+    std::fprintf(f, "<rect x='%g' y='%g' width='%g' height='%g' fill='white' fill-opacity='0.9' stroke='#999'/>\n", bx,
+                 by, box_w, box_h);
   for (std::size_t s = 0; s < series.size(); ++s) {
     const double ly = by + 13 + 18 * static_cast<double>(s);
     std::fprintf(f, "<line x1='%g' y1='%g' x2='%g' y2='%g' stroke='%s' stroke-width='3'/>\n", bx + 8, ly, bx + 32, ly,

@@ -43,15 +43,12 @@ namespace heatpose {
 /// Called on a failed HEATPOSE_ASSERT. It may abort, log, or (in a build with exceptions)
 /// throw; if it returns, execution continues after the assertion, which is undefined
 /// behaviour territory for most call sites, so a returning handler is for tests only.
-using AssertHandler = void (*)(const char* expression, const char* message, const char* file,
-                               int line);
+using AssertHandler = void (*)(const char* expression, const char* message, const char* file, int line);
 
 namespace detail {
 
-inline void default_assert_handler(const char* expression, const char* message,
-                                   const char* file, int line) {
-  std::fprintf(stderr, "heatpose: assertion '%s' failed at %s:%d: %s\n", expression, file,
-               line, message);
+inline void default_assert_handler(const char* expression, const char* message, const char* file, int line) {
+  std::fprintf(stderr, "heatpose: assertion '%s' failed at %s:%d: %s\n", expression, file, line, message);
   std::abort();
 }
 
@@ -60,8 +57,7 @@ inline AssertHandler& assert_handler_slot() noexcept {
   return handler;
 }
 
-inline void assert_fail(const char* expression, const char* message, const char* file,
-                        int line) {
+inline void assert_fail(const char* expression, const char* message, const char* file, int line) {
   assert_handler_slot()(expression, message, file, line);
 }
 
@@ -106,10 +102,9 @@ struct NonDeduced {
 
 #ifndef HEATPOSE_ASSERT
 #if HEATPOSE_ENABLE_ASSERTS
-#define HEATPOSE_ASSERT(condition, message)                                           \
-  (static_cast<bool>(condition)                                                       \
-       ? static_cast<void>(0)                                                         \
-       : ::heatpose::detail::assert_fail(#condition, message, __FILE__, __LINE__))
+#define HEATPOSE_ASSERT(condition, message)            \
+  (static_cast<bool>(condition) ? static_cast<void>(0) \
+                                : ::heatpose::detail::assert_fail(#condition, message, __FILE__, __LINE__))
 #else
 #define HEATPOSE_ASSERT(condition, message) static_cast<void>(0)
 #endif

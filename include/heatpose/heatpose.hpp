@@ -69,4 +69,3 @@
 #include "heatpose/pipeline/gate.hpp"
 #include "heatpose/pipeline/keypoints.hpp"
 #include "heatpose/pipeline/pose_from_keypoints.hpp"
-

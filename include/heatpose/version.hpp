@@ -8,8 +8,7 @@
 #define HEATPOSE_VERSION_PATCH 0
 
 /// Encoded as MAJOR * 10000 + MINOR * 100 + PATCH, for preprocessor comparisons.
-#define HEATPOSE_VERSION \
-  (HEATPOSE_VERSION_MAJOR * 10000 + HEATPOSE_VERSION_MINOR * 100 + HEATPOSE_VERSION_PATCH)
+#define HEATPOSE_VERSION (HEATPOSE_VERSION_MAJOR * 10000 + HEATPOSE_VERSION_MINOR * 100 + HEATPOSE_VERSION_PATCH)
 
 namespace heatpose {
 
@@ -27,10 +26,9 @@ inline constexpr Version version() noexcept {
 #define HEATPOSE_DETAIL_STR2(x) #x
 #define HEATPOSE_DETAIL_STR(x) HEATPOSE_DETAIL_STR2(x)
 /// "MAJOR.MINOR.PATCH", built from the three numbers above.
-#define HEATPOSE_VERSION_STRING                                             \
-  HEATPOSE_DETAIL_STR(HEATPOSE_VERSION_MAJOR)                               \
-  "." HEATPOSE_DETAIL_STR(HEATPOSE_VERSION_MINOR) "." HEATPOSE_DETAIL_STR( \
-      HEATPOSE_VERSION_PATCH)
+#define HEATPOSE_VERSION_STRING               \
+  HEATPOSE_DETAIL_STR(HEATPOSE_VERSION_MAJOR) \
+  "." HEATPOSE_DETAIL_STR(HEATPOSE_VERSION_MINOR) "." HEATPOSE_DETAIL_STR(HEATPOSE_VERSION_PATCH)
 
 /// "MAJOR.MINOR.PATCH".
 inline constexpr const char* version_string() noexcept { return HEATPOSE_VERSION_STRING; }

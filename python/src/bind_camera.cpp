@@ -8,8 +8,8 @@ namespace heatpose_python {
 
 namespace {
 
-const char* const kOpenCvNames[14] = {"k1", "k2", "p1", "p2", "k3", "k4", "k5", "k6",
-                                      "s1", "s2", "s3", "s4", "taux", "tauy"};
+const char* const kOpenCvNames[14] = {"k1", "k2", "p1", "p2", "k3", "k4",   "k5",
+                                      "k6", "s1", "s2", "s3", "s4", "taux", "tauy"};
 const char* const kOpenCvCounts =
     "4, 5, 8, 12 or 14 values in OpenCV's order (k1 k2 p1 p2 [k3 [k4 k5 k6 [s1 s2 s3 s4 [taux tauy]]]])";
 
@@ -36,7 +36,8 @@ std::vector<double> coefficients_of(const py::handle& obj, const char* name, con
 hp::PinholeCamera<double> camera_matrix_of(const py::handle& obj, const std::string& who) {
   const auto a = as_contiguous<double>(obj, "camera_matrix");
   if (a.ndim() != 2 || a.shape(0) != 3 || a.shape(1) != 3)
-    raise_value_error(prefix(who) + "camera_matrix: expected a 3x3 matrix [[fx, 0, cx], [0, fy, cy], [0, 0, 1]], got shape " +
+    raise_value_error(prefix(who) +
+                      "camera_matrix: expected a 3x3 matrix [[fx, 0, cx], [0, fy, cy], [0, 0, 1]], got shape " +
                       shape_of(a));
   const double* k = a.data();
   for (int i = 0; i < 9; ++i)
@@ -51,7 +52,8 @@ hp::PinholeCamera<double> camera_matrix_of(const py::handle& obj, const std::str
 
 CameraModel CameraModel::make(Kind kind, const hp::PinholeCamera<double>& pinhole, std::vector<double> coefficients,
                               const std::string& who) {
-  if (const hp::Status s = pinhole.validate(); !s) raise_value_error(prefix(who) + "camera_matrix: " + s.error().message);
+  if (const hp::Status s = pinhole.validate(); !s)
+    raise_value_error(prefix(who) + "camera_matrix: " + s.error().message);
   CameraModel out;
   out.pinhole = pinhole;
   out.camera = pinhole;
@@ -74,7 +76,8 @@ CameraModel CameraModel::make(Kind kind, const hp::PinholeCamera<double>& pinhol
     if (!zero) out.camera = lens;  // all zero: exactly the pinhole
   } else {
     if (n != 4)
-      raise_value_error(prefix(who) + "fisheye: expected 4 values (k1 k2 k3 k4, cv::fisheye), got " + std::to_string(n));
+      raise_value_error(prefix(who) + "fisheye: expected 4 values (k1 k2 k3 k4, cv::fisheye), got " +
+                        std::to_string(n));
     for (std::size_t i = 0; i < n; ++i)
       if (!std::isfinite(coefficients[i]))
         raise_value_error(prefix(who) + "fisheye: k" + std::to_string(i + 1) + " is not finite");
@@ -105,7 +108,8 @@ CameraModel camera_model_of(const char* who, const py::handle& camera, const py:
     raise_value_error(prefix(w) + "give dist_coeffs (OpenCV's model) or fisheye (cv::fisheye), not both");
   if (has_camera && py::isinstance<CameraModel>(camera)) {
     if (has_dist || has_fisheye)
-      raise_value_error(prefix(w) + "camera is a CameraModel, which carries its lens: dist_coeffs and fisheye must be None");
+      raise_value_error(prefix(w) +
+                        "camera is a CameraModel, which carries its lens: dist_coeffs and fisheye must be None");
     return camera.cast<CameraModel>();
   }
   if (!has_camera && !has_matrix)
@@ -122,7 +126,8 @@ CameraModel camera_model_of(const char* who, const py::handle& camera, const py:
       raise_value_error(prefix(w) + e.what());
     }
   }
-  if (has_fisheye) return CameraModel::make(CameraModel::Kind::Fisheye, pinhole, coefficients_of(fisheye, "fisheye", w), w);
+  if (has_fisheye)
+    return CameraModel::make(CameraModel::Kind::Fisheye, pinhole, coefficients_of(fisheye, "fisheye", w), w);
   if (has_dist)
     return CameraModel::make(CameraModel::Kind::OpenCv, pinhole, coefficients_of(dist_coeffs, "dist_coeffs", w), w);
   return CameraModel::make(CameraModel::Kind::Pinhole, pinhole, {}, w);
@@ -172,7 +177,8 @@ CameraModel::Kind kind_of(const std::string& name) {
 
 py::object camera_state(const CameraModel& c) {
   return py::make_tuple(kStateVersion, std::string(c.model_name()),
-                        py::make_tuple(c.pinhole.fx, c.pinhole.fy, c.pinhole.cx, c.pinhole.cy), py::cast(c.coefficients));
+                        py::make_tuple(c.pinhole.fx, c.pinhole.fy, c.pinhole.cx, c.pinhole.cy),
+                        py::cast(c.coefficients));
 }
 
 /// (1, model, (fx, fy, cx, cy), coefficients); also the unversioned 3-tuple of earlier builds.
@@ -214,16 +220,17 @@ void bind_camera(py::module_& m) {
            }),
            py::arg("camera_matrix"), py::arg("dist_coeffs") = py::none(), py::arg("fisheye") = py::none())
       .def_property_readonly("camera_matrix", &camera_matrix_out, "(3, 3) K, a read-only copy")
-      .def_property_readonly("dist_coeffs", &dist_coeffs_out,
-                             "OpenCV's coefficients as given ((N,) float64, a read-only copy), None unless model is 'opencv'")
-      .def_property_readonly("fisheye", &fisheye_out, "k1..k4 ((4,) float64, a read-only copy), None unless model is 'fisheye'")
-      .def_property_readonly("model", [](const CameraModel& c) { return std::string(c.model_name()); },
-                             "'pinhole', 'opencv' or 'fisheye'")
-      .def_property_readonly("intrinsics",
-                             [](const CameraModel& c) {
-                               return py::make_tuple(c.pinhole.fx, c.pinhole.fy, c.pinhole.cx, c.pinhole.cy);
-                             },
-                             "(fx, fy, cx, cy)")
+      .def_property_readonly(
+          "dist_coeffs", &dist_coeffs_out,
+          "OpenCV's coefficients as given ((N,) float64, a read-only copy), None unless model is 'opencv'")
+      .def_property_readonly("fisheye", &fisheye_out,
+                             "k1..k4 ((4,) float64, a read-only copy), None unless model is 'fisheye'")
+      .def_property_readonly(
+          "model", [](const CameraModel& c) { return std::string(c.model_name()); }, "'pinhole', 'opencv' or 'fisheye'")
+      .def_property_readonly(
+          "intrinsics",
+          [](const CameraModel& c) { return py::make_tuple(c.pinhole.fx, c.pinhole.fy, c.pinhole.cx, c.pinhole.cy); },
+          "(fx, fy, cx, cy)")
       .def(
           "project",
           [](const CameraModel& c, const py::handle& points, const py::object& R, const py::object& t) {
@@ -238,7 +245,8 @@ void bind_camera(py::module_& m) {
               if (!(p(2, i) > 0) || !p.col(i).allFinite())
                 raise_value_error("CameraModel.project: point " + std::to_string(i) +
                                   " is not finite or not in front of the camera (z <= 0)");
-            Matrix2X<double> uv = with_camera(c.camera, [&](const auto& cam) { return Matrix2X<double>(cam.project(p)); });
+            Matrix2X<double> uv =
+                with_camera(c.camera, [&](const auto& cam) { return Matrix2X<double>(cam.project(p)); });
             return to_rows<double, 2>(std::move(uv));
           },
           py::arg("points"), py::arg("R") = py::none(), py::arg("t") = py::none(),

@@ -40,11 +40,13 @@ void bind_geometry_options(py::module_& m) {
               "'weighted_fps' (FPS on distance x curvature), 'top_k' (most curved), 'separated' (most curved at\n"
               "least min_separation apart)")
       .field("knn", &Cps::knn, "neighbourhood size for the curvature")
-      .field("min_separation", &Cps::min_separation, "separated: minimum distance between picks (<= 0: 0.5 d / sqrt(k))")
+      .field("min_separation", &Cps::min_separation,
+             "separated: minimum distance between picks (<= 0: 0.5 d / sqrt(k))")
       .finish([](const Cps& o) {
         return o.knn >= 3 && std::isfinite(o.min_separation)
                    ? hp::Status()
-                   : hp::Status(hp::ErrorCode::InvalidArgument, "CpsOptions: knn must be >= 3 and min_separation finite");
+                   : hp::Status(hp::ErrorCode::InvalidArgument,
+                                "CpsOptions: knn must be >= 3 and min_separation finite");
       });
   using Read = hp::MeshReadOptions;
   OptionsClass<Read>(m, "MeshReadOptions", "What read_mesh reads (C++ MeshReadOptions).")
@@ -61,10 +63,12 @@ void bind_sampling_options(py::module_& m) {
       .field("start_index", &hp::FpsOptions::start_index,
              "-1: seed at the bounding-box centre (PVNet's rule), >= 0: start at that point (Open3D's rule with 0)")
       .finish([](const hp::FpsOptions& o) {
-        return o.start_index >= -1 ? hp::Status()
-                                   : hp::Status(hp::ErrorCode::InvalidArgument, "FpsOptions: start_index must be >= -1");
+        return o.start_index >= -1
+                   ? hp::Status()
+                   : hp::Status(hp::ErrorCode::InvalidArgument, "FpsOptions: start_index must be >= -1");
       });
-  OptionsClass<hp::SurfaceSampleOptions>(m, "SurfaceSampleOptions", "Area-uniform surface sampling (C++ SurfaceSampleOptions).")
+  OptionsClass<hp::SurfaceSampleOptions>(m, "SurfaceSampleOptions",
+                                         "Area-uniform surface sampling (C++ SurfaceSampleOptions).")
       .field("seed", &hp::SurfaceSampleOptions::seed, "the sampler's seed (same seed, same points)")
       .finish([](const hp::SurfaceSampleOptions&) { return hp::Status(); });
 }
@@ -123,8 +127,9 @@ py::array_t<double> mesh_uvs(const py::object& self) { return read_only_rows(mes
 void set_mesh_vertices(PyMesh& s, const py::handle& vertices) {
   const auto rows = as_rows<double, 3>(vertices, "vertices");
   if (rows.map.cols() != s.mesh.vertices.cols())
-    raise_value_error("Mesh.vertices: expected " + std::to_string(s.mesh.vertices.cols()) + " vertices (the faces index them), got " +
-                      std::to_string(rows.map.cols()) + "; build a new Mesh(vertices, faces) to change the topology");
+    raise_value_error("Mesh.vertices: expected " + std::to_string(s.mesh.vertices.cols()) +
+                      " vertices (the faces index them), got " + std::to_string(rows.map.cols()) +
+                      "; build a new Mesh(vertices, faces) to change the topology");
   s.mesh.vertices = rows.map;
 }
 
@@ -162,10 +167,11 @@ PyMesh mesh_from_state(const py::object& state) {
 void bind_geometry(py::module_& m) {
   bind_geometry_options(m);
   bind_sampling_options(m);
-  py::class_<PyMesh>(m, "Mesh",
-                     "A triangle mesh: vertices (N, 3) float64, faces (F, 3) int32 vertex indices. The array properties\n"
-                     "are read-only views of the mesh's storage (no copy; writing raises); assign a whole (N, 3) array to\n"
-                     "`vertices` to move them. Pickleable (copy / deepcopy too).")
+  py::class_<PyMesh>(
+      m, "Mesh",
+      "A triangle mesh: vertices (N, 3) float64, faces (F, 3) int32 vertex indices. The array properties\n"
+      "are read-only views of the mesh's storage (no copy; writing raises); assign a whole (N, 3) array to\n"
+      "`vertices` to move them. Pickleable (copy / deepcopy too).")
       .def(py::init(&make_mesh), py::arg("vertices"), py::arg("faces"))
       .def_property("vertices", &mesh_vertices, &set_mesh_vertices,
                     "(N, 3) float64, a read-only view of the mesh's storage. Assigning an (N, 3) array (the same N)\n"
@@ -192,7 +198,8 @@ void bind_geometry(py::module_& m) {
       [](const std::string& path, const PyMesh& mesh, bool binary) {
         check(hp::write_ply(path, mesh.mesh, binary ? hp::PlyFormat::BinaryLittleEndian : hp::PlyFormat::Ascii));
       },
-      py::arg("path"), py::arg("mesh"), py::arg("binary") = true, "Writes the mesh as PLY (binary little endian or ascii).");
+      py::arg("path"), py::arg("mesh"), py::arg("binary") = true,
+      "Writes the mesh as PLY (binary little endian or ascii).");
 
   m.def("sample_surface", &sample_surface, py::arg("mesh"), py::arg("count"), py::arg("options") = py::none(),
         "count points uniformly distributed over the mesh's area: (points (count, 3), face_indices (count,)).\n"
@@ -215,7 +222,8 @@ void bind_geometry(py::module_& m) {
         });
       },
       py::arg("points"), py::arg("knn") = 30,
-      "Surface variation lambda0 / (lambda0 + lambda1 + lambda2) of each point's knn nearest points (itself included).");
+      "Surface variation lambda0 / (lambda0 + lambda1 + lambda2) of each point's knn nearest points (itself "
+      "included).");
 
   m.def("curvature_point_sampling", &curvature_point_sampling, py::arg("points"), py::arg("k"),
         py::arg("options") = py::none(),

@@ -23,9 +23,9 @@ hp::Alignment alignment_of(const std::string& name) {
 const char* alignment_name(hp::Alignment a) { return a == hp::Alignment::Corner ? "corner" : "pixel_area"; }
 
 const std::array<Choice<hp::Refinement>, 4> kRefinements = {{{hp::Refinement::Dark, "dark"},
-                                                              {hp::Refinement::Argmax, "argmax"},
-                                                              {hp::Refinement::QuarterOffset, "quarter_offset"},
-                                                              {hp::Refinement::SoftArgmax, "soft_argmax"}}};
+                                                             {hp::Refinement::Argmax, "argmax"},
+                                                             {hp::Refinement::QuarterOffset, "quarter_offset"},
+                                                             {hp::Refinement::SoftArgmax, "soft_argmax"}}};
 
 /// Decoded keypoints as arrays with the maps' leading shape L = (K,) or (N, K).
 struct DecodedArrays {
@@ -41,11 +41,10 @@ DecodedArrays to_arrays(const std::vector<hp::DecodedKeypointD>& kps, const std:
     s.insert(s.end(), tail);
     return s;
   };
-  DecodedArrays out{py::array_t<double>(shape({2})),  py::array_t<double>(shape({2})),
-                    py::array_t<double>(shape({2, 2})), py::array_t<double>(shape({})),
-                    py::array_t<bool>(shape({})),      py::array_t<bool>(shape({})),
-                    py::array_t<std::int8_t>(shape({})), py::array_t<std::int32_t>(shape({2})),
-                    py::array_t<std::int32_t>(shape({}))};
+  DecodedArrays out{
+      py::array_t<double>(shape({2})),     py::array_t<double>(shape({2})),       py::array_t<double>(shape({2, 2})),
+      py::array_t<double>(shape({})),      py::array_t<bool>(shape({})),          py::array_t<bool>(shape({})),
+      py::array_t<std::int8_t>(shape({})), py::array_t<std::int32_t>(shape({2})), py::array_t<std::int32_t>(shape({}))};
   double* xy = out.xy.mutable_data();
   double* xy_hm = out.xy_hm.mutable_data();
   double* cov = out.covariance.mutable_data();
@@ -76,7 +75,6 @@ DecodedArrays to_arrays(const std::vector<hp::DecodedKeypointD>& kps, const std:
   return out;
 }
 
-
 using DecodeOptions = hp::DecodeOptions<double>;
 /// The float32 target array of render_heatmaps: `out` checked (dtype, shape, whole-element
 /// strides, writeable), or a new one; its strides in elements.
@@ -91,18 +89,21 @@ py::array_t<float> target_array(const py::object& out, const std::vector<py::ssi
       raise_type_error("render_heatmaps: out must be a float32 array");
     target = py::reinterpret_borrow<py::array_t<float>>(out);
     if (!target.writeable()) raise_value_error("render_heatmaps: out is read-only");
-    if (target.ndim() != static_cast<py::ssize_t>(shape.size()) || !std::equal(shape.begin(), shape.end(), target.shape()))
+    if (target.ndim() != static_cast<py::ssize_t>(shape.size()) ||
+        !std::equal(shape.begin(), shape.end(), target.shape()))
       raise_value_error("render_heatmaps: out must have shape " + std::string(py::str(py::tuple(py::cast(shape)))));
     for (py::ssize_t d = 0; d < target.ndim(); ++d)
-      if (target.strides(d) % 4 != 0) raise_value_error("render_heatmaps: out's strides must be whole float32 elements");
+      if (target.strides(d) % 4 != 0)
+        raise_value_error("render_heatmaps: out's strides must be whole float32 elements");
   }
-  for (py::ssize_t d = 0; d < target.ndim(); ++d) strides.push_back(static_cast<hp::TensorIndex>(target.strides(d) / 4));
+  for (py::ssize_t d = 0; d < target.ndim(); ++d)
+    strides.push_back(static_cast<hp::TensorIndex>(target.strides(d) / 4));
   return target;
 }
 
 /// render_heatmaps(codec, keypoints (K, 2) | (N, K, 2), out, options, **fields) -> (maps, visibility).
-py::tuple render(const Codec& codec, const ArrayLike& keypoints, const OptionalArray& out, const OptionalOf<hp::HeatmapTargetOptions>& options,
-                 const py::kwargs& fields) {
+py::tuple render(const Codec& codec, const ArrayLike& keypoints, const OptionalArray& out,
+                 const OptionalOf<hp::HeatmapTargetOptions>& options, const py::kwargs& fields) {
   const auto o = options_of<hp::HeatmapTargetOptions>(options, fields, "render_heatmaps");
   const auto kp = as_contiguous<double>(keypoints, "keypoints");
   if (kp.ndim() < 2 || kp.ndim() > 3 || kp.shape(kp.ndim() - 1) != 2)
@@ -118,8 +119,11 @@ py::tuple render(const Codec& codec, const ArrayLike& keypoints, const OptionalA
   std::vector<hp::RenderedKeypoint<double>> results(static_cast<std::size_t>(n * k));
   check(without_gil([&] {
     const hp::TensorIndex h = codec.heatmap_height, w = codec.heatmap_width;
-    if (batch) return hp::render_heatmaps(codec, columns, hp::TensorView<float, 4>(data, {n, k, h, w}, {s[0], s[1], s[2], s[3]}), o, results.data());
-    return hp::render_heatmaps(codec, columns, hp::TensorView<float, 3>(data, {k, h, w}, {s[0], s[1], s[2]}), o, results.data());
+    if (batch)
+      return hp::render_heatmaps(codec, columns, hp::TensorView<float, 4>(data, {n, k, h, w}, {s[0], s[1], s[2], s[3]}),
+                                 o, results.data());
+    return hp::render_heatmaps(codec, columns, hp::TensorView<float, 3>(data, {k, h, w}, {s[0], s[1], s[2]}), o,
+                               results.data());
   }));
   py::array_t<double> visibility(std::vector<py::ssize_t>(shape.begin(), shape.end() - 2));
   for (std::size_t i = 0; i < results.size(); ++i) visibility.mutable_data()[i] = results[i].visibility;
@@ -127,8 +131,8 @@ py::tuple render(const Codec& codec, const ArrayLike& keypoints, const OptionalA
 }
 
 /// decode_heatmaps(codec, heatmaps (K, H, W) | (N, K, H, W), options, threads, **fields).
-DecodedArrays decode(const Codec& codec, const ArrayLike& heatmaps, const OptionalOf<DecodeOptions>& options, int threads,
-                     const py::kwargs& fields) {
+DecodedArrays decode(const Codec& codec, const ArrayLike& heatmaps, const OptionalOf<DecodeOptions>& options,
+                     int threads, const py::kwargs& fields) {
   const auto o = options_of<DecodeOptions>(options, fields, "decode_heatmaps");
   const MapArray maps = as_maps(heatmaps, "decode_heatmaps: heatmaps", 3, 4);
   const std::vector<py::ssize_t> lead(maps.shape.begin(), maps.shape.end() - 2);
@@ -137,7 +141,9 @@ DecodedArrays decode(const Codec& codec, const ArrayLike& heatmaps, const Option
   std::vector<hp::DecodedKeypointD> kps(count);
   check(without_gil([&] {
     if (maps.shape.size() == 4)
-      return with_view<4>(maps, [&](const auto& v) { return hp::decode_heatmaps(codec, v, o, kps.data(), hp::ParallelOptions{threads}); });
+      return with_view<4>(maps, [&](const auto& v) {
+        return hp::decode_heatmaps(codec, v, o, kps.data(), hp::ParallelOptions{threads});
+      });
     return with_view<3>(maps, [&](const auto& v) { return hp::decode_heatmaps(codec, v, o, kps.data()); });
   }));
   return to_arrays(kps, lead);
@@ -153,10 +159,14 @@ void bind_decode_options(py::module_& m) {
       .field("negative_tolerance", &DecodeOptions::negative_tolerance,
              "an entry below -negative_tolerance * max(peak, 0) makes the map invalid (0.3: MSE heads decode;\n"
              "0 rejects any negative entry, inf accepts all)")
-      .field("reject_border_peaks", &DecodeOptions::reject_border_peaks, "True: a peak on the outermost row/column is invalid (False: decoded, flagged on_border)")
-      .field("dark_sigma", &DecodeOptions::dark_sigma, "std of DARK's modulation blur, heatmap px (<= 0: the codec's sigma)")
-      .field("dark_truncation", &DecodeOptions::dark_truncation, "the blur kernel reaches this many blur sigmas (capped at 32 px)")
-      .field("soft_argmax_radius", &DecodeOptions::soft_argmax_radius, "half-width of the soft_argmax window, heatmap px (<= 0: ceil(truncation * sigma))")
+      .field("reject_border_peaks", &DecodeOptions::reject_border_peaks,
+             "True: a peak on the outermost row/column is invalid (False: decoded, flagged on_border)")
+      .field("dark_sigma", &DecodeOptions::dark_sigma,
+             "std of DARK's modulation blur, heatmap px (<= 0: the codec's sigma)")
+      .field("dark_truncation", &DecodeOptions::dark_truncation,
+             "the blur kernel reaches this many blur sigmas (capped at 32 px)")
+      .field("soft_argmax_radius", &DecodeOptions::soft_argmax_radius,
+             "half-width of the soft_argmax window, heatmap px (<= 0: ceil(truncation * sigma))")
       .field("min_variance", &DecodeOptions::min_variance, "floor of the covariance eigenvalues, heatmap px^2")
       .finish([](const DecodeOptions& o) { return o.validate("DecodeOptions"); });
   OptionsClass<hp::HeatmapTargetOptions>(m, "HeatmapTargetOptions", "How render_heatmaps draws targets.")
@@ -212,7 +222,8 @@ Codec codec_from_state(const py::object& state) {
   const py::tuple f = state_fields(state, type, 7);
   const int iw = state_value<int>(f, 0, type, "input_width"), ih = state_value<int>(f, 1, type, "input_height");
   const int hw = state_value<int>(f, 2, type, "heatmap_width"), hh = state_value<int>(f, 3, type, "heatmap_height");
-  const double sigma = state_value<double>(f, 4, type, "sigma"), truncation = state_value<double>(f, 6, type, "truncation");
+  const double sigma = state_value<double>(f, 4, type, "sigma"),
+               truncation = state_value<double>(f, 6, type, "truncation");
   const auto alignment = state_value<std::string>(f, 5, type, "alignment");
   try {
     return make_codec(iw, ih, hw, hh, sigma, alignment, truncation);
@@ -267,7 +278,8 @@ void bind_heatmap(py::module_& m) {
         const auto t = as_contiguous<float>(target, "target");
         if (p.ndim() != t.ndim()) raise_value_error("focal_heatmap_loss: pred and target must have the same shape");
         for (py::ssize_t d = 0; d < p.ndim(); ++d)
-          if (p.shape(d) != t.shape(d)) raise_value_error("focal_heatmap_loss: pred and target must have the same shape");
+          if (p.shape(d) != t.shape(d))
+            raise_value_error("focal_heatmap_loss: pred and target must have the same shape");
         const hp::TensorView<const float, 1> pv(p.data(), {static_cast<hp::TensorIndex>(p.size())});
         const hp::TensorView<const float, 1> tv(t.data(), {static_cast<hp::TensorIndex>(t.size())});
         return unwrap(without_gil([&] { return hp::focal_heatmap_loss(pv, tv, alpha, beta, clamp); }));
@@ -281,10 +293,9 @@ void bind_heatmap(py::module_& m) {
                     "target Gaussian's sigma (heatmap px). alignment 'pixel_area': x_crop = s (x_hm + 0.5) - 0.5 with\n"
                     "s = input / heatmap; 'corner' (UDP): x_crop = s x_hm with s = (input - 1) / (heatmap - 1).\n"
                     "A value (==, hash); pickleable (copy / deepcopy too).")
-      .def(py::init(&make_codec),
-           py::kw_only(), py::arg("input_width") = 256, py::arg("input_height") = 256, py::arg("heatmap_width") = 64,
-           py::arg("heatmap_height") = 64, py::arg("sigma") = 2.0, py::arg("alignment") = "pixel_area",
-           py::arg("truncation") = 3.0)
+      .def(py::init(&make_codec), py::kw_only(), py::arg("input_width") = 256, py::arg("input_height") = 256,
+           py::arg("heatmap_width") = 64, py::arg("heatmap_height") = 64, py::arg("sigma") = 2.0,
+           py::arg("alignment") = "pixel_area", py::arg("truncation") = 3.0)
       .def_readonly("input_width", &Codec::input_width)
       .def_readonly("input_height", &Codec::input_height)
       .def_readonly("heatmap_width", &Codec::heatmap_width)
@@ -339,11 +350,11 @@ void bind_heatmap(py::module_& m) {
         "(..., 2), .covariance (..., 2, 2) crop px^2, .score, .valid, .reason (0 = valid), .xy_hm, .peak_hm,\n"
         ".on_border, .plateau_pixels. threads > 1 (or 0: all cores) splits a batch over threads.");
 
-  m.attr("DECODE_FAILURES") = py::make_tuple(
-      hp::to_string(hp::DecodeFailure::None), hp::to_string(hp::DecodeFailure::NonFinite),
-      hp::to_string(hp::DecodeFailure::Negative), hp::to_string(hp::DecodeFailure::Flat),
-      hp::to_string(hp::DecodeFailure::LowScore), hp::to_string(hp::DecodeFailure::PeakOnBorder),
-      hp::to_string(hp::DecodeFailure::NotConcave));
+  m.attr("DECODE_FAILURES") =
+      py::make_tuple(hp::to_string(hp::DecodeFailure::None), hp::to_string(hp::DecodeFailure::NonFinite),
+                     hp::to_string(hp::DecodeFailure::Negative), hp::to_string(hp::DecodeFailure::Flat),
+                     hp::to_string(hp::DecodeFailure::LowScore), hp::to_string(hp::DecodeFailure::PeakOnBorder),
+                     hp::to_string(hp::DecodeFailure::NotConcave));
 }
 
 }  // namespace heatpose_python

@@ -24,7 +24,6 @@ namespace heatpose_python {
 
 namespace {
 
-
 using Model = hp::ObjectModel<double>;
 
 std::vector<hp::Pose<double>> as_symmetries(const py::object& symmetries) {
@@ -99,8 +98,10 @@ std::vector<hp::BopErrorRecord> as_records(const py::iterable& records) {
     std::map<int, std::vector<double>> sorted;
     for (const auto& [gt, value] : r[5].cast<py::dict>()) {
       std::vector<double> values;
-      if (py::isinstance<py::float_>(value) || py::isinstance<py::int_>(value)) values.push_back(value.cast<double>());
-      else values = value.cast<std::vector<double>>();
+      if (py::isinstance<py::float_>(value) || py::isinstance<py::int_>(value))
+        values.push_back(value.cast<double>());
+      else
+        values = value.cast<std::vector<double>>();
       sorted[gt.cast<int>()] = std::move(values);
     }
     for (auto& [gt, values] : sorted) rec.errors.emplace_back(gt, std::move(values));
@@ -136,13 +137,16 @@ py::array_t<double> symmetries_out(const std::vector<hp::Pose<double>>& poses) {
   double* o = out.mutable_data();
   for (std::size_t k = 0; k < poses.size(); ++k, o += 16) {
     for (int i = 0; i < 4; ++i)
-      for (int j = 0; j < 4; ++j) o[4 * i + j] = i < 3 ? (j < 3 ? poses[k].R(i, j) : poses[k].t(i)) : (j == 3 ? 1.0 : 0.0);
+      for (int j = 0; j < 4; ++j)
+        o[4 * i + j] = i < 3 ? (j < 3 ? poses[k].R(i, j) : poses[k].t(i)) : (j == 3 ? 1.0 : 0.0);
   }
   return out;
 }
 
 /// The points: a read-only view of the model's storage (the tree indexes them).
-py::array_t<double> model_points(const py::object& self) { return read_only_rows(self.cast<const Model&>().points(), self); }
+py::array_t<double> model_points(const py::object& self) {
+  return read_only_rows(self.cast<const Model&>().points(), self);
+}
 py::array_t<double> model_symmetries(const Model& model) {
   return py::reinterpret_steal<py::array_t<double>>(read_only(symmetries_out(model.symmetries())).release());
 }
@@ -184,7 +188,8 @@ py::array_t<double, py::array::c_style> depth_image(const py::handle& obj, const
 }
 
 hp::TensorView<const double, 2> depth_view(const py::array_t<double, py::array::c_style>& a) {
-  return hp::TensorView<const double, 2>(a.data(), {static_cast<hp::TensorIndex>(a.shape(0)), static_cast<hp::TensorIndex>(a.shape(1))});
+  return hp::TensorView<const double, 2>(
+      a.data(), {static_cast<hp::TensorIndex>(a.shape(0)), static_cast<hp::TensorIndex>(a.shape(1))});
 }
 
 void bind_metric_options(py::module_& m) {
@@ -246,11 +251,13 @@ py::array_t<float> render_depth(const PyMesh& mesh, const py::handle& R, const p
   const AnyCamera cam = camera_of("render_depth", camera, camera_matrix, dist_coeffs, fisheye);
   hp::synth::RasterOptions<double> raster;
   raster.width = width, raster.height = height;
-  auto view = unwrap(without_gil(
-      [&] { return with_camera(cam, [&](const auto& c) { return hp::synth::render_mesh(mesh.mesh, pose, c, raster); }); }));
+  auto view = unwrap(without_gil([&] {
+    return with_camera(cam, [&](const auto& c) { return hp::synth::render_mesh(mesh.mesh, pose, c, raster); });
+  }));
   auto* owned = new std::vector<float>(std::move(view.depth));
   py::capsule free_when_done(owned, [](void* p) { delete static_cast<std::vector<float>*>(p); });
-  return py::array_t<float>({static_cast<py::ssize_t>(height), static_cast<py::ssize_t>(width)}, owned->data(), free_when_done);
+  return py::array_t<float>({static_cast<py::ssize_t>(height), static_cast<py::ssize_t>(width)}, owned->data(),
+                            free_when_done);
 }
 
 Eigen::Vector3d vector3(const py::handle& v, const char* name) {
@@ -263,19 +270,20 @@ bool overlapping_spheres(double radius, const py::handle& t_est, const py::handl
   return hp::overlapping_sphere_projections(radius, vector3(t_est, "t_est"), vector3(t_gt, "t_gt"));
 }
 
-py::array_t<std::int64_t> bop_assign(const py::handle& targets, const py::dict& ground_truths, const py::iterable& records,
-                                     double threshold, int value, int values_per_error, double visib_gt_min) {
+py::array_t<std::int64_t> bop_assign(const py::handle& targets, const py::dict& ground_truths,
+                                     const py::iterable& records, double threshold, int value, int values_per_error,
+                                     double visib_gt_min) {
   const auto t = as_targets(targets);
   const auto g = as_ground_truths(ground_truths);
   const auto r = as_records(records);
-  std::vector<int> matched = unwrap(without_gil(
-      [&] { return hp::bop_assign(t, g, r, threshold, value, values_per_error, visib_gt_min); }));
+  std::vector<int> matched =
+      unwrap(without_gil([&] { return hp::bop_assign(t, g, r, threshold, value, values_per_error, visib_gt_min); }));
   return to_array(std::vector<std::int64_t>(matched.begin(), matched.end()));
 }
 
-double projection_error(const py::handle& points, const py::handle& R_est, const py::handle& t_est, const py::handle& R_gt,
-                        const py::handle& t_gt, const py::object& camera, const py::object& camera_matrix,
-                        const py::object& dist_coeffs, const py::object& fisheye) {
+double projection_error(const py::handle& points, const py::handle& R_est, const py::handle& t_est,
+                        const py::handle& R_gt, const py::handle& t_gt, const py::object& camera,
+                        const py::object& camera_matrix, const py::object& dist_coeffs, const py::object& fisheye) {
   const auto rows = as_rows<double, 3>(points, "points");
   const hp::Pose<double> est = as_pose(R_est, t_est, "estimate"), gt = as_pose(R_gt, t_gt, "truth");
   const AnyCamera cam = camera_of("projection_error_2d", camera, camera_matrix, dist_coeffs, fisheye);
@@ -308,8 +316,10 @@ void bind_metrics(py::module_& m) {
         (std::string("ADD: mean distance between the model points under both poses. ") + pose_args).c_str());
   m.def("adds_error", pose_metric([](const auto& p, const auto& e, const auto& g) { return hp::adds_error(p, e, g); }),
         py::arg("points"), py::arg("R_est"), py::arg("t_est"), py::arg("R_gt"), py::arg("t_gt"),
-        (std::string("ADD-S: mean distance from each true point to the closest estimated point (exact: a uniform grid, a kd-tree for far queries). ") +
-         pose_args).c_str());
+        (std::string("ADD-S: mean distance from each true point to the closest estimated point (exact: a uniform grid, "
+                     "a kd-tree for far queries). ") +
+         pose_args)
+            .c_str());
   m.def(
       "mssd_error",
       [](const py::handle& points, const py::handle& R_est, const py::handle& t_est, const py::handle& R_gt,
@@ -331,8 +341,9 @@ void bind_metrics(py::module_& m) {
         const auto syms = as_symmetries(symmetries);
         const hp::Pose<double> est = as_pose(R_est, t_est, "estimate"), gt = as_pose(R_gt, t_gt, "truth");
         const AnyCamera cam = camera_of("mspd_error", camera, camera_matrix, dist_coeffs, fisheye);
-        return unwrap(without_gil(
-            [&] { return with_camera(cam, [&](const auto& c) { return hp::mspd_error(rows.map, est, gt, c, syms); }); }));
+        return unwrap(without_gil([&] {
+          return with_camera(cam, [&](const auto& c) { return hp::mspd_error(rows.map, est, gt, c, syms); });
+        }));
       },
       py::arg("points"), py::arg("R_est"), py::arg("t_est"), py::arg("R_gt"), py::arg("t_gt"),
       py::arg("camera") = py::none(), py::arg("symmetries") = py::none(), py::kw_only(), HEATPOSE_PY_CAMERA_KWARGS,
@@ -345,21 +356,24 @@ void bind_metrics(py::module_& m) {
       },
       py::arg("R_est"), py::arg("R_gt"), "The angle of R_est R_gt^T, degrees.");
 
-  py::class_<Model>(m, "ObjectModel",
-                    "A model's points with their nearest-neighbour indexes (grid and kd-tree) and diameter, for scoring many poses (ADD, ADD-S, MSSD).\n"
-                    "Pickleable (copy / deepcopy too): the points, flags, diameter and symmetries travel, the indexes are\n"
-                    "rebuilt on load (the same answers, bit for bit).")
-      .def(py::init(&make_model),
-           py::arg("points"), py::kw_only(), py::arg("symmetric") = false, py::arg("diameter") = 0.0,
-           py::arg("symmetries") = py::none(), py::arg("leaf_size") = hp::ObjectModelOptions<double>{}.leaf_size,
+  py::class_<Model>(
+      m, "ObjectModel",
+      "A model's points with their nearest-neighbour indexes (grid and kd-tree) and diameter, for scoring many poses "
+      "(ADD, ADD-S, MSSD).\n"
+      "Pickleable (copy / deepcopy too): the points, flags, diameter and symmetries travel, the indexes are\n"
+      "rebuilt on load (the same answers, bit for bit).")
+      .def(py::init(&make_model), py::arg("points"), py::kw_only(), py::arg("symmetric") = false,
+           py::arg("diameter") = 0.0, py::arg("symmetries") = py::none(),
+           py::arg("leaf_size") = hp::ObjectModelOptions<double>{}.leaf_size,
            "points (N, 3); symmetric: add_or_adds scores ADD-S; diameter <= 0: computed exactly from the points;\n"
            "symmetries (S, 4, 4) for MSSD / MSPD; leaf_size: the kd-tree's (the C++ ObjectModelOptions' fields).")
       .def_property_readonly("diameter", &Model::diameter)
       .def_property_readonly("symmetric", &Model::symmetric)
       .def_property_readonly("size", &Model::size)
       .def_property_readonly("points", &model_points, "(N, 3) float64, a read-only view of the model's points")
-      .def_property_readonly("symmetries", &model_symmetries,
-                             "(S, 4, 4) symmetry transformations as given ((0, 4, 4): the identity only), a read-only copy")
+      .def_property_readonly(
+          "symmetries", &model_symmetries,
+          "(S, 4, 4) symmetry transformations as given ((0, 4, 4): the identity only), a read-only copy")
       .def(py::pickle(&model_state, &model_from_state))
       .def("threshold", &Model::threshold, py::arg("fraction") = 0.1, "fraction x diameter (the ADD(-S) threshold)")
       .def("add", model_metric(&Model::add), py::arg("R_est"), py::arg("t_est"), py::arg("R_gt"), py::arg("t_gt"),
@@ -370,15 +384,19 @@ void bind_metrics(py::module_& m) {
            py::arg("t_gt"), "ADD-S for a symmetric model, ADD otherwise")
       .def("mssd", model_metric(&Model::mssd), py::arg("R_est"), py::arg("t_est"), py::arg("R_gt"), py::arg("t_gt"),
            "MSSD with the model's symmetries")
-      .def("mspd", [](const Model& model, const py::handle& R_est, const py::handle& t_est, const py::handle& R_gt,
-                      const py::handle& t_gt, const py::object& camera, const py::object& camera_matrix,
-                      const py::object& dist_coeffs, const py::object& fisheye) {
-        const hp::Pose<double> est = as_pose(R_est, t_est, "estimate"), gt = as_pose(R_gt, t_gt, "truth");
-        const AnyCamera cam = camera_of("ObjectModel.mspd", camera, camera_matrix, dist_coeffs, fisheye);
-        return unwrap(without_gil([&] { return with_camera(cam, [&](const auto& c) { return model.mspd(est, gt, c); }); }));
-      }, py::arg("R_est"), py::arg("t_est"), py::arg("R_gt"), py::arg("t_gt"), py::arg("camera") = py::none(),
-      py::kw_only(), HEATPOSE_PY_CAMERA_KWARGS,
-      "MSPD with the model's symmetries, px (any camera, as mspd_error).");
+      .def(
+          "mspd",
+          [](const Model& model, const py::handle& R_est, const py::handle& t_est, const py::handle& R_gt,
+             const py::handle& t_gt, const py::object& camera, const py::object& camera_matrix,
+             const py::object& dist_coeffs, const py::object& fisheye) {
+            const hp::Pose<double> est = as_pose(R_est, t_est, "estimate"), gt = as_pose(R_gt, t_gt, "truth");
+            const AnyCamera cam = camera_of("ObjectModel.mspd", camera, camera_matrix, dist_coeffs, fisheye);
+            return unwrap(
+                without_gil([&] { return with_camera(cam, [&](const auto& c) { return model.mspd(est, gt, c); }); }));
+          },
+          py::arg("R_est"), py::arg("t_est"), py::arg("R_gt"), py::arg("t_gt"), py::arg("camera") = py::none(),
+          py::kw_only(), HEATPOSE_PY_CAMERA_KWARGS,
+          "MSPD with the model's symmetries, px (any camera, as mspd_error).");
 
   m.def(
       "symmetry_transformations",
@@ -455,7 +473,8 @@ void bind_metrics(py::module_& m) {
           rows[i] = Row{static_cast<int>(scene.data()[i]), static_cast<int>(image.data()[i]),
                         static_cast<int>(object.data()[i]), score.data()[i]};
         const auto kept = hp::bop_select_estimates(as_targets(targets), rows);
-        py::array_t<std::int64_t> index(static_cast<py::ssize_t>(kept.size())), est_id(static_cast<py::ssize_t>(kept.size()));
+        py::array_t<std::int64_t> index(static_cast<py::ssize_t>(kept.size())),
+            est_id(static_cast<py::ssize_t>(kept.size()));
         for (std::size_t i = 0; i < kept.size(); ++i) {
           index.mutable_data()[i] = static_cast<std::int64_t>(kept[i].first);
           est_id.mutable_data()[i] = kept[i].second;
@@ -473,7 +492,8 @@ void bind_metrics(py::module_& m) {
         const auto t = as_targets(targets);
         const auto g = as_ground_truths(ground_truths);
         const auto r = as_records(records);
-        const hp::BopRecalls recalls = unwrap(without_gil([&] { return hp::bop_recalls(t, g, r, thresholds, values_per_error, visib_gt_min); }));
+        const hp::BopRecalls recalls =
+            unwrap(without_gil([&] { return hp::bop_recalls(t, g, r, thresholds, values_per_error, visib_gt_min); }));
         py::dict result;
         result["recalls"] = py::cast(recalls.recalls);
         result["num_targets"] = recalls.num_targets;
@@ -495,14 +515,15 @@ void bind_metrics(py::module_& m) {
         "BOP19's MSSD thresholds: 0.05, 0.10, ..., 0.50 x diameter.");
   m.def("bop_mspd_thresholds", &hp::bop_mspd_thresholds<double>, py::arg("image_width"),
         "BOP19's MSPD thresholds: 5, 10, ..., 50 x image_width / 640 px.");
-  m.def("vsd_error", &vsd, py::arg("depth_test"), py::arg("depth_est"), py::arg("depth_gt"), py::arg("camera"),
-        py::arg("diameter"), py::kw_only(), HEATPOSE_PY_CAMERA_KWARGS, py::arg("options") = py::none(),
-        "BOP19's VSD (bop_toolkit pose_error.vsd, visibility 'bop19', step cost), one error in [0, 1] per tau.\n"
-        "depth_test: the measured depth (H, W) in mm, 0 = none (BOP: float32(png) * depth_scale); depth_est,\n"
-        "depth_gt: the model's depth (camera z, 0 = background) rendered at the two poses (render_depth); any real\n"
-        "dtype, converted to float64 (exact for float32). camera: the test image's, as mssd_error / mspd_error take it.\n"
-        "options: VsdOptions; keyword arguments set its fields (delta: visibility tolerance, mm (BOP: 15, ITODD 5);\n"
-        "taus: fractions of the diameter (default BOP19's 0.05..0.5, numpy.arange(0.05, 0.51, 0.05))).");
+  m.def(
+      "vsd_error", &vsd, py::arg("depth_test"), py::arg("depth_est"), py::arg("depth_gt"), py::arg("camera"),
+      py::arg("diameter"), py::kw_only(), HEATPOSE_PY_CAMERA_KWARGS, py::arg("options") = py::none(),
+      "BOP19's VSD (bop_toolkit pose_error.vsd, visibility 'bop19', step cost), one error in [0, 1] per tau.\n"
+      "depth_test: the measured depth (H, W) in mm, 0 = none (BOP: float32(png) * depth_scale); depth_est,\n"
+      "depth_gt: the model's depth (camera z, 0 = background) rendered at the two poses (render_depth); any real\n"
+      "dtype, converted to float64 (exact for float32). camera: the test image's, as mssd_error / mspd_error take it.\n"
+      "options: VsdOptions; keyword arguments set its fields (delta: visibility tolerance, mm (BOP: 15, ITODD 5);\n"
+      "taus: fractions of the diameter (default BOP19's 0.05..0.5, numpy.arange(0.05, 0.51, 0.05))).");
   m.def("render_depth", &render_depth, py::arg("mesh"), py::arg("R"), py::arg("t"), py::arg("camera"), py::arg("width"),
         py::arg("height"), py::kw_only(), HEATPOSE_PY_CAMERA_KWARGS,
         "The depth (camera-frame z, model units; 0 = background) of the mesh at the pose (object -> camera), as the\n"
@@ -513,26 +534,34 @@ void bind_metrics(py::module_& m) {
   m.def("bop_test_image_width", &hp::bop_test_image_width, py::arg("dataset"),
         "The test image width of a BOP dataset (bop_toolkit dataset_params: lmo 640, tless 720, itodd 1280, ...),\n"
         "which scales MSPD by 640 / width; 0 for an unknown name.");
-  m.def("bop_symmetric_object_ids", &hp::bop_symmetric_object_ids, py::arg("dataset"),
-        "bop_toolkit's symmetric objects of a BOP dataset, scored with ADD-S in ADD(-S) (lmo: [10, 11]); [] if unknown.");
+  m.def(
+      "bop_symmetric_object_ids", &hp::bop_symmetric_object_ids, py::arg("dataset"),
+      "bop_toolkit's symmetric objects of a BOP dataset, scored with ADD-S in ADD(-S) (lmo: [10, 11]); [] if unknown.");
   m.def("bop_assign", &bop_assign, py::arg("targets"), py::arg("ground_truths"), py::arg("records"),
         py::arg("threshold") = std::numeric_limits<double>::infinity(), py::arg("value") = 0,
         py::arg("values_per_error") = 1, py::arg("visib_gt_min") = -1.0,
         "bop_recalls' matching alone: per record, the gt_id it matches at threshold on error value `value`, or -1\n"
         "(int64). threshold inf: each estimate takes its closest free valid ground truth (a one-to-one assignment).");
-  m.def("projection_error_2d", &projection_error, py::arg("points"), py::arg("R_est"), py::arg("t_est"), py::arg("R_gt"),
-        py::arg("t_gt"), py::arg("camera") = py::none(), py::kw_only(), HEATPOSE_PY_CAMERA_KWARGS,
+  m.def("projection_error_2d", &projection_error, py::arg("points"), py::arg("R_est"), py::arg("t_est"),
+        py::arg("R_gt"), py::arg("t_gt"), py::arg("camera") = py::none(), py::kw_only(), HEATPOSE_PY_CAMERA_KWARGS,
         "The 2D projection error (bop_toolkit proj): mean px distance of the points projected with both poses;\n"
         "inf when the estimate puts a point at or behind the camera.");
   m.def("cm_degree_correct", &cm_degree, py::arg("R_est"), py::arg("t_est"), py::arg("R_gt"), py::arg("t_gt"),
         py::arg("options") = py::none(),
-        "n cm n degree (options: CmDegreeOptions, or its fields as keywords): translation error < max_translation (model units; 50 = 5 cm in mm) and rotation error <\n"
+        "n cm n degree (options: CmDegreeOptions, or its fields as keywords): translation error < max_translation "
+        "(model units; 50 = 5 cm in mm) and rotation error <\n"
         "max_rotation_deg (both strict); False for non-finite poses.");
-  m.def("accuracy", [](const std::vector<double>& errors, double threshold) { return unwrap(hp::accuracy(errors, threshold)); },
-        py::arg("errors"), py::arg("threshold"), "The fraction of errors strictly below threshold (NaN: wrong).");
-  m.def("vocap_auc", [](const std::vector<double>& errors, double max_threshold) { return unwrap(hp::vocap_auc(errors, max_threshold)); },
-        py::arg("errors"), py::arg("max_threshold"),
-        "PoseCNN's VOCap area under the accuracy curve over [0, max_threshold], in [0, 1] (ADD-S AUC: 100 mm).");
+  m.def(
+      "accuracy",
+      [](const std::vector<double>& errors, double threshold) { return unwrap(hp::accuracy(errors, threshold)); },
+      py::arg("errors"), py::arg("threshold"), "The fraction of errors strictly below threshold (NaN: wrong).");
+  m.def(
+      "vocap_auc",
+      [](const std::vector<double>& errors, double max_threshold) {
+        return unwrap(hp::vocap_auc(errors, max_threshold));
+      },
+      py::arg("errors"), py::arg("max_threshold"),
+      "PoseCNN's VOCap area under the accuracy curve over [0, max_threshold], in [0, 1] (ADD-S AUC: 100 mm).");
   m.def("recall_curve", &recall_at, py::arg("errors"), py::arg("thresholds"),
         "The fraction of errors strictly below each threshold.");
   m.def("linear_thresholds", &hp::linear_thresholds<double>, py::arg("first"), py::arg("last"), py::arg("count"),

@@ -99,7 +99,8 @@ Crop crop_of(const py::handle& box, const std::string& format, const CropOptions
 }
 
 /// The N crops of a batch: a list / tuple of boxes or CropTransforms, or an (N, 4) array.
-std::vector<Crop> crops_of(const py::handle& boxes, const std::string& format, const CropOptions& o, hp::TensorIndex n) {
+std::vector<Crop> crops_of(const py::handle& boxes, const std::string& format, const CropOptions& o,
+                           hp::TensorIndex n) {
   std::vector<Crop> crops;
   if (py::isinstance<py::list>(boxes) || py::isinstance<py::tuple>(boxes)) {
     for (const py::handle item : boxes) crops.push_back(crop_of(item, format, o));
@@ -107,10 +108,12 @@ std::vector<Crop> crops_of(const py::handle& boxes, const std::string& format, c
     const auto b = as_contiguous<double>(boxes, "boxes");
     if (b.ndim() != 2 || b.shape(1) != 4)
       raise_value_error("estimate_pose: batched maps (N, K, H, W) need boxes of shape (N, 4) or N crops");
-    for (py::ssize_t i = 0; i < b.shape(0); ++i) crops.push_back(crop_from_box(box_xywh(b.data() + 4 * i, format, "estimate_pose"), o));
+    for (py::ssize_t i = 0; i < b.shape(0); ++i)
+      crops.push_back(crop_from_box(box_xywh(b.data() + 4 * i, format, "estimate_pose"), o));
   }
   if (static_cast<hp::TensorIndex>(crops.size()) != n)
-    raise_value_error("estimate_pose: " + std::to_string(crops.size()) + " boxes for " + std::to_string(n) + " detections");
+    raise_value_error("estimate_pose: " + std::to_string(crops.size()) + " boxes for " + std::to_string(n) +
+                      " detections");
   return crops;
 }
 
@@ -197,23 +200,22 @@ std::string crop_repr(const Crop& c) {
          ", height=" + std::to_string(c.height()) + ")";
 }
 
-
 // ---- The calls.
 
 py::tuple epnp(const ArrayLike& points_3d, const ArrayLike& points_2d, const CameraArg& camera,
                const OptionalArray& camera_matrix, const OptionalArray& dist_coeffs, const OptionalArray& fisheye) {
   const PointPair p = as_correspondences(points_3d, points_2d, "epnp");
   const AnyCamera cam = camera_of("epnp", camera, camera_matrix, dist_coeffs, fisheye);
-  const hp::Pose<double> pose = unwrap(without_gil([&] {
-    return with_camera(cam, [&](const auto& c) { return hp::epnp(p.points.map, p.pixels.map, c); });
-  }));
+  const hp::Pose<double> pose = unwrap(without_gil(
+      [&] { return with_camera(cam, [&](const auto& c) { return hp::epnp(p.points.map, p.pixels.map, c); }); }));
   return py::make_tuple(to_numpy(pose.R), to_numpy(pose.t));
 }
 
 hp::PnpRansacResult<double> solve_pnp_ransac(const ArrayLike& points_3d, const ArrayLike& points_2d,
                                              const CameraArg& camera, const OptionalArray& camera_matrix,
                                              const OptionalArray& dist_coeffs, const OptionalArray& fisheye,
-                                             const OptionalOf<hp::PnpRansacOptions<double>>& options, const OptionalArray& weights, const py::kwargs& fields) {
+                                             const OptionalOf<hp::PnpRansacOptions<double>>& options,
+                                             const OptionalArray& weights, const py::kwargs& fields) {
   const auto o = options_of<hp::PnpRansacOptions<double>>(options, fields, "solve_pnp_ransac");
   const PointPair p = as_correspondences(points_3d, points_2d, "solve_pnp_ransac");
   const AnyCamera cam = camera_of("solve_pnp_ransac", camera, camera_matrix, dist_coeffs, fisheye);
@@ -226,7 +228,8 @@ hp::PnpRansacResult<double> solve_pnp_ransac(const ArrayLike& points_3d, const A
     terms.weights = w.data();
   }
   return checked(without_gil([&] {
-    return with_camera(cam, [&](const auto& c) { return hp::solve_pnp_ransac(p.points.map, p.pixels.map, c, o, terms); });
+    return with_camera(cam,
+                       [&](const auto& c) { return hp::solve_pnp_ransac(p.points.map, p.pixels.map, c, o, terms); });
   }));
 }
 
@@ -276,7 +279,8 @@ py::list estimate_batch(const MapArray& maps, const std::vector<Crop>& crops, co
                         const Eigen::Map<const Matrix3X<double>>& model, const Pipeline& o, int threads) {
   const auto results = without_gil([&] {
     return with_view<4>(maps, [&](const auto& v) {
-      return with_camera(cam, [&](const auto& c) { return hp::estimate_pose(v, crops, c, model, o, hp::ParallelOptions{threads}); });
+      return with_camera(
+          cam, [&](const auto& c) { return hp::estimate_pose(v, crops, c, model, o, hp::ParallelOptions{threads}); });
     });
   });
   py::list out;
@@ -285,19 +289,22 @@ py::list estimate_batch(const MapArray& maps, const std::vector<Crop>& crops, co
 }
 
 PoseOrPoses estimate_pose(const ArrayLike& heatmaps, const BoxArg& box, const CameraArg& camera,
-                         const ArrayLike& keypoints_3d, const OptionalArray& camera_matrix, const OptionalArray& dist_coeffs,
-                         const OptionalArray& fisheye, const OptionalOf<hp::HeatmapCodec<double>>& codec, const OptionalOf<Pipeline>& options,
-                         const OptionalOf<CropOptions>& crop, const std::string& box_format, const OptionalArray& depth,
-                         const OptionalOf<DepthOptions>& depth_options, int threads) {
+                          const ArrayLike& keypoints_3d, const OptionalArray& camera_matrix,
+                          const OptionalArray& dist_coeffs, const OptionalArray& fisheye,
+                          const OptionalOf<hp::HeatmapCodec<double>>& codec, const OptionalOf<Pipeline>& options,
+                          const OptionalOf<CropOptions>& crop, const std::string& box_format,
+                          const OptionalArray& depth, const OptionalOf<DepthOptions>& depth_options, int threads) {
   const Pipeline o = pipeline_options_of(options, codec);
   const CropOptions crop_o = crop_options_of(crop, o.heatmap.codec);
   const MapArray maps = as_maps(heatmaps, "estimate_pose: heatmaps", 3, 4);
   const AnyCamera cam = camera_of("estimate_pose", camera, camera_matrix, dist_coeffs, fisheye);
   const auto model = as_rows<double, 3>(keypoints_3d, "keypoints_3d");
   if (maps.shape.size() == 3)
-    return PoseOrPoses(py::cast(estimate_one(maps, crop_of(box, box_format, crop_o), cam, model.map, o, depth, depth_options)));
+    return PoseOrPoses(
+        py::cast(estimate_one(maps, crop_of(box, box_format, crop_o), cam, model.map, o, depth, depth_options)));
   if (!depth.is_none()) raise_value_error("estimate_pose: depth is supported for one detection ((K, H, W) maps)");
-  return PoseOrPoses(estimate_batch(maps, crops_of(box, box_format, crop_o, maps.shape[0]), cam, model.map, o, threads));
+  return PoseOrPoses(
+      estimate_batch(maps, crops_of(box, box_format, crop_o, maps.shape[0]), cam, model.map, o, threads));
 }
 
 hp::KeypointPoseResult<double> pose_from_keypoints(const ArrayLike& keypoints_xy, const CameraArg& camera,
@@ -305,21 +312,22 @@ hp::KeypointPoseResult<double> pose_from_keypoints(const ArrayLike& keypoints_xy
                                                    const OptionalArray& dist_coeffs, const OptionalArray& fisheye,
                                                    const OptionalArray& information, const OptionalArray& covariances,
                                                    const OptionalArray& scores, const OptionalArray& valid,
-                                                   const OptionalOf<KeypointOptions>& options, const OptionalArray& depth,
+                                                   const OptionalOf<KeypointOptions>& options,
+                                                   const OptionalArray& depth,
                                                    const OptionalOf<DepthOptions>& depth_options) {
   const auto o = options_of<KeypointOptions>(options, py::dict(), "pose_from_keypoints");
   const hp::ImageKeypoints<double> kp = as_image_keypoints(keypoints_xy, information, covariances, scores, valid);
   const AnyCamera cam = camera_of("pose_from_keypoints", camera, camera_matrix, dist_coeffs, fisheye);
   const auto model = as_rows<double, 3>(keypoints_3d, "keypoints_3d");
   if (depth.is_none())
-    return checked(without_gil([&] {
-      return with_camera(cam, [&](const auto& c) { return hp::pose_from_keypoints(kp, c, model.map, o); });
-    }));
+    return checked(without_gil(
+        [&] { return with_camera(cam, [&](const auto& c) { return hp::pose_from_keypoints(kp, c, model.map, o); }); }));
   const DepthMap d = depth_of(depth, "pose_from_keypoints");
   const auto depth_o = options_of<DepthOptions>(depth_options, py::dict(), "pose_from_keypoints: depth_options");
   return checked(without_gil([&] {
     hp::RgbdWorkspace<double> ws;
-    return with_camera(cam, [&](const auto& c) { return hp::pose_from_keypoints(kp, c, model.map, d.view, o, depth_o, ws); });
+    return with_camera(
+        cam, [&](const auto& c) { return hp::pose_from_keypoints(kp, c, model.map, d.view, o, depth_o, ws); });
   }));
 }
 
@@ -347,9 +355,10 @@ GateInputs gate_inputs(const py::object& covariance, const py::object& keypoints
 
 hp::GateReport<double> gate_pose(const ArrayLike& R, const ArrayLike& t, const ArrayLike& keypoints_3d,
                                  const ArrayLike& inliers, const CameraArg& camera, const OptionalArray& camera_matrix,
-                                 const OptionalArray& dist_coeffs, const OptionalArray& fisheye, const OptionalOf<int>& num_used,
-                                 const OptionalArray& keypoints_xy, const OptionalArray& information,
-                                 const OptionalArray& covariance, const OptionalOf<hp::PoseGateOptions<double>>& options, const py::kwargs& fields) {
+                                 const OptionalArray& dist_coeffs, const OptionalArray& fisheye,
+                                 const OptionalOf<int>& num_used, const OptionalArray& keypoints_xy,
+                                 const OptionalArray& information, const OptionalArray& covariance,
+                                 const OptionalOf<hp::PoseGateOptions<double>>& options, const py::kwargs& fields) {
   const auto o = options_of<hp::PoseGateOptions<double>>(options, fields, "gate_pose");
   check(o.validate("gate_pose"));
   const hp::Pose<double> pose = as_pose(R, t, "gate_pose");
@@ -361,11 +370,13 @@ hp::GateReport<double> gate_pose(const ArrayLike& R, const ArrayLike& t, const A
   if (used < 0 || used > k) raise_value_error("gate_pose: num_used must be in [0, K]");
   const GateInputs in = gate_inputs(covariance, keypoints_xy, information, k);
   return with_camera(cam, [&](const auto& c) {
-    return hp::gate_pose(pose, model.map, mask, used, c, o, in.have_cov ? &in.cov : nullptr, in.have_kp ? &in.kp : nullptr);
+    return hp::gate_pose(pose, model.map, mask, used, c, o, in.have_cov ? &in.cov : nullptr,
+                         in.have_kp ? &in.kp : nullptr);
   });
 }
 
-Crop from_box(const ArrayLike& box, const OptionalOf<CropOptions>& options, const std::string& box_format, const py::kwargs& fields) {
+Crop from_box(const ArrayLike& box, const OptionalOf<CropOptions>& options, const std::string& box_format,
+              const py::kwargs& fields) {
   return crop_from_box(as_box(box, box_format, "CropTransform.from_box"),
                        options_of<CropOptions>(options, fields, "CropTransform.from_box"));
 }
@@ -389,16 +400,18 @@ CameraModel crop_camera(const Crop& c, const CameraArg& camera, const OptionalAr
 
 void bind_pose(py::module_& m) {
   bind_pose_types(m);
-  py::class_<Crop>(m, "CropTransform",
-                   "The similarity between image px and crop px of one detection: crop = (image - (left, top)) * scale.\n"
-                   "A value (==, hash); pickleable (copy / deepcopy too).")
+  py::class_<Crop>(
+      m, "CropTransform",
+      "The similarity between image px and crop px of one detection: crop = (image - (left, top)) * scale.\n"
+      "A value (==, hash); pickleable (copy / deepcopy too).")
       .def(py::init(&make_crop), py::arg("left"), py::arg("top"), py::arg("scale_x"), py::arg("scale_y"),
            py::arg("width"), py::arg("height"))
-      .def_static("from_box", &from_box, py::arg("box"), py::arg("options") = py::none(), py::kw_only(),
-                  py::arg("box_format") = "xywh",
-                  "The crop a network sees for a detection box (CropOptions: padding about its centre, grown to the\n"
-                  "output's aspect, resampled to output_width x output_height; keyword arguments set its fields).\n"
-                  "box_format: 'xywh' (x, y, width, height), 'xyxy' (corners x1, y1, x2, y2) or 'cxcywh' (centre, size).")
+      .def_static(
+          "from_box", &from_box, py::arg("box"), py::arg("options") = py::none(), py::kw_only(),
+          py::arg("box_format") = "xywh",
+          "The crop a network sees for a detection box (CropOptions: padding about its centre, grown to the\n"
+          "output's aspect, resampled to output_width x output_height; keyword arguments set its fields).\n"
+          "box_format: 'xywh' (x, y, width, height), 'xyxy' (corners x1, y1, x2, y2) or 'cxcywh' (centre, size).")
       .def_property_readonly("left", &Crop::left)
       .def_property_readonly("top", &Crop::top)
       .def_property_readonly("scale_x", &Crop::scale_x)
@@ -412,42 +425,46 @@ void bind_pose(py::module_& m) {
       .def("image_to_crop", &image_to_crop, py::arg("xy"), "(K, 2) image px -> crop px")
       .def("crop_to_image", &crop_to_image, py::arg("xy"), "(K, 2) crop px -> image px")
       .def("crop_camera", &crop_camera, py::arg("camera") = py::none(), py::kw_only(), HEATPOSE_PY_CAMERA_KWARGS,
-           "The camera of the crop (a CameraModel): projecting with it gives crop px; the same lens, the crop's K.\n"
-           HEATPOSE_PY_CAMERA_DOC);
+           "The camera of the crop (a CameraModel): projecting with it gives crop px; the same lens, the crop's "
+           "K.\n" HEATPOSE_PY_CAMERA_DOC);
 
   m.def("epnp", &epnp, py::arg("points_3d"), py::arg("points_2d"), py::arg("camera") = py::none(), py::kw_only(),
         HEATPOSE_PY_CAMERA_KWARGS,
         "EPnP (+ Gauss-Newton) on N >= 4 correspondences: (R, t) object -> camera.\n" HEATPOSE_PY_CAMERA_DOC
         "Raises PoseError for degenerate geometry (coincident or collinear points).");
 
-  m.def("solve_pnp_ransac", &solve_pnp_ransac, py::arg("points_3d"), py::arg("points_2d"), py::arg("camera") = py::none(),
-        py::kw_only(), HEATPOSE_PY_CAMERA_KWARGS, py::arg("options") = py::none(), py::arg("weights") = py::none(),
+  m.def("solve_pnp_ransac", &solve_pnp_ransac, py::arg("points_3d"), py::arg("points_2d"),
+        py::arg("camera") = py::none(), py::kw_only(), HEATPOSE_PY_CAMERA_KWARGS, py::arg("options") = py::none(),
+        py::arg("weights") = py::none(),
         "PnP + RANSAC (P3P or EPnP samples, local optimisation, final refinement): points_3d (N, 3), points_2d (N, 2)\n"
         "image px. options: PnpRansacOptions (threshold in image px, through the lens); keyword arguments set its\n"
         "fields (threshold_px=2.0, solver='epnp'). weights (N,): per-point weights.\n" HEATPOSE_PY_CAMERA_DOC
         "Bad input raises ValueError; no consensus gives success False with .error.");
 
-  m.def("estimate_pose", &estimate_pose, py::arg("heatmaps"), py::arg("box"), py::arg("camera") = py::none(),
-        py::arg("keypoints_3d"), py::kw_only(), HEATPOSE_PY_CAMERA_KWARGS, py::arg("codec") = py::none(),
-        py::arg("options") = py::none(), py::arg("crop") = py::none(), py::arg("box_format") = "xywh",
-        py::arg("depth") = py::none(), py::arg("depth_options") = py::none(), py::arg("threads") = 1,
-        "Heatmaps of one detection (K, H, W), or of N detections (N, K, H, W) with boxes (N, 4), to the object's pose.\n"
-        "box: the detection in image px (box_format 'xywh' = x, y, width, height; 'xyxy' = corners; 'cxcywh'), cropped\n"
-        "with `crop` (CropOptions; None: square, padding 1, the codec's input size) as the network saw it, or the\n"
-        "CropTransform itself (a list of them for a batch). keypoints_3d (K, 3) in the object frame.\n"
-        HEATPOSE_PY_CAMERA_DOC "options: PipelineOptions (None: the defaults; PipelineOptions.paper(): the paper's);\n"
-        "codec, when given, replaces options.heatmap.codec. depth: an optional (H, W) map registered to the image, with\n"
-        "depth_options (DepthOptions: depth_scale converts to model units; 0 = no measurement). threads: for a batch.\n"
-        "Returns a PipelineResult (a list of them for a batch). Bad input raises ValueError; a pose the data does not\n"
-        "support gives success False.");
+  m.def(
+      "estimate_pose", &estimate_pose, py::arg("heatmaps"), py::arg("box"), py::arg("camera") = py::none(),
+      py::arg("keypoints_3d"), py::kw_only(), HEATPOSE_PY_CAMERA_KWARGS, py::arg("codec") = py::none(),
+      py::arg("options") = py::none(), py::arg("crop") = py::none(), py::arg("box_format") = "xywh",
+      py::arg("depth") = py::none(), py::arg("depth_options") = py::none(), py::arg("threads") = 1,
+      "Heatmaps of one detection (K, H, W), or of N detections (N, K, H, W) with boxes (N, 4), to the object's pose.\n"
+      "box: the detection in image px (box_format 'xywh' = x, y, width, height; 'xyxy' = corners; 'cxcywh'), cropped\n"
+      "with `crop` (CropOptions; None: square, padding 1, the codec's input size) as the network saw it, or the\n"
+      "CropTransform itself (a list of them for a batch). keypoints_3d (K, 3) in the object "
+      "frame.\n" HEATPOSE_PY_CAMERA_DOC
+      "options: PipelineOptions (None: the defaults; PipelineOptions.paper(): the paper's);\n"
+      "codec, when given, replaces options.heatmap.codec. depth: an optional (H, W) map registered to the image, with\n"
+      "depth_options (DepthOptions: depth_scale converts to model units; 0 = no measurement). threads: for a batch.\n"
+      "Returns a PipelineResult (a list of them for a batch). Bad input raises ValueError; a pose the data does not\n"
+      "support gives success False.");
 
   m.def("pose_from_keypoints", &pose_from_keypoints, py::arg("keypoints_xy"), py::arg("camera") = py::none(),
         py::arg("keypoints_3d"), py::kw_only(), HEATPOSE_PY_CAMERA_KWARGS, py::arg("information") = py::none(),
         py::arg("covariances") = py::none(), py::arg("scores") = py::none(), py::arg("valid") = py::none(),
         py::arg("options") = py::none(), py::arg("depth") = py::none(), py::arg("depth_options") = py::none(),
         "The pose from K image keypoints (K, 2) in image px from any source (another decoder) and the K 3D\n"
-        "keypoints: the same weighted RANSAC, refinement, covariance and validity gate as estimate_pose.\n"
-        HEATPOSE_PY_CAMERA_DOC "information or covariances: (K, 2, 2) per keypoint, image px (neither: the noise is\n"
+        "keypoints: the same weighted RANSAC, refinement, covariance and validity gate as "
+        "estimate_pose.\n" HEATPOSE_PY_CAMERA_DOC
+        "information or covariances: (K, 2, 2) per keypoint, image px (neither: the noise is\n"
         "estimated from the residuals); scores (K,) confidences; valid (K,) False = missing. options:\n"
         "KeypointPoseOptions (pnp.threshold_px: RANSAC's threshold, image px; gate). depth: an optional (H, W) map\n"
         "for the RGB-D path, with depth_options (DepthOptions). Returns a KeypointPoseResult.");
@@ -458,8 +475,8 @@ void bind_pose(py::module_& m) {
         py::arg("options") = py::none(),
         "The pose-validity gate on any pose (R, t) and its keypoints: inliers (K,) flags, num_used (default K);\n"
         "keypoints_xy (K, 2) image px (and information (K, 2, 2)) enable the mirror and scale checks; covariance\n"
-        "(6, 6) the uncertainty limits. options: PoseGateOptions; keyword arguments set its fields (image_width=640).\n"
-        HEATPOSE_PY_CAMERA_DOC "Returns a GateReport.");
+        "(6, 6) the uncertainty limits. options: PoseGateOptions; keyword arguments set its fields "
+        "(image_width=640).\n" HEATPOSE_PY_CAMERA_DOC "Returns a GateReport.");
 }
 
 }  // namespace heatpose_python

@@ -28,28 +28,30 @@ using KeypointResult = hp::KeypointPoseResult<double>;
 using PipelineResult = hp::PipelineResult<double>;
 using Gate = hp::GateReport<double>;
 
-const std::array<Choice<hp::MinimalSolver>, 2> kSolvers = {{{hp::MinimalSolver::P3P, "p3p"},
-                                                            {hp::MinimalSolver::EPnP, "epnp"}}};
+const std::array<Choice<hp::MinimalSolver>, 2> kSolvers = {
+    {{hp::MinimalSolver::P3P, "p3p"}, {hp::MinimalSolver::EPnP, "epnp"}}};
 const std::array<Choice<hp::Sampling>, 3> kSamplings = {
     {{hp::Sampling::Auto, "auto"}, {hp::Sampling::Uniform, "uniform"}, {hp::Sampling::Prosac, "prosac"}}};
 const std::array<Choice<hp::LossType>, 4> kLosses = {{{hp::LossType::Trivial, "trivial"},
                                                       {hp::LossType::Huber, "huber"},
                                                       {hp::LossType::Cauchy, "cauchy"},
                                                       {hp::LossType::Truncated, "truncated"}}};
-const std::array<Choice<hp::CropAspect>, 2> kAspects = {{{hp::CropAspect::Keep, "keep"},
-                                                         {hp::CropAspect::Stretch, "stretch"}}};
-const std::array<Choice<hp::BoxOrigin>, 2> kOrigins = {{{hp::BoxOrigin::PixelCentre, "pixel_centre"},
-                                                        {hp::BoxOrigin::PixelCorner, "pixel_corner"}}};
+const std::array<Choice<hp::CropAspect>, 2> kAspects = {
+    {{hp::CropAspect::Keep, "keep"}, {hp::CropAspect::Stretch, "stretch"}}};
+const std::array<Choice<hp::BoxOrigin>, 2> kOrigins = {
+    {{hp::BoxOrigin::PixelCentre, "pixel_centre"}, {hp::BoxOrigin::PixelCorner, "pixel_corner"}}};
 
 void bind_ransac_options(py::module_& m) {
-  OptionsClass<Ransac>(m, "RansacOptions", "The RANSAC engine's options, shared by every estimator (C++ RansacOptions).")
+  OptionsClass<Ransac>(m, "RansacOptions",
+                       "The RANSAC engine's options, shared by every estimator (C++ RansacOptions).")
       .field("confidence", &Ransac::confidence, "probability of having drawn one all-inlier sample, in (0, 1)")
       .field("min_iterations", &Ransac::min_iterations, "samples drawn at least")
       .field("max_iterations", &Ransac::max_iterations, "samples drawn at most")
       .field("seed", &Ransac::seed, "the sampler's seed (same seed, same answer)")
       .choice("sampling", &Ransac::sampling, kSamplings, "'auto' (PROSAC with scores), 'uniform' or 'prosac'")
       .field("local_optimization", &Ransac::local_optimization, "refit and rescore each new best model")
-      .field("local_optimization_steps", &Ransac::local_optimization_steps, "refit-and-rescore rounds per local optimisation")
+      .field("local_optimization_steps", &Ransac::local_optimization_steps,
+             "refit-and-rescore rounds per local optimisation")
       .field("final_refinement", &Ransac::final_refinement, "refit the best model on its inliers")
       .field("final_steps", &Ransac::final_steps, "refit rounds of the final refinement")
       .field("final_threshold_scale", &Ransac::final_threshold_scale, "the final refinement's threshold factor")
@@ -70,7 +72,8 @@ void bind_ransac_options(py::module_& m) {
                            "in image px (C++ PnpRansacOptions).")
       .field("ransac", &PnpOptions::ransac, "RansacOptions")
       .field("refine", &PnpOptions::refine, "RefineOptions of the final refinement")
-      .choice("solver", &PnpOptions::solver, kSolvers, "'p3p' (Lambda Twist, 3 points) or 'epnp' (epnp_sample_size points)")
+      .choice("solver", &PnpOptions::solver, kSolvers,
+              "'p3p' (Lambda Twist, 3 points) or 'epnp' (epnp_sample_size points)")
       .field("epnp_sample_size", &PnpOptions::epnp_sample_size, "4 or 5, for solver 'epnp'")
       .field("threshold_px", &PnpOptions::threshold_px, "inlier threshold, image px (through the lens)")
       .field("local_optimization_iterations", &PnpOptions::local_optimization_iterations,
@@ -86,7 +89,8 @@ void bind_pipeline_options(py::module_& m) {
   OptionsClass<GateOptions>(m, "PoseGateOptions", "The pose-validity gate every success passes (C++ PoseGateOptions).")
       .field("min_inliers", &GateOptions::min_inliers, "reprojection inliers at least")
       .field("min_inlier_fraction", &GateOptions::min_inlier_fraction, "inliers / usable keypoints at least")
-      .field("min_spread_fraction", &GateOptions::min_spread_fraction, "inlier spread / spread of all keypoints at least")
+      .field("min_spread_fraction", &GateOptions::min_spread_fraction,
+             "inlier spread / spread of all keypoints at least")
       .field("view_margin", &GateOptions::view_margin, "the centre may project this fraction outside the image")
       .field("image_width", &GateOptions::image_width, "image width, px (0: no view check)")
       .field("image_height", &GateOptions::image_height, "image height, px (0: no view check)")
@@ -105,7 +109,8 @@ void bind_pipeline_options(py::module_& m) {
       .field("drop_duplicate_pixels", &KeypointOptions::drop_duplicate_pixels,
              "drop a keypoint rounding to the pixel of a better-scored one (the paper's preprocessing)")
       .field("use_scores", &KeypointOptions::use_scores, "scores order PROSAC and weight the refinement")
-      .field("use_covariance", &KeypointOptions::use_covariance, "information matrices weight refinement and covariance")
+      .field("use_covariance", &KeypointOptions::use_covariance,
+             "information matrices weight refinement and covariance")
       .field("min_keypoints", &KeypointOptions::min_keypoints, "fewer usable keypoints is a failure (>= 4)")
       .field("pnp", &KeypointOptions::pnp, "PnpRansacOptions (threshold in image px)")
       .field("gate", &KeypointOptions::gate, "PoseGateOptions")
@@ -171,7 +176,8 @@ hp::Status status_from_state(const py::handle& state, const char* type) {
 /// Field i of a state as the Eigen matrix / array `m` (its fixed size, or any length for a
 /// dynamic vector), row-major on the wire.
 template <typename Derived>
-void state_into(const py::tuple& f, std::size_t i, const char* type, const char* field, Eigen::PlainObjectBase<Derived>& m) {
+void state_into(const py::tuple& f, std::size_t i, const char* type, const char* field,
+                Eigen::PlainObjectBase<Derived>& m) {
   using S = typename Derived::Scalar;
   if constexpr (Derived::IsVectorAtCompileTime) {
     const bool dynamic = Derived::SizeAtCompileTime == Eigen::Dynamic;
@@ -212,9 +218,11 @@ void keypoint_result_from_state(const py::object& state, const char* type, Keypo
   state_into(f, 6, type, "inliers", r.inliers);
   state_into(f, 7, type, "depth_inliers", r.depth_inliers);
   std::tie(r.num_used, r.num_inliers, r.iterations) = state_value<std::tuple<int, int, int>>(f, 8, type, "counts");
-  std::tie(r.inlier_rms_px, r.threshold_px, r.quality) = state_value<std::tuple<double, double, double>>(f, 9, type, "numbers");
+  std::tie(r.inlier_rms_px, r.threshold_px, r.quality) =
+      state_value<std::tuple<double, double, double>>(f, 9, type, "numbers");
   const int rejection = state_value<int>(f, 10, type, "rejection");
-  if (rejection < 0 || rejection > static_cast<int>(hp::GateFailure::Uncertain)) raise_bad_state(type, "unknown rejection");
+  if (rejection < 0 || rejection > static_cast<int>(hp::GateFailure::Uncertain))
+    raise_bad_state(type, "unknown rejection");
   r.rejection = static_cast<hp::GateFailure>(rejection);
   auto& t = r.timings;
   std::tie(t.decode_us, t.ransac_us, t.depth_us, t.total_us) =
@@ -222,16 +230,16 @@ void keypoint_result_from_state(const py::object& state, const char* type, Keypo
   r.status = status_from_state(f[12], type);
 }
 
-using KeypointState = std::tuple<double, double, double, bool, double, double, double, double, int, double, double,
-                                 int, int, bool, int>;
+using KeypointState =
+    std::tuple<double, double, double, bool, double, double, double, double, int, double, double, int, int, bool, int>;
 
 py::object pipeline_result_state(const PipelineResult& r) {
   py::list keypoints;
   for (const auto& k : r.keypoints)
-    keypoints.append(py::cast(KeypointState{k.xy.x(), k.xy.y(), k.score, k.valid, k.covariance(0, 0), k.covariance(0, 1),
-                                            k.covariance(1, 0), k.covariance(1, 1), static_cast<int>(k.reason),
-                                            k.xy_hm.x(), k.xy_hm.y(), k.peak_hm.x(), k.peak_hm.y(), k.on_border,
-                                            k.plateau_pixels}));
+    keypoints.append(
+        py::cast(KeypointState{k.xy.x(), k.xy.y(), k.score, k.valid, k.covariance(0, 0), k.covariance(0, 1),
+                               k.covariance(1, 0), k.covariance(1, 1), static_cast<int>(k.reason), k.xy_hm.x(),
+                               k.xy_hm.y(), k.peak_hm.x(), k.peak_hm.y(), k.on_border, k.plateau_pixels}));
   return py::make_tuple(kStateVersion, keypoint_result_state(r), keypoints);
 }
 
@@ -272,7 +280,8 @@ PnpResult pnp_result_from_state(const py::object& state) {
   state_into(f, 0, type, "R", r.pose.R);
   state_into(f, 1, type, "t", r.pose.t);
   state_into(f, 2, type, "inliers", r.inliers);
-  std::tie(r.num_inliers, r.iterations, r.local_optimizations) = state_value<std::tuple<int, int, int>>(f, 3, type, "counts");
+  std::tie(r.num_inliers, r.iterations, r.local_optimizations) =
+      state_value<std::tuple<int, int, int>>(f, 3, type, "counts");
   r.inlier_rms_px = state_value<double>(f, 4, type, "inlier_rms_px");
   r.status = status_from_state(f[5], type);
   return r;
@@ -304,7 +313,8 @@ template <typename T>
 std::string result_repr(const char* type, const T& r) {
   std::string out = std::string(type) + "(success=" + (r ? "True" : "False");
   if (!r) return out + ", error=" + py::repr(py::str(error_message(r.status))).template cast<std::string>() + ")";
-  return out + ", t=" + py::repr(py::str(matrix_view(r.pose.t, py::handle()).attr("tolist")())).template cast<std::string>() +
+  return out +
+         ", t=" + py::repr(py::str(matrix_view(r.pose.t, py::handle()).attr("tolist")())).template cast<std::string>() +
          ", num_inliers=" + std::to_string(r.num_inliers) + ")";
 }
 
@@ -316,7 +326,9 @@ void bind_results(py::module_& m) {
       .def_readonly("depth_us", &T::depth_us, "RGB-D: lifting, 3D-3D RANSAC, joint refinement")
       .def_readonly("total_us", &T::total_us)
       .def(py::pickle(
-          [](const T& t) { return py::object(py::make_tuple(kStateVersion, t.decode_us, t.ransac_us, t.depth_us, t.total_us)); },
+          [](const T& t) {
+            return py::object(py::make_tuple(kStateVersion, t.decode_us, t.ransac_us, t.depth_us, t.total_us));
+          },
           [](const py::object& s) {
             const char* type = "PipelineTimings";
             const py::tuple f = state_fields(s, type, 4);
@@ -335,15 +347,18 @@ void bind_results(py::module_& m) {
       .def_readonly("iterations", &PnpResult::iterations, "minimal samples drawn")
       .def_readonly("local_optimizations", &PnpResult::local_optimizations)
       .def_readonly("inlier_rms_px", &PnpResult::inlier_rms_px)
-      .def_property_readonly("error", [](const PnpResult& r) { return error_message(r.status); }, "'' on success")
-      .def_property_readonly("error_code", [](const PnpResult& r) { return error_code(r.status); }, "'' on success")
+      .def_property_readonly(
+          "error", [](const PnpResult& r) { return error_message(r.status); }, "'' on success")
+      .def_property_readonly(
+          "error_code", [](const PnpResult& r) { return error_code(r.status); }, "'' on success")
       .def("__bool__", [](const PnpResult& r) { return static_cast<bool>(r); })
       .def("__repr__", [](const PnpResult& r) { return result_repr("PnpRansacResult", r); })
       .def(py::pickle(&pnp_result_state, &pnp_result_from_state));
 
-  py::class_<KeypointResult>(m, "KeypointPoseResult",
-                             "The pose of one detection and how well the data support it (C++ KeypointPoseResult):\n"
-                             ".success, .R, .t (object -> camera), the covariance, and why not. Arrays are read-only views.")
+  py::class_<KeypointResult>(
+      m, "KeypointPoseResult",
+      "The pose of one detection and how well the data support it (C++ KeypointPoseResult):\n"
+      ".success, .R, .t (object -> camera), the covariance, and why not. Arrays are read-only views.")
       .def_property_readonly("success", [](const KeypointResult& r) { return static_cast<bool>(r); })
       .def_property_readonly("R", view<KeypointResult>([](const KeypointResult& r) -> const auto& { return r.pose.R; }),
                              "rotation object -> camera, 3x3 (identity on failure)")
@@ -351,13 +366,17 @@ void bind_results(py::module_& m) {
       .def_property_readonly("covariance",
                              view<KeypointResult>([](const KeypointResult& r) -> const auto& { return r.covariance; }),
                              "6x6 of (w, dt): w the rotation tangent in the camera frame (rad), dt the translation")
-      .def_property_readonly(
-          "rotation_std_deg", view<KeypointResult>([](const KeypointResult& r) -> const auto& { return r.rotation_std_deg; }))
-      .def_property_readonly(
-          "translation_std", view<KeypointResult>([](const KeypointResult& r) -> const auto& { return r.translation_std; }))
-      .def_property_readonly("used", view<KeypointResult>([](const KeypointResult& r) -> const auto& { return r.used; }),
+      .def_property_readonly("rotation_std_deg", view<KeypointResult>([](const KeypointResult& r) -> const auto& {
+                               return r.rotation_std_deg;
+                             }))
+      .def_property_readonly("translation_std", view<KeypointResult>([](const KeypointResult& r) -> const auto& {
+                               return r.translation_std;
+                             }))
+      .def_property_readonly("used",
+                             view<KeypointResult>([](const KeypointResult& r) -> const auto& { return r.used; }),
                              "per keypoint: passed to PnP")
-      .def_property_readonly("inliers", view<KeypointResult>([](const KeypointResult& r) -> const auto& { return r.inliers; }))
+      .def_property_readonly("inliers",
+                             view<KeypointResult>([](const KeypointResult& r) -> const auto& { return r.inliers; }))
       .def_property_readonly(
           "depth_inliers", view<KeypointResult>([](const KeypointResult& r) -> const auto& { return r.depth_inliers; }),
           "RGB-D: per keypoint, a 3D inlier (empty for RGB)")
@@ -367,11 +386,14 @@ void bind_results(py::module_& m) {
       .def_readonly("inlier_rms_px", &KeypointResult::inlier_rms_px)
       .def_readonly("threshold_px", &KeypointResult::threshold_px, "the RANSAC inlier threshold used, image px")
       .def_readonly("quality", &KeypointResult::quality, "inlier fraction x min(1, spread ratio), in [0, 1]")
-      .def_property_readonly("rejection", [](const KeypointResult& r) { return std::string(hp::to_string(r.rejection)); },
-                             "why the validity gate rejected the pose ('accepted' if not)")
+      .def_property_readonly(
+          "rejection", [](const KeypointResult& r) { return std::string(hp::to_string(r.rejection)); },
+          "why the validity gate rejected the pose ('accepted' if not)")
       .def_readonly("timings", &KeypointResult::timings)
-      .def_property_readonly("error", [](const KeypointResult& r) { return error_message(r.status); }, "'' on success")
-      .def_property_readonly("error_code", [](const KeypointResult& r) { return error_code(r.status); }, "'' on success")
+      .def_property_readonly(
+          "error", [](const KeypointResult& r) { return error_message(r.status); }, "'' on success")
+      .def_property_readonly(
+          "error_code", [](const KeypointResult& r) { return error_code(r.status); }, "'' on success")
       .def("__bool__", [](const KeypointResult& r) { return static_cast<bool>(r); })
       .def("__repr__", [](const KeypointResult& r) { return result_repr("KeypointPoseResult", r); })
       .def(py::pickle(&keypoint_result_state, [](const py::object& s) {
@@ -380,9 +402,10 @@ void bind_results(py::module_& m) {
         return r;
       }));
 
-  py::class_<PipelineResult, KeypointResult>(m, "PipelineResult",
-                                             "estimate_pose's result (C++ PipelineResult): a KeypointPoseResult and the\n"
-                                             "K decoded keypoints in image px.")
+  py::class_<PipelineResult, KeypointResult>(
+      m, "PipelineResult",
+      "estimate_pose's result (C++ PipelineResult): a KeypointPoseResult and the\n"
+      "K decoded keypoints in image px.")
       .def_property_readonly(
           "keypoints", [](const PipelineResult& r) { return decoded_keypoints(r.keypoints); },
           "DecodedKeypoints in image px (new arrays on each access: keep it in a variable)")

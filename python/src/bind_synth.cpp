@@ -13,7 +13,8 @@ namespace heatpose_python {
 using Options = hp::synth::TrainingSampleOptions<double>;
 
 void bind_synth(py::module_& m) {
-  OptionsClass<Options>(m, "TrainingSampleOptions", "How make_training_batch draws a sample (C++ synth::TrainingSampleOptions).")
+  OptionsClass<Options>(m, "TrainingSampleOptions",
+                        "How make_training_batch draws a sample (C++ synth::TrainingSampleOptions).")
       .field("z_min", &Options::z_min, "object distance range, model units (mm)")
       .field("z_max", &Options::z_max, "object distance range, model units (mm)")
       .field("lateral", &Options::lateral, "|x|, |y| of the object origin <= lateral * z")
@@ -27,8 +28,9 @@ void bind_synth(py::module_& m) {
       .field("canonical_z_symmetry", &Options::canonical_z_symmetry, "canonical pose for a z-symmetric object")
       .field("max_attempts", &Options::max_attempts, "resample poses whose box leaves the image at most this often")
       .finish([](const Options&) { return hp::Status(); });
-  m.def("demo_object", [] { return PyMesh{hp::synth::demo_object<double>()}; },
-        "The demo's toy drill (asymmetric, LINEMOD size, mm), as C++ synth::demo_object().");
+  m.def(
+      "demo_object", [] { return PyMesh{hp::synth::demo_object<double>()}; },
+      "The demo's toy drill (asymmetric, LINEMOD size, mm), as C++ synth::demo_object().");
   m.def(
       "cylinder",
       [](double radius, double height, int segments, int stacks) {
@@ -80,7 +82,8 @@ void bind_synth(py::module_& m) {
             std::copy(b, b + 4, box_data + j * 4);
             for (Eigen::Index q = 0; q < keypoints.cols(); ++q) {
               kp_data[(j * static_cast<std::size_t>(k) + static_cast<std::size_t>(q)) * 2] = s->keypoints_crop(0, q);
-              kp_data[(j * static_cast<std::size_t>(k) + static_cast<std::size_t>(q)) * 2 + 1] = s->keypoints_crop(1, q);
+              kp_data[(j * static_cast<std::size_t>(k) + static_cast<std::size_t>(q)) * 2 + 1] =
+                  s->keypoints_crop(1, q);
             }
           }
           return hp::Status();
@@ -99,7 +102,8 @@ void bind_synth(py::module_& m) {
       "background. Returns a dict: images (N, H, W, 3) uint8, R (N, 3, 3), t (N, 3) (canonical for a\n"
       "z-symmetric object with canonical_z_symmetry), boxes (N, 4) image px (x, y, w, h), keypoints_crop\n"
       "(N, K, 2) crop px. options: synth.TrainingSampleOptions; keyword arguments set its fields\n"
-      "(canonical_z_symmetry=True, box_jitter=0.1, z_min=600, z_max=1100, crop_padding=1.15, ...). camera: (fx, fy, cx, cy), a 3x3 K, a CameraModel, or camera_matrix= with\n"
+      "(canonical_z_symmetry=True, box_jitter=0.1, z_min=600, z_max=1100, crop_padding=1.15, ...). camera: (fx, fy, "
+      "cx, cy), a 3x3 K, a CameraModel, or camera_matrix= with\n"
       "dist_coeffs= / fisheye= (the crops are then of the raw, distorted image).");
 }
 

@@ -207,7 +207,8 @@ Rows<S, R> as_rows(const py::handle& obj, const char* name) {
   rows.keep = as_contiguous<S>(obj, name);
   if (rows.keep.ndim() != 2 || rows.keep.shape(1) != R)
     raise_value_error(std::string(name) + ": expected shape (N, " + std::to_string(R) + "), got " +
-                      std::string(py::str(py::cast(std::vector<py::ssize_t>(rows.keep.shape(), rows.keep.shape() + rows.keep.ndim())))));
+                      std::string(py::str(py::cast(
+                          std::vector<py::ssize_t>(rows.keep.shape(), rows.keep.shape() + rows.keep.ndim())))));
   new (&rows.map) Eigen::Map<const Eigen::Matrix<S, R, Eigen::Dynamic>>(rows.keep.data(), R, rows.keep.shape(0));
   return rows;
 }
@@ -294,9 +295,9 @@ decltype(auto) with_camera(const AnyCamera& c, F&& f) {
   py::arg("camera_matrix") = py::none(), py::arg("dist_coeffs") = py::none(), py::arg("fisheye") = py::none()
 
 /// The docstring sentence on those arguments.
-#define HEATPOSE_PY_CAMERA_DOC                                                                                   \
-  "camera: (fx, fy, cx, cy), a 3x3 K or a CameraModel; or camera_matrix= (3x3) with dist_coeffs= (OpenCV's\n"    \
-  "order, 4/5/8/12/14 values) or fisheye= (k1..k4, cv::fisheye), as cv2.solvePnP takes them (dist_coeffs /\n"   \
+#define HEATPOSE_PY_CAMERA_DOC                                                                                \
+  "camera: (fx, fy, cx, cy), a 3x3 K or a CameraModel; or camera_matrix= (3x3) with dist_coeffs= (OpenCV's\n" \
+  "order, 4/5/8/12/14 values) or fisheye= (k1..k4, cv::fisheye), as cv2.solvePnP takes them (dist_coeffs /\n" \
   "fisheye may also go with an array camera). Image points are raw (distorted) px.\n"
 
 /// A 3x3 rotation (row-major numpy layout).
@@ -387,7 +388,8 @@ struct handle_type_name<heatpose_python::CameraArg> {
 };
 template <>
 struct handle_type_name<heatpose_python::BoxArg> {
-  static constexpr auto name = const_name("Union[numpy.typing.ArrayLike, heatpose.CropTransform, Sequence[heatpose.CropTransform]]");
+  static constexpr auto name =
+      const_name("Union[numpy.typing.ArrayLike, heatpose.CropTransform, Sequence[heatpose.CropTransform]]");
 };
 template <>
 struct handle_type_name<heatpose_python::PoseOrPoses> {

@@ -18,13 +18,9 @@ PyObject*& failure_type() {
 
 void raise_error(const hp::Error& error) {
   switch (error.code) {
-    case hp::ErrorCode::IoError:
-      PyErr_SetString(PyExc_OSError, error.message.c_str());
-      break;
+    case hp::ErrorCode::IoError: PyErr_SetString(PyExc_OSError, error.message.c_str()); break;
     case hp::ErrorCode::InvalidArgument:
-    case hp::ErrorCode::ParseError:
-      PyErr_SetString(PyExc_ValueError, error.message.c_str());
-      break;
+    case hp::ErrorCode::ParseError: PyErr_SetString(PyExc_ValueError, error.message.c_str()); break;
     default:  // Degenerate, NoConsensus, NotConverged, Unsupported: the data has no answer
       PyErr_SetString(failure_type(), (std::string(hp::to_string(error.code)) + ": " + error.message).c_str());
       break;
@@ -38,7 +34,8 @@ void raise_value_error(const std::string& message) { throw py::value_error(messa
 py::object host_array_source(const py::handle& obj, const char* name) {
   if (py::isinstance<py::array>(obj)) return py::reinterpret_borrow<py::object>(obj);
   if (!py::hasattr(obj, "device")) {
-    if (!py::hasattr(obj, "__dlpack__") || py::hasattr(obj, "__array__")) return py::reinterpret_borrow<py::object>(obj);
+    if (!py::hasattr(obj, "__dlpack__") || py::hasattr(obj, "__array__"))
+      return py::reinterpret_borrow<py::object>(obj);
     // A DLPack producer without __array__ (e.g. a JAX array): numpy views its host memory in place.
     try {
       return py::module_::import("numpy").attr("from_dlpack")(obj);
@@ -48,7 +45,8 @@ py::object host_array_source(const py::handle& obj, const char* name) {
     }
   }
   const py::object device = obj.attr("device");
-  const std::string type = py::hasattr(device, "type") ? py::str(device.attr("type")).cast<std::string>() : std::string();
+  const std::string type =
+      py::hasattr(device, "type") ? py::str(device.attr("type")).cast<std::string>() : std::string();
   const bool cuda = py::hasattr(obj, "is_cuda") && py::bool_(obj.attr("is_cuda"));
   if (cuda || type != "cpu")
     raise_type_error(std::string(name) + ": the tensor is on device '" + py::str(device).cast<std::string>() +
@@ -74,8 +72,8 @@ py::tuple state_fields(const py::object& state, const char* type, std::size_t fi
     raise_bad_state(type, "state version " + std::to_string(version) + " is not " + std::to_string(kStateVersion) +
                               " (pickled by another heatpose version?)");
   if (t.size() != fields + 1)
-    raise_bad_state(type, "expected " + std::to_string(fields) + " fields after the version, got " +
-                              std::to_string(t.size() - 1));
+    raise_bad_state(
+        type, "expected " + std::to_string(fields) + " fields after the version, got " + std::to_string(t.size() - 1));
   py::tuple out(fields);
   for (std::size_t i = 0; i < fields; ++i) out[i] = t[i + 1];
   return out;

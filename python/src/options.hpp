@@ -32,8 +32,7 @@ const char* choice_name(const std::array<Choice<E>, N>& choices, E value) {
 
 /// The enum value called `name`: ValueError "<type>.<field> must be 'a', 'b' or 'c', got 'x'".
 template <typename E, std::size_t N>
-E choice_value(const std::array<Choice<E>, N>& choices, const std::string& name, const char* type,
-               const char* field) {
+E choice_value(const std::array<Choice<E>, N>& choices, const std::string& name, const char* type, const char* field) {
   for (const Choice<E>& c : choices)
     if (name == c.name) return c.value;
   std::string names;
@@ -107,7 +106,8 @@ class OptionsClass {
         .def("__repr__", &options_repr)
         .def("__eq__", &options_equal)
         .def("__copy__", [](const T& o) { return T(o); })
-        .def("__deepcopy__", [](const T& o, const py::dict&) { return T(o); }, py::arg("memo"))
+        .def(
+            "__deepcopy__", [](const T& o, const py::dict&) { return T(o); }, py::arg("memo"))
         .def(py::pickle(&options_state, [type, validate](const py::object& state) {
           try {
             return make(type, validate, options_state_fields(state, type));

@@ -13,7 +13,8 @@ int main() {
   const PoseD cam_T_obj = PoseD::from_axis_angle(Eigen::Vector3d(0.1, -0.2, 0.3), Eigen::Vector3d(10, -5, 800));
   Eigen::Matrix3Xd keypoints(3, 12);
   for (int k = 0; k < 12; ++k)
-    keypoints.col(k) = Eigen::Vector3d(40.0 * ((k * 7) % 5 - 2) / 2, 35.0 * ((k * 3) % 4 - 1.5) / 1.5, 30.0 * (k % 3 - 1));
+    keypoints.col(k) =
+        Eigen::Vector3d(40.0 * ((k * 7) % 5 - 2) / 2, 35.0 * ((k * 3) % 4 - 1.5) / 1.5, 30.0 * (k % 3 - 1));
   const Eigen::Matrix2Xd uv = camera.project(cam_T_obj.apply(keypoints));
 
   const PnpRansacResult<double> ransac = solve_pnp_ransac(keypoints, uv, camera);
@@ -37,9 +38,11 @@ int main() {
   mine.xy = uv;
   const KeypointPoseResult<double> own = pose_from_keypoints(mine, camera, keypoints);
   if (!own) return std::puts(own.error().message.c_str()), 1;
-  if (!own.covariance.allFinite() || (own.pose.t - cam_T_obj.t).norm() > 1e-3) return std::puts("pose_from_keypoints"), 1;
+  if (!own.covariance.allFinite() || (own.pose.t - cam_T_obj.t).norm() > 1e-3)
+    return std::puts("pose_from_keypoints"), 1;
 
-  const double rotation_error = (est.pose.R - cam_T_obj.R).norm(), translation_error = (est.pose.t - cam_T_obj.t).norm();
+  const double rotation_error = (est.pose.R - cam_T_obj.R).norm(),
+               translation_error = (est.pose.t - cam_T_obj.t).norm();
   std::printf("heatpose %s: RANSAC |dR| %.2e; estimate_pose |dR| %.2e, |dt| %.3f mm (std %.2f mm along z)\n",
               version_string(), (ransac.pose.R - cam_T_obj.R).norm(), rotation_error, translation_error,
               est.translation_std.z());

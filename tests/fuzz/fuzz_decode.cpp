@@ -28,14 +28,21 @@ void require(bool condition) {
 template <typename T>
 T from_float(float v);
 template <>
-float from_float<float>(float v) { return v; }
+float from_float<float>(float v) {
+  return v;
+}
 template <>
-heatpose::Float16 from_float<heatpose::Float16>(float v) { return heatpose::to_float16(v); }
+heatpose::Float16 from_float<heatpose::Float16>(float v) {
+  return heatpose::to_float16(v);
+}
 template <>
-heatpose::BFloat16 from_float<heatpose::BFloat16>(float v) { return heatpose::to_bfloat16(v); }
+heatpose::BFloat16 from_float<heatpose::BFloat16>(float v) {
+  return heatpose::to_bfloat16(v);
+}
 
 template <typename Scalar>
-void check_keypoints(const std::vector<heatpose::DecodedKeypoint<Scalar>>& keypoints, const heatpose::HeatmapCodec<Scalar>& codec) {
+void check_keypoints(const std::vector<heatpose::DecodedKeypoint<Scalar>>& keypoints,
+                     const heatpose::HeatmapCodec<Scalar>& codec) {
   for (const auto& kp : keypoints) {
     require(kp.valid == (kp.reason == heatpose::DecodeFailure::None));
     if (!kp.valid) {

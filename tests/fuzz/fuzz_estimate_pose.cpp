@@ -46,8 +46,9 @@ void run(heatpose_fuzz::FuzzInput& in) {
   Eigen::Matrix<Scalar, 3, Eigen::Dynamic> keypoints(3, k);
   for (int j = 0; j < k; ++j)
     for (int r = 0; r < 3; ++r) keypoints(r, j) = static_cast<Scalar>(in.in_range(-80, 80));
-  if (in.byte() == 0) keypoints(static_cast<int>(in.integer(0, 2)), static_cast<int>(in.integer(0, k - 1))) =
-                          static_cast<Scalar>(in.option(-80, 80));
+  if (in.byte() == 0)
+    keypoints(static_cast<int>(in.integer(0, 2)), static_cast<int>(in.integer(0, k - 1))) =
+        static_cast<Scalar>(in.option(-80, 80));
 
   std::vector<float> maps(static_cast<std::size_t>(k * 16 * 16), 0.f);
   const heatpose::TensorView<float, 3> out(maps.data(), {k, 16, 16});
@@ -126,9 +127,9 @@ void run(heatpose_fuzz::FuzzInput& in) {
     std::vector<std::uint16_t> depth(static_cast<std::size_t>(dw * dh));
     const auto z = static_cast<std::uint16_t>(in.integer(0, 2000));
     for (auto& v : depth) v = in.byte() < 20 ? static_cast<std::uint16_t>(in.u16()) : z;
-    result = heatpose::estimate_pose(view, *crop, camera, keypoints,
-                                     heatpose::TensorView<const std::uint16_t, 2>(depth.data(), {dh, dw}), o,
-                                     depth_options);
+    result =
+        heatpose::estimate_pose(view, *crop, camera, keypoints,
+                                heatpose::TensorView<const std::uint16_t, 2>(depth.data(), {dh, dw}), o, depth_options);
   } else {
     result = heatpose::estimate_pose(view, *crop, camera, keypoints, o);
   }
@@ -148,7 +149,8 @@ void run(heatpose_fuzz::FuzzInput& in) {
           Scalar(1e-5) * (Scalar(1) + result.covariance.cwiseAbs().maxCoeff()));
   for (int a = 0; a < 6; ++a) require(result.covariance(a, a) >= 0);
   require(result.num_inliers >= o.pose.gate.min_inliers);
-  require(static_cast<Scalar>(result.num_inliers) >= o.pose.gate.min_inlier_fraction * static_cast<Scalar>(result.num_used) - Scalar(1e-6));
+  require(static_cast<Scalar>(result.num_inliers) >=
+          o.pose.gate.min_inlier_fraction * static_cast<Scalar>(result.num_used) - Scalar(1e-6));
   const Vector3 centroid = keypoints.rowwise().mean();
   require((result.pose.R * centroid + result.pose.t).z() > 0);
 }

@@ -14,7 +14,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (mesh.error().message.rfind("fuzz.obj: ", 0) != 0) std::abort();
     return 0;
   }
-  if (mesh->faces.size() > 0 && (mesh->faces.minCoeff() < 0 || mesh->faces.maxCoeff() >= mesh->num_vertices())) std::abort();
+  if (mesh->faces.size() > 0 && (mesh->faces.minCoeff() < 0 || mesh->faces.maxCoeff() >= mesh->num_vertices()))
+    std::abort();
   if (mesh->has_normals() && mesh->normals.cols() != mesh->num_vertices()) std::abort();
   if (mesh->has_uvs() && mesh->uvs.cols() != mesh->num_vertices()) std::abort();
   if (!mesh->vertices.allFinite()) std::abort();

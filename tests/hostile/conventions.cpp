@@ -80,7 +80,8 @@ TEST_CASE("conventions: every mismatch between the network's conventions and the
     for (Eigen::Index c = 0; c < k; ++c)
       for (int y = 0; y < 64; ++y)
         for (int x = 0; x < 64; ++x)
-          t[static_cast<std::size_t>((c * 64 + x) * 64 + y)] = f.heatmaps[static_cast<std::size_t>((c * 64 + y) * 64 + x)];
+          t[static_cast<std::size_t>((c * 64 + x) * 64 + y)] =
+              f.heatmaps[static_cast<std::size_t>((c * 64 + y) * 64 + x)];
     count(estimate_pose(TensorView<const float, 3>(t.data(), {k, 64, 64}), f.crop, d.camera, d.keypoints), f,
           transposed);
 
@@ -101,8 +102,8 @@ TEST_CASE("conventions: every mismatch between the network's conventions and the
     const auto rc = estimate_pose(f.heatmap_view(), *crop_corners, d.camera, d.keypoints);
     count(rc, f, misread >= 1.5 ? corner_box : corner_box_near);
     // Read as corners, the same box gives the network's crop back.
-    const auto named = CropTransformD::from_box(Box<double>::from_corners(corners.x, corners.y, corners.w, corners.h),
-                                                network_crop);
+    const auto named =
+        CropTransformD::from_box(Box<double>::from_corners(corners.x, corners.y, corners.w, corners.h), network_crop);
     REQUIRE(named);
     CHECK(named->left() == Approx(f.crop.left()));
     CHECK(named->scale_x() == Approx(f.crop.scale_x()));
@@ -136,14 +137,14 @@ TEST_CASE("conventions: mismatches a shape can show are errors naming both sides
   crop_options.output_width = 256, crop_options.output_height = 192;
   const auto crop = *CropTransformD::from_box({250, 150, 140, 110}, crop_options);
   std::vector<float> maps(static_cast<std::size_t>(k) * 48 * 64, 0.f);
-  const auto transposed = estimate_pose(TensorView<const float, 3>(maps.data(), {k, 64, 48}), crop, d.camera,
-                                        d.keypoints, o);
+  const auto transposed =
+      estimate_pose(TensorView<const float, 3>(maps.data(), {k, 64, 48}), crop, d.camera, d.keypoints, o);
   REQUIRE_FALSE(transposed);
   CHECK(transposed.error().code == ErrorCode::InvalidArgument);
   CHECK(contains(transposed.error().message, "heatmaps are 64x48 but the codec expects 48x64"));
   // One channel fewer than keypoints (a head trained on another keypoint set).
-  const auto fewer = estimate_pose(TensorView<const float, 3>(maps.data(), {k - 1, 48, 64}), crop, d.camera,
-                                   d.keypoints, o);
+  const auto fewer =
+      estimate_pose(TensorView<const float, 3>(maps.data(), {k - 1, 48, 64}), crop, d.camera, d.keypoints, o);
   REQUIRE_FALSE(fewer);
   const std::string expected = std::to_string(k - 1) + " heatmaps but " + std::to_string(k) + " 3D keypoints";
   CHECK(contains(fewer.error().message, expected.c_str()));

@@ -80,12 +80,12 @@ TEST_CASE("hostile decode: bad maps are invalid keypoints with a reason, never v
   const Case cases[] = {{0.f, nan, DecodeFailure::NonFinite},
                         {0.f, inf, DecodeFailure::NonFinite},
                         {0.f, -inf, DecodeFailure::NonFinite},
-                        {0.2f, -0.5f, DecodeFailure::Negative},   // -0.5 is 2.5x the peak
-                        {-0.5f, 0.1f, DecodeFailure::Negative},   // mostly negative, a positive spike
-                        {-0.2f, -0.05f, DecodeFailure::Negative}, // all negative
-                        {-0.4f, -0.4f, DecodeFailure::Negative},  // constant negative
+                        {0.2f, -0.5f, DecodeFailure::Negative},    // -0.5 is 2.5x the peak
+                        {-0.5f, 0.1f, DecodeFailure::Negative},    // mostly negative, a positive spike
+                        {-0.2f, -0.05f, DecodeFailure::Negative},  // all negative
+                        {-0.4f, -0.4f, DecodeFailure::Negative},   // constant negative
                         {0.f, -std::numeric_limits<float>::denorm_min(), DecodeFailure::Negative},  // peak 0
-                        {0.f, -0.f, DecodeFailure::Flat},         // -0 is not negative
+                        {0.f, -0.f, DecodeFailure::Flat},  // -0 is not negative
                         {-std::numeric_limits<float>::max(), 1.f, DecodeFailure::Negative},
                         {0.f, 0.f, DecodeFailure::Flat},
                         {1.f, 1.f, DecodeFailure::Flat},
@@ -94,7 +94,8 @@ TEST_CASE("hostile decode: bad maps are invalid keypoints with a reason, never v
   for (const Case& c : cases) {
     std::vector<float> map(64 * 64, c.fill);
     map[64 * 20 + 30] = c.special;
-    for (const Refinement r : {Refinement::Argmax, Refinement::QuarterOffset, Refinement::Dark, Refinement::SoftArgmax}) {
+    for (const Refinement r :
+         {Refinement::Argmax, Refinement::QuarterOffset, Refinement::Dark, Refinement::SoftArgmax}) {
       DecodeOptionsD o;
       o.refinement = r;
       const auto kp = decode_heatmaps(codec, TensorView<const float, 3>(map.data(), {1, 64, 64}), o);

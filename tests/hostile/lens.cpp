@@ -74,7 +74,7 @@ TEST_CASE("hostile lens: pixels NaN, huge or beyond the monotone region", "[host
   const OpenCvCameraD cam(kPin, std::vector<double>{-0.4, 0.05, 0.001, 0.001, 0});
   const FisheyeCameraD fe(kPin, std::array<double, 4>{-0.3, 0, 0, 0});
   for (const Eigen::Vector2d& px : {Eigen::Vector2d(kNaN, 10), Eigen::Vector2d(10, kInf), Eigen::Vector2d(1e300, 1e300),
-                                   Eigen::Vector2d(-1e12, 5), Eigen::Vector2d(320 + 600 * 5.0, 240)}) {
+                                    Eigen::Vector2d(-1e12, 5), Eigen::Vector2d(320 + 600 * 5.0, 240)}) {
     Eigen::Vector2d xn(0, 0);
     CHECK_FALSE(cam.undistort_point(px, xn));
     CHECK_FALSE(fe.undistort_point(px, xn));

@@ -20,8 +20,8 @@ TEST_CASE("hostile mesh I/O: directories named like meshes are errors", "[io][er
   std::filesystem::create_directories(base / "mesh.ply");
   std::filesystem::create_directories(base / "mesh.obj");
   const std::string ply_dir = (base / "mesh.ply").string(), obj_dir = (base / "mesh.obj").string();
-  const Expected<MeshD> from_dir[4] = {read_mesh<double>(ply_dir), read_mesh<double>(obj_dir), read_ply<double>(ply_dir),
-                                       read_obj<double>(obj_dir)};
+  const Expected<MeshD> from_dir[4] = {read_mesh<double>(ply_dir), read_mesh<double>(obj_dir),
+                                       read_ply<double>(ply_dir), read_obj<double>(obj_dir)};
   for (const auto& result : from_dir) {
     REQUIRE_FALSE(result);
     CHECK(result.error().code == ErrorCode::IoError);
@@ -70,15 +70,19 @@ TEST_CASE("hostile mesh I/O: missing, empty, unknown and lying files are errors 
   };
   const Case ply_cases[] = {
       {"no end_header", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\n"},
-      {"a count far beyond the body", "ply\nformat binary_little_endian 1.0\nelement vertex 1000000000000000000\n"
-                                      "property float x\nproperty float y\nproperty float z\nend_header\n"},
-      {"negative count", "ply\nformat ascii 1.0\nelement vertex -5\nproperty float x\nproperty float y\n"
-                         "property float z\nend_header\n"},
-      {"face index out of range", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
-                                  "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
-                                  "end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n"},
-      {"NaN vertex", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
-                     "end_header\nnan 0 0\n1 0 0\n0 1 0\n"},
+      {"a count far beyond the body",
+       "ply\nformat binary_little_endian 1.0\nelement vertex 1000000000000000000\n"
+       "property float x\nproperty float y\nproperty float z\nend_header\n"},
+      {"negative count",
+       "ply\nformat ascii 1.0\nelement vertex -5\nproperty float x\nproperty float y\n"
+       "property float z\nend_header\n"},
+      {"face index out of range",
+       "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+       "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
+       "end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n"},
+      {"NaN vertex",
+       "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+       "end_header\nnan 0 0\n1 0 0\n0 1 0\n"},
       {"truncated binary body", std::string("ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\n"
                                             "property float y\nproperty float z\nend_header\n") +
                                     std::string(20, '\0')},

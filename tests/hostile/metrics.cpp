@@ -85,12 +85,12 @@ TEST_CASE("hostile metrics: object models, symmetries, recalls and thresholds", 
 TEST_CASE("hostile metrics: malformed BOP results files are errors naming the line", "[metrics][errors]") {
   const std::string header = "scene_id,im_id,obj_id,score,R,t,time\n";
   const char* bodies[] = {
-      "1,2,3,0.9,1 0 0 0 1 0 0 0,0 0 500,0.1\n",        // R with 8 numbers
-      "1,2,3,0.9,1 0 0 0 1 0 0 0 1,0 0,0.1\n",           // t with 2 numbers
-      "1,2,x,0.9,1 0 0 0 1 0 0 0 1,0 0 500,0.1\n",       // obj_id not a number
-      "1,2,3,0.9,1 0 0 0 1 0 0 0 1,0 0 nan,0.1\n",       // NaN translation
-      "1,2,3,0.9,1 0 0 0 1 0 0 0 1\n",                   // too few fields
-      "1,2,3,0.9,1 0 0 0 1 0 0 0 1,0 0 1e999,0.1\n",     // overflow
+      "1,2,3,0.9,1 0 0 0 1 0 0 0,0 0 500,0.1\n",      // R with 8 numbers
+      "1,2,3,0.9,1 0 0 0 1 0 0 0 1,0 0,0.1\n",        // t with 2 numbers
+      "1,2,x,0.9,1 0 0 0 1 0 0 0 1,0 0 500,0.1\n",    // obj_id not a number
+      "1,2,3,0.9,1 0 0 0 1 0 0 0 1,0 0 nan,0.1\n",    // NaN translation
+      "1,2,3,0.9,1 0 0 0 1 0 0 0 1\n",                // too few fields
+      "1,2,3,0.9,1 0 0 0 1 0 0 0 1,0 0 1e999,0.1\n",  // overflow
   };
   for (const char* body : bodies) {
     CAPTURE(body);

@@ -82,8 +82,8 @@ TEST_CASE("pose gate: options are validated, and a rejected pose reports its num
   };
   auto depth_message = [&](const DepthOptions<double>& o) {
     const std::vector<float> depth(480 * 640, 500.f);
-    const auto est = estimate_pose(view, crop, d.camera, d.keypoints, TensorView<const float, 2>(depth.data(), {480, 640}),
-                                   PipelineOptions<double>{}, o);
+    const auto est = estimate_pose(view, crop, d.camera, d.keypoints,
+                                   TensorView<const float, 2>(depth.data(), {480, 640}), PipelineOptions<double>{}, o);
     REQUIRE_FALSE(est);
     CHECK(est.error().code == ErrorCode::InvalidArgument);
     return est.error().message;
@@ -146,7 +146,6 @@ TEST_CASE("pose gate: options are validated, and a rejected pose reports its num
   }
 }
 
-
 TEST_CASE("hostile pipeline: wrong shapes, cameras, keypoints and depth maps are errors naming the argument",
           "[pipeline][errors]") {
   const auto& d = demo();
@@ -208,8 +207,8 @@ TEST_CASE("hostile pipeline: all-NaN, all-zero and saturated maps never give a p
   const auto& d = demo();
   const auto k = d.keypoints.cols();
   const auto crop = *CropTransformD::from_box({250, 150, 140, 140});
-  for (const float value : {std::numeric_limits<float>::quiet_NaN(), 0.f, 1.f, -1.f,
-                            std::numeric_limits<float>::infinity()}) {
+  for (const float value :
+       {std::numeric_limits<float>::quiet_NaN(), 0.f, 1.f, -1.f, std::numeric_limits<float>::infinity()}) {
     std::vector<float> maps(static_cast<std::size_t>(k) * 64 * 64, value);
     const auto est = estimate_pose(TensorView<const float, 3>(maps.data(), {k, 64, 64}), crop, d.camera, d.keypoints);
     CAPTURE(value);

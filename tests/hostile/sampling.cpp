@@ -32,7 +32,6 @@ TEST_CASE("hostile sampling: overflowing coordinates and absurd counts are error
   CHECK(contains(surface.error().message, "exceeds the maximum"));
 }
 
-
 TEST_CASE("hostile sampling: empty, NaN, k out of range, bad start and degenerate clouds", "[sampling][errors]") {
   const Eigen::Matrix3Xd empty(3, 0);
   Eigen::Matrix3Xd cloud = Eigen::Matrix3Xd::Random(3, 50);

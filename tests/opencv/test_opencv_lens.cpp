@@ -19,7 +19,8 @@ using namespace heatpose;
 namespace {
 
 const PinholeCameraD kPin{600, 610, 320, 240};
-const std::vector<double> kAll{-0.3, 0.1, 0.001, 0.002, -0.02, 0.05, 0.01, 0.002, 0.001, -0.002, 0.003, 0.0005, 0.02, -0.03};
+const std::vector<double> kAll{-0.3,  0.1,   0.001,  0.002, -0.02,  0.05, 0.01,
+                               0.002, 0.001, -0.002, 0.003, 0.0005, 0.02, -0.03};
 cv::Mat cv_k() { return (cv::Mat_<double>(3, 3) << 600, 0, 320, 0, 610, 240, 0, 0, 1); }
 
 // Normalised rays whose images cover the 640x480 image, corners included.
@@ -62,7 +63,9 @@ TEST_CASE("OpenCV parity: cv::projectPoints for every coefficient count, to 1e-9
   cv::fisheye::projectPoints(obj, img, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), cv_k(), cv::Mat(k));
   double worst = 0;
   for (std::size_t i = 0; i < obj.size(); ++i)
-    worst = std::max(worst, (fe.project(Eigen::Vector3d(obj[i].x, obj[i].y, obj[i].z)) - Eigen::Vector2d(img[i].x, img[i].y)).norm());
+    worst = std::max(
+        worst,
+        (fe.project(Eigen::Vector3d(obj[i].x, obj[i].y, obj[i].z)) - Eigen::Vector2d(img[i].x, img[i].y)).norm());
   CHECK(worst <= 1e-9);
 }
 

@@ -19,8 +19,8 @@ namespace heatpose_test {
 /// with c_k = centres_hm column k (heatmap px), plus N(0, noise^2) per pixel, clipped at 0
 /// (as a sigmoid head would be) when clip_negative.
 template <typename Rng>
-std::vector<float> gaussian_maps(const Eigen::Matrix2Xd& centres_hm, int height, int width, double sigma,
-                                 double noise, Rng& rng, bool clip_negative = true, double amplitude = 1.0) {
+std::vector<float> gaussian_maps(const Eigen::Matrix2Xd& centres_hm, int height, int width, double sigma, double noise,
+                                 Rng& rng, bool clip_negative = true, double amplitude = 1.0) {
   const Eigen::Index k_count = centres_hm.cols();
   std::vector<float> maps(static_cast<std::size_t>(k_count * height * width));
   std::normal_distribution<double> gauss(0.0, 1.0);
@@ -37,8 +37,7 @@ std::vector<float> gaussian_maps(const Eigen::Matrix2Xd& centres_hm, int height,
 }
 
 /// An anisotropic Gaussian with covariance `cov` (heatmap px^2) centred at `c`.
-inline std::vector<float> anisotropic_map(const Eigen::Vector2d& c, const Eigen::Matrix2d& cov, int height,
-                                          int width) {
+inline std::vector<float> anisotropic_map(const Eigen::Vector2d& c, const Eigen::Matrix2d& cov, int height, int width) {
   const Eigen::Matrix2d info = cov.inverse();
   std::vector<float> map(static_cast<std::size_t>(height * width));
   for (int y = 0; y < height; ++y)

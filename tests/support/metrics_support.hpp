@@ -35,8 +35,10 @@ double brute_add(const Points<Scalar>& p, const heatpose::Pose<Scalar>& e, const
 /// O(N^2): for each truth-posed point, the nearest estimate-posed point (camera frame).
 template <typename Scalar>
 double brute_adds(const Points<Scalar>& p, const heatpose::Pose<Scalar>& e, const heatpose::Pose<Scalar>& g) {
-  const Eigen::Matrix3Xd pe = (e.R.template cast<double>() * p.template cast<double>()).colwise() + e.t.template cast<double>();
-  const Eigen::Matrix3Xd pg = (g.R.template cast<double>() * p.template cast<double>()).colwise() + g.t.template cast<double>();
+  const Eigen::Matrix3Xd pe =
+      (e.R.template cast<double>() * p.template cast<double>()).colwise() + e.t.template cast<double>();
+  const Eigen::Matrix3Xd pg =
+      (g.R.template cast<double>() * p.template cast<double>()).colwise() + g.t.template cast<double>();
   double sum = 0;
   for (Eigen::Index i = 0; i < pg.cols(); ++i) {
     double best = std::numeric_limits<double>::infinity();

@@ -37,10 +37,10 @@ heatpose::Pose<Scalar> random_pose(Rng& rng, double z_min = 600.0, double z_max 
   std::uniform_real_distribution<double> z(z_min, z_max);
   std::uniform_real_distribution<double> xy(-0.15, 0.15);
   const double depth = z(rng);
-  return heatpose::Pose<Scalar>(random_rotation<Scalar>(rng),
-                                Eigen::Matrix<Scalar, 3, 1>(static_cast<Scalar>(xy(rng) * depth),
-                                                            static_cast<Scalar>(xy(rng) * depth),
-                                                            static_cast<Scalar>(depth)));
+  return heatpose::Pose<Scalar>(
+      random_rotation<Scalar>(rng),
+      Eigen::Matrix<Scalar, 3, 1>(static_cast<Scalar>(xy(rng) * depth), static_cast<Scalar>(xy(rng) * depth),
+                                  static_cast<Scalar>(depth)));
 }
 
 /// Rotation errors in tests are the library's own (bop_toolkit's `re`, tested on

@@ -53,9 +53,8 @@ struct PinholeCamera {
     if (!(std::isfinite(fx) && std::isfinite(fy) && std::isfinite(cx) && std::isfinite(cy)))
       return Status(ErrorCode::InvalidArgument, "PinholeCamera: non-finite intrinsics");
     if (!(fx > 0 && fy > 0))
-      return Status(ErrorCode::InvalidArgument,
-                    "PinholeCamera: focal lengths must be positive (fx = " + std::to_string(fx) +
-                        ", fy = " + std::to_string(fy) + ")");
+      return Status(ErrorCode::InvalidArgument, "PinholeCamera: focal lengths must be positive (fx = " +
+                                                    std::to_string(fx) + ", fy = " + std::to_string(fy) + ")");
     return Status::ok();
   }
   bool is_valid() const { return static_cast<bool>(validate()); }
@@ -145,8 +144,8 @@ struct PinholeCamera {
 
   template <typename NewScalar>
   PinholeCamera<NewScalar> cast() const {
-    return PinholeCamera<NewScalar>{static_cast<NewScalar>(fx), static_cast<NewScalar>(fy),
-                                    static_cast<NewScalar>(cx), static_cast<NewScalar>(cy)};
+    return PinholeCamera<NewScalar>{static_cast<NewScalar>(fx), static_cast<NewScalar>(fy), static_cast<NewScalar>(cx),
+                                    static_cast<NewScalar>(cy)};
   }
 };
 

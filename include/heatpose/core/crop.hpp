@@ -121,12 +121,12 @@ class CropTransform {
     return CropTransform(left, top, sx, sy, options.output_width, options.output_height);
   }
 
-  Scalar left() const { return left_; }      ///< region's left edge, image px (continuous)
-  Scalar top() const { return top_; }        ///< region's top edge, image px (continuous)
-  Scalar scale_x() const { return sx_; }     ///< crop px per image px along x
-  Scalar scale_y() const { return sy_; }     ///< crop px per image px along y
-  int width() const { return width_; }       ///< crop width in px
-  int height() const { return height_; }     ///< crop height in px
+  Scalar left() const { return left_; }   ///< region's left edge, image px (continuous)
+  Scalar top() const { return top_; }     ///< region's top edge, image px (continuous)
+  Scalar scale_x() const { return sx_; }  ///< crop px per image px along x
+  Scalar scale_y() const { return sy_; }  ///< crop px per image px along y
+  int width() const { return width_; }    ///< crop width in px
+  int height() const { return height_; }  ///< crop height in px
   /// The region of the image the crop covers, in image px (pixel-centre convention).
   Box<Scalar> region() const {
     return Box<Scalar>{left_, top_, static_cast<Scalar>(width_) / sx_, static_cast<Scalar>(height_) / sy_};

@@ -113,8 +113,8 @@ Expected<TensorView<const T, Rank>> view_from_dlpack(const DLTensorT& tensor) {
   std::uint64_t above = sizeof(T), below = 0;
   for (int d = 0; d < Rank; ++d) {
     const TensorIndex st = at_data.stride(d);
-    const auto far = static_cast<std::uint64_t>(st < 0 ? -st : st) * static_cast<std::uint64_t>(at_data.extent(d) - 1) *
-                     sizeof(T);
+    const auto far =
+        static_cast<std::uint64_t>(st < 0 ? -st : st) * static_cast<std::uint64_t>(at_data.extent(d) - 1) * sizeof(T);
     (st < 0 ? below : above) += far;
   }
   const auto max_object = static_cast<std::uint64_t>(std::numeric_limits<std::ptrdiff_t>::max());

@@ -60,7 +60,8 @@ namespace detail {
 #else
 [[noreturn]]
 #endif
-inline void expected_value_of_error(const Error& error) {
+inline void
+expected_value_of_error(const Error& error) {
   const std::string message = std::string("the value of a failed result was used; its error: ") +
                               to_string(error.code) + ": " + error.message +
                               " (check it first: if (!result) ... result.error().message)";
@@ -80,9 +81,9 @@ class [[nodiscard]] Expected {
  public:
   using value_type = T;
 
-  Expected(const T& value) : value_(value) {}                      // NOLINT: implicit by design
-  Expected(T&& value) : value_(std::move(value)) {}                // NOLINT: implicit by design
-  Expected(Error error) : error_(std::move(error)) {}              // NOLINT: implicit by design
+  Expected(const T& value) : value_(value) {}          // NOLINT: implicit by design
+  Expected(T&& value) : value_(std::move(value)) {}    // NOLINT: implicit by design
+  Expected(Error error) : error_(std::move(error)) {}  // NOLINT: implicit by design
   Expected(ErrorCode code, std::string message) : error_{code, std::move(message)} {}
 
   bool has_value() const noexcept { return value_.has_value(); }
@@ -128,7 +129,7 @@ class [[nodiscard]] Expected {
 /// Success or an Error, for calls that return nothing else.
 class [[nodiscard]] Status {
  public:
-  Status() = default;  ///< success
+  Status() = default;                                            ///< success
   Status(Error error) : error_(std::move(error)), ok_(false) {}  // NOLINT: implicit by design
   Status(ErrorCode code, std::string message) : error_{code, std::move(message)}, ok_(false) {}
 

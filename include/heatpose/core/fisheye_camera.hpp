@@ -75,13 +75,16 @@ class FisheyeCamera : public detail::LensCameraBase<FisheyeCamera<Scalar>, Scala
     if (Status s = this->pinhole_.validate(); !s)
       return Status(ErrorCode::InvalidArgument, "FisheyeCamera: " + s.error().message);
     if (count_ != 4)
-      return Status(ErrorCode::InvalidArgument,
-                    "FisheyeCamera: the fisheye model takes 4 coefficients (k1 k2 k3 k4), got " + std::to_string(count_));
+      return Status(
+          ErrorCode::InvalidArgument,
+          "FisheyeCamera: the fisheye model takes 4 coefficients (k1 k2 k3 k4), got " + std::to_string(count_));
     for (int i = 0; i < 4; ++i)
       if (!std::isfinite(static_cast<double>(k_[i])))
-        return Status(ErrorCode::InvalidArgument, "FisheyeCamera: coefficient k" + std::to_string(i + 1) + " is not finite");
+        return Status(ErrorCode::InvalidArgument,
+                      "FisheyeCamera: coefficient k" + std::to_string(i + 1) + " is not finite");
     if (!(max_theta_ > 1e-3))
-      return Status(ErrorCode::InvalidArgument, "FisheyeCamera: theta_d(theta) decreases at the image centre: not a lens model");
+      return Status(ErrorCode::InvalidArgument,
+                    "FisheyeCamera: theta_d(theta) decreases at the image centre: not a lens model");
     return Status::ok();
   }
   bool is_valid() const { return static_cast<bool>(validate()); }

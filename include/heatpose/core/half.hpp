@@ -78,7 +78,7 @@ inline Float16 to_float16(float f) noexcept {
     return Float16{static_cast<std::uint16_t>(sign | 0x7C00u | (abs > 0x7F800000u ? 0x200u : 0u))};
   if (abs >= 0x477FF000u)  // rounds to >= 65520: overflow
     return Float16{static_cast<std::uint16_t>(sign | 0x7C00u)};
-  if (abs < 0x38800000u) {  // below 2^-14: subnormal or zero in binary16
+  if (abs < 0x38800000u) {                        // below 2^-14: subnormal or zero in binary16
     if (abs < 0x33000000u) return Float16{sign};  // below half the smallest subnormal: +-0
     const std::uint32_t exponent = abs >> 23;
     const std::uint32_t mantissa = (abs & 0x7FFFFFu) | 0x800000u;

@@ -46,8 +46,7 @@ struct Pose {
 
   /// From a quaternion (w, x, y, z in Eigen's order); normalised here, so any non-zero
   /// quaternion is accepted. A zero or non-finite quaternion is a precondition violation.
-  static Pose from_quaternion(const Eigen::Quaternion<Scalar>& q,
-                              const Vector3& translation = Vector3::Zero()) {
+  static Pose from_quaternion(const Eigen::Quaternion<Scalar>& q, const Vector3& translation = Vector3::Zero()) {
     const Scalar n = q.norm();
     HEATPOSE_ASSERT(std::isfinite(n) && n > Scalar(0), "Pose::from_quaternion: zero or non-finite quaternion");
     return Pose(Eigen::Quaternion<Scalar>(q.coeffs() / n).toRotationMatrix(), translation);

@@ -181,9 +181,8 @@ Status validate_view(const TensorView<T, Rank>& view, const char* what = "tensor
       return Status(ErrorCode::InvalidArgument, std::string(what) + ": stride " + std::to_string(d) + " overflows");
     const TensorIndex a = st < 0 ? -st : st;
     if (a != 0 && (e - 1) > (limit - reach) / a)
-      return Status(ErrorCode::InvalidArgument,
-                    std::string(what) + ": strides x extents overflow (stride " + std::to_string(d) + " = " +
-                        std::to_string(st) + ")");
+      return Status(ErrorCode::InvalidArgument, std::string(what) + ": strides x extents overflow (stride " +
+                                                    std::to_string(d) + " = " + std::to_string(st) + ")");
     reach += a * (e - 1);
   }
   return Status::ok();
@@ -191,7 +190,8 @@ Status validate_view(const TensorView<T, Rank>& view, const char* what = "tensor
 
 /// validate_view() plus required extents; a negative entry in `required` means "any".
 template <typename T, int Rank>
-Status validate_view(const TensorView<T, Rank>& view, const std::array<TensorIndex, static_cast<std::size_t>(Rank)>& required,
+Status validate_view(const TensorView<T, Rank>& view,
+                     const std::array<TensorIndex, static_cast<std::size_t>(Rank)>& required,
                      const char* what = "tensor") {
   Status status = validate_view(view, what);
   if (!status) return status;

@@ -53,7 +53,8 @@ class ThreadPool {
   /// for per-thread scratch memory, 0 being the caller's. body must not throw.
   template <typename Body>
   void parallel_for(std::ptrdiff_t n, int max_threads, const Body& body) {
-    const int t = static_cast<int>(std::min<std::ptrdiff_t>(max_threads <= 0 ? size() : std::min(max_threads, size()), n));
+    const int t =
+        static_cast<int>(std::min<std::ptrdiff_t>(max_threads <= 0 ? size() : std::min(max_threads, size()), n));
     std::unique_lock<std::mutex> busy(call_mutex_, std::try_to_lock);
     if (t <= 1 || !busy.owns_lock()) {
       for (std::ptrdiff_t i = 0; i < n; ++i) body(0, i);
@@ -110,7 +111,9 @@ class ThreadPool {
         std::this_thread::yield();
       {
         std::unique_lock<std::mutex> lock(mutex_);
-        wake_.wait(lock, [&] { return stop_.load(std::memory_order_relaxed) || generation_.load(std::memory_order_acquire) != seen; });
+        wake_.wait(lock, [&] {
+          return stop_.load(std::memory_order_relaxed) || generation_.load(std::memory_order_acquire) != seen;
+        });
         if (stop_.load(std::memory_order_relaxed)) return;
         seen = generation_.load(std::memory_order_acquire);
         if (id >= job_threads_) continue;

@@ -84,7 +84,8 @@ struct HeatmapCodec {
   Vector2 crop_to_heatmap(const Vector2& xy_crop) const {
     const Vector2 s = scale();
     if (alignment == Alignment::Corner) return Vector2(xy_crop.x() / s.x(), xy_crop.y() / s.y());
-    return Vector2((xy_crop.x() + Scalar(0.5)) / s.x() - Scalar(0.5), (xy_crop.y() + Scalar(0.5)) / s.y() - Scalar(0.5));
+    return Vector2((xy_crop.x() + Scalar(0.5)) / s.x() - Scalar(0.5),
+                   (xy_crop.y() + Scalar(0.5)) / s.y() - Scalar(0.5));
   }
 
   /// Heatmap px -> crop px.

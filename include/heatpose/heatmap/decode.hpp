@@ -180,12 +180,12 @@ template <typename Scalar>
 struct DecodedKeypoint {
   using Vector2 = Eigen::Matrix<Scalar, 2, 1>;
   using Matrix2 = Eigen::Matrix<Scalar, 2, 2>;
-  Vector2 xy = Vector2::Zero();           ///< keypoint, crop px (image px from the _to_image forms)
-  Scalar score = 0;                       ///< the peak value of the raw map
-  bool valid = false;                     ///< xy and covariance are usable
-  Matrix2 covariance = Matrix2::Zero();   ///< of xy, crop px^2 (image px^2 from _to_image); see the file comment
+  Vector2 xy = Vector2::Zero();                ///< keypoint, crop px (image px from the _to_image forms)
+  Scalar score = 0;                            ///< the peak value of the raw map
+  bool valid = false;                          ///< xy and covariance are usable
+  Matrix2 covariance = Matrix2::Zero();        ///< of xy, crop px^2 (image px^2 from _to_image); see the file comment
   DecodeFailure reason = DecodeFailure::Flat;  ///< None when valid
-  Vector2 xy_hm = Vector2::Zero();        ///< the same keypoint in heatmap px
+  Vector2 xy_hm = Vector2::Zero();             ///< the same keypoint in heatmap px
   /// Integer peak (x, y), -1 if none; on a plateau, its pixel nearest the centroid.
   Eigen::Vector2i peak_hm = Eigen::Vector2i::Constant(-1);
   /// The peak (or a plateau pixel) is on the outermost row or column: the true peak may be
@@ -286,7 +286,7 @@ Eigen::Matrix<Scalar, 2, 2> heatmap_floor_eigenvalues(const Eigen::Matrix<Scalar
   const Scalar mean = Scalar(0.5) * (a + d);
   const Scalar radius = std::hypot(Scalar(0.5) * (a - d), b);
   const Scalar l1 = mean + radius, l2 = mean - radius;  // l1 >= l2
-  Scalar v1[2];  // unit eigenvector of l1
+  Scalar v1[2];                                         // unit eigenvector of l1
   if (radius <= std::numeric_limits<Scalar>::min()) {
     v1[0] = 1, v1[1] = 0;
   } else if (a >= d) {
@@ -348,7 +348,8 @@ HeatmapLogDerivatives<Scalar> heatmap_log_derivatives(const Scalar (&blurred)[3]
 
 /// c + (-H)^-1 g: the Newton step of the log map from the stencil centre.
 template <typename Scalar>
-Eigen::Matrix<Scalar, 2, 1> heatmap_newton_point(TensorIndex cx, TensorIndex cy, const HeatmapLogDerivatives<Scalar>& d) {
+Eigen::Matrix<Scalar, 2, 1> heatmap_newton_point(TensorIndex cx, TensorIndex cy,
+                                                 const HeatmapLogDerivatives<Scalar>& d) {
   const Eigen::Matrix<Scalar, 2, 2>& m = d.neg_inverse;
   return Eigen::Matrix<Scalar, 2, 1>(static_cast<Scalar>(cx) + (m(0, 0) * d.gradient(0) + m(0, 1) * d.gradient(1)),
                                      static_cast<Scalar>(cy) + (m(1, 0) * d.gradient(0) + m(1, 1) * d.gradient(1)));
@@ -357,7 +358,8 @@ Eigen::Matrix<Scalar, 2, 1> heatmap_newton_point(TensorIndex cx, TensorIndex cy,
 /// Refinement::QuarterOffset (Newell et al., the usual HRNet post-processing): a quarter pixel
 /// from the peak towards the higher neighbour, per axis.
 template <typename Scalar, typename T>
-Eigen::Matrix<Scalar, 2, 1> heatmap_refine_quarter_offset(const HeatmapPlane<T>& plane, TensorIndex px, TensorIndex py) {
+Eigen::Matrix<Scalar, 2, 1> heatmap_refine_quarter_offset(const HeatmapPlane<T>& plane, TensorIndex px,
+                                                          TensorIndex py) {
   Eigen::Matrix<Scalar, 2, 1> xy(static_cast<Scalar>(px), static_cast<Scalar>(py));
   if (px > 0 && px < plane.width - 1) {
     const float d = plane.at(py, px + 1) - plane.at(py, px - 1);
@@ -373,7 +375,8 @@ Eigen::Matrix<Scalar, 2, 1> heatmap_refine_quarter_offset(const HeatmapPlane<T>&
 /// Refinement::Dark (Zhang et al., CVPR 2020; mmpose's refine_keypoints_dark): the Newton
 /// step of the log of the modulated map, from the stencil centre.
 template <typename Scalar>
-Eigen::Matrix<Scalar, 2, 1> heatmap_refine_dark(TensorIndex cx, TensorIndex cy, const HeatmapLogDerivatives<Scalar>& d) {
+Eigen::Matrix<Scalar, 2, 1> heatmap_refine_dark(TensorIndex cx, TensorIndex cy,
+                                                const HeatmapLogDerivatives<Scalar>& d) {
   return heatmap_newton_point(cx, cy, d);
 }
 
@@ -381,7 +384,7 @@ Eigen::Matrix<Scalar, 2, 1> heatmap_refine_dark(TensorIndex cx, TensorIndex cy, 
 /// about the peak, shrunk near the borders (a clipped window is biased inward).
 template <typename Scalar, typename T>
 Eigen::Matrix<Scalar, 2, 1> heatmap_refine_soft_argmax(const HeatmapPlane<T>& plane, TensorIndex px, TensorIndex py,
-                                                        TensorIndex radius) {
+                                                       TensorIndex radius) {
   const TensorIndex r_x = std::min<TensorIndex>({radius, px, plane.width - 1 - px});
   const TensorIndex r_y = std::min<TensorIndex>({radius, py, plane.height - 1 - py});
   Scalar sum = 0, sum_x = 0, sum_y = 0;
@@ -503,7 +506,8 @@ bool heatmap_too_negative(Scalar min, Scalar peak, Scalar tolerance) {
 /// neighbourhood, and the covariance. Each refinement is its own function above.
 template <typename Scalar, typename T>
 DecodedKeypoint<Scalar> heatmap_decode_one(const HeatmapPlane<T>& plane, const HeatmapCodec<Scalar>& codec,
-                                           const DecodeOptions<Scalar>& options, const HeatmapDecodePlan<Scalar>& plan) {
+                                           const DecodeOptions<Scalar>& options,
+                                           const HeatmapDecodePlan<Scalar>& plan) {
   using Vector2 = Eigen::Matrix<Scalar, 2, 1>;
   const Scalar nan = std::numeric_limits<Scalar>::quiet_NaN();
   DecodedKeypoint<Scalar> kp;
@@ -599,7 +603,8 @@ DecodedKeypoint<Scalar> heatmap_decode_one(const HeatmapPlane<T>& plane, const H
 
   kp.xy_hm = xy_hm;
   kp.xy = codec.heatmap_to_crop(xy_hm);
-  const Eigen::Matrix<Scalar, 2, 2> cov_hm = heatmap_covariance(cx, cy, d, wx, rx, wy, ry, codec.sigma, options.min_variance);
+  const Eigen::Matrix<Scalar, 2, 2> cov_hm =
+      heatmap_covariance(cx, cy, d, wx, rx, wy, ry, codec.sigma, options.min_variance);
   // A spread wider than the map itself: the map does not localise the keypoint (and such
   // variances overflow the determinant downstream).
   const double map_extent2 = static_cast<double>(width) * static_cast<double>(width) +
@@ -720,12 +725,18 @@ Expected<std::vector<DecodedKeypoint<Scalar>>> decode_heatmaps_to_image(const He
 /// Compiled mode (CMake HEATPOSE_COMPILED=ON, which gives users HEATPOSE_COMPILED_LIBRARY=1):
 /// these instantiations, for S = float and double, are compiled once into heatpose_compiled
 /// (src/), and user translation units only declare them. EXTERN is `extern` or empty.
-#define HEATPOSE_INSTANTIATE_DECODE(EXTERN, S) \
-  EXTERN template Status decode_heatmaps(const HeatmapCodec<S>&, const TensorView<const float, 3>&, const DecodeOptions<S>&, DecodedKeypoint<S>*); \
-  EXTERN template Status decode_heatmaps(const HeatmapCodec<S>&, const TensorView<const float, 4>&, const DecodeOptions<S>&, DecodedKeypoint<S>*); \
-  EXTERN template Expected<std::vector<DecodedKeypoint<S>>> decode_heatmaps(const HeatmapCodec<S>&, const TensorView<const float, 3>&, const DecodeOptions<S>&); \
-  EXTERN template Status decode_heatmaps_to_image(const HeatmapCodec<S>&, const TensorView<const float, 3>&, const CropTransform<S>&, const DecodeOptions<S>&, DecodedKeypoint<S>*); \
-  EXTERN template Expected<std::vector<DecodedKeypoint<S>>> decode_heatmaps_to_image(const HeatmapCodec<S>&, const TensorView<const float, 3>&, const CropTransform<S>&, const DecodeOptions<S>&);
+#define HEATPOSE_INSTANTIATE_DECODE(EXTERN, S)                                                               \
+  EXTERN template Status decode_heatmaps(const HeatmapCodec<S>&, const TensorView<const float, 3>&,          \
+                                         const DecodeOptions<S>&, DecodedKeypoint<S>*);                      \
+  EXTERN template Status decode_heatmaps(const HeatmapCodec<S>&, const TensorView<const float, 4>&,          \
+                                         const DecodeOptions<S>&, DecodedKeypoint<S>*);                      \
+  EXTERN template Expected<std::vector<DecodedKeypoint<S>>> decode_heatmaps(                                 \
+      const HeatmapCodec<S>&, const TensorView<const float, 3>&, const DecodeOptions<S>&);                   \
+  EXTERN template Status decode_heatmaps_to_image(const HeatmapCodec<S>&, const TensorView<const float, 3>&, \
+                                                  const CropTransform<S>&, const DecodeOptions<S>&,          \
+                                                  DecodedKeypoint<S>*);                                      \
+  EXTERN template Expected<std::vector<DecodedKeypoint<S>>> decode_heatmaps_to_image(                        \
+      const HeatmapCodec<S>&, const TensorView<const float, 3>&, const CropTransform<S>&, const DecodeOptions<S>&);
 #if HEATPOSE_COMPILED_LIBRARY
 HEATPOSE_INSTANTIATE_DECODE(extern, float)
 HEATPOSE_INSTANTIATE_DECODE(extern, double)

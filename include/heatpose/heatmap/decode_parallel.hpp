@@ -22,7 +22,8 @@ namespace heatpose {
 template <typename Scalar, typename T>
 Status decode_heatmaps(const HeatmapCodec<Scalar>& codec, const TensorView<T, 4>& heatmaps,
                        const DecodeOptions<Scalar>& options,
-                       typename detail::NonDeduced<DecodedKeypoint<Scalar>*>::type out, const ParallelOptions& parallel) {
+                       typename detail::NonDeduced<DecodedKeypoint<Scalar>*>::type out,
+                       const ParallelOptions& parallel) {
   // Validate once, serially, so that a bad call fails the same way as the serial form.
   Status status = validate_view(heatmaps, "decode_heatmaps: heatmaps");
   if (!status) return status;

@@ -37,8 +37,8 @@ Expected<double> focal_heatmap_loss(const TensorView<P, Rank>& pred, const Tenso
   if (!status) return status.error();
   for (int d = 0; d < Rank; ++d)
     if (pred.extent(d) != target.extent(d))
-      return Error{ErrorCode::InvalidArgument, "focal_heatmap_loss: pred and target extents differ in dimension " +
-                                                   std::to_string(d)};
+      return Error{ErrorCode::InvalidArgument,
+                   "focal_heatmap_loss: pred and target extents differ in dimension " + std::to_string(d)};
   if (!(std::isfinite(alpha) && alpha >= 0 && std::isfinite(beta) && beta >= 0))
     return Error{ErrorCode::InvalidArgument, "focal_heatmap_loss: alpha and beta must be finite and >= 0"};
   if (!(clamp >= 0 && clamp < 0.5))
@@ -58,11 +58,11 @@ Expected<double> focal_heatmap_loss(const TensorView<P, Rank>& pred, const Tenso
     const double p_raw = static_cast<double>(load_as_float(pred.data()[offset_p]));
     const double y = static_cast<double>(load_as_float(target.data()[offset_t]));
     if (!(p_raw >= 0 && p_raw <= 1))
-      return Error{ErrorCode::InvalidArgument, "focal_heatmap_loss: pred element " + std::to_string(flat) +
-                                                   " is outside [0, 1] or NaN"};
+      return Error{ErrorCode::InvalidArgument,
+                   "focal_heatmap_loss: pred element " + std::to_string(flat) + " is outside [0, 1] or NaN"};
     if (!(y >= 0 && y <= 1))
-      return Error{ErrorCode::InvalidArgument, "focal_heatmap_loss: target element " + std::to_string(flat) +
-                                                   " is outside [0, 1] or NaN"};
+      return Error{ErrorCode::InvalidArgument,
+                   "focal_heatmap_loss: target element " + std::to_string(flat) + " is outside [0, 1] or NaN"};
     const double p = std::clamp(p_raw, clamp, 1 - clamp);
     if (y == 1) {
       ++num_positive;
@@ -71,7 +71,8 @@ Expected<double> focal_heatmap_loss(const TensorView<P, Rank>& pred, const Tenso
       negative_sum += std::pow(1 - y, beta) * std::pow(p, alpha) * std::log1p(-p);
     }
   }
-  const double loss = num_positive == 0 ? -negative_sum : -(positive_sum + negative_sum) / static_cast<double>(num_positive);
+  const double loss =
+      num_positive == 0 ? -negative_sum : -(positive_sum + negative_sum) / static_cast<double>(num_positive);
   if (!std::isfinite(loss))
     return Error{ErrorCode::Degenerate,
                  "focal_heatmap_loss: infinite loss (p = 0 at a positive or p = 1 at a negative); use clamp > 0"};

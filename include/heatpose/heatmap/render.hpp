@@ -71,7 +71,8 @@ inline void heatmap_zero_map(float* map, TensorIndex height, TensorIndex width, 
 struct GaussianRowConstants {
   double inv_two_var = 0;  // 1 / (2 sigma^2)
   double q = 0;            // exp(-1 / sigma^2): how the step ratio shrinks per pixel
-  explicit GaussianRowConstants(double sigma) : inv_two_var(1.0 / (2.0 * sigma * sigma)), q(std::exp(-2.0 * inv_two_var)) {}
+  explicit GaussianRowConstants(double sigma)
+      : inv_two_var(1.0 / (2.0 * sigma * sigma)), q(std::exp(-2.0 * inv_two_var)) {}
 };
 
 /// g[i] = exp(-(first + i - c)^2 / (2 sigma^2)) for i in [0, count), with 2 exps instead of
@@ -105,9 +106,9 @@ inline float heatmap_gaussian_row(double c, const GaussianRowConstants& k, Tenso
 /// Renders one Gaussian centred at (cx, cy) heatmap px into a zeroed [H, W] map; returns the
 /// largest value written (0 if none). `gx`, `gy` are scratch of at least W and H entries.
 template <typename Scalar>
-Scalar heatmap_render_one(float* map, TensorIndex height, TensorIndex width, TensorIndex stride_y,
-                          TensorIndex stride_x, Scalar cx, Scalar cy, const GaussianRowConstants& constants,
-                          Scalar radius, float* gx, float* gy) {
+Scalar heatmap_render_one(float* map, TensorIndex height, TensorIndex width, TensorIndex stride_y, TensorIndex stride_x,
+                          Scalar cx, Scalar cy, const GaussianRowConstants& constants, Scalar radius, float* gx,
+                          float* gy) {
   const Scalar x_lo = std::max(Scalar(0), std::ceil(cx - radius));
   const Scalar x_hi = std::min(static_cast<Scalar>(width - 1), std::floor(cx + radius));
   const Scalar y_lo = std::max(Scalar(0), std::ceil(cy - radius));
@@ -181,8 +182,8 @@ void heatmap_render_maps(const HeatmapCodec<Scalar>& codec, const Eigen::MatrixB
       const Scalar peak = heatmap_render_one<Scalar>(map, height, width, out.stride(1), out.stride(2), center.x(),
                                                      center.y(), constants, radius, gx, gy);
       const Scalar half = Scalar(0.5);
-      const bool on_map = xy_hm.x() >= -half && xy_hm.x() <= static_cast<Scalar>(width) - half &&
-                          xy_hm.y() >= -half && xy_hm.y() <= static_cast<Scalar>(height) - half;
+      const bool on_map = xy_hm.x() >= -half && xy_hm.x() <= static_cast<Scalar>(width) - half && xy_hm.y() >= -half &&
+                          xy_hm.y() <= static_cast<Scalar>(height) - half;
       result.visibility = on_map ? Scalar(1) : peak;
     } else {
       result.center_hm = result.offset_hm = Vector2::Constant(std::numeric_limits<Scalar>::quiet_NaN());
@@ -211,8 +212,9 @@ Status render_heatmaps(const HeatmapCodec<Scalar>& codec, const Eigen::MatrixBas
   if (!status) return status;
   const TensorIndex images = Rank == 4 ? out.extent(0) : 1, per_image = out.extent(Rank - 3);
   if (keypoints_crop.rows() != 2 || static_cast<TensorIndex>(keypoints_crop.cols()) != images * per_image)
-    return Status(ErrorCode::InvalidArgument, "render_heatmaps: keypoints are " + std::to_string(keypoints_crop.rows()) +
-                                                  "x" + std::to_string(keypoints_crop.cols()) + ", expected 2x" +
+    return Status(ErrorCode::InvalidArgument, "render_heatmaps: keypoints are " +
+                                                  std::to_string(keypoints_crop.rows()) + "x" +
+                                                  std::to_string(keypoints_crop.cols()) + ", expected 2x" +
                                                   std::to_string(images * per_image) + " (one column per map)");
   for (TensorIndex n = 0; n < images; ++n) {
     RenderedKeypoint<Scalar>* image_results = results != nullptr ? results + n * per_image : nullptr;

@@ -26,9 +26,9 @@ namespace heatpose {
 
 template <typename Scalar>
 struct HeatmapScheme {
-  HeatmapCodec<Scalar> codec;        ///< crop <-> heatmap px, sigma: shared by both directions
-  HeatmapTargetOptions target;       ///< how encode() draws targets
-  DecodeOptions<Scalar> decoding;    ///< how decode() reads maps (refinement, checks)
+  HeatmapCodec<Scalar> codec;      ///< crop <-> heatmap px, sigma: shared by both directions
+  HeatmapTargetOptions target;     ///< how encode() draws targets
+  DecodeOptions<Scalar> decoding;  ///< how decode() reads maps (refinement, checks)
 
   /// Training targets for 2xK (or 2 x N K) crop-px keypoints into [K, H, W] (or [N, K, H, W]).
   template <typename Derived, int Rank>

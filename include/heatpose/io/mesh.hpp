@@ -31,12 +31,14 @@ Expected<Mesh<Scalar>> read_mesh(const std::string& path, const MeshReadOptions&
 /// Compiled mode (CMake HEATPOSE_COMPILED=ON, which gives users HEATPOSE_COMPILED_LIBRARY=1):
 /// these instantiations, for S = float and double, are compiled once into heatpose_compiled
 /// (src/), and user translation units only declare them. EXTERN is `extern` or empty.
-#define HEATPOSE_INSTANTIATE_MESH_IO(EXTERN, S) \
-  EXTERN template Expected<Mesh<S>> read_mesh(const std::string&, const MeshReadOptions&); \
-  EXTERN template Expected<Mesh<S>> read_ply(const std::string&, const MeshReadOptions&); \
-  EXTERN template Expected<Mesh<S>> read_ply_from_buffer(const char*, std::size_t, const std::string&, const MeshReadOptions&); \
-  EXTERN template Expected<Mesh<S>> read_obj(const std::string&, const MeshReadOptions&); \
-  EXTERN template Expected<Mesh<S>> read_obj_from_buffer(const char*, std::size_t, const std::string&, const MeshReadOptions&);
+#define HEATPOSE_INSTANTIATE_MESH_IO(EXTERN, S)                                                        \
+  EXTERN template Expected<Mesh<S>> read_mesh(const std::string&, const MeshReadOptions&);             \
+  EXTERN template Expected<Mesh<S>> read_ply(const std::string&, const MeshReadOptions&);              \
+  EXTERN template Expected<Mesh<S>> read_ply_from_buffer(const char*, std::size_t, const std::string&, \
+                                                         const MeshReadOptions&);                      \
+  EXTERN template Expected<Mesh<S>> read_obj(const std::string&, const MeshReadOptions&);              \
+  EXTERN template Expected<Mesh<S>> read_obj_from_buffer(const char*, std::size_t, const std::string&, \
+                                                         const MeshReadOptions&);
 #if HEATPOSE_COMPILED_LIBRARY
 HEATPOSE_INSTANTIATE_MESH_IO(extern, float)
 HEATPOSE_INSTANTIATE_MESH_IO(extern, double)

@@ -18,11 +18,11 @@ struct Mesh {
   using Matrix3X = Eigen::Matrix<Scalar, 3, Eigen::Dynamic>;
   using Matrix2X = Eigen::Matrix<Scalar, 2, Eigen::Dynamic>;
 
-  Matrix3X vertices;                          ///< 3xN positions
+  Matrix3X vertices;                            ///< 3xN positions
   Eigen::Matrix<int, 3, Eigen::Dynamic> faces;  ///< 3xF triangles
-  Matrix3X normals;                           ///< 3xN or empty (nx, ny, nz)
-  Matrix3X colors;                            ///< 3xN RGB in [0, 1] or empty
-  Matrix2X uvs;                               ///< 2xN texture coordinates or empty
+  Matrix3X normals;                             ///< 3xN or empty (nx, ny, nz)
+  Matrix3X colors;                              ///< 3xN RGB in [0, 1] or empty
+  Matrix2X uvs;                                 ///< 2xN texture coordinates or empty
 
   Eigen::Index num_vertices() const { return vertices.cols(); }
   Eigen::Index num_faces() const { return faces.cols(); }

@@ -80,9 +80,9 @@ Expected<Mesh<Scalar>> read_obj_from_buffer(const char* data, std::size_t size, 
         if (!detail::parse_double(tokens[i + 1], value[i]))
           return fail("non-numeric token '" + std::string(tokens[i + 1].substr(0, 32)) + "'");
       // Finite in Scalar, not only in double: 1e300 read as float is inf.
-      if (options.require_finite && !(std::isfinite(static_cast<Scalar>(value[0])) &&
-                                      std::isfinite(static_cast<Scalar>(value[1])) &&
-                                      std::isfinite(static_cast<Scalar>(value[2]))))
+      if (options.require_finite &&
+          !(std::isfinite(static_cast<Scalar>(value[0])) && std::isfinite(static_cast<Scalar>(value[1])) &&
+            std::isfinite(static_cast<Scalar>(value[2]))))
         return fail("non-finite vertex coordinate (in the requested precision)");
       positions.insert(positions.end(), value, value + 3);
       if (n >= 6) {
@@ -100,8 +100,10 @@ Expected<Mesh<Scalar>> read_obj_from_buffer(const char* data, std::size_t size, 
       for (std::size_t i = 0; i < n; ++i)
         if (!detail::parse_double(tokens[i + 1], value[i]))
           return fail("non-numeric token '" + std::string(tokens[i + 1].substr(0, 32)) + "'");
-      if (is_uv) texcoords.insert(texcoords.end(), value, value + 2);
-      else normals.insert(normals.end(), value, value + 3);
+      if (is_uv)
+        texcoords.insert(texcoords.end(), value, value + 2);
+      else
+        normals.insert(normals.end(), value, value + 3);
     } else if (key == "f") {
       if (tokens.size() < 4) return fail("a face needs at least 3 vertices");
       corners.clear();
@@ -167,8 +169,7 @@ Expected<Mesh<Scalar>> read_obj_from_buffer(const char* data, std::size_t size, 
   if (options.read_colors && any_color)
     mesh.colors = Eigen::Map<const Eigen::Matrix<double, 3, Eigen::Dynamic>>(colors.data(), 3, num_vertices)
                       .template cast<Scalar>();
-  auto scatter = [&](const std::vector<std::int64_t>& refs, const std::vector<double>& table, int dim,
-                     auto& target) {
+  auto scatter = [&](const std::vector<std::int64_t>& refs, const std::vector<double>& table, int dim, auto& target) {
     bool any = false;
     for (std::int64_t r : refs) any = any || r >= 0;
     if (!any) return;

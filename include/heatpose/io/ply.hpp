@@ -89,7 +89,8 @@ Expected<std::string> write_ply_to_buffer(const Mesh<Scalar>& mesh, PlyFormat fo
   const Eigen::Index n = mesh.vertices.cols();
   auto attribute_ok = [n](Eigen::Index cols) { return cols == 0 || cols == n; };
   if (!attribute_ok(mesh.normals.cols()) || !attribute_ok(mesh.colors.cols()) || !attribute_ok(mesh.uvs.cols())) {
-    return Error{ErrorCode::InvalidArgument, "write_ply: normals/colors/uvs must be empty or have one column per vertex"};
+    return Error{ErrorCode::InvalidArgument,
+                 "write_ply: normals/colors/uvs must be empty or have one column per vertex"};
   }
   if (mesh.faces.size() > 0 && (mesh.faces.minCoeff() < 0 || mesh.faces.maxCoeff() >= n)) {
     return Error{ErrorCode::InvalidArgument, "write_ply: a face index is out of range"};

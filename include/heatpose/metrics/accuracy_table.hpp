@@ -19,8 +19,8 @@ namespace heatpose {
 
 struct AccuracyRow {
   int object_id = 0;
-  std::string name;      ///< "" when not set
-  std::string metric;    ///< e.g. "ADD" or "ADD-S"; "" when not set
+  std::string name;    ///< "" when not set
+  std::string metric;  ///< e.g. "ADD" or "ADD-S"; "" when not set
   std::size_t count = 0;
   std::size_t correct = 0;
   double error_sum = 0;  ///< of the finite errors
@@ -79,7 +79,8 @@ class AccuracyTable {
   /// A Markdown table: id | object | metric | instances | accuracy % | mean error, then the
   /// mean over objects. `what` names the criterion in the header (e.g. "ADD(-S) < 0.1d").
   std::string to_markdown(const std::string& what = "accuracy") const {
-    std::string out = "| id | object | metric | instances | " + what + " (%) | mean error |\n|---|---|---|---|---|---|\n";
+    std::string out =
+        "| id | object | metric | instances | " + what + " (%) | mean error |\n|---|---|---|---|---|---|\n";
     char buf[256];
     for (const auto& kv : rows_) {
       const AccuracyRow& r = kv.second;

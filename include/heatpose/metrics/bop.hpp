@@ -75,16 +75,17 @@ Expected<std::vector<Pose<Scalar>>> symmetry_transformations(
   std::vector<Pose<Scalar>> cont;
   if (!continuous.empty()) {
     if (!(max_sym_disc_step > 0.0 && max_sym_disc_step <= pi) || pi / max_sym_disc_step > 1e6)
-      return Error{ErrorCode::InvalidArgument, "symmetry_transformations: max_sym_disc_step must be in [pi/1e6, pi] (got " +
-                                                   std::to_string(max_sym_disc_step) + ")"};
+      return Error{ErrorCode::InvalidArgument,
+                   "symmetry_transformations: max_sym_disc_step must be in [pi/1e6, pi] (got " +
+                       std::to_string(max_sym_disc_step) + ")"};
     const int steps = static_cast<int>(std::ceil(pi / max_sym_disc_step));
     const double step = 2.0 * pi / steps;
     for (std::size_t k = 0; k < continuous.size(); ++k) {
       const ContinuousSymmetry<Scalar>& c = continuous[k];
       const Scalar axis_norm = c.axis.norm();
       if (!c.axis.allFinite() || !c.offset.allFinite() || !(axis_norm > Scalar(0)))
-        return Error{ErrorCode::InvalidArgument, "symmetry_transformations: continuous symmetry " +
-                                                     std::to_string(k) + " has a zero or non-finite axis/offset"};
+        return Error{ErrorCode::InvalidArgument, "symmetry_transformations: continuous symmetry " + std::to_string(k) +
+                                                     " has a zero or non-finite axis/offset"};
       const Vector3 axis = c.axis / axis_norm;
       for (int i = 0; i < steps; ++i) {
         const Matrix3 R = Eigen::AngleAxis<Scalar>(static_cast<Scalar>(i * step), axis).toRotationMatrix();
@@ -199,7 +200,8 @@ Expected<double> cou_mask(const Eigen::DenseBase<DerivedA>& mask_est, const Eige
   if (mask_est.rows() != mask_gt.rows() || mask_est.cols() != mask_gt.cols())
     return Error{ErrorCode::InvalidArgument, "cou_mask: the masks differ in size (" + std::to_string(mask_est.rows()) +
                                                  "x" + std::to_string(mask_est.cols()) + " vs " +
-                                                 std::to_string(mask_gt.rows()) + "x" + std::to_string(mask_gt.cols()) + ")"};
+                                                 std::to_string(mask_gt.rows()) + "x" + std::to_string(mask_gt.cols()) +
+                                                 ")"};
   Eigen::Index inter = 0, uni = 0;
   for (Eigen::Index c = 0; c < mask_est.cols(); ++c)
     for (Eigen::Index r = 0; r < mask_est.rows(); ++r) {
@@ -215,8 +217,8 @@ Expected<double> cou_mask(const Eigen::DenseBase<DerivedA>& mask_est, const Eige
 template <typename Scalar>
 Scalar cou_box(const Box<Scalar>& a, const Box<Scalar>& b) {
   const bool valid = std::isfinite(a.x) && std::isfinite(a.y) && std::isfinite(a.w) && std::isfinite(a.h) &&
-                     std::isfinite(b.x) && std::isfinite(b.y) && std::isfinite(b.w) && std::isfinite(b.h) &&
-                     a.w >= 0 && a.h >= 0 && b.w >= 0 && b.h >= 0;
+                     std::isfinite(b.x) && std::isfinite(b.y) && std::isfinite(b.w) && std::isfinite(b.h) && a.w >= 0 &&
+                     a.h >= 0 && b.w >= 0 && b.h >= 0;
   if (!valid) return Scalar(1);
   const Scalar w = std::min(a.x + a.w, b.x + b.w) - std::max(a.x, b.x);
   const Scalar h = std::min(a.y + a.h, b.y + b.h) - std::max(a.y, b.y);

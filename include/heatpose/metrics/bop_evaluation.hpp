@@ -112,7 +112,7 @@ struct BopErrorRecord {
 /// inst_count best-scored estimates, best first (stable), with their est_id.
 template <typename Estimate>
 std::vector<std::pair<std::size_t, int>> bop_select_estimates(const std::vector<BopTarget>& targets,
-                                                               const std::vector<Estimate>& estimates) {
+                                                              const std::vector<Estimate>& estimates) {
   std::map<std::tuple<int, int, int>, std::vector<std::pair<std::size_t, int>>> groups;  // (index, est_id)
   for (std::size_t i = 0; i < estimates.size(); ++i) {
     auto& g = groups[{estimates[i].scene_id, estimates[i].im_id, estimates[i].obj_id}];
@@ -123,9 +123,8 @@ std::vector<std::pair<std::size_t, int>> bop_select_estimates(const std::vector<
     auto it = groups.find({t.scene_id, t.im_id, t.obj_id});
     if (it == groups.end()) continue;
     std::vector<std::pair<std::size_t, int>> g = it->second;
-    std::stable_sort(g.begin(), g.end(), [&](const auto& a, const auto& b) {
-      return estimates[a.first].score > estimates[b.first].score;
-    });
+    std::stable_sort(g.begin(), g.end(),
+                     [&](const auto& a, const auto& b) { return estimates[a.first].score > estimates[b.first].score; });
     const std::size_t n = std::min(g.size(), static_cast<std::size_t>(std::max(t.inst_count, 0)));
     kept.insert(kept.end(), g.begin(), g.begin() + static_cast<std::ptrdiff_t>(n));
   }
@@ -168,7 +167,8 @@ struct BopRecalls {
 /// Valid ground truths and score-sorted record groups, checked: what matching needs.
 struct BopMatchingInput {
   std::map<std::pair<int, int>, std::vector<bool>> valid;  ///< per image, per gt_id
-  std::map<std::tuple<int, int, int>, std::vector<std::size_t>> groups;  ///< (scene, im, obj) -> record indices, best score first
+  std::map<std::tuple<int, int, int>, std::vector<std::size_t>>
+      groups;  ///< (scene, im, obj) -> record indices, best score first
   int num_targets = 0;
 };
 
@@ -187,8 +187,8 @@ Expected<BopMatchingInput> bop_prepare(const std::vector<BopTarget>& targets, co
   static const std::vector<BopGroundTruth> no_gts;
   for (const auto& [image, objects] : image_targets) {
     const auto gts_it = ground_truths.find(image);
-    std::vector<bool> v = bop_valid_ground_truths(gts_it != ground_truths.end() ? gts_it->second : no_gts, objects,
-                                                  visib_gt_min);
+    std::vector<bool> v =
+        bop_valid_ground_truths(gts_it != ground_truths.end() ? gts_it->second : no_gts, objects, visib_gt_min);
     for (const bool b : v) in.num_targets += b ? 1 : 0;
     in.valid.emplace(image, std::move(v));
   }
@@ -204,8 +204,8 @@ Expected<BopMatchingInput> bop_prepare(const std::vector<BopTarget>& targets, co
     int previous = -1;
     for (const auto& [gt_id, values] : r.errors) {
       if (gt_id <= previous || static_cast<std::size_t>(gt_id) >= gt_count)
-        return Error{ErrorCode::InvalidArgument, name + ": gt_id " + std::to_string(gt_id) +
-                                                     " out of range or not ascending in a record"};
+        return Error{ErrorCode::InvalidArgument,
+                     name + ": gt_id " + std::to_string(gt_id) + " out of range or not ascending in a record"};
       previous = gt_id;
       if (static_cast<int>(values.size()) != values_per_error)
         return Error{ErrorCode::InvalidArgument, name + ": an error has " + std::to_string(values.size()) +
@@ -221,7 +221,8 @@ Expected<BopMatchingInput> bop_prepare(const std::vector<BopTarget>& targets, co
 
 /// Step 4 for one threshold and value index: matched[record index] = gt_id or -1.
 template <typename Records>
-void bop_match(const BopMatchingInput& in, const Records& records, int value, double threshold, std::vector<int>& matched) {
+void bop_match(const BopMatchingInput& in, const Records& records, int value, double threshold,
+               std::vector<int>& matched) {
   matched.assign(records.size(), -1);
   for (const auto& [key, group] : in.groups) {
     const std::vector<bool>& ok = in.valid.at({std::get<0>(key), std::get<1>(key)});
@@ -254,7 +255,8 @@ Expected<std::vector<int>> bop_assign(const std::vector<BopTarget>& targets, con
                                       double visib_gt_min = -1) {
   auto in = detail::bop_prepare(targets, ground_truths, records, values_per_error, visib_gt_min, "bop_assign");
   if (!in) return in.error();
-  if (value < 0 || value >= values_per_error) return Error{ErrorCode::InvalidArgument, "bop_assign: value out of range"};
+  if (value < 0 || value >= values_per_error)
+    return Error{ErrorCode::InvalidArgument, "bop_assign: value out of range"};
   std::vector<int> matched;
   detail::bop_match(*in, records, value, threshold, matched);
   return matched;

@@ -87,7 +87,7 @@ inline bool metrics_parse_numbers(const std::string& text, int count, double* ou
 /// Parses BOP results CSV text; `source` names the file in error messages.
 template <typename Scalar = double>
 Expected<std::vector<BopEstimate<Scalar>>> parse_bop_results_csv(const std::string& text,
-                                                                  const std::string& source = "<buffer>") {
+                                                                 const std::string& source = "<buffer>") {
   std::vector<BopEstimate<Scalar>> out;
   std::istringstream in(text);
   std::string line;
@@ -109,9 +109,12 @@ Expected<std::vector<BopEstimate<Scalar>>> parse_bop_results_csv(const std::stri
     const std::vector<std::string> f = detail::metrics_split(line, ',');
     if (f.size() != 7) return fail("expected 7 comma-separated fields, got " + std::to_string(f.size()));
     BopEstimate<Scalar> e;
-    if (!detail::metrics_parse_int(f[0], e.scene_id) || e.scene_id < 0) return fail("scene_id '" + f[0] + "' is not a non-negative integer");
-    if (!detail::metrics_parse_int(f[1], e.im_id) || e.im_id < 0) return fail("im_id '" + f[1] + "' is not a non-negative integer");
-    if (!detail::metrics_parse_int(f[2], e.obj_id) || e.obj_id < 0) return fail("obj_id '" + f[2] + "' is not a non-negative integer");
+    if (!detail::metrics_parse_int(f[0], e.scene_id) || e.scene_id < 0)
+      return fail("scene_id '" + f[0] + "' is not a non-negative integer");
+    if (!detail::metrics_parse_int(f[1], e.im_id) || e.im_id < 0)
+      return fail("im_id '" + f[1] + "' is not a non-negative integer");
+    if (!detail::metrics_parse_int(f[2], e.obj_id) || e.obj_id < 0)
+      return fail("obj_id '" + f[2] + "' is not a non-negative integer");
     double score = 0, time = 0, r[9], t[3];
     if (!detail::metrics_parse_double(f[3], score)) return fail("score '" + f[3] + "' is not a finite number");
     if (!detail::metrics_parse_numbers(f[4], 9, r)) return fail("R must be 9 finite numbers separated by spaces");

@@ -86,8 +86,8 @@ Expected<Scalar> projection_error_2d(const Eigen::MatrixBase<Derived>& points, c
     const Eigen::Matrix<Scalar, 3, 1> x = points.col(i).template cast<Scalar>();
     const Eigen::Matrix<Scalar, 3, 1> p_gt = truth.R * x + truth.t;
     if (!(p_gt.z() > Scalar(0)))
-      return Error{ErrorCode::InvalidArgument, "projection_error_2d: the true pose puts point " +
-                                                   std::to_string(i) + " at or behind the camera (z <= 0)"};
+      return Error{ErrorCode::InvalidArgument, "projection_error_2d: the true pose puts point " + std::to_string(i) +
+                                                   " at or behind the camera (z <= 0)"};
     const Eigen::Matrix<Scalar, 3, 1> p_est = estimate.R * x + estimate.t;
     if (!(p_est.z() > Scalar(0))) {
       estimate_behind = true;

@@ -136,8 +136,8 @@ class ObjectModel {
  private:
   ObjectModel() = default;
 
-  std::unique_ptr<Matrix3X> points_;      // heap: the tree points here, and moves keep the address
-  std::unique_ptr<KdTree<Scalar>> tree_;  // over *points_
+  std::unique_ptr<Matrix3X> points_;           // heap: the tree points here, and moves keep the address
+  std::unique_ptr<KdTree<Scalar>> tree_;       // over *points_
   std::unique_ptr<UniformGrid<Scalar>> grid_;  // over the points too (ADD-S), unless they overflow
   Scalar diameter_ = 0;
   bool symmetric_ = false;
@@ -154,8 +154,7 @@ Expected<ObjectModel<Scalar>> ObjectModel<Scalar>::create(const Eigen::MatrixBas
   if (Status s = detail::validate_metric_points(points, "ObjectModel::create"); !s) return s.error();
   if (!std::isfinite(options.diameter))
     return Error{ErrorCode::InvalidArgument, "ObjectModel::create: the given diameter is not finite"};
-  if (options.leaf_size < 1)
-    return Error{ErrorCode::InvalidArgument, "ObjectModel::create: leaf_size must be >= 1"};
+  if (options.leaf_size < 1) return Error{ErrorCode::InvalidArgument, "ObjectModel::create: leaf_size must be >= 1"};
   for (const Pose<Scalar>& s : options.symmetries)
     if (!s.is_finite()) return Error{ErrorCode::InvalidArgument, "ObjectModel::create: a symmetry is not finite"};
   ObjectModel model;
@@ -178,8 +177,9 @@ using ObjectModelD = ObjectModel<double>;
 /// Compiled mode (CMake HEATPOSE_COMPILED=ON, which gives users HEATPOSE_COMPILED_LIBRARY=1):
 /// these instantiations, for S = float and double, are compiled once into heatpose_compiled
 /// (src/), and user translation units only declare them. EXTERN is `extern` or empty.
-#define HEATPOSE_INSTANTIATE_OBJECT_MODEL(EXTERN, S) \
-  EXTERN template Expected<ObjectModel<S>> ObjectModel<S>::create(const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, ObjectModelOptions<S>);
+#define HEATPOSE_INSTANTIATE_OBJECT_MODEL(EXTERN, S)               \
+  EXTERN template Expected<ObjectModel<S>> ObjectModel<S>::create( \
+      const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, ObjectModelOptions<S>);
 #if HEATPOSE_COMPILED_LIBRARY
 HEATPOSE_INSTANTIATE_OBJECT_MODEL(extern, float)
 HEATPOSE_INSTANTIATE_OBJECT_MODEL(extern, double)

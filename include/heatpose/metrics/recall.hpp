@@ -29,8 +29,8 @@ Expected<std::vector<Scalar>> sorted_metric_errors(const std::vector<Scalar>& er
   for (std::size_t i = 0; i < sorted.size(); ++i) {
     if (std::isnan(sorted[i])) sorted[i] = std::numeric_limits<Scalar>::infinity();
     if (sorted[i] < Scalar(0))
-      return Error{ErrorCode::InvalidArgument,
-                   std::string(function) + ": error " + std::to_string(i) + " is negative (" + std::to_string(errors[i]) + ")"};
+      return Error{ErrorCode::InvalidArgument, std::string(function) + ": error " + std::to_string(i) +
+                                                   " is negative (" + std::to_string(errors[i]) + ")"};
   }
   std::sort(sorted.begin(), sorted.end());
   return sorted;
@@ -65,7 +65,7 @@ struct RecallPoint {
 /// thresholds need not be sorted. O((N + T) log N). Errors: as accuracy().
 template <typename Scalar>
 Expected<std::vector<RecallPoint<Scalar>>> recall_curve(const std::vector<Scalar>& errors,
-                                                         const std::vector<Scalar>& thresholds) {
+                                                        const std::vector<Scalar>& thresholds) {
   auto sorted = detail::sorted_metric_errors(errors, "recall_curve");
   if (!sorted) return sorted.error();
   std::vector<RecallPoint<Scalar>> curve;

@@ -238,9 +238,9 @@ Expected<std::vector<double>> vsd_error(const TensorView<TT, 2>& depth_test, con
   const TensorIndex rows = depth_test.extent(0), cols = depth_test.extent(1);
   const auto shape = [](TensorIndex h, TensorIndex w) { return std::to_string(h) + "x" + std::to_string(w); };
   if (depth_est.extent(0) != rows || depth_est.extent(1) != cols)
-    return Error{ErrorCode::InvalidArgument, "vsd_error: depth_est is " + shape(depth_est.extent(0), depth_est.extent(1)) +
-                                                 " but depth_test is " + shape(rows, cols) +
-                                                 " (the three depth images must have the same extents)"};
+    return Error{ErrorCode::InvalidArgument,
+                 "vsd_error: depth_est is " + shape(depth_est.extent(0), depth_est.extent(1)) + " but depth_test is " +
+                     shape(rows, cols) + " (the three depth images must have the same extents)"};
   if (depth_gt.extent(0) != rows || depth_gt.extent(1) != cols)
     return Error{ErrorCode::InvalidArgument, "vsd_error: depth_gt is " + shape(depth_gt.extent(0), depth_gt.extent(1)) +
                                                  " but depth_test is " + shape(rows, cols) +

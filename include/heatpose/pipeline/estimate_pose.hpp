@@ -69,11 +69,11 @@ struct PipelineOptions {
     if (!(finite(threshold_heatmap_px) && threshold_heatmap_px >= 0))
       return Status(ErrorCode::InvalidArgument, "estimate_pose: threshold_heatmap_px must be finite and >= 0");
     if (threshold_heatmap_px > 0 && pose.pnp.threshold_px != PnpRansacOptions<Scalar>().threshold_px)
-      return Status(ErrorCode::InvalidArgument,
-                    "estimate_pose: both threshold_heatmap_px (" + std::to_string(static_cast<double>(threshold_heatmap_px)) +
-                        " heatmap px) and pose.pnp.threshold_px (" +
-                        std::to_string(static_cast<double>(pose.pnp.threshold_px)) +
-                        " image px) are set: set threshold_heatmap_px = 0 to use an image-px threshold");
+      return Status(
+          ErrorCode::InvalidArgument,
+          "estimate_pose: both threshold_heatmap_px (" + std::to_string(static_cast<double>(threshold_heatmap_px)) +
+              " heatmap px) and pose.pnp.threshold_px (" + std::to_string(static_cast<double>(pose.pnp.threshold_px)) +
+              " image px) are set: set threshold_heatmap_px = 0 to use an image-px threshold");
     if (Status s = heatmap.decoding.validate("estimate_pose"); !s)
       return detail::status_in_field(s, "estimate_pose", "heatmap.decoding");
     return detail::status_in_field(pose.validate("estimate_pose"), "estimate_pose", "pose");
@@ -139,10 +139,9 @@ Scalar pipeline_threshold_px(const PipelineOptions<Scalar>& options, const CropT
 
 /// The checks before decoding (so that a wrong call costs no decode), and stage 1.
 template <typename Scalar, typename T, typename D3, typename Camera>
-Status pipeline_decode(const TensorView<T, 3>& heatmaps, const CropTransform<Scalar>& crop,
-                       const Camera& camera, const Eigen::MatrixBase<D3>& keypoints_3d,
-                       const PipelineOptions<Scalar>& options, PipelineWorkspace<Scalar>& ws,
-                       PipelineResult<Scalar>& result) {
+Status pipeline_decode(const TensorView<T, 3>& heatmaps, const CropTransform<Scalar>& crop, const Camera& camera,
+                       const Eigen::MatrixBase<D3>& keypoints_3d, const PipelineOptions<Scalar>& options,
+                       PipelineWorkspace<Scalar>& ws, PipelineResult<Scalar>& result) {
   if (Status s = validate_view(heatmaps, "estimate_pose: heatmaps"); !s) return s;
   if (Status s = options.validate(); !s) return s;
   if (Status s = camera.validate(); !s) return Status(s.error().code, "estimate_pose: " + s.error().message);
@@ -226,20 +225,32 @@ std::vector<PipelineResult<Scalar>> estimate_pose(const TensorView<T, 4>& heatma
   PipelineWorkspace<Scalar> workspace;
   results.reserve(crops.size());
   for (TensorIndex n = 0; n < heatmaps.extent(0); ++n)
-    results.push_back(estimate_pose(heatmaps[n], crops[static_cast<std::size_t>(n)], camera, keypoints_3d, options,
-                                    workspace));
+    results.push_back(
+        estimate_pose(heatmaps[n], crops[static_cast<std::size_t>(n)], camera, keypoints_3d, options, workspace));
   return results;
 }
 
 /// Compiled mode (CMake HEATPOSE_COMPILED=ON, which gives users HEATPOSE_COMPILED_LIBRARY=1):
 /// these instantiations, for S = float and double, are compiled once into heatpose_compiled
 /// (src/), and user translation units only declare them. EXTERN is `extern` or empty.
-#define HEATPOSE_INSTANTIATE_PIPELINE(EXTERN, S) \
-  EXTERN template PipelineResult<S> estimate_pose(const TensorView<const float, 3>&, const CropTransform<S>&, const PinholeCamera<S>&, const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, const PipelineOptions<S>&, PipelineWorkspace<S>&); \
-  EXTERN template PipelineResult<S> estimate_pose(const TensorView<const float, 3>&, const CropTransform<S>&, const PinholeCamera<S>&, const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, const PipelineOptions<S>&); \
-  EXTERN template std::vector<PipelineResult<S>> estimate_pose(const TensorView<const float, 4>&, const std::vector<CropTransform<S>>&, const PinholeCamera<S>&, const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, const PipelineOptions<S>&); \
-  EXTERN template KeypointPoseResult<S> pose_from_keypoints(const ImageKeypoints<S>&, const PinholeCamera<S>&, const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, const KeypointPoseOptions<S>&, KeypointPoseWorkspace<S>&); \
-  EXTERN template KeypointPoseResult<S> pose_from_keypoints(const ImageKeypoints<S>&, const PinholeCamera<S>&, const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, const KeypointPoseOptions<S>&);
+#define HEATPOSE_INSTANTIATE_PIPELINE(EXTERN, S)                                                                 \
+  EXTERN template PipelineResult<S> estimate_pose(const TensorView<const float, 3>&, const CropTransform<S>&,    \
+                                                  const PinholeCamera<S>&,                                       \
+                                                  const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, \
+                                                  const PipelineOptions<S>&, PipelineWorkspace<S>&);             \
+  EXTERN template PipelineResult<S> estimate_pose(                                                               \
+      const TensorView<const float, 3>&, const CropTransform<S>&, const PinholeCamera<S>&,                       \
+      const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, const PipelineOptions<S>&);                 \
+  EXTERN template std::vector<PipelineResult<S>> estimate_pose(                                                  \
+      const TensorView<const float, 4>&, const std::vector<CropTransform<S>>&, const PinholeCamera<S>&,          \
+      const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, const PipelineOptions<S>&);                 \
+  EXTERN template KeypointPoseResult<S> pose_from_keypoints(                                                     \
+      const ImageKeypoints<S>&, const PinholeCamera<S>&,                                                         \
+      const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, const KeypointPoseOptions<S>&,              \
+      KeypointPoseWorkspace<S>&);                                                                                \
+  EXTERN template KeypointPoseResult<S> pose_from_keypoints(                                                     \
+      const ImageKeypoints<S>&, const PinholeCamera<S>&,                                                         \
+      const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, const KeypointPoseOptions<S>&);
 #if HEATPOSE_COMPILED_LIBRARY
 HEATPOSE_INSTANTIATE_PIPELINE(extern, float)
 HEATPOSE_INSTANTIATE_PIPELINE(extern, double)

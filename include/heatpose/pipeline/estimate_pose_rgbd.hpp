@@ -73,7 +73,7 @@ using DepthOptionsD = DepthOptions<double>;
 /// Buffers reused across RGB-D calls (one per thread).
 template <typename Scalar>
 struct RgbdWorkspace {
-  PipelineWorkspace<Scalar> rgb;       ///< decoding and the keypoints' selection
+  PipelineWorkspace<Scalar> rgb;      ///< decoding and the keypoints' selection
   detail::RgbdBuffers<Scalar> depth;  ///< lifting and the joint refinement
 };
 using RgbdWorkspaceF = RgbdWorkspace<float>;
@@ -108,13 +108,13 @@ void pose_run_rgbd(const ImageKeypoints<Scalar>& keypoints, const Camera& lens_c
   params.use_covariance = options.use_covariance;
   rgbd_lift(sel, depth, camera, params, ws.depth);
   Pose<Scalar> cam_T_obj;
-  if (!rgbd_choose(static_cast<bool>(result.status), result.pose, sel, ws.depth, camera, params,
-                           depth_options.rigid, result.threshold_px, cam_T_obj)) {
+  if (!rgbd_choose(static_cast<bool>(result.status), result.pose, sel, ws.depth, camera, params, depth_options.rigid,
+                   result.threshold_px, cam_T_obj)) {
     result.timings.depth_us = pipeline_elapsed_us(t1);
     return;  // neither RGB nor depth gave a pose: the RGB stage's failure
   }
   cam_T_obj = rgbd_joint_refinement(cam_T_obj, sel, depth, lens_camera, params, depth_options.joint_refine,
-                                            have_information, result.threshold_px, ws.depth);
+                                    have_information, result.threshold_px, ws.depth);
   // Flags, counts and inlier RMS of the returned pose.
   result.pose = cam_T_obj;
   result.num_inliers = 0;
@@ -134,7 +134,7 @@ void pose_run_rgbd(const ImageKeypoints<Scalar>& keypoints, const Camera& lens_c
       result.num_inliers > 0 ? static_cast<Scalar>(std::sqrt(sum_sq / result.num_inliers)) : Scalar(0);
   result.status = Status::ok();
   pose_finish(keypoints, keypoints_3d, lens_camera, options, have_information, sel, ws.depth.measured.data(),
-                      ws.depth.joint_depth_weights.data(), result);
+              ws.depth.joint_depth_weights.data(), result);
   result.timings.depth_us = pipeline_elapsed_us(t1);
   result.timings.total_us = pipeline_elapsed_us(t0);
 }
@@ -144,8 +144,7 @@ void pose_run_rgbd(const ImageKeypoints<Scalar>& keypoints, const Camera& lens_c
 /// RGB-D pose from K image keypoints, the K 3D keypoints and the depth map (see the file
 /// comment); `options.pnp.threshold_px` is the 2D inlier threshold in image px.
 template <typename Scalar, template <typename> class CameraT, typename D, typename D3>
-KeypointPoseResult<Scalar> pose_from_keypoints(const ImageKeypoints<Scalar>& keypoints,
-                                               const CameraT<Scalar>& camera,
+KeypointPoseResult<Scalar> pose_from_keypoints(const ImageKeypoints<Scalar>& keypoints, const CameraT<Scalar>& camera,
                                                const Eigen::MatrixBase<D3>& keypoints_3d, const TensorView<D, 2>& depth,
                                                const KeypointPoseOptions<Scalar>& options,
                                                const DepthOptions<Scalar>& depth_options, RgbdWorkspace<Scalar>& ws) {
@@ -188,11 +187,20 @@ PipelineResult<Scalar> estimate_pose(const TensorView<T, 3>& heatmaps, const Cro
 }
 
 /// Compiled mode: see HEATPOSE_INSTANTIATE_PIPELINE (float depth maps and uint16 ones in mm).
-#define HEATPOSE_INSTANTIATE_PIPELINE_RGBD_DEPTH(EXTERN, S, D) \
-  EXTERN template PipelineResult<S> estimate_pose(const TensorView<const float, 3>&, const CropTransform<S>&, const PinholeCamera<S>&, const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, const TensorView<const D, 2>&, const PipelineOptions<S>&, const DepthOptions<S>&, RgbdWorkspace<S>&); \
-  EXTERN template PipelineResult<S> estimate_pose(const TensorView<const float, 3>&, const CropTransform<S>&, const PinholeCamera<S>&, const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, const TensorView<const D, 2>&, const PipelineOptions<S>&, const DepthOptions<S>&); \
-  EXTERN template KeypointPoseResult<S> pose_from_keypoints(const ImageKeypoints<S>&, const PinholeCamera<S>&, const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, const TensorView<const D, 2>&, const KeypointPoseOptions<S>&, const DepthOptions<S>&, RgbdWorkspace<S>&);
-#define HEATPOSE_INSTANTIATE_PIPELINE_RGBD(EXTERN, S) \
+#define HEATPOSE_INSTANTIATE_PIPELINE_RGBD_DEPTH(EXTERN, S, D)                                      \
+  EXTERN template PipelineResult<S> estimate_pose(                                                  \
+      const TensorView<const float, 3>&, const CropTransform<S>&, const PinholeCamera<S>&,          \
+      const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, const TensorView<const D, 2>&, \
+      const PipelineOptions<S>&, const DepthOptions<S>&, RgbdWorkspace<S>&);                        \
+  EXTERN template PipelineResult<S> estimate_pose(                                                  \
+      const TensorView<const float, 3>&, const CropTransform<S>&, const PinholeCamera<S>&,          \
+      const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, const TensorView<const D, 2>&, \
+      const PipelineOptions<S>&, const DepthOptions<S>&);                                           \
+  EXTERN template KeypointPoseResult<S> pose_from_keypoints(                                        \
+      const ImageKeypoints<S>&, const PinholeCamera<S>&,                                            \
+      const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, const TensorView<const D, 2>&, \
+      const KeypointPoseOptions<S>&, const DepthOptions<S>&, RgbdWorkspace<S>&);
+#define HEATPOSE_INSTANTIATE_PIPELINE_RGBD(EXTERN, S)        \
   HEATPOSE_INSTANTIATE_PIPELINE_RGBD_DEPTH(EXTERN, S, float) \
   HEATPOSE_INSTANTIATE_PIPELINE_RGBD_DEPTH(EXTERN, S, std::uint16_t)
 #if HEATPOSE_COMPILED_LIBRARY

@@ -62,15 +62,15 @@ namespace heatpose {
 
 /// Why the pose-validity gate rejected a pose.
 enum class GateFailure {
-  None,           ///< accepted
-  FewInliers,     ///< fewer reprojection inliers than PoseGateOptions::min_inliers
-  InlierFraction, ///< inliers are too small a fraction of the usable keypoints
-  Clustered,      ///< the inliers cover too little of the object (e.g. 4 keypoints in a corner)
-  BehindCamera,   ///< the object's centre is not in front of the camera
-  OutOfView,      ///< the object's centre projects far outside the image
-  Mirrored,       ///< the object's mirror image explains the keypoints better (transposed or flipped maps)
-  ScaleMismatch,  ///< a rescaled image explains the keypoints far better (wrong box, crop or camera)
-  Uncertain,      ///< a standard deviation of the pose is above the caller's limit
+  None,            ///< accepted
+  FewInliers,      ///< fewer reprojection inliers than PoseGateOptions::min_inliers
+  InlierFraction,  ///< inliers are too small a fraction of the usable keypoints
+  Clustered,       ///< the inliers cover too little of the object (e.g. 4 keypoints in a corner)
+  BehindCamera,    ///< the object's centre is not in front of the camera
+  OutOfView,       ///< the object's centre projects far outside the image
+  Mirrored,        ///< the object's mirror image explains the keypoints better (transposed or flipped maps)
+  ScaleMismatch,   ///< a rescaled image explains the keypoints far better (wrong box, crop or camera)
+  Uncertain,       ///< a standard deviation of the pose is above the caller's limit
 };
 
 inline constexpr const char* to_string(GateFailure f) noexcept {
@@ -81,7 +81,8 @@ inline constexpr const char* to_string(GateFailure f) noexcept {
     case GateFailure::Clustered: return "the inliers cover too little of the object";
     case GateFailure::BehindCamera: return "the object is not in front of the camera";
     case GateFailure::OutOfView: return "the object projects far outside the image";
-    case GateFailure::Mirrored: return "the object's mirror image explains the keypoints better (transposed or flipped heatmaps?)";
+    case GateFailure::Mirrored:
+      return "the object's mirror image explains the keypoints better (transposed or flipped heatmaps?)";
     case GateFailure::ScaleMismatch:
       return "the keypoints fit a rescaled image far better (a box given as corners, a crop or padding other than the "
              "network's, or intrinsics of another resolution?)";
@@ -135,7 +136,8 @@ struct PoseGateOptions {
     if (!finite(view_margin))
       return Status(ErrorCode::InvalidArgument, name() + "view_margin must be finite (negative: no view check)");
     if (image_width < 0 || image_height < 0)
-      return Status(ErrorCode::InvalidArgument, name() + "image_width and image_height must be >= 0 (0: from the camera)");
+      return Status(ErrorCode::InvalidArgument,
+                    name() + "image_width and image_height must be >= 0 (0: from the camera)");
     if (!(finite(max_rotation_std_deg) && max_rotation_std_deg >= 0))
       return Status(ErrorCode::InvalidArgument, name() + "max_rotation_std_deg must be finite and >= 0 (0: no limit)");
     if (!(finite(competitor_f) && competitor_f >= 1))
@@ -143,7 +145,8 @@ struct PoseGateOptions {
     if (!(finite(max_scale_error) && max_scale_error >= 1))
       return Status(ErrorCode::InvalidArgument, name() + "max_scale_error must be finite and >= 1");
     if (!(finite(max_relative_depth_std) && max_relative_depth_std >= 0))
-      return Status(ErrorCode::InvalidArgument, name() + "max_relative_depth_std must be finite and >= 0 (0: no limit)");
+      return Status(ErrorCode::InvalidArgument,
+                    name() + "max_relative_depth_std must be finite and >= 0 (0: no limit)");
     if (!(finite(max_translation_std) && max_translation_std >= 0))
       return Status(ErrorCode::InvalidArgument, name() + "max_translation_std must be finite and >= 0 (0: no limit)");
     return Status::ok();
@@ -173,7 +176,8 @@ struct GateReport {
            std::to_string(num_inliers) + " inliers of " + std::to_string(num_used) + " usable keypoints, fraction " +
            std::to_string(static_cast<double>(inlier_fraction)) + ", spread ratio " +
            std::to_string(static_cast<double>(spread_ratio)) +
-           (mirror_ratio > 0 ? ", mirror cost ratio " + std::to_string(static_cast<double>(mirror_ratio)) : std::string()) +
+           (mirror_ratio > 0 ? ", mirror cost ratio " + std::to_string(static_cast<double>(mirror_ratio))
+                             : std::string()) +
            (image_scale > 0 ? ", rescaled fit " + std::to_string(static_cast<double>(scale_ratio)) + " at scale " +
                                   std::to_string(static_cast<double>(image_scale))
                             : std::string()) +
@@ -199,7 +203,7 @@ GateReport<Scalar> gate_pose(const Pose<Scalar>& cam_T_obj, const Eigen::MatrixB
   int num_inliers = 0;
   for (Eigen::Index k = 0; k < k_count; ++k) num_inliers += inliers[k] ? 1 : 0;
   // Spread = RMS distance from the centroid, object frame: of the inliers and of all K.
-  auto spread = [&](bool inliers_only, double (&c)[3]) {
+  auto spread = [&](bool inliers_only, double(&c)[3]) {
     double n = 0;
     c[0] = c[1] = c[2] = 0;
     for (Eigen::Index k = 0; k < k_count; ++k) {
@@ -254,18 +258,24 @@ GateReport<Scalar> gate_pose(const Pose<Scalar>& cam_T_obj, const Eigen::MatrixB
   bool certain = true;
   if (covariance) {
     const PoseStdDev<Scalar> sd = pose_std_dev(*covariance);
-    if (options.max_rotation_std_deg > 0) certain = certain && sd.rotation_deg.maxCoeff() <= options.max_rotation_std_deg;
+    if (options.max_rotation_std_deg > 0)
+      certain = certain && sd.rotation_deg.maxCoeff() <= options.max_rotation_std_deg;
     if (options.max_translation_std > 0) certain = certain && sd.translation.maxCoeff() <= options.max_translation_std;
     if (options.max_relative_depth_std > 0)
       certain = certain && z > 0 &&
                 static_cast<double>(sd.translation.z()) <= static_cast<double>(options.max_relative_depth_std) * z;
   }
   GateFailure why = GateFailure::None;
-  if (num_inliers < options.min_inliers) why = GateFailure::FewInliers;
-  else if (fraction < static_cast<double>(options.min_inlier_fraction)) why = GateFailure::InlierFraction;
-  else if (spread_ratio < static_cast<double>(options.min_spread_fraction)) why = GateFailure::Clustered;
-  else if (!(z > 0)) why = GateFailure::BehindCamera;
-  else if (!in_view) why = GateFailure::OutOfView;
+  if (num_inliers < options.min_inliers)
+    why = GateFailure::FewInliers;
+  else if (fraction < static_cast<double>(options.min_inlier_fraction))
+    why = GateFailure::InlierFraction;
+  else if (spread_ratio < static_cast<double>(options.min_spread_fraction))
+    why = GateFailure::Clustered;
+  else if (!(z > 0))
+    why = GateFailure::BehindCamera;
+  else if (!in_view)
+    why = GateFailure::OutOfView;
   if (why == GateFailure::None && keypoints && (options.check_mirror || options.check_scale)) {
     HEATPOSE_ASSERT(keypoints->size() == k_count, "gate_pose: one image keypoint per 3D keypoint");
     detail::GateInliers in;
@@ -274,14 +284,16 @@ GateReport<Scalar> gate_pose(const Pose<Scalar>& cam_T_obj, const Eigen::MatrixB
     if (in.size() >= 6) {
       const PinholeCamera<double> cam{static_cast<double>(camera.fx), static_cast<double>(camera.fy),
                                       static_cast<double>(camera.cx), static_cast<double>(camera.cy)};
-      const detail::GateCompetitors c =
-          detail::gate_competitors(cam_T_obj.template cast<double>(), in, cam, options.check_mirror, options.check_scale,
-                                   static_cast<double>(options.competitor_f), static_cast<double>(options.max_scale_error));
+      const detail::GateCompetitors c = detail::gate_competitors(
+          cam_T_obj.template cast<double>(), in, cam, options.check_mirror, options.check_scale,
+          static_cast<double>(options.competitor_f), static_cast<double>(options.max_scale_error));
       report.mirror_ratio = static_cast<Scalar>(c.mirror_ratio);
       report.scale_ratio = static_cast<Scalar>(c.scale_ratio);
       report.image_scale = static_cast<Scalar>(c.scale);
-      if (c.mirrored) why = GateFailure::Mirrored;
-      else if (c.rescaled) why = GateFailure::ScaleMismatch;
+      if (c.mirrored)
+        why = GateFailure::Mirrored;
+      else if (c.rescaled)
+        why = GateFailure::ScaleMismatch;
     }
   }
   if (why == GateFailure::None && !certain) why = GateFailure::Uncertain;

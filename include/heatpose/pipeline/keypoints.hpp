@@ -28,7 +28,7 @@ namespace heatpose {
 /// "all valid", "all scores 1" and "identity information (1 px^2 isotropic noise)".
 template <typename Scalar>
 struct ImageKeypoints {
-  Eigen::Matrix<Scalar, 2, Eigen::Dynamic> xy;            ///< 2xK, image px (pixel centres at integers)
+  Eigen::Matrix<Scalar, 2, Eigen::Dynamic> xy;           ///< 2xK, image px (pixel centres at integers)
   std::vector<Eigen::Matrix<Scalar, 2, 2>> information;  ///< K inverse covariances, image px^-2 (symmetric PSD)
   std::vector<Scalar> scores;                            ///< K confidences >= 0 (PROSAC order, refinement weights)
   InlierMask valid;                                      ///< K flags: false = missing, never used

@@ -25,16 +25,18 @@ namespace heatpose {
 /// Results as from the serial batch: one per detection, in order, bit-identical.
 template <typename Scalar, typename T, template <typename> class CameraT, typename D3>
 std::vector<PipelineResult<Scalar>> estimate_pose(const TensorView<T, 4>& heatmaps,
-                                                const std::vector<CropTransform<Scalar>>& crops,
-                                                const CameraT<Scalar>& camera,
-                                                const Eigen::MatrixBase<D3>& keypoints_3d,
-                                                const PipelineOptions<Scalar>& options,
-                                                const ParallelOptions& parallel) {
-  if (!validate_view(heatmaps, "estimate_pose: heatmaps") || static_cast<TensorIndex>(crops.size()) != heatmaps.extent(0))
+                                                  const std::vector<CropTransform<Scalar>>& crops,
+                                                  const CameraT<Scalar>& camera,
+                                                  const Eigen::MatrixBase<D3>& keypoints_3d,
+                                                  const PipelineOptions<Scalar>& options,
+                                                  const ParallelOptions& parallel) {
+  if (!validate_view(heatmaps, "estimate_pose: heatmaps") ||
+      static_cast<TensorIndex>(crops.size()) != heatmaps.extent(0))
     return estimate_pose(heatmaps, crops, camera, keypoints_3d, options);  // the serial form reports why
   const auto n = static_cast<std::ptrdiff_t>(heatmaps.extent(0));
   std::vector<PipelineResult<Scalar>> results(static_cast<std::size_t>(n));
-  std::vector<PipelineWorkspace<Scalar>> workspaces(static_cast<std::size_t>(detail::parallel_thread_count(parallel.threads, parallel.pool, n)));
+  std::vector<PipelineWorkspace<Scalar>> workspaces(
+      static_cast<std::size_t>(detail::parallel_thread_count(parallel.threads, parallel.pool, n)));
   detail::parallel_for(n, parallel.threads, parallel.pool, [&](int thread, std::ptrdiff_t i) {
     results[static_cast<std::size_t>(i)] =
         estimate_pose(heatmaps[static_cast<TensorIndex>(i)], crops[static_cast<std::size_t>(i)], camera, keypoints_3d,

@@ -60,8 +60,8 @@ struct KeypointPoseOptions {
   /// InvalidArgument naming the field, prefixed by `who`.
   Status validate(const char* who) const {
     if (min_keypoints < 4)
-      return Status(ErrorCode::InvalidArgument, std::string(who) + ": min_keypoints must be >= 4, got " +
-                                                    std::to_string(min_keypoints));
+      return Status(ErrorCode::InvalidArgument,
+                    std::string(who) + ": min_keypoints must be >= 4, got " + std::to_string(min_keypoints));
     if (Status s = pnp.validate(who); !s) return detail::status_in_field(s, who, "pnp");
     return gate.validate(who);
   }
@@ -80,26 +80,26 @@ struct PipelineTimings {
 /// The pose of one detection and how well the data support it.
 template <typename Scalar>
 struct KeypointPoseResult {
-  Pose<Scalar> pose;              ///< cam_T_obj: object -> camera (identity on failure)
+  Pose<Scalar> pose;  ///< cam_T_obj: object -> camera (identity on failure)
   /// 6x6 covariance of `pose` (success only, else zero): rows/cols (w, dt), w the rotation
   /// tangent in the camera frame (rad, R_true = exp([w]x) R), dt the translation (model units).
   PoseCovariance<Scalar> covariance = PoseCovariance<Scalar>::Zero();
   Eigen::Matrix<Scalar, 3, 1> rotation_std_deg = Eigen::Matrix<Scalar, 3, 1>::Zero();  ///< about camera x, y, z
   Eigen::Matrix<Scalar, 3, 1> translation_std = Eigen::Matrix<Scalar, 3, 1>::Zero();   ///< along camera x, y, z
-  InlierMask used;                ///< per keypoint: passed to PnP
-  InlierMask inliers;             ///< per keypoint: reprojection inlier of `pose`
-  InlierMask depth_inliers;       ///< RGB-D: per keypoint, 3D inlier of `pose` (empty for RGB)
+  InlierMask used;                                                                     ///< per keypoint: passed to PnP
+  InlierMask inliers;        ///< per keypoint: reprojection inlier of `pose`
+  InlierMask depth_inliers;  ///< RGB-D: per keypoint, 3D inlier of `pose` (empty for RGB)
   int num_used = 0;
   int num_inliers = 0;
-  int iterations = 0;             ///< RANSAC samples drawn
+  int iterations = 0;  ///< RANSAC samples drawn
   Scalar inlier_rms_px = 0;
-  Scalar threshold_px = 0;        ///< the RANSAC inlier threshold used, image px
+  Scalar threshold_px = 0;  ///< the RANSAC inlier threshold used, image px
   /// The gate's view of `pose`, in [0, 1]: inlier fraction x min(1, spread ratio); set
   /// whenever a pose was found, also when the gate rejected it.
   Scalar quality = 0;
   GateFailure rejection = GateFailure::None;  ///< why the gate rejected the pose
   PipelineTimings timings;
-  Status status;                  ///< why it failed, when it did
+  Status status;  ///< why it failed, when it did
   explicit operator bool() const { return static_cast<bool>(status); }
   const Error& error() const { return status.error(); }
 };
@@ -109,12 +109,12 @@ using KeypointPoseResultD = KeypointPoseResult<double>;
 /// Buffers reused across calls (one per thread): the selected keypoints packed for PnP.
 template <typename Scalar>
 struct KeypointPoseWorkspace {
-  std::vector<int> selected;                             ///< n indices into the K keypoints
-  Eigen::Matrix<Scalar, 3, Eigen::Dynamic> points;       ///< 3xn, object frame
-  Eigen::Matrix<Scalar, 2, Eigen::Dynamic> image_points; ///< 2xn, image px
-  std::vector<Scalar> weights;                           ///< n scores (1 without)
-  std::vector<Eigen::Matrix<Scalar, 2, 2>> information;  ///< n, image px^-2 (identity without)
-  std::vector<Scalar> covariance_weights;                ///< n: weight of inliers, 0 otherwise
+  std::vector<int> selected;                              ///< n indices into the K keypoints
+  Eigen::Matrix<Scalar, 3, Eigen::Dynamic> points;        ///< 3xn, object frame
+  Eigen::Matrix<Scalar, 2, Eigen::Dynamic> image_points;  ///< 2xn, image px
+  std::vector<Scalar> weights;                            ///< n scores (1 without)
+  std::vector<Eigen::Matrix<Scalar, 2, 2>> information;   ///< n, image px^-2 (identity without)
+  std::vector<Scalar> covariance_weights;                 ///< n: weight of inliers, 0 otherwise
   /// A distorted camera: `image_points` hold ideal (undistorted) px of its intrinsics, these
   /// the n lens Jacobians d(image px)/d(ideal px) and `raw_image_points` the image px
   /// (empty for a pinhole camera).
@@ -142,9 +142,10 @@ Status pose_check_keypoints_3d(const char* who, const Eigen::MatrixBase<D3>& key
                                                   std::to_string(keypoints_3d.cols()) + " 3D keypoints");
   if (k < min_keypoints)
     return Status(ErrorCode::InvalidArgument, name() + ": K = " + std::to_string(k) +
-                                                  " keypoints, fewer than min_keypoints = " + std::to_string(min_keypoints) +
-                                                  " (a pose needs at least that many)");
-  if (!keypoints_3d.allFinite()) return Status(ErrorCode::InvalidArgument, name() + ": keypoints_3d has non-finite entries");
+                                                  " keypoints, fewer than min_keypoints = " +
+                                                  std::to_string(min_keypoints) + " (a pose needs at least that many)");
+  if (!keypoints_3d.allFinite())
+    return Status(ErrorCode::InvalidArgument, name() + ": keypoints_3d has non-finite entries");
   return Status::ok();
 }
 
@@ -200,8 +201,10 @@ void pose_select(const ImageKeypoints<Scalar>& keypoints, const Eigen::MatrixBas
     for (int r = 0; r < 3; ++r) ws.points(r, i) = static_cast<Scalar>(keypoints_3d(r, k));
     ws.image_points.col(i) = keypoints.xy.col(k);
     ws.weights[static_cast<std::size_t>(i)] = keypoints.score(k);
-    if (keypoints.information.empty()) ws.information[static_cast<std::size_t>(i)].setIdentity();
-    else ws.information[static_cast<std::size_t>(i)] = keypoints.information[static_cast<std::size_t>(k)];
+    if (keypoints.information.empty())
+      ws.information[static_cast<std::size_t>(i)].setIdentity();
+    else
+      ws.information[static_cast<std::size_t>(i)] = keypoints.information[static_cast<std::size_t>(k)];
   }
 }
 
@@ -251,10 +254,10 @@ void pose_ransac(const PinholeCamera<Scalar>& camera, const KeypointPoseOptions<
   result.threshold_px = options.pnp.threshold_px;
   const auto n = static_cast<Eigen::Index>(ws.selected.size());
   if (n < options.min_keypoints) {
-    result.status = Status(ErrorCode::NoConsensus, "pose_from_keypoints: only " + std::to_string(n) + " of " +
-                                                       std::to_string(result.used.size()) +
-                                                       " keypoints are valid (need " +
-                                                       std::to_string(options.min_keypoints) + ")");
+    result.status =
+        Status(ErrorCode::NoConsensus, "pose_from_keypoints: only " + std::to_string(n) + " of " +
+                                           std::to_string(result.used.size()) + " keypoints are valid (need " +
+                                           std::to_string(options.min_keypoints) + ")");
     return;
   }
   PointTerms<Scalar> terms;
@@ -278,16 +281,15 @@ void pose_ransac(const PinholeCamera<Scalar>& camera, const KeypointPoseOptions<
 /// terms of the RGB-D path), then the gate, exactly once. On rejection: NoConsensus, identity.
 template <typename Scalar, typename D3, typename Camera>
 void pose_finish(const ImageKeypoints<Scalar>& keypoints, const Eigen::MatrixBase<D3>& keypoints_3d,
-                 const Camera& camera, const KeypointPoseOptions<Scalar>& options,
-                 bool have_information, KeypointPoseWorkspace<Scalar>& ws,
-                 const Eigen::Matrix<Scalar, 3, 1>* depth_points, const Scalar* depth_weights,
-                 KeypointPoseResult<Scalar>& result) {
+                 const Camera& camera, const KeypointPoseOptions<Scalar>& options, bool have_information,
+                 KeypointPoseWorkspace<Scalar>& ws, const Eigen::Matrix<Scalar, 3, 1>* depth_points,
+                 const Scalar* depth_weights, KeypointPoseResult<Scalar>& result) {
   const auto n = static_cast<Eigen::Index>(ws.selected.size());
   ws.covariance_weights.assign(static_cast<std::size_t>(n), Scalar(0));
   for (Eigen::Index i = 0; i < n; ++i)
     if (result.inliers[ws.selected[static_cast<std::size_t>(i)]])
-      ws.covariance_weights[static_cast<std::size_t>(i)] = options.use_scores ? ws.weights[static_cast<std::size_t>(i)]
-                                                                              : Scalar(1);
+      ws.covariance_weights[static_cast<std::size_t>(i)] =
+          options.use_scores ? ws.weights[static_cast<std::size_t>(i)] : Scalar(1);
   PointTerms<Scalar> terms;
   terms.weights = ws.covariance_weights.data();
   if (options.use_covariance && have_information) terms.information = ws.information.data();
@@ -302,7 +304,8 @@ void pose_finish(const ImageKeypoints<Scalar>& keypoints, const Eigen::MatrixBas
   if (gate && !covariance) {
     result.status = Status(ErrorCode::NoConsensus, "pose_from_keypoints: " + covariance.error().message);
   } else if (!gate) {
-    result.status = Status(ErrorCode::NoConsensus, gate.message("pose_from_keypoints", result.num_inliers, result.num_used));
+    result.status =
+        Status(ErrorCode::NoConsensus, gate.message("pose_from_keypoints", result.num_inliers, result.num_used));
   } else {
     result.covariance = *covariance;
     const PoseStdDev<Scalar> sd = pose_std_dev(*covariance);
@@ -320,9 +323,9 @@ namespace detail {
 /// Steps 1-4 on checked input (pose_check_input, or estimate_pose's own checks of decoded
 /// keypoints, which the decoder makes finite and positive definite).
 template <typename Scalar, typename D3, typename Camera>
-void pose_run(const ImageKeypoints<Scalar>& keypoints, const Camera& camera,
-              const Eigen::MatrixBase<D3>& keypoints_3d, const KeypointPoseOptions<Scalar>& options,
-              KeypointPoseWorkspace<Scalar>& workspace, KeypointPoseResult<Scalar>& result) {
+void pose_run(const ImageKeypoints<Scalar>& keypoints, const Camera& camera, const Eigen::MatrixBase<D3>& keypoints_3d,
+              const KeypointPoseOptions<Scalar>& options, KeypointPoseWorkspace<Scalar>& workspace,
+              KeypointPoseResult<Scalar>& result) {
   const auto t0 = std::chrono::steady_clock::now();
   const bool have_information = !keypoints.information.empty();
   pose_select(keypoints, keypoints_3d, options, workspace, result);
@@ -339,8 +342,7 @@ void pose_run(const ImageKeypoints<Scalar>& keypoints, const Camera& camera,
 /// The pose from K image keypoints and the K 3D keypoints (see the file comment).
 /// `workspace` keeps buffers between calls; use one per thread.
 template <typename Scalar, template <typename> class CameraT, typename D3>
-KeypointPoseResult<Scalar> pose_from_keypoints(const ImageKeypoints<Scalar>& keypoints,
-                                               const CameraT<Scalar>& camera,
+KeypointPoseResult<Scalar> pose_from_keypoints(const ImageKeypoints<Scalar>& keypoints, const CameraT<Scalar>& camera,
                                                const Eigen::MatrixBase<D3>& keypoints_3d,
                                                const KeypointPoseOptions<Scalar>& options,
                                                KeypointPoseWorkspace<Scalar>& workspace) {
@@ -351,8 +353,7 @@ KeypointPoseResult<Scalar> pose_from_keypoints(const ImageKeypoints<Scalar>& key
 }
 
 template <typename Scalar, template <typename> class CameraT, typename D3>
-KeypointPoseResult<Scalar> pose_from_keypoints(const ImageKeypoints<Scalar>& keypoints,
-                                               const CameraT<Scalar>& camera,
+KeypointPoseResult<Scalar> pose_from_keypoints(const ImageKeypoints<Scalar>& keypoints, const CameraT<Scalar>& camera,
                                                const Eigen::MatrixBase<D3>& keypoints_3d,
                                                const KeypointPoseOptions<Scalar>& options = {}) {
   KeypointPoseWorkspace<Scalar> workspace;

@@ -43,7 +43,7 @@ using PoseCovariance = Eigen::Matrix<Scalar, 6, 6>;
 template <typename Scalar>
 struct PoseStdDev {
   Eigen::Matrix<Scalar, 3, 1> rotation_deg = Eigen::Matrix<Scalar, 3, 1>::Zero();  ///< about camera x, y, z, degrees
-  Eigen::Matrix<Scalar, 3, 1> translation = Eigen::Matrix<Scalar, 3, 1>::Zero();   ///< along camera x, y, z, model units
+  Eigen::Matrix<Scalar, 3, 1> translation = Eigen::Matrix<Scalar, 3, 1>::Zero();  ///< along camera x, y, z, model units
 };
 
 /// sqrt of the diagonal: rotation in degrees, translation in model units.
@@ -64,10 +64,11 @@ namespace detail {
 template <typename D3, typename D2, typename Scalar>
 Expected<PoseCovariance<Scalar>> pose_covariance_solve(const Eigen::MatrixBase<D3>& points,
                                                        const Eigen::MatrixBase<D2>& image_points,
-                                                       const PinholeCamera<Scalar>& camera, const Pose<Scalar>& cam_T_obj,
-                                                       const PointTerms<Scalar>& terms,
+                                                       const PinholeCamera<Scalar>& camera,
+                                                       const Pose<Scalar>& cam_T_obj, const PointTerms<Scalar>& terms,
                                                        const Eigen::Matrix2d* distortion) {
-  if (const Status s = detail::check_pnp_input("pose_covariance", points, image_points, camera, 1); !s) return s.error();
+  if (const Status s = detail::check_pnp_input("pose_covariance", points, image_points, camera, 1); !s)
+    return s.error();
   if (!cam_T_obj.is_finite()) return Error{ErrorCode::InvalidArgument, "pose_covariance: cam_T_obj is not finite"};
   detail::RefineBuffers buf;
   RefineProblem checked;
@@ -151,8 +152,9 @@ Expected<PoseCovariance<Scalar>> pose_covariance_solve(const Eigen::MatrixBase<D
   if (!checked.information) {
     const int dof = 2 * active - 6;
     if (dof <= 0)
-      return Error{ErrorCode::NoConsensus, "pose_covariance: without information matrices the noise is estimated "
-                                           "from the residuals, which needs more than 3 points"};
+      return Error{ErrorCode::NoConsensus,
+                   "pose_covariance: without information matrices the noise is estimated "
+                   "from the residuals, which needs more than 3 points"};
     scale = sum_sq / dof;
   }
   PoseCovariance<Scalar> out;

@@ -40,9 +40,9 @@ template <typename Scalar>
 struct RefineOptions {
   int max_iterations = 25;
   LossType loss = LossType::Trivial;
-  Scalar loss_scale = Scalar(2);        ///< c of the reprojection loss, px (after Lambda)
+  Scalar loss_scale = Scalar(2);  ///< c of the reprojection loss, px (after Lambda)
   LossType depth_loss = LossType::Trivial;
-  Scalar depth_loss_scale = Scalar(10);  ///< c of the depth loss, model units
+  Scalar depth_loss_scale = Scalar(10);   ///< c of the depth loss, model units
   Scalar step_tolerance = Scalar(1e-10);  ///< |dw| (rad) and |dt| / (1 + |t|)
   Scalar cost_tolerance = Scalar(1e-12);  ///< relative cost decrease
 
@@ -106,14 +106,14 @@ struct RefineProblem {
   int n = 0;
   const int* indices = nullptr;  ///< optional subset (by point index); count entries
   int count = 0;
-  const double* weights = nullptr;                ///< N, >= 0
-  const Eigen::Matrix2d* information = nullptr;   ///< N, symmetric positive semi-definite
+  const double* weights = nullptr;               ///< N, >= 0
+  const Eigen::Matrix2d* information = nullptr;  ///< N, symmetric positive semi-definite
   /// N per-point lens Jacobians B = d(image px) / d(ideal px), or null (a pinhole camera):
   /// with a distorted camera `uv` holds ideal (undistorted) px and the residual is
   /// B (pi(p) - u), the reprojection error in image px to first order.
   const Eigen::Matrix2d* distortion = nullptr;
-  const double* depth_points = nullptr;           ///< 3xN measured camera-frame points
-  const double* depth_weights = nullptr;          ///< N, 0 = no measurement
+  const double* depth_points = nullptr;   ///< 3xN measured camera-frame points
+  const double* depth_weights = nullptr;  ///< N, 0 = no measurement
   /// Cost charged for a point at or behind the camera plane (no gradient): makes LM reject
   /// steps that push points behind the camera.
   double behind_penalty = 1e8;

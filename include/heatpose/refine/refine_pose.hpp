@@ -67,7 +67,8 @@ Status refine_fill_terms(const char* who, Eigen::Index n, const PointTerms<Scala
     for (Eigen::Index i = 0; i < n; ++i) {
       const double w = static_cast<double>(terms.weights[i]);
       if (!(w >= 0) || !std::isfinite(w))
-        return Status(ErrorCode::InvalidArgument, name() + ": weight " + std::to_string(i) + " is negative or not finite");
+        return Status(ErrorCode::InvalidArgument,
+                      name() + ": weight " + std::to_string(i) + " is negative or not finite");
       buf.weights(i) = w;
     }
     pb.weights = buf.weights.data();
@@ -82,8 +83,8 @@ Status refine_fill_terms(const char* who, Eigen::Index n, const PointTerms<Scala
       const double norm2 = m00 * m00 + m01 * m01 + m10 * m10 + m11 * m11;
       if (!std::isfinite(norm2) || m00 < 0 || m11 < 0 || det < -1e-12 * (1.0 + norm2) ||
           std::abs(m01 - m10) > 1e-6 * (std::abs(m00) + std::abs(m11) + 1e-300))
-        return Status(ErrorCode::InvalidArgument,
-                      name() + ": information matrix " + std::to_string(i) + " is not symmetric positive semi-definite");
+        return Status(ErrorCode::InvalidArgument, name() + ": information matrix " + std::to_string(i) +
+                                                      " is not symmetric positive semi-definite");
       Eigen::Matrix2d& sym = buf.information[static_cast<std::size_t>(i)];
       sym(0, 0) = m00, sym(1, 1) = m11, sym(0, 1) = sym(1, 0) = 0.5 * (m01 + m10);
     }
@@ -95,7 +96,8 @@ Status refine_fill_terms(const char* who, Eigen::Index n, const PointTerms<Scala
     for (Eigen::Index i = 0; i < n; ++i) {
       const double wd = terms.depth_weights ? static_cast<double>(terms.depth_weights[i]) : 1.0;
       if (!(wd >= 0) || !std::isfinite(wd))
-        return Status(ErrorCode::InvalidArgument, name() + ": depth weight " + std::to_string(i) + " is negative or not finite");
+        return Status(ErrorCode::InvalidArgument,
+                      name() + ": depth weight " + std::to_string(i) + " is negative or not finite");
       buf.depth_weights(i) = wd;
       const auto& p = terms.depth_points[i];
       bool finite = true;
@@ -120,8 +122,7 @@ Expected<RefineResult<Scalar>> refine_pose_solve(const Eigen::MatrixBase<D3>& po
                                                  const PinholeCamera<Scalar>& camera, const Pose<Scalar>& initial,
                                                  const RefineOptions<Scalar>& options, const PointTerms<Scalar>& terms,
                                                  const Eigen::Matrix2d* distortion) {
-  if (const Status s = detail::check_pnp_input("refine_pose", points, image_points, camera, 1); !s)
-    return s.error();
+  if (const Status s = detail::check_pnp_input("refine_pose", points, image_points, camera, 1); !s) return s.error();
   if (!initial.is_finite()) return Error{ErrorCode::InvalidArgument, "refine_pose: initial pose is not finite"};
   if (const Status s = options.validate("refine_pose"); !s) return s.error();
   detail::RefineBuffers buf;
@@ -141,7 +142,8 @@ Expected<RefineResult<Scalar>> refine_pose_solve(const Eigen::MatrixBase<D3>& po
 /// input or a non-finite initial pose; otherwise returns a pose whose cost is not higher
 /// than the initial one (LM only accepts decreasing steps).
 template <typename D3, typename D2, typename Scalar>
-Expected<RefineResult<Scalar>> refine_pose(const Eigen::MatrixBase<D3>& points, const Eigen::MatrixBase<D2>& image_points,
+Expected<RefineResult<Scalar>> refine_pose(const Eigen::MatrixBase<D3>& points,
+                                           const Eigen::MatrixBase<D2>& image_points,
                                            const PinholeCamera<Scalar>& camera, const Pose<Scalar>& initial,
                                            const RefineOptions<Scalar>& options = {},
                                            const PointTerms<Scalar>& terms = {}) {
@@ -155,9 +157,9 @@ Expected<RefineResult<Scalar>> refine_pose(const Eigen::MatrixBase<D3>& points, 
 /// their error, and neither is more accurate: benchmarks/README, "Lens distortion").
 template <typename D3, typename D2, template <typename> class CameraT, typename Scalar,
           detail::EnableIfDistorted<CameraT<Scalar>> = 0>
-Expected<RefineResult<Scalar>> refine_pose(const Eigen::MatrixBase<D3>& points, const Eigen::MatrixBase<D2>& image_points,
-                                           const CameraT<Scalar>& camera, const Pose<Scalar>& initial,
-                                           const RefineOptions<Scalar>& options = {},
+Expected<RefineResult<Scalar>> refine_pose(const Eigen::MatrixBase<D3>& points,
+                                           const Eigen::MatrixBase<D2>& image_points, const CameraT<Scalar>& camera,
+                                           const Pose<Scalar>& initial, const RefineOptions<Scalar>& options = {},
                                            const PointTerms<Scalar>& terms = {}) {
   Eigen::Matrix<Scalar, 2, Eigen::Dynamic> ideal;
   std::vector<Eigen::Matrix2d> jacobians;
@@ -169,8 +171,11 @@ Expected<RefineResult<Scalar>> refine_pose(const Eigen::MatrixBase<D3>& points, 
 /// Compiled mode (CMake HEATPOSE_COMPILED=ON, which gives users HEATPOSE_COMPILED_LIBRARY=1):
 /// these instantiations, for S = float and double, are compiled once into heatpose_compiled
 /// (src/), and user translation units only declare them. EXTERN is `extern` or empty.
-#define HEATPOSE_INSTANTIATE_REFINE(EXTERN, S) \
-  EXTERN template Expected<RefineResult<S>> refine_pose(const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, const Eigen::MatrixBase<Eigen::Matrix<S, 2, Eigen::Dynamic>>&, const PinholeCamera<S>&, const Pose<S>&, const RefineOptions<S>&, const PointTerms<S>&);
+#define HEATPOSE_INSTANTIATE_REFINE(EXTERN, S)                                                                         \
+  EXTERN template Expected<RefineResult<S>> refine_pose(const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, \
+                                                        const Eigen::MatrixBase<Eigen::Matrix<S, 2, Eigen::Dynamic>>&, \
+                                                        const PinholeCamera<S>&, const Pose<S>&,                       \
+                                                        const RefineOptions<S>&, const PointTerms<S>&);
 #if HEATPOSE_COMPILED_LIBRARY
 HEATPOSE_INSTANTIATE_REFINE(extern, float)
 HEATPOSE_INSTANTIATE_REFINE(extern, double)

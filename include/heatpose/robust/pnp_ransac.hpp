@@ -77,8 +77,8 @@ struct PnpRansacOptions {
     if (!(threshold_px > 0) || !std::isfinite(static_cast<double>(threshold_px)))
       return Status(ErrorCode::InvalidArgument, name() + ": threshold_px must be finite and > 0");
     if (solver == MinimalSolver::EPnP && epnp_sample_size != 4 && epnp_sample_size != 5)
-      return Status(ErrorCode::InvalidArgument, name() + ": epnp_sample_size must be 4 or 5, got " +
-                                                    std::to_string(epnp_sample_size));
+      return Status(ErrorCode::InvalidArgument,
+                    name() + ": epnp_sample_size must be 4 or 5, got " + std::to_string(epnp_sample_size));
     if (local_optimization_iterations < 0)
       return Status(ErrorCode::InvalidArgument, name() + ": local_optimization_iterations must be >= 0");
     if (const Status s = refine.validate(who); !s) return detail::status_in_field(s, who, "refine");
@@ -90,12 +90,12 @@ using PnpRansacOptionsD = PnpRansacOptions<double>;
 
 template <typename Scalar>
 struct PnpRansacResult : RansacStatus<PnpRansacResult<Scalar>> {
-  Pose<Scalar> pose;           ///< cam_T_obj: object -> camera
-  InlierMask inliers;          ///< per point: error < threshold_px for `pose`
+  Pose<Scalar> pose;   ///< cam_T_obj: object -> camera
+  InlierMask inliers;  ///< per point: error < threshold_px for `pose`
   int num_inliers = 0;
-  int iterations = 0;          ///< minimal samples drawn
+  int iterations = 0;  ///< minimal samples drawn
   int local_optimizations = 0;
-  Scalar inlier_rms_px = 0;    ///< RMS reprojection error over the inliers, px
+  Scalar inlier_rms_px = 0;  ///< RMS reprojection error over the inliers, px
 };
 using PnpRansacResultF = PnpRansacResult<float>;
 using PnpRansacResultD = PnpRansacResult<double>;
@@ -126,7 +126,6 @@ AbsolutePoseEstimator pnp_estimator(const Matrix3Xd_& x, const Matrix2Xd_& uv, c
 }
 
 }  // namespace detail
-
 
 namespace detail {
 /// solve_pnp_ransac's body; `distortion`: per-point lens Jacobians when `image_points` are
@@ -179,10 +178,10 @@ PnpRansacResult<Scalar> pnp_ransac_solve(const Eigen::MatrixBase<D3>& points, co
   }
   const int min_inliers = options.ransac.min_inliers > 0 ? options.ransac.min_inliers : m + 1;
   if (stats.count < min_inliers)
-    return result.fail(Status(ErrorCode::NoConsensus,
-                              "solve_pnp_ransac: best pose has " + std::to_string(stats.count) + " inliers of " +
-                                  std::to_string(n) + " at " + std::to_string(threshold) + " px, fewer than the " +
-                                  std::to_string(min_inliers) + " required"));
+    return result.fail(Status(ErrorCode::NoConsensus, "solve_pnp_ransac: best pose has " + std::to_string(stats.count) +
+                                                          " inliers of " + std::to_string(n) + " at " +
+                                                          std::to_string(threshold) + " px, fewer than the " +
+                                                          std::to_string(min_inliers) + " required"));
   result.status = Status::ok();
   return result;
 }
@@ -226,8 +225,11 @@ PnpRansacResult<Scalar> solve_pnp_ransac(const Eigen::MatrixBase<D3>& points, co
 /// Compiled mode (CMake HEATPOSE_COMPILED=ON, which gives users HEATPOSE_COMPILED_LIBRARY=1):
 /// these instantiations, for S = float and double, are compiled once into heatpose_compiled
 /// (src/), and user translation units only declare them. EXTERN is `extern` or empty.
-#define HEATPOSE_INSTANTIATE_PNP_RANSAC(EXTERN, S) \
-  EXTERN template PnpRansacResult<S> solve_pnp_ransac(const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, const Eigen::MatrixBase<Eigen::Matrix<S, 2, Eigen::Dynamic>>&, const PinholeCamera<S>&, const PnpRansacOptions<S>&, const PointTerms<S>&);
+#define HEATPOSE_INSTANTIATE_PNP_RANSAC(EXTERN, S)                                                                   \
+  EXTERN template PnpRansacResult<S> solve_pnp_ransac(const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, \
+                                                      const Eigen::MatrixBase<Eigen::Matrix<S, 2, Eigen::Dynamic>>&, \
+                                                      const PinholeCamera<S>&, const PnpRansacOptions<S>&,           \
+                                                      const PointTerms<S>&);
 #if HEATPOSE_COMPILED_LIBRARY
 HEATPOSE_INSTANTIATE_PNP_RANSAC(extern, float)
 HEATPOSE_INSTANTIATE_PNP_RANSAC(extern, double)

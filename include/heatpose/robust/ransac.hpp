@@ -82,7 +82,7 @@ struct RansacOptions {
   bool local_optimization = true;
   int local_optimization_steps = 3;  ///< refit-and-rescore rounds per local optimisation
   bool final_refinement = true;
-  int final_steps = 3;               ///< refit rounds of the final refinement
+  int final_steps = 3;  ///< refit rounds of the final refinement
   /// The final refinement fits the points within final_threshold_scale x the threshold of
   /// the model (>= 1; inlier flags still use the threshold itself).
   Scalar final_threshold_scale = Scalar(1);
@@ -98,13 +98,15 @@ struct RansacOptions {
     if (!(confidence > 0 && confidence < 1))
       return Status(ErrorCode::InvalidArgument, name() + "confidence must be in (0, 1)");
     if (min_iterations < 0 || max_iterations < 1 || min_iterations > max_iterations)
-      return Status(ErrorCode::InvalidArgument, name() + "iterations need 0 <= min_iterations <= max_iterations, max >= 1");
+      return Status(ErrorCode::InvalidArgument,
+                    name() + "iterations need 0 <= min_iterations <= max_iterations, max >= 1");
     if (local_optimization_steps < 0 || final_steps < 0)
       return Status(ErrorCode::InvalidArgument, name() + "local_optimization_steps and final_steps must be >= 0");
     if (!(final_threshold_scale >= 1) || !std::isfinite(static_cast<double>(final_threshold_scale)))
       return Status(ErrorCode::InvalidArgument, name() + "final_threshold_scale must be finite and >= 1");
     if (min_inliers < 0) return Status(ErrorCode::InvalidArgument, name() + "min_inliers must be >= 0");
-    if (prosac_uniform_after < 1) return Status(ErrorCode::InvalidArgument, name() + "prosac_uniform_after must be >= 1");
+    if (prosac_uniform_after < 1)
+      return Status(ErrorCode::InvalidArgument, name() + "prosac_uniform_after must be >= 1");
     return Status::ok();
   }
 };
@@ -115,10 +117,10 @@ using RansacOptionsD = RansacOptions<double>;
 template <typename Model>
 struct RansacResult {
   Model model{};
-  bool found = false;      ///< some sample produced a model
-  int num_inliers = 0;     ///< residual < threshold, for `model`
-  int iterations = 0;      ///< samples drawn
-  int lo_runs = 0;         ///< local optimisations run
+  bool found = false;                                      ///< some sample produced a model
+  int num_inliers = 0;                                     ///< residual < threshold, for `model`
+  int iterations = 0;                                      ///< samples drawn
+  int lo_runs = 0;                                         ///< local optimisations run
   double score = std::numeric_limits<double>::infinity();  ///< MSAC cost of `model`
 };
 
@@ -207,7 +209,8 @@ double ransac_msac_score(const Estimator& est, const typename Estimator::Model& 
 
 /// Indices of the points with residual^2 < t2 under `model`, into `out`; returns the count.
 template <typename Estimator>
-int ransac_points_within(const Estimator& est, const typename Estimator::Model& model, double t2, std::vector<int>& out) {
+int ransac_points_within(const Estimator& est, const typename Estimator::Model& model, double t2,
+                         std::vector<int>& out) {
   int count = 0;
   const int n = est.num_data();
   for (int i = 0; i < n; ++i)
@@ -245,8 +248,9 @@ struct RansacHasRefineFinal<E, std::void_t<decltype(std::declval<const E&>().ref
 template <typename E, typename = void>
 struct RansacHasAlternatives : std::false_type {};
 template <typename E>
-struct RansacHasAlternatives<E, std::void_t<decltype(std::declval<const E&>().alternatives(
-                                    std::declval<const typename E::Model&>(), static_cast<typename E::Model*>(nullptr)))>>
+struct RansacHasAlternatives<E,
+                             std::void_t<decltype(std::declval<const E&>().alternatives(
+                                 std::declval<const typename E::Model&>(), static_cast<typename E::Model*>(nullptr)))>>
     : std::true_type {};
 
 template <typename Estimator>
@@ -257,7 +261,6 @@ bool ransac_refine_final(const Estimator& est, const int* indices, int count, ty
     return est.refine(indices, count, model);
   }
 }
-
 
 /// The final refinement (see the file comment). t2: threshold^2; wide_t2: the refit set's.
 template <typename Estimator>

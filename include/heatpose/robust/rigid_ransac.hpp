@@ -54,11 +54,11 @@ struct RigidRansacResult : RansacStatus<RigidRansacResult<Scalar>> {
 using RigidRansacResultF = RigidRansacResult<float>;
 using RigidRansacResultD = RigidRansacResult<double>;
 
-
 /// Robust rigid alignment of 3xN `points_src` onto 3xN `points_dst` (N >= 4).
 /// `scores` (nullable, N values >= 0): PROSAC order and refinement weights.
 template <typename DS, typename DD, typename Scalar = typename DS::Scalar>
-RigidRansacResult<Scalar> solve_rigid_ransac(const Eigen::MatrixBase<DS>& points_src, const Eigen::MatrixBase<DD>& points_dst,
+RigidRansacResult<Scalar> solve_rigid_ransac(const Eigen::MatrixBase<DS>& points_src,
+                                             const Eigen::MatrixBase<DD>& points_dst,
                                              const RigidRansacOptions<Scalar>& options = {},
                                              const Scalar* scores = nullptr) {
   RigidRansacResult<Scalar> result;
@@ -66,14 +66,17 @@ RigidRansacResult<Scalar> solve_rigid_ransac(const Eigen::MatrixBase<DS>& points
   result.inliers = InlierMask::Constant(n, false);
   if (Status s = options.validate("solve_rigid_ransac"); !s) return result.fail(std::move(s));
   if (points_src.rows() != 3 || points_dst.rows() != 3 || points_dst.cols() != n)
-    return result.fail(Status(ErrorCode::InvalidArgument, "solve_rigid_ransac: points_src and points_dst must both be 3xN"));
+    return result.fail(
+        Status(ErrorCode::InvalidArgument, "solve_rigid_ransac: points_src and points_dst must both be 3xN"));
   if (n < 4)
     return result.fail(Status(ErrorCode::InvalidArgument,
                               "solve_rigid_ransac: needs at least 4 point pairs, got " + std::to_string(n)));
   if (const Eigen::Index bad = detail::first_nonfinite_column(points_src); bad >= 0)
-    return result.fail(Status(ErrorCode::InvalidArgument, "solve_rigid_ransac: src point " + std::to_string(bad) + " is not finite"));
+    return result.fail(
+        Status(ErrorCode::InvalidArgument, "solve_rigid_ransac: src point " + std::to_string(bad) + " is not finite"));
   if (const Eigen::Index bad = detail::first_nonfinite_column(points_dst); bad >= 0)
-    return result.fail(Status(ErrorCode::InvalidArgument, "solve_rigid_ransac: dst point " + std::to_string(bad) + " is not finite"));
+    return result.fail(
+        Status(ErrorCode::InvalidArgument, "solve_rigid_ransac: dst point " + std::to_string(bad) + " is not finite"));
   const detail::Matrix3Xd_ src = points_src.template cast<double>();
   const detail::Matrix3Xd_ dst = points_dst.template cast<double>();
   std::vector<double> w;
@@ -102,7 +105,8 @@ RigidRansacResult<Scalar> solve_rigid_ransac(const Eigen::MatrixBase<DS>& points
   result.pose = best.model.template cast<Scalar>();
   if (!result.pose.is_finite()) {
     result.pose = Pose<Scalar>();
-    return result.fail(Status(ErrorCode::NoConsensus, "solve_rigid_ransac: no finite transform in the requested precision"));
+    return result.fail(
+        Status(ErrorCode::NoConsensus, "solve_rigid_ransac: no finite transform in the requested precision"));
   }
   result.num_inliers = stats.count;
   result.inlier_rms = static_cast<Scalar>(stats.rms);

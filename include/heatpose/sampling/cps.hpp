@@ -46,10 +46,10 @@ struct CpsOptions {
 
 template <typename Scalar>
 struct CpsResult {
-  std::vector<Eigen::Index> indices;            ///< in pick order
+  std::vector<Eigen::Index> indices;                   ///< in pick order
   Eigen::Matrix<Scalar, Eigen::Dynamic, 1> curvature;  ///< sigma of every point
-  std::vector<Scalar> scores;                   ///< the score that selected each pick
-  double min_separation_used = 0;               ///< Separated mode only
+  std::vector<Scalar> scores;                          ///< the score that selected each pick
+  double min_separation_used = 0;                      ///< Separated mode only
 };
 
 namespace detail {
@@ -72,7 +72,8 @@ Eigen::Array<Scalar, Eigen::Dynamic, 1> equalized_weights(const Eigen::Matrix<Sc
   }
   for (std::size_t b = 1; b < 256; ++b) cdf[b] += cdf[b - 1];
   for (Eigen::Index i = 0; i < n; ++i)
-    w[i] = static_cast<Scalar>(cdf[static_cast<std::size_t>(bins[static_cast<std::size_t>(i)])] / static_cast<double>(n));
+    w[i] =
+        static_cast<Scalar>(cdf[static_cast<std::size_t>(bins[static_cast<std::size_t>(i)])] / static_cast<double>(n));
   return w;
 }
 
@@ -101,8 +102,8 @@ Expected<CpsResult<typename Derived::Scalar>> curvature_point_sampling_with_scor
     const Eigen::Array<Scalar, Eigen::Dynamic, 1> w2 = w.square();
     // Virtual seed at the mean: the first pick maximises ||p - mean|| * w.
     detail::FpsScratch<Scalar> scratch;
-    detail::farthest_point_kernel<Scalar>(points, mean, &w2, -1, /*keep_seed=*/false, k, result.indices, result.scores, scratch,
-                                          box_lo, box_hi);
+    detail::farthest_point_kernel<Scalar>(points, mean, &w2, -1, /*keep_seed=*/false, k, result.indices, result.scores,
+                                          scratch, box_lo, box_hi);
     return result;
   }
 

@@ -38,8 +38,8 @@ namespace heatpose {
 /// needed for a meaningful value, smaller is an error). Searches `tree` if given (it must
 /// index `points`), else a UniformGrid (or a KdTree it builds, see the file comment). Errors (InvalidArgument): no points, knn < 3, non-finite points.
 template <typename Scalar>
-Expected<Eigen::Matrix<Scalar, Eigen::Dynamic, 1>> point_curvature(const Eigen::Matrix<Scalar, 3, Eigen::Dynamic>& points,
-                                                                   int knn = 30, const KdTree<Scalar>* tree = nullptr) {
+Expected<Eigen::Matrix<Scalar, Eigen::Dynamic, 1>> point_curvature(
+    const Eigen::Matrix<Scalar, 3, Eigen::Dynamic>& points, int knn = 30, const KdTree<Scalar>* tree = nullptr) {
   if (points.cols() == 0) return Error{ErrorCode::InvalidArgument, "point_curvature: no points"};
   if (knn < 3) return Error{ErrorCode::InvalidArgument, "point_curvature: knn must be >= 3"};
   if (!points.allFinite()) return Error{ErrorCode::InvalidArgument, "point_curvature: non-finite point"};
@@ -60,7 +60,8 @@ Expected<Eigen::Matrix<Scalar, Eigen::Dynamic, 1>> point_curvature(const Eigen::
     const UniformGrid<Scalar> grid(points, std::max(1, knn / 2));
     // A kd-tree query evaluates ~4-5 k points; keep the grid unless its blocks are far fuller.
     if (grid.size() > 0 && grid.k_nearest_cost() <= 16.0 * knn + 64.0) {
-      grid.for_each_k_nearest(knn, accumulate(grid.coordinates(0), grid.coordinates(1), grid.coordinates(2), grid.order()));
+      grid.for_each_k_nearest(knn,
+                              accumulate(grid.coordinates(0), grid.coordinates(1), grid.coordinates(2), grid.order()));
       return curvature;
     }
   }

@@ -132,8 +132,9 @@ Status validate_sampling_input(const Eigen::MatrixBase<Derived>& points, Eigen::
   Scalar diagonal2 = 0;
   for (int r = 0; r < 3; ++r) diagonal2 += (hi(r) - lo(r)) * (hi(r) - lo(r));
   if (!std::isfinite(static_cast<double>(diagonal2)))
-    return Status(ErrorCode::InvalidArgument,
-                  std::string(who) + ": the points' coordinate range overflows their squared distances (scale them down)");
+    return Status(
+        ErrorCode::InvalidArgument,
+        std::string(who) + ": the points' coordinate range overflows their squared distances (scale them down)");
   if (box_lo) *box_lo = lo;  // the bounding box, for callers that need it (the FPS seed)
   if (box_hi) *box_hi = hi;
   return Status::ok();
@@ -194,11 +195,17 @@ Expected<std::vector<Eigen::Index>> farthest_point_sampling(const Eigen::MatrixB
 /// Compiled mode (CMake HEATPOSE_COMPILED=ON, which gives users HEATPOSE_COMPILED_LIBRARY=1):
 /// these instantiations, for S = float and double, are compiled once into heatpose_compiled
 /// (src/), and user translation units only declare them. EXTERN is `extern` or empty.
-#define HEATPOSE_INSTANTIATE_FPS(EXTERN, S) \
-  EXTERN template Expected<FpsResult<S>> farthest_point_sampling_with_distances(const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, Eigen::Index, const FpsOptions&, FpsWorkspace<S>&); \
-  EXTERN template Expected<FpsResult<S>> farthest_point_sampling_with_distances(const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, Eigen::Index, const FpsOptions&); \
-  EXTERN template Expected<std::vector<Eigen::Index>> farthest_point_sampling(const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, Eigen::Index, const FpsOptions&, FpsWorkspace<S>&); \
-  EXTERN template Expected<std::vector<Eigen::Index>> farthest_point_sampling(const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, Eigen::Index, const FpsOptions&);
+#define HEATPOSE_INSTANTIATE_FPS(EXTERN, S)                                                            \
+  EXTERN template Expected<FpsResult<S>> farthest_point_sampling_with_distances(                       \
+      const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, Eigen::Index, const FpsOptions&,  \
+      FpsWorkspace<S>&);                                                                               \
+  EXTERN template Expected<FpsResult<S>> farthest_point_sampling_with_distances(                       \
+      const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, Eigen::Index, const FpsOptions&); \
+  EXTERN template Expected<std::vector<Eigen::Index>> farthest_point_sampling(                         \
+      const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, Eigen::Index, const FpsOptions&,  \
+      FpsWorkspace<S>&);                                                                               \
+  EXTERN template Expected<std::vector<Eigen::Index>> farthest_point_sampling(                         \
+      const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, Eigen::Index, const FpsOptions&);
 #if HEATPOSE_COMPILED_LIBRARY
 HEATPOSE_INSTANTIATE_FPS(extern, float)
 HEATPOSE_INSTANTIATE_FPS(extern, double)

@@ -62,11 +62,12 @@ constexpr Eigen::Index kMaxSurfaceSamples = Eigen::Index(1) << 28;
 /// non-finite vertices, zero total area.
 template <typename Scalar>
 Expected<SurfaceSamples<Scalar>> sample_surface(const Mesh<Scalar>& mesh, Eigen::Index count,
-                                               const SurfaceSampleOptions& options = SurfaceSampleOptions()) {
+                                                const SurfaceSampleOptions& options = SurfaceSampleOptions()) {
   if (count < 0) return Error{ErrorCode::InvalidArgument, "sample_surface: count must be >= 0"};
   if (count > kMaxSurfaceSamples)
-    return Error{ErrorCode::InvalidArgument, "sample_surface: count " + std::to_string(count) + " exceeds the maximum " +
-                                                 std::to_string(kMaxSurfaceSamples) + " (2^28 samples)"};
+    return Error{ErrorCode::InvalidArgument, "sample_surface: count " + std::to_string(count) +
+                                                 " exceeds the maximum " + std::to_string(kMaxSurfaceSamples) +
+                                                 " (2^28 samples)"};
   if (mesh.faces.cols() == 0) return Error{ErrorCode::InvalidArgument, "sample_surface: the mesh has no faces"};
   const Eigen::Index num_vertices = mesh.vertices.cols();
   for (Eigen::Index i = 0; i < mesh.faces.size(); ++i)
@@ -76,7 +77,7 @@ Expected<SurfaceSamples<Scalar>> sample_surface(const Mesh<Scalar>& mesh, Eigen:
     if (!std::isfinite(mesh.vertices.data()[i]))
       return Error{ErrorCode::InvalidArgument, "sample_surface: non-finite vertex"};
   // Corners of face f in double (element loops: no Eigen expression family to compile).
-  auto corners = [&mesh](Eigen::Index f, double (&v)[3][3]) {
+  auto corners = [&mesh](Eigen::Index f, double(&v)[3][3]) {
     for (int k = 0; k < 3; ++k)
       for (int r = 0; r < 3; ++r) v[k][r] = static_cast<double>(mesh.vertices(r, mesh.faces(k, f)));
   };

@@ -110,8 +110,7 @@ Expected<Pose<Scalar>> epnp(const Eigen::MatrixBase<D3>& points, const Eigen::Ma
     const RefineResult<double> first = refine_lm(pb, pose, lm);
     pose = first.pose;
     if (disambiguate) {
-      const RefineResult<double> second =
-          refine_lm(pb, planar_mirror_pose(pose, info.normal, info.centroid), lm);
+      const RefineResult<double> second = refine_lm(pb, planar_mirror_pose(pose, info.normal, info.centroid), lm);
       if (second.pose.is_finite() && second.final_cost < first.final_cost) pose = second.pose;
     }
   }
@@ -136,8 +135,10 @@ Expected<Pose<Scalar>> epnp(const Eigen::MatrixBase<D3>& points, const Eigen::Ma
 /// Compiled mode (CMake HEATPOSE_COMPILED=ON, which gives users HEATPOSE_COMPILED_LIBRARY=1):
 /// these instantiations, for S = float and double, are compiled once into heatpose_compiled
 /// (src/), and user translation units only declare them. EXTERN is `extern` or empty.
-#define HEATPOSE_INSTANTIATE_EPNP(EXTERN, S) \
-  EXTERN template Expected<Pose<S>> epnp(const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, const Eigen::MatrixBase<Eigen::Matrix<S, 2, Eigen::Dynamic>>&, const PinholeCamera<S>&, const EpnpOptions<S>&);
+#define HEATPOSE_INSTANTIATE_EPNP(EXTERN, S)                                                            \
+  EXTERN template Expected<Pose<S>> epnp(const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, \
+                                         const Eigen::MatrixBase<Eigen::Matrix<S, 2, Eigen::Dynamic>>&, \
+                                         const PinholeCamera<S>&, const EpnpOptions<S>&);
 #if HEATPOSE_COMPILED_LIBRARY
 HEATPOSE_INSTANTIATE_EPNP(extern, float)
 HEATPOSE_INSTANTIATE_EPNP(extern, double)

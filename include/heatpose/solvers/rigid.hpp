@@ -38,13 +38,13 @@ Expected<SimilarityTransform<double>> solver_align(const char* who, const Eigen:
                                                    const Eigen::MatrixBase<DD>& dst, const DW* weights,
                                                    bool with_scale) {
   const std::string name(who);
-  if (src.rows() != 3 || dst.rows() != 3)
-    return Error{ErrorCode::InvalidArgument, name + ": src and dst must be 3xN"};
+  if (src.rows() != 3 || dst.rows() != 3) return Error{ErrorCode::InvalidArgument, name + ": src and dst must be 3xN"};
   if (src.cols() != dst.cols())
     return Error{ErrorCode::InvalidArgument, name + ": " + std::to_string(src.cols()) + " src points but " +
                                                  std::to_string(dst.cols()) + " dst points"};
   if (src.cols() < 3)
-    return Error{ErrorCode::InvalidArgument, name + ": needs at least 3 point pairs, got " + std::to_string(src.cols())};
+    return Error{ErrorCode::InvalidArgument,
+                 name + ": needs at least 3 point pairs, got " + std::to_string(src.cols())};
   if (const Eigen::Index bad = first_nonfinite_column(src); bad >= 0)
     return Error{ErrorCode::InvalidArgument, name + ": src point " + std::to_string(bad) + " is not finite"};
   if (const Eigen::Index bad = first_nonfinite_column(dst); bad >= 0)
@@ -63,8 +63,7 @@ Expected<SimilarityTransform<double>> solver_align(const char* who, const Eigen:
   SimilarityTransform<double> out;
   const RigidFitFailure f = solver_rigid_fit(s.data(), d.data(), weights ? w.data() : nullptr, nullptr,
                                              static_cast<int>(s.cols()), with_scale, out.pose, &out.scale);
-  if (f == RigidFitFailure::NonPositiveWeights)
-    return Error{ErrorCode::InvalidArgument, name + ": " + to_string(f)};
+  if (f == RigidFitFailure::NonPositiveWeights) return Error{ErrorCode::InvalidArgument, name + ": " + to_string(f)};
   if (f != RigidFitFailure::None) return Error{ErrorCode::Degenerate, name + ": " + to_string(f)};
   return out;
 }
@@ -89,7 +88,8 @@ bool kabsch_fit(const double* src, const double* dst, const double* weights, con
 /// Rigid alignment dst ~= R src + t (3xN each, N >= 3, not collinear). Degenerate for
 /// coincident or collinear points; InvalidArgument for non-finite input.
 template <typename DS, typename DD>
-Expected<Pose<typename DS::Scalar>> kabsch(const Eigen::MatrixBase<DS>& points_src, const Eigen::MatrixBase<DD>& points_dst) {
+Expected<Pose<typename DS::Scalar>> kabsch(const Eigen::MatrixBase<DS>& points_src,
+                                           const Eigen::MatrixBase<DD>& points_dst) {
   using Scalar = typename DS::Scalar;
   const auto r = detail::solver_align<DS, DD, Eigen::VectorXd>("kabsch", points_src, points_dst, nullptr, false);
   if (!r) return r.error();
@@ -98,7 +98,8 @@ Expected<Pose<typename DS::Scalar>> kabsch(const Eigen::MatrixBase<DS>& points_s
 
 /// Weighted rigid alignment; `weights`: N values >= 0 with a positive sum.
 template <typename DS, typename DD, typename DW>
-Expected<Pose<typename DS::Scalar>> kabsch(const Eigen::MatrixBase<DS>& points_src, const Eigen::MatrixBase<DD>& points_dst,
+Expected<Pose<typename DS::Scalar>> kabsch(const Eigen::MatrixBase<DS>& points_src,
+                                           const Eigen::MatrixBase<DD>& points_dst,
                                            const Eigen::MatrixBase<DW>& weights) {
   using Scalar = typename DS::Scalar;
   Eigen::VectorXd w(weights.size());
@@ -112,10 +113,9 @@ Expected<Pose<typename DS::Scalar>> kabsch(const Eigen::MatrixBase<DS>& points_s
 /// (`weights` null = all 1). Call it qualified (`heatpose::umeyama`): on Eigen arguments,
 /// argument-dependent lookup also finds `Eigen::umeyama`.
 template <typename DS, typename DD>
-Expected<SimilarityTransform<typename DS::Scalar>> umeyama(const Eigen::MatrixBase<DS>& points_src,
-                                                           const Eigen::MatrixBase<DD>& points_dst,
-                                                           bool with_scale = true,
-                                                           const Eigen::Matrix<typename DS::Scalar, Eigen::Dynamic, 1>* weights = nullptr) {
+Expected<SimilarityTransform<typename DS::Scalar>> umeyama(
+    const Eigen::MatrixBase<DS>& points_src, const Eigen::MatrixBase<DD>& points_dst, bool with_scale = true,
+    const Eigen::Matrix<typename DS::Scalar, Eigen::Dynamic, 1>* weights = nullptr) {
   using Scalar = typename DS::Scalar;
   Eigen::VectorXd w;
   if (weights) w = weights->template cast<double>();

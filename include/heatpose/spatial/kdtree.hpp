@@ -209,9 +209,7 @@ class KdTree {
   int depth() const { return depth_; }
 
  private:
-  Scalar squared_distance(Eigen::Index i, const Vector3& q) const {
-    return squared_distance(i, q[0], q[1], q[2]);
-  }
+  Scalar squared_distance(Eigen::Index i, const Vector3& q) const { return squared_distance(i, q[0], q[1], q[2]); }
   // Eigen's own 3-vector reduction: distances are bit-identical to what callers compute as
   // (p.col(i) - q).squaredNorm() (its summation order depends on Scalar and the SIMD target:
   // x^2 + (y^2 + z^2) for float, (x^2 + y^2) + z^2 for double with SSE2).
@@ -220,8 +218,8 @@ class KdTree {
     return Vector3(coords_[j] - qx, coords_[stride_ + j] - qy, coords_[2 * stride_ + j] - qz).squaredNorm();
   }
   struct Node {
-    Vector3 lo, hi;  // bounding box of the node's points (finite coordinates only)
-    Eigen::Index begin, end;  // range in coords_/order_
+    Vector3 lo, hi;            // bounding box of the node's points (finite coordinates only)
+    Eigen::Index begin, end;   // range in coords_/order_
     std::int32_t left, right;  // children, -1 for a leaf
   };
   struct StackEntry {
@@ -289,7 +287,8 @@ class KdTree {
       if (!set.reaches(entry.bound)) continue;
       const Node& node = nodes_[static_cast<std::size_t>(entry.node)];
       if (node.left < 0) {
-        for (Eigen::Index i = node.begin; i < node.end; ++i) set.add(i, squared_distance(i, query[0], query[1], query[2]));
+        for (Eigen::Index i = node.begin; i < node.end; ++i)
+          set.add(i, squared_distance(i, query[0], query[1], query[2]));
         continue;
       }
       const Scalar da = node_bound<Set::kFarthest>(nodes_[static_cast<std::size_t>(node.left)], query);

@@ -115,7 +115,7 @@ typename Derived::Scalar point_diameter(const Eigen::MatrixBase<Derived>& points
     d2_out = d2;
     return best;
   };
-  const Scalar dirs[13][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {1, 1, 0}, {1, -1, 0}, {1, 0, 1}, {1, 0, -1},
+  const Scalar dirs[13][3] = {{1, 0, 0}, {0, 1, 0},  {0, 0, 1}, {1, 1, 0},  {1, -1, 0}, {1, 0, 1}, {1, 0, -1},
                               {0, 1, 1}, {0, 1, -1}, {1, 1, 1}, {1, 1, -1}, {1, -1, 1}, {-1, 1, 1}};
   Scalar best2 = 0;
   for (const auto& d : dirs) {

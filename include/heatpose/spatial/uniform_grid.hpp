@@ -448,7 +448,8 @@ class UniformGrid {
       if (h > 0) {
         for (int r = 0; r < 3; ++r)
           dims_[r] = std::max(1, std::min(1024, static_cast<int>(std::ceil(static_cast<double>(extent[r]) / h))));
-        while (static_cast<std::size_t>(dims_[0]) * static_cast<std::size_t>(dims_[1]) * static_cast<std::size_t>(dims_[2]) >
+        while (static_cast<std::size_t>(dims_[0]) * static_cast<std::size_t>(dims_[1]) *
+                   static_cast<std::size_t>(dims_[2]) >
                max_cells) {
           h *= 1.25;
           for (int r = 0; r < 3; ++r)

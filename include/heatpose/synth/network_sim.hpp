@@ -29,15 +29,15 @@ namespace synth {
 
 template <typename Scalar>
 struct NetworkSimOptions {
-  Scalar position_noise_px = Scalar(1);    ///< std of the peak position, crop px (per axis)
-  Scalar sigma_scale = Scalar(1);          ///< predicted blob sigma = training sigma * this
-  Scalar amplitude_min = Scalar(0.6);      ///< peak value ~ U(min, max) for a good keypoint
+  Scalar position_noise_px = Scalar(1);  ///< std of the peak position, crop px (per axis)
+  Scalar sigma_scale = Scalar(1);        ///< predicted blob sigma = training sigma * this
+  Scalar amplitude_min = Scalar(0.6);    ///< peak value ~ U(min, max) for a good keypoint
   Scalar amplitude_max = Scalar(1.0);
-  Scalar outlier_rate = Scalar(0);         ///< P(strongest peak at a random wrong place)
-  Scalar spurious_peak_rate = Scalar(0);   ///< P(an extra, weaker peak elsewhere)
-  Scalar missing_rate = Scalar(0);         ///< P(no peak at all: a flat, noisy map)
-  Scalar occluded_amplitude = Scalar(0.3); ///< amplitude factor for self-occluded keypoints
-  Scalar background_noise = Scalar(0.01);  ///< std of additive noise (the map is clamped >= 0)
+  Scalar outlier_rate = Scalar(0);          ///< P(strongest peak at a random wrong place)
+  Scalar spurious_peak_rate = Scalar(0);    ///< P(an extra, weaker peak elsewhere)
+  Scalar missing_rate = Scalar(0);          ///< P(no peak at all: a flat, noisy map)
+  Scalar occluded_amplitude = Scalar(0.3);  ///< amplitude factor for self-occluded keypoints
+  Scalar background_noise = Scalar(0.01);   ///< std of additive noise (the map is clamped >= 0)
 };
 
 /// What was drawn for one keypoint (ground truth for tests and reports).
@@ -112,7 +112,8 @@ std::vector<SimulatedKeypoint<Scalar>> simulate_heatmaps(const Eigen::MatrixBase
     if (options.background_noise > 0)
       for (TensorIndex v = 0; v < height; ++v)
         for (TensorIndex u = 0; u < width; ++u)
-          map(v, u) = std::max(0.f, map(v, u) + static_cast<float>(gauss(rng) * static_cast<double>(options.background_noise)));
+          map(v, u) =
+              std::max(0.f, map(v, u) + static_cast<float>(gauss(rng) * static_cast<double>(options.background_noise)));
   }
   return drawn;
 }

@@ -35,18 +35,18 @@ struct RasterOptions {
   Scalar near_plane = Scalar(1);  ///< triangles with a vertex at z < near are skipped
   /// Direction towards the light, camera frame (need not be normalised).
   Eigen::Matrix<Scalar, 3, 1> light_direction = Eigen::Matrix<Scalar, 3, 1>(Scalar(-0.3), Scalar(-0.5), Scalar(-1));
-  Scalar ambient = Scalar(0.25);   ///< shade = ambient + (1 - ambient) |n . l|
-  std::uint8_t background = 40;    ///< grey level where no surface is hit
+  Scalar ambient = Scalar(0.25);  ///< shade = ambient + (1 - ambient) |n . l|
+  std::uint8_t background = 40;   ///< grey level where no surface is hit
 };
 
 /// Row-major images, width x height. `depth` is 0 and `face` is -1 where nothing is hit.
 struct RenderedView {
   int width = 0;
   int height = 0;
-  std::vector<float> depth;          ///< camera-frame z, model units
-  std::vector<std::uint8_t> mask;    ///< 255 on the object, 0 elsewhere
-  std::vector<int> face;             ///< index of the visible triangle
-  std::vector<std::uint8_t> shade;   ///< Lambert-shaded grey image
+  std::vector<float> depth;         ///< camera-frame z, model units
+  std::vector<std::uint8_t> mask;   ///< 255 on the object, 0 elsewhere
+  std::vector<int> face;            ///< index of the visible triangle
+  std::vector<std::uint8_t> shade;  ///< Lambert-shaded grey image
 
   float depth_at(int u, int v) const { return depth[static_cast<std::size_t>(v * width + u)]; }
   /// The depth image as a [H, W] view (valid while this object lives).
@@ -135,8 +135,8 @@ Expected<RenderedView> render_mesh(const Eigen::Matrix<Scalar, 3, Eigen::Dynamic
         const Scalar w2 = Scalar(1) - w0 - w1;
         if (w0 < 0 || w1 < 0 || w2 < 0) continue;
         const Scalar z = Scalar(1) / (w0 * iza + w1 * izb + w2 * izc);
-        const std::size_t i = static_cast<std::size_t>(v) * static_cast<std::size_t>(options.width) +
-                              static_cast<std::size_t>(u);
+        const std::size_t i =
+            static_cast<std::size_t>(v) * static_cast<std::size_t>(options.width) + static_cast<std::size_t>(u);
         if (z < zbuffer[i]) {
           zbuffer[i] = z;
           view.depth[i] = static_cast<float>(z);
@@ -171,11 +171,13 @@ Expected<RenderedView> render_mesh(const Eigen::Matrix<Scalar, 3, Eigen::Dynamic
   double lo_u = 0, hi_u = options.width - 1, lo_v = 0, hi_v = options.height - 1;
   for (int v = 0; v < options.height; ++v)
     for (int u = 0; u < options.width; ++u) {
-      const std::size_t i = static_cast<std::size_t>(v) * static_cast<std::size_t>(options.width) + static_cast<std::size_t>(u);
+      const std::size_t i =
+          static_cast<std::size_t>(v) * static_cast<std::size_t>(options.width) + static_cast<std::size_t>(u);
       if (!camera.undistort_point(Eigen::Matrix<Scalar, 2, 1>(static_cast<Scalar>(u), static_cast<Scalar>(v)), rays[i]))
         continue;
       has_ray[i] = 1;
-      const double iu = static_cast<double>(k.fx * rays[i].x() + k.cx), iv = static_cast<double>(k.fy * rays[i].y() + k.cy);
+      const double iu = static_cast<double>(k.fx * rays[i].x() + k.cx),
+                   iv = static_cast<double>(k.fy * rays[i].y() + k.cy);
       lo_u = std::min(lo_u, iu), hi_u = std::max(hi_u, iu), lo_v = std::min(lo_v, iv), hi_v = std::max(hi_v, iv);
     }
   // The pinhole canvas: every ray's ideal px, 2 px margin, at most 4x the image per side.
@@ -210,7 +212,8 @@ Expected<RenderedView> render_mesh(const Eigen::Matrix<Scalar, 3, Eigen::Dynamic
     const long cu = std::lround(static_cast<double>(shifted.fx * rays[i].x() + shifted.cx));
     const long cv = std::lround(static_cast<double>(shifted.fy * rays[i].y() + shifted.cy));
     if (cu < 0 || cv < 0 || cu >= base->width || cv >= base->height) continue;
-    const std::size_t j = static_cast<std::size_t>(cv) * static_cast<std::size_t>(base->width) + static_cast<std::size_t>(cu);
+    const std::size_t j =
+        static_cast<std::size_t>(cv) * static_cast<std::size_t>(base->width) + static_cast<std::size_t>(cu);
     const int f = base->face[j];
     if (f < 0) continue;
     // The face's plane n . p = offset met by the ray p = z (x, y, 1).
@@ -233,7 +236,8 @@ Expected<RenderedView> render_mesh(const Eigen::Matrix<Scalar, 3, Eigen::Dynamic
 /// e.g. heatpose::Mesh<Scalar>.
 template <typename MeshT, typename Scalar, template <typename> class CameraT>
 auto render_mesh(const MeshT& mesh, const Pose<Scalar>& cam_T_obj, const CameraT<Scalar>& camera,
-                 const RasterOptions<Scalar>& options = {}) -> decltype(mesh.vertices, mesh.faces, Expected<RenderedView>(Error{})) {
+                 const RasterOptions<Scalar>& options = {})
+    -> decltype(mesh.vertices, mesh.faces, Expected<RenderedView>(Error{})) {
   return render_mesh<Scalar>(mesh.vertices, mesh.faces, cam_T_obj, camera, options);
 }
 

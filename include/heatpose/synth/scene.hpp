@@ -30,31 +30,31 @@ namespace synth {
 
 template <typename Scalar>
 struct SceneOptions {
-  RasterOptions<Scalar> render;               ///< image size, lighting
-  Scalar z_min = Scalar(600);                 ///< object distance range, model units (mm)
+  RasterOptions<Scalar> render;  ///< image size, lighting
+  Scalar z_min = Scalar(600);    ///< object distance range, model units (mm)
   Scalar z_max = Scalar(1100);
-  Scalar lateral = Scalar(0.15);              ///< |x|, |y| of the object origin <= lateral * z
-  Scalar box_jitter = Scalar(0.05);           ///< detection error, fraction of the box size
-  Scalar crop_padding = Scalar(1.15);         ///< crop = jittered box * padding, square
-  NetworkSimOptions<Scalar> network;          ///< what the simulated network gets wrong
-  Scalar occlusion_tolerance = Scalar(2);     ///< model units, for self-occlusion tests
-  double depth_noise_at_1000 = 1.5;           ///< depth std at 1000 units (grows with z^2)
-  double depth_dropout = 0.02;                ///< fraction of depth pixels lost
-  int max_attempts = 20;                      ///< resample poses that leave the image
+  Scalar lateral = Scalar(0.15);           ///< |x|, |y| of the object origin <= lateral * z
+  Scalar box_jitter = Scalar(0.05);        ///< detection error, fraction of the box size
+  Scalar crop_padding = Scalar(1.15);      ///< crop = jittered box * padding, square
+  NetworkSimOptions<Scalar> network;       ///< what the simulated network gets wrong
+  Scalar occlusion_tolerance = Scalar(2);  ///< model units, for self-occlusion tests
+  double depth_noise_at_1000 = 1.5;        ///< depth std at 1000 units (grows with z^2)
+  double depth_dropout = 0.02;             ///< fraction of depth pixels lost
+  int max_attempts = 20;                   ///< resample poses that leave the image
 };
 
 template <typename Scalar>
 struct SyntheticFrame {
   using Matrix2X = Eigen::Matrix<Scalar, 2, Eigen::Dynamic>;
-  Pose<Scalar> cam_T_obj;                          ///< ground truth
-  RenderedView view;                               ///< depth (noisy), mask, shade
-  std::vector<float> clean_depth;                  ///< depth before sensor noise
-  Box<Scalar> box;                                 ///< jittered detection, image px
-  CropTransform<Scalar> crop;                      ///< box -> network input
-  Matrix2X keypoints_image;                        ///< true projections, image px
-  Matrix2X keypoints_crop;                         ///< true projections, crop px
-  std::vector<bool> occluded;                      ///< self-occluded keypoints
-  std::vector<float> heatmaps;                     ///< [K, H, W], contiguous
+  Pose<Scalar> cam_T_obj;          ///< ground truth
+  RenderedView view;               ///< depth (noisy), mask, shade
+  std::vector<float> clean_depth;  ///< depth before sensor noise
+  Box<Scalar> box;                 ///< jittered detection, image px
+  CropTransform<Scalar> crop;      ///< box -> network input
+  Matrix2X keypoints_image;        ///< true projections, image px
+  Matrix2X keypoints_crop;         ///< true projections, crop px
+  std::vector<bool> occluded;      ///< self-occluded keypoints
+  std::vector<float> heatmaps;     ///< [K, H, W], contiguous
   int num_keypoints = 0, heatmap_height = 0, heatmap_width = 0;
   std::vector<SimulatedKeypoint<Scalar>> simulated;
 
@@ -114,7 +114,8 @@ Expected<SyntheticFrame<Scalar>> make_frame(const Eigen::Matrix<Scalar, 3, Eigen
     frame.num_keypoints = static_cast<int>(keypoints_3d.cols());
     frame.heatmap_height = codec.heatmap_height;
     frame.heatmap_width = codec.heatmap_width;
-    frame.heatmaps.assign(static_cast<std::size_t>(frame.num_keypoints) * static_cast<std::size_t>(codec.heatmap_height) *
+    frame.heatmaps.assign(static_cast<std::size_t>(frame.num_keypoints) *
+                              static_cast<std::size_t>(codec.heatmap_height) *
                               static_cast<std::size_t>(codec.heatmap_width),
                           0.f);
     Eigen::Matrix<Scalar, 2, Eigen::Dynamic> kp_heatmap(2, keypoints_3d.cols());

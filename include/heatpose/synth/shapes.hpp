@@ -98,8 +98,10 @@ Mesh<Scalar> box(const Eigen::Matrix<Scalar, 3, 1>& size, double max_edge = 0) {
           const int a = grid[static_cast<std::size_t>(j * (nu + 1) + i)], c = a + 1;
           const int d = grid[static_cast<std::size_t>((j + 1) * (nu + 1) + i)], e = d + 1;
           // (u, v, axis) is right-handed, so u-then-v is counter-clockwise seen from +axis.
-          if (sign > 0) b.quad(a, c, e, d);
-          else b.quad(a, d, e, c);
+          if (sign > 0)
+            b.quad(a, c, e, d);
+          else
+            b.quad(a, d, e, c);
         }
     }
   }
@@ -122,8 +124,8 @@ Mesh<Scalar> uv_sphere(Scalar radius, int segments = 32, int rings = 16) {
       const double st = pole ? 0.0 : std::sin(theta);
       const double ct = r == 0 ? 1.0 : (r == rings ? -1.0 : std::cos(theta));
       idx.push_back(b.add(Eigen::Matrix<Scalar, 3, 1>(static_cast<Scalar>(radius * st * std::cos(phi)),
-                                                       static_cast<Scalar>(radius * st * std::sin(phi)),
-                                                       static_cast<Scalar>(radius * ct))));
+                                                      static_cast<Scalar>(radius * st * std::sin(phi)),
+                                                      static_cast<Scalar>(radius * ct))));
     }
   }
   for (int r = 0; r < rings; ++r)
@@ -148,14 +150,15 @@ Mesh<Scalar> cylinder(Scalar radius, Scalar height, int segments = 32, int stack
     for (int s = 0; s < segments; ++s) {
       const double phi = 2 * pi * s / segments;
       idx.push_back(b.add(Eigen::Matrix<Scalar, 3, 1>(static_cast<Scalar>(radius * std::cos(phi)),
-                                                       static_cast<Scalar>(radius * std::sin(phi)),
-                                                       -height / 2 + height * Scalar(k) / Scalar(stacks))));
+                                                      static_cast<Scalar>(radius * std::sin(phi)),
+                                                      -height / 2 + height * Scalar(k) / Scalar(stacks))));
     }
   for (int k = 0; k < stacks; ++k)
     for (int s = 0; s < segments; ++s) {
       const int s1 = (s + 1) % segments;
       b.quad(idx[static_cast<std::size_t>(k * segments + s)], idx[static_cast<std::size_t>(k * segments + s1)],
-             idx[static_cast<std::size_t>((k + 1) * segments + s1)], idx[static_cast<std::size_t>((k + 1) * segments + s)]);
+             idx[static_cast<std::size_t>((k + 1) * segments + s1)],
+             idx[static_cast<std::size_t>((k + 1) * segments + s)]);
     }
   const int bottom = b.add(Eigen::Matrix<Scalar, 3, 1>(0, 0, -height / 2));
   const int top = b.add(Eigen::Matrix<Scalar, 3, 1>(0, 0, height / 2));
@@ -192,7 +195,8 @@ Mesh<Scalar> torus(Scalar major_radius, Scalar minor_radius, int major_segments 
 
 /// `mesh` with every vertex mapped to R v + t (normals rotated).
 template <typename Scalar>
-Mesh<Scalar> transformed(Mesh<Scalar> mesh, const Eigen::Matrix<Scalar, 3, 3>& R, const Eigen::Matrix<Scalar, 3, 1>& t) {
+Mesh<Scalar> transformed(Mesh<Scalar> mesh, const Eigen::Matrix<Scalar, 3, 3>& R,
+                         const Eigen::Matrix<Scalar, 3, 1>& t) {
   mesh.vertices = (R * mesh.vertices).colwise() + t;
   if (mesh.has_normals()) mesh.normals = R * mesh.normals;
   return mesh;
@@ -227,9 +231,9 @@ Mesh<Scalar> demo_object() {
   m = merged(m, transformed(box<Scalar>(V(70, 62, 24), 6.0), I, V(-40, 0, -86)));
   m = merged(m, transformed(uv_sphere<Scalar>(Scalar(11), 24, 12), I, V(-45, 27, 62)));
   m = merged(m, transformed(box<Scalar>(V(16, 10, 12), 4.0), I, V(25, 29, 52)));
-  m = merged(m, transformed(torus<Scalar>(Scalar(10), Scalar(3.5), 32, 10),
-                            Eigen::AngleAxis<Scalar>(Scalar(1.5707963267948966), V::UnitX()).toRotationMatrix(),
-                            V(2, 0, -2)));
+  m = merged(
+      m, transformed(torus<Scalar>(Scalar(10), Scalar(3.5), 32, 10),
+                     Eigen::AngleAxis<Scalar>(Scalar(1.5707963267948966), V::UnitX()).toRotationMatrix(), V(2, 0, -2)));
   const V centre = (m.vertices.rowwise().minCoeff() + m.vertices.rowwise().maxCoeff()) / Scalar(2);
   m.vertices.colwise() -= centre;
   return m;

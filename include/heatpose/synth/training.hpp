@@ -37,28 +37,28 @@ namespace synth {
 
 template <typename Scalar>
 struct TrainingSampleOptions {
-  Scalar z_min = Scalar(600);         ///< object distance range, model units (mm)
+  Scalar z_min = Scalar(600);  ///< object distance range, model units (mm)
   Scalar z_max = Scalar(1100);
-  Scalar lateral = Scalar(0.15);      ///< |x|, |y| of the object origin <= lateral * z
-  Scalar box_jitter = Scalar(0.1);    ///< detection error, fraction of the box size
-  Scalar crop_padding = Scalar(1.15); ///< crop = jittered box * padding, square
-  int image_width = 640;              ///< the camera image the box must stay inside
+  Scalar lateral = Scalar(0.15);       ///< |x|, |y| of the object origin <= lateral * z
+  Scalar box_jitter = Scalar(0.1);     ///< detection error, fraction of the box size
+  Scalar crop_padding = Scalar(1.15);  ///< crop = jittered box * padding, square
+  int image_width = 640;               ///< the camera image the box must stay inside
   int image_height = 480;
   Scalar ambient_min = Scalar(0.15);  ///< shade = ambient + (1 - ambient) |n . l|, ambient uniform in range
   Scalar ambient_max = Scalar(0.45);
   Scalar background_noise = Scalar(10);  ///< per-pixel noise of the background, grey levels (std)
-  bool canonical_z_symmetry = false;  ///< see the file comment
-  int max_attempts = 50;              ///< resample poses whose box leaves the image
+  bool canonical_z_symmetry = false;     ///< see the file comment
+  int max_attempts = 50;                 ///< resample poses whose box leaves the image
 };
 
 template <typename Scalar>
 struct TrainingSample {
-  Pose<Scalar> cam_T_obj;                              ///< ground truth (canonical if asked)
-  Box<Scalar> box;                                     ///< jittered detection, image px
-  CropTransform<Scalar> crop;                          ///< box -> network input
-  int width = 0, height = 0;                           ///< network input size
-  std::vector<std::uint8_t> rgb;                       ///< [height, width, 3] crop image
-  std::vector<std::uint8_t> mask;                      ///< [height, width], 255 on the object
+  Pose<Scalar> cam_T_obj;                                   ///< ground truth (canonical if asked)
+  Box<Scalar> box;                                          ///< jittered detection, image px
+  CropTransform<Scalar> crop;                               ///< box -> network input
+  int width = 0, height = 0;                                ///< network input size
+  std::vector<std::uint8_t> rgb;                            ///< [height, width, 3] crop image
+  std::vector<std::uint8_t> mask;                           ///< [height, width], 255 on the object
   Eigen::Matrix<Scalar, 2, Eigen::Dynamic> keypoints_crop;  ///< true projections, crop px
 };
 
@@ -79,7 +79,7 @@ Pose<Scalar> canonical_z_symmetric_pose(const Pose<Scalar>& cam_T_obj) {
   using Matrix3 = Eigen::Matrix<Scalar, 3, 3>;
   Matrix3 R = cam_T_obj.R;
   Eigen::Matrix<Scalar, 3, 1> camera_obj = -(R.transpose() * cam_T_obj.t);  // camera centre, object frame
-  if (camera_obj.z() < 0) {  // the mirror symmetry: a half turn about x
+  if (camera_obj.z() < 0) {                                                 // the mirror symmetry: a half turn about x
     Matrix3 flip = Matrix3::Identity();
     flip(1, 1) = flip(2, 2) = Scalar(-1);
     R = R * flip;
@@ -104,12 +104,12 @@ template <typename Scalar, typename Rng, template <typename> class CameraT>
 Expected<TrainingSample<Scalar>> make_training_sample(const Eigen::Matrix<Scalar, 3, Eigen::Dynamic>& vertices,
                                                       const Eigen::Matrix<int, 3, Eigen::Dynamic>& faces,
                                                       const Eigen::Matrix<Scalar, 3, Eigen::Dynamic>& keypoints_3d,
-                                                      const CameraT<Scalar>& camera, int input_width,
-                                                      int input_height, const TrainingSampleOptions<Scalar>& options,
-                                                      Rng& rng) {
+                                                      const CameraT<Scalar>& camera, int input_width, int input_height,
+                                                      const TrainingSampleOptions<Scalar>& options, Rng& rng) {
   using Vector3 = Eigen::Matrix<Scalar, 3, 1>;
   const char* fn = "make_training_sample";
-  if (vertices.cols() == 0 || faces.cols() == 0) return Error{ErrorCode::InvalidArgument, std::string(fn) + ": empty mesh"};
+  if (vertices.cols() == 0 || faces.cols() == 0)
+    return Error{ErrorCode::InvalidArgument, std::string(fn) + ": empty mesh"};
   if (!vertices.allFinite() || !keypoints_3d.allFinite())
     return Error{ErrorCode::InvalidArgument, std::string(fn) + ": vertices and keypoints_3d must be finite"};
   if (input_width < 8 || input_height < 8 || input_width > 4096 || input_height > 4096)
@@ -168,8 +168,10 @@ Expected<TrainingSample<Scalar>> make_training_sample(const Eigen::Matrix<Scalar
       albedo[c] = 0.45 + 0.55 * unit(rng);
       base[c] = 20 + 200 * unit(rng);
       const double a = (unit(rng) - 0.5) * 0.3, b = (unit(rng) - 0.5) * 0.3, phase = 6.283185307179586 * unit(rng);
-      col_sin[c].resize(static_cast<std::size_t>(input_width)), col_cos[c].resize(static_cast<std::size_t>(input_width));
-      row_sin[c].resize(static_cast<std::size_t>(input_height)), row_cos[c].resize(static_cast<std::size_t>(input_height));
+      col_sin[c].resize(static_cast<std::size_t>(input_width)),
+          col_cos[c].resize(static_cast<std::size_t>(input_width));
+      row_sin[c].resize(static_cast<std::size_t>(input_height)),
+          row_cos[c].resize(static_cast<std::size_t>(input_height));
       for (int x = 0; x < input_width; ++x) {
         col_sin[c][static_cast<std::size_t>(x)] = wave_amplitude * std::sin(a * x + phase);
         col_cos[c][static_cast<std::size_t>(x)] = wave_amplitude * std::cos(a * x + phase);
@@ -179,7 +181,8 @@ Expected<TrainingSample<Scalar>> make_training_sample(const Eigen::Matrix<Scalar
         row_cos[c][static_cast<std::size_t>(y)] = std::cos(b * y);
       }
     }
-    const double noise_scale = options.background_noise * std::sqrt(6.0) / 65536.0;  // std of (u1 + u2 - 1) is 1/sqrt(6)
+    const double noise_scale =
+        options.background_noise * std::sqrt(6.0) / 65536.0;  // std of (u1 + u2 - 1) is 1/sqrt(6)
     std::uint64_t bits = 0;
     int bits_left = 0;
     auto noise = [&]() {
@@ -197,9 +200,11 @@ Expected<TrainingSample<Scalar>> make_training_sample(const Eigen::Matrix<Scalar
         const auto x = static_cast<std::size_t>(col), y = static_cast<std::size_t>(r);
         const std::size_t p = y * static_cast<std::size_t>(input_width) + x;
         for (int c = 0; c < 3; ++c) {
-          const double value = s.mask[p] ? albedo[c] * view->shade[p]
-                                             : base[c] + col_sin[c][x] * row_cos[c][y] + col_cos[c][x] * row_sin[c][y] + noise();
-          s.rgb[3 * p + static_cast<std::size_t>(c)] = static_cast<std::uint8_t>(std::lround(std::clamp(value, 0.0, 255.0)));
+          const double value = s.mask[p]
+                                   ? albedo[c] * view->shade[p]
+                                   : base[c] + col_sin[c][x] * row_cos[c][y] + col_cos[c][x] * row_sin[c][y] + noise();
+          s.rgb[3 * p + static_cast<std::size_t>(c)] =
+              static_cast<std::uint8_t>(std::lround(std::clamp(value, 0.0, 255.0)));
         }
       }
     if (options.canonical_z_symmetry) s.cam_T_obj = detail::canonical_z_symmetric_pose(s.cam_T_obj);

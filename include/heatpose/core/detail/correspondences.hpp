@@ -33,13 +33,13 @@ Eigen::Index first_nonfinite_column(const Eigen::MatrixBase<Derived>& m) {
 
 /// Checks the common inputs of the PnP functions; empty Status on success.
 template <typename D3, typename D2, typename Camera>
-Status check_pnp_input(const char* who, const Eigen::MatrixBase<D3>& points,
-                              const Eigen::MatrixBase<D2>& image_points,
-                              const Camera& camera, Eigen::Index min_points) {
+Status check_pnp_input(const char* who, const Eigen::MatrixBase<D3>& points, const Eigen::MatrixBase<D2>& image_points,
+                       const Camera& camera, Eigen::Index min_points) {
   const std::string name(who);
   // Shapes first: the checks below read every element.
   if (points.rows() != 3)
-    return Status(ErrorCode::InvalidArgument, name + ": points must be 3xN, got " + std::to_string(points.rows()) + " rows");
+    return Status(ErrorCode::InvalidArgument,
+                  name + ": points must be 3xN, got " + std::to_string(points.rows()) + " rows");
   if (image_points.rows() != 2)
     return Status(ErrorCode::InvalidArgument,
                   name + ": image_points must be 2xN, got " + std::to_string(image_points.rows()) + " rows");
@@ -101,8 +101,8 @@ Status lens_to_ideal(const char* who, const Eigen::MatrixBase<D3>& points, const
                     std::string(who) + ": image point " + std::to_string(i) +
                         " cannot be undistorted (outside the region where the lens model is invertible)");
     if (!lens_ideal_point(camera, xn, ideal, i, jacobians[static_cast<std::size_t>(i)]))
-      return Status(ErrorCode::InvalidArgument, std::string(who) + ": image point " + std::to_string(i) +
-                                                    " has a singular lens Jacobian");
+      return Status(ErrorCode::InvalidArgument,
+                    std::string(who) + ": image point " + std::to_string(i) + " has a singular lens Jacobian");
   }
   return Status::ok();
 }

@@ -33,7 +33,7 @@ namespace detail {
 
 /// Coefficients of the standard model, padded with zeros to 14, plus the tilt matrix.
 struct LensOpenCv {
-  double k[14] = {};   ///< k1 k2 p1 p2 k3 k4 k5 k6 s1 s2 s3 s4 taux tauy
+  double k[14] = {};                                     ///< k1 k2 p1 p2 k3 k4 k5 k6 s1 s2 s3 s4 taux tauy
   double tilt[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};          ///< T, row-major
   double tilt_inverse[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};  ///< T^-1, row-major (when invertible)
   bool tilted = false;
@@ -176,8 +176,10 @@ double lens_monotone_limit(const F& f, double r_end) {
       double lo = r, hi = next;
       for (int i = 0; i < 60; ++i) {
         const double mid = 0.5 * (lo + hi);
-        if (f(mid, rho, drho) && drho > 0) lo = mid;
-        else hi = mid;
+        if (f(mid, rho, drho) && drho > 0)
+          lo = mid;
+        else
+          hi = mid;
       }
       return lo;
     }
@@ -199,8 +201,10 @@ bool lens_invert_radial(const F& f, double target, double r_max, double& r, doub
   double lo = 0;
   for (int i = 0; i < 200 && hi - lo > rel_tolerance * (1 + hi); ++i) {
     const double mid = 0.5 * (lo + hi);
-    if (f(mid, rho, drho) && rho < target) lo = mid;
-    else hi = mid;
+    if (f(mid, rho, drho) && rho < target)
+      lo = mid;
+    else
+      hi = mid;
   }
   r = 0.5 * (lo + hi);
   return true;

@@ -95,9 +95,12 @@ class LensCameraBase {
   /// cannot be inverted there (beyond its monotone region, or no convergence to the
   /// residual tolerance, 1e-9 px).
   bool undistort_point(const Vector2& px, Vector2& xn) const {
-    const double xd = (static_cast<double>(px.x()) - static_cast<double>(pinhole_.cx)) / static_cast<double>(pinhole_.fx);
-    const double yd = (static_cast<double>(px.y()) - static_cast<double>(pinhole_.cy)) / static_cast<double>(pinhole_.fy);
-    const double tol = kUndistortTolerancePx / std::max(static_cast<double>(pinhole_.fx), static_cast<double>(pinhole_.fy));
+    const double xd =
+        (static_cast<double>(px.x()) - static_cast<double>(pinhole_.cx)) / static_cast<double>(pinhole_.fx);
+    const double yd =
+        (static_cast<double>(px.y()) - static_cast<double>(pinhole_.cy)) / static_cast<double>(pinhole_.fy);
+    const double tol =
+        kUndistortTolerancePx / std::max(static_cast<double>(pinhole_.fx), static_cast<double>(pinhole_.fy));
     double x = 0, y = 0;
     if (!std::isfinite(xd) || !std::isfinite(yd) || !self().undistort_normalized(xd, yd, tol, x, y)) return false;
     xn = Vector2(static_cast<Scalar>(x), static_cast<Scalar>(y));
@@ -115,9 +118,10 @@ class LensCameraBase {
       Vector2 xn = Vector2::Zero();
       if (!undistort_point(Vector2(static_cast<Scalar>(image_points(0, i)), static_cast<Scalar>(image_points(1, i))),
                            xn))
-        return Error{ErrorCode::InvalidArgument,
-                     "camera::undistort: image point " + std::to_string(i) +
-                         " cannot be undistorted (not finite, or outside the region where the lens model is invertible)"};
+        return Error{
+            ErrorCode::InvalidArgument,
+            "camera::undistort: image point " + std::to_string(i) +
+                " cannot be undistorted (not finite, or outside the region where the lens model is invertible)"};
       out.col(i) = xn;
     }
     return out;

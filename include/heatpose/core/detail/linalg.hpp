@@ -115,9 +115,9 @@ bool linalg_symmetric_eigen(const Eigen::Matrix<Scalar, N, N>& matrix, Eigen::Ma
         // t^2 + 2 theta t - 1 = 0 with theta = cot(2 phi) = (a_qq - a_pp) / (2 a_pq).
         const Scalar theta = (a[q][q] - a[p][p]) / (Scalar(2) * apq);
         const Scalar abs_theta = std::abs(theta);
-        Scalar t = abs_theta > Scalar(1) / eps ? Scalar(0.5) / theta
-                                               : (theta >= 0 ? Scalar(1) : Scalar(-1)) /
-                                                     (abs_theta + std::sqrt(theta * theta + Scalar(1)));
+        Scalar t = abs_theta > Scalar(1) / eps
+                       ? Scalar(0.5) / theta
+                       : (theta >= 0 ? Scalar(1) : Scalar(-1)) / (abs_theta + std::sqrt(theta * theta + Scalar(1)));
         const Scalar c = Scalar(1) / std::sqrt(t * t + Scalar(1)), s = t * c;
         for (int k = 0; k < N; ++k) {  // A <- A J
           const Scalar akp = a[k][p], akq = a[k][q];
@@ -278,8 +278,8 @@ bool linalg_svd3(const Eigen::Matrix<Scalar, 3, 3>& h, Eigen::Matrix<Scalar, 3, 
     // Any unit vector orthogonal to cols[0]: cross with the axis it is least aligned with.
     const Vector3& a = cols[0];
     const Vector3 axis = std::abs(a(0)) <= std::abs(a(1)) && std::abs(a(0)) <= std::abs(a(2)) ? Vector3(1, 0, 0)
-                         : std::abs(a(1)) <= std::abs(a(2))                                  ? Vector3(0, 1, 0)
-                                                                                             : Vector3(0, 0, 1);
+                         : std::abs(a(1)) <= std::abs(a(2))                                   ? Vector3(0, 1, 0)
+                                                                                              : Vector3(0, 0, 1);
     cols[1] = linalg_cross(a, axis).normalized();
   }
   if (rank <= 2) cols[2] = linalg_cross(cols[0], cols[1]);

@@ -37,8 +37,7 @@ Eigen::Matrix<Scalar, 3, 3> so3_exp(const Eigen::Matrix<Scalar, 3, 1>& w, Scalar
   const Eigen::Matrix<Scalar, 3, 3> k = so3_hat(w);
   Eigen::Matrix<Scalar, 3, 3> r;
   for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j)
-      r(i, j) = (i == j ? Scalar(1) - b * theta2 : Scalar(0)) + a * k(i, j) + b * w(i) * w(j);
+    for (int j = 0; j < 3; ++j) r(i, j) = (i == j ? Scalar(1) - b * theta2 : Scalar(0)) + a * k(i, j) + b * w(i) * w(j);
   return r;
 }
 

@@ -307,8 +307,8 @@ __attribute__((target("avx,f16c"))) inline void heatmap_window_to_float_f16c(con
     for (; x + 8 <= w; x += 8) {
       const __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(row + x));
       _mm_storeu_ps(dst + x, reinterpret_cast<__m128>(__builtin_ia32_vcvtph2ps(reinterpret_cast<__v8hi>(v))));
-      _mm_storeu_ps(dst + x + 4,
-                    reinterpret_cast<__m128>(__builtin_ia32_vcvtph2ps(reinterpret_cast<__v8hi>(_mm_unpackhi_epi64(v, v)))));
+      _mm_storeu_ps(dst + x + 4, reinterpret_cast<__m128>(
+                                     __builtin_ia32_vcvtph2ps(reinterpret_cast<__v8hi>(_mm_unpackhi_epi64(v, v)))));
     }
     for (; x < w; ++x) dst[x] = to_float(row[x]);
   }

@@ -45,9 +45,13 @@ inline PlyType ply_type_from_name(std::string_view name) {
 
 inline std::size_t ply_type_size(PlyType type) {
   switch (type) {
-    case PlyType::Int8: case PlyType::UInt8: return 1;
-    case PlyType::Int16: case PlyType::UInt16: return 2;
-    case PlyType::Int32: case PlyType::UInt32: case PlyType::Float32: return 4;
+    case PlyType::Int8:
+    case PlyType::UInt8: return 1;
+    case PlyType::Int16:
+    case PlyType::UInt16: return 2;
+    case PlyType::Int32:
+    case PlyType::UInt32:
+    case PlyType::Float32: return 4;
     case PlyType::Float64: return 8;
     case PlyType::Invalid: return 0;
   }
@@ -128,10 +132,14 @@ inline Expected<PlyHeader> parse_ply_header(const char* data, std::size_t size, 
     }
     if (key == "format") {
       if (tokens.size() != 3) return ply_error(name, where() + "malformed 'format' line");
-      if (tokens[1] == "ascii") header.encoding = PlyEncoding::Ascii;
-      else if (tokens[1] == "binary_little_endian") header.encoding = PlyEncoding::BinaryLittleEndian;
-      else if (tokens[1] == "binary_big_endian") header.encoding = PlyEncoding::BinaryBigEndian;
-      else return ply_error(name, where() + "unknown format '" + std::string(tokens[1]) + "'");
+      if (tokens[1] == "ascii")
+        header.encoding = PlyEncoding::Ascii;
+      else if (tokens[1] == "binary_little_endian")
+        header.encoding = PlyEncoding::BinaryLittleEndian;
+      else if (tokens[1] == "binary_big_endian")
+        header.encoding = PlyEncoding::BinaryBigEndian;
+      else
+        return ply_error(name, where() + "unknown format '" + std::string(tokens[1]) + "'");
       if (tokens[2] != "1.0" && tokens[2] != "1") {
         return ply_error(name, where() + "unsupported PLY version '" + std::string(tokens[2]) + "'");
       }
@@ -170,8 +178,8 @@ inline Expected<PlyHeader> parse_ply_header(const char* data, std::size_t size, 
         property.type = ply_type_from_name(tokens[1]);
         property.name = std::string(tokens[2]);
         if (property.type == PlyType::Invalid) {
-          return ply_error(name, where() + "unknown type '" + std::string(tokens[1]) + "' of property '" +
-                                     property.name + "'");
+          return ply_error(
+              name, where() + "unknown type '" + std::string(tokens[1]) + "' of property '" + property.name + "'");
         }
       }
       element.properties.push_back(std::move(property));
@@ -227,7 +235,8 @@ class PlyBinaryCursor {
   bool read(PlyType type, double& value) {
     const std::size_t n = ply_type_size(type);
     if (n == 0 || n > remaining()) return false;
-    ply_visit_type(type, [&](auto t) { value = static_cast<double>(load_ply_value<decltype(t)>(data_ + pos_, swap_)); });
+    ply_visit_type(type,
+                   [&](auto t) { value = static_cast<double>(load_ply_value<decltype(t)>(data_ + pos_, swap_)); });
     pos_ += n;
     return true;
   }
@@ -346,7 +355,8 @@ Status ply_prepare_vertex(const PlyElement& element, Eigen::Index count, const M
   }
   if (options.read_colors && has_color) mesh.colors.setZero(3, count);
   if (options.read_uvs && has_uv) mesh.uvs.setZero(2, count);
-  const bool want_normals = mesh.normals.cols() > 0, want_colors = mesh.colors.cols() > 0, want_uvs = mesh.uvs.cols() > 0;
+  const bool want_normals = mesh.normals.cols() > 0, want_colors = mesh.colors.cols() > 0,
+             want_uvs = mesh.uvs.cols() > 0;
   // Integer colours k map to k / 255 computed in Scalar, so k/255 round-trips exactly.
   const Scalar color_divisor = color_integral ? Scalar(255) : Scalar(1);
   for (std::size_t i = 0; i < element.properties.size(); ++i) {
@@ -358,12 +368,28 @@ Status ply_prepare_vertex(const PlyElement& element, Eigen::Index count, const M
       case PlySlot::NX: d.row = want_normals ? mesh.normals.data() : nullptr; break;
       case PlySlot::NY: d.row = want_normals ? mesh.normals.data() + 1 : nullptr; break;
       case PlySlot::NZ: d.row = want_normals ? mesh.normals.data() + 2 : nullptr; break;
-      case PlySlot::Red: d.row = want_colors ? mesh.colors.data() : nullptr; d.divisor = color_divisor; break;
-      case PlySlot::Green: d.row = want_colors ? mesh.colors.data() + 1 : nullptr; d.divisor = color_divisor; break;
-      case PlySlot::Blue: d.row = want_colors ? mesh.colors.data() + 2 : nullptr; d.divisor = color_divisor; break;
-      case PlySlot::U: d.row = want_uvs ? mesh.uvs.data() : nullptr; d.stride = 2; break;
-      case PlySlot::V: d.row = want_uvs ? mesh.uvs.data() + 1 : nullptr; d.stride = 2; break;
-      case PlySlot::None: case PlySlot::FaceIndices: break;
+      case PlySlot::Red:
+        d.row = want_colors ? mesh.colors.data() : nullptr;
+        d.divisor = color_divisor;
+        break;
+      case PlySlot::Green:
+        d.row = want_colors ? mesh.colors.data() + 1 : nullptr;
+        d.divisor = color_divisor;
+        break;
+      case PlySlot::Blue:
+        d.row = want_colors ? mesh.colors.data() + 2 : nullptr;
+        d.divisor = color_divisor;
+        break;
+      case PlySlot::U:
+        d.row = want_uvs ? mesh.uvs.data() : nullptr;
+        d.stride = 2;
+        break;
+      case PlySlot::V:
+        d.row = want_uvs ? mesh.uvs.data() + 1 : nullptr;
+        d.stride = 2;
+        break;
+      case PlySlot::None:
+      case PlySlot::FaceIndices: break;
     }
   }
   return Status::ok();
@@ -372,7 +398,7 @@ Status ply_prepare_vertex(const PlyElement& element, Eigen::Index count, const M
 /// The face element: the list property that holds the vertex indices.
 HEATPOSE_COMPILE_ON_USE
 Status ply_prepare_face(const PlyElement& element, Eigen::Index count, const std::string& name,
-                               std::vector<PlySlot>& slots) {
+                        std::vector<PlySlot>& slots) {
   for (std::size_t i = 0; i < element.properties.size(); ++i) {
     const PlyProperty& p = element.properties[i];
     if (p.is_list && (p.name == "vertex_indices" || p.name == "vertex_index")) {
@@ -427,7 +453,8 @@ Status ply_decode_fixed_stride(const PlyElement& element, Eigen::Index count, st
   }
   const char* base = cursor.current();
   const bool swap = cursor.swaps();
-  const Eigen::Index block = std::max<Eigen::Index>(1, static_cast<Eigen::Index>((std::size_t(64) << 10) / std::max<std::size_t>(stride, 1)));
+  const Eigen::Index block =
+      std::max<Eigen::Index>(1, static_cast<Eigen::Index>((std::size_t(64) << 10) / std::max<std::size_t>(stride, 1)));
   for (Eigen::Index begin = 0; begin < count; begin += block) {
     const Eigen::Index end = std::min(count, begin + block);
     for (const Field& f : fields)
@@ -449,7 +476,8 @@ Eigen::Index ply_decode_binary_triangles(Eigen::Index count, PlyBinaryCursor& cu
   constexpr std::size_t record = sizeof(Count) + 3 * sizeof(Index);
   const char* at = cursor.current();
   const std::size_t available = cursor.remaining() / record;
-  const Eigen::Index limit = std::min<Eigen::Index>(count, static_cast<Eigen::Index>(std::min<std::size_t>(available, static_cast<std::size_t>(count))));
+  const Eigen::Index limit = std::min<Eigen::Index>(
+      count, static_cast<Eigen::Index>(std::min<std::size_t>(available, static_cast<std::size_t>(count))));
   Eigen::Index done = 0;
   for (; done < limit; ++done, at += record) {
     if (load_ply_value<Count>(at, swap) != Count(3)) break;
@@ -457,8 +485,10 @@ Eigen::Index ply_decode_binary_triangles(Eigen::Index count, PlyBinaryCursor& cu
     const Index b = load_ply_value<Index>(at + sizeof(Count) + sizeof(Index), swap);
     const Index c = load_ply_value<Index>(at + sizeof(Count) + 2 * sizeof(Index), swap);
     // Valid: 0 <= index <= INT_MAX (the item-by-item rule), tested in a type wide enough.
-    const std::int64_t lo = std::min({static_cast<std::int64_t>(a), static_cast<std::int64_t>(b), static_cast<std::int64_t>(c)});
-    const std::int64_t hi = std::max({static_cast<std::int64_t>(a), static_cast<std::int64_t>(b), static_cast<std::int64_t>(c)});
+    const std::int64_t lo =
+        std::min({static_cast<std::int64_t>(a), static_cast<std::int64_t>(b), static_cast<std::int64_t>(c)});
+    const std::int64_t hi =
+        std::max({static_cast<std::int64_t>(a), static_cast<std::int64_t>(b), static_cast<std::int64_t>(c)});
     if (lo < 0 || hi > INT_MAX) break;
     faces[3 * done] = static_cast<int>(a);
     faces[3 * done + 1] = static_cast<int>(b);
@@ -548,8 +578,8 @@ Status ply_decode_items(const PlyElement& element, Eigen::Index first, Eigen::In
       } else {
         for (std::size_t j = 0; j < length; ++j)
           if (!cursor.read(p.type, value))
-            return ply_error(name, "element '" + element.name + "' item " + std::to_string(item) + ", list '" +
-                                       p.name + "': truncated or malformed data at " + cursor.describe());
+            return ply_error(name, "element '" + element.name + "' item " + std::to_string(item) + ", list '" + p.name +
+                                       "': truncated or malformed data at " + cursor.describe());
       }
     }
   }
@@ -562,8 +592,8 @@ template <typename Scalar>
 Status ply_finish_mesh(const std::vector<int>& triangles, bool faces_in_mesh, Eigen::Index num_vertices,
                        const MeshReadOptions& options, const std::string& name, Mesh<Scalar>& mesh) {
   if (!faces_in_mesh)
-    mesh.faces = Eigen::Map<const Eigen::Matrix<int, 3, Eigen::Dynamic>>(triangles.data(), 3,
-                                                                          static_cast<Eigen::Index>(triangles.size() / 3));
+    mesh.faces = Eigen::Map<const Eigen::Matrix<int, 3, Eigen::Dynamic>>(
+        triangles.data(), 3, static_cast<Eigen::Index>(triangles.size() / 3));
   const int* index = mesh.faces.data();
   for (Eigen::Index i = 0; i < mesh.faces.size(); ++i)
     if (index[i] >= num_vertices)
@@ -610,7 +640,8 @@ Status decode_ply_body(const PlyHeader& header, Cursor& cursor, bool ascii, cons
             count > 0) {
           mesh.faces.resize(3, count);
           advise_huge_pages(mesh.faces.data(), static_cast<std::size_t>(mesh.faces.size()) * sizeof(int));
-          const Eigen::Index done = ply_decode_binary_triangles(element.properties[0], count, cursor, mesh.faces.data());
+          const Eigen::Index done =
+              ply_decode_binary_triangles(element.properties[0], count, cursor, mesh.faces.data());
           if (done == count) {
             faces_in_mesh = true;
             continue;
@@ -618,7 +649,8 @@ Status decode_ply_body(const PlyHeader& header, Cursor& cursor, bool ascii, cons
           triangles.reserve(static_cast<std::size_t>(count) * 3);
           triangles.assign(mesh.faces.data(), mesh.faces.data() + 3 * done);
           mesh.faces.resize(3, 0);
-          if (Status s = ply_decode_items(element, done, count, ascii, slots, dest, cursor, name, triangles); !s) return s;
+          if (Status s = ply_decode_items(element, done, count, ascii, slots, dest, cursor, name, triangles); !s)
+            return s;
           continue;
         }
       }

@@ -21,8 +21,8 @@ namespace detail {
 template <typename Derived>
 Status validate_metric_points(const Eigen::MatrixBase<Derived>& points, const char* function) {
   if (points.rows() != 3)
-    return Status(ErrorCode::InvalidArgument, std::string(function) + ": points must be 3xN (got " +
-                                                  std::to_string(points.rows()) + " rows)");
+    return Status(ErrorCode::InvalidArgument,
+                  std::string(function) + ": points must be 3xN (got " + std::to_string(points.rows()) + " rows)");
   if (points.cols() == 0) return Status(ErrorCode::InvalidArgument, std::string(function) + ": no points");
   for (Eigen::Index i = 0; i < points.cols(); ++i)
     for (Eigen::Index r = 0; r < 3; ++r)

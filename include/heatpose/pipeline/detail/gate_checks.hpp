@@ -67,8 +67,9 @@ void gate_pack_inliers(const ImageKeypoints<Scalar>& keypoints, const Eigen::Mat
     Eigen::Matrix2d& l = out.information[static_cast<std::size_t>(i)];
     for (int a = 0; a < 2; ++a)
       for (int b = 0; b < 2; ++b)
-        l(a, b) = keypoints.information.empty() ? (a == b ? 1.0 : 0.0)
-                                                : static_cast<double>(keypoints.information[static_cast<std::size_t>(k)](a, b));
+        l(a, b) = keypoints.information.empty()
+                      ? (a == b ? 1.0 : 0.0)
+                      : static_cast<double>(keypoints.information[static_cast<std::size_t>(k)](a, b));
     for (int r = 0; r < 2; ++r) out.centre[r] += out.pixels(r, i) / static_cast<double>(m);
     ++i;
   }
@@ -89,9 +90,9 @@ void gate_inliers_to_ideal(const Camera& camera, GateInliers& in) {
   for (Eigen::Index i = 0; i < in.size(); ++i) {
     Eigen::Matrix<Scalar, 2, 1> xn = Eigen::Matrix<Scalar, 2, 1>::Zero();
     Eigen::Matrix2d b = Eigen::Matrix2d::Identity();
-    if (!camera.undistort_point(Eigen::Matrix<Scalar, 2, 1>(static_cast<Scalar>(in.pixels(0, i)),
-                                                            static_cast<Scalar>(in.pixels(1, i))),
-                                xn) ||
+    if (!camera.undistort_point(
+            Eigen::Matrix<Scalar, 2, 1>(static_cast<Scalar>(in.pixels(0, i)), static_cast<Scalar>(in.pixels(1, i))),
+            xn) ||
         !lens_ideal_point(camera, xn, col, 0, b))
       continue;
     const Eigen::Matrix2d& l = in.information[static_cast<std::size_t>(i)];
@@ -229,9 +230,10 @@ double gate_fit(Pose<double>& pose, double& log_s, const Eigen::Matrix<double, 3
     const Eigen::Matrix3d rot = so3_exp(Eigen::Vector3d(step(0), step(1), step(2)), 1e-8);
     Pose<double> trial;
     for (int r = 0; r < 3; ++r) {
-      for (int c = 0; c < 3; ++c) trial.R(r, c) = rot(r, 0) * pose.R(0, c) + rot(r, 1) * pose.R(1, c) + rot(r, 2) * pose.R(2, c);
-      trial.t(r) = rot(r, 0) * (pose.t(0) - q(0)) + rot(r, 1) * (pose.t(1) - q(1)) + rot(r, 2) * (pose.t(2) - q(2)) + q(r) +
-                   step(3 + r);
+      for (int c = 0; c < 3; ++c)
+        trial.R(r, c) = rot(r, 0) * pose.R(0, c) + rot(r, 1) * pose.R(1, c) + rot(r, 2) * pose.R(2, c);
+      trial.t(r) = rot(r, 0) * (pose.t(0) - q(0)) + rot(r, 1) * (pose.t(1) - q(1)) + rot(r, 2) * (pose.t(2) - q(2)) +
+                   q(r) + step(3 + r);
     }
     const double trial_log_s = log_s + step(6);
     const double trial_cost = gate_evaluate(trial, trial_log_s, points, in, camera, q, nullptr, nullptr);
@@ -333,8 +335,8 @@ GateCompetitors gate_competitors(const Pose<double>& pose, const GateInliers& in
       const double fitted = gate_fit(rescaled, log_s, in.object, in, camera, true);
       out.scale_ratio = std::min(1.0, fitted / null_cost);
       out.scale = std::exp(log_s);
-      out.rescaled = null_cost - fitted > thr7 * fitted / (2 * m - 7) &&
-                     (out.scale > max_scale || out.scale * max_scale < 1);
+      out.rescaled =
+          null_cost - fitted > thr7 * fitted / (2 * m - 7) && (out.scale > max_scale || out.scale * max_scale < 1);
     }
   }
   return out;

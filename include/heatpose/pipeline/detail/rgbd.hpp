@@ -118,8 +118,9 @@ void rgbd_lift(const KeypointPoseWorkspace<Scalar>& sel, const TensorView<D, 2>&
   out.lifted = 0;
   for (Eigen::Index i = 0; i < n; ++i) {
     const Eigen::Matrix<Scalar, 2, 1> uv = sel.image_points.col(i);
-    const float z = rgbd_depth_at(depth, sel.distortion.empty() ? uv : Eigen::Matrix<Scalar, 2, 1>(sel.raw_image_points.col(i)),
-                                  params.window, out.samples);
+    const float z =
+        rgbd_depth_at(depth, sel.distortion.empty() ? uv : Eigen::Matrix<Scalar, 2, 1>(sel.raw_image_points.col(i)),
+                      params.window, out.samples);
     if (!(z > 0)) continue;
     const Eigen::Matrix<Scalar, 3, 1> p = camera.unproject(uv, static_cast<Scalar>(z) * params.depth_scale);
     out.measured[static_cast<std::size_t>(i)] = p;
@@ -207,8 +208,8 @@ int rgbd_classify(const Pose<Scalar>& cam_T_obj, const KeypointPoseWorkspace<Sca
 /// error.
 template <typename Scalar, typename D, typename Camera>
 void rgbd_reassociate(const Pose<Scalar>& cam_T_obj, const KeypointPoseWorkspace<Scalar>& sel,
-                      const TensorView<D, 2>& depth, const Camera& camera,
-                      const RgbdParams<Scalar>& params, RgbdBuffers<Scalar>& buf) {
+                      const TensorView<D, 2>& depth, const Camera& camera, const RgbdParams<Scalar>& params,
+                      RgbdBuffers<Scalar>& buf) {
   for (Eigen::Index i = 0; i < sel.points.cols(); ++i) {
     const auto s = static_cast<std::size_t>(i);
     if (!(buf.depth_weights[s] > 0)) continue;  // never had depth
@@ -217,8 +218,10 @@ void rgbd_reassociate(const Pose<Scalar>& cam_T_obj, const KeypointPoseWorkspace
     const Eigen::Matrix<Scalar, 2, 1> uv = camera.project(p);
     const float z = rgbd_depth_at(depth, uv, params.window, buf.samples);
     if (!(z > 0)) continue;
-    if constexpr (Camera::is_distorted) buf.measured[s] = p * (static_cast<Scalar>(z) * params.depth_scale / p.z());
-    else buf.measured[s] = camera.unproject(uv, static_cast<Scalar>(z) * params.depth_scale);
+    if constexpr (Camera::is_distorted)
+      buf.measured[s] = p * (static_cast<Scalar>(z) * params.depth_scale / p.z());
+    else
+      buf.measured[s] = camera.unproject(uv, static_cast<Scalar>(z) * params.depth_scale);
   }
 }
 

@@ -34,9 +34,9 @@ struct AbsolutePoseEstimatorT {
   /// residuals are then image px to first order). Residuals read it; the refinements run it
   /// on index subsets (its own indices stay null).
   RefineProblem problem;
-  const double* xn = nullptr;        ///< 2xN normalised image points
-  const double* bearings = nullptr;  ///< 3xN unit rays
-  int minimal_size = 3;  ///< 3 = P3P, 4 or 5 = EPnP on that many points
+  const double* xn = nullptr;             ///< 2xN normalised image points
+  const double* bearings = nullptr;       ///< 3xN unit rays
+  int minimal_size = 3;                   ///< 3 = P3P, 4 or 5 = EPnP on that many points
   int local_optimization_iterations = 8;  ///< LM iterations of a local optimisation
   /// The final refinement's LM (iterations, loss, tolerances).
   RefineOptions<double> final_refine = [] {

@@ -48,10 +48,10 @@ template <typename Scalar>
 struct FpsBuckets {
   using Array = Eigen::Map<Eigen::Array<Scalar, Eigen::Dynamic, 1>, Eigen::Aligned64>;
   Array x{nullptr, 0}, y{nullptr, 0}, z{nullptr, 0};  // bucket order
-  Array min_d2{nullptr, 0}, weights2{nullptr, 0};    // the kernel's, bucket order
-  std::uint32_t* original = nullptr;                 // bucket order -> input index (N < 2^32 - 1)
-  std::vector<Eigen::Index> begin;                   // bucket b = [begin[b], begin[b + 1])
-  std::vector<Scalar> lo[3], hi[3];                  // bucket boxes, one array per axis
+  Array min_d2{nullptr, 0}, weights2{nullptr, 0};     // the kernel's, bucket order
+  std::uint32_t* original = nullptr;                  // bucket order -> input index (N < 2^32 - 1)
+  std::vector<Eigen::Index> begin;                    // bucket b = [begin[b], begin[b + 1])
+  std::vector<Scalar> lo[3], hi[3];                   // bucket boxes, one array per axis
 
   /// Points per group of the first sort level (see above).
   static constexpr Eigen::Index kGroupPoints = 8192;
@@ -117,8 +117,10 @@ struct FpsBuckets {
       h = largest > 0 && g >= 1 ? largest / std::floor(g) : 0;
       inv_h = h > 0 ? 1.0 / h : 0.0;
       for (int r = 0; r < 3; ++r)
-        dims[r] = h > 0 ? std::max(1, std::min(1024, static_cast<int>(std::ceil(static_cast<double>(extent[r]) / h)))) : 1;
-      const auto cells = static_cast<std::size_t>(dims[0]) * static_cast<std::size_t>(dims[1]) * static_cast<std::size_t>(dims[2]);
+        dims[r] =
+            h > 0 ? std::max(1, std::min(1024, static_cast<int>(std::ceil(static_cast<double>(extent[r]) / h)))) : 1;
+      const auto cells =
+          static_cast<std::size_t>(dims[0]) * static_cast<std::size_t>(dims[1]) * static_cast<std::size_t>(dims[2]);
       count.assign(cells + 1, 0);
       for (Eigen::Index i = 0; i < n; ++i) {
         cell[i] = cell_of(static_cast<Scalar>(p(0, i)), static_cast<Scalar>(p(1, i)), static_cast<Scalar>(p(2, i)));
@@ -126,7 +128,8 @@ struct FpsBuckets {
       }
       std::size_t occupied = 0;
       for (std::size_t c = 1; c <= cells; ++c) occupied += count[c] > 0;
-      if (attempt == 0 && n > 4096 && static_cast<double>(occupied) > static_cast<double>(n) / (0.375 * per_cell)) continue;
+      if (attempt == 0 && n > 4096 && static_cast<double>(occupied) > static_cast<double>(n) / (0.375 * per_cell))
+        continue;
       break;
     }
     const std::size_t cells = count.size() - 1;
@@ -168,7 +171,8 @@ struct FpsBuckets {
     // min_d2: level 2 writes min_d2 group by group from the bottom, and the bytes of group
     // g's distances end below where the cells of any later group start. memcpy, so no
     // aliasing question.
-    unsigned char* parked = reinterpret_cast<unsigned char*>(min_d2.data()) + (sizeof(Scalar) - sizeof(std::uint32_t)) * un;
+    unsigned char* parked =
+        reinterpret_cast<unsigned char*>(min_d2.data()) + (sizeof(Scalar) - sizeof(std::uint32_t)) * un;
     static_assert(sizeof(Scalar) >= sizeof(std::uint32_t), "a cell index must fit in a Scalar");
     if (direct) {
       for (Eigen::Index i = 0; i < n; ++i) put(slot[cell[i]]++, i);
@@ -266,9 +270,9 @@ struct FpsScratch {
 template <typename Scalar, typename Derived>
 void farthest_point_kernel(const Eigen::MatrixBase<Derived>& points, const Eigen::Matrix<Scalar, 3, 1>& seed,
                            const Eigen::Array<Scalar, Eigen::Dynamic, 1>* weights2_input, Eigen::Index first,
-                           bool keep_seed, Eigen::Index k, std::vector<Eigen::Index>& picks, std::vector<Scalar>& scores,
-                           FpsScratch<Scalar>& scratch, const Eigen::Matrix<Scalar, 3, 1>& box_lo,
-                           const Eigen::Matrix<Scalar, 3, 1>& box_hi) {
+                           bool keep_seed, Eigen::Index k, std::vector<Eigen::Index>& picks,
+                           std::vector<Scalar>& scores, FpsScratch<Scalar>& scratch,
+                           const Eigen::Matrix<Scalar, 3, 1>& box_lo, const Eigen::Matrix<Scalar, 3, 1>& box_hi) {
   const Eigen::Index n = points.cols();
   picks.clear();
   scores.clear();

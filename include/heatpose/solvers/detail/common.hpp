@@ -112,7 +112,7 @@ bool solver_is_planar(const double* x, int n, double ratio, Eigen::Vector3d& cen
 /// The mirror pose is a starting point: refine it before comparing reprojection errors.
 HEATPOSE_COMPILE_ON_USE
 Pose<double> solver_planar_mirror(const Pose<double>& pose, const Eigen::Vector3d& normal_obj,
-                                         const Eigen::Vector3d& centroid_obj) {
+                                  const Eigen::Vector3d& centroid_obj) {
   const Eigen::Vector3d centroid_cam = linalg_affine3(pose.R, centroid_obj.data(), pose.t);
   const double len = std::sqrt(linalg_dot3(centroid_cam, centroid_cam));
   if (!(len > 0)) return pose;
@@ -138,9 +138,8 @@ enum class RigidFitFailure { None, TooFew, Coincident, Collinear, NonPositiveWei
 /// call this directly.
 HEATPOSE_COMPILE_ON_USE
 RigidFitFailure solver_rigid_from_moments(const Eigen::Matrix3d& h, const Eigen::Vector3d& cs,
-                                                 const Eigen::Vector3d& cd, double var_src, double var_dst,
-                                                 double scale_ref, bool with_scale, Pose<double>& out,
-                                                 double* scale_out) {
+                                          const Eigen::Vector3d& cd, double var_src, double var_dst, double scale_ref,
+                                          bool with_scale, Pose<double>& out, double* scale_out) {
   const double extent = std::max(var_src, var_dst);
   if (!(extent > 1e-24 * std::max(1.0, scale_ref))) return RigidFitFailure::Coincident;
   Eigen::Matrix3d u, v;
@@ -168,9 +167,8 @@ RigidFitFailure solver_rigid_from_moments(const Eigen::Matrix3d& h, const Eigen:
 /// `src`, `dst`: column-major 3xN double arrays; `indices` (nullable) selects `count`
 /// columns; `weights` (nullable) are indexed by point. Requires 3 non-collinear points.
 HEATPOSE_COMPILE_ON_USE
-RigidFitFailure solver_rigid_fit(const double* src, const double* dst, const double* weights,
-                                        const int* indices, int count, bool with_scale,
-                                        Pose<double>& out, double* scale_out) {
+RigidFitFailure solver_rigid_fit(const double* src, const double* dst, const double* weights, const int* indices,
+                                 int count, bool with_scale, Pose<double>& out, double* scale_out) {
   if (count < 3) return RigidFitFailure::TooFew;
   double wsum = 0;
   Eigen::Vector3d cs, cd;
@@ -207,8 +205,9 @@ RigidFitFailure solver_rigid_fit(const double* src, const double* dst, const dou
     for (int c = 0; c < 3; ++c)
       for (int r = 0; r < 3; ++r) h(r, c) += w * b[r] * a[c];
   }
-  return solver_rigid_from_moments(h, cs, cd, var_src, var_dst, std::max(linalg_dot3(cs, cs), linalg_dot3(cd, cd)) * wsum,
-                                   with_scale, out, scale_out);
+  return solver_rigid_from_moments(h, cs, cd, var_src, var_dst,
+                                   std::max(linalg_dot3(cs, cs), linalg_dot3(cd, cd)) * wsum, with_scale, out,
+                                   scale_out);
 }
 
 inline const char* to_string(RigidFitFailure f) {

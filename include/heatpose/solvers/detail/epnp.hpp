@@ -119,7 +119,6 @@ int linalg_least_squares(const Eigen::Matrix<Scalar, R, C>& matrix, const Eigen:
   return rank;
 }
 
-
 enum class EpnpFailure { None, TooFew, Coincident, Collinear, NoSolution, BehindCamera };
 
 inline const char* to_string(EpnpFailure f) {
@@ -139,15 +138,15 @@ struct EpnpInfo {
   bool planar = false;
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();  ///< of the object points
   Eigen::Vector3d normal = Eigen::Vector3d::Zero();    ///< thinnest principal axis (plane normal when planar)
-  int best_candidate = -1;       ///< winner: 0..3 = beta approximation N=1..4, 4 = P3P (n <= 5)
-  double reprojection_rms = 0;   ///< in normalised image units
+  int best_candidate = -1;                             ///< winner: 0..3 = beta approximation N=1..4, 4 = P3P (n <= 5)
+  double reprojection_rms = 0;                         ///< in normalised image units
 };
 
 /// Sum of squared reprojection errors in normalised units (a large constant per point at or
 /// behind the camera) and the number of points in front.
 HEATPOSE_COMPILE_ON_USE
 double solver_normalized_reprojection(const double* x, const double* uv, int n, const Pose<double>& pose,
-                                             int* in_front_out) {
+                                      int* in_front_out) {
   double err = 0;
   int in_front = 0;
   for (int i = 0; i < n; ++i) {
@@ -171,8 +170,8 @@ template <int NCP>
 struct EpnpBarycentric {
   static constexpr int kControlPoints = NCP;
   Eigen::Matrix<double, 3, NCP> cw;
-  Eigen::Vector3d c0;   ///< centroid of the object points
-  double spread = 0;    ///< sum_i |X_i - c0|^2
+  Eigen::Vector3d c0;  ///< centroid of the object points
+  double spread = 0;   ///< sum_i |X_i - c0|^2
   Eigen::Matrix<double, NCP - 1, 3> lin;
 
   Eigen::Matrix<double, NCP, 1> operator()(const double* x) const {
@@ -317,7 +316,7 @@ int solver_epnp_beta_candidates(const EpnpDistanceSystem<NCP>& sys, double (&can
   using System = EpnpDistanceSystem<NCP>;
   constexpr int NB = System::NB, K = System::K;
   // Columns of L for the products (k, m) listed in `pairs`, as the system of one approximation.
-  auto columns = [&](auto& sub, const int (*pairs)[2]) {
+  auto columns = [&](auto& sub, const int(*pairs)[2]) {
     for (int c = 0; c < sub.cols(); ++c)
       for (int r = 0; r < K; ++r) sub(r, c) = sys.l_mat(r, System::product_index(pairs[c][0], pairs[c][1]));
   };
@@ -546,7 +545,7 @@ EpnpFailure solver_epnp_with_control_points(const double* x, const double* uv, i
 /// points, is exact there. Replaces `out` when it reprojects better.
 HEATPOSE_COMPILE_ON_USE
 bool solver_epnp_small_n_p3p(const double* x, const double* uv, int n, Pose<double>& out, bool have_out,
-                                    EpnpInfo* info) {
+                             EpnpInfo* info) {
   double best_area = -1;
   int best[3] = {0, 1, 2};
   for (int a = 0; a < n; ++a)
@@ -574,8 +573,8 @@ bool solver_epnp_small_n_p3p(const double* x, const double* uv, int n, Pose<doub
   }
   Pose<double> poses[4];
   const int m = solver_p3p_lambda_twist(xs, ys, poses);
-  double best_err = have_out ? solver_normalized_reprojection(x, uv, n, out, nullptr)
-                             : std::numeric_limits<double>::infinity();
+  double best_err =
+      have_out ? solver_normalized_reprojection(x, uv, n, out, nullptr) : std::numeric_limits<double>::infinity();
   for (int k = 0; k < m; ++k) {
     int in_front = 0;
     const double err = solver_normalized_reprojection(x, uv, n, poses[k], &in_front);

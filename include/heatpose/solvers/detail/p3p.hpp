@@ -50,8 +50,8 @@ bool linalg_symmetric_eigen3_direct(const Eigen::Matrix<Scalar, 3, 3>& matrix, E
     for (int c = 0; c < 3; ++c) b[r][c] /= scale;
   // det(B - x I) = -(x^3 - c2 x^2 + c1 x - c0); with x = c2/3 + y the depressed cubic
   // y^3 - 3 p y - 2 q = 0 has the roots 2 sqrt(p) cos(phi + 2 pi k / 3), 3 phi = atan2(., q).
-  const Scalar c0 = b[0][0] * b[1][1] * b[2][2] + Scalar(2) * b[0][1] * b[0][2] * b[1][2] - b[0][0] * b[1][2] * b[1][2] -
-                    b[1][1] * b[0][2] * b[0][2] - b[2][2] * b[0][1] * b[0][1];
+  const Scalar c0 = b[0][0] * b[1][1] * b[2][2] + Scalar(2) * b[0][1] * b[0][2] * b[1][2] -
+                    b[0][0] * b[1][2] * b[1][2] - b[1][1] * b[0][2] * b[0][2] - b[2][2] * b[0][1] * b[0][1];
   const Scalar c1 = b[0][0] * b[1][1] - b[0][1] * b[0][1] + b[0][0] * b[2][2] - b[0][2] * b[0][2] + b[1][1] * b[2][2] -
                     b[1][2] * b[1][2];
   const Scalar c2_3 = (b[0][0] + b[1][1] + b[2][2]) / Scalar(3);
@@ -68,7 +68,7 @@ bool linalg_symmetric_eigen3_direct(const Eigen::Matrix<Scalar, 3, 3>& matrix, E
   const Scalar eps = std::numeric_limits<Scalar>::epsilon();
   if (root[2] - root[0] <= eps) return true;  // B = lambda I to working precision
   // Unit kernel of m (rank 2): the longest cross product of two rows.
-  auto kernel = [](const Scalar (&m)[3][3], Scalar (&out)[3]) {
+  auto kernel = [](const Scalar(&m)[3][3], Scalar(&out)[3]) {
     const Scalar n = std::sqrt(linalg_longest_row_cross(m, out));
     if (!(n > Scalar(0))) return false;
     for (int r = 0; r < 3; ++r) out[r] /= n;
@@ -96,8 +96,8 @@ bool linalg_symmetric_eigen3_direct(const Eigen::Matrix<Scalar, 3, 3>& matrix, E
   }
   if (!(best > eps * eps)) {  // double root: the axis ek is least aligned with
     const int a = std::abs(ek[0]) <= std::abs(ek[1]) && std::abs(ek[0]) <= std::abs(ek[2]) ? 0
-                  : std::abs(ek[1]) <= std::abs(ek[2])                                    ? 1
-                                                                                          : 2;
+                  : std::abs(ek[1]) <= std::abs(ek[2])                                     ? 1
+                                                                                           : 2;
     for (int c = 0; c < 3; ++c) row[c] = (c == a ? Scalar(1) : Scalar(0)) - ek[a] * ek[c];
   }
   Scalar e1[3] = {ek[1] * row[2] - ek[2] * row[1], ek[2] * row[0] - ek[0] * row[2], ek[0] * row[1] - ek[1] * row[0]};
@@ -163,7 +163,6 @@ Eigen::Matrix<Scalar, 3, 3> linalg_inverse3(const Eigen::Matrix<Scalar, 3, 3>& m
   const Scalar det = m(0, 0) * inv(0, 0) + m(1, 0) * inv(0, 1) + m(2, 0) * inv(0, 2);
   return inv / det;
 }
-
 
 /// Gauss-Newton on the three depth equations (see the file comment).
 HEATPOSE_COMPILE_ON_USE
