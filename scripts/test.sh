@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
 # The whole check, as CI runs it: installs what it needs (Debian), then
+#  0. the C++ style: scripts/format.sh --check (clang-format, .clang-format);
 #  1. dev preset: warnings as errors, asserts on, builds the tests, the examples and the
 #     header self-containment check (with and without exceptions), runs ctest;
 #  2. asan preset: the whole suite again under AddressSanitizer + UBSan (header-only: in
@@ -21,7 +22,7 @@ set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 root=$PWD
 source scripts/deps.sh
-heatpose_ensure_packages cmake g++ make pkg-config libeigen3-dev catch2 nlohmann-json3-dev libpng-dev libstb-dev libyaml-cpp-dev libtinyxml2-dev libopencv-dev locales clang git time
+heatpose_ensure_packages cmake g++ make pkg-config libeigen3-dev catch2 nlohmann-json3-dev libpng-dev libstb-dev libyaml-cpp-dev libtinyxml2-dev libopencv-dev locales clang clang-format git time
 
 # Each step's elapsed time is printed at the end (the goal: the whole script <= 900 s on the
 # 2-core machine from a fresh clone).
@@ -43,6 +44,9 @@ report_times() {
   printf '%6d s  total\n' $((SECONDS - script_start))
 }
 trap report_times EXIT
+
+step "format: every C++ file as .clang-format says"
+scripts/format.sh --check
 
 step "dev: build + ctest"
 cmake --workflow --preset dev
