@@ -8,21 +8,52 @@ find_path(HEATPOSE_STB_INCLUDE_DIR stb_easy_font.h PATH_SUFFIXES stb)  # libstb-
 find_package(Torch QUIET)  # libtorch-dev: libtorch_pose (a learned network in the loop)
 include("${CMAKE_CURRENT_LIST_DIR}/HeatposeCalibration.cmake")  # libyaml-cpp-dev, libtinyxml2-dev: common/calibration.hpp
 
+# Every example and the optional packages it needs, declared here (a new examples/<name>.cpp
+# must be added to this table: configuring fails otherwise):
+#   json   nlohmann-json3-dev          stb   libstb-dev (text in pictures: common/image.hpp, draw.hpp)
+#   png    libpng-dev (16-bit depth)    torch libtorch-dev (scripts/network.sh installs it)
+#   calibration  libyaml-cpp-dev + libtinyxml2-dev (common/calibration.hpp)
+set(HEATPOSE_EXAMPLE_TABLE
+  "decode_heatmaps: stb"
+  "demo: stb"
+  "evaluate_bop: json png?"
+  "keypoint_study:"
+  "libtorch_pose: json torch stb"
+  "network_output:"
+  "pnp_ransac:"
+  "select_keypoints: stb")
+# (png? : used when found, the example builds without it.)
+
 set(HEATPOSE_EXAMPLES "")
+foreach(_row IN LISTS HEATPOSE_EXAMPLE_TABLE)
+  string(REGEX MATCH "^([a-z_0-9]+):(.*)$" _match "${_row}")
+  set(_name "${CMAKE_MATCH_1}")
+  string(REGEX MATCHALL "[a-z?]+" _needs "${CMAKE_MATCH_2}")
+  set(HEATPOSE_EXAMPLE_NEEDS_${_name} ${_needs})
+  set(_missing "")
+  foreach(_need IN LISTS _needs)
+    if(_need STREQUAL "json" AND NOT nlohmann_json_FOUND)
+      set(_missing "nlohmann-json3-dev")
+    elseif(_need STREQUAL "torch" AND NOT Torch_FOUND)
+      set(_missing "libtorch-dev; scripts/network.sh installs it")
+    elseif(_need STREQUAL "calibration" AND NOT TARGET heatpose_calibration)
+      set(_missing "libyaml-cpp-dev and libtinyxml2-dev")
+    elseif(_need STREQUAL "stb" AND NOT HEATPOSE_STB_INCLUDE_DIR)
+      set(_missing "libstb-dev for the text in its pictures")
+    endif()
+  endforeach()
+  if(_missing)
+    message(STATUS "heatpose: skipping example ${_name} (needs ${_missing})")
+  else()
+    list(APPEND HEATPOSE_EXAMPLES ${_name})
+    get_filename_component(HEATPOSE_EXAMPLE_SOURCE_${_name} "${CMAKE_CURRENT_LIST_DIR}/../examples/${_name}.cpp" ABSOLUTE)
+  endif()
+endforeach()
 file(GLOB _heatpose_example_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_LIST_DIR}/../examples/*.cpp")
 foreach(_source IN LISTS _heatpose_example_sources)
   get_filename_component(_name "${_source}" NAME_WE)
-  file(READ "${_source}" _text)
-  if(_text MATCHES "nlohmann/json.hpp" AND NOT nlohmann_json_FOUND)
-    message(STATUS "heatpose: skipping example ${_name} (needs nlohmann-json3-dev)")
-  elseif(_text MATCHES "torch/script.h" AND NOT Torch_FOUND)
-    message(STATUS "heatpose: skipping example ${_name} (needs libtorch-dev; scripts/network.sh installs it)")
-  elseif(_text MATCHES "common/calibration\\.hpp" AND NOT TARGET heatpose_calibration)
-    message(STATUS "heatpose: skipping example ${_name} (needs libyaml-cpp-dev and libtinyxml2-dev for calibration files)")
-  elseif(_text MATCHES "common/(image|draw)\\.hpp" AND NOT HEATPOSE_STB_INCLUDE_DIR)
-    message(STATUS "heatpose: skipping example ${_name} (needs libstb-dev for the text in its pictures)")
-  else()
-    list(APPEND HEATPOSE_EXAMPLES ${_name})
-    get_filename_component(HEATPOSE_EXAMPLE_SOURCE_${_name} "${_source}" ABSOLUTE)
+  if(NOT DEFINED HEATPOSE_EXAMPLE_NEEDS_${_name} AND NOT "${_name}:" IN_LIST HEATPOSE_EXAMPLE_TABLE)
+    message(FATAL_ERROR "heatpose: examples/${_name}.cpp is not in HEATPOSE_EXAMPLE_TABLE (cmake/HeatposeExamples.cmake): "
+                        "declare the optional packages it needs there")
   endif()
 endforeach()

@@ -4,24 +4,23 @@
 # libtinyxml2-dev for common/calibration.hpp's reader); the library itself never
 # does. Which examples are built: cmake/HeatposeExamples.cmake.
 foreach(name IN LISTS HEATPOSE_EXAMPLES)
-  set(source "${HEATPOSE_EXAMPLE_SOURCE_${name}}")
-  file(READ "${source}" _text)
-  heatpose_add_program(${name} "${source}")
+  set(needs ${HEATPOSE_EXAMPLE_NEEDS_${name}})  # declared in cmake/HeatposeExamples.cmake
+  heatpose_add_program(${name} "${HEATPOSE_EXAMPLE_SOURCE_${name}}")
   target_include_directories(${name} PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
-  if(_text MATCHES "common/(image|draw)\\.hpp")
+  if("stb" IN_LIST needs)
     target_include_directories(${name} SYSTEM PRIVATE "${HEATPOSE_STB_INCLUDE_DIR}")
   endif()
-  if(_text MATCHES "common/calibration\\.hpp")  # cmake/HeatposeCalibration.cmake
+  if("calibration" IN_LIST needs)  # cmake/HeatposeCalibration.cmake
     target_link_libraries(${name} PRIVATE heatpose_calibration)
   endif()
-  if(_text MATCHES "nlohmann/json.hpp")
+  if("json" IN_LIST needs)
     target_link_libraries(${name} PRIVATE nlohmann_json::nlohmann_json)
   endif()
-  if(_text MATCHES "torch/script.h")
+  if("torch" IN_LIST needs)
     target_link_libraries(${name} PRIVATE ${TORCH_LIBRARIES})
     target_include_directories(${name} SYSTEM PRIVATE ${TORCH_INCLUDE_DIRS})
   endif()
-  if(_text MATCHES "HEATPOSE_HAVE_PNG" AND PNG_FOUND)
+  if("png?" IN_LIST needs AND PNG_FOUND)
     target_compile_definitions(${name} PRIVATE HEATPOSE_HAVE_PNG=1)
     target_link_libraries(${name} PRIVATE PNG::PNG)
   endif()
