@@ -306,10 +306,8 @@ std::vector<double> recall_at(const std::vector<double>& errors, const std::vect
   return out;
 }
 
-}  // namespace
-
-void bind_metrics(py::module_& m) {
-  bind_metric_options(m);
+/// The pose errors (ADD, ADD-S, MSSD, MSPD, rotation error) on raw points.
+void bind_pose_errors(py::module_& m) {
   const char* pose_args = "points (N, 3) in the object frame; R_est, t_est and R_gt, t_gt object -> camera.";
   m.def("add_error", pose_metric([](const auto& p, const auto& e, const auto& g) { return hp::add_error(p, e, g); }),
         py::arg("points"), py::arg("R_est"), py::arg("t_est"), py::arg("R_gt"), py::arg("t_gt"),
@@ -355,7 +353,10 @@ void bind_metrics(py::module_& m) {
         return hp::rotation_error_deg(as_rotation(R_est, "R_est"), as_rotation(R_gt, "R_gt"));
       },
       py::arg("R_est"), py::arg("R_gt"), "The angle of R_est R_gt^T, degrees.");
+}
 
+/// ObjectModel: a model's points with their indexes, for scoring many poses.
+void bind_object_model(py::module_& m) {
   py::class_<Model>(
       m, "ObjectModel",
       "A model's points with their nearest-neighbour indexes (grid and kd-tree) and diameter, for scoring many poses "
@@ -397,7 +398,10 @@ void bind_metrics(py::module_& m) {
           py::arg("R_est"), py::arg("t_est"), py::arg("R_gt"), py::arg("t_gt"), py::arg("camera") = py::none(),
           py::kw_only(), HEATPOSE_PY_CAMERA_KWARGS,
           "MSPD with the model's symmetries, px (any camera, as mspd_error).");
+}
 
+/// BOP19 scoring: symmetries, results files, matching and recalls, thresholds.
+void bind_bop(py::module_& m) {
   m.def(
       "symmetry_transformations",
       [](const py::object& discrete, const py::object& continuous, double max_sym_disc_step) {
@@ -515,6 +519,11 @@ void bind_metrics(py::module_& m) {
         "BOP19's MSSD thresholds: 0.05, 0.10, ..., 0.50 x diameter.");
   m.def("bop_mspd_thresholds", &hp::bop_mspd_thresholds<double>, py::arg("image_width"),
         "BOP19's MSPD thresholds: 5, 10, ..., 50 x image_width / 640 px.");
+}
+
+/// BOP19 scoring, the rest: VSD and the depth renders it compares, bop_toolkit's per-dataset tables, the
+/// one-to-one assignment.
+void bind_bop_vsd(py::module_& m) {
   m.def(
       "vsd_error", &vsd, py::arg("depth_test"), py::arg("depth_est"), py::arg("depth_gt"), py::arg("camera"),
       py::arg("diameter"), py::kw_only(), HEATPOSE_PY_CAMERA_KWARGS, py::arg("options") = py::none(),
@@ -542,6 +551,10 @@ void bind_metrics(py::module_& m) {
         py::arg("values_per_error") = 1, py::arg("visib_gt_min") = -1.0,
         "bop_recalls' matching alone: per record, the gt_id it matches at threshold on error value `value`, or -1\n"
         "(int64). threshold inf: each estimate takes its closest free valid ground truth (a one-to-one assignment).");
+}
+
+/// The LINEMOD-style scores: 2D projection error, n cm n degree, accuracy, AUC and recall curves.
+void bind_accuracy(py::module_& m) {
   m.def("projection_error_2d", &projection_error, py::arg("points"), py::arg("R_est"), py::arg("t_est"),
         py::arg("R_gt"), py::arg("t_gt"), py::arg("camera") = py::none(), py::kw_only(), HEATPOSE_PY_CAMERA_KWARGS,
         "The 2D projection error (bop_toolkit proj): mean px distance of the points projected with both poses;\n"
@@ -566,6 +579,17 @@ void bind_metrics(py::module_& m) {
         "The fraction of errors strictly below each threshold.");
   m.def("linear_thresholds", &hp::linear_thresholds<double>, py::arg("first"), py::arg("last"), py::arg("count"),
         "count thresholds evenly spaced over [first, last], both included.");
+}
+
+}  // namespace
+
+void bind_metrics(py::module_& m) {
+  bind_metric_options(m);
+  bind_pose_errors(m);
+  bind_object_model(m);
+  bind_bop(m);
+  bind_bop_vsd(m);
+  bind_accuracy(m);
 }
 
 }  // namespace heatpose_python
