@@ -25,7 +25,7 @@ import math
 import statistics
 import sys
 import time
-from typing import Dict, List, Optional, Protocol, Sequence
+from typing import Dict, List, Optional, Sequence
 
 import numpy as np
 import numpy.typing as npt
@@ -42,17 +42,6 @@ STRIDE = 4  # crop px per heatmap px
 MEAN, STD = 0.5, 0.25  # network input = (rgb / 255 - MEAN) / STD
 
 Sample = Dict[str, torch.Tensor]
-
-
-class Pose(Protocol):
-    """What validation reads of estimate_pose's result."""
-
-    @property
-    def success(self) -> bool: ...
-    @property
-    def R(self) -> npt.NDArray[np.float64]: ...
-    @property
-    def t(self) -> npt.NDArray[np.float64]: ...
 
 
 def crop_of(box: npt.NDArray[np.float64], size: int) -> List[float]:
@@ -131,7 +120,7 @@ def loader(dataset: RenderedCrops, batch_size: int, workers: int, shuffle: bool)
 
 
 def estimate_poses(maps: torch.Tensor, crop_params: torch.Tensor, camera: hp.CameraModel,
-                   keypoints_3d: npt.NDArray[np.float64], codec: hp.HeatmapCodec) -> Sequence[Pose]:
+                   keypoints_3d: npt.NDArray[np.float64], codec: hp.HeatmapCodec) -> List[hp.PipelineResult]:
     """One pose per detection: a batch of (N, K, h, w) maps with each detection's crop."""
     crops = []
     for left, top, scale_x, scale_y in crop_params.tolist():
@@ -152,7 +141,7 @@ class Score:
         self.correct = 0
         self.add_mm: List[float] = []
 
-    def add(self, poses: Sequence[Pose], R_gt: torch.Tensor, t_gt: torch.Tensor) -> None:
+    def add(self, poses: Sequence[hp.PipelineResult], R_gt: torch.Tensor, t_gt: torch.Tensor) -> None:
         for pose, R, t in zip(poses, R_gt.numpy(), t_gt.numpy()):
             self.frames += 1
             if not pose.success:

@@ -149,7 +149,7 @@ def cpp_per_call_us(program, folder, name, calls, repeats, min_time):
 
 def cpp_total_us(result):
     """The C++ pipeline's own timer of one estimate_pose (PipelineResult.timings.total_us)."""
-    return result.timings.total_us if hasattr(result, "timings") else result.timings_us["total"]
+    return result.timings.total_us
 
 
 def overhead(args):

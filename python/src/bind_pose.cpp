@@ -277,14 +277,14 @@ hp::PipelineResult<double> estimate_one(const MapArray& maps, const Crop& crop, 
 
 py::list estimate_batch(const MapArray& maps, const std::vector<Crop>& crops, const AnyCamera& cam,
                         const Eigen::Map<const Matrix3X<double>>& model, const Pipeline& o, int threads) {
-  const auto results = without_gil([&] {
+  auto results = without_gil([&] {
     return with_view<4>(maps, [&](const auto& v) {
       return with_camera(
           cam, [&](const auto& c) { return hp::estimate_pose(v, crops, c, model, o, hp::ParallelOptions{threads}); });
     });
   });
   py::list out;
-  for (const auto& r : results) out.append(checked(hp::PipelineResult<double>(r)));
+  for (auto& r : results) out.append(checked(std::move(r)));  // moved, not copied, into Python
   return out;
 }
 
