@@ -149,7 +149,7 @@ hp::CropTransform<double> crop_of(const Inputs& d, const hp::Box<double>& box) {
 
 hp::PipelineOptions<double> pipeline_options(const Inputs& d) {
   hp::PipelineOptions<double> o;
-  o.heatmap.codec = d.codec;
+  o.codec = d.codec;
   return o;
 }
 

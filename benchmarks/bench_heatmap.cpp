@@ -7,6 +7,7 @@
 //   bench_heatmap --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
+#include <heatpose/heatmap/codec.hpp>
 #include <heatpose/heatmap/decode.hpp>
 #include <heatpose/heatmap/render.hpp>
 

@@ -3,6 +3,7 @@
 // heatmaps with the truth (white ring) and each decoder's keypoint marked.
 //
 //   decode_heatmaps [--noise SIGMA] [--out DIR]
+#include <heatpose/heatmap/codec.hpp>
 #include <heatpose/heatmap/decode.hpp>
 #include <heatpose/heatmap/render.hpp>
 

@@ -187,7 +187,7 @@ int run_demo(const Camera& camera, const char* camera_name, const DemoRun& run) 
   };
   if constexpr (Camera::is_distorted)
     configs.push_back({"heatpose, lens ignored (pinhole only)", PipelineOptions<double>(), false});
-  const HeatmapCodec<double> codec = configs[0].options.heatmap.codec;
+  const HeatmapCodec<double> codec = configs[0].options.codec;
 
   synth::SceneOptions<double> scene;
   scene.network.position_noise_px = noise_px;

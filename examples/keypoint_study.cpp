@@ -91,8 +91,7 @@ int main(int argc, char** argv) {
         int correct = 0;
         PipelineWorkspace<double> ws;
         for (int f = 0; f < frames; ++f) {
-          const auto frame =
-              synth::make_frame(mesh.vertices, mesh.faces, keypoints, camera, options.heatmap.codec, scene, rng);
+          const auto frame = synth::make_frame(mesh.vertices, mesh.faces, keypoints, camera, options.codec, scene, rng);
           if (!frame) return std::fprintf(stderr, "keypoint_study: %s\n", frame.error().message.c_str()), 1;
           const auto t0 = std::chrono::steady_clock::now();
           const auto est = estimate_pose(frame->heatmap_view(), frame->crop, camera, keypoints, options, ws);

@@ -48,8 +48,7 @@ struct Manifest {
   std::string model_file;
   int width = 0, height = 0;
   double mean = 0, std = 1, padding = 1;
-  HeatmapCodec<double> codec;
-  Refinement refinement = Refinement::Dark;  // the decoder the manifest says matches the targets
+  HeatmapCodec<double> codec;  // codec.decoding.refinement: the decoder matched to the targets
   std::string refinement_name = "dark";
   PinholeCameraD camera;
   int image_width = 640, image_height = 480;
@@ -99,18 +98,24 @@ Expected<Manifest> read_manifest(const std::string& dir) {
     if (c.at("alignment").get<std::string>() != "pixel_area")
       return Error{ErrorCode::Unsupported, path + ": only the pixel_area alignment is read here"};
     m.padding = j.at("crop").at("padding").get<double>();
-    if (j.contains("decoding")) {
-      m.refinement_name = j.at("decoding").at("refinement").get<std::string>();
+    // The decoder matched to the targets: codec.decoding (this layout), or a top-level
+    // "decoding" (manifests written before the codec owned its decoder).
+    const json* decoding = c.contains("decoding")   ? &c.at("decoding")
+                           : j.contains("decoding") ? &j.at("decoding")
+                                                    : nullptr;
+    if (decoding != nullptr) {
+      m.refinement_name = decoding->at("refinement").get<std::string>();
       const std::pair<const char*, Refinement> known[] = {{"argmax", Refinement::Argmax},
                                                           {"quarter_offset", Refinement::QuarterOffset},
                                                           {"dark", Refinement::Dark},
                                                           {"soft_argmax", Refinement::SoftArgmax}};
       bool found = false;
       for (const auto& [name, r] : known)
-        if (m.refinement_name == name) m.refinement = r, found = true;
+        if (m.refinement_name == name) m.codec.decoding.refinement = r, found = true;
       if (!found)
         return Error{ErrorCode::ParseError, path + ": unknown decoding.refinement '" + m.refinement_name + "'"};
     }
+    if (c.contains("target")) m.codec.target.peak_on_pixel = c.at("target").at("peak_on_pixel").get<bool>();
     const json& cam = j.at("camera");
     m.camera = PinholeCameraD{cam.at("fx").get<double>(), cam.at("fy").get<double>(), cam.at("cx").get<double>(),
                               cam.at("cy").get<double>()};
@@ -252,12 +257,11 @@ int main(int argc, char** argv) {
   // authors' configuration; and RGB-D.
   std::vector<Config> configs;
   PipelineOptions<double> base;
-  base.heatmap.codec = m.codec;
-  base.heatmap.decoding.refinement = m.refinement;
+  base.codec = m.codec;
   const std::string headline = "heatpose default, " + m.refinement_name + " (manifest)";
   configs.push_back({headline, base});
   Config dark{"  with DARK decoding", base};
-  dark.options.heatmap.decoding.refinement = Refinement::Dark;
+  dark.options.codec.decoding.refinement = Refinement::Dark;
   configs.push_back(dark);
   Config no_gate{"  validity gate off", base};
   no_gate.options.pose.gate.min_inliers = 4, no_gate.options.pose.gate.min_inlier_fraction = 0;
@@ -266,12 +270,11 @@ int main(int argc, char** argv) {
   Config half{"  fp16 maps (the output tensor in half)", base};
   half.half = true;
   configs.push_back(half);
-  PipelineOptions<double> paper = PipelineOptions<double>::paper();
-  paper.heatmap.codec = m.codec;
+  const PipelineOptions<double> paper = PipelineOptions<double>::paper(m.codec);
   configs.push_back({"paper (argmax, RANSAC 4px/100it)", paper});
   configs.push_back({"heatpose default + depth (RGB-D)", base, true});
   Config dark_depth{"  with DARK decoding, + depth", base, true};
-  dark_depth.options.heatmap.decoding.refinement = Refinement::Dark;
+  dark_depth.options.codec.decoding.refinement = Refinement::Dark;
   configs.push_back(dark_depth);
   configs.push_back({"paper + depth", paper, true});
 

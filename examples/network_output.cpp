@@ -97,7 +97,7 @@ int main(int argc, char** argv) {
   const auto camera = linemod_camera<double>();
   PipelineOptions<double> options;
   std::mt19937_64 rng(11);
-  const auto frame = synth::make_frame(mesh.vertices, mesh.faces, keypoints, camera, options.heatmap.codec,
+  const auto frame = synth::make_frame(mesh.vertices, mesh.faces, keypoints, camera, options.codec,
                                        synth::SceneOptions<double>(), rng);
   if (!frame) return std::fprintf(stderr, "network_output: %s\n", frame.error().message.c_str()), 1;
   const int K = 50, H = 64, W = 64;

@@ -6,7 +6,6 @@
 #include <heatpose/heatmap/codec.hpp>
 #include <heatpose/heatmap/loss.hpp>
 #include <heatpose/heatmap/render.hpp>
-#include <heatpose/heatmap/scheme.hpp>
 
 #include <cmath>
 #include <limits>
@@ -298,27 +297,43 @@ TEST_CASE("focal_heatmap_loss: bad input is an error", "[heatmap][loss]") {
   REQUIRE_FALSE(focal_heatmap_loss(TensorView<const float, 1>(), vb));
 }
 
-TEST_CASE("HeatmapScheme: encode and decode are the free functions with the scheme's settings", "[heatmap][scheme]") {
-  HeatmapSchemeD scheme;
-  scheme.target.peak_on_pixel = true;
-  scheme.decoding.refinement = Refinement::QuarterOffset;
+TEST_CASE("HeatmapCodec: encode, decode and the codec overloads use the codec's target and decoding",
+          "[heatmap][codec]") {
+  HeatmapCodecD codec;
+  codec.target.peak_on_pixel = true;
+  codec.decoding.refinement = Refinement::QuarterOffset;
   Eigen::Matrix2Xd kps(2, 6);
   kps << 20.3, 100.7, 200.1, 128.0, 50.5, 230.9,  //
       40.2, 60.6, 100.4, 128.0, 220.5, 10.1;
-  // N = 2 images of K = 3: one rank-generic call each way, and the free functions as oracle.
-  std::vector<float> a(2 * 3 * 64 * 64), b(a.size());
-  const TensorView<float, 4> va(a.data(), {2, 3, 64, 64}), vb(b.data(), {2, 3, 64, 64});
-  REQUIRE(scheme.encode(kps, va));
-  REQUIRE(render_heatmaps(scheme.codec, kps, vb, scheme.target, nullptr));
+  // N = 2 images of K = 3: one rank-generic call each way, and the grid functions with
+  // explicit options as oracle.
+  std::vector<float> a(2 * 3 * 64 * 64), b(a.size()), c(a.size());
+  const TensorView<float, 4> va(a.data(), {2, 3, 64, 64}), vb(b.data(), {2, 3, 64, 64}), vc(c.data(), {2, 3, 64, 64});
+  REQUIRE(codec.encode(kps, va));
+  REQUIRE(render_heatmaps(codec.grid(), kps, vb, codec.target, nullptr));
   CHECK(a == b);
-  const auto decoded = scheme.decode(TensorView<const float, 4>(a.data(), {2, 3, 64, 64}));
+  REQUIRE(render_heatmaps(codec, kps, vc));  // the codec overload draws with codec.target
+  CHECK(a == c);
+  std::vector<float> plain(a.size());
+  REQUIRE(render_heatmaps(codec.grid(), kps, TensorView<float, 4>(plain.data(), {2, 3, 64, 64})));
+  CHECK(plain != a);  // ... which is not the default (sub-pixel) style
+  const TensorView<const float, 4> maps(a.data(), {2, 3, 64, 64});
+  const auto decoded = codec.decode(maps);
   REQUIRE(decoded);
-  const auto oracle =
-      decode_heatmaps(scheme.codec, TensorView<const float, 4>(a.data(), {2, 3, 64, 64}), scheme.decoding);
+  const auto oracle = decode_heatmaps(codec.grid(), maps, codec.decoding);
   REQUIRE(oracle);
+  const auto overload = decode_heatmaps(codec, maps);  // reads with codec.decoding
+  REQUIRE(overload);
+  DecodeOptionsD strict;
+  strict.min_score = 2;                                                // above every peak
+  const auto explicit_options = decode_heatmaps(codec, maps, strict);  // explicit options win
+  REQUIRE(explicit_options);
   REQUIRE(decoded->size() == 6);
   for (std::size_t k = 0; k < 6; ++k) {
     CHECK((*decoded)[k].xy == (*oracle)[k].xy);
+    CHECK((*overload)[k].xy == (*oracle)[k].xy);
+    CHECK((*oracle)[k].valid);
+    CHECK_FALSE((*explicit_options)[k].valid);
     // A peak-on-pixel target sits on the nearest heatmap pixel and is symmetric there, so the
     // quarter offset adds nothing: within half a heatmap px (2 crop px) per axis.
     const Eigen::Vector2d err = (*decoded)[k].xy - kps.col(static_cast<Eigen::Index>(k));
@@ -326,11 +341,26 @@ TEST_CASE("HeatmapScheme: encode and decode are the free functions with the sche
     CHECK(std::abs(err.y()) <= 2.0 + 1e-9);
   }
   // The rank-3 form of the same maps is the batch form's first image.
-  const auto first = scheme.decode(TensorView<const float, 3>(a.data(), {3, 64, 64}));
+  const auto first = codec.decode(TensorView<const float, 3>(a.data(), {3, 64, 64}));
   REQUIRE(first);
   for (std::size_t k = 0; k < 3; ++k) CHECK((*first)[k].xy == (*decoded)[k].xy);
+  // To image px through a crop: the codec overload equals the grid call with codec.decoding.
+  const auto crop = CropTransformD::from_box({10, 20, 128, 128});
+  REQUIRE(crop);
+  const TensorView<const float, 3> one(a.data(), {3, 64, 64});
+  const auto in_image = decode_heatmaps_to_image(codec, one, *crop);
+  const auto in_image_oracle = decode_heatmaps_to_image(codec.grid(), one, *crop, codec.decoding);
+  REQUIRE(in_image);
+  REQUIRE(in_image_oracle);
+  for (std::size_t k = 0; k < 3; ++k) CHECK((*in_image)[k].xy == (*in_image_oracle)[k].xy);
   // Null output storage is an error in every build.
-  const Status s = scheme.decode(TensorView<const float, 3>(a.data(), {3, 64, 64}), nullptr);
+  const Status s = codec.decode(TensorView<const float, 3>(a.data(), {3, 64, 64}), nullptr);
   REQUIRE_FALSE(s);
   CHECK(s.error().message.find("null") != std::string::npos);
+  // validate() checks the decoding options too, naming them.
+  codec.decoding.min_score = std::numeric_limits<double>::quiet_NaN();
+  const Status bad = codec.validate();
+  REQUIRE_FALSE(bad);
+  CHECK(bad.error().message.find("HeatmapCodec.decoding") != std::string::npos);
+  CHECK(codec.grid().validate());
 }

@@ -3,6 +3,7 @@
 // mmpose's historical DARK bugs, crop -> image, batches, threads, signed (MSE-trained) maps.
 #include <catch2/catch.hpp>
 
+#include <heatpose/heatmap/codec.hpp>
 #include <heatpose/heatmap/decode.hpp>
 #include <heatpose/heatmap/render.hpp>
 

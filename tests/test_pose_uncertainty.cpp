@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -263,8 +264,8 @@ TEST_CASE("pose_from_keypoints: the stage estimate_pose runs, for keypoints from
   REQUIRE(est);
   std::vector<DecodedKeypointD> decoded;
   ImageKeypointsD kp;
-  REQUIRE(decode_image_keypoints(options.heatmap, frame->heatmap_view(), frame->crop, options.border_variance_scale,
-                                 decoded, kp));
+  REQUIRE(decode_image_keypoints(options.codec, frame->heatmap_view(), frame->crop, options.min_keypoint_score,
+                                 options.border_variance_scale, decoded, kp));
   KeypointPoseOptionsD pose_options = options.pose;
   pose_options.pnp.threshold_px = est.threshold_px;
   const auto staged = pose_from_keypoints(kp, d.camera, d.keypoints, pose_options);
@@ -328,6 +329,53 @@ TEST_CASE("pose_from_keypoints: the stage estimate_pose runs, for keypoints from
   loose.min_inlier_fraction = 0;
   loose.min_spread_fraction = 0.9;  // six neighbours of one keypoint span less than 90% of the object
   CHECK(gate_pose(frame->cam_T_obj, d.keypoints, corner, 6, d.camera, loose).rejection == GateFailure::Clustered);
+}
+
+TEST_CASE("estimate_pose: min_keypoint_score and the codec's min_score, the larger applies", "[pipeline]") {
+  const auto& d = demo();
+  std::mt19937_64 rng(23);
+  synth::SceneOptions<double> scene;
+  auto frame = synth::make_frame(d.mesh.vertices, d.mesh.faces, d.keypoints, d.camera, d.codec, scene, rng);
+  REQUIRE(frame);
+  // Keypoint 2's map scaled to a peak of ~0.05, keypoint 5's to ~0.3.
+  const std::size_t plane = static_cast<std::size_t>(d.codec.heatmap_width * d.codec.heatmap_height);
+  const auto scale_map = [&](std::size_t k, float target) {
+    float* m = frame->heatmaps.data() + k * plane;
+    const float peak = *std::max_element(m, m + plane);
+    REQUIRE(peak > 0.f);
+    for (std::size_t i = 0; i < plane; ++i) m[i] *= target / peak;
+  };
+  scale_map(2, 0.05f);
+  scale_map(5, 0.3f);
+  const auto run = [&](double pipeline_min, double codec_min) {
+    PipelineOptionsD o;
+    o.codec = d.codec;
+    o.min_keypoint_score = pipeline_min;
+    o.codec.decoding.min_score = codec_min;
+    auto est = estimate_pose(frame->heatmap_view(), frame->crop, d.camera, d.keypoints, o);
+    REQUIRE(est.keypoints.size() == static_cast<std::size_t>(d.keypoints.cols()));
+    return est;
+  };
+  const auto by_default = run(PipelineOptionsD().min_keypoint_score, 0);  // 0.1
+  CHECK(PipelineOptionsD().min_keypoint_score == 0.1);
+  CHECK_FALSE(by_default.keypoints[2].valid);
+  CHECK(by_default.keypoints[2].reason == DecodeFailure::LowScore);
+  CHECK(by_default.keypoints[5].valid);
+  const auto none = run(0, 0);
+  CHECK(none.keypoints[2].valid);
+  CHECK(none.keypoints[5].valid);
+  const auto codec_higher = run(0.1, 0.4);  // the codec's floor is higher: it applies
+  CHECK_FALSE(codec_higher.keypoints[2].valid);
+  CHECK_FALSE(codec_higher.keypoints[5].valid);
+  const auto pipeline_higher = run(0.4, 0);
+  CHECK_FALSE(pipeline_higher.keypoints[5].valid);
+  CHECK(pipeline_higher.keypoints[5].reason == DecodeFailure::LowScore);
+  // NaN is an error naming the option.
+  PipelineOptionsD bad;
+  bad.min_keypoint_score = std::numeric_limits<double>::quiet_NaN();
+  const auto err = estimate_pose(frame->heatmap_view(), frame->crop, d.camera, d.keypoints, bad);
+  REQUIRE_FALSE(err);
+  CHECK(err.error().message.find("min_keypoint_score") != std::string::npos);
 }
 
 TEST_CASE("pose_from_keypoints: bad keypoints and options are errors naming the member", "[pipeline][errors]") {

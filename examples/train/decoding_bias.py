@@ -42,15 +42,13 @@ def main():
     print("|---|---|---|---|---|")
     for refinement in ("argmax", "dark"):
         d = hp.decode_heatmaps(codec, maps, refinement=refinement)
-        options = hp.PipelineOptions()
-        options.heatmap.decoding.refinement = refinement
+        options = hp.PipelineOptions(codec=codec.replace(decoding=hp.DecodeOptions(refinement=refinement)))
         crop = hp.CropOptions(output_width=train.INPUT, output_height=train.INPUT, padding=train.PADDING)
         error = d.xy - truth
         radial = (error * outward).sum(-1)[d.valid]
         dz, correct = [], 0
         for i in range(frames):
-            e = hp.estimate_pose(maps[i], b["boxes"][i], train.CAMERA, keypoints, codec=codec, options=options,
-                                 crop=crop)
+            e = hp.estimate_pose(maps[i], b["boxes"][i], train.CAMERA, keypoints, options=options, crop=crop)
             if e.success:
                 dz.append(e.t[2] - b["t"][i][2])
                 correct += model.add(e.R, e.t, b["R"][i], b["t"][i]) < model.threshold(0.1)

@@ -46,8 +46,10 @@ def select_keypoints(mesh):
 
 
 def codec():
+    """The network's codec: the grid, peak-on-pixel targets and the decoder matched to them."""
     return hp.HeatmapCodec(input_width=INPUT, input_height=INPUT, heatmap_width=HEATMAP, heatmap_height=HEATMAP,
-                           sigma=SIGMA)
+                           sigma=SIGMA, target=hp.HeatmapTargetOptions(peak_on_pixel=True),
+                           decoding=hp.DecodeOptions(refinement=DECODING))
 
 
 def batch(mesh, keypoints, symmetric, first, count, seed):
@@ -64,8 +66,7 @@ def evaluate(model, objs, keypoints, c, frames, seed):
     """ADD(-S) < 10% d on held-out samples, heatpose's default pipeline with the manifest's decoding."""
     model.eval()
     results = {}
-    options = hp.PipelineOptions()
-    options.heatmap.decoding.refinement = DECODING
+    options = hp.PipelineOptions(codec=c)
     crop = hp.CropOptions(output_width=INPUT, output_height=INPUT, padding=PADDING)
     with torch.no_grad():
         for o, (name, mesh, symmetric) in enumerate(objs):
@@ -74,8 +75,7 @@ def evaluate(model, objs, keypoints, c, frames, seed):
             model_points = hp.ObjectModel(mesh.vertices, symmetric=symmetric)
             correct = 0
             for i in range(frames):
-                est = hp.estimate_pose(maps[i], b["boxes"][i], CAMERA, keypoints[o], codec=c, options=options,
-                                       crop=crop)
+                est = hp.estimate_pose(maps[i], b["boxes"][i], CAMERA, keypoints[o], options=options, crop=crop)
                 if est.success:
                     e = model_points.add_or_adds(est.R, est.t, b["R"][i], b["t"][i])
                     correct += e < model_points.threshold(0.1)
@@ -113,7 +113,7 @@ def main():
         images, targets = [], []
         for o, (_, mesh, symmetric) in enumerate(objs):
             b = batch(mesh, keypoints[o], symmetric, step * half, half, TRAIN_SEED + o)
-            maps, _ = hp.render_heatmaps(c, b["keypoints_crop"], peak_on_pixel=True)
+            maps, _ = hp.render_heatmaps(c, b["keypoints_crop"])  # the codec's peak-on-pixel targets
             images.append(b["images"])
             targets.append(torch.from_numpy(maps))
         pred = model(to_input(np.concatenate(images)))
@@ -146,12 +146,14 @@ def main():
                   "normalisation": "(rgb / 255 - mean) / std", "mean": MEAN, "std": STD},
         "output": {"layout": "NKHW", "dtype": "float32", "activation": "sigmoid", "stride": INPUT // HEATMAP},
         "codec": {"input_width": INPUT, "input_height": INPUT, "heatmap_width": HEATMAP, "heatmap_height": HEATMAP,
-                  "sigma": SIGMA, "alignment": "pixel_area"},
-        "decoding": {"refinement": DECODING,
-                     "why": "the targets put the peak on the nearest pixel (CenterNet, for the focal loss); argmax is "
-                            "their matched decoder. DARK assumes a Gaussian around the sub-pixel keypoint, but this "
-                            "network's blobs are cut on the silhouette side, so DARK pulls keypoints inward (about "
-                            "0.9 crop px) and the pose away from the camera (libtorch_pose shows both)"},
+                  "sigma": SIGMA, "alignment": "pixel_area",
+                  "target": {"peak_on_pixel": True},
+                  "decoding": {"refinement": DECODING,
+                               "why": "the targets put the peak on the nearest pixel (CenterNet, for the focal loss); "
+                                      "argmax is their matched decoder. DARK assumes a Gaussian around the sub-pixel "
+                                      "keypoint, but this network's blobs are cut on the silhouette side, so DARK "
+                                      "pulls keypoints inward (about 0.9 crop px) and the pose away from the camera "
+                                      "(libtorch_pose shows both)"}},
         "crop": {"padding": PADDING, "aspect": "keep", "box_origin": "pixel_centre"},
         "camera": {"fx": CAMERA[0], "fy": CAMERA[1], "cx": CAMERA[2], "cy": CAMERA[3], "width": 640, "height": 480},
         "objects": [{"name": name, "first_channel": o * KEYPOINTS, "keypoints": KEYPOINTS,

@@ -33,10 +33,10 @@
 #include "heatpose/sampling/surface.hpp"
 
 #include "heatpose/heatmap/codec.hpp"
+#include "heatpose/heatmap/grid.hpp"
 #include "heatpose/heatmap/decode.hpp"
 #include "heatpose/heatmap/loss.hpp"
 #include "heatpose/heatmap/render.hpp"
-#include "heatpose/heatmap/scheme.hpp"
 
 #include "heatpose/solvers/epnp.hpp"
 #include "heatpose/solvers/p3p.hpp"

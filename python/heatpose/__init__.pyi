@@ -157,26 +157,44 @@ def curvature_point_sampling(
 def point_diameter(points: ArrayLike) -> float: ...
 
 class HeatmapCodec:
-    def __init__(
-        self,
-        *,
-        input_width: int = 256,
-        input_height: int = 256,
-        heatmap_width: int = 64,
-        heatmap_height: int = 64,
-        sigma: float = 2.0,
-        alignment: str = "pixel_area",
-        truncation: float = 3.0,
-    ) -> None: ...
+    """A network's heatmap convention (C++ HeatmapCodec): the grid, how targets are drawn (target) and how maps are read (decoding). Keyword construction checked by the C++ validate(); pickleable."""
+    _fields: Tuple[str, ...]
     input_width: int
     input_height: int
     heatmap_width: int
     heatmap_height: int
     sigma: float
+    alignment: Literal["pixel_area", "corner"]
     truncation: float
-    alignment: str
-    def __eq__(self, other: object) -> bool: ...
-    def __hash__(self) -> int: ...
+    target: HeatmapTargetOptions
+    decoding: DecodeOptions
+    def __init__(
+        self,
+        *,
+        input_width: int = ...,
+        input_height: int = ...,
+        heatmap_width: int = ...,
+        heatmap_height: int = ...,
+        sigma: float = ...,
+        alignment: Literal["pixel_area", "corner"] = ...,
+        truncation: float = ...,
+        target: HeatmapTargetOptions = ...,
+        decoding: DecodeOptions = ...,
+    ) -> None: ...
+    def replace(
+        self,
+        *,
+        input_width: int = ...,
+        input_height: int = ...,
+        heatmap_width: int = ...,
+        heatmap_height: int = ...,
+        sigma: float = ...,
+        alignment: Literal["pixel_area", "corner"] = ...,
+        truncation: float = ...,
+        target: HeatmapTargetOptions = ...,
+        decoding: DecodeOptions = ...,
+    ) -> HeatmapCodec: ...
+    def validate(self) -> None: ...
     def crop_to_heatmap(self, xy: ArrayLike) -> npt.NDArray[np.float64]: ...
     def heatmap_to_crop(self, xy: ArrayLike) -> npt.NDArray[np.float64]: ...
 
@@ -225,28 +243,6 @@ class HeatmapTargetOptions:
     peak_on_pixel: bool
     def __init__(self, *, peak_on_pixel: bool = ...) -> None: ...
     def replace(self, *, peak_on_pixel: bool = ...) -> HeatmapTargetOptions: ...
-    def validate(self) -> None: ...
-
-class HeatmapScheme:
-    """A network's heatmap convention: the codec (geometry, sigma), how targets are drawn and how Keyword construction checked by the C++ validate(); pickleable."""
-    _fields: Tuple[str, ...]
-    codec: HeatmapCodec
-    target: HeatmapTargetOptions
-    decoding: DecodeOptions
-    def __init__(
-        self,
-        *,
-        codec: HeatmapCodec = ...,
-        target: HeatmapTargetOptions = ...,
-        decoding: DecodeOptions = ...,
-    ) -> None: ...
-    def replace(
-        self,
-        *,
-        codec: HeatmapCodec = ...,
-        target: HeatmapTargetOptions = ...,
-        decoding: DecodeOptions = ...,
-    ) -> HeatmapScheme: ...
     def validate(self) -> None: ...
 
 class RansacOptions:
@@ -484,16 +480,18 @@ class DepthOptions:
     def validate(self) -> None: ...
 
 class PipelineOptions:
-    """Heatmaps -> pose (C++ PipelineOptions): heatmap (HeatmapScheme: codec and decoding), Keyword construction checked by the C++ validate(); pickleable."""
+    """Heatmaps -> pose (C++ PipelineOptions): codec (HeatmapCodec: the grid and the decoding), Keyword construction checked by the C++ validate(); pickleable."""
     _fields: Tuple[str, ...]
-    heatmap: HeatmapScheme
+    codec: HeatmapCodec
+    min_keypoint_score: float
     border_variance_scale: float
     threshold_heatmap_px: float
     pose: KeypointPoseOptions
     def __init__(
         self,
         *,
-        heatmap: HeatmapScheme = ...,
+        codec: HeatmapCodec = ...,
+        min_keypoint_score: float = ...,
         border_variance_scale: float = ...,
         threshold_heatmap_px: float = ...,
         pose: KeypointPoseOptions = ...,
@@ -501,14 +499,15 @@ class PipelineOptions:
     def replace(
         self,
         *,
-        heatmap: HeatmapScheme = ...,
+        codec: HeatmapCodec = ...,
+        min_keypoint_score: float = ...,
         border_variance_scale: float = ...,
         threshold_heatmap_px: float = ...,
         pose: KeypointPoseOptions = ...,
     ) -> PipelineOptions: ...
     def validate(self) -> None: ...
     @staticmethod
-    def paper() -> PipelineOptions: ...
+    def paper(codec: Optional[HeatmapCodec] = None) -> PipelineOptions: ...
 
 class CropOptions:
     """How a detection box becomes the network's crop (C++ CropOptions). Keyword construction checked by the C++ validate(); pickleable."""

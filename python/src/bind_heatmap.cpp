@@ -4,9 +4,9 @@
 
 #include "heatpose/heatmap/codec.hpp"
 #include "heatpose/heatmap/decode.hpp"
+#include "heatpose/heatmap/grid.hpp"
 #include "heatpose/heatmap/loss.hpp"
 #include "heatpose/heatmap/render.hpp"
-#include "heatpose/heatmap/scheme.hpp"
 #include "heatpose/pipeline/parallel.hpp"
 
 namespace heatpose_python {
@@ -15,12 +15,8 @@ namespace {
 
 using Codec = hp::HeatmapCodec<double>;
 
-hp::Alignment alignment_of(const std::string& name) {
-  if (name == "pixel_area") return hp::Alignment::PixelArea;
-  if (name == "corner") return hp::Alignment::Corner;
-  raise_value_error("HeatmapCodec: alignment must be 'pixel_area' or 'corner', got '" + name + "'");
-}
-const char* alignment_name(hp::Alignment a) { return a == hp::Alignment::Corner ? "corner" : "pixel_area"; }
+const std::array<Choice<hp::Alignment>, 2> kAlignments = {
+    {{hp::Alignment::PixelArea, "pixel_area"}, {hp::Alignment::Corner, "corner"}}};
 
 const std::array<Choice<hp::Refinement>, 4> kRefinements = {{{hp::Refinement::Dark, "dark"},
                                                              {hp::Refinement::Argmax, "argmax"},
@@ -101,10 +97,16 @@ py::array_t<float> target_array(const py::object& out, const std::vector<py::ssi
   return target;
 }
 
+/// `options` (None: `fallback`, the codec's own) with `fields` applied.
+template <typename T>
+T options_or(const py::object& options, const py::dict& fields, const T& fallback, const char* who) {
+  return options_of<T>(options.is_none() ? py::cast(fallback) : options, fields, who);
+}
+
 /// render_heatmaps(codec, keypoints (K, 2) | (N, K, 2), out, options, **fields) -> (maps, visibility).
 py::tuple render(const Codec& codec, const ArrayLike& keypoints, const OptionalArray& out,
                  const OptionalOf<hp::HeatmapTargetOptions>& options, const py::kwargs& fields) {
-  const auto o = options_of<hp::HeatmapTargetOptions>(options, fields, "render_heatmaps");
+  const auto o = options_or<hp::HeatmapTargetOptions>(options, fields, codec.target, "render_heatmaps");
   const auto kp = as_contiguous<double>(keypoints, "keypoints");
   if (kp.ndim() < 2 || kp.ndim() > 3 || kp.shape(kp.ndim() - 1) != 2)
     raise_value_error("render_heatmaps: keypoints must be (K, 2) or (N, K, 2) crop px");
@@ -120,9 +122,10 @@ py::tuple render(const Codec& codec, const ArrayLike& keypoints, const OptionalA
   check(without_gil([&] {
     const hp::TensorIndex h = codec.heatmap_height, w = codec.heatmap_width;
     if (batch)
-      return hp::render_heatmaps(codec, columns, hp::TensorView<float, 4>(data, {n, k, h, w}, {s[0], s[1], s[2], s[3]}),
-                                 o, results.data());
-    return hp::render_heatmaps(codec, columns, hp::TensorView<float, 3>(data, {k, h, w}, {s[0], s[1], s[2]}), o,
+      return hp::render_heatmaps(codec.grid(), columns,
+                                 hp::TensorView<float, 4>(data, {n, k, h, w}, {s[0], s[1], s[2], s[3]}), o,
+                                 results.data());
+    return hp::render_heatmaps(codec.grid(), columns, hp::TensorView<float, 3>(data, {k, h, w}, {s[0], s[1], s[2]}), o,
                                results.data());
   }));
   py::array_t<double> visibility(std::vector<py::ssize_t>(shape.begin(), shape.end() - 2));
@@ -133,7 +136,7 @@ py::tuple render(const Codec& codec, const ArrayLike& keypoints, const OptionalA
 /// decode_heatmaps(codec, heatmaps (K, H, W) | (N, K, H, W), options, threads, **fields).
 DecodedArrays decode(const Codec& codec, const ArrayLike& heatmaps, const OptionalOf<DecodeOptions>& options,
                      int threads, const py::kwargs& fields) {
-  const auto o = options_of<DecodeOptions>(options, fields, "decode_heatmaps");
+  const auto o = options_or<DecodeOptions>(options, fields, codec.decoding, "decode_heatmaps");
   const MapArray maps = as_maps(heatmaps, "decode_heatmaps: heatmaps", 3, 4);
   const std::vector<py::ssize_t> lead(maps.shape.begin(), maps.shape.end() - 2);
   std::size_t count = 1;
@@ -142,14 +145,12 @@ DecodedArrays decode(const Codec& codec, const ArrayLike& heatmaps, const Option
   check(without_gil([&] {
     if (maps.shape.size() == 4)
       return with_view<4>(maps, [&](const auto& v) {
-        return hp::decode_heatmaps(codec, v, o, kps.data(), hp::ParallelOptions{threads});
+        return hp::decode_heatmaps(codec.grid(), v, o, kps.data(), hp::ParallelOptions{threads});
       });
-    return with_view<3>(maps, [&](const auto& v) { return hp::decode_heatmaps(codec, v, o, kps.data()); });
+    return with_view<3>(maps, [&](const auto& v) { return hp::decode_heatmaps(codec.grid(), v, o, kps.data()); });
   }));
   return to_arrays(kps, lead);
 }
-
-using Scheme = hp::HeatmapScheme<double>;
 
 void bind_decode_options(py::module_& m) {
   OptionsClass<DecodeOptions>(m, "DecodeOptions", "How decode_heatmaps reads maps (C++ DecodeOptions).")
@@ -173,66 +174,40 @@ void bind_decode_options(py::module_& m) {
       .field("peak_on_pixel", &hp::HeatmapTargetOptions::peak_on_pixel,
              "centre each Gaussian on the nearest pixel (value exactly 1 there), CenterNet style")
       .finish([](const hp::HeatmapTargetOptions&) { return hp::Status(); });
-  OptionsClass<Scheme>(m, "HeatmapScheme",
-                       "A network's heatmap convention: the codec (geometry, sigma), how targets are drawn and how\n"
-                       "maps are decoded (C++ HeatmapScheme).")
-      .field("codec", &Scheme::codec, "HeatmapCodec: crop <-> heatmap px and sigma")
-      .field("target", &Scheme::target, "HeatmapTargetOptions: how targets are drawn")
-      .field("decoding", &Scheme::decoding, "DecodeOptions: how maps are read")
-      .finish([](const Scheme& o) -> hp::Status {
-        if (hp::Status s = o.codec.validate(); !s) return s;
-        return o.decoding.validate("HeatmapScheme.decoding");
-      });
 }
 
-Codec make_codec(int input_width, int input_height, int heatmap_width, int heatmap_height, double sigma,
-                 const std::string& alignment, double truncation) {
-  Codec c;
-  c.input_width = input_width;
-  c.input_height = input_height;
-  c.heatmap_width = heatmap_width;
-  c.heatmap_height = heatmap_height;
-  c.sigma = sigma;
-  c.alignment = alignment_of(alignment);
-  c.truncation = truncation;
-  check(c.validate());
-  return c;
-}
-
-std::string codec_repr(const Codec& c) {
-  return "HeatmapCodec(input=" + std::to_string(c.input_width) + "x" + std::to_string(c.input_height) +
-         ", heatmap=" + std::to_string(c.heatmap_width) + "x" + std::to_string(c.heatmap_height) +
-         ", sigma=" + std::to_string(c.sigma) + ", alignment='" + alignment_name(c.alignment) + "')";
-}
-
-py::object codec_state(const Codec& c) {
-  return py::make_tuple(kStateVersion, c.input_width, c.input_height, c.heatmap_width, c.heatmap_height, c.sigma,
-                        std::string(alignment_name(c.alignment)), c.truncation);
-}
-
-bool codec_equal(const Codec& a, const py::object& other) {
-  if (!py::isinstance<Codec>(other)) return false;
-  return codec_state(a).equal(codec_state(other.cast<const Codec&>()));
-}
-
-py::int_ codec_hash(const Codec& c) { return py::int_(py::hash(codec_state(c))); }
-
-Codec codec_from_state(const py::object& state) {
-  const char* type = "HeatmapCodec";
-  const py::tuple f = state_fields(state, type, 7);
-  const int iw = state_value<int>(f, 0, type, "input_width"), ih = state_value<int>(f, 1, type, "input_height");
-  const int hw = state_value<int>(f, 2, type, "heatmap_width"), hh = state_value<int>(f, 3, type, "heatmap_height");
-  const double sigma = state_value<double>(f, 4, type, "sigma"),
-               truncation = state_value<double>(f, 6, type, "truncation");
-  const auto alignment = state_value<std::string>(f, 5, type, "alignment");
-  try {
-    return make_codec(iw, ih, hw, hh, sigma, alignment, truncation);
-  } catch (const py::error_already_set& e) {  // validate()'s message
-    if (!e.matches(PyExc_ValueError)) throw;
-    raise_bad_state(type, py::str(e.value()).cast<std::string>());
-  } catch (const py::value_error& e) {  // alignment_of's
-    raise_bad_state(type, e.what());
-  }
+/// HeatmapCodec: the grid's fields, how targets are drawn and how maps are read.
+void bind_codec(py::module_& m) {
+  OptionsClass<Codec> codec(
+      m, "HeatmapCodec",
+      "A network's heatmap convention (C++ HeatmapCodec), one object for both directions as mmpose's codecs:\n"
+      "the grid (crop px <-> heatmap px, the target Gaussian's sigma in heatmap px; alignment 'pixel_area':\n"
+      "x_crop = s (x_hm + 0.5) - 0.5 with s = input / heatmap, 'corner' (UDP): x_crop = s x_hm with\n"
+      "s = (input - 1) / (heatmap - 1)), `target` (how render_heatmaps draws) and `decoding` (how\n"
+      "decode_heatmaps reads: the refinement matched to the targets).");
+  codec.field("input_width", &Codec::input_width, "crop (network input) width, px")
+      .field("input_height", &Codec::input_height, "crop height, px")
+      .field("heatmap_width", &Codec::heatmap_width, "heatmap width, px")
+      .field("heatmap_height", &Codec::heatmap_height, "heatmap height, px")
+      .field("sigma", &Codec::sigma, "the targets' Gaussian standard deviation, heatmap px")
+      .choice("alignment", &Codec::alignment, kAlignments, "'pixel_area' (default) or 'corner' (UDP)")
+      .field("truncation", &Codec::truncation, "targets are drawn within truncation * sigma")
+      .field("target", &Codec::target, "HeatmapTargetOptions: how render_heatmaps draws targets")
+      .field("decoding", &Codec::decoding, "DecodeOptions: how decode_heatmaps reads maps");
+  codec.cls()
+      .def(
+          "crop_to_heatmap",
+          [](const Codec& c, const py::handle& xy) {
+            return map_rows2(xy, "xy", [&](const Eigen::Vector2d& p) { return c.crop_to_heatmap(p); });
+          },
+          py::arg("xy"), "(K, 2) crop px -> heatmap px")
+      .def(
+          "heatmap_to_crop",
+          [](const Codec& c, const py::handle& xy) {
+            return map_rows2(xy, "xy", [&](const Eigen::Vector2d& p) { return c.heatmap_to_crop(p); });
+          },
+          py::arg("xy"), "(K, 2) heatmap px -> crop px");
+  codec.finish([](const Codec& c) { return c.validate(); });
 }
 
 py::object decoded_state(const DecodedArrays& d) {
@@ -288,39 +263,8 @@ void bind_heatmap(py::module_& m) {
       "CenterNet's penalty-reduced focal loss, which the HeatNet paper trains with (heatmap/loss.hpp):\n"
       "L = -1/N [sum_{y=1} (1-p)^alpha log p + sum_{y<1} (1-y)^beta p^alpha log(1-p)], N = #(y == 1)\n"
       "(the negative sum alone when N == 0); p clamped to [clamp, 1 - clamp]. Any shape, float32.");
-  py::class_<Codec>(m, "HeatmapCodec",
-                    "The one affine map between crop pixels (network input) and heatmap pixels (output), with the\n"
-                    "target Gaussian's sigma (heatmap px). alignment 'pixel_area': x_crop = s (x_hm + 0.5) - 0.5 with\n"
-                    "s = input / heatmap; 'corner' (UDP): x_crop = s x_hm with s = (input - 1) / (heatmap - 1).\n"
-                    "A value (==, hash); pickleable (copy / deepcopy too).")
-      .def(py::init(&make_codec), py::kw_only(), py::arg("input_width") = 256, py::arg("input_height") = 256,
-           py::arg("heatmap_width") = 64, py::arg("heatmap_height") = 64, py::arg("sigma") = 2.0,
-           py::arg("alignment") = "pixel_area", py::arg("truncation") = 3.0)
-      .def_readonly("input_width", &Codec::input_width)
-      .def_readonly("input_height", &Codec::input_height)
-      .def_readonly("heatmap_width", &Codec::heatmap_width)
-      .def_readonly("heatmap_height", &Codec::heatmap_height)
-      .def_readonly("sigma", &Codec::sigma)
-      .def_readonly("truncation", &Codec::truncation)
-      .def_property_readonly("alignment", [](const Codec& c) { return alignment_name(c.alignment); })
-      .def(
-          "crop_to_heatmap",
-          [](const Codec& c, const py::handle& xy) {
-            return map_rows2(xy, "xy", [&](const Eigen::Vector2d& p) { return c.crop_to_heatmap(p); });
-          },
-          py::arg("xy"), "(K, 2) crop px -> heatmap px")
-      .def(
-          "heatmap_to_crop",
-          [](const Codec& c, const py::handle& xy) {
-            return map_rows2(xy, "xy", [&](const Eigen::Vector2d& p) { return c.heatmap_to_crop(p); });
-          },
-          py::arg("xy"), "(K, 2) heatmap px -> crop px")
-      .def("__repr__", &codec_repr)
-      .def("__eq__", &codec_equal)
-      .def("__hash__", &codec_hash)
-      .def(py::pickle(&codec_state, &codec_from_state));
-
   bind_decode_options(m);
+  bind_codec(m);
 
   py::class_<DecodedArrays>(m, "DecodedKeypoints", "decode_heatmaps' result: arrays with the maps' leading shape.")
       .def_readonly("xy", &DecodedArrays::xy)
@@ -339,13 +283,15 @@ void bind_heatmap(py::module_& m) {
         "Gaussian targets for (K, 2) or (N, K, 2) keypoints in crop px: returns (maps float32 (K, H, W) or\n"
         "(N, K, H, W), visibility (K,) or (N, K)). `out`, a float32 array of that shape (any strides), is\n"
         "filled in place and returned (else a new array). visibility is 1 on the map, the tail's peak off it,\n"
-        "0 when it misses. options: HeatmapTargetOptions; keyword arguments set its fields (peak_on_pixel=True).");
+        "0 when it misses. options: HeatmapTargetOptions (None: the codec's target); keyword arguments set its\n"
+        "fields (peak_on_pixel=True).");
 
   m.def("decode_heatmaps", &decode, py::arg("codec"), py::arg("heatmaps"), py::arg("options") = py::none(),
         py::kw_only(), py::arg("threads") = 1,
         "Decodes (K, H, W) or (N, K, H, W) heatmaps into keypoints in crop px. float32 / float16 are read in place\n"
         "(any strides), float64 is converted to float32 once (a copy); numpy arrays, CPU tensors (requires_grad is\n"
-        "fine: read only) or any __dlpack__ CPU tensor. options: DecodeOptions; keyword arguments set its fields\n"
+        "fine: read only) or any __dlpack__ CPU tensor. options: DecodeOptions (None: the codec's decoding);\n"
+        "keyword arguments set its fields\n"
         "(refinement='argmax', min_score=0.1, negative_tolerance=...). Result (DecodedKeypoints, new arrays): .xy\n"
         "(..., 2), .covariance (..., 2, 2) crop px^2, .score, .valid, .reason (0 = valid), .xy_hm, .peak_hm,\n"
         ".on_border, .plateau_pixels. threads > 1 (or 0: all cores) splits a batch over threads.");

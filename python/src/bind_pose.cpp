@@ -234,13 +234,19 @@ hp::PnpRansacResult<double> solve_pnp_ransac(const ArrayLike& points_3d, const A
 }
 
 /// The pipeline options of estimate_pose: `options` (None: the defaults) with `codec` (if
-/// given) as its heatmap.codec.
+/// given: its grid and its decoding) as its codec. Both given with different codecs is a
+/// ValueError (the one passed as codec= would silently replace, e.g., paper()'s argmax).
 Pipeline pipeline_options_of(const py::object& options, const py::object& codec) {
   Pipeline o = options_of<Pipeline>(options, py::dict(), "estimate_pose");
   if (!codec.is_none()) {
-    if (!py::isinstance<hp::HeatmapCodec<double>>(codec))
-      raise_type_error("estimate_pose: codec must be a heatpose.HeatmapCodec");
-    o.heatmap.codec = codec.cast<hp::HeatmapCodec<double>>();
+    using Codec = hp::HeatmapCodec<double>;
+    if (!py::isinstance<Codec>(codec)) raise_type_error("estimate_pose: codec must be a heatpose.HeatmapCodec");
+    const py::object own = py::cast(o.codec);
+    if (!options.is_none() && !own.equal(py::cast(Codec{})) && !own.equal(codec))
+      raise_value_error(
+          "estimate_pose: codec= and options.codec differ; pass the codec once (options=PipelineOptions(codec=c) or "
+          "PipelineOptions.paper(c))");
+    o.codec = codec.cast<Codec>();
   }
   return o;
 }
@@ -295,7 +301,7 @@ PoseOrPoses estimate_pose(const ArrayLike& heatmaps, const BoxArg& box, const Ca
                           const OptionalOf<CropOptions>& crop, const std::string& box_format,
                           const OptionalArray& depth, const OptionalOf<DepthOptions>& depth_options, int threads) {
   const Pipeline o = pipeline_options_of(options, codec);
-  const CropOptions crop_o = crop_options_of(crop, o.heatmap.codec);
+  const CropOptions crop_o = crop_options_of(crop, o.codec);
   const MapArray maps = as_maps(heatmaps, "estimate_pose: heatmaps", 3, 4);
   const AnyCamera cam = camera_of("estimate_pose", camera, camera_matrix, dist_coeffs, fisheye);
   const auto model = as_rows<double, 3>(keypoints_3d, "keypoints_3d");
@@ -452,7 +458,8 @@ void bind_pose(py::module_& m) {
       "CropTransform itself (a list of them for a batch). keypoints_3d (K, 3) in the object "
       "frame.\n" HEATPOSE_PY_CAMERA_DOC
       "options: PipelineOptions (None: the defaults; PipelineOptions.paper(): the paper's);\n"
-      "codec, when given, replaces options.heatmap.codec. depth: an optional (H, W) map registered to the image, with\n"
+      "codec, when given, replaces options.codec (its grid and its decoding). depth: an optional (H, W) map\n"
+      "registered to the image, with "
       "depth_options (DepthOptions: depth_scale converts to model units; 0 = no measurement). threads: for a batch.\n"
       "Returns a PipelineResult (a list of them for a batch). Bad input raises ValueError; a pose the data does not\n"
       "support gives success False.");

@@ -123,17 +123,29 @@ void bind_pipeline_options(py::module_& m) {
       .field("joint_refine", &DepthOptions::joint_refine, "RefineOptions of the joint 2D + depth refinement")
       .finish([](const DepthOptions& o) { return o.validate("DepthOptions"); });
   OptionsClass<Pipeline>(m, "PipelineOptions",
-                         "Heatmaps -> pose (C++ PipelineOptions): heatmap (HeatmapScheme: codec and decoding),\n"
+                         "Heatmaps -> pose (C++ PipelineOptions): codec (HeatmapCodec: the grid and the decoding),\n"
                          "pose (KeypointPoseOptions: pnp, gate). PipelineOptions.paper(): the HeatNet paper's setup.")
-      .field("heatmap", &Pipeline::heatmap, "HeatmapScheme: the codec (must match the training targets) and decoding")
+      .field("codec", &Pipeline::codec,
+             "HeatmapCodec: its grid must match the training targets; its decoding reads maps")
+      .field("min_keypoint_score", &Pipeline::min_keypoint_score,
+             "a keypoint whose peak is not above this (nor codec.decoding.min_score) is not used")
       .field("border_variance_scale", &Pipeline::border_variance_scale, "covariance factor of border peaks (>= 1)")
       .field("threshold_heatmap_px", &Pipeline::threshold_heatmap_px,
              "> 0: RANSAC threshold in heatmap px (per detection to image px); 0: pose.pnp.threshold_px")
       .field("pose", &Pipeline::pose, "KeypointPoseOptions")
       .finish([](const Pipeline& o) { return o.validate(); })
-      .def_static("paper", &Pipeline::paper,
-                  "The paper's configuration: argmax decoding, unweighted EPnP RANSAC as cv2.solvePnPRansac (4 px,\n"
-                  "100 iterations, confidence 0.99), duplicate pixels dropped.");
+      .def_static(
+          "paper",
+          [](const OptionalOf<hp::HeatmapCodec<double>>& codec) {
+            if (codec.is_none()) return Pipeline::paper();
+            if (!py::isinstance<hp::HeatmapCodec<double>>(codec))
+              raise_type_error("PipelineOptions.paper: codec must be a heatpose.HeatmapCodec");
+            return Pipeline::paper(codec.cast<hp::HeatmapCodec<double>>());
+          },
+          py::arg("codec") = py::none(),
+          "The paper's configuration for a network with this codec (None: the default codec; its grid is kept,\n"
+          "its decoding becomes argmax): unweighted EPnP RANSAC as cv2.solvePnPRansac (4 px, 100 iterations,\n"
+          "confidence 0.99), duplicate pixels dropped.");
   OptionsClass<CropOptions>(m, "CropOptions", "How a detection box becomes the network's crop (C++ CropOptions).")
       .field("output_width", &CropOptions::output_width, "network input width, px")
       .field("output_height", &CropOptions::output_height, "network input height, px")

@@ -12,6 +12,7 @@
 
 #include <array>
 #include <string>
+#include <type_traits>
 
 namespace heatpose_python {
 
@@ -55,17 +56,20 @@ class OptionsClass {
  public:
   OptionsClass(py::handle scope, const char* name, const char* doc) : cls_(scope, name, doc), name_(name) {}
 
-  /// A plain field (numbers, bools, nested options, codecs).
-  template <typename D>
-  OptionsClass& field(const char* name, D T::*member, const char* doc) {
-    cls_.def_readwrite(name, member, doc);
+  /// A plain field (numbers, bools, nested options, codecs), of T or of a base B of T.
+  template <typename D, typename B>
+  OptionsClass& field(const char* name, D B::*member, const char* doc) {
+    static_assert(std::is_base_of<B, T>::value, "OptionsClass::field: a member of T or of its base");
+    cls_.def_readwrite(name, static_cast<D T::*>(member), doc);
     fields_.append(name);
     return *this;
   }
 
   /// An enum field, read and written as its name.
-  template <typename E, std::size_t N>
-  OptionsClass& choice(const char* name, E T::*member, const std::array<Choice<E>, N>& choices, const char* doc) {
+  template <typename E, typename B, std::size_t N>
+  OptionsClass& choice(const char* name, E B::*base_member, const std::array<Choice<E>, N>& choices, const char* doc) {
+    static_assert(std::is_base_of<B, T>::value, "OptionsClass::choice: a member of T or of its base");
+    const auto member = static_cast<E T::*>(base_member);
     const auto* table = &choices;
     const char* type = name_;
     cls_.def_property(
@@ -84,6 +88,9 @@ class OptionsClass {
     fields_.append(name);
     return *this;
   }
+
+  /// The class, for methods beyond the fields.
+  py::class_<T>& cls() { return cls_; }
 
   /// Adds construction, validate, replace, repr, ==, copy and pickling; `validate(const T&)`
   /// returns T's C++ Status.

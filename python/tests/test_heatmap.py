@@ -56,6 +56,29 @@ def test_clean_targets_decode_where_they_were_drawn(codec, keypoints):
     np.testing.assert_array_equal(d.reason, np.zeros(20))
 
 
+def test_the_codec_owns_its_target_style_and_decoder(codec, keypoints):
+    matched = codec.replace(target=hp.HeatmapTargetOptions(peak_on_pixel=True),
+                            decoding=hp.DecodeOptions(refinement="argmax"))
+    maps, _ = hp.render_heatmaps(matched, keypoints)  # drawn with matched.target
+    on_pixel, _ = hp.render_heatmaps(codec, keypoints, peak_on_pixel=True)
+    np.testing.assert_array_equal(maps, on_pixel)
+    assert not np.array_equal(maps, hp.render_heatmaps(codec, keypoints)[0])
+    # decode_heatmaps reads with the codec's decoding; options= or keywords override it.
+    own = hp.decode_heatmaps(matched, maps)
+    argmax = hp.decode_heatmaps(codec, maps, refinement="argmax")
+    np.testing.assert_array_equal(own.xy, argmax.xy)
+    dark = hp.decode_heatmaps(matched, maps, hp.DecodeOptions())
+    np.testing.assert_array_equal(dark.xy, hp.decode_heatmaps(codec, maps).xy)
+    assert not np.array_equal(dark.xy, own.xy)
+    assert hp.decode_heatmaps(matched, maps, min_score=2.0).valid.sum() == 0  # a keyword on the codec's decoding
+    # argmax on peak-on-pixel targets: the nearest heatmap pixel, within half a heatmap px (2 crop px)
+    assert np.abs(own.xy - keypoints).max() <= 2.0 + 1e-9
+    matched.decoding.refinement = "dark"  # nested fields write into the codec
+    assert matched.decoding.refinement == "dark"
+    with pytest.raises(ValueError, match="min_variance"):
+        hp.HeatmapCodec(decoding=hp.DecodeOptions(), sigma=2.0).replace(decoding=hp.DecodeOptions(min_variance=-1.0))
+
+
 def test_float16_and_batches_and_threads_agree(codec, keypoints):
     maps, _ = hp.render_heatmaps(codec, keypoints)
     half = maps.astype(np.float16)

@@ -73,11 +73,15 @@ def scene():
 def test_codec_crop_and_camera_round_trip(scene):
     codec, _, _, _, crop, _ = scene
     corner = hp.HeatmapCodec(input_width=192, input_height=256, heatmap_width=48, heatmap_height=64, sigma=2.5,
-                             alignment="corner", truncation=4.0)
+                             alignment="corner", truncation=4.0, target=hp.HeatmapTargetOptions(peak_on_pixel=True),
+                             decoding=hp.DecodeOptions(refinement="argmax", min_score=0.2))
     for value in (codec, corner):
         for back in copies(value):
-            assert back == value and hash(back) == hash(value)
+            assert back == value
             assert_same_fields(back, value, CODEC_FIELDS)
+    back = round_trip(corner)  # the codec's target and decoding travel with it
+    assert back.target.peak_on_pixel and back.decoding.refinement == "argmax" and back.decoding.min_score == 0.2
+    assert back != codec
     for back in copies(crop):
         assert back == crop and hash(back) == hash(crop)
         assert_same_fields(back, crop, CROP_FIELDS)
@@ -175,7 +179,7 @@ def test_results_round_trip(scene):
     assert not rejected.accepted
 
 
-OPTIONS = ["DecodeOptions", "HeatmapTargetOptions", "HeatmapScheme", "RansacOptions", "RefineOptions",
+OPTIONS = ["DecodeOptions", "HeatmapTargetOptions", "HeatmapCodec", "RansacOptions", "RefineOptions",
            "PnpRansacOptions", "RigidRansacOptions", "PoseGateOptions", "KeypointPoseOptions", "DepthOptions",
            "PipelineOptions", "CropOptions", "CpsOptions", "MeshReadOptions", "FpsOptions", "SurfaceSampleOptions",
            "VsdOptions", "CmDegreeOptions"]
@@ -206,16 +210,16 @@ def test_options_round_trip_with_every_field(name):
 
 def test_options_nest_validate_and_name_the_field():
     o = hp.PipelineOptions.paper()
-    assert o.heatmap.decoding.refinement == "argmax" and o.pose.pnp.solver == "epnp"
+    assert o.codec.decoding.refinement == "argmax" and o.pose.pnp.solver == "epnp"
     assert o.pose.pnp.ransac.max_iterations == 100 and o.pose.drop_duplicate_pixels
     o.pose.gate.image_width = 640  # nested attributes write into the parent
-    o.heatmap.decoding.negative_tolerance = 0.5
-    assert o.pose.gate.image_width == 640 and o.heatmap.decoding.negative_tolerance == 0.5
+    o.codec.decoding.negative_tolerance = 0.5
+    assert o.pose.gate.image_width == 640 and o.codec.decoding.negative_tolerance == 0.5
     back = round_trip(o)
     assert back == o and back.pose.gate.image_width == 640 and back != hp.PipelineOptions.paper()
     nested = hp.PipelineOptions(pose=hp.KeypointPoseOptions(gate=hp.PoseGateOptions(min_inliers=8)),
-                                heatmap=hp.HeatmapScheme(decoding=hp.DecodeOptions(refinement="soft_argmax")))
-    assert nested.pose.gate.min_inliers == 8 and nested.heatmap.decoding.refinement == "soft_argmax"
+                                codec=hp.HeatmapCodec(decoding=hp.DecodeOptions(refinement="soft_argmax")))
+    assert nested.pose.gate.min_inliers == 8 and nested.codec.decoding.refinement == "soft_argmax"
     assert hp.DecodeOptions(min_score=0.2).replace(min_score=0.3).min_score == 0.3
     with pytest.raises(ValueError, match="min_variance"):
         hp.DecodeOptions(min_variance=-1.0)
@@ -261,7 +265,7 @@ def test_options_nest_validate_and_name_the_field():
         hp.decode_heatmaps(hp.HeatmapCodec(), np.zeros((1, 64, 64), np.float32), hp.PipelineOptions())
 
 
-@pytest.mark.parametrize("cls", [hp.HeatmapCodec, hp.CropTransform, hp.CameraModel, hp.Mesh, hp.ObjectModel,
+@pytest.mark.parametrize("cls", [hp.CropTransform, hp.CameraModel, hp.Mesh, hp.ObjectModel,
                                  hp.DecodedKeypoints, hp.PnpRansacResult, hp.KeypointPoseResult, hp.PipelineResult,
                                  hp.GateReport, hp.PipelineTimings] + [getattr(hp, name) for name in OPTIONS])
 def test_a_bad_state_is_a_value_error(cls):
@@ -274,7 +278,9 @@ def test_a_bad_state_is_a_value_error(cls):
 def test_bad_field_values_are_value_errors():
     codec = hp.HeatmapCodec.__new__(hp.HeatmapCodec)
     with pytest.raises(ValueError, match="cannot unpickle.*sigma"):
-        codec.__setstate__((1, 256, 256, 64, 64, -1.0, "pixel_area", 3.0))
+        codec.__setstate__((1, {"sigma": -1.0}))
+    with pytest.raises(ValueError, match="cannot unpickle.*alignment"):
+        codec.__setstate__((1, {"alignment": "centre"}))
     crop = hp.CropTransform.__new__(hp.CropTransform)
     with pytest.raises(ValueError, match="cannot unpickle.*width"):
         crop.__setstate__((1, 0.0, 0.0, 1.0, 1.0, "wide", 1))

@@ -99,7 +99,7 @@ def test_estimate_pose_from_target_maps(scene):
         assert r.success, r.error
         assert hp.rotation_error_deg(r.R, R) < 0.2 and np.linalg.norm(r.t - t) < 2.0
         assert r.rejection == "accepted" and r.num_inliers == 20 and r.keypoints.xy.shape == (20, 2)
-    paper = hp.estimate_pose(maps, box, CAMERA, keypoints, codec=codec, options=hp.PipelineOptions.paper())
+    paper = hp.estimate_pose(maps, box, CAMERA, keypoints, options=hp.PipelineOptions.paper(codec))
     assert paper.success and hp.rotation_error_deg(paper.R, R) < 2.0
     # RGB-D: a depth map that measures the keypoints' depth exactly.
     depth = np.zeros((480, 640), dtype=np.float32)
@@ -109,6 +109,32 @@ def test_estimate_pose_from_target_maps(scene):
         depth[v - 2 : v + 3, u - 2 : u + 3] = d
     rgbd = hp.estimate_pose(maps, box, CAMERA, keypoints, codec=codec, depth=depth)
     assert rgbd.success and np.linalg.norm(rgbd.t - t) < 3.0 and rgbd.depth_inliers.sum() >= 15
+
+
+def test_the_pipeline_decodes_with_its_codec(scene):
+    points, R, t, _ = scene
+    codec = hp.HeatmapCodec()
+    keypoints = points[:20]
+    box, _, maps = detection(keypoints, R, t, codec)
+    argmax_codec = codec.replace(decoding=hp.DecodeOptions(refinement="argmax"))
+    via_arg = hp.estimate_pose(maps, box, CAMERA, keypoints, codec=argmax_codec)
+    via_options = hp.estimate_pose(maps, box, CAMERA, keypoints, options=hp.PipelineOptions(codec=argmax_codec))
+    np.testing.assert_array_equal(via_arg.keypoints.xy, via_options.keypoints.xy)
+    dark = hp.estimate_pose(maps, box, CAMERA, keypoints, codec=codec)
+    assert not np.array_equal(dark.keypoints.xy, via_arg.keypoints.xy)
+    # paper(codec): the codec's grid with the paper's argmax
+    small = hp.HeatmapCodec(input_width=128, input_height=128, heatmap_width=32, heatmap_height=32, sigma=1.5)
+    paper = hp.PipelineOptions.paper(small)
+    assert paper.codec.input_width == 128 and paper.codec.sigma == 1.5 and paper.codec.decoding.refinement == "argmax"
+    assert paper.min_keypoint_score == 0 and hp.PipelineOptions().min_keypoint_score == 0.1
+    # codec= and a different options.codec: an error, not a silent replacement of paper()'s decoder
+    with pytest.raises(ValueError, match="codec= and options.codec differ"):
+        hp.estimate_pose(maps, box, CAMERA, keypoints, codec=codec, options=hp.PipelineOptions.paper())
+    same = hp.estimate_pose(maps, box, CAMERA, keypoints, codec=argmax_codec,
+                            options=hp.PipelineOptions(codec=argmax_codec))
+    np.testing.assert_array_equal(same.keypoints.xy, via_arg.keypoints.xy)
+    with pytest.raises(ValueError, match="min_keypoint_score"):
+        hp.PipelineOptions(min_keypoint_score=float("nan"))
 
 
 def test_batched_estimate_pose_equals_one_by_one(scene):
@@ -238,9 +264,9 @@ def test_signed_head_maps_decode_at_the_default_options(scene):
     rng = np.random.default_rng(17)
     signed = (maps + rng.normal(scale=0.05, size=maps.shape)).astype(np.float32)
     assert (signed < 0).mean() > 0.3
-    for preset in (hp.PipelineOptions(), hp.PipelineOptions.paper()):
+    for preset in (hp.PipelineOptions(codec=codec), hp.PipelineOptions.paper(codec)):
         r = hp.estimate_pose(signed, hp.CropTransform.from_box(detection(keypoints, R, t, codec)[0]), CAMERA,
-                             keypoints, codec=codec, options=preset)
+                             keypoints, options=preset)
         assert r.success, r.error
         assert r.keypoints.valid.mean() >= 0.99
         assert hp.rotation_error_deg(r.R, R) < 2.0 and np.linalg.norm(r.t - t) < 10.0

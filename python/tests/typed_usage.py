@@ -33,10 +33,10 @@ def main() -> None:
     argmax = hp.decode_heatmaps(codec, maps, refinement="argmax")
     assert bool(decoded.valid.all()) and bool(argmax.valid.all())
 
-    options = hp.PipelineOptions.paper()
+    options = hp.PipelineOptions.paper(codec)
     options.pose.gate.image_width = 640
-    options.heatmap.decoding.negative_tolerance = 0.5
-    one = hp.estimate_pose(maps, crop, CAMERA, keypoints, codec=codec, options=options)
+    options.codec.decoding.negative_tolerance = 0.5
+    one = hp.estimate_pose(maps, crop, CAMERA, keypoints, options=options)
     assert_type(one, hp.PipelineResult)
     assert one.success and one.keypoints.xy.shape == (12, 2) and one.timings.total_us > 0
     many = hp.estimate_pose(np.stack([maps, maps]), [crop, crop], CAMERA, keypoints, codec=codec, threads=2)

@@ -26,7 +26,7 @@ int main() {
   PipelineOptions<double> options;
   std::vector<float> maps(12 * 64 * 64);
   const Eigen::Matrix2Xd uv_crop = crop->image_to_crop(uv);
-  auto rendered = render_heatmaps(options.heatmap.codec, uv_crop, TensorView<float, 3>(maps.data(), {12, 64, 64}), {});
+  auto rendered = render_heatmaps(options.codec, uv_crop, TensorView<float, 3>(maps.data(), {12, 64, 64}));
   if (!rendered) return std::puts(rendered.error().message.c_str()), 1;
   const PipelineResult<double> est =
       estimate_pose(TensorView<const float, 3>(maps.data(), {12, 64, 64}), *crop, camera, keypoints, options);

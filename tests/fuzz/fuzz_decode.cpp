@@ -15,6 +15,7 @@
 #include "../support/fake_dlpack.hpp"
 #include "fuzz_input.hpp"
 #include "heatpose/core/dlpack.hpp"
+#include "heatpose/heatmap/codec.hpp"
 #include "heatpose/heatmap/decode.hpp"
 
 namespace {

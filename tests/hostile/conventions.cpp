@@ -131,8 +131,8 @@ TEST_CASE("conventions: mismatches a shape can show are errors naming both sides
   const auto k = d.keypoints.cols();
   // A non-square codec (192x256 crops, 48x64 maps): its maps read as (W, H).
   PipelineOptionsD o;
-  o.heatmap.codec.input_width = 256, o.heatmap.codec.input_height = 192;
-  o.heatmap.codec.heatmap_width = 64, o.heatmap.codec.heatmap_height = 48;
+  o.codec.input_width = 256, o.codec.input_height = 192;
+  o.codec.heatmap_width = 64, o.codec.heatmap_height = 48;
   CropOptions<double> crop_options;
   crop_options.output_width = 256, crop_options.output_height = 192;
   const auto crop = *CropTransformD::from_box({250, 150, 140, 110}, crop_options);

@@ -4,6 +4,7 @@
 #include <catch2/catch.hpp>
 
 #include <heatpose/core/half.hpp>
+#include <heatpose/heatmap/codec.hpp>
 #include <heatpose/heatmap/decode.hpp>
 
 #include <cmath>

@@ -180,7 +180,7 @@ TEST_CASE("hostile pipeline: wrong shapes, cameras, keypoints and depth maps are
              "heatmaps");
   // Options: min_score NaN, border_variance_scale below 1, a gate with min_inliers 2.
   PipelineOptionsD o;
-  o.heatmap.decoding.min_score = std::numeric_limits<double>::quiet_NaN();
+  o.codec.decoding.min_score = std::numeric_limits<double>::quiet_NaN();
   fails_with(estimate_pose(view, frame->crop, d.camera, d.keypoints, o), "min_score");
   o = PipelineOptionsD{};
   o.border_variance_scale = 0.5;
@@ -189,7 +189,7 @@ TEST_CASE("hostile pipeline: wrong shapes, cameras, keypoints and depth maps are
   o.pose.gate.min_inliers = 2;
   fails_with(estimate_pose(view, frame->crop, d.camera, d.keypoints, o), "gate.min_inliers");
   o = PipelineOptionsD{};
-  o.heatmap.codec.sigma = 0;
+  o.codec.sigma = 0;
   fails_with(estimate_pose(view, frame->crop, d.camera, d.keypoints, o), "sigma");
   // RGB-D: a null depth map, and a depth map full of NaN (no measurement, not an error:
   // the RGB pose stands).

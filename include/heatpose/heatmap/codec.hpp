@@ -1,112 +1,96 @@
 // heatpose: keypoint heatmaps -> 6D object poses. MIT licence.
 /// \file heatmap/codec.hpp
-/// `HeatmapCodec<Scalar>`: the one affine map between crop pixels (the network input) and
-/// heatmap pixels (its output), shared by the target renderer (render.hpp) and the decoder
-/// (decode.hpp), so that a clean target decodes back exactly where it was drawn.
+/// `HeatmapCodec`: one object that owns both directions of a network's heatmap convention,
+/// as mmpose's codecs do. It is the grid (grid.hpp: sizes, alignment, sigma, truncation, as
+/// public fields) plus how training targets are drawn (`target`) and how maps are read back
+/// (`decoding`: the refinement matched to those targets, and the map checks). Training
+/// encodes with it and deployment decodes with the same object, so the two cannot drift
+/// apart; a model's manifest stores all of it.
 ///
-/// Pixel-centre convention on both grids (README, "Conventions"): integer coordinates are pixel
-/// centres, a map of width W spans [-0.5, W - 0.5]. Per axis, with w = input size and
-/// W = heatmap size:
+///   HeatmapCodecD codec;                            // 256 px crops, 64 px maps, DARK
+///   codec.encode(keypoints_crop, targets);          // [K, H, W] training targets
+///   auto keypoints = codec.decode(network_output);  // the same convention, back
 ///
-///  - `Alignment::PixelArea` (default): heatmap pixel i covers crop pixels [s i, s (i + 1)),
-///    s = w / W (the stride, 4 for 256 -> 64):
-///        x_crop = s (x_hm + 0.5) - 0.5          x_hm = (x_crop + 0.5) / s - 0.5
-///  - `Alignment::Corner` (UDP, Huang et al., CVPR 2020): the first and last pixel centres
-///    of both grids coincide, s = (w - 1) / (W - 1):
-///        x_crop = s x_hm                        x_hm = x_crop / s
-///
-/// `sigma` (the Gaussian's standard deviation) and `truncation` are in heatmap pixels and
-/// sigmas respectively. The authors' reference code decodes with x_crop = 4 (x_hm + 0.5)
-/// while drawing at x_hm = x_crop / 4, a 2 crop px bias; one codec object for both sides
-/// makes that mismatch impossible.
+/// The free functions take a codec too: `render_heatmaps(codec, keypoints, out)` draws with
+/// `codec.target` and `decode_heatmaps(codec, maps)` reads with `codec.decoding`; an explicit
+/// options argument (`decode_heatmaps(codec, maps, options)`) reads the grid only and uses
+/// those options for that call.
 #pragma once
 
-#include <cmath>
-#include <string>
-#include <type_traits>
+#include <vector>
 
 #include <Eigen/Core>
 
-#include "heatpose/config.hpp"
+#include "heatpose/core/crop.hpp"
 #include "heatpose/core/expected.hpp"
+#include "heatpose/core/tensor_view.hpp"
+#include "heatpose/heatmap/decode.hpp"
+#include "heatpose/heatmap/grid.hpp"
+#include "heatpose/heatmap/render.hpp"
 
 namespace heatpose {
 
-/// How heatmap pixels sit on crop pixels (see the file comment for the formulas).
-enum class Alignment {
-  PixelArea,  ///< x_crop = s (x_hm + 0.5) - 0.5, s = input / heatmap (default)
-  Corner,     ///< UDP: x_crop = s x_hm, s = (input - 1) / (heatmap - 1)
-};
-
 template <typename Scalar>
-struct HeatmapCodec {
-  static_assert(std::is_floating_point<Scalar>::value, "HeatmapCodec<Scalar>: Scalar must be float or double");
-  using Vector2 = Eigen::Matrix<Scalar, 2, 1>;
-  using Matrix2 = Eigen::Matrix<Scalar, 2, 2>;
+struct HeatmapCodec : HeatmapGrid<Scalar> {
+  HeatmapTargetOptions target;     ///< how encode() draws targets
+  DecodeOptions<Scalar> decoding;  ///< how decode() reads maps (the refinement matched to `target`, checks)
 
-  int input_width = 256;    ///< crop (network input) width, px
-  int input_height = 256;   ///< crop height, px
-  int heatmap_width = 64;   ///< heatmap width, px
-  int heatmap_height = 64;  ///< heatmap height, px
-  Scalar sigma = 2;         ///< Gaussian standard deviation, heatmap px (the training sigma)
-  Alignment alignment = Alignment::PixelArea;
-  Scalar truncation = 3;  ///< targets are drawn in the square |dx|, |dy| <= truncation * sigma
-
-  /// Success when the sizes are >= 3 (a 3x3 stencil must fit) and, for Corner alignment,
-  /// the input is >= 2 px; sigma and truncation finite and > 0.
+  /// The grid's checks, then the decoding options' ("HeatmapCodec.decoding: ...").
   Status validate() const {
-    if (input_width < 1 || input_height < 1)
-      return Status(ErrorCode::InvalidArgument, "HeatmapCodec: input size must be positive, got " +
-                                                    std::to_string(input_width) + "x" + std::to_string(input_height));
-    if (heatmap_width < 3 || heatmap_height < 3)
-      return Status(ErrorCode::InvalidArgument, "HeatmapCodec: heatmap must be at least 3x3, got " +
-                                                    std::to_string(heatmap_width) + "x" +
-                                                    std::to_string(heatmap_height));
-    if (alignment == Alignment::Corner && (input_width < 2 || input_height < 2))
-      return Status(ErrorCode::InvalidArgument, "HeatmapCodec: corner alignment needs an input of at least 2x2");
-    if (!(std::isfinite(sigma) && sigma > 0))
-      return Status(ErrorCode::InvalidArgument, "HeatmapCodec: sigma must be finite and > 0");
-    if (!(std::isfinite(truncation) && truncation > 0))
-      return Status(ErrorCode::InvalidArgument, "HeatmapCodec: truncation must be finite and > 0");
-    return Status::ok();
+    if (Status s = HeatmapGrid<Scalar>::validate(); !s) return s;
+    return decoding.validate("HeatmapCodec.decoding");
   }
 
-  /// Crop px per heatmap px along x and y (the stride s of the formulas).
-  Vector2 scale() const {
-    if (alignment == Alignment::Corner)
-      return Vector2(static_cast<Scalar>(input_width - 1) / static_cast<Scalar>(heatmap_width - 1),
-                     static_cast<Scalar>(input_height - 1) / static_cast<Scalar>(heatmap_height - 1));
-    return Vector2(static_cast<Scalar>(input_width) / static_cast<Scalar>(heatmap_width),
-                   static_cast<Scalar>(input_height) / static_cast<Scalar>(heatmap_height));
+  /// The grid part (what render.hpp / decode.hpp read).
+  const HeatmapGrid<Scalar>& grid() const { return *this; }
+
+  /// Training targets for 2xK (or 2 x N K) crop-px keypoints into [K, H, W] (or [N, K, H, W]).
+  template <typename Derived, int Rank>
+  Status encode(const Eigen::MatrixBase<Derived>& keypoints_crop, const TensorView<float, Rank>& out,
+                RenderedKeypoint<Scalar>* results = nullptr) const {
+    return render_heatmaps(grid(), keypoints_crop, out, target, results);
   }
 
-  /// Crop px -> heatmap px.
-  Vector2 crop_to_heatmap(const Vector2& xy_crop) const {
-    const Vector2 s = scale();
-    if (alignment == Alignment::Corner) return Vector2(xy_crop.x() / s.x(), xy_crop.y() / s.y());
-    return Vector2((xy_crop.x() + Scalar(0.5)) / s.x() - Scalar(0.5),
-                   (xy_crop.y() + Scalar(0.5)) / s.y() - Scalar(0.5));
+  /// Keypoints in crop px from [K, H, W] (or [N, K, H, W]) maps, into caller storage.
+  template <typename T, int Rank>
+  Status decode(const TensorView<T, Rank>& heatmaps, DecodedKeypoint<Scalar>* out) const {
+    return decode_heatmaps(grid(), heatmaps, decoding, out);
   }
 
-  /// Heatmap px -> crop px.
-  Vector2 heatmap_to_crop(const Vector2& xy_hm) const {
-    const Vector2 s = scale();
-    if (alignment == Alignment::Corner) return Vector2(xy_hm.x() * s.x(), xy_hm.y() * s.y());
-    return Vector2(s.x() * (xy_hm.x() + Scalar(0.5)) - Scalar(0.5), s.y() * (xy_hm.y() + Scalar(0.5)) - Scalar(0.5));
+  /// As above, returning the keypoints.
+  template <typename T, int Rank>
+  Expected<std::vector<DecodedKeypoint<Scalar>>> decode(const TensorView<T, Rank>& heatmaps) const {
+    return decode_heatmaps(grid(), heatmaps, decoding);
   }
 
-  /// A covariance of a heatmap-px position in crop px^2: S C S, S = diag(scale()).
-  Matrix2 heatmap_to_crop_covariance(const Matrix2& cov_hm) const {
-    const Vector2 s = scale();
-    Matrix2 out;  // S C S for diagonal S, kept exactly symmetric
-    out(0, 0) = s.x() * s.x() * cov_hm(0, 0);
-    out(1, 1) = s.y() * s.y() * cov_hm(1, 1);
-    out(0, 1) = out(1, 0) = s.x() * s.y() * Scalar(0.5) * (cov_hm(0, 1) + cov_hm(1, 0));
-    return out;
+  /// Keypoints in image px from one detection's [K, H, W] maps and its crop.
+  template <typename T>
+  Status decode_to_image(const TensorView<T, 3>& heatmaps, const CropTransform<Scalar>& crop,
+                         DecodedKeypoint<Scalar>* out) const {
+    return decode_heatmaps_to_image(grid(), heatmaps, crop, decoding, out);
   }
 };
-
 using HeatmapCodecF = HeatmapCodec<float>;
 using HeatmapCodecD = HeatmapCodec<double>;
+
+/// render_heatmaps / decode_heatmaps with the codec's own target style and decoding options
+/// (caller storage: the members encode / decode).
+template <typename Scalar, typename Derived, int Rank>
+Expected<std::vector<RenderedKeypoint<Scalar>>> render_heatmaps(const HeatmapCodec<Scalar>& codec,
+                                                                const Eigen::MatrixBase<Derived>& keypoints_crop,
+                                                                const TensorView<float, Rank>& out) {
+  return render_heatmaps(codec.grid(), keypoints_crop, out, codec.target);
+}
+template <typename Scalar, typename T, int Rank>
+Expected<std::vector<DecodedKeypoint<Scalar>>> decode_heatmaps(const HeatmapCodec<Scalar>& codec,
+                                                               const TensorView<T, Rank>& heatmaps) {
+  return codec.decode(heatmaps);
+}
+template <typename Scalar, typename T>
+Expected<std::vector<DecodedKeypoint<Scalar>>> decode_heatmaps_to_image(const HeatmapCodec<Scalar>& codec,
+                                                                        const TensorView<T, 3>& heatmaps,
+                                                                        const CropTransform<Scalar>& crop) {
+  return decode_heatmaps_to_image(codec.grid(), heatmaps, crop, codec.decoding);
+}
 
 }  // namespace heatpose

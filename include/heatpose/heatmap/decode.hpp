@@ -94,7 +94,7 @@
 #include "heatpose/core/detail/linalg.hpp"
 #include "heatpose/core/tensor_view.hpp"
 #include "heatpose/heatmap/detail/scan.hpp"
-#include "heatpose/heatmap/codec.hpp"
+#include "heatpose/heatmap/grid.hpp"
 
 namespace heatpose {
 
@@ -212,7 +212,7 @@ struct HeatmapDecodePlan {
 };
 
 template <typename Scalar>
-HeatmapDecodePlan<Scalar> heatmap_make_plan(const HeatmapCodec<Scalar>& codec, const DecodeOptions<Scalar>& options) {
+HeatmapDecodePlan<Scalar> heatmap_make_plan(const HeatmapGrid<Scalar>& codec, const DecodeOptions<Scalar>& options) {
   HeatmapDecodePlan<Scalar> plan;
   plan.blur_sigma = options.dark_sigma > 0 ? options.dark_sigma : codec.sigma;
   plan.blur_truncation = options.dark_truncation;
@@ -505,7 +505,7 @@ bool heatmap_too_negative(Scalar min, Scalar peak, Scalar tolerance) {
 /// One map: scan, validity checks, the chosen refinement, the clamp to the peak's pixel
 /// neighbourhood, and the covariance. Each refinement is its own function above.
 template <typename Scalar, typename T>
-DecodedKeypoint<Scalar> heatmap_decode_one(const HeatmapPlane<T>& plane, const HeatmapCodec<Scalar>& codec,
+DecodedKeypoint<Scalar> heatmap_decode_one(const HeatmapPlane<T>& plane, const HeatmapGrid<Scalar>& codec,
                                            const DecodeOptions<Scalar>& options,
                                            const HeatmapDecodePlan<Scalar>& plan) {
   using Vector2 = Eigen::Matrix<Scalar, 2, 1>;
@@ -619,7 +619,7 @@ DecodedKeypoint<Scalar> heatmap_decode_one(const HeatmapPlane<T>& plane, const H
 }
 
 template <typename Scalar>
-Status heatmap_check_decode_args(const HeatmapCodec<Scalar>& codec, const DecodeOptions<Scalar>& options,
+Status heatmap_check_decode_args(const HeatmapGrid<Scalar>& codec, const DecodeOptions<Scalar>& options,
                                  TensorIndex height, TensorIndex width) {
   Status status = codec.validate();
   if (!status) return status;
@@ -632,7 +632,7 @@ Status heatmap_check_decode_args(const HeatmapCodec<Scalar>& codec, const Decode
 }
 
 template <typename Scalar, typename T>
-void heatmap_decode_maps(const HeatmapCodec<Scalar>& codec, const TensorView<T, 3>& heatmaps,
+void heatmap_decode_maps(const HeatmapGrid<Scalar>& codec, const TensorView<T, 3>& heatmaps,
                          const DecodeOptions<Scalar>& options, const HeatmapDecodePlan<Scalar>& plan,
                          DecodedKeypoint<Scalar>* out) {
   using Element = std::remove_const_t<T>;
@@ -664,7 +664,7 @@ void heatmap_to_image(const CropTransform<Scalar>& crop, DecodedKeypoint<Scalar>
 /// invalid, the view is null or empty, `out` is null, or H x W differs from the codec's
 /// heatmap. Bad maps are not failures: they give valid = false. No heap allocation.
 template <typename Scalar, typename T, int Rank>
-Status decode_heatmaps(const HeatmapCodec<Scalar>& codec, const TensorView<T, Rank>& heatmaps,
+Status decode_heatmaps(const HeatmapGrid<Scalar>& codec, const TensorView<T, Rank>& heatmaps,
                        const DecodeOptions<Scalar>& options,
                        typename detail::NonDeduced<DecodedKeypoint<Scalar>*>::type out) {
   static_assert(Rank == 3 || Rank == 4, "decode_heatmaps: heatmaps are [K, H, W] or [N, K, H, W]");
@@ -685,7 +685,7 @@ Status decode_heatmaps(const HeatmapCodec<Scalar>& codec, const TensorView<T, Ra
 
 /// [K, H, W] or [N, K, H, W] -> a vector of K (or N K) keypoints.
 template <typename Scalar, typename T, int Rank>
-Expected<std::vector<DecodedKeypoint<Scalar>>> decode_heatmaps(const HeatmapCodec<Scalar>& codec,
+Expected<std::vector<DecodedKeypoint<Scalar>>> decode_heatmaps(const HeatmapGrid<Scalar>& codec,
                                                                const TensorView<T, Rank>& heatmaps,
                                                                const DecodeOptions<Scalar>& options = {}) {
   static_assert(Rank == 3 || Rank == 4, "decode_heatmaps: heatmaps are [K, H, W] or [N, K, H, W]");
@@ -702,7 +702,7 @@ Expected<std::vector<DecodedKeypoint<Scalar>>> decode_heatmaps(const HeatmapCode
 /// crop.crop_to_image_covariance(C_crop); xy_hm stays in heatmap px. [K, H, W] only (one
 /// crop per image). No heap allocation.
 template <typename Scalar, typename T>
-Status decode_heatmaps_to_image(const HeatmapCodec<Scalar>& codec, const TensorView<T, 3>& heatmaps,
+Status decode_heatmaps_to_image(const HeatmapGrid<Scalar>& codec, const TensorView<T, 3>& heatmaps,
                                 const CropTransform<Scalar>& crop, const DecodeOptions<Scalar>& options,
                                 typename detail::NonDeduced<DecodedKeypoint<Scalar>*>::type out) {
   Status status = decode_heatmaps(codec, heatmaps, options, out);
@@ -712,7 +712,7 @@ Status decode_heatmaps_to_image(const HeatmapCodec<Scalar>& codec, const TensorV
 }
 
 template <typename Scalar, typename T>
-Expected<std::vector<DecodedKeypoint<Scalar>>> decode_heatmaps_to_image(const HeatmapCodec<Scalar>& codec,
+Expected<std::vector<DecodedKeypoint<Scalar>>> decode_heatmaps_to_image(const HeatmapGrid<Scalar>& codec,
                                                                         const TensorView<T, 3>& heatmaps,
                                                                         const CropTransform<Scalar>& crop,
                                                                         const DecodeOptions<Scalar>& options = {}) {
@@ -725,18 +725,18 @@ Expected<std::vector<DecodedKeypoint<Scalar>>> decode_heatmaps_to_image(const He
 /// Compiled mode (CMake HEATPOSE_COMPILED=ON, which gives users HEATPOSE_COMPILED_LIBRARY=1):
 /// these instantiations, for S = float and double, are compiled once into heatpose_compiled
 /// (src/), and user translation units only declare them. EXTERN is `extern` or empty.
-#define HEATPOSE_INSTANTIATE_DECODE(EXTERN, S)                                                               \
-  EXTERN template Status decode_heatmaps(const HeatmapCodec<S>&, const TensorView<const float, 3>&,          \
-                                         const DecodeOptions<S>&, DecodedKeypoint<S>*);                      \
-  EXTERN template Status decode_heatmaps(const HeatmapCodec<S>&, const TensorView<const float, 4>&,          \
-                                         const DecodeOptions<S>&, DecodedKeypoint<S>*);                      \
-  EXTERN template Expected<std::vector<DecodedKeypoint<S>>> decode_heatmaps(                                 \
-      const HeatmapCodec<S>&, const TensorView<const float, 3>&, const DecodeOptions<S>&);                   \
-  EXTERN template Status decode_heatmaps_to_image(const HeatmapCodec<S>&, const TensorView<const float, 3>&, \
-                                                  const CropTransform<S>&, const DecodeOptions<S>&,          \
-                                                  DecodedKeypoint<S>*);                                      \
-  EXTERN template Expected<std::vector<DecodedKeypoint<S>>> decode_heatmaps_to_image(                        \
-      const HeatmapCodec<S>&, const TensorView<const float, 3>&, const CropTransform<S>&, const DecodeOptions<S>&);
+#define HEATPOSE_INSTANTIATE_DECODE(EXTERN, S)                                                              \
+  EXTERN template Status decode_heatmaps(const HeatmapGrid<S>&, const TensorView<const float, 3>&,          \
+                                         const DecodeOptions<S>&, DecodedKeypoint<S>*);                     \
+  EXTERN template Status decode_heatmaps(const HeatmapGrid<S>&, const TensorView<const float, 4>&,          \
+                                         const DecodeOptions<S>&, DecodedKeypoint<S>*);                     \
+  EXTERN template Expected<std::vector<DecodedKeypoint<S>>> decode_heatmaps(                                \
+      const HeatmapGrid<S>&, const TensorView<const float, 3>&, const DecodeOptions<S>&);                   \
+  EXTERN template Status decode_heatmaps_to_image(const HeatmapGrid<S>&, const TensorView<const float, 3>&, \
+                                                  const CropTransform<S>&, const DecodeOptions<S>&,         \
+                                                  DecodedKeypoint<S>*);                                     \
+  EXTERN template Expected<std::vector<DecodedKeypoint<S>>> decode_heatmaps_to_image(                       \
+      const HeatmapGrid<S>&, const TensorView<const float, 3>&, const CropTransform<S>&, const DecodeOptions<S>&);
 #if HEATPOSE_COMPILED_LIBRARY
 HEATPOSE_INSTANTIATE_DECODE(extern, float)
 HEATPOSE_INSTANTIATE_DECODE(extern, double)

@@ -20,7 +20,7 @@ namespace heatpose {
 /// decode_heatmaps on [N, K, H, W] maps (N K keypoints into `out`, image n's keypoint k at
 /// n K + k), images split over threads. Errors: as decode_heatmaps.
 template <typename Scalar, typename T>
-Status decode_heatmaps(const HeatmapCodec<Scalar>& codec, const TensorView<T, 4>& heatmaps,
+Status decode_heatmaps(const HeatmapGrid<Scalar>& codec, const TensorView<T, 4>& heatmaps,
                        const DecodeOptions<Scalar>& options,
                        typename detail::NonDeduced<DecodedKeypoint<Scalar>*>::type out,
                        const ParallelOptions& parallel) {

@@ -26,7 +26,7 @@
 #include "heatpose/config.hpp"
 #include "heatpose/core/expected.hpp"
 #include "heatpose/core/tensor_view.hpp"
-#include "heatpose/heatmap/codec.hpp"
+#include "heatpose/heatmap/grid.hpp"
 
 namespace heatpose {
 
@@ -131,7 +131,7 @@ Scalar heatmap_render_one(float* map, TensorIndex height, TensorIndex width, Ten
 }
 
 template <typename Scalar>
-Status heatmap_check_render_args(const HeatmapCodec<Scalar>& codec, TensorIndex height, TensorIndex width) {
+Status heatmap_check_render_args(const HeatmapGrid<Scalar>& codec, TensorIndex height, TensorIndex width) {
   Status status = codec.validate();
   if (!status) return status;
   if (height != codec.heatmap_height || width != codec.heatmap_width)
@@ -144,7 +144,7 @@ Status heatmap_check_render_args(const HeatmapCodec<Scalar>& codec, TensorIndex 
 
 /// Renders keypoint columns [first, first + K) into the [K, H, W] view.
 template <typename Scalar, typename Derived>
-void heatmap_render_maps(const HeatmapCodec<Scalar>& codec, const Eigen::MatrixBase<Derived>& keypoints_crop,
+void heatmap_render_maps(const HeatmapGrid<Scalar>& codec, const Eigen::MatrixBase<Derived>& keypoints_crop,
                          Eigen::Index first, const TensorView<float, 3>& out, const HeatmapTargetOptions& options,
                          RenderedKeypoint<Scalar>* results) {
   using Vector2 = Eigen::Matrix<Scalar, 2, 1>;
@@ -202,7 +202,7 @@ void heatmap_render_maps(const HeatmapCodec<Scalar>& codec, const Eigen::MatrixB
 /// codec's heatmap, or the keypoint count differs from the number of maps. A non-finite
 /// keypoint gives an all-zero map, visibility 0. No heap allocation for maps up to 256 px wide.
 template <typename Scalar, typename Derived, int Rank>
-Status render_heatmaps(const HeatmapCodec<Scalar>& codec, const Eigen::MatrixBase<Derived>& keypoints_crop,
+Status render_heatmaps(const HeatmapGrid<Scalar>& codec, const Eigen::MatrixBase<Derived>& keypoints_crop,
                        const TensorView<float, Rank>& out, const HeatmapTargetOptions& options,
                        typename detail::NonDeduced<RenderedKeypoint<Scalar>*>::type results) {
   static_assert(Rank == 3 || Rank == 4, "render_heatmaps: heatmaps are [K, H, W] or [N, K, H, W]");
@@ -230,7 +230,7 @@ Status render_heatmaps(const HeatmapCodec<Scalar>& codec, const Eigen::MatrixBas
 
 /// As above, returning one result per map.
 template <typename Scalar, typename Derived, int Rank>
-Expected<std::vector<RenderedKeypoint<Scalar>>> render_heatmaps(const HeatmapCodec<Scalar>& codec,
+Expected<std::vector<RenderedKeypoint<Scalar>>> render_heatmaps(const HeatmapGrid<Scalar>& codec,
                                                                 const Eigen::MatrixBase<Derived>& keypoints_crop,
                                                                 const TensorView<float, Rank>& out,
                                                                 const HeatmapTargetOptions& options = {}) {

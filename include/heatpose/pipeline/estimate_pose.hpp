@@ -30,7 +30,7 @@
 #include "heatpose/core/crop.hpp"
 #include "heatpose/core/expected.hpp"
 #include "heatpose/core/tensor_view.hpp"
-#include "heatpose/heatmap/scheme.hpp"
+#include "heatpose/heatmap/codec.hpp"
 #include "heatpose/pipeline/gate.hpp"
 #include "heatpose/pipeline/keypoints.hpp"
 #include "heatpose/pipeline/pose_from_keypoints.hpp"
@@ -39,14 +39,12 @@ namespace heatpose {
 
 template <typename Scalar>
 struct PipelineOptions {
-  /// The network's heatmap convention: `heatmap.codec` must match its training targets;
-  /// `heatmap.decoding` is the refinement (default DARK), the map checks and the minimum
-  /// score (here 0.1: weaker peaks are invalid keypoints, never passed to PnP).
-  HeatmapScheme<Scalar> heatmap = [] {
-    HeatmapScheme<Scalar> s;
-    s.decoding.min_score = Scalar(0.1);
-    return s;
-  }();
+  /// The network's heatmap codec: its grid must match the training targets and
+  /// `codec.decoding` is how maps are read (the refinement, default DARK, and the map checks).
+  HeatmapCodec<Scalar> codec;
+  /// A keypoint whose peak is not above this (nor codec.decoding.min_score) is invalid and
+  /// never passed to PnP.
+  Scalar min_keypoint_score = Scalar(0.1);
   /// Keypoints decoded from a peak on the heatmap's outermost row or column (`on_border`)
   /// are kept with their covariance times this (>= 1).
   Scalar border_variance_scale = Scalar(4);
@@ -62,8 +60,10 @@ struct PipelineOptions {
 
   /// InvalidArgument naming the field (e.g. "estimate_pose: pose.gate.min_inliers ...").
   Status validate() const {
-    if (Status s = heatmap.codec.validate(); !s) return s;
+    if (Status s = codec.grid().validate(); !s) return s;
     const auto finite = [](Scalar v) { return std::isfinite(static_cast<double>(v)); };
+    if (std::isnan(static_cast<double>(min_keypoint_score)))
+      return Status(ErrorCode::InvalidArgument, "estimate_pose: min_keypoint_score must not be NaN");
     if (!(finite(border_variance_scale) && border_variance_scale >= 1))
       return Status(ErrorCode::InvalidArgument, "estimate_pose: border_variance_scale must be finite and >= 1");
     if (!(finite(threshold_heatmap_px) && threshold_heatmap_px >= 0))
@@ -74,8 +74,8 @@ struct PipelineOptions {
           "estimate_pose: both threshold_heatmap_px (" + std::to_string(static_cast<double>(threshold_heatmap_px)) +
               " heatmap px) and pose.pnp.threshold_px (" + std::to_string(static_cast<double>(pose.pnp.threshold_px)) +
               " image px) are set: set threshold_heatmap_px = 0 to use an image-px threshold");
-    if (Status s = heatmap.decoding.validate("estimate_pose"); !s)
-      return detail::status_in_field(s, "estimate_pose", "heatmap.decoding");
+    if (Status s = codec.decoding.validate("estimate_pose"); !s)
+      return detail::status_in_field(s, "estimate_pose", "codec.decoding");
     return detail::status_in_field(pose.validate("estimate_pose"), "estimate_pose", "pose");
   }
 
@@ -84,10 +84,13 @@ struct PipelineOptions {
   /// 100 iterations, confidence 0.99, 5-point EPnP hypotheses, refinement on the inliers,
   /// no local optimisation, no scores or covariances), after dropping keypoints that round
   /// to the same pixel.
-  static PipelineOptions paper() {
+  /// `codec`: the network's (its grid is kept; its decoding becomes the paper's argmax).
+  static PipelineOptions paper(const HeatmapCodec<Scalar>& codec = HeatmapCodec<Scalar>()) {
     PipelineOptions o;
-    o.heatmap.decoding.refinement = Refinement::Argmax;
-    o.heatmap.decoding.min_score = 0;
+    o.codec = codec;
+    o.codec.decoding.refinement = Refinement::Argmax;
+    o.codec.decoding.min_score = 0;
+    o.min_keypoint_score = 0;
     o.threshold_heatmap_px = 0;
     o.pose.drop_duplicate_pixels = true;
     o.pose.use_scores = false;
@@ -132,7 +135,7 @@ namespace detail {
 template <typename Scalar>
 Scalar pipeline_threshold_px(const PipelineOptions<Scalar>& options, const CropTransform<Scalar>& crop) {
   if (!(options.threshold_heatmap_px > 0)) return options.pose.pnp.threshold_px;
-  const Eigen::Matrix<Scalar, 2, 1> stride = options.heatmap.codec.scale();  // crop px per heatmap px
+  const Eigen::Matrix<Scalar, 2, 1> stride = options.codec.scale();  // crop px per heatmap px
   const Scalar crop_per_image = (crop.scale_x() + crop.scale_y()) / Scalar(2);
   return options.threshold_heatmap_px * (stride.x() + stride.y()) / Scalar(2) / crop_per_image;
 }
@@ -149,8 +152,8 @@ Status pipeline_decode(const TensorView<T, 3>& heatmaps, const CropTransform<Sca
                                          options.pose.min_keypoints);
       !s)
     return s;
-  if (Status s = decode_image_keypoints(options.heatmap, heatmaps, crop, options.border_variance_scale, ws.decoded,
-                                        ws.keypoints);
+  if (Status s = decode_image_keypoints(options.codec, heatmaps, crop, options.min_keypoint_score,
+                                        options.border_variance_scale, ws.decoded, ws.keypoints);
       !s)
     return s;
   result.keypoints.assign(ws.decoded.begin(), ws.decoded.end());

@@ -19,7 +19,7 @@
 #include "heatpose/core/expected.hpp"
 #include "heatpose/core/tensor_view.hpp"
 #include "heatpose/heatmap/decode.hpp"
-#include "heatpose/heatmap/scheme.hpp"
+#include "heatpose/heatmap/codec.hpp"
 #include "heatpose/robust/ransac.hpp"
 
 namespace heatpose {
@@ -119,19 +119,22 @@ void to_image_keypoints(const DecodedKeypoint<Scalar>* decoded, Eigen::Index cou
 }
 
 /// Stage 1 of estimate_pose: one detection's [K, H, W] heatmaps -> decoded keypoints in
-/// image px (`decoded`, K entries) and ImageKeypoints. The crop must be the one the network
-/// saw: its size must be the codec's input size (a 128 px crop of a 256 px codec would scale
-/// every keypoint by 2 and give a wrong pose), and the maps must be the codec's size.
+/// image px (`decoded`, K entries) and ImageKeypoints, read with `codec.decoding`. The crop
+/// must be the one the network saw: its size must be the codec's input size (a 128 px crop of
+/// a 256 px codec would scale every keypoint by 2 and give a wrong pose), and the maps must be
+/// the codec's size. A keypoint whose peak is not above `min_score` (nor the codec's own
+/// `decoding.min_score`) is invalid (DecodeFailure::LowScore), never passed to PnP; one on the
+/// map's border keeps its covariance times `border_variance_scale` (>= 1).
 template <typename Scalar, typename T>
-Status decode_image_keypoints(const HeatmapScheme<Scalar>& scheme, const TensorView<T, 3>& heatmaps,
-                              const CropTransform<Scalar>& crop, Scalar border_variance_scale,
+Status decode_image_keypoints(const HeatmapCodec<Scalar>& codec, const TensorView<T, 3>& heatmaps,
+                              const CropTransform<Scalar>& crop, Scalar min_score, Scalar border_variance_scale,
                               std::vector<DecodedKeypoint<Scalar>>& decoded, ImageKeypoints<Scalar>& out) {
   if (Status s = validate_view(heatmaps, "estimate_pose: heatmaps"); !s) return s;
-  if (crop.width() != scheme.codec.input_width || crop.height() != scheme.codec.input_height)
+  if (crop.width() != codec.input_width || crop.height() != codec.input_height)
     return Status(ErrorCode::InvalidArgument,
                   "estimate_pose: the crop is " + std::to_string(crop.width()) + "x" + std::to_string(crop.height()) +
-                      " px (width x height) but the codec's input is " + std::to_string(scheme.codec.input_width) +
-                      "x" + std::to_string(scheme.codec.input_height) +
+                      " px (width x height) but the codec's input is " + std::to_string(codec.input_width) + "x" +
+                      std::to_string(codec.input_height) +
                       " px: make the crop at the codec's input size (CropOptions::output_width/height)");
   const auto finite_positive = [](Scalar v) { return std::isfinite(static_cast<double>(v)) && v > 0; };
   if (!finite_positive(crop.scale_x()) || !finite_positive(crop.scale_y()) ||
@@ -140,8 +143,12 @@ Status decode_image_keypoints(const HeatmapScheme<Scalar>& scheme, const TensorV
                   "estimate_pose: crop must have finite edges and finite scales > 0 (crop px per image px)");
   if (!(std::isfinite(static_cast<double>(border_variance_scale)) && border_variance_scale >= 1))
     return Status(ErrorCode::InvalidArgument, "estimate_pose: border_variance_scale must be finite and >= 1");
+  if (std::isnan(static_cast<double>(min_score)))
+    return Status(ErrorCode::InvalidArgument, "estimate_pose: min_keypoint_score must not be NaN");
+  DecodeOptions<Scalar> decoding = codec.decoding;
+  decoding.min_score = std::max(decoding.min_score, min_score);
   decoded.resize(static_cast<std::size_t>(heatmaps.extent(0)));
-  if (Status s = scheme.decode_to_image(heatmaps, crop, decoded.data()); !s) return s;
+  if (Status s = decode_heatmaps_to_image(codec.grid(), heatmaps, crop, decoding, decoded.data()); !s) return s;
   to_image_keypoints(decoded.data(), static_cast<Eigen::Index>(decoded.size()), border_variance_scale, out);
   return Status::ok();
 }

@@ -26,8 +26,8 @@ namespace detail {
 ///
 /// Large clouds are sorted in two levels, like a two-digit radix sort. A scatter straight
 /// into ~8k cells of 128 points (10^6 points) writes ~40k places at once, more cache lines
-/// than L2 holds, and slows down whenever L3 is contended (benchmarks/README.md, "Speed
-/// goals, fourth part"). So the cells are first grouped into runs of consecutive cells of
+/// than L2 holds, and slows down whenever L3 is contended (benchmarks/README.md, "FPS at
+/// 10^6: two sort levels"). So the cells are first grouped into runs of consecutive cells of
 /// ~8192 points (~120 groups: few enough write streams for L1), and each group, now small
 /// enough for L2, is then sorted into its cells in place through a small buffer.
 ///
