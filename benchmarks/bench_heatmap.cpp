@@ -106,7 +106,7 @@ void BM_ReadOnce(benchmark::State& state, int batch) {
 template <typename T>
 void BM_Decode(benchmark::State& state, int batch, Refinement refinement, bool portable = false) {
 #if HEATPOSE_DETAIL_HEATMAP_F16C
-  heatpose::detail::heatmap_f16c_override() = portable ? 0 : -1;  // f16-portable: the scan without F16C
+  heatpose::detail::heatmap::f16c_override() = portable ? 0 : -1;  // f16-portable: the scan without F16C
 #else
   (void)portable;
 #endif

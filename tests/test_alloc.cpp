@@ -88,10 +88,10 @@ TEST_CASE("allocation check: EPnP and P3P hypotheses allocate nothing", "[alloc]
       const PoseD truth = heatpose_test::random_pose<double>(rng);
       const Eigen::Matrix2Xd xn = detail::normalized_image_points(cam.project(truth.apply(p)), cam);
       PoseD out;
-      detail::EpnpFailure f = detail::EpnpFailure::TooFew;
+      detail::solver::EpnpFailure f = detail::solver::EpnpFailure::TooFew;
       INFO("n = " << n << " planar = " << planar);
-      CHECK(allocations_in([&] { f = detail::solver_epnp(p.data(), xn.data(), n, 1e-3, out); }) == 0);
-      CHECK(f == detail::EpnpFailure::None);
+      CHECK(allocations_in([&] { f = detail::solver::epnp(p.data(), xn.data(), n, 1e-3, out); }) == 0);
+      CHECK(f == detail::solver::EpnpFailure::None);
       CHECK((out.R - truth.R).norm() < 1e-5);
     }
   }

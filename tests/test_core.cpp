@@ -586,7 +586,7 @@ void check_symmetric_eigen(std::mt19937_64& rng) {
     const Eigen::Matrix<double, N, N> a = random_symmetric<N>(rng, trial % 2 ? 12.0 : 2.0);
     Eigen::Matrix<double, N, 1> values;
     Eigen::Matrix<double, N, N> vectors;
-    REQUIRE(detail::linalg_symmetric_eigen(a, values, vectors));
+    REQUIRE(detail::linalg::symmetric_eigen(a, values, vectors));
     const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> oracle{Eigen::MatrixXd(a)};
     const double scale = a.norm();
     for (int i = 0; i < N; ++i) CHECK(std::abs(values(i) - oracle.eigenvalues()(i)) <= 1e-13 * scale);
@@ -607,14 +607,14 @@ TEST_CASE("linalg: Jacobi eigen-decomposition matches Eigen's solver (3, 4, 9, 1
   SECTION("exact special cases: diagonal, repeated, zero, rank one") {
     Eigen::Vector3d values;
     Eigen::Matrix3d vectors;
-    REQUIRE(detail::linalg_symmetric_eigen(Eigen::Matrix3d(Eigen::Vector3d(3, -1, 2).asDiagonal()), values, vectors));
+    REQUIRE(detail::linalg::symmetric_eigen(Eigen::Matrix3d(Eigen::Vector3d(3, -1, 2).asDiagonal()), values, vectors));
     CHECK(values == Eigen::Vector3d(-1, 2, 3));
-    REQUIRE(detail::linalg_symmetric_eigen(Eigen::Matrix3d(Eigen::Matrix3d::Identity()), values, vectors));
+    REQUIRE(detail::linalg::symmetric_eigen(Eigen::Matrix3d(Eigen::Matrix3d::Identity()), values, vectors));
     CHECK(values == Eigen::Vector3d(1, 1, 1));
-    REQUIRE(detail::linalg_symmetric_eigen(Eigen::Matrix3d(Eigen::Matrix3d::Zero()), values, vectors));
+    REQUIRE(detail::linalg::symmetric_eigen(Eigen::Matrix3d(Eigen::Matrix3d::Zero()), values, vectors));
     CHECK(values == Eigen::Vector3d::Zero());
     const Eigen::Vector3d d(1, 2, 3);
-    REQUIRE(detail::linalg_symmetric_eigen(Eigen::Matrix3d(d * d.transpose()), values, vectors));
+    REQUIRE(detail::linalg::symmetric_eigen(Eigen::Matrix3d(d * d.transpose()), values, vectors));
     CHECK(values(2) == Approx(14.0));
     CHECK(std::abs(values(0)) < 1e-14);
     CHECK(std::abs(values(1)) < 1e-14);
@@ -625,12 +625,12 @@ TEST_CASE("linalg: Jacobi eigen-decomposition matches Eigen's solver (3, 4, 9, 1
     a(0, 1) = a(1, 0) = std::numeric_limits<double>::quiet_NaN();
     Eigen::Vector3d values;
     Eigen::Matrix3d vectors;
-    CHECK_FALSE(detail::linalg_symmetric_eigen(a, values, vectors));
+    CHECK_FALSE(detail::linalg::symmetric_eigen(a, values, vectors));
     Eigen::Matrix3f af;
     af << 2, 1, 0, 1, 2, 0, 0, 0, 5;
     Eigen::Vector3f vf;
     Eigen::Matrix3f ef;
-    REQUIRE(detail::linalg_symmetric_eigen(af, vf, ef));
+    REQUIRE(detail::linalg::symmetric_eigen(af, vf, ef));
     CHECK(vf(0) == Approx(1.0f));
     CHECK(vf(1) == Approx(3.0f));
     CHECK(vf(2) == Approx(5.0f));
@@ -649,7 +649,7 @@ TEST_CASE("linalg: 3x3 SVD and nearest rotation match Eigen's JacobiSVD", "[core
     if (trial % 5 == 3) h *= 1e-150;                                 // tiny scale
     Eigen::Matrix3d uu, vv;
     Eigen::Vector3d sv;
-    REQUIRE(detail::linalg_svd3(h, uu, sv, vv));
+    REQUIRE(detail::linalg::svd3(h, uu, sv, vv));
     const Eigen::JacobiSVD<Eigen::MatrixXd> oracle(h, Eigen::ComputeFullU | Eigen::ComputeFullV);
     const double scale = oracle.singularValues()(0);
     for (int i = 0; i < 3; ++i) CHECK(std::abs(sv(i) - oracle.singularValues()(i)) <= 1e-14 * scale);
@@ -658,7 +658,7 @@ TEST_CASE("linalg: 3x3 SVD and nearest rotation match Eigen's JacobiSVD", "[core
     CHECK((uu * sv.asDiagonal() * vv.transpose() - h).norm() <= 1e-14 * scale);
     // Nearest rotation: a rotation, and no other rotation is closer (Eigen's SVD recipe).
     Eigen::Matrix3d r;
-    REQUIRE(detail::linalg_nearest_rotation(h, r));
+    REQUIRE(detail::linalg::nearest_rotation(h, r));
     CHECK((r.transpose() * r - Eigen::Matrix3d::Identity()).norm() < 1e-13);
     CHECK(r.determinant() == Approx(1.0));
     if (trial % 5 != 2) {  // unique when rank >= 2
@@ -671,11 +671,11 @@ TEST_CASE("linalg: 3x3 SVD and nearest rotation match Eigen's JacobiSVD", "[core
   }
   Eigen::Matrix3d zero = Eigen::Matrix3d::Zero(), uu, vv;
   Eigen::Vector3d sv;
-  REQUIRE(detail::linalg_svd3(zero, uu, sv, vv));
+  REQUIRE(detail::linalg::svd3(zero, uu, sv, vv));
   CHECK(sv == Eigen::Vector3d::Zero());
   CHECK((uu.transpose() * uu - Eigen::Matrix3d::Identity()).norm() < 1e-14);
   zero(1, 1) = std::numeric_limits<double>::infinity();
-  CHECK_FALSE(detail::linalg_svd3(zero, uu, sv, vv));
+  CHECK_FALSE(detail::linalg::svd3(zero, uu, sv, vv));
 }
 
 TEST_CASE("linalg: Cholesky, triangular inverse, 3x3 inverse and least squares", "[core][linalg]") {
@@ -687,31 +687,31 @@ TEST_CASE("linalg: Cholesky, triangular inverse, 3x3 inverse and least squares",
       for (int c = 0; c < 6; ++c) g(r, c) = u(rng);
     const Eigen::Matrix<double, 6, 6> spd = g * g.transpose() + 1e-3 * Eigen::Matrix<double, 6, 6>::Identity();
     Eigen::Matrix<double, 6, 6> l = spd;
-    REQUIRE(detail::linalg_cholesky(l));
+    REQUIRE(detail::linalg::cholesky(l));
     const Eigen::Matrix<double, 6, 6> lower = l.triangularView<Eigen::Lower>();
     CHECK((lower * lower.transpose() - spd).norm() < 1e-12 * spd.norm());
     Eigen::Matrix<double, 6, 1> b, x;
     for (int r = 0; r < 6; ++r) b(r) = u(rng);
     x = b;
-    detail::linalg_cholesky_solve(l, x);
+    detail::linalg::cholesky_solve(l, x);
     CHECK((spd * x - b).norm() < 1e-9 * (1 + x.norm()));
-    CHECK((detail::linalg_lower_inverse(l) * lower - Eigen::Matrix<double, 6, 6>::Identity()).norm() < 1e-9);
+    CHECK((detail::solver::lower_inverse(l) * lower - Eigen::Matrix<double, 6, 6>::Identity()).norm() < 1e-9);
     const Eigen::Matrix3d m3 = g.topLeftCorner<3, 3>();
     if (std::abs(m3.determinant()) > 1e-3) {
-      CHECK(detail::linalg_det3(m3) == Approx(m3.determinant()).margin(1e-14));
-      CHECK((detail::linalg_inverse3(m3) * m3 - Eigen::Matrix3d::Identity()).norm() < 1e-10);
+      CHECK(detail::linalg::det3(m3) == Approx(m3.determinant()).margin(1e-14));
+      CHECK((detail::solver::inverse3(m3) * m3 - Eigen::Matrix3d::Identity()).norm() < 1e-10);
     }
     // Least squares: over-determined full rank (the normal equations' solution), and a
     // rank-deficient square system where both give a basic solution with the same residual.
     Eigen::Matrix<double, 6, 4> a64 = g.leftCols<4>();
     Eigen::Matrix<double, 4, 1> x4;
-    CHECK(detail::linalg_least_squares(a64, b, x4) == 4);
+    CHECK(detail::solver::least_squares(a64, b, x4) == 4);
     const Eigen::VectorXd oracle = Eigen::MatrixXd(a64).colPivHouseholderQr().solve(Eigen::VectorXd(b));
     CHECK((x4 - oracle).norm() < 1e-10 * (1 + oracle.norm()));
     Eigen::Matrix<double, 6, 6> deficient = g;
     deficient.col(5) = deficient.col(0) + deficient.col(1);
     Eigen::Matrix<double, 6, 1> x6;
-    CHECK(detail::linalg_least_squares(deficient, b, x6) == 5);
+    CHECK(detail::solver::least_squares(deficient, b, x6) == 5);
     // Oracle: the minimum-norm solution of the complete orthogonal decomposition has the
     // least-squares residual. (Eigen's ColPivHouseholderQR::solve is no oracle here: it
     // keeps a 1e-16 pivot and returns 1e15-sized unknowns on some of these systems.)
@@ -723,10 +723,10 @@ TEST_CASE("linalg: Cholesky, triangular inverse, 3x3 inverse and least squares",
   }
   Eigen::Matrix3d not_spd;
   not_spd << 1, 2, 0, 2, 1, 0, 0, 0, 1;
-  CHECK_FALSE(detail::linalg_cholesky(not_spd));
+  CHECK_FALSE(detail::linalg::cholesky(not_spd));
   Eigen::Matrix<double, 3, 2> zero = Eigen::Matrix<double, 3, 2>::Zero();
   Eigen::Vector2d xz;
-  CHECK(detail::linalg_least_squares(zero, Eigen::Vector3d(1, 2, 3), xz) == 0);
+  CHECK(detail::solver::least_squares(zero, Eigen::Vector3d(1, 2, 3), xz) == 0);
   CHECK(xz == Eigen::Vector2d::Zero());
 }
 

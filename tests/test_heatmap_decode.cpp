@@ -755,7 +755,7 @@ TEST_CASE("decode internals: the fast fp16 and bf16 readers are exact for every 
 #if HEATPOSE_DETAIL_HEATMAP_SSE2
     // The scan's lane-wise form of it, bit for bit (NaN payloads included).
     alignas(16) float lanes[4];
-    _mm_store_ps(lanes, detail::heatmap_half4_to_float(_mm_set1_epi32(static_cast<int>(bits))));
+    _mm_store_ps(lanes, detail::heatmap::half4_to_float(_mm_set1_epi32(static_cast<int>(bits))));
     for (const float got : lanes) {
       std::uint32_t want_bits, got_bits;
       std::memcpy(&want_bits, &want, 4);
@@ -769,12 +769,12 @@ TEST_CASE("decode internals: the fast fp16 and bf16 readers are exact for every 
       const Float16 row[22] = {h, h, h, h, h, h, h, h, h, h, h, h, h, h, h, h, h, h, h, h, h, h};
       BFloat16 brow[22];
       for (BFloat16& v : brow) v = BFloat16{h.bits};
-      const detail::HeatmapPlane<Float16> plane{row, 2, width, width, 1};
-      const detail::HeatmapPlane<BFloat16> bplane{brow, 2, width, width, 1};
-      const detail::HeatmapScanResult s = detail::heatmap_scan(plane);
-      const detail::HeatmapScanResult b = detail::heatmap_scan(bplane);
+      const detail::heatmap::Plane<Float16> plane{row, 2, width, width, 1};
+      const detail::heatmap::Plane<BFloat16> bplane{brow, 2, width, width, 1};
+      const detail::heatmap::ScanResult s = detail::heatmap::scan(plane);
+      const detail::heatmap::ScanResult b = detail::heatmap::scan(bplane);
       for (const auto& pair : {std::make_pair(s, want), std::make_pair(b, to_float(BFloat16{h.bits}))}) {
-        const detail::HeatmapScanResult& r = pair.first;
+        const detail::heatmap::ScanResult& r = pair.first;
         const float v = pair.second;
         row_mismatches += r.non_finite != !std::isfinite(v);
         if (std::isfinite(v)) {
@@ -790,8 +790,8 @@ TEST_CASE("decode internals: the fast fp16 and bf16 readers are exact for every 
 
 #if HEATPOSE_DETAIL_HEATMAP_F16C
 TEST_CASE("decode internals: the F16C fp16 scan equals the portable one bit for bit", "[heatmap][decode]") {
-  REQUIRE(detail::heatmap_cpu_has_f16c());  // this project's CI machines have it; a CPU without fails loudly here
-  auto same = [](const detail::HeatmapScanResult& a, const detail::HeatmapScanResult& b) {
+  REQUIRE(detail::heatmap::cpu_has_f16c());  // this project's CI machines have it; a CPU without fails loudly here
+  auto same = [](const detail::heatmap::ScanResult& a, const detail::heatmap::ScanResult& b) {
     std::uint32_t a_max, b_max, a_min, b_min;
     std::memcpy(&a_max, &a.max_value, 4), std::memcpy(&b_max, &b.max_value, 4);
     std::memcpy(&a_min, &a.min_value, 4), std::memcpy(&b_min, &b.min_value, 4);
@@ -804,14 +804,14 @@ TEST_CASE("decode internals: the F16C fp16 scan equals the portable one bit for 
     for (const int lane : {0, 5, 11}) {  // the low and high half of a load, and the second load
       std::fill(map.begin(), map.end(), Float16{0x2E66});
       map[static_cast<std::size_t>(16 + lane)] = Float16{static_cast<std::uint16_t>(bits)};
-      const detail::HeatmapPlane<Float16> plane{map.data(), 2, 16, 16, 1};
-      detail::heatmap_f16c_override() = 1;
-      const detail::HeatmapScanResult fast = detail::heatmap_scan(plane);
-      detail::heatmap_f16c_override() = 0;
-      const detail::HeatmapScanResult portable = detail::heatmap_scan(plane);
+      const detail::heatmap::Plane<Float16> plane{map.data(), 2, 16, 16, 1};
+      detail::heatmap::f16c_override() = 1;
+      const detail::heatmap::ScanResult fast = detail::heatmap::scan(plane);
+      detail::heatmap::f16c_override() = 0;
+      const detail::heatmap::ScanResult portable = detail::heatmap::scan(plane);
       mismatches += same(fast, portable) ? 0 : 1;
     }
-  detail::heatmap_f16c_override() = -1;
+  detail::heatmap::f16c_override() = -1;
   REQUIRE(mismatches == 0);
   // Whole decodes of noisy fp16 maps: every output field identical.
   HeatmapCodecD codec;
@@ -822,11 +822,11 @@ TEST_CASE("decode internals: the F16C fp16 scan equals the portable one bit for 
   for (std::size_t i = 0; i < f32.size(); ++i) f16[i] = to_float16(f32[i]);
   f16[5] = Float16{0x7E00};  // a NaN in map 0
   const TensorView<const Float16, 3> view(f16.data(), {64, kSize, kSize});
-  detail::heatmap_f16c_override() = 1;
+  detail::heatmap::f16c_override() = 1;
   const auto fast = decode_heatmaps(codec, view);
-  detail::heatmap_f16c_override() = 0;
+  detail::heatmap::f16c_override() = 0;
   const auto portable = decode_heatmaps(codec, view);
-  detail::heatmap_f16c_override() = -1;
+  detail::heatmap::f16c_override() = -1;
   REQUIRE(fast);
   REQUIRE(portable);
   REQUIRE((*fast)[0].reason == DecodeFailure::NonFinite);
@@ -862,10 +862,10 @@ TEST_CASE("decode internals: the scan finds the row-major first maximum, like a 
         }
         lowest = std::min(lowest, v);
       }
-    const detail::HeatmapPlane<float> contiguous{map.data(), h, w, w, 1};
-    const detail::HeatmapPlane<float> strided{transposed.data(), h, w, 1, h};  // column-major: scalar path
+    const detail::heatmap::Plane<float> contiguous{map.data(), h, w, w, 1};
+    const detail::heatmap::Plane<float> strided{transposed.data(), h, w, 1, h};  // column-major: scalar path
     for (const auto* plane : {&contiguous, &strided}) {
-      const detail::HeatmapScanResult r = detail::heatmap_scan(*plane);
+      const detail::heatmap::ScanResult r = detail::heatmap::scan(*plane);
       REQUIRE(r.max_value == best);
       if (lowest < 0)
         REQUIRE(r.min_value == lowest);  // exact when negative: the Negative check needs it
@@ -877,25 +877,25 @@ TEST_CASE("decode internals: the scan finds the row-major first maximum, like a 
     }
     // A NaN anywhere is reported and never chosen as the peak.
     map[static_cast<std::size_t>(trial % (h * w))] = std::numeric_limits<float>::quiet_NaN();
-    const detail::HeatmapScanResult r = detail::heatmap_scan(contiguous);
+    const detail::heatmap::ScanResult r = detail::heatmap::scan(contiguous);
     REQUIRE(r.non_finite);
     REQUIRE_FALSE(std::isnan(r.max_value));
   }
 }
 
 TEST_CASE("decode internals: the plateau pass stops once the region outgrows the target window", "[heatmap][decode]") {
-  using detail::heatmap_plateau;
+  namespace heatmap = detail::heatmap;
   const TensorIndex window = 13;  // sigma 2, truncation 3
   // All zero (a ReLU head's hidden keypoint): the first row is already wider than a target.
   const std::vector<float> zero(static_cast<std::size_t>(kSize * kSize), 0.f);
-  detail::HeatmapPlateau p =
-      heatmap_plateau(detail::HeatmapPlane<float>{zero.data(), kSize, kSize, kSize, 1}, 0, 0.f, window);
+  heatmap::Plateau p =
+      heatmap::plateau(detail::heatmap::Plane<float>{zero.data(), kSize, kSize, kSize, 1}, 0, 0.f, window);
   REQUIRE(p.oversized);
   REQUIRE(p.y1 == 0);  // one row read, not 64
   // A column 1 px wide from row 5 down: stops at the row that makes it 14 px tall.
   std::vector<float> column(zero);
   for (int y = 5; y < kSize; ++y) column[static_cast<std::size_t>(y * kSize + 20)] = 1.f;
-  p = heatmap_plateau(detail::HeatmapPlane<float>{column.data(), kSize, kSize, kSize, 1}, 5, 1.f, window);
+  p = heatmap::plateau(detail::heatmap::Plane<float>{column.data(), kSize, kSize, kSize, 1}, 5, 1.f, window);
   REQUIRE(p.oversized);
   REQUIRE(p.y1 == 5 + window);
   REQUIRE(p.count == window + 1);
@@ -904,7 +904,7 @@ TEST_CASE("decode internals: the plateau pass stops once the region outgrows the
   std::vector<float> square(zero);
   for (int y = 40; y < 40 + window; ++y)
     for (int x = 3; x < 3 + window; ++x) square[static_cast<std::size_t>(y * kSize + x)] = 1.f;
-  p = heatmap_plateau(detail::HeatmapPlane<float>{square.data(), kSize, kSize, kSize, 1}, 40, 1.f, window);
+  p = heatmap::plateau(detail::heatmap::Plane<float>{square.data(), kSize, kSize, kSize, 1}, 40, 1.f, window);
   REQUIRE_FALSE(p.oversized);
   REQUIRE(p.single_region);
   REQUIRE(p.count == window * window);
@@ -938,14 +938,14 @@ TEST_CASE("decode internals: the vector re-read of signed maps equals the scalar
     for (std::size_t i = 0; i < map.size(); ++i) f16[i] = to_float16(map[i]), bf16[i] = to_bfloat16(map[i]);
     auto check = [&](const auto* data) {
       using T = std::remove_const_t<std::remove_pointer_t<decltype(data)>>;
-      const detail::HeatmapPlane<T> plane{data, h, w, w, 1};
-      detail::HeatmapScanResult vector_pass, scalar_pass;
+      const detail::heatmap::Plane<T> plane{data, h, w, w, 1};
+      detail::heatmap::ScanResult vector_pass, scalar_pass;
 #if HEATPOSE_DETAIL_HEATMAP_SSE2
-      detail::heatmap_exact_min_and_finite_sse(plane, vector_pass);
+      detail::heatmap::exact_min_and_finite_sse(plane, vector_pass);
 #else
-      detail::heatmap_exact_min_and_finite(plane, vector_pass);
+      detail::heatmap::exact_min_and_finite(plane, vector_pass);
 #endif
-      detail::heatmap_exact_min_and_finite(plane, scalar_pass);
+      detail::heatmap::exact_min_and_finite(plane, scalar_pass);
       CAPTURE(trial, sizeof(T), scalar_pass.min_value, vector_pass.min_value);
       REQUIRE(vector_pass.non_finite == scalar_pass.non_finite);
       REQUIRE(vector_pass.min_value == scalar_pass.min_value);  // +0 == -0: the sign of a zero minimum is free
@@ -953,8 +953,9 @@ TEST_CASE("decode internals: the vector re-read of signed maps equals the scalar
       std::vector<T> transposed(static_cast<std::size_t>(h * w));
       for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x) transposed[static_cast<std::size_t>(x * h + y)] = data[y * w + x];
-      const detail::HeatmapScanResult a = detail::heatmap_scan(plane);
-      const detail::HeatmapScanResult b = detail::heatmap_scan(detail::HeatmapPlane<T>{transposed.data(), h, w, 1, h});
+      const detail::heatmap::ScanResult a = detail::heatmap::scan(plane);
+      const detail::heatmap::ScanResult b =
+          detail::heatmap::scan(detail::heatmap::Plane<T>{transposed.data(), h, w, 1, h});
       REQUIRE(a.non_finite == b.non_finite);
       if (!a.non_finite && a.min_value < 0) REQUIRE(a.min_value == b.min_value);
     };

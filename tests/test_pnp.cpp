@@ -40,8 +40,8 @@ Eigen::Matrix<double, 6, 1> numeric_gradient(const PinholeCamera<double>& cam, c
     const double h = k < 3 ? 1e-6 : 1e-4;
     Eigen::Matrix<double, 6, 1> d = Eigen::Matrix<double, 6, 1>::Zero();
     d(k) = h;
-    const double cp = reprojection_cost(cam, detail::refine_retract(pose, d, Eigen::Vector3d::Zero()), p, uv);
-    const double cm = reprojection_cost(cam, detail::refine_retract(pose, -d, Eigen::Vector3d::Zero()), p, uv);
+    const double cp = reprojection_cost(cam, detail::refine::retract(pose, d, Eigen::Vector3d::Zero()), p, uv);
+    const double cm = reprojection_cost(cam, detail::refine::retract(pose, -d, Eigen::Vector3d::Zero()), p, uv);
     g(k) = (cp - cm) / (2 * h);
   }
   return g;
@@ -302,7 +302,7 @@ namespace {
 // library's reduced elimination must agree with it; this oracle lives here, not in include/.
 struct PublishedEpnpNullSpace {
   template <int NCP>
-  bool operator()(const detail::EpnpMoments<NCP>& m, Eigen::Matrix<double, 3 * NCP, NCP>& nullv) const {
+  bool operator()(const detail::solver::EpnpMoments<NCP>& m, Eigen::Matrix<double, 3 * NCP, NCP>& nullv) const {
     Eigen::MatrixXd mtm(3 * NCP, 3 * NCP);
     for (int j = 0; j < NCP; ++j)
       for (int k = 0; k < NCP; ++k) {
@@ -338,14 +338,15 @@ TEST_CASE("epnp: the reduced null space agrees with the published 12x12 eigen-de
         for (Eigen::Index i = 0; i < n; ++i) uv.col(i) += Eigen::Vector2d(noise(rng), noise(rng));
         const Eigen::Matrix2Xd xn = detail::normalized_image_points(uv, cam);
         PoseD a, b, ca, cb;
-        REQUIRE(detail::solver_epnp(p.data(), clean.data(), n, 1e-3, ca, nullptr) == detail::EpnpFailure::None);
-        REQUIRE(detail::solver_epnp(p.data(), clean.data(), n, 1e-3, cb, nullptr, PublishedEpnpNullSpace()) ==
-                detail::EpnpFailure::None);
+        REQUIRE(detail::solver::epnp(p.data(), clean.data(), n, 1e-3, ca, nullptr) ==
+                detail::solver::EpnpFailure::None);
+        REQUIRE(detail::solver::epnp(p.data(), clean.data(), n, 1e-3, cb, nullptr, PublishedEpnpNullSpace()) ==
+                detail::solver::EpnpFailure::None);
         CHECK((ca.R - truth.R).norm() < 1e-6);
         CHECK((cb.R - truth.R).norm() < 1e-6);
-        REQUIRE(detail::solver_epnp(p.data(), xn.data(), n, 1e-3, a, nullptr) == detail::EpnpFailure::None);
-        REQUIRE(detail::solver_epnp(p.data(), xn.data(), n, 1e-3, b, nullptr, PublishedEpnpNullSpace()) ==
-                detail::EpnpFailure::None);
+        REQUIRE(detail::solver::epnp(p.data(), xn.data(), n, 1e-3, a, nullptr) == detail::solver::EpnpFailure::None);
+        REQUIRE(detail::solver::epnp(p.data(), xn.data(), n, 1e-3, b, nullptr, PublishedEpnpNullSpace()) ==
+                detail::solver::EpnpFailure::None);
         err_reduced += rotation_error_deg<double>(a.R, truth.R);
         err_full += rotation_error_deg<double>(b.R, truth.R);
         same += rotation_error_deg<double>(a.R, b.R) < 0.05 ? 1 : 0;
@@ -366,11 +367,11 @@ TEST_CASE("planar ambiguity: the mirror pose is a rotation, an involution and ke
     // Far away, so weak perspective holds and the mirror image nearly coincides.
     const PoseD truth = heatpose_test::random_pose<double>(rng, 20000.0, 30000.0);
     const Eigen::Vector3d centroid = p.rowwise().mean();
-    const PoseD mirror = detail::solver_planar_mirror(truth, Eigen::Vector3d::UnitZ(), centroid);
+    const PoseD mirror = detail::solver::planar_mirror(truth, Eigen::Vector3d::UnitZ(), centroid);
     CHECK((mirror.R.transpose() * mirror.R - Eigen::Matrix3d::Identity()).norm() < 1e-12);
     CHECK(mirror.R.determinant() == Approx(1.0).margin(1e-12));
     CHECK((mirror.apply(centroid) - truth.apply(centroid)).norm() < 1e-9 * truth.t.norm());
-    const PoseD back = detail::solver_planar_mirror(mirror, Eigen::Vector3d::UnitZ(), centroid);
+    const PoseD back = detail::solver::planar_mirror(mirror, Eigen::Vector3d::UnitZ(), centroid);
     CHECK((back.R - truth.R).norm() < 1e-12);
     CHECK((back.t - truth.t).norm() < 1e-9 * truth.t.norm());
     // The image moves by far less than the object's own extent (~3 px at this distance);

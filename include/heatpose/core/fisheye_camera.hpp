@@ -96,7 +96,7 @@ class FisheyeCamera : public detail::LensCameraBase<FisheyeCamera<Scalar>, Scala
 
   /// Normalised (x, y) -> distorted normalised, with the row-major 2x2 Jacobian in `jac`.
   void distort_normalized(double x, double y, double* out, double* jac) const {
-    detail::lens_fisheye_distort(kd_, x, y, out, jac);
+    detail::lens::fisheye_distort(kd_, x, y, out, jac);
   }
 
   /// The inverse of distort_normalized to `tolerance` (normalised units); false where there
@@ -111,7 +111,7 @@ class FisheyeCamera : public detail::LensCameraBase<FisheyeCamera<Scalar>, Scala
     // or stalls, a bisection bracket first.
     double theta = std::min(td, 0.5 * max_theta_);
     if (!newton_theta(td, theta)) {
-      if (!detail::lens_invert_radial(Theta{kd_}, td, max_theta_, theta, 1e-9)) return false;
+      if (!detail::lens::invert_radial(Theta{kd_}, td, max_theta_, theta, 1e-9)) return false;
       (void)newton_theta(td, theta);
     }
     if (!(theta >= 0 && theta < max_theta_)) return false;
@@ -128,7 +128,7 @@ class FisheyeCamera : public detail::LensCameraBase<FisheyeCamera<Scalar>, Scala
   bool newton_theta(double td, double& theta) const {
     for (int it = 0; it < 12; ++it) {
       double f = 0, df = 0;
-      detail::lens_fisheye_theta(kd_, theta, f, df);
+      detail::lens::fisheye_theta(kd_, theta, f, df);
       if (!(df > 0)) return false;
       const double step = (f - td) / df;
       theta -= step;
@@ -144,7 +144,7 @@ class FisheyeCamera : public detail::LensCameraBase<FisheyeCamera<Scalar>, Scala
   struct Theta {  // theta_d(theta) and its derivative, for the monotone limit
     const double* k;
     bool operator()(double theta, double& td, double& dtd) const {
-      detail::lens_fisheye_theta(k, theta, td, dtd);
+      detail::lens::fisheye_theta(k, theta, td, dtd);
       return true;
     }
   };
@@ -159,7 +159,7 @@ class FisheyeCamera : public detail::LensCameraBase<FisheyeCamera<Scalar>, Scala
       finite = finite && std::isfinite(kd_[i]);
     }
     const double half_pi = 1.5707963267948966;
-    max_theta_ = finite ? std::min(half_pi * (1 - 1e-12), detail::lens_monotone_limit(Theta{kd_}, half_pi)) : 0.0;
+    max_theta_ = finite ? std::min(half_pi * (1 - 1e-12), detail::lens::monotone_limit(Theta{kd_}, half_pi)) : 0.0;
   }
 
   Scalar k_[4] = {};

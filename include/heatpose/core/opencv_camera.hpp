@@ -114,7 +114,7 @@ class OpenCvCamera : public detail::LensCameraBase<OpenCvCamera<Scalar>, Scalar>
   /// Normalised (x, y) -> distorted normalised ((u - cx)/fx, (v - cy)/fy), with the 2x2
   /// Jacobian (row-major) when `jac` is non-null.
   void distort_normalized(double x, double y, double* out, double* jac) const {
-    detail::lens_opencv_distort(lens_, x, y, out, jac);
+    detail::lens::opencv_distort(lens_, x, y, out, jac);
   }
 
   /// The inverse of distort_normalized to `tolerance` (normalised units); false where there
@@ -139,16 +139,16 @@ class OpenCvCamera : public detail::LensCameraBase<OpenCvCamera<Scalar>, Scalar>
     double det = 0;
     // A cheap start first: three of cv::undistortPoints' fixed-point steps, then Newton.
     if (fixed_point_start(ux, uy, x, y)) {
-      const double res = detail::lens_newton(distort, target, 1e-3 * tolerance, x, y, det);
+      const double res = detail::lens::newton(distort, target, 1e-3 * tolerance, x, y, det);
       if (accept(res, det)) return true;
     }
     // The safe start: bisection on the radial part inside the monotone region.
     const double rd = std::sqrt(ux * ux + uy * uy);
     double r = 0;
-    if (rd > 0 && !detail::lens_invert_radial(Radial{&lens_}, rd, max_radius_, r, 1e-9)) return false;
+    if (rd > 0 && !detail::lens::invert_radial(Radial{&lens_}, rd, max_radius_, r, 1e-9)) return false;
     x = rd > 0 ? ux * r / rd : 0.0;
     y = rd > 0 ? uy * r / rd : 0.0;
-    const double res = detail::lens_newton(distort, target, 1e-3 * tolerance, x, y, det);
+    const double res = detail::lens::newton(distort, target, 1e-3 * tolerance, x, y, det);
     return accept(res, det);
   }
 
@@ -157,10 +157,10 @@ class OpenCvCamera : public detail::LensCameraBase<OpenCvCamera<Scalar>, Scalar>
   friend class OpenCvCamera;
 
   struct Radial {  // rho(r) = r g(r^2) and its derivative, for the monotone limit
-    const detail::LensOpenCv* lens;
+    const detail::lens::LensOpenCv* lens;
     bool operator()(double r, double& rho, double& drho) const {
       double g = 0, dg = 0;
-      if (!detail::lens_opencv_radial(*lens, r * r, g, dg)) return false;
+      if (!detail::lens::opencv_radial(*lens, r * r, g, dg)) return false;
       rho = r * g;
       drho = g + 2 * r * r * dg;
       return true;
@@ -173,9 +173,9 @@ class OpenCvCamera : public detail::LensCameraBase<OpenCvCamera<Scalar>, Scalar>
     for (int it = 0; it < 3; ++it) {
       const double r2 = x * x + y * y;
       double g = 0, dg = 0;
-      if (!detail::lens_opencv_radial(lens_, r2, g, dg) || !(g > 0)) return false;
+      if (!detail::lens::opencv_radial(lens_, r2, g, dg) || !(g > 0)) return false;
       double dx = 0, dy = 0;
-      detail::lens_opencv_offset(lens_.k, x, y, r2, dx, dy);
+      detail::lens::opencv_offset(lens_.k, x, y, r2, dx, dy);
       x = (x0 - dx) / g;
       y = (y0 - dy) / g;
     }
@@ -192,17 +192,17 @@ class OpenCvCamera : public detail::LensCameraBase<OpenCvCamera<Scalar>, Scalar>
     count_ = count < 0 ? -1 : static_cast<int>(std::min<std::ptrdiff_t>(count, 1 << 30));  // kept for validate()
     lens_.tilted = lens_.k[12] != 0 || lens_.k[13] != 0;
     if (lens_.tilted) {
-      detail::lens_tilt_matrix(lens_.k[12], lens_.k[13], lens_.tilt);
-      lens_.tilt_invertible = detail::lens_invert3(lens_.tilt, lens_.tilt_inverse);
+      detail::lens::tilt_matrix(lens_.k[12], lens_.k[13], lens_.tilt);
+      lens_.tilt_invertible = detail::lens::invert3(lens_.tilt, lens_.tilt_inverse);
     }
     bool finite = true;
     for (double v : lens_.k) finite = finite && std::isfinite(v);
-    max_radius_ = finite ? detail::lens_monotone_limit(Radial{&lens_}, 100.0) : 0.0;
+    max_radius_ = finite ? detail::lens::monotone_limit(Radial{&lens_}, 100.0) : 0.0;
   }
 
   Scalar coefficients_[14] = {};
   int count_ = 4;
-  detail::LensOpenCv lens_;
+  detail::lens::LensOpenCv lens_;
   double max_radius_ = 0;
 };
 

@@ -99,11 +99,11 @@ struct Pose {
   /// A non-finite R is left as it is.
   void normalize() {
     Matrix3 nearest;
-    if (detail::linalg_nearest_rotation(R, nearest)) R = nearest;
+    if (detail::linalg::nearest_rotation(R, nearest)) R = nearest;
   }
 
   /// True when every entry is finite.
-  bool is_finite() const { return detail::linalg_all_finite(R) && detail::linalg_all_finite(t); }
+  bool is_finite() const { return detail::linalg::all_finite(R) && detail::linalg::all_finite(t); }
 
   /// The rotation as an axis-angle vector (radians).
   Vector3 axis_angle() const {

@@ -199,26 +199,27 @@ using DecodedKeypointF = DecodedKeypoint<float>;
 using DecodedKeypointD = DecodedKeypoint<double>;
 
 namespace detail {
+namespace heatmap {
 
 /// Everything that depends on the codec and options only, computed once per call.
 template <typename Scalar>
-struct HeatmapDecodePlan {
+struct DecodePlan {
   Scalar blur_sigma = 0;
   Scalar blur_truncation = 2;
   int blur_radius = 0;
-  Scalar taps[2 * kHeatmapMaxBlurRadius + 1] = {};
+  Scalar taps[2 * kMaxBlurRadius + 1] = {};
   int soft_radius = 1;
   TensorIndex plateau_max_extent = 3;  ///< the codec's target window, px
 };
 
 template <typename Scalar>
-HeatmapDecodePlan<Scalar> heatmap_make_plan(const HeatmapGrid<Scalar>& codec, const DecodeOptions<Scalar>& options) {
-  HeatmapDecodePlan<Scalar> plan;
+DecodePlan<Scalar> make_plan(const HeatmapGrid<Scalar>& codec, const DecodeOptions<Scalar>& options) {
+  DecodePlan<Scalar> plan;
   plan.blur_sigma = options.dark_sigma > 0 ? options.dark_sigma : codec.sigma;
   plan.blur_truncation = options.dark_truncation;
   const Scalar reach = std::ceil(plan.blur_truncation * plan.blur_sigma);
-  plan.blur_radius = static_cast<int>(std::min(reach, static_cast<Scalar>(kHeatmapMaxBlurRadius)));
-  heatmap_gaussian_taps(plan.blur_sigma, plan.blur_radius, plan.taps);
+  plan.blur_radius = static_cast<int>(std::min(reach, static_cast<Scalar>(kMaxBlurRadius)));
+  heatmap::gaussian_taps(plan.blur_sigma, plan.blur_radius, plan.taps);
   // The target's half-width, capped so that an absurd sigma cannot overflow the casts (the
   // windows are clipped to the map anyway).
   const int window = static_cast<int>(std::min(std::ceil(codec.truncation * codec.sigma), Scalar(1 << 20)));
@@ -230,7 +231,7 @@ HeatmapDecodePlan<Scalar> heatmap_make_plan(const HeatmapGrid<Scalar>& codec, co
 /// The kernel for one axis at stencil centre c on a map of `size` px: the full kernel when
 /// it fits, else a narrower one with the same truncation, or none below 1 px of sigma.
 template <typename Scalar>
-int heatmap_axis_kernel(const HeatmapDecodePlan<Scalar>& plan, TensorIndex c, TensorIndex size, Scalar* taps) {
+int axis_kernel(const DecodePlan<Scalar>& plan, TensorIndex c, TensorIndex size, Scalar* taps) {
   const TensorIndex room = std::min(c - 1, size - 2 - c);
   int radius = 0;
   if (room >= plan.blur_radius) {
@@ -239,7 +240,7 @@ int heatmap_axis_kernel(const HeatmapDecodePlan<Scalar>& plan, TensorIndex c, Te
   } else {
     const Scalar sigma = static_cast<Scalar>(room) / plan.blur_truncation;
     if (sigma >= Scalar(1)) radius = static_cast<int>(room);
-    heatmap_gaussian_taps(sigma, radius, taps);
+    heatmap::gaussian_taps(sigma, radius, taps);
   }
   return radius;
 }
@@ -251,12 +252,12 @@ int heatmap_axis_kernel(const HeatmapDecodePlan<Scalar>& plan, TensorIndex c, Te
 /// truncation makes it a few percent less, and using it makes a clean target's covariance
 /// exact rather than 3% off.
 template <typename Scalar>
-Scalar heatmap_blur_variance(const Scalar* taps, int radius, Scalar phase, Scalar sigma) {
+Scalar blur_variance(const Scalar* taps, int radius, Scalar phase, Scalar sigma) {
   if (radius <= 0) return Scalar(0);
-  // g(j) at j = -r - 1 .. r + 1 by the ratio recurrence (see heatmap_gaussian_row): 4 exps.
+  // g(j) at j = -r - 1 .. r + 1 by the ratio recurrence (see heatmap::gaussian_row): 4 exps.
   const Scalar inv_two_var = Scalar(1) / (Scalar(2) * sigma * sigma);
   const Scalar q = std::exp(-Scalar(2) * inv_two_var);
-  Scalar g[2 * kHeatmapMaxBlurRadius + 3];
+  Scalar g[2 * kMaxBlurRadius + 3];
   const int centre = radius + 1;  // index of j = 0
   g[centre] = std::exp(-phase * phase * inv_two_var);
   Scalar ratio = std::exp(-(Scalar(1) - Scalar(2) * phase) * inv_two_var);  // g(j + 1) / g(j) at j = 0
@@ -281,7 +282,7 @@ Scalar heatmap_blur_variance(const Scalar* taps, int radius, Scalar phase, Scala
 
 /// Symmetric 2x2 matrix with eigenvalues floored at `floor`.
 template <typename Scalar>
-Eigen::Matrix<Scalar, 2, 2> heatmap_floor_eigenvalues(const Eigen::Matrix<Scalar, 2, 2>& m, Scalar floor) {
+Eigen::Matrix<Scalar, 2, 2> floor_eigenvalues(const Eigen::Matrix<Scalar, 2, 2>& m, Scalar floor) {
   const Scalar a = m(0, 0), b = Scalar(0.5) * (m(0, 1) + m(1, 0)), d = m(1, 1);
   const Scalar mean = Scalar(0.5) * (a + d);
   const Scalar radius = std::hypot(Scalar(0.5) * (a - d), b);
@@ -314,7 +315,7 @@ Eigen::Matrix<Scalar, 2, 2> heatmap_floor_eigenvalues(const Eigen::Matrix<Scalar
 /// Derivatives of the log of the (DARK-modulated) map on the 3x3 stencil about c = (cx, cy):
 /// the gradient g, the Hessian H, and (-H)^-1 when the stencil is strictly concave.
 template <typename Scalar>
-struct HeatmapLogDerivatives {
+struct LogDerivatives {
   Eigen::Matrix<Scalar, 2, 1> gradient;
   Eigen::Matrix<Scalar, 2, 2> hessian;
   Eigen::Matrix<Scalar, 2, 2> neg_inverse;  ///< (-H)^-1, positive definite when `concave`
@@ -322,7 +323,7 @@ struct HeatmapLogDerivatives {
 };
 
 template <typename Scalar>
-HeatmapLogDerivatives<Scalar> heatmap_log_derivatives(const Scalar (&blurred)[3][3], Scalar score) {
+LogDerivatives<Scalar> log_derivatives(const Scalar (&blurred)[3][3], Scalar score) {
   // log of values clamped away from 0, relative to the peak: a zero or negative blurred value
   // (a spike over a negative floor, on signed maps) reads as a very sharp fall-off. The
   // denorm_min floor keeps it positive where 1e-10 of a tiny float peak underflows to 0.
@@ -331,7 +332,7 @@ HeatmapLogDerivatives<Scalar> heatmap_log_derivatives(const Scalar (&blurred)[3]
   Scalar l[3][3];
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) l[i][j] = std::log(std::max(blurred[i][j], tiny));
-  HeatmapLogDerivatives<Scalar> d;
+  LogDerivatives<Scalar> d;
   d.gradient(0) = Scalar(0.5) * (l[1][2] - l[1][0]);
   d.gradient(1) = Scalar(0.5) * (l[2][1] - l[0][1]);
   d.hessian(0, 0) = l[1][2] - Scalar(2) * l[1][1] + l[1][0];
@@ -348,8 +349,7 @@ HeatmapLogDerivatives<Scalar> heatmap_log_derivatives(const Scalar (&blurred)[3]
 
 /// c + (-H)^-1 g: the Newton step of the log map from the stencil centre.
 template <typename Scalar>
-Eigen::Matrix<Scalar, 2, 1> heatmap_newton_point(TensorIndex cx, TensorIndex cy,
-                                                 const HeatmapLogDerivatives<Scalar>& d) {
+Eigen::Matrix<Scalar, 2, 1> newton_point(TensorIndex cx, TensorIndex cy, const LogDerivatives<Scalar>& d) {
   const Eigen::Matrix<Scalar, 2, 2>& m = d.neg_inverse;
   return Eigen::Matrix<Scalar, 2, 1>(static_cast<Scalar>(cx) + (m(0, 0) * d.gradient(0) + m(0, 1) * d.gradient(1)),
                                      static_cast<Scalar>(cy) + (m(1, 0) * d.gradient(0) + m(1, 1) * d.gradient(1)));
@@ -358,8 +358,7 @@ Eigen::Matrix<Scalar, 2, 1> heatmap_newton_point(TensorIndex cx, TensorIndex cy,
 /// Refinement::QuarterOffset (Newell et al., the usual HRNet post-processing): a quarter pixel
 /// from the peak towards the higher neighbour, per axis.
 template <typename Scalar, typename T>
-Eigen::Matrix<Scalar, 2, 1> heatmap_refine_quarter_offset(const HeatmapPlane<T>& plane, TensorIndex px,
-                                                          TensorIndex py) {
+Eigen::Matrix<Scalar, 2, 1> refine_quarter_offset(const Plane<T>& plane, TensorIndex px, TensorIndex py) {
   Eigen::Matrix<Scalar, 2, 1> xy(static_cast<Scalar>(px), static_cast<Scalar>(py));
   if (px > 0 && px < plane.width - 1) {
     const float d = plane.at(py, px + 1) - plane.at(py, px - 1);
@@ -375,16 +374,15 @@ Eigen::Matrix<Scalar, 2, 1> heatmap_refine_quarter_offset(const HeatmapPlane<T>&
 /// Refinement::Dark (Zhang et al., CVPR 2020; mmpose's refine_keypoints_dark): the Newton
 /// step of the log of the modulated map, from the stencil centre.
 template <typename Scalar>
-Eigen::Matrix<Scalar, 2, 1> heatmap_refine_dark(TensorIndex cx, TensorIndex cy,
-                                                const HeatmapLogDerivatives<Scalar>& d) {
-  return heatmap_newton_point(cx, cy, d);
+Eigen::Matrix<Scalar, 2, 1> refine_dark(TensorIndex cx, TensorIndex cy, const LogDerivatives<Scalar>& d) {
+  return heatmap::newton_point(cx, cy, d);
 }
 
 /// Refinement::SoftArgmax: the centroid of the non-negative values in a window symmetric
 /// about the peak, shrunk near the borders (a clipped window is biased inward).
 template <typename Scalar, typename T>
-Eigen::Matrix<Scalar, 2, 1> heatmap_refine_soft_argmax(const HeatmapPlane<T>& plane, TensorIndex px, TensorIndex py,
-                                                       TensorIndex radius) {
+Eigen::Matrix<Scalar, 2, 1> refine_soft_argmax(const Plane<T>& plane, TensorIndex px, TensorIndex py,
+                                               TensorIndex radius) {
   const TensorIndex r_x = std::min<TensorIndex>({radius, px, plane.width - 1 - px});
   const TensorIndex r_y = std::min<TensorIndex>({radius, py, plane.height - 1 - py});
   Scalar sum = 0, sum_x = 0, sum_y = 0;
@@ -402,16 +400,16 @@ Eigen::Matrix<Scalar, 2, 1> heatmap_refine_soft_argmax(const HeatmapPlane<T>& pl
 /// The map's own spread in heatmap px^2: the modulated map's (-H)^-1, minus what the blur
 /// added along each axis at the sub-pixel phase, with eigenvalues floored at min_variance.
 template <typename Scalar>
-Eigen::Matrix<Scalar, 2, 2> heatmap_covariance(TensorIndex cx, TensorIndex cy, const HeatmapLogDerivatives<Scalar>& d,
-                                               const Scalar* wx, int rx, const Scalar* wy, int ry, Scalar sigma,
-                                               Scalar min_variance) {
-  const Eigen::Matrix<Scalar, 2, 1> newton = heatmap_newton_point(cx, cy, d);
+Eigen::Matrix<Scalar, 2, 2> covariance(TensorIndex cx, TensorIndex cy, const LogDerivatives<Scalar>& d,
+                                       const Scalar* wx, int rx, const Scalar* wy, int ry, Scalar sigma,
+                                       Scalar min_variance) {
+  const Eigen::Matrix<Scalar, 2, 1> newton = heatmap::newton_point(cx, cy, d);
   const Scalar phase_x = std::clamp(newton(0) - static_cast<Scalar>(cx), Scalar(-1), Scalar(1));
   const Scalar phase_y = std::clamp(newton(1) - static_cast<Scalar>(cy), Scalar(-1), Scalar(1));
   Eigen::Matrix<Scalar, 2, 2> cov = d.neg_inverse;
-  cov(0, 0) -= heatmap_blur_variance(wx, rx, phase_x, sigma);
-  cov(1, 1) -= heatmap_blur_variance(wy, ry, phase_y, sigma);
-  return heatmap_floor_eigenvalues(cov, min_variance);
+  cov(0, 0) -= heatmap::blur_variance(wx, rx, phase_x, sigma);
+  cov(1, 1) -= heatmap::blur_variance(wy, ry, phase_y, sigma);
+  return heatmap::floor_eigenvalues(cov, min_variance);
 }
 
 /// The pixels sharing the maximum, found from p = (px, py), the first maximum in row-major
@@ -422,7 +420,7 @@ Eigen::Matrix<Scalar, 2, 2> heatmap_covariance(TensorIndex cx, TensorIndex cy, c
 /// `oversized`, and the moments cover only the rows read. So an all-zero or constant map
 /// (Flat either way) reads one row here, not the rest of the map. Called only when a
 /// neighbour of p equals the maximum, so unique peaks never pay for this second pass.
-struct HeatmapPlateau {
+struct Plateau {
   bool single_region = true;
   bool oversized = false;  ///< wider or taller than max_extent; the rest of the fields are partial
   TensorIndex count = 0;
@@ -431,8 +429,8 @@ struct HeatmapPlateau {
 };
 
 template <typename T>
-HeatmapPlateau heatmap_plateau(const HeatmapPlane<T>& plane, TensorIndex py, float max_value, TensorIndex max_extent) {
-  HeatmapPlateau r;
+Plateau plateau(const Plane<T>& plane, TensorIndex py, float max_value, TensorIndex max_extent) {
+  Plateau r;
   r.x0 = plane.width;
   r.y0 = py;
   double sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0;
@@ -477,7 +475,7 @@ HeatmapPlateau heatmap_plateau(const HeatmapPlane<T>& plane, TensorIndex py, flo
 /// Finite, positive definite, with a finite determinant in Scalar (an extreme min_variance
 /// or codec scale can underflow or overflow it in float): what the PnP weights need.
 template <typename Scalar>
-bool heatmap_positive_definite(const Eigen::Matrix<Scalar, 2, 2>& c) {
+bool positive_definite(const Eigen::Matrix<Scalar, 2, 2>& c) {
   const Scalar det = c(0, 0) * c(1, 1) - c(0, 1) * c(1, 0);
   return c(0, 0) > 0 && c(1, 1) > 0 && det > 0 && std::isfinite(det) && std::isfinite(c(0, 0)) &&
          std::isfinite(c(1, 1)) && std::isfinite(c(0, 1));
@@ -485,19 +483,19 @@ bool heatmap_positive_definite(const Eigen::Matrix<Scalar, 2, 2>& c) {
 
 /// The covariance of a uniform distribution over the plateau's pixels, heatmap px^2.
 template <typename Scalar>
-Eigen::Matrix<Scalar, 2, 2> heatmap_plateau_covariance(const HeatmapPlateau& plateau, Scalar min_variance) {
+Eigen::Matrix<Scalar, 2, 2> plateau_covariance(const Plateau& plateau, Scalar min_variance) {
   const Scalar quantisation = Scalar(1) / Scalar(12);  // uniform within each pixel
   Eigen::Matrix<Scalar, 2, 2> cov;
   cov << static_cast<Scalar>(plateau.var_x) + quantisation, static_cast<Scalar>(plateau.cov_xy),
       static_cast<Scalar>(plateau.cov_xy), static_cast<Scalar>(plateau.var_y) + quantisation;
-  return heatmap_floor_eigenvalues(cov, min_variance);
+  return heatmap::floor_eigenvalues(cov, min_variance);
 }
 
 /// The signed-map rule (file comment): some entry is below -tolerance * max(peak, 0). `min`
 /// is the scan's minimum (exact whenever it is negative). An infinite tolerance accepts every
 /// finite map (and is not multiplied: inf * 0 would be NaN).
 template <typename Scalar>
-bool heatmap_too_negative(Scalar min, Scalar peak, Scalar tolerance) {
+bool too_negative(Scalar min, Scalar peak, Scalar tolerance) {
   if (!(min < 0) || tolerance == std::numeric_limits<Scalar>::infinity()) return false;
   return min < -tolerance * std::max(peak, Scalar(0));
 }
@@ -505,9 +503,8 @@ bool heatmap_too_negative(Scalar min, Scalar peak, Scalar tolerance) {
 /// One map: scan, validity checks, the chosen refinement, the clamp to the peak's pixel
 /// neighbourhood, and the covariance. Each refinement is its own function above.
 template <typename Scalar, typename T>
-DecodedKeypoint<Scalar> heatmap_decode_one(const HeatmapPlane<T>& plane, const HeatmapGrid<Scalar>& codec,
-                                           const DecodeOptions<Scalar>& options,
-                                           const HeatmapDecodePlan<Scalar>& plan) {
+DecodedKeypoint<Scalar> decode_one(const Plane<T>& plane, const HeatmapGrid<Scalar>& codec,
+                                   const DecodeOptions<Scalar>& options, const DecodePlan<Scalar>& plan) {
   using Vector2 = Eigen::Matrix<Scalar, 2, 1>;
   const Scalar nan = std::numeric_limits<Scalar>::quiet_NaN();
   DecodedKeypoint<Scalar> kp;
@@ -519,10 +516,10 @@ DecodedKeypoint<Scalar> heatmap_decode_one(const HeatmapPlane<T>& plane, const H
     return kp;
   };
 
-  const HeatmapScanResult scan = heatmap_scan(plane);
+  const ScanResult scan = heatmap::scan(plane);
   if (scan.non_finite) return fail(DecodeFailure::NonFinite);
   kp.score = static_cast<Scalar>(scan.max_value);
-  if (heatmap_too_negative(static_cast<Scalar>(scan.min_value), kp.score, options.negative_tolerance))
+  if (heatmap::too_negative(static_cast<Scalar>(scan.min_value), kp.score, options.negative_tolerance))
     return fail(DecodeFailure::Negative);
   if (scan.peak_x < 0) return fail(DecodeFailure::Flat);
   const TensorIndex px = scan.peak_x, py = scan.peak_y, width = plane.width, height = plane.height;
@@ -532,9 +529,9 @@ DecodedKeypoint<Scalar> heatmap_decode_one(const HeatmapPlane<T>& plane, const H
   for (TensorIndex x = std::max<TensorIndex>(0, px - 1); py + 1 < height && x <= std::min(width - 1, px + 1); ++x)
     shared = shared || plane.at(py + 1, x) == scan.max_value;
   TensorIndex cx0 = px, cy0 = py;  // the refinement's centre pixel
-  HeatmapPlateau plateau;
+  Plateau plateau;
   if (shared) {
-    plateau = heatmap_plateau(plane, py, scan.max_value, plan.plateau_max_extent);
+    plateau = heatmap::plateau(plane, py, scan.max_value, plan.plateau_max_extent);
     if (!plateau.single_region || plateau.oversized) return fail(DecodeFailure::Flat);
     // Refine from the plateau pixel nearest its centroid (ties of a quantised peak, as in
     // bf16, are plateaus of 2-3 pixels: DARK from there is as exact as from a unique peak).
@@ -556,9 +553,9 @@ DecodedKeypoint<Scalar> heatmap_decode_one(const HeatmapPlane<T>& plane, const H
   // The modulated log map's derivatives on the 3x3 stencil about c (p, moved inward on the border).
   const TensorIndex cx = std::clamp<TensorIndex>(cx0, 1, width - 2);
   const TensorIndex cy = std::clamp<TensorIndex>(cy0, 1, height - 2);
-  Scalar wx[2 * kHeatmapMaxBlurRadius + 1], wy[2 * kHeatmapMaxBlurRadius + 1];
-  const int rx = heatmap_axis_kernel(plan, cx, width, wx);
-  const int ry = heatmap_axis_kernel(plan, cy, height, wy);
+  Scalar wx[2 * kMaxBlurRadius + 1], wy[2 * kMaxBlurRadius + 1];
+  const int rx = heatmap::axis_kernel(plan, cx, width, wx);
+  const int ry = heatmap::axis_kernel(plan, cy, height, wy);
   Scalar blurred[3][3];
   if constexpr (std::is_same<T, Float16>::value) {
     // fp16: convert the window the blur reads once (F16C where the CPU has it), not per tap.
@@ -566,22 +563,22 @@ DecodedKeypoint<Scalar> heatmap_decode_one(const HeatmapPlane<T>& plane, const H
     if (rx <= 8 && ry <= 8) {
       float window[kWindow * kWindow];
       const TensorIndex x0 = cx - 1 - rx, y0 = cy - 1 - ry, w = 3 + 2 * rx, h = 3 + 2 * ry;
-      heatmap_window_to_float(plane, x0, y0, w, h, window);
-      const HeatmapPlane<float> local{window, h, w, w, 1};
-      heatmap_blurred_stencil(local, 1 + rx, 1 + ry, rx, ry, wx, wy, blurred);
+      heatmap::window_to_float(plane, x0, y0, w, h, window);
+      const Plane<float> local{window, h, w, w, 1};
+      heatmap::blurred_stencil(local, 1 + rx, 1 + ry, rx, ry, wx, wy, blurred);
     } else {
-      heatmap_blurred_stencil(plane, cx, cy, rx, ry, wx, wy, blurred);
+      heatmap::blurred_stencil(plane, cx, cy, rx, ry, wx, wy, blurred);
     }
   } else {
-    heatmap_blurred_stencil(plane, cx, cy, rx, ry, wx, wy, blurred);
+    heatmap::blurred_stencil(plane, cx, cy, rx, ry, wx, wy, blurred);
   }
-  const HeatmapLogDerivatives<Scalar> d = heatmap_log_derivatives(blurred, kp.score);
+  const LogDerivatives<Scalar> d = heatmap::log_derivatives(blurred, kp.score);
   if (!d.concave && shared) {
     // A plateau wider than the blur: flat at its centre, so the centroid it is.
     kp.xy_hm = Vector2(static_cast<Scalar>(plateau.mean_x), static_cast<Scalar>(plateau.mean_y));
     kp.xy = codec.heatmap_to_crop(kp.xy_hm);
-    kp.covariance = codec.heatmap_to_crop_covariance(heatmap_plateau_covariance(plateau, options.min_variance));
-    if (!heatmap_positive_definite(kp.covariance)) return fail(DecodeFailure::NotConcave);
+    kp.covariance = codec.heatmap_to_crop_covariance(heatmap::plateau_covariance(plateau, options.min_variance));
+    if (!heatmap::positive_definite(kp.covariance)) return fail(DecodeFailure::NotConcave);
     kp.valid = true;
     kp.reason = DecodeFailure::None;
     return kp;
@@ -591,9 +588,9 @@ DecodedKeypoint<Scalar> heatmap_decode_one(const HeatmapPlane<T>& plane, const H
   Vector2 xy_hm = kp.xy_hm;
   switch (options.refinement) {
     case Refinement::Argmax: break;
-    case Refinement::QuarterOffset: xy_hm = heatmap_refine_quarter_offset<Scalar>(plane, cx0, cy0); break;
-    case Refinement::Dark: xy_hm = heatmap_refine_dark(cx, cy, d); break;
-    case Refinement::SoftArgmax: xy_hm = heatmap_refine_soft_argmax<Scalar>(plane, cx0, cy0, plan.soft_radius); break;
+    case Refinement::QuarterOffset: xy_hm = heatmap::refine_quarter_offset<Scalar>(plane, cx0, cy0); break;
+    case Refinement::Dark: xy_hm = heatmap::refine_dark(cx, cy, d); break;
+    case Refinement::SoftArgmax: xy_hm = heatmap::refine_soft_argmax<Scalar>(plane, cx0, cy0, plan.soft_radius); break;
   }
   const Scalar half = Scalar(0.5);
   xy_hm(0) = std::clamp(xy_hm(0), std::max(static_cast<Scalar>(cx0) - 1, -half),
@@ -604,7 +601,7 @@ DecodedKeypoint<Scalar> heatmap_decode_one(const HeatmapPlane<T>& plane, const H
   kp.xy_hm = xy_hm;
   kp.xy = codec.heatmap_to_crop(xy_hm);
   const Eigen::Matrix<Scalar, 2, 2> cov_hm =
-      heatmap_covariance(cx, cy, d, wx, rx, wy, ry, codec.sigma, options.min_variance);
+      heatmap::covariance(cx, cy, d, wx, rx, wy, ry, codec.sigma, options.min_variance);
   // A spread wider than the map itself: the map does not localise the keypoint (and such
   // variances overflow the determinant downstream).
   const double map_extent2 = static_cast<double>(width) * static_cast<double>(width) +
@@ -612,15 +609,15 @@ DecodedKeypoint<Scalar> heatmap_decode_one(const HeatmapPlane<T>& plane, const H
   if (!(static_cast<double>(cov_hm(0, 0)) + static_cast<double>(cov_hm(1, 1)) <= map_extent2))
     return fail(DecodeFailure::NotConcave);
   kp.covariance = codec.heatmap_to_crop_covariance(cov_hm);
-  kp.valid = detail::linalg_all_finite(kp.xy) && heatmap_positive_definite(kp.covariance);
+  kp.valid = detail::linalg::all_finite(kp.xy) && heatmap::positive_definite(kp.covariance);
   kp.reason = kp.valid ? DecodeFailure::None : DecodeFailure::NotConcave;
   if (!kp.valid) kp.covariance = Eigen::Matrix<Scalar, 2, 2>::Zero();
   return kp;
 }
 
 template <typename Scalar>
-Status heatmap_check_decode_args(const HeatmapGrid<Scalar>& codec, const DecodeOptions<Scalar>& options,
-                                 TensorIndex height, TensorIndex width) {
+Status check_decode_args(const HeatmapGrid<Scalar>& codec, const DecodeOptions<Scalar>& options, TensorIndex height,
+                         TensorIndex width) {
   Status status = codec.validate();
   if (!status) return status;
   if (height != codec.heatmap_height || width != codec.heatmap_width)
@@ -632,23 +629,22 @@ Status heatmap_check_decode_args(const HeatmapGrid<Scalar>& codec, const DecodeO
 }
 
 template <typename Scalar, typename T>
-void heatmap_decode_maps(const HeatmapGrid<Scalar>& codec, const TensorView<T, 3>& heatmaps,
-                         const DecodeOptions<Scalar>& options, const HeatmapDecodePlan<Scalar>& plan,
-                         DecodedKeypoint<Scalar>* out) {
+void decode_maps(const HeatmapGrid<Scalar>& codec, const TensorView<T, 3>& heatmaps,
+                 const DecodeOptions<Scalar>& options, const DecodePlan<Scalar>& plan, DecodedKeypoint<Scalar>* out) {
   using Element = std::remove_const_t<T>;
   for (TensorIndex k = 0; k < heatmaps.extent(0); ++k) {
-    HeatmapPlane<Element> plane;
+    Plane<Element> plane;
     plane.data = heatmaps.data() + k * heatmaps.stride(0);
     plane.height = heatmaps.extent(1);
     plane.width = heatmaps.extent(2);
     plane.stride_y = heatmaps.stride(1);
     plane.stride_x = heatmaps.stride(2);
-    out[k] = heatmap_decode_one(plane, codec, options, plan);
+    out[k] = heatmap::decode_one(plane, codec, options, plan);
   }
 }
 
 template <typename Scalar>
-void heatmap_to_image(const CropTransform<Scalar>& crop, DecodedKeypoint<Scalar>* keypoints, TensorIndex count) {
+void to_image(const CropTransform<Scalar>& crop, DecodedKeypoint<Scalar>* keypoints, TensorIndex count) {
   for (TensorIndex k = 0; k < count; ++k) {
     DecodedKeypoint<Scalar>& kp = keypoints[k];
     kp.xy = crop.crop_to_image(kp.xy);  // NaN stays NaN for invalid maps without a peak
@@ -656,6 +652,7 @@ void heatmap_to_image(const CropTransform<Scalar>& crop, DecodedKeypoint<Scalar>
   }
 }
 
+}  // namespace heatmap
 }  // namespace detail
 
 /// Decodes `heatmaps`, [K, H, W] or the batch [N, K, H, W] (T = float, Float16 or BFloat16,
@@ -670,15 +667,15 @@ Status decode_heatmaps(const HeatmapGrid<Scalar>& codec, const TensorView<T, Ran
   static_assert(Rank == 3 || Rank == 4, "decode_heatmaps: heatmaps are [K, H, W] or [N, K, H, W]");
   Status status = validate_view(heatmaps, "decode_heatmaps: heatmaps");
   if (!status) return status;
-  status = detail::heatmap_check_decode_args(codec, options, heatmaps.extent(Rank - 2), heatmaps.extent(Rank - 1));
+  status = detail::heatmap::check_decode_args(codec, options, heatmaps.extent(Rank - 2), heatmaps.extent(Rank - 1));
   if (!status) return status;
   if (out == nullptr) return Status(ErrorCode::InvalidArgument, "decode_heatmaps: out (the keypoint storage) is null");
-  const detail::HeatmapDecodePlan<Scalar> plan = detail::heatmap_make_plan(codec, options);
+  const detail::heatmap::DecodePlan<Scalar> plan = detail::heatmap::make_plan(codec, options);
   if constexpr (Rank == 4) {
     for (TensorIndex n = 0; n < heatmaps.extent(0); ++n)
-      detail::heatmap_decode_maps(codec, heatmaps[n], options, plan, out + n * heatmaps.extent(1));
+      detail::heatmap::decode_maps(codec, heatmaps[n], options, plan, out + n * heatmaps.extent(1));
   } else {
-    detail::heatmap_decode_maps(codec, heatmaps, options, plan, out);
+    detail::heatmap::decode_maps(codec, heatmaps, options, plan, out);
   }
   return Status::ok();
 }
@@ -707,7 +704,7 @@ Status decode_heatmaps_to_image(const HeatmapGrid<Scalar>& codec, const TensorVi
                                 typename detail::NonDeduced<DecodedKeypoint<Scalar>*>::type out) {
   Status status = decode_heatmaps(codec, heatmaps, options, out);
   if (!status) return status;
-  detail::heatmap_to_image(crop, out, heatmaps.extent(0));
+  detail::heatmap::to_image(crop, out, heatmaps.extent(0));
   return Status::ok();
 }
 
@@ -718,7 +715,7 @@ Expected<std::vector<DecodedKeypoint<Scalar>>> decode_heatmaps_to_image(const He
                                                                         const DecodeOptions<Scalar>& options = {}) {
   auto keypoints = decode_heatmaps(codec, heatmaps, options);
   if (!keypoints) return keypoints.error();
-  detail::heatmap_to_image(crop, keypoints->data(), heatmaps.extent(0));
+  detail::heatmap::to_image(crop, keypoints->data(), heatmaps.extent(0));
   return keypoints;
 }
 

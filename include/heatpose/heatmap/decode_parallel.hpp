@@ -27,15 +27,15 @@ Status decode_heatmaps(const HeatmapGrid<Scalar>& codec, const TensorView<T, 4>&
   // Validate once, serially, so that a bad call fails the same way as the serial form.
   Status status = validate_view(heatmaps, "decode_heatmaps: heatmaps");
   if (!status) return status;
-  status = detail::heatmap_check_decode_args(codec, options, heatmaps.extent(2), heatmaps.extent(3));
+  status = detail::heatmap::check_decode_args(codec, options, heatmaps.extent(2), heatmaps.extent(3));
   if (!status) return status;
   if (out == nullptr) return Status(ErrorCode::InvalidArgument, "decode_heatmaps: out (the keypoint storage) is null");
-  const detail::HeatmapDecodePlan<Scalar> plan = detail::heatmap_make_plan(codec, options);
+  const detail::heatmap::DecodePlan<Scalar> plan = detail::heatmap::make_plan(codec, options);
   const TensorIndex k = heatmaps.extent(1);
   const auto images = static_cast<std::ptrdiff_t>(heatmaps.extent(0));
   detail::parallel_for(images, parallel.threads, parallel.pool, [&](int, std::ptrdiff_t n) {
-    detail::heatmap_decode_maps(codec, heatmaps[static_cast<TensorIndex>(n)], options, plan,
-                                out + static_cast<TensorIndex>(n) * k);
+    detail::heatmap::decode_maps(codec, heatmaps[static_cast<TensorIndex>(n)], options, plan,
+                                 out + static_cast<TensorIndex>(n) * k);
   });
   return Status::ok();
 }

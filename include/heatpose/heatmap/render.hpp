@@ -53,10 +53,10 @@ using RenderedKeypointF = RenderedKeypoint<float>;
 using RenderedKeypointD = RenderedKeypoint<double>;
 
 namespace detail {
+namespace heatmap {
 
 /// Writes zeros over one [H, W] map with any strides.
-inline void heatmap_zero_map(float* map, TensorIndex height, TensorIndex width, TensorIndex stride_y,
-                             TensorIndex stride_x) {
+inline void zero_map(float* map, TensorIndex height, TensorIndex width, TensorIndex stride_y, TensorIndex stride_x) {
   for (TensorIndex y = 0; y < height; ++y) {
     float* row = map + y * stride_y;
     if (stride_x == 1) {
@@ -67,7 +67,7 @@ inline void heatmap_zero_map(float* map, TensorIndex height, TensorIndex width, 
   }
 }
 
-/// The constants of heatmap_gaussian_row for one sigma, computed once per render call.
+/// The constants of heatmap::gaussian_row for one sigma, computed once per render call.
 struct GaussianRowConstants {
   double inv_two_var = 0;  // 1 / (2 sigma^2)
   double q = 0;            // exp(-1 / sigma^2): how the step ratio shrinks per pixel
@@ -80,8 +80,7 @@ struct GaussianRowConstants {
 /// g(x + 1) / g(x) = exp(-(2 (x - c) + 1) / (2 sigma^2)), whose ratio shrinks by q per step;
 /// the first backward ratio is q over the first forward one. In double: 20 steps lose
 /// < 1e-14 relative. Returns the largest value, g at the nearest pixel (both ratios <= 1).
-inline float heatmap_gaussian_row(double c, const GaussianRowConstants& k, TensorIndex first, TensorIndex count,
-                                  float* g) {
+inline float gaussian_row(double c, const GaussianRowConstants& k, TensorIndex first, TensorIndex count, float* g) {
   const TensorIndex nearest = std::clamp<TensorIndex>(static_cast<TensorIndex>(std::lround(c)) - first, 0, count - 1);
   const double d0 = static_cast<double>(first + nearest) - c;
   const double g0 = std::exp(-d0 * d0 * k.inv_two_var);
@@ -106,9 +105,8 @@ inline float heatmap_gaussian_row(double c, const GaussianRowConstants& k, Tenso
 /// Renders one Gaussian centred at (cx, cy) heatmap px into a zeroed [H, W] map; returns the
 /// largest value written (0 if none). `gx`, `gy` are scratch of at least W and H entries.
 template <typename Scalar>
-Scalar heatmap_render_one(float* map, TensorIndex height, TensorIndex width, TensorIndex stride_y, TensorIndex stride_x,
-                          Scalar cx, Scalar cy, const GaussianRowConstants& constants, Scalar radius, float* gx,
-                          float* gy) {
+Scalar render_one(float* map, TensorIndex height, TensorIndex width, TensorIndex stride_y, TensorIndex stride_x,
+                  Scalar cx, Scalar cy, const GaussianRowConstants& constants, Scalar radius, float* gx, float* gy) {
   const Scalar x_lo = std::max(Scalar(0), std::ceil(cx - radius));
   const Scalar x_hi = std::min(static_cast<Scalar>(width - 1), std::floor(cx + radius));
   const Scalar y_lo = std::max(Scalar(0), std::ceil(cy - radius));
@@ -116,8 +114,8 @@ Scalar heatmap_render_one(float* map, TensorIndex height, TensorIndex width, Ten
   if (!(x_lo <= x_hi && y_lo <= y_hi)) return Scalar(0);
   const TensorIndex x0 = static_cast<TensorIndex>(x_lo), x1 = static_cast<TensorIndex>(x_hi);
   const TensorIndex y0 = static_cast<TensorIndex>(y_lo), y1 = static_cast<TensorIndex>(y_hi);
-  const float max_x = heatmap_gaussian_row(static_cast<double>(cx), constants, x0, x1 - x0 + 1, gx);
-  const float max_y = heatmap_gaussian_row(static_cast<double>(cy), constants, y0, y1 - y0 + 1, gy);
+  const float max_x = heatmap::gaussian_row(static_cast<double>(cx), constants, x0, x1 - x0 + 1, gx);
+  const float max_y = heatmap::gaussian_row(static_cast<double>(cy), constants, y0, y1 - y0 + 1, gy);
   for (TensorIndex y = y0; y <= y1; ++y) {
     float* row = map + y * stride_y;
     const float wy = gy[y - y0];
@@ -131,7 +129,7 @@ Scalar heatmap_render_one(float* map, TensorIndex height, TensorIndex width, Ten
 }
 
 template <typename Scalar>
-Status heatmap_check_render_args(const HeatmapGrid<Scalar>& codec, TensorIndex height, TensorIndex width) {
+Status check_render_args(const HeatmapGrid<Scalar>& codec, TensorIndex height, TensorIndex width) {
   Status status = codec.validate();
   if (!status) return status;
   if (height != codec.heatmap_height || width != codec.heatmap_width)
@@ -144,9 +142,9 @@ Status heatmap_check_render_args(const HeatmapGrid<Scalar>& codec, TensorIndex h
 
 /// Renders keypoint columns [first, first + K) into the [K, H, W] view.
 template <typename Scalar, typename Derived>
-void heatmap_render_maps(const HeatmapGrid<Scalar>& codec, const Eigen::MatrixBase<Derived>& keypoints_crop,
-                         Eigen::Index first, const TensorView<float, 3>& out, const HeatmapTargetOptions& options,
-                         RenderedKeypoint<Scalar>* results) {
+void render_maps(const HeatmapGrid<Scalar>& codec, const Eigen::MatrixBase<Derived>& keypoints_crop, Eigen::Index first,
+                 const TensorView<float, 3>& out, const HeatmapTargetOptions& options,
+                 RenderedKeypoint<Scalar>* results) {
   using Vector2 = Eigen::Matrix<Scalar, 2, 1>;
   const TensorIndex num_maps = out.extent(0), height = out.extent(1), width = out.extent(2);
   const Scalar radius = codec.truncation * codec.sigma;
@@ -168,7 +166,7 @@ void heatmap_render_maps(const HeatmapGrid<Scalar>& codec, const Eigen::MatrixBa
   if (contiguous) std::fill_n(out.data(), num_maps * height * width, 0.0f);
   for (TensorIndex k = 0; k < num_maps; ++k) {
     float* map = out.data() + k * out.stride(0);
-    if (!contiguous) heatmap_zero_map(map, height, width, out.stride(1), out.stride(2));
+    if (!contiguous) heatmap::zero_map(map, height, width, out.stride(1), out.stride(2));
     const Eigen::Index column = first + static_cast<Eigen::Index>(k);
     const Vector2 xy_crop(static_cast<Scalar>(keypoints_crop(0, column)),
                           static_cast<Scalar>(keypoints_crop(1, column)));
@@ -179,8 +177,8 @@ void heatmap_render_maps(const HeatmapGrid<Scalar>& codec, const Eigen::MatrixBa
       if (options.peak_on_pixel) center = Vector2(std::round(xy_hm.x()), std::round(xy_hm.y()));
       result.center_hm = center;
       result.offset_hm = xy_hm - center;
-      const Scalar peak = heatmap_render_one<Scalar>(map, height, width, out.stride(1), out.stride(2), center.x(),
-                                                     center.y(), constants, radius, gx, gy);
+      const Scalar peak = heatmap::render_one<Scalar>(map, height, width, out.stride(1), out.stride(2), center.x(),
+                                                      center.y(), constants, radius, gx, gy);
       const Scalar half = Scalar(0.5);
       const bool on_map = xy_hm.x() >= -half && xy_hm.x() <= static_cast<Scalar>(width) - half && xy_hm.y() >= -half &&
                           xy_hm.y() <= static_cast<Scalar>(height) - half;
@@ -192,6 +190,7 @@ void heatmap_render_maps(const HeatmapGrid<Scalar>& codec, const Eigen::MatrixBa
   }
 }
 
+}  // namespace heatmap
 }  // namespace detail
 
 /// Renders one target per column of `keypoints_crop` (crop px) into `out`: [K, H, W] with
@@ -208,7 +207,7 @@ Status render_heatmaps(const HeatmapGrid<Scalar>& codec, const Eigen::MatrixBase
   static_assert(Rank == 3 || Rank == 4, "render_heatmaps: heatmaps are [K, H, W] or [N, K, H, W]");
   Status status = validate_view(out, "render_heatmaps: output");
   if (!status) return status;
-  status = detail::heatmap_check_render_args(codec, out.extent(Rank - 2), out.extent(Rank - 1));
+  status = detail::heatmap::check_render_args(codec, out.extent(Rank - 2), out.extent(Rank - 1));
   if (!status) return status;
   const TensorIndex images = Rank == 4 ? out.extent(0) : 1, per_image = out.extent(Rank - 3);
   if (keypoints_crop.rows() != 2 || static_cast<TensorIndex>(keypoints_crop.cols()) != images * per_image)
@@ -219,10 +218,10 @@ Status render_heatmaps(const HeatmapGrid<Scalar>& codec, const Eigen::MatrixBase
   for (TensorIndex n = 0; n < images; ++n) {
     RenderedKeypoint<Scalar>* image_results = results != nullptr ? results + n * per_image : nullptr;
     if constexpr (Rank == 4) {
-      detail::heatmap_render_maps(codec, keypoints_crop, static_cast<Eigen::Index>(n * per_image), out[n], options,
-                                  image_results);
+      detail::heatmap::render_maps(codec, keypoints_crop, static_cast<Eigen::Index>(n * per_image), out[n], options,
+                                   image_results);
     } else {
-      detail::heatmap_render_maps(codec, keypoints_crop, 0, out, options, image_results);
+      detail::heatmap::render_maps(codec, keypoints_crop, 0, out, options, image_results);
     }
   }
   return Status::ok();

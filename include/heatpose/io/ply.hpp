@@ -40,22 +40,22 @@ enum class PlyFormat { Ascii, BinaryLittleEndian, BinaryBigEndian };
 template <typename Scalar = double>
 Expected<Mesh<Scalar>> read_ply_from_buffer(const char* data, std::size_t size, const std::string& name = "<buffer>",
                                             const MeshReadOptions& options = MeshReadOptions()) {
-  if (size == 0) return detail::ply_error(name, "empty file");
-  auto header = detail::parse_ply_header(data, size, name);
+  if (size == 0) return detail::ply::error(name, "empty file");
+  auto header = detail::ply::parse_header(data, size, name);
   if (!header) return header.error();
   Mesh<Scalar> mesh;
   const char* body = data + header->body_offset;
   const std::size_t body_size = size - header->body_offset;
   Status status;
-  if (header->encoding == detail::PlyEncoding::Ascii) {
+  if (header->encoding == detail::ply::PlyEncoding::Ascii) {
     std::size_t header_lines = 0;
     for (std::size_t i = 0; i < header->body_offset; ++i) header_lines += data[i] == '\n';
-    detail::PlyAsciiCursor cursor(body, body_size, header_lines + 1);
-    status = detail::decode_ply_body(*header, cursor, true, options, name, mesh);
+    detail::ply::PlyAsciiCursor cursor(body, body_size, header_lines + 1);
+    status = detail::ply::decode_body(*header, cursor, true, options, name, mesh);
   } else {
-    const bool file_little = header->encoding == detail::PlyEncoding::BinaryLittleEndian;
-    detail::PlyBinaryCursor cursor(body, body_size, file_little != detail::host_is_little_endian());
-    status = detail::decode_ply_body(*header, cursor, false, options, name, mesh);
+    const bool file_little = header->encoding == detail::ply::PlyEncoding::BinaryLittleEndian;
+    detail::ply::PlyBinaryCursor cursor(body, body_size, file_little != detail::host_is_little_endian());
+    status = detail::ply::decode_body(*header, cursor, false, options, name, mesh);
   }
   if (!status) return status.error();
   return mesh;

@@ -38,8 +38,9 @@ struct BopEstimate {
 };
 
 namespace detail {
+namespace metrics {
 
-inline std::vector<std::string> metrics_split(const std::string& s, char sep) {
+inline std::vector<std::string> split(const std::string& s, char sep) {
   std::vector<std::string> out;
   std::string field;
   std::istringstream in(s);
@@ -49,7 +50,7 @@ inline std::vector<std::string> metrics_split(const std::string& s, char sep) {
 }
 
 /// The field without leading and trailing spaces or tabs.
-inline std::string_view metrics_trim(const std::string& text) {
+inline std::string_view trim(const std::string& text) {
   std::size_t b = 0, e = text.size();
   while (b < e && (text[b] == ' ' || text[b] == '\t')) ++b;
   while (e > b && (text[e - 1] == ' ' || text[e - 1] == '\t')) --e;
@@ -58,30 +59,32 @@ inline std::string_view metrics_trim(const std::string& text) {
 
 /// Parses a whole field as a finite double (leading/trailing spaces allowed), whatever the
 /// process's locale (std::from_chars).
-inline bool metrics_parse_double(const std::string& text, double& value) {
-  return parse_double(metrics_trim(text), value) && std::isfinite(value);
+inline bool parse_double(const std::string& text, double& value) {
+  return detail::parse_double(metrics::trim(text), value) && std::isfinite(value);
 }
 
-inline bool metrics_parse_int(const std::string& text, int& value) {
+inline bool parse_int(const std::string& text, int& value) {
   std::int64_t v = 0;
-  if (!parse_int64(metrics_trim(text), v) || v < std::numeric_limits<int>::min() || v > std::numeric_limits<int>::max())
+  if (!parse_int64(metrics::trim(text), v) || v < std::numeric_limits<int>::min() ||
+      v > std::numeric_limits<int>::max())
     return false;
   value = static_cast<int>(v);
   return true;
 }
 
 /// Parses `count` space-separated finite numbers.
-inline bool metrics_parse_numbers(const std::string& text, int count, double* out) {
+inline bool parse_numbers(const std::string& text, int count, double* out) {
   std::istringstream in(text);
   std::string token;
   int n = 0;
   while (in >> token) {
-    if (n == count || !metrics_parse_double(token, out[n])) return false;
+    if (n == count || !metrics::parse_double(token, out[n])) return false;
     ++n;
   }
   return n == count;
 }
 
+}  // namespace metrics
 }  // namespace detail
 
 /// Parses BOP results CSV text; `source` names the file in error messages.
@@ -106,20 +109,20 @@ Expected<std::vector<BopEstimate<Scalar>>> parse_bop_results_csv(const std::stri
       header_seen = true;
       continue;
     }
-    const std::vector<std::string> f = detail::metrics_split(line, ',');
+    const std::vector<std::string> f = detail::metrics::split(line, ',');
     if (f.size() != 7) return fail("expected 7 comma-separated fields, got " + std::to_string(f.size()));
     BopEstimate<Scalar> e;
-    if (!detail::metrics_parse_int(f[0], e.scene_id) || e.scene_id < 0)
+    if (!detail::metrics::parse_int(f[0], e.scene_id) || e.scene_id < 0)
       return fail("scene_id '" + f[0] + "' is not a non-negative integer");
-    if (!detail::metrics_parse_int(f[1], e.im_id) || e.im_id < 0)
+    if (!detail::metrics::parse_int(f[1], e.im_id) || e.im_id < 0)
       return fail("im_id '" + f[1] + "' is not a non-negative integer");
-    if (!detail::metrics_parse_int(f[2], e.obj_id) || e.obj_id < 0)
+    if (!detail::metrics::parse_int(f[2], e.obj_id) || e.obj_id < 0)
       return fail("obj_id '" + f[2] + "' is not a non-negative integer");
     double score = 0, time = 0, r[9], t[3];
-    if (!detail::metrics_parse_double(f[3], score)) return fail("score '" + f[3] + "' is not a finite number");
-    if (!detail::metrics_parse_numbers(f[4], 9, r)) return fail("R must be 9 finite numbers separated by spaces");
-    if (!detail::metrics_parse_numbers(f[5], 3, t)) return fail("t must be 3 finite numbers separated by spaces");
-    if (!detail::metrics_parse_double(f[6], time)) return fail("time '" + f[6] + "' is not a finite number");
+    if (!detail::metrics::parse_double(f[3], score)) return fail("score '" + f[3] + "' is not a finite number");
+    if (!detail::metrics::parse_numbers(f[4], 9, r)) return fail("R must be 9 finite numbers separated by spaces");
+    if (!detail::metrics::parse_numbers(f[5], 3, t)) return fail("t must be 3 finite numbers separated by spaces");
+    if (!detail::metrics::parse_double(f[6], time)) return fail("time '" + f[6] + "' is not a finite number");
     Eigen::Matrix3d R;
     R << r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], r[8];
     const double off = (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();

@@ -51,17 +51,18 @@
 namespace heatpose {
 
 namespace detail {
+namespace vsd {
 
 /// x as stored to memory: stops the compiler from fusing the operation that produced x into
 /// a following add (FMA contraction), which would skip one rounding.
-inline double vsd_rounded(double x) noexcept {
+inline double rounded(double x) noexcept {
   volatile double stored = x;
   return stored;
 }
 
 /// numpy's float64 -> float32 conversion (round to nearest even, overflow to +-inf) without
 /// the undefined behaviour of static_cast<float> on out-of-range values.
-inline float vsd_to_float32(double x) noexcept {
+inline float to_float32(double x) noexcept {
   constexpr double max_float = static_cast<double>(std::numeric_limits<float>::max());
   // Values from FLT_MAX + half an ulp (2^103) on round to infinity (the tie goes to the
   // even mantissa, which is infinity's).
@@ -74,20 +75,21 @@ inline float vsd_to_float32(double x) noexcept {
 }
 
 /// sqrt((x' d)^2 + (y' d)^2 + d^2), each term rounded as numpy rounds it.
-inline double vsd_distance(double depth, double x_ray, double y_ray) noexcept {
+inline double distance(double depth, double x_ray, double y_ray) noexcept {
   const double a = x_ray * depth;
   const double b = y_ray * depth;
-  const double sum = vsd_rounded(a * a) + vsd_rounded(b * b);
-  return std::sqrt(sum + vsd_rounded(depth * depth));
+  const double sum = vsd::rounded(a * a) + vsd::rounded(b * b);
+  return std::sqrt(sum + vsd::rounded(depth * depth));
 }
 
 /// (i - c) / f for i = 0..n-1: the integer pixel coordinates (no +0.5) as misc.py uses them.
-inline std::vector<double> vsd_ray_coordinates(TensorIndex n, double c, double f) {
+inline std::vector<double> ray_coordinates(TensorIndex n, double c, double f) {
   std::vector<double> out(static_cast<std::size_t>(n));
   for (TensorIndex i = 0; i < n; ++i) out[static_cast<std::size_t>(i)] = (static_cast<double>(i) - c) / f;
   return out;
 }
 
+}  // namespace vsd
 }  // namespace detail
 
 /// numpy.arange(start, stop, step) in float64: n = ceil((stop - start) / step) values,
@@ -107,7 +109,7 @@ inline std::vector<double> numpy_arange(double start, double stop, double step) 
   if (n == 1) return out;
   out[1] = start + step;
   const double d = out[1] - out[0];
-  for (std::size_t i = 2; i < n; ++i) out[i] = start + detail::vsd_rounded(static_cast<double>(i) * d);
+  for (std::size_t i = 2; i < n; ++i) out[i] = start + detail::vsd::rounded(static_cast<double>(i) * d);
   return out;
 }
 
@@ -137,6 +139,7 @@ bool overlapping_sphere_projections(double radius, const Eigen::Matrix<Scalar, 3
 }
 
 namespace detail {
+namespace vsd {
 
 /// Each pixel's normalised ray (x', y'): separable rows and columns for a pinhole camera
 /// (bop_toolkit's arithmetic exactly), per pixel through the lens for a lens model (pixels
@@ -155,7 +158,7 @@ struct VsdRays {
 };
 
 template <typename Camera>
-VsdRays vsd_rays(const Camera& camera, TensorIndex rows, TensorIndex cols) {
+VsdRays rays(const Camera& camera, TensorIndex rows, TensorIndex cols) {
   using Scalar = typename Camera::scalar_type;
   VsdRays rays;
   rays.cols = cols;
@@ -172,12 +175,13 @@ VsdRays vsd_rays(const Camera& camera, TensorIndex rows, TensorIndex cols) {
         rays.ys[static_cast<std::size_t>(r * cols + c)] = static_cast<double>(xn.y());
       }
   } else {
-    rays.xs = vsd_ray_coordinates(cols, static_cast<double>(camera.cx), static_cast<double>(camera.fx));
-    rays.ys = vsd_ray_coordinates(rows, static_cast<double>(camera.cy), static_cast<double>(camera.fy));
+    rays.xs = vsd::ray_coordinates(cols, static_cast<double>(camera.cx), static_cast<double>(camera.fx));
+    rays.ys = vsd::ray_coordinates(rows, static_cast<double>(camera.cy), static_cast<double>(camera.fy));
   }
   return rays;
 }
 
+}  // namespace vsd
 }  // namespace detail
 
 /// bop_toolkit's misc.depth_im_to_dist_im_fast: the distance image of a depth image,
@@ -191,12 +195,12 @@ Status depth_to_distance(const TensorView<T, 2>& depth, const CameraT<Scalar>& c
   if (Status s = validate_view(depth, "depth_to_distance: depth"); !s) return s;
   if (Status s = camera.validate(); !s) return Status(s.error().code, "depth_to_distance: " + s.error().message);
   const TensorIndex rows = depth.extent(0), cols = depth.extent(1);
-  const detail::VsdRays rays = detail::vsd_rays(camera, rows, cols);
+  const detail::vsd::VsdRays rays = detail::vsd::rays(camera, rows, cols);
   out.assign(static_cast<std::size_t>(rows) * static_cast<std::size_t>(cols), 0.0);
   for (TensorIndex r = 0; r < rows; ++r)
     for (TensorIndex c = 0; c < cols; ++c)
       out[static_cast<std::size_t>(r * cols + c)] =
-          detail::vsd_distance(static_cast<double>(depth(r, c)), rays.x(r, c), rays.y(r, c));
+          detail::vsd::distance(static_cast<double>(depth(r, c)), rays.x(r, c), rays.y(r, c));
   return Status::ok();
 }
 
@@ -260,10 +264,10 @@ Expected<std::vector<double>> vsd_error(const TensorView<TT, 2>& depth_test, con
       return Error{ErrorCode::InvalidArgument, "vsd_error: options.taus[" + std::to_string(k) +
                                                    "] must be finite and > 0 (got " + std::to_string(taus[k]) + ")"};
 
-  const detail::VsdRays rays = detail::vsd_rays(camera, rows, cols);
+  const detail::vsd::VsdRays rays = detail::vsd::rays(camera, rows, cols);
   // bop_toolkit compares a float32 difference with the Python float delta, which numpy
   // converts to float32.
-  const float delta = detail::vsd_to_float32(options.delta);
+  const float delta = detail::vsd::to_float32(options.delta);
   const auto rendered_error = [](const char* name, TensorIndex r, TensorIndex c) {
     return Error{ErrorCode::InvalidArgument, std::string("vsd_error: ") + name + " is not finite at row " +
                                                  std::to_string(r) + ", column " + std::to_string(c) +
@@ -276,18 +280,18 @@ Expected<std::vector<double>> vsd_error(const TensorView<TT, 2>& depth_test, con
   for (TensorIndex r = 0; r < rows; ++r) {
     for (TensorIndex c = 0; c < cols; ++c) {
       const double x_ray = rays.x(r, c), y_ray = rays.y(r, c);
-      const double dist_est = detail::vsd_distance(static_cast<double>(depth_est(r, c)), x_ray, y_ray);
+      const double dist_est = detail::vsd::distance(static_cast<double>(depth_est(r, c)), x_ray, y_ray);
       if (!std::isfinite(dist_est)) return rendered_error("depth_est", r, c);
-      const double dist_gt = detail::vsd_distance(static_cast<double>(depth_gt(r, c)), x_ray, y_ray);
+      const double dist_gt = detail::vsd::distance(static_cast<double>(depth_gt(r, c)), x_ray, y_ray);
       if (!std::isfinite(dist_gt)) return rendered_error("depth_gt", r, c);
-      double dist_test = detail::vsd_distance(static_cast<double>(depth_test(r, c)), x_ray, y_ray);
+      double dist_test = detail::vsd::distance(static_cast<double>(depth_test(r, c)), x_ray, y_ray);
       if (!std::isfinite(dist_test)) dist_test = 0.0;  // NaN / inf measurement = missing
 
       // The differences are rounded to float32 by storing them (no excess precision).
       const bool test_missing = dist_test == 0.0;
-      const float test_f = detail::vsd_to_float32(dist_test);
-      const float diff_gt = detail::vsd_to_float32(dist_gt) - test_f;
-      const float diff_est = detail::vsd_to_float32(dist_est) - test_f;
+      const float test_f = detail::vsd::to_float32(dist_test);
+      const float diff_gt = detail::vsd::to_float32(dist_gt) - test_f;
+      const float diff_est = detail::vsd::to_float32(dist_est) - test_f;
       const bool visib_gt = dist_gt > 0.0 && (diff_gt <= delta || test_missing);
       const bool visib_est = (dist_est > 0.0 && (diff_est <= delta || test_missing)) || (visib_gt && dist_est > 0.0);
       if (!(visib_gt || visib_est)) continue;

@@ -130,10 +130,11 @@ using PipelineWorkspaceF = PipelineWorkspace<float>;
 using PipelineWorkspaceD = PipelineWorkspace<double>;
 
 namespace detail {
+namespace pipeline {
 
 /// The image-px inlier threshold for one detection (see threshold_heatmap_px).
 template <typename Scalar>
-Scalar pipeline_threshold_px(const PipelineOptions<Scalar>& options, const CropTransform<Scalar>& crop) {
+Scalar threshold_px(const PipelineOptions<Scalar>& options, const CropTransform<Scalar>& crop) {
   if (!(options.threshold_heatmap_px > 0)) return options.pose.pnp.threshold_px;
   const Eigen::Matrix<Scalar, 2, 1> stride = options.codec.scale();  // crop px per heatmap px
   const Scalar crop_per_image = (crop.scale_x() + crop.scale_y()) / Scalar(2);
@@ -142,14 +143,14 @@ Scalar pipeline_threshold_px(const PipelineOptions<Scalar>& options, const CropT
 
 /// The checks before decoding (so that a wrong call costs no decode), and stage 1.
 template <typename Scalar, typename T, typename D3, typename Camera>
-Status pipeline_decode(const TensorView<T, 3>& heatmaps, const CropTransform<Scalar>& crop, const Camera& camera,
-                       const Eigen::MatrixBase<D3>& keypoints_3d, const PipelineOptions<Scalar>& options,
-                       PipelineWorkspace<Scalar>& ws, PipelineResult<Scalar>& result) {
+Status decode(const TensorView<T, 3>& heatmaps, const CropTransform<Scalar>& crop, const Camera& camera,
+              const Eigen::MatrixBase<D3>& keypoints_3d, const PipelineOptions<Scalar>& options,
+              PipelineWorkspace<Scalar>& ws, PipelineResult<Scalar>& result) {
   if (Status s = validate_view(heatmaps, "estimate_pose: heatmaps"); !s) return s;
   if (Status s = options.validate(); !s) return s;
   if (Status s = camera.validate(); !s) return Status(s.error().code, "estimate_pose: " + s.error().message);
-  if (Status s = pose_check_keypoints_3d("estimate_pose", keypoints_3d, heatmaps.extent(0), "heatmaps",
-                                         options.pose.min_keypoints);
+  if (Status s = pipeline::check_keypoints_3d("estimate_pose", keypoints_3d, heatmaps.extent(0), "heatmaps",
+                                              options.pose.min_keypoints);
       !s)
     return s;
   if (Status s = decode_image_keypoints(options.codec, heatmaps, crop, options.min_keypoint_score,
@@ -157,7 +158,7 @@ Status pipeline_decode(const TensorView<T, 3>& heatmaps, const CropTransform<Sca
       !s)
     return s;
   result.keypoints.assign(ws.decoded.begin(), ws.decoded.end());
-  result.threshold_px = pipeline_threshold_px(options, crop);
+  result.threshold_px = pipeline::threshold_px(options, crop);
   if (!(std::isfinite(static_cast<double>(result.threshold_px)) && result.threshold_px > 0))
     return Status(ErrorCode::InvalidArgument, "estimate_pose: the RANSAC threshold must be finite and > 0");
   return Status::ok();
@@ -165,12 +166,13 @@ Status pipeline_decode(const TensorView<T, 3>& heatmaps, const CropTransform<Sca
 
 /// The pose stage's options for one detection: options.pose with the threshold in image px.
 template <typename Scalar>
-KeypointPoseOptions<Scalar> pipeline_pose_options(const PipelineOptions<Scalar>& options, Scalar threshold_px) {
+KeypointPoseOptions<Scalar> pose_options(const PipelineOptions<Scalar>& options, Scalar threshold_px) {
   KeypointPoseOptions<Scalar> pose = options.pose;
   pose.pnp.threshold_px = threshold_px;
   return pose;
 }
 
+}  // namespace pipeline
 }  // namespace detail
 
 /// RGB: the pose of one detection from its [K, H, W] heatmaps (T = float, Float16 or
@@ -182,15 +184,15 @@ PipelineResult<Scalar> estimate_pose(const TensorView<T, 3>& heatmaps, const Cro
                                      const PipelineOptions<Scalar>& options, PipelineWorkspace<Scalar>& workspace) {
   const auto t0 = std::chrono::steady_clock::now();
   PipelineResult<Scalar> result;
-  result.status = detail::pipeline_decode(heatmaps, crop, camera, keypoints_3d, options, workspace, result);
+  result.status = detail::pipeline::decode(heatmaps, crop, camera, keypoints_3d, options, workspace, result);
   if (!result.status) return result;
-  const double decode_us = detail::pipeline_elapsed_us(t0);
-  const KeypointPoseOptions<Scalar> pose_options = detail::pipeline_pose_options(options, result.threshold_px);
+  const double decode_us = detail::pipeline::elapsed_us(t0);
+  const KeypointPoseOptions<Scalar> pose_options = detail::pipeline::pose_options(options, result.threshold_px);
   // The decoded keypoints are finite with positive-definite information (to_image_keypoints)
   // and the options and 3D keypoints are checked: the stage runs without its input checks.
-  detail::pose_run(workspace.keypoints, camera, keypoints_3d, pose_options, workspace.pose, result);
+  detail::pipeline::run(workspace.keypoints, camera, keypoints_3d, pose_options, workspace.pose, result);
   result.timings.decode_us = decode_us;
-  result.timings.total_us = detail::pipeline_elapsed_us(t0);
+  result.timings.total_us = detail::pipeline::elapsed_us(t0);
   return result;
 }
 

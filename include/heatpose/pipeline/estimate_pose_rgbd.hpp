@@ -73,48 +73,49 @@ using DepthOptionsD = DepthOptions<double>;
 /// Buffers reused across RGB-D calls (one per thread).
 template <typename Scalar>
 struct RgbdWorkspace {
-  PipelineWorkspace<Scalar> rgb;      ///< decoding and the keypoints' selection
-  detail::RgbdBuffers<Scalar> depth;  ///< lifting and the joint refinement
+  PipelineWorkspace<Scalar> rgb;        ///< decoding and the keypoints' selection
+  detail::rgbd::Buffers<Scalar> depth;  ///< lifting and the joint refinement
 };
 using RgbdWorkspaceF = RgbdWorkspace<float>;
 using RgbdWorkspaceD = RgbdWorkspace<double>;
 
 namespace detail {
+namespace pipeline {
 
-/// The RGB-D stages on checked input (pose_check_input or estimate_pose's checks, the depth
+/// The RGB-D stages on checked input (pipeline::check_input or estimate_pose's checks, the depth
 /// view and options validated).
 template <typename Scalar, typename D, typename D3, typename Camera>
-void pose_run_rgbd(const ImageKeypoints<Scalar>& keypoints, const Camera& lens_camera,
-                   const Eigen::MatrixBase<D3>& keypoints_3d, const TensorView<D, 2>& depth,
-                   const KeypointPoseOptions<Scalar>& options, const DepthOptions<Scalar>& depth_options,
-                   RgbdWorkspace<Scalar>& ws, KeypointPoseResult<Scalar>& result) {
+void run_rgbd(const ImageKeypoints<Scalar>& keypoints, const Camera& lens_camera,
+              const Eigen::MatrixBase<D3>& keypoints_3d, const TensorView<D, 2>& depth,
+              const KeypointPoseOptions<Scalar>& options, const DepthOptions<Scalar>& depth_options,
+              RgbdWorkspace<Scalar>& ws, KeypointPoseResult<Scalar>& result) {
   const auto t0 = std::chrono::steady_clock::now();
   KeypointPoseWorkspace<Scalar>& sel = ws.rgb.pose;
   const bool have_information = !keypoints.information.empty();
   const PinholeCamera<Scalar>& camera = lens_camera.pinhole();
-  pose_select(keypoints, keypoints_3d, options, sel, result);
-  pose_undistort(lens_camera, sel, result);
-  pose_ransac(camera, options, have_information, sel, result);
-  result.timings.ransac_us = pipeline_elapsed_us(t0);
+  pipeline::select(keypoints, keypoints_3d, options, sel, result);
+  pipeline::undistort(lens_camera, sel, result);
+  pipeline::ransac(camera, options, have_information, sel, result);
+  result.timings.ransac_us = pipeline::elapsed_us(t0);
   const auto t1 = std::chrono::steady_clock::now();
   result.depth_inliers = InlierMask::Constant(keypoints.size(), false);
   if (result.num_used < options.min_keypoints) return;  // the RGB stage's NoConsensus
-  RgbdParams<Scalar> params;
+  rgbd::Params<Scalar> params;
   params.depth_scale = depth_options.depth_scale;
   params.window = depth_options.depth_window;
   params.depth_weight = Scalar(1) / (depth_options.depth_sigma * depth_options.depth_sigma);
   params.threshold_3d = depth_options.rigid.threshold;
   params.use_scores = options.use_scores;
   params.use_covariance = options.use_covariance;
-  rgbd_lift(sel, depth, camera, params, ws.depth);
+  rgbd::lift(sel, depth, camera, params, ws.depth);
   Pose<Scalar> cam_T_obj;
-  if (!rgbd_choose(static_cast<bool>(result.status), result.pose, sel, ws.depth, camera, params, depth_options.rigid,
-                   result.threshold_px, cam_T_obj)) {
-    result.timings.depth_us = pipeline_elapsed_us(t1);
+  if (!rgbd::choose(static_cast<bool>(result.status), result.pose, sel, ws.depth, camera, params, depth_options.rigid,
+                    result.threshold_px, cam_T_obj)) {
+    result.timings.depth_us = pipeline::elapsed_us(t1);
     return;  // neither RGB nor depth gave a pose: the RGB stage's failure
   }
-  cam_T_obj = rgbd_joint_refinement(cam_T_obj, sel, depth, lens_camera, params, depth_options.joint_refine,
-                                    have_information, result.threshold_px, ws.depth);
+  cam_T_obj = rgbd::joint_refinement(cam_T_obj, sel, depth, lens_camera, params, depth_options.joint_refine,
+                                     have_information, result.threshold_px, ws.depth);
   // Flags, counts and inlier RMS of the returned pose.
   result.pose = cam_T_obj;
   result.num_inliers = 0;
@@ -127,18 +128,19 @@ void pose_run_rgbd(const ImageKeypoints<Scalar>& keypoints, const Camera& lens_c
     if (result.inliers[k]) {
       ++result.num_inliers;
       const Eigen::Matrix<Scalar, 3, 1> p = cam_T_obj.R * sel.points.col(i) + cam_T_obj.t;
-      sum_sq += static_cast<double>(rgbd_error_sq(sel, i, camera, p));
+      sum_sq += static_cast<double>(rgbd::error_sq(sel, i, camera, p));
     }
   }
   result.inlier_rms_px =
       result.num_inliers > 0 ? static_cast<Scalar>(std::sqrt(sum_sq / result.num_inliers)) : Scalar(0);
   result.status = Status::ok();
-  pose_finish(keypoints, keypoints_3d, lens_camera, options, have_information, sel, ws.depth.measured.data(),
-              ws.depth.joint_depth_weights.data(), result);
-  result.timings.depth_us = pipeline_elapsed_us(t1);
-  result.timings.total_us = pipeline_elapsed_us(t0);
+  pipeline::finish(keypoints, keypoints_3d, lens_camera, options, have_information, sel, ws.depth.measured.data(),
+                   ws.depth.joint_depth_weights.data(), result);
+  result.timings.depth_us = pipeline::elapsed_us(t1);
+  result.timings.total_us = pipeline::elapsed_us(t0);
 }
 
+}  // namespace pipeline
 }  // namespace detail
 
 /// RGB-D pose from K image keypoints, the K 3D keypoints and the depth map (see the file
@@ -149,10 +151,11 @@ KeypointPoseResult<Scalar> pose_from_keypoints(const ImageKeypoints<Scalar>& key
                                                const KeypointPoseOptions<Scalar>& options,
                                                const DepthOptions<Scalar>& depth_options, RgbdWorkspace<Scalar>& ws) {
   KeypointPoseResult<Scalar> result;
-  result.status = detail::pose_check_input("pose_from_keypoints", keypoints, camera, keypoints_3d, options);
+  result.status = detail::pipeline::check_input("pose_from_keypoints", keypoints, camera, keypoints_3d, options);
   if (result.status) result.status = validate_view(depth, "pose_from_keypoints: depth");
   if (result.status) result.status = depth_options.validate("pose_from_keypoints");
-  if (result.status) detail::pose_run_rgbd(keypoints, camera, keypoints_3d, depth, options, depth_options, ws, result);
+  if (result.status)
+    detail::pipeline::run_rgbd(keypoints, camera, keypoints_3d, depth, options, depth_options, ws, result);
   return result;
 }
 
@@ -164,16 +167,17 @@ PipelineResult<Scalar> estimate_pose(const TensorView<T, 3>& heatmaps, const Cro
                                      const DepthOptions<Scalar>& depth_options, RgbdWorkspace<Scalar>& workspace) {
   const auto t0 = std::chrono::steady_clock::now();
   PipelineResult<Scalar> result;
-  result.status = detail::pipeline_decode(heatmaps, crop, camera, keypoints_3d, options, workspace.rgb, result);
+  result.status = detail::pipeline::decode(heatmaps, crop, camera, keypoints_3d, options, workspace.rgb, result);
   if (result.status) result.status = validate_view(depth, "estimate_pose: depth");
   if (result.status) result.status = depth_options.validate("estimate_pose");
   if (!result.status) return result;
-  const double decode_us = detail::pipeline_elapsed_us(t0);
+  const double decode_us = detail::pipeline::elapsed_us(t0);
   // Decoded keypoints, checked options and 3D keypoints: the stages run without re-checking.
-  detail::pose_run_rgbd(workspace.rgb.keypoints, camera, keypoints_3d, depth,
-                        detail::pipeline_pose_options(options, result.threshold_px), depth_options, workspace, result);
+  detail::pipeline::run_rgbd(workspace.rgb.keypoints, camera, keypoints_3d, depth,
+                             detail::pipeline::pose_options(options, result.threshold_px), depth_options, workspace,
+                             result);
   result.timings.decode_us = decode_us;
-  result.timings.total_us = detail::pipeline_elapsed_us(t0);
+  result.timings.total_us = detail::pipeline::elapsed_us(t0);
   return result;
 }
 

@@ -278,13 +278,13 @@ GateReport<Scalar> gate_pose(const Pose<Scalar>& cam_T_obj, const Eigen::MatrixB
     why = GateFailure::OutOfView;
   if (why == GateFailure::None && keypoints && (options.check_mirror || options.check_scale)) {
     HEATPOSE_ASSERT(keypoints->size() == k_count, "gate_pose: one image keypoint per 3D keypoint");
-    detail::GateInliers in;
-    detail::gate_pack_inliers(*keypoints, keypoints_3d, inliers, in);
-    if constexpr (CameraT<Scalar>::is_distorted) detail::gate_inliers_to_ideal(lens_camera, in);
+    detail::gate::Inliers in;
+    detail::gate::pack_inliers(*keypoints, keypoints_3d, inliers, in);
+    if constexpr (CameraT<Scalar>::is_distorted) detail::gate::inliers_to_ideal(lens_camera, in);
     if (in.size() >= 6) {
       const PinholeCamera<double> cam{static_cast<double>(camera.fx), static_cast<double>(camera.fy),
                                       static_cast<double>(camera.cx), static_cast<double>(camera.cy)};
-      const detail::GateCompetitors c = detail::gate_competitors(
+      const detail::gate::Competitors c = detail::gate::competitors(
           cam_T_obj.template cast<double>(), in, cam, options.check_mirror, options.check_scale,
           static_cast<double>(options.competitor_f), static_cast<double>(options.max_scale_error));
       report.mirror_ratio = static_cast<Scalar>(c.mirror_ratio);

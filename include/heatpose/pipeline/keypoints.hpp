@@ -113,7 +113,7 @@ void to_image_keypoints(const DecodedKeypoint<Scalar>* decoded, Eigen::Index cou
     info(0, 0) = c(1, 1) / det, info(1, 1) = c(0, 0) / det;
     info(0, 1) = info(1, 0) = -Scalar(0.5) * (c(0, 1) + c(1, 0)) / det;
     if (kp.on_border) info /= border_variance_scale;
-    out.valid[k] = detail::linalg_all_finite(info);
+    out.valid[k] = detail::linalg::all_finite(info);
     if (!out.valid[k]) info.setZero();
   }
 }

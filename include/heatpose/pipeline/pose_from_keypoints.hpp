@@ -125,16 +125,17 @@ using KeypointPoseWorkspaceF = KeypointPoseWorkspace<float>;
 using KeypointPoseWorkspaceD = KeypointPoseWorkspace<double>;
 
 namespace detail {
+namespace pipeline {
 
-inline double pipeline_elapsed_us(std::chrono::steady_clock::time_point since) {
+inline double elapsed_us(std::chrono::steady_clock::time_point since) {
   return std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - since).count();
 }
 
 /// The 3D keypoints against the K inputs (`noun`: "image keypoints", "heatmaps"): 3xK, K >=
 /// min_keypoints, finite. Shared by pose_from_keypoints and estimate_pose.
 template <typename D3>
-Status pose_check_keypoints_3d(const char* who, const Eigen::MatrixBase<D3>& keypoints_3d, Eigen::Index k,
-                               const char* noun, int min_keypoints) {
+Status check_keypoints_3d(const char* who, const Eigen::MatrixBase<D3>& keypoints_3d, Eigen::Index k, const char* noun,
+                          int min_keypoints) {
   const auto name = [who] { return std::string(who); };
   if (keypoints_3d.rows() != 3) return Status(ErrorCode::InvalidArgument, name() + ": keypoints_3d must be 3xK");
   if (keypoints_3d.cols() != k)
@@ -151,11 +152,12 @@ Status pose_check_keypoints_3d(const char* who, const Eigen::MatrixBase<D3>& key
 
 /// The checks every keypoint-to-pose entry runs before any work.
 template <typename Scalar, typename D3, typename Camera>
-Status pose_check_input(const char* who, const ImageKeypoints<Scalar>& keypoints, const Camera& camera,
-                        const Eigen::MatrixBase<D3>& keypoints_3d, const KeypointPoseOptions<Scalar>& options) {
+Status check_input(const char* who, const ImageKeypoints<Scalar>& keypoints, const Camera& camera,
+                   const Eigen::MatrixBase<D3>& keypoints_3d, const KeypointPoseOptions<Scalar>& options) {
   if (Status s = camera.validate(); !s) return Status(s.error().code, std::string(who) + ": " + s.error().message);
   if (Status s = options.validate(who); !s) return s;
-  if (Status s = pose_check_keypoints_3d(who, keypoints_3d, keypoints.size(), "image keypoints", options.min_keypoints);
+  if (Status s =
+          pipeline::check_keypoints_3d(who, keypoints_3d, keypoints.size(), "image keypoints", options.min_keypoints);
       !s)
     return s;
   return keypoints.validate(who);
@@ -163,9 +165,9 @@ Status pose_check_input(const char* who, const ImageKeypoints<Scalar>& keypoints
 
 /// Step 1: the usable keypoints packed into the workspace; result.used and num_used.
 template <typename Scalar, typename D3>
-void pose_select(const ImageKeypoints<Scalar>& keypoints, const Eigen::MatrixBase<D3>& keypoints_3d,
-                 const KeypointPoseOptions<Scalar>& options, KeypointPoseWorkspace<Scalar>& ws,
-                 KeypointPoseResult<Scalar>& result) {
+void select(const ImageKeypoints<Scalar>& keypoints, const Eigen::MatrixBase<D3>& keypoints_3d,
+            const KeypointPoseOptions<Scalar>& options, KeypointPoseWorkspace<Scalar>& ws,
+            KeypointPoseResult<Scalar>& result) {
   const Eigen::Index k_count = keypoints.size();
   ws.selected.clear();
   for (Eigen::Index k = 0; k < k_count; ++k)
@@ -212,7 +214,7 @@ void pose_select(const ImageKeypoints<Scalar>& keypoints, const Eigen::MatrixBas
 /// Jacobians (core/detail/correspondences.hpp); a keypoint the lens model cannot undistort
 /// is not used. A pinhole camera: nothing to do.
 template <typename Scalar, typename Camera>
-void pose_undistort(const Camera& camera, KeypointPoseWorkspace<Scalar>& ws, KeypointPoseResult<Scalar>& result) {
+void undistort(const Camera& camera, KeypointPoseWorkspace<Scalar>& ws, KeypointPoseResult<Scalar>& result) {
   ws.distortion.clear();
   if constexpr (Camera::is_distorted) {
     const auto n = static_cast<Eigen::Index>(ws.selected.size());
@@ -223,7 +225,8 @@ void pose_undistort(const Camera& camera, KeypointPoseWorkspace<Scalar>& ws, Key
     for (Eigen::Index i = 0; i < n; ++i) {
       const auto si = static_cast<std::size_t>(i), sk = static_cast<std::size_t>(kept);
       const Eigen::Matrix<Scalar, 2, 1> raw = ws.image_points.col(i);
-      if (!camera.undistort_point(raw, xn) || !lens_ideal_point(camera, xn, ws.image_points, kept, ws.distortion[sk])) {
+      if (!camera.undistort_point(raw, xn) ||
+          !lens::ideal_point(camera, xn, ws.image_points, kept, ws.distortion[sk])) {
         result.used[ws.selected[si]] = false;
         --result.num_used;
         continue;
@@ -249,8 +252,8 @@ void pose_undistort(const Camera& camera, KeypointPoseWorkspace<Scalar>& ws, Key
 
 /// Step 2: RANSAC PnP on the selected keypoints (pose, inliers, counts; status).
 template <typename Scalar>
-void pose_ransac(const PinholeCamera<Scalar>& camera, const KeypointPoseOptions<Scalar>& options, bool have_information,
-                 const KeypointPoseWorkspace<Scalar>& ws, KeypointPoseResult<Scalar>& result) {
+void ransac(const PinholeCamera<Scalar>& camera, const KeypointPoseOptions<Scalar>& options, bool have_information,
+            const KeypointPoseWorkspace<Scalar>& ws, KeypointPoseResult<Scalar>& result) {
   result.threshold_px = options.pnp.threshold_px;
   const auto n = static_cast<Eigen::Index>(ws.selected.size());
   if (n < options.min_keypoints) {
@@ -280,10 +283,10 @@ void pose_ransac(const PinholeCamera<Scalar>& camera, const KeypointPoseOptions<
 /// Steps 3-4 on a pose with its inlier flags: the covariance from the inliers (and the depth
 /// terms of the RGB-D path), then the gate, exactly once. On rejection: NoConsensus, identity.
 template <typename Scalar, typename D3, typename Camera>
-void pose_finish(const ImageKeypoints<Scalar>& keypoints, const Eigen::MatrixBase<D3>& keypoints_3d,
-                 const Camera& camera, const KeypointPoseOptions<Scalar>& options, bool have_information,
-                 KeypointPoseWorkspace<Scalar>& ws, const Eigen::Matrix<Scalar, 3, 1>* depth_points,
-                 const Scalar* depth_weights, KeypointPoseResult<Scalar>& result) {
+void finish(const ImageKeypoints<Scalar>& keypoints, const Eigen::MatrixBase<D3>& keypoints_3d, const Camera& camera,
+            const KeypointPoseOptions<Scalar>& options, bool have_information, KeypointPoseWorkspace<Scalar>& ws,
+            const Eigen::Matrix<Scalar, 3, 1>* depth_points, const Scalar* depth_weights,
+            KeypointPoseResult<Scalar>& result) {
   const auto n = static_cast<Eigen::Index>(ws.selected.size());
   ws.covariance_weights.assign(static_cast<std::size_t>(n), Scalar(0));
   for (Eigen::Index i = 0; i < n; ++i)
@@ -316,27 +319,31 @@ void pose_finish(const ImageKeypoints<Scalar>& keypoints, const Eigen::MatrixBas
   result.pose = Pose<Scalar>();
 }
 
+}  // namespace pipeline
 }  // namespace detail
 
 namespace detail {
+namespace pipeline {
 
-/// Steps 1-4 on checked input (pose_check_input, or estimate_pose's own checks of decoded
+/// Steps 1-4 on checked input (pipeline::check_input, or estimate_pose's own checks of decoded
 /// keypoints, which the decoder makes finite and positive definite).
 template <typename Scalar, typename D3, typename Camera>
-void pose_run(const ImageKeypoints<Scalar>& keypoints, const Camera& camera, const Eigen::MatrixBase<D3>& keypoints_3d,
-              const KeypointPoseOptions<Scalar>& options, KeypointPoseWorkspace<Scalar>& workspace,
-              KeypointPoseResult<Scalar>& result) {
+void run(const ImageKeypoints<Scalar>& keypoints, const Camera& camera, const Eigen::MatrixBase<D3>& keypoints_3d,
+         const KeypointPoseOptions<Scalar>& options, KeypointPoseWorkspace<Scalar>& workspace,
+         KeypointPoseResult<Scalar>& result) {
   const auto t0 = std::chrono::steady_clock::now();
   const bool have_information = !keypoints.information.empty();
-  pose_select(keypoints, keypoints_3d, options, workspace, result);
-  pose_undistort(camera, workspace, result);
-  pose_ransac(camera.pinhole(), options, have_information, workspace, result);
+  pipeline::select(keypoints, keypoints_3d, options, workspace, result);
+  pipeline::undistort(camera, workspace, result);
+  pipeline::ransac(camera.pinhole(), options, have_information, workspace, result);
   if (result.status)
-    pose_finish(keypoints, keypoints_3d, camera, options, have_information, workspace,
-                static_cast<const Eigen::Matrix<Scalar, 3, 1>*>(nullptr), static_cast<const Scalar*>(nullptr), result);
-  result.timings.ransac_us = result.timings.total_us = pipeline_elapsed_us(t0);
+    pipeline::finish(keypoints, keypoints_3d, camera, options, have_information, workspace,
+                     static_cast<const Eigen::Matrix<Scalar, 3, 1>*>(nullptr), static_cast<const Scalar*>(nullptr),
+                     result);
+  result.timings.ransac_us = result.timings.total_us = pipeline::elapsed_us(t0);
 }
 
+}  // namespace pipeline
 }  // namespace detail
 
 /// The pose from K image keypoints and the K 3D keypoints (see the file comment).
@@ -347,8 +354,8 @@ KeypointPoseResult<Scalar> pose_from_keypoints(const ImageKeypoints<Scalar>& key
                                                const KeypointPoseOptions<Scalar>& options,
                                                KeypointPoseWorkspace<Scalar>& workspace) {
   KeypointPoseResult<Scalar> result;
-  result.status = detail::pose_check_input("pose_from_keypoints", keypoints, camera, keypoints_3d, options);
-  if (result.status) detail::pose_run(keypoints, camera, keypoints_3d, options, workspace, result);
+  result.status = detail::pipeline::check_input("pose_from_keypoints", keypoints, camera, keypoints_3d, options);
+  if (result.status) detail::pipeline::run(keypoints, camera, keypoints_3d, options, workspace, result);
   return result;
 }
 

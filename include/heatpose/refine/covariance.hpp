@@ -70,10 +70,10 @@ Expected<PoseCovariance<Scalar>> pose_covariance_solve(const Eigen::MatrixBase<D
   if (const Status s = detail::check_pnp_input("pose_covariance", points, image_points, camera, 1); !s)
     return s.error();
   if (!cam_T_obj.is_finite()) return Error{ErrorCode::InvalidArgument, "pose_covariance: cam_T_obj is not finite"};
-  detail::RefineBuffers buf;
+  detail::refine::RefineBuffers buf;
   RefineProblem checked;
   const Eigen::Index n = points.cols();
-  if (const Status s = detail::refine_fill_terms("pose_covariance", n, terms, buf, checked); !s) return s.error();
+  if (const Status s = detail::refine::fill_terms("pose_covariance", n, terms, buf, checked); !s) return s.error();
   const double fx = static_cast<double>(camera.fx), fy = static_cast<double>(camera.fy);
   const double cx = static_cast<double>(camera.cx), cy = static_cast<double>(camera.cy);
   const Pose<double> pose = cam_T_obj.template cast<double>();
@@ -95,7 +95,7 @@ Expected<PoseCovariance<Scalar>> pose_covariance_solve(const Eigen::MatrixBase<D
     if (w > 0) {
       const double iz = 1.0 / p[2];
       double du[2][3] = {{fx * iz, 0, -fx * p[0] * iz * iz}, {0, fy * iz, -fy * p[1] * iz * iz}};
-      if (distortion) detail::refine_through_lens(distortion[i], du);
+      if (distortion) detail::refine::through_lens(distortion[i], du);
       double j[2][6];
       for (int r = 0; r < 2; ++r)
         for (int c = 0; c < 6; ++c) j[r][c] = du[r][0] * dp[0][c] + du[r][1] * dp[1][c] + du[r][2] * dp[2][c];
@@ -140,14 +140,14 @@ Expected<PoseCovariance<Scalar>> pose_covariance_solve(const Eigen::MatrixBase<D
                                              " points with a positive weight in front of the camera (need 3)"};
   // Sigma = H^-1 M H^-1 through the Cholesky factor of H.
   Eigen::Matrix<double, 6, 6> l = h;
-  if (!detail::linalg_cholesky(l))
+  if (!detail::linalg::cholesky(l))
     return Error{ErrorCode::NoConsensus, "pose_covariance: the points do not constrain all six degrees of freedom"};
   Eigen::Matrix<double, 6, 6> x = m;
-  detail::linalg_cholesky_solve(l, x);  // H^-1 M
+  detail::linalg::cholesky_solve(l, x);  // H^-1 M
   Eigen::Matrix<double, 6, 6> xt;
   for (int r = 0; r < 6; ++r)
     for (int c = 0; c < 6; ++c) xt(r, c) = x(c, r);
-  detail::linalg_cholesky_solve(l, xt);  // H^-1 (H^-1 M)^T = H^-1 M H^-1 (M, H symmetric)
+  detail::linalg::cholesky_solve(l, xt);  // H^-1 (H^-1 M)^T = H^-1 M H^-1 (M, H symmetric)
   double scale = 1.0;
   if (!checked.information) {
     const int dof = 2 * active - 6;
@@ -160,7 +160,7 @@ Expected<PoseCovariance<Scalar>> pose_covariance_solve(const Eigen::MatrixBase<D
   PoseCovariance<Scalar> out;
   for (int r = 0; r < 6; ++r)
     for (int c = 0; c < 6; ++c) out(r, c) = static_cast<Scalar>(scale * 0.5 * (xt(r, c) + xt(c, r)));
-  if (!detail::linalg_all_finite(out))
+  if (!detail::linalg::all_finite(out))
     return Error{ErrorCode::NoConsensus, "pose_covariance: the covariance is not finite (in this Scalar type)"};
   return out;
 }
@@ -189,7 +189,7 @@ Expected<PoseCovariance<Scalar>> pose_covariance(const Eigen::MatrixBase<D3>& po
                                                  const PointTerms<Scalar>& terms = {}) {
   Eigen::Matrix<Scalar, 2, Eigen::Dynamic> ideal;
   std::vector<Eigen::Matrix2d> jacobians;
-  if (Status s = detail::lens_to_ideal("pose_covariance", points, image_points, camera, 1, ideal, jacobians); !s)
+  if (Status s = detail::lens::to_ideal("pose_covariance", points, image_points, camera, 1, ideal, jacobians); !s)
     return s.error();
   return detail::pose_covariance_solve(points, ideal, camera.pinhole(), cam_T_obj, terms, jacobians.data());
 }

@@ -135,13 +135,14 @@ struct RefineProblem {
 };
 
 namespace detail {
+namespace refine {
 
 using Matrix6d_ = Eigen::Matrix<double, 6, 6>;
 using Vector6d_ = Eigen::Matrix<double, 6, 1>;
 
 /// The chain rule through a lens: d(image px)/dp = B d(ideal px)/dp for the 2x3 Jacobian `j`
 /// of the ideal pixel, B = d(image px)/d(ideal px) (RefineProblem::distortion).
-inline void refine_through_lens(const Eigen::Matrix2d& b, double (&j)[2][3]) {
+inline void through_lens(const Eigen::Matrix2d& b, double (&j)[2][3]) {
   for (int c = 0; c < 3; ++c) {
     const double j0 = j[0][c], j1 = j[1][c];
     j[0][c] = b(0, 0) * j0 + b(0, 1) * j1;
@@ -152,8 +153,8 @@ inline void refine_through_lens(const Eigen::Matrix2d& b, double (&j)[2][3]) {
 /// 1/2 sum w rho(s); fills the IRLS normal equations (steps about `pivot`, camera frame)
 /// when h and g are non-null.
 HEATPOSE_COMPILE_ON_USE
-double refine_evaluate(const RefineProblem& pb, const RobustLoss& loss, const RobustLoss& depth_loss,
-                       const Pose<double>& pose, Matrix6d_* h, Vector6d_* g, const Eigen::Vector3d& pivot) {
+double evaluate(const RefineProblem& pb, const RobustLoss& loss, const RobustLoss& depth_loss, const Pose<double>& pose,
+                Matrix6d_* h, Vector6d_* g, const Eigen::Vector3d& pivot) {
   double cost = 0;
   for (int a = 0; a < 6; ++a) {
     if (g) (*g)(a) = 0;
@@ -197,7 +198,7 @@ double refine_evaluate(const RefineProblem& pb, const RobustLoss& loss, const Ro
           if (rw > 0) {
             // d pi / d p (2x3), then J = [-jp [q]x, jp]: column a of -jp [q]x is jp (e_a x q).
             double jp[2][3] = {{pb.fx * iz, 0, -pb.fx * p[0] * iz * iz}, {0, pb.fy * iz, -pb.fy * p[1] * iz * iz}};
-            if (pb.distortion) refine_through_lens(pb.distortion[i], jp);
+            if (pb.distortion) refine::through_lens(pb.distortion[i], jp);
             double jac[2][6];
             for (int r = 0; r < 2; ++r)
               for (int a = 0; a < 3; ++a) {
@@ -247,20 +248,20 @@ double refine_evaluate(const RefineProblem& pb, const RobustLoss& loss, const Ro
 
 /// The pose after a step (w, dt) about `pivot` (see the file comment).
 HEATPOSE_COMPILE_ON_USE
-Pose<double> refine_retract(const Pose<double>& pose, const Vector6d_& step, const Eigen::Vector3d& pivot) {
+Pose<double> retract(const Pose<double>& pose, const Vector6d_& step, const Eigen::Vector3d& pivot) {
   const Eigen::Vector3d w(step(0), step(1), step(2));
   const Eigen::Matrix3d dr = so3_exp(w, 1e-16);
   Pose<double> out;
-  out.R = linalg_mul(dr, pose.R);
+  out.R = linalg::mul(dr, pose.R);
   const Eigen::Vector3d shifted(pose.t(0) - pivot(0), pose.t(1) - pivot(1), pose.t(2) - pivot(2));
-  const Eigen::Vector3d moved = linalg_rotate3(dr, shifted.data());
+  const Eigen::Vector3d moved = linalg::rotate3(dr, shifted.data());
   for (int r = 0; r < 3; ++r) out.t(r) = moved(r) + pivot(r) + step(3 + r);
   return out;
 }
 
 /// Centroid of the camera-frame points the problem refines (the step pivot).
 HEATPOSE_COMPILE_ON_USE
-Eigen::Vector3d refine_pivot(const RefineProblem& pb, const Pose<double>& pose) {
+Eigen::Vector3d pivot(const RefineProblem& pb, const Pose<double>& pose) {
   const int count = pb.indices ? pb.count : pb.n;
   double sum[3] = {0, 0, 0};
   for (int k = 0; k < count; ++k) {
@@ -269,7 +270,7 @@ Eigen::Vector3d refine_pivot(const RefineProblem& pb, const Pose<double>& pose) 
   }
   if (count > 0)
     for (int r = 0; r < 3; ++r) sum[r] /= count;
-  const Eigen::Vector3d c = linalg_affine3(pose.R, sum, pose.t);
+  const Eigen::Vector3d c = linalg::affine3(pose.R, sum, pose.t);
   if (std::isfinite(c(0)) && std::isfinite(c(1)) && std::isfinite(c(2))) return c;
   return Eigen::Vector3d(0, 0, 0);
 }
@@ -277,6 +278,7 @@ Eigen::Vector3d refine_pivot(const RefineProblem& pb, const Pose<double>& pose) 
 /// Marquardt's initial damping, relative to diag(H).
 constexpr double kLmInitialLambda = 1e-4;
 
+}  // namespace refine
 }  // namespace detail
 
 /// Minimises the problem's cost over the pose from `initial` (object -> camera) with
@@ -291,13 +293,13 @@ RefineResult<double> refine_lm(const RefineProblem& pb, const Pose<double>& init
   Pose<double>& pose = report.pose;
   const RobustLoss loss{options.loss, options.loss_scale};
   const RobustLoss depth_loss{options.depth_loss, options.depth_loss_scale};
-  detail::Matrix6d_ h;
-  detail::Vector6d_ g;
-  const Eigen::Vector3d pivot = detail::refine_pivot(pb, pose);
-  double cost = detail::refine_evaluate(pb, loss, depth_loss, pose, &h, &g, pivot);
+  detail::refine::Matrix6d_ h;
+  detail::refine::Vector6d_ g;
+  const Eigen::Vector3d pivot = detail::refine::pivot(pb, pose);
+  double cost = detail::refine::evaluate(pb, loss, depth_loss, pose, &h, &g, pivot);
   report.initial_cost = report.final_cost = cost;
   if (!std::isfinite(cost)) return report;
-  double lambda = detail::kLmInitialLambda;
+  double lambda = detail::refine::kLmInitialLambda;
   for (int it = 0; it < options.max_iterations; ++it) {
     report.iterations = it + 1;
     bool zero_gradient = true, finite_step = true;
@@ -309,18 +311,18 @@ RefineResult<double> refine_lm(const RefineProblem& pb, const Pose<double>& init
     double diag_max = 1.0;
     for (int d = 0; d < 6; ++d) diag_max = std::max(diag_max, h(d, d));
     const double diag_floor = 1e-12 * diag_max;
-    detail::Matrix6d_ a = h;
+    detail::refine::Matrix6d_ a = h;
     for (int d = 0; d < 6; ++d) a(d, d) += lambda * std::max(h(d, d), diag_floor) + diag_floor;
     // a = H + damping is positive definite unless H is rank-deficient in a direction the
     // damping does not reach; a failed factorisation is a rejected step (more damping).
-    detail::Vector6d_ step;
+    detail::refine::Vector6d_ step;
     for (int d = 0; d < 6; ++d) step(d) = -g(d);
-    if (!detail::linalg_cholesky(a)) {
+    if (!detail::linalg::cholesky(a)) {
       lambda *= 8.0;
       if (lambda > 1e12) break;
       continue;
     }
-    detail::linalg_cholesky_solve(a, step);
+    detail::linalg::cholesky_solve(a, step);
     double rot2 = 0, trans2 = 0, t2 = 0;
     for (int d = 0; d < 3; ++d) {
       rot2 += step(d) * step(d);
@@ -345,12 +347,12 @@ RefineResult<double> refine_lm(const RefineProblem& pb, const Pose<double>& init
       report.converged = true;
       break;
     }
-    const Pose<double> candidate = detail::refine_retract(pose, step, pivot);
-    const double new_cost = detail::refine_evaluate(pb, loss, depth_loss, candidate, nullptr, nullptr, pivot);
+    const Pose<double> candidate = detail::refine::retract(pose, step, pivot);
+    const double new_cost = detail::refine::evaluate(pb, loss, depth_loss, candidate, nullptr, nullptr, pivot);
     if (std::isfinite(new_cost) && new_cost <= cost) {
       const double decrease = cost - new_cost;
       pose = candidate;
-      cost = detail::refine_evaluate(pb, loss, depth_loss, pose, &h, &g, pivot);
+      cost = detail::refine::evaluate(pb, loss, depth_loss, pose, &h, &g, pivot);
       lambda = std::max(lambda * 0.2, 1e-12);
       if (decrease <= options.cost_tolerance * cost) {
         report.converged = true;

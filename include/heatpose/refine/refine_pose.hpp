@@ -48,6 +48,7 @@ using PointTermsF = PointTerms<float>;
 using PointTermsD = PointTerms<double>;
 
 namespace detail {
+namespace refine {
 
 /// The double buffers behind a RefineProblem made from public inputs.
 struct RefineBuffers {
@@ -59,8 +60,8 @@ struct RefineBuffers {
 };
 
 template <typename Scalar>
-Status refine_fill_terms(const char* who, Eigen::Index n, const PointTerms<Scalar>& terms, RefineBuffers& buf,
-                         RefineProblem& pb) {
+Status fill_terms(const char* who, Eigen::Index n, const PointTerms<Scalar>& terms, RefineBuffers& buf,
+                  RefineProblem& pb) {
   const auto name = [who] { return std::string(who); };
   if (terms.weights) {
     buf.weights.resize(n);
@@ -112,29 +113,32 @@ Status refine_fill_terms(const char* who, Eigen::Index n, const PointTerms<Scala
   return Status::ok();
 }
 
+}  // namespace refine
 }  // namespace detail
 
 namespace detail {
+namespace refine {
 /// refine_pose's body; `distortion` as in RefineProblem (null: pinhole).
 template <typename D3, typename D2, typename Scalar>
-Expected<RefineResult<Scalar>> refine_pose_solve(const Eigen::MatrixBase<D3>& points,
-                                                 const Eigen::MatrixBase<D2>& image_points,
-                                                 const PinholeCamera<Scalar>& camera, const Pose<Scalar>& initial,
-                                                 const RefineOptions<Scalar>& options, const PointTerms<Scalar>& terms,
-                                                 const Eigen::Matrix2d* distortion) {
+Expected<RefineResult<Scalar>> pose_solve(const Eigen::MatrixBase<D3>& points,
+                                          const Eigen::MatrixBase<D2>& image_points,
+                                          const PinholeCamera<Scalar>& camera, const Pose<Scalar>& initial,
+                                          const RefineOptions<Scalar>& options, const PointTerms<Scalar>& terms,
+                                          const Eigen::Matrix2d* distortion) {
   if (const Status s = detail::check_pnp_input("refine_pose", points, image_points, camera, 1); !s) return s.error();
   if (!initial.is_finite()) return Error{ErrorCode::InvalidArgument, "refine_pose: initial pose is not finite"};
   if (const Status s = options.validate("refine_pose"); !s) return s.error();
-  detail::RefineBuffers buf;
+  detail::refine::RefineBuffers buf;
   buf.x = points.template cast<double>();
   buf.uv = image_points.template cast<double>();
   RefineProblem pb = RefineProblem::reprojection(buf.x.data(), buf.uv.data(), static_cast<int>(points.cols()), camera);
   pb.distortion = distortion;
-  if (const Status s = detail::refine_fill_terms("refine_pose", points.cols(), terms, buf, pb); !s) return s.error();
+  if (const Status s = detail::refine::fill_terms("refine_pose", points.cols(), terms, buf, pb); !s) return s.error();
   Pose<double> start = initial.template cast<double>();
   start.normalize();
   return refine_lm(pb, start, options.template cast<double>()).template cast<Scalar>();
 }
+}  // namespace refine
 }  // namespace detail
 
 /// Refines `initial` (object -> camera) on the 2D-3D correspondences (3xN object points,
@@ -147,7 +151,7 @@ Expected<RefineResult<Scalar>> refine_pose(const Eigen::MatrixBase<D3>& points,
                                            const PinholeCamera<Scalar>& camera, const Pose<Scalar>& initial,
                                            const RefineOptions<Scalar>& options = {},
                                            const PointTerms<Scalar>& terms = {}) {
-  return detail::refine_pose_solve(points, image_points, camera, initial, options, terms, nullptr);
+  return detail::refine::pose_solve(points, image_points, camera, initial, options, terms, nullptr);
 }
 
 /// refine_pose through a lens model (OpenCvCamera, FisheyeCamera), on raw image px: the
@@ -163,9 +167,9 @@ Expected<RefineResult<Scalar>> refine_pose(const Eigen::MatrixBase<D3>& points,
                                            const PointTerms<Scalar>& terms = {}) {
   Eigen::Matrix<Scalar, 2, Eigen::Dynamic> ideal;
   std::vector<Eigen::Matrix2d> jacobians;
-  if (Status s = detail::lens_to_ideal("refine_pose", points, image_points, camera, 1, ideal, jacobians); !s)
+  if (Status s = detail::lens::to_ideal("refine_pose", points, image_points, camera, 1, ideal, jacobians); !s)
     return s.error();
-  return detail::refine_pose_solve(points, ideal, camera.pinhole(), initial, options, terms, jacobians.data());
+  return detail::refine::pose_solve(points, ideal, camera.pinhole(), initial, options, terms, jacobians.data());
 }
 
 /// Compiled mode (CMake HEATPOSE_COMPILED=ON, which gives users HEATPOSE_COMPILED_LIBRARY=1):

@@ -103,7 +103,7 @@ using PnpRansacResultD = PnpRansacResult<double>;
 namespace detail {
 
 /// The estimator over the normalised inputs of one solve_pnp_ransac call; `checked_terms`:
-/// the weights and information matrices refine_fill_terms checked (its depth terms unused).
+/// the weights and information matrices refine::fill_terms checked (its depth terms unused).
 template <typename Scalar>
 AbsolutePoseEstimator pnp_estimator(const Matrix3Xd_& x, const Matrix2Xd_& uv, const Matrix2Xd_& xn,
                                     const Matrix3Xd_& bearings, const PinholeCamera<Scalar>& camera, int sample_size,
@@ -129,7 +129,7 @@ AbsolutePoseEstimator pnp_estimator(const Matrix3Xd_& x, const Matrix2Xd_& uv, c
 
 namespace detail {
 /// solve_pnp_ransac's body; `distortion`: per-point lens Jacobians when `image_points` are
-/// ideal px of a distorted camera (core/detail/correspondences.hpp, lens_to_ideal), else null.
+/// ideal px of a distorted camera (core/detail/correspondences.hpp, lens::to_ideal), else null.
 template <typename D3, typename D2, typename Scalar>
 PnpRansacResult<Scalar> pnp_ransac_solve(const Eigen::MatrixBase<D3>& points, const Eigen::MatrixBase<D2>& image_points,
                                          const PinholeCamera<Scalar>& camera, const PnpRansacOptions<Scalar>& options,
@@ -141,9 +141,9 @@ PnpRansacResult<Scalar> pnp_ransac_solve(const Eigen::MatrixBase<D3>& points, co
   if (Status s = options.validate("solve_pnp_ransac"); !s) return result.fail(std::move(s));
   if (Status s = detail::check_pnp_input("solve_pnp_ransac", points, image_points, camera, m + 1); !s)
     return result.fail(std::move(s));
-  detail::RefineBuffers terms_buffers;
+  detail::refine::RefineBuffers terms_buffers;
   RefineProblem checked_terms;
-  if (Status s = detail::refine_fill_terms("solve_pnp_ransac", n, terms, terms_buffers, checked_terms); !s)
+  if (Status s = detail::refine::fill_terms("solve_pnp_ransac", n, terms, terms_buffers, checked_terms); !s)
     return result.fail(std::move(s));
   // Normalise: double copies, normalised image points and unit bearings.
   const detail::Matrix3Xd_ x = points.template cast<double>();
@@ -214,7 +214,7 @@ PnpRansacResult<Scalar> solve_pnp_ransac(const Eigen::MatrixBase<D3>& points, co
                                          const PointTerms<Scalar>& terms = {}) {
   Eigen::Matrix<Scalar, 2, Eigen::Dynamic> ideal;
   std::vector<Eigen::Matrix2d> jacobians;
-  if (Status s = detail::lens_to_ideal("solve_pnp_ransac", points, image_points, camera, 1, ideal, jacobians); !s) {
+  if (Status s = detail::lens::to_ideal("solve_pnp_ransac", points, image_points, camera, 1, ideal, jacobians); !s) {
     PnpRansacResult<Scalar> result;
     result.inliers = InlierMask::Constant(points.cols(), false);
     return result.fail(std::move(s));

@@ -65,7 +65,7 @@ using EpnpOptionsD = EpnpOptions<double>;
 HEATPOSE_COMPILE_ON_USE
 bool epnp_normalized(const double* points, const double* normalized_points, int n, double planar_ratio,
                      Pose<double>& pose) {
-  return detail::solver_epnp(points, normalized_points, n, planar_ratio, pose) == detail::EpnpFailure::None;
+  return detail::solver::epnp(points, normalized_points, n, planar_ratio, pose) == detail::solver::EpnpFailure::None;
 }
 
 /// Whether the n object points (3xN, column-major) lie on a plane: their thinnest principal
@@ -73,7 +73,7 @@ bool epnp_normalized(const double* points, const double* normalized_points, int 
 /// Writes their centroid and the unit plane normal (the thinnest axis).
 HEATPOSE_COMPILE_ON_USE
 bool points_are_planar(const double* points, int n, double ratio, Eigen::Vector3d& centroid, Eigen::Vector3d& normal) {
-  return detail::solver_is_planar(points, n, ratio, centroid, normal);
+  return detail::solver::is_planar(points, n, ratio, centroid, normal);
 }
 
 /// The other pose of the two-fold planar ambiguity (Schweighofer and Pinz, PAMI 2006) of
@@ -83,7 +83,7 @@ bool points_are_planar(const double* points, int n, double ratio, Eigen::Vector3
 HEATPOSE_COMPILE_ON_USE
 Pose<double> planar_mirror_pose(const Pose<double>& pose, const Eigen::Vector3d& normal,
                                 const Eigen::Vector3d& centroid) {
-  return detail::solver_planar_mirror(pose, normal, centroid);
+  return detail::solver::planar_mirror(pose, normal, centroid);
 }
 
 /// EPnP on n >= 4 correspondences: 3xN object points, 2xN pixels, pinhole camera.
@@ -97,10 +97,11 @@ Expected<Pose<Scalar>> epnp(const Eigen::MatrixBase<D3>& points, const Eigen::Ma
   const detail::Matrix3Xd_ x = points.template cast<double>();
   const detail::Matrix2Xd_ uv = detail::normalized_image_points(image_points, camera);
   Pose<double> pose;
-  detail::EpnpInfo info;
-  const detail::EpnpFailure f = detail::solver_epnp(x.data(), uv.data(), static_cast<int>(x.cols()),
-                                                    static_cast<double>(options.planar_ratio), pose, &info);
-  if (f != detail::EpnpFailure::None) return Error{ErrorCode::Degenerate, std::string("epnp: ") + detail::to_string(f)};
+  detail::solver::EpnpInfo info;
+  const detail::solver::EpnpFailure f = detail::solver::epnp(x.data(), uv.data(), static_cast<int>(x.cols()),
+                                                             static_cast<double>(options.planar_ratio), pose, &info);
+  if (f != detail::solver::EpnpFailure::None)
+    return Error{ErrorCode::Degenerate, std::string("epnp: ") + detail::solver::to_string(f)};
   const bool disambiguate = info.planar && options.resolve_planar_ambiguity;
   if (options.refine_iterations > 0 || disambiguate) {
     const detail::Matrix2Xd_ px = image_points.template cast<double>();
@@ -128,7 +129,8 @@ Expected<Pose<Scalar>> epnp(const Eigen::MatrixBase<D3>& points, const Eigen::Ma
                             const CameraT<Scalar>& camera, const EpnpOptions<Scalar>& options = {}) {
   Eigen::Matrix<Scalar, 2, Eigen::Dynamic> ideal;
   std::vector<Eigen::Matrix2d> jacobians;
-  if (Status s = detail::lens_to_ideal("epnp", points, image_points, camera, 4, ideal, jacobians); !s) return s.error();
+  if (Status s = detail::lens::to_ideal("epnp", points, image_points, camera, 4, ideal, jacobians); !s)
+    return s.error();
   return epnp(points, ideal, camera.pinhole(), options);
 }
 

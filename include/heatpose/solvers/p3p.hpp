@@ -54,7 +54,7 @@ using P3pSolutionsD = P3pSolutions<double>;
 /// p_cam = R p_obj + t into `poses` and returns their count (0: degenerate, no solution).
 HEATPOSE_COMPILE_ON_USE
 int p3p_lambda_twist(const Eigen::Vector3d points[3], const Eigen::Vector3d bearings[3], Pose<double> poses[4]) {
-  return detail::solver_p3p_lambda_twist(points, bearings, poses);
+  return detail::solver::p3p_lambda_twist(points, bearings, poses);
 }
 
 /// P3P from three object points (3x3, one per column, object frame) and three unit bearing
@@ -72,7 +72,7 @@ P3pSolutions<Scalar> p3p_bearings(const Eigen::MatrixBase<D1>& points, const Eig
     y[i] /= norm;
   }
   Pose<double> poses[4];
-  result.count = detail::solver_p3p_lambda_twist(x, y, poses);
+  result.count = detail::solver::p3p_lambda_twist(x, y, poses);
   const int count = result.count;
   result.count = 0;
   for (int k = 0; k < count; ++k) {  // only poses finite in Scalar (a double pose can overflow float)

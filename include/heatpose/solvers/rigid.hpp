@@ -32,11 +32,11 @@ struct SimilarityTransform {
 };
 
 namespace detail {
+namespace solver {
 
 template <typename DS, typename DD, typename DW>
-Expected<SimilarityTransform<double>> solver_align(const char* who, const Eigen::MatrixBase<DS>& src,
-                                                   const Eigen::MatrixBase<DD>& dst, const DW* weights,
-                                                   bool with_scale) {
+Expected<SimilarityTransform<double>> align(const char* who, const Eigen::MatrixBase<DS>& src,
+                                            const Eigen::MatrixBase<DD>& dst, const DW* weights, bool with_scale) {
   const std::string name(who);
   if (src.rows() != 3 || dst.rows() != 3) return Error{ErrorCode::InvalidArgument, name + ": src and dst must be 3xN"};
   if (src.cols() != dst.cols())
@@ -61,13 +61,14 @@ Expected<SimilarityTransform<double>> solver_align(const char* who, const Eigen:
       return Error{ErrorCode::InvalidArgument, name + ": weights must be finite and >= 0"};
   }
   SimilarityTransform<double> out;
-  const RigidFitFailure f = solver_rigid_fit(s.data(), d.data(), weights ? w.data() : nullptr, nullptr,
-                                             static_cast<int>(s.cols()), with_scale, out.pose, &out.scale);
+  const RigidFitFailure f = solver::rigid_fit(s.data(), d.data(), weights ? w.data() : nullptr, nullptr,
+                                              static_cast<int>(s.cols()), with_scale, out.pose, &out.scale);
   if (f == RigidFitFailure::NonPositiveWeights) return Error{ErrorCode::InvalidArgument, name + ": " + to_string(f)};
   if (f != RigidFitFailure::None) return Error{ErrorCode::Degenerate, name + ": " + to_string(f)};
   return out;
 }
 
+}  // namespace solver
 }  // namespace detail
 
 /// The weighted rigid fit on raw doubles, the form RANSAC's hypotheses and refits use (no
@@ -79,7 +80,8 @@ HEATPOSE_COMPILE_ON_USE
 bool kabsch_fit(const double* src, const double* dst, const double* weights, const int* indices, int count,
                 Pose<double>& pose) {
   Pose<double> fit;
-  if (detail::solver_rigid_fit(src, dst, weights, indices, count, false, fit, nullptr) != detail::RigidFitFailure::None)
+  if (detail::solver::rigid_fit(src, dst, weights, indices, count, false, fit, nullptr) !=
+      detail::solver::RigidFitFailure::None)
     return false;
   pose = fit;
   return true;
@@ -91,7 +93,7 @@ template <typename DS, typename DD>
 Expected<Pose<typename DS::Scalar>> kabsch(const Eigen::MatrixBase<DS>& points_src,
                                            const Eigen::MatrixBase<DD>& points_dst) {
   using Scalar = typename DS::Scalar;
-  const auto r = detail::solver_align<DS, DD, Eigen::VectorXd>("kabsch", points_src, points_dst, nullptr, false);
+  const auto r = detail::solver::align<DS, DD, Eigen::VectorXd>("kabsch", points_src, points_dst, nullptr, false);
   if (!r) return r.error();
   return r->pose.template cast<Scalar>();
 }
@@ -104,7 +106,7 @@ Expected<Pose<typename DS::Scalar>> kabsch(const Eigen::MatrixBase<DS>& points_s
   using Scalar = typename DS::Scalar;
   Eigen::VectorXd w(weights.size());
   for (Eigen::Index i = 0; i < weights.size(); ++i) w(i) = static_cast<double>(weights(i));
-  const auto r = detail::solver_align("kabsch", points_src, points_dst, &w, false);
+  const auto r = detail::solver::align("kabsch", points_src, points_dst, &w, false);
   if (!r) return r.error();
   return r->pose.template cast<Scalar>();
 }
@@ -119,7 +121,7 @@ Expected<SimilarityTransform<typename DS::Scalar>> umeyama(
   using Scalar = typename DS::Scalar;
   Eigen::VectorXd w;
   if (weights) w = weights->template cast<double>();
-  const auto r = detail::solver_align("umeyama", points_src, points_dst, weights ? &w : nullptr, with_scale);
+  const auto r = detail::solver::align("umeyama", points_src, points_dst, weights ? &w : nullptr, with_scale);
   if (!r) return r.error();
   SimilarityTransform<Scalar> out;
   out.pose = r->pose.template cast<Scalar>();

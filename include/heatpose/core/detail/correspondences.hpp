@@ -57,10 +57,12 @@ Status check_pnp_input(const char* who, const Eigen::MatrixBase<D3>& points, con
   return Status::ok();
 }
 
-/// One undistorted point x -> ideal px in column i of `ideal`, and its B (see lens_to_ideal);
+namespace lens {
+
+/// One undistorted point x -> ideal px in column i of `ideal`, and its B (see lens::to_ideal);
 /// false for a singular or non-finite B.
 template <typename Camera, typename Vec2, typename M2X>
-bool lens_ideal_point(const Camera& camera, const Vec2& xn, M2X& ideal, Eigen::Index i, Eigen::Matrix2d& b) {
+bool ideal_point(const Camera& camera, const Vec2& xn, M2X& ideal, Eigen::Index i, Eigen::Matrix2d& b) {
   using Scalar = typename Camera::scalar_type;
   const PinholeCamera<Scalar>& k = camera.pinhole();
   Eigen::Matrix<Scalar, 2, 2> a;
@@ -83,10 +85,10 @@ bool lens_ideal_point(const Camera& camera, const Vec2& xn, M2X& ideal, Eigen::I
 /// (exact as the error goes to zero). Checks the inputs as check_pnp_input does, then fails
 /// with InvalidArgument naming the first point the lens model cannot invert.
 template <typename D3, typename D2, typename Camera>
-Status lens_to_ideal(const char* who, const Eigen::MatrixBase<D3>& points, const Eigen::MatrixBase<D2>& image_points,
-                     const Camera& camera, Eigen::Index min_points,
-                     Eigen::Matrix<typename Camera::scalar_type, 2, Eigen::Dynamic>& ideal,
-                     std::vector<Eigen::Matrix2d>& jacobians) {
+Status to_ideal(const char* who, const Eigen::MatrixBase<D3>& points, const Eigen::MatrixBase<D2>& image_points,
+                const Camera& camera, Eigen::Index min_points,
+                Eigen::Matrix<typename Camera::scalar_type, 2, Eigen::Dynamic>& ideal,
+                std::vector<Eigen::Matrix2d>& jacobians) {
   using Scalar = typename Camera::scalar_type;
   if (Status s = check_pnp_input(who, points, image_points, camera, min_points); !s) return s;
   const Eigen::Index n = image_points.cols();
@@ -100,12 +102,14 @@ Status lens_to_ideal(const char* who, const Eigen::MatrixBase<D3>& points, const
       return Status(ErrorCode::InvalidArgument,
                     std::string(who) + ": image point " + std::to_string(i) +
                         " cannot be undistorted (outside the region where the lens model is invertible)");
-    if (!lens_ideal_point(camera, xn, ideal, i, jacobians[static_cast<std::size_t>(i)]))
+    if (!lens::ideal_point(camera, xn, ideal, i, jacobians[static_cast<std::size_t>(i)]))
       return Status(ErrorCode::InvalidArgument,
                     std::string(who) + ": image point " + std::to_string(i) + " has a singular lens Jacobian");
   }
   return Status::ok();
 }
+
+}  // namespace lens
 
 /// Normalised image coordinates x = (u - cx) / fx, y = (v - cy) / fy, in double.
 template <typename D2, typename Scalar>

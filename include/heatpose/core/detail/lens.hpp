@@ -30,6 +30,7 @@
 
 namespace heatpose {
 namespace detail {
+namespace lens {
 
 /// Coefficients of the standard model, padded with zeros to 14, plus the tilt matrix.
 struct LensOpenCv {
@@ -42,7 +43,7 @@ struct LensOpenCv {
 
 /// The 3x3 inverse of row-major `m` into `inv`; false when m is singular.
 HEATPOSE_COMPILE_ON_USE
-bool lens_invert3(const double* m, double* inv) {
+bool invert3(const double* m, double* inv) {
   const double c00 = m[4] * m[8] - m[5] * m[7], c01 = m[5] * m[6] - m[3] * m[8], c02 = m[3] * m[7] - m[4] * m[6];
   const double det = m[0] * c00 + m[1] * c01 + m[2] * c02;
   if (!(std::abs(det) > 1e-300)) return false;
@@ -55,14 +56,14 @@ bool lens_invert3(const double* m, double* inv) {
 
 /// The standard model's additive terms at (x, y), r2 = x^2 + y^2: tangential and thin prism,
 ///     dx = 2 p1 x y + p2 (r2 + 2 x^2) + s1 r2 + s2 r2^2,  dy = p1 (r2 + 2 y^2) + 2 p2 x y + s3 r2 + s4 r2^2.
-inline void lens_opencv_offset(const double* k, double x, double y, double r2, double& dx, double& dy) {
+inline void opencv_offset(const double* k, double x, double y, double r2, double& dx, double& dy) {
   dx = 2 * k[2] * x * y + k[3] * (r2 + 2 * x * x) + k[8] * r2 + k[9] * r2 * r2;
   dy = k[2] * (r2 + 2 * y * y) + 2 * k[3] * x * y + k[10] * r2 + k[11] * r2 * r2;
 }
 
 /// T(taux, tauy) as OpenCV's computeTiltProjectionMatrix builds it.
 HEATPOSE_COMPILE_ON_USE
-void lens_tilt_matrix(double taux, double tauy, double* t) {
+void tilt_matrix(double taux, double tauy, double* t) {
   const double ctx = std::cos(taux), stx = std::sin(taux), cty = std::cos(tauy), sty = std::sin(tauy);
   const double rx[3][3] = {{1, 0, 0}, {0, ctx, stx}, {0, -stx, ctx}};
   const double ry[3][3] = {{cty, 0, -sty}, {0, 1, 0}, {sty, 0, cty}};
@@ -75,7 +76,7 @@ void lens_tilt_matrix(double taux, double tauy, double* t) {
 }
 
 /// g(r2) of the standard model and dg/dr2; false where the denominator is not positive.
-inline bool lens_opencv_radial(const LensOpenCv& m, double r2, double& g, double& dg) {
+inline bool opencv_radial(const LensOpenCv& m, double r2, double& g, double& dg) {
   const double* k = m.k;
   const double a = 1 + r2 * (k[0] + r2 * (k[1] + r2 * k[4]));
   const double b = 1 + r2 * (k[5] + r2 * (k[6] + r2 * k[7]));
@@ -90,7 +91,7 @@ inline bool lens_opencv_radial(const LensOpenCv& m, double r2, double& g, double
 /// Normalised (x, y) -> distorted normalised (xd, yd) [= ((u - cx)/fx, (v - cy)/fy)], with
 /// the 2x2 Jacobian d(xd, yd)/d(x, y) row-major in `jac` when non-null.
 HEATPOSE_COMPILE_ON_USE
-void lens_opencv_distort(const LensOpenCv& m, double x, double y, double* out, double* jac) {
+void opencv_distort(const LensOpenCv& m, double x, double y, double* out, double* jac) {
   const double* k = m.k;
   const double r2 = x * x + y * y;
   const double a = 1 + r2 * (k[0] + r2 * (k[1] + r2 * k[4]));
@@ -98,7 +99,7 @@ void lens_opencv_distort(const LensOpenCv& m, double x, double y, double* out, d
   const double ib = 1.0 / b;  // OpenCV divides by the denominator as it is
   const double g = a * ib;
   double dx = 0, dy = 0;
-  lens_opencv_offset(k, x, y, r2, dx, dy);
+  lens::opencv_offset(k, x, y, r2, dx, dy);
   const double xd0 = x * g + dx, yd0 = y * g + dy;
   double j0[4] = {};
   if (jac) {
@@ -137,7 +138,7 @@ void lens_opencv_distort(const LensOpenCv& m, double x, double y, double* out, d
 }
 
 /// Fisheye: theta_d(theta) and its derivative.
-inline void lens_fisheye_theta(const double* k, double theta, double& theta_d, double& dtheta_d) {
+inline void fisheye_theta(const double* k, double theta, double& theta_d, double& dtheta_d) {
   const double t2 = theta * theta;
   theta_d = theta * (1 + t2 * (k[0] + t2 * (k[1] + t2 * (k[2] + t2 * k[3]))));
   dtheta_d = 1 + t2 * (3 * k[0] + t2 * (5 * k[1] + t2 * (7 * k[2] + t2 * 9 * k[3])));
@@ -145,7 +146,7 @@ inline void lens_fisheye_theta(const double* k, double theta, double& theta_d, d
 
 /// Fisheye: normalised (x, y) -> distorted normalised, with the Jacobian when non-null.
 HEATPOSE_COMPILE_ON_USE
-void lens_fisheye_distort(const double* k, double x, double y, double* out, double* jac) {
+void fisheye_distort(const double* k, double x, double y, double* out, double* jac) {
   const double r2 = x * x + y * y, r = std::sqrt(r2);
   if (r < 1e-8) {  // cv::fisheye's threshold: the map is the identity to first order there
     out[0] = x, out[1] = y;
@@ -154,7 +155,7 @@ void lens_fisheye_distort(const double* k, double x, double y, double* out, doub
   }
   const double theta = std::atan(r);
   double td = 0, dtd = 0;
-  lens_fisheye_theta(k, theta, td, dtd);
+  lens::fisheye_theta(k, theta, td, dtd);
   const double c = td / r;
   out[0] = x * c, out[1] = y * c;
   if (jac) {
@@ -168,7 +169,7 @@ void lens_fisheye_distort(const double* k, double x, double y, double* out, doub
 /// The first radius where r -> rho(r) stops increasing, found by a scan and bisection up to
 /// `r_end`; +inf when it increases all the way. rho(r) and rho'(r) come from `f`.
 template <typename F>
-double lens_monotone_limit(const F& f, double r_end) {
+double monotone_limit(const F& f, double r_end) {
   double r = 0, rho = 0, drho = 0;
   while (r < r_end) {
     const double next = std::min(r_end, r + 0.004 * (1 + r));
@@ -191,7 +192,7 @@ double lens_monotone_limit(const F& f, double r_end) {
 /// Solves rho(r) = target for r in [0, r_max] by bisection (rho increasing there); false
 /// when target is beyond rho(r_max).
 template <typename F>
-bool lens_invert_radial(const F& f, double target, double r_max, double& r, double rel_tolerance = 1e-16) {
+bool invert_radial(const F& f, double target, double r_max, double& r, double rel_tolerance = 1e-16) {
   double rho = 0, drho = 0;
   double hi = std::isfinite(r_max) ? r_max : 1.0;
   if (!std::isfinite(r_max)) {
@@ -214,7 +215,7 @@ bool lens_invert_radial(const F& f, double target, double r_max, double& r, doub
 /// backtracking; stops when the residual is below `done` or a step no longer reduces it.
 /// Returns the final residual norm (normalised units) and the Jacobian's determinant there.
 template <typename Distort>
-double lens_newton(const Distort& distort, const double* target, double done, double& x, double& y, double& det) {
+double newton(const Distort& distort, const double* target, double done, double& x, double& y, double& det) {
   double d[2], j[4];
   distort(x, y, d, j);
   double rx = d[0] - target[0], ry = d[1] - target[1];
@@ -245,5 +246,6 @@ double lens_newton(const Distort& distort, const double* target, double done, do
   return res;
 }
 
+}  // namespace lens
 }  // namespace detail
 }  // namespace heatpose

@@ -21,16 +21,17 @@
 
 namespace heatpose {
 namespace detail {
+namespace linalg {
 
 /// m = 0, as a loop (setZero() instantiates a nullary expression per matrix type).
 template <typename Scalar, int R, int C>
-void linalg_set_zero(Eigen::Matrix<Scalar, R, C>& m) {
+void set_zero(Eigen::Matrix<Scalar, R, C>& m) {
   for (Eigen::Index i = 0; i < m.size(); ++i) m.data()[i] = Scalar(0);
 }
 
 /// Whether every entry is finite, as a loop.
 template <typename Scalar, int R, int C>
-bool linalg_all_finite(const Eigen::Matrix<Scalar, R, C>& m) {
+bool all_finite(const Eigen::Matrix<Scalar, R, C>& m) {
   for (Eigen::Index i = 0; i < m.size(); ++i)
     if (!std::isfinite(m.data()[i])) return false;
   return true;
@@ -39,7 +40,7 @@ bool linalg_all_finite(const Eigen::Matrix<Scalar, R, C>& m) {
 /// Products of fixed-size matrices as plain loops: a b, a^T b and a b^T. Each Eigen product
 /// expression instantiates dozens of templates; at these sizes the loops are as fast.
 template <typename Scalar, int R, int K, int C>
-Eigen::Matrix<Scalar, R, C> linalg_mul(const Eigen::Matrix<Scalar, R, K>& a, const Eigen::Matrix<Scalar, K, C>& b) {
+Eigen::Matrix<Scalar, R, C> mul(const Eigen::Matrix<Scalar, R, K>& a, const Eigen::Matrix<Scalar, K, C>& b) {
   Eigen::Matrix<Scalar, R, C> out;
   for (int c = 0; c < C; ++c)
     for (int r = 0; r < R; ++r) {
@@ -51,7 +52,7 @@ Eigen::Matrix<Scalar, R, C> linalg_mul(const Eigen::Matrix<Scalar, R, K>& a, con
 }
 
 template <typename Scalar, int K, int R, int C>
-Eigen::Matrix<Scalar, R, C> linalg_mul_tn(const Eigen::Matrix<Scalar, K, R>& a, const Eigen::Matrix<Scalar, K, C>& b) {
+Eigen::Matrix<Scalar, R, C> mul_tn(const Eigen::Matrix<Scalar, K, R>& a, const Eigen::Matrix<Scalar, K, C>& b) {
   Eigen::Matrix<Scalar, R, C> out;
   for (int c = 0; c < C; ++c)
     for (int r = 0; r < R; ++r) {
@@ -63,7 +64,7 @@ Eigen::Matrix<Scalar, R, C> linalg_mul_tn(const Eigen::Matrix<Scalar, K, R>& a, 
 }
 
 template <typename Scalar, int R, int K, int C>
-Eigen::Matrix<Scalar, R, C> linalg_mul_nt(const Eigen::Matrix<Scalar, R, K>& a, const Eigen::Matrix<Scalar, C, K>& b) {
+Eigen::Matrix<Scalar, R, C> mul_nt(const Eigen::Matrix<Scalar, R, K>& a, const Eigen::Matrix<Scalar, C, K>& b) {
   Eigen::Matrix<Scalar, R, C> out;
   for (int c = 0; c < C; ++c)
     for (int r = 0; r < R; ++r) {
@@ -80,9 +81,9 @@ Eigen::Matrix<Scalar, R, C> linalg_mul_nt(const Eigen::Matrix<Scalar, R, K>& a, 
 /// eps^2 |A|_F); quadratic convergence makes that a handful of sweeps, and `max_sweeps`
 /// bounds it regardless. Returns false only for non-finite input.
 template <typename Scalar, int N>
-bool linalg_symmetric_eigen(const Eigen::Matrix<Scalar, N, N>& matrix, Eigen::Matrix<Scalar, N, 1>& values,
-                            Eigen::Matrix<Scalar, N, N>& vectors, int max_sweeps = 64) {
-  static_assert(N > 0, "linalg_symmetric_eigen: fixed size only");
+bool symmetric_eigen(const Eigen::Matrix<Scalar, N, N>& matrix, Eigen::Matrix<Scalar, N, 1>& values,
+                     Eigen::Matrix<Scalar, N, N>& vectors, int max_sweeps = 64) {
+  static_assert(N > 0, "linalg::symmetric_eigen: fixed size only");
   Scalar a[N][N];
   for (int r = 0; r < N; ++r)
     for (int c = r; c < N; ++c) a[r][c] = a[c][r] = matrix(r, c);
@@ -157,7 +158,7 @@ bool linalg_symmetric_eigen(const Eigen::Matrix<Scalar, N, N>& matrix, Eigen::Ma
 /// squared length: for a rank-2 matrix, the direction of its kernel, from the best-conditioned
 /// pair of rows.
 template <typename Scalar>
-Scalar linalg_longest_row_cross(const Scalar (&m)[3][3], Scalar (&out)[3]) {
+Scalar longest_row_cross(const Scalar (&m)[3][3], Scalar (&out)[3]) {
   Scalar best = -1;
   for (int i = 0; i < 3; ++i) {
     const Scalar* u = m[(i + 1) % 3];
@@ -174,13 +175,13 @@ Scalar linalg_longest_row_cross(const Scalar (&m)[3][3], Scalar (&out)[3]) {
 
 /// a . b for 3-vectors, summed as Eigen's a.dot(b) sums: a0 b0 + (a1 b1 + a2 b2).
 template <typename Scalar>
-Scalar linalg_dot3(const Eigen::Matrix<Scalar, 3, 1>& a, const Eigen::Matrix<Scalar, 3, 1>& b) {
+Scalar dot3(const Eigen::Matrix<Scalar, 3, 1>& a, const Eigen::Matrix<Scalar, 3, 1>& b) {
   return a(0) * b(0) + (a(1) * b(1) + a(2) * b(2));
 }
 
 /// R x for a 3-vector stored at x.
 template <typename Scalar>
-Eigen::Matrix<Scalar, 3, 1> linalg_rotate3(const Eigen::Matrix<Scalar, 3, 3>& rotation, const Scalar* x) {
+Eigen::Matrix<Scalar, 3, 1> rotate3(const Eigen::Matrix<Scalar, 3, 3>& rotation, const Scalar* x) {
   Eigen::Matrix<Scalar, 3, 1> out;
   for (int r = 0; r < 3; ++r) out(r) = rotation(r, 0) * x[0] + rotation(r, 1) * x[1] + rotation(r, 2) * x[2];
   return out;
@@ -188,8 +189,8 @@ Eigen::Matrix<Scalar, 3, 1> linalg_rotate3(const Eigen::Matrix<Scalar, 3, 3>& ro
 
 /// R x + t for a 3-vector stored at x: a rigid map of one point, as a loop.
 template <typename Scalar>
-Eigen::Matrix<Scalar, 3, 1> linalg_affine3(const Eigen::Matrix<Scalar, 3, 3>& rotation, const Scalar* x,
-                                           const Eigen::Matrix<Scalar, 3, 1>& t) {
+Eigen::Matrix<Scalar, 3, 1> affine3(const Eigen::Matrix<Scalar, 3, 3>& rotation, const Scalar* x,
+                                    const Eigen::Matrix<Scalar, 3, 1>& t) {
   Eigen::Matrix<Scalar, 3, 1> out;
   for (int r = 0; r < 3; ++r) out(r) = rotation(r, 0) * x[0] + rotation(r, 1) * x[1] + rotation(r, 2) * x[2] + t(r);
   return out;
@@ -197,14 +198,14 @@ Eigen::Matrix<Scalar, 3, 1> linalg_affine3(const Eigen::Matrix<Scalar, 3, 3>& ro
 
 /// det(m) = m.col(0) . (m.col(1) x m.col(2)).
 template <typename Scalar>
-Scalar linalg_det3(const Eigen::Matrix<Scalar, 3, 3>& m) {
+Scalar det3(const Eigen::Matrix<Scalar, 3, 3>& m) {
   return m(0, 0) * (m(1, 1) * m(2, 2) - m(2, 1) * m(1, 2)) - m(0, 1) * (m(1, 0) * m(2, 2) - m(2, 0) * m(1, 2)) +
          m(0, 2) * (m(1, 0) * m(2, 1) - m(2, 0) * m(1, 1));
 }
 
 /// a x b, without Eigen/Geometry.
 template <typename Scalar>
-Eigen::Matrix<Scalar, 3, 1> linalg_cross(const Eigen::Matrix<Scalar, 3, 1>& a, const Eigen::Matrix<Scalar, 3, 1>& b) {
+Eigen::Matrix<Scalar, 3, 1> cross(const Eigen::Matrix<Scalar, 3, 1>& a, const Eigen::Matrix<Scalar, 3, 1>& b) {
   return Eigen::Matrix<Scalar, 3, 1>(a(1) * b(2) - a(2) * b(1), a(2) * b(0) - a(0) * b(2), a(0) * b(1) - a(1) * b(0));
 }
 
@@ -213,8 +214,8 @@ Eigen::Matrix<Scalar, 3, 1> linalg_cross(const Eigen::Matrix<Scalar, 3, 1>& a, c
 /// (Hestenes): plane rotations on the right orthogonalise the columns of h; their norms are
 /// the singular values, to high relative accuracy. Returns false for non-finite input.
 template <typename Scalar>
-bool linalg_svd3(const Eigen::Matrix<Scalar, 3, 3>& h, Eigen::Matrix<Scalar, 3, 3>& u, Eigen::Matrix<Scalar, 3, 1>& sv,
-                 Eigen::Matrix<Scalar, 3, 3>& v) {
+bool svd3(const Eigen::Matrix<Scalar, 3, 3>& h, Eigen::Matrix<Scalar, 3, 3>& u, Eigen::Matrix<Scalar, 3, 1>& sv,
+          Eigen::Matrix<Scalar, 3, 3>& v) {
   Scalar w[3][3], vv[3][3];  // w[col][row]: the columns being orthogonalised
   bool finite = true;
   for (int c = 0; c < 3; ++c)
@@ -280,9 +281,9 @@ bool linalg_svd3(const Eigen::Matrix<Scalar, 3, 3>& h, Eigen::Matrix<Scalar, 3, 
     const Vector3 axis = std::abs(a(0)) <= std::abs(a(1)) && std::abs(a(0)) <= std::abs(a(2)) ? Vector3(1, 0, 0)
                          : std::abs(a(1)) <= std::abs(a(2))                                   ? Vector3(0, 1, 0)
                                                                                               : Vector3(0, 0, 1);
-    cols[1] = linalg_cross(a, axis).normalized();
+    cols[1] = linalg::cross(a, axis).normalized();
   }
-  if (rank <= 2) cols[2] = linalg_cross(cols[0], cols[1]);
+  if (rank <= 2) cols[2] = linalg::cross(cols[0], cols[1]);
   for (int i = 0; i < 3; ++i) u.col(i) = cols[i];
   return true;
 }
@@ -290,11 +291,11 @@ bool linalg_svd3(const Eigen::Matrix<Scalar, 3, 3>& h, Eigen::Matrix<Scalar, 3, 
 /// The rotation nearest to `m` in the Frobenius norm (argmax over SO(3) of trace(R^T m)):
 /// U diag(1, 1, det(U V^T)) V^T. Returns false for non-finite input.
 template <typename Scalar>
-bool linalg_nearest_rotation(const Eigen::Matrix<Scalar, 3, 3>& m, Eigen::Matrix<Scalar, 3, 3>& rotation) {
+bool nearest_rotation(const Eigen::Matrix<Scalar, 3, 3>& m, Eigen::Matrix<Scalar, 3, 3>& rotation) {
   Eigen::Matrix<Scalar, 3, 3> u, v;
   Eigen::Matrix<Scalar, 3, 1> sv;
-  if (!linalg_svd3(m, u, sv, v)) return false;
-  if (linalg_det3(Eigen::Matrix<Scalar, 3, 3>(u * v.transpose())) < 0) u.col(2) = -u.col(2);
+  if (!linalg::svd3(m, u, sv, v)) return false;
+  if (linalg::det3(Eigen::Matrix<Scalar, 3, 3>(u * v.transpose())) < 0) u.col(2) = -u.col(2);
   rotation = u * v.transpose();
   return true;
 }
@@ -303,7 +304,7 @@ bool linalg_nearest_rotation(const Eigen::Matrix<Scalar, 3, 3>& m, Eigen::Matrix
 /// and written; the strict upper triangle is left as it was). False when a pivot is not
 /// positive and finite.
 template <typename Scalar, int N>
-bool linalg_cholesky(Eigen::Matrix<Scalar, N, N>& a) {
+bool cholesky(Eigen::Matrix<Scalar, N, N>& a) {
   for (int j = 0; j < N; ++j) {
     Scalar d = a(j, j);
     for (int k = 0; k < j; ++k) d -= a(j, k) * a(j, k);
@@ -319,9 +320,9 @@ bool linalg_cholesky(Eigen::Matrix<Scalar, N, N>& a) {
   return true;
 }
 
-/// Solves L L^T x = b in place (b becomes x), L from linalg_cholesky.
+/// Solves L L^T x = b in place (b becomes x), L from linalg::cholesky.
 template <typename Scalar, int N, int M>
-void linalg_cholesky_solve(const Eigen::Matrix<Scalar, N, N>& l, Eigen::Matrix<Scalar, N, M>& b) {
+void cholesky_solve(const Eigen::Matrix<Scalar, N, N>& l, Eigen::Matrix<Scalar, N, M>& b) {
   for (int m = 0; m < b.cols(); ++m) {
     for (int i = 0; i < N; ++i) {  // L y = b
       Scalar s = b(i, m);
@@ -336,5 +337,6 @@ void linalg_cholesky_solve(const Eigen::Matrix<Scalar, N, N>& l, Eigen::Matrix<S
   }
 }
 
+}  // namespace linalg
 }  // namespace detail
 }  // namespace heatpose

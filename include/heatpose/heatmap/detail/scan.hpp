@@ -35,10 +35,11 @@
 
 namespace heatpose {
 namespace detail {
+namespace heatmap {
 
 /// One [H, W] map: base pointer and strides in elements.
 template <typename T>
-struct HeatmapPlane {
+struct Plane {
   const T* data = nullptr;
   TensorIndex height = 0;
   TensorIndex width = 0;
@@ -47,7 +48,7 @@ struct HeatmapPlane {
   float at(TensorIndex y, TensorIndex x) const { return load_as_float(data[y * stride_y + x * stride_x]); }
 };
 
-struct HeatmapScanResult {
+struct ScanResult {
   float max_value = -std::numeric_limits<float>::infinity();
   /// The minimum when any element is negative; otherwise a lower bound in [0, min] (the
   /// vector path does not compute it: nothing downstream needs more).
@@ -59,7 +60,7 @@ struct HeatmapScanResult {
 
 /// Finds the first position of `best` in row `y` (row-major first maximum, as numpy).
 template <typename T>
-void heatmap_locate_peak(const HeatmapPlane<T>& plane, TensorIndex y, float best, HeatmapScanResult& result) {
+void locate_peak(const Plane<T>& plane, TensorIndex y, float best, ScanResult& result) {
   result.max_value = best;
   if (y < 0) return;
   result.peak_y = y;
@@ -73,7 +74,7 @@ void heatmap_locate_peak(const HeatmapPlane<T>& plane, TensorIndex y, float best
 
 /// Exact min and finiteness by reading every element (only when a fast probe fired).
 template <typename T>
-void heatmap_exact_min_and_finite(const HeatmapPlane<T>& plane, HeatmapScanResult& result) {
+void exact_min_and_finite(const Plane<T>& plane, ScanResult& result) {
   result.min_value = std::numeric_limits<float>::infinity();
   for (TensorIndex y = 0; y < plane.height; ++y)
     for (TensorIndex x = 0; x < plane.width; ++x) {
@@ -85,8 +86,8 @@ void heatmap_exact_min_and_finite(const HeatmapPlane<T>& plane, HeatmapScanResul
 
 /// Any layout, one element at a time.
 template <typename T>
-HeatmapScanResult heatmap_scan_scalar(const HeatmapPlane<T>& plane) {
-  HeatmapScanResult result;
+ScanResult scan_scalar(const Plane<T>& plane) {
+  ScanResult result;
   float best = -std::numeric_limits<float>::infinity();
   TensorIndex best_row = -1;
   float sum = 0.0f;
@@ -104,20 +105,20 @@ HeatmapScanResult heatmap_scan_scalar(const HeatmapPlane<T>& plane) {
       best_row = y;
     }
   }
-  if (!(sum - sum == 0.0f)) heatmap_exact_min_and_finite(plane, result);
-  heatmap_locate_peak(plane, best_row, best, result);
+  if (!(sum - sum == 0.0f)) heatmap::exact_min_and_finite(plane, result);
+  heatmap::locate_peak(plane, best_row, best, result);
   return result;
 }
 
 #if HEATPOSE_DETAIL_HEATMAP_SSE2
-inline void heatmap_load8(const float* p, __m128& lo, __m128& hi) {
+inline void load8(const float* p, __m128& lo, __m128& hi) {
   lo = _mm_loadu_ps(p);
   hi = _mm_loadu_ps(p + 4);
 }
 
 /// Four binary16 values (zero-extended to 32 bits) -> floats: core/half.hpp's to_float(Float16),
 /// lane by lane (the same arithmetic, so bit-identical; tested over all 65536 halves).
-inline __m128 heatmap_half4_to_float(__m128i w) {
+inline __m128 half4_to_float(__m128i w) {
   const __m128i exp_mask = _mm_set1_epi32(0x0F800000);
   const __m128i rebias = _mm_set1_epi32(0x38000000);
   const __m128i magnitude = _mm_slli_epi32(_mm_and_si128(w, _mm_set1_epi32(0x7FFF)), 13);
@@ -132,34 +133,34 @@ inline __m128 heatmap_half4_to_float(__m128i w) {
   return _mm_castsi128_ps(bits);
 }
 
-inline void heatmap_load8(const Float16* p, __m128& lo, __m128& hi) {
+inline void load8(const Float16* p, __m128& lo, __m128& hi) {
   const __m128i h = _mm_loadu_si128(reinterpret_cast<const __m128i*>(p));
-  lo = heatmap_half4_to_float(_mm_unpacklo_epi16(h, _mm_setzero_si128()));
-  hi = heatmap_half4_to_float(_mm_unpackhi_epi16(h, _mm_setzero_si128()));
+  lo = heatmap::half4_to_float(_mm_unpacklo_epi16(h, _mm_setzero_si128()));
+  hi = heatmap::half4_to_float(_mm_unpackhi_epi16(h, _mm_setzero_si128()));
 }
 
-inline void heatmap_load8(const BFloat16* p, __m128& lo, __m128& hi) {
+inline void load8(const BFloat16* p, __m128& lo, __m128& hi) {
   const __m128i h = _mm_loadu_si128(reinterpret_cast<const __m128i*>(p));
   const __m128i zero = _mm_setzero_si128();
   lo = _mm_castsi128_ps(_mm_unpacklo_epi16(zero, h));  // bits << 16
   hi = _mm_castsi128_ps(_mm_unpackhi_epi16(zero, h));
 }
 
-/// heatmap_exact_min_and_finite for rows of contiguous elements, width a multiple of 8: the
+/// heatmap::exact_min_and_finite for rows of contiguous elements, width a multiple of 8: the
 /// same minimum (minps ignores NaN as the scalar `v < m ? v : m` does; only the sign of a zero
 /// minimum may differ, which no check can see) and the same finiteness (v - v is NaN exactly
 /// for Inf and NaN). Signed maps (MSE heads) take this re-read every time: with it, 50 signed
 /// 64x64 maps decode in 1.6-2.1x the time of 50 clean ones, 3.3-3.9x with the scalar re-read
 /// (benchmarks/README.md).
 template <typename T>
-void heatmap_exact_min_and_finite_sse(const HeatmapPlane<T>& plane, HeatmapScanResult& result) {
+void exact_min_and_finite_sse(const Plane<T>& plane, ScanResult& result) {
   __m128 min0 = _mm_set1_ps(std::numeric_limits<float>::infinity()), min1 = min0;
   __m128 bad = _mm_setzero_ps();
   for (TensorIndex y = 0; y < plane.height; ++y) {
     const T* row = plane.data + y * plane.stride_y;
     for (TensorIndex x = 0; x < plane.width; x += 8) {
       __m128 lo, hi;
-      heatmap_load8(row + x, lo, hi);
+      heatmap::load8(row + x, lo, hi);
       min0 = _mm_min_ps(lo, min0);
       min1 = _mm_min_ps(hi, min1);
       bad = _mm_or_ps(bad, _mm_cmpunord_ps(_mm_sub_ps(lo, lo), _mm_sub_ps(hi, hi)));
@@ -174,9 +175,9 @@ void heatmap_exact_min_and_finite_sse(const HeatmapPlane<T>& plane, HeatmapScanR
   result.non_finite = result.non_finite || _mm_movemask_ps(bad) != 0;
 }
 
-/// The state of the vector scan (see heatmap_scan_sse): lane-wise running max, the row where
+/// The state of the vector scan (see heatmap::scan_sse): lane-wise running max, the row where
 /// each lane last rose, and the byte-wise max of the raw bits.
-struct HeatmapSseScan {
+struct SseScan {
   __m128 best = _mm_set1_ps(-std::numeric_limits<float>::infinity());
   __m128i best_row = _mm_set1_epi32(-1);
   __m128i bytes0 = _mm_setzero_si128(), bytes1 = _mm_setzero_si128();
@@ -196,8 +197,8 @@ struct HeatmapSseScan {
     best_row = _mm_or_si128(_mm_and_si128(rose, _mm_set1_epi32(static_cast<int>(y))), _mm_andnot_si128(rose, best_row));
   }
   template <typename T>
-  HeatmapScanResult finish(const HeatmapPlane<T>& plane) const {
-    HeatmapScanResult result;
+  ScanResult finish(const Plane<T>& plane) const {
+    ScanResult result;
     alignas(16) float lane_best[4];
     alignas(16) std::int32_t lane_row[4];
     alignas(16) std::uint8_t bytes[16];
@@ -214,10 +215,10 @@ struct HeatmapSseScan {
     for (int l = 0; l < 4; ++l)
       if (lane_row[l] >= 0 && lane_best[l] == top && (row < 0 || lane_row[l] < row)) row = lane_row[l];
     if (suspicious)
-      heatmap_exact_min_and_finite_sse(plane, result);
+      heatmap::exact_min_and_finite_sse(plane, result);
     else
       result.min_value = 0.0f;  // every element is finite and >= +0
-    heatmap_locate_peak(plane, row, top, result);
+    heatmap::locate_peak(plane, row, top, result);
     return result;
   }
 };
@@ -229,14 +230,14 @@ struct HeatmapSseScan {
 /// means a negative value (incl. -0), Inf, NaN or a value >= 2^127. Only then is the map
 /// re-read exactly (vectorised too); clean maps cost two instructions per four elements.
 template <typename T>
-HeatmapScanResult heatmap_scan_sse(const HeatmapPlane<T>& plane) {
-  HeatmapSseScan scan;
+ScanResult scan_sse(const Plane<T>& plane) {
+  SseScan scan;
   for (TensorIndex y = 0; y < plane.height; ++y) {
     const T* row = plane.data + y * plane.stride_y;
     scan.begin_row();
     for (TensorIndex x = 0; x < plane.width; x += 8) {
       __m128 lo, hi;
-      heatmap_load8(row + x, lo, hi);
+      heatmap::load8(row + x, lo, hi);
       scan.add(lo, hi);
     }
     scan.end_row(y);
@@ -246,11 +247,11 @@ HeatmapScanResult heatmap_scan_sse(const HeatmapPlane<T>& plane) {
 #endif
 
 #if HEATPOSE_DETAIL_HEATMAP_F16C
-/// heatmap_scan_sse for fp16 with F16C: eight halves -> floats in two instructions (exact
+/// heatmap::scan_sse for fp16 with F16C: eight halves -> floats in two instructions (exact
 /// for every non-NaN half, like to_float(Float16); NaNs stay NaN, and any NaN sends the
 /// scan to its exact re-read either way).
-__attribute__((target("avx,f16c"))) inline HeatmapScanResult heatmap_scan_f16c(const HeatmapPlane<Float16>& plane) {
-  HeatmapSseScan scan;
+__attribute__((target("avx,f16c"))) inline ScanResult scan_f16c(const Plane<Float16>& plane) {
+  SseScan scan;
   for (TensorIndex y = 0; y < plane.height; ++y) {
     const Float16* row = plane.data + y * plane.stride_y;
     scan.begin_row();
@@ -265,14 +266,14 @@ __attribute__((target("avx,f16c"))) inline HeatmapScanResult heatmap_scan_f16c(c
 }
 
 /// Whether fp16 scans use F16C: the CPU has it (checked once), unless a test turned it off
-/// (heatmap_f16c_override: -1 = auto, 0 = off, 1 = on when supported).
-inline int& heatmap_f16c_override() {
+/// (heatmap::f16c_override: -1 = auto, 0 = off, 1 = on when supported).
+inline int& f16c_override() {
   static int mode = -1;
   return mode;
 }
 /// CPUID.1: ECX bit 29 F16C, 28 AVX, 27 OSXSAVE; XCR0 bits 1-2: the OS saves XMM/YMM state
 /// (F16C instructions are VEX-encoded).
-inline bool heatmap_cpu_has_f16c() {
+inline bool cpu_has_f16c() {
   unsigned a = 0, b = 0, c = 0, d = 0;
   if (!__get_cpuid(1, &a, &b, &c, &d)) return false;
   if ((c & (7u << 27)) != (7u << 27)) return false;
@@ -280,9 +281,9 @@ inline bool heatmap_cpu_has_f16c() {
   __asm__("xgetbv" : "=a"(lo), "=d"(hi) : "c"(0));
   return (lo & 6u) == 6u;
 }
-inline bool heatmap_use_f16c() {
-  static const bool supported = heatmap_cpu_has_f16c();
-  return supported && heatmap_f16c_override() != 0;
+inline bool use_f16c() {
+  static const bool supported = heatmap::cpu_has_f16c();
+  return supported && heatmap::f16c_override() != 0;
 }
 #endif
 
@@ -290,16 +291,15 @@ inline bool heatmap_use_f16c() {
 /// (the fp16 refinement reads this instead of converting each stencil tap again). F16C for
 /// full blocks of 8 inside the row (never reading past it), the exact scalar reader otherwise.
 template <typename T>
-void heatmap_window_to_float(const HeatmapPlane<T>& plane, TensorIndex x0, TensorIndex y0, TensorIndex w, TensorIndex h,
-                             float* out) {
+void window_to_float(const Plane<T>& plane, TensorIndex x0, TensorIndex y0, TensorIndex w, TensorIndex h, float* out) {
   for (TensorIndex y = 0; y < h; ++y)
     for (TensorIndex x = 0; x < w; ++x) out[y * w + x] = plane.at(y0 + y, x0 + x);
 }
 
 #if HEATPOSE_DETAIL_HEATMAP_F16C
-__attribute__((target("avx,f16c"))) inline void heatmap_window_to_float_f16c(const HeatmapPlane<Float16>& plane,
-                                                                             TensorIndex x0, TensorIndex y0,
-                                                                             TensorIndex w, TensorIndex h, float* out) {
+__attribute__((target("avx,f16c"))) inline void window_to_float_f16c(const Plane<Float16>& plane, TensorIndex x0,
+                                                                     TensorIndex y0, TensorIndex w, TensorIndex h,
+                                                                     float* out) {
   for (TensorIndex y = 0; y < h; ++y) {
     const Float16* row = plane.data + (y0 + y) * plane.stride_y + x0;
     float* dst = out + y * w;
@@ -314,13 +314,13 @@ __attribute__((target("avx,f16c"))) inline void heatmap_window_to_float_f16c(con
   }
 }
 
-inline void heatmap_window_to_float(const HeatmapPlane<Float16>& plane, TensorIndex x0, TensorIndex y0, TensorIndex w,
-                                    TensorIndex h, float* out) {
-  if (plane.stride_x == 1 && heatmap_use_f16c()) {
-    heatmap_window_to_float_f16c(plane, x0, y0, w, h, out);
+inline void window_to_float(const Plane<Float16>& plane, TensorIndex x0, TensorIndex y0, TensorIndex w, TensorIndex h,
+                            float* out) {
+  if (plane.stride_x == 1 && heatmap::use_f16c()) {
+    window_to_float_f16c(plane, x0, y0, w, h, out);
     return;
   }
-  heatmap_window_to_float<Float16>(plane, x0, y0, w, h, out);  // the portable reader
+  heatmap::window_to_float<Float16>(plane, x0, y0, w, h, out);  // the portable reader
 }
 #endif
 
@@ -329,25 +329,25 @@ inline void heatmap_window_to_float(const HeatmapPlane<Float16>& plane, TensorIn
 /// scalar path, the top bytes in the vector path) decides whether the map must be re-read
 /// exactly; clean maps never are.
 template <typename T>
-HeatmapScanResult heatmap_scan(const HeatmapPlane<T>& plane) {
+ScanResult scan(const Plane<T>& plane) {
 #if HEATPOSE_DETAIL_HEATMAP_SSE2
   if (plane.stride_x == 1 && plane.width % 8 == 0) {
 #if HEATPOSE_DETAIL_HEATMAP_F16C
     if constexpr (std::is_same<T, Float16>::value)
-      if (heatmap_use_f16c()) return heatmap_scan_f16c(plane);
+      if (heatmap::use_f16c()) return scan_f16c(plane);
 #endif
-    return heatmap_scan_sse(plane);
+    return heatmap::scan_sse(plane);
   }
 #endif
-  return heatmap_scan_scalar(plane);
+  return heatmap::scan_scalar(plane);
 }
 
 /// Largest blur radius handled (kernel of 2 * 32 + 1 taps): keeps the stencil on the stack.
-constexpr int kHeatmapMaxBlurRadius = 32;
+constexpr int kMaxBlurRadius = 32;
 
 /// Normalised 1-D Gaussian taps w[0..2r] for standard deviation `sigma` (r = 0: {1}).
 template <typename Scalar>
-void heatmap_gaussian_taps(Scalar sigma, int radius, Scalar* taps) {
+void gaussian_taps(Scalar sigma, int radius, Scalar* taps) {
   if (radius <= 0) {
     taps[0] = Scalar(1);
     return;
@@ -368,9 +368,9 @@ void heatmap_gaussian_taps(Scalar sigma, int radius, Scalar* taps) {
 /// nothing else, and rescaling B (DARK rescales it to the raw maximum) only adds a constant
 /// to log B, which leaves its gradient and Hessian unchanged.
 template <typename Scalar, typename T>
-void heatmap_blurred_stencil(const HeatmapPlane<T>& plane, TensorIndex cx, TensorIndex cy, int rx, int ry,
-                             const Scalar* wx, const Scalar* wy, Scalar out[3][3]) {
-  constexpr int kColumns = 3 + 2 * kHeatmapMaxBlurRadius;
+void blurred_stencil(const Plane<T>& plane, TensorIndex cx, TensorIndex cy, int rx, int ry, const Scalar* wx,
+                     const Scalar* wy, Scalar out[3][3]) {
+  constexpr int kColumns = 3 + 2 * kMaxBlurRadius;
   Scalar column_sums[3][kColumns];
   const int columns = 3 + 2 * rx;
   const TensorIndex x_first = cx - 1 - rx;
@@ -390,5 +390,6 @@ void heatmap_blurred_stencil(const HeatmapPlane<T>& plane, TensorIndex cx, Tenso
     }
 }
 
+}  // namespace heatmap
 }  // namespace detail
 }  // namespace heatpose

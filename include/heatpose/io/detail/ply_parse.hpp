@@ -27,11 +27,12 @@
 
 namespace heatpose {
 namespace detail {
+namespace ply {
 
 enum class PlyType : std::uint8_t { Int8, UInt8, Int16, UInt16, Int32, UInt32, Float32, Float64, Invalid };
 enum class PlyEncoding { Ascii, BinaryLittleEndian, BinaryBigEndian };
 
-inline PlyType ply_type_from_name(std::string_view name) {
+inline PlyType type_from_name(std::string_view name) {
   if (name == "char" || name == "int8") return PlyType::Int8;
   if (name == "uchar" || name == "uint8") return PlyType::UInt8;
   if (name == "short" || name == "int16") return PlyType::Int16;
@@ -43,7 +44,7 @@ inline PlyType ply_type_from_name(std::string_view name) {
   return PlyType::Invalid;
 }
 
-inline std::size_t ply_type_size(PlyType type) {
+inline std::size_t type_size(PlyType type) {
   switch (type) {
     case PlyType::Int8:
     case PlyType::UInt8: return 1;
@@ -58,7 +59,7 @@ inline std::size_t ply_type_size(PlyType type) {
   return 0;
 }
 
-inline bool ply_type_is_integral(PlyType type) { return type != PlyType::Float32 && type != PlyType::Float64; }
+inline bool type_is_integral(PlyType type) { return type != PlyType::Float32 && type != PlyType::Float64; }
 
 /// Where a decoded vertex property goes.
 enum class PlySlot : std::uint8_t { None, X, Y, Z, NX, NY, NZ, Red, Green, Blue, U, V, FaceIndices };
@@ -83,11 +84,11 @@ struct PlyHeader {
   std::size_t body_offset = 0;
 };
 
-inline Error ply_error(const std::string& name, const std::string& what) {
+inline Error error(const std::string& name, const std::string& what) {
   return Error{ErrorCode::ParseError, name + ": " + what};
 }
 
-inline PlySlot ply_vertex_slot(std::string_view n) {
+inline PlySlot vertex_slot(std::string_view n) {
   if (n == "x") return PlySlot::X;
   if (n == "y") return PlySlot::Y;
   if (n == "z") return PlySlot::Z;
@@ -103,7 +104,7 @@ inline PlySlot ply_vertex_slot(std::string_view n) {
 }
 
 /// Parses the header of `data` (which must start with "ply").
-inline Expected<PlyHeader> parse_ply_header(const char* data, std::size_t size, const std::string& name) {
+inline Expected<PlyHeader> parse_header(const char* data, std::size_t size, const std::string& name) {
   PlyHeader header;
   std::size_t pos = 0;
   std::size_t line_number = 0;
@@ -111,7 +112,7 @@ inline Expected<PlyHeader> parse_ply_header(const char* data, std::size_t size, 
   std::vector<std::string_view> tokens;
   auto where = [&]() { return "header line " + std::to_string(line_number) + ": "; };
   for (;;) {
-    if (pos >= size) return ply_error(name, "header has no 'end_header' line");
+    if (pos >= size) return ply::error(name, "header has no 'end_header' line");
     const void* nl = std::memchr(data + pos, '\n', size - pos);
     const std::size_t line_end = nl ? static_cast<std::size_t>(static_cast<const char*>(nl) - data) : size;
     std::string_view line(data + pos, line_end - pos);
@@ -119,7 +120,7 @@ inline Expected<PlyHeader> parse_ply_header(const char* data, std::size_t size, 
     pos = nl ? line_end + 1 : size;
     ++line_number;
     if (line_number == 1) {
-      if (line != "ply") return ply_error(name, "not a PLY file (first line is not 'ply')");
+      if (line != "ply") return ply::error(name, "not a PLY file (first line is not 'ply')");
       continue;
     }
     split_tokens(line, tokens);
@@ -127,11 +128,11 @@ inline Expected<PlyHeader> parse_ply_header(const char* data, std::size_t size, 
     const std::string_view key = tokens[0];
     if (key == "comment" || key == "obj_info") continue;
     if (key == "end_header") {
-      if (!nl) return ply_error(name, "header ends without a newline after 'end_header'");
+      if (!nl) return ply::error(name, "header ends without a newline after 'end_header'");
       break;
     }
     if (key == "format") {
-      if (tokens.size() != 3) return ply_error(name, where() + "malformed 'format' line");
+      if (tokens.size() != 3) return ply::error(name, where() + "malformed 'format' line");
       if (tokens[1] == "ascii")
         header.encoding = PlyEncoding::Ascii;
       else if (tokens[1] == "binary_little_endian")
@@ -139,9 +140,9 @@ inline Expected<PlyHeader> parse_ply_header(const char* data, std::size_t size, 
       else if (tokens[1] == "binary_big_endian")
         header.encoding = PlyEncoding::BinaryBigEndian;
       else
-        return ply_error(name, where() + "unknown format '" + std::string(tokens[1]) + "'");
+        return ply::error(name, where() + "unknown format '" + std::string(tokens[1]) + "'");
       if (tokens[2] != "1.0" && tokens[2] != "1") {
-        return ply_error(name, where() + "unsupported PLY version '" + std::string(tokens[2]) + "'");
+        return ply::error(name, where() + "unsupported PLY version '" + std::string(tokens[2]) + "'");
       }
       have_format = true;
       continue;
@@ -149,7 +150,7 @@ inline Expected<PlyHeader> parse_ply_header(const char* data, std::size_t size, 
     if (key == "element") {
       std::int64_t count = 0;
       if (tokens.size() != 3 || !parse_int64(tokens[2], count) || count < 0) {
-        return ply_error(name, where() + "malformed 'element' line (need: element <name> <count>)");
+        return ply::error(name, where() + "malformed 'element' line (need: element <name> <count>)");
       }
       PlyElement element;
       element.name = std::string(tokens[1]);
@@ -158,36 +159,36 @@ inline Expected<PlyHeader> parse_ply_header(const char* data, std::size_t size, 
       continue;
     }
     if (key == "property") {
-      if (header.elements.empty()) return ply_error(name, where() + "'property' before any 'element'");
+      if (header.elements.empty()) return ply::error(name, where() + "'property' before any 'element'");
       PlyElement& element = header.elements.back();
       PlyProperty property;
       if (tokens.size() >= 2 && tokens[1] == "list") {
-        if (tokens.size() != 5) return ply_error(name, where() + "malformed list property");
+        if (tokens.size() != 5) return ply::error(name, where() + "malformed list property");
         property.is_list = true;
-        property.count_type = ply_type_from_name(tokens[2]);
-        property.type = ply_type_from_name(tokens[3]);
+        property.count_type = ply::type_from_name(tokens[2]);
+        property.type = ply::type_from_name(tokens[3]);
         property.name = std::string(tokens[4]);
         if (property.count_type == PlyType::Invalid || property.type == PlyType::Invalid) {
-          return ply_error(name, where() + "unknown type in list property '" + property.name + "'");
+          return ply::error(name, where() + "unknown type in list property '" + property.name + "'");
         }
-        if (!ply_type_is_integral(property.count_type)) {
-          return ply_error(name, where() + "list count type of '" + property.name + "' is not an integer type");
+        if (!ply::type_is_integral(property.count_type)) {
+          return ply::error(name, where() + "list count type of '" + property.name + "' is not an integer type");
         }
       } else {
-        if (tokens.size() != 3) return ply_error(name, where() + "malformed property line");
-        property.type = ply_type_from_name(tokens[1]);
+        if (tokens.size() != 3) return ply::error(name, where() + "malformed property line");
+        property.type = ply::type_from_name(tokens[1]);
         property.name = std::string(tokens[2]);
         if (property.type == PlyType::Invalid) {
-          return ply_error(
+          return ply::error(
               name, where() + "unknown type '" + std::string(tokens[1]) + "' of property '" + property.name + "'");
         }
       }
       element.properties.push_back(std::move(property));
       continue;
     }
-    return ply_error(name, where() + "unknown header keyword '" + std::string(key) + "'");
+    return ply::error(name, where() + "unknown header keyword '" + std::string(key) + "'");
   }
-  if (!have_format) return ply_error(name, "header has no 'format' line");
+  if (!have_format) return ply::error(name, "header has no 'format' line");
   header.body_offset = pos;
   return header;
 }
@@ -205,7 +206,7 @@ T load_ply_value(const char* at, bool swap) {
 
 /// Calls f(T()) with T the C++ type of a PLY scalar type (false for Invalid).
 template <typename F>
-bool ply_visit_type(PlyType type, F&& f) {
+bool visit_type(PlyType type, F&& f) {
   switch (type) {
     case PlyType::Int8: f(std::int8_t()); return true;
     case PlyType::UInt8: f(std::uint8_t()); return true;
@@ -233,10 +234,10 @@ class PlyBinaryCursor {
   }
   /// Reads one value of `type` as a double; false at end of data.
   bool read(PlyType type, double& value) {
-    const std::size_t n = ply_type_size(type);
+    const std::size_t n = ply::type_size(type);
     if (n == 0 || n > remaining()) return false;
-    ply_visit_type(type,
-                   [&](auto t) { value = static_cast<double>(load_ply_value<decltype(t)>(data_ + pos_, swap_)); });
+    ply::visit_type(type,
+                    [&](auto t) { value = static_cast<double>(load_ply_value<decltype(t)>(data_ + pos_, swap_)); });
     pos_ += n;
     return true;
   }
@@ -303,30 +304,30 @@ struct PlyDestination {
 /// Rejects an element whose declared count cannot fit in the bytes left (each item takes at
 /// least `min_bytes`) or exceeds INT_MAX.
 template <typename Cursor>
-Status ply_check_element_count(const PlyElement& element, const Cursor& cursor, std::size_t min_bytes,
-                               const std::string& name) {
+Status check_element_count(const PlyElement& element, const Cursor& cursor, std::size_t min_bytes,
+                           const std::string& name) {
   if (element.count > 0 && min_bytes > 0 && element.count > (cursor.remaining() + 1) / min_bytes)
-    return ply_error(name, "element '" + element.name + "' declares " + std::to_string(element.count) +
-                               " items, more than the remaining " + std::to_string(cursor.remaining()) +
-                               " bytes can hold (truncated file or bad count)");
+    return ply::error(name, "element '" + element.name + "' declares " + std::to_string(element.count) +
+                                " items, more than the remaining " + std::to_string(cursor.remaining()) +
+                                " bytes can hold (truncated file or bad count)");
   if (element.count > static_cast<std::uint64_t>(INT_MAX))
-    return ply_error(name, "element '" + element.name + "' count " + std::to_string(element.count) +
-                               " exceeds the supported maximum");
+    return ply::error(name, "element '" + element.name + "' count " + std::to_string(element.count) +
+                                " exceeds the supported maximum");
   return Status::ok();
 }
 
 /// The vertex element: each property's slot, the attribute storage the options ask for, and
 /// each property's destination.
 template <typename Scalar>
-Status ply_prepare_vertex(const PlyElement& element, Eigen::Index count, const MeshReadOptions& options,
-                          const std::string& name, Mesh<Scalar>& mesh, std::vector<PlySlot>& slots,
-                          std::vector<PlyDestination<Scalar>>& dest) {
+Status prepare_vertex(const PlyElement& element, Eigen::Index count, const MeshReadOptions& options,
+                      const std::string& name, Mesh<Scalar>& mesh, std::vector<PlySlot>& slots,
+                      std::vector<PlyDestination<Scalar>>& dest) {
   bool has[3] = {false, false, false};
   bool has_normal = false, has_color = false, has_uv = false, color_integral = true;
   for (std::size_t i = 0; i < element.properties.size(); ++i) {
     const PlyProperty& p = element.properties[i];
     if (p.is_list) continue;
-    const PlySlot s = ply_vertex_slot(p.name);
+    const PlySlot s = ply::vertex_slot(p.name);
     slots[i] = s;
     if (s == PlySlot::X) has[0] = true;
     if (s == PlySlot::Y) has[1] = true;
@@ -334,11 +335,11 @@ Status ply_prepare_vertex(const PlyElement& element, Eigen::Index count, const M
     if (s == PlySlot::NX || s == PlySlot::NY || s == PlySlot::NZ) has_normal = true;
     if (s == PlySlot::Red || s == PlySlot::Green || s == PlySlot::Blue) {
       has_color = true;
-      color_integral = ply_type_is_integral(p.type);
+      color_integral = ply::type_is_integral(p.type);
     }
     if (s == PlySlot::U || s == PlySlot::V) has_uv = true;
   }
-  if (!has[0] || !has[1] || !has[2]) return ply_error(name, "vertex element lacks an x, y or z property");
+  if (!has[0] || !has[1] || !has[2]) return ply::error(name, "vertex element lacks an x, y or z property");
   // Every item writes x, y and z (or the read fails), so the vertices need no zeroing; nor
   // do the normals when all three components are present. Not zeroing leaves the first
   // write to the decoder, after the huge-page advice.
@@ -397,8 +398,8 @@ Status ply_prepare_vertex(const PlyElement& element, Eigen::Index count, const M
 
 /// The face element: the list property that holds the vertex indices.
 HEATPOSE_COMPILE_ON_USE
-Status ply_prepare_face(const PlyElement& element, Eigen::Index count, const std::string& name,
-                        std::vector<PlySlot>& slots) {
+Status prepare_face(const PlyElement& element, Eigen::Index count, const std::string& name,
+                    std::vector<PlySlot>& slots) {
   for (std::size_t i = 0; i < element.properties.size(); ++i) {
     const PlyProperty& p = element.properties[i];
     if (p.is_list && (p.name == "vertex_indices" || p.name == "vertex_index")) {
@@ -406,15 +407,15 @@ Status ply_prepare_face(const PlyElement& element, Eigen::Index count, const std
       return Status::ok();
     }
   }
-  if (count > 0) return ply_error(name, "face element has no 'vertex_indices' list property");
+  if (count > 0) return ply::error(name, "face element has no 'vertex_indices' list property");
   return Status::ok();
 }
 
 /// One property of `count` fixed-stride records, as type Src, into every `to.stride`-th
 /// Scalar of `to.row`: a loop the compiler turns into plain loads and stores.
 template <typename Src, typename Scalar>
-void ply_decode_column(const char* base, std::size_t stride, std::size_t offset, Eigen::Index begin, Eigen::Index end,
-                       bool swap, const PlyDestination<Scalar>& to) {
+void decode_column(const char* base, std::size_t stride, std::size_t offset, Eigen::Index begin, Eigen::Index end,
+                   bool swap, const PlyDestination<Scalar>& to) {
   const char* at = base + static_cast<std::size_t>(begin) * stride + offset;
   Scalar* out = to.row + begin * to.stride;
   if (swap) {
@@ -433,13 +434,13 @@ void ply_decode_column(const char* base, std::size_t stride, std::size_t offset,
 /// have a destination, straight from the buffer, one typed loop per property over blocks
 /// of records small enough to stay in cache between the properties.
 template <typename Scalar>
-Status ply_decode_fixed_stride(const PlyElement& element, Eigen::Index count, std::size_t stride,
-                               const std::vector<PlyDestination<Scalar>>& dest, PlyBinaryCursor& cursor,
-                               const std::string& name) {
+Status decode_fixed_stride(const PlyElement& element, Eigen::Index count, std::size_t stride,
+                           const std::vector<PlyDestination<Scalar>>& dest, PlyBinaryCursor& cursor,
+                           const std::string& name) {
   if (static_cast<std::size_t>(count) > cursor.remaining() / std::max<std::size_t>(stride, 1))
-    return ply_error(name, "element '" + element.name + "': truncated data (" + std::to_string(count) + " items of " +
-                               std::to_string(stride) + " bytes need more than the remaining " +
-                               std::to_string(cursor.remaining()) + ")");
+    return ply::error(name, "element '" + element.name + "': truncated data (" + std::to_string(count) + " items of " +
+                                std::to_string(stride) + " bytes need more than the remaining " +
+                                std::to_string(cursor.remaining()) + ")");
   struct Field {
     std::size_t offset;
     PlyType type;
@@ -449,7 +450,7 @@ Status ply_decode_fixed_stride(const PlyElement& element, Eigen::Index count, st
   std::size_t offset = 0;
   for (std::size_t pi = 0; pi < element.properties.size(); ++pi) {
     if (dest[pi].row) fields.push_back({offset, element.properties[pi].type, dest[pi]});
-    offset += ply_type_size(element.properties[pi].type);
+    offset += ply::type_size(element.properties[pi].type);
   }
   const char* base = cursor.current();
   const bool swap = cursor.swaps();
@@ -458,8 +459,8 @@ Status ply_decode_fixed_stride(const PlyElement& element, Eigen::Index count, st
   for (Eigen::Index begin = 0; begin < count; begin += block) {
     const Eigen::Index end = std::min(count, begin + block);
     for (const Field& f : fields)
-      ply_visit_type(f.type, [&](auto type) {
-        ply_decode_column<decltype(type)>(base, stride, f.offset, begin, end, swap, f.to);
+      ply::visit_type(f.type, [&](auto type) {
+        ply::decode_column<decltype(type)>(base, stride, f.offset, begin, end, swap, f.to);
       });
   }
   cursor.skip(static_cast<std::size_t>(count) * stride);
@@ -471,7 +472,7 @@ Status ply_decode_fixed_stride(const PlyElement& element, Eigen::Index count, st
 /// list in between. Returns the number of faces done; it stops early (the caller goes on
 /// item by item, which reports errors in its words) at a polygon, a bad index or the end.
 template <typename Count, typename Index>
-Eigen::Index ply_decode_binary_triangles(Eigen::Index count, PlyBinaryCursor& cursor, int* faces) {
+Eigen::Index decode_binary_triangles(Eigen::Index count, PlyBinaryCursor& cursor, int* faces) {
   const bool swap = cursor.swaps();
   constexpr std::size_t record = sizeof(Count) + 3 * sizeof(Index);
   const char* at = cursor.current();
@@ -498,18 +499,18 @@ Eigen::Index ply_decode_binary_triangles(Eigen::Index count, PlyBinaryCursor& cu
   return done;
 }
 
-/// ply_decode_binary_triangles for the element's list types, if they are integer types
+/// ply::decode_binary_triangles for the element's list types, if they are integer types
 /// (count: any; indices: 16 or 32 bit); 0 faces done otherwise.
-inline Eigen::Index ply_decode_binary_triangles(const PlyProperty& list, Eigen::Index count, PlyBinaryCursor& cursor,
-                                                int* faces) {
+inline Eigen::Index decode_binary_triangles(const PlyProperty& list, Eigen::Index count, PlyBinaryCursor& cursor,
+                                            int* faces) {
   Eigen::Index done = 0;
-  ply_visit_type(list.count_type, [&](auto count_type) {
+  ply::visit_type(list.count_type, [&](auto count_type) {
     using Count = decltype(count_type);
     if constexpr (std::is_integral<Count>::value) {
-      ply_visit_type(list.type, [&](auto index_type) {
+      ply::visit_type(list.type, [&](auto index_type) {
         using Index = decltype(index_type);
         if constexpr (std::is_integral<Index>::value && sizeof(Index) >= 2)
-          done = ply_decode_binary_triangles<Count, Index>(count, cursor, faces);
+          done = ply::decode_binary_triangles<Count, Index>(count, cursor, faces);
       });
     }
   });
@@ -518,18 +519,19 @@ inline Eigen::Index ply_decode_binary_triangles(const PlyProperty& list, Eigen::
 
 /// One face's index list (length already read), fan-triangulated into `triangles`.
 template <typename Cursor>
-Status ply_read_face(std::size_t length, PlyType type, Eigen::Index item, Cursor& cursor, const std::string& name,
-                     std::vector<int>& triangles) {
+Status read_face(std::size_t length, PlyType type, Eigen::Index item, Cursor& cursor, const std::string& name,
+                 std::vector<int>& triangles) {
   if (length < 3)
-    return ply_error(name, "face " + std::to_string(item) + " has " + std::to_string(length) +
-                               " vertices (a face needs at least 3)");
+    return ply::error(name, "face " + std::to_string(item) + " has " + std::to_string(length) +
+                                " vertices (a face needs at least 3)");
   int first = 0, previous = 0;
   for (std::size_t j = 0; j < length; ++j) {
     double value = 0;
     if (!cursor.read(type, value))
-      return ply_error(name, "face " + std::to_string(item) + ": truncated or malformed index at " + cursor.describe());
+      return ply::error(name,
+                        "face " + std::to_string(item) + ": truncated or malformed index at " + cursor.describe());
     if (!(value >= 0) || value != std::floor(value) || value > static_cast<double>(INT_MAX))
-      return ply_error(name, "face " + std::to_string(item) + ": invalid vertex index " + std::to_string(value));
+      return ply::error(name, "face " + std::to_string(item) + ": invalid vertex index " + std::to_string(value));
     const int index = static_cast<int>(value);
     if (j == 0) first = index;
     if (j >= 2) {
@@ -545,41 +547,41 @@ Status ply_read_face(std::size_t length, PlyType type, Eigen::Index item, Cursor
 /// Any element item by item from `first` (ASCII, or binary with lists): scalars to their
 /// destinations, face index lists triangulated, other lists skipped.
 template <typename Scalar, typename Cursor>
-Status ply_decode_items(const PlyElement& element, Eigen::Index first, Eigen::Index count, bool ascii,
-                        const std::vector<PlySlot>& slots, const std::vector<PlyDestination<Scalar>>& dest,
-                        Cursor& cursor, const std::string& name, std::vector<int>& triangles) {
+Status decode_items(const PlyElement& element, Eigen::Index first, Eigen::Index count, bool ascii,
+                    const std::vector<PlySlot>& slots, const std::vector<PlyDestination<Scalar>>& dest, Cursor& cursor,
+                    const std::string& name, std::vector<int>& triangles) {
   for (Eigen::Index item = first; item < count; ++item) {
     for (std::size_t pi = 0; pi < element.properties.size(); ++pi) {
       const PlyProperty& p = element.properties[pi];
       double value = 0;
       if (!p.is_list) {
         if (!cursor.read(p.type, value))
-          return ply_error(name, "element '" + element.name + "' item " + std::to_string(item) + ", property '" +
-                                     p.name + "': truncated or malformed data at " + cursor.describe());
+          return ply::error(name, "element '" + element.name + "' item " + std::to_string(item) + ", property '" +
+                                      p.name + "': truncated or malformed data at " + cursor.describe());
         const PlyDestination<Scalar>& d = dest[pi];
         if (d.row) d.row[item * d.stride] = static_cast<Scalar>(value) / d.divisor;
         continue;
       }
       double length_value = 0;
       if (!cursor.read(p.count_type, length_value))
-        return ply_error(name, "element '" + element.name + "' item " + std::to_string(item) + ", list '" + p.name +
-                                   "': truncated or malformed count at " + cursor.describe());
+        return ply::error(name, "element '" + element.name + "' item " + std::to_string(item) + ", list '" + p.name +
+                                    "': truncated or malformed count at " + cursor.describe());
       if (!(length_value >= 0) || length_value != std::floor(length_value) ||
           length_value > static_cast<double>(cursor.remaining()))
-        return ply_error(name, "element '" + element.name + "' item " + std::to_string(item) + ", list '" + p.name +
-                                   "': invalid list length at " + cursor.describe());
+        return ply::error(name, "element '" + element.name + "' item " + std::to_string(item) + ", list '" + p.name +
+                                    "': invalid list length at " + cursor.describe());
       const auto length = static_cast<std::size_t>(length_value);
       if (slots[pi] == PlySlot::FaceIndices) {
-        if (Status s = ply_read_face(length, p.type, item, cursor, name, triangles); !s) return s;
+        if (Status s = ply::read_face(length, p.type, item, cursor, name, triangles); !s) return s;
       } else if (!ascii) {
-        if (!cursor.skip(length * ply_type_size(p.type)))
-          return ply_error(name, "element '" + element.name + "' item " + std::to_string(item) + ": list '" + p.name +
-                                     "' runs past the end of the file");
+        if (!cursor.skip(length * ply::type_size(p.type)))
+          return ply::error(name, "element '" + element.name + "' item " + std::to_string(item) + ": list '" + p.name +
+                                      "' runs past the end of the file");
       } else {
         for (std::size_t j = 0; j < length; ++j)
           if (!cursor.read(p.type, value))
-            return ply_error(name, "element '" + element.name + "' item " + std::to_string(item) + ", list '" + p.name +
-                                       "': truncated or malformed data at " + cursor.describe());
+            return ply::error(name, "element '" + element.name + "' item " + std::to_string(item) + ", list '" +
+                                        p.name + "': truncated or malformed data at " + cursor.describe());
       }
     }
   }
@@ -589,21 +591,21 @@ Status ply_decode_items(const PlyElement& element, Eigen::Index first, Eigen::In
 /// The faces from the triangulated indices, checked against the vertex count; the optional
 /// finiteness check of the vertices.
 template <typename Scalar>
-Status ply_finish_mesh(const std::vector<int>& triangles, bool faces_in_mesh, Eigen::Index num_vertices,
-                       const MeshReadOptions& options, const std::string& name, Mesh<Scalar>& mesh) {
+Status finish_mesh(const std::vector<int>& triangles, bool faces_in_mesh, Eigen::Index num_vertices,
+                   const MeshReadOptions& options, const std::string& name, Mesh<Scalar>& mesh) {
   if (!faces_in_mesh)
     mesh.faces = Eigen::Map<const Eigen::Matrix<int, 3, Eigen::Dynamic>>(
         triangles.data(), 3, static_cast<Eigen::Index>(triangles.size() / 3));
   const int* index = mesh.faces.data();
   for (Eigen::Index i = 0; i < mesh.faces.size(); ++i)
     if (index[i] >= num_vertices)
-      return ply_error(name, "face " + std::to_string(i / 3) + " (after triangulation) references vertex " +
-                                 std::to_string(index[i]) + " but there are only " + std::to_string(num_vertices) +
-                                 " vertices");
+      return ply::error(name, "face " + std::to_string(i / 3) + " (after triangulation) references vertex " +
+                                  std::to_string(index[i]) + " but there are only " + std::to_string(num_vertices) +
+                                  " vertices");
   if (options.require_finite)
     for (Eigen::Index i = 0; i < mesh.vertices.size(); ++i)
       if (!std::isfinite(mesh.vertices.data()[i]))
-        return ply_error(name, "vertex " + std::to_string(i / 3) + " has a non-finite coordinate");
+        return ply::error(name, "vertex " + std::to_string(i / 3) + " has a non-finite coordinate");
   return Status::ok();
 }
 
@@ -611,28 +613,28 @@ Status ply_finish_mesh(const std::vector<int>& triangles, bool faces_in_mesh, Ei
 /// check the count, map the properties to destinations (vertex, face or skipped), decode
 /// (fixed-stride records or item by item), then build the faces.
 template <typename Scalar, typename Cursor>
-Status decode_ply_body(const PlyHeader& header, Cursor& cursor, bool ascii, const MeshReadOptions& options,
-                       const std::string& name, Mesh<Scalar>& mesh) {
+Status decode_body(const PlyHeader& header, Cursor& cursor, bool ascii, const MeshReadOptions& options,
+                   const std::string& name, Mesh<Scalar>& mesh) {
   bool have_vertex = false;
   bool faces_in_mesh = false;  // the faces went straight into mesh.faces (all triangles)
   std::vector<int> triangles;
   Eigen::Index num_vertices = 0;
   for (const PlyElement& element : header.elements) {
     const bool is_vertex = element.name == "vertex";
-    if (is_vertex && have_vertex) return ply_error(name, "more than one 'vertex' element");
+    if (is_vertex && have_vertex) return ply::error(name, "more than one 'vertex' element");
     std::size_t min_bytes = 0;  // the least one item of this element occupies
     for (const PlyProperty& p : element.properties)
-      min_bytes += ascii ? 2 : (p.is_list ? ply_type_size(p.count_type) : ply_type_size(p.type));
-    if (Status s = ply_check_element_count(element, cursor, min_bytes, name); !s) return s;
+      min_bytes += ascii ? 2 : (p.is_list ? ply::type_size(p.count_type) : ply::type_size(p.type));
+    if (Status s = ply::check_element_count(element, cursor, min_bytes, name); !s) return s;
     const auto count = static_cast<Eigen::Index>(element.count);
     std::vector<PlySlot> slots(element.properties.size(), PlySlot::None);
     std::vector<PlyDestination<Scalar>> dest(element.properties.size());
     if (is_vertex) {
-      if (Status s = ply_prepare_vertex(element, count, options, name, mesh, slots, dest); !s) return s;
+      if (Status s = ply::prepare_vertex(element, count, options, name, mesh, slots, dest); !s) return s;
       have_vertex = true;
       num_vertices = count;
     } else if (element.name == "face") {
-      if (Status s = ply_prepare_face(element, count, name, slots); !s) return s;
+      if (Status s = ply::prepare_face(element, count, name, slots); !s) return s;
       if constexpr (std::is_same<Cursor, PlyBinaryCursor>::value) {
         // The usual binary face element, one index list of triangles: decoded in place,
         // until (if ever) a polygon or a bad index hands over to the item-by-item path.
@@ -641,7 +643,7 @@ Status decode_ply_body(const PlyHeader& header, Cursor& cursor, bool ascii, cons
           mesh.faces.resize(3, count);
           advise_huge_pages(mesh.faces.data(), static_cast<std::size_t>(mesh.faces.size()) * sizeof(int));
           const Eigen::Index done =
-              ply_decode_binary_triangles(element.properties[0], count, cursor, mesh.faces.data());
+              ply::decode_binary_triangles(element.properties[0], count, cursor, mesh.faces.data());
           if (done == count) {
             faces_in_mesh = true;
             continue;
@@ -649,7 +651,7 @@ Status decode_ply_body(const PlyHeader& header, Cursor& cursor, bool ascii, cons
           triangles.reserve(static_cast<std::size_t>(count) * 3);
           triangles.assign(mesh.faces.data(), mesh.faces.data() + 3 * done);
           mesh.faces.resize(3, 0);
-          if (Status s = ply_decode_items(element, done, count, ascii, slots, dest, cursor, name, triangles); !s)
+          if (Status s = ply::decode_items(element, done, count, ascii, slots, dest, cursor, name, triangles); !s)
             return s;
           continue;
         }
@@ -667,17 +669,18 @@ Status decode_ply_body(const PlyHeader& header, Cursor& cursor, bool ascii, cons
     Status status;
     if constexpr (std::is_same<Cursor, PlyBinaryCursor>::value) {
       if (fixed_stride && count > 0) {
-        status = ply_decode_fixed_stride(element, count, min_bytes, dest, cursor, name);
+        status = ply::decode_fixed_stride(element, count, min_bytes, dest, cursor, name);
         if (!status) return status;
         continue;
       }
     }
-    status = ply_decode_items(element, 0, count, ascii, slots, dest, cursor, name, triangles);
+    status = ply::decode_items(element, 0, count, ascii, slots, dest, cursor, name, triangles);
     if (!status) return status;
   }
-  if (!have_vertex) return ply_error(name, "no 'vertex' element");
-  return ply_finish_mesh(triangles, faces_in_mesh, num_vertices, options, name, mesh);
+  if (!have_vertex) return ply::error(name, "no 'vertex' element");
+  return ply::finish_mesh(triangles, faces_in_mesh, num_vertices, options, name, mesh);
 }
 
+}  // namespace ply
 }  // namespace detail
 }  // namespace heatpose

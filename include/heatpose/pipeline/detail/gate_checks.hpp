@@ -18,6 +18,7 @@
 #include "heatpose/config.hpp"
 #include "heatpose/core/camera.hpp"
 #include "heatpose/core/pose.hpp"
+#include "heatpose/core/detail/correspondences.hpp"
 #include "heatpose/core/detail/linalg.hpp"
 #include "heatpose/core/detail/so3.hpp"
 #include "heatpose/pipeline/keypoints.hpp"
@@ -25,14 +26,15 @@
 
 namespace heatpose {
 namespace detail {
+namespace gate {
 
-using GateMatrix7 = Eigen::Matrix<double, 7, 7>;
-using GateVector7 = Eigen::Matrix<double, 7, 1>;
+using Matrix7 = Eigen::Matrix<double, 7, 7>;
+using Vector7 = Eigen::Matrix<double, 7, 1>;
 
 /// The inlier keypoints packed for the fits, in double: object points, their mirror image
 /// (z -> -z, object frame), pixels, weights (scores), information matrices (identity when
 /// none), and the pixels' centroid (the centre of the rescaling).
-struct GateInliers {
+struct Inliers {
   Eigen::Matrix<double, 3, Eigen::Dynamic> object, mirror;
   Eigen::Matrix<double, 2, Eigen::Dynamic> pixels;
   std::vector<double> weights;
@@ -41,17 +43,17 @@ struct GateInliers {
   Eigen::Index size() const { return object.cols(); }
 };
 
-/// At most kGateMaxInliers inliers, evenly spread over the keypoint order (the tests' power
+/// At most kMaxInliers inliers, evenly spread over the keypoint order (the tests' power
 /// grows with m, their cost too; 16 keep both transposed maps and corner boxes past the
 /// thresholds on the demo, benchmarks/README.md).
-constexpr Eigen::Index kGateMaxInliers = 16;
+constexpr Eigen::Index kMaxInliers = 16;
 
 template <typename Scalar, typename D3>
-void gate_pack_inliers(const ImageKeypoints<Scalar>& keypoints, const Eigen::MatrixBase<D3>& keypoints_3d,
-                       const InlierMask& inliers, GateInliers& out) {
+void pack_inliers(const ImageKeypoints<Scalar>& keypoints, const Eigen::MatrixBase<D3>& keypoints_3d,
+                  const InlierMask& inliers, Inliers& out) {
   Eigen::Index total = 0;
   for (Eigen::Index k = 0; k < inliers.size(); ++k) total += inliers[k] ? 1 : 0;
-  const Eigen::Index m = std::min(total, kGateMaxInliers);
+  const Eigen::Index m = std::min(total, kMaxInliers);
   out.object.resize(3, m);
   out.pixels.resize(2, m);
   out.weights.resize(static_cast<std::size_t>(m));
@@ -82,7 +84,7 @@ void gate_pack_inliers(const ImageKeypoints<Scalar>& keypoints, const Eigen::Mat
 /// the same intrinsics, weigh the image-px error to first order. Inliers the model cannot
 /// undistort are dropped.
 template <typename Camera>
-void gate_inliers_to_ideal(const Camera& camera, GateInliers& in) {
+void inliers_to_ideal(const Camera& camera, Inliers& in) {
   using Scalar = typename Camera::scalar_type;
   Eigen::Index kept = 0;
   in.centre[0] = in.centre[1] = 0;
@@ -93,7 +95,7 @@ void gate_inliers_to_ideal(const Camera& camera, GateInliers& in) {
     if (!camera.undistort_point(
             Eigen::Matrix<Scalar, 2, 1>(static_cast<Scalar>(in.pixels(0, i)), static_cast<Scalar>(in.pixels(1, i))),
             xn) ||
-        !lens_ideal_point(camera, xn, col, 0, b))
+        !lens::ideal_point(camera, xn, col, 0, b))
       continue;
     const Eigen::Matrix2d& l = in.information[static_cast<std::size_t>(i)];
     Eigen::Matrix2d lb, btlb;  // B^T L B, by elements
@@ -123,9 +125,9 @@ void gate_inliers_to_ideal(const Camera& camera, GateInliers& in) {
 /// centroid q of the points, p' = exp([w]x)(p - q) + q + dt. Infinity when a point is not in
 /// front of the camera.
 HEATPOSE_COMPILE_ON_USE
-double gate_evaluate(const Pose<double>& pose, double log_s, const Eigen::Matrix<double, 3, Eigen::Dynamic>& points,
-                     const GateInliers& in, const PinholeCamera<double>& camera, const Eigen::Vector3d& q,
-                     GateMatrix7* h, GateVector7* g) {
+double evaluate(const Pose<double>& pose, double log_s, const Eigen::Matrix<double, 3, Eigen::Dynamic>& points,
+                const Inliers& in, const PinholeCamera<double>& camera, const Eigen::Vector3d& q, Matrix7* h,
+                Vector7* g) {
   const double s = std::exp(log_s);
   double cost = 0;
   double hs[28] = {}, gs[7] = {};  // the upper triangle of H, row by row; g
@@ -175,7 +177,7 @@ double gate_evaluate(const Pose<double>& pose, double log_s, const Eigen::Matrix
 }
 
 HEATPOSE_COMPILE_ON_USE
-Eigen::Vector3d gate_centroid(const Pose<double>& pose, const Eigen::Matrix<double, 3, Eigen::Dynamic>& points) {
+Eigen::Vector3d centroid(const Pose<double>& pose, const Eigen::Matrix<double, 3, Eigen::Dynamic>& points) {
   // Element loops: no Eigen expression in these non-template-dependent bodies, which every
   // translation unit including this header would instantiate.
   double q[3] = {0, 0, 0};
@@ -189,16 +191,16 @@ Eigen::Vector3d gate_centroid(const Pose<double>& pose, const Eigen::Matrix<doub
 /// The decrease 1/2 g^T H^-1 g a Gauss-Newton step predicts, over the first `n` parameters
 /// (6: the pose, 7: with the scale); -1 when H is not positive definite. `step` receives it.
 HEATPOSE_COMPILE_ON_USE
-double gate_predicted_decrease(const GateMatrix7& h, const GateVector7& g, int n, GateVector7* step = nullptr) {
-  GateMatrix7 a = h;
-  GateVector7 x;
+double predicted_decrease(const Matrix7& h, const Vector7& g, int n, Vector7* step = nullptr) {
+  Matrix7 a = h;
+  Vector7 x;
   for (int d = 0; d < 7; ++d) x(d) = -g(d);
   if (n < 7) {
     for (int d = 0; d < 7; ++d) a(6, d) = a(d, 6) = 0;
     a(6, 6) = 1, x(6) = 0;
   }
-  if (!linalg_cholesky(a)) return -1;
-  linalg_cholesky_solve(a, x);
+  if (!linalg::cholesky(a)) return -1;
+  linalg::cholesky_solve(a, x);
   if (step) *step = x;
   double gx = 0;
   for (int d = 0; d < 7; ++d) gx += g(d) * x(d);
@@ -208,19 +210,19 @@ double gate_predicted_decrease(const GateMatrix7& h, const GateVector7& g, int n
 /// Levenberg-Marquardt on (pose, log s) from (pose, log_s), the scale held when !free_scale:
 /// the cost at the optimum; pose and log_s receive it.
 HEATPOSE_COMPILE_ON_USE
-double gate_fit(Pose<double>& pose, double& log_s, const Eigen::Matrix<double, 3, Eigen::Dynamic>& points,
-                const GateInliers& in, const PinholeCamera<double>& camera, bool free_scale) {
-  GateMatrix7 h;
-  GateVector7 g;
-  Eigen::Vector3d q = gate_centroid(pose, points);
-  double cost = gate_evaluate(pose, log_s, points, in, camera, q, &h, &g);
+double fit(Pose<double>& pose, double& log_s, const Eigen::Matrix<double, 3, Eigen::Dynamic>& points, const Inliers& in,
+           const PinholeCamera<double>& camera, bool free_scale) {
+  Matrix7 h;
+  Vector7 g;
+  Eigen::Vector3d q = gate::centroid(pose, points);
+  double cost = gate::evaluate(pose, log_s, points, in, camera, q, &h, &g);
   double lambda = 1e-4;
   for (int iteration = 0; iteration < 20 && std::isfinite(cost); ++iteration) {
-    GateMatrix7 a = h;
+    Matrix7 a = h;
     for (int d = 0; d < 7; ++d) a(d, d) += lambda * (h(d, d) + 1e-12);
-    GateVector7 step;
-    linalg_set_zero(step);
-    const double decrease = gate_predicted_decrease(a, g, free_scale ? 7 : 6, &step);
+    Vector7 step;
+    linalg::set_zero(step);
+    const double decrease = gate::predicted_decrease(a, g, free_scale ? 7 : 6, &step);
     if (decrease < 0) {
       lambda *= 10;
       if (lambda > 1e8) break;
@@ -236,12 +238,12 @@ double gate_fit(Pose<double>& pose, double& log_s, const Eigen::Matrix<double, 3
                    q(r) + step(3 + r);
     }
     const double trial_log_s = log_s + step(6);
-    const double trial_cost = gate_evaluate(trial, trial_log_s, points, in, camera, q, nullptr, nullptr);
+    const double trial_cost = gate::evaluate(trial, trial_log_s, points, in, camera, q, nullptr, nullptr);
     if (trial_cost < cost) {
       const bool small = cost - trial_cost < 1e-8 * cost;
       pose = trial, log_s = trial_log_s;
-      q = gate_centroid(pose, points);
-      cost = gate_evaluate(pose, log_s, points, in, camera, q, &h, &g);
+      q = gate::centroid(pose, points);
+      cost = gate::evaluate(pose, log_s, points, in, camera, q, &h, &g);
       lambda = std::max(lambda / 10, 1e-12);
       if (small) break;
     } else {
@@ -256,8 +258,8 @@ double gate_fit(Pose<double>& pose, double& log_s, const Eigen::Matrix<double, 3
 /// (D, S: z reflections in the camera and object frames, c the inliers' camera-frame
 /// centroid); it projects the mirror like the pose projects the object under weak perspective.
 HEATPOSE_COMPILE_ON_USE
-Pose<double> gate_mirror_twin(const Pose<double>& pose, const Eigen::Matrix<double, 3, Eigen::Dynamic>& object) {
-  const Eigen::Vector3d c = gate_centroid(pose, object);
+Pose<double> mirror_twin(const Pose<double>& pose, const Eigen::Matrix<double, 3, Eigen::Dynamic>& object) {
+  const Eigen::Vector3d c = gate::centroid(pose, object);
   Pose<double> twin = pose;
   for (int i = 0; i < 3; ++i) twin.R(2, i) = -twin.R(2, i);  // D R
   for (int i = 0; i < 3; ++i) twin.R(i, 2) = -twin.R(i, 2);  // (D R) S
@@ -269,7 +271,7 @@ Pose<double> gate_mirror_twin(const Pose<double>& pose, const Eigen::Matrix<doub
 /// square of Student's t quantile by its Cornish-Fisher expansion in z (Abramowitz & Stegun
 /// 26.7.5; a slight overestimate for small dof, so never more rejections than the tail says).
 HEATPOSE_COMPILE_ON_USE
-double gate_f_threshold(double f, double dof) {
+double f_threshold(double f, double dof) {
   const double z = std::sqrt(f), z3 = z * z * z, z5 = z3 * z * z, z7 = z5 * z * z;
   const double t = z + (z3 + z) / (4 * dof) + (5 * z5 + 16 * z3 + 3 * z) / (96 * dof * dof) +
                    (3 * z7 + 19 * z5 + 17 * z3 - 15 * z) / (384 * dof * dof * dof);
@@ -277,7 +279,7 @@ double gate_f_threshold(double f, double dof) {
 }
 
 /// What the two hypotheses found (GateReport's numbers and the decisions).
-struct GateCompetitors {
+struct Competitors {
   double mirror_ratio = 0, scale_ratio = 0, scale = 0;
   bool mirrored = false, rescaled = false;
 };
@@ -285,41 +287,41 @@ struct GateCompetitors {
 /// Both tests on a pose and its packed inliers (m >= 6). `f` is the large-sample F threshold,
 /// `max_scale` the tolerated scale error.
 HEATPOSE_COMPILE_ON_USE
-GateCompetitors gate_competitors(const Pose<double>& pose, const GateInliers& in, const PinholeCamera<double>& camera,
-                                 bool check_mirror, bool check_scale, double f, double max_scale) {
-  GateCompetitors out;
+Competitors competitors(const Pose<double>& pose, const Inliers& in, const PinholeCamera<double>& camera,
+                        bool check_mirror, bool check_scale, double f, double max_scale) {
+  Competitors out;
   const auto m = static_cast<double>(in.size());
-  const double thr6 = gate_f_threshold(f, 2 * m - 6), thr7 = gate_f_threshold(f, 2 * m - 7);
+  const double thr6 = gate::f_threshold(f, 2 * m - 6), thr7 = gate::f_threshold(f, 2 * m - 7);
   // The predictions at the pose: the null (6 parameters) and the rescaled image (7).
-  GateMatrix7 h;
-  GateVector7 g, step;
-  const double c0 = gate_evaluate(pose, 0.0, in.object, in, camera, gate_centroid(pose, in.object), &h, &g);
+  Matrix7 h;
+  Vector7 g, step;
+  const double c0 = gate::evaluate(pose, 0.0, in.object, in, camera, gate::centroid(pose, in.object), &h, &g);
   if (!(std::isfinite(c0) && c0 > 0)) return out;
-  linalg_set_zero(step);
-  const double d6 = std::max(0.0, gate_predicted_decrease(h, g, 6));
-  const double d7 = std::max(d6, gate_predicted_decrease(h, g, 7, &step));
+  linalg::set_zero(step);
+  const double d6 = std::max(0.0, gate::predicted_decrease(h, g, 6));
+  const double d7 = std::max(d6, gate::predicted_decrease(h, g, 7, &step));
   double null_cost = std::max(c0 - d6, 1e-300);
   bool null_fitted = false;
   Pose<double> null_pose = pose;
   auto fit_null = [&] {
     if (null_fitted) return;
     double log_s = 0;
-    null_cost = std::max(gate_fit(null_pose, log_s, in.object, in, camera, false), 1e-300);
+    null_cost = std::max(gate::fit(null_pose, log_s, in.object, in, camera, false), 1e-300);
     null_fitted = true;
   };
   if (check_mirror) {
-    Pose<double> twin = gate_mirror_twin(pose, in.object);
-    GateMatrix7 hm;
-    GateVector7 gm;
+    Pose<double> twin = gate::mirror_twin(pose, in.object);
+    Matrix7 hm;
+    Vector7 gm;
     // One Gauss-Newton step's prediction from the twin (its raw cost alone is no guide: on
     // transposed maps it can exceed 25x the pose's and still refine to a tenth of it).
-    const double cm0 = gate_evaluate(twin, 0.0, in.mirror, in, camera, gate_centroid(twin, in.mirror), &hm, &gm);
-    double mirror = std::isfinite(cm0) ? std::max(0.0, cm0 - std::max(0.0, gate_predicted_decrease(hm, gm, 6))) : cm0;
+    const double cm0 = gate::evaluate(twin, 0.0, in.mirror, in, camera, gate::centroid(twin, in.mirror), &hm, &gm);
+    double mirror = std::isfinite(cm0) ? std::max(0.0, cm0 - std::max(0.0, gate::predicted_decrease(hm, gm, 6))) : cm0;
     if (mirror < null_cost) {  // the mirror might explain the keypoints better: fit both
       fit_null();
-      twin = gate_mirror_twin(null_pose, in.object);
+      twin = gate::mirror_twin(null_pose, in.object);
       double log_s = 0;
-      mirror = gate_fit(twin, log_s, in.mirror, in, camera, false);
+      mirror = gate::fit(twin, log_s, in.mirror, in, camera, false);
       out.mirrored = null_cost - mirror > thr6 * mirror / (2 * m - 6);
     }
     out.mirror_ratio = mirror / null_cost;
@@ -332,7 +334,7 @@ GateCompetitors gate_competitors(const Pose<double>& pose, const GateInliers& in
       fit_null();
       Pose<double> rescaled = null_pose;
       double log_s = 0;
-      const double fitted = gate_fit(rescaled, log_s, in.object, in, camera, true);
+      const double fitted = gate::fit(rescaled, log_s, in.object, in, camera, true);
       out.scale_ratio = std::min(1.0, fitted / null_cost);
       out.scale = std::exp(log_s);
       out.rescaled =
@@ -342,5 +344,6 @@ GateCompetitors gate_competitors(const Pose<double>& pose, const GateInliers& in
   return out;
 }
 
+}  // namespace gate
 }  // namespace detail
 }  // namespace heatpose

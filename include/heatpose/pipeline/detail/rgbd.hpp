@@ -22,10 +22,11 @@
 
 namespace heatpose {
 namespace detail {
+namespace rgbd {
 
 /// What the RGB-D stages read of the options, flattened.
 template <typename Scalar>
-struct RgbdParams {
+struct Params {
   Scalar depth_scale = 1;
   int window = 1;
   Scalar depth_weight = 1;  ///< 1 / depth_sigma^2
@@ -38,7 +39,7 @@ struct RgbdParams {
 /// measurement); `lifted_*` hold the m lifted keypoints packed for the 3D-3D RANSAC; the
 /// joint refinement's per-point terms.
 template <typename Scalar>
-struct RgbdBuffers {
+struct Buffers {
   std::vector<Eigen::Matrix<Scalar, 3, 1>> measured;
   std::vector<Scalar> depth_weights;
   Eigen::Matrix<Scalar, 3, Eigen::Dynamic> lifted_src, lifted_dst;
@@ -52,7 +53,7 @@ struct RgbdBuffers {
 /// A depth element as float: float, double, 16-bit floats, or integer depth (e.g. a
 /// Kinect/RealSense uint16 map in millimetres).
 template <typename D>
-float rgbd_depth_value(D value) {
+float depth_value(D value) {
   if constexpr (std::is_integral<D>::value) {
     return static_cast<float>(value);
   } else {
@@ -62,13 +63,13 @@ float rgbd_depth_value(D value) {
 
 /// Median of the valid (> 0, finite) depth values within `radius` of pixel (u, v), or 0.
 template <typename D>
-float rgbd_depth_median(const TensorView<D, 2>& depth, long u, long v, int radius, std::vector<float>& samples) {
+float depth_median(const TensorView<D, 2>& depth, long u, long v, int radius, std::vector<float>& samples) {
   samples.clear();
   for (long dv = -radius; dv <= radius; ++dv)
     for (long du = -radius; du <= radius; ++du) {
       const long uu = u + du, vv = v + dv;
       if (uu < 0 || vv < 0 || uu >= depth.extent(1) || vv >= depth.extent(0)) continue;
-      const float z = rgbd_depth_value(depth(vv, uu));
+      const float z = rgbd::depth_value(depth(vv, uu));
       if (std::isfinite(z) && z > 0) samples.push_back(z);
     }
   if (samples.empty()) return 0.f;
@@ -80,21 +81,21 @@ float rgbd_depth_median(const TensorView<D, 2>& depth, long u, long v, int radiu
 /// The depth median around image point uv (0 when uv is not finite or off the map: a
 /// keypoint far outside the image must not reach lround's or the window's overflow).
 template <typename Scalar, typename D>
-float rgbd_depth_at(const TensorView<D, 2>& depth, const Eigen::Matrix<Scalar, 2, 1>& uv, int radius,
-                    std::vector<float>& samples) {
+float depth_at(const TensorView<D, 2>& depth, const Eigen::Matrix<Scalar, 2, 1>& uv, int radius,
+               std::vector<float>& samples) {
   const double u = static_cast<double>(uv.x()), v = static_cast<double>(uv.y());
   const double margin = static_cast<double>(radius) + 1.0;
   if (!(u > -margin && v > -margin && u < static_cast<double>(depth.extent(1)) + margin &&
         v < static_cast<double>(depth.extent(0)) + margin))
     return 0.f;
-  return rgbd_depth_median(depth, std::lround(u), std::lround(v), radius, samples);
+  return rgbd::depth_median(depth, std::lround(u), std::lround(v), radius, samples);
 }
 
 /// Squared reprojection error of selected keypoint i at camera-frame point p (z > 0), image
 /// px^2: through its lens Jacobian when the keypoints are ideal px of a distorted camera.
 template <typename Scalar>
-Scalar rgbd_error_sq(const KeypointPoseWorkspace<Scalar>& sel, Eigen::Index i, const PinholeCamera<Scalar>& camera,
-                     const Eigen::Matrix<Scalar, 3, 1>& p) {
+Scalar error_sq(const KeypointPoseWorkspace<Scalar>& sel, Eigen::Index i, const PinholeCamera<Scalar>& camera,
+                const Eigen::Matrix<Scalar, 3, 1>& p) {
   const Eigen::Matrix<Scalar, 2, 1> r = camera.project(p) - sel.image_points.col(i);
   if (sel.distortion.empty()) return r.squaredNorm();
   const Eigen::Matrix2d& b = sel.distortion[static_cast<std::size_t>(i)];
@@ -107,8 +108,8 @@ Scalar rgbd_error_sq(const KeypointPoseWorkspace<Scalar>& sel, Eigen::Index i, c
 /// (A distorted camera: the depth is read at the keypoint's image px, the point lifted
 /// along its undistorted ray.)
 template <typename Scalar, typename D>
-void rgbd_lift(const KeypointPoseWorkspace<Scalar>& sel, const TensorView<D, 2>& depth,
-               const PinholeCamera<Scalar>& camera, const RgbdParams<Scalar>& params, RgbdBuffers<Scalar>& out) {
+void lift(const KeypointPoseWorkspace<Scalar>& sel, const TensorView<D, 2>& depth, const PinholeCamera<Scalar>& camera,
+          const Params<Scalar>& params, Buffers<Scalar>& out) {
   const Eigen::Index n = sel.points.cols();
   out.measured.assign(static_cast<std::size_t>(n), Eigen::Matrix<Scalar, 3, 1>(0, 0, 0));
   out.depth_weights.assign(static_cast<std::size_t>(n), Scalar(0));
@@ -119,8 +120,8 @@ void rgbd_lift(const KeypointPoseWorkspace<Scalar>& sel, const TensorView<D, 2>&
   for (Eigen::Index i = 0; i < n; ++i) {
     const Eigen::Matrix<Scalar, 2, 1> uv = sel.image_points.col(i);
     const float z =
-        rgbd_depth_at(depth, sel.distortion.empty() ? uv : Eigen::Matrix<Scalar, 2, 1>(sel.raw_image_points.col(i)),
-                      params.window, out.samples);
+        rgbd::depth_at(depth, sel.distortion.empty() ? uv : Eigen::Matrix<Scalar, 2, 1>(sel.raw_image_points.col(i)),
+                       params.window, out.samples);
     if (!(z > 0)) continue;
     const Eigen::Matrix<Scalar, 3, 1> p = camera.unproject(uv, static_cast<Scalar>(z) * params.depth_scale);
     out.measured[static_cast<std::size_t>(i)] = p;
@@ -136,15 +137,15 @@ void rgbd_lift(const KeypointPoseWorkspace<Scalar>& sel, const TensorView<D, 2>&
 /// outlier costs 1 in either: sum_i min(1, ||pi(R X_i + t) - u_i||^2 / T_px^2)
 ///                          + sum_{i lifted} min(1, ||R X_i + t - P_i||^2 / T_3d^2).
 template <typename Scalar>
-double rgbd_joint_cost(const Pose<Scalar>& pose, const PinholeCamera<Scalar>& camera,
-                       const KeypointPoseWorkspace<Scalar>& sel, const RgbdBuffers<Scalar>& buf, Scalar threshold_px,
-                       Scalar threshold_3d) {
+double joint_cost(const Pose<Scalar>& pose, const PinholeCamera<Scalar>& camera,
+                  const KeypointPoseWorkspace<Scalar>& sel, const Buffers<Scalar>& buf, Scalar threshold_px,
+                  Scalar threshold_3d) {
   double cost = 0;
   for (Eigen::Index i = 0; i < sel.points.cols(); ++i) {
     const Eigen::Matrix<Scalar, 3, 1> p = pose.R * sel.points.col(i) + pose.t;
     double r2 = 1.0;
     if (p.z() > 0)
-      r2 = std::min(1.0, static_cast<double>(rgbd_error_sq(sel, i, camera, p) / (threshold_px * threshold_px)));
+      r2 = std::min(1.0, static_cast<double>(rgbd::error_sq(sel, i, camera, p) / (threshold_px * threshold_px)));
     cost += r2;
     if (buf.depth_weights[static_cast<std::size_t>(i)] > 0)
       cost += std::min(1.0, static_cast<double>((p - buf.measured[static_cast<std::size_t>(i)]).squaredNorm() /
@@ -156,18 +157,18 @@ double rgbd_joint_cost(const Pose<Scalar>& pose, const PinholeCamera<Scalar>& ca
 /// Stage 2: the RGB pose (when `have_rgb`) against the 3D-3D RANSAC pose (if 4 or more
 /// keypoints were lifted), by the joint robust cost; false when there is neither.
 template <typename Scalar>
-bool rgbd_choose(bool have_rgb, const Pose<Scalar>& rgb_pose, const KeypointPoseWorkspace<Scalar>& sel,
-                 const RgbdBuffers<Scalar>& buf, const PinholeCamera<Scalar>& camera, const RgbdParams<Scalar>& params,
-                 const RigidRansacOptions<Scalar>& rigid, Scalar threshold_px, Pose<Scalar>& cam_T_obj) {
+bool choose(bool have_rgb, const Pose<Scalar>& rgb_pose, const KeypointPoseWorkspace<Scalar>& sel,
+            const Buffers<Scalar>& buf, const PinholeCamera<Scalar>& camera, const Params<Scalar>& params,
+            const RigidRansacOptions<Scalar>& rigid, Scalar threshold_px, Pose<Scalar>& cam_T_obj) {
   bool have = have_rgb;
   cam_T_obj = rgb_pose;
-  double best_cost = have ? rgbd_joint_cost(cam_T_obj, camera, sel, buf, threshold_px, params.threshold_3d)
+  double best_cost = have ? rgbd::joint_cost(cam_T_obj, camera, sel, buf, threshold_px, params.threshold_3d)
                           : std::numeric_limits<double>::infinity();
   if (buf.lifted < 4) return have;
   const auto r = solve_rigid_ransac(buf.lifted_src.leftCols(buf.lifted), buf.lifted_dst.leftCols(buf.lifted), rigid,
                                     params.use_scores ? buf.lifted_scores.data() : nullptr);
   if (!r) return have;
-  const double cost = rgbd_joint_cost(r.pose, camera, sel, buf, threshold_px, params.threshold_3d);
+  const double cost = rgbd::joint_cost(r.pose, camera, sel, buf, threshold_px, params.threshold_3d);
   if (cost < best_cost) {
     cam_T_obj = r.pose;
     have = true;
@@ -179,9 +180,9 @@ bool rgbd_choose(bool have_rgb, const Pose<Scalar>& rgb_pose, const KeypointPose
 /// distance to the measured point below threshold_3d (3D); the joint refinement's weights
 /// follow (a weight 0 switches a term off). Returns the 2D inlier count.
 template <typename Scalar>
-int rgbd_classify(const Pose<Scalar>& cam_T_obj, const KeypointPoseWorkspace<Scalar>& sel,
-                  const PinholeCamera<Scalar>& camera, const RgbdParams<Scalar>& params, Scalar threshold_px,
-                  RgbdBuffers<Scalar>& buf) {
+int classify(const Pose<Scalar>& cam_T_obj, const KeypointPoseWorkspace<Scalar>& sel,
+             const PinholeCamera<Scalar>& camera, const Params<Scalar>& params, Scalar threshold_px,
+             Buffers<Scalar>& buf) {
   const Eigen::Index n = sel.points.cols();
   buf.joint_weights.assign(static_cast<std::size_t>(n), Scalar(0));
   buf.joint_depth_weights.assign(static_cast<std::size_t>(n), Scalar(0));
@@ -192,7 +193,7 @@ int rgbd_classify(const Pose<Scalar>& cam_T_obj, const KeypointPoseWorkspace<Sca
   for (Eigen::Index i = 0; i < n; ++i) {
     const auto s = static_cast<std::size_t>(i);
     const Eigen::Matrix<Scalar, 3, 1> p = cam_T_obj.R * sel.points.col(i) + cam_T_obj.t;
-    const bool in2d = p.z() > 0 && rgbd_error_sq(sel, i, camera, p) < t2;
+    const bool in2d = p.z() > 0 && rgbd::error_sq(sel, i, camera, p) < t2;
     const bool in3d = buf.depth_weights[s] > 0 && (p - buf.measured[s]).squaredNorm() < t3;
     buf.joint_in_2d[s] = in2d;
     buf.joint_weights[s] = in2d ? (params.use_scores ? sel.weights[s] : Scalar(1)) : Scalar(0);
@@ -207,16 +208,15 @@ int rgbd_classify(const Pose<Scalar>& cam_T_obj, const KeypointPoseWorkspace<Sca
 /// ICP), so its lateral part repeats no 2D information and the depth residual is the range
 /// error.
 template <typename Scalar, typename D, typename Camera>
-void rgbd_reassociate(const Pose<Scalar>& cam_T_obj, const KeypointPoseWorkspace<Scalar>& sel,
-                      const TensorView<D, 2>& depth, const Camera& camera, const RgbdParams<Scalar>& params,
-                      RgbdBuffers<Scalar>& buf) {
+void reassociate(const Pose<Scalar>& cam_T_obj, const KeypointPoseWorkspace<Scalar>& sel, const TensorView<D, 2>& depth,
+                 const Camera& camera, const Params<Scalar>& params, Buffers<Scalar>& buf) {
   for (Eigen::Index i = 0; i < sel.points.cols(); ++i) {
     const auto s = static_cast<std::size_t>(i);
     if (!(buf.depth_weights[s] > 0)) continue;  // never had depth
     const Eigen::Matrix<Scalar, 3, 1> p = cam_T_obj.R * sel.points.col(i) + cam_T_obj.t;
     if (!(p.z() > 0)) continue;
     const Eigen::Matrix<Scalar, 2, 1> uv = camera.project(p);
-    const float z = rgbd_depth_at(depth, uv, params.window, buf.samples);
+    const float z = rgbd::depth_at(depth, uv, params.window, buf.samples);
     if (!(z > 0)) continue;
     if constexpr (Camera::is_distorted)
       buf.measured[s] = p * (static_cast<Scalar>(z) * params.depth_scale / p.z());
@@ -228,26 +228,27 @@ void rgbd_reassociate(const Pose<Scalar>& cam_T_obj, const KeypointPoseWorkspace
 /// Stage 3: two rounds of associate, classify, refine on reprojection and range together;
 /// then the final classification (buf.joint_* describe the returned pose).
 template <typename Scalar, typename D, typename Camera>
-Pose<Scalar> rgbd_joint_refinement(Pose<Scalar> cam_T_obj, const KeypointPoseWorkspace<Scalar>& sel,
-                                   const TensorView<D, 2>& depth, const Camera& lens_camera,
-                                   const RgbdParams<Scalar>& params, const RefineOptions<Scalar>& refine,
-                                   bool have_information, Scalar threshold_px, RgbdBuffers<Scalar>& buf) {
+Pose<Scalar> joint_refinement(Pose<Scalar> cam_T_obj, const KeypointPoseWorkspace<Scalar>& sel,
+                              const TensorView<D, 2>& depth, const Camera& lens_camera, const Params<Scalar>& params,
+                              const RefineOptions<Scalar>& refine, bool have_information, Scalar threshold_px,
+                              Buffers<Scalar>& buf) {
   const PinholeCamera<Scalar>& camera = lens_camera.pinhole();
   PointTerms<Scalar> terms;
   if (params.use_covariance && have_information) terms.information = sel.information.data();
   terms.depth_points = buf.measured.data();
   for (int round = 0; round < 2; ++round) {
-    rgbd_reassociate(cam_T_obj, sel, depth, lens_camera, params, buf);
-    rgbd_classify(cam_T_obj, sel, camera, params, threshold_px, buf);
+    rgbd::reassociate(cam_T_obj, sel, depth, lens_camera, params, buf);
+    rgbd::classify(cam_T_obj, sel, camera, params, threshold_px, buf);
     terms.weights = buf.joint_weights.data();
     terms.depth_weights = buf.joint_depth_weights.data();
-    const auto refined = refine_pose_solve(sel.points, sel.image_points, camera, cam_T_obj, refine, terms,
-                                           sel.distortion.empty() ? nullptr : sel.distortion.data());
+    const auto refined = refine::pose_solve(sel.points, sel.image_points, camera, cam_T_obj, refine, terms,
+                                            sel.distortion.empty() ? nullptr : sel.distortion.data());
     if (refined) cam_T_obj = refined->pose;
   }
-  rgbd_classify(cam_T_obj, sel, camera, params, threshold_px, buf);
+  rgbd::classify(cam_T_obj, sel, camera, params, threshold_px, buf);
   return cam_T_obj;
 }
 
+}  // namespace rgbd
 }  // namespace detail
 }  // namespace heatpose

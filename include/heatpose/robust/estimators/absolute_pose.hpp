@@ -72,7 +72,7 @@ struct AbsolutePoseEstimatorT {
 
   /// Squared reprojection error of point i, px^2 (+inf at or behind the camera).
   double residual_squared(const Model& pose, int i) const {
-    const Eigen::Vector3d p = detail::linalg_affine3(pose.R, problem.x + 3 * i, pose.t);
+    const Eigen::Vector3d p = detail::linalg::affine3(pose.R, problem.x + 3 * i, pose.t);
     if (!(p(2) > 0)) return std::numeric_limits<double>::infinity();
     const double iz = 1.0 / p(2);
     const double du = problem.fx * p(0) * iz + problem.cx - problem.uv[2 * i];

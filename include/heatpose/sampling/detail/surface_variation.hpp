@@ -58,7 +58,7 @@ T symmetric3_smallest_eigenvalue(T a00, T a01, T a02, T a11, T a12, T a22) {
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 3; ++c) m[r][c] = b[r][c] - (r == c ? y_max : T(0));
   T v[3] = {0, 0, 0};
-  const T best = linalg_longest_row_cross(m, v);
+  const T best = linalg::longest_row_cross(m, v);
   if (!(best > T(0))) return shift + scale * (-root_p * (cos_t + sqrt3 * sin_t));  // not reached for finite A
   const T inv_norm = T(1) / std::sqrt(best);
   for (T& c : v) c *= inv_norm;

@@ -21,11 +21,12 @@
 
 namespace heatpose {
 namespace detail {
+namespace solver {
 
 /// Real roots of x^3 + b x^2 + c x + d = 0 (closed form, then two Newton polishes).
 /// Returns the number of roots (1 or 3) written to `roots`, in descending order.
 HEATPOSE_COMPILE_ON_USE
-int solver_cubic_roots(double b, double c, double d, double roots[3]) {
+int cubic_roots(double b, double c, double d, double roots[3]) {
   const double third = 1.0 / 3.0;
   const double q = (3.0 * c - b * b) / 9.0;
   const double r = (9.0 * b * c - 27.0 * d - 2.0 * b * b * b) / 54.0;
@@ -68,15 +69,15 @@ int solver_cubic_roots(double b, double c, double d, double roots[3]) {
 /// x: the eigen-decomposition of their covariance (1/n) sum (x_i - c)(x_i - c)^T. False for
 /// n < 1 or non-finite points.
 HEATPOSE_COMPILE_ON_USE
-bool solver_principal_axes(const double* x, int n, Eigen::Vector3d& centroid, Eigen::Vector3d& variances,
-                           Eigen::Matrix3d& axes) {
-  linalg_set_zero(centroid);
+bool principal_axes(const double* x, int n, Eigen::Vector3d& centroid, Eigen::Vector3d& variances,
+                    Eigen::Matrix3d& axes) {
+  linalg::set_zero(centroid);
   if (n < 1) return false;
   for (int i = 0; i < n; ++i)
     for (int r = 0; r < 3; ++r) centroid(r) += x[3 * i + r];
   for (int r = 0; r < 3; ++r) centroid(r) /= n;
   Eigen::Matrix3d cov;
-  linalg_set_zero(cov);
+  linalg::set_zero(cov);
   for (int i = 0; i < n; ++i) {
     const double d[3] = {x[3 * i] - centroid(0), x[3 * i + 1] - centroid(1), x[3 * i + 2] - centroid(2)};
     for (int c = 0; c < 3; ++c)
@@ -84,21 +85,21 @@ bool solver_principal_axes(const double* x, int n, Eigen::Vector3d& centroid, Ei
   }
   for (int c = 0; c < 3; ++c)
     for (int r = 0; r < 3; ++r) cov(r, c) /= n;
-  return linalg_symmetric_eigen(cov, variances, axes);
+  return linalg::symmetric_eigen(cov, variances, axes);
 }
 
 /// Whether the 3xN points lie on a plane: the thinnest principal axis (standard deviation)
 /// is at most `ratio` times the widest. Writes the centroid and the unit plane normal.
 HEATPOSE_COMPILE_ON_USE
-bool solver_is_planar(const double* x, int n, double ratio, Eigen::Vector3d& centroid, Eigen::Vector3d& normal) {
+bool is_planar(const double* x, int n, double ratio, Eigen::Vector3d& centroid, Eigen::Vector3d& normal) {
   normal = Eigen::Vector3d(0, 0, 1);
   if (n < 3) {
-    linalg_set_zero(centroid);
+    linalg::set_zero(centroid);
     return false;
   }
   Eigen::Vector3d ev;
   Eigen::Matrix3d axes;
-  if (!solver_principal_axes(x, n, centroid, ev, axes)) return false;
+  if (!solver::principal_axes(x, n, centroid, ev, axes)) return false;
   normal = axes.col(0);
   return ev(2) > 0 && ev(1) > 1e-14 * ev(2) && ev(0) <= ratio * ratio * ev(2);
 }
@@ -111,10 +112,10 @@ bool solver_is_planar(const double* x, int n, double ratio, Eigen::Vector3d& cen
 ///     R' = (I - 2 v v^T) R (I - 2 n n^T),   t' chosen so the centroid stays put.
 /// The mirror pose is a starting point: refine it before comparing reprojection errors.
 HEATPOSE_COMPILE_ON_USE
-Pose<double> solver_planar_mirror(const Pose<double>& pose, const Eigen::Vector3d& normal_obj,
-                                  const Eigen::Vector3d& centroid_obj) {
-  const Eigen::Vector3d centroid_cam = linalg_affine3(pose.R, centroid_obj.data(), pose.t);
-  const double len = std::sqrt(linalg_dot3(centroid_cam, centroid_cam));
+Pose<double> planar_mirror(const Pose<double>& pose, const Eigen::Vector3d& normal_obj,
+                           const Eigen::Vector3d& centroid_obj) {
+  const Eigen::Vector3d centroid_cam = linalg::affine3(pose.R, centroid_obj.data(), pose.t);
+  const double len = std::sqrt(linalg::dot3(centroid_cam, centroid_cam));
   if (!(len > 0)) return pose;
   Eigen::Matrix3d h, s;  // the two reflections
   for (int c = 0; c < 3; ++c)
@@ -123,8 +124,8 @@ Pose<double> solver_planar_mirror(const Pose<double>& pose, const Eigen::Vector3
       s(r, c) = (r == c ? 1.0 : 0.0) - 2.0 * normal_obj(r) * normal_obj(c);
     }
   Pose<double> out;
-  out.R = linalg_mul(linalg_mul(h, pose.R), s);
-  const Eigen::Vector3d moved = linalg_rotate3(out.R, centroid_obj.data());
+  out.R = linalg::mul(linalg::mul(h, pose.R), s);
+  const Eigen::Vector3d moved = linalg::rotate3(out.R, centroid_obj.data());
   for (int r = 0; r < 3; ++r) out.t(r) = centroid_cam(r) - moved(r);
   return out;
 }
@@ -137,26 +138,26 @@ enum class RigidFitFailure { None, TooFew, Coincident, Collinear, NonPositiveWei
 /// coincidence tolerance (sum w |c|^2). Solvers that know the moments in closed form (EPnP)
 /// call this directly.
 HEATPOSE_COMPILE_ON_USE
-RigidFitFailure solver_rigid_from_moments(const Eigen::Matrix3d& h, const Eigen::Vector3d& cs,
-                                          const Eigen::Vector3d& cd, double var_src, double var_dst, double scale_ref,
-                                          bool with_scale, Pose<double>& out, double* scale_out) {
+RigidFitFailure rigid_from_moments(const Eigen::Matrix3d& h, const Eigen::Vector3d& cs, const Eigen::Vector3d& cd,
+                                   double var_src, double var_dst, double scale_ref, bool with_scale, Pose<double>& out,
+                                   double* scale_out) {
   const double extent = std::max(var_src, var_dst);
   if (!(extent > 1e-24 * std::max(1.0, scale_ref))) return RigidFitFailure::Coincident;
   Eigen::Matrix3d u, v;
   Eigen::Vector3d sv;
-  if (!linalg_svd3(h, u, sv, v)) return RigidFitFailure::Coincident;
+  if (!linalg::svd3(h, u, sv, v)) return RigidFitFailure::Coincident;
   // Rank 2 suffices (planar sets); rank 1 means collinear (rotation about the line is free).
   if (!(sv(1) > 1e-9 * sv(0)) || !(sv(0) > 0)) return RigidFitFailure::Collinear;
   // R = U diag(1, 1, d) V^T, d = sign det(U V^T): the nearest proper rotation.
-  const double d = linalg_det3(linalg_mul_nt(u, v)) < 0 ? -1.0 : 1.0;
+  const double d = linalg::det3(linalg::mul_nt(u, v)) < 0 ? -1.0 : 1.0;
   for (int r = 0; r < 3; ++r) u(r, 2) *= d;
-  out.R = linalg_mul_nt(u, v);
+  out.R = linalg::mul_nt(u, v);
   double s = 1.0;
   if (with_scale) {
     s = (sv(0) + sv(1) + sv(2) * d) / var_src;
     if (!(s > 0) || !std::isfinite(s)) return RigidFitFailure::Coincident;
   }
-  const Eigen::Vector3d rcs = linalg_rotate3(out.R, cs.data());
+  const Eigen::Vector3d rcs = linalg::rotate3(out.R, cs.data());
   for (int r = 0; r < 3; ++r) out.t(r) = cd(r) - s * rcs(r);
   if (scale_out) *scale_out = s;
   return RigidFitFailure::None;
@@ -167,8 +168,8 @@ RigidFitFailure solver_rigid_from_moments(const Eigen::Matrix3d& h, const Eigen:
 /// `src`, `dst`: column-major 3xN double arrays; `indices` (nullable) selects `count`
 /// columns; `weights` (nullable) are indexed by point. Requires 3 non-collinear points.
 HEATPOSE_COMPILE_ON_USE
-RigidFitFailure solver_rigid_fit(const double* src, const double* dst, const double* weights, const int* indices,
-                                 int count, bool with_scale, Pose<double>& out, double* scale_out) {
+RigidFitFailure rigid_fit(const double* src, const double* dst, const double* weights, const int* indices, int count,
+                          bool with_scale, Pose<double>& out, double* scale_out) {
   if (count < 3) return RigidFitFailure::TooFew;
   double wsum = 0;
   Eigen::Vector3d cs, cd;
@@ -205,9 +206,9 @@ RigidFitFailure solver_rigid_fit(const double* src, const double* dst, const dou
     for (int c = 0; c < 3; ++c)
       for (int r = 0; r < 3; ++r) h(r, c) += w * b[r] * a[c];
   }
-  return solver_rigid_from_moments(h, cs, cd, var_src, var_dst,
-                                   std::max(linalg_dot3(cs, cs), linalg_dot3(cd, cd)) * wsum, with_scale, out,
-                                   scale_out);
+  return solver::rigid_from_moments(h, cs, cd, var_src, var_dst,
+                                    std::max(linalg::dot3(cs, cs), linalg::dot3(cd, cd)) * wsum, with_scale, out,
+                                    scale_out);
 }
 
 inline const char* to_string(RigidFitFailure f) {
@@ -221,5 +222,6 @@ inline const char* to_string(RigidFitFailure f) {
   return "unknown";
 }
 
+}  // namespace solver
 }  // namespace detail
 }  // namespace heatpose

@@ -17,13 +17,14 @@
 
 namespace heatpose {
 namespace detail {
+namespace solver {
 
 // Linear algebra only EPnP uses (core/detail/linalg.hpp holds what several modules share).
 
-/// The inverse of the lower-triangular L (from linalg_cholesky); the result is lower
+/// The inverse of the lower-triangular L (from linalg::cholesky); the result is lower
 /// triangular with zeros above the diagonal.
 template <typename Scalar, int N>
-Eigen::Matrix<Scalar, N, N> linalg_lower_inverse(const Eigen::Matrix<Scalar, N, N>& l) {
+Eigen::Matrix<Scalar, N, N> lower_inverse(const Eigen::Matrix<Scalar, N, N>& l) {
   Eigen::Matrix<Scalar, N, N> inv;
   for (int c = 0; c < N; ++c)
     for (int r = 0; r < N; ++r) {
@@ -43,8 +44,8 @@ Eigen::Matrix<Scalar, N, N> linalg_lower_inverse(const Eigen::Matrix<Scalar, N, 
 /// unknowns of columns whose pivot falls below C * eps * |largest pivot| are zero (the rank
 /// rule of Eigen's ColPivHouseholderQR). Returns the numerical rank.
 template <typename Scalar, int R, int C>
-int linalg_least_squares(const Eigen::Matrix<Scalar, R, C>& matrix, const Eigen::Matrix<Scalar, R, 1>& rhs,
-                         Eigen::Matrix<Scalar, C, 1>& x) {
+int least_squares(const Eigen::Matrix<Scalar, R, C>& matrix, const Eigen::Matrix<Scalar, R, 1>& rhs,
+                  Eigen::Matrix<Scalar, C, 1>& x) {
   constexpr int D = R < C ? R : C;
   Scalar a[R][C];
   Scalar b[R];
@@ -145,12 +146,11 @@ struct EpnpInfo {
 /// Sum of squared reprojection errors in normalised units (a large constant per point at or
 /// behind the camera) and the number of points in front.
 HEATPOSE_COMPILE_ON_USE
-double solver_normalized_reprojection(const double* x, const double* uv, int n, const Pose<double>& pose,
-                                      int* in_front_out) {
+double normalized_reprojection(const double* x, const double* uv, int n, const Pose<double>& pose, int* in_front_out) {
   double err = 0;
   int in_front = 0;
   for (int i = 0; i < n; ++i) {
-    const Eigen::Vector3d p = linalg_affine3(pose.R, x + 3 * i, pose.t);
+    const Eigen::Vector3d p = linalg::affine3(pose.R, x + 3 * i, pose.t);
     if (p(2) > 0) {
       ++in_front;
       const double ex = p(0) / p(2) - uv[2 * i], ey = p(1) / p(2) - uv[2 * i + 1];
@@ -198,15 +198,15 @@ struct EpnpMoments {
 };
 
 template <int NCP>
-EpnpMoments<NCP> solver_epnp_moments(const double* x, const double* uv, int n, const EpnpBarycentric<NCP>& bary) {
+EpnpMoments<NCP> epnp_moments(const double* x, const double* uv, int n, const EpnpBarycentric<NCP>& bary) {
   using VecC = Eigen::Matrix<double, NCP, 1>;
   EpnpMoments<NCP> m;
-  linalg_set_zero(m.s1);
-  linalg_set_zero(m.sx);
-  linalg_set_zero(m.sy);
-  linalg_set_zero(m.sr);
-  linalg_set_zero(m.sum_a);
-  linalg_set_zero(m.sum_ax);
+  linalg::set_zero(m.s1);
+  linalg::set_zero(m.sx);
+  linalg::set_zero(m.sy);
+  linalg::set_zero(m.sr);
+  linalg::set_zero(m.sum_a);
+  linalg::set_zero(m.sum_ax);
   for (int i = 0; i < n; ++i) {
     const VecC a = bary(x + 3 * i);
     const double u = uv[2 * i], v = uv[2 * i + 1];
@@ -226,7 +226,7 @@ EpnpMoments<NCP> solver_epnp_moments(const double* x, const double* uv, int n, c
   return m;
 }
 
-/// The null space of M^T M, reduced (the default null-space policy of solver_epnp): for
+/// The null space of M^T M, reduced (the default null-space policy of solver::epnp): for
 /// given depths z of the control points, the x and y parts minimising |M c|^2 are P_x z and
 /// P_y z (P_x = s1^-1 sx, P_y = s1^-1 sy), leaving the Schur complement S = sr - sx P_x -
 /// sy P_y on z. s1 is well conditioned (the barycentric coordinates are whitened per axis),
@@ -240,12 +240,12 @@ struct EpnpReducedNullSpace {
   bool operator()(const EpnpMoments<NCP>& m, Eigen::Matrix<double, 3 * NCP, NCP>& nullv) const {
     using MatC = Eigen::Matrix<double, NCP, NCP>;
     MatC s1_l = m.s1;
-    if (!linalg_cholesky(s1_l)) return false;
+    if (!linalg::cholesky(s1_l)) return false;
     MatC px = m.sx, py = m.sy;
-    linalg_cholesky_solve(s1_l, px);
-    linalg_cholesky_solve(s1_l, py);
-    const MatC sxpx = linalg_mul(m.sx, px), sypy = linalg_mul(m.sy, py);
-    const MatC pxpx = linalg_mul_tn(px, px), pypy = linalg_mul_tn(py, py);
+    linalg::cholesky_solve(s1_l, px);
+    linalg::cholesky_solve(s1_l, py);
+    const MatC sxpx = linalg::mul(m.sx, px), sypy = linalg::mul(m.sy, py);
+    const MatC pxpx = linalg::mul_tn(px, px), pypy = linalg::mul_tn(py, py);
     MatC schur, gram;
     for (int c = 0; c < NCP; ++c)
       for (int r = 0; r < NCP; ++r) {
@@ -254,14 +254,14 @@ struct EpnpReducedNullSpace {
       }
     // S z = lambda G z through G = L L^T: (L^-1 S L^-T) y = lambda y, z = L^-T y. G >= I, so
     // the explicit inverse of its Cholesky factor is well conditioned.
-    if (!linalg_cholesky(gram)) return false;
-    const MatC l_inv = linalg_lower_inverse(gram);
-    const MatC reduced = linalg_mul_nt(linalg_mul(l_inv, schur), l_inv);  // symmetric: the upper triangle is read
+    if (!linalg::cholesky(gram)) return false;
+    const MatC l_inv = lower_inverse(gram);
+    const MatC reduced = linalg::mul_nt(linalg::mul(l_inv, schur), l_inv);  // symmetric: the upper triangle is read
     Eigen::Matrix<double, NCP, 1> values;
     MatC vectors;
-    if (!linalg_symmetric_eigen(reduced, values, vectors)) return false;
-    const MatC zv = linalg_mul_tn(l_inv, vectors);
-    const MatC xv = linalg_mul(px, zv), yv = linalg_mul(py, zv);
+    if (!linalg::symmetric_eigen(reduced, values, vectors)) return false;
+    const MatC zv = linalg::mul_tn(l_inv, vectors);
+    const MatC xv = linalg::mul(px, zv), yv = linalg::mul(py, zv);
     for (int c = 0; c < NCP; ++c)
       for (int j = 0; j < NCP; ++j) {
         nullv(3 * j, c) = xv(j, c);
@@ -287,8 +287,8 @@ struct EpnpDistanceSystem {
 };
 
 template <int NCP>
-EpnpDistanceSystem<NCP> solver_epnp_distance_system(const Eigen::Matrix<double, 3 * NCP, NCP>& nullv,
-                                                    const EpnpBarycentric<NCP>& bary) {
+EpnpDistanceSystem<NCP> epnp_distance_system(const Eigen::Matrix<double, 3 * NCP, NCP>& nullv,
+                                             const EpnpBarycentric<NCP>& bary) {
   using System = EpnpDistanceSystem<NCP>;
   constexpr int NB = System::NB;
   System sys;
@@ -312,7 +312,7 @@ EpnpDistanceSystem<NCP> solver_epnp_distance_system(const Eigen::Matrix<double, 
 /// EPnP's starting betas: the approximations with N = 1, 2, 3 (general model only) and NB
 /// null vectors, each from a least-squares fit of a subset of the products. Returns the count.
 template <int NCP>
-int solver_epnp_beta_candidates(const EpnpDistanceSystem<NCP>& sys, double (&cand)[4][NCP]) {
+int epnp_beta_candidates(const EpnpDistanceSystem<NCP>& sys, double (&cand)[4][NCP]) {
   using System = EpnpDistanceSystem<NCP>;
   constexpr int NB = System::NB, K = System::K;
   // Columns of L for the products (k, m) listed in `pairs`, as the system of one approximation.
@@ -336,7 +336,7 @@ int solver_epnp_beta_candidates(const EpnpDistanceSystem<NCP>& sys, double (&can
     Eigen::Matrix<double, K, 3> l2;
     columns(l2, pairs);
     Eigen::Vector3d sol;
-    linalg_least_squares(l2, sys.rho, sol);
+    least_squares(l2, sys.rho, sol);
     double* b = cand[num_cand++];
     for (int k = 0; k < NB; ++k) b[k] = 0;
     b[0] = std::sqrt(std::abs(sol(0)));
@@ -347,7 +347,7 @@ int solver_epnp_beta_candidates(const EpnpDistanceSystem<NCP>& sys, double (&can
     Eigen::Matrix<double, K, 6> l3;
     columns(l3, pairs);
     Eigen::Matrix<double, 6, 1> sol;
-    linalg_least_squares(l3, sys.rho, sol);
+    least_squares(l3, sys.rho, sol);
     double* b = cand[num_cand++];
     for (int k = 0; k < NB; ++k) b[k] = 0;
     b[0] = std::sqrt(std::abs(sol(0)));
@@ -359,7 +359,7 @@ int solver_epnp_beta_candidates(const EpnpDistanceSystem<NCP>& sys, double (&can
     Eigen::Matrix<double, K, NB> l4;
     columns(l4, pairs);
     Eigen::Matrix<double, NB, 1> sol;
-    linalg_least_squares(l4, sys.rho, sol);
+    least_squares(l4, sys.rho, sol);
     double* b = cand[num_cand++];
     const double b0 = std::sqrt(std::abs(sol(0)));
     b[0] = b0;
@@ -372,7 +372,7 @@ int solver_epnp_beta_candidates(const EpnpDistanceSystem<NCP>& sys, double (&can
 /// beta_m)_{k<=m}; column k of J = dr/dbeta is sum_m (1 + [k == m]) beta_m L_(k,m) (dp/dbeta
 /// is sparse).
 template <int NCP>
-void solver_epnp_refine_betas(const EpnpDistanceSystem<NCP>& sys, double (&beta)[NCP]) {
+void epnp_refine_betas(const EpnpDistanceSystem<NCP>& sys, double (&beta)[NCP]) {
   using System = EpnpDistanceSystem<NCP>;
   constexpr int NB = System::NB, K = System::K;
   for (int it = 0; it < 6; ++it) {
@@ -392,15 +392,15 @@ void solver_epnp_refine_betas(const EpnpDistanceSystem<NCP>& sys, double (&beta)
           if (k != m) jac(r, m) += beta[k] * l;
         }
       }
-    Eigen::Matrix<double, NB, NB> jtj = linalg_mul_tn(jac, jac);
-    if (!linalg_cholesky(jtj)) break;
+    Eigen::Matrix<double, NB, NB> jtj = linalg::mul_tn(jac, jac);
+    if (!linalg::cholesky(jtj)) break;
     Eigen::Matrix<double, NB, 1> step;
     for (int k = 0; k < NB; ++k) {
       double s = 0;
       for (int r = 0; r < K; ++r) s += jac(r, k) * res[r];
       step(k) = s;
     }
-    linalg_cholesky_solve(jtj, step);
+    linalg::cholesky_solve(jtj, step);
     double step2 = 0;
     for (int k = 0; k < NB; ++k) step2 += step(k) * step(k);
     if (!std::isfinite(step2)) break;
@@ -424,7 +424,7 @@ struct EpnpFitMoments {
 };
 
 template <int NCP>
-EpnpFitMoments<NCP> solver_epnp_fit_moments(const EpnpMoments<NCP>& moments, const EpnpBarycentric<NCP>& bary, int n) {
+EpnpFitMoments<NCP> epnp_fit_moments(const EpnpMoments<NCP>& moments, const EpnpBarycentric<NCP>& bary, int n) {
   EpnpFitMoments<NCP> f;
   const double inv_n = 1.0 / n;
   for (int k = 0; k < NCP; ++k) f.mean_a[k] = moments.sum_a(k) * inv_n;
@@ -439,9 +439,9 @@ EpnpFitMoments<NCP> solver_epnp_fit_moments(const EpnpMoments<NCP>& moments, con
 /// in front (the depth of pc_i is affine in X_i: z_i = g . (X_i - c0) + z0), and the rigid
 /// fit of the object points to them in closed form from the moments. False when the fit fails.
 template <int NCP>
-bool solver_epnp_pose_from_betas(const double* x, int n, const double (&beta)[NCP],
-                                 const Eigen::Matrix<double, 3 * NCP, NCP>& nullv, const EpnpBarycentric<NCP>& bary,
-                                 const EpnpFitMoments<NCP>& fit, Pose<double>& pose) {
+bool epnp_pose_from_betas(const double* x, int n, const double (&beta)[NCP],
+                          const Eigen::Matrix<double, 3 * NCP, NCP>& nullv, const EpnpBarycentric<NCP>& bary,
+                          const EpnpFitMoments<NCP>& fit, Pose<double>& pose) {
   Eigen::Matrix<double, 3, NCP> cc;  // column j = sum_k beta_k v_k[j]
   for (int j = 0; j < NCP; ++j)
     for (int r = 0; r < 3; ++r) {
@@ -464,20 +464,20 @@ bool solver_epnp_pose_from_betas(const double* x, int n, const double (&beta)[NC
       for (int j = 0; j < NCP; ++j)
         for (int r = 0; r < 3; ++r) cc(r, j) = -cc(r, j);
   }
-  const Eigen::Matrix3d h = linalg_mul(cc, fit.cross);
+  const Eigen::Matrix3d h = linalg::mul(cc, fit.cross);
   Eigen::Vector3d cd;
   for (int r = 0; r < 3; ++r) {
     double v = 0;
     for (int j = 0; j < NCP; ++j) v += cc(r, j) * fit.mean_a[j];
     cd(r) = v;
   }
-  const Eigen::Matrix<double, 3, NCP> cc_centred = linalg_mul(cc, fit.centred);
+  const Eigen::Matrix<double, 3, NCP> cc_centred = linalg::mul(cc, fit.centred);
   double var_pc = 0;
   for (int j = 0; j < NCP; ++j)
     for (int r = 0; r < 3; ++r) var_pc += cc_centred(r, j) * cc(r, j);
-  return solver_rigid_from_moments(h, x_mean, cd, bary.spread, var_pc,
-                                   std::max(linalg_dot3(x_mean, x_mean), linalg_dot3(cd, cd)) * n, false, pose,
-                                   nullptr) == RigidFitFailure::None &&
+  return solver::rigid_from_moments(h, x_mean, cd, bary.spread, var_pc,
+                                    std::max(linalg::dot3(x_mean, x_mean), linalg::dot3(cd, cd)) * n, false, pose,
+                                    nullptr) == RigidFitFailure::None &&
          pose.is_finite();
 }
 
@@ -488,15 +488,15 @@ bool solver_epnp_pose_from_betas(const double* x, int n, const double (&beta)[NC
 /// system, beta candidates, Gauss-Newton per candidate, pose per distinct beta, the lowest
 /// reprojection error wins.
 template <int NCP, typename NullSpace>
-EpnpFailure solver_epnp_with_control_points(const double* x, const double* uv, int n, const EpnpBarycentric<NCP>& bary,
-                                            const NullSpace& null_space, Pose<double>& out, EpnpInfo* info) {
-  const EpnpMoments<NCP> moments = solver_epnp_moments(x, uv, n, bary);
+EpnpFailure epnp_with_control_points(const double* x, const double* uv, int n, const EpnpBarycentric<NCP>& bary,
+                                     const NullSpace& null_space, Pose<double>& out, EpnpInfo* info) {
+  const EpnpMoments<NCP> moments = solver::epnp_moments(x, uv, n, bary);
   Eigen::Matrix<double, 3 * NCP, NCP> nullv;
   if (!null_space(moments, nullv)) return EpnpFailure::NoSolution;
-  const EpnpDistanceSystem<NCP> sys = solver_epnp_distance_system(nullv, bary);
+  const EpnpDistanceSystem<NCP> sys = solver::epnp_distance_system(nullv, bary);
   double cand[4][NCP];
-  const int num_cand = solver_epnp_beta_candidates(sys, cand);
-  const EpnpFitMoments<NCP> fit = solver_epnp_fit_moments(moments, bary, n);
+  const int num_cand = solver::epnp_beta_candidates(sys, cand);
+  const EpnpFitMoments<NCP> fit = solver::epnp_fit_moments(moments, bary, n);
 
   double best_err = std::numeric_limits<double>::infinity();
   bool any = false;
@@ -510,7 +510,7 @@ EpnpFailure solver_epnp_with_control_points(const double* x, const double* uv, i
       finite = finite && std::isfinite(beta[k]);
     }
     if (!finite) continue;
-    solver_epnp_refine_betas(sys, beta);
+    solver::epnp_refine_betas(sys, beta);
     // Starts that converged to a beta already tried cannot win; skip their rigid fit.
     double beta2 = 0;
     for (int k = 0; k < NCP; ++k) beta2 += beta[k] * beta[k];
@@ -524,9 +524,9 @@ EpnpFailure solver_epnp_with_control_points(const double* x, const double* uv, i
     for (int k = 0; k < NCP; ++k) tried[num_tried][k] = beta[k];
     ++num_tried;
     Pose<double> pose;
-    if (!solver_epnp_pose_from_betas(x, n, beta, nullv, bary, fit, pose)) continue;
+    if (!solver::epnp_pose_from_betas(x, n, beta, nullv, bary, fit, pose)) continue;
     int in_front = 0;
-    const double err = solver_normalized_reprojection(x, uv, n, pose, &in_front);
+    const double err = solver::normalized_reprojection(x, uv, n, pose, &in_front);
     if (2 * in_front <= n) continue;
     if (err < best_err) {
       best_err = err;
@@ -544,8 +544,7 @@ EpnpFailure solver_epnp_with_control_points(const double* x, const double* uv, i
 /// linearisations above only approximate; P3P on the widest triple, disambiguated by all
 /// points, is exact there. Replaces `out` when it reprojects better.
 HEATPOSE_COMPILE_ON_USE
-bool solver_epnp_small_n_p3p(const double* x, const double* uv, int n, Pose<double>& out, bool have_out,
-                             EpnpInfo* info) {
+bool epnp_small_n_p3p(const double* x, const double* uv, int n, Pose<double>& out, bool have_out, EpnpInfo* info) {
   double best_area = -1;
   int best[3] = {0, 1, 2};
   for (int a = 0; a < n; ++a)
@@ -556,8 +555,8 @@ bool solver_epnp_small_n_p3p(const double* x, const double* uv, int n, Pose<doub
           ab(r) = x[3 * b + r] - x[3 * a + r];
           ac(r) = x[3 * c + r] - x[3 * a + r];
         }
-        const Eigen::Vector3d nrm = linalg_cross(ab, ac);
-        const double area = linalg_dot3(nrm, nrm);
+        const Eigen::Vector3d nrm = linalg::cross(ab, ac);
+        const double area = linalg::dot3(nrm, nrm);
         if (area > best_area) {
           best_area = area;
           best[0] = a;
@@ -572,12 +571,12 @@ bool solver_epnp_small_n_p3p(const double* x, const double* uv, int n, Pose<doub
     ys[k] = Eigen::Vector3d(u / len, v / len, 1.0 / len);
   }
   Pose<double> poses[4];
-  const int m = solver_p3p_lambda_twist(xs, ys, poses);
+  const int m = solver::p3p_lambda_twist(xs, ys, poses);
   double best_err =
-      have_out ? solver_normalized_reprojection(x, uv, n, out, nullptr) : std::numeric_limits<double>::infinity();
+      have_out ? solver::normalized_reprojection(x, uv, n, out, nullptr) : std::numeric_limits<double>::infinity();
   for (int k = 0; k < m; ++k) {
     int in_front = 0;
-    const double err = solver_normalized_reprojection(x, uv, n, poses[k], &in_front);
+    const double err = solver::normalized_reprojection(x, uv, n, poses[k], &in_front);
     if (2 * in_front > n && err < best_err) {
       best_err = err;
       out = poses[k];
@@ -594,13 +593,13 @@ bool solver_epnp_small_n_p3p(const double* x, const double* uv, int n, Pose<doub
 /// `null_space`: how the null space of M^T M is found (EpnpReducedNullSpace, or the tests'
 /// published full eigen-decomposition).
 template <typename NullSpace = EpnpReducedNullSpace>
-EpnpFailure solver_epnp(const double* x, const double* uv, int n, double planar_ratio, Pose<double>& out,
-                        EpnpInfo* info = nullptr, const NullSpace& null_space = NullSpace()) {
+EpnpFailure epnp(const double* x, const double* uv, int n, double planar_ratio, Pose<double>& out,
+                 EpnpInfo* info = nullptr, const NullSpace& null_space = NullSpace()) {
   if (n < 4) return EpnpFailure::TooFew;
   Eigen::Vector3d c0, ev;  // centroid; principal variances, ascending
   Eigen::Matrix3d axes;
-  if (!solver_principal_axes(x, n, c0, ev, axes)) return EpnpFailure::Coincident;
-  if (!(ev(2) > 1e-24 * std::max(1.0, linalg_dot3(c0, c0)))) return EpnpFailure::Coincident;
+  if (!solver::principal_axes(x, n, c0, ev, axes)) return EpnpFailure::Coincident;
+  if (!(ev(2) > 1e-24 * std::max(1.0, linalg::dot3(c0, c0)))) return EpnpFailure::Coincident;
   if (!(ev(1) > 1e-14 * ev(2))) return EpnpFailure::Collinear;
   const bool planar = ev(0) <= planar_ratio * planar_ratio * ev(2);
   if (info) {
@@ -626,14 +625,15 @@ EpnpFailure solver_epnp(const double* x, const double* uv, int n, double planar_
   if (!planar) {
     EpnpBarycentric<4> bary;
     control_points(bary);
-    const EpnpFailure f = solver_epnp_with_control_points<4>(x, uv, n, bary, null_space, out, info);
+    const EpnpFailure f = solver::epnp_with_control_points<4>(x, uv, n, bary, null_space, out, info);
     if (n > 5) return f;
-    return solver_epnp_small_n_p3p(x, uv, n, out, f == EpnpFailure::None, info) ? EpnpFailure::None : f;
+    return solver::epnp_small_n_p3p(x, uv, n, out, f == EpnpFailure::None, info) ? EpnpFailure::None : f;
   }
   EpnpBarycentric<3> bary;
   control_points(bary);
-  return solver_epnp_with_control_points<3>(x, uv, n, bary, null_space, out, info);
+  return solver::epnp_with_control_points<3>(x, uv, n, bary, null_space, out, info);
 }
 
+}  // namespace solver
 }  // namespace detail
 }  // namespace heatpose

@@ -16,10 +16,11 @@
 
 namespace heatpose {
 namespace detail {
+namespace solver {
 
 // Linear algebra only P3P uses (core/detail/linalg.hpp holds what several modules share).
 
-/// The closed-form counterpart of linalg_symmetric_eigen for 3x3 (upper triangle read):
+/// The closed-form counterpart of linalg::symmetric_eigen for 3x3 (upper triangle read):
 /// ascending eigenvalues from the trigonometric solution of the characteristic cubic of the
 /// shifted and scaled matrix B = (A - tr(A)/3 I) / max|A_ij - ...|, and eigenvectors as
 /// kernels of B - lambda I (the largest cross product of two of its rows). The most isolated
@@ -28,8 +29,8 @@ namespace detail {
 /// accurate to ~eps |A| (not relatively for tiny eigenvalues: use Jacobi where that matters).
 /// Returns false for non-finite input.
 template <typename Scalar>
-bool linalg_symmetric_eigen3_direct(const Eigen::Matrix<Scalar, 3, 3>& matrix, Eigen::Matrix<Scalar, 3, 1>& values,
-                                    Eigen::Matrix<Scalar, 3, 3>& vectors) {
+bool symmetric_eigen3_direct(const Eigen::Matrix<Scalar, 3, 3>& matrix, Eigen::Matrix<Scalar, 3, 1>& values,
+                             Eigen::Matrix<Scalar, 3, 3>& vectors) {
   Scalar b[3][3];
   for (int r = 0; r < 3; ++r)
     for (int c = r; c < 3; ++c) b[r][c] = b[c][r] = matrix(r, c);
@@ -69,7 +70,7 @@ bool linalg_symmetric_eigen3_direct(const Eigen::Matrix<Scalar, 3, 3>& matrix, E
   if (root[2] - root[0] <= eps) return true;  // B = lambda I to working precision
   // Unit kernel of m (rank 2): the longest cross product of two rows.
   auto kernel = [](const Scalar(&m)[3][3], Scalar(&out)[3]) {
-    const Scalar n = std::sqrt(linalg_longest_row_cross(m, out));
+    const Scalar n = std::sqrt(linalg::longest_row_cross(m, out));
     if (!(n > Scalar(0))) return false;
     for (int r = 0; r < 3; ++r) out[r] /= n;
     return true;
@@ -118,7 +119,7 @@ bool linalg_symmetric_eigen3_direct(const Eigen::Matrix<Scalar, 3, 3>& matrix, E
 /// the largest of trace and diagonal): restores orthonormality of an almost-rotation at a
 /// fraction of an SVD's cost. The caller rules out matrices far from SO(3).
 template <typename Scalar>
-Eigen::Matrix<Scalar, 3, 3> linalg_rotation_via_quaternion(const Eigen::Matrix<Scalar, 3, 3>& m) {
+Eigen::Matrix<Scalar, 3, 3> rotation_via_quaternion(const Eigen::Matrix<Scalar, 3, 3>& m) {
   const Scalar tr = m(0, 0) + m(1, 1) + m(2, 2);
   Scalar w, x, y, z;
   if (tr > m(0, 0) && tr > m(1, 1) && tr > m(2, 2)) {
@@ -152,7 +153,7 @@ Eigen::Matrix<Scalar, 3, 3> linalg_rotation_via_quaternion(const Eigen::Matrix<S
 /// m^-1 by cofactors: the rows of the inverse are (c1 x c2, c2 x c0, c0 x c1) / det for the
 /// columns c_i of m. The caller rules out a (near-)singular m.
 template <typename Scalar>
-Eigen::Matrix<Scalar, 3, 3> linalg_inverse3(const Eigen::Matrix<Scalar, 3, 3>& m) {
+Eigen::Matrix<Scalar, 3, 3> inverse3(const Eigen::Matrix<Scalar, 3, 3>& m) {
   Eigen::Matrix<Scalar, 3, 3> inv;
   for (int r = 0; r < 3; ++r) {
     const int a = (r + 1) % 3, b = (r + 2) % 3;  // row r of the inverse: c_a x c_b
@@ -166,7 +167,7 @@ Eigen::Matrix<Scalar, 3, 3> linalg_inverse3(const Eigen::Matrix<Scalar, 3, 3>& m
 
 /// Gauss-Newton on the three depth equations (see the file comment).
 HEATPOSE_COMPILE_ON_USE
-void solver_p3p_refine_depths(double l[3], double a12, double a13, double a23, double b12, double b13, double b23) {
+void p3p_refine_depths(double l[3], double a12, double a13, double a23, double b12, double b13, double b23) {
   for (int it = 0; it < 5; ++it) {
     const double r1 = l[0] * l[0] + l[1] * l[1] + b12 * l[0] * l[1] - a12;
     const double r2 = l[0] * l[0] + l[2] * l[2] + b13 * l[0] * l[2] - a13;
@@ -176,10 +177,10 @@ void solver_p3p_refine_depths(double l[3], double a12, double a13, double a23, d
     j(0, 0) = 2 * l[0] + b12 * l[1], j(0, 1) = 2 * l[1] + b12 * l[0], j(0, 2) = 0;
     j(1, 0) = 2 * l[0] + b13 * l[2], j(1, 1) = 0, j(1, 2) = 2 * l[2] + b13 * l[0];
     j(2, 0) = 0, j(2, 1) = 2 * l[1] + b23 * l[2], j(2, 2) = 2 * l[2] + b23 * l[1];
-    const double det = linalg_det3(j);
+    const double det = linalg::det3(j);
     if (!(std::abs(det) > 1e-300)) break;
     const Eigen::Vector3d res(r1, r2, r3);
-    const Eigen::Vector3d step = linalg_mul(linalg_inverse3(j), res);
+    const Eigen::Vector3d step = linalg::mul(inverse3(j), res);
     if (!(std::isfinite(step(0)) && std::isfinite(step(1)) && std::isfinite(step(2)))) break;
     for (int k = 0; k < 3; ++k) l[k] -= step(k);
   }
@@ -188,20 +189,20 @@ void solver_p3p_refine_depths(double l[3], double a12, double a13, double a23, d
 /// Lambda Twist on three object points x[i] and unit bearings y[i] (double, camera frame).
 /// Writes up to 4 poses; returns how many.
 HEATPOSE_COMPILE_ON_USE
-int solver_p3p_lambda_twist(const Eigen::Vector3d x[3], const Eigen::Vector3d y[3], Pose<double> out[4]) {
-  const double b12 = -2.0 * linalg_dot3(y[0], y[1]);
-  const double b13 = -2.0 * linalg_dot3(y[0], y[2]);
-  const double b23 = -2.0 * linalg_dot3(y[1], y[2]);
+int p3p_lambda_twist(const Eigen::Vector3d x[3], const Eigen::Vector3d y[3], Pose<double> out[4]) {
+  const double b12 = -2.0 * linalg::dot3(y[0], y[1]);
+  const double b13 = -2.0 * linalg::dot3(y[0], y[2]);
+  const double b23 = -2.0 * linalg::dot3(y[1], y[2]);
   Eigen::Vector3d d12, d13, d23;
   for (int r = 0; r < 3; ++r) {
     d12(r) = x[0](r) - x[1](r);
     d13(r) = x[0](r) - x[2](r);
     d23(r) = x[1](r) - x[2](r);
   }
-  const Eigen::Vector3d n = linalg_cross(d12, d13);
-  const double a12 = linalg_dot3(d12, d12), a13 = linalg_dot3(d13, d13), a23 = linalg_dot3(d23, d23);
+  const Eigen::Vector3d n = linalg::cross(d12, d13);
+  const double a12 = linalg::dot3(d12, d12), a13 = linalg::dot3(d13, d13), a23 = linalg::dot3(d23, d23);
   const double extent = std::max(a12, std::max(a13, a23));
-  if (!(extent > 0) || !(linalg_dot3(n, n) > 1e-20 * extent * extent)) return 0;  // coincident / collinear
+  if (!(extent > 0) || !(linalg::dot3(n, n) > 1e-20 * extent * extent)) return 0;  // coincident / collinear
 
   // D1 - g D2 = P + g Q with D1 = a23 M12 - a12 M23, D2 = a23 M13 - a13 M23, where
   // lambda^T Mij lambda = lambda_i^2 + lambda_j^2 + bij lambda_i lambda_j.
@@ -216,19 +217,19 @@ int solver_p3p_lambda_twist(const Eigen::Vector3d x[3], const Eigen::Vector3d y[
   auto det_cols = [](const Eigen::Matrix3d& c0, const Eigen::Matrix3d& c1, const Eigen::Matrix3d& c2) {
     Eigen::Matrix3d m;
     for (int r = 0; r < 3; ++r) m(r, 0) = c0(r, 0), m(r, 1) = c1(r, 1), m(r, 2) = c2(r, 2);
-    return linalg_det3(m);
+    return linalg::det3(m);
   };
-  const double k3 = linalg_det3(q), k0 = linalg_det3(p);
+  const double k3 = linalg::det3(q), k0 = linalg::det3(p);
   const double k1 = det_cols(q, p, p) + det_cols(p, q, p) + det_cols(p, p, q);
   const double k2 = det_cols(p, q, q) + det_cols(q, p, q) + det_cols(q, q, p);
   double roots[3];
   int num_roots = 0;
   if (std::abs(k3) >= 1e-12 * (std::abs(k0) + std::abs(k1) + std::abs(k2))) {
-    num_roots = solver_cubic_roots(k2 / k3, k1 / k3, k0 / k3, roots);
+    num_roots = solver::cubic_roots(k2 / k3, k1 / k3, k0 / k3, roots);
   } else if (std::abs(k0) > 0) {
     // Leading coefficient vanishes: solve for 1/g instead.
     double inv[3];
-    const int m = solver_cubic_roots(k1 / k0, k2 / k0, k3 / k0, inv);
+    const int m = solver::cubic_roots(k1 / k0, k2 / k0, k3 / k0, inv);
     for (int i = 0; i < m; ++i)
       if (std::abs(inv[i]) > 1e-300) roots[num_roots++] = 1.0 / inv[i];
   }
@@ -246,7 +247,7 @@ int solver_p3p_lambda_twist(const Eigen::Vector3d x[3], const Eigen::Vector3d y[
     // Closed form: RANSAC calls this for every P3P sample (Jacobi is ~30% slower there).
     Eigen::Vector3d ev;
     Eigen::Matrix3d vecs;
-    if (!linalg_symmetric_eigen3_direct(d0, ev, vecs)) continue;
+    if (!symmetric_eigen3_direct(d0, ev, vecs)) continue;
     // The eigenvalue closest to zero is the pencil's null direction; the other two must have
     // opposite signs for the degenerate conic to be two real planes.
     int zero = 0;
@@ -301,11 +302,11 @@ int solver_p3p_lambda_twist(const Eigen::Vector3d x[3], const Eigen::Vector3d y[
 
   Eigen::Matrix3d xm;
   for (int r = 0; r < 3; ++r) xm(r, 0) = d12(r), xm(r, 1) = d13(r), xm(r, 2) = n(r);
-  const Eigen::Matrix3d x_inv = linalg_inverse3(xm);
+  const Eigen::Matrix3d x_inv = inverse3(xm);
   int count = 0;
   for (int k = 0; k < num_depths; ++k) {
     double l[3] = {depths[k][0], depths[k][1], depths[k][2]};
-    solver_p3p_refine_depths(l, a12, a13, a23, b12, b13, b23);
+    solver::p3p_refine_depths(l, a12, a13, a23, b12, b13, b23);
     if (!(l[0] > 0 && l[1] > 0 && l[2] > 0) || !(std::isfinite(l[0]) && std::isfinite(l[1]) && std::isfinite(l[2])))
       continue;
     Eigen::Vector3d p1, e12, e13;
@@ -314,13 +315,13 @@ int solver_p3p_lambda_twist(const Eigen::Vector3d x[3], const Eigen::Vector3d y[
       e12(i) = p1(i) - l[1] * y[1](i);
       e13(i) = p1(i) - l[2] * y[2](i);
     }
-    const Eigen::Vector3d e3 = linalg_cross(e12, e13);
+    const Eigen::Vector3d e3 = linalg::cross(e12, e13);
     Eigen::Matrix3d ym;
     for (int i = 0; i < 3; ++i) ym(i, 0) = e12(i), ym(i, 1) = e13(i), ym(i, 2) = e3(i);
-    const Eigen::Matrix3d r = linalg_mul(ym, x_inv);
+    const Eigen::Matrix3d r = linalg::mul(ym, x_inv);
     // With the depths polished the triangle map is a rotation up to round-off; a unit
     // quaternion restores orthonormality cheaply. Far-off maps are not solutions.
-    const Eigen::Matrix3d rtr = linalg_mul_tn(r, r);
+    const Eigen::Matrix3d rtr = linalg::mul_tn(r, r);
     double off = 0;
     bool finite = true;
     for (int c = 0; c < 3; ++c)
@@ -329,13 +330,14 @@ int solver_p3p_lambda_twist(const Eigen::Vector3d x[3], const Eigen::Vector3d y[
         off = std::max(off, std::abs(rtr(i, c) - (i == c ? 1.0 : 0.0)));
       }
     if (!finite || !(off <= 1e-3)) continue;
-    out[count].R = linalg_rotation_via_quaternion(r);
-    const Eigen::Vector3d rx = linalg_rotate3(out[count].R, x[0].data());
+    out[count].R = rotation_via_quaternion(r);
+    const Eigen::Vector3d rx = linalg::rotate3(out[count].R, x[0].data());
     for (int i = 0; i < 3; ++i) out[count].t(i) = p1(i) - rx(i);
     ++count;
   }
   return count;
 }
 
+}  // namespace solver
 }  // namespace detail
 }  // namespace heatpose
