@@ -120,6 +120,12 @@ TEST_CASE("solve_rigid_ransac: 3D-3D with outliers, determinism, failure", "[rig
   const auto fail = solve_rigid_ransac(a, b, opt);
   CHECK_FALSE(fail);
   CHECK(fail.error().code == ErrorCode::NoConsensus);
+  // The message counts the inliers of the best transform against all points and the limit.
+  const std::string expected_tail = " inliers of 10 at 1.000000 (model units), fewer than the 6 required";
+  CHECK(fail.error().message.rfind("solve_rigid_ransac: best transform has ", 0) == 0);
+  CHECK(fail.error().message.find(expected_tail) != std::string::npos);
+  CHECK(fail.num_inliers < 6);
+  CHECK(fail.inliers.count() == fail.num_inliers);
   CHECK_FALSE(solve_rigid_ransac(a.leftCols(3), b.leftCols(3)));
   // Options out of range are InvalidArgument naming the option, in every build.
   RigidRansacOptions<double> bad;

@@ -143,18 +143,12 @@ class CropTransform {
   template <typename Derived>
   Matrix2X image_to_crop(const Eigen::MatrixBase<Derived>& p_img) const {
     HEATPOSE_ASSERT(p_img.rows() == 2, "CropTransform::image_to_crop: points must be 2xN");
-    Matrix2X out(2, p_img.cols());
-    for (Eigen::Index i = 0; i < p_img.cols(); ++i)
-      out.col(i) = image_to_crop(Vector2(p_img.col(i).template cast<Scalar>()));
-    return out;
+    return map_columns(p_img, [this](const Vector2& p) { return image_to_crop(p); });
   }
   template <typename Derived>
   Matrix2X crop_to_image(const Eigen::MatrixBase<Derived>& p_crop) const {
     HEATPOSE_ASSERT(p_crop.rows() == 2, "CropTransform::crop_to_image: points must be 2xN");
-    Matrix2X out(2, p_crop.cols());
-    for (Eigen::Index i = 0; i < p_crop.cols(); ++i)
-      out.col(i) = crop_to_image(Vector2(p_crop.col(i).template cast<Scalar>()));
-    return out;
+    return map_columns(p_crop, [this](const Vector2& p) { return crop_to_image(p); });
   }
 
   /// A 2x2 covariance of a crop-px position, expressed in image px: J C J^T, J = diag(1/sx, 1/sy).
@@ -181,6 +175,14 @@ class CropTransform {
   }
 
  private:
+  /// f applied to each column of the 2xN `points`, cast to Scalar.
+  template <typename Derived, typename F>
+  static Matrix2X map_columns(const Eigen::MatrixBase<Derived>& points, const F& f) {
+    Matrix2X out(2, points.cols());
+    for (Eigen::Index i = 0; i < points.cols(); ++i) out.col(i) = f(Vector2(points.col(i).template cast<Scalar>()));
+    return out;
+  }
+
   Scalar left_ = Scalar(-0.5);
   Scalar top_ = Scalar(-0.5);
   Scalar sx_ = 1;

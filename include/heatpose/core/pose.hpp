@@ -24,6 +24,7 @@ namespace heatpose {
 template <typename Scalar>
 struct Pose {
   static_assert(std::is_floating_point<Scalar>::value, "Pose<Scalar>: Scalar must be float or double");
+  using scalar_type = Scalar;
   using Matrix3 = Eigen::Matrix<Scalar, 3, 3>;
   using Vector3 = Eigen::Matrix<Scalar, 3, 1>;
   using Matrix4 = Eigen::Matrix<Scalar, 4, 4>;

@@ -618,13 +618,7 @@ DecodedKeypoint<Scalar> decode_one(const Plane<T>& plane, const HeatmapGrid<Scal
 template <typename Scalar>
 Status check_decode_args(const HeatmapGrid<Scalar>& codec, const DecodeOptions<Scalar>& options, TensorIndex height,
                          TensorIndex width) {
-  Status status = codec.validate();
-  if (!status) return status;
-  if (height != codec.heatmap_height || width != codec.heatmap_width)
-    return Status(ErrorCode::InvalidArgument, "decode_heatmaps: heatmaps are " + std::to_string(height) + "x" +
-                                                  std::to_string(width) + " but the codec expects " +
-                                                  std::to_string(codec.heatmap_height) + "x" +
-                                                  std::to_string(codec.heatmap_width));
+  if (Status status = codec.check_maps(height, width, "decode_heatmaps", "heatmaps"); !status) return status;
   return options.validate("decode_heatmaps");
 }
 

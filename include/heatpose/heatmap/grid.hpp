@@ -25,6 +25,7 @@
 #pragma once
 
 #include <cmath>
+#include <cstddef>
 #include <string>
 #include <type_traits>
 
@@ -71,6 +72,18 @@ struct HeatmapGrid {
       return Status(ErrorCode::InvalidArgument, "HeatmapCodec: sigma must be finite and > 0");
     if (!(std::isfinite(truncation) && truncation > 0))
       return Status(ErrorCode::InvalidArgument, "HeatmapCodec: truncation must be finite and > 0");
+    return Status::ok();
+  }
+
+  /// validate(), then maps of `height` x `width` must be this grid's heatmap: InvalidArgument
+  /// "<who>: <what> are HxW but the codec expects hxw" otherwise.
+  Status check_maps(std::ptrdiff_t height, std::ptrdiff_t width, const char* who, const char* what) const {
+    if (Status status = validate(); !status) return status;
+    if (height != heatmap_height || width != heatmap_width)
+      return Status(ErrorCode::InvalidArgument, std::string(who) + ": " + what + " are " + std::to_string(height) +
+                                                    "x" + std::to_string(width) + " but the codec expects " +
+                                                    std::to_string(heatmap_height) + "x" +
+                                                    std::to_string(heatmap_width));
     return Status::ok();
   }
 

@@ -128,18 +128,6 @@ Scalar render_one(float* map, TensorIndex height, TensorIndex width, TensorIndex
   return static_cast<Scalar>(max_x * max_y);
 }
 
-template <typename Scalar>
-Status check_render_args(const HeatmapGrid<Scalar>& codec, TensorIndex height, TensorIndex width) {
-  Status status = codec.validate();
-  if (!status) return status;
-  if (height != codec.heatmap_height || width != codec.heatmap_width)
-    return Status(ErrorCode::InvalidArgument, "render_heatmaps: output is " + std::to_string(height) + "x" +
-                                                  std::to_string(width) + " but the codec's heatmap is " +
-                                                  std::to_string(codec.heatmap_height) + "x" +
-                                                  std::to_string(codec.heatmap_width));
-  return Status::ok();
-}
-
 /// Renders keypoint columns [first, first + K) into the [K, H, W] view.
 template <typename Scalar, typename Derived>
 void render_maps(const HeatmapGrid<Scalar>& codec, const Eigen::MatrixBase<Derived>& keypoints_crop, Eigen::Index first,
@@ -207,7 +195,7 @@ Status render_heatmaps(const HeatmapGrid<Scalar>& codec, const Eigen::MatrixBase
   static_assert(Rank == 3 || Rank == 4, "render_heatmaps: heatmaps are [K, H, W] or [N, K, H, W]");
   Status status = validate_view(out, "render_heatmaps: output");
   if (!status) return status;
-  status = detail::heatmap::check_render_args(codec, out.extent(Rank - 2), out.extent(Rank - 1));
+  status = codec.check_maps(out.extent(Rank - 2), out.extent(Rank - 1), "render_heatmaps", "output maps");
   if (!status) return status;
   const TensorIndex images = Rank == 4 ? out.extent(0) : 1, per_image = out.extent(Rank - 3);
   if (keypoints_crop.rows() != 2 || static_cast<TensorIndex>(keypoints_crop.cols()) != images * per_image)

@@ -64,10 +64,9 @@ Expected<Mesh<Scalar>> read_ply_from_buffer(const char* data, std::size_t size, 
 /// Reads a PLY file (see the file comment for what is supported).
 template <typename Scalar = double>
 Expected<Mesh<Scalar>> read_ply(const std::string& path, const MeshReadOptions& options = MeshReadOptions()) {
-  detail::FileBytes bytes;
-  const Status status = detail::read_file_bytes(path, bytes);
-  if (!status) return status.error();
-  return read_ply_from_buffer<Scalar>(bytes.data.get(), bytes.size, path, options);
+  return detail::read_and_parse(path, [&options](const char* data, std::size_t size, const std::string& name) {
+    return read_ply_from_buffer<Scalar>(data, size, name, options);
+  });
 }
 
 namespace detail {

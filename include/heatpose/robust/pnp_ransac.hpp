@@ -163,25 +163,14 @@ PnpRansacResult<Scalar> pnp_ransac_solve(const Eigen::MatrixBase<D3>& points, co
   const RansacResult<Pose<double>> best = ransac_scored(est, options.ransac, threshold, checked_terms.weights);
   result.iterations = best.iterations;
   result.local_optimizations = best.lo_runs;
-  if (!best.found)
-    return result.fail(Status(ErrorCode::NoConsensus, "solve_pnp_ransac: no sample gave a pose in " +
-                                                          std::to_string(best.iterations) +
-                                                          " iterations (degenerate or collinear points?)"));
-  // Flags for the pose actually returned.
-  const InlierStats stats = ransac_inliers(est, best.model, threshold, result.inliers);
+  const int min_inliers = options.ransac.min_inliers > 0 ? options.ransac.min_inliers : m + 1;
+  InlierStats stats;
+  const Status accepted = ransac_accept(est, best, threshold, min_inliers,
+                                        {"solve_pnp_ransac", "pose", "px", "degenerate or collinear points?"},
+                                        result.pose, result.inliers, stats);
   result.num_inliers = stats.count;
   result.inlier_rms_px = static_cast<Scalar>(stats.rms);
-  result.pose = best.model.template cast<Scalar>();
-  if (!result.pose.is_finite()) {  // checked after the cast: a double pose can overflow float
-    result.pose = Pose<Scalar>();
-    return result.fail(Status(ErrorCode::NoConsensus, "solve_pnp_ransac: no finite pose"));
-  }
-  const int min_inliers = options.ransac.min_inliers > 0 ? options.ransac.min_inliers : m + 1;
-  if (stats.count < min_inliers)
-    return result.fail(Status(ErrorCode::NoConsensus, "solve_pnp_ransac: best pose has " + std::to_string(stats.count) +
-                                                          " inliers of " + std::to_string(n) + " at " +
-                                                          std::to_string(threshold) + " px, fewer than the " +
-                                                          std::to_string(min_inliers) + " required"));
+  if (!accepted) return result.fail(accepted);
   result.status = Status::ok();
   return result;
 }

@@ -348,6 +348,40 @@ InlierStats ransac_inliers(const Estimator& est, const typename Estimator::Model
   return stats;
 }
 
+/// How a robust entry point names itself in ransac_accept's messages.
+struct RansacNames {
+  const char* who;   ///< the call, e.g. "solve_pnp_ransac"
+  const char* what;  ///< its model, e.g. "pose"
+  const char* unit;  ///< the threshold's unit, e.g. "px"
+  const char* hint;  ///< why no sample may give a model, e.g. "collinear points?"
+};
+
+/// The common end of a robust entry point, for a model with `cast<Scalar>()` and
+/// `is_finite()` (a Pose): the inlier flags of `best.model` at `threshold` into `inliers`, their
+/// count and RMS into `stats`, the model cast into `out`. NoConsensus naming the call when no
+/// sample gave a model, when the cast model is not finite (`out` is then reset: a double
+/// model can overflow float), or when fewer than `min_inliers` data are inliers.
+template <typename Estimator, typename Out, typename Mask>
+Status ransac_accept(const Estimator& est, const RansacResult<typename Estimator::Model>& best, double threshold,
+                     int min_inliers, const RansacNames& names, Out& out, Mask& inliers, InlierStats& stats) {
+  const std::string who = names.who;
+  if (!best.found)
+    return Status(ErrorCode::NoConsensus, who + ": no sample gave a " + names.what + " in " +
+                                              std::to_string(best.iterations) + " iterations (" + names.hint + ")");
+  stats = ransac_inliers(est, best.model, threshold, inliers);
+  out = best.model.template cast<typename Out::scalar_type>();
+  if (!out.is_finite()) {
+    out = Out();
+    return Status(ErrorCode::NoConsensus, who + ": no finite " + names.what + " in the requested precision");
+  }
+  if (stats.count < min_inliers)
+    return Status(ErrorCode::NoConsensus, who + ": best " + names.what + " has " + std::to_string(stats.count) +
+                                              " inliers of " + std::to_string(est.num_data()) + " at " +
+                                              std::to_string(threshold) + " " + names.unit + ", fewer than the " +
+                                              std::to_string(min_inliers) + " required");
+  return Status::ok();
+}
+
 /// ransac() as every robust entry point runs it: PROSAC in the order of the per-datum
 /// `scores` (num_data() values, e.g. heatmap peaks) unless options.sampling is Uniform;
 /// uniform sampling when `scores` is null.

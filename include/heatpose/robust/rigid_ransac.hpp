@@ -97,24 +97,15 @@ RigidRansacResult<Scalar> solve_rigid_ransac(const Eigen::MatrixBase<DS>& points
   const double threshold = static_cast<double>(options.threshold);
   const RansacResult<Pose<double>> best = ransac_scored(est, options.ransac, threshold, est.weights);
   result.iterations = best.iterations;
-  if (!best.found)
-    return result.fail(Status(ErrorCode::NoConsensus, "solve_rigid_ransac: no sample gave a transform in " +
-                                                          std::to_string(best.iterations) +
-                                                          " iterations (coincident or collinear points?)"));
-  const InlierStats stats = ransac_inliers(est, best.model, threshold, result.inliers);
-  result.pose = best.model.template cast<Scalar>();
-  if (!result.pose.is_finite()) {
-    result.pose = Pose<Scalar>();
-    return result.fail(
-        Status(ErrorCode::NoConsensus, "solve_rigid_ransac: no finite transform in the requested precision"));
-  }
+  const int min_inliers = options.ransac.min_inliers > 0 ? options.ransac.min_inliers : 4;
+  InlierStats stats;
+  const Status accepted =
+      ransac_accept(est, best, threshold, min_inliers,
+                    {"solve_rigid_ransac", "transform", "(model units)", "coincident or collinear points?"},
+                    result.pose, result.inliers, stats);
   result.num_inliers = stats.count;
   result.inlier_rms = static_cast<Scalar>(stats.rms);
-  const int min_inliers = options.ransac.min_inliers > 0 ? options.ransac.min_inliers : 4;
-  if (stats.count < min_inliers)
-    return result.fail(Status(ErrorCode::NoConsensus, "solve_rigid_ransac: best transform has " +
-                                                          std::to_string(stats.count) + " inliers, fewer than the " +
-                                                          std::to_string(min_inliers) + " required"));
+  if (!accepted) return result.fail(accepted);
   result.status = Status::ok();
   return result;
 }

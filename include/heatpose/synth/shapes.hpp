@@ -35,6 +35,20 @@ struct MeshBuilder {
     faces.emplace_back(a, b, c);
     faces.emplace_back(a, c, d);
   }
+  /// Two triangles per cell of a grid of vertex indices idx[r * cols + c]: rows r in
+  /// [0, rows] (or [0, rows) wrapping around with `wrap_rows`), columns always wrapping.
+  /// Each cell is quad(r c, r+1 c, r+1 c+1, r c+1), or its reverse winding with `flip`.
+  void grid(const std::vector<int>& idx, int rows, int cols, bool wrap_rows, bool flip) {
+    const auto at = [&](int r, int c) { return idx[static_cast<std::size_t>(r * cols + c)]; };
+    for (int r = 0; r < rows; ++r)
+      for (int c = 0; c < cols; ++c) {
+        const int r1 = wrap_rows ? (r + 1) % rows : r + 1, c1 = (c + 1) % cols;
+        if (flip)
+          quad(at(r, c), at(r, c1), at(r1, c1), at(r1, c));
+        else
+          quad(at(r, c), at(r1, c), at(r1, c1), at(r, c1));
+      }
+  }
   /// Merges vertices with identical coordinates (shared edges of separately built patches).
   Mesh<Scalar> build() const {
     std::map<std::tuple<Scalar, Scalar, Scalar>, int> index;
@@ -128,12 +142,7 @@ Mesh<Scalar> uv_sphere(Scalar radius, int segments = 32, int rings = 16) {
                                                       static_cast<Scalar>(radius * ct))));
     }
   }
-  for (int r = 0; r < rings; ++r)
-    for (int s = 0; s < segments; ++s) {
-      const int s1 = (s + 1) % segments;
-      b.quad(idx[static_cast<std::size_t>(r * segments + s)], idx[static_cast<std::size_t>((r + 1) * segments + s)],
-             idx[static_cast<std::size_t>((r + 1) * segments + s1)], idx[static_cast<std::size_t>(r * segments + s1)]);
-    }
+  b.grid(idx, rings, segments, false, false);
   return b.build();
 }
 
@@ -153,13 +162,7 @@ Mesh<Scalar> cylinder(Scalar radius, Scalar height, int segments = 32, int stack
                                                       static_cast<Scalar>(radius * std::sin(phi)),
                                                       -height / 2 + height * Scalar(k) / Scalar(stacks))));
     }
-  for (int k = 0; k < stacks; ++k)
-    for (int s = 0; s < segments; ++s) {
-      const int s1 = (s + 1) % segments;
-      b.quad(idx[static_cast<std::size_t>(k * segments + s)], idx[static_cast<std::size_t>(k * segments + s1)],
-             idx[static_cast<std::size_t>((k + 1) * segments + s1)],
-             idx[static_cast<std::size_t>((k + 1) * segments + s)]);
-    }
+  b.grid(idx, stacks, segments, false, true);
   const int bottom = b.add(Eigen::Matrix<Scalar, 3, 1>(0, 0, -height / 2));
   const int top = b.add(Eigen::Matrix<Scalar, 3, 1>(0, 0, height / 2));
   for (int s = 0; s < segments; ++s) {
@@ -178,18 +181,16 @@ Mesh<Scalar> torus(Scalar major_radius, Scalar minor_radius, int major_segments 
   major_segments = std::max(3, major_segments);
   minor_segments = std::max(3, minor_segments);
   const double pi = 3.14159265358979323846;
+  std::vector<int> idx;
   for (int i = 0; i < major_segments; ++i)
     for (int j = 0; j < minor_segments; ++j) {
       const double u = 2 * pi * i / major_segments, v = 2 * pi * j / minor_segments;
       const double r = static_cast<double>(major_radius) + static_cast<double>(minor_radius) * std::cos(v);
-      b.add(Eigen::Matrix<Scalar, 3, 1>(static_cast<Scalar>(r * std::cos(u)), static_cast<Scalar>(r * std::sin(u)),
-                                        static_cast<Scalar>(static_cast<double>(minor_radius) * std::sin(v))));
+      idx.push_back(
+          b.add(Eigen::Matrix<Scalar, 3, 1>(static_cast<Scalar>(r * std::cos(u)), static_cast<Scalar>(r * std::sin(u)),
+                                            static_cast<Scalar>(static_cast<double>(minor_radius) * std::sin(v)))));
     }
-  for (int i = 0; i < major_segments; ++i)
-    for (int j = 0; j < minor_segments; ++j) {
-      const int i1 = (i + 1) % major_segments, j1 = (j + 1) % minor_segments;
-      b.quad(i * minor_segments + j, i1 * minor_segments + j, i1 * minor_segments + j1, i * minor_segments + j1);
-    }
+  b.grid(idx, major_segments, minor_segments, true, false);
   return b.build();
 }
 

@@ -86,6 +86,15 @@ Status read_file_bytes(const std::string& path, FileBytes& out) {
   return Status::ok();
 }
 
+/// Reads `path` whole and parses the bytes with parse(data, size, path) (a *_from_buffer
+/// reader); a read failure is returned as is.
+template <typename Parse>
+auto read_and_parse(const std::string& path, const Parse& parse) -> decltype(parse(nullptr, std::size_t(0), path)) {
+  FileBytes bytes;
+  if (const Status status = read_file_bytes(path, bytes); !status) return status.error();
+  return parse(bytes.data.get(), bytes.size, path);
+}
+
 inline Status write_file_bytes(const std::string& path, const std::string& data) {
   std::FILE* file = std::fopen(path.c_str(), "wb");
   if (!file) return Status(ErrorCode::IoError, path + ": cannot open file for writing");
