@@ -1,8 +1,8 @@
-# Every examples/<name>.cpp is one program. Shared example helpers (command lines, PNG/SVG
-# output with text) live in examples/common/. Examples may use extras from Debian
-# (nlohmann-json3-dev, libstb-dev, libpng-dev, libtorch-dev, and libyaml-cpp-dev +
-# libtinyxml2-dev for common/calibration.hpp's reader); the library itself never
-# does. Which examples are built: cmake/HeatposeExamples.cmake.
+# Every examples/<name>.cpp is one program, a small one showing one feature (the command-line
+# tools are in tools/). Shared example helpers (command lines, PNG/SVG output with text) live
+# in examples/common/. Examples may use extras from Debian (nlohmann-json3-dev, libstb-dev,
+# libtorch-dev, and libyaml-cpp-dev + libtinyxml2-dev for common/calibration.hpp's reader);
+# the library itself never does. Which examples are built: cmake/HeatposeExamples.cmake.
 foreach(name IN LISTS HEATPOSE_EXAMPLES)
   set(needs ${HEATPOSE_EXAMPLE_NEEDS_${name}})  # declared in cmake/HeatposeExamples.cmake
   heatpose_add_program(${name} "${HEATPOSE_EXAMPLE_SOURCE_${name}}")
@@ -19,9 +19,5 @@ foreach(name IN LISTS HEATPOSE_EXAMPLES)
   if("torch" IN_LIST needs)
     target_link_libraries(${name} PRIVATE ${TORCH_LIBRARIES})
     target_include_directories(${name} SYSTEM PRIVATE ${TORCH_INCLUDE_DIRS})
-  endif()
-  if("png?" IN_LIST needs AND PNG_FOUND)
-    target_compile_definitions(${name} PRIVATE HEATPOSE_HAVE_PNG=1)
-    target_link_libraries(${name} PRIVATE PNG::PNG)
   endif()
 endforeach()

@@ -14,12 +14,14 @@ heatpose_ensure_packages cmake g++ make libeigen3-dev pybind11-dev python3-dev p
 python=${PYTHON:-/usr/bin/python3}
 
 cmake -S . -B build/python-cmake -DCMAKE_BUILD_TYPE=Release -DHEATPOSE_BUILD_PYTHON=ON \
-  -DHEATPOSE_BUILD_TESTS=OFF -DHEATPOSE_BUILD_EXAMPLES=OFF -DHEATPOSE_BUILD_BENCHMARKS=OFF -DHEATPOSE_WERROR=ON \
+  -DHEATPOSE_BUILD_TESTS=OFF -DHEATPOSE_BUILD_EXAMPLES=OFF -DHEATPOSE_BUILD_TOOLS=OFF -DHEATPOSE_BUILD_BENCHMARKS=OFF \
+  -DHEATPOSE_WERROR=ON \
   -DPYTHON_EXECUTABLE="$python" -DHEATPOSE_PYTHON_OUTPUT_DIR="$root/build/python"
 cmake --build build/python-cmake -j2
 
-# The C++ evaluator, when a dev build has it, lets the suite compare the Python BOP scorer with it.
-if [ -x build/dev/examples/evaluate_bop ]; then export HEATPOSE_EVALUATE_BOP="$root/build/dev/examples/evaluate_bop"; fi
+# The C++ evaluator (tools/heatpose_bop.cpp), when a dev build has it, lets the suite compare the
+# Python BOP scorer with it.
+if [ -x build/dev/tools/heatpose-bop ]; then export HEATPOSE_EVALUATE_BOP="$root/build/dev/tools/heatpose-bop"; fi
 PYTHONPATH="$root/build/python" "$python" -m pytest -q python/tests
 
 stage="$root/build/python-stage"

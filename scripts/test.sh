@@ -17,7 +17,7 @@
 #  4. compiled mode (HEATPOSE_COMPILED=ON): builds heatpose_compiled, installs it, and builds
 #     the consumer against it through find_package and pkg-config;
 #  5. scripts/python.sh: the Python module, its pytest suite (the BOP scorer checked against
-#     step 1's evaluate_bop), its install into a staging prefix.
+#     step 1's heatpose-bop, build/dev/tools/heatpose-bop), its install into a staging prefix.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 root=$PWD
@@ -68,6 +68,7 @@ step "install to a staging prefix"
 stage="$root/build/stage"
 rm -rf "$stage"
 cmake --install build/dev --prefix "$stage"
+"$stage/bin/heatpose-bop" --help > /dev/null  # the installed command (tools/)
 
 consumer_flags="-Wall -Wextra -Wpedantic -Werror"
 # The supported compilers (README "Supported compilers"): the same consumer with each, its
@@ -105,7 +106,7 @@ rm -rf "$stage_compiled"
 # The library's float and double instantiations under our warnings (Eigen is a system include).
 cmake -S . -B build/compiled -DCMAKE_BUILD_TYPE=Release -DHEATPOSE_COMPILED=ON \
   -DCMAKE_CXX_FLAGS="$consumer_flags -Wshadow -Wconversion -Wold-style-cast -Wundef" \
-  -DHEATPOSE_BUILD_TESTS=OFF -DHEATPOSE_BUILD_EXAMPLES=OFF -DHEATPOSE_BUILD_BENCHMARKS=OFF
+  -DHEATPOSE_BUILD_TESTS=OFF -DHEATPOSE_BUILD_EXAMPLES=OFF -DHEATPOSE_BUILD_TOOLS=OFF -DHEATPOSE_BUILD_BENCHMARKS=OFF
 cmake --build build/compiled -j 2
 cmake --install build/compiled --prefix "$stage_compiled"
 cmake -S tests/consumer -B build/consumer-compiled -DCMAKE_PREFIX_PATH="$stage_compiled" \

@@ -8,8 +8,9 @@ if(HEATPOSE_TESTS_HOSTILE_ONLY)
   set(HEATPOSE_TEST_SOURCES "")
 else()
   file(GLOB HEATPOSE_TEST_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp")
-  # Needs optional packages: built by tests/cmake/calibration.cmake when they are found.
-  list(FILTER HEATPOSE_TEST_SOURCES EXCLUDE REGEX "/test_calibration\\.cpp$")
+  # Need optional packages: built by tests/cmake/calibration.cmake and tests/cmake/metrics.cmake
+  # (test_bop_dataset: heatpose-bop's dataset reader, tools/bop/) when they are found.
+  list(FILTER HEATPOSE_TEST_SOURCES EXCLUDE REGEX "/test_(calibration|bop_dataset)\\.cpp$")
 endif()
 foreach(source IN LISTS HEATPOSE_TEST_SOURCES)
   get_filename_component(name "${source}" NAME_WE)

@@ -679,8 +679,8 @@ TEMPLATE_TEST_CASE("vsd_error rejects bad input with a message naming the argume
 #include "heatpose/synth/render.hpp"
 #include "heatpose/synth/shapes.hpp"
 
-TEST_CASE("vsd_error on rasterized depth (as evaluate_bop renders) agrees with ray-cast depth", "[metrics][vsd]") {
-  // evaluate_bop renders models with heatpose's z-buffer rasterizer where bop_toolkit uses
+TEST_CASE("vsd_error on rasterized depth (as heatpose-bop renders) agrees with ray-cast depth", "[metrics][vsd]") {
+  // heatpose-bop renders models with heatpose's z-buffer rasterizer where bop_toolkit uses
   // OpenGL; on a finely tessellated sphere both must give the VSD of the true sphere up to
   // the silhouette pixels (a few % of the area) and the facets (< 0.1 mm of depth).
   const PinholeCamera<double> cam{572.4, 573.6, 325.3, 242.0};

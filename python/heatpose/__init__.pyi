@@ -930,7 +930,7 @@ def bop_mspd_thresholds(image_width: float) -> List[float]: ...
 from . import synth as synth
 
 # ---- BOP scoring: VSD, the model depth it is computed on, and the BOP19 evaluation's kernels
-# (python/src/bind_metrics.cpp; used by heatpose.bop, the Python evaluate_bop).
+# (python/src/bind_metrics.cpp; used by heatpose.bop, the Python heatpose-bop).
 class VsdOptions:
     """BOP19's VSD; keyword construction; pickleable."""
     _fields: Tuple[str, ...]

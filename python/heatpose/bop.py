@@ -1,4 +1,4 @@
-"""The BOP19 evaluation from Python: the command line of the C++ examples/evaluate_bop.
+"""The BOP19 evaluation from Python: the command line of the C++ tool heatpose-bop (tools/).
 
     python3 -m heatpose.bop --dataset DIR [--results FILE.csv] [--split test] [--out DIR] [--plot FILE]
                             [--dataset-name lmo] [--image-width N] [--symmetric 10,11]
@@ -7,7 +7,7 @@
 Scores BOP-format pose estimates as bop_toolkit's eval_bop19_pose.py does (AR_VSD, AR_MSSD, AR_MSPD
 and the BOP19 AR, pooled over the dataset's targets), and per object the LINEMOD-style ADD(-S) < 10%
 d, ADD-S AUC, 2D projection and 5 cm 5 deg; writes the ADD(-S) recall curve as SVG. The arguments,
-their defaults and every printed number are those of evaluate_bop (python/tests/test_bop.py checks
+their defaults and every printed number are those of heatpose-bop (python/tests/test_bop.py checks
 that the two agree on its sample): the same kernels (heatpose's bindings: the matching and recalls,
 MSSD, MSPD, VSD on the model depth rendered by heatpose's rasterizer, bop_toolkit's tables of image
 widths and symmetric objects) driven in the same order. Only --make-sample is left to the C++ tool.
@@ -42,10 +42,10 @@ class BopError(Exception):
     """A problem with the dataset or the results: printed as "error: ..." with exit code 1."""
 
 
-# ---- The command line (evaluate_bop's, examples/common/args.hpp's rules) -------------------------
+# ---- The command line (heatpose-bop's, examples/common/args.hpp's rules) -------------------------
 
 class _Parser(argparse.ArgumentParser):
-    def error(self, message: str) -> Any:  # evaluate_bop's words and form, exit code 2
+    def error(self, message: str) -> Any:  # heatpose-bop's words and form, exit code 2
         if message.startswith("argument "):
             message = message[len("argument "):]
         if message.startswith("unrecognized arguments: "):
@@ -86,7 +86,7 @@ def _text(text: str) -> str:
 
 
 def _id_list(text: str) -> List[int]:
-    """--symmetric's "10,11" (evaluate_bop's syntax): non-negative integer ids, comma-separated."""
+    """--symmetric's "10,11" (heatpose-bop's syntax): non-negative integer ids, comma-separated."""
     ids = []
     for item in _text(text).split(","):
         if not item.isdigit() or not item.isascii() or int(item) > 2**31 - 1:
@@ -99,7 +99,7 @@ def _parser() -> argparse.ArgumentParser:
     ap = _Parser(prog=PROG, allow_abbrev=False, formatter_class=argparse.RawDescriptionHelpFormatter,
                  description=__doc__.split("\n\n")[0] + "\n\n" + __doc__.split("\n\n")[1])
     ap.add_argument("--make-sample", metavar="DIR", type=_text,
-                    help="evaluate_bop only (the C++ tool writes the sample dataset); here an error")
+                    help="heatpose-bop only (the C++ tool writes the sample dataset); here an error")
     ap.add_argument("--dataset", metavar="DIR", type=_text, default=None,
                     help="the BOP dataset to score (models_eval/ or models/, <split>/, test_targets_bop19.json)")
     ap.add_argument("--results", metavar="FILE.csv", type=_text, default=None,
@@ -128,11 +128,11 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def shown_path(path: str) -> str:
-    """A path as the user should read it: absolute and normalised (evaluate_bop's shown_path)."""
+    """A path as the user should read it: absolute and normalised (heatpose-bop's shown_path)."""
     return os.path.normpath(os.path.abspath(path))
 
 
-# ---- Reading the dataset (the checks and messages of evaluate_bop's readers) -------------------
+# ---- Reading the dataset (the checks and messages of heatpose-bop's reader, tools/bop/dataset.cpp) --
 
 def _load_json(path: str) -> Any:
     try:
@@ -224,7 +224,7 @@ def read_scene(folder: str, scene: int, images: Dict[Tuple[int, int], Image],
             if not isinstance(v, (int, float)) or isinstance(v, bool):
                 raise BopError(f"{info_path}: image {key}: every entry needs visib_fract")
             visib.setdefault(int(key), []).append(float(v))
-    for key, annotations in sorted(scene_gt.items()):  # nlohmann::json's key order, as evaluate_bop
+    for key, annotations in sorted(scene_gt.items()):  # nlohmann::json's key order, as heatpose-bop
         im = _id_key(key)
         if im is None:
             raise BopError(f"{gt_path}: image key '{key}' is not an id")
@@ -297,14 +297,14 @@ def object_name(obj: int, info: Dict[str, Any], dataset_name: str) -> str:
 
 
 def _or_inf(f: Any, *args: Any) -> float:
-    """f(*args), +inf where the C++ call's Expected holds an error (evaluate_bop's value_or(inf))."""
+    """f(*args), +inf where the C++ call's Expected holds an error (heatpose-bop's value_or(inf))."""
     try:
         return float(f(*args))
     except ValueError:
         return INF
 
 
-# ---- The evaluation (evaluate_bop's evaluate(), step for step) ---------------------------------
+# ---- The evaluation (heatpose-bop's evaluate(), tools/bop/evaluate.cpp, stage for stage) ----------
 
 Record = Tuple[int, int, int, int, float, Dict[int, Any]]
 
@@ -428,7 +428,7 @@ def evaluate(args: argparse.Namespace) -> int:
             path = depth_path(dataset, args.split, scene, im)
             if not os.path.exists(path):
                 vsd_done, vsd_note = False, f"no depth image {path}: no VSD"
-            else:  # float32(png) * float32(depth_scale), as bop_toolkit and evaluate_bop
+            else:  # float32(png) * float32(depth_scale), as bop_toolkit and heatpose-bop
                 depth_test = read_depth_png(path).astype(np.float32) * np.float32(image.depth_scale)
         d = model.diameter
         for gt_id, (gt_obj, R_gt, t_gt) in enumerate(image.gts):
@@ -520,7 +520,7 @@ def _object_row(obj: int, targets: Array, gt_table: Any, images: Dict[Tuple[int,
                 estimates: Dict[str, Array], kept: Array, model: Any, info: Dict[str, Any], dataset_name: str,
                 records: Tuple[List[Record], List[Record], List[Record], Optional[List[Record]]], visib_gt_min: float,
                 fractions: Sequence[float]) -> Tuple[str, Dict[str, Any]]:
-    """One line of the per-object table and its recall-curve series (evaluate_bop's per-object loop)."""
+    """One line of the per-object table and its recall-curve series (heatpose-bop's per-object loop)."""
     ad, mssd, mspd, vsd = records
     t_obj = targets[targets[:, 2] == obj]
 
@@ -578,7 +578,7 @@ def _object_row(obj: int, targets: Array, gt_table: Any, images: Dict[Tuple[int,
     try:
         line["y"] = hp.recall_curve(curve_errors, [f * model.diameter for f in fractions])
         line["x"] = list(fractions)
-    except ValueError:  # no errors: an empty line, as evaluate_bop
+    except ValueError:  # no errors: an empty line, as heatpose-bop
         pass
     return row, line
 
@@ -637,7 +637,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         return 2
 
     if args.make_sample:
-        return mistake("--make-sample: the sample dataset is written by the C++ tool (evaluate_bop --make-sample "
+        return mistake("--make-sample: the sample dataset is written by the C++ tool (heatpose-bop --make-sample "
                        "DIR); score it here with --dataset DIR")
     if not args.dataset:
         return mistake("needs --dataset DIR")

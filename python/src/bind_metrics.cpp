@@ -1,6 +1,6 @@
 // heatpose Python bindings: ADD, ADD-S, the BOP errors (VSD with the model's depth rendered
-// as evaluate_bop renders it), ObjectModel, BOP results files, the BOP tables and recalls
-// that heatpose.bop (python/heatpose/bop.py, the Python evaluate_bop) scores with.
+// as heatpose-bop renders it), ObjectModel, BOP results files, the BOP tables and recalls
+// that heatpose.bop (python/heatpose/bop.py, the Python heatpose-bop) scores with.
 #include "common.hpp"
 #include "options.hpp"
 
@@ -175,7 +175,7 @@ Model model_from_state(const py::object& state) {
   }
 }
 
-// ---- VSD and what evaluate_bop scores around it.
+// ---- VSD and what heatpose-bop scores around it.
 
 /// An (H, W) depth image as float64 (a C-contiguous copy unless it already is; float32,
 /// uint16 and every other real dtype convert exactly).
@@ -239,7 +239,7 @@ std::vector<double> vsd(const py::handle& depth_test, const py::handle& depth_es
   raise_value_error(errors.error().message);
 }
 
-/// The depth (camera-frame z, 0 = background) of `mesh` at the pose, as evaluate_bop renders
+/// The depth (camera-frame z, 0 = background) of `mesh` at the pose, as heatpose-bop renders
 /// models for VSD (heatpose's z-buffer rasterizer): an (height, width) float32 array.
 py::array_t<float> render_depth(const PyMesh& mesh, const py::handle& R, const py::handle& t, const py::object& camera,
                                 int width, int height, const py::object& camera_matrix, const py::object& dist_coeffs,
@@ -536,7 +536,7 @@ void bind_bop_vsd(py::module_& m) {
   m.def("render_depth", &render_depth, py::arg("mesh"), py::arg("R"), py::arg("t"), py::arg("camera"), py::arg("width"),
         py::arg("height"), py::kw_only(), HEATPOSE_PY_CAMERA_KWARGS,
         "The depth (camera-frame z, model units; 0 = background) of the mesh at the pose (object -> camera), as the\n"
-        "C++ evaluate_bop renders models for VSD (heatpose's z-buffer rasterizer): (height, width) float32.");
+        "C++ heatpose-bop renders models for VSD (heatpose's z-buffer rasterizer): (height, width) float32.");
   m.def("overlapping_sphere_projections", &overlapping_spheres, py::arg("radius"), py::arg("t_est"), py::arg("t_gt"),
         "bop_toolkit's pre-check of VSD: whether the image discs of spheres of radius at t_est and t_gt overlap\n"
         "(BOP scores VSD = 1 for every tau, without rendering, when not; radius = diameter / 2).");

@@ -1,6 +1,6 @@
 """BOP19 dataset scoring from Python: the matching against a transcription of bop_toolkit's rule,
 VSD against a numpy transcription of bop_toolkit's pose_error.vsd, and heatpose.bop (python3 -m
-heatpose.bop) against the C++ evaluate_bop on the same dataset: every printed number, by default."""
+heatpose.bop) against the C++ heatpose-bop on the same dataset: every printed number, by default."""
 import json
 import math
 import os
@@ -206,15 +206,15 @@ def test_bop_tables_are_bop_toolkits():
     assert hp.bop_symmetric_object_ids("lmo") == [10, 11] and hp.bop_symmetric_object_ids("mine") == []
 
 
-# ---- heatpose.bop against the C++ evaluate_bop ------------------------------------------------
+# ---- heatpose.bop against the C++ heatpose-bop ------------------------------------------------
 
 TOOL = os.environ.get("HEATPOSE_EVALUATE_BOP")
-needs_tool = pytest.mark.skipif(not TOOL, reason="needs the C++ evaluate_bop (HEATPOSE_EVALUATE_BOP)")
+needs_tool = pytest.mark.skipif(not TOOL, reason="needs the C++ heatpose-bop (HEATPOSE_EVALUATE_BOP: its path)")
 
 
 @pytest.fixture(scope="module")
 def sample(tmp_path_factory):
-    """evaluate_bop's BOP-format sample (2 objects, 40 images, depth images)."""
+    """heatpose-bop's BOP-format sample (2 objects, 40 images, depth images)."""
     path = tmp_path_factory.mktemp("bop") / "sample"
     subprocess.run([TOOL, "--make-sample", str(path)], check=True, capture_output=True)
     return path
@@ -288,7 +288,7 @@ def test_mspd_width_needs_the_flag_without_table_or_depth_images(sample, tmp_pat
         assert parse_scores(out) == parse_scores(cpp.stdout) and "AR_VSD" not in parse_scores(out)  # no depth: no VSD
 
 
-def test_symmetric_takes_evaluate_bops_syntax():
+def test_symmetric_takes_heatpose_bops_syntax():
     args = bop._parser().parse_args(["--dataset", "d", "--symmetric", "2,3"])
     assert args.symmetric == [2, 3]
     assert bop._parser().parse_args(["--symmetric=10"]).symmetric == [10]

@@ -2,8 +2,8 @@
 # --help prints the usage and exits 0, an unknown flag and a bad number exit 2 with a
 # message naming the flag, outputs go to --out and are reported with absolute paths.
 if(HEATPOSE_EXAMPLES)
-  # The command-line checks below cover these; others have their own files (metrics.cmake:
-  # evaluate_bop, network.cmake: libtorch_pose).
+  # The command-line checks below cover these; others have their own files (network.cmake:
+  # libtorch_pose; the tool heatpose-bop, tools/: metrics.cmake).
   set(_examples_programs "")
   foreach(program IN ITEMS demo select_keypoints decode_heatmaps keypoint_study pnp_ransac network_output)
     if(program IN_LIST HEATPOSE_EXAMPLES)
