@@ -69,27 +69,64 @@ struct FpsBuckets {
   void build(const Eigen::MatrixBase<Derived>& p, bool weighted, ScratchArena& arena,
              const Eigen::Matrix<Scalar, 3, 1>& box_lo, const Eigen::Matrix<Scalar, 3, 1>& box_hi,
              const Eigen::Matrix<Scalar, 3, 1>& from, Eigen::Index column) {
-    const Eigen::Index n = p.cols();
-    const auto un = static_cast<std::size_t>(n);
-    const std::size_t scalars = arena_bytes<Scalar>(un);
-    unsigned char* block = arena.reserve((weighted ? 5 : 4) * scalars + 2 * arena_bytes<std::uint32_t>(un));
-    auto carve = [&](std::size_t bytes) {
-      unsigned char* at = block;
-      block += bytes;
-      return at;
-    };
-    new (&x) Array(reinterpret_cast<Scalar*>(carve(scalars)), n);
-    new (&y) Array(reinterpret_cast<Scalar*>(carve(scalars)), n);
-    new (&z) Array(reinterpret_cast<Scalar*>(carve(scalars)), n);
-    new (&min_d2) Array(reinterpret_cast<Scalar*>(carve(scalars)), n);
-    new (&weights2) Array(weighted ? reinterpret_cast<Scalar*>(carve(scalars)) : nullptr, weighted ? n : 0);
-    original = reinterpret_cast<std::uint32_t*>(carve(arena_bytes<std::uint32_t>(un)));
-    std::uint32_t* cell = reinterpret_cast<std::uint32_t*>(carve(arena_bytes<std::uint32_t>(un)));
+    std::uint32_t* cell = carve(p.cols(), weighted, arena);
     for (int r = 0; r < 3; ++r) {
       lo[r].clear();
       hi[r].clear();
     }
     begin.clear();
+    size_cells(p, box_lo, box_hi, cell);
+    const bool direct = make_groups(static_cast<std::size_t>(p.cols()));
+    scatter(p, cell, direct);
+    sort_groups(direct, from);
+    begin.push_back(p.cols());
+    column_position = -1;
+    if (column >= 0) {
+      const std::uint32_t target = static_cast<std::uint32_t>(column);
+      for (Eigen::Index j = count[cell[column]]; column_position < 0; ++j)
+        if (original[j] == target) column_position = j;
+    }
+  }
+  std::size_t size() const { return lo[0].size(); }
+  Eigen::Index column_position = -1;  // see build()
+
+ private:
+  /// The arrays of n points in `arena`'s block; returns the per-point cell array (input order).
+  std::uint32_t* carve(Eigen::Index n, bool weighted, ScratchArena& arena) {
+    const auto un = static_cast<std::size_t>(n);
+    const std::size_t scalars = arena_bytes<Scalar>(un);
+    unsigned char* block = arena.reserve((weighted ? 5 : 4) * scalars + 2 * arena_bytes<std::uint32_t>(un));
+    auto next = [&](std::size_t bytes) {
+      unsigned char* at = block;
+      block += bytes;
+      return at;
+    };
+    new (&x) Array(reinterpret_cast<Scalar*>(next(scalars)), n);
+    new (&y) Array(reinterpret_cast<Scalar*>(next(scalars)), n);
+    new (&z) Array(reinterpret_cast<Scalar*>(next(scalars)), n);
+    new (&min_d2) Array(reinterpret_cast<Scalar*>(next(scalars)), n);
+    new (&weights2) Array(weighted ? reinterpret_cast<Scalar*>(next(scalars)) : nullptr, weighted ? n : 0);
+    original = reinterpret_cast<std::uint32_t*>(next(arena_bytes<std::uint32_t>(un)));
+    return reinterpret_cast<std::uint32_t*>(next(arena_bytes<std::uint32_t>(un)));
+  }
+
+  /// The cell of a point, from its coordinates converted to Scalar (the sorted copies are
+  /// those, so the second level recomputes exactly the first level's cells).
+  std::uint32_t cell_of(Scalar vx, Scalar vy, Scalar vz) const {
+    const int bx = std::min(dims_[0] - 1, static_cast<int>(static_cast<double>(vx - box_lo_[0]) * inv_h_));
+    const int by = std::min(dims_[1] - 1, static_cast<int>(static_cast<double>(vy - box_lo_[1]) * inv_h_));
+    const int bz = std::min(dims_[2] - 1, static_cast<int>(static_cast<double>(vz - box_lo_[2]) * inv_h_));
+    return (static_cast<std::uint32_t>(bz) * static_cast<std::uint32_t>(dims_[1]) + static_cast<std::uint32_t>(by)) *
+               static_cast<std::uint32_t>(dims_[0]) +
+           static_cast<std::uint32_t>(bx);
+  }
+
+  /// The grid: cell size and dims, each point's cell, and `count[c + 1]` points per cell.
+  template <typename Derived>
+  void size_cells(const Eigen::MatrixBase<Derived>& p, const Eigen::Matrix<Scalar, 3, 1>& box_lo,
+                  const Eigen::Matrix<Scalar, 3, 1>& box_hi, std::uint32_t* cell) {
+    const Eigen::Index n = p.cols();
+    box_lo_ = box_lo;
     const Scalar extent[3] = {box_hi(0) - box_lo(0), box_hi(1) - box_lo(1), box_hi(2) - box_lo(2)};
     const double largest = static_cast<double>(std::max(extent[0], std::max(extent[1], extent[2])));
     // A surface of N points fills ~6 G^2 cells of a G^3 grid: aim for `per_cell` points per
@@ -98,29 +135,17 @@ struct FpsBuckets {
     // tests every cell's box, so more cells pay only while N is small (measured at 10^4:
     // 0.15 ms against 0.21 with 128). G^3 <= N keeps the cell counters within N.
     const double per_cell = std::min(128.0, std::max(16.0, static_cast<double>(n) / 320.0));
-    int dims[3] = {1, 1, 1};
-    double h = 0, inv_h = 0;
-    // The cell of a point, from its coordinates converted to Scalar (the sorted copies are
-    // those, so the second level recomputes exactly the first level's cells).
-    auto cell_of = [&](Scalar vx, Scalar vy, Scalar vz) {
-      const int bx = std::min(dims[0] - 1, static_cast<int>(static_cast<double>(vx - box_lo[0]) * inv_h));
-      const int by = std::min(dims[1] - 1, static_cast<int>(static_cast<double>(vy - box_lo[1]) * inv_h));
-      const int bz = std::min(dims[2] - 1, static_cast<int>(static_cast<double>(vz - box_lo[2]) * inv_h));
-      return (static_cast<std::uint32_t>(bz) * static_cast<std::uint32_t>(dims[1]) + static_cast<std::uint32_t>(by)) *
-                 static_cast<std::uint32_t>(dims[0]) +
-             static_cast<std::uint32_t>(bx);
-    };
     for (int attempt = 0; attempt < 2; ++attempt) {
       const double cap = std::floor(std::cbrt(static_cast<double>(n)));
       const double g = std::min(cap, attempt == 0 ? std::sqrt(static_cast<double>(n) / (6.0 * per_cell))
                                                   : std::cbrt(static_cast<double>(n) / (0.75 * per_cell)));
-      h = largest > 0 && g >= 1 ? largest / std::floor(g) : 0;
-      inv_h = h > 0 ? 1.0 / h : 0.0;
+      const double h = largest > 0 && g >= 1 ? largest / std::floor(g) : 0;
+      inv_h_ = h > 0 ? 1.0 / h : 0.0;
       for (int r = 0; r < 3; ++r)
-        dims[r] =
+        dims_[r] =
             h > 0 ? std::max(1, std::min(1024, static_cast<int>(std::ceil(static_cast<double>(extent[r]) / h)))) : 1;
       const auto cells =
-          static_cast<std::size_t>(dims[0]) * static_cast<std::size_t>(dims[1]) * static_cast<std::size_t>(dims[2]);
+          static_cast<std::size_t>(dims_[0]) * static_cast<std::size_t>(dims_[1]) * static_cast<std::size_t>(dims_[2]);
       count.assign(cells + 1, 0);
       for (Eigen::Index i = 0; i < n; ++i) {
         cell[i] = cell_of(static_cast<Scalar>(p(0, i)), static_cast<Scalar>(p(1, i)), static_cast<Scalar>(p(2, i)));
@@ -132,11 +157,15 @@ struct FpsBuckets {
         continue;
       break;
     }
+  }
+
+  /// Groups of consecutive cells: one closes once it holds kGroupPoints, and a cell that
+  /// large alone is a group of its own, so a group of several cells holds < 2 kGroupPoints.
+  /// A cloud whose sorted copy fits in kDirectBytes is one group, sorted straight into its
+  /// cells by level 1 (its scatter then stays in cache): returns whether it is. Turns
+  /// `count` into cell starts.
+  bool make_groups(std::size_t un) {
     const std::size_t cells = count.size() - 1;
-    // Groups of consecutive cells: one closes once it holds kGroupPoints, and a cell that
-    // large alone is a group of its own, so a group of several cells holds < 2 kGroupPoints.
-    // A cloud whose sorted copy fits in kDirectBytes is one group, sorted straight into its
-    // cells by level 1 (its scatter then stays in cache).
     const bool direct = un * (3 * sizeof(Scalar) + sizeof(std::uint32_t)) <= kDirectBytes;
     group_first.assign(1, 0);
     if (!direct) {
@@ -154,7 +183,22 @@ struct FpsBuckets {
     }
     group_first.push_back(static_cast<std::uint32_t>(cells));
     for (std::size_t c = 1; c <= cells; ++c) count[c] += count[c - 1];  // count[c] = start of cell c
-    // Level 1: scatter into the groups, or the cells (stable).
+    return direct;
+  }
+
+  /// Where level 1 parks each point's cell when grouped: the top 4n bytes of min_d2. Level 2
+  /// writes min_d2 group by group from the bottom, and the bytes of group g's distances end
+  /// below where the cells of any later group start. memcpy, so no aliasing question.
+  unsigned char* parked() {
+    static_assert(sizeof(Scalar) >= sizeof(std::uint32_t), "a cell index must fit in a Scalar");
+    return reinterpret_cast<unsigned char*>(min_d2.data()) +
+           (sizeof(Scalar) - sizeof(std::uint32_t)) * static_cast<std::size_t>(min_d2.size());
+  }
+
+  /// Level 1: scatter into the groups, or straight into the cells (stable).
+  template <typename Derived>
+  void scatter(const Eigen::MatrixBase<Derived>& p, const std::uint32_t* cell, bool direct) {
+    const Eigen::Index n = p.cols();
     if (direct) {
       slot.assign(count.begin(), count.end() - 1);
     } else {
@@ -167,52 +211,52 @@ struct FpsBuckets {
       z[at] = static_cast<Scalar>(p(2, i));
       original[at] = static_cast<std::uint32_t>(i);
     };
-    // Grouped, each point's cell goes along for level 2, parked in the top 4n bytes of
-    // min_d2: level 2 writes min_d2 group by group from the bottom, and the bytes of group
-    // g's distances end below where the cells of any later group start. memcpy, so no
-    // aliasing question.
-    unsigned char* parked =
-        reinterpret_cast<unsigned char*>(min_d2.data()) + (sizeof(Scalar) - sizeof(std::uint32_t)) * un;
-    static_assert(sizeof(Scalar) >= sizeof(std::uint32_t), "a cell index must fit in a Scalar");
     if (direct) {
       for (Eigen::Index i = 0; i < n; ++i) put(slot[cell[i]]++, i);
     } else {
+      unsigned char* park = parked();
       for (Eigen::Index i = 0; i < n; ++i) {
         const Eigen::Index at = slot[group_of[cell[i]]]++;
         put(at, i);
-        std::memcpy(parked + sizeof(std::uint32_t) * static_cast<std::size_t>(at), cell + i, sizeof(std::uint32_t));
+        std::memcpy(park + sizeof(std::uint32_t) * static_cast<std::size_t>(at), cell + i, sizeof(std::uint32_t));
       }
     }
-    // Level 2, per group: sort into its cells through the buffer (stable), then the cells'
-    // boxes and first cached distances while the group is still in cache.
+  }
+
+  /// Level 2 of one group of several cells: sorted into its cells through the buffer (stable).
+  void sort_group(std::size_t c0, std::size_t c1) {
+    const Eigen::Index s0 = count[c0], s1 = count[c1], len = s1 - s0;
+    const auto ulen = static_cast<std::size_t>(len);
+    buffer_xyz.resize(3 * ulen);
+    buffer_index.resize(2 * ulen);  // input indices, then cells
+    Scalar* bx = buffer_xyz.data();
+    Scalar* by = bx + len;
+    Scalar* bz = by + len;
+    std::uint32_t* bi = buffer_index.data();
+    std::uint32_t* bc = bi + len;
+    std::copy(&x[s0], &x[s0] + len, bx);
+    std::copy(&y[s0], &y[s0] + len, by);
+    std::copy(&z[s0], &z[s0] + len, bz);
+    std::copy(original + s0, original + s1, bi);
+    std::memcpy(bc, parked() + sizeof(std::uint32_t) * static_cast<std::size_t>(s0), sizeof(std::uint32_t) * ulen);
+    slot.resize(std::max(slot.size(), c1 - c0));
+    for (std::size_t c = c0; c < c1; ++c) slot[c - c0] = count[c];
+    for (Eigen::Index j = 0; j < len; ++j) {
+      const Eigen::Index at = slot[bc[j] - c0]++;
+      x[at] = bx[j];
+      y[at] = by[j];
+      z[at] = bz[j];
+      original[at] = bi[j];
+    }
+  }
+
+  /// Per group: level 2, then its cells' boxes and first cached distances while the group is
+  /// still in cache.
+  void sort_groups(bool direct, const Eigen::Matrix<Scalar, 3, 1>& from) {
     const Scalar f0 = from(0), f1 = from(1), f2 = from(2);
     for (std::size_t g = 0; g + 1 < group_first.size(); ++g) {
       const std::size_t c0 = group_first[g], c1 = group_first[g + 1];
-      const Eigen::Index s0 = count[c0], s1 = count[c1], len = s1 - s0;
-      if (!direct && c1 - c0 > 1 && len > 0) {
-        const auto ulen = static_cast<std::size_t>(len);
-        buffer_xyz.resize(3 * ulen);
-        buffer_index.resize(2 * ulen);  // input indices, then cells
-        Scalar* bx = buffer_xyz.data();
-        Scalar* by = bx + len;
-        Scalar* bz = by + len;
-        std::uint32_t* bi = buffer_index.data();
-        std::uint32_t* bc = bi + len;
-        std::copy(&x[s0], &x[s0] + len, bx);
-        std::copy(&y[s0], &y[s0] + len, by);
-        std::copy(&z[s0], &z[s0] + len, bz);
-        std::copy(original + s0, original + s1, bi);
-        std::memcpy(bc, parked + sizeof(std::uint32_t) * static_cast<std::size_t>(s0), sizeof(std::uint32_t) * ulen);
-        slot.resize(std::max(slot.size(), c1 - c0));
-        for (std::size_t c = c0; c < c1; ++c) slot[c - c0] = count[c];
-        for (Eigen::Index j = 0; j < len; ++j) {
-          const Eigen::Index at = slot[bc[j] - c0]++;
-          x[at] = bx[j];
-          y[at] = by[j];
-          z[at] = bz[j];
-          original[at] = bi[j];
-        }
-      }
+      if (!direct && c1 - c0 > 1 && count[c1] > count[c0]) sort_group(c0, c1);
       for (std::size_t c = c0; c < c1; ++c) {
         const Eigen::Index b0 = count[c], len_c = count[c + 1] - b0;
         if (len_c == 0) continue;
@@ -227,18 +271,11 @@ struct FpsBuckets {
         min_d2.segment(b0, len_c) = (cx - f0).square() + (cy - f1).square() + (cz - f2).square();
       }
     }
-    begin.push_back(n);
-    column_position = -1;
-    if (column >= 0) {
-      const std::uint32_t target = static_cast<std::uint32_t>(column);
-      for (Eigen::Index j = count[cell[column]]; column_position < 0; ++j)
-        if (original[j] == target) column_position = j;
-    }
   }
-  std::size_t size() const { return lo[0].size(); }
-  Eigen::Index column_position = -1;  // see build()
 
- private:
+  int dims_[3] = {1, 1, 1};
+  double inv_h_ = 0;
+  Eigen::Matrix<Scalar, 3, 1> box_lo_ = Eigen::Matrix<Scalar, 3, 1>::Zero();
   std::vector<Eigen::Index> count, slot;
   std::vector<std::uint32_t> group_of, group_first, buffer_index;
   std::vector<Scalar> buffer_xyz;
