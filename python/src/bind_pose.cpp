@@ -402,10 +402,9 @@ CameraModel crop_camera(const Crop& c, const CameraArg& camera, const OptionalAr
   return CameraModel::make(model.kind, c.crop_camera(model.pinhole), model.coefficients, "CropTransform.crop_camera");
 }
 
-}  // namespace
+// ---- Registration: one function per class or call.
 
-void bind_pose(py::module_& m) {
-  bind_pose_types(m);
+void bind_crop_transform(py::module_& m) {
   py::class_<Crop>(
       m, "CropTransform",
       "The similarity between image px and crop px of one detection: crop = (image - (left, top)) * scale.\n"
@@ -433,12 +432,16 @@ void bind_pose(py::module_& m) {
       .def("crop_camera", &crop_camera, py::arg("camera") = py::none(), py::kw_only(), HEATPOSE_PY_CAMERA_KWARGS,
            "The camera of the crop (a CameraModel): projecting with it gives crop px; the same lens, the crop's "
            "K.\n" HEATPOSE_PY_CAMERA_DOC);
+}
 
+void bind_epnp(py::module_& m) {
   m.def("epnp", &epnp, py::arg("points_3d"), py::arg("points_2d"), py::arg("camera") = py::none(), py::kw_only(),
         HEATPOSE_PY_CAMERA_KWARGS,
         "EPnP (+ Gauss-Newton) on N >= 4 correspondences: (R, t) object -> camera.\n" HEATPOSE_PY_CAMERA_DOC
         "Raises PoseError for degenerate geometry (coincident or collinear points).");
+}
 
+void bind_solve_pnp_ransac(py::module_& m) {
   m.def("solve_pnp_ransac", &solve_pnp_ransac, py::arg("points_3d"), py::arg("points_2d"),
         py::arg("camera") = py::none(), py::kw_only(), HEATPOSE_PY_CAMERA_KWARGS, py::arg("options") = py::none(),
         py::arg("weights") = py::none(),
@@ -446,7 +449,9 @@ void bind_pose(py::module_& m) {
         "image px. options: PnpRansacOptions (threshold in image px, through the lens); keyword arguments set its\n"
         "fields (threshold_px=2.0, solver='epnp'). weights (N,): per-point weights.\n" HEATPOSE_PY_CAMERA_DOC
         "Bad input raises ValueError; no consensus gives success False with .error.");
+}
 
+void bind_estimate_pose(py::module_& m) {
   m.def(
       "estimate_pose", &estimate_pose, py::arg("heatmaps"), py::arg("box"), py::arg("camera") = py::none(),
       py::arg("keypoints_3d"), py::kw_only(), HEATPOSE_PY_CAMERA_KWARGS, py::arg("codec") = py::none(),
@@ -463,7 +468,9 @@ void bind_pose(py::module_& m) {
       "depth_options (DepthOptions: depth_scale converts to model units; 0 = no measurement). threads: for a batch.\n"
       "Returns a PipelineResult (a list of them for a batch). Bad input raises ValueError; a pose the data does not\n"
       "support gives success False.");
+}
 
+void bind_pose_from_keypoints(py::module_& m) {
   m.def("pose_from_keypoints", &pose_from_keypoints, py::arg("keypoints_xy"), py::arg("camera") = py::none(),
         py::arg("keypoints_3d"), py::kw_only(), HEATPOSE_PY_CAMERA_KWARGS, py::arg("information") = py::none(),
         py::arg("covariances") = py::none(), py::arg("scores") = py::none(), py::arg("valid") = py::none(),
@@ -475,7 +482,9 @@ void bind_pose(py::module_& m) {
         "estimated from the residuals); scores (K,) confidences; valid (K,) False = missing. options:\n"
         "KeypointPoseOptions (pnp.threshold_px: RANSAC's threshold, image px; gate). depth: an optional (H, W) map\n"
         "for the RGB-D path, with depth_options (DepthOptions). Returns a KeypointPoseResult.");
+}
 
+void bind_gate_pose(py::module_& m) {
   m.def("gate_pose", &gate_pose, py::arg("R"), py::arg("t"), py::arg("keypoints_3d"), py::arg("inliers"),
         py::arg("camera") = py::none(), py::kw_only(), HEATPOSE_PY_CAMERA_KWARGS, py::arg("num_used") = py::none(),
         py::arg("keypoints_xy") = py::none(), py::arg("information") = py::none(), py::arg("covariance") = py::none(),
@@ -484,6 +493,18 @@ void bind_pose(py::module_& m) {
         "keypoints_xy (K, 2) image px (and information (K, 2, 2)) enable the mirror and scale checks; covariance\n"
         "(6, 6) the uncertainty limits. options: PoseGateOptions; keyword arguments set its fields "
         "(image_width=640).\n" HEATPOSE_PY_CAMERA_DOC "Returns a GateReport.");
+}
+
+}  // namespace
+
+void bind_pose(py::module_& m) {
+  bind_pose_types(m);
+  bind_crop_transform(m);
+  bind_epnp(m);
+  bind_solve_pnp_ransac(m);
+  bind_estimate_pose(m);
+  bind_pose_from_keypoints(m);
+  bind_gate_pose(m);
 }
 
 }  // namespace heatpose_python

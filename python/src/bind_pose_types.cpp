@@ -85,7 +85,8 @@ void bind_ransac_options(py::module_& m) {
       .finish([](const RigidOptions& o) { return o.validate("RigidRansacOptions"); });
 }
 
-void bind_pipeline_options(py::module_& m) {
+/// PoseGateOptions and KeypointPoseOptions: keypoints -> pose.
+void bind_keypoint_pose_options(py::module_& m) {
   OptionsClass<GateOptions>(m, "PoseGateOptions", "The pose-validity gate every success passes (C++ PoseGateOptions).")
       .field("min_inliers", &GateOptions::min_inliers, "reprojection inliers at least")
       .field("min_inlier_fraction", &GateOptions::min_inlier_fraction, "inliers / usable keypoints at least")
@@ -115,6 +116,9 @@ void bind_pipeline_options(py::module_& m) {
       .field("pnp", &KeypointOptions::pnp, "PnpRansacOptions (threshold in image px)")
       .field("gate", &KeypointOptions::gate, "PoseGateOptions")
       .finish([](const KeypointOptions& o) { return o.validate("KeypointPoseOptions"); });
+}
+
+void bind_depth_options(py::module_& m) {
   OptionsClass<DepthOptions>(m, "DepthOptions", "The RGB-D stage (C++ DepthOptions).")
       .field("depth_scale", &DepthOptions::depth_scale, "depth-map units -> model units")
       .field("depth_window", &DepthOptions::depth_window, "median over the (2r+1)^2 valid pixels, r in [0, 16]")
@@ -122,6 +126,17 @@ void bind_pipeline_options(py::module_& m) {
       .field("rigid", &DepthOptions::rigid, "RigidRansacOptions of the 3D-3D RANSAC")
       .field("joint_refine", &DepthOptions::joint_refine, "RefineOptions of the joint 2D + depth refinement")
       .finish([](const DepthOptions& o) { return o.validate("DepthOptions"); });
+}
+
+/// PipelineOptions.paper(codec): the paper's configuration (None: for the default codec).
+Pipeline paper_options(const OptionalOf<hp::HeatmapCodec<double>>& codec) {
+  if (codec.is_none()) return Pipeline::paper();
+  if (!py::isinstance<hp::HeatmapCodec<double>>(codec))
+    raise_type_error("PipelineOptions.paper: codec must be a heatpose.HeatmapCodec");
+  return Pipeline::paper(codec.cast<hp::HeatmapCodec<double>>());
+}
+
+void bind_pipeline_options(py::module_& m) {
   OptionsClass<Pipeline>(m, "PipelineOptions",
                          "Heatmaps -> pose (C++ PipelineOptions): codec (HeatmapCodec: the grid and the decoding),\n"
                          "pose (KeypointPoseOptions: pnp, gate). PipelineOptions.paper(): the HeatNet paper's setup.")
@@ -135,17 +150,21 @@ void bind_pipeline_options(py::module_& m) {
       .field("pose", &Pipeline::pose, "KeypointPoseOptions")
       .finish([](const Pipeline& o) { return o.validate(); })
       .def_static(
-          "paper",
-          [](const OptionalOf<hp::HeatmapCodec<double>>& codec) {
-            if (codec.is_none()) return Pipeline::paper();
-            if (!py::isinstance<hp::HeatmapCodec<double>>(codec))
-              raise_type_error("PipelineOptions.paper: codec must be a heatpose.HeatmapCodec");
-            return Pipeline::paper(codec.cast<hp::HeatmapCodec<double>>());
-          },
-          py::arg("codec") = py::none(),
+          "paper", &paper_options, py::arg("codec") = py::none(),
           "The paper's configuration for a network with this codec (None: the default codec; its grid is kept,\n"
           "its decoding becomes argmax): unweighted EPnP RANSAC as cv2.solvePnPRansac (4 px, 100 iterations,\n"
           "confidence 0.99), duplicate pixels dropped.");
+}
+
+hp::Status validate_crop_options(const CropOptions& o) {
+  if (!(o.output_width > 0 && o.output_height > 0))
+    return hp::Status(hp::ErrorCode::InvalidArgument, "CropOptions: output_width and output_height must be > 0");
+  if (!(std::isfinite(o.padding) && o.padding > 0))
+    return hp::Status(hp::ErrorCode::InvalidArgument, "CropOptions: padding must be finite and > 0");
+  return hp::Status();
+}
+
+void bind_crop_options(py::module_& m) {
   OptionsClass<CropOptions>(m, "CropOptions", "How a detection box becomes the network's crop (C++ CropOptions).")
       .field("output_width", &CropOptions::output_width, "network input width, px")
       .field("output_height", &CropOptions::output_height, "network input height, px")
@@ -153,13 +172,7 @@ void bind_pipeline_options(py::module_& m) {
       .choice("aspect", &CropOptions::aspect, kAspects, "'keep' (grow to the output's aspect) or 'stretch'")
       .choice("origin", &CropOptions::origin, kOrigins,
               "'pixel_centre' (heatpose's convention) or 'pixel_corner' (box shifted by -0.5 on reading)")
-      .finish([](const CropOptions& o) -> hp::Status {
-        if (!(o.output_width > 0 && o.output_height > 0))
-          return hp::Status(hp::ErrorCode::InvalidArgument, "CropOptions: output_width and output_height must be > 0");
-        if (!(std::isfinite(o.padding) && o.padding > 0))
-          return hp::Status(hp::ErrorCode::InvalidArgument, "CropOptions: padding must be finite and > 0");
-        return hp::Status();
-      });
+      .finish(&validate_crop_options);
 }
 
 // ---- Results.
@@ -209,6 +222,19 @@ py::array state_copy(const Eigen::PlainObjectBase<Derived>& m) {
   return matrix_view(m, py::handle());  // no owner: a copy
 }
 
+using Timings = hp::PipelineTimings;
+
+py::object timings_state(const Timings& t) {
+  return py::make_tuple(kStateVersion, t.decode_us, t.ransac_us, t.depth_us, t.total_us);
+}
+
+Timings timings_from_state(const py::object& state) {
+  const char* type = "PipelineTimings";
+  const py::tuple f = state_fields(state, type, 4);
+  return Timings{state_value<double>(f, 0, type, "decode_us"), state_value<double>(f, 1, type, "ransac_us"),
+                 state_value<double>(f, 2, type, "depth_us"), state_value<double>(f, 3, type, "total_us")};
+}
+
 py::object keypoint_result_state(const KeypointResult& r) {
   const auto& t = r.timings;
   return py::make_tuple(kStateVersion, state_copy(r.pose.R), state_copy(r.pose.t), state_copy(r.covariance),
@@ -240,6 +266,12 @@ void keypoint_result_from_state(const py::object& state, const char* type, Keypo
   std::tie(t.decode_us, t.ransac_us, t.depth_us, t.total_us) =
       state_value<std::tuple<double, double, double, double>>(f, 11, type, "timings");
   r.status = status_from_state(f[12], type);
+}
+
+KeypointResult keypoint_result_of_state(const py::object& state) {
+  KeypointResult r;
+  keypoint_result_from_state(state, "KeypointPoseResult", r);
+  return r;
 }
 
 using KeypointState =
@@ -330,24 +362,16 @@ std::string result_repr(const char* type, const T& r) {
          ", num_inliers=" + std::to_string(r.num_inliers) + ")";
 }
 
-void bind_results(py::module_& m) {
-  using T = hp::PipelineTimings;
-  py::class_<T>(m, "PipelineTimings", "Wall time of each stage of one call, microseconds.")
-      .def_readonly("decode_us", &T::decode_us)
-      .def_readonly("ransac_us", &T::ransac_us, "RANSAC incl. its final refinement, the covariance and the gate")
-      .def_readonly("depth_us", &T::depth_us, "RGB-D: lifting, 3D-3D RANSAC, joint refinement")
-      .def_readonly("total_us", &T::total_us)
-      .def(py::pickle(
-          [](const T& t) {
-            return py::object(py::make_tuple(kStateVersion, t.decode_us, t.ransac_us, t.depth_us, t.total_us));
-          },
-          [](const py::object& s) {
-            const char* type = "PipelineTimings";
-            const py::tuple f = state_fields(s, type, 4);
-            return T{state_value<double>(f, 0, type, "decode_us"), state_value<double>(f, 1, type, "ransac_us"),
-                     state_value<double>(f, 2, type, "depth_us"), state_value<double>(f, 3, type, "total_us")};
-          }));
+void bind_timings(py::module_& m) {
+  py::class_<Timings>(m, "PipelineTimings", "Wall time of each stage of one call, microseconds.")
+      .def_readonly("decode_us", &Timings::decode_us)
+      .def_readonly("ransac_us", &Timings::ransac_us, "RANSAC incl. its final refinement, the covariance and the gate")
+      .def_readonly("depth_us", &Timings::depth_us, "RGB-D: lifting, 3D-3D RANSAC, joint refinement")
+      .def_readonly("total_us", &Timings::total_us)
+      .def(py::pickle(&timings_state, &timings_from_state));
+}
 
+void bind_pnp_result(py::module_& m) {
   py::class_<PnpResult>(m, "PnpRansacResult",
                         "solve_pnp_ransac's result (C++ PnpRansacResult); success False: no model had enough inliers.")
       .def_property_readonly("success", [](const PnpResult& r) { return static_cast<bool>(r); })
@@ -366,7 +390,9 @@ void bind_results(py::module_& m) {
       .def("__bool__", [](const PnpResult& r) { return static_cast<bool>(r); })
       .def("__repr__", [](const PnpResult& r) { return result_repr("PnpRansacResult", r); })
       .def(py::pickle(&pnp_result_state, &pnp_result_from_state));
+}
 
+void bind_keypoint_result(py::module_& m) {
   py::class_<KeypointResult>(
       m, "KeypointPoseResult",
       "The pose of one detection and how well the data support it (C++ KeypointPoseResult):\n"
@@ -408,12 +434,10 @@ void bind_results(py::module_& m) {
           "error_code", [](const KeypointResult& r) { return error_code(r.status); }, "'' on success")
       .def("__bool__", [](const KeypointResult& r) { return static_cast<bool>(r); })
       .def("__repr__", [](const KeypointResult& r) { return result_repr("KeypointPoseResult", r); })
-      .def(py::pickle(&keypoint_result_state, [](const py::object& s) {
-        KeypointResult r;
-        keypoint_result_from_state(s, "KeypointPoseResult", r);
-        return r;
-      }));
+      .def(py::pickle(&keypoint_result_state, &keypoint_result_of_state));
+}
 
+void bind_pipeline_result(py::module_& m) {
   py::class_<PipelineResult, KeypointResult>(
       m, "PipelineResult",
       "estimate_pose's result (C++ PipelineResult): a KeypointPoseResult and the\n"
@@ -423,7 +447,9 @@ void bind_results(py::module_& m) {
           "DecodedKeypoints in image px (new arrays on each access: keep it in a variable)")
       .def("__repr__", [](const PipelineResult& r) { return result_repr("PipelineResult", r); })
       .def(py::pickle(&pipeline_result_state, &pipeline_result_from_state));
+}
 
+void bind_gate_report(py::module_& m) {
   py::class_<Gate>(m, "GateReport", "gate_pose's verdict: .accepted, .rejection and the numbers (C++ GateReport).")
       .def_property_readonly("accepted", [](const Gate& g) { return static_cast<bool>(g); })
       .def_property_readonly("rejection", [](const Gate& g) { return std::string(hp::to_string(g.rejection)); })
@@ -441,8 +467,15 @@ void bind_results(py::module_& m) {
 
 void bind_pose_types(py::module_& m) {
   bind_ransac_options(m);
+  bind_keypoint_pose_options(m);
+  bind_depth_options(m);
   bind_pipeline_options(m);
-  bind_results(m);
+  bind_crop_options(m);
+  bind_timings(m);
+  bind_pnp_result(m);
+  bind_keypoint_result(m);
+  bind_pipeline_result(m);
+  bind_gate_report(m);
 }
 
 }  // namespace heatpose_python
