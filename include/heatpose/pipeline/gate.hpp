@@ -185,6 +185,100 @@ struct GateReport {
   }
 };
 
+namespace detail {
+namespace gate {
+
+/// RMS distance of the keypoints (object frame) from their centroid `c`: of the inliers
+/// only, or of all K.
+template <typename D3>
+double spread(const Eigen::MatrixBase<D3>& keypoints_3d, const InlierMask& inliers, bool inliers_only, double (&c)[3]) {
+  double n = 0;
+  c[0] = c[1] = c[2] = 0;
+  for (Eigen::Index k = 0; k < keypoints_3d.cols(); ++k) {
+    if (inliers_only && !inliers[k]) continue;
+    for (int r = 0; r < 3; ++r) c[r] += static_cast<double>(keypoints_3d(r, k));
+    n += 1;
+  }
+  if (n == 0) return 0.0;
+  for (double& v : c) v /= n;
+  double s = 0;
+  for (Eigen::Index k = 0; k < keypoints_3d.cols(); ++k) {
+    if (inliers_only && !inliers[k]) continue;
+    for (int r = 0; r < 3; ++r) {
+      const double d = static_cast<double>(keypoints_3d(r, k)) - c[r];
+      s += d * d;
+    }
+  }
+  return std::sqrt(s / n);
+}
+
+/// Whether the object centre `centre_cam` (camera frame, z > 0) projects, through the lens,
+/// within the image grown by view_margin on each side.
+template <typename Scalar, template <typename> class CameraT>
+bool centre_in_view(const CameraT<Scalar>& lens_camera, const double (&centre_cam)[3],
+                    const PoseGateOptions<Scalar>& options) {
+  const PinholeCamera<Scalar>& camera = lens_camera.pinhole();
+  const double z = centre_cam[2];
+  const double width = options.image_width > 0 ? options.image_width : 2.0 * static_cast<double>(camera.cx);
+  const double height = options.image_height > 0 ? options.image_height : 2.0 * static_cast<double>(camera.cy);
+  double u = 0, v = 0;
+  if constexpr (CameraT<Scalar>::is_distorted) {  // where the lens puts the centre
+    const Eigen::Matrix<Scalar, 2, 1> uv = lens_camera.project_normalized(
+        Eigen::Matrix<Scalar, 2, 1>(static_cast<Scalar>(centre_cam[0] / z), static_cast<Scalar>(centre_cam[1] / z)));
+    u = static_cast<double>(uv.x());
+    v = static_cast<double>(uv.y());
+  } else {
+    u = static_cast<double>(camera.fx) * centre_cam[0] / z + static_cast<double>(camera.cx);
+    v = static_cast<double>(camera.fy) * centre_cam[1] / z + static_cast<double>(camera.cy);
+  }
+  const double m = static_cast<double>(options.view_margin);
+  bool in_view = true;
+  if (width > 0) in_view = in_view && u >= -m * width && u <= (1 + m) * width;
+  if (height > 0) in_view = in_view && v >= -m * height && v <= (1 + m) * height;
+  return in_view;
+}
+
+/// Whether the covariance is within the uncertainty limits (depth relative to `z`).
+template <typename Scalar>
+bool certain(const PoseCovariance<Scalar>& covariance, const PoseGateOptions<Scalar>& options, double z) {
+  const PoseStdDev<Scalar> sd = pose_std_dev(covariance);
+  bool ok = true;
+  if (options.max_rotation_std_deg > 0) ok = ok && sd.rotation_deg.maxCoeff() <= options.max_rotation_std_deg;
+  if (options.max_translation_std > 0) ok = ok && sd.translation.maxCoeff() <= options.max_translation_std;
+  if (options.max_relative_depth_std > 0)
+    ok = ok && z > 0 &&
+         static_cast<double>(sd.translation.z()) <= static_cast<double>(options.max_relative_depth_std) * z;
+  return ok;
+}
+
+/// The mirror and rescaled-image hypotheses on the inliers (>= 6 needed): fills the report's
+/// ratios and returns Mirrored / ScaleMismatch / None.
+template <typename Scalar, typename D3, template <typename> class CameraT>
+GateFailure competitor_check(const Pose<Scalar>& cam_T_obj, const Eigen::MatrixBase<D3>& keypoints_3d,
+                             const InlierMask& inliers, const CameraT<Scalar>& lens_camera,
+                             const PoseGateOptions<Scalar>& options, const ImageKeypoints<Scalar>& keypoints,
+                             GateReport<Scalar>& report) {
+  Inliers in;
+  pack_inliers(keypoints, keypoints_3d, inliers, in);
+  if constexpr (CameraT<Scalar>::is_distorted) inliers_to_ideal(lens_camera, in);
+  if (in.size() < 6) return GateFailure::None;
+  const PinholeCamera<Scalar>& camera = lens_camera.pinhole();
+  const PinholeCamera<double> cam{static_cast<double>(camera.fx), static_cast<double>(camera.fy),
+                                  static_cast<double>(camera.cx), static_cast<double>(camera.cy)};
+  const Competitors c =
+      competitors(cam_T_obj.template cast<double>(), in, cam, options.check_mirror, options.check_scale,
+                  static_cast<double>(options.competitor_f), static_cast<double>(options.max_scale_error));
+  report.mirror_ratio = static_cast<Scalar>(c.mirror_ratio);
+  report.scale_ratio = static_cast<Scalar>(c.scale_ratio);
+  report.image_scale = static_cast<Scalar>(c.scale);
+  if (c.mirrored) return GateFailure::Mirrored;
+  if (c.rescaled) return GateFailure::ScaleMismatch;
+  return GateFailure::None;
+}
+
+}  // namespace gate
+}  // namespace detail
+
 /// The gate on `cam_T_obj` (object -> camera) and its keypoints: 3xK `keypoints_3d` (object
 /// frame), `inliers` (K flags: reprojection inlier of the pose), `num_used` (U, the keypoints
 /// the pose was solved from), the image's camera, and optionally the pose's covariance
@@ -197,34 +291,13 @@ GateReport<Scalar> gate_pose(const Pose<Scalar>& cam_T_obj, const Eigen::MatrixB
                              const PoseGateOptions<Scalar>& options,
                              typename detail::NonDeduced<const PoseCovariance<Scalar>*>::type covariance = nullptr,
                              typename detail::NonDeduced<const ImageKeypoints<Scalar>*>::type keypoints = nullptr) {
-  const PinholeCamera<Scalar>& camera = lens_camera.pinhole();
   const Eigen::Index k_count = keypoints_3d.cols();
   HEATPOSE_ASSERT(inliers.size() == k_count, "gate_pose: one inlier flag per keypoint");
   int num_inliers = 0;
   for (Eigen::Index k = 0; k < k_count; ++k) num_inliers += inliers[k] ? 1 : 0;
-  // Spread = RMS distance from the centroid, object frame: of the inliers and of all K.
-  auto spread = [&](bool inliers_only, double(&c)[3]) {
-    double n = 0;
-    c[0] = c[1] = c[2] = 0;
-    for (Eigen::Index k = 0; k < k_count; ++k) {
-      if (inliers_only && !inliers[k]) continue;
-      for (int r = 0; r < 3; ++r) c[r] += static_cast<double>(keypoints_3d(r, k));
-      n += 1;
-    }
-    if (n == 0) return 0.0;
-    for (double& v : c) v /= n;
-    double s = 0;
-    for (Eigen::Index k = 0; k < k_count; ++k) {
-      if (inliers_only && !inliers[k]) continue;
-      for (int r = 0; r < 3; ++r) {
-        const double d = static_cast<double>(keypoints_3d(r, k)) - c[r];
-        s += d * d;
-      }
-    }
-    return std::sqrt(s / n);
-  };
   double all_c[3], in_c[3];
-  const double all_spread = spread(false, all_c), in_spread = spread(true, in_c);
+  const double all_spread = detail::gate::spread(keypoints_3d, inliers, false, all_c);
+  const double in_spread = detail::gate::spread(keypoints_3d, inliers, true, in_c);
   const double spread_ratio = all_spread > 0 ? in_spread / all_spread : 0.0;
   const double fraction = num_used > 0 ? static_cast<double>(num_inliers) / num_used : 0.0;
   GateReport<Scalar> report;
@@ -237,34 +310,8 @@ GateReport<Scalar> gate_pose(const Pose<Scalar>& cam_T_obj, const Eigen::MatrixB
     for (int r = 0; r < 3; ++r) centre_cam[row] += static_cast<double>(cam_T_obj.R(row, r)) * all_c[r];
   }
   const double z = centre_cam[2];
-  bool in_view = true;
-  if (options.view_margin >= 0 && z > 0) {
-    const double width = options.image_width > 0 ? options.image_width : 2.0 * static_cast<double>(camera.cx);
-    const double height = options.image_height > 0 ? options.image_height : 2.0 * static_cast<double>(camera.cy);
-    double u = 0, v = 0;
-    if constexpr (CameraT<Scalar>::is_distorted) {  // where the lens puts the centre
-      const Eigen::Matrix<Scalar, 2, 1> uv = lens_camera.project_normalized(
-          Eigen::Matrix<Scalar, 2, 1>(static_cast<Scalar>(centre_cam[0] / z), static_cast<Scalar>(centre_cam[1] / z)));
-      u = static_cast<double>(uv.x());
-      v = static_cast<double>(uv.y());
-    } else {
-      u = static_cast<double>(camera.fx) * centre_cam[0] / z + static_cast<double>(camera.cx);
-      v = static_cast<double>(camera.fy) * centre_cam[1] / z + static_cast<double>(camera.cy);
-    }
-    const double m = static_cast<double>(options.view_margin);
-    if (width > 0) in_view = in_view && u >= -m * width && u <= (1 + m) * width;
-    if (height > 0) in_view = in_view && v >= -m * height && v <= (1 + m) * height;
-  }
-  bool certain = true;
-  if (covariance) {
-    const PoseStdDev<Scalar> sd = pose_std_dev(*covariance);
-    if (options.max_rotation_std_deg > 0)
-      certain = certain && sd.rotation_deg.maxCoeff() <= options.max_rotation_std_deg;
-    if (options.max_translation_std > 0) certain = certain && sd.translation.maxCoeff() <= options.max_translation_std;
-    if (options.max_relative_depth_std > 0)
-      certain = certain && z > 0 &&
-                static_cast<double>(sd.translation.z()) <= static_cast<double>(options.max_relative_depth_std) * z;
-  }
+  const bool in_view =
+      !(options.view_margin >= 0 && z > 0) || detail::gate::centre_in_view(lens_camera, centre_cam, options);
   GateFailure why = GateFailure::None;
   if (num_inliers < options.min_inliers)
     why = GateFailure::FewInliers;
@@ -278,25 +325,10 @@ GateReport<Scalar> gate_pose(const Pose<Scalar>& cam_T_obj, const Eigen::MatrixB
     why = GateFailure::OutOfView;
   if (why == GateFailure::None && keypoints && (options.check_mirror || options.check_scale)) {
     HEATPOSE_ASSERT(keypoints->size() == k_count, "gate_pose: one image keypoint per 3D keypoint");
-    detail::gate::Inliers in;
-    detail::gate::pack_inliers(*keypoints, keypoints_3d, inliers, in);
-    if constexpr (CameraT<Scalar>::is_distorted) detail::gate::inliers_to_ideal(lens_camera, in);
-    if (in.size() >= 6) {
-      const PinholeCamera<double> cam{static_cast<double>(camera.fx), static_cast<double>(camera.fy),
-                                      static_cast<double>(camera.cx), static_cast<double>(camera.cy)};
-      const detail::gate::Competitors c = detail::gate::competitors(
-          cam_T_obj.template cast<double>(), in, cam, options.check_mirror, options.check_scale,
-          static_cast<double>(options.competitor_f), static_cast<double>(options.max_scale_error));
-      report.mirror_ratio = static_cast<Scalar>(c.mirror_ratio);
-      report.scale_ratio = static_cast<Scalar>(c.scale_ratio);
-      report.image_scale = static_cast<Scalar>(c.scale);
-      if (c.mirrored)
-        why = GateFailure::Mirrored;
-      else if (c.rescaled)
-        why = GateFailure::ScaleMismatch;
-    }
+    why = detail::gate::competitor_check(cam_T_obj, keypoints_3d, inliers, lens_camera, options, *keypoints, report);
   }
-  if (why == GateFailure::None && !certain) why = GateFailure::Uncertain;
+  if (why == GateFailure::None && covariance && !detail::gate::certain(*covariance, options, z))
+    why = GateFailure::Uncertain;
   report.rejection = why;
   return report;
 }

@@ -95,6 +95,89 @@ Pose<Scalar> canonical_z_symmetric_pose(const Pose<Scalar>& cam_T_obj) {
 
 }  // namespace detail
 
+namespace detail {
+namespace training {
+
+/// make_training_sample's checks of its arguments and options.
+template <typename Scalar>
+Status check_args(const Eigen::Matrix<Scalar, 3, Eigen::Dynamic>& vertices,
+                  const Eigen::Matrix<int, 3, Eigen::Dynamic>& faces,
+                  const Eigen::Matrix<Scalar, 3, Eigen::Dynamic>& keypoints_3d, int input_width, int input_height,
+                  const TrainingSampleOptions<Scalar>& options) {
+  const char* fn = "make_training_sample";
+  if (vertices.cols() == 0 || faces.cols() == 0)
+    return Status(ErrorCode::InvalidArgument, std::string(fn) + ": empty mesh");
+  if (!vertices.allFinite() || !keypoints_3d.allFinite())
+    return Status(ErrorCode::InvalidArgument, std::string(fn) + ": vertices and keypoints_3d must be finite");
+  if (input_width < 8 || input_height < 8 || input_width > 4096 || input_height > 4096)
+    return Status(ErrorCode::InvalidArgument, std::string(fn) + ": the input size must be in [8, 4096] px");
+  if (!(options.z_min > 0 && options.z_max >= options.z_min && std::isfinite(options.z_max)) ||
+      !(options.lateral >= 0 && options.lateral < 1) || !(options.box_jitter >= 0 && options.box_jitter < 1) ||
+      !(options.crop_padding >= 1 && options.crop_padding < 10) ||
+      !(options.ambient_min >= 0 && options.ambient_max <= 1 && options.ambient_min <= options.ambient_max) ||
+      !(options.background_noise >= 0 && options.background_noise <= 128) || options.image_width < 8 ||
+      options.image_height < 8 || options.max_attempts < 1)
+    return Status(ErrorCode::InvalidArgument, std::string(fn) + ": an option is out of range");
+  return Status::ok();
+}
+
+/// The sample's pixels from the rendered view: the object's shade times a random colour;
+/// the background per channel a base colour plus a plane wave sin(a x + b y + c) (sin x cos
+/// y + cos x sin y: tables per column and row), plus noise of std background_noise (two
+/// 16-bit uniforms summed: nearly Gaussian, four values per 64-bit draw).
+template <typename Scalar, typename View, typename Rng>
+void paint(View& view, int input_width, int input_height, const TrainingSampleOptions<Scalar>& options, Rng& rng,
+           TrainingSample<Scalar>& s) {
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  double albedo[3], base[3];
+  std::vector<double> col_sin[3], col_cos[3], row_sin[3], row_cos[3];
+  const double wave_amplitude = 60 * unit(rng);
+  for (int c = 0; c < 3; ++c) {
+    albedo[c] = 0.45 + 0.55 * unit(rng);
+    base[c] = 20 + 200 * unit(rng);
+    const double a = (unit(rng) - 0.5) * 0.3, b = (unit(rng) - 0.5) * 0.3, phase = 6.283185307179586 * unit(rng);
+    col_sin[c].resize(static_cast<std::size_t>(input_width)), col_cos[c].resize(static_cast<std::size_t>(input_width));
+    row_sin[c].resize(static_cast<std::size_t>(input_height)),
+        row_cos[c].resize(static_cast<std::size_t>(input_height));
+    for (int x = 0; x < input_width; ++x) {
+      col_sin[c][static_cast<std::size_t>(x)] = wave_amplitude * std::sin(a * x + phase);
+      col_cos[c][static_cast<std::size_t>(x)] = wave_amplitude * std::cos(a * x + phase);
+    }
+    for (int y = 0; y < input_height; ++y) {
+      row_sin[c][static_cast<std::size_t>(y)] = std::sin(b * y);
+      row_cos[c][static_cast<std::size_t>(y)] = std::cos(b * y);
+    }
+  }
+  const double noise_scale = options.background_noise * std::sqrt(6.0) / 65536.0;  // std of (u1 + u2 - 1) is 1/sqrt(6)
+  std::uint64_t bits = 0;
+  int bits_left = 0;
+  auto noise = [&]() {
+    if (bits_left < 2) bits = rng(), bits_left = 4;
+    const auto u1 = static_cast<double>(bits & 0xffffu), u2 = static_cast<double>((bits >> 16) & 0xffffu);
+    bits >>= 32;
+    bits_left -= 2;
+    return (u1 + u2 - 65535.0) * noise_scale;
+  };
+  s.width = input_width, s.height = input_height;
+  s.rgb.resize(static_cast<std::size_t>(input_width) * static_cast<std::size_t>(input_height) * 3);
+  s.mask = std::move(view.mask);
+  for (int r = 0; r < input_height; ++r)
+    for (int col = 0; col < input_width; ++col) {
+      const auto x = static_cast<std::size_t>(col), y = static_cast<std::size_t>(r);
+      const std::size_t p = y * static_cast<std::size_t>(input_width) + x;
+      for (int c = 0; c < 3; ++c) {
+        const double value = s.mask[p]
+                                 ? albedo[c] * view.shade[p]
+                                 : base[c] + col_sin[c][x] * row_cos[c][y] + col_cos[c][x] * row_sin[c][y] + noise();
+        s.rgb[3 * p + static_cast<std::size_t>(c)] =
+            static_cast<std::uint8_t>(std::lround(std::clamp(value, 0.0, 255.0)));
+      }
+    }
+}
+
+}  // namespace training
+}  // namespace detail
+
 /// One sample of `vertices` / `faces` (object frame, model units, a closed mesh) with
 /// `keypoints_3d` (3xK, object frame), seen by `camera` through a crop of
 /// `input_width` x `input_height` px (any camera model: through a lens camera the crop is
@@ -108,19 +191,9 @@ Expected<TrainingSample<Scalar>> make_training_sample(const Eigen::Matrix<Scalar
                                                       const TrainingSampleOptions<Scalar>& options, Rng& rng) {
   using Vector3 = Eigen::Matrix<Scalar, 3, 1>;
   const char* fn = "make_training_sample";
-  if (vertices.cols() == 0 || faces.cols() == 0)
-    return Error{ErrorCode::InvalidArgument, std::string(fn) + ": empty mesh"};
-  if (!vertices.allFinite() || !keypoints_3d.allFinite())
-    return Error{ErrorCode::InvalidArgument, std::string(fn) + ": vertices and keypoints_3d must be finite"};
-  if (input_width < 8 || input_height < 8 || input_width > 4096 || input_height > 4096)
-    return Error{ErrorCode::InvalidArgument, std::string(fn) + ": the input size must be in [8, 4096] px"};
-  if (!(options.z_min > 0 && options.z_max >= options.z_min && std::isfinite(options.z_max)) ||
-      !(options.lateral >= 0 && options.lateral < 1) || !(options.box_jitter >= 0 && options.box_jitter < 1) ||
-      !(options.crop_padding >= 1 && options.crop_padding < 10) ||
-      !(options.ambient_min >= 0 && options.ambient_max <= 1 && options.ambient_min <= options.ambient_max) ||
-      !(options.background_noise >= 0 && options.background_noise <= 128) || options.image_width < 8 ||
-      options.image_height < 8 || options.max_attempts < 1)
-    return Error{ErrorCode::InvalidArgument, std::string(fn) + ": an option is out of range"};
+  if (Status status = detail::training::check_args(vertices, faces, keypoints_3d, input_width, input_height, options);
+      !status)
+    return status.error();
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   std::normal_distribution<double> gauss(0.0, 1.0);
   for (int attempt = 0; attempt < options.max_attempts; ++attempt) {
@@ -157,56 +230,7 @@ Expected<TrainingSample<Scalar>> make_training_sample(const Eigen::Matrix<Scalar
     raster.background = 0;
     auto view = render_mesh<Scalar>(vertices, faces, s.cam_T_obj, s.crop.crop_camera(camera), raster);
     if (!view) return view.error();
-    // Object: shade times a random colour. Background: per channel a base colour plus a
-    // plane wave sin(a x + b y + c) (sin x cos y + cos x sin y: tables per column and row),
-    // plus noise of std background_noise (two 16-bit uniforms summed: nearly Gaussian,
-    // four values per 64-bit draw).
-    double albedo[3], base[3];
-    std::vector<double> col_sin[3], col_cos[3], row_sin[3], row_cos[3];
-    const double wave_amplitude = 60 * unit(rng);
-    for (int c = 0; c < 3; ++c) {
-      albedo[c] = 0.45 + 0.55 * unit(rng);
-      base[c] = 20 + 200 * unit(rng);
-      const double a = (unit(rng) - 0.5) * 0.3, b = (unit(rng) - 0.5) * 0.3, phase = 6.283185307179586 * unit(rng);
-      col_sin[c].resize(static_cast<std::size_t>(input_width)),
-          col_cos[c].resize(static_cast<std::size_t>(input_width));
-      row_sin[c].resize(static_cast<std::size_t>(input_height)),
-          row_cos[c].resize(static_cast<std::size_t>(input_height));
-      for (int x = 0; x < input_width; ++x) {
-        col_sin[c][static_cast<std::size_t>(x)] = wave_amplitude * std::sin(a * x + phase);
-        col_cos[c][static_cast<std::size_t>(x)] = wave_amplitude * std::cos(a * x + phase);
-      }
-      for (int y = 0; y < input_height; ++y) {
-        row_sin[c][static_cast<std::size_t>(y)] = std::sin(b * y);
-        row_cos[c][static_cast<std::size_t>(y)] = std::cos(b * y);
-      }
-    }
-    const double noise_scale =
-        options.background_noise * std::sqrt(6.0) / 65536.0;  // std of (u1 + u2 - 1) is 1/sqrt(6)
-    std::uint64_t bits = 0;
-    int bits_left = 0;
-    auto noise = [&]() {
-      if (bits_left < 2) bits = rng(), bits_left = 4;
-      const auto u1 = static_cast<double>(bits & 0xffffu), u2 = static_cast<double>((bits >> 16) & 0xffffu);
-      bits >>= 32;
-      bits_left -= 2;
-      return (u1 + u2 - 65535.0) * noise_scale;
-    };
-    s.width = input_width, s.height = input_height;
-    s.rgb.resize(static_cast<std::size_t>(input_width) * static_cast<std::size_t>(input_height) * 3);
-    s.mask = std::move(view->mask);
-    for (int r = 0; r < input_height; ++r)
-      for (int col = 0; col < input_width; ++col) {
-        const auto x = static_cast<std::size_t>(col), y = static_cast<std::size_t>(r);
-        const std::size_t p = y * static_cast<std::size_t>(input_width) + x;
-        for (int c = 0; c < 3; ++c) {
-          const double value = s.mask[p]
-                                   ? albedo[c] * view->shade[p]
-                                   : base[c] + col_sin[c][x] * row_cos[c][y] + col_cos[c][x] * row_sin[c][y] + noise();
-          s.rgb[3 * p + static_cast<std::size_t>(c)] =
-              static_cast<std::uint8_t>(std::lround(std::clamp(value, 0.0, 255.0)));
-        }
-      }
+    detail::training::paint(*view, input_width, input_height, options, rng, s);
     if (options.canonical_z_symmetry) s.cam_T_obj = detail::canonical_z_symmetric_pose(s.cam_T_obj);
     s.keypoints_crop = s.crop.crop_camera(camera).project(s.cam_T_obj.apply(keypoints_3d));
     return s;
