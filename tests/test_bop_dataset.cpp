@@ -5,6 +5,7 @@
 // format has one, and the field, never a crash. Built when the tool is (tests/cmake/metrics.cmake).
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
@@ -15,10 +16,13 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Geometry>
+
 #include "bop/dataset.hpp"
 #include "bop/sample.hpp"
 #include "heatpose/core/camera.hpp"
 #include "heatpose/spatial/points.hpp"
+#include "heatpose/synth/render.hpp"
 
 namespace {
 
@@ -497,4 +501,51 @@ TEST_CASE("unreadable depth images: an error naming the file", "[bop][dataset]")
     REQUIRE_FALSE(width);
     check_error(width.error(), path, {": "});
   }
+}
+
+TEST_CASE("bop_render_camera: masks sample each pixel at (u + 0.5, v + 0.5), as bop_toolkit's OpenGL renderer",
+          "[bop][vsd]") {
+  // A tilted quad at ~500 mm; the oracle is OpenGL's rule transcribed: pixel (u, v) is
+  // covered when the image point (u + 0.5, v + 0.5) lies inside the projected quad.
+  Eigen::Matrix3Xd v(3, 4);
+  v << -60, 55, 70, -50,  //
+      -40, -50, 45, 60,   //
+      0, 10, -5, 0;
+  Eigen::Matrix3Xi f(3, 2);
+  f << 0, 0, 1, 2, 2, 3;
+  const heatpose::PoseD pose(Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, 2, 0).normalized()).toRotationMatrix(),
+                             Eigen::Vector3d(13.7, -9.2, 500));
+  const auto camera = heatpose::linemod_camera<double>();
+  const Eigen::Matrix2Xd uv = camera.project(pose.apply(v));
+  const auto inside = [&](double x, double y, double& margin) {
+    margin = 1e9;
+    int sign = 0;
+    for (int i = 0; i < 4; ++i) {
+      const Eigen::Vector2d a = uv.col(i), b = uv.col((i + 1) % 4);
+      const double cross = (b.x() - a.x()) * (y - a.y()) - (b.y() - a.y()) * (x - a.x());
+      margin = std::min(margin, std::abs(cross) / (b - a).norm());
+      const int s = cross > 0 ? 1 : -1;
+      if (sign == 0) sign = s;
+      if (s != sign) return false;
+    }
+    return true;
+  };
+  heatpose::synth::RasterOptions<double> raster;
+  const auto count_mismatches = [&](const heatpose::PinholeCameraD& render_camera) {
+    const auto view = heatpose::synth::render_mesh(v, f, pose, render_camera, raster);
+    REQUIRE(view);
+    int mismatches = 0, covered = 0;
+    for (int y = 0; y < raster.height; ++y)
+      for (int x = 0; x < raster.width; ++x) {
+        double margin = 0;
+        const bool want = inside(x + 0.5, y + 0.5, margin);
+        const bool got = view->depth[static_cast<std::size_t>(y * raster.width + x)] > 0;
+        covered += got;
+        if (margin > 1e-6) mismatches += want != got;  // points on an edge: either is right
+      }
+    REQUIRE(covered > 5000);
+    return mismatches;
+  };
+  CHECK(count_mismatches(bop::bop_render_camera(camera)) == 0);
+  CHECK(count_mismatches(camera) > 100);  // heatpose's own convention: half a pixel off, on every edge
 }

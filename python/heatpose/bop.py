@@ -504,10 +504,15 @@ def _vsd(depth_test: Array, mesh: Any, model: Any, camera: Tuple[float, ...], es
     if not hp.overlapping_sphere_projections(0.5 * d, est[1], gt[1]):
         return [1.0] * len(hp.bop19_correct_thresholds())
     h, w = depth_test.shape
+    # Rendered as bop_toolkit renders: its OpenGL pixel (u, v) samples the image point
+    # (u + 0.5, v + 0.5), heatpose's rasterizer (u, v); the principal point moved by -0.5 px
+    # gives bop_toolkit's masks. vsd_error's distances keep the image's own camera.
+    fx, fy, cx, cy = camera
+    render_camera = (fx, fy, cx - 0.5, cy - 0.5)
     try:
-        depth_est = hp.render_depth(mesh, est[0], est[1], camera, w, h)
+        depth_est = hp.render_depth(mesh, est[0], est[1], render_camera, w, h)
         if key not in gt_renders:
-            gt_renders[key] = hp.render_depth(mesh, gt[0], gt[1], camera, w, h)
+            gt_renders[key] = hp.render_depth(mesh, gt[0], gt[1], render_camera, w, h)
     except ValueError as e:
         raise BopError(f"rendering object {obj} failed ({e})") from None
     try:

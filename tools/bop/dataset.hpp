@@ -21,6 +21,17 @@
 
 namespace heatpose_tools::bop {
 
+/// The camera to render a model's depth with so that pixel (u, v) holds what bop_toolkit's
+/// OpenGL renderer puts there. heatpose's rasterizer samples pixel (u, v) at the image point
+/// (u, v) (OpenCV's convention: integer coordinates are pixel centres); bop_toolkit's samples
+/// it at (u + 0.5, v + 0.5), so its masks sit half a pixel up and left of heatpose's. Moving
+/// the principal point by -0.5 px renders bop_toolkit's masks, which VSD's per-object numbers
+/// depend on (AR_MSSD / AR_MSPD do not render). Only the renders move: the depth-to-distance
+/// map of VSD keeps the image's own camera, as bop_toolkit's does.
+inline heatpose::PinholeCameraD bop_render_camera(const heatpose::PinholeCameraD& camera) {
+  return heatpose::PinholeCameraD{camera.fx, camera.fy, camera.cx - 0.5, camera.cy - 0.5};
+}
+
 /// A BOP id as keys and folder names spell it ("12", "000012"): the whole text one base-10
 /// integer in [0, INT_MAX], in std::strtol's syntax (so " 12" and "+12" pass too); false (and
 /// `id` untouched) otherwise.

@@ -207,10 +207,11 @@ class VsdScorer {
     heatpose::synth::RasterOptions<double> raster;
     raster.width = depth_.width, raster.height = depth_.height;
     const heatpose::MeshD& mesh = meshes_.at(e.obj_id);
-    const auto est_view = heatpose::synth::render_mesh(mesh, e.pose, im.camera, raster);
+    const heatpose::PinholeCameraD render_camera = bop_render_camera(im.camera);  // bop_toolkit's pixel centres
+    const auto est_view = heatpose::synth::render_mesh(mesh, e.pose, render_camera, raster);
     auto cached = gt_renders_.find({e.scene_id, e.im_id, gt_id});
     if (cached == gt_renders_.end()) {
-      auto view = heatpose::synth::render_mesh(mesh, gt.pose, im.camera, raster);
+      auto view = heatpose::synth::render_mesh(mesh, gt.pose, render_camera, raster);
       if (!view) return failure("rendering object " + std::to_string(e.obj_id) + " failed");
       cached = gt_renders_.emplace(std::make_tuple(e.scene_id, e.im_id, gt_id), std::move(view->depth)).first;
     }

@@ -239,7 +239,7 @@ heatpose::Status write_sample(const fs::path& dir) {
   const auto cam = heatpose::linemod_camera<double>();
   for (int im = 0; im < kImages; ++im) {
     const auto instances = random_instances(draws, im);
-    const auto depth = render_depth(meshes, instances, cam);
+    const auto depth = render_depth(meshes, instances, bop_render_camera(cam));  // as bop_toolkit renders
     if (!depth) return depth.error();
     annotate_image(draws, im, instances, *depth, cam, files);
     if (have_depth_png() &&
