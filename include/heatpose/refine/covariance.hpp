@@ -59,6 +59,100 @@ PoseStdDev<Scalar> pose_std_dev(const PoseCovariance<Scalar>& covariance) {
 }
 
 namespace detail {
+namespace covariance {
+
+/// The sandwich estimator's sums: upper triangles (row by row) of H = sum w J^T L J and
+/// M = sum w^2 J^T L J (depth terms: weight = information, so both get wd j j^T), the image
+/// residuals' squared sum and how many image terms count.
+struct Sums {
+  double h[21] = {}, m[21] = {};
+  double sum_sq = 0;
+  int active = 0;
+};
+
+/// One point's image term: p = R X + t (camera frame, z > 0), dp = dp/dxi, weight w > 0,
+/// information L (null: identity), lens Jacobian B (null: none; residual and Jacobian are
+/// then B r and B J), and the observed pixel (u, v).
+HEATPOSE_COMPILE_ON_USE
+void add_image_term(const double (&p)[3], const double (&dp)[3][6], double w, const Eigen::Matrix2d* information,
+                    const Eigen::Matrix2d* lens, const PinholeCamera<double>& camera, double u, double v, Sums& s) {
+  const double fx = camera.fx, fy = camera.fy;
+  const double iz = 1.0 / p[2];
+  double du[2][3] = {{fx * iz, 0, -fx * p[0] * iz * iz}, {0, fy * iz, -fy * p[1] * iz * iz}};
+  if (lens) refine::through_lens(*lens, du);
+  double j[2][6];
+  for (int r = 0; r < 2; ++r)
+    for (int c = 0; c < 6; ++c) j[r][c] = du[r][0] * dp[0][c] + du[r][1] * dp[1][c] + du[r][2] * dp[2][c];
+  double l00 = 1, l01 = 0, l11 = 1;
+  if (information) l00 = (*information)(0, 0), l01 = (*information)(0, 1), l11 = (*information)(1, 1);
+  double lj0[6], lj1[6];  // Lambda J
+  for (int c = 0; c < 6; ++c) lj0[c] = l00 * j[0][c] + l01 * j[1][c], lj1[c] = l01 * j[0][c] + l11 * j[1][c];
+  for (int a = 0, k = 0; a < 6; ++a)
+    for (int b = a; b < 6; ++b, ++k) {
+      const double value = j[0][a] * lj0[b] + j[1][a] * lj1[b];
+      s.h[k] += w * value;
+      s.m[k] += w * w * value;
+    }
+  double ru = fx * p[0] * iz + camera.cx - u;
+  double rv = fy * p[1] * iz + camera.cy - v;
+  if (lens) {
+    const Eigen::Matrix2d& b = *lens;
+    const double r0 = ru, r1 = rv;
+    ru = b(0, 0) * r0 + b(0, 1) * r1;
+    rv = b(1, 0) * r0 + b(1, 1) * r1;
+  }
+  s.sum_sq += ru * ru + rv * rv;
+  ++s.active;
+}
+
+/// One point's range term (weight wd > 0): the distance |p| and its Jacobian.
+HEATPOSE_COMPILE_ON_USE
+void add_depth_term(const double (&p)[3], const double (&dp)[3][6], double wd, Sums& s) {
+  const double len = std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
+  double j[6];
+  for (int c = 0; c < 6; ++c) j[c] = (p[0] * dp[0][c] + p[1] * dp[1][c] + p[2] * dp[2][c]) / len;
+  for (int a = 0, k = 0; a < 6; ++a)
+    for (int b = a; b < 6; ++b, ++k) s.h[k] += wd * j[a] * j[b], s.m[k] += wd * j[a] * j[b];
+}
+
+/// Sigma = H^-1 M H^-1 (times the residual variance without information matrices), through
+/// the Cholesky factor of H.
+template <typename Scalar>
+Expected<PoseCovariance<Scalar>> sandwich(const Sums& s, bool have_information) {
+  Eigen::Matrix<double, 6, 6> h, m;
+  for (int a = 0, k = 0; a < 6; ++a)
+    for (int b = a; b < 6; ++b, ++k) h(a, b) = h(b, a) = s.h[k], m(a, b) = m(b, a) = s.m[k];
+  if (s.active < 3)
+    return Error{ErrorCode::NoConsensus, "pose_covariance: " + std::to_string(s.active) +
+                                             " points with a positive weight in front of the camera (need 3)"};
+  Eigen::Matrix<double, 6, 6> l = h;
+  if (!linalg::cholesky(l))
+    return Error{ErrorCode::NoConsensus, "pose_covariance: the points do not constrain all six degrees of freedom"};
+  Eigen::Matrix<double, 6, 6> x = m;
+  linalg::cholesky_solve(l, x);  // H^-1 M
+  Eigen::Matrix<double, 6, 6> xt;
+  for (int r = 0; r < 6; ++r)
+    for (int c = 0; c < 6; ++c) xt(r, c) = x(c, r);
+  linalg::cholesky_solve(l, xt);  // H^-1 (H^-1 M)^T = H^-1 M H^-1 (M, H symmetric)
+  double scale = 1.0;
+  if (!have_information) {
+    const int dof = 2 * s.active - 6;
+    if (dof <= 0)
+      return Error{ErrorCode::NoConsensus,
+                   "pose_covariance: without information matrices the noise is estimated "
+                   "from the residuals, which needs more than 3 points"};
+    scale = s.sum_sq / dof;
+  }
+  PoseCovariance<Scalar> out;
+  for (int r = 0; r < 6; ++r)
+    for (int c = 0; c < 6; ++c) out(r, c) = static_cast<Scalar>(scale * 0.5 * (xt(r, c) + xt(c, r)));
+  if (!linalg::all_finite(out))
+    return Error{ErrorCode::NoConsensus, "pose_covariance: the covariance is not finite (in this Scalar type)"};
+  return out;
+}
+
+}  // namespace covariance
+
 /// pose_covariance's body; `distortion`: per-point lens Jacobians B when `image_points` are
 /// ideal px of a distorted camera (the residual and its Jacobian are then B r and B J).
 template <typename D3, typename D2, typename Scalar>
@@ -74,13 +168,10 @@ Expected<PoseCovariance<Scalar>> pose_covariance_solve(const Eigen::MatrixBase<D
   RefineProblem checked;
   const Eigen::Index n = points.cols();
   if (const Status s = detail::refine::fill_terms("pose_covariance", n, terms, buf, checked); !s) return s.error();
-  const double fx = static_cast<double>(camera.fx), fy = static_cast<double>(camera.fy);
-  const double cx = static_cast<double>(camera.cx), cy = static_cast<double>(camera.cy);
+  const PinholeCamera<double> cam{static_cast<double>(camera.fx), static_cast<double>(camera.fy),
+                                  static_cast<double>(camera.cx), static_cast<double>(camera.cy)};
   const Pose<double> pose = cam_T_obj.template cast<double>();
-  Eigen::Matrix<double, 6, 6> h, m;
-  double sum_sq = 0;
-  int active = 0;
-  double hs[21] = {}, ms[21] = {};  // upper triangles, row by row
+  covariance::Sums sums;
   for (Eigen::Index i = 0; i < n; ++i) {
     double rx[3], p[3];
     for (int r = 0; r < 3; ++r) {
@@ -92,77 +183,14 @@ Expected<PoseCovariance<Scalar>> pose_covariance_solve(const Eigen::MatrixBase<D
     // dp/dxi = [-[R X]x, I]: column a of -[q]x is e_a x q.
     const double dp[3][6] = {{0, rx[2], -rx[1], 1, 0, 0}, {-rx[2], 0, rx[0], 0, 1, 0}, {rx[1], -rx[0], 0, 0, 0, 1}};
     const double w = checked.weights ? checked.weights[i] : 1.0;
-    if (w > 0) {
-      const double iz = 1.0 / p[2];
-      double du[2][3] = {{fx * iz, 0, -fx * p[0] * iz * iz}, {0, fy * iz, -fy * p[1] * iz * iz}};
-      if (distortion) detail::refine::through_lens(distortion[i], du);
-      double j[2][6];
-      for (int r = 0; r < 2; ++r)
-        for (int c = 0; c < 6; ++c) j[r][c] = du[r][0] * dp[0][c] + du[r][1] * dp[1][c] + du[r][2] * dp[2][c];
-      double l00 = 1, l01 = 0, l11 = 1;
-      if (checked.information) {
-        const Eigen::Matrix2d& info = checked.information[i];
-        l00 = info(0, 0), l01 = info(0, 1), l11 = info(1, 1);
-      }
-      double lj0[6], lj1[6];  // Lambda J
-      for (int c = 0; c < 6; ++c) lj0[c] = l00 * j[0][c] + l01 * j[1][c], lj1[c] = l01 * j[0][c] + l11 * j[1][c];
-      for (int a = 0, k = 0; a < 6; ++a)
-        for (int b = a; b < 6; ++b, ++k) {
-          const double v = j[0][a] * lj0[b] + j[1][a] * lj1[b];
-          hs[k] += w * v;
-          ms[k] += w * w * v;
-        }
-      double ru = fx * p[0] * iz + cx - static_cast<double>(image_points(0, i));
-      double rv = fy * p[1] * iz + cy - static_cast<double>(image_points(1, i));
-      if (distortion) {
-        const Eigen::Matrix2d& b = distortion[i];
-        const double r0 = ru, r1 = rv;
-        ru = b(0, 0) * r0 + b(0, 1) * r1;
-        rv = b(1, 0) * r0 + b(1, 1) * r1;
-      }
-      sum_sq += ru * ru + rv * rv;
-      ++active;
-    }
+    if (w > 0)
+      covariance::add_image_term(p, dp, w, checked.information ? &checked.information[i] : nullptr,
+                                 distortion ? &distortion[i] : nullptr, cam, static_cast<double>(image_points(0, i)),
+                                 static_cast<double>(image_points(1, i)), sums);
     const double wd = checked.depth_weights ? checked.depth_weights[i] : 0.0;
-    if (wd > 0) {
-      const double len = std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
-      double j[6];
-      for (int c = 0; c < 6; ++c) j[c] = (p[0] * dp[0][c] + p[1] * dp[1][c] + p[2] * dp[2][c]) / len;
-      // weight = information: the sandwich term equals the Hessian term
-      for (int a = 0, k = 0; a < 6; ++a)
-        for (int b = a; b < 6; ++b, ++k) hs[k] += wd * j[a] * j[b], ms[k] += wd * j[a] * j[b];
-    }
+    if (wd > 0) covariance::add_depth_term(p, dp, wd, sums);
   }
-  for (int a = 0, k = 0; a < 6; ++a)
-    for (int b = a; b < 6; ++b, ++k) h(a, b) = h(b, a) = hs[k], m(a, b) = m(b, a) = ms[k];
-  if (active < 3)
-    return Error{ErrorCode::NoConsensus, "pose_covariance: " + std::to_string(active) +
-                                             " points with a positive weight in front of the camera (need 3)"};
-  // Sigma = H^-1 M H^-1 through the Cholesky factor of H.
-  Eigen::Matrix<double, 6, 6> l = h;
-  if (!detail::linalg::cholesky(l))
-    return Error{ErrorCode::NoConsensus, "pose_covariance: the points do not constrain all six degrees of freedom"};
-  Eigen::Matrix<double, 6, 6> x = m;
-  detail::linalg::cholesky_solve(l, x);  // H^-1 M
-  Eigen::Matrix<double, 6, 6> xt;
-  for (int r = 0; r < 6; ++r)
-    for (int c = 0; c < 6; ++c) xt(r, c) = x(c, r);
-  detail::linalg::cholesky_solve(l, xt);  // H^-1 (H^-1 M)^T = H^-1 M H^-1 (M, H symmetric)
-  double scale = 1.0;
-  if (!checked.information) {
-    const int dof = 2 * active - 6;
-    if (dof <= 0)
-      return Error{ErrorCode::NoConsensus,
-                   "pose_covariance: without information matrices the noise is estimated "
-                   "from the residuals, which needs more than 3 points"};
-    scale = sum_sq / dof;
-  }
-  PoseCovariance<Scalar> out;
-  for (int r = 0; r < 6; ++r)
-    for (int c = 0; c < 6; ++c) out(r, c) = static_cast<Scalar>(scale * 0.5 * (xt(r, c) + xt(c, r)));
-  if (!detail::linalg::all_finite(out))
-    return Error{ErrorCode::NoConsensus, "pose_covariance: the covariance is not finite (in this Scalar type)"};
-  return out;
+  return covariance::sandwich<Scalar>(sums, checked.information != nullptr);
 }
 }  // namespace detail
 
