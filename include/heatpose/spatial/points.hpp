@@ -81,26 +81,15 @@ Scalar brute_force_diameter(const Eigen::Matrix<Scalar, 3, Eigen::Dynamic>& p) {
 
 }  // namespace detail
 
-/// The exact maximum pairwise distance max_{i,j} ||p_i - p_j|| (BOP's model diameter).
-/// 0 for N <= 1; NaN if any coordinate is not finite or points is not 3xN. Typical cost
-/// O(N log N) (worst case, e.g. all points on one sphere, stays far below N^2 thanks to the
-/// box bounds).
-template <typename Derived>
-typename Derived::Scalar point_diameter(const Eigen::MatrixBase<Derived>& points) {
-  using Scalar = typename Derived::Scalar;
-  using Matrix3X = Eigen::Matrix<Scalar, 3, Eigen::Dynamic>;
-  static_assert(Derived::RowsAtCompileTime == 3 || Derived::RowsAtCompileTime == Eigen::Dynamic,
-                "point_diameter: points must be 3xN");
-  if (points.rows() != 3) return std::numeric_limits<Scalar>::quiet_NaN();
-  const Eigen::Index n = points.cols();
-  if (n <= 1) return Scalar(0);
-  const Matrix3X p = points;
-  for (Eigen::Index i = 0; i < p.size(); ++i)
-    if (!std::isfinite(p.data()[i])) return std::numeric_limits<Scalar>::quiet_NaN();
-  if (n <= 64) return detail::brute_force_diameter(p);
+namespace detail {
+namespace diameter {
 
-  // Lower bound: extreme points along 13 directions, then a few double-normal steps. (Loops,
-  // not Eigen's partial reductions: each of those is a template family to compile.)
+/// A lower bound on the squared diameter of the 3xN `p` (N > 1): extreme points along 13
+/// directions, then a few double-normal steps. (Loops, not Eigen's partial reductions: each
+/// of those is a template family to compile.)
+template <typename Scalar>
+Scalar lower_bound2(const Eigen::Matrix<Scalar, 3, Eigen::Dynamic>& p) {
+  const Eigen::Index n = p.cols();
   auto dist2 = [&p](Eigen::Index i, Eigen::Index j) {
     const Scalar dx = p(0, i) - p(0, j), dy = p(1, i) - p(1, j), dz = p(2, i) - p(2, j);
     return dx * dx + (dy * dy + dz * dz);  // Eigen's squaredNorm order: bit-identical to it
@@ -128,25 +117,31 @@ typename Derived::Scalar point_diameter(const Eigen::MatrixBase<Derived>& points
     }
     best2 = std::max(best2, dist2(lo, hi));
   }
-  {
-    Scalar d2 = 0;
-    Eigen::Index a = farthest_from(0, d2);
-    for (int iter = 0; iter < 4; ++iter) {
-      const Eigen::Index b = farthest_from(a, d2);
-      if (!(d2 > best2) && iter > 0) break;
-      best2 = std::max(best2, d2);
-      a = b;
-    }
+  Scalar d2 = 0;
+  Eigen::Index a = farthest_from(0, d2);
+  for (int iter = 0; iter < 4; ++iter) {
+    const Eigen::Index b = farthest_from(a, d2);
+    if (!(d2 > best2) && iter > 0) break;
+    best2 = std::max(best2, d2);
+    a = b;
   }
+  return best2;
+}
 
-  // Candidates: a pair longer than L needs r_p + r_q > L, hence r_p > L - R.
+/// The points that can end a pair longer than sqrt(best2), in decreasing distance r from the
+/// box centre (a pair longer than L needs r_p + r_q > L, hence r_p > L - R), with their r
+/// and the rounding slack of r.
+template <typename Scalar>
+std::vector<Eigen::Index> candidates(const Eigen::Matrix<Scalar, 3, Eigen::Dynamic>& p, Scalar best2,
+                                     std::vector<Scalar>& r, Scalar& slack) {
+  const Eigen::Index n = p.cols();
   Scalar c[3];
   for (int k = 0; k < 3; ++k) {
     Scalar lo_v = p(k, 0), hi_v = p(k, 0);
     for (Eigen::Index i = 1; i < n; ++i) lo_v = std::min(lo_v, p(k, i)), hi_v = std::max(hi_v, p(k, i));
     c[k] = (lo_v + hi_v) / Scalar(2);
   }
-  std::vector<Scalar> r(static_cast<std::size_t>(n));
+  r.assign(static_cast<std::size_t>(n), Scalar(0));
   Scalar big_r = 0;
   for (Eigen::Index i = 0; i < n; ++i) {
     const Scalar dx = p(0, i) - c[0], dy = p(1, i) - c[1], dz = p(2, i) - c[2];
@@ -154,7 +149,7 @@ typename Derived::Scalar point_diameter(const Eigen::MatrixBase<Derived>& points
     big_r = std::max(big_r, r[static_cast<std::size_t>(i)]);
   }
   // Relative slack so rounding in r never drops a true candidate.
-  const Scalar slack = Scalar(8) * std::numeric_limits<Scalar>::epsilon() * (big_r + Scalar(1));
+  slack = Scalar(8) * std::numeric_limits<Scalar>::epsilon() * (big_r + Scalar(1));
   std::vector<Eigen::Index> order;
   const Scalar lower = std::sqrt(best2);
   for (Eigen::Index i = 0; i < n; ++i)
@@ -162,6 +157,33 @@ typename Derived::Scalar point_diameter(const Eigen::MatrixBase<Derived>& points
   std::sort(order.begin(), order.end(), [&r](Eigen::Index a, Eigen::Index b) {
     return r[static_cast<std::size_t>(a)] > r[static_cast<std::size_t>(b)];
   });
+  return order;
+}
+
+}  // namespace diameter
+}  // namespace detail
+
+/// The exact maximum pairwise distance max_{i,j} ||p_i - p_j|| (BOP's model diameter).
+/// 0 for N <= 1; NaN if any coordinate is not finite or points is not 3xN. Typical cost
+/// O(N log N) (worst case, e.g. all points on one sphere, stays far below N^2 thanks to the
+/// box bounds).
+template <typename Derived>
+typename Derived::Scalar point_diameter(const Eigen::MatrixBase<Derived>& points) {
+  using Scalar = typename Derived::Scalar;
+  using Matrix3X = Eigen::Matrix<Scalar, 3, Eigen::Dynamic>;
+  static_assert(Derived::RowsAtCompileTime == 3 || Derived::RowsAtCompileTime == Eigen::Dynamic,
+                "point_diameter: points must be 3xN");
+  if (points.rows() != 3) return std::numeric_limits<Scalar>::quiet_NaN();
+  const Eigen::Index n = points.cols();
+  if (n <= 1) return Scalar(0);
+  const Matrix3X p = points;
+  for (Eigen::Index i = 0; i < p.size(); ++i)
+    if (!std::isfinite(p.data()[i])) return std::numeric_limits<Scalar>::quiet_NaN();
+  if (n <= 64) return detail::brute_force_diameter(p);
+  Scalar best2 = detail::diameter::lower_bound2(p);
+  std::vector<Scalar> r;
+  Scalar slack = 0;
+  const std::vector<Eigen::Index> order = detail::diameter::candidates(p, best2, r, slack);
   Matrix3X candidates(3, static_cast<Eigen::Index>(order.size()));
   for (std::size_t i = 0; i < order.size(); ++i) candidates.col(static_cast<Eigen::Index>(i)) = p.col(order[i]);
   const KdTree<Scalar> tree(candidates);
