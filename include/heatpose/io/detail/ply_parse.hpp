@@ -103,14 +103,70 @@ inline PlySlot vertex_slot(std::string_view n) {
   return PlySlot::None;
 }
 
+/// A 'format' line: the encoding and version 1.0. Returns the error, empty when good.
+HEATPOSE_COMPILE_ON_USE
+std::string read_format(const std::vector<std::string_view>& tokens, PlyHeader& header) {
+  if (tokens.size() != 3) return "malformed 'format' line";
+  if (tokens[1] == "ascii")
+    header.encoding = PlyEncoding::Ascii;
+  else if (tokens[1] == "binary_little_endian")
+    header.encoding = PlyEncoding::BinaryLittleEndian;
+  else if (tokens[1] == "binary_big_endian")
+    header.encoding = PlyEncoding::BinaryBigEndian;
+  else
+    return "unknown format '" + std::string(tokens[1]) + "'";
+  if (tokens[2] != "1.0" && tokens[2] != "1") return "unsupported PLY version '" + std::string(tokens[2]) + "'";
+  return {};
+}
+
+/// An 'element <name> <count>' line.
+HEATPOSE_COMPILE_ON_USE
+std::string read_element(const std::vector<std::string_view>& tokens, PlyHeader& header) {
+  std::int64_t count = 0;
+  if (tokens.size() != 3 || !parse_int64(tokens[2], count) || count < 0)
+    return "malformed 'element' line (need: element <name> <count>)";
+  PlyElement element;
+  element.name = std::string(tokens[1]);
+  element.count = static_cast<std::uint64_t>(count);
+  header.elements.push_back(std::move(element));
+  return {};
+}
+
+/// A 'property <type> <name>' or 'property list <count type> <type> <name>' line, for the
+/// last element.
+HEATPOSE_COMPILE_ON_USE
+std::string read_property(const std::vector<std::string_view>& tokens, PlyHeader& header) {
+  if (header.elements.empty()) return "'property' before any 'element'";
+  PlyProperty property;
+  if (tokens.size() >= 2 && tokens[1] == "list") {
+    if (tokens.size() != 5) return "malformed list property";
+    property.is_list = true;
+    property.count_type = type_from_name(tokens[2]);
+    property.type = type_from_name(tokens[3]);
+    property.name = std::string(tokens[4]);
+    if (property.count_type == PlyType::Invalid || property.type == PlyType::Invalid)
+      return "unknown type in list property '" + property.name + "'";
+    if (!type_is_integral(property.count_type))
+      return "list count type of '" + property.name + "' is not an integer type";
+  } else {
+    if (tokens.size() != 3) return "malformed property line";
+    property.type = type_from_name(tokens[1]);
+    property.name = std::string(tokens[2]);
+    if (property.type == PlyType::Invalid)
+      return "unknown type '" + std::string(tokens[1]) + "' of property '" + property.name + "'";
+  }
+  header.elements.back().properties.push_back(std::move(property));
+  return {};
+}
+
 /// Parses the header of `data` (which must start with "ply").
-inline Expected<PlyHeader> parse_header(const char* data, std::size_t size, const std::string& name) {
+HEATPOSE_COMPILE_ON_USE
+Expected<PlyHeader> parse_header(const char* data, std::size_t size, const std::string& name) {
   PlyHeader header;
   std::size_t pos = 0;
   std::size_t line_number = 0;
   bool have_format = false;
   std::vector<std::string_view> tokens;
-  auto where = [&]() { return "header line " + std::to_string(line_number) + ": "; };
   for (;;) {
     if (pos >= size) return ply::error(name, "header has no 'end_header' line");
     const void* nl = std::memchr(data + pos, '\n', size - pos);
@@ -131,62 +187,16 @@ inline Expected<PlyHeader> parse_header(const char* data, std::size_t size, cons
       if (!nl) return ply::error(name, "header ends without a newline after 'end_header'");
       break;
     }
-    if (key == "format") {
-      if (tokens.size() != 3) return ply::error(name, where() + "malformed 'format' line");
-      if (tokens[1] == "ascii")
-        header.encoding = PlyEncoding::Ascii;
-      else if (tokens[1] == "binary_little_endian")
-        header.encoding = PlyEncoding::BinaryLittleEndian;
-      else if (tokens[1] == "binary_big_endian")
-        header.encoding = PlyEncoding::BinaryBigEndian;
-      else
-        return ply::error(name, where() + "unknown format '" + std::string(tokens[1]) + "'");
-      if (tokens[2] != "1.0" && tokens[2] != "1") {
-        return ply::error(name, where() + "unsupported PLY version '" + std::string(tokens[2]) + "'");
-      }
-      have_format = true;
-      continue;
-    }
-    if (key == "element") {
-      std::int64_t count = 0;
-      if (tokens.size() != 3 || !parse_int64(tokens[2], count) || count < 0) {
-        return ply::error(name, where() + "malformed 'element' line (need: element <name> <count>)");
-      }
-      PlyElement element;
-      element.name = std::string(tokens[1]);
-      element.count = static_cast<std::uint64_t>(count);
-      header.elements.push_back(std::move(element));
-      continue;
-    }
-    if (key == "property") {
-      if (header.elements.empty()) return ply::error(name, where() + "'property' before any 'element'");
-      PlyElement& element = header.elements.back();
-      PlyProperty property;
-      if (tokens.size() >= 2 && tokens[1] == "list") {
-        if (tokens.size() != 5) return ply::error(name, where() + "malformed list property");
-        property.is_list = true;
-        property.count_type = ply::type_from_name(tokens[2]);
-        property.type = ply::type_from_name(tokens[3]);
-        property.name = std::string(tokens[4]);
-        if (property.count_type == PlyType::Invalid || property.type == PlyType::Invalid) {
-          return ply::error(name, where() + "unknown type in list property '" + property.name + "'");
-        }
-        if (!ply::type_is_integral(property.count_type)) {
-          return ply::error(name, where() + "list count type of '" + property.name + "' is not an integer type");
-        }
-      } else {
-        if (tokens.size() != 3) return ply::error(name, where() + "malformed property line");
-        property.type = ply::type_from_name(tokens[1]);
-        property.name = std::string(tokens[2]);
-        if (property.type == PlyType::Invalid) {
-          return ply::error(
-              name, where() + "unknown type '" + std::string(tokens[1]) + "' of property '" + property.name + "'");
-        }
-      }
-      element.properties.push_back(std::move(property));
-      continue;
-    }
-    return ply::error(name, where() + "unknown header keyword '" + std::string(key) + "'");
+    std::string problem;
+    if (key == "format")
+      problem = read_format(tokens, header), have_format = have_format || problem.empty();
+    else if (key == "element")
+      problem = read_element(tokens, header);
+    else if (key == "property")
+      problem = read_property(tokens, header);
+    else
+      problem = "unknown header keyword '" + std::string(key) + "'";
+    if (!problem.empty()) return ply::error(name, "header line " + std::to_string(line_number) + ": " + problem);
   }
   if (!have_format) return ply::error(name, "header has no 'format' line");
   header.body_offset = pos;
