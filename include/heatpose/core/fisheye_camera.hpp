@@ -62,13 +62,6 @@ class FisheyeCamera : public detail::LensCameraBase<FisheyeCamera<Scalar>, Scala
   /// increasing.
   double max_theta() const { return max_theta_; }
 
-  /// The same lens with other intrinsics (a crop or a resized image).
-  FisheyeCamera with_pinhole(const PinholeCamera<Scalar>& pinhole) const {
-    FisheyeCamera out = *this;
-    out.pinhole_ = pinhole;
-    return out;
-  }
-
   /// Success for valid intrinsics and four finite coefficients whose model is one-to-one
   /// near the image centre.
   Status validate() const {

@@ -75,14 +75,6 @@ class OpenCvCamera : public detail::LensCameraBase<OpenCvCamera<Scalar>, Scalar>
   /// (+inf when it never does): points beyond it cannot be undistorted.
   double max_radius() const { return max_radius_; }
 
-  /// The same lens with other intrinsics (a crop or a resized image: the distortion acts on
-  /// normalised coordinates, so only K changes).
-  OpenCvCamera with_pinhole(const PinholeCamera<Scalar>& pinhole) const {
-    OpenCvCamera out = *this;
-    out.pinhole_ = pinhole;
-    return out;
-  }
-
   /// Success for valid intrinsics and 4, 5, 8, 12 or 14 finite coefficients whose model is
   /// one-to-one near the image centre.
   Status validate() const {

@@ -38,6 +38,14 @@ class LensCameraBase {
   /// The intrinsics (fx, fy, cx, cy) the model maps its distorted normalised coordinates with.
   const PinholeCamera<Scalar>& pinhole() const { return pinhole_; }
 
+  /// The same lens with other intrinsics (a crop or a resized image: the distortion acts on
+  /// normalised coordinates, so only K changes).
+  Derived with_pinhole(const PinholeCamera<Scalar>& pinhole) const {
+    Derived out = self();
+    out.pinhole_ = pinhole;
+    return out;
+  }
+
   /// Image px of a normalised point (x, y) = (X/Z, Y/Z); with `d_px_d_xn` the 2x2 Jacobian.
   Vector2 project_normalized(const Vector2& xn, Matrix2* d_px_d_xn = nullptr) const {
     double d[2], j[4];
