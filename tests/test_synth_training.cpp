@@ -5,9 +5,13 @@
 #include <catch2/catch.hpp>
 
 #include <heatpose/synth/shapes.hpp>
+#include <heatpose/heatmap/codec.hpp>
+#include <heatpose/synth/scene.hpp>
 #include <heatpose/synth/training.hpp>
 
 #include <cmath>
+#include <limits>
+#include <string>
 #include <random>
 
 using namespace heatpose;
@@ -123,4 +127,54 @@ TEST_CASE("make_training_sample: deterministic, and bad input is an error", "[sy
   const auto none = synth::make_training_sample(mesh.vertices, mesh.faces, keypoints, camera, 96, 96, huge, rng);
   REQUIRE_FALSE(none);
   CHECK(none.error().code == ErrorCode::Degenerate);
+}
+
+TEST_CASE("ViewSamplingOptions: one set of view fields and checks for frames and training crops", "[synth][training]") {
+  // The defaults each caller had before the fields were shared.
+  const synth::SceneOptions<double> scene;
+  const synth::TrainingSampleOptions<double> training;
+  CHECK(scene.box_jitter == 0.05);
+  CHECK(scene.max_attempts == 20);
+  CHECK(training.box_jitter == 0.1);
+  CHECK(training.max_attempts == 50);
+  CHECK(scene.z_min == training.z_min);
+  CHECK(scene.crop_padding == training.crop_padding);
+  // Both calls reject the same bad view options, naming the field.
+  const auto mesh = synth::uv_sphere<double>(40.0, 24, 12);
+  const Eigen::Matrix3Xd keypoints = mesh.vertices.leftCols(6);
+  const PinholeCameraD camera = linemod_camera<double>();
+  struct Case {
+    const char* field;
+    void (*set)(synth::ViewSamplingOptions<double>&);
+  };
+  const Case cases[] = {
+      {"z_min", [](synth::ViewSamplingOptions<double>& o) { o.z_min = -1; }},
+      {"z_max", [](synth::ViewSamplingOptions<double>& o) { o.z_max = std::numeric_limits<double>::infinity(); }},
+      {"lateral", [](synth::ViewSamplingOptions<double>& o) { o.lateral = 1.5; }},
+      {"box_jitter", [](synth::ViewSamplingOptions<double>& o) { o.box_jitter = -0.1; }},
+      {"crop_padding", [](synth::ViewSamplingOptions<double>& o) { o.crop_padding = 0.5; }},
+      {"max_attempts", [](synth::ViewSamplingOptions<double>& o) { o.max_attempts = 0; }}};
+  std::mt19937_64 rng(1);
+  for (const Case& c : cases) {
+    INFO(c.field);
+    synth::TrainingSampleOptions<double> t;
+    c.set(t);
+    const auto sample =
+        synth::make_training_sample<double>(mesh.vertices, mesh.faces, keypoints, camera, 64, 64, t, rng);
+    REQUIRE_FALSE(sample);
+    CHECK(sample.error().code == ErrorCode::InvalidArgument);
+    CHECK(sample.error().message.find(c.field) != std::string::npos);
+    synth::ViewSamplingOptions<double> v;
+    c.set(v);
+    const Status s = v.validate("make_frame");
+    REQUIRE_FALSE(s);
+    CHECK(s.error().message.find("make_frame: ") == 0);
+    CHECK(s.error().message.find(c.field) != std::string::npos);
+    synth::SceneOptions<double> scene_options;
+    c.set(scene_options);
+    const auto frame =
+        synth::make_frame(mesh.vertices, mesh.faces, keypoints, camera, HeatmapCodecD{}, scene_options, rng);
+    REQUIRE_FALSE(frame);
+    CHECK(frame.error().message.find(c.field) != std::string::npos);
+  }
 }

@@ -12,3 +12,4 @@
 #include "heatpose/synth/scene.hpp"
 #include "heatpose/synth/shapes.hpp"
 #include "heatpose/synth/training.hpp"
+#include "heatpose/synth/view_sampling.hpp"

@@ -24,23 +24,18 @@
 #include "heatpose/synth/network_sim.hpp"
 #include "heatpose/synth/random.hpp"
 #include "heatpose/synth/render.hpp"
+#include "heatpose/synth/view_sampling.hpp"
 
 namespace heatpose {
 namespace synth {
 
 template <typename Scalar>
-struct SceneOptions {
-  RasterOptions<Scalar> render;  ///< image size, lighting
-  Scalar z_min = Scalar(600);    ///< object distance range, model units (mm)
-  Scalar z_max = Scalar(1100);
-  Scalar lateral = Scalar(0.15);           ///< |x|, |y| of the object origin <= lateral * z
-  Scalar box_jitter = Scalar(0.05);        ///< detection error, fraction of the box size
-  Scalar crop_padding = Scalar(1.15);      ///< crop = jittered box * padding, square
-  NetworkSimOptions<Scalar> network;       ///< what the simulated network gets wrong
-  Scalar occlusion_tolerance = Scalar(2);  ///< model units, for self-occlusion tests
-  double depth_noise_at_1000 = 1.5;        ///< depth std at 1000 units (grows with z^2)
-  double depth_dropout = 0.02;             ///< fraction of depth pixels lost
-  int max_attempts = 20;                   ///< resample poses that leave the image
+struct SceneOptions : ViewSamplingOptions<Scalar> {  // z_min .. max_attempts: how the view is drawn
+  RasterOptions<Scalar> render;                      ///< image size, lighting
+  NetworkSimOptions<Scalar> network;                 ///< what the simulated network gets wrong
+  Scalar occlusion_tolerance = Scalar(2);            ///< model units, for self-occlusion tests
+  double depth_noise_at_1000 = 1.5;                  ///< depth std at 1000 units (grows with z^2)
+  double depth_dropout = 0.02;                       ///< fraction of depth pixels lost
 };
 
 template <typename Scalar>
@@ -74,14 +69,10 @@ Expected<SyntheticFrame<Scalar>> make_frame(const Eigen::Matrix<Scalar, 3, Eigen
                                             const CameraT<Scalar>& camera, const Codec& codec,
                                             const SceneOptions<Scalar>& options, Rng& rng) {
   using Vector2 = Eigen::Matrix<Scalar, 2, 1>;
-  using Vector3 = Eigen::Matrix<Scalar, 3, 1>;
-  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  if (Status status = options.validate("make_frame"); !status) return status.error();
   for (int attempt = 0; attempt < options.max_attempts; ++attempt) {
     SyntheticFrame<Scalar> frame;
-    const Scalar z = options.z_min + (options.z_max - options.z_min) * static_cast<Scalar>(unit(rng));
-    const Scalar x = (Scalar(2) * static_cast<Scalar>(unit(rng)) - 1) * options.lateral * z;
-    const Scalar y = (Scalar(2) * static_cast<Scalar>(unit(rng)) - 1) * options.lateral * z;
-    frame.cam_T_obj = Pose<Scalar>(random_rotation<Scalar>(rng), Vector3(x, y, z));
+    frame.cam_T_obj = detail::draw_view_pose(options, rng);
     auto view = render_mesh<Scalar>(vertices, faces, frame.cam_T_obj, camera, options.render);
     if (!view) return view.error();
     const auto bounds = view->mask_bounds();

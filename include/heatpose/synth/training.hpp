@@ -31,24 +31,24 @@
 #include "heatpose/synth/network_sim.hpp"
 #include "heatpose/synth/random.hpp"
 #include "heatpose/synth/render.hpp"
+#include "heatpose/synth/view_sampling.hpp"
 
 namespace heatpose {
 namespace synth {
 
 template <typename Scalar>
-struct TrainingSampleOptions {
-  Scalar z_min = Scalar(600);  ///< object distance range, model units (mm)
-  Scalar z_max = Scalar(1100);
-  Scalar lateral = Scalar(0.15);       ///< |x|, |y| of the object origin <= lateral * z
-  Scalar box_jitter = Scalar(0.1);     ///< detection error, fraction of the box size
-  Scalar crop_padding = Scalar(1.15);  ///< crop = jittered box * padding, square
-  int image_width = 640;               ///< the camera image the box must stay inside
+struct TrainingSampleOptions : ViewSamplingOptions<Scalar> {  // z_min .. max_attempts: how the view is drawn
+  /// A detector's box error of 10% (frames: 5%) and up to 50 poses (frames: 20).
+  TrainingSampleOptions() {
+    this->box_jitter = Scalar(0.1);
+    this->max_attempts = 50;
+  }
+  int image_width = 640;  ///< the camera image the box must stay inside
   int image_height = 480;
   Scalar ambient_min = Scalar(0.15);  ///< shade = ambient + (1 - ambient) |n . l|, ambient uniform in range
   Scalar ambient_max = Scalar(0.45);
   Scalar background_noise = Scalar(10);  ///< per-pixel noise of the background, grey levels (std)
   bool canonical_z_symmetry = false;     ///< see the file comment
-  int max_attempts = 50;                 ///< resample poses whose box leaves the image
 };
 
 template <typename Scalar>
@@ -111,13 +111,15 @@ Status check_args(const Eigen::Matrix<Scalar, 3, Eigen::Dynamic>& vertices,
     return Status(ErrorCode::InvalidArgument, std::string(fn) + ": vertices and keypoints_3d must be finite");
   if (input_width < 8 || input_height < 8 || input_width > 4096 || input_height > 4096)
     return Status(ErrorCode::InvalidArgument, std::string(fn) + ": the input size must be in [8, 4096] px");
-  if (!(options.z_min > 0 && options.z_max >= options.z_min && std::isfinite(options.z_max)) ||
-      !(options.lateral >= 0 && options.lateral < 1) || !(options.box_jitter >= 0 && options.box_jitter < 1) ||
-      !(options.crop_padding >= 1 && options.crop_padding < 10) ||
-      !(options.ambient_min >= 0 && options.ambient_max <= 1 && options.ambient_min <= options.ambient_max) ||
-      !(options.background_noise >= 0 && options.background_noise <= 128) || options.image_width < 8 ||
-      options.image_height < 8 || options.max_attempts < 1)
-    return Status(ErrorCode::InvalidArgument, std::string(fn) + ": an option is out of range");
+  if (Status status = options.validate(fn); !status) return status;
+  if (!(options.ambient_min >= 0 && options.ambient_max <= 1 && options.ambient_min <= options.ambient_max))
+    return Status(ErrorCode::InvalidArgument, std::string(fn) +
+                                                  ": ambient_min and ambient_max must satisfy 0 <= "
+                                                  "ambient_min <= ambient_max <= 1");
+  if (!(options.background_noise >= 0 && options.background_noise <= 128))
+    return Status(ErrorCode::InvalidArgument, std::string(fn) + ": background_noise must be in [0, 128]");
+  if (options.image_width < 8 || options.image_height < 8)
+    return Status(ErrorCode::InvalidArgument, std::string(fn) + ": image_width and image_height must be >= 8");
   return Status::ok();
 }
 
@@ -197,11 +199,8 @@ Expected<TrainingSample<Scalar>> make_training_sample(const Eigen::Matrix<Scalar
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   std::normal_distribution<double> gauss(0.0, 1.0);
   for (int attempt = 0; attempt < options.max_attempts; ++attempt) {
-    const Scalar z = options.z_min + (options.z_max - options.z_min) * static_cast<Scalar>(unit(rng));
-    const Scalar tx = (Scalar(2) * static_cast<Scalar>(unit(rng)) - 1) * options.lateral * z;
-    const Scalar ty = (Scalar(2) * static_cast<Scalar>(unit(rng)) - 1) * options.lateral * z;
     TrainingSample<Scalar> s;
-    s.cam_T_obj = Pose<Scalar>(random_rotation<Scalar>(rng), Vector3(tx, ty, z));
+    s.cam_T_obj = detail::draw_view_pose(options, rng);
     const Eigen::Matrix<Scalar, 3, Eigen::Dynamic> v_cam = s.cam_T_obj.apply(vertices);
     if ((v_cam.row(2).array() <= Scalar(1)).any()) continue;
     // The silhouette's box is the box of the projected vertices (every triangle projects
