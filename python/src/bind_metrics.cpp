@@ -400,117 +400,129 @@ void bind_object_model(py::module_& m) {
           "MSPD with the model's symmetries, px (any camera, as mspd_error).");
 }
 
-/// BOP19 scoring: symmetries, results files, matching and recalls, thresholds.
-void bind_bop(py::module_& m) {
-  m.def(
-      "symmetry_transformations",
-      [](const py::object& discrete, const py::object& continuous, double max_sym_disc_step) {
-        std::vector<hp::Pose<double>> d = as_symmetries(discrete);
-        std::vector<hp::ContinuousSymmetry<double>> c;
-        if (!continuous.is_none()) {
-          for (const py::handle item : continuous) {
-            const auto pair = item.cast<py::tuple>();
-            if (pair.size() != 2) raise_value_error("symmetry_transformations: continuous entries are (axis, offset)");
-            const auto axis = as_contiguous<double>(pair[0], "axis");
-            const auto offset = as_contiguous<double>(pair[1], "offset");
-            if (axis.size() != 3 || offset.size() != 3)
-              raise_value_error("symmetry_transformations: axis and offset have 3 entries");
-            hp::ContinuousSymmetry<double> s;
-            s.axis = Eigen::Vector3d(axis.data()[0], axis.data()[1], axis.data()[2]);
-            s.offset = Eigen::Vector3d(offset.data()[0], offset.data()[1], offset.data()[2]);
-            c.push_back(s);
-          }
-        }
-        return symmetries_out(unwrap(hp::symmetry_transformations(d, c, max_sym_disc_step)));
-      },
-      py::arg("discrete") = py::none(), py::arg("continuous") = py::none(), py::arg("max_sym_disc_step") = 0.01,
-      "bop_toolkit's get_symmetry_transformations: the identity and the discrete symmetries (S, 4, 4), each\n"
-      "combined with every continuous symmetry [(axis, offset)] discretised in ceil(pi / max_sym_disc_step) steps.");
+/// symmetry_transformations: the discrete symmetries (S, 4, 4) and the continuous ones [(axis, offset)].
+py::array_t<double> symmetry_transformations_of(const py::object& discrete, const py::object& continuous,
+                                                double max_sym_disc_step) {
+  std::vector<hp::Pose<double>> d = as_symmetries(discrete);
+  std::vector<hp::ContinuousSymmetry<double>> c;
+  if (!continuous.is_none()) {
+    for (const py::handle item : continuous) {
+      const auto pair = item.cast<py::tuple>();
+      if (pair.size() != 2) raise_value_error("symmetry_transformations: continuous entries are (axis, offset)");
+      const auto axis = as_contiguous<double>(pair[0], "axis");
+      const auto offset = as_contiguous<double>(pair[1], "offset");
+      if (axis.size() != 3 || offset.size() != 3)
+        raise_value_error("symmetry_transformations: axis and offset have 3 entries");
+      hp::ContinuousSymmetry<double> s;
+      s.axis = Eigen::Vector3d(axis.data()[0], axis.data()[1], axis.data()[2]);
+      s.offset = Eigen::Vector3d(offset.data()[0], offset.data()[1], offset.data()[2]);
+      c.push_back(s);
+    }
+  }
+  return symmetries_out(unwrap(hp::symmetry_transformations(d, c, max_sym_disc_step)));
+}
 
-  m.def(
-      "read_bop_results_csv",
-      [](const std::string& path) {
-        auto estimates = unwrap(hp::read_bop_results_csv<double>(path));
-        const auto n = static_cast<py::ssize_t>(estimates.size());
-        py::array_t<std::int32_t> scene(n), image(n), object(n);
-        py::array_t<double> score(n), time(n), R({n, py::ssize_t(3), py::ssize_t(3)}), t({n, py::ssize_t(3)});
-        for (py::ssize_t i = 0; i < n; ++i) {
-          const auto& e = estimates[static_cast<std::size_t>(i)];
-          scene.mutable_data()[i] = e.scene_id;
-          image.mutable_data()[i] = e.im_id;
-          object.mutable_data()[i] = e.obj_id;
-          score.mutable_data()[i] = e.score;
-          time.mutable_data()[i] = e.time;
-          for (int r = 0; r < 3; ++r) {
-            for (int c = 0; c < 3; ++c) R.mutable_data()[9 * i + 3 * r + c] = e.pose.R(r, c);
-            t.mutable_data()[3 * i + r] = e.pose.t(r);
-          }
-        }
-        py::dict out;
-        out["scene_id"] = scene;
-        out["im_id"] = image;
-        out["obj_id"] = object;
-        out["score"] = score;
-        out["R"] = R;
-        out["t"] = t;
-        out["time"] = time;
-        return out;
-      },
-      py::arg("path"),
-      "A BOP results CSV (scene_id,im_id,obj_id,score,R,t,time) as a dict of arrays: R (E, 3, 3), t (E, 3) mm.");
-  m.def(
-      "bop_select_estimates",
-      [](const py::handle& targets, const py::dict& estimates) {
-        struct Row {
-          int scene_id, im_id, obj_id;
-          double score;
-        };
-        const auto scene = as_contiguous<std::int64_t>(estimates["scene_id"], "scene_id");
-        const auto image = as_contiguous<std::int64_t>(estimates["im_id"], "im_id");
-        const auto object = as_contiguous<std::int64_t>(estimates["obj_id"], "obj_id");
-        const auto score = as_contiguous<double>(estimates["score"], "score");
-        const auto n = static_cast<std::size_t>(scene.size());
-        if (image.size() != scene.size() || object.size() != scene.size() || score.size() != scene.size())
-          raise_value_error("bop_select_estimates: scene_id, im_id, obj_id and score differ in length");
-        std::vector<Row> rows(n);
-        for (std::size_t i = 0; i < n; ++i)
-          rows[i] = Row{static_cast<int>(scene.data()[i]), static_cast<int>(image.data()[i]),
-                        static_cast<int>(object.data()[i]), score.data()[i]};
-        const auto kept = hp::bop_select_estimates(as_targets(targets), rows);
-        py::array_t<std::int64_t> index(static_cast<py::ssize_t>(kept.size())),
-            est_id(static_cast<py::ssize_t>(kept.size()));
-        for (std::size_t i = 0; i < kept.size(); ++i) {
-          index.mutable_data()[i] = static_cast<std::int64_t>(kept[i].first);
-          est_id.mutable_data()[i] = kept[i].second;
-        }
-        return py::make_tuple(index, est_id);
-      },
-      py::arg("targets"), py::arg("estimates"),
-      "bop_toolkit's choice of estimates: for each target (T, 4) [scene_id, im_id, obj_id, inst_count], its\n"
-      "inst_count best-scored estimates (a dict of arrays as read_bop_results_csv gives). Returns (indices into the\n"
-      "estimates, est_id = index among the estimates of the same scene, image and object).");
-  m.def(
-      "bop_recalls",
-      [](const py::handle& targets, const py::dict& ground_truths, const py::iterable& records,
-         const std::vector<double>& thresholds, int values_per_error, double visib_gt_min) {
-        const auto t = as_targets(targets);
-        const auto g = as_ground_truths(ground_truths);
-        const auto r = as_records(records);
-        const hp::BopRecalls recalls =
-            unwrap(without_gil([&] { return hp::bop_recalls(t, g, r, thresholds, values_per_error, visib_gt_min); }));
-        py::dict result;
-        result["recalls"] = py::cast(recalls.recalls);
-        result["num_targets"] = recalls.num_targets;
-        result["average_recall"] = recalls.average_recall;
-        return result;
-      },
-      py::arg("targets"), py::arg("ground_truths"), py::arg("records"), py::arg("thresholds"),
-      py::arg("values_per_error") = 1, py::arg("visib_gt_min") = -1.0,
-      "bop_toolkit's matching and recall for one error type. targets (T, 4); ground_truths {(scene_id, im_id):\n"
-      "[(obj_id, visib_fract), ...]} in gt_id order; records [(scene_id, im_id, obj_id, est_id, score,\n"
-      "{gt_id: normalised error, or a list of values_per_error errors})]; thresholds on the normalised errors.\n"
-      "Greedy matching in score order, strict error < threshold. Returns recalls [value][threshold], num_targets,\n"
-      "average_recall.");
+/// read_bop_results_csv: the estimates as a dict of arrays.
+py::dict read_results_csv(const std::string& path) {
+  auto estimates = unwrap(hp::read_bop_results_csv<double>(path));
+  const auto n = static_cast<py::ssize_t>(estimates.size());
+  py::array_t<std::int32_t> scene(n), image(n), object(n);
+  py::array_t<double> score(n), time(n), R({n, py::ssize_t(3), py::ssize_t(3)}), t({n, py::ssize_t(3)});
+  for (py::ssize_t i = 0; i < n; ++i) {
+    const auto& e = estimates[static_cast<std::size_t>(i)];
+    scene.mutable_data()[i] = e.scene_id;
+    image.mutable_data()[i] = e.im_id;
+    object.mutable_data()[i] = e.obj_id;
+    score.mutable_data()[i] = e.score;
+    time.mutable_data()[i] = e.time;
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) R.mutable_data()[9 * i + 3 * r + c] = e.pose.R(r, c);
+      t.mutable_data()[3 * i + r] = e.pose.t(r);
+    }
+  }
+  py::dict out;
+  out["scene_id"] = scene;
+  out["im_id"] = image;
+  out["obj_id"] = object;
+  out["score"] = score;
+  out["R"] = R;
+  out["t"] = t;
+  out["time"] = time;
+  return out;
+}
+
+/// bop_select_estimates: (indices into the estimates, est_id) of the estimates each target keeps.
+py::tuple select_estimates(const py::handle& targets, const py::dict& estimates) {
+  struct Row {
+    int scene_id, im_id, obj_id;
+    double score;
+  };
+  const auto scene = as_contiguous<std::int64_t>(estimates["scene_id"], "scene_id");
+  const auto image = as_contiguous<std::int64_t>(estimates["im_id"], "im_id");
+  const auto object = as_contiguous<std::int64_t>(estimates["obj_id"], "obj_id");
+  const auto score = as_contiguous<double>(estimates["score"], "score");
+  const auto n = static_cast<std::size_t>(scene.size());
+  if (image.size() != scene.size() || object.size() != scene.size() || score.size() != scene.size())
+    raise_value_error("bop_select_estimates: scene_id, im_id, obj_id and score differ in length");
+  std::vector<Row> rows(n);
+  for (std::size_t i = 0; i < n; ++i)
+    rows[i] = Row{static_cast<int>(scene.data()[i]), static_cast<int>(image.data()[i]),
+                  static_cast<int>(object.data()[i]), score.data()[i]};
+  const auto kept = hp::bop_select_estimates(as_targets(targets), rows);
+  py::array_t<std::int64_t> index(static_cast<py::ssize_t>(kept.size())), est_id(static_cast<py::ssize_t>(kept.size()));
+  for (std::size_t i = 0; i < kept.size(); ++i) {
+    index.mutable_data()[i] = static_cast<std::int64_t>(kept[i].first);
+    est_id.mutable_data()[i] = kept[i].second;
+  }
+  return py::make_tuple(index, est_id);
+}
+
+/// bop_recalls: recalls [value][threshold], num_targets and average_recall as a dict.
+py::dict recalls_of(const py::handle& targets, const py::dict& ground_truths, const py::iterable& records,
+                    const std::vector<double>& thresholds, int values_per_error, double visib_gt_min) {
+  const auto t = as_targets(targets);
+  const auto g = as_ground_truths(ground_truths);
+  const auto r = as_records(records);
+  const hp::BopRecalls recalls =
+      unwrap(without_gil([&] { return hp::bop_recalls(t, g, r, thresholds, values_per_error, visib_gt_min); }));
+  py::dict result;
+  result["recalls"] = py::cast(recalls.recalls);
+  result["num_targets"] = recalls.num_targets;
+  result["average_recall"] = recalls.average_recall;
+  return result;
+}
+
+/// BOP19 scoring, the symmetries: bop_toolkit's symmetry transformations.
+void bind_bop_symmetries(py::module_& m) {
+  m.def("symmetry_transformations", &symmetry_transformations_of, py::arg("discrete") = py::none(),
+        py::arg("continuous") = py::none(), py::arg("max_sym_disc_step") = 0.01,
+        "bop_toolkit's get_symmetry_transformations: the identity and the discrete symmetries (S, 4, 4), each\n"
+        "combined with every continuous symmetry [(axis, offset)] discretised in ceil(pi / max_sym_disc_step) steps.");
+}
+
+/// BOP19 scoring, the results files: reading them and bop_toolkit's choice of estimates.
+void bind_bop_results(py::module_& m) {
+  m.def("read_bop_results_csv", &read_results_csv, py::arg("path"),
+        "A BOP results CSV (scene_id,im_id,obj_id,score,R,t,time) as a dict of arrays: R (E, 3, 3), t (E, 3) mm.");
+  m.def("bop_select_estimates", &select_estimates, py::arg("targets"), py::arg("estimates"),
+        "bop_toolkit's choice of estimates: for each target (T, 4) [scene_id, im_id, obj_id, inst_count], its\n"
+        "inst_count best-scored estimates (a dict of arrays as read_bop_results_csv gives). Returns (indices into the\n"
+        "estimates, est_id = index among the estimates of the same scene, image and object).");
+}
+
+/// BOP19 scoring, the matching and recalls.
+void bind_bop_recalls(py::module_& m) {
+  m.def("bop_recalls", &recalls_of, py::arg("targets"), py::arg("ground_truths"), py::arg("records"),
+        py::arg("thresholds"), py::arg("values_per_error") = 1, py::arg("visib_gt_min") = -1.0,
+        "bop_toolkit's matching and recall for one error type. targets (T, 4); ground_truths {(scene_id, im_id):\n"
+        "[(obj_id, visib_fract), ...]} in gt_id order; records [(scene_id, im_id, obj_id, est_id, score,\n"
+        "{gt_id: normalised error, or a list of values_per_error errors})]; thresholds on the normalised errors.\n"
+        "Greedy matching in score order, strict error < threshold. Returns recalls [value][threshold], num_targets,\n"
+        "average_recall.");
+}
+
+/// BOP19 scoring, the thresholds: on the normalised errors, and in model units / px.
+void bind_bop_thresholds(py::module_& m) {
   m.def("bop19_correct_thresholds", &hp::bop19_correct_thresholds,
         "BOP19's thresholds on normalised MSSD / VSD errors: numpy.arange(0.05, 0.51, 0.05), bit for bit.");
   m.def("bop19_mspd_thresholds", &hp::bop19_mspd_thresholds,
@@ -519,6 +531,14 @@ void bind_bop(py::module_& m) {
         "BOP19's MSSD thresholds: 0.05, 0.10, ..., 0.50 x diameter.");
   m.def("bop_mspd_thresholds", &hp::bop_mspd_thresholds<double>, py::arg("image_width"),
         "BOP19's MSPD thresholds: 5, 10, ..., 50 x image_width / 640 px.");
+}
+
+/// BOP19 scoring: symmetries, results files, matching and recalls, thresholds.
+void bind_bop(py::module_& m) {
+  bind_bop_symmetries(m);
+  bind_bop_results(m);
+  bind_bop_recalls(m);
+  bind_bop_thresholds(m);
 }
 
 /// BOP19 scoring, the rest: VSD and the depth renders it compares, bop_toolkit's per-dataset tables, the
