@@ -108,7 +108,8 @@ Expected<Manifest> read_manifest(const std::string& dir) {
       const std::pair<const char*, Refinement> known[] = {{"argmax", Refinement::Argmax},
                                                           {"quarter_offset", Refinement::QuarterOffset},
                                                           {"dark", Refinement::Dark},
-                                                          {"soft_argmax", Refinement::SoftArgmax}};
+                                                          {"soft_argmax", Refinement::SoftArgmax},
+                                                          {"gaussian_fit", Refinement::GaussianFit}};
       bool found = false;
       for (const auto& [name, r] : known)
         if (m.refinement_name == name) m.codec.decoding.refinement = r, found = true;
@@ -263,6 +264,9 @@ int main(int argc, char** argv) {
   Config dark{"  with DARK decoding", base};
   dark.options.codec.decoding.refinement = Refinement::Dark;
   configs.push_back(dark);
+  Config fit{"  with GaussianFit decoding", base};
+  fit.options.codec.decoding.refinement = Refinement::GaussianFit;
+  configs.push_back(fit);
   Config no_gate{"  validity gate off", base};
   no_gate.options.pose.gate.min_inliers = 4, no_gate.options.pose.gate.min_inlier_fraction = 0;
   no_gate.options.pose.gate.min_spread_fraction = 0, no_gate.options.pose.gate.view_margin = -1;

@@ -175,8 +175,8 @@ TEMPLATE_TEST_CASE("decode: signed maps of an MSE-trained head decode at the def
     REQUIRE(signed_count == n);
     const TensorView<const float, 3> view(maps.data(), {n, kSize, kSize});
     const TensorView<const float, 3> clipped_view(clipped.data(), {n, kSize, kSize});
-    for (const Refinement r :
-         {Refinement::Dark, Refinement::Argmax, Refinement::QuarterOffset, Refinement::SoftArgmax}) {
+    for (const Refinement r : {Refinement::Dark, Refinement::Argmax, Refinement::QuarterOffset, Refinement::SoftArgmax,
+                               Refinement::GaussianFit}) {
       const auto kps = decode(codec, view, r);  // default options
       const ErrorStats s = errors(kps, truth);
       const ErrorStats c = errors(decode(codec, clipped_view, r), truth);
@@ -249,8 +249,8 @@ TEMPLATE_TEST_CASE("decode: mostly negative, all-negative, noise-only and consta
   cases.push_back({"the bump with one entry at -0.28 of its peak", bump, DecodeFailure::None});
   cases.back().map[10 * kSize + 50] = -0.28f * 0.978f;
   for (const Case& c : cases)
-    for (const Refinement r :
-         {Refinement::Dark, Refinement::Argmax, Refinement::QuarterOffset, Refinement::SoftArgmax}) {
+    for (const Refinement r : {Refinement::Dark, Refinement::Argmax, Refinement::QuarterOffset, Refinement::SoftArgmax,
+                               Refinement::GaussianFit}) {
       const auto kp = decode(codec, TensorView<const float, 3>(c.map.data(), {1, kSize, kSize}), r)[0];
       CAPTURE(c.name, static_cast<int>(r), to_string(kp.reason));
       REQUIRE(kp.reason == c.reason);
@@ -296,8 +296,8 @@ TEMPLATE_TEST_CASE("decode: a peak over a negative floor never feeds DARK's log 
       std::vector<float> map = heatpose_test::gaussian_maps(centre, kSize, kSize, width, 0.0, rng);
       const float peak = *std::max_element(map.begin(), map.end());
       for (float& v : map) v = static_cast<float>(static_cast<double>(v) * (1.0 - floor) + floor * peak);
-      for (const Refinement r :
-           {Refinement::Dark, Refinement::Argmax, Refinement::QuarterOffset, Refinement::SoftArgmax}) {
+      for (const Refinement r : {Refinement::Dark, Refinement::Argmax, Refinement::QuarterOffset,
+                                 Refinement::SoftArgmax, Refinement::GaussianFit}) {
         const auto kp = decode(codec, TensorView<const float, 3>(map.data(), {1, kSize, kSize}), r)[0];
         CAPTURE(width, floor, static_cast<int>(r), to_string(kp.reason), kp.xy_hm.transpose());
         if (kp.valid) {
@@ -332,7 +332,8 @@ TEST_CASE("decode: NHWC and padded-row views decode identically to NCHW", "[heat
         nhwc[static_cast<std::size_t>((y * kSize + x) * n + k)] = v;
         padded[static_cast<std::size_t>((k * kSize + y) * 80 + x)] = v;
       }
-  for (const Refinement r : {Refinement::Argmax, Refinement::QuarterOffset, Refinement::Dark, Refinement::SoftArgmax}) {
+  for (const Refinement r : {Refinement::Argmax, Refinement::QuarterOffset, Refinement::Dark, Refinement::SoftArgmax,
+                             Refinement::GaussianFit}) {
     const auto a = decode(codec, TensorView<const float, 3>(nchw.data(), {n, kSize, kSize}), r);
     const auto b = decode(codec, hwc_view<const float>(nhwc.data(), kSize, kSize, n), r);
     const auto c = decode(codec, TensorView<const float, 3>(padded.data(), {n, kSize, kSize}, {kSize * 80, 80, 1}), r);
@@ -408,7 +409,8 @@ TEST_CASE("decode: bad maps are invalid with a reason, never NaN marked valid", 
   map(6, 63, 63) = 2.f;
   // map 7 stays a clean Gaussian: the bad neighbours do not affect it.
   const TensorView<const float, 3> view(maps.data(), {n, kSize, kSize});
-  for (const Refinement r : {Refinement::Argmax, Refinement::QuarterOffset, Refinement::Dark, Refinement::SoftArgmax}) {
+  for (const Refinement r : {Refinement::Argmax, Refinement::QuarterOffset, Refinement::Dark, Refinement::SoftArgmax,
+                             Refinement::GaussianFit}) {
     const auto kps = decode(codec, view, r, /*reject_border_peaks=*/true);
     const DecodeFailure expected[n] = {
         DecodeFailure::Flat,     DecodeFailure::Flat,         DecodeFailure::NonFinite,    DecodeFailure::NonFinite,
@@ -611,7 +613,7 @@ TEST_CASE("decode: a saturated plateau decodes from its centre, ambiguous maxima
   HeatmapCodecD codec;  // sigma 2, truncation 3: plateaus up to 13 px across
   std::mt19937 rng(21);
   std::uniform_real_distribution<double> at(12.0, 52.0), gain(3.0, 30.0);
-  double worst[4] = {0, 0, 0, 0};
+  double worst[5] = {0, 0, 0, 0};
   for (int trial = 0; trial < 40; ++trial) {
     const Eigen::Vector2d centre(at(rng), at(rng));
     const double g = gain(rng);
@@ -622,8 +624,8 @@ TEST_CASE("decode: a saturated plateau decodes from its centre, ambiguous maxima
     for (int y = 0; y < kSize; ++y)
       for (int x = 0; x < kSize; ++x)
         if (map[static_cast<std::size_t>(y * kSize + x)] == 1.0f) sx += x, sy += y, ++count;
-    for (const Refinement r :
-         {Refinement::Argmax, Refinement::QuarterOffset, Refinement::Dark, Refinement::SoftArgmax}) {
+    for (const Refinement r : {Refinement::Argmax, Refinement::QuarterOffset, Refinement::Dark, Refinement::SoftArgmax,
+                               Refinement::GaussianFit}) {
       const auto kp = decode(codec, TensorView<const float, 3>(map.data(), {1, kSize, kSize}), r)[0];
       CAPTURE(trial, g, centre.transpose(), count, to_string(kp.reason));
       REQUIRE(kp.valid);
@@ -644,6 +646,7 @@ TEST_CASE("decode: a saturated plateau decodes from its centre, ambiguous maxima
   CHECK(worst[static_cast<int>(Refinement::QuarterOffset)] < 0.75);
   CHECK(worst[static_cast<int>(Refinement::Dark)] < 0.15);
   CHECK(worst[static_cast<int>(Refinement::SoftArgmax)] < 0.1);
+  CHECK(worst[static_cast<int>(Refinement::GaussianFit)] < 0.15);
   // Two separate plateaus, a constant map and a plateau wider than any target: Flat.
   std::vector<float> two = saturated_map(Eigen::Vector2d(20, 30), 2.0, 10.0);
   const std::vector<float> other = saturated_map(Eigen::Vector2d(44, 30.5), 2.0, 10.0);
@@ -963,4 +966,57 @@ TEST_CASE("decode internals: the vector re-read of signed maps equals the scalar
     check(f16.data());
     check(bf16.data());
   }
+}
+
+TEST_CASE("GaussianFit: unbiased on Gaussians cut by a silhouette, where DARK drifts to the uncut side",
+          "[heatmap][decode]") {
+  // Known centres, a straight silhouette edge at `cut` sigmas from the centre in a random
+  // direction n (the map is zero beyond it), noise of std 0.02 (peak 1). The bias is the mean
+  // error along n, 400 maps per row: the oracle is the centre the map was drawn from.
+  const HeatmapCodecD codec;  // 64x64 maps, sigma 2
+  const double s = codec.sigma;
+  std::mt19937_64 rng(4);
+  std::uniform_real_distribution<double> unit(0, 1);
+  std::normal_distribution<double> noise(0, 0.02);
+  for (const double cut : {100.0, 2.0, 1.5, 1.0, 0.5, 0.0}) {
+    double bias_fit = 0, bias_dark = 0, err_fit = 0;
+    int n = 0;
+    for (int t = 0; t < 400; ++t) {
+      const Eigen::Vector2d c(20 + 24 * unit(rng), 20 + 24 * unit(rng));
+      const double angle = 6.283185307179586 * unit(rng);
+      const Eigen::Vector2d dir(std::cos(angle), std::sin(angle));
+      std::vector<float> map(static_cast<std::size_t>(kSize * kSize));
+      for (int y = 0; y < kSize; ++y)
+        for (int x = 0; x < kSize; ++x) {
+          const Eigen::Vector2d d = Eigen::Vector2d(x, y) - c;
+          const double h = d.dot(dir) > cut * s ? 0.0 : std::exp(-d.squaredNorm() / (2 * s * s));
+          map[static_cast<std::size_t>(y * kSize + x)] = static_cast<float>(h + noise(rng));
+        }
+      const TensorView<const float, 3> view(map.data(), {1, kSize, kSize});
+      const auto fit = decode(codec, view, Refinement::GaussianFit)[0];
+      const auto dark = decode(codec, view, Refinement::Dark)[0];
+      REQUIRE(fit.valid);
+      REQUIRE(dark.valid);
+      bias_fit += (fit.xy_hm - c).dot(dir);
+      bias_dark += (dark.xy_hm - c).dot(dir);
+      err_fit += (fit.xy_hm - c).norm();
+      ++n;
+    }
+    bias_fit /= n, bias_dark /= n, err_fit /= n;
+    CAPTURE(cut, bias_fit, bias_dark, err_fit);
+    CHECK(std::abs(bias_fit) <= 0.05);  // heatmap px
+    CHECK(err_fit <= 0.07);
+    if (cut <= 1.0) CHECK(bias_dark < -0.3);  // measured: -0.37 at 1 sigma, -1.34 at 0
+  }
+  // Noise-free and uncut, the fit is exact (log of a Gaussian is a paraboloid).
+  std::vector<float> clean(static_cast<std::size_t>(kSize * kSize));
+  const Eigen::Vector2d c(31.37, 28.81);
+  for (int y = 0; y < kSize; ++y)
+    for (int x = 0; x < kSize; ++x)
+      clean[static_cast<std::size_t>(y * kSize + x)] =
+          static_cast<float>(std::exp(-(Eigen::Vector2d(x, y) - c).squaredNorm() / (2 * s * s)));
+  const auto exact =
+      decode(codec, TensorView<const float, 3>(clean.data(), {1, kSize, kSize}), Refinement::GaussianFit)[0];
+  REQUIRE(exact.valid);
+  CHECK((exact.xy_hm - c).norm() < 1e-4);  // float maps
 }

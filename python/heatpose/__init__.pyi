@@ -19,7 +19,7 @@ Camera = Union[Sequence[float], npt.NDArray[Any], "CameraModel"]
 # with __dlpack__ / __array__.
 Heatmaps = Any
 BoxFormat = Literal["xywh", "xyxy", "cxcywh"]
-Refinement = Literal["dark", "argmax", "quarter_offset", "soft_argmax"]
+Refinement = Literal["dark", "argmax", "quarter_offset", "soft_argmax", "gaussian_fit"]
 
 class CameraModel:
     """K with OpenCV's distCoeffs, or cv::fisheye's k1..k4, or neither; pickleable."""

@@ -18,10 +18,11 @@ using Codec = hp::HeatmapCodec<double>;
 const std::array<Choice<hp::Alignment>, 2> kAlignments = {
     {{hp::Alignment::PixelArea, "pixel_area"}, {hp::Alignment::Corner, "corner"}}};
 
-const std::array<Choice<hp::Refinement>, 4> kRefinements = {{{hp::Refinement::Dark, "dark"},
+const std::array<Choice<hp::Refinement>, 5> kRefinements = {{{hp::Refinement::Dark, "dark"},
                                                              {hp::Refinement::Argmax, "argmax"},
                                                              {hp::Refinement::QuarterOffset, "quarter_offset"},
-                                                             {hp::Refinement::SoftArgmax, "soft_argmax"}}};
+                                                             {hp::Refinement::SoftArgmax, "soft_argmax"},
+                                                             {hp::Refinement::GaussianFit, "gaussian_fit"}}};
 
 /// Decoded keypoints as arrays with the maps' leading shape L = (K,) or (N, K).
 struct DecodedArrays {
@@ -155,7 +156,8 @@ DecodedArrays decode(const Codec& codec, const ArrayLike& heatmaps, const Option
 void bind_decode_options(py::module_& m) {
   OptionsClass<DecodeOptions>(m, "DecodeOptions", "How decode_heatmaps reads maps (C++ DecodeOptions).")
       .choice("refinement", &DecodeOptions::refinement, kRefinements,
-              "'dark' (default: Gaussian modulation + Newton step), 'argmax', 'quarter_offset', 'soft_argmax'")
+              "'dark' (default: Gaussian modulation + Newton step), 'argmax', 'quarter_offset', 'soft_argmax',\n"
+              "'gaussian_fit' (weighted least-squares Gaussian on the log map: unbiased on blobs cut by a silhouette)")
       .field("min_score", &DecodeOptions::min_score, "the peak must be strictly above this to be valid")
       .field("negative_tolerance", &DecodeOptions::negative_tolerance,
              "an entry below -negative_tolerance * max(peak, 0) makes the map invalid (0.3: MSE heads decode;\n"

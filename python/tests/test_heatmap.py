@@ -45,7 +45,8 @@ def test_codec_maps_are_inverse_affine(codec, keypoints):
 
 def test_clean_targets_decode_where_they_were_drawn(codec, keypoints):
     maps, _ = hp.render_heatmaps(codec, keypoints)
-    for refinement, tol in [("dark", 2e-3), ("argmax", 2.0 * 4), ("soft_argmax", 1.0), ("quarter_offset", 4.0)]:
+    for refinement, tol in [("dark", 2e-3), ("argmax", 2.0 * 4), ("soft_argmax", 1.0), ("quarter_offset", 4.0),
+                            ("gaussian_fit", 2e-3)]:
         d = hp.decode_heatmaps(codec, maps, refinement=refinement)
         assert d.valid.all()
         assert np.abs(d.xy - keypoints).max() < tol, refinement

@@ -146,7 +146,7 @@ void run(heatpose_fuzz::FuzzInput& in) {
   codec.truncation = static_cast<Scalar>(in.option(0.5, 5));
   codec.alignment = in.flag() ? heatpose::Alignment::Corner : heatpose::Alignment::PixelArea;
   heatpose::DecodeOptions<Scalar> options;
-  options.refinement = static_cast<heatpose::Refinement>(in.integer(0, 3));
+  options.refinement = static_cast<heatpose::Refinement>(in.integer(0, 4));
   options.min_score = static_cast<Scalar>(in.flag() ? in.option(0, 0.5) : 0.0);
   options.negative_tolerance = static_cast<Scalar>(in.flag() ? in.option(0, 0.5) : 0.0);
   options.reject_border_peaks = in.flag();

@@ -92,7 +92,7 @@ void run(heatpose_fuzz::FuzzInput& in) {
   heatpose::PipelineOptions<Scalar> o;
   if (in.flag()) o = heatpose::PipelineOptions<Scalar>::paper();
   o.codec = codec;
-  o.codec.decoding.refinement = static_cast<heatpose::Refinement>(in.integer(0, 3));
+  o.codec.decoding.refinement = static_cast<heatpose::Refinement>(in.integer(0, 4));
   o.codec.decoding.reject_border_peaks = in.flag();
   if (in.flag()) o.codec.decoding.min_score = static_cast<Scalar>(in.option(0, 0.9));
   o.pose.drop_duplicate_pixels = in.flag();

@@ -53,6 +53,9 @@ TEST_CASE("hostile decode: codecs, options and outputs out of range are errors n
   o.min_score = std::numeric_limits<double>::quiet_NaN();
   fails(codec, o, "min_score");
   o = options;
+  o.refinement = static_cast<Refinement>(7);  // a value from a corrupted config, not an enumerator
+  fails(codec, o, "refinement 7 is not a Refinement");
+  o = options;
   o.dark_sigma = std::numeric_limits<double>::infinity();
   fails(codec, o, "dark_sigma");
   for (const double t : {-0.1, -std::numeric_limits<double>::infinity(), std::numeric_limits<double>::quiet_NaN()}) {

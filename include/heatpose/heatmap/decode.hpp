@@ -14,6 +14,11 @@
 ///    values the step needs are computed. Exact for any Gaussian (log is quadratic).
 ///  - `SoftArgmax`: the centroid sum(w x) / sum(w), w = max(H, 0), over the window
 ///    |x - p| <= r about p, narrowed per axis near the borders to stay symmetric.
+///  - `GaussianFit`: the centre of log H = a + b x + c y + d |x|^2 fitted by least squares
+///    with weights H^2 over the pixels within ceil(2.5 sigma) of p above 5% of the peak
+///    (Caruana's fit, Guo's weights). Exact for any isotropic Gaussian, and unbiased on a
+///    blob a silhouette cuts to zero on one side (such pixels weigh nothing), where DARK's
+///    blur and symmetric stencil drift towards the uncut side.
 /// The result is limited to 1 heatmap px from p per axis and to the map.
 ///
 /// Near borders the refinement degrades instead of being skipped: the blur kernel shrinks
@@ -103,6 +108,7 @@ enum class Refinement {
   QuarterOffset,  ///< a quarter pixel towards the higher neighbour (HRNet)
   Dark,           ///< Gaussian modulation + log + one Newton step (Zhang et al. 2020); default
   SoftArgmax,     ///< centroid over a local window
+  GaussianFit,    ///< weighted least-squares Gaussian on the log map: unbiased on blobs cut by a silhouette
 };
 
 /// Why a keypoint is not valid.
@@ -160,6 +166,9 @@ struct DecodeOptions {
   /// InvalidArgument naming the field, prefixed by `who`.
   Status validate(const char* who) const {
     const auto name = [who] { return std::string(who); };
+    if (static_cast<int>(refinement) < 0 || static_cast<int>(refinement) > static_cast<int>(Refinement::GaussianFit))
+      return Status(ErrorCode::InvalidArgument,
+                    name() + ": refinement " + std::to_string(static_cast<int>(refinement)) + " is not a Refinement");
     if (!(std::isfinite(dark_truncation) && dark_truncation > 0))
       return Status(ErrorCode::InvalidArgument, name() + ": dark_truncation must be finite and > 0");
     if (!(dark_sigma <= 0 || std::isfinite(dark_sigma)))
@@ -209,6 +218,7 @@ struct DecodePlan {
   int blur_radius = 0;
   Scalar taps[2 * kMaxBlurRadius + 1] = {};
   int soft_radius = 1;
+  int fit_radius = 1;                  ///< GaussianFit's window half-width, px
   TensorIndex plateau_max_extent = 3;  ///< the codec's target window, px
 };
 
@@ -225,6 +235,7 @@ DecodePlan<Scalar> make_plan(const HeatmapGrid<Scalar>& codec, const DecodeOptio
   const int window = static_cast<int>(std::min(std::ceil(codec.truncation * codec.sigma), Scalar(1 << 20)));
   plan.soft_radius = options.soft_argmax_radius > 0 ? options.soft_argmax_radius : std::max(1, window);
   plan.plateau_max_extent = 2 * static_cast<TensorIndex>(window) + 1;
+  plan.fit_radius = static_cast<int>(std::clamp(std::ceil(Scalar(2.5) * codec.sigma), Scalar(1), Scalar(32)));
   return plan;
 }
 
@@ -395,6 +406,43 @@ Eigen::Matrix<Scalar, 2, 1> refine_soft_argmax(const Plane<T>& plane, TensorInde
     }
   if (sum > 0) return Eigen::Matrix<Scalar, 2, 1>(sum_x / sum, sum_y / sum);  // sum >= peak > 0
   return Eigen::Matrix<Scalar, 2, 1>(static_cast<Scalar>(px), static_cast<Scalar>(py));
+}
+
+/// Refinement::GaussianFit: the centre of the isotropic Gaussian fitted to the map around
+/// the peak (px, py) by weighted least squares on its log (Caruana's log-parabola fit with
+/// Guo's weights w = h^2, the inverse variance of log h under additive noise):
+///     log h(x, y) = a + b x + c y + d (x^2 + y^2),   centre = -(b, c) / (2 d),
+/// over the pixels within `radius` of the peak holding more than 5% of it (and, on a
+/// `saturated` plateau, less than the peak: clipped pixels carry no shape). Pixels a
+/// silhouette cut to (near) zero carry (almost) no weight, so a blob cut on one side still
+/// fits its own centre, where DARK's symmetric blur and 3x3 stencil are pulled towards the
+/// uncut side. `fallback` when the fit is not a concave paraboloid.
+template <typename Scalar, typename T>
+Eigen::Matrix<Scalar, 2, 1> refine_gaussian_fit(const Plane<T>& plane, TensorIndex px, TensorIndex py,
+                                                TensorIndex radius, Scalar peak, bool saturated,
+                                                const Eigen::Matrix<Scalar, 2, 1>& fallback) {
+  const double floor = 0.05 * static_cast<double>(peak);
+  Eigen::Matrix<double, 4, 4> normal = Eigen::Matrix<double, 4, 4>::Zero();
+  Eigen::Matrix<double, 4, 1> rhs = Eigen::Matrix<double, 4, 1>::Zero();
+  int used = 0;
+  for (TensorIndex y = std::max<TensorIndex>(0, py - radius); y <= std::min(plane.height - 1, py + radius); ++y)
+    for (TensorIndex x = std::max<TensorIndex>(0, px - radius); x <= std::min(plane.width - 1, px + radius); ++x) {
+      const double h = static_cast<double>(static_cast<Scalar>(plane.at(y, x)));
+      if (!(h > floor) || (saturated && !(h < static_cast<double>(peak)))) continue;
+      const double u = static_cast<double>(x - px), v = static_cast<double>(y - py);  // about the peak
+      const double f[4] = {1, u, v, u * u + v * v};
+      const double w = h * h, target = std::log(h);
+      for (int i = 0; i < 4; ++i) {
+        rhs(i) += w * f[i] * target;
+        for (int j = 0; j < 4; ++j) normal(i, j) += w * f[i] * f[j];
+      }
+      ++used;
+    }
+  if (used < 5 || !linalg::cholesky(normal)) return fallback;
+  linalg::cholesky_solve(normal, rhs);  // rhs = (a, b, c, d)
+  if (!(rhs(3) < 0) || !std::isfinite(rhs(1)) || !std::isfinite(rhs(2))) return fallback;
+  return Eigen::Matrix<Scalar, 2, 1>(static_cast<Scalar>(static_cast<double>(px) - rhs(1) / (2 * rhs(3))),
+                                     static_cast<Scalar>(static_cast<double>(py) - rhs(2) / (2 * rhs(3))));
 }
 
 /// The map's own spread in heatmap px^2: the modulated map's (-H)^-1, minus what the blur
@@ -591,6 +639,10 @@ DecodedKeypoint<Scalar> decode_one(const Plane<T>& plane, const HeatmapGrid<Scal
     case Refinement::QuarterOffset: xy_hm = heatmap::refine_quarter_offset<Scalar>(plane, cx0, cy0); break;
     case Refinement::Dark: xy_hm = heatmap::refine_dark(cx, cy, d); break;
     case Refinement::SoftArgmax: xy_hm = heatmap::refine_soft_argmax<Scalar>(plane, cx0, cy0, plan.soft_radius); break;
+    case Refinement::GaussianFit:
+      xy_hm = heatmap::refine_gaussian_fit(plane, cx0, cy0, plan.fit_radius, kp.score, shared,
+                                           heatmap::refine_dark(cx, cy, d));
+      break;
   }
   const Scalar half = Scalar(0.5);
   xy_hm(0) = std::clamp(xy_hm(0), std::max(static_cast<Scalar>(cx0) - 1, -half),
