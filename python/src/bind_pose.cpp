@@ -241,8 +241,7 @@ Pipeline pipeline_options_of(const py::object& options, const py::object& codec)
   if (!codec.is_none()) {
     using Codec = hp::HeatmapCodec<double>;
     if (!py::isinstance<Codec>(codec)) raise_type_error("estimate_pose: codec must be a heatpose.HeatmapCodec");
-    const py::object own = py::cast(o.codec);
-    if (!options.is_none() && !own.equal(py::cast(Codec{})) && !own.equal(codec))
+    if (!options.is_none() && !py::cast(o.codec).equal(py::cast(Codec{})) && !py::cast(o.codec).equal(codec))
       raise_value_error(
           "estimate_pose: codec= and options.codec differ; pass the codec once (options=PipelineOptions(codec=c) or "
           "PipelineOptions.paper(c))");
