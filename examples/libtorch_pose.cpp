@@ -253,20 +253,29 @@ int main(int argc, char** argv) {
   }
   net.eval();
 
-  // heatpose's default pipeline with the codec and the decoder the manifest names; the same
-  // with DARK (the library's default decoder), without the validity gate, on fp16 maps; the
-  // authors' configuration; and RGB-D.
+  // The paper's comparison on this network: each decoder (the manifest's first, then argmax,
+  // the authors', DARK, the library's default, and GaussianFit) with heatpose's default
+  // pipeline and with the authors' RANSAC; then the default without the validity gate, on
+  // fp16 maps, and RGB-D.
   std::vector<Config> configs;
   PipelineOptions<double> base;
   base.codec = m.codec;
-  const std::string headline = "heatpose default, " + m.refinement_name + " (manifest)";
-  configs.push_back({headline, base});
-  Config dark{"  with DARK decoding", base};
-  dark.options.codec.decoding.refinement = Refinement::Dark;
-  configs.push_back(dark);
-  Config fit{"  with GaussianFit decoding", base};
-  fit.options.codec.decoding.refinement = Refinement::GaussianFit;
-  configs.push_back(fit);
+  const std::pair<const char*, Refinement> decoders[] = {
+      {"argmax", Refinement::Argmax}, {"DARK", Refinement::Dark}, {"GaussianFit", Refinement::GaussianFit}};
+  configs.push_back({"heatpose default, " + m.refinement_name + " (manifest)", base});
+  for (const auto& [name, r] : decoders) {
+    if (r == m.codec.decoding.refinement) continue;
+    Config c{std::string("  with ") + name + " decoding", base};
+    c.options.codec.decoding.refinement = r;
+    configs.push_back(c);
+  }
+  const PipelineOptions<double> paper = PipelineOptions<double>::paper(m.codec);
+  for (const auto& [name, r] : decoders) {
+    Config c{std::string("paper RANSAC (4px/100it), ") + name + (r == Refinement::Argmax ? " (the paper's)" : ""),
+             paper};
+    c.options.codec.decoding.refinement = r;
+    configs.push_back(c);
+  }
   Config no_gate{"  validity gate off", base};
   no_gate.options.pose.gate.min_inliers = 4, no_gate.options.pose.gate.min_inlier_fraction = 0;
   no_gate.options.pose.gate.min_spread_fraction = 0, no_gate.options.pose.gate.view_margin = -1;
@@ -274,12 +283,13 @@ int main(int argc, char** argv) {
   Config half{"  fp16 maps (the output tensor in half)", base};
   half.half = true;
   configs.push_back(half);
-  const PipelineOptions<double> paper = PipelineOptions<double>::paper(m.codec);
-  configs.push_back({"paper (argmax, RANSAC 4px/100it)", paper});
   configs.push_back({"heatpose default + depth (RGB-D)", base, true});
-  Config dark_depth{"  with DARK decoding, + depth", base, true};
-  dark_depth.options.codec.decoding.refinement = Refinement::Dark;
-  configs.push_back(dark_depth);
+  for (const auto& [name, r] : decoders) {
+    if (r == m.codec.decoding.refinement) continue;
+    Config c{std::string("  with ") + name + " decoding, + depth", base, true};
+    c.options.codec.decoding.refinement = r;
+    configs.push_back(c);
+  }
   configs.push_back({"paper + depth", paper, true});
 
   std::printf(
@@ -392,6 +402,13 @@ int main(int argc, char** argv) {
     std::printf(" %.1f%% | %.2f | %.2f | %d | %.0f |\n", mean, ex::median(s.rot), ex::median(s.trans), s.failures,
                 ex::median(s.us));
   }
+  // What decoder_mismatch says of each decoder that is not the codec's matched one.
+  for (const auto& [name, r] : decoders)
+    if (const DecoderMismatch why = decoder_mismatch(m.codec, r); why != DecoderMismatch::None)
+      std::printf("\n%s on this codec (%s targets, %s recorded): %s", name,
+                  m.codec.target.peak_on_pixel ? "peak-on-pixel" : "sub-pixel", m.refinement_name.c_str(),
+                  to_string(why));
+  std::printf("\n");
   std::printf("\nnetwork: %.1f ms per frame (batches of %d, %d torch threads, CPU); geometry above, per frame\n",
               network_ms / network_frames, batch, threads);
   if (picture_written) std::printf("wrote %s\n", ex::shown_path(picture_path).c_str());

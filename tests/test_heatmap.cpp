@@ -10,6 +10,7 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "support/heatmap_support.hpp"
@@ -363,4 +364,34 @@ TEST_CASE("HeatmapCodec: encode, decode and the codec overloads use the codec's 
   REQUIRE_FALSE(bad);
   CHECK(bad.error().message.find("HeatmapCodec.decoding") != std::string::npos);
   CHECK(codec.grid().validate());
+}
+
+TEST_CASE("decoder_mismatch: the target style's rule, then the codec's record", "[heatmap][codec]") {
+  // Truth table, written out: peak-on-pixel targets match argmax only; sub-pixel Gaussian
+  // targets match every refinement but argmax; among those the codec's record decides.
+  const Refinement all[] = {Refinement::Argmax, Refinement::QuarterOffset, Refinement::Dark, Refinement::SoftArgmax,
+                            Refinement::GaussianFit};
+  HeatmapTargetOptions pixel, subpixel;
+  pixel.peak_on_pixel = true;
+  for (const Refinement r : all) {
+    const bool is_argmax = r == Refinement::Argmax;
+    CHECK(decoder_mismatch(pixel, r) == (is_argmax ? DecoderMismatch::None : DecoderMismatch::SubpixelOnPixelPeaks));
+    CHECK(decoder_mismatch(subpixel, r) == (is_argmax ? DecoderMismatch::ArgmaxOnSubpixel : DecoderMismatch::None));
+  }
+  HeatmapCodecF codec;  // sub-pixel targets, DARK recorded: the defaults agree
+  CHECK(decoder_mismatch(codec, codec.decoding.refinement) == DecoderMismatch::None);
+  CHECK(decoder_mismatch(codec, Refinement::GaussianFit) == DecoderMismatch::NotRecorded);
+  CHECK(decoder_mismatch(codec, Refinement::Argmax) == DecoderMismatch::ArgmaxOnSubpixel);
+  codec.decoding.refinement = Refinement::GaussianFit;  // a network measured best with GaussianFit
+  CHECK(decoder_mismatch(codec, Refinement::GaussianFit) == DecoderMismatch::None);
+  CHECK(decoder_mismatch(codec, Refinement::Dark) == DecoderMismatch::NotRecorded);
+  codec.target.peak_on_pixel = true;  // a record against the rule is reported for itself too
+  CHECK(decoder_mismatch(codec, codec.decoding.refinement) == DecoderMismatch::SubpixelOnPixelPeaks);
+  codec.decoding.refinement = Refinement::Argmax;
+  CHECK(decoder_mismatch(codec, Refinement::Argmax) == DecoderMismatch::None);
+  CHECK(decoder_mismatch(codec, Refinement::Dark) == DecoderMismatch::SubpixelOnPixelPeaks);
+  for (const DecoderMismatch m : {DecoderMismatch::None, DecoderMismatch::SubpixelOnPixelPeaks,
+                                  DecoderMismatch::ArgmaxOnSubpixel, DecoderMismatch::NotRecorded})
+    CHECK(std::string(to_string(m)) != "unknown");
+  static_assert(decoder_mismatch(HeatmapTargetOptions{}, Refinement::Dark) == DecoderMismatch::None);
 }

@@ -62,3 +62,12 @@ def focal_sums(pred: torch.Tensor, target: torch.Tensor, alpha: float = 2.0, bet
 def focal_loss(pred: torch.Tensor, target: torch.Tensor, alpha: float = 2.0, beta: float = 4.0, clamp: float = 1e-4):
     positive, negative, n = focal_sums(pred, target, alpha, beta, clamp)
     return -negative if n == 0 else -(positive + negative) / n
+
+
+def quality_focal_sum(pred: torch.Tensor, target: torch.Tensor, beta: float = 2.0, clamp: float = 1e-4):
+    """The quality focal loss (Li et al. 2020, Generalized Focal Loss) summed over the maps:
+    sum |t - p|^beta * BCE(p, t). Its minimum is p = t, so soft (sub-pixel Gaussian) targets
+    are learned with their shape, where the focal loss above needs positives equal to 1."""
+    p = pred.clamp(clamp, 1.0 - clamp)
+    bce = -(target * torch.log(p) + (1 - target) * torch.log(1 - p))
+    return ((target - p).abs() ** beta * bce).sum()

@@ -6,10 +6,11 @@
 Data: crops rendered by heatpose's rasterizer (heatpose.synth.make_training_batch: random
 poses, detection jitter, random light, object colour and background) of the demo's drill
 and can; 16 FPS keypoints per object (heatpose.farthest_point_sampling on 20k surface
-points); targets from heatpose.render_heatmaps with the Gaussian peak on the nearest pixel,
-as CenterNet and the paper's focal loss need (positives are pixels equal to 1). One network
-serves both objects: channels [16 o, 16 o + 16) are object o's, and a sample's loss uses its
-object's channels only. The can is symmetric, so its labels use the canonical pose
+points); targets, loss and decoder from one of TRIPLES (--triple; the shipped model is
+"focal-pixel": the Gaussian peak on the nearest pixel, as CenterNet and the paper's focal loss
+need, read back with argmax; examples/train/compare_decoders.py compares the triples). One
+network serves both objects: channels [16 o, 16 o + 16) are object o's, and a sample's loss
+uses its object's channels only. The can is symmetric, so its labels use the canonical pose
 (canonical_z_symmetry). Writes heatnet_small.pt (TorchScript), manifest.json and the
 keypoints files; prints a held-out ADD check at the end.
 """
@@ -25,13 +26,27 @@ import torch
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import heatpose as hp  # noqa: E402
-from heatnet_small import HeatNetSmall, focal_sums  # noqa: E402
+from heatnet_small import HeatNetSmall, focal_sums, quality_focal_sum  # noqa: E402
 
 CAMERA = (572.4114, 573.57043, 325.2611, 242.04899)  # LINEMOD's
 INPUT, HEATMAP, SIGMA, PADDING = 128, 32, 1.5, 1.15
 MEAN, STD = 0.5, 0.25  # input = (rgb / 255 - MEAN) / STD
 KEYPOINTS = 16
-DECODING = "argmax"  # the decoder matched to peak-on-pixel targets (see the manifest's "decoding")
+# Target / loss / decoder triples (README, "A learned network in the loop"). Each names the
+# heatmap targets, the loss that fits them and the decoder matched to them; the manifest
+# records the triple and the codec carries its targets and decoder.
+TRIPLES = {
+    # The paper's and CenterNet's: the Gaussian's peak on the nearest pixel, the focal loss
+    # (positives are the pixels equal to 1), argmax. No sub-pixel information in the targets.
+    "focal-pixel": {"peak_on_pixel": True, "loss": "focal", "decoding": "argmax"},
+    # mmpose's (DARK, UDP): the Gaussian around the sub-pixel keypoint, MSE on the maps, DARK.
+    "mse-subpixel": {"peak_on_pixel": False, "loss": "mse", "decoding": "dark"},
+    # The Gaussian around the sub-pixel keypoint and the quality focal loss (Li et al. 2020,
+    # GFL), the focal loss's form for soft targets: |t - p|^2 BCE(p, t), smallest at p = t, so
+    # the maps keep the targets' shape and a Gaussian decoder can read the sub-pixel position.
+    "qfl-subpixel": {"peak_on_pixel": False, "loss": "qfl", "decoding": "gaussian_fit"},
+}
+DEFAULT_TRIPLE = "focal-pixel"
 TRAIN_SEED, HELDOUT_SEED = 17, 2027
 
 
@@ -40,16 +55,49 @@ def objects():
     return [("drill", hp.synth.demo_object(), False), ("can", hp.synth.cylinder(50.0, 120.0, 48, 6), True)]
 
 
+LOSS_NAMES = {"focal": "focal (alpha 2, beta 4)", "mse": "MSE (sum over the map / keypoints)",
+              "qfl": "quality focal (beta 2)"}
+WHY = {
+    "focal-pixel": "the targets put the peak on the nearest pixel (CenterNet, for the focal loss); argmax is their "
+                   "matched decoder. DARK assumes a Gaussian around the sub-pixel keypoint, but this network's blobs "
+                   "are cut on the silhouette side, so DARK pulls keypoints inward and the pose away from the camera",
+    "mse-subpixel": "the targets are Gaussians around the sub-pixel keypoint and MSE fits their shape: DARK, which "
+                    "assumes that shape, is their matched decoder (mmpose)",
+    "qfl-subpixel": "the targets are Gaussians around the sub-pixel keypoint and the quality focal loss keeps their "
+                    "shape; GaussianFit reads the sub-pixel centre without the inward pull of blobs cut on the "
+                    "silhouette side",
+}
+
+
 def select_keypoints(mesh):
     surface, _ = hp.sample_surface(mesh, 20000, seed=1)
     return surface[hp.farthest_point_sampling(surface, KEYPOINTS)]
 
 
-def codec():
-    """The network's codec: the grid, peak-on-pixel targets and the decoder matched to them."""
+def codec(triple=DEFAULT_TRIPLE):
+    """The network's codec: the grid, the triple's targets and the decoder matched to them."""
+    t = TRIPLES[triple]
     return hp.HeatmapCodec(input_width=INPUT, input_height=INPUT, heatmap_width=HEATMAP, heatmap_height=HEATMAP,
-                           sigma=SIGMA, target=hp.HeatmapTargetOptions(peak_on_pixel=True),
-                           decoding=hp.DecodeOptions(refinement=DECODING))
+                           sigma=SIGMA, target=hp.HeatmapTargetOptions(peak_on_pixel=t["peak_on_pixel"]),
+                           decoding=hp.DecodeOptions(refinement=t["decoding"]))
+
+
+def heatmap_loss(name, pred, targets):
+    """The triple's loss over per-object (prediction, target) pairs: a sum over the maps' pixels
+    divided by the number of keypoints (the focal loss: by its positives, heatmap/loss.hpp)."""
+    if name == "focal":
+        positive = negative = 0.0
+        n = 0
+        for p_, t_ in zip(pred, targets):
+            p, q, k = focal_sums(p_, t_)
+            positive, negative, n = positive + p, negative + q, n + k
+        return -(positive + negative) / max(n, 1)
+    keypoints = sum(t_.shape[0] * t_.shape[1] for t_ in targets)
+    if name == "mse":
+        return sum(((p_ - t_) ** 2).sum() for p_, t_ in zip(pred, targets)) / keypoints
+    if name == "qfl":
+        return sum(quality_focal_sum(p_, t_) for p_, t_ in zip(pred, targets)) / keypoints
+    raise ValueError(f"unknown loss {name!r}")
 
 
 def batch(mesh, keypoints, symmetric, first, count, seed):
@@ -87,21 +135,27 @@ def evaluate(model, objs, keypoints, c, frames, seed):
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--out", default="models/heatnet-small", help="folder for the model (default: %(default)s)")
-    parser.add_argument("--steps", type=int, default=4500, help="optimiser steps (default: %(default)s)")
+    parser.add_argument("--steps", type=int, default=9000, help="optimiser steps (default: %(default)s)")
     parser.add_argument("--batch", type=int, default=32, help="crops per step, half per object (default: %(default)s)")
     parser.add_argument("--lr", type=float, default=2e-3, help="Adam's peak learning rate (default: %(default)s)")
     parser.add_argument("--threads", type=int, default=2, help="torch threads (default: %(default)s)")
     parser.add_argument("--eval-frames", type=int, default=100, help="held-out frames per object at the end")
+    parser.add_argument("--curve", type=int, default=0, metavar="N",
+                        help="every N steps, the held-out check on --eval-frames frames (accuracy vs training time; "
+                             "its time is not counted as training)")
+    parser.add_argument("--triple", choices=sorted(TRIPLES), default=DEFAULT_TRIPLE,
+                        help="target / loss / decoder triple (default: %(default)s)")
     args = parser.parse_args()
-    if args.steps < 1 or args.batch < 2 or args.batch % 2 or not (args.lr > 0):
-        parser.error("--steps >= 1, an even --batch >= 2 and --lr > 0 are needed")
+    if args.steps < 1 or args.batch < 2 or args.batch % 2 or not (args.lr > 0) or args.curve < 0:
+        parser.error("--steps >= 1, an even --batch >= 2, --lr > 0 and --curve >= 0 are needed")
     torch.manual_seed(TRAIN_SEED)
     torch.set_num_threads(args.threads)
     os.makedirs(args.out, exist_ok=True)
 
     objs = objects()
     keypoints = [select_keypoints(mesh) for _, mesh, _ in objs]
-    c = codec()
+    triple = TRIPLES[args.triple]
+    c = codec(args.triple)
     model = HeatNetSmall(len(objs) * KEYPOINTS)
     optimiser = torch.optim.Adam(model.parameters(), lr=args.lr)
     warmup = max(1, args.steps // 50)
@@ -109,28 +163,32 @@ def main():
         optimiser, lambda s: min(1.0, (s + 1) / warmup) * (0.02 + 0.98 * 0.5 * (1 + math.cos(math.pi * s / args.steps))))
     half = args.batch // 2
     start = time.time()
+    curve, paused = [], 0.0
     for step in range(args.steps):
         images, targets = [], []
         for o, (_, mesh, symmetric) in enumerate(objs):
             b = batch(mesh, keypoints[o], symmetric, step * half, half, TRAIN_SEED + o)
-            maps, _ = hp.render_heatmaps(c, b["keypoints_crop"])  # the codec's peak-on-pixel targets
+            maps, _ = hp.render_heatmaps(c, b["keypoints_crop"])  # the codec's targets
             images.append(b["images"])
             targets.append(torch.from_numpy(maps))
         pred = model(to_input(np.concatenate(images)))
-        positive = negative = 0.0
-        n = 0
-        for o in range(len(objs)):
-            p, q, k = focal_sums(pred[o * half:(o + 1) * half, o * KEYPOINTS:(o + 1) * KEYPOINTS], targets[o])
-            positive, negative, n = positive + p, negative + q, n + k
-        loss = -(positive + negative) / max(n, 1)
+        own = [pred[o * half:(o + 1) * half, o * KEYPOINTS:(o + 1) * KEYPOINTS] for o in range(len(objs))]
+        loss = heatmap_loss(triple["loss"], own, targets)
         optimiser.zero_grad()
         loss.backward()
         optimiser.step()
         schedule.step()
         if step % 100 == 0 or step == args.steps - 1:
             print(f"step {step:5d}  loss {loss.item():.4f}  lr {schedule.get_last_lr()[0]:.2e}  "
-                  f"{time.time() - start:6.0f} s", flush=True)
-    seconds = time.time() - start
+                  f"{time.time() - start - paused:6.0f} s", flush=True)
+        if args.curve and (step + 1) % args.curve == 0 and step + 1 < args.steps:
+            t0 = time.time()
+            point = evaluate(model, objs, keypoints, c, args.eval_frames, HELDOUT_SEED + 1000)
+            paused += time.time() - t0
+            curve.append({"steps": step + 1, "seconds": round(time.time() - start - paused), "add_accuracy": point})
+            print(f"curve: step {step + 1} at {curve[-1]['seconds']} s:",
+                  ", ".join(f"{k} {100 * v:.1f}%" for k, v in point.items()), flush=True)
+    seconds = time.time() - start - paused
 
     model.eval()
     scripted = torch.jit.script(model)
@@ -147,13 +205,8 @@ def main():
         "output": {"layout": "NKHW", "dtype": "float32", "activation": "sigmoid", "stride": INPUT // HEATMAP},
         "codec": {"input_width": INPUT, "input_height": INPUT, "heatmap_width": HEATMAP, "heatmap_height": HEATMAP,
                   "sigma": SIGMA, "alignment": "pixel_area",
-                  "target": {"peak_on_pixel": True},
-                  "decoding": {"refinement": DECODING,
-                               "why": "the targets put the peak on the nearest pixel (CenterNet, for the focal loss); "
-                                      "argmax is their matched decoder. DARK assumes a Gaussian around the sub-pixel "
-                                      "keypoint, but this network's blobs are cut on the silhouette side, so DARK "
-                                      "pulls keypoints inward (about 0.9 crop px) and the pose away from the camera "
-                                      "(libtorch_pose shows both)"}},
+                  "target": {"peak_on_pixel": triple["peak_on_pixel"]},
+                  "decoding": {"refinement": triple["decoding"], "why": WHY[args.triple]}},
         "crop": {"padding": PADDING, "aspect": "keep", "box_origin": "pixel_centre"},
         "camera": {"fx": CAMERA[0], "fy": CAMERA[1], "cx": CAMERA[2], "cy": CAMERA[3], "width": 640, "height": 480},
         "objects": [{"name": name, "first_channel": o * KEYPOINTS, "keypoints": KEYPOINTS,
@@ -163,15 +216,17 @@ def main():
         "heldout_seed": HELDOUT_SEED,
         "training": {"command": "PYTHONPATH=build/python /usr/bin/python3 examples/train/train.py " + " ".join(sys.argv[1:]),
                      "steps": args.steps, "batch": args.batch, "lr": args.lr, "threads": args.threads,
-                     "torch_seed": TRAIN_SEED, "seconds": round(seconds), "loss": "focal (alpha 2, beta 4)",
-                     "python_check_add_accuracy": accuracy},
+                     "torch_seed": TRAIN_SEED, "seconds": round(seconds), "triple": args.triple,
+                     "loss": LOSS_NAMES[triple["loss"]],
+                     "python_check_add_accuracy": accuracy,
+                     "curve": curve + [{"steps": args.steps, "seconds": round(seconds), "add_accuracy": accuracy}]},
     }
     with open(os.path.join(args.out, "manifest.json"), "w") as f:
         json.dump(manifest, f, indent=2)
         f.write("\n")
     size = os.path.getsize(os.path.join(args.out, "heatnet_small.pt"))
     print(f"trained {args.steps} steps in {seconds:.0f} s; wrote {os.path.abspath(args.out)} ({size / 1e6:.2f} MB model)")
-    print(f"held-out ADD(-S) < 10% d (Python check, default pipeline, {DECODING} decoding):",
+    print(f"held-out ADD(-S) < 10% d (Python check, default pipeline, {triple['decoding']} decoding):",
           ", ".join(f"{k} {100 * v:.1f}%" for k, v in accuracy.items()))
 
 

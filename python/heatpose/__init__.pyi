@@ -561,6 +561,11 @@ class DecodedKeypoints:
     peak_hm: npt.NDArray[np.int32]
     plateau_pixels: npt.NDArray[np.int32]
 
+class DecoderMismatchWarning(UserWarning):
+    """decode_heatmaps was asked for a refinement that is not the one matched to the codec's targets."""
+
+def decoder_mismatch(codec: HeatmapCodec, refinement: Refinement) -> Optional[str]: ...
+
 def decode_heatmaps(
     codec: HeatmapCodec,
     heatmaps: Heatmaps,

@@ -9,6 +9,9 @@
 #include "heatpose/heatmap/render.hpp"
 #include "heatpose/pipeline/parallel.hpp"
 
+#include <optional>
+#include <string>
+
 namespace heatpose_python {
 
 namespace {
@@ -134,11 +137,27 @@ py::tuple render(const Codec& codec, const ArrayLike& keypoints, const OptionalA
   return py::make_tuple(target, visibility);
 }
 
+/// heatpose.DecoderMismatchWarning, created by bind_heatmap (kept for the module's lifetime).
+PyObject* g_decoder_mismatch_warning = nullptr;
+
+/// What decoder_mismatch says of reading `codec`'s maps with `refinement`, naming both
+/// refinements; empty when matched.
+std::string mismatch_message(const Codec& codec, hp::Refinement refinement) {
+  const hp::DecoderMismatch m = hp::decoder_mismatch(codec, refinement);
+  if (m == hp::DecoderMismatch::None) return {};
+  return std::string("refinement '") + choice_name(kRefinements, refinement) + "' on this codec (it records '" +
+         choice_name(kRefinements, codec.decoding.refinement) + "'" +
+         (codec.target.peak_on_pixel ? ", peak-on-pixel targets" : ", sub-pixel targets") + "): " + hp::to_string(m);
+}
+
 /// decode_heatmaps(codec, heatmaps (K, H, W) | (N, K, H, W), options, threads, **fields).
 DecodedArrays decode(const Codec& codec, const ArrayLike& heatmaps, const OptionalOf<DecodeOptions>& options,
                      int threads, const py::kwargs& fields) {
   const auto o = options_or<DecodeOptions>(options, fields, codec.decoding, "decode_heatmaps");
   const MapArray maps = as_maps(heatmaps, "decode_heatmaps: heatmaps", 3, 4);
+  if (const std::string why = mismatch_message(codec, o.refinement); !why.empty())
+    if (PyErr_WarnEx(g_decoder_mismatch_warning, ("decode_heatmaps: " + why).c_str(), 1) != 0)
+      throw py::error_already_set();  // warnings turned into errors
   const std::vector<py::ssize_t> lead(maps.shape.begin(), maps.shape.end() - 2);
   std::size_t count = 1;
   for (const py::ssize_t e : lead) count *= static_cast<std::size_t>(e);
@@ -267,6 +286,26 @@ void bind_heatmap(py::module_& m) {
       "(the negative sum alone when N == 0); p clamped to [clamp, 1 - clamp]. Any shape, float32.");
   bind_decode_options(m);
   bind_codec(m);
+  g_decoder_mismatch_warning = PyErr_NewExceptionWithDoc(
+      "heatpose.DecoderMismatchWarning",
+      "decode_heatmaps was asked for a refinement that is not the one matched to the codec's\n"
+      "targets (heatpose.decoder_mismatch says why).",
+      PyExc_UserWarning, nullptr);
+  if (g_decoder_mismatch_warning == nullptr) throw py::error_already_set();
+  m.attr("DecoderMismatchWarning") = py::handle(g_decoder_mismatch_warning);  // the module holds a reference too
+  m.def(
+      "decoder_mismatch",
+      [](const Codec& codec, const std::string& refinement) -> std::optional<std::string> {
+        const std::string why =
+            mismatch_message(codec, choice_value(kRefinements, refinement, "decoder_mismatch", "refinement"));
+        if (why.empty()) return std::nullopt;
+        return why;
+      },
+      py::arg("codec"), py::arg("refinement"),
+      "None when `refinement` is the decoder matched to the codec's targets, else why not: a sub-pixel\n"
+      "refinement on peak-on-pixel targets, argmax on sub-pixel Gaussian targets, or a refinement other than\n"
+      "the one the codec records (codec.decoding.refinement). decode_heatmaps warns\n"
+      "(DecoderMismatchWarning) with the same message.");
 
   py::class_<DecodedArrays>(m, "DecodedKeypoints", "decode_heatmaps' result: arrays with the maps' leading shape.")
       .def_readonly("xy", &DecodedArrays::xy)

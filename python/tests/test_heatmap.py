@@ -43,6 +43,7 @@ def test_codec_maps_are_inverse_affine(codec, keypoints):
     np.testing.assert_allclose(corner.crop_to_heatmap(keypoints), keypoints * 63 / 255, atol=1e-12)
 
 
+@pytest.mark.filterwarnings("ignore::heatpose.DecoderMismatchWarning")  # every decoder, on purpose
 def test_clean_targets_decode_where_they_were_drawn(codec, keypoints):
     maps, _ = hp.render_heatmaps(codec, keypoints)
     for refinement, tol in [("dark", 2e-3), ("argmax", 2.0 * 4), ("soft_argmax", 1.0), ("quarter_offset", 4.0),
@@ -57,6 +58,7 @@ def test_clean_targets_decode_where_they_were_drawn(codec, keypoints):
     np.testing.assert_array_equal(d.reason, np.zeros(20))
 
 
+@pytest.mark.filterwarnings("ignore::heatpose.DecoderMismatchWarning")  # every decoder, on purpose
 def test_the_codec_owns_its_target_style_and_decoder(codec, keypoints):
     matched = codec.replace(target=hp.HeatmapTargetOptions(peak_on_pixel=True),
                             decoding=hp.DecodeOptions(refinement="argmax"))
@@ -78,6 +80,41 @@ def test_the_codec_owns_its_target_style_and_decoder(codec, keypoints):
     assert matched.decoding.refinement == "dark"
     with pytest.raises(ValueError, match="min_variance"):
         hp.HeatmapCodec(decoding=hp.DecodeOptions(), sigma=2.0).replace(decoding=hp.DecodeOptions(min_variance=-1.0))
+
+
+def test_a_mismatched_decoder_is_named_and_warned(codec, keypoints):
+    # The rule, written out: peak-on-pixel targets match argmax only, sub-pixel Gaussians any
+    # refinement but argmax; among those, the codec's recorded refinement.
+    pixel = codec.replace(target=hp.HeatmapTargetOptions(peak_on_pixel=True),
+                          decoding=hp.DecodeOptions(refinement="argmax"))
+    for refinement in ("argmax", "quarter_offset", "dark", "soft_argmax", "gaussian_fit"):
+        why = hp.decoder_mismatch(pixel, refinement)
+        assert (why is None) == (refinement == "argmax"), refinement
+        if why is not None:
+            assert "argmax is their matched decoder" in why and f"'{refinement}'" in why and "'argmax'" in why
+        why = hp.decoder_mismatch(codec, refinement)  # sub-pixel targets, DARK recorded
+        assert (why is None) == (refinement == "dark"), refinement
+        if refinement == "argmax":
+            assert "discards up to half a heatmap pixel" in why
+        elif why is not None:
+            assert "not the refinement the codec records" in why and "'dark'" in why
+    with pytest.raises(ValueError, match="refinement"):
+        hp.decoder_mismatch(codec, "nearest")
+    maps, _ = hp.render_heatmaps(pixel, keypoints)
+    with pytest.warns(hp.DecoderMismatchWarning, match="argmax is their matched decoder"):
+        hp.decode_heatmaps(pixel, maps, refinement="dark")
+    with pytest.warns(hp.DecoderMismatchWarning, match="'gaussian_fit'"):
+        hp.decode_heatmaps(pixel, maps, hp.DecodeOptions(refinement="gaussian_fit"))
+    assert issubclass(hp.DecoderMismatchWarning, UserWarning)
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # the matched decoder, its own or passed explicitly, is silent
+        hp.decode_heatmaps(pixel, maps)
+        hp.decode_heatmaps(pixel, maps, refinement="argmax")
+        hp.decode_heatmaps(codec, hp.render_heatmaps(codec, keypoints)[0])
+        with pytest.raises(hp.DecoderMismatchWarning):  # and as an error when the filter says so
+            hp.decode_heatmaps(codec, maps, refinement="argmax")
 
 
 def test_float16_and_batches_and_threads_agree(codec, keypoints):

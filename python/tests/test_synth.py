@@ -102,3 +102,27 @@ def test_focal_loss_against_numpy_and_the_training_script():
     from heatnet_small import focal_loss
     torch_loss = float(focal_loss(torch.from_numpy(pred).double(), torch.from_numpy(targets).double()))
     assert torch_loss == pytest.approx(hp.focal_heatmap_loss(pred, targets), rel=1e-6)
+
+
+def test_the_training_scripts_quality_focal_loss_is_gfls_and_fits_soft_targets():
+    """examples/train's quality focal loss against Li et al.'s formula written in numpy, and
+    the property the sub-pixel triples rely on: for a soft target t, the loss is smallest at p = t."""
+    if importlib.util.find_spec("torch") is None:
+        pytest.skip("python3-torch is not installed")
+    import sys
+    import torch
+    sys.path.insert(0, os.path.join(ROOT, "examples", "train"))
+    from heatnet_small import quality_focal_sum
+
+    rng = np.random.default_rng(5)
+    codec = hp.HeatmapCodec(input_width=64, input_height=64, heatmap_width=16, heatmap_height=16, sigma=1.5)
+    targets, _ = hp.render_heatmaps(codec, rng.uniform(5, 58, size=(4, 2)))
+    pred = rng.uniform(0.01, 0.99, targets.shape)
+    t = targets.astype(np.float64)
+    oracle = (np.abs(t - pred) ** 2 * -(t * np.log(pred) + (1 - t) * np.log(1 - pred))).sum()
+    value = float(quality_focal_sum(torch.from_numpy(pred), torch.from_numpy(t)))
+    assert value == pytest.approx(oracle, rel=1e-9)
+    for target in (0.0, 0.3, 0.8):  # minimum over a grid of p at p = t (clamped away from 0)
+        ps = np.linspace(1e-3, 1 - 1e-3, 999)
+        losses = [float(quality_focal_sum(torch.tensor([p]), torch.tensor([target]))) for p in ps]
+        assert abs(ps[int(np.argmin(losses))] - max(target, 1e-3)) < 2e-3

@@ -15,6 +15,15 @@
 /// `codec.target` and `decode_heatmaps(codec, maps)` reads with `codec.decoding`; an explicit
 /// options argument (`decode_heatmaps(codec, maps, options)`) reads the grid only and uses
 /// those options for that call.
+///
+/// Which decoder matches a network depends on how it was trained, so the codec records it
+/// (`decoding.refinement`; a model's manifest stores the one measured best on its maps), and
+/// `decoder_mismatch(codec, refinement)` says why another refinement is not the matched one:
+/// a sub-pixel refinement on peak-on-pixel targets reads only what the network learned around
+/// the peak pixel, never an offset the targets drew (DARK reads the asymmetry of blobs a
+/// silhouette cuts as one); argmax on Gaussians around the sub-pixel keypoint discards up to
+/// half a heatmap pixel they carry; any other refinement is consistent with the target style
+/// but not the one recorded.
 #pragma once
 
 #include <vector>
@@ -72,6 +81,48 @@ struct HeatmapCodec : HeatmapGrid<Scalar> {
 };
 using HeatmapCodecF = HeatmapCodec<float>;
 using HeatmapCodecD = HeatmapCodec<double>;
+
+/// Why a refinement is not the decoder matched to a codec's targets (`decoder_mismatch`).
+enum class DecoderMismatch {
+  None,                  ///< the matched decoder
+  SubpixelOnPixelPeaks,  ///< a sub-pixel refinement on peak-on-pixel targets: the targets drew no offset
+  ArgmaxOnSubpixel,      ///< argmax on sub-pixel Gaussian targets: discards up to half a heatmap px
+  NotRecorded,           ///< fits the target style, but the codec records another refinement as matched
+};
+
+inline constexpr const char* to_string(DecoderMismatch reason) noexcept {
+  switch (reason) {
+    case DecoderMismatch::None: return "matched";
+    case DecoderMismatch::SubpixelOnPixelPeaks:
+      return "the targets put the peak on the nearest pixel, so argmax is their matched decoder: a sub-pixel "
+             "refinement reads only what the network learned around that pixel (DARK reads the asymmetry of a blob "
+             "a silhouette cuts as an offset)";
+    case DecoderMismatch::ArgmaxOnSubpixel:
+      return "the targets are Gaussians around the sub-pixel keypoint: argmax discards up to half a heatmap pixel "
+             "of what they carry";
+    case DecoderMismatch::NotRecorded:
+      return "not the refinement the codec records as matched to its targets (codec.decoding.refinement)";
+  }
+  return "unknown";
+}
+
+/// The target style's rule alone: peak-on-pixel targets (CenterNet, the paper) match argmax
+/// only; Gaussians around the sub-pixel keypoint match any sub-pixel refinement.
+inline constexpr DecoderMismatch decoder_mismatch(const HeatmapTargetOptions& target, Refinement refinement) noexcept {
+  if (target.peak_on_pixel)
+    return refinement == Refinement::Argmax ? DecoderMismatch::None : DecoderMismatch::SubpixelOnPixelPeaks;
+  return refinement == Refinement::Argmax ? DecoderMismatch::ArgmaxOnSubpixel : DecoderMismatch::None;
+}
+
+/// Decoding `codec`'s maps with `refinement`: the target style's rule first, then whether it
+/// is the refinement the codec records (`codec.decoding.refinement`). `None` for the
+/// recorded refinement when the record itself follows the rule.
+template <typename Scalar>
+DecoderMismatch decoder_mismatch(const HeatmapCodec<Scalar>& codec, Refinement refinement) noexcept {
+  if (const DecoderMismatch rule = decoder_mismatch(codec.target, refinement); rule != DecoderMismatch::None)
+    return rule;
+  return refinement == codec.decoding.refinement ? DecoderMismatch::None : DecoderMismatch::NotRecorded;
+}
 
 /// render_heatmaps / decode_heatmaps with the codec's own target style and decoding options
 /// (caller storage: the members encode / decode).

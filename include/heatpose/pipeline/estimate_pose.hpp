@@ -41,6 +41,8 @@ template <typename Scalar>
 struct PipelineOptions {
   /// The network's heatmap codec: its grid must match the training targets and
   /// `codec.decoding` is how maps are read (the refinement, default DARK, and the map checks).
+  /// Which refinement suits a network depends on its training: set the one its targets were
+  /// matched to (a model's manifest records it); `decoder_mismatch(codec, r)` says why r is not.
   HeatmapCodec<Scalar> codec;
   /// A keypoint whose peak is not above this (nor codec.decoding.min_score) is invalid and
   /// never passed to PnP.
