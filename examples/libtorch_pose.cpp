@@ -262,20 +262,18 @@ int main(int argc, char** argv) {
   base.codec = m.codec;
   const std::pair<const char*, Refinement> decoders[] = {
       {"argmax", Refinement::Argmax}, {"DARK", Refinement::Dark}, {"GaussianFit", Refinement::GaussianFit}};
+  const auto with_decoder = [&](std::string name, const PipelineOptions<double>& options, Refinement r, bool rgbd) {
+    Config c{std::move(name), options, rgbd};
+    c.options.codec.decoding.refinement = r;
+    configs.push_back(c);
+  };
   configs.push_back({"heatpose default, " + m.refinement_name + " (manifest)", base});
-  for (const auto& [name, r] : decoders) {
-    if (r == m.codec.decoding.refinement) continue;
-    Config c{std::string("  with ") + name + " decoding", base};
-    c.options.codec.decoding.refinement = r;
-    configs.push_back(c);
-  }
+  for (const auto& [name, r] : decoders)
+    if (r != m.codec.decoding.refinement) with_decoder(std::string("  with ") + name + " decoding", base, r, false);
   const PipelineOptions<double> paper = PipelineOptions<double>::paper(m.codec);
-  for (const auto& [name, r] : decoders) {
-    Config c{std::string("paper RANSAC (4px/100it), ") + name + (r == Refinement::Argmax ? " (the paper's)" : ""),
-             paper};
-    c.options.codec.decoding.refinement = r;
-    configs.push_back(c);
-  }
+  for (const auto& [name, r] : decoders)
+    with_decoder(std::string("paper RANSAC (4px/100it), ") + name + (r == Refinement::Argmax ? " (the paper's)" : ""),
+                 paper, r, false);
   Config no_gate{"  validity gate off", base};
   no_gate.options.pose.gate.min_inliers = 4, no_gate.options.pose.gate.min_inlier_fraction = 0;
   no_gate.options.pose.gate.min_spread_fraction = 0, no_gate.options.pose.gate.view_margin = -1;
@@ -284,12 +282,9 @@ int main(int argc, char** argv) {
   half.half = true;
   configs.push_back(half);
   configs.push_back({"heatpose default + depth (RGB-D)", base, true});
-  for (const auto& [name, r] : decoders) {
-    if (r == m.codec.decoding.refinement) continue;
-    Config c{std::string("  with ") + name + " decoding, + depth", base, true};
-    c.options.codec.decoding.refinement = r;
-    configs.push_back(c);
-  }
+  for (const auto& [name, r] : decoders)
+    if (r != m.codec.decoding.refinement)
+      with_decoder(std::string("  with ") + name + " decoding, + depth", base, r, true);
   configs.push_back({"paper + depth", paper, true});
 
   std::printf(
