@@ -3,12 +3,14 @@
 #  0. the C++ style: scripts/format.sh --check (clang-format, .clang-format);
 #  1. dev preset: warnings as errors, asserts on, builds the tests, the examples and the
 #     header self-containment check (with and without exceptions), runs ctest;
-#  2. asan preset: the whole suite again under AddressSanitizer + UBSan (header-only: in
-#     compiled mode the three library TUs cost more under ASan than the tests save, 462 s
-#     vs 410 s; compiled mode is checked end to end by step 4);
+#  2. asan preset: the whole suite again under AddressSanitizer + UBSan, built with Clang: the
+#     tests then compile warning-free with both supported compilers, and Clang builds them in
+#     about 0.7x GCC's CPU time (892 s against 1290 s for this step's objects, at half the
+#     memory). Header-only: in compiled mode the library TUs cost more under ASan than the
+#     tests save (462 s vs 410 s); compiled mode is checked end to end by step 4;
 #  2b. asan-release preset: the hostile-input tests (tests/hostile/) and the fuzz-corpus
 #     replays once more, as users ship them (-O2 -DNDEBUG, HEATPOSE_ASSERT off), under ASan +
-#     UBSan: every caller-violable precondition must be a checked error, not an assert;
+#     UBSan (Clang): every caller-violable precondition must be a checked error, not an assert;
 #  2c. the thread pool's and parallel batches' test under ThreadSanitizer;
 #  3. installs to a staging prefix and builds tests/consumer against it with
 #     find_package(heatpose CONFIG REQUIRED) (with GCC and with Clang) and with pkg-config,

@@ -25,6 +25,9 @@ endforeach()
 # also run with asserts off under ASan + UBSan (the asan-release preset).
 file(GLOB HEATPOSE_HOSTILE_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/hostile/*.cpp")
 heatpose_add_program(test_hostile ${HEATPOSE_HOSTILE_SOURCES})
+# The files share the pipeline's instantiations: compiled as two unity sources (one per core)
+# they cost about half of eleven separate ones (GCC, ASan: 153 s against 281 s).
+set_target_properties(test_hostile PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 6)
 target_include_directories(test_hostile PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
 target_link_libraries(test_hostile PRIVATE Catch2::Catch2WithMain)
 catch_discover_tests(test_hostile TEST_PREFIX "test_hostile:" PROPERTIES TIMEOUT 600)

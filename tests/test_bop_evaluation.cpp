@@ -67,7 +67,9 @@ double reference_recall(const std::vector<Image>& images, double th, double visi
         if (left.count(im.gt_obj[i]) && left[im.gt_obj[i]] > 0) valid[i] = true, --left[im.gt_obj[i]];
     }
     for (bool v : valid) total += v;
-    for (const auto& [obj, ests] : im.estimates) {
+    for (const auto& entry : im.estimates) {
+      const auto& obj = entry.first;
+      const auto& ests = entry.second;  // a reference, not a structured binding: lambdas capture it in C++17
       // The inst_count best scores (ties: file order), in that order.
       std::vector<std::size_t> idx(ests.size());
       for (std::size_t i = 0; i < idx.size(); ++i) idx[i] = i;

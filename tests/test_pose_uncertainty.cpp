@@ -141,23 +141,36 @@ TEST_CASE("pose covariance: Monte Carlo coverage of the 95% ellipsoid, RGB", "[p
   }
   KeypointPoseOptionsD options;
   options.pnp.threshold_px = 12;  // no noise draw is an outlier: the covariance is tested, not RANSAC
+  // Nor the gate's competitor tests: each is an F test with a tail of ~1.6e-3 on Gaussian
+  // noise (PoseGateOptions::competitor_f), so a true pose among 1000 noise draws can be
+  // rejected (draw 474 of the stream Clang draws: the rescaled fit at s = 1.43). Counted below.
+  KeypointPoseOptionsD ungated = options;
+  ungated.gate.check_scale = ungated.gate.check_mirror = false;
   KeypointPoseWorkspaceD ws;
   std::normal_distribution<double> normal(0, 1);
   const int draws = 1000;
-  int inside = 0;
+  int inside = 0, gate_rejections = 0;
   double mean_d2 = 0;
   for (int draw = 0; draw < draws; ++draw) {
     ImageKeypointsD kp = base;
-    for (Eigen::Index i = 0; i < k; ++i)
-      kp.xy.col(i) += chol[static_cast<std::size_t>(i)] * Eigen::Vector2d(normal(rng), normal(rng));
-    const auto r = pose_from_keypoints(kp, d.camera, d.keypoints, options, ws);
+    for (Eigen::Index i = 0; i < k; ++i) {
+      const double ny = normal(rng);  // one draw per statement: the same stream with every compiler
+      const double nx = normal(rng);  // (y first: GCC's order when both were one call's arguments)
+      kp.xy.col(i) += chol[static_cast<std::size_t>(i)] * Eigen::Vector2d(nx, ny);
+    }
+    const auto gated = pose_from_keypoints(kp, d.camera, d.keypoints, options, ws);
+    gate_rejections += gated ? 0 : 1;
+    const auto r = pose_from_keypoints(kp, d.camera, d.keypoints, ungated, ws);
+    INFO("draw " << draw << ": " << (r ? std::string("ok") : r.error().message));
     REQUIRE(r);
     const double d2 = mahalanobis2(pose_error(truth, r.pose), r.covariance);
     inside += d2 < kChi2_6_95 ? 1 : 0;
     mean_d2 += d2 / draws;
   }
   const double coverage = static_cast<double>(inside) / draws;
-  INFO("coverage " << coverage << ", mean d^2 " << mean_d2 << " (chi-square(6): 0.95, 6)");
+  INFO("coverage " << coverage << ", mean d^2 " << mean_d2 << " (chi-square(6): 0.95, 6); " << gate_rejections << " of "
+                   << draws << " true poses rejected by the gate's competitor tests");
+  CHECK(gate_rejections <= 5);  // two F tests with tails of ~1.6e-3: ~3 expected at most, P(> 5) < 0.1
   CHECK(coverage >= 0.93);
   CHECK(coverage <= 0.97);
   CHECK(mean_d2 > 5.4);
@@ -209,7 +222,9 @@ TEST_CASE("pose covariance: Monte Carlo coverage of the 95% ellipsoid, RGB-D", "
   for (int draw = 0; draw < draws; ++draw) {
     ImageKeypointsD kp = base;
     for (Eigen::Index i = 0; i < k; ++i) {
-      kp.xy.col(i) += chol[static_cast<std::size_t>(i)] * Eigen::Vector2d(normal(rng), normal(rng));
+      const double ny = normal(rng);  // one draw per statement, y first (as in the RGB case)
+      const double nx = normal(rng);
+      kp.xy.col(i) += chol[static_cast<std::size_t>(i)] * Eigen::Vector2d(nx, ny);
       // The keypoint's depth, with sensor noise of depth_sigma, over a patch around its true
       // projection wide enough for the noisy pixel and every re-association.
       const float zi = static_cast<float>(z[static_cast<std::size_t>(i)] + 3.0 * normal(rng));

@@ -154,7 +154,7 @@ TEST_CASE("ransac engine: PROSAC draws from the best-ranked prefix first", "[ran
 TEST_CASE("solve_pnp_ransac: recovers the pose at 30, 50, 70 and 80% outliers", "[ransac][pnp]") {
   const auto cam = linemod_camera<double>();
   for (double ratio : {0.3, 0.5, 0.7, 0.8}) {
-    std::mt19937_64 rng(100 + static_cast<int>(ratio * 10));
+    std::mt19937_64 rng(100 + static_cast<std::uint64_t>(ratio * 10));
     const int trials = ratio >= 0.8 ? 10 : 20;
     int right = 0;
     for (int trial = 0; trial < trials; ++trial) {
@@ -285,7 +285,7 @@ TEST_CASE("solve_pnp_ransac: the final pose is the least-squares optimum on the 
   PnpRansacOptions<double> opt;
   opt.threshold_px = 5.0;  // 2.5 sigma
   for (double ratio : {0.3, 0.7}) {
-    std::mt19937_64 rng(500 + static_cast<int>(ratio * 10));
+    std::mt19937_64 rng(500 + static_cast<std::uint64_t>(ratio * 10));
     int optimal = 0;
     const int trials = 40;
     for (int trial = 0; trial < trials; ++trial) {

@@ -180,6 +180,48 @@ TEST_CASE("simulate_heatmaps: clean blobs peak at the keypoint, failure modes ar
   REQUIRE(again == maps);
 }
 
+TEST_CASE("simulate_heatmaps: draws in one order, so a seed gives the same maps with every compiler",
+          "[synth][network]") {
+  // The order, transcribed: per keypoint the amplitude, the missing, outlier and spurious
+  // flags (uniform), the position noise y then x (normal); an outlier's location y then x
+  // (uniform). Two draws as one call's arguments would follow the compiler's argument order.
+  const int K = 5, H = 32, W = 48;
+  std::vector<float> maps(static_cast<std::size_t>(K * H * W));
+  const TensorView<float, 3> view(maps.data(), {K, H, W});
+  Eigen::Matrix2Xd kp(2, K);
+  kp << 10.2, 30.7, 40.5, 5.0, 20.0, 3.3, 12.9, 20.1, 8.0, 25.0;
+  const double crop_per_heatmap = 4.0;
+  for (const double outlier_rate : {0.0, 1.0}) {
+    synth::NetworkSimOptions<double> options;
+    options.position_noise_px = 2.0;
+    options.background_noise = 0;
+    options.missing_rate = options.spurious_peak_rate = 0;
+    options.outlier_rate = outlier_rate;
+    std::mt19937_64 rng(77), oracle_rng(77);
+    const auto drawn = synth::simulate_heatmaps(kp, {}, 1.5, crop_per_heatmap, options, rng, view);
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    std::normal_distribution<double> gauss(0.0, 1.0);
+    for (int k = 0; k < K; ++k) {
+      const double amplitude =
+          options.amplitude_min + (options.amplitude_max - options.amplitude_min) * unit(oracle_rng);
+      for (int flag = 0; flag < 3; ++flag) unit(oracle_rng);  // missing, outlier, spurious
+      const double ny = gauss(oracle_rng);
+      const double nx = gauss(oracle_rng);
+      Eigen::Vector2d peak = kp.col(k) + Eigen::Vector2d(nx, ny) * (options.position_noise_px / crop_per_heatmap);
+      if (outlier_rate > 0) {
+        const double y = unit(oracle_rng) * (H - 1);
+        const double x = unit(oracle_rng) * (W - 1);
+        peak = Eigen::Vector2d(x, y);
+      }
+      const auto& d = drawn[static_cast<std::size_t>(k)];
+      CHECK(d.outlier == (outlier_rate > 0));
+      CHECK(d.amplitude == Approx(amplitude).epsilon(1e-12));  // not ==: a fused multiply-add may differ
+      CHECK(d.peak_heatmap.x() == Approx(peak.x()).epsilon(1e-12));
+      CHECK(d.peak_heatmap.y() == Approx(peak.y()).epsilon(1e-12));
+    }
+  }
+}
+
 TEST_CASE("jitter_box and add_depth_noise stay within their bounds", "[synth]") {
   std::mt19937_64 rng(3);
   const Box<double> box{100, 50, 80, 60};

@@ -72,9 +72,13 @@ std::vector<SimulatedKeypoint<Scalar>> simulate_heatmaps(const Eigen::MatrixBase
   const Scalar blob_sigma = sigma * options.sigma_scale;
   const Scalar inv_two_s2 = Scalar(1) / (Scalar(2) * blob_sigma * blob_sigma);
   const Scalar noise_hm = options.position_noise_px / crop_per_heatmap_px;
+  // Every draw is its own statement: the order of a call's arguments is unspecified (GCC
+  // evaluates them right to left, Clang left to right), so draws inside one call give another
+  // scene per compiler. The order below (y before x) is the one GCC gave before.
   auto random_location = [&]() {
-    return Eigen::Matrix<Scalar, 2, 1>(static_cast<Scalar>(unit(rng) * static_cast<double>(width - 1)),
-                                       static_cast<Scalar>(unit(rng) * static_cast<double>(height - 1)));
+    const double y = unit(rng) * static_cast<double>(height - 1);
+    const double x = unit(rng) * static_cast<double>(width - 1);
+    return Eigen::Matrix<Scalar, 2, 1>(static_cast<Scalar>(x), static_cast<Scalar>(y));
   };
   auto add_blob = [&](TensorView<float, 2> map, const Eigen::Matrix<Scalar, 2, 1>& c, Scalar amplitude) {
     for (TensorIndex v = 0; v < height; ++v)
@@ -99,8 +103,10 @@ std::vector<SimulatedKeypoint<Scalar>> simulate_heatmaps(const Eigen::MatrixBase
     s.missing = unit(rng) < static_cast<double>(options.missing_rate);
     s.outlier = !s.missing && unit(rng) < static_cast<double>(options.outlier_rate);
     const bool spurious = !s.missing && unit(rng) < static_cast<double>(options.spurious_peak_rate);
-    s.peak_heatmap = s.true_heatmap + Eigen::Matrix<Scalar, 2, 1>(static_cast<Scalar>(gauss(rng)) * noise_hm,
-                                                                  static_cast<Scalar>(gauss(rng)) * noise_hm);
+    const double noise_y = gauss(rng);  // y before x: see random_location
+    const double noise_x = gauss(rng);
+    s.peak_heatmap = s.true_heatmap + Eigen::Matrix<Scalar, 2, 1>(static_cast<Scalar>(noise_x) * noise_hm,
+                                                                  static_cast<Scalar>(noise_y) * noise_hm);
     if (s.outlier) {
       // The network is confidently wrong: the strongest blob elsewhere, a weak one in place.
       const Eigen::Matrix<Scalar, 2, 1> right_place = s.peak_heatmap;

@@ -223,8 +223,13 @@ Expected<TrainingSample<Scalar>> make_training_sample(const Eigen::Matrix<Scalar
     // Light from the camera's side, a random object colour and a random background.
     RasterOptions<Scalar> raster;
     raster.width = input_width, raster.height = input_height;
-    raster.light_direction = Vector3(static_cast<Scalar>(gauss(rng)), static_cast<Scalar>(gauss(rng)),
-                                     -Scalar(1.5) - static_cast<Scalar>(unit(rng)));
+    // One draw per statement, z then y then x (the order GCC gave when they were one call's
+    // arguments, whose order is unspecified: Clang's differed, so did its training data).
+    const double light_z = unit(rng);
+    const double light_y = gauss(rng);
+    const double light_x = gauss(rng);
+    raster.light_direction = Vector3(static_cast<Scalar>(light_x), static_cast<Scalar>(light_y),
+                                     -Scalar(1.5) - static_cast<Scalar>(light_z));
     raster.ambient = options.ambient_min + (options.ambient_max - options.ambient_min) * static_cast<Scalar>(unit(rng));
     raster.background = 0;
     auto view = render_mesh<Scalar>(vertices, faces, s.cam_T_obj, s.crop.crop_camera(camera), raster);
