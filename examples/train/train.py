@@ -48,6 +48,7 @@ TRIPLES = {
 }
 DEFAULT_TRIPLE = "focal-pixel"
 TRAIN_SEED, HELDOUT_SEED = 17, 2027
+DEFAULT_WIDTHS, DEFAULT_HEAD = (24, 32, 64, 96), 48  # HeatNetSmall's
 
 
 def objects():
@@ -145,7 +146,12 @@ def main():
                              "its time is not counted as training)")
     parser.add_argument("--triple", choices=sorted(TRIPLES), default=DEFAULT_TRIPLE,
                         help="target / loss / decoder triple (default: %(default)s)")
+    parser.add_argument("--widths", type=int, nargs=4, default=list(DEFAULT_WIDTHS), metavar="W",
+                        help="encoder widths at strides 2, 4, 8, 16 (default: %(default)s)")
+    parser.add_argument("--head", type=int, default=DEFAULT_HEAD, help="decoder width at stride 4 (default: %(default)s)")
     args = parser.parse_args()
+    if min(args.widths) < 1 or args.head < 1:
+        parser.error("--widths and --head must be >= 1")
     if args.steps < 1 or args.batch < 2 or args.batch % 2 or not (args.lr > 0) or args.curve < 0:
         parser.error("--steps >= 1, an even --batch >= 2, --lr > 0 and --curve >= 0 are needed")
     torch.manual_seed(TRAIN_SEED)
@@ -156,7 +162,7 @@ def main():
     keypoints = [select_keypoints(mesh) for _, mesh, _ in objs]
     triple = TRIPLES[args.triple]
     c = codec(args.triple)
-    model = HeatNetSmall(len(objs) * KEYPOINTS)
+    model = HeatNetSmall(len(objs) * KEYPOINTS, tuple(args.widths), args.head)
     optimiser = torch.optim.Adam(model.parameters(), lr=args.lr)
     warmup = max(1, args.steps // 50)
     schedule = torch.optim.lr_scheduler.LambdaLR(  # linear warm-up, then cosine to 2% of the peak
@@ -202,6 +208,8 @@ def main():
         "format": "TorchScript (torch 1.13)",
         "input": {"width": INPUT, "height": INPUT, "layout": "NCHW", "dtype": "float32", "channels": "RGB",
                   "normalisation": "(rgb / 255 - mean) / std", "mean": MEAN, "std": STD},
+        "network": {"class": "HeatNetSmall", "widths": list(args.widths), "head": args.head,
+                    "parameters": sum(p.numel() for p in model.parameters())},
         "output": {"layout": "NKHW", "dtype": "float32", "activation": "sigmoid", "stride": INPUT // HEATMAP},
         "codec": {"input_width": INPUT, "input_height": INPUT, "heatmap_width": HEATMAP, "heatmap_height": HEATMAP,
                   "sigma": SIGMA, "alignment": "pixel_area",
