@@ -24,7 +24,8 @@ set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 root=$PWD
 source scripts/deps.sh
-heatpose_ensure_packages cmake g++ make pkg-config libeigen3-dev catch2 nlohmann-json3-dev libpng-dev libstb-dev libyaml-cpp-dev libtinyxml2-dev libopencv-dev locales clang clang-format git time
+# libclang-rt-dev: Clang's sanitizer runtimes (the asan presets), only recommended by clang.
+heatpose_ensure_packages cmake g++ make pkg-config libeigen3-dev catch2 nlohmann-json3-dev libpng-dev libstb-dev libyaml-cpp-dev libtinyxml2-dev libopencv-dev locales clang libclang-rt-dev clang-format git time
 
 # Each step's elapsed time is printed at the end (the goal: the whole script <= 900 s on the
 # 2-core machine from a fresh clone).
