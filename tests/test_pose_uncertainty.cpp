@@ -158,9 +158,11 @@ TEST_CASE("pose covariance: Monte Carlo coverage of the 95% ellipsoid, RGB", "[p
       const double nx = normal(rng);  // (y first: GCC's order when both were one call's arguments)
       kp.xy.col(i) += chol[static_cast<std::size_t>(i)] * Eigen::Vector2d(nx, ny);
     }
-    const auto gated = pose_from_keypoints(kp, d.camera, d.keypoints, options, ws);
-    gate_rejections += gated ? 0 : 1;
-    const auto r = pose_from_keypoints(kp, d.camera, d.keypoints, ungated, ws);
+    auto r = pose_from_keypoints(kp, d.camera, d.keypoints, options, ws);
+    if (!r) {  // the gate checks a pose and leaves it as it is: only a rejected draw is solved again
+      ++gate_rejections;
+      r = pose_from_keypoints(kp, d.camera, d.keypoints, ungated, ws);
+    }
     INFO("draw " << draw << ": " << (r ? std::string("ok") : r.error().message));
     REQUIRE(r);
     const double d2 = mahalanobis2(pose_error(truth, r.pose), r.covariance);
