@@ -11,8 +11,9 @@
 # examples/train/train.py with the same seeds and budget (4500 steps of 32 crops, about 16
 # minutes each on 2 cores, CPU only) into build/triples/ and compares them
 # (examples/train/compare_decoders.py).
-# Retraining the shipped model (9000 steps, about 32 minutes on 2 cores):
-#   scripts/python.sh && PYTHONPATH=build/python /usr/bin/python3 examples/train/train.py --curve 1500
+# Retraining the shipped model (1.0 M parameters, 9000 steps, about 53 minutes on 2 cores):
+#   scripts/python.sh && PYTHONPATH=build/python /usr/bin/python3 examples/train/train.py \
+#     --widths 32 48 96 128 --head 64 --curve 1500 --decoding gaussian_fit
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 source scripts/deps.sh

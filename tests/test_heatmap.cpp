@@ -367,15 +367,20 @@ TEST_CASE("HeatmapCodec: encode, decode and the codec overloads use the codec's 
 }
 
 TEST_CASE("decoder_mismatch: the target style's rule, then the codec's record", "[heatmap][codec]") {
-  // Truth table, written out: peak-on-pixel targets match argmax only; sub-pixel Gaussian
-  // targets match every refinement but argmax; among those the codec's record decides.
+  // Truth table, written out: peak-on-pixel targets match argmax and GaussianFit (the fit
+  // that ignores a blob's cut side), not the refinements that read an uncut symmetric blob;
+  // sub-pixel Gaussian targets match every refinement but argmax; the codec's record decides
+  // among those.
   const Refinement all[] = {Refinement::Argmax, Refinement::QuarterOffset, Refinement::Dark, Refinement::SoftArgmax,
                             Refinement::GaussianFit};
+  const bool matches_pixel_peaks[] = {true, false, false, false, true};
   HeatmapTargetOptions pixel, subpixel;
   pixel.peak_on_pixel = true;
-  for (const Refinement r : all) {
+  for (int i = 0; i < 5; ++i) {
+    const Refinement r = all[i];
     const bool is_argmax = r == Refinement::Argmax;
-    CHECK(decoder_mismatch(pixel, r) == (is_argmax ? DecoderMismatch::None : DecoderMismatch::SubpixelOnPixelPeaks));
+    CHECK(decoder_mismatch(pixel, r) ==
+          (matches_pixel_peaks[i] ? DecoderMismatch::None : DecoderMismatch::UncutBlobOnPixelPeaks));
     CHECK(decoder_mismatch(subpixel, r) == (is_argmax ? DecoderMismatch::ArgmaxOnSubpixel : DecoderMismatch::None));
   }
   HeatmapCodecF codec;  // sub-pixel targets, DARK recorded: the defaults agree
@@ -385,12 +390,17 @@ TEST_CASE("decoder_mismatch: the target style's rule, then the codec's record", 
   codec.decoding.refinement = Refinement::GaussianFit;  // a network measured best with GaussianFit
   CHECK(decoder_mismatch(codec, Refinement::GaussianFit) == DecoderMismatch::None);
   CHECK(decoder_mismatch(codec, Refinement::Dark) == DecoderMismatch::NotRecorded);
-  codec.target.peak_on_pixel = true;  // a record against the rule is reported for itself too
-  CHECK(decoder_mismatch(codec, codec.decoding.refinement) == DecoderMismatch::SubpixelOnPixelPeaks);
+  codec.target.peak_on_pixel = true;  // GaussianFit recorded on peak-on-pixel targets (the shipped network)
+  CHECK(decoder_mismatch(codec, Refinement::GaussianFit) == DecoderMismatch::None);
+  CHECK(decoder_mismatch(codec, Refinement::Argmax) == DecoderMismatch::NotRecorded);
+  CHECK(decoder_mismatch(codec, Refinement::Dark) == DecoderMismatch::UncutBlobOnPixelPeaks);
+  codec.decoding.refinement = Refinement::SoftArgmax;  // a record against the rule is reported for itself too
+  CHECK(decoder_mismatch(codec, codec.decoding.refinement) == DecoderMismatch::UncutBlobOnPixelPeaks);
   codec.decoding.refinement = Refinement::Argmax;
   CHECK(decoder_mismatch(codec, Refinement::Argmax) == DecoderMismatch::None);
-  CHECK(decoder_mismatch(codec, Refinement::Dark) == DecoderMismatch::SubpixelOnPixelPeaks);
-  for (const DecoderMismatch m : {DecoderMismatch::None, DecoderMismatch::SubpixelOnPixelPeaks,
+  CHECK(decoder_mismatch(codec, Refinement::GaussianFit) == DecoderMismatch::NotRecorded);
+  CHECK(decoder_mismatch(codec, Refinement::Dark) == DecoderMismatch::UncutBlobOnPixelPeaks);
+  for (const DecoderMismatch m : {DecoderMismatch::None, DecoderMismatch::UncutBlobOnPixelPeaks,
                                   DecoderMismatch::ArgmaxOnSubpixel, DecoderMismatch::NotRecorded})
     CHECK(std::string(to_string(m)) != "unknown");
   static_assert(decoder_mismatch(HeatmapTargetOptions{}, Refinement::Dark) == DecoderMismatch::None);

@@ -9,6 +9,9 @@ seed), crop px are 1/128 of the crop.
     PYTHONPATH=build/python /usr/bin/python3 examples/train/compare_decoders.py [MODEL_DIR ...]
 
 MODEL_DIR defaults to models/heatnet-small; each holds a manifest.json written by train.py.
+--gate instead counts, per decoder, the poses the validity gate accepts with its rescaled-image
+test on and off: correct and wrong ones on the true boxes, and on the same maps read with
+each box given as corners (x0, y0, x1, y1 taken for x, y, width, height).
 """
 import argparse
 import json
@@ -80,15 +83,60 @@ def rows(directory, frames):
     return out
 
 
+def gate_rows(directory, frames):
+    """The rescaled-image test's cost and worth per decoder: accepted poses with it on and off."""
+    manifest, net, keypoints, triple = load(directory)
+    objs = train.objects()
+    batches = held_out(objs, keypoints, frames)
+    codec = train.codec(triple)
+    crop = hp.CropOptions(output_width=train.INPUT, output_height=train.INPUT, padding=train.PADDING)
+    out = []
+    for o, ((name, mesh, symmetric), b) in enumerate(zip(objs, batches)):
+        with torch.no_grad():
+            maps = net(train.to_input(b["images"]))[:, o * train.KEYPOINTS:(o + 1) * train.KEYPOINTS].contiguous().numpy()
+        model = hp.ObjectModel(mesh.vertices, symmetric=symmetric)
+        boxes = np.asarray(b["boxes"], dtype=float)
+        corners = boxes.copy()
+        corners[:, 2:] = boxes[:, :2] + boxes[:, 2:]
+        for refinement in DECODERS:
+            cells = []
+            for box_set in (boxes, corners):
+                for check_scale in (True, False):
+                    options = hp.PipelineOptions(codec=codec.replace(decoding=hp.DecodeOptions(refinement=refinement)))
+                    options.pose.gate.check_scale = check_scale
+                    correct = wrong = 0
+                    with warnings.catch_warnings():
+                        warnings.simplefilter("ignore", hp.DecoderMismatchWarning)
+                        for i in range(frames):
+                            e = hp.estimate_pose(maps[i], box_set[i], train.CAMERA, keypoints[o], options=options,
+                                                 crop=crop)
+                            if e.success:
+                                ok = model.add_or_adds(e.R, e.t, b["R"][i], b["t"][i]) < model.threshold(0.1)
+                                correct, wrong = correct + ok, wrong + (not ok)
+                    cells.append(f"{correct} / {wrong}")
+            out.append(f"| {name} | {refinement} | " + " | ".join(cells) + " |")
+    return out
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("models", nargs="*", default=[os.path.join(ROOT, "models", "heatnet-small")])
     parser.add_argument("--frames", type=int, default=150, help="held-out crops per object (default: %(default)s)")
     parser.add_argument("--threads", type=int, default=2, help="torch threads (default: %(default)s)")
+    parser.add_argument("--gate", action="store_true", help="the validity gate's rescaled-image test instead")
     args = parser.parse_args()
     if args.frames < 1:
         parser.error("--frames must be >= 1")
     torch.set_num_threads(args.threads)
+    if args.gate:
+        print(f"{args.frames} held-out crops per object; accepted poses, correct / wrong (ADD(-S) < 10% d)")
+        print("| object | decoder | true boxes, test on | true boxes, test off | corner boxes, test on | "
+              "corner boxes, test off |")
+        print("|---|---|---|---|---|---|")
+        for directory in args.models:
+            for row in gate_rows(directory, args.frames):
+                print(row, flush=True)
+        return
     print(f"{args.frames} held-out crops per object; keypoint columns: the drill, crop px (1/128 of the crop)")
     print("| triple | decoder | median keypoint error | median radial error | median depth error (mm) | "
           "median abs depth error (mm) | drill ADD < 10% d | can ADD-S < 10% d | mean |")

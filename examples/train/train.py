@@ -1,7 +1,9 @@
 #!/usr/bin/env python3
-"""Trains the small HeatNet shipped in models/heatnet-small, on CPU, and exports it.
+"""Trains the small HeatNet shipped in models/heatnet-small, on CPU, and exports it. The
+shipped one (1.0 M parameters, about 53 minutes on 2 cores):
 
-    PYTHONPATH=build/python /usr/bin/python3 examples/train/train.py --out models/heatnet-small
+    PYTHONPATH=build/python /usr/bin/python3 examples/train/train.py --out models/heatnet-small \
+        --widths 32 48 96 128 --head 64 --curve 1500 --decoding gaussian_fit
 
 Data: crops rendered by heatpose's rasterizer (heatpose.synth.make_training_batch: random
 poses, detection jitter, random light, object colour and background) of the demo's drill
@@ -47,6 +49,7 @@ TRIPLES = {
     "qfl-subpixel": {"peak_on_pixel": False, "loss": "qfl", "decoding": "gaussian_fit"},
 }
 DEFAULT_TRIPLE = "focal-pixel"
+DECODINGS = ("argmax", "quarter_offset", "dark", "soft_argmax", "gaussian_fit")
 TRAIN_SEED, HELDOUT_SEED = 17, 2027
 DEFAULT_WIDTHS, DEFAULT_HEAD = (24, 32, 64, 96), 48  # HeatNetSmall's
 
@@ -68,6 +71,15 @@ WHY = {
                     "shape; GaussianFit reads the sub-pixel centre without the inward pull of blobs cut on the "
                     "silhouette side",
 }
+# The decoder recorded for a triple's targets when --decoding overrides the triple's.
+WHY_DECODING = {
+    ("focal-pixel", "gaussian_fit"):
+        "the targets put the peak on the nearest pixel; the network spreads it over the pixels the image leaves "
+        "uncertain, so the blob's centre follows the keypoint. GaussianFit reads that centre and ignores the side a "
+        "silhouette cuts; measured better than argmax on this network's maps (examples/train/compare_decoders.py, "
+        "libtorch_pose)",
+    ("focal-pixel", "argmax"): WHY["focal-pixel"],
+}
 
 
 def select_keypoints(mesh):
@@ -75,12 +87,13 @@ def select_keypoints(mesh):
     return surface[hp.farthest_point_sampling(surface, KEYPOINTS)]
 
 
-def codec(triple=DEFAULT_TRIPLE):
-    """The network's codec: the grid, the triple's targets and the decoder matched to them."""
+def codec(triple=DEFAULT_TRIPLE, decoding=None):
+    """The network's codec: the grid, the triple's targets and the decoder matched to them
+    (`decoding` when given, else the triple's)."""
     t = TRIPLES[triple]
     return hp.HeatmapCodec(input_width=INPUT, input_height=INPUT, heatmap_width=HEATMAP, heatmap_height=HEATMAP,
                            sigma=SIGMA, target=hp.HeatmapTargetOptions(peak_on_pixel=t["peak_on_pixel"]),
-                           decoding=hp.DecodeOptions(refinement=t["decoding"]))
+                           decoding=hp.DecodeOptions(refinement=decoding or t["decoding"]))
 
 
 def heatmap_loss(name, pred, targets):
@@ -149,11 +162,18 @@ def main():
     parser.add_argument("--widths", type=int, nargs=4, default=list(DEFAULT_WIDTHS), metavar="W",
                         help="encoder widths at strides 2, 4, 8, 16 (default: %(default)s)")
     parser.add_argument("--head", type=int, default=DEFAULT_HEAD, help="decoder width at stride 4 (default: %(default)s)")
+    parser.add_argument("--decoding", choices=DECODINGS, default=None,
+                        help="the decoder the manifest records and the Python check uses (default: the triple's); "
+                             "one that does not match the triple's targets (hp.decoder_mismatch) is refused")
     args = parser.parse_args()
     if min(args.widths) < 1 or args.head < 1:
         parser.error("--widths and --head must be >= 1")
     if args.steps < 1 or args.batch < 2 or args.batch % 2 or not (args.lr > 0) or args.curve < 0:
         parser.error("--steps >= 1, an even --batch >= 2, --lr > 0 and --curve >= 0 are needed")
+    decoding = args.decoding or TRIPLES[args.triple]["decoding"]
+    c = codec(args.triple, decoding)
+    if (why := hp.decoder_mismatch(c, decoding)) is not None:
+        parser.error(f"--decoding {decoding} on the {args.triple} triple: {why}")
     torch.manual_seed(TRAIN_SEED)
     torch.set_num_threads(args.threads)
     os.makedirs(args.out, exist_ok=True)
@@ -161,7 +181,6 @@ def main():
     objs = objects()
     keypoints = [select_keypoints(mesh) for _, mesh, _ in objs]
     triple = TRIPLES[args.triple]
-    c = codec(args.triple)
     model = HeatNetSmall(len(objs) * KEYPOINTS, tuple(args.widths), args.head)
     optimiser = torch.optim.Adam(model.parameters(), lr=args.lr)
     warmup = max(1, args.steps // 50)
@@ -214,7 +233,9 @@ def main():
         "codec": {"input_width": INPUT, "input_height": INPUT, "heatmap_width": HEATMAP, "heatmap_height": HEATMAP,
                   "sigma": SIGMA, "alignment": "pixel_area",
                   "target": {"peak_on_pixel": triple["peak_on_pixel"]},
-                  "decoding": {"refinement": triple["decoding"], "why": WHY[args.triple]}},
+                  "decoding": {"refinement": decoding,
+                               "why": WHY_DECODING.get((args.triple, decoding), WHY[args.triple]
+                                                       if decoding == triple["decoding"] else "chosen with --decoding")}},
         "crop": {"padding": PADDING, "aspect": "keep", "box_origin": "pixel_centre"},
         "camera": {"fx": CAMERA[0], "fy": CAMERA[1], "cx": CAMERA[2], "cy": CAMERA[3], "width": 640, "height": 480},
         "objects": [{"name": name, "first_channel": o * KEYPOINTS, "keypoints": KEYPOINTS,
@@ -226,6 +247,7 @@ def main():
                      "steps": args.steps, "batch": args.batch, "lr": args.lr, "threads": args.threads,
                      "torch_seed": TRAIN_SEED, "seconds": round(seconds), "triple": args.triple,
                      "loss": LOSS_NAMES[triple["loss"]],
+                     "python_check_decoding": decoding,
                      "python_check_add_accuracy": accuracy,
                      "curve": curve + [{"steps": args.steps, "seconds": round(seconds), "add_accuracy": accuracy}]},
     }
@@ -234,7 +256,7 @@ def main():
         f.write("\n")
     size = os.path.getsize(os.path.join(args.out, "heatnet_small.pt"))
     print(f"trained {args.steps} steps in {seconds:.0f} s; wrote {os.path.abspath(args.out)} ({size / 1e6:.2f} MB model)")
-    print(f"held-out ADD(-S) < 10% d (Python check, default pipeline, {triple['decoding']} decoding):",
+    print(f"held-out ADD(-S) < 10% d (Python check, default pipeline, {decoding} decoding):",
           ", ".join(f"{k} {100 * v:.1f}%" for k, v in accuracy.items()))
 
 

@@ -83,15 +83,24 @@ def test_the_codec_owns_its_target_style_and_decoder(codec, keypoints):
 
 
 def test_a_mismatched_decoder_is_named_and_warned(codec, keypoints):
-    # The rule, written out: peak-on-pixel targets match argmax only, sub-pixel Gaussians any
-    # refinement but argmax; among those, the codec's recorded refinement.
+    # The rule, written out: peak-on-pixel targets match argmax and gaussian_fit, sub-pixel
+    # Gaussians any refinement but argmax; among those, the codec's recorded refinement.
     pixel = codec.replace(target=hp.HeatmapTargetOptions(peak_on_pixel=True),
                           decoding=hp.DecodeOptions(refinement="argmax"))
     for refinement in ("argmax", "quarter_offset", "dark", "soft_argmax", "gaussian_fit"):
         why = hp.decoder_mismatch(pixel, refinement)
         assert (why is None) == (refinement == "argmax"), refinement
-        if why is not None:
-            assert "argmax is their matched decoder" in why and f"'{refinement}'" in why and "'argmax'" in why
+        if refinement == "gaussian_fit":  # consistent with the targets, but argmax is recorded
+            assert "not the refinement the codec records" in why and "'argmax'" in why
+        elif why is not None:
+            assert "takes the cut for an offset" in why and f"'{refinement}'" in why and "'argmax'" in why
+        fitted = pixel.replace(decoding=hp.DecodeOptions(refinement="gaussian_fit"))  # the shipped network's record
+        why = hp.decoder_mismatch(fitted, refinement)
+        assert (why is None) == (refinement == "gaussian_fit"), refinement
+        if refinement == "argmax":
+            assert "not the refinement the codec records" in why
+        elif why is not None:
+            assert "takes the cut for an offset" in why
         why = hp.decoder_mismatch(codec, refinement)  # sub-pixel targets, DARK recorded
         assert (why is None) == (refinement == "dark"), refinement
         if refinement == "argmax":
@@ -101,7 +110,7 @@ def test_a_mismatched_decoder_is_named_and_warned(codec, keypoints):
     with pytest.raises(ValueError, match="refinement"):
         hp.decoder_mismatch(codec, "nearest")
     maps, _ = hp.render_heatmaps(pixel, keypoints)
-    with pytest.warns(hp.DecoderMismatchWarning, match="argmax is their matched decoder"):
+    with pytest.warns(hp.DecoderMismatchWarning, match="takes the cut for an offset"):
         hp.decode_heatmaps(pixel, maps, refinement="dark")
     with pytest.warns(hp.DecoderMismatchWarning, match="'gaussian_fit'"):
         hp.decode_heatmaps(pixel, maps, hp.DecodeOptions(refinement="gaussian_fit"))

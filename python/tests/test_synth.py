@@ -2,7 +2,10 @@
 independent projections, a numpy transcription of the loss and the training script's torch
 loss."""
 import importlib.util
+import json
 import os
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -126,3 +129,28 @@ def test_the_training_scripts_quality_focal_loss_is_gfls_and_fits_soft_targets()
         ps = np.linspace(1e-3, 1 - 1e-3, 999)
         losses = [float(quality_focal_sum(torch.tensor([p]), torch.tensor([target]))) for p in ps]
         assert abs(ps[int(np.argmin(losses))] - max(target, 1e-3)) < 2e-3
+
+
+def test_train_records_the_decoding_and_refuses_a_mismatched_one(tmp_path):
+    """examples/train/train.py end to end at the smallest size (one step of two crops): the
+    manifest records --decoding and the Python check's decoder; a decoder the triple's targets
+    do not match (DARK on peak-on-pixel targets) is refused before training."""
+    if importlib.util.find_spec("torch") is None:
+        pytest.skip("python3-torch is not installed")
+    script = os.path.join(ROOT, "examples", "train", "train.py")
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(sys.path))
+    refused = subprocess.run([sys.executable, script, "--out", str(tmp_path / "dark"), "--decoding", "dark"],
+                             capture_output=True, text=True, env=env)
+    assert refused.returncode == 2 and "takes the cut for an offset" in refused.stderr, refused.stderr
+    assert not (tmp_path / "dark").exists()
+    out = tmp_path / "tiny"
+    run = subprocess.run([sys.executable, script, "--out", str(out), "--steps", "1", "--batch", "2", "--eval-frames",
+                          "1", "--widths", "4", "4", "4", "4", "--head", "4", "--threads", "1", "--decoding",
+                          "gaussian_fit"], capture_output=True, text=True, env=env)
+    assert run.returncode == 0, run.stderr
+    manifest = json.load(open(out / "manifest.json"))
+    assert manifest["codec"]["target"]["peak_on_pixel"] is True
+    assert manifest["codec"]["decoding"]["refinement"] == "gaussian_fit"
+    assert "GaussianFit reads that centre" in manifest["codec"]["decoding"]["why"]
+    assert manifest["training"]["python_check_decoding"] == "gaussian_fit"
+    assert manifest["network"]["widths"] == [4, 4, 4, 4] and manifest["network"]["head"] == 4

@@ -18,12 +18,15 @@
 ///
 /// Which decoder matches a network depends on how it was trained, so the codec records it
 /// (`decoding.refinement`; a model's manifest stores the one measured best on its maps), and
-/// `decoder_mismatch(codec, refinement)` says why another refinement is not the matched one:
-/// a sub-pixel refinement on peak-on-pixel targets reads only what the network learned around
-/// the peak pixel, never an offset the targets drew (DARK reads the asymmetry of blobs a
-/// silhouette cuts as one); argmax on Gaussians around the sub-pixel keypoint discards up to
-/// half a heatmap pixel they carry; any other refinement is consistent with the target style
-/// but not the one recorded.
+/// `decoder_mismatch(codec, refinement)` says why another refinement is not the matched one.
+/// On peak-on-pixel targets the offset a network outputs is its own: the target puts 1 on
+/// the pixel nearest the keypoint, so where the image leaves that pixel uncertain the loss's
+/// optimum spreads the peak over the candidates, and the blob's centre follows the keypoint.
+/// Argmax ignores that; GaussianFit reads it, and pixels a silhouette cut to zero weigh
+/// nothing in its fit. A refinement that reads the blob as an uncut symmetric Gaussian (DARK,
+/// QuarterOffset, SoftArgmax) takes the cut for an offset, so those are the mismatches there.
+/// On Gaussians around the sub-pixel keypoint argmax discards up to half a heatmap pixel they
+/// carry. Any other refinement is consistent with the target style but not the one recorded.
 #pragma once
 
 #include <vector>
@@ -84,19 +87,19 @@ using HeatmapCodecD = HeatmapCodec<double>;
 
 /// Why a refinement is not the decoder matched to a codec's targets (`decoder_mismatch`).
 enum class DecoderMismatch {
-  None,                  ///< the matched decoder
-  SubpixelOnPixelPeaks,  ///< a sub-pixel refinement on peak-on-pixel targets: the targets drew no offset
-  ArgmaxOnSubpixel,      ///< argmax on sub-pixel Gaussian targets: discards up to half a heatmap px
-  NotRecorded,           ///< fits the target style, but the codec records another refinement as matched
+  None,                   ///< the matched decoder
+  UncutBlobOnPixelPeaks,  ///< DARK / QuarterOffset / SoftArgmax on peak-on-pixel targets: reads a cut blob as an offset
+  ArgmaxOnSubpixel,       ///< argmax on sub-pixel Gaussian targets: discards up to half a heatmap px
+  NotRecorded,            ///< fits the target style, but the codec records another refinement as matched
 };
 
 inline constexpr const char* to_string(DecoderMismatch reason) noexcept {
   switch (reason) {
     case DecoderMismatch::None: return "matched";
-    case DecoderMismatch::SubpixelOnPixelPeaks:
-      return "the targets put the peak on the nearest pixel, so argmax is their matched decoder: a sub-pixel "
-             "refinement reads only what the network learned around that pixel (DARK reads the asymmetry of a blob "
-             "a silhouette cuts as an offset)";
+    case DecoderMismatch::UncutBlobOnPixelPeaks:
+      return "the targets put the peak on the nearest pixel, so the blob's offset is what the network learned, and a "
+             "silhouette cuts it on one side: this refinement reads the blob as an uncut symmetric Gaussian and takes "
+             "the cut for an offset (argmax or GaussianFit match these targets)";
     case DecoderMismatch::ArgmaxOnSubpixel:
       return "the targets are Gaussians around the sub-pixel keypoint: argmax discards up to half a heatmap pixel "
              "of what they carry";
@@ -107,10 +110,13 @@ inline constexpr const char* to_string(DecoderMismatch reason) noexcept {
 }
 
 /// The target style's rule alone: peak-on-pixel targets (CenterNet, the paper) match argmax
-/// only; Gaussians around the sub-pixel keypoint match any sub-pixel refinement.
+/// and GaussianFit, the refinement robust to blobs cut by a silhouette; Gaussians around the
+/// sub-pixel keypoint match any sub-pixel refinement.
 inline constexpr DecoderMismatch decoder_mismatch(const HeatmapTargetOptions& target, Refinement refinement) noexcept {
   if (target.peak_on_pixel)
-    return refinement == Refinement::Argmax ? DecoderMismatch::None : DecoderMismatch::SubpixelOnPixelPeaks;
+    return refinement == Refinement::Argmax || refinement == Refinement::GaussianFit
+               ? DecoderMismatch::None
+               : DecoderMismatch::UncutBlobOnPixelPeaks;
   return refinement == Refinement::Argmax ? DecoderMismatch::ArgmaxOnSubpixel : DecoderMismatch::None;
 }
 
