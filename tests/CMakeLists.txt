@@ -12,9 +12,20 @@ else()
   # (test_bop_dataset: heatpose-bop's dataset reader, tools/bop/) when they are found.
   list(FILTER HEATPOSE_TEST_SOURCES EXCLUDE REGEX "/test_(calibration|bop_dataset)\\.cpp$")
 endif()
+# HEATPOSE_TEST_QUICK_FLAGS: compile options for every test program but the ones whose run
+# time is the suite's (HEATPOSE_RUNTIME_HEAVY_TESTS, measured under ASan at -O0: together
+# 360 s of the 440 s the whole suite's tests take). The asan preset sets -O0: under ASan a
+# test object at -O0 compiles in about half the time of -O1 (test_core 32 s against 80 s)
+# and these programs' tests run in seconds either way.
+set(HEATPOSE_TEST_QUICK_FLAGS "" CACHE STRING "Compile options for the test programs that run quickly (asan preset: -O0)")
+set(HEATPOSE_RUNTIME_HEAVY_TESTS test_sampling test_metrics test_spatial test_heatmap_decode)
 foreach(source IN LISTS HEATPOSE_TEST_SOURCES)
   get_filename_component(name "${source}" NAME_WE)
   heatpose_add_program(${name} "${source}")
+  if(HEATPOSE_TEST_QUICK_FLAGS AND NOT name IN_LIST HEATPOSE_RUNTIME_HEAVY_TESTS)
+    separate_arguments(_quick_flags UNIX_COMMAND "${HEATPOSE_TEST_QUICK_FLAGS}")
+    target_compile_options(${name} PRIVATE ${_quick_flags})
+  endif()
   target_include_directories(${name} PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
   target_link_libraries(${name} PRIVATE Catch2::Catch2WithMain)
   catch_discover_tests(${name} TEST_PREFIX "${name}:" PROPERTIES TIMEOUT 600)
