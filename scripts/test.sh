@@ -6,12 +6,14 @@
 #  2. asan preset: the whole suite again under AddressSanitizer + UBSan, built with Clang: the
 #     tests then compile warning-free with both supported compilers, and Clang builds them in
 #     about 0.7x GCC's CPU time (892 s against 1290 s for this step's objects, at half the
-#     memory). Header-only: in compiled mode the library TUs cost more under ASan than the
+#     memory). The test programs that run quickly build at -O0 (half the compile time under
+#     ASan); the four whose tests take the suite's run time stay at -O1 (tests/CMakeLists.txt). Header-only: in compiled mode the library TUs cost more under ASan than the
 #     tests save (462 s vs 410 s); compiled mode is checked end to end by step 4;
 #  2b. asan-release preset: the hostile-input tests (tests/hostile/) and the fuzz-corpus
 #     replays once more, as users ship them (-O2 -DNDEBUG, HEATPOSE_ASSERT off), under ASan +
 #     UBSan (Clang): every caller-violable precondition must be a checked error, not an assert;
-#  2c. the thread pool's and parallel batches' test under ThreadSanitizer;
+#  2c. the thread pool's and parallel batches' test under ThreadSanitizer (built in the
+#     background beside step 3's one-object consumer builds);
 #  3. installs to a staging prefix and builds tests/consumer against it with
 #     find_package(heatpose CONFIG REQUIRED) (with GCC and with Clang) and with pkg-config,
 #     then through add_subdirectory and FetchContent, each under -Wall -Wextra -Wpedantic
@@ -60,12 +62,14 @@ cmake --workflow --preset asan
 step "asan-release: hostile tests + fuzz replays, -DNDEBUG, asserts off, ASan + UBSan"
 cmake --workflow --preset asan-release
 
-step "tsan: the thread pool and the parallel batches under ThreadSanitizer"
+step "tsan: the thread pool and the parallel batches under ThreadSanitizer (built beside the consumers)"
+# One object on one core, so it builds in the background while the consumer steps below
+# (one object each, one after another) use the other core; its result is awaited before
+# the compiled-mode step. Catch's main comes prebuilt (Debian's libCatch2WithMain.a).
 mkdir -p build/tsan
-printf '#define CATCH_CONFIG_MAIN\n#include <catch2/catch.hpp>\n' > build/tsan/catch_main.cpp
 g++ -std=c++17 -O1 -g -fsanitize=thread -Werror -Wall -Wextra -Iinclude -Itests -isystem /usr/include/eigen3 \
-  tests/test_parallel.cpp build/tsan/catch_main.cpp -o build/tsan/test_parallel -pthread
-TSAN_OPTIONS=halt_on_error=1 build/tsan/test_parallel
+  tests/test_parallel.cpp -o build/tsan/test_parallel -pthread -lCatch2WithMain > build/tsan/build.log 2>&1 &
+tsan_build=$!
 
 step "install to a staging prefix"
 stage="$root/build/stage"
@@ -102,6 +106,14 @@ cmake -S tests/consumer -B build/consumer-fetch -DCMAKE_CXX_FLAGS="$consumer_fla
   -DHEATPOSE_GIT_REPOSITORY="$root" -DHEATPOSE_GIT_TAG="$(git rev-parse HEAD)"
 cmake --build build/consumer-fetch
 build/consumer-fetch/consumer
+
+step "tsan: run (its build started before the consumers)"
+if ! wait "$tsan_build"; then
+  cat build/tsan/build.log
+  exit 1
+fi
+cat build/tsan/build.log
+TSAN_OPTIONS=halt_on_error=1 build/tsan/test_parallel
 
 step "compiled mode (HEATPOSE_COMPILED=ON): build, install, consumers via find_package and pkg-config"
 stage_compiled="$root/build/stage-compiled"
