@@ -9,13 +9,23 @@ set(HEATPOSE_PYTHON_OUTPUT_DIR "${CMAKE_CURRENT_BINARY_DIR}" CACHE PATH
 set(HEATPOSE_PYTHON_INSTALL_DIR "lib/python3/dist-packages" CACHE STRING
     "Install destination of the package, relative to the prefix (Debian's layout: /usr/lib/python3/dist-packages), or absolute")
 
-# One translation unit per area so that the two-core build runs them in parallel.
+# One source file per area, compiled as two unity sources (one per core of the two-core
+# build): the areas share pybind11's and the pipeline's instantiations, so two sources cost
+# less than eight (measured: 131 s of CPU against 180 s).
 # NO_EXTRAS: no LTO (a serial link of ~1 min here for no measured gain in these thin wrappers).
 pybind11_add_module(heatpose_python MODULE NO_EXTRAS
   src/module.cpp src/bind_camera.cpp src/bind_geometry.cpp src/bind_heatmap.cpp src/bind_pose.cpp src/bind_pose_types.cpp src/bind_metrics.cpp src/bind_synth.cpp)
 set_target_properties(heatpose_python PROPERTIES
   OUTPUT_NAME _heatpose
-  LIBRARY_OUTPUT_DIRECTORY "${HEATPOSE_PYTHON_OUTPUT_DIR}/heatpose")
+  LIBRARY_OUTPUT_DIRECTORY "${HEATPOSE_PYTHON_OUTPUT_DIR}/heatpose"
+  UNITY_BUILD ON
+  UNITY_BUILD_MODE GROUP)
+# Balanced by the separate objects' compile times (g++ -O3: pose 33 s, pose_types 24,
+# heatmap 20, module 8 | geometry 37, metrics 28, synth 18, camera 12).
+set_source_files_properties(src/bind_pose.cpp src/bind_pose_types.cpp src/bind_heatmap.cpp src/module.cpp
+                            PROPERTIES UNITY_GROUP pose)
+set_source_files_properties(src/bind_geometry.cpp src/bind_metrics.cpp src/bind_synth.cpp src/bind_camera.cpp
+                            PROPERTIES UNITY_GROUP geometry)
 target_link_libraries(heatpose_python PRIVATE heatpose::heatpose)
 # Hot loops at 32-byte boundaries: the decoder's peak scan ran 1.6x slower in this large module than
 # in a small one from the same code, its loop's branch straddling a 32-byte fetch block (AMD EPYC;

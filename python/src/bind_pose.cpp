@@ -239,13 +239,13 @@ hp::PnpRansacResult<double> solve_pnp_ransac(const ArrayLike& points_3d, const A
 Pipeline pipeline_options_of(const py::object& options, const py::object& codec) {
   Pipeline o = options_of<Pipeline>(options, py::dict(), "estimate_pose");
   if (!codec.is_none()) {
-    using Codec = hp::HeatmapCodec<double>;
-    if (!py::isinstance<Codec>(codec)) raise_type_error("estimate_pose: codec must be a heatpose.HeatmapCodec");
-    if (!options.is_none() && !py::cast(o.codec).equal(py::cast(Codec{})) && !py::cast(o.codec).equal(codec))
+    using CodecD = hp::HeatmapCodec<double>;
+    if (!py::isinstance<CodecD>(codec)) raise_type_error("estimate_pose: codec must be a heatpose.HeatmapCodec");
+    if (!options.is_none() && !py::cast(o.codec).equal(py::cast(CodecD{})) && !py::cast(o.codec).equal(codec))
       raise_value_error(
           "estimate_pose: codec= and options.codec differ; pass the codec once (options=PipelineOptions(codec=c) or "
           "PipelineOptions.paper(c))");
-    o.codec = codec.cast<Codec>();
+    o.codec = codec.cast<CodecD>();
   }
   return o;
 }

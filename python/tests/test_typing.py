@@ -24,8 +24,13 @@ def test_mypy_strict_passes_on_the_readme_the_examples_and_typed_code(tmp_path):
         os.path.join(examples, f) for f in os.listdir(examples) if f.endswith(".py"))
     package_root = os.path.dirname(os.path.dirname(hp.__file__))  # where the stubs are (build or install)
     env = dict(os.environ, MYPYPATH=package_root)
-    run = subprocess.run([sys.executable, "-m", "mypy", "--strict", "--no-error-summary", "--cache-dir",
-                          str(tmp_path / "cache"), *files], capture_output=True, text=True, env=env)
+    # torch is not what is checked: its stubs took 45 of the run's 50 s. Skipped, its names are
+    # Any, so train_loop.py may subclass torch.nn.Module; heatpose's calls stay strictly typed.
+    config = tmp_path / "mypy.ini"
+    config.write_text("[mypy]\n[mypy-torch.*]\nfollow_imports = skip\nfollow_imports_for_stubs = True\n"
+                      "[mypy-train_loop]\ndisallow_subclassing_any = False\n")
+    run = subprocess.run([sys.executable, "-m", "mypy", "--strict", "--no-error-summary", "--config-file", str(config),
+                          "--cache-dir", str(tmp_path / "cache"), *files], capture_output=True, text=True, env=env)
     assert run.returncode == 0, run.stdout + run.stderr
 
 
