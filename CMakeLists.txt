@@ -56,7 +56,7 @@ target_link_libraries(heatpose INTERFACE Eigen3::Eigen)
 
 # Compiled mode (the fmt/spdlog pattern): the headers stay the whole library, and
 # heatpose_compiled holds the common float/double instantiations (PnP, RANSAC, refinement,
-# decode, pipeline, mesh I/O, sampling, ObjectModel) once; linking heatpose::heatpose then
+# decode, render, pipeline, mesh I/O, sampling, curvature, CPS, ObjectModel) once; linking heatpose::heatpose then
 # defines HEATPOSE_COMPILED_LIBRARY=1, so user translation units declare those instantiations
 # `extern template` instead of compiling them. Off by default: header-only.
 option(HEATPOSE_COMPILED "Build heatpose_compiled and make heatpose::heatpose use it" OFF)

@@ -229,4 +229,24 @@ Expected<std::vector<RenderedKeypoint<Scalar>>> render_heatmaps(const HeatmapGri
   return results;
 }
 
+/// Compiled mode (CMake HEATPOSE_COMPILED=ON, which gives users HEATPOSE_COMPILED_LIBRARY=1):
+/// these instantiations, for S = float and double and 2xN keypoints in a matrix of S, are
+/// compiled once into heatpose_compiled (src/), and user translation units only declare them.
+/// EXTERN is `extern` or empty.
+#define HEATPOSE_INSTANTIATE_RENDER_RANK(EXTERN, S, R)                                      \
+  EXTERN template Status render_heatmaps<S, Eigen::Matrix<S, 2, Eigen::Dynamic>, R>(        \
+      const HeatmapGrid<S>&, const Eigen::MatrixBase<Eigen::Matrix<S, 2, Eigen::Dynamic>>&, \
+      const TensorView<float, R>&, const HeatmapTargetOptions&, RenderedKeypoint<S>*);      \
+  EXTERN template Expected<std::vector<RenderedKeypoint<S>>>                                \
+  render_heatmaps<S, Eigen::Matrix<S, 2, Eigen::Dynamic>, R>(                               \
+      const HeatmapGrid<S>&, const Eigen::MatrixBase<Eigen::Matrix<S, 2, Eigen::Dynamic>>&, \
+      const TensorView<float, R>&, const HeatmapTargetOptions&);
+#define HEATPOSE_INSTANTIATE_RENDER(EXTERN, S)   \
+  HEATPOSE_INSTANTIATE_RENDER_RANK(EXTERN, S, 3) \
+  HEATPOSE_INSTANTIATE_RENDER_RANK(EXTERN, S, 4)
+#if HEATPOSE_COMPILED_LIBRARY
+HEATPOSE_INSTANTIATE_RENDER(extern, float)
+HEATPOSE_INSTANTIATE_RENDER(extern, double)
+#endif
+
 }  // namespace heatpose

@@ -154,4 +154,17 @@ Expected<std::vector<Eigen::Index>> curvature_point_sampling(const Eigen::Matrix
   return std::move(result->indices);
 }
 
+/// Compiled mode (CMake HEATPOSE_COMPILED=ON, which gives users HEATPOSE_COMPILED_LIBRARY=1):
+/// these instantiations, for S = float and double, are compiled once into heatpose_compiled
+/// (src/), and user translation units only declare them. EXTERN is `extern` or empty.
+#define HEATPOSE_INSTANTIATE_CPS(EXTERN, S)                                                            \
+  EXTERN template Expected<CpsResult<S>> curvature_point_sampling_with_scores(                         \
+      const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, Eigen::Index, const CpsOptions&); \
+  EXTERN template Expected<std::vector<Eigen::Index>> curvature_point_sampling(                        \
+      const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, Eigen::Index, const CpsOptions&);
+#if HEATPOSE_COMPILED_LIBRARY
+HEATPOSE_INSTANTIATE_CPS(extern, float)
+HEATPOSE_INSTANTIATE_CPS(extern, double)
+#endif
+
 }  // namespace heatpose

@@ -82,4 +82,17 @@ Expected<Eigen::Matrix<typename Derived::Scalar, Eigen::Dynamic, 1>> point_curva
   return point_curvature<typename Derived::Scalar>(evaluated, knn, nullptr);
 }
 
+/// Compiled mode (CMake HEATPOSE_COMPILED=ON, which gives users HEATPOSE_COMPILED_LIBRARY=1):
+/// these instantiations, for S = float and double, are compiled once into heatpose_compiled
+/// (src/), and user translation units only declare them. EXTERN is `extern` or empty.
+#define HEATPOSE_INSTANTIATE_CURVATURE(EXTERN, S)                                   \
+  EXTERN template Expected<Eigen::Matrix<S, Eigen::Dynamic, 1>> point_curvature<S>( \
+      const Eigen::Matrix<S, 3, Eigen::Dynamic>&, int, const KdTree<S>*);           \
+  EXTERN template Expected<Eigen::Matrix<S, Eigen::Dynamic, 1>> point_curvature(    \
+      const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, int);
+#if HEATPOSE_COMPILED_LIBRARY
+HEATPOSE_INSTANTIATE_CURVATURE(extern, float)
+HEATPOSE_INSTANTIATE_CURVATURE(extern, double)
+#endif
+
 }  // namespace heatpose
