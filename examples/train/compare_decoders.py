@@ -129,22 +129,21 @@ def main():
         parser.error("--frames must be >= 1")
     torch.set_num_threads(args.threads)
     if args.gate:
-        print(f"{args.frames} held-out crops per object; accepted poses, correct / wrong (ADD(-S) < 10% d)")
-        print("| object | decoder | true boxes, test on | true boxes, test off | corner boxes, test on | "
-              "corner boxes, test off |")
-        print("|---|---|---|---|---|---|")
-        for directory in args.models:
-            for row in gate_rows(directory, args.frames):
-                print(row, flush=True)
-        return
-    print(f"{args.frames} held-out crops per object; keypoint columns: the drill, crop px (1/128 of the crop)")
-    print("| triple | decoder | median keypoint error | median radial error | median depth error (mm) | "
-          "median abs depth error (mm) | drill ADD < 10% d | can ADD-S < 10% d | mean |")
-    print("|---|---|---|---|---|---|---|---|---|")
+        title = "accepted poses, correct / wrong (ADD(-S) < 10% d)"
+        header = ["object", "decoder", "true boxes, test on", "true boxes, test off", "corner boxes, test on",
+                  "corner boxes, test off"]
+        table = gate_rows
+    else:
+        title = "keypoint columns: the drill, crop px (1/128 of the crop)"
+        header = ["triple", "decoder", "median keypoint error", "median radial error", "median depth error (mm)",
+                  "median abs depth error (mm)", "drill ADD < 10% d", "can ADD-S < 10% d", "mean"]
+        table = rows
+    print(f"{args.frames} held-out crops per object; {title}")
+    print("| " + " | ".join(header) + " |")
+    print("|" + "---|" * len(header))
     for directory in args.models:
-        for row in rows(directory, args.frames):
+        for row in table(directory, args.frames):
             print(row, flush=True)
-
 
 if __name__ == "__main__":
     main()
