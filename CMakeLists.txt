@@ -55,14 +55,16 @@ target_include_directories(heatpose INTERFACE
 target_link_libraries(heatpose INTERFACE Eigen3::Eigen)
 
 # Compiled mode (the fmt/spdlog pattern): the headers stay the whole library, and
-# heatpose_compiled holds the common float/double instantiations (PnP, RANSAC, refinement,
-# decode, render, pipeline, mesh I/O, sampling, curvature, CPS, ObjectModel) once; linking heatpose::heatpose then
+# heatpose_compiled holds the float/double instantiations of every public entry point (each
+# camera model where one is taken; the lists are the HEATPOSE_INSTANTIATE_* macros beside each
+# template, tests/check_compiled_mode.cmake checks them) once; linking heatpose::heatpose then
 # defines HEATPOSE_COMPILED_LIBRARY=1, so user translation units declare those instantiations
 # `extern template` instead of compiling them. Off by default: header-only.
 option(HEATPOSE_COMPILED "Build heatpose_compiled and make heatpose::heatpose use it" OFF)
 if(HEATPOSE_COMPILED)
   add_library(heatpose_compiled STATIC
-    src/compiled_pipeline.cpp src/compiled_pnp.cpp src/compiled_model.cpp)
+    src/compiled_pipeline.cpp src/compiled_pipeline_rgbd.cpp src/compiled_pnp.cpp src/compiled_model.cpp
+    src/compiled_heatmap.cpp src/compiled_metrics.cpp)
   add_library(heatpose::heatpose_compiled ALIAS heatpose_compiled)
   target_compile_features(heatpose_compiled PUBLIC cxx_std_17)
   target_include_directories(heatpose_compiled PUBLIC

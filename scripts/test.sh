@@ -18,8 +18,9 @@
 #     find_package(heatpose CONFIG REQUIRED) (with GCC and with Clang) and with pkg-config,
 #     then through add_subdirectory and FetchContent, each under -Wall -Wextra -Wpedantic
 #     -Werror;
-#  4. compiled mode (HEATPOSE_COMPILED=ON): builds heatpose_compiled, installs it, and builds
-#     the consumer against it through find_package and pkg-config;
+#  4. compiled mode (HEATPOSE_COMPILED=ON): builds heatpose_compiled, checks that it holds every
+#     public entry point (tests/check_compiled_mode.cmake), installs it, and builds the consumer
+#     against it through find_package and pkg-config;
 #  5. scripts/python.sh: the Python module, its pytest suite (the BOP scorer checked against
 #     step 1's heatpose-bop, build/dev/tools/heatpose-bop), its install into a staging prefix.
 set -euo pipefail
@@ -127,6 +128,12 @@ cmake -S . -B build/compiled -DCMAKE_BUILD_TYPE=Release -DHEATPOSE_COMPILED=ON \
   -DCMAKE_CXX_FLAGS="$consumer_flags -Wshadow -Wconversion -Wold-style-cast -Wundef" \
   -DHEATPOSE_BUILD_TESTS=OFF -DHEATPOSE_BUILD_EXAMPLES=OFF -DHEATPOSE_BUILD_TOOLS=OFF -DHEATPOSE_BUILD_BENCHMARKS=OFF
 cmake --build build/compiled -j 2
+# Every public entry point has its instantiation in the library (tests/check_compiled_mode.cmake:
+# the whole-application TU calls each one, defines none of them in compiled mode, and links).
+# shellcheck disable=SC2046
+cmake -DROOT="$root" -DCXX=g++ -DLIBRARY="$root/build/compiled/libheatpose_compiled.a" \
+  -DFLAGS="$consumer_flags -Wshadow $(pkg-config --cflags eigen3)" -DWORK="$root/build/compiled/coverage" \
+  -P tests/check_compiled_mode.cmake
 cmake --install build/compiled --prefix "$stage_compiled"
 cmake -S tests/consumer -B build/consumer-compiled -DCMAKE_PREFIX_PATH="$stage_compiled" \
   -DCMAKE_CXX_FLAGS="$consumer_flags" -DHEATPOSE_CONSUMER_MODE=package

@@ -1,18 +1,19 @@
-// heatpose compiled mode (CMake HEATPOSE_COMPILED=ON): the pipeline's, the heatmap
-// decoder's and the target renderer's instantiations for float and double, compiled once
-// here instead of in every translation unit that calls them. The lists live beside each template, in its header.
-#include <heatpose/heatmap/decode.hpp>
-#include <heatpose/heatmap/render.hpp>
+// heatpose compiled mode (CMake HEATPOSE_COMPILED=ON): the RGB pipeline (estimate_pose, its
+// two stages, the gate, the threaded batch) for float and double and each camera model,
+// compiled once here instead of in every translation unit that calls it. The lists live
+// beside each template, in its header.
 #include <heatpose/pipeline/estimate_pose.hpp>
-#include <heatpose/pipeline/estimate_pose_rgbd.hpp>
+#include <heatpose/pipeline/gate.hpp>
+#include <heatpose/pipeline/keypoints.hpp>
+#include <heatpose/pipeline/parallel.hpp>
 
 namespace heatpose {
 HEATPOSE_INSTANTIATE_PIPELINE(, float)
 HEATPOSE_INSTANTIATE_PIPELINE(, double)
-HEATPOSE_INSTANTIATE_PIPELINE_RGBD(, float)
-HEATPOSE_INSTANTIATE_PIPELINE_RGBD(, double)
-HEATPOSE_INSTANTIATE_DECODE(, float)
-HEATPOSE_INSTANTIATE_DECODE(, double)
-HEATPOSE_INSTANTIATE_RENDER(, float)
-HEATPOSE_INSTANTIATE_RENDER(, double)
+HEATPOSE_INSTANTIATE_PIPELINE_PARALLEL(, float)
+HEATPOSE_INSTANTIATE_PIPELINE_PARALLEL(, double)
+HEATPOSE_INSTANTIATE_GATE(, float)
+HEATPOSE_INSTANTIATE_GATE(, double)
+HEATPOSE_INSTANTIATE_KEYPOINTS(, float)
+HEATPOSE_INSTANTIATE_KEYPOINTS(, double)
 }  // namespace heatpose

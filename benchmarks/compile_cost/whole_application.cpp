@@ -2,22 +2,24 @@
 // times at -O2 and -O3 (GCC and Clang, header-only and compiled mode). It is written as a new
 // user would write one: every public entry point such a user calls, each result checked, for
 // both Scalar = float and double (run_app<Scalar> is explicitly instantiated for both):
-//   - mesh I/O: read_mesh (PLY/OBJ), write_ply; surface sampling, FPS, point_curvature, CPS,
-//     point_diameter;
+//   - mesh I/O: read_mesh, read_ply / read_obj (files and buffers), write_ply (file and buffer);
+//     surface sampling, FPS and CPS (with distances / scores), point_curvature, point_diameter,
+//     centroid, bounding_box;
 //   - training targets: HeatmapCodec::encode, render_heatmaps, focal_heatmap_loss;
 //   - decoding: HeatmapCodec::decode, decode_heatmaps (serial, and [N, K, H, W] on a
 //     ThreadPool), decode_heatmaps_to_image, decoder_mismatch;
 //   - estimate_pose: RGB (pinhole and OpenCvCamera lens), RGB-D (uint16 depth in mm), the
 //     serial batch and the threaded batch (pipeline/parallel.hpp); the two stages
-//     decode_image_keypoints and pose_from_keypoints (RGB and RGB-D), gate_pose;
+//     decode_image_keypoints (and to_image_keypoints) and pose_from_keypoints (RGB and RGB-D),
+//     gate_pose;
 //   - camera models: OpenCvCamera, FisheyeCamera (project, undistort, crop_camera);
-//   - solvers: solve_pnp_ransac (pinhole and fisheye), epnp, p3p, refine_pose,
+//   - solvers: solve_pnp_ransac (pinhole and fisheye), epnp, p3p, p3p_bearings, refine_pose,
 //     pose_covariance, kabsch, umeyama, solve_rigid_ransac;
 //   - metrics: ObjectModel (ADD, ADD-S, ADD(-S), MSSD, MSPD, projection error), add_error,
 //     adds_error, rotation/translation errors, cm_degree_correct, projection_error_2d,
 //     symmetry_transformations, mssd_error, mspd_error, vsd_error, depth_to_distance,
 //     overlapping_sphere_projections, cou_mask, cou_box, the BOP thresholds, accuracy,
-//     recall_curve, average_recall, vocap_auc, AccuracyTable, the BOP results CSV and the
+//     recall_curve, average_recall, vocap_auc, AccuracyTable, the BOP results CSV (format and parse) and the
 //     dataset-level BOP19 scoring (bop_select_estimates ... bop_recalls).
 // Not included: view_from_dlpack (needs dlpack.h's DLTensor, an optional dependency) and
 // heatpose/synth.hpp (test and study tools, not the library). The functions have external
@@ -41,6 +43,7 @@ using namespace heatpose;
 template <typename Scalar>
 struct AppInput {
   std::string model_path;          ///< "obj_000001.ply" (or .obj), millimetres
+  std::string obj_path;            ///< another model, as Wavefront OBJ
   std::string keypoints_path;      ///< where the chosen keypoints are written (PLY)
   std::string results_path;        ///< an earlier run's BOP results CSV
   PinholeCamera<Scalar> camera;    ///< the image's intrinsics
@@ -88,6 +91,15 @@ int prepare_object(const AppInput<Scalar>& in, ObjectData<Scalar>& object) {
   cps.mode = CpsMode::Separated;
   auto curved = curvature_point_sampling(surface->points, kKeypoints, cps);
   if (!curved) return fail(curved.error());
+  auto spread = farthest_point_sampling_with_distances(surface->points, kKeypoints);
+  if (!spread) return fail(spread.error());
+  auto scored = curvature_point_sampling_with_scores(surface->points, kKeypoints, cps);
+  if (!scored) return fail(scored.error());
+  const BoundingBox<Scalar> extent = bounding_box(object.mesh.vertices);
+  const Eigen::Matrix<Scalar, 3, 1> middle = centroid(object.mesh.vertices);
+  std::printf("last FPS distance %g, first CPS score %g, size %g, centroid z %g\n",
+              static_cast<double>(spread->selection_distances.back()), static_cast<double>(scored->scores.front()),
+              static_cast<double>(extent.size().maxCoeff()), static_cast<double>(middle.z()));
   std::printf("max curvature %g, first CPS pick %ld\n", static_cast<double>(curvature->maxCoeff()),
               static_cast<long>(curved->front()));
   object.keypoints_3d.resize(3, kKeypoints);
@@ -97,6 +109,18 @@ int prepare_object(const AppInput<Scalar>& in, ObjectData<Scalar>& object) {
   Mesh<Scalar> keypoint_cloud;  // the keypoints as a point cloud, to look at
   keypoint_cloud.vertices = object.keypoints_3d;
   if (Status s = write_ply(in.keypoints_path, keypoint_cloud, PlyFormat::Ascii); !s) return fail(s.error());
+  // The format-specific readers, from files and from memory (a buffer written here).
+  auto written = read_ply<Scalar>(in.keypoints_path);
+  if (!written) return fail(written.error());
+  auto buffer = write_ply_to_buffer(keypoint_cloud);
+  if (!buffer) return fail(buffer.error());
+  auto from_buffer = read_ply_from_buffer<Scalar>(buffer->data(), buffer->size(), "keypoints");
+  if (!from_buffer) return fail(from_buffer.error());
+  auto other = read_obj<Scalar>(in.obj_path);
+  if (!other) return fail(other.error());
+  const std::string triangle = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+  auto small = read_obj_from_buffer<Scalar>(triangle.data(), triangle.size(), "triangle");
+  if (!small) return fail(small.error());
 
   // A continuous symmetry about z (a bowl-like object), as models_info.json would give it.
   auto symmetries = symmetry_transformations<Scalar>({}, {ContinuousSymmetry<Scalar>{}});
@@ -190,6 +214,9 @@ int estimate(const AppInput<Scalar>& in, const ObjectData<Scalar>& object, const
                                         options.border_variance_scale, decoded_image, keypoints);
       !s)
     return fail(s.error());
+  ImageKeypoints<Scalar> again;  // the same keypoints from the decoded ones
+  to_image_keypoints(decoded_image.data(), static_cast<Eigen::Index>(decoded_image.size()),
+                     options.border_variance_scale, again);
   KeypointPoseOptions<Scalar> pose_options;
   const KeypointPoseResult<Scalar> own = pose_from_keypoints(keypoints, in.camera, kp3d, pose_options);
   if (!own) return fail(own.error());
@@ -225,7 +252,11 @@ int estimate(const AppInput<Scalar>& in, const ObjectData<Scalar>& object, const
   if (!ransac) return fail(ransac.error());
   auto initial = epnp(kp3d, uv, in.camera);
   if (!initial) return fail(initial.error());
-  const P3pSolutions<Scalar> p3p_poses = p3p(kp3d.leftCols(3), uv.leftCols(3), in.camera);
+  const Eigen::Matrix<Scalar, 3, 3> three_3d = kp3d.leftCols(3);
+  const Eigen::Matrix<Scalar, 2, 3> three_uv = uv.leftCols(3);
+  const P3pSolutions<Scalar> p3p_poses = p3p(three_3d, three_uv, in.camera);
+  const Eigen::Matrix<Scalar, 3, 3> bearings = in.truth.apply(three_3d).colwise().normalized();
+  const P3pSolutions<Scalar> p3p_rays = p3p_bearings<Scalar>(three_3d, bearings);
   auto refined = refine_pose(kp3d, uv, in.camera, *initial);
   if (!refined) return fail(refined.error());
   auto covariance = pose_covariance(kp3d, uv, in.camera, refined->pose);
@@ -238,7 +269,7 @@ int estimate(const AppInput<Scalar>& in, const ObjectData<Scalar>& object, const
   if (!similarity) return fail(similarity.error());
   const RigidRansacResult<Scalar> rigid_ransac = solve_rigid_ransac(kp3d, in_camera);
   if (!rigid_ransac) return fail(rigid_ransac.error());
-  std::printf("p3p %d poses, rotation std %g deg, scale %g, rigid inliers %d\n", p3p_poses.size(),
+  std::printf("p3p %d / %d poses, rotation std %g deg, scale %g, rigid inliers %d\n", p3p_poses.size(), p3p_rays.size(),
               static_cast<double>(std_dev.rotation_deg.maxCoeff()), static_cast<double>(similarity->scale),
               rigid_ransac.num_inliers);
   return 0;
@@ -363,7 +394,10 @@ int score(const AppInput<Scalar>& in, const ObjectData<Scalar>& object,
   const double ar_vsd = numpy_mean(vsd), ar_mssd_bop = numpy_mean(bop19_correct_thresholds());
   std::printf("BOP19 AR_MSPD %g over %d targets (%zu valid, %zu symmetric), %g %g\n", recalls->average_recall,
               recalls->num_targets, valid.size(), symmetric.size(), ar_vsd, ar_mssd_bop);
-  std::puts(format_bop_results_csv(estimates).c_str());
+  const std::string csv = format_bop_results_csv(estimates);
+  auto parsed = parse_bop_results_csv<Scalar>(csv, "ours");
+  if (!parsed || parsed->size() != estimates.size()) return 1;
+  std::puts(csv.c_str());
   return 0;
 }
 

@@ -64,22 +64,7 @@ class FisheyeCamera : public detail::LensCameraBase<FisheyeCamera<Scalar>, Scala
 
   /// Success for valid intrinsics and four finite coefficients whose model is one-to-one
   /// near the image centre.
-  Status validate() const {
-    if (Status s = this->pinhole_.validate(); !s)
-      return Status(ErrorCode::InvalidArgument, "FisheyeCamera: " + s.error().message);
-    if (count_ != 4)
-      return Status(
-          ErrorCode::InvalidArgument,
-          "FisheyeCamera: the fisheye model takes 4 coefficients (k1 k2 k3 k4), got " + std::to_string(count_));
-    for (int i = 0; i < 4; ++i)
-      if (!std::isfinite(static_cast<double>(k_[i])))
-        return Status(ErrorCode::InvalidArgument,
-                      "FisheyeCamera: coefficient k" + std::to_string(i + 1) + " is not finite");
-    if (!(max_theta_ > 1e-3))
-      return Status(ErrorCode::InvalidArgument,
-                    "FisheyeCamera: theta_d(theta) decreases at the image centre: not a lens model");
-    return Status::ok();
-  }
+  Status validate() const;
   bool is_valid() const { return static_cast<bool>(validate()); }
 
   template <typename NewScalar>
@@ -94,27 +79,7 @@ class FisheyeCamera : public detail::LensCameraBase<FisheyeCamera<Scalar>, Scala
 
   /// The inverse of distort_normalized to `tolerance` (normalised units); false where there
   /// is none.
-  bool undistort_normalized(double xd, double yd, double tolerance, double& x, double& y) const {
-    const double td = std::sqrt(xd * xd + yd * yd);
-    if (td < 1e-8) {  // the identity there, as in the forward map
-      x = xd, y = yd;
-      return true;
-    }
-    // Newton from theta = theta_d (cv::fisheye's start); where it leaves the monotone branch
-    // or stalls, a bisection bracket first.
-    double theta = std::min(td, 0.5 * max_theta_);
-    if (!newton_theta(td, theta)) {
-      if (!detail::lens::invert_radial(Theta{kd_}, td, max_theta_, theta, 1e-9)) return false;
-      (void)newton_theta(td, theta);
-    }
-    if (!(theta >= 0 && theta < max_theta_)) return false;
-    const double scale = std::tan(theta) / td;
-    x = xd * scale, y = yd * scale;
-    double back[2];
-    distort_normalized(x, y, back, nullptr);
-    const double res = std::hypot(back[0] - xd, back[1] - yd);
-    return std::isfinite(x) && std::isfinite(y) && res <= tolerance;
-  }
+  bool undistort_normalized(double xd, double yd, double tolerance, double& x, double& y) const;
 
  private:
   // Newton on theta_d(theta) = td; true when it converged inside [0, max_theta).
@@ -161,7 +126,59 @@ class FisheyeCamera : public detail::LensCameraBase<FisheyeCamera<Scalar>, Scala
   double max_theta_ = 0;
 };
 
+template <typename Scalar>
+auto FisheyeCamera<Scalar>::undistort_normalized(double xd, double yd, double tolerance, double& x, double& y) const
+    -> bool {
+  const double td = std::sqrt(xd * xd + yd * yd);
+  if (td < 1e-8) {  // the identity there, as in the forward map
+    x = xd, y = yd;
+    return true;
+  }
+  // Newton from theta = theta_d (cv::fisheye's start); where it leaves the monotone branch
+  // or stalls, a bisection bracket first.
+  double theta = std::min(td, 0.5 * max_theta_);
+  if (!newton_theta(td, theta)) {
+    if (!detail::lens::invert_radial(Theta{kd_}, td, max_theta_, theta, 1e-9)) return false;
+    (void)newton_theta(td, theta);
+  }
+  if (!(theta >= 0 && theta < max_theta_)) return false;
+  const double scale = std::tan(theta) / td;
+  x = xd * scale, y = yd * scale;
+  double back[2];
+  distort_normalized(x, y, back, nullptr);
+  const double res = std::hypot(back[0] - xd, back[1] - yd);
+  return std::isfinite(x) && std::isfinite(y) && res <= tolerance;
+}
+
+template <typename Scalar>
+auto FisheyeCamera<Scalar>::validate() const -> Status {
+  if (Status s = this->pinhole_.validate(); !s)
+    return Status(ErrorCode::InvalidArgument, "FisheyeCamera: " + s.error().message);
+  if (count_ != 4)
+    return Status(ErrorCode::InvalidArgument,
+                  "FisheyeCamera: the fisheye model takes 4 coefficients (k1 k2 k3 k4), got " + std::to_string(count_));
+  for (int i = 0; i < 4; ++i)
+    if (!std::isfinite(static_cast<double>(k_[i])))
+      return Status(ErrorCode::InvalidArgument,
+                    "FisheyeCamera: coefficient k" + std::to_string(i + 1) + " is not finite");
+  if (!(max_theta_ > 1e-3))
+    return Status(ErrorCode::InvalidArgument,
+                  "FisheyeCamera: theta_d(theta) decreases at the image centre: not a lens model");
+  return Status::ok();
+}
+
 using FisheyeCameraF = FisheyeCamera<float>;
 using FisheyeCameraD = FisheyeCamera<double>;
+
+/// Compiled mode (CMake HEATPOSE_COMPILED=ON, which gives users HEATPOSE_COMPILED_LIBRARY=1):
+/// these instantiations, for S = float and double, are compiled once into heatpose_compiled
+/// (src/), and user translation units only declare them. EXTERN is `extern` or empty.
+#define HEATPOSE_INSTANTIATE_FISHEYE_CAMERA(EXTERN, S)       \
+  EXTERN template Status FisheyeCamera<S>::validate() const; \
+  EXTERN template bool FisheyeCamera<S>::undistort_normalized(double, double, double, double&, double&) const;
+#if HEATPOSE_COMPILED_LIBRARY
+HEATPOSE_INSTANTIATE_FISHEYE_CAMERA(extern, float)
+HEATPOSE_INSTANTIATE_FISHEYE_CAMERA(extern, double)
+#endif
 
 }  // namespace heatpose

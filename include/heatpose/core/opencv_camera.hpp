@@ -77,24 +77,7 @@ class OpenCvCamera : public detail::LensCameraBase<OpenCvCamera<Scalar>, Scalar>
 
   /// Success for valid intrinsics and 4, 5, 8, 12 or 14 finite coefficients whose model is
   /// one-to-one near the image centre.
-  Status validate() const {
-    if (Status s = this->pinhole_.validate(); !s)
-      return Status(ErrorCode::InvalidArgument, "OpenCvCamera: " + s.error().message);
-    if (count_ != 4 && count_ != 5 && count_ != 8 && count_ != 12 && count_ != 14)
-      return Status(ErrorCode::InvalidArgument,
-                    "OpenCvCamera: distortion coefficients must number 4, 5, 8, 12 or 14 (OpenCV's order k1 k2 p1 p2 "
-                    "[k3 [k4 k5 k6 [s1 s2 s3 s4 [taux tauy]]]]), got " +
-                        std::to_string(count_));
-    for (int i = 0; i < count_; ++i)
-      if (!std::isfinite(static_cast<double>(coefficients_[i])))
-        return Status(ErrorCode::InvalidArgument,
-                      "OpenCvCamera: distortion coefficient " + std::to_string(i) + " is not finite");
-    if (!(max_radius_ > 1e-3))
-      return Status(ErrorCode::InvalidArgument,
-                    "OpenCvCamera: the radial distortion folds over at the image centre (r = " +
-                        std::to_string(max_radius_) + "): not a lens model");
-    return Status::ok();
-  }
+  Status validate() const;
   bool is_valid() const { return static_cast<bool>(validate()); }
 
   template <typename NewScalar>
@@ -111,38 +94,7 @@ class OpenCvCamera : public detail::LensCameraBase<OpenCvCamera<Scalar>, Scalar>
 
   /// The inverse of distort_normalized to `tolerance` (normalised units); false where there
   /// is none.
-  bool undistort_normalized(double xd, double yd, double tolerance, double& x, double& y) const {
-    // Untilt exactly (T is a homography), find a start, polish on the whole model by Newton.
-    double ux = xd, uy = yd;
-    if (lens_.tilted) {
-      if (!lens_.tilt_invertible) return false;
-      const double* inv = lens_.tilt_inverse;
-      const double w = inv[6] * xd + inv[7] * yd + inv[8];
-      if (!(std::abs(w) > 1e-300)) return false;
-      ux = (inv[0] * xd + inv[1] * yd + inv[2]) / w;
-      uy = (inv[3] * xd + inv[4] * yd + inv[5]) / w;
-    }
-    const double target[2] = {xd, yd};
-    const auto distort = [this](double a, double b, double* o, double* j) { distort_normalized(a, b, o, j); };
-    const auto accept = [&](double res, double det) {
-      return std::isfinite(x) && std::isfinite(y) && res <= tolerance && det > 0 &&
-             x * x + y * y <= max_radius_ * max_radius_;
-    };
-    double det = 0;
-    // A cheap start first: three of cv::undistortPoints' fixed-point steps, then Newton.
-    if (fixed_point_start(ux, uy, x, y)) {
-      const double res = detail::lens::newton(distort, target, 1e-3 * tolerance, x, y, det);
-      if (accept(res, det)) return true;
-    }
-    // The safe start: bisection on the radial part inside the monotone region.
-    const double rd = std::sqrt(ux * ux + uy * uy);
-    double r = 0;
-    if (rd > 0 && !detail::lens::invert_radial(Radial{&lens_}, rd, max_radius_, r, 1e-9)) return false;
-    x = rd > 0 ? ux * r / rd : 0.0;
-    y = rd > 0 ? uy * r / rd : 0.0;
-    const double res = detail::lens::newton(distort, target, 1e-3 * tolerance, x, y, det);
-    return accept(res, det);
-  }
+  bool undistort_normalized(double xd, double yd, double tolerance, double& x, double& y) const;
 
  private:
   template <typename>
@@ -198,7 +150,73 @@ class OpenCvCamera : public detail::LensCameraBase<OpenCvCamera<Scalar>, Scalar>
   double max_radius_ = 0;
 };
 
+template <typename Scalar>
+auto OpenCvCamera<Scalar>::undistort_normalized(double xd, double yd, double tolerance, double& x, double& y) const
+    -> bool {
+  // Untilt exactly (T is a homography), find a start, polish on the whole model by Newton.
+  double ux = xd, uy = yd;
+  if (lens_.tilted) {
+    if (!lens_.tilt_invertible) return false;
+    const double* inv = lens_.tilt_inverse;
+    const double w = inv[6] * xd + inv[7] * yd + inv[8];
+    if (!(std::abs(w) > 1e-300)) return false;
+    ux = (inv[0] * xd + inv[1] * yd + inv[2]) / w;
+    uy = (inv[3] * xd + inv[4] * yd + inv[5]) / w;
+  }
+  const double target[2] = {xd, yd};
+  const auto distort = [this](double a, double b, double* o, double* j) { distort_normalized(a, b, o, j); };
+  const auto accept = [&](double res, double det) {
+    return std::isfinite(x) && std::isfinite(y) && res <= tolerance && det > 0 &&
+           x * x + y * y <= max_radius_ * max_radius_;
+  };
+  double det = 0;
+  // A cheap start first: three of cv::undistortPoints' fixed-point steps, then Newton.
+  if (fixed_point_start(ux, uy, x, y)) {
+    const double res = detail::lens::newton(distort, target, 1e-3 * tolerance, x, y, det);
+    if (accept(res, det)) return true;
+  }
+  // The safe start: bisection on the radial part inside the monotone region.
+  const double rd = std::sqrt(ux * ux + uy * uy);
+  double r = 0;
+  if (rd > 0 && !detail::lens::invert_radial(Radial{&lens_}, rd, max_radius_, r, 1e-9)) return false;
+  x = rd > 0 ? ux * r / rd : 0.0;
+  y = rd > 0 ? uy * r / rd : 0.0;
+  const double res = detail::lens::newton(distort, target, 1e-3 * tolerance, x, y, det);
+  return accept(res, det);
+}
+
+template <typename Scalar>
+auto OpenCvCamera<Scalar>::validate() const -> Status {
+  if (Status s = this->pinhole_.validate(); !s)
+    return Status(ErrorCode::InvalidArgument, "OpenCvCamera: " + s.error().message);
+  if (count_ != 4 && count_ != 5 && count_ != 8 && count_ != 12 && count_ != 14)
+    return Status(ErrorCode::InvalidArgument,
+                  "OpenCvCamera: distortion coefficients must number 4, 5, 8, 12 or 14 (OpenCV's order k1 k2 p1 p2 "
+                  "[k3 [k4 k5 k6 [s1 s2 s3 s4 [taux tauy]]]]), got " +
+                      std::to_string(count_));
+  for (int i = 0; i < count_; ++i)
+    if (!std::isfinite(static_cast<double>(coefficients_[i])))
+      return Status(ErrorCode::InvalidArgument,
+                    "OpenCvCamera: distortion coefficient " + std::to_string(i) + " is not finite");
+  if (!(max_radius_ > 1e-3))
+    return Status(ErrorCode::InvalidArgument,
+                  "OpenCvCamera: the radial distortion folds over at the image centre (r = " +
+                      std::to_string(max_radius_) + "): not a lens model");
+  return Status::ok();
+}
+
 using OpenCvCameraF = OpenCvCamera<float>;
 using OpenCvCameraD = OpenCvCamera<double>;
+
+/// Compiled mode (CMake HEATPOSE_COMPILED=ON, which gives users HEATPOSE_COMPILED_LIBRARY=1):
+/// these instantiations, for S = float and double, are compiled once into heatpose_compiled
+/// (src/), and user translation units only declare them. EXTERN is `extern` or empty.
+#define HEATPOSE_INSTANTIATE_OPENCV_CAMERA(EXTERN, S)       \
+  EXTERN template Status OpenCvCamera<S>::validate() const; \
+  EXTERN template bool OpenCvCamera<S>::undistort_normalized(double, double, double, double&, double&) const;
+#if HEATPOSE_COMPILED_LIBRARY
+HEATPOSE_INSTANTIATE_OPENCV_CAMERA(extern, float)
+HEATPOSE_INSTANTIATE_OPENCV_CAMERA(extern, double)
+#endif
 
 }  // namespace heatpose

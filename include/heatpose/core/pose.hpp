@@ -57,15 +57,7 @@ struct Pose {
   /// non-finite entries, a last row other than (0 0 0 1), or a block that is not a rotation
   /// within `tolerance` (||R^T R - I||_max, and det > 0).
   static Expected<Pose> from_matrix(const Matrix4& m,
-                                    Scalar tolerance = Scalar(100) * ScalarTraits<Scalar>::sqrt_epsilon()) {
-    if (!m.allFinite()) return Error{ErrorCode::InvalidArgument, "Pose::from_matrix: non-finite entries"};
-    if (m(3, 0) != 0 || m(3, 1) != 0 || m(3, 2) != 0 || m(3, 3) != 1)
-      return Error{ErrorCode::InvalidArgument, "Pose::from_matrix: last row is not (0 0 0 1)"};
-    const Matrix3 r = m.template topLeftCorner<3, 3>();
-    if ((r.transpose() * r - Matrix3::Identity()).cwiseAbs().maxCoeff() > tolerance || r.determinant() <= 0)
-      return Error{ErrorCode::InvalidArgument, "Pose::from_matrix: top-left 3x3 block is not a rotation"};
-    return Pose(r, m.template topRightCorner<3, 1>());
-  }
+                                    Scalar tolerance = Scalar(100) * ScalarTraits<Scalar>::sqrt_epsilon());
 
   /// The 4x4 homogeneous matrix [R t; 0 0 0 1].
   Matrix4 matrix() const {
@@ -120,7 +112,28 @@ struct Pose {
   }
 };
 
+template <typename Scalar>
+auto Pose<Scalar>::from_matrix(const Matrix4& m, Scalar tolerance) -> Expected<Pose> {
+  if (!m.allFinite()) return Error{ErrorCode::InvalidArgument, "Pose::from_matrix: non-finite entries"};
+  if (m(3, 0) != 0 || m(3, 1) != 0 || m(3, 2) != 0 || m(3, 3) != 1)
+    return Error{ErrorCode::InvalidArgument, "Pose::from_matrix: last row is not (0 0 0 1)"};
+  const Matrix3 r = m.template topLeftCorner<3, 3>();
+  if ((r.transpose() * r - Matrix3::Identity()).cwiseAbs().maxCoeff() > tolerance || r.determinant() <= 0)
+    return Error{ErrorCode::InvalidArgument, "Pose::from_matrix: top-left 3x3 block is not a rotation"};
+  return Pose(r, m.template topRightCorner<3, 1>());
+}
+
 using PoseF = Pose<float>;
 using PoseD = Pose<double>;
+
+/// Compiled mode (CMake HEATPOSE_COMPILED=ON, which gives users HEATPOSE_COMPILED_LIBRARY=1):
+/// these instantiations, for S = float and double, are compiled once into heatpose_compiled
+/// (src/), and user translation units only declare them. EXTERN is `extern` or empty.
+#define HEATPOSE_INSTANTIATE_POSE(EXTERN, S) \
+  EXTERN template Expected<Pose<S>> Pose<S>::from_matrix(const Eigen::Matrix<S, 4, 4>&, S);
+#if HEATPOSE_COMPILED_LIBRARY
+HEATPOSE_INSTANTIATE_POSE(extern, float)
+HEATPOSE_INSTANTIATE_POSE(extern, double)
+#endif
 
 }  // namespace heatpose

@@ -150,4 +150,26 @@ Expected<std::vector<DecodedKeypoint<Scalar>>> decode_heatmaps_to_image(const He
   return decode_heatmaps_to_image(codec.grid(), heatmaps, crop, codec.decoding);
 }
 
+/// Compiled mode (CMake HEATPOSE_COMPILED=ON, which gives users HEATPOSE_COMPILED_LIBRARY=1):
+/// these instantiations, for S = float and double, are compiled once into heatpose_compiled
+/// (src/), and user translation units only declare them. EXTERN is `extern` or empty.
+#define HEATPOSE_INSTANTIATE_CODEC(EXTERN, S)                                                                   \
+  EXTERN template DecoderMismatch decoder_mismatch(const HeatmapCodec<S>&, Refinement) noexcept;                \
+  EXTERN template Expected<std::vector<RenderedKeypoint<S>>> render_heatmaps(                                   \
+      const HeatmapCodec<S>&, const Eigen::MatrixBase<Eigen::Matrix<S, 2, Eigen::Dynamic>>&,                    \
+      const TensorView<float, 3>&);                                                                             \
+  EXTERN template Expected<std::vector<RenderedKeypoint<S>>> render_heatmaps(                                   \
+      const HeatmapCodec<S>&, const Eigen::MatrixBase<Eigen::Matrix<S, 2, Eigen::Dynamic>>&,                    \
+      const TensorView<float, 4>&);                                                                             \
+  EXTERN template Expected<std::vector<DecodedKeypoint<S>>> decode_heatmaps(const HeatmapCodec<S>&,             \
+                                                                            const TensorView<const float, 3>&); \
+  EXTERN template Expected<std::vector<DecodedKeypoint<S>>> decode_heatmaps(const HeatmapCodec<S>&,             \
+                                                                            const TensorView<const float, 4>&); \
+  EXTERN template Expected<std::vector<DecodedKeypoint<S>>> decode_heatmaps_to_image(                           \
+      const HeatmapCodec<S>&, const TensorView<const float, 3>&, const CropTransform<S>&);
+#if HEATPOSE_COMPILED_LIBRARY
+HEATPOSE_INSTANTIATE_CODEC(extern, float)
+HEATPOSE_INSTANTIATE_CODEC(extern, double)
+#endif
+
 }  // namespace heatpose

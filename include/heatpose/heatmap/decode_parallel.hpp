@@ -40,4 +40,15 @@ Status decode_heatmaps(const HeatmapGrid<Scalar>& codec, const TensorView<T, 4>&
   return Status::ok();
 }
 
+/// Compiled mode (CMake HEATPOSE_COMPILED=ON, which gives users HEATPOSE_COMPILED_LIBRARY=1):
+/// these instantiations, for S = float and double, are compiled once into heatpose_compiled
+/// (src/), and user translation units only declare them. EXTERN is `extern` or empty.
+#define HEATPOSE_INSTANTIATE_DECODE_PARALLEL(EXTERN, S)                                            \
+  EXTERN template Status decode_heatmaps(const HeatmapGrid<S>&, const TensorView<const float, 4>&, \
+                                         const DecodeOptions<S>&, DecodedKeypoint<S>*, const ParallelOptions&);
+#if HEATPOSE_COMPILED_LIBRARY
+HEATPOSE_INSTANTIATE_DECODE_PARALLEL(extern, float)
+HEATPOSE_INSTANTIATE_DECODE_PARALLEL(extern, double)
+#endif
+
 }  // namespace heatpose

@@ -79,4 +79,19 @@ Expected<double> focal_heatmap_loss(const TensorView<P, Rank>& pred, const Tenso
   return loss;
 }
 
+/// Compiled mode (CMake HEATPOSE_COMPILED=ON, which gives users HEATPOSE_COMPILED_LIBRARY=1):
+/// float predictions against float targets, [K, H, W] and [N, K, H, W], compiled once into
+/// heatpose_compiled (src/); user translation units only declare them. EXTERN is `extern` or empty.
+#define HEATPOSE_INSTANTIATE_LOSS_RANK(EXTERN, R)                                                                     \
+  EXTERN template Expected<double> focal_heatmap_loss(const TensorView<const float, R>&, const TensorView<float, R>&, \
+                                                      double, double, double);                                        \
+  EXTERN template Expected<double> focal_heatmap_loss(const TensorView<const float, R>&,                              \
+                                                      const TensorView<const float, R>&, double, double, double);
+#define HEATPOSE_INSTANTIATE_LOSS(EXTERN)   \
+  HEATPOSE_INSTANTIATE_LOSS_RANK(EXTERN, 3) \
+  HEATPOSE_INSTANTIATE_LOSS_RANK(EXTERN, 4)
+#if HEATPOSE_COMPILED_LIBRARY
+HEATPOSE_INSTANTIATE_LOSS(extern)
+#endif
+
 }  // namespace heatpose

@@ -38,7 +38,9 @@ Expected<Mesh<Scalar>> read_mesh(const std::string& path, const MeshReadOptions&
                                                          const MeshReadOptions&);                      \
   EXTERN template Expected<Mesh<S>> read_obj(const std::string&, const MeshReadOptions&);              \
   EXTERN template Expected<Mesh<S>> read_obj_from_buffer(const char*, std::size_t, const std::string&, \
-                                                         const MeshReadOptions&);
+                                                         const MeshReadOptions&);                      \
+  EXTERN template Expected<std::string> write_ply_to_buffer(const Mesh<S>&, PlyFormat);                \
+  EXTERN template Status write_ply(const std::string&, const Mesh<S>&, PlyFormat);
 #if HEATPOSE_COMPILED_LIBRARY
 HEATPOSE_INSTANTIATE_MESH_IO(extern, float)
 HEATPOSE_INSTANTIATE_MESH_IO(extern, double)

@@ -62,4 +62,15 @@ Expected<Scalar> add_error(const Eigen::MatrixBase<Derived>& points, const Pose<
   return detail::add_error_unchecked(points, estimate, truth);
 }
 
+/// Compiled mode (CMake HEATPOSE_COMPILED=ON, which gives users HEATPOSE_COMPILED_LIBRARY=1):
+/// these instantiations, for S = float and double, are compiled once into heatpose_compiled
+/// (src/), and user translation units only declare them. EXTERN is `extern` or empty.
+#define HEATPOSE_INSTANTIATE_ADD(EXTERN, S)                                                                            \
+  EXTERN template Expected<S> add_error(const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, const Pose<S>&, \
+                                        const Pose<S>&);
+#if HEATPOSE_COMPILED_LIBRARY
+HEATPOSE_INSTANTIATE_ADD(extern, float)
+HEATPOSE_INSTANTIATE_ADD(extern, double)
+#endif
+
 }  // namespace heatpose

@@ -126,4 +126,15 @@ Expected<Scalar> adds_error(const Eigen::MatrixBase<Derived>& points, const Pose
   return detail::adds_error_with_tree(tree, estimate, truth);
 }
 
+/// Compiled mode (CMake HEATPOSE_COMPILED=ON, which gives users HEATPOSE_COMPILED_LIBRARY=1):
+/// these instantiations, for S = float and double, are compiled once into heatpose_compiled
+/// (src/), and user translation units only declare them. EXTERN is `extern` or empty.
+#define HEATPOSE_INSTANTIATE_ADDS(EXTERN, S)                                                            \
+  EXTERN template Expected<S> adds_error(const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, \
+                                         const Pose<S>&, const Pose<S>&);
+#if HEATPOSE_COMPILED_LIBRARY
+HEATPOSE_INSTANTIATE_ADDS(extern, float)
+HEATPOSE_INSTANTIATE_ADDS(extern, double)
+#endif
+
 }  // namespace heatpose

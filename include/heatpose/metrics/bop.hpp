@@ -31,6 +31,10 @@
 #include "heatpose/core/expected.hpp"
 #include "heatpose/core/pose.hpp"
 #include "heatpose/metrics/detail/validate.hpp"
+#if HEATPOSE_COMPILED_LIBRARY  // the lens models compiled mode instantiates the camera overloads for
+#include "heatpose/core/fisheye_camera.hpp"
+#include "heatpose/core/opencv_camera.hpp"
+#endif
 
 namespace heatpose {
 
@@ -246,5 +250,32 @@ std::vector<Scalar> bop_mspd_thresholds(Scalar image_width) {
   for (int k = 1; k <= 10; ++k) th.push_back(static_cast<Scalar>(5 * k) * image_width / Scalar(640));
   return th;
 }
+
+/// Compiled mode: see HEATPOSE_INSTANTIATE_BOP; the camera overloads, per camera model.
+#define HEATPOSE_INSTANTIATE_BOP_CAMERA(EXTERN, S, C)                                                   \
+  EXTERN template Expected<S> mspd_error(const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, \
+                                         const Pose<S>&, const Pose<S>&, const C<S>&, const std::vector<Pose<S>>&);
+/// Compiled mode (CMake HEATPOSE_COMPILED=ON, which gives users HEATPOSE_COMPILED_LIBRARY=1):
+/// these instantiations, for S = float and double, are compiled once into heatpose_compiled
+/// (src/), and user translation units only declare them. EXTERN is `extern` or empty.
+#define HEATPOSE_INSTANTIATE_BOP(EXTERN, S)                                                             \
+  EXTERN template Expected<std::vector<Pose<S>>> symmetry_transformations(                              \
+      const std::vector<Pose<S>>&, const std::vector<ContinuousSymmetry<S>>&, double);                  \
+  EXTERN template Expected<S> mssd_error(const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, \
+                                         const Pose<S>&, const Pose<S>&, const std::vector<Pose<S>>&);  \
+  EXTERN template S cou_box(const Box<S>&, const Box<S>&);                                              \
+  EXTERN template std::vector<S> bop_mssd_thresholds(S);                                                \
+  EXTERN template std::vector<S> bop_mspd_thresholds(S);                                                \
+  HEATPOSE_FOR_EACH_CAMERA(HEATPOSE_INSTANTIATE_BOP_CAMERA, EXTERN, S)
+/// Compiled mode: cou_mask on two Eigen::Array<bool> masks (not per Scalar).
+#define HEATPOSE_INSTANTIATE_COU_MASK(EXTERN)                                      \
+  EXTERN template Expected<double> cou_mask(                                       \
+      const Eigen::DenseBase<Eigen::Array<bool, Eigen::Dynamic, Eigen::Dynamic>>&, \
+      const Eigen::DenseBase<Eigen::Array<bool, Eigen::Dynamic, Eigen::Dynamic>>&);
+#if HEATPOSE_COMPILED_LIBRARY
+HEATPOSE_INSTANTIATE_COU_MASK(extern)
+HEATPOSE_INSTANTIATE_BOP(extern, float)
+HEATPOSE_INSTANTIATE_BOP(extern, double)
+#endif
 
 }  // namespace heatpose

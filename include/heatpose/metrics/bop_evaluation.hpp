@@ -36,6 +36,9 @@
 
 #include "heatpose/core/expected.hpp"
 #include "heatpose/metrics/vsd.hpp"
+#if HEATPOSE_COMPILED_LIBRARY  // the estimates compiled mode instantiates the selection for
+#include "heatpose/metrics/bop_results.hpp"
+#endif
 
 namespace heatpose {
 
@@ -322,5 +325,23 @@ inline int bop_test_image_width(const std::string& dataset) {
   if (dataset == "hope") return 1920;
   return 0;
 }
+
+/// Compiled mode (CMake HEATPOSE_COMPILED=ON, which gives users HEATPOSE_COMPILED_LIBRARY=1):
+/// these instantiations (a results file's estimates in float or double, the error records in a
+/// std::vector) are compiled once into heatpose_compiled (src/), and user translation units only
+/// declare them. EXTERN is `extern` or empty.
+#define HEATPOSE_INSTANTIATE_BOP_EVALUATION(EXTERN)                                                                    \
+  EXTERN template std::vector<std::pair<std::size_t, int>> bop_select_estimates(                                       \
+      const std::vector<BopTarget>&, const std::vector<BopEstimate<float>>&);                                          \
+  EXTERN template std::vector<std::pair<std::size_t, int>> bop_select_estimates(                                       \
+      const std::vector<BopTarget>&, const std::vector<BopEstimate<double>>&);                                         \
+  EXTERN template Expected<std::vector<int>> bop_assign(const std::vector<BopTarget>&, const BopGroundTruths&,         \
+                                                        const std::vector<BopErrorRecord>&, double, int, int, double); \
+  EXTERN template Expected<BopRecalls> bop_recalls(const std::vector<BopTarget>&, const BopGroundTruths&,              \
+                                                   const std::vector<BopErrorRecord>&, const std::vector<double>&,     \
+                                                   int, double);
+#if HEATPOSE_COMPILED_LIBRARY
+HEATPOSE_INSTANTIATE_BOP_EVALUATION(extern)
+#endif
 
 }  // namespace heatpose

@@ -171,4 +171,16 @@ std::string format_bop_results_csv(const std::vector<BopEstimate<Scalar>>& estim
   return out;
 }
 
+/// Compiled mode (CMake HEATPOSE_COMPILED=ON, which gives users HEATPOSE_COMPILED_LIBRARY=1):
+/// these instantiations, for S = float and double, are compiled once into heatpose_compiled
+/// (src/), and user translation units only declare them. EXTERN is `extern` or empty.
+#define HEATPOSE_INSTANTIATE_BOP_RESULTS(EXTERN, S)                                                                    \
+  EXTERN template Expected<std::vector<BopEstimate<S>>> parse_bop_results_csv(const std::string&, const std::string&); \
+  EXTERN template Expected<std::vector<BopEstimate<S>>> read_bop_results_csv(const std::string&);                      \
+  EXTERN template std::string format_bop_results_csv(const std::vector<BopEstimate<S>>&);
+#if HEATPOSE_COMPILED_LIBRARY
+HEATPOSE_INSTANTIATE_BOP_RESULTS(extern, float)
+HEATPOSE_INSTANTIATE_BOP_RESULTS(extern, double)
+#endif
+
 }  // namespace heatpose

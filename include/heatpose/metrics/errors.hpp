@@ -15,6 +15,10 @@
 #include "heatpose/core/expected.hpp"
 #include "heatpose/core/pose.hpp"
 #include "heatpose/metrics/detail/validate.hpp"
+#if HEATPOSE_COMPILED_LIBRARY  // the lens models compiled mode instantiates the camera overloads for
+#include "heatpose/core/fisheye_camera.hpp"
+#include "heatpose/core/opencv_camera.hpp"
+#endif
 
 namespace heatpose {
 
@@ -98,5 +102,23 @@ Expected<Scalar> projection_error_2d(const Eigen::MatrixBase<Derived>& points, c
   if (estimate_behind) return std::numeric_limits<Scalar>::infinity();
   return static_cast<Scalar>(sum / static_cast<double>(points.cols()));
 }
+
+/// Compiled mode: see HEATPOSE_INSTANTIATE_ERRORS; the camera overloads, per camera model.
+#define HEATPOSE_INSTANTIATE_ERRORS_CAMERA(EXTERN, S, C)                                                         \
+  EXTERN template Expected<S> projection_error_2d(const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, \
+                                                  const Pose<S>&, const Pose<S>&, const C<S>&);
+/// Compiled mode (CMake HEATPOSE_COMPILED=ON, which gives users HEATPOSE_COMPILED_LIBRARY=1):
+/// these instantiations, for S = float and double, are compiled once into heatpose_compiled
+/// (src/), and user translation units only declare them. EXTERN is `extern` or empty.
+#define HEATPOSE_INSTANTIATE_ERRORS(EXTERN, S)                                                        \
+  EXTERN template S rotation_error_deg(const Eigen::Matrix<S, 3, 3>&, const Eigen::Matrix<S, 3, 3>&); \
+  EXTERN template S rotation_error_deg(const Pose<S>&, const Pose<S>&);                               \
+  EXTERN template S translation_error(const Pose<S>&, const Pose<S>&);                                \
+  EXTERN template bool cm_degree_correct(const Pose<S>&, const Pose<S>&, const CmDegreeOptions<S>&);  \
+  HEATPOSE_FOR_EACH_CAMERA(HEATPOSE_INSTANTIATE_ERRORS_CAMERA, EXTERN, S)
+#if HEATPOSE_COMPILED_LIBRARY
+HEATPOSE_INSTANTIATE_ERRORS(extern, float)
+HEATPOSE_INSTANTIATE_ERRORS(extern, double)
+#endif
 
 }  // namespace heatpose

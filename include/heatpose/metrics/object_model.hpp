@@ -96,18 +96,10 @@ class ObjectModel {
   Scalar threshold(Scalar fraction = Scalar(0.1)) const { return fraction * diameter_; }
 
   /// ADD over the model points (metrics/add.hpp). Errors: non-finite poses.
-  Expected<Scalar> add(const Pose<Scalar>& estimate, const Pose<Scalar>& truth) const {
-    if (Status s = detail::validate_metric_poses(estimate, truth, "ObjectModel::add"); !s) return s.error();
-    return detail::add_error_unchecked(*points_, estimate, truth);
-  }
+  Expected<Scalar> add(const Pose<Scalar>& estimate, const Pose<Scalar>& truth) const;
 
   /// ADD-S with the stored grid and tree (metrics/adds.hpp): N exact nearest-neighbour queries.
-  Expected<Scalar> adds(const Pose<Scalar>& estimate, const Pose<Scalar>& truth) const {
-    if (Status s = detail::validate_metric_poses(estimate, truth, "ObjectModel::adds"); !s) return s.error();
-    if (Status s = detail::validate_adds_estimate(estimate, "ObjectModel::adds"); !s) return s.error();
-    if (grid_) return detail::adds_error_with_grid(*grid_, *points_, tree_.get(), estimate, truth);
-    return detail::adds_error_with_tree(*tree_, estimate, truth);
-  }
+  Expected<Scalar> adds(const Pose<Scalar>& estimate, const Pose<Scalar>& truth) const;
 
   /// ADD-S when the model is symmetric, else ADD ("ADD(-S)" of the LINEMOD tables).
   Expected<Scalar> add_or_adds(const Pose<Scalar>& estimate, const Pose<Scalar>& truth) const {
@@ -115,10 +107,7 @@ class ObjectModel {
   }
 
   /// MSSD with the stored symmetries (metrics/bop.hpp).
-  Expected<Scalar> mssd(const Pose<Scalar>& estimate, const Pose<Scalar>& truth) const {
-    if (Status s = detail::validate_metric_poses(estimate, truth, "ObjectModel::mssd"); !s) return s.error();
-    return detail::mssd_unchecked(*points_, estimate, truth, symmetries_);
-  }
+  Expected<Scalar> mssd(const Pose<Scalar>& estimate, const Pose<Scalar>& truth) const;
 
   /// MSPD with the stored symmetries (metrics/bop.hpp), in pixels.
   template <template <typename> class CameraT>
@@ -144,6 +133,26 @@ class ObjectModel {
   std::vector<Pose<Scalar>> symmetries_;
   int leaf_size_ = 32;
 };
+
+template <typename Scalar>
+auto ObjectModel<Scalar>::mssd(const Pose<Scalar>& estimate, const Pose<Scalar>& truth) const -> Expected<Scalar> {
+  if (Status s = detail::validate_metric_poses(estimate, truth, "ObjectModel::mssd"); !s) return s.error();
+  return detail::mssd_unchecked(*points_, estimate, truth, symmetries_);
+}
+
+template <typename Scalar>
+auto ObjectModel<Scalar>::adds(const Pose<Scalar>& estimate, const Pose<Scalar>& truth) const -> Expected<Scalar> {
+  if (Status s = detail::validate_metric_poses(estimate, truth, "ObjectModel::adds"); !s) return s.error();
+  if (Status s = detail::validate_adds_estimate(estimate, "ObjectModel::adds"); !s) return s.error();
+  if (grid_) return detail::adds_error_with_grid(*grid_, *points_, tree_.get(), estimate, truth);
+  return detail::adds_error_with_tree(*tree_, estimate, truth);
+}
+
+template <typename Scalar>
+auto ObjectModel<Scalar>::add(const Pose<Scalar>& estimate, const Pose<Scalar>& truth) const -> Expected<Scalar> {
+  if (Status s = detail::validate_metric_poses(estimate, truth, "ObjectModel::add"); !s) return s.error();
+  return detail::add_error_unchecked(*points_, estimate, truth);
+}
 
 /// Defined outside the class so that it is not implicitly inline: compiled mode's extern
 /// template then keeps its body out of user translation units.
@@ -177,8 +186,11 @@ using ObjectModelD = ObjectModel<double>;
 /// Compiled mode (CMake HEATPOSE_COMPILED=ON, which gives users HEATPOSE_COMPILED_LIBRARY=1):
 /// these instantiations, for S = float and double, are compiled once into heatpose_compiled
 /// (src/), and user translation units only declare them. EXTERN is `extern` or empty.
-#define HEATPOSE_INSTANTIATE_OBJECT_MODEL(EXTERN, S)               \
-  EXTERN template Expected<ObjectModel<S>> ObjectModel<S>::create( \
+#define HEATPOSE_INSTANTIATE_OBJECT_MODEL(EXTERN, S)                                      \
+  EXTERN template Expected<S> ObjectModel<S>::add(const Pose<S>&, const Pose<S>&) const;  \
+  EXTERN template Expected<S> ObjectModel<S>::adds(const Pose<S>&, const Pose<S>&) const; \
+  EXTERN template Expected<S> ObjectModel<S>::mssd(const Pose<S>&, const Pose<S>&) const; \
+  EXTERN template Expected<ObjectModel<S>> ObjectModel<S>::create(                        \
       const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, ObjectModelOptions<S>);
 #if HEATPOSE_COMPILED_LIBRARY
 HEATPOSE_INSTANTIATE_OBJECT_MODEL(extern, float)

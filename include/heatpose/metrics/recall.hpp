@@ -136,4 +136,18 @@ Expected<double> vocap_auc(const std::vector<Scalar>& errors, Scalar max_thresho
   return area / top;
 }
 
+/// Compiled mode (CMake HEATPOSE_COMPILED=ON, which gives users HEATPOSE_COMPILED_LIBRARY=1):
+/// these instantiations, for S = float and double, are compiled once into heatpose_compiled
+/// (src/), and user translation units only declare them. EXTERN is `extern` or empty.
+#define HEATPOSE_INSTANTIATE_RECALL(EXTERN, S)                                                                      \
+  EXTERN template Expected<double> accuracy(const std::vector<S>&, S);                                              \
+  EXTERN template Expected<std::vector<RecallPoint<S>>> recall_curve(const std::vector<S>&, const std::vector<S>&); \
+  EXTERN template std::vector<S> linear_thresholds(S, S, int);                                                      \
+  EXTERN template Expected<double> average_recall(const std::vector<S>&, const std::vector<S>&);                    \
+  EXTERN template Expected<double> vocap_auc(const std::vector<S>&, S);
+#if HEATPOSE_COMPILED_LIBRARY
+HEATPOSE_INSTANTIATE_RECALL(extern, float)
+HEATPOSE_INSTANTIATE_RECALL(extern, double)
+#endif
+
 }  // namespace heatpose

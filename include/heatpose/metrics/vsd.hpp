@@ -313,4 +313,24 @@ Expected<std::vector<double>> vsd_error(const TensorView<TT, 2>& depth_test, con
   return errors;
 }
 
+/// Compiled mode: see HEATPOSE_INSTANTIATE_VSD; per test-depth type (float, or uint16 in mm).
+#define HEATPOSE_INSTANTIATE_VSD_DEPTH(EXTERN, S, D)                                                       \
+  EXTERN template Status depth_to_distance(const TensorView<const D, 2>&, const PinholeCamera<S>&,         \
+                                           std::vector<double>&);                                          \
+  EXTERN template Expected<std::vector<double>> vsd_error(                                                 \
+      const TensorView<const D, 2>&, const TensorView<const float, 2>&, const TensorView<const float, 2>&, \
+      const PinholeCamera<S>&, double, const VsdOptions&);
+/// Compiled mode (CMake HEATPOSE_COMPILED=ON, which gives users HEATPOSE_COMPILED_LIBRARY=1):
+/// these instantiations, for S = float and double (pinhole cameras: the renders' model), are compiled once into heatpose_compiled
+/// (src/), and user translation units only declare them. EXTERN is `extern` or empty.
+#define HEATPOSE_INSTANTIATE_VSD(EXTERN, S)                                                  \
+  EXTERN template bool overlapping_sphere_projections(double, const Eigen::Matrix<S, 3, 1>&, \
+                                                      const Eigen::Matrix<S, 3, 1>&);        \
+  HEATPOSE_INSTANTIATE_VSD_DEPTH(EXTERN, S, float)                                           \
+  HEATPOSE_INSTANTIATE_VSD_DEPTH(EXTERN, S, std::uint16_t)
+#if HEATPOSE_COMPILED_LIBRARY
+HEATPOSE_INSTANTIATE_VSD(extern, float)
+HEATPOSE_INSTANTIATE_VSD(extern, double)
+#endif
+
 }  // namespace heatpose

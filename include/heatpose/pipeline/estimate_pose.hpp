@@ -34,6 +34,10 @@
 #include "heatpose/pipeline/gate.hpp"
 #include "heatpose/pipeline/keypoints.hpp"
 #include "heatpose/pipeline/pose_from_keypoints.hpp"
+#if HEATPOSE_COMPILED_LIBRARY  // the lens models compiled mode instantiates the camera overloads for
+#include "heatpose/core/fisheye_camera.hpp"
+#include "heatpose/core/opencv_camera.hpp"
+#endif
 
 namespace heatpose {
 
@@ -237,27 +241,29 @@ std::vector<PipelineResult<Scalar>> estimate_pose(const TensorView<T, 4>& heatma
   return results;
 }
 
-/// Compiled mode (CMake HEATPOSE_COMPILED=ON, which gives users HEATPOSE_COMPILED_LIBRARY=1):
-/// these instantiations, for S = float and double, are compiled once into heatpose_compiled
-/// (src/), and user translation units only declare them. EXTERN is `extern` or empty.
-#define HEATPOSE_INSTANTIATE_PIPELINE(EXTERN, S)                                                                 \
+/// Compiled mode: see HEATPOSE_INSTANTIATE_PIPELINE; the camera overloads, per camera model.
+#define HEATPOSE_INSTANTIATE_PIPELINE_CAMERA(EXTERN, S, C)                                                       \
   EXTERN template PipelineResult<S> estimate_pose(const TensorView<const float, 3>&, const CropTransform<S>&,    \
-                                                  const PinholeCamera<S>&,                                       \
+                                                  const C<S>&,                                                   \
                                                   const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, \
                                                   const PipelineOptions<S>&, PipelineWorkspace<S>&);             \
   EXTERN template PipelineResult<S> estimate_pose(                                                               \
-      const TensorView<const float, 3>&, const CropTransform<S>&, const PinholeCamera<S>&,                       \
+      const TensorView<const float, 3>&, const CropTransform<S>&, const C<S>&,                                   \
       const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, const PipelineOptions<S>&);                 \
   EXTERN template std::vector<PipelineResult<S>> estimate_pose(                                                  \
-      const TensorView<const float, 4>&, const std::vector<CropTransform<S>>&, const PinholeCamera<S>&,          \
+      const TensorView<const float, 4>&, const std::vector<CropTransform<S>>&, const C<S>&,                      \
       const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, const PipelineOptions<S>&);                 \
   EXTERN template KeypointPoseResult<S> pose_from_keypoints(                                                     \
-      const ImageKeypoints<S>&, const PinholeCamera<S>&,                                                         \
-      const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, const KeypointPoseOptions<S>&,              \
-      KeypointPoseWorkspace<S>&);                                                                                \
+      const ImageKeypoints<S>&, const C<S>&, const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&,      \
+      const KeypointPoseOptions<S>&, KeypointPoseWorkspace<S>&);                                                 \
   EXTERN template KeypointPoseResult<S> pose_from_keypoints(                                                     \
-      const ImageKeypoints<S>&, const PinholeCamera<S>&,                                                         \
-      const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, const KeypointPoseOptions<S>&);
+      const ImageKeypoints<S>&, const C<S>&, const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&,      \
+      const KeypointPoseOptions<S>&);
+/// Compiled mode (CMake HEATPOSE_COMPILED=ON, which gives users HEATPOSE_COMPILED_LIBRARY=1):
+/// these instantiations, for S = float and double, are compiled once into heatpose_compiled
+/// (src/), and user translation units only declare them. EXTERN is `extern` or empty.
+#define HEATPOSE_INSTANTIATE_PIPELINE(EXTERN, S) \
+  HEATPOSE_FOR_EACH_CAMERA(HEATPOSE_INSTANTIATE_PIPELINE_CAMERA, EXTERN, S)
 #if HEATPOSE_COMPILED_LIBRARY
 HEATPOSE_INSTANTIATE_PIPELINE(extern, float)
 HEATPOSE_INSTANTIATE_PIPELINE(extern, double)

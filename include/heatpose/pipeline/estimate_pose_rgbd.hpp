@@ -190,23 +190,24 @@ PipelineResult<Scalar> estimate_pose(const TensorView<T, 3>& heatmaps, const Cro
   return estimate_pose(heatmaps, crop, camera, keypoints_3d, depth, options, depth_options, workspace);
 }
 
-/// Compiled mode: see HEATPOSE_INSTANTIATE_PIPELINE (float depth maps and uint16 ones in mm).
-#define HEATPOSE_INSTANTIATE_PIPELINE_RGBD_DEPTH(EXTERN, S, D)                                      \
-  EXTERN template PipelineResult<S> estimate_pose(                                                  \
-      const TensorView<const float, 3>&, const CropTransform<S>&, const PinholeCamera<S>&,          \
-      const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, const TensorView<const D, 2>&, \
-      const PipelineOptions<S>&, const DepthOptions<S>&, RgbdWorkspace<S>&);                        \
-  EXTERN template PipelineResult<S> estimate_pose(                                                  \
-      const TensorView<const float, 3>&, const CropTransform<S>&, const PinholeCamera<S>&,          \
-      const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, const TensorView<const D, 2>&, \
-      const PipelineOptions<S>&, const DepthOptions<S>&);                                           \
-  EXTERN template KeypointPoseResult<S> pose_from_keypoints(                                        \
-      const ImageKeypoints<S>&, const PinholeCamera<S>&,                                            \
-      const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, const TensorView<const D, 2>&, \
-      const KeypointPoseOptions<S>&, const DepthOptions<S>&, RgbdWorkspace<S>&);
-#define HEATPOSE_INSTANTIATE_PIPELINE_RGBD(EXTERN, S)        \
-  HEATPOSE_INSTANTIATE_PIPELINE_RGBD_DEPTH(EXTERN, S, float) \
-  HEATPOSE_INSTANTIATE_PIPELINE_RGBD_DEPTH(EXTERN, S, std::uint16_t)
+/// Compiled mode: see HEATPOSE_INSTANTIATE_PIPELINE (float depth maps and uint16 ones in mm, each camera model).
+#define HEATPOSE_INSTANTIATE_PIPELINE_RGBD_DEPTH(EXTERN, S, C, D)                                           \
+  EXTERN template PipelineResult<S> estimate_pose(                                                          \
+      const TensorView<const float, 3>&, const CropTransform<S>&, const C<S>&,                              \
+      const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, const TensorView<const D, 2>&,         \
+      const PipelineOptions<S>&, const DepthOptions<S>&, RgbdWorkspace<S>&);                                \
+  EXTERN template PipelineResult<S> estimate_pose(                                                          \
+      const TensorView<const float, 3>&, const CropTransform<S>&, const C<S>&,                              \
+      const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, const TensorView<const D, 2>&,         \
+      const PipelineOptions<S>&, const DepthOptions<S>&);                                                   \
+  EXTERN template KeypointPoseResult<S> pose_from_keypoints(                                                \
+      const ImageKeypoints<S>&, const C<S>&, const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, \
+      const TensorView<const D, 2>&, const KeypointPoseOptions<S>&, const DepthOptions<S>&, RgbdWorkspace<S>&);
+#define HEATPOSE_INSTANTIATE_PIPELINE_RGBD_CAMERA(EXTERN, S, C) \
+  HEATPOSE_INSTANTIATE_PIPELINE_RGBD_DEPTH(EXTERN, S, C, float) \
+  HEATPOSE_INSTANTIATE_PIPELINE_RGBD_DEPTH(EXTERN, S, C, std::uint16_t)
+#define HEATPOSE_INSTANTIATE_PIPELINE_RGBD(EXTERN, S) \
+  HEATPOSE_FOR_EACH_CAMERA(HEATPOSE_INSTANTIATE_PIPELINE_RGBD_CAMERA, EXTERN, S)
 #if HEATPOSE_COMPILED_LIBRARY
 HEATPOSE_INSTANTIATE_PIPELINE_RGBD(extern, float)
 HEATPOSE_INSTANTIATE_PIPELINE_RGBD(extern, double)

@@ -57,6 +57,10 @@
 #include "heatpose/pipeline/keypoints.hpp"
 #include "heatpose/refine/covariance.hpp"
 #include "heatpose/robust/ransac.hpp"
+#if HEATPOSE_COMPILED_LIBRARY  // the lens models compiled mode instantiates the camera overloads for
+#include "heatpose/core/fisheye_camera.hpp"
+#include "heatpose/core/opencv_camera.hpp"
+#endif
 
 namespace heatpose {
 
@@ -171,19 +175,22 @@ struct GateReport {
   Scalar image_scale = 0;
   explicit operator bool() const { return rejection == GateFailure::None; }
   /// "pose rejected by the validity gate: <why> (<numbers>)", prefixed by `who`.
-  std::string message(const char* who, int num_inliers, int num_used) const {
-    return std::string(who) + ": pose rejected by the validity gate: " + to_string(rejection) + " (" +
-           std::to_string(num_inliers) + " inliers of " + std::to_string(num_used) + " usable keypoints, fraction " +
-           std::to_string(static_cast<double>(inlier_fraction)) + ", spread ratio " +
-           std::to_string(static_cast<double>(spread_ratio)) +
-           (mirror_ratio > 0 ? ", mirror cost ratio " + std::to_string(static_cast<double>(mirror_ratio))
-                             : std::string()) +
-           (image_scale > 0 ? ", rescaled fit " + std::to_string(static_cast<double>(scale_ratio)) + " at scale " +
-                                  std::to_string(static_cast<double>(image_scale))
-                            : std::string()) +
-           ")";
-  }
+  std::string message(const char* who, int num_inliers, int num_used) const;
 };
+
+template <typename Scalar>
+auto GateReport<Scalar>::message(const char* who, int num_inliers, int num_used) const -> std::string {
+  return std::string(who) + ": pose rejected by the validity gate: " + to_string(rejection) + " (" +
+         std::to_string(num_inliers) + " inliers of " + std::to_string(num_used) + " usable keypoints, fraction " +
+         std::to_string(static_cast<double>(inlier_fraction)) + ", spread ratio " +
+         std::to_string(static_cast<double>(spread_ratio)) +
+         (mirror_ratio > 0 ? ", mirror cost ratio " + std::to_string(static_cast<double>(mirror_ratio))
+                           : std::string()) +
+         (image_scale > 0 ? ", rescaled fit " + std::to_string(static_cast<double>(scale_ratio)) + " at scale " +
+                                std::to_string(static_cast<double>(image_scale))
+                          : std::string()) +
+         ")";
+}
 
 namespace detail {
 namespace gate {
@@ -332,5 +339,21 @@ GateReport<Scalar> gate_pose(const Pose<Scalar>& cam_T_obj, const Eigen::MatrixB
   report.rejection = why;
   return report;
 }
+
+/// Compiled mode: see HEATPOSE_INSTANTIATE_GATE; the camera overloads, per camera model.
+#define HEATPOSE_INSTANTIATE_GATE_CAMERA(EXTERN, S, C)                                                       \
+  EXTERN template GateReport<S> gate_pose(                                                                   \
+      const Pose<S>&, const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, const InlierMask&, int, \
+      const C<S>&, const PoseGateOptions<S>&, const PoseCovariance<S>*, const ImageKeypoints<S>*);
+/// Compiled mode (CMake HEATPOSE_COMPILED=ON, which gives users HEATPOSE_COMPILED_LIBRARY=1):
+/// these instantiations, for S = float and double, are compiled once into heatpose_compiled
+/// (src/), and user translation units only declare them. EXTERN is `extern` or empty.
+#define HEATPOSE_INSTANTIATE_GATE(EXTERN, S)                                       \
+  EXTERN template std::string GateReport<S>::message(const char*, int, int) const; \
+  HEATPOSE_FOR_EACH_CAMERA(HEATPOSE_INSTANTIATE_GATE_CAMERA, EXTERN, S)
+#if HEATPOSE_COMPILED_LIBRARY
+HEATPOSE_INSTANTIATE_GATE(extern, float)
+HEATPOSE_INSTANTIATE_GATE(extern, double)
+#endif
 
 }  // namespace heatpose

@@ -153,4 +153,17 @@ Status decode_image_keypoints(const HeatmapCodec<Scalar>& codec, const TensorVie
   return Status::ok();
 }
 
+/// Compiled mode (CMake HEATPOSE_COMPILED=ON, which gives users HEATPOSE_COMPILED_LIBRARY=1):
+/// these instantiations, for S = float and double, are compiled once into heatpose_compiled
+/// (src/), and user translation units only declare them. EXTERN is `extern` or empty.
+#define HEATPOSE_INSTANTIATE_KEYPOINTS(EXTERN, S)                                                                \
+  EXTERN template void to_image_keypoints(const DecodedKeypoint<S>*, Eigen::Index, S, ImageKeypoints<S>&);       \
+  EXTERN template Status decode_image_keypoints(const HeatmapCodec<S>&, const TensorView<const float, 3>&,       \
+                                                const CropTransform<S>&, S, S, std::vector<DecodedKeypoint<S>>&, \
+                                                ImageKeypoints<S>&);
+#if HEATPOSE_COMPILED_LIBRARY
+HEATPOSE_INSTANTIATE_KEYPOINTS(extern, float)
+HEATPOSE_INSTANTIATE_KEYPOINTS(extern, double)
+#endif
+
 }  // namespace heatpose

@@ -45,4 +45,20 @@ std::vector<PipelineResult<Scalar>> estimate_pose(const TensorView<T, 4>& heatma
   return results;
 }
 
+/// Compiled mode: see HEATPOSE_INSTANTIATE_PIPELINE_PARALLEL; the camera overloads, per camera model.
+#define HEATPOSE_INSTANTIATE_PIPELINE_PARALLEL_CAMERA(EXTERN, S, C)                             \
+  EXTERN template std::vector<PipelineResult<S>> estimate_pose(                                 \
+      const TensorView<const float, 4>&, const std::vector<CropTransform<S>>&, const C<S>&,     \
+      const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, const PipelineOptions<S>&, \
+      const ParallelOptions&);
+/// Compiled mode (CMake HEATPOSE_COMPILED=ON, which gives users HEATPOSE_COMPILED_LIBRARY=1):
+/// these instantiations, for S = float and double, are compiled once into heatpose_compiled
+/// (src/), and user translation units only declare them. EXTERN is `extern` or empty.
+#define HEATPOSE_INSTANTIATE_PIPELINE_PARALLEL(EXTERN, S) \
+  HEATPOSE_FOR_EACH_CAMERA(HEATPOSE_INSTANTIATE_PIPELINE_PARALLEL_CAMERA, EXTERN, S)
+#if HEATPOSE_COMPILED_LIBRARY
+HEATPOSE_INSTANTIATE_PIPELINE_PARALLEL(extern, float)
+HEATPOSE_INSTANTIATE_PIPELINE_PARALLEL(extern, double)
+#endif
+
 }  // namespace heatpose

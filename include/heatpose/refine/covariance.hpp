@@ -33,6 +33,10 @@
 #include "heatpose/core/pose.hpp"
 #include "heatpose/core/detail/linalg.hpp"
 #include "heatpose/refine/refine_pose.hpp"
+#if HEATPOSE_COMPILED_LIBRARY  // the lens models compiled mode instantiates the camera overloads for
+#include "heatpose/core/fisheye_camera.hpp"
+#include "heatpose/core/opencv_camera.hpp"
+#endif
 
 namespace heatpose {
 
@@ -221,5 +225,22 @@ Expected<PoseCovariance<Scalar>> pose_covariance(const Eigen::MatrixBase<D3>& po
     return s.error();
   return detail::pose_covariance_solve(points, ideal, camera.pinhole(), cam_T_obj, terms, jacobians.data());
 }
+
+/// Compiled mode: see HEATPOSE_INSTANTIATE_COVARIANCE; the camera overloads, per camera model.
+#define HEATPOSE_INSTANTIATE_COVARIANCE_CAMERA(EXTERN, S, C)                                      \
+  EXTERN template Expected<PoseCovariance<S>> pose_covariance(                                    \
+      const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&,                              \
+      const Eigen::MatrixBase<Eigen::Matrix<S, 2, Eigen::Dynamic>>&, const C<S>&, const Pose<S>&, \
+      const PointTerms<S>&);
+/// Compiled mode (CMake HEATPOSE_COMPILED=ON, which gives users HEATPOSE_COMPILED_LIBRARY=1):
+/// these instantiations, for S = float and double, are compiled once into heatpose_compiled
+/// (src/), and user translation units only declare them. EXTERN is `extern` or empty.
+#define HEATPOSE_INSTANTIATE_COVARIANCE(EXTERN, S)                      \
+  EXTERN template PoseStdDev<S> pose_std_dev(const PoseCovariance<S>&); \
+  HEATPOSE_FOR_EACH_CAMERA(HEATPOSE_INSTANTIATE_COVARIANCE_CAMERA, EXTERN, S)
+#if HEATPOSE_COMPILED_LIBRARY
+HEATPOSE_INSTANTIATE_COVARIANCE(extern, float)
+HEATPOSE_INSTANTIATE_COVARIANCE(extern, double)
+#endif
 
 }  // namespace heatpose

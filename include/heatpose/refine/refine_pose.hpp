@@ -27,6 +27,10 @@
 #include "heatpose/core/detail/correspondences.hpp"
 #include "heatpose/refine/lm.hpp"
 #include "heatpose/refine/robust_loss.hpp"
+#if HEATPOSE_COMPILED_LIBRARY  // the lens models compiled mode instantiates the camera overloads for
+#include "heatpose/core/fisheye_camera.hpp"
+#include "heatpose/core/opencv_camera.hpp"
+#endif
 
 namespace heatpose {
 
@@ -172,14 +176,16 @@ Expected<RefineResult<Scalar>> refine_pose(const Eigen::MatrixBase<D3>& points,
   return detail::refine::pose_solve(points, ideal, camera.pinhole(), initial, options, terms, jacobians.data());
 }
 
+/// Compiled mode: see HEATPOSE_INSTANTIATE_REFINE; the camera overloads, per camera model.
+#define HEATPOSE_INSTANTIATE_REFINE_CAMERA(EXTERN, S, C)                                                               \
+  EXTERN template Expected<RefineResult<S>> refine_pose(const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, \
+                                                        const Eigen::MatrixBase<Eigen::Matrix<S, 2, Eigen::Dynamic>>&, \
+                                                        const C<S>&, const Pose<S>&, const RefineOptions<S>&,          \
+                                                        const PointTerms<S>&);
 /// Compiled mode (CMake HEATPOSE_COMPILED=ON, which gives users HEATPOSE_COMPILED_LIBRARY=1):
 /// these instantiations, for S = float and double, are compiled once into heatpose_compiled
 /// (src/), and user translation units only declare them. EXTERN is `extern` or empty.
-#define HEATPOSE_INSTANTIATE_REFINE(EXTERN, S)                                                                         \
-  EXTERN template Expected<RefineResult<S>> refine_pose(const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, \
-                                                        const Eigen::MatrixBase<Eigen::Matrix<S, 2, Eigen::Dynamic>>&, \
-                                                        const PinholeCamera<S>&, const Pose<S>&,                       \
-                                                        const RefineOptions<S>&, const PointTerms<S>&);
+#define HEATPOSE_INSTANTIATE_REFINE(EXTERN, S) HEATPOSE_FOR_EACH_CAMERA(HEATPOSE_INSTANTIATE_REFINE_CAMERA, EXTERN, S)
 #if HEATPOSE_COMPILED_LIBRARY
 HEATPOSE_INSTANTIATE_REFINE(extern, float)
 HEATPOSE_INSTANTIATE_REFINE(extern, double)

@@ -30,6 +30,10 @@
 #include "heatpose/refine/refine_pose.hpp"
 #include "heatpose/robust/estimators/absolute_pose.hpp"
 #include "heatpose/robust/ransac.hpp"
+#if HEATPOSE_COMPILED_LIBRARY  // the lens models compiled mode instantiates the camera overloads for
+#include "heatpose/core/fisheye_camera.hpp"
+#include "heatpose/core/opencv_camera.hpp"
+#endif
 
 namespace heatpose {
 
@@ -211,14 +215,16 @@ PnpRansacResult<Scalar> solve_pnp_ransac(const Eigen::MatrixBase<D3>& points, co
   return detail::pnp_ransac_solve(points, ideal, camera.pinhole(), options, terms, jacobians.data());
 }
 
+/// Compiled mode: see HEATPOSE_INSTANTIATE_PNP_RANSAC; the camera overloads, per camera model.
+#define HEATPOSE_INSTANTIATE_PNP_RANSAC_CAMERA(EXTERN, S, C)                                                         \
+  EXTERN template PnpRansacResult<S> solve_pnp_ransac(const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, \
+                                                      const Eigen::MatrixBase<Eigen::Matrix<S, 2, Eigen::Dynamic>>&, \
+                                                      const C<S>&, const PnpRansacOptions<S>&, const PointTerms<S>&);
 /// Compiled mode (CMake HEATPOSE_COMPILED=ON, which gives users HEATPOSE_COMPILED_LIBRARY=1):
 /// these instantiations, for S = float and double, are compiled once into heatpose_compiled
 /// (src/), and user translation units only declare them. EXTERN is `extern` or empty.
-#define HEATPOSE_INSTANTIATE_PNP_RANSAC(EXTERN, S)                                                                   \
-  EXTERN template PnpRansacResult<S> solve_pnp_ransac(const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, \
-                                                      const Eigen::MatrixBase<Eigen::Matrix<S, 2, Eigen::Dynamic>>&, \
-                                                      const PinholeCamera<S>&, const PnpRansacOptions<S>&,           \
-                                                      const PointTerms<S>&);
+#define HEATPOSE_INSTANTIATE_PNP_RANSAC(EXTERN, S) \
+  HEATPOSE_FOR_EACH_CAMERA(HEATPOSE_INSTANTIATE_PNP_RANSAC_CAMERA, EXTERN, S)
 #if HEATPOSE_COMPILED_LIBRARY
 HEATPOSE_INSTANTIATE_PNP_RANSAC(extern, float)
 HEATPOSE_INSTANTIATE_PNP_RANSAC(extern, double)

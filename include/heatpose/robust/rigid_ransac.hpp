@@ -110,4 +110,16 @@ RigidRansacResult<Scalar> solve_rigid_ransac(const Eigen::MatrixBase<DS>& points
   return result;
 }
 
+/// Compiled mode (CMake HEATPOSE_COMPILED=ON, which gives users HEATPOSE_COMPILED_LIBRARY=1):
+/// these instantiations, for S = float and double, are compiled once into heatpose_compiled
+/// (src/), and user translation units only declare them. EXTERN is `extern` or empty.
+#define HEATPOSE_INSTANTIATE_RIGID_RANSAC(EXTERN, S)                 \
+  EXTERN template RigidRansacResult<S> solve_rigid_ransac(           \
+      const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, \
+      const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, const RigidRansacOptions<S>&, const S*);
+#if HEATPOSE_COMPILED_LIBRARY
+HEATPOSE_INSTANTIATE_RIGID_RANSAC(extern, float)
+HEATPOSE_INSTANTIATE_RIGID_RANSAC(extern, double)
+#endif
+
 }  // namespace heatpose

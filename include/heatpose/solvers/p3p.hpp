@@ -27,6 +27,10 @@
 #include "heatpose/core/camera.hpp"
 #include "heatpose/core/pose.hpp"
 #include "heatpose/solvers/detail/p3p.hpp"
+#if HEATPOSE_COMPILED_LIBRARY  // the lens models compiled mode instantiates the camera overloads for
+#include "heatpose/core/fisheye_camera.hpp"
+#include "heatpose/core/opencv_camera.hpp"
+#endif
 
 namespace heatpose {
 
@@ -110,5 +114,21 @@ P3pSolutions<Scalar> p3p(const Eigen::MatrixBase<D1>& points, const Eigen::Matri
   }
   return p3p_bearings<Scalar>(points, bearings);
 }
+
+/// Compiled mode: see HEATPOSE_INSTANTIATE_P3P; the camera overloads, per camera model.
+#define HEATPOSE_INSTANTIATE_P3P_CAMERA(EXTERN, S, C)                                   \
+  EXTERN template P3pSolutions<S> p3p(const Eigen::MatrixBase<Eigen::Matrix<S, 3, 3>>&, \
+                                      const Eigen::MatrixBase<Eigen::Matrix<S, 2, 3>>&, const C<S>&);
+/// Compiled mode (CMake HEATPOSE_COMPILED=ON, which gives users HEATPOSE_COMPILED_LIBRARY=1):
+/// these instantiations, for S = float and double and the three points as 3x3 / 2x3 matrices, are compiled once into heatpose_compiled
+/// (src/), and user translation units only declare them. EXTERN is `extern` or empty.
+#define HEATPOSE_INSTANTIATE_P3P(EXTERN, S)                                                       \
+  EXTERN template P3pSolutions<S> p3p_bearings(const Eigen::MatrixBase<Eigen::Matrix<S, 3, 3>>&,  \
+                                               const Eigen::MatrixBase<Eigen::Matrix<S, 3, 3>>&); \
+  HEATPOSE_FOR_EACH_CAMERA(HEATPOSE_INSTANTIATE_P3P_CAMERA, EXTERN, S)
+#if HEATPOSE_COMPILED_LIBRARY
+HEATPOSE_INSTANTIATE_P3P(extern, float)
+HEATPOSE_INSTANTIATE_P3P(extern, double)
+#endif
 
 }  // namespace heatpose

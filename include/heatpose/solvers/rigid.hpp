@@ -129,4 +129,22 @@ Expected<SimilarityTransform<typename DS::Scalar>> umeyama(
   return out;
 }
 
+/// Compiled mode (CMake HEATPOSE_COMPILED=ON, which gives users HEATPOSE_COMPILED_LIBRARY=1):
+/// these instantiations, for S = float and double, are compiled once into heatpose_compiled
+/// (src/), and user translation units only declare them. EXTERN is `extern` or empty.
+#define HEATPOSE_INSTANTIATE_RIGID(EXTERN, S)                                                              \
+  EXTERN template Expected<Pose<S>> kabsch(const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&,  \
+                                           const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&); \
+  EXTERN template Expected<Pose<S>> kabsch(const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&,  \
+                                           const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&,  \
+                                           const Eigen::MatrixBase<Eigen::Matrix<S, Eigen::Dynamic, 1>>&); \
+  EXTERN template Expected<SimilarityTransform<S>> umeyama(                                                \
+      const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&,                                       \
+      const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&, bool,                                 \
+      const Eigen::Matrix<S, Eigen::Dynamic, 1>*);
+#if HEATPOSE_COMPILED_LIBRARY
+HEATPOSE_INSTANTIATE_RIGID(extern, float)
+HEATPOSE_INSTANTIATE_RIGID(extern, double)
+#endif
+
 }  // namespace heatpose

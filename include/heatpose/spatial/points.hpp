@@ -197,4 +197,16 @@ typename Derived::Scalar point_diameter(const Eigen::MatrixBase<Derived>& points
   return std::sqrt(best2);
 }
 
+/// Compiled mode (CMake HEATPOSE_COMPILED=ON, which gives users HEATPOSE_COMPILED_LIBRARY=1):
+/// these instantiations, for S = float and double, are compiled once into heatpose_compiled
+/// (src/), and user translation units only declare them. EXTERN is `extern` or empty.
+#define HEATPOSE_INSTANTIATE_POINTS(EXTERN, S)                                                                    \
+  EXTERN template Eigen::Matrix<S, 3, 1> centroid(const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&); \
+  EXTERN template BoundingBox<S> bounding_box(const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&);     \
+  EXTERN template S point_diameter(const Eigen::MatrixBase<Eigen::Matrix<S, 3, Eigen::Dynamic>>&);
+#if HEATPOSE_COMPILED_LIBRARY
+HEATPOSE_INSTANTIATE_POINTS(extern, float)
+HEATPOSE_INSTANTIATE_POINTS(extern, double)
+#endif
+
 }  // namespace heatpose

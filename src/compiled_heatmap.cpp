@@ -1,0 +1,19 @@
+// heatpose compiled mode: decoding (serial and threaded), the target renderer, the codec's
+// free functions and the focal loss for float and double.
+#include <heatpose/heatmap/codec.hpp>
+#include <heatpose/heatmap/decode.hpp>
+#include <heatpose/heatmap/decode_parallel.hpp>
+#include <heatpose/heatmap/loss.hpp>
+#include <heatpose/heatmap/render.hpp>
+
+namespace heatpose {
+HEATPOSE_INSTANTIATE_DECODE(, float)
+HEATPOSE_INSTANTIATE_DECODE(, double)
+HEATPOSE_INSTANTIATE_DECODE_PARALLEL(, float)
+HEATPOSE_INSTANTIATE_DECODE_PARALLEL(, double)
+HEATPOSE_INSTANTIATE_RENDER(, float)
+HEATPOSE_INSTANTIATE_RENDER(, double)
+HEATPOSE_INSTANTIATE_CODEC(, float)
+HEATPOSE_INSTANTIATE_CODEC(, double)
+HEATPOSE_INSTANTIATE_LOSS()
+}  // namespace heatpose
