@@ -120,7 +120,7 @@ int main(int argc, char** argv) {
       const Eigen::Vector2d d = to_tile(kp.xy_hm);
       big.cross(d.x(), d.y(), 6, kColours[r]);
     }
-    char label[64];
+    char label[96];  // room for five ints of any value (GCC checks the worst case)
     std::snprintf(label, sizeof label, "keypoint %d, map px (%d..%d, %d..%d)", k, x0, x0 + 2 * kCrop, y0,
                   y0 + 2 * kCrop);
     big.text(4, 4, label, heatpose_examples::kWhite, 1);

@@ -1,9 +1,9 @@
 find_package(Catch2 REQUIRED)  # Debian's catch2 package: Catch2 v2, <catch2/catch.hpp>
 include(Catch)
 
-# Every tests/test_<area>.cpp is one Catch2 executable; its test cases are discovered into
-# ctest. Shared test helpers live in tests/support/. HEATPOSE_TESTS_HOSTILE_ONLY (the
-# asan-release preset) builds only the hostile-input tests and the fuzz replays.
+# Every tests/test_<area>.cpp holds one area's test cases; shared test helpers live in
+# tests/support/. HEATPOSE_TESTS_HOSTILE_ONLY (the asan-release preset) builds only the
+# hostile-input tests and the fuzz replays.
 if(HEATPOSE_TESTS_HOSTILE_ONLY)
   set(HEATPOSE_TEST_SOURCES "")
 else()
@@ -12,23 +12,80 @@ else()
   # (test_bop_dataset: heatpose-bop's dataset reader, tools/bop/) when they are found.
   list(FILTER HEATPOSE_TEST_SOURCES EXCLUDE REGEX "/test_(calibration|bop_dataset)\\.cpp$")
 endif()
-# HEATPOSE_TEST_QUICK_FLAGS: compile options for every test program but the ones whose run
-# time is the suite's (HEATPOSE_RUNTIME_HEAVY_TESTS, measured under ASan at -O0: together
-# 360 s of the 440 s the whole suite's tests take). The asan preset sets -O0: under ASan a
-# test object at -O0 compiles in about half the time of -O1 (test_core 32 s against 80 s)
-# and these programs' tests run in seconds either way.
+# The areas of one group share most of their instantiations (the pipeline, the solvers, the
+# metrics), so each group is one executable, tests_<group>, compiled as unity sources of
+# HEATPOSE_TEST_UNITY_<group> files each: GCC -O1 compiles test_pnp, test_ransac,
+# test_pipeline and test_pose_uncertainty as one source in 50 s against 87 s as four. Every
+# area keeps its own ctest names (test_pnp:<case>), discovered through Catch's filename tags:
+# `tests_pose -# "[#test_pnp]"` runs one area by hand. A file in no group is its own
+# executable, as test_alloc must be (it replaces the global operator new), and test_core is
+# (the longest compile alone).
+set(HEATPOSE_TEST_GROUPS geometry pose heatmap)
+set(HEATPOSE_TEST_GROUP_geometry test_sampling test_spatial test_metrics test_heatmap_decode)
+set(HEATPOSE_TEST_UNITY_geometry 2)
+set(HEATPOSE_TEST_GROUP_pose test_pnp test_ransac test_pipeline test_pose_uncertainty test_rigid test_camera_models
+                             test_parallel)
+set(HEATPOSE_TEST_UNITY_pose 4)
+set(HEATPOSE_TEST_GROUP_heatmap test_heatmap test_vsd test_synth test_synth_training test_mesh_io test_bop_evaluation)
+set(HEATPOSE_TEST_UNITY_heatmap 6)
+# HEATPOSE_TEST_QUICK_FLAGS: compile options for every test program but those holding the
+# areas whose run time is the suite's (HEATPOSE_RUNTIME_HEAVY_TESTS, measured under ASan at
+# -O0: together 360 s of the 440 s the whole suite's tests take). The asan preset sets -O0:
+# under ASan a test object at -O0 compiles in about half the time of -O1 (test_core 32 s
+# against 80 s) and these programs' tests run in seconds either way.
 set(HEATPOSE_TEST_QUICK_FLAGS "" CACHE STRING "Compile options for the test programs that run quickly (asan preset: -O0)")
 set(HEATPOSE_RUNTIME_HEAVY_TESTS test_sampling test_metrics test_spatial test_heatmap_decode)
+set(_grouped "")
+set(_programs "")
+foreach(group IN LISTS HEATPOSE_TEST_GROUPS)
+  list(APPEND _grouped ${HEATPOSE_TEST_GROUP_${group}})
+endforeach()
 foreach(source IN LISTS HEATPOSE_TEST_SOURCES)
   get_filename_component(name "${source}" NAME_WE)
-  heatpose_add_program(${name} "${source}")
-  if(HEATPOSE_TEST_QUICK_FLAGS AND NOT name IN_LIST HEATPOSE_RUNTIME_HEAVY_TESTS)
-    separate_arguments(_quick_flags UNIX_COMMAND "${HEATPOSE_TEST_QUICK_FLAGS}")
-    target_compile_options(${name} PRIVATE ${_quick_flags})
+  if(NOT name IN_LIST _grouped)
+    heatpose_add_program(${name} "${source}")
+    list(APPEND _programs ${name})
+    set(_areas_${name} ${name})
   endif()
-  target_include_directories(${name} PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
-  target_link_libraries(${name} PRIVATE Catch2::Catch2WithMain)
-  catch_discover_tests(${name} TEST_PREFIX "${name}:" PROPERTIES TIMEOUT 600)
+endforeach()
+foreach(group IN LISTS HEATPOSE_TEST_GROUPS)
+  set(_sources "")
+  set(_areas "")
+  foreach(name IN LISTS HEATPOSE_TEST_GROUP_${group})
+    if("${CMAKE_CURRENT_SOURCE_DIR}/${name}.cpp" IN_LIST HEATPOSE_TEST_SOURCES)
+      list(APPEND _sources "${CMAKE_CURRENT_SOURCE_DIR}/${name}.cpp")
+      list(APPEND _areas ${name})
+    elseif(NOT HEATPOSE_TESTS_HOSTILE_ONLY)
+      message(FATAL_ERROR "HEATPOSE_TEST_GROUP_${group} lists ${name}, which is not a tests/test_*.cpp file")
+    endif()
+  endforeach()
+  if(_sources)
+    heatpose_add_program(tests_${group} ${_sources})
+    set_target_properties(tests_${group} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE ${HEATPOSE_TEST_UNITY_${group}})
+    list(APPEND _programs tests_${group})
+    set(_areas_tests_${group} ${_areas})
+  endif()
+endforeach()
+foreach(program IN LISTS _programs)
+  set(_heavy OFF)
+  foreach(area IN LISTS _areas_${program})
+    if(area IN_LIST HEATPOSE_RUNTIME_HEAVY_TESTS)
+      set(_heavy ON)
+    endif()
+  endforeach()
+  if(HEATPOSE_TEST_QUICK_FLAGS AND NOT _heavy)
+    separate_arguments(_quick_flags UNIX_COMMAND "${HEATPOSE_TEST_QUICK_FLAGS}")
+    target_compile_options(${program} PRIVATE ${_quick_flags})
+  endif()
+  target_include_directories(${program} PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
+  target_link_libraries(${program} PRIVATE Catch2::Catch2WithMain)
+  if(program MATCHES "^tests_")
+    foreach(area IN LISTS _areas_${program})
+      catch_discover_tests(${program} TEST_SPEC "-#" "[#${area}]" TEST_PREFIX "${area}:" PROPERTIES TIMEOUT 600)
+    endforeach()
+  else()
+    catch_discover_tests(${program} TEST_PREFIX "${program}:" PROPERTIES TIMEOUT 600)
+  endif()
 endforeach()
 
 # Hostile input, one file per module (tests/hostile/<module>.cpp), in one executable: what a
