@@ -1,26 +1,27 @@
 #!/usr/bin/env bash
 # The whole check, as CI runs it: installs what it needs (Debian), then
 #  0. the C++ style: scripts/format.sh --check (clang-format, .clang-format);
-#  1. dev preset (without debug info): warnings as errors, asserts on, builds the tests, the
-#     examples and the header self-containment check (with and without exceptions), runs ctest;
+#  1. dev preset (without debug info): warnings as errors, asserts on, compiled mode
+#     (HEATPOSE_COMPILED=ON: the tests, examples and tools link heatpose_compiled, GCC's run
+#     of the suite), the header self-containment check (with and without exceptions), ctest;
 #  2. asan preset: the whole suite again under AddressSanitizer + UBSan, built with Clang: the
 #     tests then compile warning-free with both supported compilers, and Clang builds them in
 #     about 0.7x GCC's CPU time (892 s against 1290 s for this step's objects, at half the
 #     memory). The test programs that run quickly build at -O0 (half the compile time under
-#     ASan); the four whose tests take the suite's run time stay at -O1 (tests/CMakeLists.txt). Header-only: in compiled mode the library TUs cost more under ASan than the
-#     tests save (462 s vs 410 s); compiled mode is checked end to end by step 4;
+#     ASan); the four whose tests take the suite's run time stay at -O1 (tests/CMakeLists.txt). Header-only: in compiled mode the library TUs cost more under
+#     ASan than the tests save (462 s vs 410 s), and this is the suite's header-only run;
 #  2b. asan-release preset: the hostile-input tests (tests/hostile/) and the fuzz-corpus
 #     replays once more, as users ship them (-O2 -DNDEBUG, HEATPOSE_ASSERT off), under ASan +
 #     UBSan (Clang): every caller-violable precondition must be a checked error, not an assert;
 #  2c. the thread pool's and parallel batches' test under ThreadSanitizer (built in the
 #     background beside step 3's one-object consumer builds);
-#  3. installs to a staging prefix and builds tests/consumer against it with
+#  3. installs the header-only package to a staging prefix and builds tests/consumer against it with
 #     find_package(heatpose CONFIG REQUIRED) (with GCC and with Clang) and with pkg-config,
 #     then through add_subdirectory and FetchContent, each under -Wall -Wextra -Wpedantic
 #     -Werror;
-#  4. compiled mode (HEATPOSE_COMPILED=ON): builds heatpose_compiled, checks that it holds every
-#     public entry point (tests/check_compiled_mode.cmake), installs it, and builds the consumer
-#     against it through find_package and pkg-config;
+#  4. compiled mode: checks that step 1's heatpose_compiled holds every public entry point
+#     (tests/check_compiled_mode.cmake), installs step 1's build (library and tools), and
+#     builds the consumer against it through find_package and pkg-config;
 #  5. scripts/python.sh: the Python module, its pytest suite (the BOP scorer checked against
 #     step 1's heatpose-bop, build/dev/tools/heatpose-bop), its install into a staging prefix.
 set -euo pipefail
@@ -57,6 +58,9 @@ scripts/format.sh --check
 step "dev: build + ctest (the dev preset without debug info)"
 # Debug info changes no code and no test, and costs about 14% of each object's compile
 # time with GCC (test_pipeline 15.5 s at -O1 -g1, 13.4 s at -O1 -g0).
+# The preset builds in compiled mode: 8% less than header-only for this step (the tests'
+# common instantiations compiled once), and step 4 installs this build instead of building
+# the library again.
 cmake --preset dev -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g0 -DNDEBUG"
 cmake --build --preset dev
 ctest --preset dev
@@ -76,11 +80,12 @@ g++ -std=c++17 -O1 -g -fsanitize=thread -Werror -Wall -Wextra -Iinclude -Itests 
   tests/test_parallel.cpp -o build/tsan/test_parallel -pthread -lCatch2WithMain > build/tsan/build.log 2>&1 &
 tsan_build=$!
 
-step "install to a staging prefix"
+step "install the header-only package to a staging prefix"
 stage="$root/build/stage"
 rm -rf "$stage"
-cmake --install build/dev --prefix "$stage"
-"$stage/bin/heatpose-bop" --help > /dev/null  # the installed command (tools/)
+cmake -S . -B build/header-only -DHEATPOSE_BUILD_TESTS=OFF -DHEATPOSE_BUILD_EXAMPLES=OFF -DHEATPOSE_BUILD_TOOLS=OFF \
+  -DHEATPOSE_BUILD_BENCHMARKS=OFF > /dev/null
+cmake --install build/header-only --prefix "$stage"
 
 consumer_flags="-Wall -Wextra -Wpedantic -Werror"
 # The supported compilers (README "Supported compilers"): the same consumer with each, its
@@ -120,21 +125,16 @@ fi
 cat build/tsan/build.log
 TSAN_OPTIONS=halt_on_error=1 build/tsan/test_parallel
 
-step "compiled mode (HEATPOSE_COMPILED=ON): build, install, consumers via find_package and pkg-config"
+step "compiled mode: the dev build's heatpose_compiled covers every entry point; install, consumers via find_package and pkg-config"
 stage_compiled="$root/build/stage-compiled"
 rm -rf "$stage_compiled"
-# The library's float and double instantiations under our warnings (Eigen is a system include).
-cmake -S . -B build/compiled -DCMAKE_BUILD_TYPE=Release -DHEATPOSE_COMPILED=ON \
-  -DCMAKE_CXX_FLAGS="$consumer_flags -Wshadow -Wconversion -Wold-style-cast -Wundef" \
-  -DHEATPOSE_BUILD_TESTS=OFF -DHEATPOSE_BUILD_EXAMPLES=OFF -DHEATPOSE_BUILD_TOOLS=OFF -DHEATPOSE_BUILD_BENCHMARKS=OFF
-cmake --build build/compiled -j 2
 # Every public entry point has its instantiation in the library (tests/check_compiled_mode.cmake:
 # the whole-application TU calls each one, defines none of them in compiled mode, and links).
-# shellcheck disable=SC2046
-cmake -DROOT="$root" -DCXX=g++ -DLIBRARY="$root/build/compiled/libheatpose_compiled.a" \
-  -DFLAGS="$consumer_flags -Wshadow $(pkg-config --cflags eigen3)" -DWORK="$root/build/compiled/coverage" \
+cmake -DROOT="$root" -DCXX=g++ -DLIBRARY="$root/build/dev/libheatpose_compiled.a" \
+  -DFLAGS="$consumer_flags -Wshadow $(pkg-config --cflags eigen3)" -DWORK="$root/build/dev/compiled-coverage" \
   -P tests/check_compiled_mode.cmake
-cmake --install build/compiled --prefix "$stage_compiled"
+cmake --install build/dev --prefix "$stage_compiled"
+"$stage_compiled/bin/heatpose-bop" --help > /dev/null  # the installed command (tools/)
 cmake -S tests/consumer -B build/consumer-compiled -DCMAKE_PREFIX_PATH="$stage_compiled" \
   -DCMAKE_CXX_FLAGS="$consumer_flags" -DHEATPOSE_CONSUMER_MODE=package
 cmake --build build/consumer-compiled

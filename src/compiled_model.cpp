@@ -1,5 +1,8 @@
-// heatpose compiled mode: Pose::from_matrix, the lens models' undistortion, mesh I/O, surface sampling, FPS, curvature, CPS, the point-set
-// helpers and ObjectModel for float and double.
+// heatpose compiled mode, for float and double: the core types' checks (PinholeCamera::validate,
+// CropTransform::from_box, Pose::from_matrix, the lens models' validation and undistortion),
+// mesh I/O, surface sampling, FPS, curvature, CPS, the point-set helpers and ObjectModel.
+#include <heatpose/core/camera.hpp>
+#include <heatpose/core/crop.hpp>
 #include <heatpose/core/fisheye_camera.hpp>
 #include <heatpose/core/opencv_camera.hpp>
 #include <heatpose/core/pose.hpp>
@@ -12,6 +15,10 @@
 #include <heatpose/spatial/points.hpp>
 
 namespace heatpose {
+HEATPOSE_INSTANTIATE_CAMERA(, float)
+HEATPOSE_INSTANTIATE_CAMERA(, double)
+HEATPOSE_INSTANTIATE_CROP(, float)
+HEATPOSE_INSTANTIATE_CROP(, double)
 HEATPOSE_INSTANTIATE_POSE(, float)
 HEATPOSE_INSTANTIATE_POSE(, double)
 HEATPOSE_INSTANTIATE_OPENCV_CAMERA(, float)

@@ -49,14 +49,7 @@ struct PinholeCamera {
   }
 
   /// Success when all four values are finite and fx, fy > 0.
-  Status validate() const {
-    if (!(std::isfinite(fx) && std::isfinite(fy) && std::isfinite(cx) && std::isfinite(cy)))
-      return Status(ErrorCode::InvalidArgument, "PinholeCamera: non-finite intrinsics");
-    if (!(fx > 0 && fy > 0))
-      return Status(ErrorCode::InvalidArgument, "PinholeCamera: focal lengths must be positive (fx = " +
-                                                    std::to_string(fx) + ", fy = " + std::to_string(fy) + ")");
-    return Status::ok();
-  }
+  Status validate() const;
   bool is_valid() const { return static_cast<bool>(validate()); }
 
   /// Projects one camera-frame point. For z <= 0 the result is meaningless (not NaN-guarded
@@ -149,6 +142,16 @@ struct PinholeCamera {
   }
 };
 
+template <typename Scalar>
+auto PinholeCamera<Scalar>::validate() const -> Status {
+  if (!(std::isfinite(fx) && std::isfinite(fy) && std::isfinite(cx) && std::isfinite(cy)))
+    return Status(ErrorCode::InvalidArgument, "PinholeCamera: non-finite intrinsics");
+  if (!(fx > 0 && fy > 0))
+    return Status(ErrorCode::InvalidArgument, "PinholeCamera: focal lengths must be positive (fx = " +
+                                                  std::to_string(fx) + ", fy = " + std::to_string(fy) + ")");
+  return Status::ok();
+}
+
 namespace detail {
 /// Enables the overloads of the calls that take a camera for the lens models
 /// (OpenCvCamera, FisheyeCamera): `detail::EnableIfDistorted<CameraT<Scalar>> = 0`.
@@ -164,5 +167,14 @@ template <typename Scalar = double>
 inline PinholeCamera<Scalar> linemod_camera() {
   return PinholeCamera<Scalar>{Scalar(572.4114), Scalar(573.57043), Scalar(325.2611), Scalar(242.04899)};
 }
+
+/// Compiled mode (CMake HEATPOSE_COMPILED=ON, which gives users HEATPOSE_COMPILED_LIBRARY=1):
+/// these instantiations, for S = float and double, are compiled once into heatpose_compiled
+/// (src/), and user translation units only declare them. EXTERN is `extern` or empty.
+#define HEATPOSE_INSTANTIATE_CAMERA(EXTERN, S) EXTERN template Status PinholeCamera<S>::validate() const;
+#if HEATPOSE_COMPILED_LIBRARY
+HEATPOSE_INSTANTIATE_CAMERA(extern, float)
+HEATPOSE_INSTANTIATE_CAMERA(extern, double)
+#endif
 
 }  // namespace heatpose

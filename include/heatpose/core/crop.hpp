@@ -92,34 +92,7 @@ class CropTransform {
   /// The crop a detection box gives. Fails for a non-finite box, a box of zero or negative
   /// size, a non-positive padding or output size, or a box so large or small that the crop's
   /// scale or edges are not finite and positive.
-  static Expected<CropTransform> from_box(const Box<Scalar>& box, const CropOptions<Scalar>& options = {}) {
-    if (!(std::isfinite(box.x) && std::isfinite(box.y) && std::isfinite(box.w) && std::isfinite(box.h)))
-      return Error{ErrorCode::InvalidArgument, "CropTransform::from_box: non-finite box"};
-    if (!(box.w > 0 && box.h > 0))
-      return Error{ErrorCode::InvalidArgument, "CropTransform::from_box: box has zero or negative size"};
-    if (!(std::isfinite(options.padding) && options.padding > 0))
-      return Error{ErrorCode::InvalidArgument, "CropTransform::from_box: padding must be positive"};
-    if (options.output_width <= 0 || options.output_height <= 0)
-      return Error{ErrorCode::InvalidArgument, "CropTransform::from_box: output size must be positive"};
-    const Scalar shift = options.origin == BoxOrigin::PixelCorner ? Scalar(-0.5) : Scalar(0);
-    const Scalar cx = box.center_x() + shift;
-    const Scalar cy = box.center_y() + shift;
-    const Scalar out_w = static_cast<Scalar>(options.output_width);
-    const Scalar out_h = static_cast<Scalar>(options.output_height);
-    Scalar region_w = box.w;
-    Scalar region_h = box.h;
-    if (options.aspect == CropAspect::Keep) {
-      region_w = std::max(box.w, box.h * out_w / out_h);
-      region_h = region_w * out_h / out_w;
-    }
-    region_w *= options.padding;
-    region_h *= options.padding;
-    const Scalar left = cx - region_w / 2, top = cy - region_h / 2, sx = out_w / region_w, sy = out_h / region_h;
-    if (!(std::isfinite(left) && std::isfinite(top) && std::isfinite(sx) && std::isfinite(sy) && sx > 0 && sy > 0))
-      return Error{ErrorCode::InvalidArgument,
-                   "CropTransform::from_box: the box is too large or too small for a finite crop scale"};
-    return CropTransform(left, top, sx, sy, options.output_width, options.output_height);
-  }
+  static Expected<CropTransform> from_box(const Box<Scalar>& box, const CropOptions<Scalar>& options = {});
 
   Scalar left() const { return left_; }   ///< region's left edge, image px (continuous)
   Scalar top() const { return top_; }     ///< region's top edge, image px (continuous)
@@ -191,7 +164,48 @@ class CropTransform {
   int height_ = 1;
 };
 
+template <typename Scalar>
+auto CropTransform<Scalar>::from_box(const Box<Scalar>& box, const CropOptions<Scalar>& options)
+    -> Expected<CropTransform> {
+  if (!(std::isfinite(box.x) && std::isfinite(box.y) && std::isfinite(box.w) && std::isfinite(box.h)))
+    return Error{ErrorCode::InvalidArgument, "CropTransform::from_box: non-finite box"};
+  if (!(box.w > 0 && box.h > 0))
+    return Error{ErrorCode::InvalidArgument, "CropTransform::from_box: box has zero or negative size"};
+  if (!(std::isfinite(options.padding) && options.padding > 0))
+    return Error{ErrorCode::InvalidArgument, "CropTransform::from_box: padding must be positive"};
+  if (options.output_width <= 0 || options.output_height <= 0)
+    return Error{ErrorCode::InvalidArgument, "CropTransform::from_box: output size must be positive"};
+  const Scalar shift = options.origin == BoxOrigin::PixelCorner ? Scalar(-0.5) : Scalar(0);
+  const Scalar cx = box.center_x() + shift;
+  const Scalar cy = box.center_y() + shift;
+  const Scalar out_w = static_cast<Scalar>(options.output_width);
+  const Scalar out_h = static_cast<Scalar>(options.output_height);
+  Scalar region_w = box.w;
+  Scalar region_h = box.h;
+  if (options.aspect == CropAspect::Keep) {
+    region_w = std::max(box.w, box.h * out_w / out_h);
+    region_h = region_w * out_h / out_w;
+  }
+  region_w *= options.padding;
+  region_h *= options.padding;
+  const Scalar left = cx - region_w / 2, top = cy - region_h / 2, sx = out_w / region_w, sy = out_h / region_h;
+  if (!(std::isfinite(left) && std::isfinite(top) && std::isfinite(sx) && std::isfinite(sy) && sx > 0 && sy > 0))
+    return Error{ErrorCode::InvalidArgument,
+                 "CropTransform::from_box: the box is too large or too small for a finite crop scale"};
+  return CropTransform(left, top, sx, sy, options.output_width, options.output_height);
+}
+
 using CropTransformF = CropTransform<float>;
 using CropTransformD = CropTransform<double>;
+
+/// Compiled mode (CMake HEATPOSE_COMPILED=ON, which gives users HEATPOSE_COMPILED_LIBRARY=1):
+/// these instantiations, for S = float and double, are compiled once into heatpose_compiled
+/// (src/), and user translation units only declare them. EXTERN is `extern` or empty.
+#define HEATPOSE_INSTANTIATE_CROP(EXTERN, S) \
+  EXTERN template Expected<CropTransform<S>> CropTransform<S>::from_box(const Box<S>&, const CropOptions<S>&);
+#if HEATPOSE_COMPILED_LIBRARY
+HEATPOSE_INSTANTIATE_CROP(extern, float)
+HEATPOSE_INSTANTIATE_CROP(extern, double)
+#endif
 
 }  // namespace heatpose

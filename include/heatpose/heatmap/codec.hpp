@@ -48,10 +48,7 @@ struct HeatmapCodec : HeatmapGrid<Scalar> {
   DecodeOptions<Scalar> decoding;  ///< how decode() reads maps (the refinement matched to `target`, checks)
 
   /// The grid's checks, then the decoding options' ("HeatmapCodec.decoding: ...").
-  Status validate() const {
-    if (Status s = HeatmapGrid<Scalar>::validate(); !s) return s;
-    return decoding.validate("HeatmapCodec.decoding");
-  }
+  Status validate() const;
 
   /// The grid part (what render.hpp / decode.hpp read).
   const HeatmapGrid<Scalar>& grid() const { return *this; }
@@ -82,6 +79,12 @@ struct HeatmapCodec : HeatmapGrid<Scalar> {
     return decode_heatmaps_to_image(grid(), heatmaps, crop, decoding, out);
   }
 };
+
+template <typename Scalar>
+auto HeatmapCodec<Scalar>::validate() const -> Status {
+  if (Status s = HeatmapGrid<Scalar>::validate(); !s) return s;
+  return decoding.validate("HeatmapCodec.decoding");
+}
 using HeatmapCodecF = HeatmapCodec<float>;
 using HeatmapCodecD = HeatmapCodec<double>;
 
@@ -154,6 +157,7 @@ Expected<std::vector<DecodedKeypoint<Scalar>>> decode_heatmaps_to_image(const He
 /// these instantiations, for S = float and double, are compiled once into heatpose_compiled
 /// (src/), and user translation units only declare them. EXTERN is `extern` or empty.
 #define HEATPOSE_INSTANTIATE_CODEC(EXTERN, S)                                                                   \
+  EXTERN template Status HeatmapCodec<S>::validate() const;                                                     \
   EXTERN template DecoderMismatch decoder_mismatch(const HeatmapCodec<S>&, Refinement) noexcept;                \
   EXTERN template Expected<std::vector<RenderedKeypoint<S>>> render_heatmaps(                                   \
       const HeatmapCodec<S>&, const Eigen::MatrixBase<Eigen::Matrix<S, 2, Eigen::Dynamic>>&,                    \

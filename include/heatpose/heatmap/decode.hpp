@@ -164,24 +164,27 @@ struct DecodeOptions {
   Scalar min_variance = Scalar(1) / Scalar(12);
 
   /// InvalidArgument naming the field, prefixed by `who`.
-  Status validate(const char* who) const {
-    const auto name = [who] { return std::string(who); };
-    if (static_cast<int>(refinement) < 0 || static_cast<int>(refinement) > static_cast<int>(Refinement::GaussianFit))
-      return Status(ErrorCode::InvalidArgument,
-                    name() + ": refinement " + std::to_string(static_cast<int>(refinement)) + " is not a Refinement");
-    if (!(std::isfinite(dark_truncation) && dark_truncation > 0))
-      return Status(ErrorCode::InvalidArgument, name() + ": dark_truncation must be finite and > 0");
-    if (!(dark_sigma <= 0 || std::isfinite(dark_sigma)))
-      return Status(ErrorCode::InvalidArgument, name() + ": dark_sigma must be finite");
-    if (!(std::isfinite(min_variance) && min_variance > 0))
-      return Status(ErrorCode::InvalidArgument, name() + ": min_variance must be finite and > 0");
-    if (std::isnan(min_score)) return Status(ErrorCode::InvalidArgument, name() + ": min_score must not be NaN");
-    if (!(negative_tolerance >= 0))
-      return Status(ErrorCode::InvalidArgument,
-                    name() + ": negative_tolerance (a fraction of the peak) must be >= 0 (infinity: no limit)");
-    return Status::ok();
-  }
+  Status validate(const char* who) const;
 };
+
+template <typename Scalar>
+auto DecodeOptions<Scalar>::validate(const char* who) const -> Status {
+  const auto name = [who] { return std::string(who); };
+  if (static_cast<int>(refinement) < 0 || static_cast<int>(refinement) > static_cast<int>(Refinement::GaussianFit))
+    return Status(ErrorCode::InvalidArgument,
+                  name() + ": refinement " + std::to_string(static_cast<int>(refinement)) + " is not a Refinement");
+  if (!(std::isfinite(dark_truncation) && dark_truncation > 0))
+    return Status(ErrorCode::InvalidArgument, name() + ": dark_truncation must be finite and > 0");
+  if (!(dark_sigma <= 0 || std::isfinite(dark_sigma)))
+    return Status(ErrorCode::InvalidArgument, name() + ": dark_sigma must be finite");
+  if (!(std::isfinite(min_variance) && min_variance > 0))
+    return Status(ErrorCode::InvalidArgument, name() + ": min_variance must be finite and > 0");
+  if (std::isnan(min_score)) return Status(ErrorCode::InvalidArgument, name() + ": min_score must not be NaN");
+  if (!(negative_tolerance >= 0))
+    return Status(ErrorCode::InvalidArgument,
+                  name() + ": negative_tolerance (a fraction of the peak) must be >= 0 (infinity: no limit)");
+  return Status::ok();
+}
 using DecodeOptionsF = DecodeOptions<float>;
 using DecodeOptionsD = DecodeOptions<double>;
 
@@ -769,6 +772,7 @@ Expected<std::vector<DecodedKeypoint<Scalar>>> decode_heatmaps_to_image(const He
 /// these instantiations, for S = float and double, are compiled once into heatpose_compiled
 /// (src/), and user translation units only declare them. EXTERN is `extern` or empty.
 #define HEATPOSE_INSTANTIATE_DECODE(EXTERN, S)                                                              \
+  EXTERN template Status DecodeOptions<S>::validate(const char*) const;                                     \
   EXTERN template Status decode_heatmaps(const HeatmapGrid<S>&, const TensorView<const float, 3>&,          \
                                          const DecodeOptions<S>&, DecodedKeypoint<S>*);                     \
   EXTERN template Status decode_heatmaps(const HeatmapGrid<S>&, const TensorView<const float, 4>&,          \

@@ -58,34 +58,11 @@ struct HeatmapGrid {
 
   /// Success when the sizes are >= 3 (a 3x3 stencil must fit) and, for Corner alignment,
   /// the input is >= 2 px; sigma and truncation finite and > 0.
-  Status validate() const {
-    if (input_width < 1 || input_height < 1)
-      return Status(ErrorCode::InvalidArgument, "HeatmapCodec: input size must be positive, got " +
-                                                    std::to_string(input_width) + "x" + std::to_string(input_height));
-    if (heatmap_width < 3 || heatmap_height < 3)
-      return Status(ErrorCode::InvalidArgument, "HeatmapCodec: heatmap must be at least 3x3, got " +
-                                                    std::to_string(heatmap_width) + "x" +
-                                                    std::to_string(heatmap_height));
-    if (alignment == Alignment::Corner && (input_width < 2 || input_height < 2))
-      return Status(ErrorCode::InvalidArgument, "HeatmapCodec: corner alignment needs an input of at least 2x2");
-    if (!(std::isfinite(sigma) && sigma > 0))
-      return Status(ErrorCode::InvalidArgument, "HeatmapCodec: sigma must be finite and > 0");
-    if (!(std::isfinite(truncation) && truncation > 0))
-      return Status(ErrorCode::InvalidArgument, "HeatmapCodec: truncation must be finite and > 0");
-    return Status::ok();
-  }
+  Status validate() const;
 
   /// validate(), then maps of `height` x `width` must be this grid's heatmap: InvalidArgument
   /// "<who>: <what> are HxW but the codec expects hxw" otherwise.
-  Status check_maps(std::ptrdiff_t height, std::ptrdiff_t width, const char* who, const char* what) const {
-    if (Status status = validate(); !status) return status;
-    if (height != heatmap_height || width != heatmap_width)
-      return Status(ErrorCode::InvalidArgument, std::string(who) + ": " + what + " are " + std::to_string(height) +
-                                                    "x" + std::to_string(width) + " but the codec expects " +
-                                                    std::to_string(heatmap_height) + "x" +
-                                                    std::to_string(heatmap_width));
-    return Status::ok();
-  }
+  Status check_maps(std::ptrdiff_t height, std::ptrdiff_t width, const char* who, const char* what) const;
 
   /// Crop px per heatmap px along x and y (the stride s of the formulas).
   Vector2 scale() const {
@@ -122,7 +99,46 @@ struct HeatmapGrid {
   }
 };
 
+template <typename Scalar>
+auto HeatmapGrid<Scalar>::check_maps(std::ptrdiff_t height, std::ptrdiff_t width, const char* who,
+                                     const char* what) const -> Status {
+  if (Status status = validate(); !status) return status;
+  if (height != heatmap_height || width != heatmap_width)
+    return Status(ErrorCode::InvalidArgument, std::string(who) + ": " + what + " are " + std::to_string(height) + "x" +
+                                                  std::to_string(width) + " but the codec expects " +
+                                                  std::to_string(heatmap_height) + "x" + std::to_string(heatmap_width));
+  return Status::ok();
+}
+
+template <typename Scalar>
+auto HeatmapGrid<Scalar>::validate() const -> Status {
+  if (input_width < 1 || input_height < 1)
+    return Status(ErrorCode::InvalidArgument, "HeatmapCodec: input size must be positive, got " +
+                                                  std::to_string(input_width) + "x" + std::to_string(input_height));
+  if (heatmap_width < 3 || heatmap_height < 3)
+    return Status(ErrorCode::InvalidArgument, "HeatmapCodec: heatmap must be at least 3x3, got " +
+                                                  std::to_string(heatmap_width) + "x" + std::to_string(heatmap_height));
+  if (alignment == Alignment::Corner && (input_width < 2 || input_height < 2))
+    return Status(ErrorCode::InvalidArgument, "HeatmapCodec: corner alignment needs an input of at least 2x2");
+  if (!(std::isfinite(sigma) && sigma > 0))
+    return Status(ErrorCode::InvalidArgument, "HeatmapCodec: sigma must be finite and > 0");
+  if (!(std::isfinite(truncation) && truncation > 0))
+    return Status(ErrorCode::InvalidArgument, "HeatmapCodec: truncation must be finite and > 0");
+  return Status::ok();
+}
+
 using HeatmapGridF = HeatmapGrid<float>;
 using HeatmapGridD = HeatmapGrid<double>;
+
+/// Compiled mode (CMake HEATPOSE_COMPILED=ON, which gives users HEATPOSE_COMPILED_LIBRARY=1):
+/// these instantiations, for S = float and double, are compiled once into heatpose_compiled
+/// (src/), and user translation units only declare them. EXTERN is `extern` or empty.
+#define HEATPOSE_INSTANTIATE_GRID(EXTERN, S)               \
+  EXTERN template Status HeatmapGrid<S>::validate() const; \
+  EXTERN template Status HeatmapGrid<S>::check_maps(std::ptrdiff_t, std::ptrdiff_t, const char*, const char*) const;
+#if HEATPOSE_COMPILED_LIBRARY
+HEATPOSE_INSTANTIATE_GRID(extern, float)
+HEATPOSE_INSTANTIATE_GRID(extern, double)
+#endif
 
 }  // namespace heatpose
