@@ -8,8 +8,9 @@
 #     tests then compile warning-free with both supported compilers, and Clang builds them in
 #     about 0.7x GCC's CPU time (892 s against 1290 s for this step's objects, at half the
 #     memory). The test programs that run quickly build at -O0 (half the compile time under
-#     ASan); the four whose tests take the suite's run time stay at -O1 (tests/CMakeLists.txt). Header-only: in compiled mode the library TUs cost more under
-#     ASan than the tests save (462 s vs 410 s), and this is the suite's header-only run;
+#     ASan); the four whose tests take the suite's run time stay at -O1 (tests/CMakeLists.txt).
+#     Header-only: in compiled mode the library TUs cost more under ASan than the tests save
+#     (462 s vs 410 s), and this is the suite's header-only run;
 #  2b. asan-release preset: the hostile-input tests (tests/hostile/) and the fuzz-corpus
 #     replays once more, as users ship them (-O2 -DNDEBUG, HEATPOSE_ASSERT off), under ASan +
 #     UBSan (Clang): every caller-violable precondition must be a checked error, not an assert;

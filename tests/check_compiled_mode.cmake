@@ -19,6 +19,16 @@ endforeach()
 cmake_policy(SET CMP0007 NEW)  # list(FILTER) keeps empty elements out of the way
 separate_arguments(flags UNIX_COMMAND "${FLAGS}")
 
+# One list element per line of `text`: CMake lists split at ';' and treat brackets specially,
+# so those become ',' and parentheses first (no pattern below looks for them).
+function(split_lines text out)
+  string(REPLACE ";" "," text "${text}")
+  string(REPLACE "[" "(" text "${text}")
+  string(REPLACE "]" ")" text "${text}")
+  string(REPLACE "\n" ";" text "${text}")
+  set(${out} "${text}" PARENT_SCOPE)
+endfunction()
+
 # Generic over the caller's types, so no instantiation can be prebuilt for them:
 set(exempt
   view_from_dlpack  # needs dlpack.h's DLTensor (an optional dependency)
@@ -36,11 +46,7 @@ set(functions "")
 set(members "")
 foreach(header IN LISTS headers)
   file(READ "${header}" text)
-  # One list element per line: CMake lists split at ';' and treat brackets specially.
-  string(REPLACE ";" "," text "${text}")
-  string(REPLACE "[" "(" text "${text}")
-  string(REPLACE "]" ")" text "${text}")
-  string(REPLACE "\n" ";" lines "${text}")
+  split_lines("${text}" lines)
   set(depth 0)
   set(in_heatpose 0)
   set(pending 0)
@@ -108,10 +114,7 @@ execute_process(COMMAND nm -C --defined-only "${WORK}/whole_application.o" OUTPU
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "check_compiled_mode.cmake: nm failed on whole_application.o")
 endif()
-string(REPLACE ";" "," symbols "${symbols}")
-string(REPLACE "[" "(" symbols "${symbols}")
-string(REPLACE "]" ")" symbols "${symbols}")
-string(REPLACE "\n" ";" symbols "${symbols}")
+split_lines("${symbols}" symbols)
 list(FILTER symbols INCLUDE REGEX "^[0-9a-f]+ [TW] .*heatpose::")
 set(compiled_here "")
 foreach(name IN LISTS functions)

@@ -24,14 +24,6 @@
 #define HEATPOSE_COMPILED_LIBRARY 0
 #endif
 
-/// Compiled mode's camera list: M(EXTERN, S, CameraT) for the pinhole and the two lens models
-/// (core/opencv_camera.hpp, core/fisheye_camera.hpp), the camera types each entry point that
-/// takes a camera is compiled for.
-#define HEATPOSE_FOR_EACH_CAMERA(M, EXTERN, S) \
-  M(EXTERN, S, PinholeCamera)                  \
-  M(EXTERN, S, OpenCvCamera)                   \
-  M(EXTERN, S, FisheyeCamera)
-
 #ifndef HEATPOSE_ENABLE_ASSERTS
 #ifdef NDEBUG
 #define HEATPOSE_ENABLE_ASSERTS 0

@@ -27,14 +27,11 @@
 #include <Eigen/Geometry>
 
 #include "heatpose/core/camera.hpp"
+#include "heatpose/core/camera_list.hpp"
 #include "heatpose/core/crop.hpp"
 #include "heatpose/core/expected.hpp"
 #include "heatpose/core/pose.hpp"
 #include "heatpose/metrics/detail/validate.hpp"
-#if HEATPOSE_COMPILED_LIBRARY  // the lens models compiled mode instantiates the camera overloads for
-#include "heatpose/core/fisheye_camera.hpp"
-#include "heatpose/core/opencv_camera.hpp"
-#endif
 
 namespace heatpose {
 

@@ -27,6 +27,7 @@
 
 #include "heatpose/config.hpp"
 #include "heatpose/core/camera.hpp"
+#include "heatpose/core/camera_list.hpp"
 #include "heatpose/core/crop.hpp"
 #include "heatpose/core/expected.hpp"
 #include "heatpose/core/tensor_view.hpp"
@@ -34,10 +35,6 @@
 #include "heatpose/pipeline/gate.hpp"
 #include "heatpose/pipeline/keypoints.hpp"
 #include "heatpose/pipeline/pose_from_keypoints.hpp"
-#if HEATPOSE_COMPILED_LIBRARY  // the lens models compiled mode instantiates the camera overloads for
-#include "heatpose/core/fisheye_camera.hpp"
-#include "heatpose/core/opencv_camera.hpp"
-#endif
 
 namespace heatpose {
 

@@ -22,6 +22,7 @@
 #include <Eigen/Core>
 
 #include "heatpose/config.hpp"
+#include "heatpose/core/camera_list.hpp"
 #include "heatpose/core/tensor_view.hpp"
 #include "heatpose/pipeline/detail/rgbd.hpp"
 #include "heatpose/pipeline/estimate_pose.hpp"

@@ -51,16 +51,13 @@
 #include <Eigen/Core>
 
 #include "heatpose/core/camera.hpp"
+#include "heatpose/core/camera_list.hpp"
 #include "heatpose/core/expected.hpp"
 #include "heatpose/core/pose.hpp"
 #include "heatpose/pipeline/detail/gate_checks.hpp"
 #include "heatpose/pipeline/keypoints.hpp"
 #include "heatpose/refine/covariance.hpp"
 #include "heatpose/robust/ransac.hpp"
-#if HEATPOSE_COMPILED_LIBRARY  // the lens models compiled mode instantiates the camera overloads for
-#include "heatpose/core/fisheye_camera.hpp"
-#include "heatpose/core/opencv_camera.hpp"
-#endif
 
 namespace heatpose {
 

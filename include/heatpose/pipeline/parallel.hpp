@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "heatpose/core/camera_list.hpp"
 #include "heatpose/core/detail/parallel.hpp"
 #include "heatpose/core/thread_pool.hpp"
 #include "heatpose/heatmap/decode_parallel.hpp"

@@ -22,15 +22,12 @@
 
 #include "heatpose/config.hpp"
 #include "heatpose/core/camera.hpp"
+#include "heatpose/core/camera_list.hpp"
+#include "heatpose/core/detail/correspondences.hpp"
 #include "heatpose/core/expected.hpp"
 #include "heatpose/core/pose.hpp"
-#include "heatpose/core/detail/correspondences.hpp"
 #include "heatpose/refine/lm.hpp"
 #include "heatpose/refine/robust_loss.hpp"
-#if HEATPOSE_COMPILED_LIBRARY  // the lens models compiled mode instantiates the camera overloads for
-#include "heatpose/core/fisheye_camera.hpp"
-#include "heatpose/core/opencv_camera.hpp"
-#endif
 
 namespace heatpose {
 

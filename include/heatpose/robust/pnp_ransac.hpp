@@ -24,16 +24,13 @@
 
 #include "heatpose/config.hpp"
 #include "heatpose/core/camera.hpp"
+#include "heatpose/core/camera_list.hpp"
+#include "heatpose/core/detail/correspondences.hpp"
 #include "heatpose/core/expected.hpp"
 #include "heatpose/core/pose.hpp"
-#include "heatpose/core/detail/correspondences.hpp"
 #include "heatpose/refine/refine_pose.hpp"
 #include "heatpose/robust/estimators/absolute_pose.hpp"
 #include "heatpose/robust/ransac.hpp"
-#if HEATPOSE_COMPILED_LIBRARY  // the lens models compiled mode instantiates the camera overloads for
-#include "heatpose/core/fisheye_camera.hpp"
-#include "heatpose/core/opencv_camera.hpp"
-#endif
 
 namespace heatpose {
 

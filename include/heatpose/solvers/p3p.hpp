@@ -25,12 +25,9 @@
 
 #include "heatpose/config.hpp"
 #include "heatpose/core/camera.hpp"
+#include "heatpose/core/camera_list.hpp"
 #include "heatpose/core/pose.hpp"
 #include "heatpose/solvers/detail/p3p.hpp"
-#if HEATPOSE_COMPILED_LIBRARY  // the lens models compiled mode instantiates the camera overloads for
-#include "heatpose/core/fisheye_camera.hpp"
-#include "heatpose/core/opencv_camera.hpp"
-#endif
 
 namespace heatpose {
 
