@@ -2,7 +2,8 @@
 // model; ADD-S with the ObjectModel's reused kd-tree vs a tree rebuilt per pose
 // (adds_error, bop_toolkit's per-call cKDTree) vs O(N^2) brute force; Open3D's
 // KDTreeFlann (same reuse scheme) and ComputePointCloudDistance (rebuild per pose) as peers
-// when installed (HEATPOSE_HAVE_OPEN3D). Each row reports the ADD-S of its first pose
+// when installed (HEATPOSE_HAVE_OPEN3D), and nanoflann's kd-tree both ways
+// (HEATPOSE_HAVE_NANOFLANN, Debian's libnanoflann-dev). Each row reports the ADD-S of its first pose
 // beside the time; a summary of median-time ratios and the accuracy check vs brute force
 // is printed after the run.
 //
@@ -24,6 +25,9 @@
 #include "heatpose/metrics/object_model.hpp"
 #include "support/test_support.hpp"
 
+#if defined(HEATPOSE_HAVE_NANOFLANN)
+#include <nanoflann.hpp>
+#endif
 #if defined(HEATPOSE_HAVE_OPEN3D)
 #include <open3d/geometry/KDTreeFlann.h>
 #include <open3d/geometry/PointCloud.h>
@@ -233,6 +237,79 @@ void BM_Open3D_ADDS_rebuild_per_pose(benchmark::State& state) {
 }
 #endif
 
+#if defined(HEATPOSE_HAVE_NANOFLANN)
+/// nanoflann's dataset adaptor over a 3xN matrix (no copy); its default leaf size (10).
+struct NanoflannCloud {
+  const Eigen::Matrix3Xd& p;
+  std::size_t kdtree_get_point_count() const { return static_cast<std::size_t>(p.cols()); }
+  double kdtree_get_pt(std::size_t i, std::size_t d) const {
+    return p(static_cast<Eigen::Index>(d), static_cast<Eigen::Index>(i));
+  }
+  template <class Box>
+  bool kdtree_get_bbox(Box&) const {
+    return false;
+  }
+};
+using NanoflannTree =
+    nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, NanoflannCloud>, NanoflannCloud, 3>;
+
+/// nanoflann with ObjectModel's scheme: one tree over the object-frame points (in our tree's
+/// leaf order, as the Open3D row), queries moved into the estimate's frame.
+void BM_Nanoflann_ADDS_tree_reuse(benchmark::State& state) {
+  const Eigen::Index n = state.range(0);
+  const heatpose::KdTreeD ordering(points(n), 32);
+  Eigen::Matrix3Xd data(3, n);
+  for (Eigen::Index i = 0; i < n; ++i) data.col(i) = points(n).col(ordering.leaf_order()[static_cast<std::size_t>(i)]);
+  const NanoflannCloud cloud{data};
+  const NanoflannTree tree(3, cloud);
+  auto adds = [&](const PosePair& p) {
+    const Eigen::Matrix3d M = p.estimate.R.transpose() * p.truth.R;
+    const Eigen::Vector3d c = p.estimate.R.transpose() * (p.truth.t - p.estimate.t);
+    double sum = 0;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const Eigen::Vector3d q = M * data.col(i) + c;
+      std::uint32_t index = 0;
+      double d2 = 0;
+      tree.knnSearch(q.data(), 1, &index, &d2);
+      sum += std::sqrt(d2);
+    }
+    return sum / static_cast<double>(n);
+  };
+  std::size_t k = 0;
+  for (auto _ : state) {
+    const double e = adds(pairs()[k++ % pairs().size()]);
+    benchmark::DoNotOptimize(e);
+  }
+  report(state, adds(pairs()[0]), n);
+}
+
+/// nanoflann rebuilt per pose over the estimate-posed cloud, queried with the truth-posed
+/// points (bop_toolkit's adi with scipy's cKDTree, in C++).
+void BM_Nanoflann_ADDS_rebuild_per_pose(benchmark::State& state) {
+  const Eigen::Index n = state.range(0);
+  const Eigen::Matrix3Xd& p3 = points(n);
+  auto adds = [&](const PosePair& p) {
+    const Eigen::Matrix3Xd pe = p.estimate.apply(p3), pg = p.truth.apply(p3);
+    const NanoflannCloud cloud{pe};
+    const NanoflannTree tree(3, cloud);
+    double sum = 0;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      std::uint32_t index = 0;
+      double d2 = 0;
+      tree.knnSearch(pg.col(i).data(), 1, &index, &d2);
+      sum += std::sqrt(d2);
+    }
+    return sum / static_cast<double>(n);
+  };
+  std::size_t k = 0;
+  for (auto _ : state) {
+    const double e = adds(pairs()[k++ % pairs().size()]);
+    benchmark::DoNotOptimize(e);
+  }
+  report(state, adds(pairs()[0]), n);
+}
+#endif
+
 /// Console output plus the median (or single-run) CPU time per benchmark, for the ratios.
 /// Everything here is single-threaded (run Open3D with OMP_NUM_THREADS=1), so CPU time is
 /// the work done and is far less disturbed than wall time on a shared machine.
@@ -260,6 +337,11 @@ class RatioReporter : public benchmark::ConsoleReporter {
       if (o3d_reuse > 0)
         std::printf(" | Open3D KDTreeFlann reuse / ours %.2fx | Open3D ComputePointCloudDistance / ours %.2fx",
                     o3d_reuse / reuse, o3d_rebuild / reuse);
+      const double nf_reuse = get("BM_Nanoflann_ADDS_tree_reuse", n),
+                   nf_rebuild = get("BM_Nanoflann_ADDS_rebuild_per_pose", n);
+      if (nf_reuse > 0)
+        std::printf(" | ours / nanoflann reuse %.2fx | ours rebuild / nanoflann rebuild %.2fx", reuse / nf_reuse,
+                    get("BM_ADDS_rebuild_per_pose", n) / nf_rebuild);
       std::printf("\n");
     }
   }
@@ -346,6 +428,10 @@ BENCHMARK(BM_ADDS_tree_reuse)->Arg(5000)->Arg(40000)->Unit(benchmark::kMilliseco
 BENCHMARK(BM_ADDS_rebuild_per_pose)->Arg(5000)->Arg(40000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ADDS_brute_force)->Arg(5000)->Arg(40000)->Unit(benchmark::kMillisecond)->Iterations(2);
 BENCHMARK(BM_MSSD_continuous_symmetry)->Arg(5000)->Unit(benchmark::kMillisecond);
+#if defined(HEATPOSE_HAVE_NANOFLANN)
+BENCHMARK(BM_Nanoflann_ADDS_tree_reuse)->Arg(5000)->Arg(40000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Nanoflann_ADDS_rebuild_per_pose)->Arg(5000)->Arg(40000)->Unit(benchmark::kMillisecond);
+#endif
 #if defined(HEATPOSE_HAVE_OPEN3D)
 BENCHMARK(BM_Open3D_ADDS_tree_reuse)->Arg(5000)->Arg(40000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Open3D_ADDS_rebuild_per_pose)->Arg(5000)->Arg(40000)->Unit(benchmark::kMillisecond);

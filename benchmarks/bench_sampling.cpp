@@ -1,10 +1,12 @@
 // Benchmarks for keypoint selection: FPS, curvature, kd-tree, diameter and PLY reading, with
-// Open3D (when installed) on the same inputs in the same process, one thread
-// (OMP_NUM_THREADS=1). After the runs a table prints our/their median time ratio.
+// Open3D and nanoflann (when installed) on the same inputs in the same process, one thread
+// (OMP_NUM_THREADS=1). After the runs a table prints our/Open3D median time ratios; the
+// kd-tree rows against nanoflann time both in pairs and report the ratio as a counter.
 //
 //   build/<dir>/benchmarks/bench_sampling --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -45,6 +47,10 @@
 #if defined(__GNUC__)
 #pragma GCC diagnostic pop
 #endif
+#endif
+
+#if defined(HEATPOSE_HAVE_NANOFLANN)
+#include <nanoflann.hpp>
 #endif
 
 namespace {
@@ -179,6 +185,223 @@ void kdtree_knn_ours(benchmark::State& state, Eigen::Index n) {
   state.SetItemsProcessed(state.iterations() * q.cols());
 }
 
+// Single queries: 10000 surface points of another sample of the same surface, against a tree
+// of N surface points; the radius holds ~10 neighbours on average (the mean_found counter).
+constexpr double kRadius = 1.5;  // mm
+constexpr int kK = 10;
+
+void kdtree_nearest_ours(benchmark::State& state, Eigen::Index n) {
+  const Matrix3Xd& p = surface_points(n);
+  const heatpose::KdTreeD tree(p);
+  const Matrix3Xd& q = surface_points(10000);
+  double checksum = 0;
+  for (auto _ : state) {
+    checksum = 0;
+    for (Eigen::Index i = 0; i < q.cols(); ++i) checksum += tree.nearest(q.col(i)).squared_distance;
+    benchmark::DoNotOptimize(checksum);
+  }
+  state.counters["mean_d1_sq"] = checksum / double(q.cols());
+  state.SetItemsProcessed(state.iterations() * q.cols());
+}
+
+void kdtree_radius_ours(benchmark::State& state, Eigen::Index n) {
+  const Matrix3Xd& p = surface_points(n);
+  const heatpose::KdTreeD tree(p);
+  const Matrix3Xd& q = surface_points(10000);
+  std::vector<heatpose::Neighbor<double>> out;
+  std::size_t found = 0;
+  for (auto _ : state) {
+    found = 0;
+    for (Eigen::Index i = 0; i < q.cols(); ++i) {
+      tree.radius_search(q.col(i), kRadius, out);
+      found += out.size();
+    }
+    benchmark::DoNotOptimize(found);
+  }
+  state.counters["mean_found"] = double(found) / double(q.cols());
+  state.SetItemsProcessed(state.iterations() * q.cols());
+}
+
+#if defined(HEATPOSE_HAVE_NANOFLANN)
+// nanoflann's duck-typed dataset adaptor over the same 3xN matrix (no copy), with its default
+// leaf size (10) and exact search (eps = 0); radius results sorted by distance, as ours.
+struct NanoflannCloud {
+  const Matrix3Xd& p;
+  std::size_t kdtree_get_point_count() const { return static_cast<std::size_t>(p.cols()); }
+  double kdtree_get_pt(std::size_t i, std::size_t d) const {
+    return p(static_cast<Eigen::Index>(d), static_cast<Eigen::Index>(i));
+  }
+  template <class Box>
+  bool kdtree_get_bbox(Box&) const {
+    return false;
+  }
+};
+using NanoflannTree =
+    nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, NanoflannCloud>, NanoflannCloud, 3>;
+
+// ours and nanoflann on the same job, timed in pairs within each iteration (the order
+// alternating), so the VM's drift cancels: counters are the median times (ms) and the median
+// of the per-pair ratios ours / nanoflann. `check` runs once after timing: it compares the two
+// answers and sets same_as_nanoflann (1 when they agree on every query).
+template <typename Ours, typename Theirs, typename Check>
+void paired(benchmark::State& state, Ours&& ours, Theirs&& theirs, Check&& check) {
+  using Clock = std::chrono::steady_clock;
+  std::vector<double> ours_ms, theirs_ms, ratios;
+  bool ours_first = true;
+  for (auto _ : state) {
+    double t_ours = 0, t_theirs = 0;
+    for (int turn = 0; turn < 2; ++turn) {
+      const bool run_ours = (turn == 0) == ours_first;
+      const auto start = Clock::now();
+      if (run_ours)
+        ours();
+      else
+        theirs();
+      (run_ours ? t_ours : t_theirs) = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+    }
+    ours_first = !ours_first;
+    ours_ms.push_back(t_ours);
+    theirs_ms.push_back(t_theirs);
+    ratios.push_back(t_ours / t_theirs);
+  }
+  const auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v.empty() ? 0.0 : v[v.size() / 2];
+  };
+  state.counters["ours_ms"] = median(ours_ms);
+  state.counters["nanoflann_ms"] = median(theirs_ms);
+  state.counters["ours_over_nanoflann"] = median(ratios);
+  state.counters["same_as_nanoflann"] = check();
+}
+
+void kdtree_build_paired(benchmark::State& state, Eigen::Index n) {
+  const NanoflannCloud cloud{surface_points(n)};
+  std::size_t nodes = 0;
+  paired(
+      state,
+      [&] {
+        const heatpose::KdTreeD tree(cloud.p);
+        nodes += tree.node_count();
+        benchmark::DoNotOptimize(nodes);
+      },
+      [&] {
+        const NanoflannTree tree(3, cloud);
+        benchmark::DoNotOptimize(&tree);
+      },
+      [] { return 1.0; });
+}
+
+// The answers are compared by squared distance, in order, for every query; indices are not
+// (the two libraries break ties between equidistant points differently).
+void kdtree_nearest_paired(benchmark::State& state, Eigen::Index n) {
+  const NanoflannCloud cloud{surface_points(n)};
+  const heatpose::KdTreeD ours(cloud.p);
+  const NanoflannTree theirs(3, cloud);
+  const Matrix3Xd& q = surface_points(10000);
+  const auto nanoflann_nearest = [&](Eigen::Index i) {
+    std::uint32_t index = 0;
+    double d2 = 0;
+    theirs.knnSearch(q.col(i).data(), 1, &index, &d2);
+    return d2;
+  };
+  paired(
+      state,
+      [&] {
+        double sum = 0;
+        for (Eigen::Index i = 0; i < q.cols(); ++i) sum += ours.nearest(q.col(i)).squared_distance;
+        benchmark::DoNotOptimize(sum);
+      },
+      [&] {
+        double sum = 0;
+        for (Eigen::Index i = 0; i < q.cols(); ++i) sum += nanoflann_nearest(i);
+        benchmark::DoNotOptimize(sum);
+      },
+      [&] {
+        int same = 0;
+        for (Eigen::Index i = 0; i < q.cols(); ++i)
+          same += ours.nearest(q.col(i)).squared_distance == nanoflann_nearest(i) ? 1 : 0;
+        return same / double(q.cols());
+      });
+}
+
+void kdtree_knn_paired(benchmark::State& state, Eigen::Index n) {
+  const NanoflannCloud cloud{surface_points(n)};
+  const heatpose::KdTreeD ours(cloud.p);
+  const NanoflannTree theirs(3, cloud);
+  const Matrix3Xd& q = surface_points(10000);
+  std::vector<heatpose::Neighbor<double>> out;
+  std::uint32_t index[kK];
+  double d2[kK];
+  paired(
+      state,
+      [&] {
+        double sum = 0;
+        for (Eigen::Index i = 0; i < q.cols(); ++i) {
+          ours.k_nearest(q.col(i), kK, out);
+          sum += out.back().squared_distance;
+        }
+        benchmark::DoNotOptimize(sum);
+      },
+      [&] {
+        double sum = 0;
+        for (Eigen::Index i = 0; i < q.cols(); ++i) {
+          theirs.knnSearch(q.col(i).data(), kK, index, d2);
+          sum += d2[kK - 1];
+        }
+        benchmark::DoNotOptimize(sum);
+      },
+      [&] {
+        int same = 0;
+        for (Eigen::Index i = 0; i < q.cols(); ++i) {
+          theirs.knnSearch(q.col(i).data(), kK, index, d2);
+          ours.k_nearest(q.col(i), kK, out);
+          bool equal = out.size() == std::size_t(kK);
+          for (int j = 0; equal && j < kK; ++j) equal = out[std::size_t(j)].squared_distance == d2[j];
+          same += equal ? 1 : 0;
+        }
+        return same / double(q.cols());
+      });
+}
+
+// nanoflann keeps d < r^2 and ours d <= r^2: the same unless a point lies exactly on the sphere.
+void kdtree_radius_paired(benchmark::State& state, Eigen::Index n) {
+  const NanoflannCloud cloud{surface_points(n)};
+  const heatpose::KdTreeD ours(cloud.p);
+  const NanoflannTree theirs(3, cloud);
+  const Matrix3Xd& q = surface_points(10000);
+  std::vector<heatpose::Neighbor<double>> out;
+  std::vector<std::pair<std::uint32_t, double>> matches;
+  const nanoflann::SearchParams sorted;  // eps 0, sorted by distance
+  paired(
+      state,
+      [&] {
+        std::size_t found = 0;
+        for (Eigen::Index i = 0; i < q.cols(); ++i) {
+          ours.radius_search(q.col(i), kRadius, out);
+          found += out.size();
+        }
+        benchmark::DoNotOptimize(found);
+      },
+      [&] {
+        std::size_t found = 0;
+        for (Eigen::Index i = 0; i < q.cols(); ++i)
+          found += theirs.radiusSearch(q.col(i).data(), kRadius * kRadius, matches, sorted);
+        benchmark::DoNotOptimize(found);
+      },
+      [&] {
+        int same = 0;
+        for (Eigen::Index i = 0; i < q.cols(); ++i) {
+          theirs.radiusSearch(q.col(i).data(), kRadius * kRadius, matches, sorted);
+          ours.radius_search(q.col(i), kRadius, out);
+          bool equal = out.size() == matches.size();
+          for (std::size_t j = 0; equal && j < out.size(); ++j) equal = out[j].squared_distance == matches[j].second;
+          same += equal ? 1 : 0;
+        }
+        return same / double(q.cols());
+      });
+}
+#endif
+
 void diameter_ours(benchmark::State& state, Eigen::Index n, bool sphere) {
   Matrix3Xd p = surface_points(n);
   if (sphere) p = (p.colwise().normalized() * 100.0).eval();
@@ -295,7 +518,7 @@ class RatioReporter : public benchmark::ConsoleReporter {
     std::printf("\nours / open3d median real time (lower is better; < 1 means heatpose is faster)\n");
     for (const auto& [name, ours] : times_) {
       const auto pos = name.find("/ours");
-      if (pos == std::string::npos) continue;
+      if (pos == std::string::npos || name.find("/ours_vs_") != std::string::npos) continue;
       std::string peer = name;
       peer.replace(pos, 5, "/open3d");
       auto it = times_.find(peer);
@@ -304,6 +527,7 @@ class RatioReporter : public benchmark::ConsoleReporter {
       if (it != times_.end())
         std::printf("  %-40s %.3f\n", name.substr(0, pos).append(name.substr(pos + 5)).c_str(), ours / it->second);
     }
+    std::printf("(the kd-tree rows against nanoflann are paired: see their ours_over_nanoflann counters)\n");
   }
 
  private:
@@ -332,6 +556,20 @@ int main(int argc, char** argv) {
   benchmark::RegisterBenchmark("kdtree_build/ours/N=100000", kdtree_build_ours, 100000)->Unit(benchmark::kMillisecond);
   benchmark::RegisterBenchmark("kdtree_knn10_x10000/ours/N=100000", kdtree_knn_ours, 100000)
       ->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("kdtree_nearest_x10000/ours/N=100000", kdtree_nearest_ours, 100000)
+      ->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("kdtree_radius_x10000/ours/N=100000", kdtree_radius_ours, 100000)
+      ->Unit(benchmark::kMillisecond);
+#if defined(HEATPOSE_HAVE_NANOFLANN)
+  for (const char* job : {"build", "nearest_x10000", "knn10_x10000", "radius_x10000"}) {
+    const std::string name = std::string("kdtree_") + job + "/ours_vs_nanoflann/N=100000";
+    void (*run)(benchmark::State&, Eigen::Index) = job[0] == 'b'   ? kdtree_build_paired
+                                                   : job[0] == 'n' ? kdtree_nearest_paired
+                                                   : job[0] == 'k' ? kdtree_knn_paired
+                                                                   : kdtree_radius_paired;
+    benchmark::RegisterBenchmark(name.c_str(), run, 100000)->Unit(benchmark::kMillisecond)->Iterations(15);
+  }
+#endif
   benchmark::RegisterBenchmark("diameter_surface/ours/N=100000", diameter_ours, 100000, false)
       ->Unit(benchmark::kMillisecond);
   benchmark::RegisterBenchmark("diameter_sphere/ours/N=100000", diameter_ours, 100000, true)

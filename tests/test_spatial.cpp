@@ -210,6 +210,60 @@ TEMPLATE_TEST_CASE("KdTree queries equal a brute-force oracle on random clouds w
   }
 }
 
+// The searches bound each node's distance per axis, raising one axis per level to the gap
+// between the query and a child's extent along the split. These clouds put wide gaps between
+// children (clusters), points exactly on the extents, and queries in the gaps, on the extents,
+// beyond the cloud, at huge and non-finite coordinates.
+TEMPLATE_TEST_CASE("KdTree's per-axis search bounds stay exact: gaps between children, queries on the extents",
+                   "[spatial][kdtree]", float, double) {
+  using Scalar = TestType;
+  using Vector3 = Eigen::Matrix<Scalar, 3, 1>;
+  std::mt19937 rng(37);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int cloud = 0; cloud < 8; ++cloud) {
+    // 2-5 clusters per axis, 10 apart, each 0.5 wide (a lattice of blobs), or one axis only.
+    const int per_axis = 2 + cloud % 4;
+    const bool line = cloud >= 4;
+    Matrix3X<Scalar> p(3, 0);
+    std::vector<Vector3> centres;
+    for (int a = 0; a < per_axis; ++a)
+      for (int b = 0; b < (line ? 1 : per_axis); ++b)
+        for (int c = 0; c < (line ? 1 : 2); ++c) centres.emplace_back(Scalar(10 * a), Scalar(10 * b), Scalar(10 * c));
+    for (const Vector3& centre : centres)
+      for (int i = 0; i < 12; ++i) {
+        p.conservativeResize(3, p.cols() + 1);
+        for (int r = 0; r < 3; ++r) p(r, p.cols() - 1) = centre[r] + static_cast<Scalar>(0.25 * u(rng));
+      }
+    std::vector<Vector3> queries;
+    for (std::size_t i = 0; i + 1 < centres.size(); ++i) queries.push_back((centres[i] + centres[i + 1]) / 2);  // gaps
+    for (Eigen::Index i = 0; i < p.cols(); i += 19) {
+      queries.push_back(p.col(i));  // on a point, so on any extent it defines
+      Vector3 q = p.col(i);
+      q[i % 3] = p((i + 1) % 3, i);  // one coordinate of the point on another axis: near, off the cloud
+      queries.push_back(q);
+    }
+    queries.emplace_back(Scalar(-100), Scalar(5), Scalar(5));
+    queries.emplace_back(Scalar(1e15), Scalar(-1e15), Scalar(3));
+    for (int leaf : {1, 2, 5}) {
+      const heatpose::KdTree<Scalar> tree(p, leaf);
+      for (const Vector3& q : queries) check_oracle<Scalar>(p, tree, q);
+      // Non-finite queries: every distance is NaN or inf, so no point is returned, and nothing
+      // is undefined (a NaN coordinate makes every bound on that axis 0).
+      const Scalar nan = std::numeric_limits<Scalar>::quiet_NaN(), inf = std::numeric_limits<Scalar>::infinity();
+      for (const Vector3& q : {Vector3(nan, 0, 0), Vector3(0, inf, 0), Vector3(-inf, nan, inf)}) {
+        const auto nn = tree.nearest(q);
+        CHECK(nn.index == -1);
+        CHECK(nn.squared_distance == inf);
+        std::vector<heatpose::Neighbor<Scalar>> out;
+        tree.k_nearest(q, 3, out);
+        CHECK(out.empty());
+        tree.radius_search(q, Scalar(1e6), out);
+        CHECK(out.empty());
+      }
+    }
+  }
+}
+
 TEMPLATE_TEST_CASE("KdTree::radius_search with an infinite radius returns every finite point, overflow or not",
                    "[spatial][kdtree]", float, double) {
   using Scalar = TestType;

@@ -3,12 +3,17 @@
 /// `KdTree<Scalar>`: exact nearest, k-nearest, radius and farthest queries over 3xN points.
 ///
 /// The tree splits each node at the median of its widest bounding-box axis (so its depth is
-/// at most ceil(log2(N / leaf_size)) + 1, sorted or duplicated input included) and keeps an
-/// axis-aligned box per node; a node is skipped when the squared distance from the query to
-/// its box cannot improve the current answer. Build and search are iterative (explicit
-/// stacks), so no input causes deep recursion. Every query runs the one traversal, search(),
-/// with a result set that decides what is kept (nearest, k-nearest, radius, farthest, and
-/// the self-join's buffered k-nearest), as nanoflann's result sets do.
+/// at most ceil(log2(N / leaf_size)) + 1, sorted or duplicated input included). Each inner
+/// node keeps its split axis and the two children's extents along it (the left child's
+/// largest and the right child's smallest coordinate), so a search carries, per axis, a lower
+/// bound on the distance from the query to the current node's points and updates one axis per
+/// level (Arya and Mount's incremental distance, as nanoflann does); a node is skipped when
+/// the resulting squared distance cannot improve the current answer. Each node's bounding box
+/// is kept apart, for the farthest-point search and the starts of the self-join's searches.
+/// Build and search are iterative (explicit stacks), so no input causes deep recursion. Every
+/// nearest-point query runs the one traversal, search(), with a result set that decides what
+/// is kept (nearest, k-nearest, radius, and the self-join's buffered k-nearest), as nanoflann's
+/// result sets do; farthest() has its own, over the boxes.
 ///
 /// Lifetime rule: the tree keeps a pointer to the caller's matrix (for `points()`) and a
 /// leaf-ordered copy for locality. The matrix must outlive the tree and must not be resized;
@@ -47,6 +52,14 @@ inline bool neighbor_less(const Neighbor<Scalar>& a, const Neighbor<Scalar>& b) 
   if (b.squared_distance < a.squared_distance) return false;
   return a.index < b.index;
 }
+/// neighbor_less as a function object, which std::sort and the heap functions inline (a
+/// function pointer they may call through).
+struct NeighborLess {
+  template <typename Scalar>
+  bool operator()(const Neighbor<Scalar>& a, const Neighbor<Scalar>& b) const {
+    return neighbor_less(a, b);
+  }
+};
 
 /// A coordinate as a sort key with NaN mapped to +inf, so std::nth_element always sees a
 /// strict weak order (NaN comparisons would break its bounds-free inner loops).
@@ -93,10 +106,16 @@ class KdTree {
     out.clear();
     HEATPOSE_ASSERT(k >= 0, "KdTree::k_nearest: k must be >= 0");
     if (k <= 0 || nodes_.empty()) return;
-    KNearestSet set{order_.data(), out, static_cast<std::size_t>(std::min<Eigen::Index>(k, size())),
-                    std::numeric_limits<Scalar>::infinity()};
-    search(query, 0, set);
-    std::sort_heap(out.begin(), out.end(), &detail::neighbor_less<Scalar>);
+    const auto wanted = static_cast<std::size_t>(std::min<Eigen::Index>(k, size()));
+    const Scalar inf = std::numeric_limits<Scalar>::infinity();
+    if (wanted <= kSortedInsertMax) {
+      SortedKNearestSet set{order_.data(), out, wanted, inf};
+      search(query, 0, set);
+    } else {
+      KNearestSet set{order_.data(), out, wanted, inf};
+      search(query, 0, set);
+      std::sort_heap(out.begin(), out.end(), detail::NeighborLess{});
+    }
   }
 
   /// All points with squared distance <= radius^2, sorted by ascending distance (ties by
@@ -106,7 +125,7 @@ class KdTree {
     if (!(radius >= Scalar(0)) || nodes_.empty()) return;
     RadiusSet set{order_.data(), out, radius * radius};
     search(query, 0, set);
-    std::sort(out.begin(), out.end(), &detail::neighbor_less<Scalar>);
+    std::sort(out.begin(), out.end(), detail::NeighborLess{});
   }
 
   /// The point farthest from `query`, considering only points strictly farther than
@@ -115,7 +134,7 @@ class KdTree {
   /// are skipped). Does not allocate.
   Neighbor<Scalar> farthest(const Vector3& query, Scalar min_squared_distance = Scalar(-1)) const {
     FarthestSet set{order_.data(), {-1, min_squared_distance}};
-    if (!nodes_.empty()) search(query, 0, set);
+    if (!nodes_.empty()) search_farthest(query, set);
     return set.best;
   }
 
@@ -190,7 +209,7 @@ class KdTree {
         // (a split plane of an ancestor lies on or beyond each face), so farther than the
         // bound.
         std::int32_t start = leaves[leaf];
-        while (start > 0 && !ball_inside(nodes_[static_cast<std::size_t>(start)], q, bound))
+        while (start > 0 && !ball_inside(boxes_[static_cast<std::size_t>(start)], q, bound))
           start = parent_[static_cast<std::size_t>(start)];
         count = k_nearest_within(q, wanted, bound, buffer, start);
         // Fewer than k finite points within a finite seed cannot happen (the previous k
@@ -217,71 +236,136 @@ class KdTree {
     const std::size_t j = static_cast<std::size_t>(i);
     return Vector3(coords_[j] - qx, coords_[stride_ + j] - qy, coords_[2 * stride_ + j] - qz).squaredNorm();
   }
+  // What the searches read per node: 40 bytes for double (nanoflann's size), where a box is 48.
   struct Node {
-    Vector3 lo, hi;            // bounding box of the node's points (finite coordinates only)
-    Eigen::Index begin, end;   // range in coords_/order_
-    std::int32_t left, right;  // children, -1 for a leaf
+    Scalar split_lo, split_hi;  // inner node: the left child's largest and the right child's
+                                // smallest finite coordinate on `axis`
+    std::int32_t left;          // first child (the second is left + 1), -1 for a leaf
+    std::int32_t axis;          // inner node: the split axis
+    Eigen::Index begin, end;    // range in coords_/order_
+  };
+  // A node's bounding box (finite coordinates only; 0 on an axis without one).
+  struct Box {
+    Vector3 lo, hi;
+  };
+  // A deferred node of search(): its per-axis lower bounds on |point - query| over the node's
+  // points (`gap`) and the squared distance they give (`bound`).
+  struct CellEntry {
+    std::int32_t node;
+    Scalar bound;
+    Scalar gap[3];
   };
   struct StackEntry {
     std::int32_t node;
     Scalar bound;
   };
-  // Median splits: depth <= 64 for any Eigen::Index-sized input; each level holds at most
-  // one deferred sibling plus two fresh children.
+  // Median splits: depth <= 64 for any Eigen::Index-sized input. search() defers at most one
+  // sibling per level; search_farthest() at most one sibling plus two fresh children.
   static constexpr int kMaxStack = 132;
 
-  static Scalar box_distance(const Node& node, const Vector3& q) {
-    Scalar gap[3];
+  // The per-axis gaps from q to a box (0 inside it along that axis, and for a NaN coordinate).
+  static void box_gaps(const Box& box, const Vector3& q, Scalar (&gap)[3]) {
     for (int r = 0; r < 3; ++r) {
-      const Scalar below = node.lo[r] - q[r], above = q[r] - node.hi[r];
+      const Scalar below = box.lo[r] - q[r], above = q[r] - box.hi[r];
       gap[r] = below > Scalar(0) ? below : (above > Scalar(0) ? above : Scalar(0));
     }
-    // Each gap is at most the matching coordinate difference of any point inside (rounding is
-    // monotone), and any summation order of three squares is within 4 eps (relative) of the
-    // exact sum; shrinking by 16 eps (itself rounded) so keeps a box's distance at or below the
-    // rounded distance of every point inside it, whatever order squared_distance's reduction
-    // uses. That keeps pruning exact and for_each_k_nearest's inclusive tie rule, without an
-    // Eigen vector here (which measured 20-40% slower in ADD-S's nearest searches).
+  }
+  // The squared distance that per-axis gaps bound. Each gap is at most the matching rounded
+  // coordinate difference of any point it bounds (a gap is a rounded difference to a child's
+  // extent, and rounding is monotone), and any summation order of three squares is within
+  // 4 eps (relative) of the exact sum; shrinking by 16 eps (itself rounded) so keeps the bound
+  // at or below the rounded distance of every such point, whatever order squared_distance's
+  // reduction uses. That keeps pruning exact and for_each_k_nearest's inclusive tie rule,
+  // without an Eigen vector here (which measured 20-40% slower in ADD-S's nearest searches).
+  static Scalar gap_distance(const Scalar (&gap)[3]) {
     constexpr Scalar shrink = Scalar(1) - Scalar(16) * std::numeric_limits<Scalar>::epsilon();
     return (gap[0] * gap[0] + gap[1] * gap[1] + gap[2] * gap[2]) * shrink;
   }
   // Whether every point at squared distance <= bound from q (inside the box) is strictly
   // inside the box: (distance to each face)^2 > bound. False for NaN.
-  static bool ball_inside(const Node& node, const Scalar (&q)[3], Scalar bound) {
+  static bool ball_inside(const Box& box, const Scalar (&q)[3], Scalar bound) {
     for (int r = 0; r < 3; ++r) {
-      const Scalar gap = std::min(q[r] - node.lo[r], node.hi[r] - q[r]);
+      const Scalar gap = std::min(q[r] - box.lo[r], box.hi[r] - q[r]);
       if (!(gap * gap > bound) || !(gap > Scalar(0))) return false;
     }
     return true;
   }
-  static Scalar box_max_distance(const Node& node, const Vector3& q) {
+  static Scalar box_max_distance(const Box& box, const Vector3& q) {
     Scalar d = 0;
     for (int r = 0; r < 3; ++r) {
-      const Scalar gap = std::max(std::abs(q[r] - node.lo[r]), std::abs(node.hi[r] - q[r]));
+      const Scalar gap = std::max(std::abs(q[r] - box.lo[r]), std::abs(box.hi[r] - q[r]));
       d += gap * gap;
     }
     return d;
   }
 
-  // The one traversal; what it keeps is up to a result set (nanoflann's KNNResultSet /
-  // RadiusResultSet idea), which answers two questions:
-  //   set.reaches(bound): can a node whose box lies at `bound` still change the answer (the
-  //     set's current worst distance, strict or inclusive, tightening as candidates come in);
+  // The one nearest-point traversal; what it keeps is up to a result set (nanoflann's
+  // KNNResultSet / RadiusResultSet idea), which answers two questions:
+  //   set.reaches(bound): can a node whose points lie at squared distance >= bound still
+  //     change the answer (the set's current worst distance, strict or inclusive, tightening
+  //     as candidates come in);
   //   set.add(position, d): a point at leaf-order `position`, squared distance d.
-  // Set::kFarthest selects the bound of a node: the box's nearest point (box_distance) for the
-  // nearest-point sets, its farthest corner (box_max_distance) for FarthestSet. The child the
-  // set wants first (nearer, or farther for kFarthest; the left one on a tie) is searched
-  // first; each child is pushed only when reachable, and checked again when popped (the answer
-  // may have tightened). Set::kBranchFreePush pushes without a branch (right == left + 1, so
-  // the choice is arithmetic): the self-join's many short searches gain by it, while the
-  // one-query searches keep the branches, which measured faster for them (release build,
-  // bench_sampling medians of 9 interleaved runs: diameter_sphere 1.22x and diameter_surface
-  // 1.05x the branchy time, kdtree_knn10 1.03x).
+  // It descends depth first into the child on the query's side of the split (the left one on
+  // a tie), deferring the other with its bound: the parent's per-axis gaps with the split
+  // axis's raised to the distance from the query to that child's extent. The near child's gap
+  // on that axis rises too when the query lies between the two children's extents. A deferred
+  // node is checked again when popped (the answer may have tightened). Set::kBranchFreePush
+  // defers without a branch, which the self-join's many short searches gain by.
   template <typename Set>
   void search(const Vector3& query, std::int32_t start, Set& set) const {
+    const Scalar q[3] = {query[0], query[1], query[2]};
+    CellEntry stack[kMaxStack];
+    int top = 0;
+    stack[0].node = start;
+    box_gaps(boxes_[static_cast<std::size_t>(start)], query, stack[0].gap);
+    stack[0].bound = gap_distance(stack[0].gap);
+    top = 1;
+    while (top > 0) {
+      CellEntry cell = stack[--top];
+      if (!set.reaches(cell.bound)) continue;
+      for (;;) {
+        const Node& node = nodes_[static_cast<std::size_t>(cell.node)];
+        if (node.left < 0) {
+          for (Eigen::Index i = node.begin; i < node.end; ++i) set.add(i, squared_distance(i, q[0], q[1], q[2]));
+          break;
+        }
+        const int a = node.axis;
+        const Scalar beyond_left = q[a] - node.split_lo;       // > 0: the query is past the left child
+        const Scalar before_right = node.split_hi - q[a];      // > 0: ... and short of the right one
+        const bool left_near = !(before_right < beyond_left);  // a NaN coordinate goes left
+        const Scalar near_gap = left_near ? beyond_left : before_right;
+        const Scalar far_gap = left_near ? before_right : beyond_left;
+        HEATPOSE_ASSERT(top < kMaxStack, "KdTree: stack overflow");
+        CellEntry& far = stack[top];
+        far = cell;
+        far.node = node.left + (left_near ? 1 : 0);
+        if (far_gap > far.gap[a]) {  // false for NaN: the parent's gap stays, still a bound
+          far.gap[a] = far_gap;
+          far.bound = gap_distance(far.gap);
+        }
+        if constexpr (Set::kBranchFreePush) {
+          top += set.reaches(far.bound) ? 1 : 0;
+        } else if (set.reaches(far.bound)) {
+          ++top;
+        }
+        cell.node = node.left + (left_near ? 0 : 1);
+        if (near_gap > cell.gap[a]) {
+          cell.gap[a] = near_gap;
+          cell.bound = gap_distance(cell.gap);
+          if (!set.reaches(cell.bound)) break;
+        }
+      }
+    }
+  }
+
+  // farthest()'s traversal, over the boxes: a node's bound is its farthest corner; the child
+  // with the farther corner is searched first (the right one on a tie), each child is pushed
+  // only when reachable and checked again when popped.
+  template <typename Set>
+  void search_farthest(const Vector3& query, Set& set) const {
     StackEntry stack[kMaxStack];
     int top = 0;
-    stack[top++] = {start, node_bound<Set::kFarthest>(nodes_[static_cast<std::size_t>(start)], query)};
+    stack[top++] = {0, box_max_distance(boxes_[0], query)};
     while (top > 0) {
       const StackEntry entry = stack[--top];
       if (!set.reaches(entry.bound)) continue;
@@ -291,40 +375,24 @@ class KdTree {
           set.add(i, squared_distance(i, query[0], query[1], query[2]));
         continue;
       }
-      const Scalar da = node_bound<Set::kFarthest>(nodes_[static_cast<std::size_t>(node.left)], query);
-      const Scalar db = node_bound<Set::kFarthest>(nodes_[static_cast<std::size_t>(node.right)], query);
+      const std::int32_t right = node.left + 1;
+      const Scalar da = box_max_distance(boxes_[static_cast<std::size_t>(node.left)], query);
+      const Scalar db = box_max_distance(boxes_[static_cast<std::size_t>(right)], query);
       HEATPOSE_ASSERT(top + 2 <= kMaxStack, "KdTree: stack overflow");
-      // The second child goes below the first.
-      const bool left_first = Set::kFarthest ? da > db : da <= db;
-      if constexpr (Set::kBranchFreePush) {
-        const std::int32_t first = node.left + (left_first ? 0 : 1), second = node.left + (left_first ? 1 : 0);
-        const Scalar first_d = left_first ? da : db, second_d = left_first ? db : da;
-        stack[top] = {second, second_d};
-        top += set.reaches(second_d) ? 1 : 0;
-        stack[top] = {first, first_d};
-        top += set.reaches(first_d) ? 1 : 0;
-      } else if (left_first) {
-        if (set.reaches(db)) stack[top++] = {node.right, db};
+      if (da > db) {  // the second child goes below the first
+        if (set.reaches(db)) stack[top++] = {right, db};
         if (set.reaches(da)) stack[top++] = {node.left, da};
       } else {
         if (set.reaches(da)) stack[top++] = {node.left, da};
-        if (set.reaches(db)) stack[top++] = {node.right, db};
+        if (set.reaches(db)) stack[top++] = {right, db};
       }
     }
-  }
-  template <bool kFarthest>
-  static Scalar node_bound(const Node& node, const Vector3& q) {
-    if constexpr (kFarthest)
-      return box_max_distance(node, q);
-    else
-      return box_distance(node, q);
   }
 
   // The result sets. Each maps leaf-order positions to columns through `order` (order_).
   // nearest(): the first point met at the smallest distance (strict, so an equal one later
   // does not replace it).
   struct NearestSet {
-    static constexpr bool kFarthest = false;
     static constexpr bool kBranchFreePush = false;
     const Eigen::Index* order;
     Neighbor<Scalar> best;
@@ -335,8 +403,6 @@ class KdTree {
   };
   // farthest(): the first point met at the largest distance above the floor it starts with.
   struct FarthestSet {
-    static constexpr bool kFarthest = true;
-    static constexpr bool kBranchFreePush = false;
     const Eigen::Index* order;
     Neighbor<Scalar> best;
     bool reaches(Scalar bound) const { return bound > best.squared_distance; }
@@ -344,10 +410,14 @@ class KdTree {
       if (d > best.squared_distance) best = {order[static_cast<std::size_t>(i)], d};
     }
   };
-  // k_nearest(): a max-heap (detail::neighbor_less) of the `wanted` best so far; once full,
-  // its top is the worst distance, and only strictly nearer points and nodes are taken.
-  struct KNearestSet {
-    static constexpr bool kFarthest = false;
+  // k_nearest() for k <= kSortedInsertMax: the `wanted` best so far, sorted by
+  // detail::neighbor_less, a candidate inserted from the back (nanoflann's KNNResultSet, with
+  // our tie rule); once full, the last is the worst distance, and only strictly nearer points
+  // and nodes are taken. The search meets near points first, so few candidates move far:
+  // against the heap below, 10000 queries on 1e5 surface points took 0.63x the time at k = 10,
+  // 0.47x at k = 30, 0.67x at k = 256, but 2.5x at k = 1024.
+  static constexpr std::size_t kSortedInsertMax = 256;
+  struct SortedKNearestSet {
     static constexpr bool kBranchFreePush = false;
     const Eigen::Index* order;
     std::vector<Neighbor<Scalar>>& out;
@@ -356,7 +426,31 @@ class KdTree {
     bool reaches(Scalar bound) const { return bound < worst; }
     void add(Eigen::Index i, Scalar d) {
       if (!(d < worst)) return;
-      const auto less = &detail::neighbor_less<Scalar>;
+      const Neighbor<Scalar> candidate{order[static_cast<std::size_t>(i)], d};
+      std::size_t j = out.size();
+      if (j < wanted)
+        out.push_back(candidate);
+      else
+        j = wanted - 1;  // the worst's slot
+      Neighbor<Scalar>* o = out.data();
+      for (; j > 0 && detail::neighbor_less(candidate, o[j - 1]); --j) o[j] = o[j - 1];
+      o[j] = candidate;
+      if (out.size() == wanted) worst = o[wanted - 1].squared_distance;
+    }
+  };
+  // k_nearest() for larger k: a max-heap (detail::neighbor_less) of the `wanted` best so far;
+  // once full, its top is the worst distance, and only strictly nearer points and nodes are
+  // taken.
+  struct KNearestSet {
+    static constexpr bool kBranchFreePush = false;
+    const Eigen::Index* order;
+    std::vector<Neighbor<Scalar>>& out;
+    std::size_t wanted;
+    Scalar worst;
+    bool reaches(Scalar bound) const { return bound < worst; }
+    void add(Eigen::Index i, Scalar d) {
+      if (!(d < worst)) return;
+      const detail::NeighborLess less;
       const Neighbor<Scalar> candidate{order[static_cast<std::size_t>(i)], d};
       if (out.size() < wanted) {
         out.push_back(candidate);
@@ -371,7 +465,6 @@ class KdTree {
   };
   // radius_search(): every point at squared distance <= r2 (inclusive, nodes too).
   struct RadiusSet {
-    static constexpr bool kFarthest = false;
     static constexpr bool kBranchFreePush = false;
     const Eigen::Index* order;
     std::vector<Neighbor<Scalar>>& out;
@@ -388,7 +481,6 @@ class KdTree {
   // point tied with the k-th distance but of smaller column is never pruned. A box's distance
   // never exceeds that of a point inside it (see box_distance), so no such point is lost.
   struct BufferedKNearestSet {
-    static constexpr bool kFarthest = false;
     static constexpr bool kBranchFreePush = true;
     const Eigen::Index* order;
     LeafNeighbor* out;
@@ -434,20 +526,26 @@ class KdTree {
   void build() {
     const Eigen::Index n = points_->cols();
     nodes_.clear();
+    boxes_.clear();
     parent_.clear();
     depth_ = 0;
     if (n == 0) return;
     const Matrix3X& p = *points_;
     std::vector<BuildItem> items(static_cast<std::size_t>(n));
-    for (Eigen::Index i = 0; i < n; ++i)
+    bool all_finite = true;  // then the boxes need no finiteness test per coordinate
+    for (Eigen::Index i = 0; i < n; ++i) {
       items[static_cast<std::size_t>(i)] = {
           {detail::kdtree_sort_key(p(0, i)), detail::kdtree_sort_key(p(1, i)), detail::kdtree_sort_key(p(2, i))}, i};
+      all_finite = all_finite && std::isfinite(p(0, i)) && std::isfinite(p(1, i)) && std::isfinite(p(2, i));
+    }
     // Median splits: at most 2^ceil(log2(n / leaf_size)) leaves, twice that many nodes.
     std::size_t leaves = 1;
     while (static_cast<Eigen::Index>(leaves) * leaf_size_ < n) leaves *= 2;
     nodes_.reserve(2 * leaves);
+    boxes_.reserve(nodes_.capacity());
     parent_.reserve(nodes_.capacity());
-    nodes_.push_back(Node{Vector3(0, 0, 0), Vector3(0, 0, 0), 0, n, -1, -1});
+    nodes_.push_back(Node{0, 0, -1, 0, 0, n});
+    boxes_.push_back(Box{Vector3(0, 0, 0), Vector3(0, 0, 0)});
     parent_.push_back(-1);
     struct Pending {
       std::int32_t node;
@@ -464,17 +562,24 @@ class KdTree {
       const auto last = items.begin() + static_cast<std::ptrdiff_t>(end);
       const Scalar inf = std::numeric_limits<Scalar>::infinity();
       Scalar lo[3] = {inf, inf, inf}, hi[3] = {-inf, -inf, -inf};
-      for (auto it = first; it != last; ++it)
-        for (int r = 0; r < 3; ++r) {
-          const Scalar c = it->key[r];
-          if (!std::isfinite(c)) continue;  // the box holds finite coordinates only
-          lo[r] = std::min(lo[r], c);
-          hi[r] = std::max(hi[r], c);
-        }
+      if (all_finite) {
+        for (auto it = first; it != last; ++it)
+          for (int r = 0; r < 3; ++r) {
+            lo[r] = std::min(lo[r], it->key[r]);
+            hi[r] = std::max(hi[r], it->key[r]);
+          }
+      } else {
+        for (auto it = first; it != last; ++it)
+          for (int r = 0; r < 3; ++r) {
+            const Scalar c = it->key[r];
+            if (!std::isfinite(c)) continue;  // the box holds finite coordinates only
+            lo[r] = std::min(lo[r], c);
+            hi[r] = std::max(hi[r], c);
+          }
+      }
       for (int r = 0; r < 3; ++r)
         if (lo[r] > hi[r]) lo[r] = hi[r] = Scalar(0);  // no finite coordinate on this axis
-      nodes_[static_cast<std::size_t>(job.node)].lo = Vector3(lo[0], lo[1], lo[2]);
-      nodes_[static_cast<std::size_t>(job.node)].hi = Vector3(hi[0], hi[1], hi[2]);
+      boxes_[static_cast<std::size_t>(job.node)] = Box{Vector3(lo[0], lo[1], lo[2]), Vector3(hi[0], hi[1], hi[2])};
       int axis = 0;
       const Scalar extent[3] = {hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]};
       if (extent[1] > extent[axis]) axis = 1;
@@ -491,15 +596,23 @@ class KdTree {
       std::nth_element(first, items.begin() + static_cast<std::ptrdiff_t>(mid), last,
                        [axis](const BuildItem& u, const BuildItem& v) { return u.key[axis] < v.key[axis]; });
       const auto left = static_cast<std::int32_t>(nodes_.size());
-      nodes_.push_back(Node{Vector3(0, 0, 0), Vector3(0, 0, 0), begin, mid, -1, -1});
-      nodes_.push_back(Node{Vector3(0, 0, 0), Vector3(0, 0, 0), mid, end, -1, -1});
+      nodes_.push_back(Node{0, 0, -1, 0, begin, mid});
+      nodes_.push_back(Node{0, 0, -1, 0, mid, end});
+      boxes_.push_back(Box{Vector3(0, 0, 0), Vector3(0, 0, 0)});
+      boxes_.push_back(Box{Vector3(0, 0, 0), Vector3(0, 0, 0)});
       parent_.push_back(job.node);
       parent_.push_back(job.node);
       nodes_[static_cast<std::size_t>(job.node)].left = left;
-      nodes_[static_cast<std::size_t>(job.node)].right = left + 1;
+      nodes_[static_cast<std::size_t>(job.node)].axis = axis;
       pending.push_back({left, job.depth + 1});
       pending.push_back({left + 1, job.depth + 1});
     }
+    // The split extents, now that every child's box is known.
+    for (Node& node : nodes_)
+      if (node.left >= 0) {
+        node.split_lo = boxes_[static_cast<std::size_t>(node.left)].hi[node.axis];
+        node.split_hi = boxes_[static_cast<std::size_t>(node.left) + 1].lo[node.axis];
+      }
     stride_ = static_cast<std::size_t>(n);
     order_.resize(stride_);
     coords_.resize(3 * stride_);
@@ -517,6 +630,7 @@ class KdTree {
   std::vector<Scalar> coords_;       // the points in leaf order: all x, then all y, then all z
   std::size_t stride_ = 0;           // = N, the offset between the coordinate blocks
   std::vector<Node> nodes_;
+  std::vector<Box> boxes_;            // boxes_[v]: node v's bounding box
   std::vector<std::int32_t> parent_;  // parent of each node, -1 for the root
 };
 
