@@ -1,7 +1,7 @@
-# Every benchmarks/bench_<area>.cpp is one Google Benchmark program. When OpenCV, Open3D or
-# nanoflann is installed, the programs that mention it also get HEATPOSE_HAVE_OPENCV /
-# HEATPOSE_HAVE_OPEN3D / HEATPOSE_HAVE_NANOFLANN and run the same inputs through the peer in
-# the same process, printing our/their time ratios.
+# Every benchmarks/bench_<area>.cpp is one Google Benchmark program. When OpenCV, Open3D,
+# nanoflann or PoseLib is installed, the programs that mention it also get HEATPOSE_HAVE_OPENCV /
+# HEATPOSE_HAVE_OPEN3D / HEATPOSE_HAVE_NANOFLANN / HEATPOSE_HAVE_POSELIB and run the same inputs
+# through the peer in the same process, printing our/their time ratios.
 find_package(benchmark QUIET)
 if(NOT benchmark_FOUND)
   message(STATUS "heatpose: Google Benchmark not found (libbenchmark-dev); benchmarks skipped")
@@ -11,6 +11,7 @@ find_package(Threads REQUIRED)
 find_package(OpenCV QUIET COMPONENTS core calib3d)
 find_package(Open3D QUIET)
 find_package(nanoflann QUIET)  # Debian's libnanoflann-dev
+find_package(PoseLib QUIET)    # an installed PoseLib (not packaged by Debian): CMAKE_PREFIX_PATH
 
 file(GLOB HEATPOSE_BENCH_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp")
 foreach(source IN LISTS HEATPOSE_BENCH_SOURCES)
@@ -27,6 +28,10 @@ foreach(source IN LISTS HEATPOSE_BENCH_SOURCES)
   if(Open3D_FOUND AND _text MATCHES "HEATPOSE_HAVE_OPEN3D")
     target_compile_definitions(${name} PRIVATE HEATPOSE_HAVE_OPEN3D=1)
     target_link_libraries(${name} PRIVATE Open3D::Open3D)
+  endif()
+  if(PoseLib_FOUND AND _text MATCHES "HEATPOSE_HAVE_POSELIB")
+    target_compile_definitions(${name} PRIVATE HEATPOSE_HAVE_POSELIB=1)
+    target_link_libraries(${name} PRIVATE PoseLib::PoseLib)
   endif()
   if(nanoflann_FOUND AND _text MATCHES "HEATPOSE_HAVE_NANOFLANN")
     target_compile_definitions(${name} PRIVATE HEATPOSE_HAVE_NANOFLANN=1)

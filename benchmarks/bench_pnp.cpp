@@ -1,6 +1,9 @@
 // PnP benchmark: EPnP, P3P, refinement and RANSAC, with accuracy beside time, and the same
 // problems through OpenCV (cv::solvePnP EPNP / SQPNP / ITERATIVE, cv::solvePnPRansac) when
-// HEATPOSE_HAVE_OPENCV is set. Report: median / p90 rotation (deg) and translation (mm)
+// HEATPOSE_HAVE_OPENCV is set, and P3P through PoseLib (poselib::p3p, Ding et al. 2023, and
+// poselib::p3p_lambdatwist) when HEATPOSE_HAVE_POSELIB is set: an installed PoseLib found by
+// find_package(PoseLib), e.g. built from its public source with -DCMAKE_INSTALL_PREFIX=/opt/poselib
+// and configured here with -DCMAKE_PREFIX_PATH=/opt/poselib. Report: median / p90 rotation (deg) and translation (mm)
 // errors, share of wrong poses (> 5 deg or > 50 mm... see kWrong*), median time, ratio.
 #include <benchmark/benchmark.h>
 
@@ -10,6 +13,7 @@
 #include <heatpose/solvers/p3p.hpp>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cstdlib>
 #include <cstdio>
@@ -23,6 +27,10 @@
 #if defined(HEATPOSE_HAVE_OPENCV)
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
+#endif
+#if defined(HEATPOSE_HAVE_POSELIB)
+#include <PoseLib/solvers/p3p.h>
+#include <PoseLib/solvers/p3p_lambdatwist.h>
 #endif
 
 namespace {
@@ -179,6 +187,113 @@ void header(const char* title) {
   std::printf("|%s|---:|---:|---:|---:|---:|---:|---:|\n", std::string(36, '-').c_str());
 }
 
+/// P3P alone: 20 000 noise-free triples of the reference scene as unit bearings, every solver
+/// timed in interleaved rounds (the time is the median over rounds of the mean per call), with
+/// the rotation error of the solution nearest the truth and, for each peer, the share of
+/// triples where it returns the same solutions as p3p_ding (same count, each pose within 1e-6).
+void report_p3p(int rounds) {
+  const auto cam = linemod_camera<double>();
+  const auto problems = make_problems(g_reference, 20000, 3, 0.0, 0.0, false, 23);
+  const std::size_t n = problems.size();
+  std::vector<std::array<Eigen::Vector3d, 3>> xs(n), ys(n);
+  for (std::size_t k = 0; k < n; ++k)
+    for (int i = 0; i < 3; ++i) {
+      xs[k][static_cast<std::size_t>(i)] = problems[k].points.col(i);
+      ys[k][static_cast<std::size_t>(i)] = cam.ray(Eigen::Vector2d(problems[k].pixels.col(i))).normalized();
+    }
+  struct Solver {
+    std::string name;
+    std::function<int(std::size_t, PoseD*)> solve;  // the poses of triple k (up to 4)
+    std::vector<double> ns;
+  };
+  std::vector<Solver> solvers;
+  solvers.push_back({"heatpose p3p_ding (default)",
+                     [&](std::size_t k, PoseD* out) { return p3p_ding(xs[k].data(), ys[k].data(), out); },
+                     {}});
+  solvers.push_back({"heatpose p3p_lambda_twist",
+                     [&](std::size_t k, PoseD* out) { return p3p_lambda_twist(xs[k].data(), ys[k].data(), out); },
+                     {}});
+#if defined(HEATPOSE_HAVE_POSELIB)
+  std::vector<std::vector<Eigen::Vector3d>> pl_x(n), pl_X(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    pl_x[k].assign(ys[k].begin(), ys[k].end());
+    pl_X[k].assign(xs[k].begin(), xs[k].end());
+  }
+  std::vector<poselib::CameraPose> pl_out;
+  pl_out.reserve(4);
+  const auto from_poselib = [&](PoseD* out) {
+    for (std::size_t i = 0; i < pl_out.size(); ++i) {
+      out[i].R = pl_out[i].R();
+      out[i].t = pl_out[i].t;
+    }
+    return static_cast<int>(pl_out.size());
+  };
+  solvers.push_back({"poselib::p3p (Ding et al.)",
+                     [&](std::size_t k, PoseD* out) {
+                       poselib::p3p(pl_x[k], pl_X[k], &pl_out);
+                       return from_poselib(out);
+                     },
+                     {}});
+  solvers.push_back({"poselib::p3p_lambdatwist",
+                     [&](std::size_t k, PoseD* out) {
+                       poselib::p3p_lambdatwist(pl_x[k], pl_X[k], &pl_out);
+                       return from_poselib(out);
+                     },
+                     {}});
+#endif
+  // Timing: each round runs every solver over all triples (direct calls, no std::function in
+  // the loop for heatpose; PoseLib's vectors are prepared outside the timed loop).
+  PoseD out[4];
+  for (int round = 0; round < rounds; ++round)
+    for (std::size_t v = 0; v < solvers.size(); ++v) {
+      int total = 0;
+      const auto t0 = std::chrono::steady_clock::now();
+      if (v == 0) {
+        for (std::size_t k = 0; k < n; ++k) total += p3p_ding(xs[k].data(), ys[k].data(), out);
+      } else if (v == 1) {
+        for (std::size_t k = 0; k < n; ++k) total += p3p_lambda_twist(xs[k].data(), ys[k].data(), out);
+      } else {
+#if defined(HEATPOSE_HAVE_POSELIB)
+        for (std::size_t k = 0; k < n; ++k)
+          total +=
+              v == 2 ? poselib::p3p(pl_x[k], pl_X[k], &pl_out) : poselib::p3p_lambdatwist(pl_x[k], pl_X[k], &pl_out);
+#endif
+      }
+      benchmark::DoNotOptimize(total);
+      solvers[v].ns.push_back(std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count() /
+                              static_cast<double>(n));
+    }
+  std::printf("\n### P3P alone: 20000 noise-free triples (reference scene), %d interleaved rounds\n\n", rounds);
+  std::printf("| %-30s | %9s | %10s | %10s | %13s | %8s |\n", "solver", "ns/call", "solutions", "rot50 deg",
+              "same as ding", "x/ding");
+  std::printf("|%s|---:|---:|---:|---:|---:|\n", std::string(32, '-').c_str());
+  const double ding_ns = quantile(solvers[0].ns, 0.5);
+  for (Solver& solver : solvers) {
+    std::vector<double> rot;
+    int solutions = 0, same = 0;
+    for (std::size_t k = 0; k < n; ++k) {
+      PoseD mine[4], theirs[4];
+      const int a = solver.solve(k, theirs), b = p3p_ding(xs[k].data(), ys[k].data(), mine);
+      solutions += a;
+      double best = 180.0;
+      for (int i = 0; i < a; ++i)
+        best = std::min(best, heatpose_test::rotation_error_deg<double>(theirs[i].R, problems[k].truth.R));
+      rot.push_back(best);
+      bool equal = a == b;
+      for (int i = 0; equal && i < a; ++i) {
+        bool hit = false;
+        for (int j = 0; j < b; ++j)
+          hit = hit || ((theirs[i].R - mine[j].R).norm() < 1e-6 && (theirs[i].t - mine[j].t).norm() < 1e-6 * 1000);
+        equal = hit;
+      }
+      same += equal ? 1 : 0;
+    }
+    const double ns = quantile(solver.ns, 0.5);
+    std::printf("| %-30s | %9.1f | %10d | %10.2e | %12.2f%% | %8.3f |\n", solver.name.c_str(), ns, solutions,
+                quantile(rot, 0.5), 100.0 * same / static_cast<double>(n), ns / ding_ns);
+  }
+}
+
 void report(const Scene& scene, int reps) {
   const auto cam = linemod_camera<double>();
   const double noise = 2.0;
@@ -323,6 +438,7 @@ int main(int argc, char** argv) {
       "# PnP report (LINEMOD intrinsics, Gaussian pixel noise; wrong = rotation > %.0f deg or "
       "translation > %.0f mm; time = median of %d repetitions of the mean per call)\n",
       kWrongDeg, kWrongMm, reps);
+  report_p3p(9);
   report(g_reference, reps);
   if (small) report(kSmall, reps);
   if (report_only) return 0;

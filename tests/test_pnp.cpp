@@ -7,6 +7,7 @@
 #include <heatpose/solvers/epnp.hpp>
 #include <heatpose/solvers/p3p.hpp>
 
+#include <array>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -179,6 +180,162 @@ TEMPLATE_TEST_CASE("p3p: one of the solutions is the truth; all satisfy the cons
     found += hit ? 1 : 0;
   }
   CHECK(found >= trials - 1);  // near-degenerate draws may lose a root in float
+}
+
+namespace {
+
+// Every real solution of the P3P depth equations, by brute force: for d0 on a fine grid (up to
+// the largest d0 both pairs allow), the
+// pairs (0, 1) and (0, 2) give d1 = m01 d0 +- sqrt(a01 - d0^2 (1 - m01^2)) and d2 likewise;
+// each of the four sign branches leaves f(d0) = Q12(d1, d2) - a12, whose sign changes are
+// bisected. Two roots within one grid step show no sign change: every local minimum of |f|
+// between samples of one sign is searched for f's extremum, and bisected on both sides when
+// that crosses zero. A tangential (double) root only touches zero; such scenes are skipped.
+struct DepthScan {
+  std::vector<std::array<double, 3>> roots;
+  bool ambiguous = false;  // a near-tangential dip: the scene is skipped
+};
+
+DepthScan scan_p3p_depths(const Eigen::Vector3d x[3], const Eigen::Vector3d y[3]) {
+  const double a01 = (x[0] - x[1]).squaredNorm(), a02 = (x[0] - x[2]).squaredNorm(), a12 = (x[1] - x[2]).squaredNorm();
+  const double m01 = y[0].dot(y[1]), m02 = y[0].dot(y[2]), m12 = y[1].dot(y[2]);
+  const double top = std::min(std::sqrt(a01 / (1 - m01 * m01)), std::sqrt(a02 / (1 - m02 * m02)));
+  DepthScan out;
+  for (int s1 = -1; s1 <= 1; s1 += 2)
+    for (int s2 = -1; s2 <= 1; s2 += 2) {
+      // f on the branch, or NaN where a depth is not real or not positive.
+      const auto depths = [&](double d0, double& d1, double& d2) {
+        const double r1 = a01 - d0 * d0 * (1 - m01 * m01), r2 = a02 - d0 * d0 * (1 - m02 * m02);
+        d1 = m01 * d0 + s1 * std::sqrt(std::max(0.0, r1));
+        d2 = m02 * d0 + s2 * std::sqrt(std::max(0.0, r2));
+        return d1 > 0 && d2 > 0;
+      };
+      const auto f = [&](double d0) {
+        double d1, d2;
+        if (!depths(d0, d1, d2)) return std::numeric_limits<double>::quiet_NaN();
+        return (d1 * d1 + d2 * d2 - 2 * m12 * d1 * d2 - a12) / a12;
+      };
+      // The grid: d0 = top sin(theta), theta uniform in [0, pi / 2], dense near d0 = top, where
+      // a branch's square root folds (nearly parallel rays put roots within 1e-4 of it).
+      const int steps = 20000;
+      const auto grid_d0 = [&](int k) { return top * std::sin(1.5707963267948966 * k / steps); };
+      std::vector<double> grid(steps + 1);
+      for (int k = 0; k <= steps; ++k) grid[static_cast<std::size_t>(k)] = f(grid_d0(k));
+      const auto at = [&](int k) { return grid[static_cast<std::size_t>(k)]; };
+      const auto add_root = [&](double lo, double hi) {  // f changes sign on [lo, hi]
+        double flo = f(lo);
+        for (int it = 0; it < 200 && hi - lo > 1e-15 * top; ++it) {
+          const double mid = 0.5 * (lo + hi), fm = f(mid);
+          if ((fm < 0) == (flo < 0))
+            lo = mid, flo = fm;
+          else
+            hi = mid;
+        }
+        const double d = 0.5 * (lo + hi);
+        double d1, d2;
+        depths(d, d1, d2);
+        out.roots.push_back({d, d1, d2});
+      };
+      for (int k = 1; k <= steps; ++k) {
+        const double d_prev = grid_d0(k - 1), d_k = grid_d0(k);
+        if (std::isfinite(at(k - 1)) && std::isfinite(at(k)) && (at(k - 1) < 0) != (at(k) < 0)) add_root(d_prev, d_k);
+        // Two roots closer than the grid (or a double one) leave a local minimum of |f| between
+        // samples of one sign: golden-section search for f's extremum there; if it crosses zero,
+        // a root lies on each side of it; if it only touches zero, the scene is ambiguous.
+        if (k + 1 <= steps && std::isfinite(at(k - 1)) && std::isfinite(at(k)) && std::isfinite(at(k + 1)) &&
+            (at(k - 1) < 0) == (at(k) < 0) && (at(k) < 0) == (at(k + 1) < 0) && std::abs(at(k)) < std::abs(at(k - 1)) &&
+            std::abs(at(k)) < std::abs(at(k + 1))) {
+          const double sign = at(k) < 0 ? -1.0 : 1.0;
+          double lo = d_prev, hi = grid_d0(k + 1);
+          const double golden = 0.6180339887498949;
+          for (int it = 0; it < 120; ++it) {  // minimise sign * f on [lo, hi]
+            const double a = hi - golden * (hi - lo), b = lo + golden * (hi - lo);
+            if (sign * f(a) < sign * f(b))
+              hi = b;
+            else
+              lo = a;
+          }
+          const double d_ext = 0.5 * (lo + hi), f_ext = f(d_ext);
+          if (std::isfinite(f_ext) && (f_ext < 0) != (sign < 0)) {
+            add_root(d_prev, d_ext);
+            add_root(d_ext, grid_d0(k + 1));
+          } else if (!(std::abs(f_ext) > 1e-9)) {
+            out.ambiguous = true;
+          }
+        }
+      }
+    }
+  return out;
+}
+
+// The depths of a pose's three points along their rays.
+std::array<double, 3> pose_depths(const heatpose::Pose<double>& pose, const Eigen::Vector3d x[3]) {
+  return {(pose.R * x[0] + pose.t).norm(), (pose.R * x[1] + pose.t).norm(), (pose.R * x[2] + pose.t).norm()};
+}
+
+}  // namespace
+
+TEST_CASE("p3p_ding and p3p_lambda_twist find every real solution of the depth equations", "[pnp][p3p]") {
+  std::mt19937_64 rng(41);
+  std::uniform_real_distribution<double> u(-1, 1);
+  int scenes = 0, solutions = 0, skipped = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    // Generic scenes, then harder ones: a thin (near-collinear) triangle, a far small
+    // object (nearly parallel rays), a wide field of view.
+    const int kind = trial % 4;
+    Eigen::Vector3d x[3], y[3];
+    const Eigen::Matrix3d R =
+        Eigen::AngleAxisd(3.0 * u(rng), Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized()).toRotationMatrix();
+    const double depth = kind == 2 ? 20.0 : 1.0, spread = kind == 3 ? 1.5 : 0.3;
+    const Eigen::Vector3d t(spread * u(rng), spread * u(rng), depth + 0.3 * u(rng));
+    for (int i = 0; i < 3; ++i) x[i] = Eigen::Vector3d(0.1 * u(rng), 0.1 * u(rng), 0.1 * u(rng));
+    if (kind == 1) x[2] = 0.5 * (x[0] + x[1]) + 1e-3 * Eigen::Vector3d(u(rng), u(rng), u(rng));
+    bool in_front = true;
+    for (int i = 0; i < 3; ++i) {
+      const Eigen::Vector3d c = R * x[i] + t;
+      in_front = in_front && c.z() > 0.05;
+      y[i] = c.normalized();
+    }
+    if (!in_front) continue;
+    const DepthScan scan = scan_p3p_depths(x, y);
+    if (scan.ambiguous) {
+      ++skipped;
+      continue;
+    }
+    ++scenes;
+    solutions += static_cast<int>(scan.roots.size());
+    for (const auto solver : {&heatpose::p3p_ding<>, &heatpose::p3p_lambda_twist<>}) {
+      heatpose::Pose<double> poses[4];
+      const int count = solver(x, y, poses);
+      REQUIRE(count <= 4);
+      // Each solution of the scan is found, and every pose found is one of them.
+      std::vector<std::array<double, 3>> found;
+      for (int k = 0; k < count; ++k) {
+        CHECK((poses[k].R.transpose() * poses[k].R - Eigen::Matrix3d::Identity()).norm() < 1e-9);
+        CHECK(poses[k].R.determinant() > 0);
+        found.push_back(pose_depths(poses[k], x));
+      }
+      const auto near = [&](const std::array<double, 3>& a, const std::array<double, 3>& b) {
+        double e = 0;
+        for (std::size_t i = 0; i < 3; ++i) e = std::max(e, std::abs(a[i] - b[i]) / depth);
+        return e < 1e-6;
+      };
+      for (const auto& root : scan.roots) {
+        bool hit = false;
+        for (const auto& f : found) hit = hit || near(f, root);
+        CHECK(hit);
+      }
+      for (const auto& f : found) {
+        bool hit = false;
+        for (const auto& root : scan.roots) hit = hit || near(f, root);
+        CHECK(hit);
+      }
+    }
+  }
+  // Enough scenes kept and enough solutions to mean something (about 2 per scene).
+  CHECK(scenes >= 300);
+  CHECK(solutions >= 500);
+  CHECK(skipped <= 20);
 }
 
 TEST_CASE("p3p: collinear and non-finite input give no solution", "[pnp][p3p][errors]") {

@@ -73,7 +73,7 @@ void bind_ransac_options(py::module_& m) {
       .field("ransac", &PnpOptions::ransac, "RansacOptions")
       .field("refine", &PnpOptions::refine, "RefineOptions of the final refinement")
       .choice("solver", &PnpOptions::solver, kSolvers,
-              "'p3p' (Lambda Twist, 3 points) or 'epnp' (epnp_sample_size points)")
+              "'p3p' (Ding et al.'s P3P, 3 points) or 'epnp' (epnp_sample_size points)")
       .field("epnp_sample_size", &PnpOptions::epnp_sample_size, "4 or 5, for solver 'epnp'")
       .field("threshold_px", &PnpOptions::threshold_px, "inlier threshold, image px (through the lens)")
       .field("local_optimization_iterations", &PnpOptions::local_optimization_iterations,

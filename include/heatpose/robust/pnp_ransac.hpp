@@ -2,7 +2,7 @@
 /// \file robust/pnp_ransac.hpp
 /// `solve_pnp_ransac`: robust PnP from 2D-3D correspondences with wrong ones among them.
 ///
-/// Hypotheses come from P3P (Lambda Twist, default) or EPnP on 4-5 points; each is scored
+/// Hypotheses come from P3P (Ding et al., default) or EPnP on 4-5 points; each is scored
 /// by MSAC on the reprojection error in pixels over all points; a new best model is locally
 /// optimised (LM on its inliers); the winner gets the engine's final LM refinement on the
 /// points within ransac.final_threshold_scale x the threshold, weighted by the optional
@@ -36,7 +36,7 @@ namespace heatpose {
 
 /// Which minimal solver makes RANSAC's hypotheses.
 enum class MinimalSolver {
-  P3P,   ///< Lambda Twist on 3 points (up to 4 hypotheses per sample): fewest samples needed
+  P3P,   ///< Ding et al.'s P3P on 3 points (up to 4 hypotheses per sample): fewest samples needed
   EPnP,  ///< EPnP on `epnp_sample_size` (4 or 5) points: one hypothesis per sample
 };
 

@@ -1,19 +1,25 @@
 // heatpose: keypoint heatmaps -> 6D object poses. MIT licence.
 /// \file solvers/p3p.hpp
-/// Minimal absolute pose from three 2D-3D correspondences: Lambda Twist (Persson and
-/// Nordberg, "Lambda Twist: An Accurate Fast Robust Perspective Three Point (P3P) Solver",
-/// ECCV 2018).
+/// Minimal absolute pose from three 2D-3D correspondences. Two solvers of the same equations:
+///   - p3p_ding (the default of p3p(), p3p_bearings(), RANSAC's minimal samples and EPnP's
+///     small-n path): Ding, Yang, Larsson, Sattler and Kukelova, "Revisiting the P3P
+///     Problem", CVPR 2023;
+///   - p3p_lambda_twist: Persson and Nordberg, "Lambda Twist: An Accurate Fast Robust
+///     Perspective Three Point (P3P) Solver", ECCV 2018.
 ///
 /// With unit bearing vectors y_i (camera frame) and object points X_i, the depths
 /// lambda_i > 0 of the points along their rays satisfy, for every pair (i, j),
 ///
 ///     lambda_i^2 + lambda_j^2 - 2 (y_i . y_j) lambda_i lambda_j = ||X_i - X_j||^2.
 ///
-/// Two homogeneous combinations of these quadrics, D1 and D2, span a pencil D1 - g D2; a
-/// real root g of the cubic det(D1 - g D2) = 0 makes the conic degenerate, i.e. a pair of
-/// planes through the origin, found from its eigen-decomposition. Intersecting each plane
-/// with the remaining quadric gives a quadratic, hence at most 4 solutions; each is polished
-/// by Gauss-Newton on the three equations, and the pose follows from the two triangles.
+/// Two homogeneous combinations of these quadrics span a pencil; a real root of the cubic
+/// det(pencil) = 0 makes the conic degenerate, i.e. a pair of planes through the origin.
+/// Lambda Twist finds the planes from the member's eigen-decomposition; Ding et al. divide
+/// by the longest side (so the pencil's entries stay bounded), take one real root in closed
+/// form and split the member with its adjugate (no eigen-decomposition). Intersecting each
+/// plane with a quadric gives a quadratic, hence at most 4 solutions; each is polished by
+/// Newton steps on the three equations, and the pose follows from the two triangles. Both
+/// find the same solutions (tests: against a brute-force scan of the depth equations).
 /// The pose maps object to camera: p_cam = R p_obj + t.
 #pragma once
 
@@ -50,9 +56,16 @@ struct P3pSolutions {
 using P3pSolutionsF = P3pSolutions<float>;
 using P3pSolutionsD = P3pSolutions<double>;
 
-/// Lambda Twist on raw doubles, the form RANSAC's hypotheses use (no checks, no allocation):
-/// three object points and three UNIT bearing vectors (camera frame). Writes up to 4 poses
-/// p_cam = R p_obj + t into `poses` and returns their count (0: degenerate, no solution).
+/// Ding et al.'s P3P on raw doubles, the form RANSAC's hypotheses use (no checks, no
+/// allocation): three object points and three UNIT bearing vectors (camera frame). Writes up
+/// to 4 poses p_cam = R p_obj + t into `poses` and returns their count (0: degenerate, no
+/// solution).
+HEATPOSE_COMPILE_ON_USE
+int p3p_ding(const Eigen::Vector3d points[3], const Eigen::Vector3d bearings[3], Pose<double> poses[4]) {
+  return detail::solver::p3p_ding(points, bearings, poses);
+}
+
+/// Lambda Twist, with p3p_ding's contract (the same solutions, ~1.7x its time here).
 HEATPOSE_COMPILE_ON_USE
 int p3p_lambda_twist(const Eigen::Vector3d points[3], const Eigen::Vector3d bearings[3], Pose<double> poses[4]) {
   return detail::solver::p3p_lambda_twist(points, bearings, poses);
@@ -73,7 +86,7 @@ P3pSolutions<Scalar> p3p_bearings(const Eigen::MatrixBase<D1>& points, const Eig
     y[i] /= norm;
   }
   Pose<double> poses[4];
-  result.count = detail::solver::p3p_lambda_twist(x, y, poses);
+  result.count = detail::solver::p3p_ding(x, y, poses);
   const int count = result.count;
   result.count = 0;
   for (int k = 0; k < count; ++k) {  // only poses finite in Scalar (a double pose can overflow float)

@@ -1,7 +1,7 @@
 // heatpose: keypoint heatmaps -> 6D object poses. MIT licence.
 /// \file robust/estimators/absolute_pose.hpp
 /// `AbsolutePoseEstimator`: 2D-3D correspondences as an Estimator of the RANSAC engine
-/// (robust/ransac.hpp). Hypotheses from Lambda Twist P3P or EPnP on 4-5 points; residuals are
+/// (robust/ransac.hpp). Hypotheses from Ding et al.'s P3P or EPnP on 4-5 points; residuals are
 /// squared reprojection errors in px; local optimisation and the final refinement are LM on
 /// the given points (weighted by the optional per-point scores and 2x2 information
 /// matrices); for planar objects the mirror pose of the planar ambiguity is the alternative
@@ -60,7 +60,7 @@ struct AbsolutePoseEstimatorT {
           xs[k](r) = x[3 * sample[k] + r];
           ys[k](r) = bearings[3 * sample[k] + r];
         }
-      return p3p_lambda_twist(xs, ys, models);
+      return p3p_ding(xs, ys, models);
     }
     double xs[3 * kMaxSampleSize], us[2 * kMaxSampleSize];
     for (int k = 0; k < minimal_size; ++k) {

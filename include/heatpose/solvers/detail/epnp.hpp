@@ -571,7 +571,7 @@ bool epnp_small_n_p3p(const double* x, const double* uv, int n, Pose<double>& ou
     ys[k] = Eigen::Vector3d(u / len, v / len, 1.0 / len);
   }
   Pose<double> poses[4];
-  const int m = solver::p3p_lambda_twist(xs, ys, poses);
+  const int m = solver::p3p_ding(xs, ys, poses);
   double best_err =
       have_out ? solver::normalized_reprojection(x, uv, n, out, nullptr) : std::numeric_limits<double>::infinity();
   for (int k = 0; k < m; ++k) {

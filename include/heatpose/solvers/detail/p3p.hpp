@@ -1,7 +1,8 @@
 // heatpose: keypoint heatmaps -> 6D object poses. MIT licence.
 /// \file solvers/detail/p3p.hpp
-/// The Lambda Twist core (see solvers/p3p.hpp for the method) on double arrays, shared by the
-/// public p3p(), EPnP's small-n path and RANSAC's minimal samples.
+/// The P3P cores on double arrays (see solvers/p3p.hpp for the methods): Ding et al.'s solver,
+/// which the public p3p(), EPnP's small-n path and RANSAC's minimal samples use, and Lambda
+/// Twist.
 #pragma once
 
 #include <algorithm>
@@ -333,6 +334,217 @@ int p3p_lambda_twist(const Eigen::Vector3d x[3], const Eigen::Vector3d y[3], Pos
     out[count].R = rotation_via_quaternion(r);
     const Eigen::Vector3d rx = linalg::rotate3(out[count].R, x[0].data());
     for (int i = 0; i < 3; ++i) out[count].t(i) = p1(i) - rx(i);
+    ++count;
+  }
+  return count;
+}
+
+/// The depths' Newton step, in closed form: the residuals r_ij = d_i^2 + d_j^2 - 2 m_ij d_i d_j
+/// - a_ij have the Jacobian 2 [[j00, j01, 0], [j10, 0, j12], [0, j21, j22]] (rows 01, 02, 12),
+/// inverted by its cofactors (its zeros leave a few products). Up to 5 steps, fewer once the
+/// residuals are below 1e-13 of the squared sides.
+HEATPOSE_COMPILE_ON_USE
+void p3p_newton_depths(double d[3], double a01, double a02, double a12, double m01, double m02, double m12) {
+  const double tolerance = 1e-13 * (a01 + a02 + a12);
+  for (int it = 0; it < 5; ++it) {
+    const double r0 = d[0] * d[0] + d[1] * d[1] - 2.0 * m01 * d[0] * d[1] - a01;
+    const double r1 = d[0] * d[0] + d[2] * d[2] - 2.0 * m02 * d[0] * d[2] - a02;
+    const double r2 = d[1] * d[1] + d[2] * d[2] - 2.0 * m12 * d[1] * d[2] - a12;
+    if (std::abs(r0) + std::abs(r1) + std::abs(r2) < tolerance) return;
+    const double j00 = d[0] - m01 * d[1], j01 = d[1] - m01 * d[0];
+    const double j10 = d[0] - m02 * d[2], j12 = d[2] - m02 * d[0];
+    const double j21 = d[1] - m12 * d[2], j22 = d[2] - m12 * d[1];
+    const double det = -j00 * j12 * j21 - j01 * j10 * j22;
+    if (!(std::abs(det) > 1e-300)) return;
+    const double h = 0.5 / det;
+    const double s0 = (-j12 * j21 * r0 - j01 * j22 * r1 + j01 * j12 * r2) * h;
+    const double s1 = (-j10 * j22 * r0 + j00 * j22 * r1 - j00 * j12 * r2) * h;
+    const double s2 = (j10 * j21 * r0 - j00 * j21 * r1 - j01 * j10 * r2) * h;
+    if (!(std::isfinite(s0) && std::isfinite(s1) && std::isfinite(s2))) return;
+    d[0] -= s0, d[1] -= s1, d[2] -= s2;
+  }
+}
+
+/// Ding, Yang, Larsson, Sattler and Kukelova's P3P ("Revisiting the P3P Problem", CVPR 2023)
+/// on three object points x[i] and unit bearings y[i] (double, camera frame). Writes up to 4
+/// poses; returns how many.
+///
+/// The points are ordered so that the side between points 1 and 2 is the longest (a, b <= 1
+/// below). Dividing the depth equations by that side's, the forms
+///     F1(d) = Q01(d) - a Q12(d),  F2(d) = Q02(d) - b Q12(d),   a = a01 / a12, b = a02 / a12,
+/// with Q_ij(d) = d_i^2 + d_j^2 - 2 m_ij d_i d_j (m_ij = y_i . y_j), vanish at every solution.
+/// A real root s of the cubic det(F1 + s F2) = 0 (solved for 1 / s when that is better scaled)
+/// makes M = F1 + s F2 degenerate; where the problem has real solutions M is a pair of planes
+/// p . d = 0 and q . d = 0 through the origin, split without an eigen-decomposition: with n n^T
+/// = -adj(M) (n the null vector), M - [n]_x = 2 p q^T. On each plane one of the forms is a
+/// binary quadratic in two depths, whose roots give the depths' ratios; Q12 = a12 gives the
+/// scale, Newton polishes the depths and the pose maps the object triangle onto the camera's.
+/// With three real roots of the cubic, another is tried when the first member has no real
+/// planes.
+HEATPOSE_COMPILE_ON_USE
+int p3p_ding(const Eigen::Vector3d x_in[3], const Eigen::Vector3d y_in[3], Pose<double> out[4]) {
+  // The longest side between points 1 and 2 (the poses do not depend on the order).
+  double side[3];  // side[k]: the squared side opposite point k
+  for (int k = 0; k < 3; ++k) {
+    const int i = (k + 1) % 3, j = (k + 2) % 3;
+    double s2 = 0;
+    for (int r = 0; r < 3; ++r) s2 += (x_in[i](r) - x_in[j](r)) * (x_in[i](r) - x_in[j](r));
+    side[k] = s2;
+  }
+  const int first = side[0] >= side[1] && side[0] >= side[2] ? 0 : (side[1] >= side[2] ? 1 : 2);
+  const int order[3] = {first, (first + 1) % 3, (first + 2) % 3};
+  const double* X[3] = {x_in[order[0]].data(), x_in[order[1]].data(), x_in[order[2]].data()};
+  const double* y[3] = {y_in[order[0]].data(), y_in[order[1]].data(), y_in[order[2]].data()};
+  const double a12 = side[order[0]], a02 = side[order[1]], a01 = side[order[2]];
+  Eigen::Vector3d e01, e02;
+  for (int r = 0; r < 3; ++r) e01(r) = X[0][r] - X[1][r], e02(r) = X[0][r] - X[2][r];
+  const Eigen::Vector3d normal = linalg::cross(e01, e02);
+  if (!(a12 > 0) || !(linalg::dot3(normal, normal) > 1e-20 * a12 * a12)) return 0;  // coincident / collinear
+  const double m01 = y[0][0] * y[1][0] + y[0][1] * y[1][1] + y[0][2] * y[1][2];
+  const double m02 = y[0][0] * y[2][0] + y[0][1] * y[2][1] + y[0][2] * y[2][2];
+  const double m12 = y[1][0] * y[2][0] + y[1][1] * y[2][1] + y[1][2] * y[2][2];
+  const double a = a01 / a12, b = a02 / a12;
+  const double f1[3][3] = {{1.0, -m01, 0.0}, {-m01, 1.0 - a, a * m12}, {0.0, a * m12, -a}};
+  const double f2[3][3] = {{1.0, 0.0, -m02}, {0.0, -b, b * m12}, {-m02, b * m12, 1.0 - b}};
+  // det(F1 + s F2) = k3 s^3 + k2 s^2 + k1 s + k0 (expanded symbolically).
+  const double u01 = 1.0 - m01 * m01, u02 = 1.0 - m02 * m02, u12 = 1.0 - m12 * m12, w = m01 * m02 * m12;
+  const double k3 = -b * (u02 - b * u12);
+  const double k0 = -a * (u01 - a * u12);
+  const double k2 = 2.0 * a * b * u12 - a * u02 - b * b * (m12 * m12 - 1.0) + 2.0 * b * w - 2.0 * b + u02;
+  const double k1 = a * a * u12 + 2.0 * a * b * u12 + 2.0 * a * w - 2.0 * a - b * u01 + u01;
+  // The pencil written as G + t H, monic in t: (F1, F2, s) or, when the cubic's leading
+  // coefficient is the smaller end, (F2, F1, 1 / s) with the coefficients reversed.
+  const bool reversed = std::abs(k3) < std::abs(k0);
+  const double lead = reversed ? k0 : k3;
+  if (!(std::abs(lead) > 1e-14 * (std::abs(k0) + std::abs(k1) + std::abs(k2) + std::abs(k3)))) return 0;
+  const double c2 = (reversed ? k1 : k2) / lead, c1 = (reversed ? k2 : k1) / lead, c0 = (reversed ? k3 : k0) / lead;
+  const double(&g)[3][3] = reversed ? f2 : f1;
+  const double(&h)[3][3] = reversed ? f1 : f2;
+  // The cubic's real roots: Cardano's one, or the trigonometric three (computed on demand).
+  const double cq = (3.0 * c1 - c2 * c2) / 9.0, cr = (9.0 * c2 * c1 - 27.0 * c0 - 2.0 * c2 * c2 * c2) / 54.0;
+  const double disc = cq * cq * cq + cr * cr, shift = -c2 / 3.0;
+  const int num_roots = disc > 0 ? 1 : 3;
+  double mq = 0, phi = 0;
+  if (num_roots == 3) {
+    mq = std::sqrt(std::max(0.0, -cq));
+    const double denom = mq * mq * mq;
+    phi = std::acos(denom > 0 ? std::max(-1.0, std::min(1.0, cr / denom)) : 0.0) / 3.0;
+  }
+  double depths[4][3];
+  int num_depths = 0;
+  for (int root = 0; root < num_roots && num_depths == 0; ++root) {
+    double t;
+    if (num_roots == 1) {
+      // Cardano: t = shift + A + B with A^3, B^3 = cr +- sqrt(disc) and A B = -cq; A takes the
+      // sign of cr (no cancellation), B follows from the product (one cube root, not two).
+      const double sq = std::sqrt(disc);
+      const double big = std::cbrt(cr >= 0 ? cr + sq : cr - sq);
+      t = shift + big + (big != 0 ? -cq / big : 0.0);
+    } else {
+      t = shift + 2.0 * mq * std::cos(phi - 2.0943951023931954923 * root);
+    }
+    {  // one Newton step polishes the closed form
+      const double f = ((t + c2) * t + c1) * t + c0, df = (3.0 * t + 2.0 * c2) * t + c1;
+      const double next = df != 0 ? t - f / df : t;
+      if (std::isfinite(next)) t = next;
+    }
+    double m[3][3];
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) m[i][j] = g[i][j] + t * h[i][j];
+    // -adj(M) = n n^T: its largest diagonal entry gives n's best-conditioned column.
+    const double diag[3] = {m[1][2] * m[1][2] - m[1][1] * m[2][2], m[0][2] * m[0][2] - m[0][0] * m[2][2],
+                            m[0][1] * m[0][1] - m[0][0] * m[1][1]};
+    const int kd = diag[0] >= diag[1] && diag[0] >= diag[2] ? 0 : (diag[1] >= diag[2] ? 1 : 2);
+    if (!(diag[kd] > 0)) continue;  // a definite member: no real planes
+    double col[3];                  // column kd of -adj(M)
+    {
+      const int i = (kd + 1) % 3, j = (kd + 2) % 3;
+      col[kd] = diag[kd];
+      col[i] = m[i][kd] * m[j][j] - m[i][j] * m[j][kd];  // -cofactor, by the symmetric minors
+      col[j] = m[j][kd] * m[i][i] - m[j][i] * m[i][kd];
+    }
+    const double inv_norm = 1.0 / std::sqrt(diag[kd]);
+    const double nv[3] = {col[0] * inv_norm, col[1] * inv_norm, col[2] * inv_norm};
+    // B = M - [n]_x = 2 p q^T: p is B's largest column, q its largest row.
+    const double bm[3][3] = {{m[0][0], m[0][1] + nv[2], m[0][2] - nv[1]},
+                             {m[1][0] - nv[2], m[1][1], m[1][2] + nv[0]},
+                             {m[2][0] + nv[1], m[2][1] - nv[0], m[2][2]}};
+    int bi = 0, bj = 0;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j)
+        if (std::abs(bm[i][j]) > std::abs(bm[bi][bj])) bi = i, bj = j;
+    const double planes[2][3] = {{bm[0][bj], bm[1][bj], bm[2][bj]}, {bm[bi][0], bm[bi][1], bm[bi][2]}};
+    // On the planes G = -t H: the form of the two with the larger scale.
+    const double(&form)[3][3] = std::abs(t) <= 1.0 ? h : g;
+    for (const auto& l : planes) {
+      // d_k = w_u d_u + w_v d_v, k the plane's largest coefficient.
+      const int kk = std::abs(l[0]) >= std::abs(l[1]) && std::abs(l[0]) >= std::abs(l[2])
+                         ? 0
+                         : (std::abs(l[1]) >= std::abs(l[2]) ? 1 : 2);
+      if (!(std::abs(l[kk]) > 0)) continue;
+      const int u = (kk + 1) % 3, v = (kk + 2) % 3;
+      // d = d_u e_u + d_v e_v on the plane, e_u = (unit u) + al (unit kk), e_v likewise with be:
+      // the form there is r00 d_u^2 + 2 r01 d_u d_v + r11 d_v^2.
+      const double al = -l[u] / l[kk], be = -l[v] / l[kk];
+      const double fkk = form[kk][kk], fuk = form[u][kk], fvk = form[v][kk];
+      const double r00 = form[u][u] + al * (2.0 * fuk + al * fkk);
+      const double r01 = form[u][v] + al * fvk + be * (fuk + al * fkk);
+      const double r11 = form[v][v] + be * (2.0 * fvk + be * fkk);
+      const double dq = r01 * r01 - r00 * r11;
+      if (!(dq >= 0)) continue;
+      const double qq = -(r01 + (r01 >= 0 ? std::sqrt(dq) : -std::sqrt(dq)));
+      // The roots d_u : d_v = qq : r00 and r11 : qq, homogeneous (no division by r00 or qq).
+      const double ratios[2][2] = {{qq, r00}, {r11, qq}};
+      for (const auto& uv : ratios) {
+        double dir[3];
+        dir[u] = uv[0], dir[v] = uv[1], dir[kk] = uv[0] * al + uv[1] * be;
+        if (dir[0] < 0 && dir[1] < 0 && dir[2] < 0)
+          for (double& c : dir) c = -c;
+        if (!(dir[0] > 0 && dir[1] > 0 && dir[2] > 0)) continue;  // depths in front of the camera
+        const double q12 = dir[1] * dir[1] + dir[2] * dir[2] - 2.0 * m12 * dir[1] * dir[2];
+        if (!(q12 > 0) || num_depths >= 4) continue;
+        const double scale = std::sqrt(a12 / q12);
+        if (!std::isfinite(scale)) continue;
+        for (int i = 0; i < 3; ++i) depths[num_depths][i] = scale * dir[i];
+        ++num_depths;
+      }
+    }
+  }
+
+  Eigen::Matrix3d xm;
+  for (int r = 0; r < 3; ++r) xm(r, 0) = e01(r), xm(r, 1) = e02(r), xm(r, 2) = normal(r);
+  const Eigen::Matrix3d x_inv = inverse3(xm);
+  int count = 0;
+  for (int k = 0; k < num_depths; ++k) {
+    double d[3] = {depths[k][0], depths[k][1], depths[k][2]};
+    p3p_newton_depths(d, a01, a02, a12, m01, m02, m12);
+    if (!(d[0] > 0 && d[1] > 0 && d[2] > 0) || !(std::isfinite(d[0]) && std::isfinite(d[1]) && std::isfinite(d[2])))
+      continue;
+    Eigen::Vector3d p0, c01, c02;
+    for (int i = 0; i < 3; ++i) {
+      p0(i) = d[0] * y[0][i];
+      c01(i) = p0(i) - d[1] * y[1][i];
+      c02(i) = p0(i) - d[2] * y[2][i];
+    }
+    const Eigen::Vector3d c3 = linalg::cross(c01, c02);
+    Eigen::Matrix3d ym;
+    for (int i = 0; i < 3; ++i) ym(i, 0) = c01(i), ym(i, 1) = c02(i), ym(i, 2) = c3(i);
+    Eigen::Matrix3d rot = linalg::mul(ym, x_inv);
+    // Polished depths make the triangle map a rotation up to round-off; a unit quaternion
+    // restores orthonormality when it is visibly off. Far-off maps are not solutions.
+    const Eigen::Matrix3d rtr = linalg::mul_tn(rot, rot);
+    double off = 0;
+    bool finite = true;
+    for (int c = 0; c < 3; ++c)
+      for (int i = 0; i < 3; ++i) {
+        finite = finite && std::isfinite(rot(i, c));
+        off = std::max(off, std::abs(rtr(i, c) - (i == c ? 1.0 : 0.0)));
+      }
+    if (!finite || !(off <= 1e-3)) continue;
+    if (off > 1e-12) rot = rotation_via_quaternion(rot);
+    out[count].R = rot;
+    const Eigen::Vector3d rx = linalg::rotate3(rot, X[0]);
+    for (int i = 0; i < 3; ++i) out[count].t(i) = p0(i) - rx(i);
     ++count;
   }
   return count;
