@@ -29,6 +29,7 @@
 #include <opencv2/core.hpp>
 #endif
 #if defined(HEATPOSE_HAVE_POSELIB)
+#include <PoseLib/robust.h>
 #include <PoseLib/solvers/p3p.h>
 #include <PoseLib/solvers/p3p_lambdatwist.h>
 #endif
@@ -337,21 +338,70 @@ void report(const Scene& scene, int reps) {
 #endif
     }
   }
-  for (double outliers : {0.3, 0.5, 0.7}) {
-    const auto problems = make_problems(scene, 200, 50, outliers, noise, false, 99);
-    std::string title =
-        "RANSAC, n = 50, " + std::to_string(static_cast<int>(outliers * 100)) + "% outliers, noise 2 px";
+  // RANSAC: n = 50 from 30% to 90% outliers, n = 200 at 70-90% (100 problems there).
+  const std::vector<std::pair<int, double>> robust_cases{{50, 0.3}, {50, 0.5},  {50, 0.7},  {50, 0.8},
+                                                         {50, 0.9}, {200, 0.7}, {200, 0.8}, {200, 0.9}};
+  for (const auto& [n, outliers] : robust_cases) {
+    const auto problems = make_problems(scene, n == 50 ? 200 : 100, n, outliers, noise, false, 99);
+    std::string title = "RANSAC, n = " + std::to_string(n) + ", " +
+                        std::to_string(static_cast<int>(outliers * 100 + 0.5)) + "% outliers, noise 2 px";
     header(title.c_str());
     PnpRansacOptions<double> opt;
     opt.threshold_px = 5.0;  // 2.45 sigma for sigma = 2 px
+    double ours_samples = 0;
     const Stats ours = run(problems, reps, [&](const Problem& p, PoseD& pose) {
       const auto r = solve_pnp_ransac(p.points, p.pixels, cam, opt);
       pose = r.pose;
+      ours_samples += r.iterations;
       return static_cast<bool>(r);
     });
+    ours_samples /= static_cast<double>(reps) * static_cast<double>(problems.size());
     print_row("heatpose solve_pnp_ransac (P3P)", ours, nullptr);
+    std::printf("|   (minimal samples per call: %.0f; us per sample: %.3f) | | | | | | | |\n", ours_samples,
+                ours.median_us / ours_samples);
     print_row("oracle: LM from the truth, true inliers", run(problems, 1, oracle_solve), nullptr);
+#if defined(HEATPOSE_HAVE_POSELIB)
+    {
+      // PoseLib's LO-RANSAC under heatpose's stopping rule: the same confidence (0.999), no
+      // trial multiplier (PoseLib's default 3), heatpose's 10 / 10000 iteration bounds (PoseLib:
+      // 1000 / 100000), the same threshold in px; PoseLib's own bundle adjustment afterwards.
+      // Its all-inlier probability is hypergeometric (without replacement), heatpose's binomial:
+      // at n = 50 PoseLib plans ~10-20% more samples for the same inlier count, so the per-sample
+      // times are the fairer comparison of the two loops.
+      poselib::AbsolutePoseOptions pl;
+      pl.max_error = opt.threshold_px;
+      pl.ransac.success_prob = opt.ransac.confidence;
+      pl.ransac.dyn_num_trials_mult = 1.0;
+      pl.ransac.min_iterations = static_cast<std::size_t>(opt.ransac.min_iterations);
+      pl.ransac.max_iterations = static_cast<std::size_t>(opt.ransac.max_iterations);
+      const poselib::Camera pl_camera("PINHOLE", {cam.fx, cam.fy, cam.cx, cam.cy}, 640, 480);
+      std::vector<std::vector<Eigen::Vector2d>> p2(problems.size());
+      std::vector<std::vector<Eigen::Vector3d>> p3(problems.size());
+      for (std::size_t k = 0; k < problems.size(); ++k)
+        for (Eigen::Index i = 0; i < problems[k].points.cols(); ++i) {
+          p2[k].push_back(problems[k].pixels.col(i));
+          p3[k].push_back(problems[k].points.col(i));
+        }
+      double pl_samples = 0;
+      std::vector<char> inliers;
+      const Stats theirs = run(problems, reps, [&](const Problem& p, PoseD& pose) {
+        const std::size_t k = static_cast<std::size_t>(&p - problems.data());
+        poselib::Image image(poselib::CameraPose(), pl_camera);
+        const poselib::RansacStats stats = poselib::estimate_absolute_pose(p2[k], p3[k], pl, &image, &inliers);
+        pl_samples += static_cast<double>(stats.iterations);
+        pose.R = image.pose.R();
+        pose.t = image.pose.t;
+        return stats.num_inliers > 3;
+      });
+      pl_samples /= static_cast<double>(reps) * static_cast<double>(problems.size());
+      print_row("poselib::estimate_absolute_pose", theirs, &ours);
+      std::printf(
+          "|   (minimal samples per call: %.0f; us per sample: %.3f; ours / theirs per sample: %.3f) | | | | | | | |\n",
+          pl_samples, theirs.median_us / pl_samples, (ours.median_us / ours_samples) / (theirs.median_us / pl_samples));
+    }
+#endif
 #if defined(HEATPOSE_HAVE_OPENCV)
+    if (n != 50 || outliers > 0.75) continue;  // OpenCV's rows: the original three cases
     cv::setNumThreads(1);
     print_row("cv::solvePnPRansac defaults",
               run(problems, reps,

@@ -114,11 +114,17 @@ TEST_CASE("ransac engine: line fit with 60% outliers, LO reaches the inlier leas
 }
 
 TEST_CASE("ransac engine: adaptive stopping follows the formula", "[ransac][engine]") {
-  CHECK(detail::ransac_required_iterations(1.0, 3, 0.999, 1000) == 0);
-  CHECK(detail::ransac_required_iterations(0.0, 3, 0.999, 1000) == 1000);
-  // w = 0.5, m = 3: log(0.001) / log(1 - 0.125) = 51.7
-  CHECK(detail::ransac_required_iterations(0.5, 3, 0.999, 1000) == 52);
-  CHECK(detail::ransac_required_iterations(0.1, 3, 0.999, 1000) == 1000);
+  // All inliers: nothing more to draw; fewer inliers than a sample: the cap.
+  CHECK(detail::ransac_required_iterations(50, 50, 3, 0.999, 1000) == 0);
+  CHECK(detail::ransac_required_iterations(0, 50, 3, 0.999, 1000) == 1000);
+  CHECK(detail::ransac_required_iterations(2, 50, 3, 0.999, 1000) == 1000);
+  // Drawn without replacement: P = 25 * 24 * 23 / (50 * 49 * 48) = 0.117347, and
+  // log(0.001) / log(1 - P) = 55.3; with 1000 points P -> 0.125 and 51.7 (the binomial limit).
+  CHECK(detail::ransac_required_iterations(25, 50, 3, 0.999, 1000) == 56);
+  CHECK(detail::ransac_required_iterations(500, 1000, 3, 0.999, 1000) == 52);
+  // 5 of 50: P = 5.1e-4, 13536 samples, over the cap.
+  CHECK(detail::ransac_required_iterations(5, 50, 3, 0.999, 10000) == 10000);
+  CHECK(detail::ransac_required_iterations(5, 50, 3, 0.999, 20000) == 13536);
 }
 
 TEST_CASE("ransac engine: PROSAC draws from the best-ranked prefix first", "[ransac][prosac]") {
@@ -447,4 +453,59 @@ TEST_CASE("solve_pnp_ransac: options are validated in every build", "[ransac][pn
   o = PnpRansacOptions<double>{};
   o.ransac.max_iterations = 0;
   CHECK(message(o).find("iterations") != std::string::npos);
+}
+
+TEST_CASE("AbsolutePoseEstimator::msac_score equals the per-point MSAC loop, bound and lens included", "[ransac]") {
+  // The generic loop (ransac.hpp's fallback), transcribed: sum of min(r^2, t2), +inf once the
+  // running sum exceeds the bound, inliers counted by r^2 < t2.
+  const auto generic = [](const heatpose::AbsolutePoseEstimator& est, const heatpose::PoseD& pose, double t2,
+                          double bound, int& inliers) {
+    double score = 0;
+    inliers = 0;
+    for (int i = 0; i < est.num_data(); ++i) {
+      const double r2 = est.residual_squared(pose, i);
+      if (r2 < t2) {
+        score += r2;
+        ++inliers;
+      } else {
+        score += t2;
+      }
+      if (score > bound) return std::numeric_limits<double>::infinity();
+    }
+    return score;
+  };
+  std::mt19937_64 rng(77);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int trial = 0; trial < 60; ++trial) {
+    const int n = 1 + trial % 23;  // below, at and across the 8-point blocks
+    Eigen::Matrix3Xd x(3, n);
+    Eigen::Matrix2Xd uv(2, n);
+    std::vector<Eigen::Matrix2d> lens(static_cast<std::size_t>(n));
+    for (int i = 0; i < n; ++i) {
+      x.col(i) = Eigen::Vector3d(100 * u(rng), 100 * u(rng), 100 * u(rng));
+      uv.col(i) = Eigen::Vector2d(320 + 300 * u(rng), 240 + 200 * u(rng));
+      lens[static_cast<std::size_t>(i)] << 1 + 0.1 * u(rng), 0.05 * u(rng), 0.05 * u(rng), 1 + 0.1 * u(rng);
+    }
+    heatpose::AbsolutePoseEstimator est;
+    est.problem.x = x.data();
+    est.problem.uv = uv.data();
+    est.problem.n = n;
+    est.problem.fx = 572.4, est.problem.fy = 573.6, est.problem.cx = 325.3, est.problem.cy = 242.0;
+    if (trial % 2) est.problem.distortion = lens.data();
+    // Poses in front of, around (some points behind the camera) and on the object.
+    heatpose::PoseD pose;
+    pose.R = Eigen::AngleAxisd(3 * u(rng), Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized()).toRotationMatrix();
+    pose.t = Eigen::Vector3d(20 * u(rng), 20 * u(rng), trial % 3 == 0 ? 50 * u(rng) : 300 + 200 * u(rng));
+    for (const double t2 : {1.0, 25.0, 1e4}) {
+      int all = 0;
+      const double full = generic(est, pose, t2, std::numeric_limits<double>::infinity(), all);
+      for (const double bound : {std::numeric_limits<double>::infinity(), full, 0.5 * full, 0.0}) {
+        int a = -1, b = -1;
+        const double expected = generic(est, pose, t2, bound, a);
+        const double got = est.msac_score(pose, t2, bound, b);
+        CHECK(got == expected);  // bit-identical: the same arithmetic, point by point
+        if (std::isfinite(expected)) CHECK(a == b);
+      }
+    }
+  }
 }

@@ -7,8 +7,10 @@
 /// Scoring is MSAC (Torr and Zisserman 2000): a model's cost is sum_i min(r_i^2, T^2), with
 /// T the inlier threshold. The loop stops adaptively once
 ///
-///     k >= log(1 - confidence) / log(1 - w^m)      (w = inlier ratio of the best model,
-///                                                    m = sample size)
+///     k >= log(1 - confidence) / log(1 - P),   P = prod_{i<m} (I - i) / (N - i)
+///
+/// (I inliers of the best model among N data, m = sample size: the chance that a sample drawn
+/// without replacement is all inliers)
 ///
 /// iterations have run (clamped to [min_iterations, max_iterations]). When a sample gives a
 /// new best model, local optimisation (Chum, Matas and Kittler 2003, the "inner least
@@ -33,6 +35,10 @@
 /// and optionally
 ///
 ///     bool refine_final(const int* indices, int count, Model& model) const;  // final fit (else refine)
+///     double msac_score(const Model& model, double t2, double bound, int& num_inliers) const;
+///         // the MSAC cost sum_i min(r_i^2, t2) (+inf once it exceeds bound) and the count
+///         // of r_i^2 < t2, equal to the generic loop over residual_squared; for an estimator
+///         // that can score faster than one residual call per datum
 ///     static constexpr int kMaxAlternatives;      // with:
 ///     int alternatives(const Model& model, Model* out) const;  // other starts, e.g. a planar mirror
 ///
@@ -127,10 +133,16 @@ struct RansacResult {
 namespace detail {
 
 /// The number of iterations after which an all-inlier sample has been drawn with the given
-/// confidence, for inlier ratio w and sample size m.
-inline int ransac_required_iterations(double inlier_ratio, int sample_size, double confidence, int max_iterations) {
-  if (inlier_ratio <= 0) return max_iterations;
-  const double p_good = std::pow(inlier_ratio, sample_size);
+/// confidence: log(1 - confidence) / log(1 - P), with P the probability that m points drawn
+/// without replacement from n, k of them inliers, are all inliers, P = prod_{i<m} (k - i) /
+/// (n - i) (PoseLib's rule; the binomial w^m, w = k / n, overstates P for small n: at n = 50,
+/// k = 15, m = 3 it asks for 253 samples where 295 are needed).
+inline int ransac_required_iterations(int num_inliers, int num_data, int sample_size, double confidence,
+                                      int max_iterations) {
+  if (num_inliers < sample_size || num_data < sample_size || num_data <= 0) return max_iterations;
+  double p_good = 1.0;
+  for (int i = 0; i < sample_size; ++i)
+    p_good *= static_cast<double>(num_inliers - i) / static_cast<double>(num_data - i);
   if (p_good >= 1.0) return 0;
   const double denom = std::log1p(-p_good);
   if (!(denom < 0)) return max_iterations;
@@ -186,10 +198,19 @@ class ProsacSampler {
   int t_prime_;
 };
 
-/// MSAC cost of `model`, stopping early (returning +inf) once it exceeds `bound`.
+template <typename E, typename = void>
+struct RansacHasMsacScore : std::false_type {};
+template <typename E>
+struct RansacHasMsacScore<E, std::void_t<decltype(std::declval<const E&>().msac_score(
+                                 std::declval<const typename E::Model&>(), 0.0, 0.0, std::declval<int&>()))>>
+    : std::true_type {};
+
+/// MSAC cost of `model`, stopping early (returning +inf) once it exceeds `bound`: the
+/// estimator's msac_score when it has one, else one residual_squared call per datum.
 template <typename Estimator>
 double ransac_msac_score(const Estimator& est, const typename Estimator::Model& model, double t2, double bound,
                          int& num_inliers) {
+  if constexpr (RansacHasMsacScore<Estimator>::value) return est.msac_score(model, t2, bound, num_inliers);
   double score = 0;
   int inliers = 0;
   const int n = est.num_data();
@@ -457,8 +478,7 @@ RansacResult<typename Estimator::Model> ransac(const Estimator& est, const Ransa
         detail::ransac_refit(est, t2, options.local_optimization_steps, buffer, best);
         ++best.lo_runs;
       }
-      required = detail::ransac_required_iterations(static_cast<double>(best.num_inliers) / n, m, confidence,
-                                                    options.max_iterations);
+      required = detail::ransac_required_iterations(best.num_inliers, n, m, confidence, options.max_iterations);
     }
   }
   best.iterations = it;

@@ -8,6 +8,7 @@
 /// the engine also tries. A view: it points into the caller's double arrays and owns nothing.
 #pragma once
 
+#include <algorithm>
 #include <limits>
 
 #include <Eigen/Core>
@@ -85,6 +86,15 @@ struct AbsolutePoseEstimatorT {
     return du * du + dv * dv;
   }
 
+  /// RANSAC's scoring (see ransac.hpp's msac_score): residual_squared's arithmetic for every
+  /// point, without its branches (a point at or behind the camera selects +inf, then t2), the
+  /// bound tested once per 8 points. The cost only grows, so the result equals the per-point
+  /// loop's.
+  double msac_score(const Model& pose, double t2, double bound, int& num_inliers) const {
+    return problem.distortion ? msac_score_impl<true>(pose, t2, bound, num_inliers)
+                              : msac_score_impl<false>(pose, t2, bound, num_inliers);
+  }
+
   /// Local optimisation: a few LM iterations on the given points.
   bool refine(const int* indices, int count, Model& pose) const {
     RefineOptions<double> lm;
@@ -106,6 +116,47 @@ struct AbsolutePoseEstimatorT {
   }
 
  private:
+  template <bool kLens>
+  double msac_score_impl(const Model& pose, double t2, double bound, int& num_inliers) const {
+    const Eigen::Matrix3d& R = pose.R;
+    const double r00 = R(0, 0), r01 = R(0, 1), r02 = R(0, 2), r10 = R(1, 0), r11 = R(1, 1), r12 = R(1, 2);
+    const double r20 = R(2, 0), r21 = R(2, 1), r22 = R(2, 2), t0 = pose.t(0), t1 = pose.t(1), t2z = pose.t(2);
+    const double fx = problem.fx, fy = problem.fy, cx = problem.cx, cy = problem.cy;
+    const double inf = std::numeric_limits<double>::infinity();
+    const double* x = problem.x;
+    const double* uv = problem.uv;
+    const int n = problem.n;
+    double score = 0;
+    int inliers = 0;
+    for (int i = 0; i < n;) {
+      const int stop = std::min(n, i + 8);
+      for (; i < stop; ++i) {
+        const double* p = x + 3 * i;
+        const double px = r00 * p[0] + r01 * p[1] + r02 * p[2] + t0;
+        const double py = r10 * p[0] + r11 * p[1] + r12 * p[2] + t1;
+        const double pz = r20 * p[0] + r21 * p[1] + r22 * p[2] + t2z;
+        const double iz = 1.0 / pz;
+        const double du = fx * px * iz + cx - uv[2 * i];
+        const double dv = fy * py * iz + cy - uv[2 * i + 1];
+        double r2;
+        if constexpr (kLens) {
+          const Eigen::Matrix2d& b = problem.distortion[i];
+          const double eu = b(0, 0) * du + b(0, 1) * dv, ev = b(1, 0) * du + b(1, 1) * dv;
+          r2 = eu * eu + ev * ev;
+        } else {
+          r2 = du * du + dv * dv;
+        }
+        r2 = pz > 0 ? r2 : inf;
+        const bool inlier = r2 < t2;
+        score += inlier ? r2 : t2;
+        inliers += inlier ? 1 : 0;
+      }
+      if (score > bound) return inf;
+    }
+    num_inliers = inliers;
+    return score;
+  }
+
   bool run_lm(const int* indices, int count, Model& pose, const RefineOptions<double>& options) const {
     RefineProblem subset = problem;
     subset.indices = indices;
