@@ -471,7 +471,7 @@ BENCHMARK(BM_ransac)->Arg(8)->Arg(50)->Arg(200);
 
 int main(int argc, char** argv) {
   int reps = 5;
-  bool report_only = false, small = true;
+  bool report_only = false, small = true, p3p_only = false;
   std::vector<char*> args{argv[0]};
   for (int i = 1; i < argc; ++i) {
     const std::string a(argv[i]);
@@ -479,6 +479,8 @@ int main(int argc, char** argv) {
       report_only = true;
     else if (a == "--reference-only")
       small = false;
+    else if (a == "--p3p-only")
+      p3p_only = true;
     else if (a == "--half" && i + 1 < argc)
       g_reference.half = std::atof(argv[++i]);
     else
@@ -489,6 +491,7 @@ int main(int argc, char** argv) {
       "translation > %.0f mm; time = median of %d repetitions of the mean per call)\n",
       kWrongDeg, kWrongMm, reps);
   report_p3p(9);
+  if (p3p_only) return 0;
   report(g_reference, reps);
   if (small) report(kSmall, reps);
   if (report_only) return 0;

@@ -469,10 +469,15 @@ int p3p_ding(const Eigen::Vector3d x_in[3], const Eigen::Vector3d y_in[3], Pose<
     const double bm[3][3] = {{m[0][0], m[0][1] + nv[2], m[0][2] - nv[1]},
                              {m[1][0] - nv[2], m[1][1], m[1][2] + nv[0]},
                              {m[2][0] + nv[1], m[2][1] - nv[0], m[2][2]}};
-    int bi = 0, bj = 0;
-    for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j)
-        if (std::abs(bm[i][j]) > std::abs(bm[bi][bj])) bi = i, bj = j;
+    // |B_ij| = 2 |p_i| |q_j| is largest at the row of largest |p_i| and the column of largest
+    // |q_j|: the row and the column with the largest sums of |B_ij|.
+    double row_sum[3], col_sum[3];
+    for (int i = 0; i < 3; ++i) {
+      row_sum[i] = std::abs(bm[i][0]) + std::abs(bm[i][1]) + std::abs(bm[i][2]);
+      col_sum[i] = std::abs(bm[0][i]) + std::abs(bm[1][i]) + std::abs(bm[2][i]);
+    }
+    const int bi = row_sum[0] >= row_sum[1] && row_sum[0] >= row_sum[2] ? 0 : (row_sum[1] >= row_sum[2] ? 1 : 2);
+    const int bj = col_sum[0] >= col_sum[1] && col_sum[0] >= col_sum[2] ? 0 : (col_sum[1] >= col_sum[2] ? 1 : 2);
     const double planes[2][3] = {{bm[0][bj], bm[1][bj], bm[2][bj]}, {bm[bi][0], bm[bi][1], bm[bi][2]}};
     // On the planes G = -t H: the form of the two with the larger scale.
     const double(&form)[3][3] = std::abs(t) <= 1.0 ? h : g;
@@ -527,20 +532,20 @@ int p3p_ding(const Eigen::Vector3d x_in[3], const Eigen::Vector3d y_in[3], Pose<
       c02(i) = p0(i) - d[2] * y[2][i];
     }
     const Eigen::Vector3d c3 = linalg::cross(c01, c02);
-    Eigen::Matrix3d ym;
-    for (int i = 0; i < 3; ++i) ym(i, 0) = c01(i), ym(i, 1) = c02(i), ym(i, 2) = c3(i);
-    Eigen::Matrix3d rot = linalg::mul(ym, x_inv);
+    // R = [c01 c02 c3] X^-1, written out (at -O2 the generic product's loops stay loops).
+    Eigen::Matrix3d rot;
+    for (int i = 0; i < 3; ++i)
+      for (int c = 0; c < 3; ++c) rot(i, c) = c01(i) * x_inv(0, c) + c02(i) * x_inv(1, c) + c3(i) * x_inv(2, c);
     // Polished depths make the triangle map a rotation up to round-off; a unit quaternion
-    // restores orthonormality when it is visibly off. Far-off maps are not solutions.
-    const Eigen::Matrix3d rtr = linalg::mul_tn(rot, rot);
-    double off = 0;
-    bool finite = true;
-    for (int c = 0; c < 3; ++c)
-      for (int i = 0; i < 3; ++i) {
-        finite = finite && std::isfinite(rot(i, c));
-        off = std::max(off, std::abs(rtr(i, c) - (i == c ? 1.0 : 0.0)));
-      }
-    if (!finite || !(off <= 1e-3)) continue;
+    // restores orthonormality when it is visibly off. Far-off maps are not solutions. The
+    // six distinct entries of R^T R - I:
+    const auto dot_cols = [&rot](int ca, int cb) {
+      return rot(0, ca) * rot(0, cb) + rot(1, ca) * rot(1, cb) + rot(2, ca) * rot(2, cb);
+    };
+    const double off = std::max(std::max(std::max(std::abs(dot_cols(0, 0) - 1.0), std::abs(dot_cols(1, 1) - 1.0)),
+                                         std::max(std::abs(dot_cols(2, 2) - 1.0), std::abs(dot_cols(0, 1)))),
+                                std::max(std::abs(dot_cols(0, 2)), std::abs(dot_cols(1, 2))));
+    if (!(off <= 1e-3)) continue;  // NaN (a non-finite map) fails too
     if (off > 1e-12) rot = rotation_via_quaternion(rot);
     out[count].R = rot;
     const Eigen::Vector3d rx = linalg::rotate3(rot, X[0]);
