@@ -478,8 +478,8 @@ class KdTree {
   // index) among those at squared distance <= bound, unsorted in out[0..count). Candidates
   // within the bound are appended branch-free; when the buffer fills, std::nth_element keeps
   // the `wanted` best and the wanted-th becomes the bound. Inclusive bounds throughout, so a
-  // point tied with the k-th distance but of smaller column is never pruned. A box's distance
-  // never exceeds that of a point inside it (see box_distance), so no such point is lost.
+  // point tied with the k-th distance but of smaller column is never pruned. A node's bound
+  // never exceeds the distance of a point inside it (see gap_distance), so no such point is lost.
   struct BufferedKNearestSet {
     static constexpr bool kBranchFreePush = true;
     const Eigen::Index* order;
