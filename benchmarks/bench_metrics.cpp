@@ -26,7 +26,7 @@
 #include "support/test_support.hpp"
 
 #if defined(HEATPOSE_HAVE_NANOFLANN)
-#include <nanoflann.hpp>
+#include "nanoflann_peer.hpp"
 #endif
 #if defined(HEATPOSE_HAVE_OPEN3D)
 #include <open3d/geometry/KDTreeFlann.h>
@@ -111,6 +111,28 @@ void report(benchmark::State& state, double first_value, Eigen::Index n) {
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()));
 }
 
+/// A peer's ADD-S (`adds(pose pair)`) over the pose pairs in turn, then report() on pair 0.
+template <typename Adds>
+void time_adds(benchmark::State& state, Eigen::Index n, const Adds& adds) {
+  std::size_t k = 0;
+  for (auto _ : state) {
+    const double e = adds(pairs()[k++ % pairs().size()]);
+    benchmark::DoNotOptimize(e);
+  }
+  report(state, adds(pairs()[0]), n);
+}
+
+#if defined(HEATPOSE_HAVE_OPEN3D) || defined(HEATPOSE_HAVE_NANOFLANN)
+/// The points of the n-point model in a heatpose KdTree's leaf order (leaf size 32, as
+/// ObjectModel's): the query order the peers' tree-reuse rows are asked in, as ours.
+Eigen::Matrix3Xd leaf_ordered_points(Eigen::Index n) {
+  const heatpose::KdTreeD ordering(points(n), 32);
+  Eigen::Matrix3Xd data(3, n);
+  for (Eigen::Index i = 0; i < n; ++i) data.col(i) = points(n).col(ordering.leaf_order()[static_cast<std::size_t>(i)]);
+  return data;
+}
+#endif
+
 void BM_ADD(benchmark::State& state) {
   const Eigen::Index n = state.range(0);
   const auto& m = model(n);
@@ -184,9 +206,7 @@ void BM_MSSD_continuous_symmetry(benchmark::State& state) {
 /// queries moved into the estimate's frame and asked in the same order (our tree's leaf order).
 void BM_Open3D_ADDS_tree_reuse(benchmark::State& state) {
   const Eigen::Index n = state.range(0);
-  const heatpose::KdTreeD ordering(points(n), 32);
-  Eigen::MatrixXd data(3, n);
-  for (Eigen::Index i = 0; i < n; ++i) data.col(i) = points(n).col(ordering.leaf_order()[static_cast<std::size_t>(i)]);
+  const Eigen::MatrixXd data = leaf_ordered_points(n);
   const open3d::geometry::KDTreeFlann tree(data);
   std::vector<int> index(1);
   std::vector<double> d2(1);
@@ -201,12 +221,7 @@ void BM_Open3D_ADDS_tree_reuse(benchmark::State& state) {
     }
     return sum / static_cast<double>(n);
   };
-  std::size_t k = 0;
-  for (auto _ : state) {
-    const double e = adds(pairs()[k++ % pairs().size()]);
-    benchmark::DoNotOptimize(e);
-  }
-  report(state, adds(pairs()[0]), n);
+  time_adds(state, n, adds);
 }
 
 /// Open3D's ComputePointCloudDistance: builds a tree over the estimate-posed cloud per pose
@@ -228,38 +243,19 @@ void BM_Open3D_ADDS_rebuild_per_pose(benchmark::State& state) {
     for (double v : d) sum += v;
     return sum / static_cast<double>(n);
   };
-  std::size_t k = 0;
-  for (auto _ : state) {
-    const double e = adds(pairs()[k++ % pairs().size()]);
-    benchmark::DoNotOptimize(e);
-  }
-  report(state, adds(pairs()[0]), n);
+  time_adds(state, n, adds);
 }
 #endif
 
 #if defined(HEATPOSE_HAVE_NANOFLANN)
-/// nanoflann's dataset adaptor over a 3xN matrix (no copy); its default leaf size (10).
-struct NanoflannCloud {
-  const Eigen::Matrix3Xd& p;
-  std::size_t kdtree_get_point_count() const { return static_cast<std::size_t>(p.cols()); }
-  double kdtree_get_pt(std::size_t i, std::size_t d) const {
-    return p(static_cast<Eigen::Index>(d), static_cast<Eigen::Index>(i));
-  }
-  template <class Box>
-  bool kdtree_get_bbox(Box&) const {
-    return false;
-  }
-};
-using NanoflannTree =
-    nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, NanoflannCloud>, NanoflannCloud, 3>;
+using heatpose_bench::NanoflannCloud;
+using heatpose_bench::NanoflannTree;
 
 /// nanoflann with ObjectModel's scheme: one tree over the object-frame points (in our tree's
 /// leaf order, as the Open3D row), queries moved into the estimate's frame.
 void BM_Nanoflann_ADDS_tree_reuse(benchmark::State& state) {
   const Eigen::Index n = state.range(0);
-  const heatpose::KdTreeD ordering(points(n), 32);
-  Eigen::Matrix3Xd data(3, n);
-  for (Eigen::Index i = 0; i < n; ++i) data.col(i) = points(n).col(ordering.leaf_order()[static_cast<std::size_t>(i)]);
+  const Eigen::Matrix3Xd data = leaf_ordered_points(n);
   const NanoflannCloud cloud{data};
   const NanoflannTree tree(3, cloud);
   auto adds = [&](const PosePair& p) {
@@ -275,12 +271,7 @@ void BM_Nanoflann_ADDS_tree_reuse(benchmark::State& state) {
     }
     return sum / static_cast<double>(n);
   };
-  std::size_t k = 0;
-  for (auto _ : state) {
-    const double e = adds(pairs()[k++ % pairs().size()]);
-    benchmark::DoNotOptimize(e);
-  }
-  report(state, adds(pairs()[0]), n);
+  time_adds(state, n, adds);
 }
 
 /// nanoflann rebuilt per pose over the estimate-posed cloud, queried with the truth-posed
@@ -301,12 +292,7 @@ void BM_Nanoflann_ADDS_rebuild_per_pose(benchmark::State& state) {
     }
     return sum / static_cast<double>(n);
   };
-  std::size_t k = 0;
-  for (auto _ : state) {
-    const double e = adds(pairs()[k++ % pairs().size()]);
-    benchmark::DoNotOptimize(e);
-  }
-  report(state, adds(pairs()[0]), n);
+  time_adds(state, n, adds);
 }
 #endif
 

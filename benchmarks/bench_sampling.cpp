@@ -50,7 +50,7 @@
 #endif
 
 #if defined(HEATPOSE_HAVE_NANOFLANN)
-#include <nanoflann.hpp>
+#include "nanoflann_peer.hpp"
 #endif
 
 namespace {
@@ -188,7 +188,6 @@ void kdtree_knn_ours(benchmark::State& state, Eigen::Index n) {
 // Single queries: 10000 surface points of another sample of the same surface, against a tree
 // of N surface points; the radius holds ~10 neighbours on average (the mean_found counter).
 constexpr double kRadius = 1.5;  // mm
-constexpr int kK = 10;
 
 void kdtree_nearest_ours(benchmark::State& state, Eigen::Index n) {
   const Matrix3Xd& p = surface_points(n);
@@ -223,21 +222,9 @@ void kdtree_radius_ours(benchmark::State& state, Eigen::Index n) {
 }
 
 #if defined(HEATPOSE_HAVE_NANOFLANN)
-// nanoflann's duck-typed dataset adaptor over the same 3xN matrix (no copy), with its default
-// leaf size (10) and exact search (eps = 0); radius results sorted by distance, as ours.
-struct NanoflannCloud {
-  const Matrix3Xd& p;
-  std::size_t kdtree_get_point_count() const { return static_cast<std::size_t>(p.cols()); }
-  double kdtree_get_pt(std::size_t i, std::size_t d) const {
-    return p(static_cast<Eigen::Index>(d), static_cast<Eigen::Index>(i));
-  }
-  template <class Box>
-  bool kdtree_get_bbox(Box&) const {
-    return false;
-  }
-};
-using NanoflannTree =
-    nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, NanoflannCloud>, NanoflannCloud, 3>;
+using heatpose_bench::NanoflannCloud;
+using heatpose_bench::NanoflannTree;
+constexpr int kK = 10;  // the k of the k-NN rows
 
 // ours and nanoflann on the same job, timed in pairs within each iteration (the order
 // alternating), so the VM's drift cancels: counters are the median times (ms) and the median

@@ -109,10 +109,10 @@ class KdTree {
     const auto wanted = static_cast<std::size_t>(std::min<Eigen::Index>(k, size()));
     const Scalar inf = std::numeric_limits<Scalar>::infinity();
     if (wanted <= kSortedInsertMax) {
-      SortedKNearestSet set{order_.data(), out, wanted, inf};
+      KNearestSet<true> set{order_.data(), out, wanted, inf};
       search(query, 0, set);
     } else {
-      KNearestSet set{order_.data(), out, wanted, inf};
+      KNearestSet<false> set{order_.data(), out, wanted, inf};
       search(query, 0, set);
       std::sort_heap(out.begin(), out.end(), detail::NeighborLess{});
     }
@@ -410,37 +410,15 @@ class KdTree {
       if (d > best.squared_distance) best = {order[static_cast<std::size_t>(i)], d};
     }
   };
-  // k_nearest() for k <= kSortedInsertMax: the `wanted` best so far, sorted by
-  // detail::neighbor_less, a candidate inserted from the back (nanoflann's KNNResultSet, with
-  // our tie rule); once full, the last is the worst distance, and only strictly nearer points
-  // and nodes are taken. The search meets near points first, so few candidates move far:
-  // against the heap below, 10000 queries on 1e5 surface points took 0.63x the time at k = 10,
-  // 0.47x at k = 30, 0.67x at k = 256, but 2.5x at k = 1024.
+  // k_nearest(): the `wanted` best so far; once full, only strictly nearer points and nodes
+  // than the worst of them are taken. For k <= kSortedInsertMax (kSorted) they are kept sorted
+  // by detail::neighbor_less, a candidate inserted from the back (nanoflann's KNNResultSet,
+  // with our tie rule), the last the worst; the search meets near points first, so few
+  // candidates move far: against the heap, 10000 queries on 1e5 surface points took 0.63x the
+  // time at k = 10, 0.47x at k = 30, 0.67x at k = 256, but 2.5x at k = 1024. For larger k a
+  // max-heap (detail::neighbor_less), whose top is the worst.
   static constexpr std::size_t kSortedInsertMax = 256;
-  struct SortedKNearestSet {
-    static constexpr bool kBranchFreePush = false;
-    const Eigen::Index* order;
-    std::vector<Neighbor<Scalar>>& out;
-    std::size_t wanted;
-    Scalar worst;
-    bool reaches(Scalar bound) const { return bound < worst; }
-    void add(Eigen::Index i, Scalar d) {
-      if (!(d < worst)) return;
-      const Neighbor<Scalar> candidate{order[static_cast<std::size_t>(i)], d};
-      std::size_t j = out.size();
-      if (j < wanted)
-        out.push_back(candidate);
-      else
-        j = wanted - 1;  // the worst's slot
-      Neighbor<Scalar>* o = out.data();
-      for (; j > 0 && detail::neighbor_less(candidate, o[j - 1]); --j) o[j] = o[j - 1];
-      o[j] = candidate;
-      if (out.size() == wanted) worst = o[wanted - 1].squared_distance;
-    }
-  };
-  // k_nearest() for larger k: a max-heap (detail::neighbor_less) of the `wanted` best so far;
-  // once full, its top is the worst distance, and only strictly nearer points and nodes are
-  // taken.
+  template <bool kSorted>
   struct KNearestSet {
     static constexpr bool kBranchFreePush = false;
     const Eigen::Index* order;
@@ -450,17 +428,29 @@ class KdTree {
     bool reaches(Scalar bound) const { return bound < worst; }
     void add(Eigen::Index i, Scalar d) {
       if (!(d < worst)) return;
-      const detail::NeighborLess less;
       const Neighbor<Scalar> candidate{order[static_cast<std::size_t>(i)], d};
-      if (out.size() < wanted) {
-        out.push_back(candidate);
-        std::push_heap(out.begin(), out.end(), less);
+      if constexpr (kSorted) {
+        std::size_t j = out.size();
+        if (j < wanted)
+          out.push_back(candidate);
+        else
+          j = wanted - 1;  // the worst's slot
+        Neighbor<Scalar>* o = out.data();
+        for (; j > 0 && detail::neighbor_less(candidate, o[j - 1]); --j) o[j] = o[j - 1];
+        o[j] = candidate;
+        if (out.size() == wanted) worst = o[wanted - 1].squared_distance;
       } else {
-        std::pop_heap(out.begin(), out.end(), less);
-        out.back() = candidate;
-        std::push_heap(out.begin(), out.end(), less);
+        const detail::NeighborLess less;
+        if (out.size() < wanted) {
+          out.push_back(candidate);
+          std::push_heap(out.begin(), out.end(), less);
+        } else {
+          std::pop_heap(out.begin(), out.end(), less);
+          out.back() = candidate;
+          std::push_heap(out.begin(), out.end(), less);
+        }
+        if (out.size() == wanted) worst = out.front().squared_distance;
       }
-      if (out.size() == wanted) worst = out.front().squared_distance;
     }
   };
   // radius_search(): every point at squared distance <= r2 (inclusive, nodes too).

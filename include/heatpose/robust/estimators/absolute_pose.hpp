@@ -14,7 +14,6 @@
 #include <Eigen/Core>
 
 #include "heatpose/config.hpp"
-#include "heatpose/core/detail/linalg.hpp"
 #include "heatpose/core/pose.hpp"
 #include "heatpose/refine/lm.hpp"
 #include "heatpose/solvers/epnp.hpp"
@@ -73,23 +72,15 @@ struct AbsolutePoseEstimatorT {
 
   /// Squared reprojection error of point i, px^2 (+inf at or behind the camera).
   double residual_squared(const Model& pose, int i) const {
-    const Eigen::Vector3d p = detail::linalg::affine3(pose.R, problem.x + 3 * i, pose.t);
-    if (!(p(2) > 0)) return std::numeric_limits<double>::infinity();
-    const double iz = 1.0 / p(2);
-    const double du = problem.fx * p(0) * iz + problem.cx - problem.uv[2 * i];
-    const double dv = problem.fy * p(1) * iz + problem.cy - problem.uv[2 * i + 1];
-    if (problem.distortion) {
-      const Eigen::Matrix2d& b = problem.distortion[i];
-      const double eu = b(0, 0) * du + b(0, 1) * dv, ev = b(1, 0) * du + b(1, 1) * dv;
-      return eu * eu + ev * ev;
-    }
-    return du * du + dv * dv;
+    const Projection projection(pose, problem);
+    return problem.distortion ? projection.template squared_error<true>(problem, i)
+                              : projection.template squared_error<false>(problem, i);
   }
 
-  /// RANSAC's scoring (see ransac.hpp's msac_score): residual_squared's arithmetic for every
-  /// point, without its branches (a point at or behind the camera selects +inf, then t2), the
-  /// bound tested once per 8 points. The cost only grows, so the result equals the per-point
-  /// loop's.
+  /// RANSAC's scoring (see ransac.hpp's msac_score): residual_squared for every point, with
+  /// the pose's terms read once and the lens test out of the loop, the inlier test branch-free
+  /// and the bound tested once per 8 points. The cost only grows, so the result equals the
+  /// per-point loop's.
   double msac_score(const Model& pose, double t2, double bound, int& num_inliers) const {
     return problem.distortion ? msac_score_impl<true>(pose, t2, bound, num_inliers)
                               : msac_score_impl<false>(pose, t2, bound, num_inliers);
@@ -116,42 +107,64 @@ struct AbsolutePoseEstimatorT {
   }
 
  private:
+  // The pose and intrinsics as scalars, and the squared reprojection error of one point (+inf
+  // at or behind the camera, selected without a branch): the one expression residual_squared
+  // and msac_score share.
+  struct Projection {
+    double r00, r01, r02, r10, r11, r12, r20, r21, r22, t0, t1, t2, fx, fy, cx, cy;
+    Projection(const Model& pose, const RefineProblem& p)
+        : r00(pose.R(0, 0)),
+          r01(pose.R(0, 1)),
+          r02(pose.R(0, 2)),
+          r10(pose.R(1, 0)),
+          r11(pose.R(1, 1)),
+          r12(pose.R(1, 2)),
+          r20(pose.R(2, 0)),
+          r21(pose.R(2, 1)),
+          r22(pose.R(2, 2)),
+          t0(pose.t(0)),
+          t1(pose.t(1)),
+          t2(pose.t(2)),
+          fx(p.fx),
+          fy(p.fy),
+          cx(p.cx),
+          cy(p.cy) {}
+    template <bool kLens>
+    double squared_error(const RefineProblem& p, int i) const {
+      const double* x = p.x + 3 * i;
+      const double px = r00 * x[0] + r01 * x[1] + r02 * x[2] + t0;
+      const double py = r10 * x[0] + r11 * x[1] + r12 * x[2] + t1;
+      const double pz = r20 * x[0] + r21 * x[1] + r22 * x[2] + t2;
+      const double iz = 1.0 / pz;
+      const double du = fx * px * iz + cx - p.uv[2 * i];
+      const double dv = fy * py * iz + cy - p.uv[2 * i + 1];
+      double r2;
+      if constexpr (kLens) {
+        const Eigen::Matrix2d& b = p.distortion[i];
+        const double eu = b(0, 0) * du + b(0, 1) * dv, ev = b(1, 0) * du + b(1, 1) * dv;
+        r2 = eu * eu + ev * ev;
+      } else {
+        r2 = du * du + dv * dv;
+      }
+      return pz > 0 ? r2 : std::numeric_limits<double>::infinity();
+    }
+  };
+
   template <bool kLens>
   double msac_score_impl(const Model& pose, double t2, double bound, int& num_inliers) const {
-    const Eigen::Matrix3d& R = pose.R;
-    const double r00 = R(0, 0), r01 = R(0, 1), r02 = R(0, 2), r10 = R(1, 0), r11 = R(1, 1), r12 = R(1, 2);
-    const double r20 = R(2, 0), r21 = R(2, 1), r22 = R(2, 2), t0 = pose.t(0), t1 = pose.t(1), t2z = pose.t(2);
-    const double fx = problem.fx, fy = problem.fy, cx = problem.cx, cy = problem.cy;
-    const double inf = std::numeric_limits<double>::infinity();
-    const double* x = problem.x;
-    const double* uv = problem.uv;
+    const Projection projection(pose, problem);
     const int n = problem.n;
     double score = 0;
     int inliers = 0;
     for (int i = 0; i < n;) {
       const int stop = std::min(n, i + 8);
       for (; i < stop; ++i) {
-        const double* p = x + 3 * i;
-        const double px = r00 * p[0] + r01 * p[1] + r02 * p[2] + t0;
-        const double py = r10 * p[0] + r11 * p[1] + r12 * p[2] + t1;
-        const double pz = r20 * p[0] + r21 * p[1] + r22 * p[2] + t2z;
-        const double iz = 1.0 / pz;
-        const double du = fx * px * iz + cx - uv[2 * i];
-        const double dv = fy * py * iz + cy - uv[2 * i + 1];
-        double r2;
-        if constexpr (kLens) {
-          const Eigen::Matrix2d& b = problem.distortion[i];
-          const double eu = b(0, 0) * du + b(0, 1) * dv, ev = b(1, 0) * du + b(1, 1) * dv;
-          r2 = eu * eu + ev * ev;
-        } else {
-          r2 = du * du + dv * dv;
-        }
-        r2 = pz > 0 ? r2 : inf;
+        const double r2 = projection.template squared_error<kLens>(problem, i);
         const bool inlier = r2 < t2;
         score += inlier ? r2 : t2;
         inliers += inlier ? 1 : 0;
       }
-      if (score > bound) return inf;
+      if (score > bound) return std::numeric_limits<double>::infinity();
     }
     num_inliers = inliers;
     return score;

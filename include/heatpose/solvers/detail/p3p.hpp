@@ -166,24 +166,29 @@ Eigen::Matrix<Scalar, 3, 3> inverse3(const Eigen::Matrix<Scalar, 3, 3>& m) {
   return inv / det;
 }
 
-/// Gauss-Newton on the three depth equations (see the file comment).
+/// The depths' Newton step, in closed form: the residuals r_ij = d_i^2 + d_j^2 - 2 m_ij d_i d_j
+/// - a_ij have the Jacobian 2 [[j00, j01, 0], [j10, 0, j12], [0, j21, j22]] (rows 01, 02, 12),
+/// inverted by its cofactors (its zeros leave a few products). Up to 5 steps, fewer once the
+/// residuals are below 1e-13 of the squared sides.
 HEATPOSE_COMPILE_ON_USE
-void p3p_refine_depths(double l[3], double a12, double a13, double a23, double b12, double b13, double b23) {
+void p3p_newton_depths(double d[3], double a01, double a02, double a12, double m01, double m02, double m12) {
+  const double tolerance = 1e-13 * (a01 + a02 + a12);
   for (int it = 0; it < 5; ++it) {
-    const double r1 = l[0] * l[0] + l[1] * l[1] + b12 * l[0] * l[1] - a12;
-    const double r2 = l[0] * l[0] + l[2] * l[2] + b13 * l[0] * l[2] - a13;
-    const double r3 = l[1] * l[1] + l[2] * l[2] + b23 * l[1] * l[2] - a23;
-    if (std::abs(r1) + std::abs(r2) + std::abs(r3) < 1e-13 * (a12 + a13 + a23)) break;
-    Eigen::Matrix3d j;
-    j(0, 0) = 2 * l[0] + b12 * l[1], j(0, 1) = 2 * l[1] + b12 * l[0], j(0, 2) = 0;
-    j(1, 0) = 2 * l[0] + b13 * l[2], j(1, 1) = 0, j(1, 2) = 2 * l[2] + b13 * l[0];
-    j(2, 0) = 0, j(2, 1) = 2 * l[1] + b23 * l[2], j(2, 2) = 2 * l[2] + b23 * l[1];
-    const double det = linalg::det3(j);
-    if (!(std::abs(det) > 1e-300)) break;
-    const Eigen::Vector3d res(r1, r2, r3);
-    const Eigen::Vector3d step = linalg::mul(inverse3(j), res);
-    if (!(std::isfinite(step(0)) && std::isfinite(step(1)) && std::isfinite(step(2)))) break;
-    for (int k = 0; k < 3; ++k) l[k] -= step(k);
+    const double r0 = d[0] * d[0] + d[1] * d[1] - 2.0 * m01 * d[0] * d[1] - a01;
+    const double r1 = d[0] * d[0] + d[2] * d[2] - 2.0 * m02 * d[0] * d[2] - a02;
+    const double r2 = d[1] * d[1] + d[2] * d[2] - 2.0 * m12 * d[1] * d[2] - a12;
+    if (std::abs(r0) + std::abs(r1) + std::abs(r2) < tolerance) return;
+    const double j00 = d[0] - m01 * d[1], j01 = d[1] - m01 * d[0];
+    const double j10 = d[0] - m02 * d[2], j12 = d[2] - m02 * d[0];
+    const double j21 = d[1] - m12 * d[2], j22 = d[2] - m12 * d[1];
+    const double det = -j00 * j12 * j21 - j01 * j10 * j22;
+    if (!(std::abs(det) > 1e-300)) return;
+    const double h = 0.5 / det;
+    const double s0 = (-j12 * j21 * r0 - j01 * j22 * r1 + j01 * j12 * r2) * h;
+    const double s1 = (-j10 * j22 * r0 + j00 * j22 * r1 - j00 * j12 * r2) * h;
+    const double s2 = (j10 * j21 * r0 - j00 * j21 * r1 - j01 * j10 * r2) * h;
+    if (!(std::isfinite(s0) && std::isfinite(s1) && std::isfinite(s2))) return;
+    d[0] -= s0, d[1] -= s1, d[2] -= s2;
   }
 }
 
@@ -307,7 +312,7 @@ int p3p_lambda_twist(const Eigen::Vector3d x[3], const Eigen::Vector3d y[3], Pos
   int count = 0;
   for (int k = 0; k < num_depths; ++k) {
     double l[3] = {depths[k][0], depths[k][1], depths[k][2]};
-    solver::p3p_refine_depths(l, a12, a13, a23, b12, b13, b23);
+    solver::p3p_newton_depths(l, a12, a13, a23, -0.5 * b12, -0.5 * b13, -0.5 * b23);  // b_ij = -2 y_i . y_j
     if (!(l[0] > 0 && l[1] > 0 && l[2] > 0) || !(std::isfinite(l[0]) && std::isfinite(l[1]) && std::isfinite(l[2])))
       continue;
     Eigen::Vector3d p1, e12, e13;
@@ -337,32 +342,6 @@ int p3p_lambda_twist(const Eigen::Vector3d x[3], const Eigen::Vector3d y[3], Pos
     ++count;
   }
   return count;
-}
-
-/// The depths' Newton step, in closed form: the residuals r_ij = d_i^2 + d_j^2 - 2 m_ij d_i d_j
-/// - a_ij have the Jacobian 2 [[j00, j01, 0], [j10, 0, j12], [0, j21, j22]] (rows 01, 02, 12),
-/// inverted by its cofactors (its zeros leave a few products). Up to 5 steps, fewer once the
-/// residuals are below 1e-13 of the squared sides.
-HEATPOSE_COMPILE_ON_USE
-void p3p_newton_depths(double d[3], double a01, double a02, double a12, double m01, double m02, double m12) {
-  const double tolerance = 1e-13 * (a01 + a02 + a12);
-  for (int it = 0; it < 5; ++it) {
-    const double r0 = d[0] * d[0] + d[1] * d[1] - 2.0 * m01 * d[0] * d[1] - a01;
-    const double r1 = d[0] * d[0] + d[2] * d[2] - 2.0 * m02 * d[0] * d[2] - a02;
-    const double r2 = d[1] * d[1] + d[2] * d[2] - 2.0 * m12 * d[1] * d[2] - a12;
-    if (std::abs(r0) + std::abs(r1) + std::abs(r2) < tolerance) return;
-    const double j00 = d[0] - m01 * d[1], j01 = d[1] - m01 * d[0];
-    const double j10 = d[0] - m02 * d[2], j12 = d[2] - m02 * d[0];
-    const double j21 = d[1] - m12 * d[2], j22 = d[2] - m12 * d[1];
-    const double det = -j00 * j12 * j21 - j01 * j10 * j22;
-    if (!(std::abs(det) > 1e-300)) return;
-    const double h = 0.5 / det;
-    const double s0 = (-j12 * j21 * r0 - j01 * j22 * r1 + j01 * j12 * r2) * h;
-    const double s1 = (-j10 * j22 * r0 + j00 * j22 * r1 - j00 * j12 * r2) * h;
-    const double s2 = (j10 * j21 * r0 - j00 * j21 * r1 - j01 * j10 * r2) * h;
-    if (!(std::isfinite(s0) && std::isfinite(s1) && std::isfinite(s2))) return;
-    d[0] -= s0, d[1] -= s1, d[2] -= s2;
-  }
 }
 
 /// Ding, Yang, Larsson, Sattler and Kukelova's P3P ("Revisiting the P3P Problem", CVPR 2023)
